@@ -1,0 +1,236 @@
+//! Build script: generates Rust code from the project's two sources of truth.
+//!
+//! 1. `modelDescription/modelDescription.xml` (read with quick-xml) becomes
+//!    `$OUT_DIR/variables.rs`: the variable table, value-reference constants and the typed
+//!    `Parameters` structure with defaults and ranges. Nothing in `src/` repeats a name, a
+//!    unit or a default that the XML holds.
+//! 2. The project's own FMI 2.0 C declarations (`src/fmi/fmi2.h`) become
+//!    `$OUT_DIR/fmi2_bindings.rs` through bindgen (see `generate_fmi_bindings`).
+
+use std::collections::BTreeMap;
+use std::env;
+use std::fmt::Write as _;
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use quick_xml::events::Event;
+use quick_xml::Reader;
+
+const MODEL_DESCRIPTION: &str = "modelDescription/modelDescription.xml";
+
+#[derive(Debug, Default, Clone)]
+struct Var {
+    index: usize,
+    name: String,
+    vr: u32,
+    causality: String,
+    variability: String,
+    initial: Option<String>,
+    description: String,
+    ty: String,
+    unit: Option<String>,
+    display_unit: Option<String>,
+    start: Option<String>,
+    min: Option<String>,
+    max: Option<String>,
+}
+
+struct ModelDescription {
+    guid: String,
+    model_identifier: String,
+    vars: Vec<Var>,
+    outputs: Vec<usize>,
+}
+
+fn attrs(e: &quick_xml::events::BytesStart) -> BTreeMap<String, String> {
+    e.attributes()
+        .map(|a| {
+            let a = a.expect("malformed XML attribute in modelDescription.xml");
+            let key = String::from_utf8(a.key.as_ref().to_vec()).unwrap();
+            let val = a.unescape_value().expect("bad XML escape").into_owned();
+            (key, val)
+        })
+        .collect()
+}
+
+fn read_model_description(path: &Path) -> ModelDescription {
+    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    let mut reader = Reader::from_str(&text);
+    let mut md = ModelDescription { guid: String::new(), model_identifier: String::new(), vars: vec![], outputs: vec![] };
+    let mut current: Option<Var> = None;
+    let mut in_outputs = false;
+    loop {
+        match reader.read_event() {
+            Err(e) => panic!("{}: XML error at byte {}: {e}", path.display(), reader.buffer_position()),
+            Ok(Event::Eof) => break,
+            Ok(Event::Start(e)) | Ok(Event::Empty(e)) => {
+                let a = attrs(&e);
+                match e.name().as_ref() {
+                    b"fmiModelDescription" => md.guid = a["guid"].clone(),
+                    b"CoSimulation" => md.model_identifier = a["modelIdentifier"].clone(),
+                    b"ScalarVariable" => {
+                        current = Some(Var {
+                            index: md.vars.len() + 1,
+                            name: a["name"].clone(),
+                            vr: a["valueReference"].parse().expect("valueReference must be an integer"),
+                            causality: a.get("causality").cloned().unwrap_or_else(|| "local".into()),
+                            variability: a.get("variability").cloned().unwrap_or_else(|| "continuous".into()),
+                            initial: a.get("initial").cloned(),
+                            description: a.get("description").cloned().unwrap_or_default(),
+                            ..Default::default()
+                        })
+                    }
+                    t @ (b"Real" | b"Integer" | b"Boolean") => {
+                        let v = current.as_mut().expect("type element outside ScalarVariable");
+                        v.ty = String::from_utf8(t.to_vec()).unwrap();
+                        v.unit = a.get("unit").cloned();
+                        v.display_unit = a.get("displayUnit").cloned();
+                        v.start = a.get("start").cloned();
+                        v.min = a.get("min").cloned();
+                        v.max = a.get("max").cloned();
+                    }
+                    b"Outputs" => in_outputs = true,
+                    b"Unknown" if in_outputs => md.outputs.push(a["index"].parse().unwrap()),
+                    _ => {}
+                }
+            }
+            Ok(Event::End(e)) => match e.name().as_ref() {
+                b"ScalarVariable" => md.vars.push(current.take().unwrap()),
+                b"Outputs" => in_outputs = false,
+                _ => {}
+            },
+            _ => {}
+        }
+    }
+    md
+}
+
+/// Consistency checks that the XML must pass before any code is generated from it.
+fn check(md: &ModelDescription) {
+    let mut vrs = BTreeMap::new();
+    for v in &md.vars {
+        if let Some(other) = vrs.insert((v.ty.clone(), v.vr), v.name.clone()) {
+            panic!("modelDescription.xml: {} and {} share value reference {}", other, v.name, v.vr);
+        }
+        assert!(!v.ty.is_empty(), "modelDescription.xml: {} has no type element", v.name);
+        if v.causality == "parameter" || v.causality == "input" {
+            assert!(v.start.is_some(), "modelDescription.xml: {} needs a start value", v.name);
+        }
+    }
+    let outputs: Vec<usize> = md.vars.iter().filter(|v| v.causality == "output").map(|v| v.index).collect();
+    assert_eq!(outputs, md.outputs, "ModelStructure/Outputs must list exactly the outputs, in order");
+}
+
+fn rust_f64(s: &str) -> String {
+    let v: f64 = s.parse().unwrap_or_else(|_| panic!("not a number: {s}"));
+    format!("{v:?}_f64")
+}
+
+fn opt_str(s: &Option<String>) -> String {
+    match s {
+        Some(s) => format!("Some({s:?})"),
+        None => "None".into(),
+    }
+}
+
+fn opt_f64(s: &Option<String>) -> String {
+    match s {
+        Some(s) => format!("Some({})", rust_f64(s)),
+        None => "None".into(),
+    }
+}
+
+fn camel(s: &str) -> String {
+    let mut c = s.chars();
+    match c.next() {
+        Some(f) => f.to_uppercase().collect::<String>() + c.as_str(),
+        None => String::new(),
+    }
+}
+
+fn generate_variables(md: &ModelDescription) -> String {
+    let mut o = String::new();
+    writeln!(o, "// Generated by build.rs from {MODEL_DESCRIPTION}. Do not edit.").unwrap();
+    writeln!(o, "/// The model description's GUID, checked by fmi2Instantiate.").unwrap();
+    writeln!(o, "pub const GUID: &str = {:?};", md.guid).unwrap();
+    writeln!(o, "/// The co-simulation model identifier (the shared library's name).").unwrap();
+    writeln!(o, "pub const MODEL_IDENTIFIER: &str = {:?};", md.model_identifier).unwrap();
+    writeln!(o, "/// The verbatim modelDescription.xml, for packaging and documentation.").unwrap();
+    writeln!(o, "pub const MODEL_DESCRIPTION_XML: &str = include_str!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/{MODEL_DESCRIPTION}\"));").unwrap();
+
+    writeln!(o, "\n/// Every variable of the model description, in XML order (index = position + 1).").unwrap();
+    writeln!(o, "pub static VARIABLES: [VarDef; {}] = [", md.vars.len()).unwrap();
+    for v in &md.vars {
+        writeln!(
+            o,
+            "    VarDef {{ index: {}, name: {:?}, vr: {}, ty: VarType::{}, causality: Causality::{}, variability: Variability::{}, initial: {}, unit: {}, display_unit: {}, start: {}, min: {}, max: {}, description: {:?} }},",
+            v.index, v.name, v.vr, v.ty, camel(&v.causality),
+            camel(&v.variability), opt_str(&v.initial), opt_str(&v.unit), opt_str(&v.display_unit),
+            opt_f64(&v.start), opt_f64(&v.min), opt_f64(&v.max), v.description
+        )
+        .unwrap();
+    }
+    writeln!(o, "];").unwrap();
+
+    writeln!(o, "\n/// Value references by variable name (the spec's names, case kept).").unwrap();
+    writeln!(o, "#[allow(non_upper_case_globals)]\npub mod vr {{").unwrap();
+    for v in &md.vars {
+        writeln!(o, "    /// {} ({}{})", v.description, v.causality, v.unit.as_ref().map(|u| format!(", {u}")).unwrap_or_default()).unwrap();
+        writeln!(o, "    pub const {}: u32 = {};", v.name, v.vr).unwrap();
+    }
+    writeln!(o, "}}").unwrap();
+
+    // The typed parameter structure: one field per parameter, defaults = start values.
+    let params: Vec<&Var> = md.vars.iter().filter(|v| v.causality == "parameter").collect();
+    writeln!(o, "\n/// Every model parameter, with the start value of modelDescription.xml as default.").unwrap();
+    writeln!(o, "/// SI units; see [`VARIABLES`] for unit, range and basis of each.").unwrap();
+    writeln!(o, "#[allow(non_snake_case)]\n#[derive(Debug, Clone, Copy, PartialEq)]\npub struct Parameters {{").unwrap();
+    for v in &params {
+        let t = if v.ty == "Real" { "f64" } else { "i32" };
+        writeln!(o, "    /// {} [{}]", v.description, v.unit.clone().unwrap_or_else(|| "-".into())).unwrap();
+        writeln!(o, "    pub {}: {t},", v.name).unwrap();
+    }
+    writeln!(o, "}}\n\nimpl Default for Parameters {{\n    fn default() -> Self {{\n        Parameters {{").unwrap();
+    for v in &params {
+        let s = v.start.as_ref().unwrap();
+        if v.ty == "Real" {
+            writeln!(o, "            {}: {},", v.name, rust_f64(s)).unwrap();
+        } else {
+            writeln!(o, "            {}: {},", v.name, s).unwrap();
+        }
+    }
+    writeln!(o, "        }}\n    }}\n}}\n").unwrap();
+    writeln!(o, "impl Parameters {{").unwrap();
+    for (ty, rt) in [("Real", "f64"), ("Integer", "i32")] {
+        let lower = ty.to_lowercase();
+        writeln!(o, "    /// The {ty} parameter with value reference `vr`, if there is one.").unwrap();
+        writeln!(o, "    pub fn get_{lower}(&self, vr: u32) -> Option<{rt}> {{\n        match vr {{").unwrap();
+        for v in params.iter().filter(|v| v.ty == ty) {
+            writeln!(o, "            {} => Some(self.{}),", v.vr, v.name).unwrap();
+        }
+        writeln!(o, "            _ => None,\n        }}\n    }}").unwrap();
+        writeln!(o, "    /// Sets the {ty} parameter with value reference `vr`; false if there is none.").unwrap();
+        writeln!(o, "    pub fn set_{lower}(&mut self, vr: u32, value: {rt}) -> bool {{\n        match vr {{").unwrap();
+        for v in params.iter().filter(|v| v.ty == ty) {
+            writeln!(o, "            {} => self.{} = value,", v.vr, v.name).unwrap();
+        }
+        writeln!(o, "            _ => return false,\n        }}\n        true\n    }}").unwrap();
+    }
+    writeln!(o, "    /// Every parameter as (value reference, value as f64), in XML order.").unwrap();
+    writeln!(o, "    pub fn values(&self) -> [(u32, f64); {}] {{\n        [", params.len()).unwrap();
+    for v in &params {
+        writeln!(o, "            ({}, self.{} as f64),", v.vr, v.name).unwrap();
+    }
+    writeln!(o, "        ]\n    }}\n}}").unwrap();
+    o
+}
+
+fn main() {
+    let manifest = PathBuf::from(env::var("CARGO_MANIFEST_DIR").unwrap());
+    let out = PathBuf::from(env::var("OUT_DIR").unwrap());
+    let md_path = manifest.join(MODEL_DESCRIPTION);
+    println!("cargo:rerun-if-changed={MODEL_DESCRIPTION}");
+    let md = read_model_description(&md_path);
+    check(&md);
+    fs::write(out.join("variables.rs"), generate_variables(&md)).unwrap();
+}

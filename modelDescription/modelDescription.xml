@@ -1,0 +1,224 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- The one source of truth for the FMU's variables. build.rs reads this file and generates
+     the Rust variable table and the Parameters structure from it; value references, once
+     published, stay as they are. -->
+<fmiModelDescription fmiVersion="2.0" modelName="Servovalve"
+  guid="{7d3f6a2e-5b1c-4e8a-9f2d-d765a0b1c2e3}"
+  description="Two-stage electro-hydraulic servovalve (torque motor, flapper/nozzle pilot, feedback spring, rounded-edge spool, integrated spool-position electronics): the bond-graph model of Xu, Bideaux, Sesmat, Sidhom and Brun (2010), D765-class default parameters (estimates)"
+  author="servovalve-fmu developers" version="0.1.0" license="MIT OR Apache-2.0"
+  generationTool="servovalve-fmu build.rs" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="servovalve" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="V"><BaseUnit kg="1" m="2" s="-3" A="-1"/></Unit>
+    <Unit name="A"><BaseUnit A="1"/><DisplayUnit name="mA" factor="1000"/></Unit>
+    <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
+    <Unit name="m3/s"><BaseUnit m="3" s="-1"/><DisplayUnit name="l/min" factor="60000"/></Unit>
+    <Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/></Unit>
+    <Unit name="1"><BaseUnit /><DisplayUnit name="%" factor="100"/></Unit>
+    <Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/></Unit>
+    <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
+    <Unit name="kg/m3"><BaseUnit kg="1" m="-3"/></Unit>
+    <Unit name="Pa.s"><BaseUnit kg="1" m="-1" s="-1"/></Unit>
+    <Unit name="m3"><BaseUnit m="3"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
+    <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
+    <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
+    <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
+    <Unit name="N.m/A"><BaseUnit kg="1" m="2" s="-2" A="-1"/></Unit>
+    <Unit name="A/m"><BaseUnit A="1" m="-1"/></Unit>
+    <Unit name="A/(m.s)"><BaseUnit A="1" m="-1" s="-1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="m2"><BaseUnit m="2"/></Unit>
+  </UnitDefinitions>
+  <DefaultExperiment startTime="0.0" stopTime="0.02" stepSize="1e-4" tolerance="1e-6"/>
+  <ModelVariables>
+    <!-- 1 --><ScalarVariable name="u_cmd" valueReference="1" causality="input" variability="continuous" description="Spool position command, +-10 V = +-100 % of rated stroke (command drive)">
+      <Real unit="V" min="-10.0" max="10.0" start="0.0"/></ScalarVariable>
+    <!-- 2 --><ScalarVariable name="i_in" valueReference="2" causality="input" variability="continuous" description="Torque-motor current, used in direct-current drive (drive_mode = 1)">
+      <Real unit="A" displayUnit="mA" min="-1.0" max="1.0" start="0.0"/></ScalarVariable>
+    <!-- 3 --><ScalarVariable name="p_S" valueReference="3" causality="input" variability="continuous" description="Supply pressure, absolute">
+      <Real unit="Pa" displayUnit="bar" min="0.0" max="1000000000.0" start="21100000.0"/></ScalarVariable>
+    <!-- 4 --><ScalarVariable name="p_T" valueReference="4" causality="input" variability="continuous" description="Tank pressure, absolute">
+      <Real unit="Pa" displayUnit="bar" min="0.0" max="1000000000.0" start="100000.0"/></ScalarVariable>
+    <!-- 5 --><ScalarVariable name="p_A" valueReference="5" causality="input" variability="continuous" description="Pressure at load port A, absolute">
+      <Real unit="Pa" displayUnit="bar" min="0.0" max="1000000000.0" start="10600000.0"/></ScalarVariable>
+    <!-- 6 --><ScalarVariable name="p_B" valueReference="6" causality="input" variability="continuous" description="Pressure at load port B, absolute">
+      <Real unit="Pa" displayUnit="bar" min="0.0" max="1000000000.0" start="10600000.0"/></ScalarVariable>
+    <!-- 7 --><ScalarVariable name="q_A" valueReference="100" causality="output" variability="continuous" description="Flow out of port A into the load line">
+      <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
+    <!-- 8 --><ScalarVariable name="q_B" valueReference="101" causality="output" variability="continuous" description="Flow out of port B into the load line">
+      <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
+    <!-- 9 --><ScalarVariable name="q_S" valueReference="102" causality="output" variability="continuous" description="Flow drawn from supply (spool and pilot)">
+      <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
+    <!-- 10 --><ScalarVariable name="q_T" valueReference="103" causality="output" variability="continuous" description="Flow returned to tank (spool and pilot drain)">
+      <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
+    <!-- 11 --><ScalarVariable name="x_s" valueReference="104" causality="output" variability="continuous" description="Spool position, positive toward chamber R">
+      <Real unit="m" displayUnit="mm"/></ScalarVariable>
+    <!-- 12 --><ScalarVariable name="x_s_rel" valueReference="105" causality="output" variability="continuous" description="Spool position as a fraction of the rated stroke x_s_max">
+      <Real unit="1" displayUnit="%"/></ScalarVariable>
+    <!-- 13 --><ScalarVariable name="theta_f" valueReference="106" causality="output" variability="continuous" description="Flapper/armature angle">
+      <Real unit="rad" displayUnit="deg"/></ScalarVariable>
+    <!-- 14 --><ScalarVariable name="x_f" valueReference="107" causality="output" variability="continuous" description="Flapper displacement at the nozzles, positive toward the right nozzle">
+      <Real unit="m" displayUnit="mm"/></ScalarVariable>
+    <!-- 15 --><ScalarVariable name="p_L" valueReference="108" causality="output" variability="continuous" description="Left pilot chamber pressure, absolute">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 16 --><ScalarVariable name="p_R" valueReference="109" causality="output" variability="continuous" description="Right pilot chamber pressure, absolute">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 17 --><ScalarVariable name="p_E" valueReference="110" causality="output" variability="continuous" description="Pilot drain chamber pressure, absolute (algebraic)">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 18 --><ScalarVariable name="i_tm" valueReference="111" causality="output" variability="continuous" description="Torque-motor current">
+      <Real unit="A" displayUnit="mA"/></ScalarVariable>
+    <!-- 19 --><ScalarVariable name="F_flow" valueReference="112" causality="output" variability="continuous" description="Steady flow force on the spool">
+      <Real unit="N"/></ScalarVariable>
+    <!-- 20 --><ScalarVariable name="cavitation" valueReference="120" causality="output" variability="discrete" description="True while a pilot chamber is at the vapour-pressure limit">
+      <Boolean/></ScalarVariable>
+    <!-- 21 --><ScalarVariable name="flapper_contact" valueReference="121" causality="output" variability="discrete" description="True while the flapper touches a nozzle">
+      <Boolean/></ScalarVariable>
+    <!-- 22 --><ScalarVariable name="spool_contact" valueReference="122" causality="output" variability="discrete" description="True while the spool touches an end cap">
+      <Boolean/></ScalarVariable>
+    <!-- 23 --><ScalarVariable name="drive_mode" valueReference="2000" causality="parameter" variability="fixed" description="0: command u_cmd through the integrated spool-position controller; 1: direct current i_in into the torque motor">
+      <Integer min="0" max="1" start="0"/></ScalarVariable>
+    <!-- 24 --><ScalarVariable name="p_vap" valueReference="1000" causality="parameter" variability="tunable" description="Absolute vapour pressure of the oil (cavitation limit). Estimate.">
+      <Real unit="Pa" displayUnit="bar" min="0.0" max="100000.0" start="3000.0"/></ScalarVariable>
+    <!-- 25 --><ScalarVariable name="rho" valueReference="1001" causality="parameter" variability="fixed" description="Oil density, ISO VG 32 mineral oil at 40 C">
+      <Real unit="kg/m3" min="500.0" max="1500.0" start="850.0"/></ScalarVariable>
+    <!-- 26 --><ScalarVariable name="mu" valueReference="1002" causality="parameter" variability="fixed" description="Dynamic viscosity, 32 mm2/s x 850 kg/m3">
+      <Real unit="Pa.s" min="0.0001" max="1.0" start="0.0272"/></ScalarVariable>
+    <!-- 27 --><ScalarVariable name="beta" valueReference="1003" causality="parameter" variability="fixed" description="Effective bulk modulus in the pilot chambers. Estimate.">
+      <Real unit="Pa" displayUnit="bar" min="10000000.0" max="10000000000.0" start="1500000000.0"/></ScalarVariable>
+    <!-- 28 --><ScalarVariable name="d_n" valueReference="1004" causality="parameter" variability="fixed" description="Nozzle diameter. Estimate.">
+      <Real unit="m" displayUnit="mm" min="1e-05" max="0.005" start="0.0005"/></ScalarVariable>
+    <!-- 29 --><ScalarVariable name="x_f0" valueReference="1005" causality="parameter" variability="fixed" description="Null nozzle-flapper gap, Merritt x_f0 <= d_n/16. Estimate.">
+      <Real unit="m" displayUnit="mm" min="1e-06" max="0.001" start="3e-05"/></ScalarVariable>
+    <!-- 30 --><ScalarVariable name="C_df" valueReference="1006" causality="parameter" variability="fixed" description="Discharge coefficient of the nozzle curtain. Estimate.">
+      <Real unit="1" min="0.1" max="1.0" start="0.6"/></ScalarVariable>
+    <!-- 31 --><ScalarVariable name="d_in" valueReference="1007" causality="parameter" variability="fixed" description="Fixed inlet orifice diameter (the paper's d_0). Estimate, from null matching.">
+      <Real unit="m" displayUnit="mm" min="1e-05" max="0.005" start="0.000212"/></ScalarVariable>
+    <!-- 32 --><ScalarVariable name="C_d0" valueReference="1008" causality="parameter" variability="fixed" description="Discharge coefficient of the inlet orifices. Estimate.">
+      <Real unit="1" min="0.1" max="1.0" start="0.8"/></ScalarVariable>
+    <!-- 33 --><ScalarVariable name="d_d" valueReference="1009" causality="parameter" variability="fixed" description="Drain orifice diameter. Estimate.">
+      <Real unit="m" displayUnit="mm" min="1e-05" max="0.005" start="0.00078"/></ScalarVariable>
+    <!-- 34 --><ScalarVariable name="C_dd" valueReference="1010" causality="parameter" variability="fixed" description="Discharge coefficient of the drain orifice. Estimate.">
+      <Real unit="1" min="0.1" max="1.0" start="0.7"/></ScalarVariable>
+    <!-- 35 --><ScalarVariable name="V_0" valueReference="1011" causality="parameter" variability="fixed" description="Volume of each pilot chamber at null. Estimate.">
+      <Real unit="m3" min="1e-10" max="0.0001" start="1.5e-07"/></ScalarVariable>
+    <!-- 36 --><ScalarVariable name="d_s" valueReference="1012" causality="parameter" variability="fixed" description="Spool diameter. Estimate.">
+      <Real unit="m" displayUnit="mm" min="0.001" max="0.05" start="0.00635"/></ScalarVariable>
+    <!-- 37 --><ScalarVariable name="w" valueReference="1013" causality="parameter" variability="fixed" description="Metering width of each spool orifice. Estimate, sized for rated flow.">
+      <Real unit="m" displayUnit="mm" min="0.0001" max="0.2" start="0.0143"/></ScalarVariable>
+    <!-- 38 --><ScalarVariable name="x_s_max" valueReference="1014" causality="parameter" variability="fixed" description="Rated stroke, reached at 10 V. Estimate.">
+      <Real unit="m" displayUnit="mm" min="1e-05" max="0.01" start="0.0004"/></ScalarVariable>
+    <!-- 39 --><ScalarVariable name="m_s" valueReference="1015" causality="parameter" variability="fixed" description="Spool plus sensor core mass. Estimate.">
+      <Real unit="kg" min="0.0001" max="1.0" start="0.007"/></ScalarVariable>
+    <!-- 40 --><ScalarVariable name="B_s" valueReference="1016" causality="parameter" variability="tunable" description="Spool viscous friction. Estimate.">
+      <Real unit="N.s/m" min="0.0" max="10000.0" start="3.6"/></ScalarVariable>
+    <!-- 41 --><ScalarVariable name="e" valueReference="1017" causality="parameter" variability="fixed" description="Radial clearance of the spool. Estimate.">
+      <Real unit="m" displayUnit="mm" min="1e-08" max="0.0001" start="1.5e-06"/></ScalarVariable>
+    <!-- 42 --><ScalarVariable name="d_r" valueReference="1018" causality="parameter" variability="fixed" description="Edge rounding diameter (edge radius d_r/2). Estimate.">
+      <Real unit="m" displayUnit="mm" min="0.0" max="0.0001" start="4e-06"/></ScalarVariable>
+    <!-- 43 --><ScalarVariable name="x_10" valueReference="1019" causality="parameter" variability="fixed" description="Underlap of orifice 1 (S->A) at null; negative: overlap. Estimate.">
+      <Real unit="m" displayUnit="mm" min="-0.0001" max="0.0001" start="2e-06"/></ScalarVariable>
+    <!-- 44 --><ScalarVariable name="x_20" valueReference="1020" causality="parameter" variability="fixed" description="Underlap of orifice 2 (A->T) at null; negative: overlap. Estimate.">
+      <Real unit="m" displayUnit="mm" min="-0.0001" max="0.0001" start="2e-06"/></ScalarVariable>
+    <!-- 45 --><ScalarVariable name="x_30" valueReference="1021" causality="parameter" variability="fixed" description="Underlap of orifice 3 (B->T) at null; negative: overlap. Estimate.">
+      <Real unit="m" displayUnit="mm" min="-0.0001" max="0.0001" start="2e-06"/></ScalarVariable>
+    <!-- 46 --><ScalarVariable name="x_40" valueReference="1022" causality="parameter" variability="fixed" description="Underlap of orifice 4 (S->B) at null; negative: overlap. Estimate.">
+      <Real unit="m" displayUnit="mm" min="-0.0001" max="0.0001" start="2e-06"/></ScalarVariable>
+    <!-- 47 --><ScalarVariable name="C_d_inf" valueReference="1023" causality="parameter" variability="fixed" description="Turbulent discharge coefficient of the metering orifices">
+      <Real unit="1" min="0.1" max="1.0" start="0.61"/></ScalarVariable>
+    <!-- 48 --><ScalarVariable name="delta" valueReference="1024" causality="parameter" variability="fixed" description="Laminar slope of the discharge coefficient, C_d = delta sqrt(Re). Estimate.">
+      <Real unit="1" min="0.01" max="10.0" start="0.2"/></ScalarVariable>
+    <!-- 49 --><ScalarVariable name="k_t" valueReference="1025" causality="parameter" variability="fixed" description="Transition length factor, L_t = k_t d_0. Estimate.">
+      <Real unit="1" min="0.001" max="100.0" start="1.0"/></ScalarVariable>
+    <!-- 50 --><ScalarVariable name="J_f" valueReference="1026" causality="parameter" variability="fixed" description="Armature and flapper moment of inertia. Estimate.">
+      <Real unit="kg.m2" min="1e-10" max="0.001" start="2.5e-07"/></ScalarVariable>
+    <!-- 51 --><ScalarVariable name="K_t" valueReference="1027" causality="parameter" variability="fixed" description="Flexure tube stiffness E_t I_t / l_t^3 (net of the magnetic spring). Estimate.">
+      <Real unit="N/m" min="1.0" max="1000000000.0" start="156000.0"/></ScalarVariable>
+    <!-- 52 --><ScalarVariable name="l_t" valueReference="1028" causality="parameter" variability="fixed" description="Flexure tube length. Estimate.">
+      <Real unit="m" displayUnit="mm" min="0.0001" max="0.1" start="0.008"/></ScalarVariable>
+    <!-- 53 --><ScalarVariable name="l_f" valueReference="1029" causality="parameter" variability="fixed" description="Armature to nozzle axis. Estimate.">
+      <Real unit="m" displayUnit="mm" min="0.0001" max="0.1" start="0.009"/></ScalarVariable>
+    <!-- 54 --><ScalarVariable name="l_r" valueReference="1030" causality="parameter" variability="fixed" description="Nozzle axis to feedback-spring tip. Estimate.">
+      <Real unit="m" displayUnit="mm" min="0.0001" max="0.1" start="0.013"/></ScalarVariable>
+    <!-- 55 --><ScalarVariable name="K_r" valueReference="1031" causality="parameter" variability="fixed" description="Feedback spring stiffness E_r I_r / l_r^3 (tip stiffness 3 K_r); 0 for electric feedback only. Estimate.">
+      <Real unit="N/m" min="0.0" max="100000000.0" start="1670.0"/></ScalarVariable>
+    <!-- 56 --><ScalarVariable name="B_f" valueReference="1032" causality="parameter" variability="tunable" description="Armature rotational damping, 0.4 of critical. Estimate.">
+      <Real unit="N.m.s/rad" min="0.0" max="1.0" start="0.00126"/></ScalarVariable>
+    <!-- 57 --><ScalarVariable name="K_m" valueReference="1033" causality="parameter" variability="tunable" description="Torque-motor gain, T_m = -K_m i. Estimate.">
+      <Real unit="N.m/A" min="0.001" max="100.0" start="0.9"/></ScalarVariable>
+    <!-- 58 --><ScalarVariable name="i_max" valueReference="1034" causality="parameter" variability="tunable" description="Current limit of the integrated driver. Estimate.">
+      <Real unit="A" displayUnit="mA" min="0.0001" max="10.0" start="0.08"/></ScalarVariable>
+    <!-- 59 --><ScalarVariable name="m_f" valueReference="1035" causality="parameter" variability="fixed" description="Flapper/armature translating mass of eq. (8); 0 gives the paper's reduced model (10)">
+      <Real unit="kg" min="0.0" max="1.0" start="0.0"/></ScalarVariable>
+    <!-- 60 --><ScalarVariable name="B_fG" valueReference="1036" causality="parameter" variability="tunable" description="Translational damping of the flexure-tube mode, used when m_f > 0. Estimate.">
+      <Real unit="N.s/m" min="0.0" max="1000000.0" start="4.0"/></ScalarVariable>
+    <!-- 61 --><ScalarVariable name="K_p" valueReference="1037" causality="parameter" variability="tunable" description="Proportional gain of the spool-position controller">
+      <Real unit="A/m" min="0.0" max="10000000.0" start="1150.0"/></ScalarVariable>
+    <!-- 62 --><ScalarVariable name="K_I" valueReference="1038" causality="parameter" variability="tunable" description="Integral gain of the spool-position controller">
+      <Real unit="A/(m.s)" min="0.0" max="10000000000.0" start="219000.0"/></ScalarVariable>
+    <!-- 63 --><ScalarVariable name="x_s_stop" valueReference="1039" causality="parameter" variability="fixed" description="Spool travel to the end caps (hard stop)">
+      <Real unit="m" displayUnit="mm" min="1e-05" max="0.01" start="0.0005"/></ScalarVariable>
+    <!-- 64 --><ScalarVariable name="K_stop" valueReference="1040" causality="parameter" variability="fixed" description="Contact stiffness of the hard stops (spool end caps, flapper on nozzle)">
+      <Real unit="N/m" min="1000.0" max="1000000000000.0" start="100000000.0"/></ScalarVariable>
+    <!-- 65 --><ScalarVariable name="B_stop" valueReference="1041" causality="parameter" variability="fixed" description="Contact damping of the hard stops">
+      <Real unit="N.s/m" min="0.0" max="100000000.0" start="1000.0"/></ScalarVariable>
+    <!-- 66 --><ScalarVariable name="rtol" valueReference="1042" causality="parameter" variability="tunable" description="Relative tolerance of the stiff solver">
+      <Real unit="1" min="1e-12" max="0.01" start="1e-06"/></ScalarVariable>
+    <!-- 67 --><ScalarVariable name="h_max" valueReference="1043" causality="parameter" variability="tunable" description="Largest internal solver step; 0 = automatic (a tenth of the fastest mechanical mode's period)">
+      <Real unit="s" min="0.0" max="1.0" start="0.0"/></ScalarVariable>
+    <!-- 68 --><ScalarVariable name="d_0" valueReference="1100" causality="calculatedParameter" variability="fixed" initial="calculated" description="Initial opening of a metering orifice at x_i = 0, eq. (13)">
+      <Real unit="m" displayUnit="mm"/></ScalarVariable>
+    <!-- 69 --><ScalarVariable name="x_0" valueReference="1101" causality="calculatedParameter" variability="fixed" initial="calculated" description="Equivalent length offset of the overlap law, eq. (17)">
+      <Real unit="m" displayUnit="mm"/></ScalarVariable>
+    <!-- 70 --><ScalarVariable name="k_I" valueReference="1102" causality="calculatedParameter" variability="fixed" initial="calculated" description="Transition coefficient of the overlap law, eq. (18)">
+      <Real unit="m" displayUnit="mm"/></ScalarVariable>
+    <!-- 71 --><ScalarVariable name="L_t" valueReference="1103" causality="calculatedParameter" variability="fixed" initial="calculated" description="Transition length L_t = k_t d_0">
+      <Real unit="m" displayUnit="mm"/></ScalarVariable>
+    <!-- 72 --><ScalarVariable name="A_s" valueReference="1104" causality="calculatedParameter" variability="fixed" initial="calculated" description="Spool end area pi d_s^2 / 4">
+      <Real unit="m2"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="7" dependencies="3 4 5"/>
+      <Unknown index="8" dependencies="3 4 6"/>
+      <Unknown index="9" dependencies="3 5 6"/>
+      <Unknown index="10" dependencies="4 5 6"/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+      <Unknown index="16" dependencies=""/>
+      <Unknown index="17" dependencies="4"/>
+      <Unknown index="18" dependencies="1 2"/>
+      <Unknown index="19" dependencies="3 4 5 6"/>
+      <Unknown index="20" dependencies=""/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="7" dependencies="3 4 5"/>
+      <Unknown index="8" dependencies="3 4 6"/>
+      <Unknown index="9" dependencies="3 5 6"/>
+      <Unknown index="10" dependencies="4 5 6"/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies="3 4"/>
+      <Unknown index="16" dependencies="3 4"/>
+      <Unknown index="17" dependencies="3 4"/>
+      <Unknown index="18" dependencies="1 2"/>
+      <Unknown index="19" dependencies="3 4 5 6"/>
+      <Unknown index="20" dependencies=""/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies=""/>
+      <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
+      <Unknown index="72" dependencies=""/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

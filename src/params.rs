@@ -1,0 +1,167 @@
+//! Parameter checks and derived quantities.
+//!
+//! The [`Parameters`] structure itself is generated from `modelDescription.xml` (see
+//! [`crate::variables`]): one field per parameter, SI units, the XML's start values as
+//! defaults. This module checks a parameter set (each value against its declared range,
+//! then the relations between values that a range cannot express) and computes, once, the
+//! quantities the equations derive from it: d_0, x_0, k_I, L_t and the areas.
+
+use std::f64::consts::PI;
+
+pub use crate::variables::Parameters;
+use crate::variables::{Causality, VarType, VARIABLES};
+
+/// A parameter set that the model cannot run with.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParamError {
+    /// A value outside its declared range (or not finite).
+    OutOfRange { name: &'static str, value: f64, min: f64, max: f64 },
+    /// A relation between parameters does not hold.
+    Inconsistent { names: &'static str, reason: String },
+}
+
+impl std::fmt::Display for ParamError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParamError::OutOfRange { name, value, min, max } => {
+                write!(f, "parameter {name} = {value:e} is outside its allowed range [{min:e}, {max:e}]")
+            }
+            ParamError::Inconsistent { names, reason } => write!(f, "parameters {names}: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// How the torque-motor current is set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DriveMode {
+    /// `u_cmd` through the integrated spool-position controller (PI with anti-windup).
+    Command,
+    /// The input `i_in` is the torque-motor current (bench tests of the hydraulic stages).
+    Current,
+}
+
+/// Quantities derived once from a checked parameter set (SI units).
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Derived {
+    pub drive: DriveMode,
+    /// Spool end area pi d_s^2 / 4.
+    pub A_s: f64,
+    /// Inlet orifice area pi d_in^2 / 4.
+    pub A_in: f64,
+    /// Drain orifice area pi d_d^2 / 4.
+    pub A_d: f64,
+    /// Nozzle area pi d_n^2 / 4.
+    pub A_n: f64,
+    /// Initial opening of a metering orifice at x_i = 0, eq. (13).
+    pub d_0: f64,
+    /// Equivalent-length offset of the overlap law, eq. (17).
+    pub x_0: f64,
+    /// Transition coefficient of the overlap law, eq. (18).
+    pub k_I: f64,
+    /// Transition length L_t = k_t d_0.
+    pub L_t: f64,
+    /// Effective lever from the mid-tube pivot to the feedback-spring tip, l_r + l_f - l_t/2.
+    pub l_re: f64,
+    /// Effective lever from the mid-tube pivot to the nozzle axis, l_f - l_t/2.
+    pub l_fe: f64,
+    /// Automatic bound on the internal solver step (s), from the fastest mechanical mode.
+    pub h_max: f64,
+}
+
+impl Derived {
+    /// The calculated parameters of modelDescription.xml, by value reference.
+    pub fn calculated(&self, vr: u32) -> Option<f64> {
+        use crate::variables::vr as v;
+        match vr {
+            v::d_0 => Some(self.d_0),
+            v::x_0 => Some(self.x_0),
+            v::k_I => Some(self.k_I),
+            v::L_t => Some(self.L_t),
+            v::A_s => Some(self.A_s),
+            _ => None,
+        }
+    }
+}
+
+/// Checks every parameter against the range declared in modelDescription.xml, then the
+/// relations between them, and computes the derived quantities.
+pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
+    for (vr, value) in p.values() {
+        let def = VARIABLES
+            .iter()
+            .find(|d| d.vr == vr && d.causality == Causality::Parameter && d.ty != VarType::Boolean)
+            .expect("every parameter is in the variable table");
+        let (min, max) = (def.min.unwrap_or(f64::NEG_INFINITY), def.max.unwrap_or(f64::INFINITY));
+        if !value.is_finite() || value < min || value > max {
+            return Err(ParamError::OutOfRange { name: def.name, value, min, max });
+        }
+    }
+    let drive = match p.drive_mode {
+        0 => DriveMode::Command,
+        _ => DriveMode::Current,
+    };
+    let l_re = p.l_r + p.l_f - p.l_t / 2.0;
+    let l_fe = p.l_f - p.l_t / 2.0;
+    if l_fe <= 0.0 {
+        return Err(ParamError::Inconsistent {
+            names: "l_f, l_t",
+            reason: format!("the nozzle axis must lie beyond the mid-tube pivot (l_f = {:e} m > l_t/2 = {:e} m)", p.l_f, p.l_t / 2.0),
+        });
+    }
+    if p.x_s_stop < p.x_s_max {
+        return Err(ParamError::Inconsistent {
+            names: "x_s_stop, x_s_max",
+            reason: format!("the end caps (x_s_stop = {:e} m) must not be inside the rated stroke ({:e} m)", p.x_s_stop, p.x_s_max),
+        });
+    }
+    if p.x_f0 >= p.d_n / 4.0 {
+        return Err(ParamError::Inconsistent {
+            names: "x_f0, d_n",
+            reason: format!("the nozzle gap x_f0 = {:e} m must stay well below d_n/4 = {:e} m (curtain-area law)", p.x_f0, p.d_n / 4.0),
+        });
+    }
+    let d_0 = ((p.d_r * p.d_r + (p.d_r + 2.0 * p.e).powi(2)).sqrt() - p.d_r) / 2.0;
+    let x_0 = p.e.powi(3) / (48.0 * p.delta * p.delta * d_0 * d_0);
+    let k_I = p.k_t * (p.e.powi(3) * p.d_r / (24.0 * p.delta * p.delta * d_0 * d_0 * (2.0 * d_0 + p.d_r)) - d_0);
+    let L_t = p.k_t * d_0;
+    // L_eq(x) = x_0 - x + k_I tanh(-x / L_t) must stay positive and increasing with the
+    // overlap -x: its slope at x = 0 is 1 + k_I / L_t, the smallest slope when k_I < 0.
+    if 1.0 + k_I / L_t <= 0.0 {
+        return Err(ParamError::Inconsistent {
+            names: "e, d_r, delta, k_t",
+            reason: format!("the overlap equivalent length would decrease with the overlap (k_I / L_t = {:.3} <= -1)", k_I / L_t),
+        });
+    }
+    let h_max = if p.h_max > 0.0 { p.h_max } else { auto_h_max(p) };
+    Ok(Derived {
+        drive,
+        A_s: PI * p.d_s * p.d_s / 4.0,
+        A_in: PI * p.d_in * p.d_in / 4.0,
+        A_d: PI * p.d_d * p.d_d / 4.0,
+        A_n: PI * p.d_n * p.d_n / 4.0,
+        d_0,
+        x_0,
+        k_I,
+        L_t,
+        l_re,
+        l_fe,
+        h_max,
+    })
+}
+
+/// A tenth of the period of the fastest lightly damped mechanical mode: the armature
+/// rotation on the flexure tube and, with m_f > 0, the tube's translation. An L-stable
+/// method would otherwise step over such a mode and damp it without its error estimate
+/// seeing it.
+fn auto_h_max(p: &Parameters) -> f64 {
+    let mut omega: f64 = (p.K_t * p.l_t * p.l_t / p.J_f).sqrt();
+    if p.m_f > 0.0 {
+        omega = omega.max((12.0 * p.K_t / p.m_f).sqrt());
+        omega = omega.max((4.0 * p.K_t * p.l_t * p.l_t / p.J_f).sqrt());
+    }
+    let period = 2.0 * PI / omega;
+    (period / 10.0).min(1e-4)
+}

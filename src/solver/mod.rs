@@ -1,0 +1,109 @@
+//! The stiff integrator: a Rosenbrock method of order 4 with embedded order-3 error estimate
+//! (Rodas4, Hairer & Wanner, *Solving ODEs II*, 2nd ed., section IV.7), on fixed-size stack
+//! arrays, with its own partially pivoted LU. See ARCHITECTURE.md for why it is hand-written.
+//!
+//! The integrator advances a system `dx/dt = f(t, x)` exactly to a requested time (one
+//! co-simulation step, inputs held), restarts cheaply after an input change, allocates
+//! nothing, is deterministic, and reports what it did.
+
+mod lu;
+mod rodas4;
+
+pub use lu::{lu_factor, lu_solve, LuError};
+pub use rodas4::Rodas4;
+
+/// Largest number of states the integrator handles (the servovalve uses fewer; the rest is
+/// room for the extensions of `effects.md`).
+pub const N_MAX: usize = 16;
+
+/// A state-sized stack vector.
+pub type Vector = [f64; N_MAX];
+/// A state-sized stack matrix, row major: `m[row][col]`.
+pub type Matrix = [[f64; N_MAX]; N_MAX];
+
+/// A system of ordinary differential equations `dx/dt = f(t, x)`.
+pub trait OdeSystem {
+    /// Number of active states, at most [`N_MAX`]. Only the first `dim()` entries of the
+    /// slices passed to [`OdeSystem::rhs`] are meaningful.
+    fn dim(&self) -> usize;
+    /// Writes `f(t, x)` into `dxdt` (both of length `dim()`).
+    fn rhs(&self, t: f64, x: &[f64], dxdt: &mut [f64]);
+}
+
+/// Integrator settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance per state (only the first `dim()` entries are used).
+    pub atol: Vector,
+    /// Largest internal step (s); `f64::INFINITY` for none.
+    pub h_max: f64,
+    /// Smallest internal step (s) before the integrator gives up.
+    pub h_min: f64,
+    /// Largest number of internal steps (accepted + rejected) in one `advance` call.
+    pub max_steps: u64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions { rtol: 1e-6, atol: [1e-9; N_MAX], h_max: f64::INFINITY, h_min: 1e-14, max_steps: 100_000 }
+    }
+}
+
+/// Cumulative work counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SolverStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (error test failed or non-finite stage).
+    pub rejected: u64,
+    /// Right-hand-side evaluations, including those for the finite-difference Jacobian.
+    pub rhs_evals: u64,
+    /// Jacobian evaluations.
+    pub jac_evals: u64,
+    /// LU decompositions.
+    pub lu_decomps: u64,
+}
+
+/// What one `advance` call did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// The time reached (equal to the requested time on success).
+    pub t: f64,
+    /// Work done in this call alone.
+    pub work: SolverStats,
+    /// Smallest and largest accepted internal step in this call (s).
+    pub h_min_used: f64,
+    pub h_max_used: f64,
+}
+
+/// Why an `advance` call failed. The state passed in holds the last accepted point, whose
+/// time is `t` in each variant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SolverError {
+    /// The step size fell below `h_min`.
+    StepTooSmall { t: f64, h: f64 },
+    /// More than `max_steps` internal steps in one call.
+    TooManySteps { t: f64, steps: u64 },
+    /// The right-hand side returned NaN or infinity at the last accepted state.
+    NonFinite { t: f64 },
+    /// The iteration matrix `I - gamma h J` was singular.
+    Singular { t: f64 },
+    /// Invalid arguments (target time before the current time, NaN, bad options).
+    InvalidArgument { what: &'static str },
+}
+
+impl std::fmt::Display for SolverError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SolverError::StepTooSmall { t, h } => write!(f, "step size {h:e} s below the minimum at t = {t} s"),
+            SolverError::TooManySteps { t, steps } => write!(f, "more than {steps} internal steps, stopped at t = {t} s"),
+            SolverError::NonFinite { t } => write!(f, "non-finite derivative at t = {t} s"),
+            SolverError::Singular { t } => write!(f, "singular iteration matrix at t = {t} s"),
+            SolverError::InvalidArgument { what } => write!(f, "invalid solver argument: {what}"),
+        }
+    }
+}
+
+impl std::error::Error for SolverError {}

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# One-time (idempotent) set-up of a fresh Debian machine for this project:
+# the Debian packages that the build and the tests need, and a pinned Python
+# environment in .venv. Safe to run again; it skips what is already there.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# Debian packages: libclang for bindgen (build.rs), libtbb12 for ecospy,
+# a C compiler for the header-compatibility test.
+need=()
+for p in libclang1-14 libclang-common-14-dev libtbb12 gcc; do
+  dpkg -s "$p" >/dev/null 2>&1 || need+=("$p")
+done
+if [ ${#need[@]} -gt 0 ]; then
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}"
+fi
+
+# Python environment, pinned in tools/requirements.txt.
+stamp=.venv/.requirements.sha
+want=$(sha256sum tools/requirements.txt | cut -d' ' -f1)
+if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
+  python3 -m venv .venv
+  .venv/bin/pip install -q --upgrade pip
+  .venv/bin/pip install -q -r tools/requirements.txt
+  echo "$want" > "$stamp"
+fi

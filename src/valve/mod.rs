@@ -99,3 +99,24 @@ impl Servovalve {
     pub fn save(&self) -> StateRecord { todo!() }
     pub fn restore(&mut self, rec: &StateRecord) -> Result<(), ModelError> { let _ = rec; todo!() }
 }
+
+/// Steady blocked-port leakage at a held spool position (quasi-static leakage test).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Leakage {
+    /// Flow through the four metering orifices to tank (m^3/s).
+    pub q_spool: f64,
+    /// Pilot-stage flow to tank (m^3/s).
+    pub q_pilot: f64,
+    /// Total flow to tank, q_spool + q_pilot (m^3/s).
+    pub q_total: f64,
+    /// Port pressures at which q_A = q_B = 0 (Pa, absolute).
+    pub p_A: f64,
+    pub p_B: f64,
+}
+
+/// Blocked-port leakage at spool position `x_s`, supply `p_S`, tank `p_T` (absolute Pa).
+#[allow(non_snake_case)]
+pub fn blocked_port_leakage(params: &Parameters, x_s: f64, p_S: f64, p_T: f64) -> Result<Leakage, ModelError> {
+    let _ = (params, x_s, p_S, p_T);
+    todo!()
+}

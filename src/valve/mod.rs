@@ -1,25 +1,73 @@
-//! The servovalve assembled from the bond-graph elements (API skeleton; implementation in
-//! progress).
+//! The servovalve assembled from the bond-graph elements, with its state and solver.
+//!
+//! [`Servovalve`] holds the parameters, the inputs (held between calls, as in a
+//! co-simulation step), the state vector and the [`Rodas4`] integrator. A run reads inputs,
+//! advances, and reads outputs:
+//!
+//! ```
+//! use servovalve::valve::{Inputs, Servovalve};
+//! use servovalve::params::Parameters;
+//! let mut v = Servovalve::new(Parameters::default()).unwrap();
+//! v.set_inputs(Inputs { u_cmd: 5.0, ..Inputs::default() }).unwrap();
+//! v.initialize(0.0);
+//! for k in 1..=100 {
+//!     v.advance_to(k as f64 * 1e-4).unwrap();
+//! }
+//! assert!(v.outputs().x_s > 0.0);
+//! ```
+//!
+//! Modules: [`layout`] (where each state lives), [`equations`] (every bond's effort and
+//! flow, the state equations and the energy audit), [`electronics`] (the spool-position
+//! controller), [`steady`] (null equilibrium and blocked-port leakage).
 
-use crate::params::{self, Derived, ParamError, Parameters};
-use crate::solver::{Rodas4, SolverError, SolverStats, StepReport, N_MAX};
+pub mod electronics;
+pub mod equations;
+pub mod layout;
+pub mod steady;
+
+use crate::params::{self, ParamError, Parameters};
+use crate::solver::{OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, N_MAX};
+use crate::variables::{self, vr};
+use equations::{Assembly, Eval};
+use layout::Layout;
 
 /// The FMU's inputs (SI units, absolute pressures).
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inputs {
+    /// Command (V), +-10 V = +-100 % stroke.
     pub u_cmd: f64,
+    /// Torque-motor current (A) in direct-current drive.
     pub i_in: f64,
+    /// Supply pressure (Pa).
     pub p_S: f64,
+    /// Tank pressure (Pa).
     pub p_T: f64,
+    /// Port A pressure (Pa).
     pub p_A: f64,
+    /// Port B pressure (Pa).
     pub p_B: f64,
 }
 
 impl Default for Inputs {
     /// The start values of modelDescription.xml.
     fn default() -> Self {
-        todo!()
+        let start = |vr: u32| variables::find(variables::VarType::Real, vr).and_then(|v| v.start).unwrap_or(0.0);
+        Inputs {
+            u_cmd: start(vr::u_cmd),
+            i_in: start(vr::i_in),
+            p_S: start(vr::p_S),
+            p_T: start(vr::p_T),
+            p_A: start(vr::p_A),
+            p_B: start(vr::p_B),
+        }
+    }
+}
+
+impl Inputs {
+    /// The inputs with their XML names.
+    pub fn named(&self) -> [(&'static str, f64); 6] {
+        [("u_cmd", self.u_cmd), ("i_in", self.i_in), ("p_S", self.p_S), ("p_T", self.p_T), ("p_A", self.p_A), ("p_B", self.p_B)]
     }
 }
 
@@ -45,13 +93,67 @@ pub struct Outputs {
     pub spool_contact: bool,
 }
 
+impl Outputs {
+    /// The Real output with value reference `r`.
+    pub fn real(&self, r: u32) -> Option<f64> {
+        Some(match r {
+            vr::q_A => self.q_A,
+            vr::q_B => self.q_B,
+            vr::q_S => self.q_S,
+            vr::q_T => self.q_T,
+            vr::x_s => self.x_s,
+            vr::x_s_rel => self.x_s_rel,
+            vr::theta_f => self.theta_f,
+            vr::x_f => self.x_f,
+            vr::p_L => self.p_L,
+            vr::p_R => self.p_R,
+            vr::p_E => self.p_E,
+            vr::i_tm => self.i_tm,
+            vr::F_flow => self.F_flow,
+            _ => return None,
+        })
+    }
+    /// The Boolean output with value reference `r`.
+    pub fn boolean(&self, r: u32) -> Option<bool> {
+        Some(match r {
+            vr::cavitation => self.cavitation,
+            vr::flapper_contact => self.flapper_contact,
+            vr::spool_contact => self.spool_contact,
+            _ => return None,
+        })
+    }
+}
+
 /// Why the model cannot go on.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ModelError {
+    /// The parameter set failed its checks.
     Parameter(ParamError),
-    /// An input that is NaN or infinite; names the input.
+    /// An input is NaN or infinite.
     NonFiniteInput { name: &'static str, value: f64 },
+    /// The integrator failed; the state is the last accepted one.
     Solver(SolverError),
+    /// A state record that does not fit this model (wrong length or non-finite values).
+    BadState { reason: String },
+}
+
+impl std::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ModelError::Parameter(e) => e.fmt(f),
+            ModelError::NonFiniteInput { name, value } => write!(f, "input {name} is not finite ({value})"),
+            ModelError::Solver(e) => write!(f, "solver failure: {e}"),
+            ModelError::BadState { reason } => write!(f, "invalid model state: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for ModelError {}
+
+impl From<ParamError> for ModelError {
+    fn from(e: ParamError) -> Self {
+        ModelError::Parameter(e)
+    }
 }
 
 /// Everything needed to continue a run bit for bit (for fmi2Get/SetFMUstate).
@@ -61,43 +163,238 @@ pub struct StateRecord {
     pub x: [f64; N_MAX],
     pub inputs: Inputs,
     pub parameters: Parameters,
+    pub energy_audit: bool,
     pub h_next: f64,
     pub stats: SolverStats,
+}
+
+/// The equations with the inputs held: what the integrator sees.
+struct System<'a> {
+    asm: &'a Assembly,
+    u: &'a Inputs,
+}
+
+impl OdeSystem for System<'_> {
+    fn dim(&self) -> usize {
+        self.asm.layout.n
+    }
+    fn rhs(&self, _t: f64, x: &[f64], dxdt: &mut [f64]) {
+        let e = self.asm.evaluate(self.u, x);
+        self.asm.derivatives(&e, self.u, dxdt);
+    }
 }
 
 /// The servovalve: parameters, inputs, state and solver.
 #[derive(Debug, Clone)]
 pub struct Servovalve {
-    params: Parameters,
-    derived: Derived,
+    asm: Assembly,
     inputs: Inputs,
     t: f64,
     x: [f64; N_MAX],
     solver: Rodas4,
+    energy_audit: bool,
+}
+
+fn solver_options(asm: &Assembly) -> SolverOptions {
+    let scales = asm.layout.scales();
+    let rtol = asm.p.rtol;
+    let mut atol = [0.0; N_MAX];
+    for k in 0..N_MAX {
+        atol[k] = rtol * scales[k];
+    }
+    SolverOptions { rtol, atol, h_max: asm.d.h_max, h_min: 1e-14, max_steps: 200_000 }
 }
 
 impl Servovalve {
     /// A valve with these parameters (checked), the default inputs, and the null
     /// equilibrium state at t = 0.
-    pub fn new(params: Parameters) -> Result<Self, ModelError> { let _ = (params::check(&params), params); todo!() }
-    pub fn parameters(&self) -> &Parameters { &self.params }
-    pub fn derived(&self) -> &Derived { &self.derived }
-    /// Replaces the parameters (checked; the state is kept).
-    pub fn set_parameters(&mut self, params: Parameters) -> Result<(), ModelError> { let _ = params; todo!() }
-    pub fn inputs(&self) -> Inputs { self.inputs }
-    /// Sets the inputs, held until the next call; a non-finite input is refused by name.
-    pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ModelError> { let _ = inputs; todo!() }
-    /// Puts the state at the null equilibrium for the current inputs and parameters, at t0.
-    pub fn initialize(&mut self, t0: f64) { let _ = t0; todo!() }
-    pub fn time(&self) -> f64 { self.t }
-    /// Advances to t_end with the inputs held. On error, the state is the last accepted one.
-    pub fn advance_to(&mut self, t_end: f64) -> Result<StepReport, ModelError> { let _ = t_end; todo!() }
-    /// The outputs at the current time and inputs.
-    pub fn outputs(&self) -> Outputs { todo!() }
+    pub fn new(params: Parameters) -> Result<Self, ModelError> {
+        Self::build(params, false)
+    }
+
+    /// As [`Servovalve::new`], with three extra states integrating the energy delivered by
+    /// the sources, the energy dissipated in the R elements and the modulated-C residual
+    /// (see [`Servovalve::energy`]); used by the power-balance tests.
+    pub fn with_energy_audit(params: Parameters) -> Result<Self, ModelError> {
+        Self::build(params, true)
+    }
+
+    fn build(params: Parameters, energy_audit: bool) -> Result<Self, ModelError> {
+        let d = params::check(&params)?;
+        let layout = Layout::new(params.m_f > 0.0, energy_audit);
+        let asm = Assembly::new(params, d, layout);
+        let solver = Rodas4::new(solver_options(&asm));
+        let mut v = Servovalve { asm, inputs: Inputs::default(), t: 0.0, x: [0.0; N_MAX], solver, energy_audit };
+        v.initialize(0.0);
+        Ok(v)
+    }
+
+    pub fn parameters(&self) -> &Parameters {
+        &self.asm.p
+    }
+
+    pub fn derived(&self) -> &params::Derived {
+        &self.asm.d
+    }
+
+    /// The assembled equations (for tests and analysis tools).
+    pub fn assembly(&self) -> &Assembly {
+        &self.asm
+    }
+
+    /// Replaces the parameters (checked; on error nothing changes). The state is kept; a
+    /// change of model structure (m_f between zero and non-zero) is refused.
+    pub fn set_parameters(&mut self, params: Parameters) -> Result<(), ModelError> {
+        let d = params::check(&params)?;
+        let layout = Layout::new(params.m_f > 0.0, self.energy_audit);
+        if layout != self.asm.layout {
+            return Err(ModelError::Parameter(ParamError::Inconsistent {
+                names: "m_f",
+                reason: "switching between the reduced (m_f = 0) and the full flapper model needs a new instance".into(),
+            }));
+        }
+        self.asm = Assembly::new(params, d, layout);
+        self.solver.set_options(solver_options(&self.asm));
+        self.solver.restart();
+        Ok(())
+    }
+
+    pub fn inputs(&self) -> Inputs {
+        self.inputs
+    }
+
+    /// Sets the inputs, held until the next call; a non-finite input is refused by name and
+    /// nothing changes.
+    pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ModelError> {
+        for (name, value) in inputs.named() {
+            if !value.is_finite() {
+                return Err(ModelError::NonFiniteInput { name, value });
+            }
+        }
+        if inputs != self.inputs {
+            self.inputs = inputs;
+            self.solver.restart();
+        }
+        Ok(())
+    }
+
+    /// Puts the state at the null equilibrium for the current inputs and parameters, at
+    /// time `t0`: spool and flapper centred and at rest, pilot chambers at the pressures at
+    /// which their inflow equals their nozzle flow, controller integral zero, energy
+    /// quadratures zero. The solver's counters and step-size history are cleared.
+    pub fn initialize(&mut self, t0: f64) {
+        let (p_l, p_r, _) = steady::pilot_at_rest(&self.asm, 0.0, self.inputs.p_S, self.inputs.p_T);
+        self.x = [0.0; N_MAX];
+        self.x[layout::P_L] = p_l;
+        self.x[layout::P_R] = p_r;
+        self.t = t0;
+        self.solver = Rodas4::new(solver_options(&self.asm));
+    }
+
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The state vector (its layout in [`layout`]).
+    pub fn state(&self) -> &[f64] {
+        &self.x[..self.asm.layout.n]
+    }
+
+    /// Advances to `t_end` with the inputs held. On error the state is the last accepted
+    /// one and [`Servovalve::time`] tells its time.
+    pub fn advance_to(&mut self, t_end: f64) -> Result<StepReport, ModelError> {
+        let sys = System { asm: &self.asm, u: &self.inputs };
+        let n = self.asm.layout.n;
+        self.solver.advance(&sys, &mut self.t, &mut self.x[..n], t_end).map_err(ModelError::Solver)
+    }
+
+    /// Every bond quantity at the current time and inputs.
+    pub fn evaluate(&self) -> Eval {
+        self.asm.evaluate(&self.inputs, &self.x)
+    }
+
+    /// The outputs at the current time and the current inputs (the flows follow a change
+    /// of the port pressures at once: direct feed-through).
+    pub fn outputs(&self) -> Outputs {
+        let e = self.evaluate();
+        Outputs {
+            q_A: e.q_A,
+            q_B: e.q_B,
+            q_S: e.q_S,
+            q_T: e.q_T,
+            x_s: e.x_s,
+            x_s_rel: e.x_s / self.asm.p.x_s_max,
+            theta_f: e.theta_f,
+            x_f: e.x_f,
+            p_L: e.p_L,
+            p_R: e.p_R,
+            p_E: e.p_E,
+            i_tm: e.i_tm,
+            F_flow: e.F_flow,
+            cavitation: e.cavitation,
+            flapper_contact: e.flapper_contact,
+            spool_contact: e.spool_contact,
+        }
+    }
+
+    /// With the energy audit on: (energy delivered by the sources, energy dissipated,
+    /// modulated-C residual) since initialization, and the energy now stored (J).
+    pub fn energy(&self) -> Option<Energy> {
+        let k = self.asm.layout.audit?;
+        Some(Energy {
+            delivered: self.x[k],
+            dissipated: self.x[k + 1],
+            modulated_c: self.x[k + 2],
+            stored: self.asm.stored_energy(&self.evaluate()),
+        })
+    }
+
     /// The solver's cumulative counters.
-    pub fn stats(&self) -> SolverStats { self.solver.stats() }
-    pub fn save(&self) -> StateRecord { todo!() }
-    pub fn restore(&mut self, rec: &StateRecord) -> Result<(), ModelError> { let _ = rec; todo!() }
+    pub fn stats(&self) -> SolverStats {
+        self.solver.stats()
+    }
+
+    /// A record from which [`Servovalve::restore`] continues the run bit for bit.
+    pub fn save(&self) -> StateRecord {
+        StateRecord {
+            t: self.t,
+            x: self.x,
+            inputs: self.inputs,
+            parameters: self.asm.p,
+            energy_audit: self.energy_audit,
+            h_next: self.solver.h_next(),
+            stats: self.solver.stats(),
+        }
+    }
+
+    /// Restores a saved record; on error nothing changes.
+    pub fn restore(&mut self, rec: &StateRecord) -> Result<(), ModelError> {
+        let d = params::check(&rec.parameters)?;
+        for (name, value) in rec.inputs.named() {
+            if !value.is_finite() {
+                return Err(ModelError::NonFiniteInput { name, value });
+            }
+        }
+        let layout = Layout::new(rec.parameters.m_f > 0.0, rec.energy_audit);
+        if !rec.t.is_finite() || rec.x[..layout.n].iter().any(|v| !v.is_finite()) || !(rec.h_next >= 0.0 && rec.h_next.is_finite()) {
+            return Err(ModelError::BadState { reason: "non-finite time, state or step size".into() });
+        }
+        let asm = Assembly::new(rec.parameters, d, layout);
+        let mut solver = Rodas4::new(solver_options(&asm));
+        solver.set_h_next(rec.h_next);
+        solver.set_stats(rec.stats);
+        *self = Servovalve { asm, inputs: rec.inputs, t: rec.t, x: rec.x, solver, energy_audit: rec.energy_audit };
+        Ok(())
+    }
+}
+
+/// The energy audit's totals (J); see [`Servovalve::with_energy_audit`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Energy {
+    pub delivered: f64,
+    pub dissipated: f64,
+    pub modulated_c: f64,
+    pub stored: f64,
 }
 
 /// Steady blocked-port leakage at a held spool position (quasi-static leakage test).
@@ -114,9 +411,17 @@ pub struct Leakage {
     pub p_B: f64,
 }
 
-/// Blocked-port leakage at spool position `x_s`, supply `p_S`, tank `p_T` (absolute Pa).
+/// Blocked-port leakage at spool position `x_s` (m), supply `p_S` and tank `p_T`
+/// (absolute Pa): the port pressures at which both ports carry no flow, the metering flow
+/// to tank there, and the pilot flow with the flapper where the spool's forces balance.
 #[allow(non_snake_case)]
 pub fn blocked_port_leakage(params: &Parameters, x_s: f64, p_S: f64, p_T: f64) -> Result<Leakage, ModelError> {
-    let _ = (params, x_s, p_S, p_T);
-    todo!()
+    for (name, value) in [("x_s", x_s), ("p_S", p_S), ("p_T", p_T)] {
+        if !value.is_finite() {
+            return Err(ModelError::NonFiniteInput { name, value });
+        }
+    }
+    let d = params::check(params)?;
+    let asm = Assembly::new(*params, d, Layout::new(false, false));
+    Ok(steady::leakage(&asm, x_s, p_S, p_T))
 }

@@ -1,0 +1,40 @@
+//! The pilot chambers: a 2-port C element. Hydraulic port: net inflow `q` at pressure `p`;
+//! mechanical port, through the TF of area `A_s`: the spool's velocity changes the volume.
+//! Eqs. (6), (7): `q = (V / beta) dp/dt + dV/dt`, with `V = V_0 ± A_s x_s`.
+//!
+//! Vapour-pressure limit: a liquid column cannot be pulled below the oil's vapour pressure;
+//! a cavity opens instead and the pressure stays at `p_vap` while the net outflow lasts.
+//! The chamber models this with an effective bulk modulus that, for a net outflow only,
+//! falls to zero at `p_vap` over the band [`CAVITATION_BAND`]:
+//! `beta_eff = beta (1 - exp(-(p - p_vap) / band))`. The rate is continuous in the net flow
+//! (it is zero at zero flow on both branches), the pressure approaches `p_vap` but cannot
+//! cross it, and a net inflow raises it again at once. Above `p_vap + 25 band` (5 bar above
+//! vapour pressure) the factor differs from 1 by less than 1.4e-11: normal operation is the
+//! paper's law exactly.
+
+/// Pressure band (Pa) over which a draining chamber's stiffness vanishes at vapour pressure.
+pub const CAVITATION_BAND: f64 = 0.2e5;
+
+/// A chamber is reported as cavitating within this many bands of the vapour pressure.
+pub const CAVITATION_REPORT_BANDS: f64 = 1.0;
+
+/// Rate of change of pressure (Pa/s) of a chamber of volume `v` (m^3) with net inflow
+/// `q_net` (m^3/s, flow in minus the volume growth rate `dV/dt`).
+#[inline]
+pub fn pressure_rate(p: f64, v: f64, q_net: f64, beta: f64, p_vap: f64) -> f64 {
+    let k = if q_net < 0.0 { 1.0 - (-(p - p_vap) / CAVITATION_BAND).exp() } else { 1.0 };
+    beta * k * q_net / v
+}
+
+/// True when the chamber is at the vapour-pressure limit.
+#[inline]
+pub fn is_cavitating(p: f64, p_vap: f64) -> bool {
+    p < p_vap + CAVITATION_REPORT_BANDS * CAVITATION_BAND
+}
+
+/// Energy (J) stored by compression in a chamber of volume `v` at pressure `p` (constant
+/// bulk modulus): `v p^2 / (2 beta)`.
+#[inline]
+pub fn stored_energy(p: f64, v: f64, beta: f64) -> f64 {
+    v * p * p / (2.0 * beta)
+}

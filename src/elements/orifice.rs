@@ -1,0 +1,179 @@
+//! Hydraulic R elements: orifice laws, each odd in its pressure drop (flow has the sign of
+//! the drop, so the power `dp * q` an orifice dissipates is never negative).
+
+use std::f64::consts::PI;
+
+/// Pressure drop (Pa) below which the square-root law is regularized.
+///
+/// `sqrt(|dp|)` has an infinite slope at `dp = 0`, which a Newton iteration or a
+/// finite-difference Jacobian cannot use. [`sqrt_pm`] replaces it by
+/// `dp / (dp^2 + DP_REG^2)^(1/4)`, smooth and odd, with slope `1/sqrt(DP_REG)` at zero. Its
+/// relative deviation from `sign(dp) sqrt(|dp|)` is below `(DP_REG/dp)^2 / 4`: 2.5e-5 at
+/// 1 bar, 2.5e-7 at 10 bar, so the physics at the valve's working drops (bar to hundreds of
+/// bar) is unchanged to far better than the solver tolerance.
+pub const DP_REG: f64 = 1.0e3;
+
+/// `sign(dp) sqrt(|dp|)`, regularized within a few [`DP_REG`] of zero (see there).
+#[inline]
+pub fn sqrt_pm(dp: f64) -> f64 {
+    dp / (dp * dp + DP_REG * DP_REG).sqrt().sqrt()
+}
+
+/// Derivative of [`sqrt_pm`] with respect to `dp`.
+#[inline]
+pub fn sqrt_pm_slope(dp: f64) -> f64 {
+    let s = dp * dp + DP_REG * DP_REG;
+    // d/dp [dp s^(-1/4)] = s^(-1/4) - dp^2 s^(-5/4) / 2
+    let q = s.sqrt().sqrt();
+    1.0 / q - 0.5 * dp * dp / (q * s)
+}
+
+/// Turbulent sharp-edged orifice, `q = C_d A sqrt±(2 dp / rho)`: eqs. (1), (2), (5).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Orifice {
+    /// Discharge coefficient times area (m^2).
+    pub cd_area: f64,
+}
+
+impl Orifice {
+    /// A round orifice of diameter `d` (m) and discharge coefficient `c_d`.
+    pub fn round(c_d: f64, d: f64) -> Self {
+        Orifice { cd_area: c_d * PI * d * d / 4.0 }
+    }
+    /// Flow (m^3/s) from the high to the low side for the drop `dp` (Pa).
+    #[inline]
+    pub fn flow(&self, dp: f64, rho: f64) -> f64 {
+        self.cd_area * (2.0 / rho).sqrt() * sqrt_pm(dp)
+    }
+    /// d(flow)/d(dp).
+    #[inline]
+    pub fn conductance(&self, dp: f64, rho: f64) -> f64 {
+        self.cd_area * (2.0 / rho).sqrt() * sqrt_pm_slope(dp)
+    }
+}
+
+/// The nozzle/flapper curtain, eqs. (3), (4): area `pi d_n gap`, modulated by the flapper.
+/// The gap is clamped at zero: a flapper on the nozzle closes it, never a negative area.
+#[inline]
+pub fn curtain_area(c_df: f64, d_n: f64, gap: f64) -> f64 {
+    c_df * PI * d_n * gap.max(0.0)
+}
+
+/// Jet momentum force (N) of a nozzle of area `a_n` carrying flow `q`, on the flapper,
+/// pushing it away from the nozzle: `rho q^2 / a_n` (the paper's `4 rho Q^2 / (pi d_n^2)`).
+#[inline]
+pub fn nozzle_jet_force(rho: f64, a_n: f64, q: f64) -> f64 {
+    rho * q * q / a_n
+}
+
+/// Width (relative to the flow ratio) of the band over which the laminar/turbulent switch
+/// of the metering law is rounded to make it C1; see [`soft_min1`].
+pub const TRANSITION_BAND: f64 = 0.1;
+
+/// `min(r, 1)` made C1 over `|r - 1| < TRANSITION_BAND`: equal to `r` below `1 - band`, to 1
+/// above `1 + band`, a quadratic in between. Its largest deviation from `min(r, 1)` is
+/// `band / 4` (2.5 % at the transition itself).
+#[inline]
+pub fn soft_min1(r: f64) -> f64 {
+    let b = TRANSITION_BAND;
+    if r <= 1.0 - b {
+        r
+    } else if r >= 1.0 + b {
+        1.0
+    } else {
+        let s = r - (1.0 - b);
+        r - s * s / (4.0 * b)
+    }
+}
+
+/// Geometry and fluid constants shared by the four metering orifices of the spool.
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Metering {
+    /// Slot width (m).
+    pub w: f64,
+    /// Radial clearance (m).
+    pub e: f64,
+    /// Edge rounding diameter (m).
+    pub d_r: f64,
+    /// Laminar slope of the discharge coefficient, `C_d = delta sqrt(Re)`.
+    pub delta: f64,
+    /// Turbulent discharge coefficient.
+    pub C_d_inf: f64,
+    pub rho: f64,
+    pub mu: f64,
+    /// Opening at `x_i = 0`, eq. (13) (m).
+    pub d_0: f64,
+    /// Overlap law offset, eq. (17) (m).
+    pub x_0: f64,
+    /// Overlap law transition coefficient, eq. (18) (m).
+    pub k_I: f64,
+    /// Overlap law transition length `k_t d_0` (m).
+    pub L_t: f64,
+}
+
+impl Metering {
+    /// Effective opening `d_i` (m) of an edge with rounded corner at axial opening `x`,
+    /// eq. (11): the shortest distance from the rounded edge to the bore's opposite corner.
+    #[inline]
+    pub fn opening(&self, x: f64) -> f64 {
+        if x < -self.d_r / 2.0 {
+            self.e
+        } else {
+            let a = self.d_r + 2.0 * x;
+            let b = self.d_r + 2.0 * self.e;
+            ((a * a + b * b).sqrt() - self.d_r) / 2.0
+        }
+    }
+
+    /// Equivalent laminar length of an overlapped land, eq. (15): positive and increasing
+    /// with the overlap `-x` (checked by `params::check`).
+    #[inline]
+    pub fn overlap_length(&self, x: f64) -> f64 {
+        self.x_0 - x + self.k_I * (-x / self.L_t).tanh()
+    }
+
+    /// Metering flow (m^3/s) through an orifice with opening `x` (m) and drop `dp` (Pa).
+    ///
+    /// Underlap (`x >= 0`, eq. 14): with `C_d = delta sqrt(Re)` below the transition the law
+    /// is laminar, `4 delta^2 w d^2 dp / mu`; above it turbulent,
+    /// `C_d_inf w d sqrt(2 dp / rho)`; the closed form is the smaller of the two, here
+    /// rounded by [`soft_min1`] so that the flow is C1 through the transition.
+    /// Overlap (`x < 0`, eq. 15): Hagen-Poiseuille through `L_eq(x)`, capped (with the same
+    /// rounding) by the turbulent flow of the initial opening `d_0`, which keeps the flow
+    /// continuous at `x = 0` at every pressure drop. x_0 and k_I (eqs. 17-18) make the
+    /// laminar flow C1 at `x = 0`.
+    #[inline]
+    pub fn flow(&self, x: f64, dp: f64) -> f64 {
+        let turb_coeff = self.C_d_inf * self.w * (2.0 / self.rho).sqrt();
+        let adp = dp.abs();
+        let (q_lam, q_turb) = if x >= 0.0 {
+            let d = self.opening(x);
+            (4.0 * self.delta * self.delta * self.w * d * d * adp / self.mu, turb_coeff * d * adp.sqrt())
+        } else {
+            let e3 = self.e * self.e * self.e;
+            (self.w * e3 * adp / (12.0 * self.mu * self.overlap_length(x)), turb_coeff * self.d_0 * adp.sqrt())
+        };
+        if q_lam == 0.0 {
+            return 0.0;
+        }
+        dp.signum() * q_turb * soft_min1(q_lam / q_turb)
+    }
+
+    /// Jet angle (rad) of the flow leaving the orifice, eq. (21), by the closed-form fit of
+    /// von Mises' relation: 21 deg at `x/e -> 0`, 69 deg for `x/e >> 1`. An overlapped land
+    /// takes the closed-orifice angle.
+    #[inline]
+    pub fn jet_angle(&self, x: f64) -> f64 {
+        let x = x.max(0.0);
+        0.3663 + 0.8373 * (1.0 - (-x / (1.848 * self.e)).exp())
+    }
+
+    /// Magnitude (N) of the steady flow force of flow `q` leaving through opening `x`:
+    /// `rho q^2 cos(theta) / (w d)`. It pulls toward closing the orifice; the caller gives
+    /// it the sign of its edge (eq. 20).
+    #[inline]
+    pub fn flow_force(&self, x: f64, q: f64) -> f64 {
+        self.rho * q * q * self.jet_angle(x).cos() / (self.w * self.opening(x))
+    }
+}

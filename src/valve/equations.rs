@@ -1,0 +1,340 @@
+//! The servovalve's equations: the elements of [`crate::elements`] joined as in the paper's
+//! bond graphs (figures 2-7). One function, [`Assembly::evaluate`], computes every effort
+//! and flow of every bond from the state and the inputs; the right-hand side, the outputs
+//! and the energy audit all read from that one evaluation, so they cannot disagree.
+
+use crate::elements::chamber;
+use crate::elements::mechanics::{self, contact};
+use crate::elements::orifice::{curtain_area, nozzle_jet_force, sqrt_pm, sqrt_pm_slope, Metering, Orifice};
+use crate::params::{Derived, Parameters};
+
+use super::electronics;
+use super::layout::{self, Layout};
+use super::Inputs;
+
+/// The parameters in the form the equations use, computed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Assembly {
+    pub p: Parameters,
+    pub d: Derived,
+    pub layout: Layout,
+    pub inlet: Orifice,
+    pub drain: Orifice,
+    pub metering: Metering,
+}
+
+/// Every bond quantity at one instant (SI units).
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Eval {
+    // Pilot stage hydraulics (eqs. 1-7).
+    pub p_L: f64,
+    pub p_R: f64,
+    pub p_E: f64,
+    pub Q_SL: f64,
+    pub Q_SR: f64,
+    pub Q_LE: f64,
+    pub Q_RE: f64,
+    pub Q_ET: f64,
+    /// Nozzle gaps (m), never negative.
+    pub gap_L: f64,
+    pub gap_R: f64,
+    // Flapper mechanics (eqs. 8-10).
+    pub theta_f: f64,
+    pub omega_f: f64,
+    pub x_f: f64,
+    /// Flapper velocity at the nozzle axis (m/s).
+    pub v_f: f64,
+    pub x_fG: f64,
+    pub v_fG: f64,
+    /// Feedback-spring deflection (m).
+    pub x_r: f64,
+    pub F_fhs: f64,
+    pub F_fhd: f64,
+    /// Force of the nozzle contact on the flapper (N, toward +x).
+    pub F_fc: f64,
+    pub T_m: f64,
+    pub i_tm: f64,
+    pub dz: f64,
+    // Spool (eqs. 11-21).
+    pub x_s: f64,
+    pub v_s: f64,
+    pub x_i: [f64; 4],
+    pub dp_i: [f64; 4],
+    pub Q_i: [f64; 4],
+    /// Flow force of each orifice on the spool (N, toward +x).
+    pub F_i: [f64; 4],
+    pub F_flow: f64,
+    /// Force of the end caps on the spool (N, toward +x).
+    pub F_sc: f64,
+    // Port flows (eq. 19).
+    pub q_A: f64,
+    pub q_B: f64,
+    pub q_S: f64,
+    pub q_T: f64,
+    // Power dissipated by the contacts' dampers (W).
+    pub P_contact: f64,
+    // Limits.
+    pub cavitation: bool,
+    pub flapper_contact: bool,
+    pub spool_contact: bool,
+}
+
+impl Assembly {
+    pub fn new(p: Parameters, d: Derived, layout: Layout) -> Self {
+        let metering = Metering {
+            w: p.w,
+            e: p.e,
+            d_r: p.d_r,
+            delta: p.delta,
+            C_d_inf: p.C_d_inf,
+            rho: p.rho,
+            mu: p.mu,
+            d_0: d.d_0,
+            x_0: d.x_0,
+            k_I: d.k_I,
+            L_t: d.L_t,
+        };
+        Assembly { p, d, layout, inlet: Orifice::round(p.C_d0, p.d_in), drain: Orifice::round(p.C_dd, p.d_d), metering }
+    }
+
+    /// Flow through one nozzle curtain for gap `gap` and drop `dp`.
+    #[inline]
+    fn nozzle(&self, gap: f64, dp: f64) -> f64 {
+        curtain_area(self.p.C_df, self.p.d_n, gap) * (2.0 / self.p.rho).sqrt() * sqrt_pm(dp)
+    }
+
+    /// The drain pressure P_E of eq. (5): the root of `Q_LE + Q_RE - Q_ET`, which is strictly
+    /// decreasing in P_E, by Newton's method safeguarded with bisection on the bracket
+    /// spanned by P_T, P_L and P_R. Deterministic: the start point depends only on the
+    /// arguments.
+    #[allow(non_snake_case)]
+    pub fn drain_pressure(&self, p_L: f64, p_R: f64, p_T: f64, gap_L: f64, gap_R: f64) -> f64 {
+        let k = (2.0 / self.p.rho).sqrt();
+        let a_l = curtain_area(self.p.C_df, self.p.d_n, gap_L) * k;
+        let a_r = curtain_area(self.p.C_df, self.p.d_n, gap_R) * k;
+        let a_d = self.drain.cd_area * k;
+        let g = |pe: f64| a_l * sqrt_pm(p_L - pe) + a_r * sqrt_pm(p_R - pe) - a_d * sqrt_pm(pe - p_T);
+        let dg = |pe: f64| -(a_l * sqrt_pm_slope(p_L - pe) + a_r * sqrt_pm_slope(p_R - pe) + a_d * sqrt_pm_slope(pe - p_T));
+        let mut lo = p_T.min(p_L).min(p_R);
+        let mut hi = p_T.max(p_L).max(p_R);
+        if hi - lo <= 0.0 {
+            return lo;
+        }
+        // Start from the drain-limited estimate: both nozzles at the mean chamber pressure.
+        let a_n = a_l + a_r;
+        let pm = 0.5 * (p_L + p_R);
+        let mut x = if a_n + a_d > 0.0 { p_T + (pm - p_T) * a_n * a_n / (a_n * a_n + a_d * a_d) } else { p_T };
+        x = x.clamp(lo, hi);
+        for _ in 0..100 {
+            let gx = g(x);
+            if gx == 0.0 {
+                return x;
+            }
+            if gx > 0.0 {
+                lo = x;
+            } else {
+                hi = x;
+            }
+            let slope = dg(x);
+            let mut next = x - gx / slope;
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1.0) || hi - lo <= 4.0 * f64::EPSILON * hi.abs() {
+                return next;
+            }
+            x = next;
+        }
+        x
+    }
+
+    /// Every bond quantity for state `x` and inputs `u`.
+    #[allow(non_snake_case)]
+    pub fn evaluate(&self, u: &Inputs, x: &[f64]) -> Eval {
+        let p = &self.p;
+        let d = &self.d;
+        let mut e = Eval { p_L: x[layout::P_L], p_R: x[layout::P_R], ..Default::default() };
+        e.theta_f = x[layout::THETA_F];
+        e.omega_f = x[layout::OMEGA_F];
+        e.x_s = x[layout::X_S];
+        e.v_s = x[layout::V_S];
+
+        // Flapper kinematics: reduced model (pivot at mid tube) or full model.
+        match self.layout.x_fg {
+            Some(k) => {
+                e.x_fG = x[k];
+                e.v_fG = x[k + 1];
+                e.x_f = e.x_fG + p.l_f * e.theta_f;
+                e.v_f = e.v_fG + p.l_f * e.omega_f;
+                e.x_r = e.x_s - e.x_fG - (p.l_r + p.l_f) * e.theta_f;
+            }
+            None => {
+                e.x_f = d.l_fe * e.theta_f;
+                e.v_f = d.l_fe * e.omega_f;
+                e.x_r = e.x_s - d.l_re * e.theta_f;
+            }
+        }
+
+        // Pilot stage hydraulics (eqs. 1-5).
+        e.gap_L = (p.x_f0 + e.x_f).max(0.0);
+        e.gap_R = (p.x_f0 - e.x_f).max(0.0);
+        e.p_E = self.drain_pressure(e.p_L, e.p_R, u.p_T, e.gap_L, e.gap_R);
+        e.Q_SL = self.inlet.flow(u.p_S - e.p_L, p.rho);
+        e.Q_SR = self.inlet.flow(u.p_S - e.p_R, p.rho);
+        e.Q_LE = self.nozzle(e.gap_L, e.p_L - e.p_E);
+        e.Q_RE = self.nozzle(e.gap_R, e.p_R - e.p_E);
+        e.Q_ET = self.drain.flow(e.p_E - u.p_T, p.rho);
+
+        // Forces on the flapper at the nozzles.
+        e.F_fhs = d.A_n * (e.p_L - e.p_R);
+        e.F_fhd = nozzle_jet_force(p.rho, d.A_n, e.Q_LE) - nozzle_jet_force(p.rho, d.A_n, e.Q_RE);
+        let (f_l, pd_l) = contact(-(p.x_f0 + e.x_f), -e.v_f, p.K_stop, p.B_stop);
+        let (f_r, pd_r) = contact(e.x_f - p.x_f0, e.v_f, p.K_stop, p.B_stop);
+        e.F_fc = f_l - f_r;
+        e.flapper_contact = f_l > 0.0 || f_r > 0.0 || e.gap_L == 0.0 || e.gap_R == 0.0;
+
+        // Drive and torque motor.
+        let (i, dz) = electronics::drive(p, d.drive, u.u_cmd, u.i_in, e.x_s, x[layout::Z_I]);
+        e.i_tm = i;
+        e.dz = dz;
+        e.T_m = mechanics::motor_torque(p.K_m, i);
+
+        // Spool metering (eqs. 11-19) and flow forces (eq. 20).
+        e.x_i = [p.x_10 + e.x_s, p.x_20 - e.x_s, p.x_30 + e.x_s, p.x_40 - e.x_s];
+        e.dp_i = [u.p_S - u.p_A, u.p_A - u.p_T, u.p_B - u.p_T, u.p_S - u.p_B];
+        // Orifices 1 and 3 open with +x_s: their jets push toward -x_s; 2 and 4 toward +x_s.
+        const EDGE_SIGN: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
+        for k in 0..4 {
+            e.Q_i[k] = self.metering.flow(e.x_i[k], e.dp_i[k]);
+            e.F_i[k] = EDGE_SIGN[k] * self.metering.flow_force(e.x_i[k], e.Q_i[k]);
+        }
+        e.F_flow = e.F_i.iter().sum();
+        let (f_lo, pd_lo) = contact(-p.x_s_stop - e.x_s, -e.v_s, p.K_stop, p.B_stop);
+        let (f_hi, pd_hi) = contact(e.x_s - p.x_s_stop, e.v_s, p.K_stop, p.B_stop);
+        e.F_sc = f_lo - f_hi;
+        e.spool_contact = f_lo > 0.0 || f_hi > 0.0;
+        e.P_contact = pd_l + pd_r + pd_lo + pd_hi;
+
+        e.q_A = e.Q_i[0] - e.Q_i[1];
+        e.q_B = e.Q_i[3] - e.Q_i[2];
+        e.q_S = e.Q_i[0] + e.Q_i[3] + e.Q_SL + e.Q_SR;
+        e.q_T = e.Q_i[1] + e.Q_i[2] + e.Q_ET;
+        e.cavitation = chamber::is_cavitating(e.p_L, p.p_vap) || chamber::is_cavitating(e.p_R, p.p_vap);
+        e
+    }
+
+    /// Pilot chamber volumes (m^3) at spool position `x_s`.
+    #[inline]
+    pub fn volumes(&self, x_s: f64) -> (f64, f64) {
+        (self.p.V_0 + self.d.A_s * x_s, self.p.V_0 - self.d.A_s * x_s)
+    }
+
+    /// The right-hand side of the state equations for evaluation `e`.
+    #[allow(non_snake_case)]
+    pub fn derivatives(&self, e: &Eval, u: &Inputs, dx: &mut [f64]) {
+        let p = &self.p;
+        let d = &self.d;
+        // Pilot chambers (eqs. 6-7), 2-port C elements.
+        let (v_l, v_r) = self.volumes(e.x_s);
+        let q_l = e.Q_SL - e.Q_LE - d.A_s * e.v_s;
+        let q_r = e.Q_SR - e.Q_RE + d.A_s * e.v_s;
+        dx[layout::P_L] = chamber::pressure_rate(e.p_L, v_l, q_l, p.beta, p.p_vap);
+        dx[layout::P_R] = chamber::pressure_rate(e.p_R, v_r, q_r, p.beta, p.p_vap);
+
+        // Flapper: force at the nozzle axis (hydrostatic, jets, contact).
+        let f_n = e.F_fhs + e.F_fhd + e.F_fc;
+        let f_fb = 3.0 * p.K_r * e.x_r;
+        dx[layout::THETA_F] = e.omega_f;
+        match self.layout.x_fg {
+            Some(k) => {
+                // Full model, eqs. (8)-(9), with translational damping B_fG.
+                let tube_f = 12.0 * p.K_t * e.x_fG + 6.0 * p.K_t * p.l_t * e.theta_f;
+                let tube_t = 4.0 * p.K_t * p.l_t * p.l_t * e.theta_f + 6.0 * p.K_t * p.l_t * e.x_fG;
+                dx[k] = e.v_fG;
+                dx[k + 1] = (f_fb + f_n - tube_f - p.B_fG * e.v_fG) / p.m_f;
+                dx[layout::OMEGA_F] =
+                    (e.T_m - tube_t + (p.l_r + p.l_f) * f_fb + p.l_f * f_n - p.B_f * e.omega_f) / p.J_f;
+            }
+            None => {
+                // Reduced model, eq. (10).
+                dx[layout::OMEGA_F] = (e.T_m - p.K_t * p.l_t * p.l_t * e.theta_f + d.l_re * f_fb + d.l_fe * f_n
+                    - p.B_f * e.omega_f)
+                    / p.J_f;
+            }
+        }
+
+        // Spool, eq. (20).
+        dx[layout::X_S] = e.v_s;
+        dx[layout::V_S] = (d.A_s * (e.p_L - e.p_R) - f_fb - p.B_s * e.v_s + e.F_flow + e.F_sc) / p.m_s;
+        dx[layout::Z_I] = e.dz;
+
+        if let Some(k) = self.layout.audit {
+            let pw = self.power(e, u);
+            dx[k] = pw.sources;
+            dx[k + 1] = pw.dissipated;
+            dx[k + 2] = pw.modulated_c;
+        }
+    }
+
+    /// The power of every source and sink at one instant (W), from the bond graph.
+    #[allow(non_snake_case)]
+    pub fn power(&self, e: &Eval, u: &Inputs) -> Power {
+        let p = &self.p;
+        let d = &self.d;
+        // Sources: supply and tank pressure sources, the load ports (power leaving the valve
+        // counts negative), and the torque motor's gyrator delivering T_m omega.
+        let sources = u.p_S * e.q_S - u.p_T * e.q_T - u.p_A * e.q_A - u.p_B * e.q_B + e.T_m * e.omega_f;
+        // R elements. The nozzles and the metering orifices are 2-port R elements: the power
+        // they take from their hydraulic port minus the power their forces deliver to the
+        // flapper or the spool.
+        let inlets = (u.p_S - e.p_L) * e.Q_SL + (u.p_S - e.p_R) * e.Q_SR;
+        let drain = (e.p_E - u.p_T) * e.Q_ET;
+        let nozzles = (e.p_L - e.p_E) * e.Q_LE + (e.p_R - e.p_E) * e.Q_RE - (e.F_fhs + e.F_fhd) * e.v_f;
+        let metering: f64 = (0..4).map(|k| e.dp_i[k] * e.Q_i[k]).sum::<f64>() - e.F_flow * e.v_s;
+        let mut viscous = p.B_s * e.v_s * e.v_s + p.B_f * e.omega_f * e.omega_f;
+        if self.layout.x_fg.is_some() {
+            viscous += p.B_fG * e.v_fG * e.v_fG;
+        }
+        let dissipated = inlets + drain + nozzles + metering + viscous + e.P_contact;
+        // The paper's chamber law (eqs. 6-7) with V = V_0 ± A_s x_s is not exactly
+        // conservative for the energy V p^2 / (2 beta): this is the difference.
+        let modulated_c = d.A_s * e.v_s * (e.p_L * e.p_L - e.p_R * e.p_R) / (2.0 * p.beta);
+        Power { sources, dissipated, modulated_c }
+    }
+
+    /// Energy stored in the C and I elements (J) at evaluation `e`.
+    pub fn stored_energy(&self, e: &Eval) -> f64 {
+        let p = &self.p;
+        let (v_l, v_r) = self.volumes(e.x_s);
+        let mut w = chamber::stored_energy(e.p_L, v_l, p.beta) + chamber::stored_energy(e.p_R, v_r, p.beta);
+        w += mechanics::kinetic_energy(p.m_s, e.v_s) + mechanics::kinetic_energy(p.J_f, e.omega_f);
+        w += mechanics::spring_energy(3.0 * p.K_r, e.x_r);
+        match self.layout.x_fg {
+            Some(_) => {
+                w += mechanics::kinetic_energy(p.m_f, e.v_fG);
+                w += p.K_t * (6.0 * e.x_fG * e.x_fG + 6.0 * p.l_t * e.x_fG * e.theta_f + 2.0 * p.l_t * p.l_t * e.theta_f * e.theta_f);
+            }
+            None => w += mechanics::spring_energy(p.K_t * p.l_t * p.l_t, e.theta_f),
+        }
+        // Contact springs.
+        let depth = [-(p.x_f0 + e.x_f), e.x_f - p.x_f0, -p.x_s_stop - e.x_s, e.x_s - p.x_s_stop];
+        for dpt in depth {
+            if dpt > 0.0 {
+                w += mechanics::spring_energy(p.K_stop, dpt);
+            }
+        }
+        w
+    }
+}
+
+/// Instantaneous powers of the energy audit (W).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Power {
+    /// Delivered by the sources (pressure sources, load ports, torque motor).
+    pub sources: f64,
+    /// Dissipated in the R elements.
+    pub dissipated: f64,
+    /// Created by the modulated chamber law (see [`Assembly::power`]).
+    pub modulated_c: f64,
+}

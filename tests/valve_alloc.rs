@@ -1,0 +1,58 @@
+//! The servovalve's co-simulation step allocates nothing: a counting global allocator
+//! watches many `set_inputs` + `advance_to` + `outputs` calls after a warm-up.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use servovalve::params::Parameters;
+use servovalve::valve::{Inputs, Servovalve};
+
+struct Counting;
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn step(v: &mut Servovalve, k: usize, p: Parameters) -> f64 {
+    let t = k as f64 * 1e-4;
+    let u = Inputs { u_cmd: 6.0 * (2.0 * std::f64::consts::PI * 80.0 * t).sin(), i_in: 0.0, p_S: 211e5, p_T: 1e5, p_A: 100e5, p_B: 110e5 };
+    v.set_inputs(u).unwrap();
+    v.advance_to(t + 1e-4).unwrap();
+    let _ = p;
+    v.outputs().q_A
+}
+
+#[test]
+fn co_simulation_steps_allocate_nothing() {
+    for m_f in [0.0, 1e-4] {
+        let mut p = Parameters::default();
+        p.m_f = m_f;
+        let mut v = Servovalve::new(p).unwrap();
+        let mut sum = 0.0;
+        for k in 0..10 {
+            sum += step(&mut v, k, p);
+        }
+        let before = ALLOCS.load(Ordering::SeqCst);
+        for k in 10..1010 {
+            sum += step(&mut v, k, p);
+        }
+        let after = ALLOCS.load(Ordering::SeqCst);
+        assert!(sum.is_finite());
+        assert_eq!(after - before, 0, "m_f = {m_f}: {} allocations in 1000 steps", after - before);
+        assert!(v.stats().steps > 1000, "the solver really worked");
+    }
+}

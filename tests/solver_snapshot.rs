@@ -12,7 +12,7 @@ use servovalve::params::Parameters;
 use servovalve::valve::{Inputs, Servovalve};
 
 /// Work recorded for this run (steps, rejected, rhs evaluations).
-const SNAPSHOT: (u64, u64, u64) = (9_441, 2_295, 143_650);
+const SNAPSHOT: (u64, u64, u64) = (9_441, 2_295, 134_209);
 
 #[test]
 fn standard_run_work_matches_the_snapshot() {

@@ -5,6 +5,34 @@
 //! The integrator advances a system `dx/dt = f(t, x)` exactly to a requested time (one
 //! co-simulation step, inputs held), restarts cheaply after an input change, allocates
 //! nothing, is deterministic, and reports what it did.
+//!
+//! **Method.** Rodas4 is a six-stage, linearly implicit (Rosenbrock) method, stiffly accurate
+//! and L-stable, with the coefficients of Hairer & Wanner's RODAS code (`gamma = 1/4`, in the
+//! transformed form that needs one LU of `I/(gamma h) - J` per step and six solves); the
+//! difference of the order-4 and embedded order-3 solutions is the error estimate. Being
+//! linearly implicit, it needs no Newton iteration, but it needs a good Jacobian: `J` is
+//! formed once per step at the step's starting point, by forward differences column by
+//! column (`n` extra evaluations, increment `sqrt(eps) * max(|x_j|, atol_j / rtol)`), unless
+//! the system supplies it ([`OdeSystem::jacobian`]); a rejected step reuses it and only
+//! refactors. Non-autonomous systems get `df/dt` by one more forward difference per step
+//! (skipped if [`OdeSystem::is_autonomous`]). **Control.** The weighted RMS norm uses
+//! `atol_i + rtol * max(|x_i|, |x_new_i|)`; `h_new = h * clamp(0.9 err^(-1/4), 0.2, 6)`, no
+//! growth right after a rejection; a step with a non-finite stage, or ending where `f` or
+//! `J` is non-finite, counts as rejected (the end point of a call's last step is first
+//! evaluated by the next call, which then reports `NonFinite`); a singular iteration matrix
+//! halves h (five times at most). The last step of a call is clipped to land on `t_end`
+//! exactly, and the unclipped proposal is kept in `h_next`, so many short co-simulation
+//! steps do not ratchet the step size down. **Restarts.** The only
+//! state carried between calls is `h_next` (plus options and counters), so `restart()`
+//! merely caps `h_next` at `h_max`: the first step after an input change is error-tested
+//! like any other and shrinks if the new transient demands it. **Limits.** The finite-
+//! difference Jacobian is accurate to about `sqrt(eps)` relative; a Rosenbrock method loses
+//! order with an inexact Jacobian, so below `rtol ~ 1e-8` the error control still holds but
+//! pays in steps and rejections (2.5 times the steps on the stiff 6 x 6 test at `rtol =
+//! 1e-9`); supply [`OdeSystem::jacobian`] for tight tolerances (the order tests do). Discontinuities of `f` inside a call (contacts, saturations)
+//! are handled only by step rejection, not located; there is no regularization of the model,
+//! so a right-hand side that is not Lipschitz (e.g. `sqrt` of a pressure difference at zero)
+//! costs small steps near the kink. `h_min` and `max_steps` bound the work of one call.
 
 mod lu;
 mod rodas4;
@@ -28,6 +56,17 @@ pub trait OdeSystem {
     fn dim(&self) -> usize;
     /// Writes `f(t, x)` into `dxdt` (both of length `dim()`).
     fn rhs(&self, t: f64, x: &[f64], dxdt: &mut [f64]);
+    /// True if `f` does not depend on `t` (e.g. the valve with its inputs held during a
+    /// call). The integrator then skips the one evaluation per step that estimates `df/dt`.
+    /// The default, `false`, is always correct.
+    fn is_autonomous(&self) -> bool { false }
+    /// Writes the exact Jacobian `df/dx` into the leading `dim() x dim()` block of `jac`
+    /// (`jac[i][j] = df_i/dx_j`) and returns true, or returns false (the default) to let the
+    /// integrator form it by forward differences.
+    fn jacobian(&self, t: f64, x: &[f64], jac: &mut Matrix) -> bool {
+        let _ = (t, x, jac);
+        false
+    }
 }
 
 /// Integrator settings.

@@ -182,6 +182,10 @@ impl OdeSystem for System<'_> {
         let e = self.asm.evaluate(self.u, x);
         self.asm.derivatives(&e, self.u, dxdt);
     }
+    /// The inputs are held within a call: the equations do not depend on time.
+    fn is_autonomous(&self) -> bool {
+        true
+    }
 }
 
 /// The servovalve: parameters, inputs, state and solver.

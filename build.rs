@@ -233,4 +233,24 @@ fn main() {
     let md = read_model_description(&md_path);
     check(&md);
     fs::write(out.join("variables.rs"), generate_variables(&md)).unwrap();
+    generate_fmi_bindings(&manifest, &out);
+}
+
+/// Runs bindgen on the project's own FMI 2.0 declarations, `src/fmi/fmi2.h`, giving
+/// `$OUT_DIR/fmi2_bindings.rs` (included by `src/fmi/ffi.rs`). Enumerations become plain
+/// constants of the C enum's integer type (`fmi2OK: fmi2Status`), as the C side sees them;
+/// the `fmi2XxxTYPE` pointer typedefs become `Option<unsafe extern "C" fn ..>`.
+fn generate_fmi_bindings(manifest: &Path, out: &Path) {
+    const HEADER: &str = "src/fmi/fmi2.h";
+    println!("cargo:rerun-if-changed={HEADER}");
+    let bindings = bindgen::Builder::default()
+        .header(manifest.join(HEADER).to_string_lossy())
+        .allowlist_type("fmi2.*")
+        .allowlist_var("fmi2.*")
+        .default_enum_style(bindgen::EnumVariation::Consts)
+        .prepend_enum_name(false)
+        .generate_comments(false)
+        .generate()
+        .unwrap_or_else(|e| panic!("bindgen failed on {HEADER} (is libclang installed? see tools/setup.sh): {e}"));
+    bindings.write_to_file(out.join("fmi2_bindings.rs")).expect("cannot write fmi2_bindings.rs");
 }

@@ -31,6 +31,15 @@
     <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="m2"><BaseUnit m="2"/></Unit>
   </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Life-cycle events: instantiation, initialization, reset, termination, FMU states"/>
+    <Category name="logSolver" description="Solver statistics of each communication step"/>
+    <Category name="logFmiCalls" description="Every call of an FMI function, with its arguments"/>
+    <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Messages with status fmi2Discard (a step the solver could not complete)"/>
+    <Category name="logStatusError" description="Messages with status fmi2Error (always passed to the logger)"/>
+    <Category name="logStatusFatal" description="Messages with status fmi2Fatal (always passed to the logger)"/>
+  </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="0.02" stepSize="1e-4" tolerance="1e-6"/>
   <ModelVariables>
     <!-- 1 --><ScalarVariable name="u_cmd" valueReference="1" causality="input" variability="continuous" description="Spool position command, +-10 V = +-100 % of rated stroke (command drive)">

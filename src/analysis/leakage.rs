@@ -1,0 +1,426 @@
+//! Identification of the spool's metering parameters from a blocked-port leakage curve.
+//!
+//! The paper (section 4) calibrates the spool-valve flow parameters on the measured leakage
+//! curve. Here: the model's steady blocked-port leakage ([`blocked_port_leakage`], total
+//! flow to tank including the pilot flow) is fitted to the measured curve by
+//! Levenberg-Marquardt (the `levenberg-marquardt` crate), starting from the given parameter
+//! set, in scaled coordinates: a positive parameter `p = p0 exp(theta)` (log scale), a lap
+//! `x = x0 + theta max(|x0|, 1 um)` (relative scale, laps may change sign). Residuals are in
+//! l/min, the Jacobian is by central differences in theta.
+//!
+//! Not every parameter can be told apart by one curve: the A-side pair (x_10, x_20) and the
+//! B-side pair (x_30, x_40) enter the total leakage symmetrically, and e, delta and k_t can
+//! compensate one another. Before the fit, and again at the optimum, the scaled Jacobian's
+//! singular values are examined: while the smallest is below `rel_sv_min` of the largest,
+//! or a fitted parameter's correlation with another exceeds `max_correlation`, or its
+//! standard error in theta exceeds `max_theta_sd`, the parameter that loads the weakest
+//! singular direction most is held at its start value (reported with the parameter it cannot
+//! be separated from) and the fit is redone. Confidence intervals come from the covariance
+//! `s^2 (J^T J)^-1` at the optimum, `s^2 = SSR / (n - p)`, with a Student-t quantile.
+
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
+use rayon::prelude::*;
+
+use crate::params::Parameters;
+use crate::valve::{blocked_port_leakage, ModelError};
+use crate::variables::by_name;
+
+/// Parameters fitted by default, most important first (a later one is held before an
+/// earlier one when the curve cannot separate them).
+pub const DEFAULT_FIT: [&str; 8] = ["e", "delta", "x_10", "x_20", "x_30", "x_40", "d_r", "k_t"];
+
+/// The leakage model: total flow to tank (m^3/s) at spool position x_s (m).
+pub type LeakageModel = dyn Fn(&Parameters, f64) -> Result<f64, ModelError> + Sync;
+
+/// The model's own blocked-port leakage at supply `p_s` and tank `p_t` (absolute Pa).
+pub fn model_leakage(p_s: f64, p_t: f64) -> impl Fn(&Parameters, f64) -> Result<f64, ModelError> + Sync {
+    move |p, x| blocked_port_leakage(p, x, p_s, p_t).map(|l| l.q_total)
+}
+
+/// Settings of the identification.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitOptions {
+    pub names: Vec<String>,
+    /// Smallest singular value of the scaled Jacobian, relative to the largest, kept.
+    pub rel_sv_min: f64,
+    pub max_correlation: f64,
+    /// Largest standard error of a scaled parameter (a factor e^0.5 = 1.65 on a log one).
+    pub max_theta_sd: f64,
+    /// Confidence level of the intervals.
+    pub confidence: f64,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions { names: DEFAULT_FIT.iter().map(|s| s.to_string()).collect(), rel_sv_min: 1e-4, max_correlation: 0.995, max_theta_sd: 0.5, confidence: 0.95 }
+    }
+}
+
+/// A fitted parameter with its confidence interval (SI units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fitted {
+    pub name: String,
+    pub start: f64,
+    pub value: f64,
+    pub ci_low: f64,
+    pub ci_high: f64,
+    /// Standard error in the scaled coordinate.
+    pub theta_sd: f64,
+}
+
+/// A parameter the curve could not determine, held at its start value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Held {
+    pub name: String,
+    pub value: f64,
+    pub reason: String,
+}
+
+/// The result of an identification.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeakageFit {
+    pub parameters: Parameters,
+    pub fitted: Vec<Fitted>,
+    pub held: Vec<Held>,
+    /// Correlation matrix of the fitted parameters (in `fitted` order).
+    pub correlation: Vec<Vec<f64>>,
+    /// Residual figures of the paper (l/min): mean of |error|, max |error|, RMS.
+    pub mean_error_lpm: f64,
+    pub max_error_lpm: f64,
+    pub rms_error_lpm: f64,
+    /// Same before the fit (start parameters).
+    pub start_mean_error_lpm: f64,
+    pub start_max_error_lpm: f64,
+    pub x_s: Vec<f64>,
+    pub q_measured: Vec<f64>,
+    pub q_fitted: Vec<f64>,
+    pub q_start: Vec<f64>,
+    pub evaluations: usize,
+    pub termination: String,
+    /// Discrete ambiguities: fitted laps that can be exchanged with (almost) the same fit.
+    pub ambiguities: Vec<String>,
+}
+
+/// Why an identification could not be done.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FitError {
+    BadInput(String),
+    Model(ModelError),
+}
+
+impl std::fmt::Display for FitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FitError::BadInput(s) => write!(f, "{s}"),
+            FitError::Model(e) => write!(f, "the leakage model failed at the start parameters: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for FitError {}
+
+#[derive(Debug, Clone, Copy)]
+enum Scale {
+    Log,
+    Linear(f64),
+}
+
+#[derive(Debug, Clone)]
+struct Coord {
+    name: String,
+    vr: u32,
+    start: f64,
+    scale: Scale,
+}
+
+impl Coord {
+    fn value(&self, theta: f64) -> f64 {
+        match self.scale {
+            Scale::Log => self.start * theta.exp(),
+            Scale::Linear(s) => self.start + theta * s,
+        }
+    }
+}
+
+const LPM: f64 = 60000.0;
+const FAILED_RESIDUAL: f64 = 1e6;
+
+struct Problem<'a> {
+    model: &'a LeakageModel,
+    base: Parameters,
+    coords: Vec<Coord>,
+    x_s: &'a [f64],
+    q: &'a [f64],
+    theta: DVector<f64>,
+}
+
+impl Problem<'_> {
+    fn params_at(&self, theta: &[f64]) -> Parameters {
+        let mut p = self.base;
+        for (c, &t) in self.coords.iter().zip(theta) {
+            p.set_real(c.vr, c.value(t));
+        }
+        p
+    }
+    fn curve(&self, theta: &[f64]) -> Option<Vec<f64>> {
+        let p = self.params_at(theta);
+        self.x_s.par_iter().map(|&x| (self.model)(&p, x).ok()).collect()
+    }
+    fn residuals_at(&self, theta: &[f64]) -> Option<DVector<f64>> {
+        let c = self.curve(theta)?;
+        Some(DVector::from_iterator(c.len(), c.iter().zip(self.q).map(|(m, q)| (m - q) * LPM)))
+    }
+    fn jacobian_at(&self, theta: &[f64]) -> Option<DMatrix<f64>> {
+        let h = 1e-4;
+        let mut j = DMatrix::zeros(self.x_s.len(), theta.len());
+        for k in 0..theta.len() {
+            let (mut a, mut b) = (theta.to_vec(), theta.to_vec());
+            a[k] += h;
+            b[k] -= h;
+            let (ra, rb) = (self.residuals_at(&a)?, self.residuals_at(&b)?);
+            j.set_column(k, &((ra - rb) / (2.0 * h)));
+        }
+        Some(j)
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.theta.copy_from(x);
+    }
+    fn params(&self) -> DVector<f64> {
+        self.theta.clone()
+    }
+    fn residuals(&self) -> Option<DVector<f64>> {
+        // A parameter set the model refuses is a barrier, not an abort.
+        Some(self.residuals_at(self.theta.as_slice()).unwrap_or_else(|| DVector::from_element(self.x_s.len(), FAILED_RESIDUAL)))
+    }
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        self.jacobian_at(self.theta.as_slice())
+    }
+}
+
+/// Two-sided Student-t quantile for `confidence` with `dof` degrees of freedom (normal
+/// quantile with the Cornish-Fisher expansion in 1/dof; within 1 % for dof >= 5).
+pub fn t_quantile(confidence: f64, dof: usize) -> f64 {
+    let p = 0.5 + confidence / 2.0;
+    // The normal quantile by bisection on erf, then the expansion in 1/dof.
+    let (mut lo, mut hi) = (0.0f64, 10.0f64);
+    for _ in 0..80 {
+        let m = 0.5 * (lo + hi);
+        if 0.5 * (1.0 + erf(m / std::f64::consts::SQRT_2)) < p {
+            lo = m
+        } else {
+            hi = m
+        }
+    }
+    let z = 0.5 * (lo + hi);
+    let v = dof.max(1) as f64;
+    z + (z.powi(3) + z) / (4.0 * v) + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * v * v)
+}
+
+/// The error function (Abramowitz & Stegun 7.1.26, |error| < 1.5e-7).
+fn erf(x: f64) -> f64 {
+    let t = 1.0 / (1.0 + 0.3275911 * x.abs());
+    let y = 1.0 - (((((1.061405429 * t - 1.453152027) * t) + 1.421413741) * t - 0.284496736) * t + 0.254829592) * t * (-x * x).exp();
+    y.copysign(x)
+}
+
+/// Index of the coordinate that loads the weakest singular direction of `j` most, with
+/// the ratio of smallest to largest singular value.
+fn weakest(j: &DMatrix<f64>) -> (usize, f64) {
+    let svd = j.clone().svd(false, true);
+    let v_t = svd.v_t.expect("requested");
+    let (mut kmin, mut smin, mut smax) = (0, f64::INFINITY, 0.0f64);
+    for (k, &s) in svd.singular_values.iter().enumerate() {
+        smax = smax.max(s);
+        if s < smin {
+            smin = s;
+            kmin = k;
+        }
+    }
+    let row = v_t.row(kmin);
+    // Ties (identical columns) go to the later parameter: the earlier one is kept.
+    let mut best = 0;
+    for i in 0..row.len() {
+        if row[i].abs() >= row[best].abs() - 1e-9 {
+            best = i;
+        }
+    }
+    (best, if smax > 0.0 { smin / smax } else { 0.0 })
+}
+
+/// The other column most aligned with column `k` of `j`, with the cosine of their angle.
+fn partner(j: &DMatrix<f64>, k: usize) -> Option<(usize, f64)> {
+    let ck = j.column(k);
+    (0..j.ncols())
+        .filter(|&i| i != k)
+        .map(|i| {
+            let ci = j.column(i);
+            let c = ck.dot(&ci) / (ck.norm() * ci.norm()).max(f64::MIN_POSITIVE);
+            (i, c)
+        })
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+}
+
+/// The laps that close together (x_20 and x_40 with +x_s, x_10 and x_30 with -x_s) limit
+/// the two leakage paths alike wherever they sit in their path, so a curve may fit as well
+/// with them exchanged: a second minimum that the local confidence intervals cannot show.
+/// Reports each exchange of fitted laps whose sum of squares is within 4 s^2 of the optimum.
+fn swap_ambiguities(model: &LeakageModel, p: &Parameters, coords: &[Coord], x_s: &[f64], q: &[f64], ssr: f64, s2: f64) -> Vec<String> {
+    let fitted = |n: &str| coords.iter().any(|c| c.name == n);
+    let mut out = vec![];
+    for (a, b) in [("x_20", "x_40"), ("x_10", "x_30")] {
+        if !(fitted(a) && fitted(b)) {
+            continue;
+        }
+        let (va, vb) = (by_name(a).expect("lap").vr, by_name(b).expect("lap").vr);
+        let (xa, xb) = (p.get_real(va).unwrap_or(0.0), p.get_real(vb).unwrap_or(0.0));
+        if (xa - xb).abs() <= 1e-3 * xa.abs().max(xb.abs()) {
+            continue;
+        }
+        let mut sw = *p;
+        sw.set_real(va, xb);
+        sw.set_real(vb, xa);
+        let curve: Option<Vec<f64>> = x_s.par_iter().map(|&x| model(&sw, x).ok()).collect();
+        if let Some(c) = curve {
+            let ssr_sw: f64 = c.iter().zip(q).map(|(m, q)| ((m - q) * LPM).powi(2)).sum();
+            if (ssr_sw - ssr) / s2 < 4.0 {
+                out.push(format!("{a} = {xa:.3e} m and {b} = {xb:.3e} m fit as well exchanged (sum of squares +{:.1} s^2): the curve cannot tell which is which", (ssr_sw - ssr) / s2));
+            }
+        }
+    }
+    out
+}
+
+/// Identifies the parameters in `opts.names` from the curve `q` (m^3/s) at spool positions
+/// `x_s` (m); see the module docs.
+pub fn fit_leakage(model: &LeakageModel, start: &Parameters, x_s: &[f64], q: &[f64], opts: &FitOptions) -> Result<LeakageFit, FitError> {
+    if x_s.len() != q.len() {
+        return Err(FitError::BadInput(format!("{} positions but {} leakage values", x_s.len(), q.len())));
+    }
+    let mut coords = vec![];
+    for name in &opts.names {
+        let def = by_name(name).filter(|d| d.causality == crate::variables::Causality::Parameter && d.ty == crate::variables::VarType::Real);
+        let def = def.ok_or_else(|| FitError::BadInput(format!("'{name}' is not a real model parameter")))?;
+        let v = start.get_real(def.vr).expect("a real parameter");
+        let scale = if name.starts_with("x_") && name.ends_with('0') {
+            Scale::Linear(v.abs().max(1e-6))
+        } else if v > 0.0 {
+            Scale::Log
+        } else {
+            return Err(FitError::BadInput(format!("parameter {name} = {v} must be positive to be fitted on a log scale")));
+        };
+        coords.push(Coord { name: name.clone(), vr: def.vr, start: v, scale });
+    }
+    if x_s.len() <= coords.len() {
+        return Err(FitError::BadInput(format!("{} points cannot determine {} parameters", x_s.len(), coords.len())));
+    }
+    let base = Problem { model, base: *start, coords: vec![], x_s, q, theta: DVector::zeros(0) };
+    let q_start = base.curve(&[]).ok_or_else(|| FitError::Model(model(start, x_s[0]).err().unwrap_or(ModelError::BadState { reason: "leakage model failed".into() })))?;
+    let errs = |m: &[f64]| {
+        let e: Vec<f64> = m.iter().zip(q).map(|(a, b)| ((a - b) * LPM).abs()).collect();
+        (e.iter().sum::<f64>() / e.len() as f64, e.iter().fold(0.0f64, |a, &b| a.max(b)), (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt())
+    };
+    let mut held: Vec<Held> = vec![];
+    let hold = |coords: &mut Vec<Coord>, held: &mut Vec<Held>, j: &DMatrix<f64>, k: usize, why: String| {
+        let reason = match partner(j, k) {
+            Some((i, c)) if c.abs() > 0.9 => format!("{why}; not separable from {} (column correlation {c:+.3})", coords[i].name),
+            _ => why,
+        };
+        let c = coords.remove(k);
+        held.push(Held { name: c.name, value: c.start, reason });
+    };
+    // Pre-fit: hold what is degenerate at the start point.
+    loop {
+        if coords.is_empty() {
+            return Err(FitError::BadInput("the curve determines none of the parameters".into()));
+        }
+        let pr = Problem { model, base: *start, coords: coords.clone(), x_s, q, theta: DVector::zeros(coords.len()) };
+        let j = pr.jacobian_at(&vec![0.0; coords.len()]).ok_or_else(|| FitError::BadInput("the model fails next to the start parameters".into()))?;
+        let (k, ratio) = weakest(&j);
+        if ratio >= opts.rel_sv_min {
+            break;
+        }
+        hold(&mut coords, &mut held, &j, k, format!("scaled Jacobian singular value ratio {ratio:.1e} at the start"));
+    }
+    // Fit, then check the optimum; hold and refit while something is undetermined.
+    loop {
+        let pr = Problem { model, base: *start, coords: coords.clone(), x_s, q, theta: DVector::zeros(coords.len()) };
+        let (pr, report) = LevenbergMarquardt::new().with_patience(200).minimize(pr);
+        let theta = pr.theta.clone();
+        let r = pr.residuals_at(theta.as_slice()).ok_or_else(|| FitError::BadInput("the model fails at the optimum".into()))?;
+        let j = pr.jacobian_at(theta.as_slice()).ok_or_else(|| FitError::BadInput("the model fails next to the optimum".into()))?;
+        let (n, np) = (x_s.len(), coords.len());
+        let s2 = r.norm_squared() / (n - np) as f64;
+        let (k, ratio) = weakest(&j);
+        let jtj = j.transpose() * &j;
+        let cov = jtj.clone().try_inverse().map(|m| m * s2);
+        let problem = match &cov {
+            _ if ratio < opts.rel_sv_min => Some(format!("scaled Jacobian singular value ratio {ratio:.1e} at the optimum")),
+            None => Some("J^T J is singular at the optimum".to_string()),
+            Some(c) => {
+                let sd: Vec<f64> = (0..np).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
+                let mut worst = None;
+                for a in 0..np {
+                    for b in 0..np {
+                        let rho = c[(a, b)] / (sd[a] * sd[b]);
+                        if a != b && rho.abs() > opts.max_correlation {
+                            worst = Some(format!("correlation {rho:+.3} with {} at the optimum", coords[b].name));
+                        }
+                    }
+                }
+                worst.or_else(|| {
+                    let i = (0..np).max_by(|&a, &b| sd[a].total_cmp(&sd[b]))?;
+                    (sd[i] > opts.max_theta_sd).then(|| format!("standard error {:.2} in scaled units at the optimum", sd[i]))
+                })
+            }
+        };
+        if let Some(why) = problem {
+            if np == 1 {
+                return Err(FitError::BadInput(format!("the curve does not determine {}: {why}", coords[0].name)));
+            }
+            hold(&mut coords, &mut held, &j, k, why);
+            continue;
+        }
+        let cov = cov.expect("checked above");
+        let tq = t_quantile(opts.confidence, n - np);
+        let sd: Vec<f64> = (0..np).map(|i| cov[(i, i)].sqrt()).collect();
+        let fitted = coords
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let (a, b) = (c.value(theta[i] - tq * sd[i]), c.value(theta[i] + tq * sd[i]));
+                Fitted { name: c.name.clone(), start: c.start, value: c.value(theta[i]), ci_low: a.min(b), ci_high: a.max(b), theta_sd: sd[i] }
+            })
+            .collect();
+        let correlation = (0..np).map(|a| (0..np).map(|b| cov[(a, b)] / (sd[a] * sd[b])).collect()).collect();
+        let q_fitted = pr.curve(theta.as_slice()).expect("evaluated above");
+        let fitted_params = pr.params_at(theta.as_slice());
+        let ambiguities = swap_ambiguities(model, &fitted_params, &coords, x_s, q, r.norm_squared(), s2);
+        let (m, mx, rms) = errs(&q_fitted);
+        let (m0, mx0, _) = errs(&q_start);
+        return Ok(LeakageFit {
+            parameters: fitted_params,
+            fitted,
+            held,
+            correlation,
+            mean_error_lpm: m,
+            max_error_lpm: mx,
+            rms_error_lpm: rms,
+            start_mean_error_lpm: m0,
+            start_max_error_lpm: mx0,
+            x_s: x_s.to_vec(),
+            q_measured: q.to_vec(),
+            q_fitted,
+            q_start,
+            evaluations: report.number_of_evaluations,
+            termination: format!("{:?}", report.termination),
+            ambiguities,
+        });
+    }
+}

@@ -1,0 +1,162 @@
+//! Numeric CSV tables with errors that name the file, the line and the column.
+//!
+//! Every data file of the project (bench data, simulation input and output) is a CSV with
+//! one header line of column names and then rows of numbers. [`read_csv`] reads the whole
+//! file or nothing: any unreadable field, wrong field count, NaN or infinity is a
+//! [`DataError`] pointing at the first bad place, so no partly read table is ever used.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A data file the tools cannot use, with the place of the fault.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataError {
+    /// The file at fault.
+    pub file: PathBuf,
+    /// 1-based line number, when the fault has one.
+    pub line: Option<usize>,
+    /// The column (CSV column name, or JSON key path / character column), when known.
+    pub column: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl DataError {
+    pub fn new(file: &Path, line: Option<usize>, column: Option<&str>, message: impl Into<String>) -> Self {
+        DataError { file: file.to_path_buf(), line, column: column.map(str::to_string), message: message.into() }
+    }
+}
+
+impl fmt::Display for DataError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if let Some(l) = self.line {
+            write!(f, ":{l}")?;
+        }
+        if let Some(c) = &self.column {
+            write!(f, ": column {c}")?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for DataError {}
+
+/// A numeric table: column names and rows of finite values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    pub file: PathBuf,
+    pub columns: Vec<String>,
+    /// Rows, each as long as `columns`.
+    pub rows: Vec<Vec<f64>>,
+    /// The 1-based file line of each row (for errors found after reading).
+    pub lines: Vec<usize>,
+}
+
+impl Table {
+    /// Position of a column by exact name.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c == name)
+    }
+
+    /// One column's values.
+    pub fn column(&self, i: usize) -> Vec<f64> {
+        self.rows.iter().map(|r| r[i]).collect()
+    }
+
+    /// An error at row `row` (0-based) and column `col` of this table.
+    pub fn error_at(&self, row: usize, col: usize, message: impl Into<String>) -> DataError {
+        DataError::new(&self.file, self.lines.get(row).copied(), self.columns.get(col).map(String::as_str), message)
+    }
+
+    /// Checks that column `col` strictly increases; names the first row that does not.
+    pub fn check_increasing(&self, col: usize) -> Result<(), DataError> {
+        for k in 1..self.rows.len() {
+            if self.rows[k][col] <= self.rows[k - 1][col] {
+                return Err(self.error_at(
+                    k,
+                    col,
+                    format!("values must strictly increase ({} after {})", self.rows[k][col], self.rows[k - 1][col]),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Reads a numeric CSV file (header line, then rows); see the module docs.
+pub fn read_csv(path: &Path) -> Result<Table, DataError> {
+    let text = std::fs::read_to_string(path).map_err(|e| DataError::new(path, None, None, format!("cannot read: {e}")))?;
+    parse_csv(path, &text)
+}
+
+/// Parses CSV text as [`read_csv`] does; `path` is only used in errors.
+pub fn parse_csv(path: &Path, text: &str) -> Result<Table, DataError> {
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let (header_line, header) = loop {
+        match lines.next() {
+            None => return Err(DataError::new(path, None, None, "empty file: no header line")),
+            Some((_, l)) if l.trim().is_empty() => continue,
+            Some(h) => break h,
+        }
+    };
+    let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+    for (j, c) in columns.iter().enumerate() {
+        if c.is_empty() {
+            return Err(DataError::new(path, Some(header_line), Some(&format!("#{}", j + 1)), "empty column name in the header"));
+        }
+        if columns[..j].contains(c) {
+            return Err(DataError::new(path, Some(header_line), Some(c), "column name appears twice in the header"));
+        }
+    }
+    let mut rows = Vec::new();
+    let mut row_lines = Vec::new();
+    for (n, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = line.split(',').collect();
+        if fields.len() != columns.len() {
+            let col = columns.get(fields.len().min(columns.len() - 1)).map(String::as_str);
+            return Err(DataError::new(
+                path,
+                Some(n),
+                col,
+                format!("{} fields where the header has {} (truncated or extra field)", fields.len(), columns.len()),
+            ));
+        }
+        let mut row = Vec::with_capacity(fields.len());
+        for (j, f) in fields.iter().enumerate() {
+            let f = f.trim();
+            let v: f64 = f.parse().map_err(|_| DataError::new(path, Some(n), Some(&columns[j]), format!("'{f}' is not a number")))?;
+            if !v.is_finite() {
+                return Err(DataError::new(path, Some(n), Some(&columns[j]), format!("'{f}' is not a finite number")));
+            }
+            row.push(v);
+        }
+        rows.push(row);
+        row_lines.push(n);
+    }
+    Ok(Table { file: path.to_path_buf(), columns, rows, lines: row_lines })
+}
+
+/// Writes a numeric table as CSV (17 significant digits, so a value reads back exactly).
+pub fn write_csv(path: &Path, columns: &[&str], rows: &[Vec<f64>]) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(w, "{}", columns.join(","))?;
+    for r in rows {
+        let fields: Vec<String> = r.iter().map(|v| format_value(*v)).collect();
+        writeln!(w, "{}", fields.join(","))?;
+    }
+    w.flush()
+}
+
+/// A value in the shortest form that reads back exactly.
+pub fn format_value(v: f64) -> String {
+    if v == 0.0 || (v.abs() >= 1e-4 && v.abs() < 1e15) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}

@@ -1,0 +1,156 @@
+//! Logging through the importer's `logger` callback.
+//!
+//! The callbacks are copied at `fmi2Instantiate` (the importer's structure need not outlive
+//! the call). The logger is printf-like; every message is passed as the argument of a
+//! literal `"%s"` format, so a `%` in a message (a variable name, a path) is never read as
+//! a conversion. The categories are those declared as `<LogCategories>` in
+//! modelDescription.xml (a test checks both lists are the same).
+//!
+//! Filtering: `fmi2Error` and `fmi2Fatal` messages are always passed to the logger (the
+//! standard expects the importer to have shown them when such a status is returned); all
+//! others only when their category is enabled by `loggingOn` at instantiation or by
+//! `fmi2SetDebugLogging`.
+//!
+//! This file holds the one `unsafe` block that calls the logger (part of the FFI layer).
+
+use std::ffi::{c_char, CString};
+
+use super::ffi;
+
+/// The log categories, in the order of modelDescription.xml's `<LogCategories>` (where
+/// each is described).
+pub const CATEGORIES: [&str; 7] =
+    ["logEvents", "logSolver", "logFmiCalls", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal"];
+
+/// A log category, an index into [`CATEGORIES`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Category {
+    Events = 0,
+    Solver = 1,
+    FmiCalls = 2,
+    StatusWarning = 3,
+    StatusDiscard = 4,
+    StatusError = 5,
+    StatusFatal = 6,
+}
+
+impl Category {
+    pub fn name(self) -> &'static str {
+        CATEGORIES[self as usize]
+    }
+}
+
+/// The importer's callbacks and the instance's logging switches.
+pub struct Logger {
+    logger: ffi::fmi2CallbackLogger,
+    environment: ffi::fmi2ComponentEnvironment,
+    instance_name: CString,
+    enabled: [bool; CATEGORIES.len()],
+}
+
+// SAFETY: the environment pointer is only handed back to the importer's own logger, from
+// the thread that calls into this instance; the standard makes the importer responsible
+// for calling an instance from one thread at a time.
+unsafe impl Send for Logger {}
+
+impl Logger {
+    /// A logger for `instance_name` (any NUL in it is replaced). `logger` must be non-null.
+    pub fn new(
+        logger: ffi::fmi2CallbackLogger,
+        environment: ffi::fmi2ComponentEnvironment,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Logger {
+        Logger { logger, environment, instance_name: c_string(instance_name), enabled: [logging_on; CATEGORIES.len()] }
+    }
+
+    pub fn instance_name(&self) -> &str {
+        self.instance_name.to_str().unwrap_or("?")
+    }
+
+    /// `fmi2SetDebugLogging`: with no categories, `on` applies to all of them; otherwise to
+    /// the named ones. An unknown category name is refused (and nothing changed).
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
+        if categories.is_empty() {
+            self.enabled = [on; CATEGORIES.len()];
+            return Ok(());
+        }
+        let mut idx = Vec::with_capacity(categories.len());
+        for c in categories {
+            match CATEGORIES.iter().position(|n| n == c) {
+                Some(i) => idx.push(i),
+                None => {
+                    return Err(format!("unknown log category \"{c}\" (known: {})", CATEGORIES.join(", ")));
+                }
+            }
+        }
+        for i in idx {
+            self.enabled[i] = on;
+        }
+        Ok(())
+    }
+
+    pub fn is_enabled(&self, category: Category) -> bool {
+        self.enabled[category as usize]
+    }
+
+    /// Passes `message` to the importer, if `status` is an error or its category is enabled.
+    pub fn log(&self, status: ffi::fmi2Status, category: Category, message: &str) {
+        let always = status == ffi::fmi2Error || status == ffi::fmi2Fatal;
+        if !(always || self.is_enabled(category)) {
+            return;
+        }
+        let Some(logger) = self.logger else { return };
+        let category = c_string(category.name());
+        let message = c_string(message);
+        const FORMAT: &[u8] = b"%s\0";
+        // SAFETY: `logger` is the importer's callback, non-null (checked at instantiation);
+        // every pointer passed is a valid NUL-terminated string that outlives the call, and
+        // the format "%s" consumes exactly the one `const char*` argument that follows.
+        unsafe {
+            logger(
+                self.environment,
+                self.instance_name.as_ptr(),
+                status,
+                category.as_ptr(),
+                FORMAT.as_ptr() as *const c_char,
+                message.as_ptr(),
+            )
+        }
+    }
+}
+
+/// A C string from `s`, with any interior NUL replaced by U+FFFD.
+fn c_string(s: &str) -> CString {
+    CString::new(s.replace('\0', "\u{FFFD}")).expect("no NUL left")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn categories_are_those_of_the_model_description() {
+        let xml = crate::variables::MODEL_DESCRIPTION_XML;
+        let start = xml.find("<LogCategories>").expect("modelDescription.xml declares <LogCategories>");
+        let end = xml.find("</LogCategories>").unwrap();
+        let declared: Vec<&str> = xml[start..end]
+            .split("<Category name=\"")
+            .skip(1)
+            .map(|s| &s[..s.find('"').unwrap()])
+            .collect();
+        assert_eq!(declared, CATEGORIES);
+    }
+
+    #[test]
+    fn debug_logging_names_an_unknown_category_and_changes_nothing() {
+        let mut l = Logger::new(None, std::ptr::null_mut(), "x", false);
+        let e = l.set_debug_logging(true, &["logSolver", "logNonsense"]).unwrap_err();
+        assert!(e.contains("logNonsense"), "{e}");
+        assert!(!l.is_enabled(Category::Solver));
+        l.set_debug_logging(true, &["logSolver"]).unwrap();
+        assert!(l.is_enabled(Category::Solver) && !l.is_enabled(Category::Events));
+        l.set_debug_logging(false, &[]).unwrap();
+        assert!(!l.is_enabled(Category::Solver));
+    }
+}

@@ -1,0 +1,142 @@
+//! The frequency-response estimators recover a known linear system's response.
+//!
+//! The system is the 2nd-order low-pass H(s) = w0^2 / (s^2 + 2 zeta w0 s + w0^2)
+//! (f0 = 120 Hz, zeta = 0.3). Its steady-state output to a sum of sines is exact
+//! (|H| and arg H at each frequency), so the estimators are checked against the truth, with
+//! measurement noise added, to a stated tolerance.
+
+use std::f64::consts::PI;
+
+use servovalve::analysis::data::BodePoint;
+use servovalve::analysis::frf::{bandwidth, log_space};
+use servovalve::analysis::rng::Rng;
+use servovalve::analysis::signal::{first_crossing, h1_estimate, sine_fit, sine_response, Complex};
+
+const F0: f64 = 120.0;
+const ZETA: f64 = 0.3;
+
+fn h(f: f64) -> Complex {
+    let w0 = 2.0 * PI * F0;
+    let w = 2.0 * PI * f;
+    Complex::new(w0 * w0, 0.0).div(Complex::new(w0 * w0 - w * w, 2.0 * ZETA * w0 * w))
+}
+
+/// Exact steady-state output of H to sum_k a_k sin(w_k t + p_k).
+fn respond(t: &[f64], comps: &[(f64, f64, f64)]) -> (Vec<f64>, Vec<f64>) {
+    let u = t.iter().map(|&t| comps.iter().map(|&(a, f, p)| a * (2.0 * PI * f * t + p).sin()).sum()).collect();
+    let y = t.iter().map(|&t| comps.iter().map(|&(a, f, p)| a * h(f).abs() * (2.0 * PI * f * t + p + h(f).arg()).sin()).sum()).collect();
+    (u, y)
+}
+
+#[test]
+fn sine_fit_recovers_gain_and_phase_of_a_second_order_system() {
+    let mut rng = Rng::new(7);
+    for f in [5.0, 60.0, 120.0, 300.0, 900.0] {
+        let fs = 200.0 * f;
+        let n = (10.0 * fs / f) as usize; // 10 whole periods
+        let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
+        let (u, mut y) = respond(&t, &[(1.0, f, 0.4)]);
+        y.iter_mut().for_each(|v| *v += 0.01 * h(f).abs() * rng.normal());
+        let est = sine_response(&t, &u, &y, f).unwrap();
+        let (dg, dp) = (est.db() - h(f).db(), (est.arg() - h(f).arg()).to_degrees());
+        assert!(dg.abs() < 0.02 && dp.abs() < 0.2, "f = {f} Hz: gain error {dg} dB, phase error {dp} deg");
+    }
+    // The fit's own amplitude, phase and offset.
+    let t: Vec<f64> = (0..1000).map(|k| k as f64 * 1e-4).collect();
+    let y: Vec<f64> = t.iter().map(|&t| 0.3 + 2.0 * (2.0 * PI * 50.0 * t - 0.7).sin()).collect();
+    let fit = sine_fit(&t, &y, 50.0).unwrap();
+    assert!((fit.amplitude - 2.0).abs() < 1e-9 && (fit.phase + 0.7).abs() < 1e-9 && (fit.offset - 0.3).abs() < 1e-9, "{fit:?}");
+}
+
+#[test]
+fn h1_recovers_a_second_order_system_from_a_noisy_multisine() {
+    let (fs, nper) = (8192.0, 1024usize);
+    let df = fs / nper as f64; // 8 Hz bins
+    let bins: Vec<usize> = vec![1, 2, 4, 8, 12, 15, 18, 25, 40, 60, 90];
+    let mut rng = Rng::new(3);
+    let comps: Vec<(f64, f64, f64)> = bins.iter().map(|&k| (1.0, k as f64 * df, 2.0 * PI * rng.uniform())).collect();
+    let n = 16 * nper;
+    let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
+    let (u, mut y) = respond(&t, &comps);
+    y.iter_mut().for_each(|v| *v += 0.003 * rng.normal());
+    let est = h1_estimate(&u, &y, fs, nper).unwrap();
+    assert_eq!(est.segments, 31);
+    for &k in &bins {
+        let f = k as f64 * df;
+        assert!((est.frequency_hz[k] - f).abs() < 1e-9);
+        let (dg, dp) = (est.h[k].db() - h(f).db(), (est.h[k].arg() - h(f).arg()).to_degrees());
+        assert!(dg.abs() < 0.1 && dp.abs() < 1.0, "f = {f} Hz: gain error {dg} dB, phase error {dp} deg");
+        assert!(est.coherence[k] > 0.99, "coherence {} at {f} Hz", est.coherence[k]);
+    }
+    // A bin with no excitation carries only noise: low coherence.
+    assert!(est.coherence[30] < 0.5, "coherence {} at an unexcited bin", est.coherence[30]);
+}
+
+#[test]
+fn sine_fit_and_h1_agree_on_the_same_stepped_sine() {
+    let (fs, nper) = (4096.0, 512usize);
+    let f = 24.0 * fs / nper as f64; // on a bin: 192 Hz, above the resonance
+    let t: Vec<f64> = (0..8 * nper).map(|k| k as f64 / fs).collect();
+    let mut rng = Rng::new(11);
+    let (u, mut y) = respond(&t, &[(1.0, f, 0.0)]);
+    y.iter_mut().for_each(|v| *v += 0.005 * rng.normal());
+    let sf = sine_response(&t, &u, &y, f).unwrap();
+    let e = h1_estimate(&u, &y, fs, nper).unwrap();
+    let hk = e.h[24];
+    assert!((sf.db() - hk.db()).abs() < 0.05, "sine fit {} dB, H1 {} dB", sf.db(), hk.db());
+    assert!((sf.arg() - hk.arg()).to_degrees().abs() < 0.5, "sine fit {} rad, H1 {} rad", sf.arg(), hk.arg());
+}
+
+#[test]
+fn a_tiny_integrator_run_gives_the_same_response_as_the_formula() {
+    // RK4 on x'' = w0^2 (u - x) - 2 zeta w0 x', the transient discarded, fit over whole periods.
+    let w0 = 2.0 * PI * F0;
+    for f in [30.0, 150.0] {
+        let hstep = 1.0 / (f * 400.0);
+        let u = |t: f64| (2.0 * PI * f * t).sin();
+        let rhs = |t: f64, s: [f64; 2]| [s[1], w0 * w0 * (u(t) - s[0]) - 2.0 * ZETA * w0 * s[1]];
+        let mut s = [0.0, 0.0];
+        let (mut ts, mut us, mut ys) = (vec![], vec![], vec![]);
+        for k in 0..(400 * 40) {
+            let t = k as f64 * hstep;
+            if k >= 400 * 30 {
+                ts.push(t);
+                us.push(u(t));
+                ys.push(s[0]);
+            }
+            let k1 = rhs(t, s);
+            let k2 = rhs(t + hstep / 2.0, [s[0] + hstep / 2.0 * k1[0], s[1] + hstep / 2.0 * k1[1]]);
+            let k3 = rhs(t + hstep / 2.0, [s[0] + hstep / 2.0 * k2[0], s[1] + hstep / 2.0 * k2[1]]);
+            let k4 = rhs(t + hstep, [s[0] + hstep * k3[0], s[1] + hstep * k3[1]]);
+            for i in 0..2 {
+                s[i] += hstep / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        let est = sine_response(&ts, &us, &ys, f).unwrap();
+        assert!((est.db() - h(f).db()).abs() < 0.01, "f = {f}: {} dB vs {} dB", est.db(), h(f).db());
+        assert!((est.arg() - h(f).arg()).to_degrees().abs() < 0.1, "f = {f}: phase {} vs {}", est.arg(), h(f).arg());
+    }
+}
+
+#[test]
+fn bandwidth_figures_are_interpolated_crossings() {
+    // First-order lag with corner fc = 200 Hz: -3 dB at fc sqrt(10^0.3 - 1) = 0.99763 fc.
+    // The 2nd-order system reaches -90 deg exactly at f0.
+    let fc = 200.0;
+    let pts: Vec<BodePoint> = log_space(1.0, 2000.0, 60)
+        .into_iter()
+        .map(|f| {
+            let hf = Complex::new(1.0, 0.0).div(Complex::new(1.0, f / fc));
+            BodePoint { frequency_Hz: f, gain_dB: hf.db(), phase_deg: hf.arg().to_degrees() }
+        })
+        .collect();
+    let (f3, f90_first_order) = bandwidth(&pts);
+    let f3 = f3.unwrap();
+    assert!((f3 / (fc * 0.99763)).ln().abs() < 0.01, "f_-3dB = {f3} Hz");
+    assert_eq!(f90_first_order, None, "a first-order lag never reaches -90 deg");
+    let f: Vec<f64> = pts.iter().map(|p| p.frequency_Hz).collect();
+    let ph2: Vec<f64> = f.iter().map(|&f| h(f).arg().to_degrees()).collect();
+    let f90 = first_crossing(&f, &ph2, -90.0).unwrap();
+    assert!((f90 / F0).ln().abs() < 0.01, "f_-90 = {f90} Hz");
+    assert_eq!(first_crossing(&f, &ph2, -200.0), None);
+}

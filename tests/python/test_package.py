@@ -1,0 +1,75 @@
+"""The .fmu as a file: it validates (fmpy, FMU Manipulation Toolbox), it holds what
+fmu-pack promises, and an importer reproduces the shipped cross-check result from the
+shipped input."""
+import re
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+from fmpy import read_model_description, simulate_fmu
+from fmpy.util import read_csv
+from fmpy.validation import validate_fmu
+
+import fmu_run
+from conftest import assert_close
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_fmpy_validation_reports_no_problem(fmu):
+    problems = validate_fmu(fmu)
+    assert problems == [], "\n".join(problems)
+
+
+def test_fmutool_check_passes(fmu):
+    tool = Path(sys.executable).with_name("fmutool")
+    assert tool.is_file(), f"{tool} missing: run tools/setup.sh"
+    p = subprocess.run([str(tool), "-input", fmu, "-check"], capture_output=True, text=True, timeout=300)
+    log = p.stdout + p.stderr
+    assert p.returncode == 0, log
+    assert "compliant with FMI-2.0" in log, log
+    assert not re.search(r"\bERROR\b", log), log
+
+
+def test_archive_holds_the_xml_verbatim_the_binary_and_the_documentation(fmu):
+    with zipfile.ZipFile(fmu) as z:
+        names = set(z.namelist())
+        assert z.read("modelDescription.xml") == (ROOT / "modelDescription" / "modelDescription.xml").read_bytes()
+        so = z.read("binaries/linux64/servovalve.so")
+        assert so[:4] == b"\x7fELF"
+        assert so == (ROOT / "target" / "release" / "libservovalve.so").read_bytes(), \
+            "the packaged binary is not the one cargo build --release made"
+        html = z.read("documentation/index.html").decode()
+        for d in ("servovalve_in.csv", "servovalve_ref.csv", "servovalve_ref.opt"):
+            assert f"documentation/crosscheck/{d}" in names
+    md = read_model_description(fmu)
+    for v in md.modelVariables:
+        assert f"<code>{v.name}</code>" in html, f"{v.name} is not documented"
+    assert "Estimate" in html and "What is left out" in html
+
+
+def test_the_shipped_cross_check_result_is_reproduced_by_fmpy(fmu, tmp_path):
+    with zipfile.ZipFile(fmu) as z:
+        z.extractall(tmp_path, [n for n in z.namelist() if n.startswith("documentation/crosscheck/")])
+    d = tmp_path / "documentation" / "crosscheck"
+    opt = dict(line.split(",", 1) for line in (d / "servovalve_ref.opt").read_text().splitlines() if line.strip())
+    opt = {k.strip(): float(v) for k, v in opt.items()}
+    assert set(opt) == {"StartTime", "StopTime", "StepSize", "RelTol"}
+    inputs = read_csv(d / "servovalve_in.csv")
+    ref = read_csv(d / "servovalve_ref.csv")
+    assert inputs.dtype.names == ("time",) + fmu_run.INPUTS
+    # The input really is a 0-100 % step followed by a sine.
+    assert inputs["u_cmd"][0] == 0 and inputs["u_cmd"].max() == 10.0 and np.ptp(inputs["u_cmd"][-50:]) > 1
+    res = simulate_fmu(fmu, start_time=opt["StartTime"], stop_time=opt["StopTime"], output_interval=opt["StepSize"],
+                       step_size=opt["StepSize"], relative_tolerance=opt["RelTol"], input=inputs,
+                       output=list(ref.dtype.names[1:]), fmi_type="CoSimulation")
+    assert len(res) == len(ref)
+    # Same binary, same inputs at the same points. fmpy computes the communication times
+    # its own way, so step sizes differ in the last bits and the adaptive solver may take
+    # other internal steps: agreement within the solver tolerance, not bit for bit.
+    assert_close(res, ref, [n for n in ref.dtype.names[1:]], rel=1e-6, what="fmpy against servovalve_ref.csv")
+    # And the result is not trivial: the spool went to full stroke and back to the sine.
+    xs = ref["x_s_rel"]
+    assert xs.max() > 0.9 and abs(xs[-1]) < 0.9

@@ -1,0 +1,202 @@
+//! `documentation/index.html`: the FMU's user documentation, generated from the variable
+//! table (`servovalve::variables::VARIABLES`, itself generated from modelDescription.xml),
+//! so that names, units, defaults, ranges and meanings cannot drift from the interface.
+//!
+//! Besides the tables it states what the model is, which defaults are estimates, and
+//! which effects the base model leaves out (with whether this FMU can add each one back,
+//! decided by whether its parameters exist in the table).
+
+use std::fmt::Write as _;
+
+use servovalve::variables::{Causality, VarDef, VARIABLES, MODEL_DESCRIPTION_XML};
+
+/// The effects of the project's `effects.md`: id, what it is, the parameters that switch it
+/// on (any one present means the FMU has the extension), and its signature in data.
+const EFFECTS: &[(&str, &str, &[&str], &str)] = &[
+    ("coil", "torque-motor coil inductance and current driver", &["L_c", "R_c", "K_b", "V_max"], "first-order current lag; the driver's voltage limit makes the lag grow with amplitude"),
+    ("hysteresis", "magnetic hysteresis of the torque motor", &["w_h"], "gain loss and phase lag at low frequency too, largest at small amplitude"),
+    ("eddy", "eddy-current lag of the torque", &["tau_m"], "first-order lag independent of amplitude"),
+    ("flapper_mode", "flapper/armature translation mode (full eqs. 8-9)", &["m_f"], "resonance near the mode frequency, independent of amplitude"),
+    ("delay", "electronics delay (sampling, hold)", &["tau_d"], "phase lag linear in frequency, no gain change in open loop"),
+    ("friction", "spool Coulomb/Stribeck friction", &["F_c", "v_s"], "threshold and amplitude dependence at small command changes"),
+    ("sensor", "spool-position sensor (LVDT demodulator) filter", &["f_s", "zeta_s"], "phase lag rising with frequency, possible closed-loop gain peak"),
+    ("air", "entrained air in the pilot chambers", &["x_air", "air_fraction"], "softer pilot stage depending on supply pressure"),
+];
+
+/// The display-unit factors declared in modelDescription.xml (`<DisplayUnit name factor>`).
+fn display_factor(name: &str) -> Option<f64> {
+    let key = format!("<DisplayUnit name=\"{name}\"");
+    let at = MODEL_DESCRIPTION_XML.find(&key)? + key.len();
+    let rest = &MODEL_DESCRIPTION_XML[at..];
+    let end = rest.find("/>")?;
+    let attr = &rest[..end];
+    let f = attr.find("factor=\"")? + "factor=\"".len();
+    let len = attr[f..].find('"')?;
+    attr[f..f + len].parse().ok()
+}
+
+/// The model's description attribute (the first `description="..."` of the file).
+fn model_description() -> String {
+    let root = MODEL_DESCRIPTION_XML.find("<fmiModelDescription").unwrap_or(0);
+    let rest = &MODEL_DESCRIPTION_XML[root..];
+    rest.find("description=\"")
+        .and_then(|i| {
+            let s = &rest[i + 13..];
+            s.find('"').map(|j| s[..j].to_string())
+        })
+        .unwrap_or_default()
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+fn num(x: Option<f64>) -> String {
+    x.map(|v| format!("{v}")).unwrap_or_default()
+}
+
+/// A value in SI with, when the variable has a display unit, the same in that unit.
+fn with_display(v: &VarDef, x: Option<f64>) -> String {
+    match (x, v.display_unit.and_then(|d| display_factor(d).map(|f| (d, f)))) {
+        (Some(x), Some((d, f))) => format!("{x} ({} {d})", trim(x * f)),
+        _ => num(x),
+    }
+}
+
+fn trim(x: f64) -> String {
+    let s = format!("{x:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.to_string() }
+}
+
+fn table(out: &mut String, title: &str, intro: &str, vars: &[&VarDef]) {
+    if vars.is_empty() {
+        return;
+    }
+    writeln!(out, "<h2>{}</h2>\n<p>{}</p>", esc(title), esc(intro)).unwrap();
+    out.push_str("<table>\n<tr><th>name</th><th>vr</th><th>type</th><th>causality / variability</th><th>unit</th><th>display unit</th><th>start / default</th><th>range</th><th>meaning</th></tr>\n");
+    for v in vars {
+        let range = match (v.min, v.max) {
+            (None, None) => String::new(),
+            (a, b) => format!("[{}, {}]", with_display(v, a), with_display(v, b)),
+        };
+        let estimate = if v.description.contains("Estimate") { " class=\"estimate\"" } else { "" };
+        writeln!(
+            out,
+            "<tr{estimate}><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?} / {:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            esc(v.name),
+            v.vr,
+            v.ty,
+            v.causality,
+            v.variability,
+            esc(v.unit.unwrap_or("")),
+            esc(v.display_unit.unwrap_or("")),
+            esc(&with_display(v, v.start)),
+            esc(&range),
+            esc(v.description)
+        )
+        .unwrap();
+    }
+    out.push_str("</table>\n");
+}
+
+/// The whole page.
+pub fn index_html() -> String {
+    let by = |c: Causality| -> Vec<&VarDef> { VARIABLES.iter().filter(|v| v.causality == c).collect() };
+    let n_est = VARIABLES.iter().filter(|v| v.description.contains("Estimate")).count();
+    let mut o = String::new();
+    o.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>Servovalve FMU</title>\n");
+    o.push_str("<style>body{font-family:sans-serif;max-width:80em;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px;font-size:90%}tr.estimate td:last-child{font-style:italic}</style></head>\n<body>\n");
+    o.push_str("<h1>Servovalve: two-stage electro-hydraulic servovalve (FMI 2.0 co-simulation)</h1>\n");
+    writeln!(o, "<p>{}.</p>", esc(&model_description())).unwrap();
+    o.push_str(concat!(
+        "<p>The valve receives pressures at its four hydraulic ports (supply S, tank T, loads A and B, ",
+        "all absolute, in Pa) and returns the flows through them (bond-graph causality), so it plugs into a ",
+        "larger hydraulic co-simulation. Sign conventions: <code>q_A &gt; 0</code> and <code>q_B &gt; 0</code> ",
+        "are flows out of the valve into the load lines; positive command or current gives positive spool ",
+        "position <code>x_s</code> and flow from supply to port A. In command drive (<code>drive_mode = 0</code>) ",
+        "<code>u_cmd</code> (+-10 V = +-100 % of the rated stroke) goes through the integrated PI spool-position ",
+        "controller; in current drive (<code>drive_mode = 1</code>) <code>i_in</code> is the torque-motor current. ",
+        "Internally everything is SI; display units (bar, l/min, mm, mA, %) are declared for the importer.</p>\n",
+        "<p>Each communication step is integrated by a stiff, error-controlled Rosenbrock method (Rodas4) with ",
+        "relative tolerance <code>rtol</code>; the FMU handles variable communication step sizes and can save ",
+        "and restore its state (fmi2Get/SetFMUstate, serialisation).</p>\n"
+    ));
+
+    o.push_str("<h2>What is estimated</h2>\n");
+    writeln!(
+        o,
+        concat!(
+            "<p>No complete published parameter set exists for a MOOG D765. The defaults are a D765-class ",
+            "estimate sized with Merritt's rules so that they are physically consistent and meet the catalogue ",
+            "figures that could be checked: rated flow 19 l/min at 70 bar valve drop (+-10 %), null leakage ",
+            "0.4 to 1.2 l/min at 210 bar, 0-100 % step t90 at most 5 ms, small-signal bandwidth above 500 Hz at ",
+            "5 % stroke, pilot pressures at null between 0.4 and 0.6 of supply. {} of the {} variables below are ",
+            "marked <i>Estimate</i> in their description. Fit them to your valve before trusting absolute ",
+            "numbers.</p>"
+        ),
+        n_est,
+        VARIABLES.len()
+    )
+    .unwrap();
+
+    o.push_str("<h2>What is left out</h2>\n<p>The base model is the paper's. It is known to fit bench data to about 100 Hz and to miss at 500 Hz; these effects are neglected in it. Where this FMU has parameters for an effect, their defaults switch it off.</p>\n");
+    o.push_str("<table>\n<tr><th>effect</th><th>what</th><th>signature in measured data</th><th>in this FMU</th></tr>\n");
+    for (id, what, names, signature) in EFFECTS {
+        let have: Vec<&str> = names.iter().copied().filter(|n| VARIABLES.iter().any(|v| v.name == *n && v.causality == Causality::Parameter)).collect();
+        let status = if have.is_empty() { "not modelled".to_string() } else { format!("available, off by default: <code>{}</code>", have.join("</code>, <code>")) };
+        writeln!(o, "<tr><td>{id}</td><td>{}</td><td>{}</td><td>{status}</td></tr>", esc(what), esc(signature)).unwrap();
+    }
+    o.push_str("</table>\n<p>Also outside the model: temperature dependence of the oil, wear, and the dynamics of the supply and load lines (these belong to the importing simulation).</p>\n");
+
+    table(&mut o, "Inputs", "Set by the importer before every communication step; held during the step.", &by(Causality::Input));
+    table(&mut o, "Outputs", "Values at the end of each communication step.", &by(Causality::Output));
+    table(&mut o, "Parameters", "Fixed ones are set before initialisation; tunable ones may also change between steps.", &by(Causality::Parameter));
+    table(&mut o, "Calculated parameters", "Derived once from the parameters at initialisation.", &by(Causality::CalculatedParameter));
+
+    o.push_str(concat!(
+        "<h2>Cross-check files</h2>\n<p><code>documentation/crosscheck/</code> holds, in the FMI cross-check ",
+        "layout, an input signal (<code>servovalve_in.csv</code>: a 0-100 % command step at 1 ms, then a ",
+        "250 Hz sine about half stroke from 8 ms, 210 bar gauge supply, ports at the start pressure), the ",
+        "result of this very binary for it run through its C API (<code>servovalve_ref.csv</code>), and the ",
+        "settings (<code>servovalve_ref.opt</code>). An importer that applies the inputs at each communication ",
+        "point should reproduce the result to the solver tolerance.</p>\n</body>\n</html>\n"
+    ));
+    o
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_variable_appears_with_its_unit_and_meaning() {
+        let html = index_html();
+        for v in VARIABLES {
+            assert!(html.contains(&format!("<code>{}</code></td><td>{}</td>", esc(v.name), v.vr)), "{} missing", v.name);
+            assert!(html.contains(&esc(v.description)), "description of {} missing", v.name);
+        }
+    }
+
+    #[test]
+    fn display_units_are_read_from_the_model_description() {
+        assert_eq!(display_factor("bar"), Some(1e-5));
+        assert_eq!(display_factor("l/min"), Some(60000.0));
+        assert_eq!(display_factor("no-such-unit"), None);
+        // The supply start value is shown in bar as well.
+        assert!(index_html().contains("21100000 (211 bar)"));
+    }
+
+    #[test]
+    fn effects_without_parameters_are_reported_as_not_modelled() {
+        let html = index_html();
+        // m_f exists in the XML: the flapper mode is available; an effect whose parameters
+        // are absent is not.
+        assert!(html.contains("<tr><td>flapper_mode</td>") && html.contains("available, off by default: <code>m_f</code>"));
+        let missing = EFFECTS.iter().find(|(_, _, names, _)| names.iter().all(|n| !VARIABLES.iter().any(|v| v.name == *n)));
+        if let Some((id, ..)) = missing {
+            let row = html.split(&format!("<tr><td>{id}</td>")).nth(1).unwrap();
+            assert!(row.split("</tr>").next().unwrap().contains("not modelled"));
+        }
+    }
+}

@@ -1,0 +1,163 @@
+//! fmu-pack: builds the servovalve's FMI 2.0 co-simulation archive.
+//!
+//!     cargo run -p fmu-pack --release -- --lib target/release/libservovalve.so \
+//!         --out target/fmu/servovalve.fmu
+//!
+//! The archive holds `modelDescription.xml` (verbatim, the crate's single source of truth),
+//! the library as `binaries/linux64/<modelIdentifier>.so`, `documentation/index.html`
+//! (generated from the variable table) and `documentation/crosscheck/` (input, settings and
+//! the library's own result, produced by driving the library through its C API before it is
+//! packed). The archive is written to a temporary file and renamed, so a failed run never
+//! leaves a half-written .fmu behind.
+//!
+//! Bad arguments, a library that does not load or an FMU that fails its run give one error
+//! line on stderr and exit status 1 (2 for usage errors).
+
+mod crosscheck;
+mod doc;
+mod run;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use servovalve::variables::{MODEL_DESCRIPTION_XML, MODEL_IDENTIFIER};
+use zip::write::SimpleFileOptions;
+
+const USAGE: &str = "usage: fmu-pack --lib <path to libservovalve.so> --out <path of the .fmu to write>";
+
+struct Args {
+    lib: PathBuf,
+    out: PathBuf,
+}
+
+fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
+    let (mut lib, mut out) = (None, None);
+    let mut it = args.into_iter();
+    while let Some(a) = it.next() {
+        let slot = match a.as_str() {
+            "--lib" => &mut lib,
+            "--out" => &mut out,
+            "-h" | "--help" => return Err(String::new()),
+            other => return Err(format!("unknown argument '{other}'")),
+        };
+        let value = it.next().filter(|v| !v.starts_with("--")).ok_or_else(|| format!("{a} needs a path"))?;
+        if slot.replace(PathBuf::from(value)).is_some() {
+            return Err(format!("{a} given twice"));
+        }
+    }
+    let lib = lib.ok_or("missing --lib")?;
+    let out = out.ok_or("missing --out")?;
+    if !lib.is_file() {
+        return Err(format!("--lib {}: no such file", lib.display()));
+    }
+    if out.extension().and_then(|e| e.to_str()) != Some("fmu") {
+        return Err(format!("--out {}: the archive's name must end in .fmu", out.display()));
+    }
+    Ok(Args { lib, out })
+}
+
+/// The archive's entries, in order: (path in the archive, content).
+fn entries(lib: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let binary = std::fs::read(lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
+    let table = crosscheck::input_table();
+    let reference = crosscheck::reference_csv(lib, &table).map_err(|e| format!("running {} for the cross-check result: {e}", lib.display()))?;
+    Ok(vec![
+        ("modelDescription.xml".into(), MODEL_DESCRIPTION_XML.as_bytes().to_vec()),
+        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary),
+        ("documentation/index.html".into(), doc::index_html().into_bytes()),
+        (format!("documentation/crosscheck/{MODEL_IDENTIFIER}_in.csv"), crosscheck::input_csv(&table).into_bytes()),
+        (format!("documentation/crosscheck/{MODEL_IDENTIFIER}_ref.csv"), reference.into_bytes()),
+        (format!("documentation/crosscheck/{MODEL_IDENTIFIER}_ref.opt"), crosscheck::opt_text(crosscheck::rel_tol()).into_bytes()),
+    ])
+}
+
+fn write_archive(out: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| format!("writing {}: {e}", out.display());
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| err(&e))?;
+    }
+    let tmp = out.with_extension("fmu.partial");
+    let file = std::fs::File::create(&tmp).map_err(|e| err(&e))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated).unix_permissions(0o644);
+    for (name, data) in entries {
+        zip.start_file(name.as_str(), options).map_err(|e| err(&e))?;
+        zip.write_all(data).map_err(|e| err(&e))?;
+    }
+    zip.finish().map_err(|e| err(&e))?;
+    std::fs::rename(&tmp, out).map_err(|e| err(&e))
+}
+
+fn main() -> ExitCode {
+    let args = match parse_args(std::env::args().skip(1)) {
+        Ok(a) => a,
+        Err(e) if e.is_empty() => {
+            println!("{USAGE}");
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            eprintln!("fmu-pack: {e} ({USAGE})");
+            return ExitCode::from(2);
+        }
+    };
+    match entries(&args.lib).and_then(|e| write_archive(&args.out, &e)) {
+        Ok(()) => {
+            println!("fmu-pack: wrote {}", args.out.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("fmu-pack: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(a: &[&str]) -> Result<Args, String> {
+        parse_args(a.iter().map(|s| s.to_string()))
+    }
+
+    #[test]
+    fn bad_arguments_are_named() {
+        let this = std::env::current_exe().unwrap();
+        let lib = this.to_str().unwrap();
+        assert_eq!(parse(&["--lob", "x"]).err().unwrap(), "unknown argument '--lob'");
+        assert_eq!(parse(&["--lib"]).err().unwrap(), "--lib needs a path");
+        assert_eq!(parse(&["--lib", "--out", "a.fmu"]).err().unwrap(), "--lib needs a path");
+        assert_eq!(parse(&["--out", "a.fmu"]).err().unwrap(), "missing --lib");
+        assert_eq!(parse(&["--lib", lib]).err().unwrap(), "missing --out");
+        assert_eq!(parse(&["--lib", lib, "--lib", lib]).err().unwrap(), "--lib given twice");
+        assert!(parse(&["--lib", "/no/such.so", "--out", "a.fmu"]).err().unwrap().contains("/no/such.so: no such file"));
+        assert!(parse(&["--lib", lib, "--out", "a.zip"]).err().unwrap().contains("must end in .fmu"));
+        let ok = parse(&["--out", "t/x.fmu", "--lib", lib]).unwrap();
+        assert_eq!(ok.out, PathBuf::from("t/x.fmu"));
+    }
+
+    #[test]
+    fn a_library_that_is_not_an_fmu_is_refused_and_no_archive_is_left() {
+        let dir = std::env::temp_dir().join(format!("fmu-pack-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let fake = dir.join("libfake.so");
+        std::fs::write(&fake, b"not an ELF file").unwrap();
+        let e = entries(&fake).err().unwrap();
+        assert!(e.contains("cannot load"), "{e}");
+        assert!(!dir.join("x.fmu").exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_shared_library_without_the_fmi_functions_is_refused_by_name() {
+        // The C maths library loads, but is no FMU.
+        let libm = ["/lib/x86_64-linux-gnu/libm.so.6", "/usr/lib/x86_64-linux-gnu/libm.so.6", "/lib64/libm.so.6"]
+            .into_iter()
+            .map(Path::new)
+            .find(|p| p.exists())
+            .expect("libm.so.6 not found");
+        let e = entries(libm).err().unwrap();
+        assert!(e.contains("does not export fmi2Instantiate"), "{e}");
+    }
+}

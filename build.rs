@@ -47,6 +47,8 @@ fn attrs(e: &quick_xml::events::BytesStart) -> BTreeMap<String, String> {
         .map(|a| {
             let a = a.expect("malformed XML attribute in modelDescription.xml");
             let key = String::from_utf8(a.key.as_ref().to_vec()).unwrap();
+            // quick-xml tolerates a bare '<' in an attribute value; XML (and fmpy) do not.
+            assert!(!a.value.contains(&b'<'), "modelDescription.xml: unescaped '<' in attribute {key}");
             let val = a.unescape_value().expect("bad XML escape").into_owned();
             (key, val)
         })

@@ -34,7 +34,7 @@
   <LogCategories>
     <Category name="logEvents" description="Life-cycle events: instantiation, initialization, reset, termination, FMU states"/>
     <Category name="logSolver" description="Solver statistics of each communication step"/>
-    <Category name="logFmiCalls" description="Every call of an FMI function, with its arguments"/>
+    <Category name="logFmiCalls" description="The name of every FMI function called"/>
     <Category name="logStatusWarning" description="Messages with status fmi2Warning"/>
     <Category name="logStatusDiscard" description="Messages with status fmi2Discard (a step the solver could not complete)"/>
     <Category name="logStatusError" description="Messages with status fmi2Error (always passed to the logger)"/>
@@ -98,7 +98,7 @@
       <Real unit="Pa" displayUnit="bar" min="10000000.0" max="10000000000.0" start="1500000000.0"/></ScalarVariable>
     <!-- 28 --><ScalarVariable name="d_n" valueReference="1004" causality="parameter" variability="fixed" description="Nozzle diameter. Estimate.">
       <Real unit="m" displayUnit="mm" min="1e-05" max="0.005" start="0.0005"/></ScalarVariable>
-    <!-- 29 --><ScalarVariable name="x_f0" valueReference="1005" causality="parameter" variability="fixed" description="Null nozzle-flapper gap, Merritt x_f0 <= d_n/16. Estimate.">
+    <!-- 29 --><ScalarVariable name="x_f0" valueReference="1005" causality="parameter" variability="fixed" description="Null nozzle-flapper gap, Merritt: x_f0 at most d_n/16. Estimate.">
       <Real unit="m" displayUnit="mm" min="1e-06" max="0.001" start="3e-05"/></ScalarVariable>
     <!-- 30 --><ScalarVariable name="C_df" valueReference="1006" causality="parameter" variability="fixed" description="Discharge coefficient of the nozzle curtain. Estimate.">
       <Real unit="1" min="0.1" max="1.0" start="0.6"/></ScalarVariable>

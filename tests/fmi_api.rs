@@ -112,7 +112,8 @@ fn start_values_are_readable_in_initialization_mode() {
 #[test]
 fn unknown_or_mistyped_value_references_are_errors_naming_them() {
     let fmu = Fmu::load();
-    let cases: [(&str, Box<dyn Fn(&Instance) -> Status>, &[&str]); 6] = [
+    type Case = (&'static str, Box<dyn Fn(&Instance) -> Status>, &'static [&'static str]);
+    let cases: [Case; 6] = [
         ("unknown Real", Box::new(|i| i.get_real(&[vr::p_S, 987_654]).0), &["987654"]),
         ("Integer as Real", Box::new(|i| i.get_real(&[vr::drive_mode]).0), &["2000", "drive_mode", "Integer"]),
         ("set an output", Box::new(|i| i.set_real(&[vr::q_A], &[1.0])), &["q_A", "output"]),
@@ -256,7 +257,7 @@ fn a_solver_failure_is_a_discard_with_the_last_successful_time() {
     assert!(inst.logged(&["discarded", "last successful time"]), "{}", inst.all_messages());
     let (s, t_last) = inst.real_status(LAST_SUCCESSFUL_TIME);
     assert_eq!(s, OK);
-    assert!(t_last >= H && t_last < H + 1e-3, "last successful time {t_last}");
+    assert!((H..H + 1e-3).contains(&t_last), "last successful time {t_last}");
     assert_eq!(inst.boolean_status(TERMINATED), (OK, 0));
     assert_eq!(inst.status(DO_STEP_STATUS).0, DISCARD);
     // StepFailed: no further step, but Terminate is fine.

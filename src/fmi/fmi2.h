@@ -34,9 +34,10 @@ typedef char fmi2Byte;
 #define fmi2False 0
 
 /*
- * The enumerations. The guard lets a translation unit that already holds the standard's
- * enumerations include this file to compare everything else (tests/fmi_header.rs); the
- * enumerations themselves are compared there in a second, fully renamed translation unit.
+ * The enumerations. The guard (and the one around fmi2CallbackFunctions below) lets a
+ * translation unit that already holds the standard's declarations include this file to
+ * compare the rest with them (tests/fmi_header.rs); what a guard skips is compared there in
+ * another translation unit.
  */
 #ifndef SERVOVALVE_FMI2_SKIP_ENUMS
 typedef enum {
@@ -69,6 +70,7 @@ typedef void *(*fmi2CallbackAllocateMemory)(size_t, size_t);
 typedef void (*fmi2CallbackFreeMemory)(void *);
 typedef void (*fmi2StepFinished)(fmi2ComponentEnvironment, fmi2Status);
 
+#ifndef SERVOVALVE_FMI2_SKIP_CALLBACK_STRUCT
 typedef struct {
     fmi2CallbackLogger logger;
     fmi2CallbackAllocateMemory allocateMemory;
@@ -76,6 +78,7 @@ typedef struct {
     fmi2StepFinished stepFinished;
     fmi2ComponentEnvironment componentEnvironment;
 } fmi2CallbackFunctions;
+#endif
 
 /* ---- The functions, as pointer typedefs ---------------------------------------------- */
 

@@ -48,11 +48,6 @@ pub struct Logger {
     enabled: [bool; CATEGORIES.len()],
 }
 
-// SAFETY: the environment pointer is only handed back to the importer's own logger, from
-// the thread that calls into this instance; the standard makes the importer responsible
-// for calling an instance from one thread at a time.
-unsafe impl Send for Logger {}
-
 impl Logger {
     /// A logger for `instance_name` (any NUL in it is replaced). `logger` must be non-null.
     pub fn new(

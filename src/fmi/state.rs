@@ -274,9 +274,7 @@ mod tests {
     use super::*;
 
     fn sample() -> Snapshot {
-        let mut params = Parameters::default();
-        params.drive_mode = 1;
-        params.B_s = 1.25;
+        let params = Parameters { drive_mode: 1, B_s: 1.25, ..Parameters::default() };
         let mut x = [0.0; N_MAX];
         x[3] = -1.0e-300;
         x[5] = f64::MIN_POSITIVE;

@@ -140,3 +140,23 @@ fn bandwidth_figures_are_interpolated_crossings() {
     assert!((f90 / F0).ln().abs() < 0.01, "f_-90 = {f90} Hz");
     assert_eq!(first_crossing(&f, &ph2, -200.0), None);
 }
+
+#[test]
+fn model_sine_test_is_consistent_with_its_own_recording_and_tracks_at_low_frequency() {
+    use servovalve::analysis::frf::{sine_test, step_for, sweep, SineTestConfig};
+    use servovalve::params::Parameters;
+    let p = Parameters::default();
+    let cfg = SineTestConfig::default();
+    let (pt, rec) = sine_test(&p, 40.0, 200.0, &cfg, true).unwrap();
+    let rec = rec.unwrap();
+    let (n_per, _) = step_for(200.0);
+    let start = rec.t.len() - 4 * n_per; // the last 4 whole periods (the fit window)
+    let x_ref: Vec<f64> = rec.u_cmd.iter().map(|u| p.x_s_max * u / 10.0).collect();
+    let est = sine_response(&rec.t[start..], &x_ref[start..], &rec.x_s[start..], 200.0).unwrap();
+    assert!((est.db() - pt.gain_dB).abs() < 0.05, "{} dB vs {} dB", est.db(), pt.gain_dB);
+    assert!((est.arg().to_degrees() - pt.phase_deg).abs() < 0.5, "{} deg vs {} deg", est.arg().to_degrees(), pt.phase_deg);
+    let r = sweep(&p, &[40.0], &[2.0, 20.0], &cfg, &|_, _| {}).map_err(|e| format!("{e:?}")).unwrap();
+    let lo = r[0].points[0];
+    assert!(lo.gain_dB.abs() < 0.2 && lo.phase_deg.abs() < 3.0, "the PI loop tracks at 2 Hz: {lo:?}");
+    assert!(r[0].points[1].phase_deg < lo.phase_deg, "more lag at 20 Hz than at 2 Hz");
+}

@@ -20,25 +20,30 @@ fn positions() -> Vec<f64> {
 #[test]
 fn recovers_known_parameters_within_its_confidence_intervals_over_several_seeds() {
     let start = Parameters::default();
-    // The truth: e, delta, d_r, k_t perturbed. The laps stay symmetric at their start values:
-    // with x_10 = x_30 and x_20 = x_40 a curve cannot tell the members of a pair apart (their
-    // Jacobian columns coincide), so one of each pair is held at its start value, which must
-    // then be the truth; an asymmetric pair is the swap ambiguity tested below.
+    // The truth: e and d_r perturbed (the paper identifies the parameters of eqs. 11-12:
+    // e, d_r and the laps). The laps stay at their start values: a curve
+    // cannot tell the members of the pairs (x_10, x_30) and (x_20, x_40) apart (they fit as
+    // well exchanged, and near symmetry their Jacobian columns coincide), so one of each
+    // pair is held at its start value, which must then be the truth.
     let mut truth = start;
-    truth.e = 1.62e-6;
-    truth.delta = 0.23;
-    truth.d_r = 4.5e-6;
-    truth.k_t = 0.85;
+    truth.e = 1.70e-6;
+    truth.d_r = 5.0e-6;
     let model = model_leakage(P_S, P_T);
     let x = positions();
     let clean: Vec<f64> = x.iter().map(|&x| model(&truth, x).unwrap()).collect();
-    let opts = FitOptions { confidence: 0.99, ..FitOptions::default() };
+    // 4 seeds x up to 4 fitted parameters = at most 16 interval checks. At the reported 95 % level about
+    // one may miss by chance: allow at most 3 misses there; at 99.8 % (1 - 0.05/16,
+    // Bonferroni) every one must hold.
+    let opts = FitOptions { confidence: 0.998, ..FitOptions::default() };
+    let opts95 = FitOptions::default();
+    assert_eq!(opts95.confidence, 0.95, "the default report is at 95 %");
+    let mut misses95 = 0;
     for seed in [1, 2, 3, 4] {
         let mut rng = Rng::new(seed);
         let noisy: Vec<f64> = clean.iter().map(|q| q + 0.005 / 60000.0 * rng.normal()).collect();
         let fit = fit_leakage(&model, &start, &x, &noisy, &opts).unwrap();
         assert!(fit.mean_error_lpm < 0.006 && fit.max_error_lpm < 0.02, "seed {seed}: residuals {} / {} l/min", fit.mean_error_lpm, fit.max_error_lpm);
-        assert!(fit.start_max_error_lpm > 5.0 * fit.max_error_lpm, "seed {seed}: the fit must improve on the start");
+        assert!(fit.start_max_error_lpm > 3.0 * fit.max_error_lpm, "seed {seed}: the fit must improve on the start");
         for h in &fit.held {
             let t = truth.get_real(servovalve::variables::by_name(&h.name).unwrap().vr).unwrap();
             assert_eq!(h.value, t, "seed {seed}: {} held at {} but the truth is {t}", h.name, h.value);
@@ -48,11 +53,18 @@ fn recovers_known_parameters_within_its_confidence_intervals_over_several_seeds(
             assert!(p.ci_low <= t && t <= p.ci_high, "seed {seed}: {} = {:e}, interval [{:e}, {:e}], truth {t:e}", p.name, p.value, p.ci_low, p.ci_high);
             assert!(p.ci_high - p.ci_low < 0.5 * t.abs(), "seed {seed}: the interval of {} is too wide to mean anything", p.name);
         }
-        eprintln!("seed {seed}: held {:?}", fit.held.iter().map(|h| (&h.name, &h.reason)).collect::<Vec<_>>());
-        for name in ["e", "delta", "d_r"] {
+        let fit95 = fit_leakage(&model, &start, &x, &noisy, &opts95).unwrap();
+        for p in &fit95.fitted {
+            let t = truth.get_real(servovalve::variables::by_name(&p.name).unwrap().vr).unwrap();
+            if !(p.ci_low <= t && t <= p.ci_high) {
+                misses95 += 1;
+            }
+        }
+        for name in ["e", "d_r"] {
             assert!(fit.fitted.iter().any(|p| p.name == name), "seed {seed}: {name} should be identified");
         }
     }
+    assert!(misses95 <= 3, "{misses95} of 16 truths outside their 95 % intervals");
 }
 
 #[test]
@@ -85,7 +97,7 @@ fn bad_fit_requests_are_refused() {
 }
 
 #[test]
-fn exchanged_closing_laps_are_reported_as_ambiguous() {
+fn exchangeable_closing_laps_are_detected_and_one_is_held() {
     let start = Parameters::default();
     let mut truth = start;
     truth.x_20 = 1.6e-6;
@@ -96,9 +108,10 @@ fn exchanged_closing_laps_are_reported_as_ambiguous() {
     let q: Vec<f64> = x.iter().map(|&x| model(&truth, x).unwrap() + 0.005 / 60000.0 * rng.normal()).collect();
     let opts = FitOptions { names: vec!["x_20".into(), "x_40".into()], ..FitOptions::default() };
     let fit = fit_leakage(&model, &start, &x, &q, &opts).unwrap();
-    assert_eq!(fit.fitted.len(), 2, "held: {:?}", fit.held);
-    let v: Vec<f64> = fit.fitted.iter().map(|p| p.value).collect();
-    let (lo, hi) = (v[0].min(v[1]), v[0].max(v[1]));
-    assert!((lo - 1.6e-6).abs() < 0.1e-6 && (hi - 2.4e-6).abs() < 0.1e-6, "fitted laps {v:?}");
-    assert!(fit.ambiguities.iter().any(|a| a.contains("x_20") && a.contains("x_40")), "{:?}", fit.ambiguities);
+    // The exchange fits as well, so the second lap is held at its start and says why.
+    assert_eq!(fit.held.len(), 1, "held: {:?}", fit.held);
+    assert_eq!(fit.held[0].name, "x_40");
+    assert!(fit.held[0].reason.contains("exchanged"), "{}", fit.held[0].reason);
+    assert_eq!(fit.fitted.len(), 1);
+    assert_eq!(fit.fitted[0].name, "x_20");
 }

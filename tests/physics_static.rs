@@ -176,6 +176,36 @@ fn leakage_curve_peaks_at_null_and_is_symmetric() {
 }
 
 #[test]
+fn leakage_falls_monotonically_away_from_null_at_every_supply() {
+    // A blocked-port leakage curve peaks at null and falls on both sides; a plateau in the
+    // overlap law would make it rise again where an edge starts to overlap.
+    let p = Parameters::default();
+    for p_s in [21e5, 71e5, 141e5, 211e5, 311e5] {
+        let mut last = f64::INFINITY;
+        for k in 0..=200 {
+            let xs = k as f64 * 0.1e-6;
+            let q = blocked_port_leakage(&p, xs, p_s, 1e5).unwrap().q_spool;
+            assert!(q < last || k == 0, "p_S = {p_s}: leakage rises at x_s = {xs} ({q} after {last})");
+            last = q;
+        }
+    }
+}
+
+#[test]
+fn every_metering_flow_is_monotonic_in_its_opening() {
+    let m = metering(&Parameters::default());
+    for dp in [1.0 * BAR, 35.0 * BAR, 105.0 * BAR, 210.0 * BAR] {
+        let mut last = 0.0;
+        for k in 0..=400 {
+            let x = -10e-6 + k as f64 * 0.05e-6;
+            let q = m.flow(x, dp);
+            assert!(q > last, "dp = {dp}: flow {q} at x = {x} not above {last}");
+            last = q;
+        }
+    }
+}
+
+#[test]
 fn out_of_range_parameters_are_named() {
     let mut p = Parameters::default();
     p.beta = -1.0;

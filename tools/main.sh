@@ -14,13 +14,13 @@ echo "== demo: the FMU through fmpy"
 
 echo "== comparison report"
 cli=target/release/servovalve
-dataset=${DATASET:-$( (find data -name dataset.json -print -quit 2>/dev/null || true) | xargs -r dirname)}
+dataset=${DATASET:-tools/data/d765-synthetic}
 if ! "$cli" compare --help >/dev/null 2>&1; then
   echo "skipped: $cli has no 'compare' command yet"
-elif [ -z "$dataset" ]; then
-  echo "skipped: no data set found (no data/**/dataset.json; set DATASET=<folder>)"
+elif [ ! -f "$dataset/dataset.json" ]; then
+  echo "skipped: no data set at $dataset (no dataset.json; set DATASET=<folder>)"
 else
-  "$cli" compare "$dataset" --out out/report
-  echo "report: out/report/"
+  "$cli" compare --data "$dataset" --out out/report
+  echo "report: out/report/report.md (from $dataset)"
 fi
-echo "== done: figures and plots in out/"
+echo "== done: key figures and plots in out/, report in out/report/"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # THE test command (README): set-up, build, package, every Rust test, the Python tests
-# on the packaged .fmu. Stops at the first failure with a non-zero exit status.
+# on the packaged .fmu. A failed set-up or build stops at once; the two test suites both
+# run (every failure is reported), and any failure makes the exit status non-zero.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -8,9 +9,16 @@ start=$(date +%s)
 echo "== set-up (apt packages, pinned .venv)"
 bash tools/setup.sh
 bash tools/build.sh
-echo "== cargo test --release --workspace"
-cargo test --release --workspace
-echo "== pytest tests/python (fmpy, fmutool, libcosim, ecos on target/fmu/servovalve.fmu)"
-.venv/bin/pytest -q tests/python
 
-echo "== all tests passed in $(( $(date +%s) - start )) s"
+failed=()
+echo "== cargo test --release --workspace"
+cargo test --release --workspace --no-fail-fast || failed+=("cargo test")
+echo "== pytest tests/python (fmpy, fmutool, libcosim, ecos on target/fmu/servovalve.fmu)"
+.venv/bin/pytest -q tests/python || failed+=("pytest")
+
+took=$(( $(date +%s) - start ))
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "== FAILED: ${failed[*]} (after $took s)"
+  exit 1
+fi
+echo "== all tests passed in $took s"

@@ -15,7 +15,8 @@
 //! or a fitted parameter's correlation with another exceeds `max_correlation`, or its
 //! standard error in theta exceeds `max_theta_sd`, the parameter that loads the weakest
 //! singular direction most is held at its start value (reported with the parameter it cannot
-//! be separated from) and the fit is redone. Confidence intervals come from the covariance
+//! be separated from) and the fit is redone. Likewise when two laps that close together fit
+//! as well exchanged (a second minimum the local intervals cannot show): the second is held. Confidence intervals come from the covariance
 //! `s^2 (J^T J)^-1` at the optimum, `s^2 = SSR / (n - p)`, with a Student-t quantile.
 
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
@@ -28,7 +29,7 @@ use crate::variables::by_name;
 
 /// Parameters fitted by default, most important first (a later one is held before an
 /// earlier one when the curve cannot separate them).
-pub const DEFAULT_FIT: [&str; 8] = ["e", "delta", "x_10", "x_20", "x_30", "x_40", "d_r", "k_t"];
+pub const DEFAULT_FIT: [&str; 6] = ["e", "d_r", "x_10", "x_20", "x_30", "x_40"];
 
 /// The leakage model: total flow to tank (m^3/s) at spool position x_s (m).
 pub type LeakageModel = dyn Fn(&Parameters, f64) -> Result<f64, ModelError> + Sync;
@@ -98,7 +99,7 @@ pub struct LeakageFit {
     pub q_start: Vec<f64>,
     pub evaluations: usize,
     pub termination: String,
-    /// Discrete ambiguities: fitted laps that can be exchanged with (almost) the same fit.
+    /// Remaining discrete ambiguities (none: an exchangeable lap is held, see `held`).
     pub ambiguities: Vec<String>,
 }
 
@@ -270,8 +271,10 @@ fn partner(j: &DMatrix<f64>, k: usize) -> Option<(usize, f64)> {
 /// The laps that close together (x_20 and x_40 with +x_s, x_10 and x_30 with -x_s) limit
 /// the two leakage paths alike wherever they sit in their path, so a curve may fit as well
 /// with them exchanged: a second minimum that the local confidence intervals cannot show.
-/// Reports each exchange of fitted laps whose sum of squares is within 4 s^2 of the optimum.
-fn swap_ambiguities(model: &LeakageModel, p: &Parameters, coords: &[Coord], x_s: &[f64], q: &[f64], ssr: f64, s2: f64) -> Vec<String> {
+/// Returns, for each exchange of fitted laps whose sum of squares is within 4 s^2 of the
+/// optimum, the lap to hold and why. The difference within such a pair is then only a
+/// second-order effect on the curve, and its linearised interval would be meaningless.
+fn swap_ambiguities(model: &LeakageModel, p: &Parameters, coords: &[Coord], x_s: &[f64], q: &[f64], ssr: f64, s2: f64) -> Vec<(&'static str, String)> {
     let fitted = |n: &str| coords.iter().any(|c| c.name == n);
     let mut out = vec![];
     for (a, b) in [("x_20", "x_40"), ("x_10", "x_30")] {
@@ -290,7 +293,7 @@ fn swap_ambiguities(model: &LeakageModel, p: &Parameters, coords: &[Coord], x_s:
         if let Some(c) = curve {
             let ssr_sw: f64 = c.iter().zip(q).map(|(m, q)| ((m - q) * LPM).powi(2)).sum();
             if (ssr_sw - ssr) / s2 < 4.0 {
-                out.push(format!("{a} = {xa:.3e} m and {b} = {xb:.3e} m fit as well exchanged (sum of squares +{:.1} s^2): the curve cannot tell which is which", (ssr_sw - ssr) / s2));
+                out.push((b, format!("{a} = {xa:.3e} m and {b} = {xb:.3e} m fit as well exchanged (sum of squares {:+.1} s^2): the curve cannot tell which is which", (ssr_sw - ssr) / s2)));
             }
         }
     }
@@ -401,7 +404,14 @@ pub fn fit_leakage(model: &LeakageModel, start: &Parameters, x_s: &[f64], q: &[f
         let correlation = (0..np).map(|a| (0..np).map(|b| cov[(a, b)] / (sd[a] * sd[b])).collect()).collect();
         let q_fitted = pr.curve(theta.as_slice()).expect("evaluated above");
         let fitted_params = pr.params_at(theta.as_slice());
-        let ambiguities = swap_ambiguities(model, &fitted_params, &coords, x_s, q, r.norm_squared(), s2);
+        // An exchangeable pair of laps: hold the second at its start value and refit.
+        if let Some((b, why)) = swap_ambiguities(model, &fitted_params, &coords, x_s, q, r.norm_squared(), s2).into_iter().next() {
+            let k = coords.iter().position(|c| c.name == b).expect("a fitted lap");
+            let c = coords.remove(k);
+            held.push(Held { name: c.name, value: c.start, reason: why });
+            continue;
+        }
+        let ambiguities = vec![];
         let (m, mx, rms) = errs(&q_fitted);
         let (m0, mx0, _) = errs(&q_start);
         return Ok(LeakageFit {

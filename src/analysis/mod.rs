@@ -1,16 +1,24 @@
 //! The analysis layer: what turns the model into answers about a real valve.
 //!
-//! - [`table`]: numeric CSV reading/writing with file/line/column errors.
-//! - [`simulate`]: the model's own run of an input file (the reference for FMU tests).
+//! - [`table`]: numeric CSV reading/writing with file/line/column errors ([`DataError`]).
+//! - [`data`]: bench data sets (`dataset.json` + CSV files, `spec/data-formats.md`), checked
+//!   completely on reading.
+//! - [`simulate`]: the model's own run of an input file (the reference for the FMU tests).
+//! - [`signal`]: sine fit, Welch H1 with coherence, FFT, phase unwrapping, crossings.
+//! - [`frf`]: sine tests on the model, parallel over test points (rayon), f_-3dB and f_-90.
+//! - [`leakage`]: Levenberg-Marquardt identification of the spool metering parameters from a
+//!   blocked-port leakage curve, with confidence intervals and identifiability checks.
+//! - [`report`] and [`svg`]: the comparison report (Markdown, SVG, JSON).
+//! - [`synth`] and [`rng`]: the synthetic data-set generator and its seeded noise.
 pub mod data;
 pub mod frf;
 pub mod leakage;
 pub mod report;
 pub mod rng;
 pub mod signal;
+pub mod simulate;
 pub mod svg;
 pub mod synth;
-pub mod simulate;
 pub mod table;
 
 pub use table::DataError;

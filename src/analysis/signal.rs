@@ -19,6 +19,7 @@ pub struct Complex {
     pub im: f64,
 }
 
+#[allow(clippy::should_implement_trait)]
 impl Complex {
     pub fn new(re: f64, im: f64) -> Self {
         Complex { re, im }

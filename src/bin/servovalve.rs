@@ -52,9 +52,9 @@ Python sweeps use) and, with --json, the same with f_-3dB and f_-90 per amplitud
 ";
 
 const FIT_HELP: &str = "\
-servovalve fit-leakage --data DIR [--fit e,delta,x_10,...] [--param NAME=VALUE ...] [--json fit.json]
+servovalve fit-leakage --data DIR [--fit e,d_r,x_10,...] [--param NAME=VALUE ...] [--json fit.json]
 
-Fits spool metering parameters (default e,delta,x_10,x_20,x_30,x_40,d_r,k_t) to the data set's
+Fits spool metering parameters (default e,d_r,x_10,x_20,x_30,x_40: those of eqs. 11-12, as in the paper) to the data set's
 blocked-port leakage curve by Levenberg-Marquardt from the defaults (plus --param). Parameters
 the curve cannot separate are held at their start value and reported as such. Prints the
 fitted values with 95 % intervals and the residuals in l/min.
@@ -185,7 +185,7 @@ fn cmd_bode(args: &[String]) -> Result<(), Failure> {
     }
     let (f_min, f_max) = (o.number("f-min")?.unwrap_or(1.0), o.number("f-max")?.unwrap_or(1000.0));
     let n = o.number("points")?.unwrap_or(25.0);
-    if !(f_min > 0.0 && f_max >= f_min && n >= 1.0 && n <= 10000.0) {
+    if !(f_min > 0.0 && f_max >= f_min && (1.0..=10000.0).contains(&n)) {
         return Err(Failure::Usage("need 0 < --f-min <= --f-max and 1 <= --points <= 10000".into()));
     }
     let cfg = frf::SineTestConfig::new(o.number("supply")?.unwrap_or(211e5), o.number("tank")?.unwrap_or(1e5));

@@ -140,9 +140,17 @@ impl Metering {
     /// `C_d_inf w d sqrt(2 dp / rho)`; the closed form is the smaller of the two, here
     /// rounded by [`soft_min1`] so that the flow is C1 through the transition.
     /// Overlap (`x < 0`, eq. 15): Hagen-Poiseuille through `L_eq(x)`, capped (with the same
-    /// rounding) by the turbulent flow of the initial opening `d_0`, which keeps the flow
-    /// continuous at `x = 0` at every pressure drop. x_0 and k_I (eqs. 17-18) make the
-    /// laminar flow C1 at `x = 0`.
+    /// rounding) by the turbulent flow of the initial opening `d_0` scaled by
+    /// `x_0 / L_eq(x)`, which keeps the flow continuous at `x = 0` at every pressure drop.
+    /// x_0 and k_I (eqs. 17-18) make the laminar flow C1 at `x = 0`.
+    ///
+    /// The scaling is this project's choice, beyond model.md's constant cap
+    /// `C_d_inf w d_0 sqrt(2 dp / rho)` (which it never exceeds): above the transition drop
+    /// (about 61 bar with the defaults) a constant cap makes the flow of a slightly
+    /// overlapped land independent of the overlap, and the blocked-port leakage then rises
+    /// as the spool moves away from null (by 2 % between 2.0 and 3.0 um at 210 bar), which a
+    /// real valve does not do. Scaled, the capped flow falls with the overlap like the
+    /// laminar one, and every metering flow is monotonic in its opening.
     #[inline]
     pub fn flow(&self, x: f64, dp: f64) -> f64 {
         let turb_coeff = self.C_d_inf * self.w * (2.0 / self.rho).sqrt();
@@ -152,7 +160,8 @@ impl Metering {
             (4.0 * self.delta * self.delta * self.w * d * d * adp / self.mu, turb_coeff * d * adp.sqrt())
         } else {
             let e3 = self.e * self.e * self.e;
-            (self.w * e3 * adp / (12.0 * self.mu * self.overlap_length(x)), turb_coeff * self.d_0 * adp.sqrt())
+            let l_eq = self.overlap_length(x);
+            (self.w * e3 * adp / (12.0 * self.mu * l_eq), turb_coeff * self.d_0 * (self.x_0 / l_eq) * adp.sqrt())
         };
         if q_lam == 0.0 {
             return 0.0;

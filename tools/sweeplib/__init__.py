@@ -11,3 +11,7 @@
 
 class SweepError(Exception):
     """A sweep that cannot run or failed; the message is one line naming what is wrong."""
+
+
+class UsageError(SweepError):
+    """A bad argument: unknown or fixed parameter, value out of range, malformed list."""

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import SweepError
+from . import SweepError, UsageError
 
 #: The parameter the sine test fixes (command drive through the spool-position controller).
 FIXED_BY_TEST = {"drive_mode": 0}
@@ -88,25 +88,26 @@ class ModelInfo:
         if v is None:
             near = difflib.get_close_matches(name, [n for n, x in self.variables.items() if x.causality == "parameter"], n=3)
             hint = f" (did you mean {', '.join(near)}?)" if near else ""
-            raise SweepError(f"{what}: the FMU has no variable '{name}'{hint}")
+            raise UsageError(f"{what}: the FMU has no variable '{name}'{hint}")
         if v.causality != "parameter":
             extra = "; the sine test sets the inputs (use --supply and --tank)" if v.causality == "input" else ""
-            raise SweepError(f"{what}: '{name}' is a{'n' if v.causality[0] in 'aeiou' else ''} {v.causality}, not a parameter{extra}")
+            kind = {"calculatedParameter": "a calculated parameter", "input": "an input", "output": "an output"}.get(v.causality, f"a {v.causality} variable")
+            raise UsageError(f"{what}: '{name}' is {kind}, not a settable parameter{extra}")
         if name in FIXED_BY_TEST:
-            raise SweepError(f"{what}: '{name}' is fixed at {FIXED_BY_TEST[name]} by the sine test (command drive)")
+            raise UsageError(f"{what}: '{name}' is fixed at {FIXED_BY_TEST[name]} by the sine test (command drive)")
         return v
 
     def check_value(self, name: str, value: float, what: str) -> float:
         """`value` for parameter `name` if finite and in its declared range."""
         v = self.parameter(name, what)
         if not math.isfinite(value):
-            raise SweepError(f"{what}: {name} = {value} is not finite")
+            raise UsageError(f"{what}: {name} = {value} is not finite")
         if v.type == "Integer" and value != int(value):
-            raise SweepError(f"{what}: {name} is an Integer parameter, {value} is not an integer")
+            raise UsageError(f"{what}: {name} is an Integer parameter, {value} is not an integer")
         lo = -math.inf if v.min is None else v.min
         hi = math.inf if v.max is None else v.max
         if not lo <= value <= hi:
-            raise SweepError(f"{what}: {name} = {value:g} is outside its range [{lo:g}, {hi:g}]")
+            raise UsageError(f"{what}: {name} = {value:g} is outside its range [{lo:g}, {hi:g}]")
         return value
 
     def nominal(self, name: str, overrides: dict) -> float:
@@ -125,45 +126,53 @@ def parse_assignments(items: list[str], info: ModelInfo) -> dict:
         name, sep, text = item.partition("=")
         name = name.strip()
         if not sep or not name:
-            raise SweepError(f"--param: '{item}' is not NAME=VALUE")
+            raise UsageError(f"--param: '{item}' is not NAME=VALUE")
         try:
             value = float(text)
         except ValueError:
-            raise SweepError(f"--param: {name}: '{text}' is not a number") from None
+            raise UsageError(f"--param: {name}: '{text}' is not a number") from None
         out[name] = info.check_value(name, value, "--param")
     return out
 
 
-def parse_perturbations(text: str, info: ModelInfo) -> dict:
-    """`"NAME=REL[,NAME=REL]"` (from --perturb) as {name: relative spread}."""
+def check_perturbations(perturb: dict, info: ModelInfo) -> dict:
+    """{name: relative spread} with every name a Real parameter and every spread > 0."""
     out = {}
+    for name, rel in perturb.items():
+        v = info.parameter(name, "--perturb")
+        if v.type != "Real":
+            raise UsageError(f"--perturb: {name} is an {v.type} parameter; only Real parameters can be perturbed")
+        try:
+            r = float(rel)
+        except (TypeError, ValueError):
+            raise UsageError(f"--perturb: {name}: '{rel}' is not a number") from None
+        if not (math.isfinite(r) and r > 0.0):
+            raise UsageError(f"--perturb: {name}: the relative spread must be a positive number, not {rel}")
+        out[name] = r
+    return out
+
+
+def parse_perturbations(text: str, info: ModelInfo) -> dict:
+    """`"NAME=REL[,NAME=REL]"` (from --perturb) as a checked {name: relative spread}."""
+    pairs = {}
     for item in text.split(","):
         name, sep, rel = item.partition("=")
         name = name.strip()
         if not sep or not name:
-            raise SweepError(f"--perturb: '{item.strip()}' is not NAME=REL")
-        v = info.parameter(name, "--perturb")
-        if v.type != "Real":
-            raise SweepError(f"--perturb: {name} is an {v.type} parameter; only Real parameters can be perturbed")
-        try:
-            r = float(rel)
-        except ValueError:
-            raise SweepError(f"--perturb: {name}: '{rel}' is not a number") from None
-        if not (math.isfinite(r) and r > 0.0):
-            raise SweepError(f"--perturb: {name}: the relative spread must be a positive number, not {rel}")
-        if name in out:
-            raise SweepError(f"--perturb: {name} is given twice")
-        out[name] = r
-    return out
+            raise UsageError(f"--perturb: '{item.strip()}' is not NAME=REL")
+        if name in pairs:
+            raise UsageError(f"--perturb: {name} is given twice")
+        pairs[name] = rel.strip()
+    return check_perturbations(pairs, info)
 
 
 def monte_carlo_samples(info: ModelInfo, overrides: dict, perturb: dict, n: int, seed: int,
                         distribution: str = "uniform") -> list[dict]:
     """`n` parameter sets {name: value} of the perturbed parameters (see the module doc)."""
     if n < 1:
-        raise SweepError(f"--monte-carlo: the number of samples must be at least 1, not {n}")
+        raise UsageError(f"--monte-carlo: the number of samples must be at least 1, not {n}")
     if not perturb:
-        raise SweepError("--monte-carlo needs --perturb NAME=REL[,NAME=REL]")
+        raise UsageError("--monte-carlo needs --perturb NAME=REL[,NAME=REL]")
     rng = np.random.default_rng(seed)
     names = list(perturb)
     if distribution == "uniform":
@@ -171,7 +180,7 @@ def monte_carlo_samples(info: ModelInfo, overrides: dict, perturb: dict, n: int,
     elif distribution == "normal":
         z = rng.standard_normal(size=(n, len(names)))
     else:
-        raise SweepError(f"--distribution: '{distribution}' is neither uniform nor normal")
+        raise UsageError(f"--distribution: '{distribution}' is neither uniform nor normal")
     samples = []
     for k in range(n):
         s = {}
@@ -180,6 +189,6 @@ def monte_carlo_samples(info: ModelInfo, overrides: dict, perturb: dict, n: int,
             try:
                 s[name] = info.check_value(name, value, "--perturb")
             except SweepError as e:
-                raise SweepError(f"{e} in sample {k}: reduce its relative spread") from None
+                raise UsageError(f"{e} in sample {k}: reduce its relative spread") from None
         samples.append(s)
     return samples

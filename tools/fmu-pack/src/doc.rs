@@ -112,16 +112,27 @@ pub fn index_html() -> String {
     o.push_str(concat!(
         "<p>The valve receives pressures at its four hydraulic ports (supply S, tank T, loads A and B, ",
         "all absolute, in Pa) and returns the flows through them (bond-graph causality), so it plugs into a ",
-        "larger hydraulic co-simulation. Sign conventions: <code>q_A &gt; 0</code> and <code>q_B &gt; 0</code> ",
-        "are flows out of the valve into the load lines; positive command or current gives positive spool ",
+        "larger hydraulic co-simulation. Sign conventions: <code>q_A</code> and <code>q_B</code> are positive ",
+        "out of the valve into the load lines; positive command or current gives positive spool ",
         "position <code>x_s</code> and flow from supply to port A. In command drive (<code>drive_mode = 0</code>) ",
         "<code>u_cmd</code> (+-10 V = +-100 % of the rated stroke) goes through the integrated PI spool-position ",
         "controller; in current drive (<code>drive_mode = 1</code>) <code>i_in</code> is the torque-motor current. ",
         "Internally everything is SI; display units (bar, l/min, mm, mA, %) are declared for the importer.</p>\n",
         "<p>Each communication step is integrated by a stiff, error-controlled Rosenbrock method (Rodas4) with ",
-        "relative tolerance <code>rtol</code>; the FMU handles variable communication step sizes and can save ",
-        "and restore its state (fmi2Get/SetFMUstate, serialisation).</p>\n"
+        "relative tolerance <code>rtol</code>.</p>\n"
     ));
+    let capabilities: Vec<&str> = [
+        ("canHandleVariableCommunicationStepSize", "variable communication step sizes"),
+        ("canGetAndSetFMUstate", "saving and restoring its state (fmi2Get/SetFMUstate)"),
+        ("canSerializeFMUstate", "serialising its state"),
+    ]
+    .iter()
+    .filter(|(flag, _)| MODEL_DESCRIPTION_XML.contains(&format!("{flag}=\"true\"")))
+    .map(|(_, what)| *what)
+    .collect();
+    if !capabilities.is_empty() {
+        writeln!(o, "<p>The FMU supports {}.</p>", capabilities.join(", ")).unwrap();
+    }
 
     o.push_str("<h2>What is estimated</h2>\n");
     writeln!(
@@ -140,7 +151,7 @@ pub fn index_html() -> String {
     )
     .unwrap();
 
-    o.push_str("<h2>What is left out</h2>\n<p>The base model is the paper's. It is known to fit bench data to about 100 Hz and to miss at 500 Hz; these effects are neglected in it. Where this FMU has parameters for an effect, their defaults switch it off.</p>\n");
+    o.push_str("<h2>What is left out</h2>\n<p>The base model is the paper's. The paper reports that it fits its bench data to about 100 Hz and misses at 500 Hz; it neglects these effects. Where this FMU has parameters for an effect, their defaults switch it off.</p>\n");
     o.push_str("<table>\n<tr><th>effect</th><th>what</th><th>signature in measured data</th><th>in this FMU</th></tr>\n");
     for (id, what, names, signature) in EFFECTS {
         let have: Vec<&str> = names.iter().copied().filter(|n| VARIABLES.iter().any(|v| v.name == *n && v.causality == Causality::Parameter)).collect();

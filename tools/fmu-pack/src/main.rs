@@ -149,6 +149,50 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    /// The crate's cdylib, which cargo builds next to this test binary (target/<profile>/deps)
+    /// as a dependency of fmu-pack.
+    fn built_library() -> PathBuf {
+        let exe = std::env::current_exe().unwrap();
+        let lib = exe.parent().unwrap().join(format!("lib{MODEL_IDENTIFIER}.so"));
+        assert!(lib.is_file(), "{} not built", lib.display());
+        lib
+    }
+
+    #[test]
+    fn the_archive_of_the_built_library_holds_every_entry_and_a_live_reference_run() {
+        let lib = built_library();
+        let dir = std::env::temp_dir().join(format!("fmu-pack-e2e-{}", std::process::id()));
+        let out = dir.join("sub").join("servovalve.fmu");
+        write_archive(&out, &entries(&lib).unwrap()).unwrap();
+        assert!(!out.with_extension("fmu.partial").exists());
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
+        let mut read = |name: &str| {
+            let mut s = Vec::new();
+            std::io::Read::read_to_end(&mut zip.by_name(name).unwrap_or_else(|e| panic!("{name}: {e}")), &mut s).unwrap();
+            s
+        };
+        assert_eq!(read("modelDescription.xml"), MODEL_DESCRIPTION_XML.as_bytes());
+        assert_eq!(read("binaries/linux64/servovalve.so"), std::fs::read(&lib).unwrap());
+        assert!(String::from_utf8(read("documentation/index.html")).unwrap().contains("<h2>Outputs</h2>"));
+        let reference = String::from_utf8(read("documentation/crosscheck/servovalve_ref.csv")).unwrap();
+        let header: Vec<&str> = reference.lines().next().unwrap().split(',').collect();
+        let col = header.iter().position(|h| *h == "\"x_s_rel\"").unwrap();
+        let rows: Vec<Vec<f64>> = reference.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+        assert_eq!(rows.len(), 201);
+        assert!(rows.iter().all(|r| r.len() == header.len()));
+        // The run is the FMU's: at rest before the step, near full stroke 7 ms after it.
+        assert!(rows[10][col].abs() < 1e-9, "x_s_rel at 1 ms = {}", rows[10][col]);
+        assert!(rows[79][col] > 0.95, "x_s_rel at 7.9 ms = {}", rows[79][col]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_wrong_guid_is_refused_with_the_fmus_own_message() {
+        let e = run::Instance::load(&built_library(), "{not-the-guid}").err().unwrap();
+        assert!(e.starts_with("fmi2Instantiate returned NULL; FMU log: "), "{e}");
+        assert!(e.to_lowercase().contains("guid"), "{e}");
+    }
+
     #[test]
     fn a_shared_library_without_the_fmi_functions_is_refused_by_name() {
         // The C maths library loads, but is no FMU.

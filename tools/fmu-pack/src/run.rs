@@ -22,10 +22,13 @@ const OK: Status = 0;
 const WARNING: Status = 1;
 const CO_SIMULATION: c_int = 1;
 
-/// The logger as the FMU calls it. The standard declares it variadic; this importer never
-/// reads the variadic part (the message is printed as given), which the x86-64 and AArch64
-/// C calling conventions allow.
-type Logger = extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char);
+/// The logger as the FMU calls it. The standard declares it variadic (a printf format and
+/// its arguments); defining a C-variadic function is not stable Rust, so this one takes the
+/// first variadic argument as a sixth, fixed pointer parameter. On the x86-64 System V and
+/// AArch64 Linux conventions (the only platform this packager builds for, linux64) a
+/// variadic call passes it in the same register as a fixed one. It is read only when the
+/// format is exactly "%s" (what this FMU passes); any other format is kept as it is.
+type Logger = extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char, *const c_char);
 
 #[repr(C)]
 struct CallbackFunctions {
@@ -45,7 +48,7 @@ extern "C" {
 /// of its own, so they are collected here; the packager runs one instance at a time).
 static LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
 
-extern "C" fn logger(_env: *mut c_void, instance: *const c_char, status: Status, category: *const c_char, message: *const c_char) {
+extern "C" fn logger(_env: *mut c_void, instance: *const c_char, status: Status, category: *const c_char, format: *const c_char, arg: *const c_char) {
     let text = |p: *const c_char| {
         if p.is_null() {
             String::new()
@@ -54,7 +57,9 @@ extern "C" fn logger(_env: *mut c_void, instance: *const c_char, status: Status,
             unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
         }
     };
-    let line = format!("[{}] {} (status {status}): {}", text(instance), text(category), text(message));
+    let format = text(format);
+    let message = if format == "%s" { text(arg) } else { format };
+    let line = format!("[{}] {} (status {status}): {message}", text(instance), text(category));
     if let Ok(mut log) = LOG.lock() {
         log.push(line);
     }

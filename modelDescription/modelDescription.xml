@@ -209,8 +209,8 @@
     <InitialUnknowns>
       <Unknown index="7" dependencies="3 4 5"/>
       <Unknown index="8" dependencies="3 4 6"/>
-      <Unknown index="9" dependencies="3 5 6"/>
-      <Unknown index="10" dependencies="4 5 6"/>
+      <Unknown index="9" dependencies="3 4 5 6"/>
+      <Unknown index="10" dependencies="3 4 5 6"/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
@@ -220,7 +220,7 @@
       <Unknown index="17" dependencies="3 4"/>
       <Unknown index="18" dependencies="1 2"/>
       <Unknown index="19" dependencies="3 4 5 6"/>
-      <Unknown index="20" dependencies=""/>
+      <Unknown index="20" dependencies="3 4"/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
       <Unknown index="68" dependencies=""/>

@@ -221,7 +221,8 @@ fn generate_variables(md: &ModelDescription) -> String {
     writeln!(o, "    /// Every parameter as (value reference, value as f64), in XML order.").unwrap();
     writeln!(o, "    pub fn values(&self) -> [(u32, f64); {}] {{\n        [", params.len()).unwrap();
     for v in &params {
-        writeln!(o, "            ({}, self.{} as f64),", v.vr, v.name).unwrap();
+        let cast = if v.ty == "Real" { "" } else { " as f64" };
+        writeln!(o, "            ({}, self.{}{cast}),", v.vr, v.name).unwrap();
     }
     writeln!(o, "        ]\n    }}\n}}").unwrap();
     o

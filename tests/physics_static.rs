@@ -96,7 +96,7 @@ fn null_is_symmetric_and_flows_are_odd_in_spool_position() {
     let p = Parameters::default();
     let v = Servovalve::new(p).unwrap();
     let asm = v.assembly();
-    let (p_l, p_r, _) = steady::pilot_at_rest(asm, 0.0, p.p_S_default(), 1e5);
+    let (p_l, p_r, _) = steady::pilot_at_rest(asm, 0.0, Inputs::default().p_S, 1e5);
     assert!((p_l - p_r).abs() <= 1e-9 * p_l, "p_L = {p_l}, p_R = {p_r}");
     let leak = blocked_port_leakage(&p, 0.0, 211e5, 1e5).unwrap();
     assert!((leak.p_A - leak.p_B).abs() <= 1e-6 * leak.p_A);
@@ -118,15 +118,6 @@ fn null_is_symmetric_and_flows_are_odd_in_spool_position() {
         assert!((ep.q_A + ep.q_B).abs() <= 1e-12 * ep.q_A.abs(), "q_A = -q_B for a symmetric load");
         assert!((ep.F_flow + em.F_flow).abs() <= 1e-9 * ep.F_flow.abs(), "flow force odd");
         assert!(ep.F_flow < 0.0, "flow forces centre the spool");
-    }
-}
-
-trait SupplyDefault {
-    fn p_S_default(&self) -> f64;
-}
-impl SupplyDefault for Parameters {
-    fn p_S_default(&self) -> f64 {
-        Inputs::default().p_S
     }
 }
 

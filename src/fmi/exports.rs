@@ -14,10 +14,12 @@
 //! the standard's (valid pointers from this FMU, arrays of the stated length, one thread per
 //! instance at a time); what can be checked (null pointers, counts) is checked.
 //!
-//! Test hook (debug builds only, compiled out of release builds, which is how the FMU is
-//! shipped): if the environment variable `SERVOVALVE_FMI_TEST_PANIC` names an FMI function
-//! (e.g. `fmi2DoStep`) when an instance is created, that function panics inside its body
-//! for that instance. tests/fmi_panic.rs uses it to show that a panic becomes `fmi2Fatal`.
+//! Test hook (debug builds, or the cargo feature `fmi-test-hooks`; compiled out of the
+//! release build without that feature, which is how the FMU is shipped): if the
+//! environment variable `SERVOVALVE_FMI_TEST_PANIC` names an FMI function (e.g.
+//! `fmi2DoStep`) when an instance is created, that function panics inside its body for that
+//! instance. tests/fmi_panic.rs uses it to show that a panic becomes `fmi2Fatal`;
+//! tools/test.sh runs it with the feature in the release build.
 
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -36,8 +38,8 @@ pub struct Component {
     logger: Logger,
     logging_on_at_instantiation: bool,
     instance: Instance,
-    /// Debug builds only: the function that must panic (see the module documentation).
-    #[cfg(debug_assertions)]
+    /// Test builds only: the function that must panic (see the module documentation).
+    #[cfg(any(debug_assertions, feature = "fmi-test-hooks"))]
     panic_in: Option<String>,
 }
 
@@ -80,7 +82,7 @@ unsafe fn run(c: fmi2Component, call: Call, body: impl FnOnce(&mut Component) ->
     }
     comp.logger.log(fmi2OK, Category::FmiCalls, call.name());
     let result = catch_unwind(AssertUnwindSafe(|| {
-        #[cfg(debug_assertions)]
+        #[cfg(any(debug_assertions, feature = "fmi-test-hooks"))]
         if comp.panic_in.as_deref() == Some(call.name()) {
             panic!("test hook: {} was asked to panic", call.name());
         }
@@ -263,7 +265,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         logger,
         logging_on_at_instantiation: logging_on != 0,
         instance,
-        #[cfg(debug_assertions)]
+        #[cfg(any(debug_assertions, feature = "fmi-test-hooks"))]
         panic_in: std::env::var("SERVOVALVE_FMI_TEST_PANIC").ok(),
     };
     Box::into_raw(Box::new(comp)) as fmi2Component

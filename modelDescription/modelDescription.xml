@@ -94,19 +94,19 @@
       <Real unit="kg/m3" min="500.0" max="1500.0" start="850.0"/></ScalarVariable>
     <!-- 26 --><ScalarVariable name="mu" valueReference="1002" causality="parameter" variability="fixed" description="Dynamic viscosity, 32 mm2/s x 850 kg/m3">
       <Real unit="Pa.s" min="0.0001" max="1.0" start="0.0272"/></ScalarVariable>
-    <!-- 27 --><ScalarVariable name="beta" valueReference="1003" causality="parameter" variability="fixed" description="Effective bulk modulus in the pilot chambers. Estimate.">
+    <!-- 27 --><ScalarVariable name="beta" valueReference="1003" causality="parameter" variability="fixed" description="Effective bulk modulus in the pilot chambers. Estimate (mineral oil with little air).">
       <Real unit="Pa" displayUnit="bar" min="10000000.0" max="10000000000.0" start="1500000000.0"/></ScalarVariable>
     <!-- 28 --><ScalarVariable name="d_n" valueReference="1004" causality="parameter" variability="fixed" description="Nozzle diameter. Estimate.">
       <Real unit="m" displayUnit="mm" min="1e-05" max="0.005" start="0.0005"/></ScalarVariable>
-    <!-- 29 --><ScalarVariable name="x_f0" valueReference="1005" causality="parameter" variability="fixed" description="Null nozzle-flapper gap, Merritt: x_f0 at most d_n/16. Estimate.">
+    <!-- 29 --><ScalarVariable name="x_f0" valueReference="1005" causality="parameter" variability="fixed" description="Null nozzle-flapper gap. Estimate, Merritt: x_f0 at most d_n/16.">
       <Real unit="m" displayUnit="mm" min="1e-06" max="0.001" start="3e-05"/></ScalarVariable>
     <!-- 30 --><ScalarVariable name="C_df" valueReference="1006" causality="parameter" variability="fixed" description="Discharge coefficient of the nozzle curtain. Estimate.">
       <Real unit="1" min="0.1" max="1.0" start="0.6"/></ScalarVariable>
-    <!-- 31 --><ScalarVariable name="d_in" valueReference="1007" causality="parameter" variability="fixed" description="Fixed inlet orifice diameter (the paper's d_0). Estimate, from null matching.">
+    <!-- 31 --><ScalarVariable name="d_in" valueReference="1007" causality="parameter" variability="fixed" description="Fixed inlet orifice diameter (the paper's d_0). Estimate, from null matching C_d0 pi d_in^2/4 = C_df pi d_n x_f0, so that p_L = p_R = p_S/2 at null.">
       <Real unit="m" displayUnit="mm" min="1e-05" max="0.005" start="0.000212"/></ScalarVariable>
     <!-- 32 --><ScalarVariable name="C_d0" valueReference="1008" causality="parameter" variability="fixed" description="Discharge coefficient of the inlet orifices. Estimate.">
       <Real unit="1" min="0.1" max="1.0" start="0.8"/></ScalarVariable>
-    <!-- 33 --><ScalarVariable name="d_d" valueReference="1009" causality="parameter" variability="fixed" description="Drain orifice diameter. Estimate.">
+    <!-- 33 --><ScalarVariable name="d_d" valueReference="1009" causality="parameter" variability="fixed" description="Drain orifice diameter. Estimate: a few bar of back-pressure at the null pilot flow.">
       <Real unit="m" displayUnit="mm" min="1e-05" max="0.005" start="0.00078"/></ScalarVariable>
     <!-- 34 --><ScalarVariable name="C_dd" valueReference="1010" causality="parameter" variability="fixed" description="Discharge coefficient of the drain orifice. Estimate.">
       <Real unit="1" min="0.1" max="1.0" start="0.7"/></ScalarVariable>
@@ -114,13 +114,13 @@
       <Real unit="m3" min="1e-10" max="0.0001" start="1.5e-07"/></ScalarVariable>
     <!-- 36 --><ScalarVariable name="d_s" valueReference="1012" causality="parameter" variability="fixed" description="Spool diameter. Estimate.">
       <Real unit="m" displayUnit="mm" min="0.001" max="0.05" start="0.00635"/></ScalarVariable>
-    <!-- 37 --><ScalarVariable name="w" valueReference="1013" causality="parameter" variability="fixed" description="Metering width of each spool orifice. Estimate, sized for rated flow.">
+    <!-- 37 --><ScalarVariable name="w" valueReference="1013" causality="parameter" variability="fixed" description="Metering width of each spool orifice. Estimate, sized for 19 l/min at 70 bar at full stroke with C_d 0.61 (the paper takes the full circumference pi d_s).">
       <Real unit="m" displayUnit="mm" min="0.0001" max="0.2" start="0.0143"/></ScalarVariable>
     <!-- 38 --><ScalarVariable name="x_s_max" valueReference="1014" causality="parameter" variability="fixed" description="Rated stroke, reached at 10 V. Estimate.">
       <Real unit="m" displayUnit="mm" min="1e-05" max="0.01" start="0.0004"/></ScalarVariable>
     <!-- 39 --><ScalarVariable name="m_s" valueReference="1015" causality="parameter" variability="fixed" description="Spool plus sensor core mass. Estimate.">
       <Real unit="kg" min="0.0001" max="1.0" start="0.007"/></ScalarVariable>
-    <!-- 40 --><ScalarVariable name="B_s" valueReference="1016" causality="parameter" variability="tunable" description="Spool viscous friction. Estimate.">
+    <!-- 40 --><ScalarVariable name="B_s" valueReference="1016" causality="parameter" variability="tunable" description="Spool viscous friction. Estimate: mu pi d_s (10 mm of lands) / e.">
       <Real unit="N.s/m" min="0.0" max="10000.0" start="3.6"/></ScalarVariable>
     <!-- 41 --><ScalarVariable name="e" valueReference="1017" causality="parameter" variability="fixed" description="Radial clearance of the spool. Estimate.">
       <Real unit="m" displayUnit="mm" min="1e-08" max="0.0001" start="1.5e-06"/></ScalarVariable>
@@ -142,7 +142,7 @@
       <Real unit="1" min="0.001" max="100.0" start="1.0"/></ScalarVariable>
     <!-- 50 --><ScalarVariable name="J_f" valueReference="1026" causality="parameter" variability="fixed" description="Armature and flapper moment of inertia. Estimate.">
       <Real unit="kg.m2" min="1e-10" max="0.001" start="2.5e-07"/></ScalarVariable>
-    <!-- 51 --><ScalarVariable name="K_t" valueReference="1027" causality="parameter" variability="fixed" description="Flexure tube stiffness E_t I_t / l_t^3 (net of the magnetic spring). Estimate.">
+    <!-- 51 --><ScalarVariable name="K_t" valueReference="1027" causality="parameter" variability="fixed" description="Flexure tube stiffness E_t I_t / l_t^3, net of the magnetic spring (K_t l_t^2 = 10 N m/rad). Estimate.">
       <Real unit="N/m" min="1.0" max="1000000000.0" start="156000.0"/></ScalarVariable>
     <!-- 52 --><ScalarVariable name="l_t" valueReference="1028" causality="parameter" variability="fixed" description="Flexure tube length. Estimate.">
       <Real unit="m" displayUnit="mm" min="0.0001" max="0.1" start="0.008"/></ScalarVariable>
@@ -150,21 +150,21 @@
       <Real unit="m" displayUnit="mm" min="0.0001" max="0.1" start="0.009"/></ScalarVariable>
     <!-- 54 --><ScalarVariable name="l_r" valueReference="1030" causality="parameter" variability="fixed" description="Nozzle axis to feedback-spring tip. Estimate.">
       <Real unit="m" displayUnit="mm" min="0.0001" max="0.1" start="0.013"/></ScalarVariable>
-    <!-- 55 --><ScalarVariable name="K_r" valueReference="1031" causality="parameter" variability="fixed" description="Feedback spring stiffness E_r I_r / l_r^3 (tip stiffness 3 K_r); 0 for electric feedback only. Estimate.">
+    <!-- 55 --><ScalarVariable name="K_r" valueReference="1031" causality="parameter" variability="fixed" description="Feedback spring stiffness E_r I_r / l_r^3 (tip stiffness 3 K_r = 5e3 N/m: 40 mA holds full stroke); 0 for electric feedback only. Estimate.">
       <Real unit="N/m" min="0.0" max="100000000.0" start="1670.0"/></ScalarVariable>
-    <!-- 56 --><ScalarVariable name="B_f" valueReference="1032" causality="parameter" variability="tunable" description="Armature rotational damping, 0.4 of critical. Estimate.">
+    <!-- 56 --><ScalarVariable name="B_f" valueReference="1032" causality="parameter" variability="tunable" description="Armature rotational damping, 0.4 of critical. Estimate: with 0.1 of critical the loop spool integrator x armature mode is stable only below about 180 Hz crossover; 0.35 is the least that reaches 500 Hz.">
       <Real unit="N.m.s/rad" min="0.0" max="1.0" start="0.00126"/></ScalarVariable>
     <!-- 57 --><ScalarVariable name="K_m" valueReference="1033" causality="parameter" variability="tunable" description="Torque-motor gain, T_m = -K_m i. Estimate.">
       <Real unit="N.m/A" min="0.001" max="100.0" start="0.9"/></ScalarVariable>
-    <!-- 58 --><ScalarVariable name="i_max" valueReference="1034" causality="parameter" variability="tunable" description="Current limit of the integrated driver. Estimate.">
+    <!-- 58 --><ScalarVariable name="i_max" valueReference="1034" causality="parameter" variability="tunable" description="Current limit of the integrated driver. Estimate: 40 mA only just holds full stroke against the feedback spring; rated flow needs 45 mA and a 5 ms step 61 mA.">
       <Real unit="A" displayUnit="mA" min="0.0001" max="10.0" start="0.08"/></ScalarVariable>
     <!-- 59 --><ScalarVariable name="m_f" valueReference="1035" causality="parameter" variability="fixed" description="Flapper/armature translating mass of eq. (8); 0 gives the paper's reduced model (10)">
       <Real unit="kg" min="0.0" max="1.0" start="0.0"/></ScalarVariable>
     <!-- 60 --><ScalarVariable name="B_fG" valueReference="1036" causality="parameter" variability="tunable" description="Translational damping of the flexure-tube mode, used when m_f > 0. Estimate.">
       <Real unit="N.s/m" min="0.0" max="1000000.0" start="4.0"/></ScalarVariable>
-    <!-- 61 --><ScalarVariable name="K_p" valueReference="1037" causality="parameter" variability="tunable" description="Proportional gain of the spool-position controller">
+    <!-- 61 --><ScalarVariable name="K_p" valueReference="1037" causality="parameter" variability="tunable" description="Proportional gain of the spool-position controller: the largest with 6 dB gain margin, 45 deg phase margin and at most 1 dB peak (parameters.md).">
       <Real unit="A/m" min="0.0" max="10000000.0" start="1150.0"/></ScalarVariable>
-    <!-- 62 --><ScalarVariable name="K_I" valueReference="1038" causality="parameter" variability="tunable" description="Integral gain of the spool-position controller">
+    <!-- 62 --><ScalarVariable name="K_I" valueReference="1038" causality="parameter" variability="tunable" description="Integral gain of the spool-position controller: puts the PI zero on the feedback-spring pole; needed because a P loop with the feedback spring keeps an 8 % static error.">
       <Real unit="A/(m.s)" min="0.0" max="10000000000.0" start="219000.0"/></ScalarVariable>
     <!-- 63 --><ScalarVariable name="x_s_stop" valueReference="1039" causality="parameter" variability="fixed" description="Spool travel to the end caps (hard stop)">
       <Real unit="m" displayUnit="mm" min="1e-05" max="0.01" start="0.0005"/></ScalarVariable>

@@ -51,11 +51,11 @@ fn recovers_known_parameters_within_its_confidence_intervals_over_several_seeds(
         for p in &fit.fitted {
             let t = truth.get_real(servovalve::variables::by_name(&p.name).unwrap().vr).unwrap();
             assert!(p.ci_low <= t && t <= p.ci_high, "seed {seed}: {} = {:e}, interval [{:e}, {:e}], truth {t:e}", p.name, p.value, p.ci_low, p.ci_high);
-            assert!(p.ci_high - p.ci_low < 0.5 * t.abs(), "seed {seed}: the interval of {} is too wide to mean anything", p.name);
         }
         let fit95 = fit_leakage(&model, &start, &x, &noisy, &opts95).unwrap();
         for p in &fit95.fitted {
             let t = truth.get_real(servovalve::variables::by_name(&p.name).unwrap().vr).unwrap();
+            assert!(p.ci_high - p.ci_low < 0.5 * t.abs(), "seed {seed}: the 95 % interval of {} is too wide to mean anything", p.name);
             if !(p.ci_low <= t && t <= p.ci_high) {
                 misses95 += 1;
             }
@@ -97,7 +97,7 @@ fn bad_fit_requests_are_refused() {
 }
 
 #[test]
-fn exchangeable_closing_laps_are_detected_and_one_is_held() {
+fn exchangeable_closing_laps_are_reported_as_ambiguous_with_their_values_recovered() {
     let start = Parameters::default();
     let mut truth = start;
     truth.x_20 = 1.6e-6;
@@ -108,10 +108,15 @@ fn exchangeable_closing_laps_are_detected_and_one_is_held() {
     let q: Vec<f64> = x.iter().map(|&x| model(&truth, x).unwrap() + 0.005 / 60000.0 * rng.normal()).collect();
     let opts = FitOptions { names: vec!["x_20".into(), "x_40".into()], ..FitOptions::default() };
     let fit = fit_leakage(&model, &start, &x, &q, &opts).unwrap();
-    // The exchange fits as well, so the second lap is held at its start and says why.
-    assert_eq!(fit.held.len(), 1, "held: {:?}", fit.held);
-    assert_eq!(fit.held[0].name, "x_40");
-    assert!(fit.held[0].reason.contains("exchanged"), "{}", fit.held[0].reason);
-    assert_eq!(fit.fitted.len(), 1);
-    assert_eq!(fit.fitted[0].name, "x_20");
+    // The exchange fits as well: both laps stay fitted (holding one would bias the other),
+    // and the report says that their assignment to the ports is open.
+    assert!(fit.held.is_empty(), "held: {:?}", fit.held);
+    assert_eq!(fit.ambiguities.len(), 1, "{:?}", fit.ambiguities);
+    assert!(fit.ambiguities[0].contains("exchanged") && fit.ambiguities[0].contains("x_20") && fit.ambiguities[0].contains("x_40"));
+    // The pair of values is recovered, in one order or the other, within the intervals.
+    let mut got: Vec<_> = fit.fitted.iter().map(|f| (f.value, f.ci_low, f.ci_high)).collect();
+    got.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for ((v, lo, hi), t) in got.iter().zip([1.6e-6, 2.4e-6]) {
+        assert!(*lo <= t && t <= *hi, "truth {t:e} outside [{lo:e}, {hi:e}] (value {v:e})");
+    }
 }

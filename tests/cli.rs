@@ -59,7 +59,8 @@ fn a_bad_data_file_is_named_with_its_line() {
     let out = cli(&["fit-leakage", "--data", dir.to_str().unwrap()]);
     fails_with_one_line(&out, "leak.csv");
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains('3'), "the line number (3) is named: {err}");
+    assert!(err.contains("leak.csv:3:"), "the line number (3) is named: {err}");
+    assert!(err.contains("q_leak_m3s"), "the column is named: {err}");
 }
 
 #[test]

@@ -46,7 +46,8 @@ pub struct FitOptions {
     /// Smallest singular value of the scaled Jacobian, relative to the largest, kept.
     pub rel_sv_min: f64,
     pub max_correlation: f64,
-    /// Largest standard error of a scaled parameter (a factor e^0.5 = 1.65 on a log one).
+    /// Largest standard error of a scaled parameter (on a log one 0.1 is a factor 1.1; on a
+    /// lap, a tenth of its start value): a parameter known worse than that is held.
     pub max_theta_sd: f64,
     /// Confidence level of the intervals.
     pub confidence: f64,
@@ -54,7 +55,7 @@ pub struct FitOptions {
 
 impl Default for FitOptions {
     fn default() -> Self {
-        FitOptions { names: DEFAULT_FIT.iter().map(|s| s.to_string()).collect(), rel_sv_min: 1e-4, max_correlation: 0.995, max_theta_sd: 0.5, confidence: 0.95 }
+        FitOptions { names: DEFAULT_FIT.iter().map(|s| s.to_string()).collect(), rel_sv_min: 1e-4, max_correlation: 0.995, max_theta_sd: 0.1, confidence: 0.95 }
     }
 }
 
@@ -99,7 +100,8 @@ pub struct LeakageFit {
     pub q_start: Vec<f64>,
     pub evaluations: usize,
     pub termination: String,
-    /// Remaining discrete ambiguities (none: an exchangeable lap is held, see `held`).
+    /// Discrete ambiguities: pairs of laps that fit as well exchanged (their values are
+    /// determined, their assignment to ports A and B is not).
     pub ambiguities: Vec<String>,
 }
 
@@ -108,6 +110,8 @@ pub struct LeakageFit {
 pub enum FitError {
     BadInput(String),
     Model(ModelError),
+    /// The minimizer ended without meeting its convergence tests.
+    NotConverged(String),
 }
 
 impl std::fmt::Display for FitError {
@@ -115,6 +119,7 @@ impl std::fmt::Display for FitError {
         match self {
             FitError::BadInput(s) => write!(f, "{s}"),
             FitError::Model(e) => write!(f, "the leakage model failed at the start parameters: {e}"),
+            FitError::NotConverged(s) => write!(f, "{s}"),
         }
     }
 }
@@ -272,8 +277,8 @@ fn partner(j: &DMatrix<f64>, k: usize) -> Option<(usize, f64)> {
 /// the two leakage paths alike wherever they sit in their path, so a curve may fit as well
 /// with them exchanged: a second minimum that the local confidence intervals cannot show.
 /// Returns, for each exchange of fitted laps whose sum of squares is within 4 s^2 of the
-/// optimum, the lap to hold and why. The difference within such a pair is then only a
-/// second-order effect on the curve, and its linearised interval would be meaningless.
+/// optimum, the second lap of the pair and why: the report then says that the two values
+/// may belong to either port.
 fn swap_ambiguities(model: &LeakageModel, p: &Parameters, coords: &[Coord], x_s: &[f64], q: &[f64], ssr: f64, s2: f64) -> Vec<(&'static str, String)> {
     let fitted = |n: &str| coords.iter().any(|c| c.name == n);
     let mut out = vec![];
@@ -355,6 +360,9 @@ pub fn fit_leakage(model: &LeakageModel, start: &Parameters, x_s: &[f64], q: &[f
     loop {
         let pr = Problem { model, base: *start, coords: coords.clone(), x_s, q, theta: DVector::zeros(coords.len()) };
         let (pr, report) = LevenbergMarquardt::new().with_patience(200).minimize(pr);
+        if !report.termination.was_successful() {
+            return Err(FitError::NotConverged(format!("Levenberg-Marquardt stopped without converging ({:?}) after {} evaluations", report.termination, report.number_of_evaluations)));
+        }
         let theta = pr.theta.clone();
         let r = pr.residuals_at(theta.as_slice()).ok_or_else(|| FitError::BadInput("the model fails at the optimum".into()))?;
         let j = pr.jacobian_at(theta.as_slice()).ok_or_else(|| FitError::BadInput("the model fails next to the optimum".into()))?;
@@ -363,31 +371,37 @@ pub fn fit_leakage(model: &LeakageModel, start: &Parameters, x_s: &[f64], q: &[f
         let (k, ratio) = weakest(&j);
         let jtj = j.transpose() * &j;
         let cov = jtj.clone().try_inverse().map(|m| m * s2);
-        let problem = match &cov {
-            _ if ratio < opts.rel_sv_min => Some(format!("scaled Jacobian singular value ratio {ratio:.1e} at the optimum")),
-            None => Some("J^T J is singular at the optimum".to_string()),
+        // What to hold, if anything: (index, reason). A too strong correlation holds the
+        // later member of the pair (the fit list is ordered by importance); a singular
+        // Jacobian or a too large standard error holds the weakest direction's parameter.
+        let problem: Option<(usize, String)> = match &cov {
+            _ if ratio < opts.rel_sv_min => Some((k, format!("scaled Jacobian singular value ratio {ratio:.1e} at the optimum"))),
+            None => Some((k, "J^T J is singular at the optimum".to_string())),
             Some(c) => {
                 let sd: Vec<f64> = (0..np).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
-                let mut worst = None;
+                let mut worst: Option<(f64, usize, usize)> = None;
                 for a in 0..np {
-                    for b in 0..np {
+                    for b in a + 1..np {
                         let rho = c[(a, b)] / (sd[a] * sd[b]);
-                        if a != b && rho.abs() > opts.max_correlation {
-                            worst = Some(format!("correlation {rho:+.3} with {} at the optimum", coords[b].name));
+                        if rho.abs() > opts.max_correlation && worst.is_none_or(|w| rho.abs() > w.0.abs()) {
+                            worst = Some((rho, a, b));
                         }
                     }
                 }
-                worst.or_else(|| {
-                    let i = (0..np).max_by(|&a, &b| sd[a].total_cmp(&sd[b]))?;
-                    (sd[i] > opts.max_theta_sd).then(|| format!("standard error {:.2} in scaled units at the optimum", sd[i]))
-                })
+                match worst {
+                    Some((rho, a, b)) => Some((b, format!("correlation {rho:+.3} with {} at the optimum", coords[a].name))),
+                    None => (0..np)
+                        .max_by(|&a, &b| sd[a].total_cmp(&sd[b]))
+                        .filter(|&i| sd[i] > opts.max_theta_sd)
+                        .map(|i| (i, format!("standard error {:.2} in scaled units at the optimum", sd[i]))),
+                }
             }
         };
-        if let Some(why) = problem {
+        if let Some((which, why)) = problem {
             if np == 1 {
                 return Err(FitError::BadInput(format!("the curve does not determine {}: {why}", coords[0].name)));
             }
-            hold(&mut coords, &mut held, &j, k, why);
+            hold(&mut coords, &mut held, &j, which, why);
             continue;
         }
         let cov = cov.expect("checked above");
@@ -404,14 +418,11 @@ pub fn fit_leakage(model: &LeakageModel, start: &Parameters, x_s: &[f64], q: &[f
         let correlation = (0..np).map(|a| (0..np).map(|b| cov[(a, b)] / (sd[a] * sd[b])).collect()).collect();
         let q_fitted = pr.curve(theta.as_slice()).expect("evaluated above");
         let fitted_params = pr.params_at(theta.as_slice());
-        // An exchangeable pair of laps: hold the second at its start value and refit.
-        if let Some((b, why)) = swap_ambiguities(model, &fitted_params, &coords, x_s, q, r.norm_squared(), s2).into_iter().next() {
-            let k = coords.iter().position(|c| c.name == b).expect("a fitted lap");
-            let c = coords.remove(k);
-            held.push(Held { name: c.name, value: c.start, reason: why });
-            continue;
-        }
-        let ambiguities = vec![];
+        // An exchangeable pair of laps is a second, discrete minimum: both values are
+        // determined, only their assignment to the ports is not. Keep this optimum (holding
+        // one lap at its start would bias the other and give it a narrow, wrong interval)
+        // and report the ambiguity.
+        let ambiguities: Vec<String> = swap_ambiguities(model, &fitted_params, &coords, x_s, q, r.norm_squared(), s2).into_iter().map(|(_, why)| why).collect();
         let (m, mx, rms) = errs(&q_fitted);
         let (m0, mx0, _) = errs(&q_start);
         return Ok(LeakageFit {

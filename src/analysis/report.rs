@@ -224,6 +224,7 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<(), Stri
         let list: Vec<String> = c.calibrated.iter().map(|(n, v)| format!("{n} = {v:.4e}")).collect();
         md.push_str(&format!("Simulated, as in the paper, with the spool metering parameters calibrated on the leakage curve: {}.\n\n", list.join(", ")));
     }
+    md.push_str("Simulated tests: command drive (integrated spool-position controller), load ports held at (p_S + p_T) / 2, sine commands held over each communication step at their mid-step value, gain and phase of the fundamental of x_s over x_ref = x_s_max u_cmd / 10 V after the transient.\n\n");
     md.push_str(&format!("## Frequency response\n\nCriterion (the paper's): |gain error| <= {GAIN_TOL_DB} dB and |phase error| <= {PHASE_TOL_DEG} deg.\n\n"));
     md.push_str("| amplitude | model valid up to | first violation | measured f_-3dB | simulated f_-3dB | measured f_-90 | simulated f_-90 |\n|---|---|---|---|---|---|---|\n");
     let mut j_amp = vec![];
@@ -275,6 +276,7 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<(), Stri
                 for a in &f.ambiguities {
                     md.push_str(&format!("\nAmbiguous: {a}.\n"));
                 }
+                md.push_str("\nThe intervals are linearised at the optimum and conditional on every parameter not fitted (the held ones and all others at their start values): a start value that is wrong shifts the fitted ones without widening their intervals.\n");
                 j_lk.push(json!({
                     "figure": svg, "mean_error_lpm": f.mean_error_lpm, "max_error_lpm": f.max_error_lpm, "rms_error_lpm": f.rms_error_lpm,
                     "fitted": f.fitted.iter().map(|p| json!({"name": p.name, "start": p.start, "value": p.value, "ci_low": p.ci_low, "ci_high": p.ci_high})).collect::<Vec<_>>(),

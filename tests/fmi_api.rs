@@ -40,10 +40,20 @@ fn instantiate_refuses_wrong_type_guid_and_name_with_a_log() {
     assert!(log.iter().any(|e| e.message.contains("{00000000-0000-0000-0000-000000000000}") && e.message.contains(GUID)), "{log:?}");
     let log = fmu.try_instantiate("  ", CO_SIMULATION, GUID, None, false).err().expect("blank name refused");
     assert!(log.iter().any(|e| e.message.contains("instanceName")), "{log:?}");
-    let log = fmu.try_instantiate("a", CO_SIMULATION, GUID, Some("http://example.com/r"), false).err().expect("http refused");
-    assert!(log.iter().any(|e| e.message.contains("http://example.com/r")), "{log:?}");
     // A NULL resource location is fine.
     assert!(fmu.try_instantiate("a", CO_SIMULATION, GUID, None, false).is_ok());
+}
+
+#[test]
+fn a_resource_location_that_cannot_be_read_is_ignored_with_a_warning() {
+    // The model reads no resources: what an importer passes there never costs the instance.
+    let fmu = Fmu::load();
+    for loc in ["http://example.com/r", "file://C:/fmu/resources", "/tmp/fmu/resources", "file:///tmp/100%/resources", "file:///tmp/x%+1"] {
+        let inst = fmu.try_instantiate("a", CO_SIMULATION, GUID, Some(loc), false).unwrap_or_else(|l| panic!("{loc}: refused: {l:?}"));
+        assert!(inst.logs().iter().any(|e| e.status == WARNING && e.message.contains(loc) && e.message.contains("ignored")), "{loc}: {}", inst.all_messages());
+        inst.initialize();
+        assert_eq!(inst.do_step(0.0, H), OK, "{loc}: {}", inst.all_messages());
+    }
 }
 
 #[test]
@@ -58,15 +68,24 @@ fn every_resource_uri_form_is_decoded_to_the_same_path() {
 }
 
 #[test]
-fn the_logger_always_gets_a_plain_percent_s_format() {
+fn a_percent_in_a_message_is_never_a_conversion() {
+    // Every message is passed as the format with each % doubled and no argument: a
+    // printf-style logger prints it as it is, and one that prints the format unexpanded
+    // still shows the text.
     let fmu = Fmu::load();
     let inst = fmu.try_instantiate("pct%d%s%n", CO_SIMULATION, GUID, None, true).unwrap();
-    assert_eq!(inst.set_debug_logging(true, &["log%s%n%x"]), ERROR);
+    assert_eq!(inst.set_debug_logging(true, &["log%s%n%x"]), WARNING);
     let logs = inst.logs();
     assert!(!logs.is_empty());
-    assert!(logs.iter().all(|e| e.format == "%s"), "{logs:?}");
+    for e in &logs {
+        let singles = e.format.replace("%%", "");
+        assert!(!singles.contains('%'), "a lone % in the format: {e:?}");
+    }
     assert!(logs.iter().all(|e| e.instance == "pct%d%s%n"), "{logs:?}");
-    assert!(inst.logged(&["unknown log category \"log%s%n%x\""]), "{}", inst.all_messages());
+    assert!(logs.iter().any(|e| e.format.contains("pct%%d%%s%%n")), "{logs:?}");
+    assert!(inst.logged(&["unknown log category \"log%s%n%x\" ignored"]), "{}", inst.all_messages());
+    // The warning left the instance usable.
+    assert_eq!(inst.setup(None, 0.0, None), OK, "{}", inst.all_messages());
 }
 
 #[test]
@@ -80,7 +99,19 @@ fn logging_is_filtered_by_category_but_errors_always_pass() {
     assert_eq!(inst.do_step(H, H), OK);
     let logs = inst.take_logs();
     assert!(!logs.is_empty() && logs.iter().all(|e| e.category == "logSolver"), "{logs:?}");
+    // With everything on, naming categories restricts the output to them.
+    assert_eq!(inst.set_debug_logging(true, &[]), OK);
+    assert_eq!(inst.do_step(2.0 * H, H), OK);
+    let all = inst.take_logs();
+    assert!(all.iter().any(|e| e.category == "logFmiCalls"), "{all:?}");
+    assert_eq!(inst.set_debug_logging(true, &["logSolver"]), OK);
+    inst.take_logs();
+    assert_eq!(inst.do_step(3.0 * H, H), OK);
+    let logs = inst.take_logs();
+    assert!(!logs.is_empty() && logs.iter().all(|e| e.category == "logSolver"), "only logSolver: {logs:?}");
+    let (t0, t_end) = (4.0 * H, H);
     assert_eq!(inst.set_debug_logging(false, &[]), OK);
+    let _ = (t0, t_end);
     assert_eq!(inst.do_step(0.5, H), ERROR);
     let logs = inst.logs();
     assert!(logs.iter().any(|e| e.status == ERROR && e.category == "logStatusError"), "{logs:?}");
@@ -180,20 +211,37 @@ fn out_of_range_parameters_are_refused_at_initialization_with_name_and_range() {
     let fmu = Fmu::load();
     let inst = fmu.instantiate("range");
     assert_eq!(inst.setup(None, 0.0, None), OK);
-    assert_eq!(inst.set_real(&[vr::rho], &[5000.0]), OK);
-    assert_eq!(inst.enter_init(), ERROR);
-    assert!(inst.logged(&["rho", "5e3", "1.5e3"]), "{}", inst.all_messages());
-    // The same, set during initialization mode: refused on leaving it.
+    // A value outside its declared range is refused when it is set, with name and range.
+    assert_eq!(inst.set_real(&[vr::rho], &[5000.0]), ERROR);
+    assert!(inst.logged(&["rho", "5e3", "1.5e3", "not stored"]), "{}", inst.all_messages());
+    assert_eq!(inst.real(vr::rho), 850.0, "nothing was stored");
+    // A combination that no range can express is refused on leaving initialization mode.
     let inst = fmu.instantiate("range2");
     assert_eq!(inst.setup(None, 0.0, None), OK);
     assert_eq!(inst.enter_init(), OK);
-    assert_eq!(inst.set_real(&[vr::d_n], &[1.0]), OK);
+    assert_eq!(inst.set_real(&[vr::l_t], &[20e-3]), OK);
     assert_eq!(inst.exit_init(), ERROR);
+    assert!(inst.logged(&["l_f", "l_t", "pivot"]), "{}", inst.all_messages());
+    // And one set inside initialization mode outside its range, at once.
+    let inst = fmu.instantiate("range3");
+    assert_eq!(inst.enter_init(), OK);
+    assert_eq!(inst.set_real(&[vr::d_n], &[1.0]), ERROR);
     assert!(inst.logged(&["d_n", "range"]), "{}", inst.all_messages());
-    // A tolerance outside rtol's range.
+    // A tolerance outside rtol's range is brought into it, with a warning.
     let inst = fmu.instantiate("tol");
-    assert_eq!(inst.setup(Some(0.5), 0.0, None), ERROR);
-    assert!(inst.logged(&["tolerance", "rtol"]), "{}", inst.all_messages());
+    assert_eq!(inst.setup(Some(0.5), 0.0, None), WARNING);
+    assert!(inst.logged(&["tolerance", "rtol = 1e-2"]), "{}", inst.all_messages());
+    assert_eq!(inst.enter_init(), OK);
+    assert_eq!(inst.real(vr::rtol), 1e-2);
+    // A parameter combination is judged when it is complete: in Initialization Mode the
+    // importer may set x_s_max beyond x_s_stop, read it back, then move x_s_stop.
+    let inst = fmu.instantiate("pair");
+    assert_eq!(inst.setup(None, 0.0, None), OK);
+    assert_eq!(inst.enter_init(), OK);
+    assert_eq!(inst.set_real(&[vr::x_s_max], &[0.6e-3]), OK);
+    assert_eq!(inst.real(vr::x_s_max), 0.6e-3, "{}", inst.all_messages());
+    assert_eq!(inst.set_real(&[vr::x_s_stop], &[0.7e-3]), OK);
+    assert_eq!(inst.exit_init(), OK, "{}", inst.all_messages());
 }
 
 #[test]
@@ -458,4 +506,16 @@ fn instances_in_parallel_threads_are_independent() {
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
     assert_eq!(parallel, alone);
+}
+
+#[test]
+fn freeing_a_null_fmu_state_is_ignored() {
+    let fmu = Fmu::load();
+    let inst = fmu.instantiate("free");
+    inst.initialize();
+    // SAFETY: the FMI call with a NULL pointer and with a pointer to NULL.
+    assert_eq!(unsafe { (inst.api().free_fmu_state)(inst.c, std::ptr::null_mut()) }, OK, "{}", inst.all_messages());
+    let mut none: *mut std::ffi::c_void = std::ptr::null_mut();
+    assert_eq!(unsafe { (inst.api().free_fmu_state)(inst.c, &mut none) }, OK);
+    assert_eq!(inst.do_step(0.0, H), OK, "the instance is still usable");
 }

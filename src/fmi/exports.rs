@@ -46,6 +46,8 @@ pub struct Component {
 /// How a successful body ended.
 enum Done {
     Ok,
+    /// `fmi2Warning`: done, with something the importer should know (logged here).
+    Warning(String),
     /// `fmi2Discard` (already logged by the body).
     Discard,
 }
@@ -92,6 +94,11 @@ unsafe fn run(c: fmi2Component, call: Call, body: impl FnOnce(&mut Component) ->
         Ok(Ok(Done::Ok)) => {
             comp.state = call.next_state(comp.state);
             fmi2OK
+        }
+        Ok(Ok(Done::Warning(msg))) => {
+            comp.logger.log(fmi2Warning, Category::StatusWarning, &format!("{}: {msg}", call.name()));
+            comp.state = call.next_state(comp.state);
+            fmi2Warning
         }
         Ok(Ok(Done::Discard)) => {
             if call == Call::DoStep {
@@ -192,8 +199,17 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, logging_on: fmi2B
         run(c, Call::SetDebugLogging, |comp| {
             let ptrs = slice_in(categories, n, "categories")?;
             let names = ptrs.iter().map(|p| str_arg(*p, "a category")).collect::<Result<Vec<_>, _>>()?;
-            comp.logger.set_debug_logging(logging_on != 0, &names)?;
-            Ok(Done::Ok)
+            let unknown = comp.logger.set_debug_logging(logging_on != 0, &names);
+            if unknown.is_empty() {
+                Ok(Done::Ok)
+            } else {
+                Ok(Done::Warning(format!(
+                    "unknown log categor{} {} ignored (known: {})",
+                    if unknown.len() == 1 { "y" } else { "ies" },
+                    unknown.iter().map(|u| format!("\"{u}\"")).collect::<Vec<_>>().join(", "),
+                    super::log::CATEGORIES.join(", ")
+                )))
+            }
         })
     }
 }
@@ -236,11 +252,22 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if guid != GUID {
             return Err(FmiError(format!("fmuGUID {guid} does not match this FMU's GUID {GUID}")));
         }
+        // The model reads no resources: a location it cannot parse (a plain path, a Windows
+        // drive URI, an unescaped '%', a non-UTF-8 path) is reported and ignored, never a
+        // reason to refuse the instance.
         let resources = if fmu_resource_location.is_null() {
             None
         } else {
             // SAFETY: non-null, NUL-terminated.
-            Some(uri::resource_path(unsafe { str_arg(fmu_resource_location, "fmuResourceLocation") }?)?)
+            let raw = unsafe { CStr::from_ptr(fmu_resource_location) };
+            match raw.to_str().map_err(|_| FmiError("is not UTF-8".into())).and_then(|t| uri::resource_path(t).map_err(FmiError::from)) {
+                Ok(p) => Some(p),
+                Err(FmiError(why)) => {
+                    let shown = raw.to_string_lossy();
+                    logger.log(fmi2Warning, Category::StatusWarning, &format!("fmi2Instantiate: fmuResourceLocation \"{shown}\" ignored ({why}); this FMU needs no resources"));
+                    None
+                }
+            }
         };
         Instance::new(resources)
     }));
@@ -307,8 +334,10 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
         run(c, Call::SetupExperiment, |comp| {
             let tol = (tolerance_defined != 0).then_some(tolerance);
             let stop = (stop_time_defined != 0).then_some(stop_time);
-            comp.instance.setup_experiment(tol, start_time, stop)?;
-            Ok(Done::Ok)
+            Ok(match comp.instance.setup_experiment(tol, start_time, stop)? {
+                None => Done::Ok,
+                Some(note) => Done::Warning(note),
+            })
         })
     }
 }
@@ -362,7 +391,7 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     unsafe {
         run(c, Call::Reset, |comp| {
             comp.instance = Instance::new(comp.instance.resources().cloned())?;
-            comp.logger.set_debug_logging(comp.logging_on_at_instantiation, &[])?;
+            comp.logger.set_debug_logging(comp.logging_on_at_instantiation, &[]);
             comp.logger.log(fmi2OK, Category::Events, "reset");
             Ok(Done::Ok)
         })
@@ -547,7 +576,8 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     unsafe {
         run(c, Call::FreeFMUstate, |_| {
-            let slot = out_arg(state, "FMUstate")?;
+            // A NULL pointer, or a pointer to NULL, is nothing to free: the call is ignored.
+            let Some(slot) = state.as_mut() else { return Ok(Done::Ok) };
             if !slot.is_null() {
                 // SAFETY: from Box::into_raw in this file, not freed yet by contract.
                 drop(Box::from_raw(*slot as *mut Snapshot));

@@ -4,8 +4,8 @@
 //!
 //! Before initialization, parameters and inputs are only stored; the model is rebuilt from
 //! them (checked with `params::check`, so an out-of-range value is reported with its name
-//! and range) and put at its null equilibrium at the start time when the importer enters
-//! or leaves initialization mode, or reads a value that depends on them during it. After
+//! and range) and put at its null equilibrium at the start time when the importer leaves
+//! initialization mode, or reads an output or calculated parameter during it. After
 //! initialization, inputs go to the model at once (the port flows follow the port
 //! pressures directly) and only tunable parameters may change.
 //!
@@ -97,8 +97,8 @@ impl Instance {
     }
 
     /// `fmi2SetupExperiment`. A defined tolerance becomes the solver's relative tolerance
-    /// `rtol` (it must lie in rtol's declared range).
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Result<(), FmiError> {
+    /// `rtol`, clamped into rtol's declared range; returns a warning text if it was clamped.
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Result<Option<String>, FmiError> {
         if !start.is_finite() {
             fail!("startTime = {start} is not finite");
         }
@@ -107,18 +107,25 @@ impl Instance {
                 fail!("stopTime = {stop} must be finite and not before startTime = {start}");
             }
         }
+        let mut note = None;
         if let Some(tol) = tolerance {
             let def = variables::by_name("rtol").expect("rtol is a parameter");
             let (min, max) = (def.min.unwrap_or(0.0), def.max.unwrap_or(f64::INFINITY));
-            if !(tol >= min && tol <= max) {
-                fail!("tolerance = {tol:e} is outside the range of the solver's rtol [{min:e}, {max:e}]");
+            if !tol.is_finite() {
+                fail!("tolerance = {tol} is not finite");
             }
-            self.params.rtol = tol;
+            // The importer's tolerance is a wish: one outside what the solver accepts is
+            // brought into range, with a warning.
+            let used = tol.clamp(min, max);
+            if used != tol {
+                note = Some(format!("tolerance = {tol:e} is outside the solver's range [{min:e}, {max:e}]; using rtol = {used:e}"));
+            }
+            self.params.rtol = used;
         }
         self.experiment = Experiment { start, stop, tolerance };
         self.last_successful_time = start;
         self.dirty = true;
-        Ok(())
+        Ok(note)
     }
 
     /// Rebuilds the model from the stored parameters and inputs and puts it at its null
@@ -135,9 +142,11 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2EnterInitializationMode`: checks the parameters set so far.
+    /// `fmi2EnterInitializationMode`. Nothing is checked yet: the importer may go on setting
+    /// parameters in Initialization Mode, and a combination is judged only when it is
+    /// complete (at fmi2ExitInitializationMode) or when a value that depends on it is read.
     pub fn enter_initialization(&mut self) -> Result<(), FmiError> {
-        self.rebuild()
+        Ok(())
     }
 
     /// `fmi2ExitInitializationMode`: checks the parameters, equilibrium at the start time.
@@ -172,17 +181,20 @@ impl Instance {
         }
     }
 
-    /// Brings the model up to date for reading during initialization; in the other states
-    /// the model is what it is (in StepFailed and Error, for diagnosis only).
-    fn prepare_read(&mut self, state: State) -> Result<(), FmiError> {
-        if state == State::InitializationMode {
+    /// Brings the model up to date for reading a value computed from the parameters (an
+    /// output or a calculated parameter) during initialization; inputs and parameters are
+    /// read as stored, so reading them back never judges a half-set parameter combination.
+    /// In the other states the model is what it is (in StepFailed and Error, for diagnosis).
+    fn prepare_read(&mut self, state: State, ty: VarType, vrs: &[u32]) -> Result<(), FmiError> {
+        let computed = |r: &u32| variables::find(ty, *r).is_some_and(|d| matches!(d.causality, Causality::Output | Causality::CalculatedParameter));
+        if state == State::InitializationMode && vrs.iter().any(computed) {
             self.rebuild()?;
         }
         Ok(())
     }
 
     pub fn get_real(&mut self, state: State, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
-        self.prepare_read(state)?;
+        self.prepare_read(state, VarType::Real, vrs)?;
         let mut outputs: Option<Outputs> = None;
         for (r, slot) in vrs.iter().zip(out.iter_mut()) {
             let def = Self::lookup(VarType::Real, *r)?;
@@ -199,7 +211,7 @@ impl Instance {
     }
 
     pub fn get_integer(&mut self, state: State, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
-        self.prepare_read(state)?;
+        self.prepare_read(state, VarType::Integer, vrs)?;
         for (r, slot) in vrs.iter().zip(out.iter_mut()) {
             let def = Self::lookup(VarType::Integer, *r)?;
             *slot = self.params.get_integer(*r).ok_or_else(|| FmiError(format!("{} (value reference {r}) has no value", def.name)))?;
@@ -208,7 +220,7 @@ impl Instance {
     }
 
     pub fn get_boolean(&mut self, state: State, vrs: &[u32], out: &mut [bool]) -> Result<(), FmiError> {
-        self.prepare_read(state)?;
+        self.prepare_read(state, VarType::Boolean, vrs)?;
         let outputs = self.model.outputs();
         for (r, slot) in vrs.iter().zip(out.iter_mut()) {
             let def = Self::lookup(VarType::Boolean, *r)?;
@@ -234,6 +246,12 @@ impl Instance {
             Self::check_settable(def, state)?;
             if !v.is_finite() {
                 fail!("{} (value reference {r}) = {v} is not finite; the value was not stored", def.name);
+            }
+            if def.causality == Causality::Parameter {
+                let (min, max) = (def.min.unwrap_or(f64::NEG_INFINITY), def.max.unwrap_or(f64::INFINITY));
+                if *v < min || *v > max {
+                    fail!("parameter {} (value reference {r}) = {v:e} is outside its allowed range [{min:e}, {max:e}]; the value was not stored", def.name);
+                }
             }
             let stored = match def.causality {
                 Causality::Input => input_mut(&mut inputs, *r).map(|s| *s = *v).is_some(),
@@ -313,10 +331,13 @@ impl Instance {
                 fail!("the step to t = {t_end:?} s goes past the stop time {stop:?} s");
             }
         }
+        let before = self.model.save();
         match self.model.advance_to(t_end) {
             Ok(report) => {
                 let o = self.model.outputs();
                 if let Some(bad) = VARIABLES.iter().filter(|v| v.causality == Causality::Output).find(|v| o.real(v.vr).is_some_and(|x| !x.is_finite())) {
+                    // Back to the start of the step: the last point with finite outputs.
+                    self.model.restore(&before)?;
                     self.last_successful_time = t;
                     return Ok(StepOutcome::Discarded { t, reason: format!("output {} is not finite at t = {t_end:?} s", bad.name) });
                 }

@@ -1,15 +1,16 @@
 //! Logging through the importer's `logger` callback.
 //!
 //! The callbacks are copied at `fmi2Instantiate` (the importer's structure need not outlive
-//! the call). The logger is printf-like; every message is passed as the argument of a
-//! literal `"%s"` format, so a `%` in a message (a variable name, a path) is never read as
-//! a conversion. The categories are those declared as `<LogCategories>` in
-//! modelDescription.xml (a test checks both lists are the same).
+//! the call). The logger is printf-like; every message is passed as the format itself with
+//! each `%` doubled and no further argument, so a `%` in a message (a variable name, a path)
+//! is never read as a conversion, and a logger that prints the format without expanding it
+//! (some ctypes- or Java-based importers do) still shows the message.
+//! The categories are those declared as `<LogCategories>` in modelDescription.xml (a test
+//! checks both lists are the same).
 //!
-//! Filtering: `fmi2Error` and `fmi2Fatal` messages are always passed to the logger (the
-//! standard expects the importer to have shown them when such a status is returned); all
-//! others only when their category is enabled by `loggingOn` at instantiation or by
-//! `fmi2SetDebugLogging`.
+//! Filtering: `fmi2Warning`, `fmi2Error` and `fmi2Fatal` messages are always passed to the
+//! logger (they explain the status the importer receives); all others only when their
+//! category is enabled by `loggingOn` at instantiation or by `fmi2SetDebugLogging`. The logger must not call back into the same instance.
 //!
 //! This file holds the one `unsafe` block that calls the logger (part of the FFI layer).
 
@@ -63,26 +64,31 @@ impl Logger {
         self.instance_name.to_str().unwrap_or("?")
     }
 
-    /// `fmi2SetDebugLogging`: with no categories, `on` applies to all of them; otherwise to
-    /// the named ones. An unknown category name is refused (and nothing changed).
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
+    /// `fmi2SetDebugLogging`: with no categories, `on` applies to all of them; with
+    /// categories and `on`, exactly the named ones are enabled (the standard: only messages
+    /// of those categories are then shown); with categories and not `on`, the named ones are
+    /// disabled. Unknown names are ignored and returned, for a warning.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Vec<String> {
         if categories.is_empty() {
             self.enabled = [on; CATEGORIES.len()];
-            return Ok(());
+            return vec![];
         }
-        let mut idx = Vec::with_capacity(categories.len());
+        let mut unknown = vec![];
+        let mut wanted = [false; CATEGORIES.len()];
         for c in categories {
             match CATEGORIES.iter().position(|n| n == c) {
-                Some(i) => idx.push(i),
-                None => {
-                    return Err(format!("unknown log category \"{c}\" (known: {})", CATEGORIES.join(", ")));
-                }
+                Some(i) => wanted[i] = true,
+                None => unknown.push(c.to_string()),
             }
         }
-        for i in idx {
-            self.enabled[i] = on;
+        for (e, w) in self.enabled.iter_mut().zip(wanted) {
+            if on {
+                *e = w;
+            } else if w {
+                *e = false;
+            }
         }
-        Ok(())
+        unknown
     }
 
     pub fn is_enabled(&self, category: Category) -> bool {
@@ -91,27 +97,17 @@ impl Logger {
 
     /// Passes `message` to the importer, if `status` is an error or its category is enabled.
     pub fn log(&self, status: ffi::fmi2Status, category: Category, message: &str) {
-        let always = status == ffi::fmi2Error || status == ffi::fmi2Fatal;
+        let always = status == ffi::fmi2Warning || status == ffi::fmi2Error || status == ffi::fmi2Fatal;
         if !(always || self.is_enabled(category)) {
             return;
         }
         let Some(logger) = self.logger else { return };
         let category = c_string(category.name());
-        let message = c_string(message);
-        const FORMAT: &[u8] = b"%s\0";
+        let format = c_string(&message.replace('%', "%%"));
         // SAFETY: `logger` is the importer's callback, non-null (checked at instantiation);
         // every pointer passed is a valid NUL-terminated string that outlives the call, and
-        // the format "%s" consumes exactly the one `const char*` argument that follows.
-        unsafe {
-            logger(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status,
-                category.as_ptr(),
-                FORMAT.as_ptr() as *const c_char,
-                message.as_ptr(),
-            )
-        }
+        // the format has no conversion but "%%", so it reads no variadic argument.
+        unsafe { logger(self.environment, self.instance_name.as_ptr(), status, category.as_ptr(), format.as_ptr() as *const c_char) }
     }
 }
 
@@ -138,14 +134,16 @@ mod tests {
     }
 
     #[test]
-    fn debug_logging_names_an_unknown_category_and_changes_nothing() {
-        let mut l = Logger::new(None, std::ptr::null_mut(), "x", false);
-        let e = l.set_debug_logging(true, &["logSolver", "logNonsense"]).unwrap_err();
-        assert!(e.contains("logNonsense"), "{e}");
+    fn debug_logging_enables_exactly_the_named_categories_and_returns_unknown_names() {
+        let mut l = Logger::new(None, std::ptr::null_mut(), "x", true);
+        let unknown = l.set_debug_logging(true, &["logSolver", "logNonsense"]);
+        assert_eq!(unknown, vec!["logNonsense".to_string()]);
+        assert!(l.is_enabled(Category::Solver) && !l.is_enabled(Category::Events) && !l.is_enabled(Category::FmiCalls));
+        assert!(l.set_debug_logging(false, &["logSolver"]).is_empty());
         assert!(!l.is_enabled(Category::Solver));
-        l.set_debug_logging(true, &["logSolver"]).unwrap();
-        assert!(l.is_enabled(Category::Solver) && !l.is_enabled(Category::Events));
-        l.set_debug_logging(false, &[]).unwrap();
+        l.set_debug_logging(true, &[]);
+        assert!(CATEGORIES.iter().enumerate().all(|(i, _)| l.enabled[i]));
+        l.set_debug_logging(false, &[]);
         assert!(!l.is_enabled(Category::Solver));
     }
 }

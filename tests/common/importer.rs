@@ -4,15 +4,11 @@
 //! checked against each other).
 //!
 //! The logger. In C it is variadic, `logger(env, name, status, category, format, ...)`.
-//! Defining a C-variadic function is not stable Rust, so the callback here takes a sixth,
-//! fixed `*const c_char` parameter instead of `...`. That is sound on the x86_64 System V
-//! ABI (Linux, the BSDs, macOS on Intel) and on AAPCS64 Linux: a variadic call passes its
-//! first variadic integer/pointer arguments in the same registers as fixed ones (on
-//! x86_64, the sixth in r9; `al`, the vector-register count, is ignored by a non-variadic
-//! callee). It is NOT sound on Apple arm64 or 32-bit targets, where variadic arguments go
-//! on the stack; there, only the format string is recorded. The argument is read only when
-//! the format is exactly "%s", which is what this FMU always passes (and what a test
-//! checks); any other format is recorded as it is, never expanded.
+//! Defining a C-variadic function is not stable Rust, so the callback here takes the five
+//! fixed parameters only and never reads a variadic argument. That suffices for this FMU,
+//! which passes each message as the format itself with every `%` doubled and no argument
+//! (a test checks it): the recorded message is the format with `%%` read as `%`, as printf
+//! would print it.
 
 #![allow(dead_code)]
 
@@ -39,7 +35,7 @@ type C = *mut c_void;
 type Vr = c_uint;
 
 /// The logger as declared here (see the module documentation).
-type Logger = unsafe extern "C" fn(C, *const c_char, Status, *const c_char, *const c_char, *const c_char);
+type Logger = unsafe extern "C" fn(C, *const c_char, Status, *const c_char, *const c_char);
 
 #[repr(C)]
 pub struct CallbackFunctions {
@@ -186,7 +182,7 @@ pub struct LogEntry {
     pub category: String,
     /// The format string as passed.
     pub format: String,
-    /// The message: the "%s" argument, or the format itself for any other format.
+    /// The message: the format as printf prints it with no argument (`%%` read as `%`).
     pub message: String,
 }
 
@@ -198,10 +194,9 @@ unsafe fn text(p: *const c_char) -> String {
     }
 }
 
-unsafe extern "C" fn record_log(env: C, instance: *const c_char, status: Status, category: *const c_char, format: *const c_char, arg: *const c_char) {
+unsafe extern "C" fn record_log(env: C, instance: *const c_char, status: Status, category: *const c_char, format: *const c_char) {
     let format_s = unsafe { text(format) };
-    let sound = cfg!(any(all(target_arch = "x86_64", not(windows)), all(target_arch = "aarch64", target_os = "linux")));
-    let message = if format_s == "%s" && sound { unsafe { text(arg) } } else { format_s.clone() };
+    let message = format_s.replace("%%", "%");
     let entry = LogEntry { instance: unsafe { text(instance) }, status, category: unsafe { text(category) }, format: format_s, message };
     let log = unsafe { &*(env as *const Mutex<Vec<LogEntry>>) };
     log.lock().unwrap().push(entry);

@@ -207,27 +207,29 @@
       <Unknown index="22" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="7" dependencies="3 4 5"/>
-      <Unknown index="8" dependencies="3 4 6"/>
-      <Unknown index="9" dependencies="3 4 5 6"/>
-      <Unknown index="10" dependencies="3 4 5 6"/>
+      <!-- Knowns in Initialization Mode: the inputs and every parameter (initial = exact).
+           tests/model_structure.rs checks each list numerically. -->
+      <Unknown index="7" dependencies="3 4 5 25 26 37 41 42 43 44 47 48 49"/>
+      <Unknown index="8" dependencies="3 4 6 25 26 37 41 42 45 46 47 48 49"/>
+      <Unknown index="9" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 46 47 48 49"/>
+      <Unknown index="10" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 44 45 47 48 49"/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
       <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies="3 4"/>
-      <Unknown index="16" dependencies="3 4"/>
-      <Unknown index="17" dependencies="3 4"/>
-      <Unknown index="18" dependencies="1 2"/>
-      <Unknown index="19" dependencies="3 4 5 6"/>
-      <Unknown index="20" dependencies="3 4"/>
+      <Unknown index="15" dependencies="3 4 25 28 29 30 31 32 33 34"/>
+      <Unknown index="16" dependencies="3 4 25 28 29 30 31 32 33 34"/>
+      <Unknown index="17" dependencies="3 4 25 28 29 30 31 32 33 34"/>
+      <Unknown index="18" dependencies="1 2 23 38 58 61"/>
+      <Unknown index="19" dependencies="3 4 5 6 25 26 37 41 42 43 44 45 46 47 48 49"/>
+      <Unknown index="20" dependencies="3 4 24 25 28 29 30 31 32 33 34"/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
-      <Unknown index="68" dependencies=""/>
-      <Unknown index="69" dependencies=""/>
-      <Unknown index="70" dependencies=""/>
-      <Unknown index="71" dependencies=""/>
-      <Unknown index="72" dependencies=""/>
+      <Unknown index="68" dependencies="41 42"/>
+      <Unknown index="69" dependencies="41 42 48"/>
+      <Unknown index="70" dependencies="41 42 48 49"/>
+      <Unknown index="71" dependencies="41 42 49"/>
+      <Unknown index="72" dependencies="36"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

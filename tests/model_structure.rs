@@ -117,32 +117,94 @@ fn output_dependencies_are_exact() {
     assert_eq!(found, declared_outputs);
 }
 
+/// Every output and calculated parameter at the start, by name (Booleans as 0/1).
+fn initial_values(p: Parameters, u: Inputs) -> BTreeMap<String, f64> {
+    let mut v = Servovalve::new(p).unwrap();
+    v.set_inputs(u).unwrap();
+    v.initialize(0.0);
+    let mut out = values(&v.outputs());
+    for def in VARIABLES.iter().filter(|d| d.causality == Causality::CalculatedParameter) {
+        out.insert(def.name.to_string(), v.derived().calculated(def.vr).unwrap());
+    }
+    out
+}
+
+/// The parameter set with one parameter moved: by 5 % (or to a small value from zero), the
+/// drive mode switched.
+fn moved(p: Parameters, name: &str) -> Parameters {
+    let def = servovalve::variables::by_name(name).unwrap();
+    let mut q = p;
+    if def.ty == VarType::Integer {
+        q.set_integer(def.vr, 1 - p.get_integer(def.vr).unwrap());
+    } else {
+        let x = p.get_real(def.vr).unwrap();
+        let y = if x == 0.0 { def.max.unwrap().min(1.0) * 1e-3 } else { x * 1.05 };
+        q.set_real(def.vr, y);
+    }
+    q
+}
+
 #[test]
-fn initial_unknown_dependencies_on_inputs_are_exact() {
+fn initial_unknown_dependencies_on_inputs_and_parameters_are_exact() {
+    // In Initialization Mode the knowns are the inputs and every variable with
+    // initial = exact: here, all parameters. A dependency is structural: the union is taken
+    // over operating points and parameter sets that make every path matter somewhere (both
+    // drive modes, a command that saturates the current, a low supply for the laminar
+    // metering law, an overlapped spool for the overlap law).
     let (_, declared_initial) = declared();
     let mut found = Deps::new();
-    for drive in [0, 1] {
+    let params: Vec<&str> = VARIABLES.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name).collect();
+    let low_supply = Inputs { p_S: 6e5, p_T: 1e5, p_A: 3.6e5, p_B: 3.4e5, ..operating_point() };
+    let cases: [(i32, f64, bool, Inputs); 5] = [
+        (0, 0.5, false, operating_point()),
+        (0, 10.0, false, operating_point()),
+        (1, 0.5, false, operating_point()),
+        (0, 0.5, false, low_supply),
+        (0, 0.5, true, operating_point()),
+    ];
+    for (drive, u_cmd, overlapped, inputs) in cases {
         let mut p = Parameters::default();
         p.drive_mode = drive;
-        let start = |u: Inputs| {
-            let mut v = Servovalve::new(p).unwrap();
-            v.set_inputs(u).unwrap();
-            v.initialize(0.0);
-            values(&v.outputs())
-        };
-        let base = start(operating_point());
+        if overlapped {
+            (p.x_10, p.x_20, p.x_30, p.x_40) = (-2e-6, -1.5e-6, -2.5e-6, -1e-6);
+        }
+        let u = Inputs { u_cmd, ..inputs };
+        let base = initial_values(p, u);
         for input in INPUTS {
-            add(&mut found, &base, &start(perturbed(operating_point(), input)), input);
+            add(&mut found, &base, &initial_values(p, perturbed(u, input)), input);
+        }
+        for name in &params {
+            let q = moved(p, name);
+            if servovalve::params::check(&q).is_ok() {
+                add(&mut found, &base, &initial_values(q, u), name);
+            }
         }
     }
-    let mut declared_outputs: Deps = declared_initial.into_iter().filter(|(n, _)| found.contains_key(n)).collect();
-    // A Boolean flag depends on inputs through a threshold that a small change need not
-    // cross: at the start, cavitation follows the pilot pressures, which follow p_S and p_T.
-    // For it, the numerical check can only show that what it finds is declared.
-    let flag = "cavitation".to_string();
-    assert!(found[&flag].is_subset(&declared_outputs[&flag]));
-    assert_eq!(declared_outputs[&flag], ["p_S", "p_T"].iter().map(|s| s.to_string()).collect());
-    found.remove(&flag);
-    declared_outputs.remove(&flag);
-    assert_eq!(found, declared_outputs);
+    // SERVOVALVE_DUMP_DEPS=1 prints what was found, as ModelStructure indices, to mend the
+    // XML from.
+    if std::env::var_os("SERVOVALVE_DUMP_DEPS").is_some() {
+        for (name, deps) in &found {
+            let mut idx: Vec<usize> = deps.iter().map(|d| servovalve::variables::by_name(d).unwrap().index).collect();
+            idx.sort();
+            let idx: Vec<String> = idx.iter().map(|i| i.to_string()).collect();
+            eprintln!("FOUND {name} {}", idx.join(" "));
+        }
+    }
+    // Boolean flags depend on their knowns through thresholds that a small change need not
+    // cross (at the start, cavitation follows the pilot pressures and the vapour pressure;
+    // the contact flags follow nothing while the flapper and the spool are centred): for
+    // them the numerical check can only show that what it finds is declared.
+    let mut declared = declared_initial;
+    for flag in ["cavitation", "flapper_contact", "spool_contact"] {
+        let (f, d) = (found.remove(flag).unwrap(), declared.remove(flag).unwrap());
+        assert!(f.is_subset(&d), "{flag}: found {f:?}, declared {d:?}");
+    }
+    let cavitation: BTreeSet<String> = declared_initial_of("cavitation");
+    let pilot = &declared["p_L"];
+    assert!(pilot.is_subset(&cavitation) && cavitation.contains("p_vap"), "cavitation at the start follows p_L, p_R and p_vap: {cavitation:?}");
+    assert_eq!(found, declared);
+}
+
+fn declared_initial_of(name: &str) -> BTreeSet<String> {
+    declared().1.remove(name).unwrap()
 }

@@ -10,7 +10,7 @@ use std::f64::consts::PI;
 use servovalve::analysis::data::BodePoint;
 use servovalve::analysis::frf::{bandwidth, log_space};
 use servovalve::analysis::rng::Rng;
-use servovalve::analysis::signal::{first_crossing, h1_estimate, sine_fit, sine_response, Complex};
+use servovalve::analysis::signal::{first_crossing, h1_at_frequency, h1_estimate, sine_fit, sine_response, Complex};
 
 const F0: f64 = 120.0;
 const ZETA: f64 = 0.3;
@@ -159,4 +159,33 @@ fn model_sine_test_is_consistent_with_its_own_recording_and_tracks_at_low_freque
     let lo = r[0].points[0];
     assert!(lo.gain_dB.abs() < 0.2 && lo.phase_deg.abs() < 3.0, "the PI loop tracks at 2 Hz: {lo:?}");
     assert!(r[0].points[1].phase_deg < lo.phase_deg, "more lag at 20 Hz than at 2 Hz");
+}
+
+#[test]
+fn h1_at_the_test_frequency_recovers_a_stepped_sine_and_its_coherence_means_something() {
+    let mut rng = Rng::new(11);
+    for f in [10.0, 120.0, 400.0] {
+        let fs = 200.0 * f;
+        let n = (40.0 * fs / f) as usize + 37; // 40 periods and a ragged end
+        let t: Vec<f64> = (0..n).map(|k| k as f64 / fs).collect();
+        let (u, mut y) = respond(&t, &[(1.0, f, 0.2)]);
+        y.iter_mut().for_each(|v| *v += 0.05 * h(f).abs() * rng.normal());
+        let e = h1_at_frequency(&u, &y, fs, f, 8).unwrap();
+        let (dg, dp) = (e.h.db() - h(f).db(), (e.h.arg() - h(f).arg()).to_degrees());
+        assert!(dg.abs() < 0.05 && dp.abs() < 0.5, "f = {f} Hz: gain error {dg} dB, phase error {dp} deg");
+        assert!(e.coherence > 0.99 && e.coherence < 1.0, "coherence {} with 5 % noise", e.coherence);
+        assert_eq!(e.segments, 8);
+        // Agrees with the sine fit on the same record.
+        let sf = sine_response(&t[..(40.0 * fs / f) as usize], &u[..(40.0 * fs / f) as usize], &y[..(40.0 * fs / f) as usize], f).unwrap();
+        assert!((sf.db() - e.h.db()).abs() < 0.05 && (sf.arg() - e.h.arg()).to_degrees().abs() < 0.5);
+    }
+    // Two unrelated signals: the coherence is low, not 1 (with one segment it would be 1).
+    let fs = 2000.0;
+    let u: Vec<f64> = (0..4000).map(|k| (2.0 * PI * 20.0 * k as f64 / fs).sin()).collect();
+    let y: Vec<f64> = (0..4000).map(|_| rng.normal()).collect();
+    let e = h1_at_frequency(&u, &y, fs, 20.0, 8).unwrap();
+    assert!(e.coherence < 0.5, "coherence of noise against a sine: {}", e.coherence);
+    // Too few periods or segments is refused.
+    assert!(h1_at_frequency(&u[..300], &y[..300], fs, 20.0, 8).is_err());
+    assert!(h1_at_frequency(&u, &y, fs, 20.0, 1).is_err());
 }

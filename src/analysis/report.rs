@@ -18,7 +18,7 @@ use serde_json::{json, Value};
 use super::data::{BodePoint, Dataset, SeriesKind, TimeSeries};
 use super::frf::{self, SineTestConfig};
 use super::leakage::{self, FitOptions, LeakageFit};
-use super::signal::{h1_estimate, sine_response, Complex};
+use super::signal::{h1_at_frequency, sine_response, Complex, H1Point};
 use super::svg::{render, Plot, Series, Style};
 use crate::params::Parameters;
 
@@ -68,13 +68,15 @@ pub struct SeriesCheck {
     pub amplitude_pct: f64,
     pub frequency_hz: f64,
     pub sine_fit: Option<Complex>,
-    pub h1: Option<(Complex, f64)>,
+    /// H1 at the test frequency over 8 segments of whole periods, with its coherence.
+    pub h1: Option<H1Point>,
     /// The data set's own frequency response at this amplitude, interpolated.
     pub fr_file: Option<Complex>,
 }
 
-/// Estimates a stepped sine's response by sine fit over whole periods and by H1 at the
-/// nearest bin; the response is x_s over x_ref = x_s_max u_cmd / 10 V.
+/// Estimates a stepped sine's response by sine fit over whole periods and by H1 at the test
+/// frequency (8 segments of whole periods); the response is x_s over x_ref = x_s_max
+/// u_cmd / 10 V.
 pub fn check_series(ts: &TimeSeries, x_s_max: f64) -> Option<SeriesCheck> {
     let f = ts.frequency_Hz?;
     let dt = (ts.time_s[ts.time_s.len() - 1] - ts.time_s[0]) / (ts.time_s.len() - 1) as f64;
@@ -82,12 +84,7 @@ pub fn check_series(ts: &TimeSeries, x_s_max: f64) -> Option<SeriesCheck> {
     let n = ((ts.time_s.len() as f64 / per).floor() * per).round() as usize;
     let x_ref: Vec<f64> = ts.u_cmd_V.iter().map(|u| x_s_max * u / 10.0).collect();
     let sf = if n >= 3 { sine_response(&ts.time_s[..n], &x_ref[..n], &ts.x_s_m[..n], f) } else { None };
-    let nper = (ts.time_s.len() / 2).next_power_of_two().min(ts.time_s.len()).max(8);
-    let nper = if nper > ts.time_s.len() { nper / 2 } else { nper };
-    let h1 = h1_estimate(&x_ref, &ts.x_s_m, 1.0 / dt, nper).ok().and_then(|e| {
-        let k = (0..e.frequency_hz.len()).max_by(|&a, &b| e.s_uu[a].total_cmp(&e.s_uu[b]))?;
-        Some((e.h[k], e.coherence[k]))
-    });
+    let h1 = h1_at_frequency(&x_ref, &ts.x_s_m, 1.0 / dt, f, 8).ok();
     Some(SeriesCheck { file: file_name(&ts.file), amplitude_pct: ts.amplitude_pct, frequency_hz: f, sine_fit: sf, h1, fr_file: None })
 }
 
@@ -250,9 +247,9 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<(), Stri
         md.push_str("\n## Time series: sine fit, H1 estimate and the frequency-response file\n\n| file | amplitude | f (Hz) | sine fit (dB / deg) | H1 (dB / deg, coherence) | FR file (dB / deg) |\n|---|---|---|---|---|---|\n");
         let f = |c: Option<Complex>| c.map(|c| format!("{:.2} / {:.1}", c.db(), c.arg().to_degrees())).unwrap_or_else(|| "-".into());
         for s in &c.series {
-            let h1 = s.h1.map(|(h, coh)| format!("{:.2} / {:.1}, {coh:.3}", h.db(), h.arg().to_degrees())).unwrap_or_else(|| "-".into());
+            let h1 = s.h1.map(|e| format!("{:.2} / {:.1}, {:.3} ({} segments)", e.h.db(), e.h.arg().to_degrees(), e.coherence, e.segments)).unwrap_or_else(|| "too short for 8 segments".into());
             md.push_str(&format!("| {} | {} % | {} | {} | {} | {} |\n", s.file, s.amplitude_pct, s.frequency_hz, f(s.sine_fit), h1, f(s.fr_file)));
-            j_ts.push(json!({"file": s.file, "amplitude_pct": s.amplitude_pct, "frequency_Hz": s.frequency_hz, "sine_fit": cjson(s.sine_fit), "h1": cjson(s.h1.map(|x| x.0)), "coherence": s.h1.map(|x| x.1), "frequency_response_file": cjson(s.fr_file)}));
+            j_ts.push(json!({"file": s.file, "amplitude_pct": s.amplitude_pct, "frequency_Hz": s.frequency_hz, "sine_fit": cjson(s.sine_fit), "h1": cjson(s.h1.map(|x| x.h)), "coherence": s.h1.map(|x| x.coherence), "h1_segments": s.h1.map(|x| x.segments), "frequency_response_file": cjson(s.fr_file)}));
         }
     }
     let mut j_lk = vec![];

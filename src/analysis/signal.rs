@@ -210,6 +210,54 @@ pub fn h1_estimate(u: &[f64], y: &[f64], fs: f64, nperseg: usize) -> Result<H1Es
     Ok(H1Estimate { frequency_hz, h, coherence, s_uu: suu, segments })
 }
 
+/// An H1 estimate at one frequency, with its coherence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct H1Point {
+    pub h: Complex,
+    pub coherence: f64,
+    /// Number of (non-overlapping) segments averaged.
+    pub segments: usize,
+}
+
+/// H1 estimate of `y/u` at exactly `frequency_hz`, for a stepped sine sampled at `fs`:
+/// the record is cut into `segments` non-overlapping pieces of a whole number of periods
+/// each (rectangular window, no leakage), the DFT of each piece is taken at the test
+/// frequency, and `H1 = sum(conj(U) Y) / sum(|U|^2)`, coherence
+/// `|sum(conj(U) Y)|^2 / (sum |U|^2 sum |Y|^2)`. With one segment the coherence is 1 by
+/// construction; at least 8 are needed for it to mean anything, and fewer is an error.
+pub fn h1_at_frequency(u: &[f64], y: &[f64], fs: f64, frequency_hz: f64, segments: usize) -> Result<H1Point, String> {
+    if u.len() != y.len() {
+        return Err(format!("input and output lengths differ ({} and {})", u.len(), y.len()));
+    }
+    if segments < 8 {
+        return Err(format!("{segments} segments: at least 8 are needed for a meaningful coherence"));
+    }
+    let per_period = fs / frequency_hz;
+    let periods = (u.len() as f64 / per_period).floor() as usize;
+    let per_segment = periods / segments;
+    if per_segment == 0 {
+        return Err(format!("{periods} periods cannot make {segments} segments of whole periods"));
+    }
+    let len = (per_segment as f64 * per_period).round() as usize;
+    let w = 2.0 * PI * frequency_hz / fs;
+    let dft = |x: &[f64]| {
+        let mean = x.iter().sum::<f64>() / x.len() as f64;
+        x.iter().enumerate().fold(Complex::default(), |acc, (n, v)| acc.add(Complex::new((v - mean) * (w * n as f64).cos(), -(v - mean) * (w * n as f64).sin())))
+    };
+    let (mut suu, mut syy, mut suy) = (0.0, 0.0, Complex::default());
+    for k in 0..segments {
+        let (a, b) = (k * len, (k + 1) * len);
+        let (fu, fy) = (dft(&u[a..b]), dft(&y[a..b]));
+        suu += fu.abs().powi(2);
+        syy += fy.abs().powi(2);
+        suy = suy.add(fu.conj().mul(fy));
+    }
+    if suu <= 0.0 || syy <= 0.0 {
+        return Err("no signal at the test frequency".into());
+    }
+    Ok(H1Point { h: suy.div(Complex::new(suu, 0.0)), coherence: suy.abs().powi(2) / (suu * syy), segments })
+}
+
 /// Unwraps a phase sequence (deg) so that no step exceeds 180 deg.
 pub fn unwrap_deg(phase: &mut [f64]) {
     for k in 1..phase.len() {

@@ -141,7 +141,10 @@ pub fn make_dataset(cfg: &SynthConfig, config_file: &str, out: &Path, seed: u64,
     let mut manifest_ts = vec![];
     for &(a, f) in &cfg.time_series {
         log(&format!("time series: {a} % at {f} Hz"));
-        let (_, rec) = frf::sine_test(&cfg.truth, a, f, &test, true).map_err(|e| format!("model failed at {a} % and {f} Hz: {e}"))?;
+        // Ten recorded periods at least: enough for an H1 estimate over 8 segments of whole
+        // periods, whose coherence then means something.
+        let ts_test = frf::SineTestConfig { fit_cycles: test.fit_cycles.max(10), ..test };
+        let (_, rec) = frf::sine_test(&cfg.truth, a, f, &ts_test, true).map_err(|e| format!("model failed at {a} % and {f} Hz: {e}"))?;
         let rec = rec.expect("recorded");
         let (n_per, _) = frf::step_for(f);
         let n_settle = test.settle_cycles.max((test.settle_time * f).ceil() as usize) * n_per;

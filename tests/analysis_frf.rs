@@ -189,3 +189,17 @@ fn h1_at_the_test_frequency_recovers_a_stepped_sine_and_its_coherence_means_some
     assert!(h1_at_frequency(&u[..300], &y[..300], fs, 20.0, 8).is_err());
     assert!(h1_at_frequency(&u, &y, fs, 20.0, 1).is_err());
 }
+
+#[test]
+fn crossings_at_the_edges_of_the_band() {
+    let f = [10.0, 100.0, 1000.0];
+    // Already below at the first frequency: the crossing is at or below it (not a later one).
+    assert_eq!(first_crossing(&f, &[-4.0, -2.0, -6.0], -3.0), Some(10.0));
+    // Exactly at the level at a tested point.
+    assert_eq!(first_crossing(&f, &[-1.0, -3.0, -6.0], -3.0), Some(100.0));
+    // Never reached: above the band.
+    assert_eq!(first_crossing(&f, &[-1.0, -2.0, -2.5], -3.0), None);
+    // A regular crossing, interpolated in log frequency: -3 dB halfway from -2 to -4.
+    let x = first_crossing(&f, &[-1.0, -2.0, -4.0], -3.0).unwrap();
+    assert!((x - 316.227766).abs() < 1e-3, "{x}");
+}

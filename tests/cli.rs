@@ -41,6 +41,7 @@ fn every_command_has_help() {
 fn bad_arguments_give_one_line_and_a_nonzero_exit() {
     fails_with_one_line(&cli(&["no-such-command"]), "no-such-command");
     fails_with_one_line(&cli(&["bode", "--amplitudes", "5,abc", "--output", "/tmp/x.csv"]), "abc");
+    fails_with_one_line(&cli(&["bode", "--amplitudes", "40,40", "--output", "/tmp/x.csv"]), "twice");
     fails_with_one_line(&cli(&["simulate", "--input", "/nonexistent/in.csv", "--output", "/tmp/o.csv"]), "/nonexistent/in.csv");
     let dir = scratch("badparam");
     let input = dir.join("in.csv");

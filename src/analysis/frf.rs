@@ -188,5 +188,12 @@ pub fn log_space(f_min: f64, f_max: f64, n: usize) -> Vec<f64> {
     if n < 2 {
         return vec![f_min];
     }
-    (0..n).map(|k| (f_min.ln() + (f_max.ln() - f_min.ln()) * k as f64 / (n - 1) as f64).exp()).collect()
+    // The end points exactly as given (exp(ln(x)) need not return x).
+    (0..n)
+        .map(|k| match k {
+            0 => f_min,
+            _ if k == n - 1 => f_max,
+            _ => (f_min.ln() + (f_max.ln() - f_min.ln()) * k as f64 / (n - 1) as f64).exp(),
+        })
+        .collect()
 }

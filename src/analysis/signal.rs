@@ -270,12 +270,24 @@ pub fn unwrap_deg(phase: &mut [f64]) {
     }
 }
 
-/// The first frequency at which `values` falls through `level` (linear interpolation in
-/// log frequency); None if it never does.
+/// The first frequency at which `values` is at or below `level`: the interpolated crossing
+/// (linear in log frequency) where it falls through it between two points, the first
+/// frequency itself when the response is already at or below the level there (the
+/// crossing is then at or below the lowest tested frequency); None if it never reaches the
+/// level within the tested band (the crossing is above the highest frequency).
 pub fn first_crossing(freq: &[f64], values: &[f64], level: f64) -> Option<f64> {
+    if freq.is_empty() || values.is_empty() {
+        return None;
+    }
+    if values[0] <= level {
+        return Some(freq[0]);
+    }
     for k in 1..freq.len().min(values.len()) {
         let (a, b) = (values[k - 1] - level, values[k] - level);
-        if a > 0.0 && b <= 0.0 {
+        if a > 0.0 && b == 0.0 {
+            return Some(freq[k]);
+        }
+        if a > 0.0 && b < 0.0 {
             let s = a / (a - b);
             let (la, lb) = (freq[k - 1].ln(), freq[k].ln());
             return Some((la + s * (lb - la)).exp());

@@ -45,11 +45,15 @@ fn nice_step(span: f64) -> f64 {
 }
 
 /// Renders panels stacked vertically into one SVG document.
-pub fn render(panels: &[Plot]) -> String {
+pub fn render(panels: &[Plot], notice: Option<&str>) -> String {
     let mut s = String::new();
     let total_h = H * panels.len() as f64;
     writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{total_h}" viewBox="0 0 {W} {total_h}" font-family="sans-serif" font-size="11">"#).unwrap();
     writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#).unwrap();
+    if let Some(text) = notice {
+        let text = text.replace('&', "&amp;").replace('<', "&lt;");
+        writeln!(s, r##"<text x="6" y="13" fill="#b00000" font-weight="bold">{text}</text>"##).unwrap();
+    }
     for (i, p) in panels.iter().enumerate() {
         panel(&mut s, p, i as f64 * H);
     }

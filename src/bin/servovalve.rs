@@ -183,6 +183,9 @@ fn cmd_bode(args: &[String]) -> Result<(), Failure> {
     if let Some(a) = amps.iter().find(|a| **a > 100.0) {
         return Err(Failure::Usage(format!("--amplitudes: {a} % is beyond the rated stroke")));
     }
+    if let Some((_, a)) = amps.iter().enumerate().find(|(i, a)| amps[..*i].contains(a)) {
+        return Err(Failure::Usage(format!("--amplitudes: {a} % is given twice")));
+    }
     let (f_min, f_max) = (o.number("f-min")?.unwrap_or(1.0), o.number("f-max")?.unwrap_or(1000.0));
     let n = o.number("points")?.unwrap_or(25.0);
     if !(f_min > 0.0 && f_max >= f_min && (1.0..=10000.0).contains(&n)) {

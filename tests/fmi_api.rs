@@ -308,9 +308,15 @@ fn a_solver_failure_is_a_discard_with_the_last_successful_time() {
     assert!((H..H + 1e-3).contains(&t_last), "last successful time {t_last}");
     assert_eq!(inst.boolean_status(TERMINATED), (OK, 0));
     assert_eq!(inst.status(DO_STEP_STATUS).0, DISCARD);
-    // StepFailed: no further step, but Terminate is fine.
+    // StepFailed: no further step...
+    let saved = inst.get_state();
+    assert_eq!(saved.0, OK, "a state can be saved in StepFailed");
     assert_eq!(inst.do_step(t_last, H), ERROR);
     assert!(inst.logged(&["fmi2DoStep called in state StepFailed"]), "{}", inst.all_messages());
+    // ...but Terminate is fine (back in StepFailed through the saved state first, since the
+    // refused step put the instance in Error).
+    assert_eq!(inst.set_state(&saved.1), OK, "{}", inst.all_messages());
+    assert_eq!(inst.terminate(), OK, "{}", inst.all_messages());
 }
 
 #[test]
@@ -366,14 +372,17 @@ fn fmu_state_round_trip_continues_bit_for_bit() {
     let (s, mut saved) = inst.get_state();
     assert_eq!(s, OK);
     let first = run(&inst, 5, 15, -2.0);
-    // Overwrite the saved state in place with a later one, then back.
     assert_eq!(inst.set_state(&saved), OK, "{}", inst.all_messages());
     let again = run(&inst, 5, 15, -2.0);
     assert_eq!(first, again);
-    // In place: *state non-NULL is reused.
+    // In place: a non-NULL *state is reused and overwritten with the present (later) state;
+    // restoring it continues from there, not from the old one.
     let before = saved.0;
     assert_eq!(inst.get_state_into(&mut saved), OK);
     assert_eq!(saved.0, before);
+    let later = run(&inst, 20, 10, 1.0);
+    assert_eq!(inst.set_state(&saved), OK, "{}", inst.all_messages());
+    assert_eq!(run(&inst, 20, 10, 1.0), later, "the overwritten state is the later one");
     assert_eq!(inst.free_state(&mut saved), OK);
     assert!(saved.0.is_null());
 }

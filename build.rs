@@ -48,7 +48,10 @@ fn attrs(e: &quick_xml::events::BytesStart) -> BTreeMap<String, String> {
             let a = a.expect("malformed XML attribute in modelDescription.xml");
             let key = String::from_utf8(a.key.as_ref().to_vec()).unwrap();
             // quick-xml tolerates a bare '<' in an attribute value; XML (and fmpy) do not.
-            assert!(!a.value.contains(&b'<'), "modelDescription.xml: unescaped '<' in attribute {key}");
+            assert!(
+                !a.value.contains(&b'<'),
+                "modelDescription.xml: unescaped '<' in attribute {key}"
+            );
             let val = a.unescape_value().expect("bad XML escape").into_owned();
             (key, val)
         })
@@ -56,14 +59,24 @@ fn attrs(e: &quick_xml::events::BytesStart) -> BTreeMap<String, String> {
 }
 
 fn read_model_description(path: &Path) -> ModelDescription {
-    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    let text =
+        fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
     let mut reader = Reader::from_str(&text);
-    let mut md = ModelDescription { guid: String::new(), model_identifier: String::new(), vars: vec![], outputs: vec![] };
+    let mut md = ModelDescription {
+        guid: String::new(),
+        model_identifier: String::new(),
+        vars: vec![],
+        outputs: vec![],
+    };
     let mut current: Option<Var> = None;
     let mut in_outputs = false;
     loop {
         match reader.read_event() {
-            Err(e) => panic!("{}: XML error at byte {}: {e}", path.display(), reader.buffer_position()),
+            Err(e) => panic!(
+                "{}: XML error at byte {}: {e}",
+                path.display(),
+                reader.buffer_position()
+            ),
             Ok(Event::Eof) => break,
             Ok(Event::Start(e)) | Ok(Event::Empty(e)) => {
                 let a = attrs(&e);
@@ -74,16 +87,26 @@ fn read_model_description(path: &Path) -> ModelDescription {
                         current = Some(Var {
                             index: md.vars.len() + 1,
                             name: a["name"].clone(),
-                            vr: a["valueReference"].parse().expect("valueReference must be an integer"),
-                            causality: a.get("causality").cloned().unwrap_or_else(|| "local".into()),
-                            variability: a.get("variability").cloned().unwrap_or_else(|| "continuous".into()),
+                            vr: a["valueReference"]
+                                .parse()
+                                .expect("valueReference must be an integer"),
+                            causality: a
+                                .get("causality")
+                                .cloned()
+                                .unwrap_or_else(|| "local".into()),
+                            variability: a
+                                .get("variability")
+                                .cloned()
+                                .unwrap_or_else(|| "continuous".into()),
                             initial: a.get("initial").cloned(),
                             description: a.get("description").cloned().unwrap_or_default(),
                             ..Default::default()
                         })
                     }
                     t @ (b"Real" | b"Integer" | b"Boolean") => {
-                        let v = current.as_mut().expect("type element outside ScalarVariable");
+                        let v = current
+                            .as_mut()
+                            .expect("type element outside ScalarVariable");
                         v.ty = String::from_utf8(t.to_vec()).unwrap();
                         v.unit = a.get("unit").cloned();
                         v.display_unit = a.get("displayUnit").cloned();
@@ -112,15 +135,34 @@ fn check(md: &ModelDescription) {
     let mut vrs = BTreeMap::new();
     for v in &md.vars {
         if let Some(other) = vrs.insert((v.ty.clone(), v.vr), v.name.clone()) {
-            panic!("modelDescription.xml: {} and {} share value reference {}", other, v.name, v.vr);
+            panic!(
+                "modelDescription.xml: {} and {} share value reference {}",
+                other, v.name, v.vr
+            );
         }
-        assert!(!v.ty.is_empty(), "modelDescription.xml: {} has no type element", v.name);
+        assert!(
+            !v.ty.is_empty(),
+            "modelDescription.xml: {} has no type element",
+            v.name
+        );
         if v.causality == "parameter" || v.causality == "input" {
-            assert!(v.start.is_some(), "modelDescription.xml: {} needs a start value", v.name);
+            assert!(
+                v.start.is_some(),
+                "modelDescription.xml: {} needs a start value",
+                v.name
+            );
         }
     }
-    let outputs: Vec<usize> = md.vars.iter().filter(|v| v.causality == "output").map(|v| v.index).collect();
-    assert_eq!(outputs, md.outputs, "ModelStructure/Outputs must list exactly the outputs, in order");
+    let outputs: Vec<usize> = md
+        .vars
+        .iter()
+        .filter(|v| v.causality == "output")
+        .map(|v| v.index)
+        .collect();
+    assert_eq!(
+        outputs, md.outputs,
+        "ModelStructure/Outputs must list exactly the outputs, in order"
+    );
 }
 
 fn rust_f64(s: &str) -> String {
@@ -152,15 +194,40 @@ fn camel(s: &str) -> String {
 
 fn generate_variables(md: &ModelDescription) -> String {
     let mut o = String::new();
-    writeln!(o, "// Generated by build.rs from {MODEL_DESCRIPTION}. Do not edit.").unwrap();
-    writeln!(o, "/// The model description's GUID, checked by fmi2Instantiate.").unwrap();
+    writeln!(
+        o,
+        "// Generated by build.rs from {MODEL_DESCRIPTION}. Do not edit."
+    )
+    .unwrap();
+    writeln!(
+        o,
+        "/// The model description's GUID, checked by fmi2Instantiate."
+    )
+    .unwrap();
     writeln!(o, "pub const GUID: &str = {:?};", md.guid).unwrap();
-    writeln!(o, "/// The co-simulation model identifier (the shared library's name).").unwrap();
-    writeln!(o, "pub const MODEL_IDENTIFIER: &str = {:?};", md.model_identifier).unwrap();
-    writeln!(o, "/// The verbatim modelDescription.xml, for packaging and documentation.").unwrap();
+    writeln!(
+        o,
+        "/// The co-simulation model identifier (the shared library's name)."
+    )
+    .unwrap();
+    writeln!(
+        o,
+        "pub const MODEL_IDENTIFIER: &str = {:?};",
+        md.model_identifier
+    )
+    .unwrap();
+    writeln!(
+        o,
+        "/// The verbatim modelDescription.xml, for packaging and documentation."
+    )
+    .unwrap();
     writeln!(o, "pub const MODEL_DESCRIPTION_XML: &str = include_str!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/{MODEL_DESCRIPTION}\"));").unwrap();
 
-    writeln!(o, "\n/// Every variable of the model description, in XML order (index = position + 1).").unwrap();
+    writeln!(
+        o,
+        "\n/// Every variable of the model description, in XML order (index = position + 1)."
+    )
+    .unwrap();
     writeln!(o, "pub static VARIABLES: [VarDef; {}] = [", md.vars.len()).unwrap();
     for v in &md.vars {
         writeln!(
@@ -174,25 +241,61 @@ fn generate_variables(md: &ModelDescription) -> String {
     }
     writeln!(o, "];").unwrap();
 
-    writeln!(o, "\n/// Value references by variable name (the spec's names, case kept).").unwrap();
+    writeln!(
+        o,
+        "\n/// Value references by variable name (the spec's names, case kept)."
+    )
+    .unwrap();
     writeln!(o, "#[allow(non_upper_case_globals)]\npub mod vr {{").unwrap();
     for v in &md.vars {
-        writeln!(o, "    /// {} ({}{})", v.description, v.causality, v.unit.as_ref().map(|u| format!(", {u}")).unwrap_or_default()).unwrap();
+        writeln!(
+            o,
+            "    /// {} ({}{})",
+            v.description,
+            v.causality,
+            v.unit
+                .as_ref()
+                .map(|u| format!(", {u}"))
+                .unwrap_or_default()
+        )
+        .unwrap();
         writeln!(o, "    pub const {}: u32 = {};", v.name, v.vr).unwrap();
     }
     writeln!(o, "}}").unwrap();
 
     // The typed parameter structure: one field per parameter, defaults = start values.
-    let params: Vec<&Var> = md.vars.iter().filter(|v| v.causality == "parameter").collect();
-    writeln!(o, "\n/// Every model parameter, with the start value of modelDescription.xml as default.").unwrap();
-    writeln!(o, "/// SI units; see [`VARIABLES`] for unit, range and basis of each.").unwrap();
+    let params: Vec<&Var> = md
+        .vars
+        .iter()
+        .filter(|v| v.causality == "parameter")
+        .collect();
+    writeln!(
+        o,
+        "\n/// Every model parameter, with the start value of modelDescription.xml as default."
+    )
+    .unwrap();
+    writeln!(
+        o,
+        "/// SI units; see [`VARIABLES`] for unit, range and basis of each."
+    )
+    .unwrap();
     writeln!(o, "#[allow(non_snake_case)]\n#[derive(Debug, Clone, Copy, PartialEq)]\npub struct Parameters {{").unwrap();
     for v in &params {
         let t = if v.ty == "Real" { "f64" } else { "i32" };
-        writeln!(o, "    /// {} [{}]", v.description, v.unit.clone().unwrap_or_else(|| "-".into())).unwrap();
+        writeln!(
+            o,
+            "    /// {} [{}]",
+            v.description,
+            v.unit.clone().unwrap_or_else(|| "-".into())
+        )
+        .unwrap();
         writeln!(o, "    pub {}: {t},", v.name).unwrap();
     }
-    writeln!(o, "}}\n\nimpl Default for Parameters {{\n    fn default() -> Self {{\n        Parameters {{").unwrap();
+    writeln!(
+        o,
+        "}}\n\nimpl Default for Parameters {{\n    fn default() -> Self {{\n        Parameters {{"
+    )
+    .unwrap();
     for v in &params {
         let s = v.start.as_ref().unwrap();
         if v.ty == "Real" {
@@ -205,21 +308,46 @@ fn generate_variables(md: &ModelDescription) -> String {
     writeln!(o, "impl Parameters {{").unwrap();
     for (ty, rt) in [("Real", "f64"), ("Integer", "i32")] {
         let lower = ty.to_lowercase();
-        writeln!(o, "    /// The {ty} parameter with value reference `vr`, if there is one.").unwrap();
-        writeln!(o, "    pub fn get_{lower}(&self, vr: u32) -> Option<{rt}> {{\n        match vr {{").unwrap();
+        writeln!(
+            o,
+            "    /// The {ty} parameter with value reference `vr`, if there is one."
+        )
+        .unwrap();
+        writeln!(
+            o,
+            "    pub fn get_{lower}(&self, vr: u32) -> Option<{rt}> {{\n        match vr {{"
+        )
+        .unwrap();
         for v in params.iter().filter(|v| v.ty == ty) {
             writeln!(o, "            {} => Some(self.{}),", v.vr, v.name).unwrap();
         }
         writeln!(o, "            _ => None,\n        }}\n    }}").unwrap();
-        writeln!(o, "    /// Sets the {ty} parameter with value reference `vr`; false if there is none.").unwrap();
+        writeln!(
+            o,
+            "    /// Sets the {ty} parameter with value reference `vr`; false if there is none."
+        )
+        .unwrap();
         writeln!(o, "    pub fn set_{lower}(&mut self, vr: u32, value: {rt}) -> bool {{\n        match vr {{").unwrap();
         for v in params.iter().filter(|v| v.ty == ty) {
             writeln!(o, "            {} => self.{} = value,", v.vr, v.name).unwrap();
         }
-        writeln!(o, "            _ => return false,\n        }}\n        true\n    }}").unwrap();
+        writeln!(
+            o,
+            "            _ => return false,\n        }}\n        true\n    }}"
+        )
+        .unwrap();
     }
-    writeln!(o, "    /// Every parameter as (value reference, value as f64), in XML order.").unwrap();
-    writeln!(o, "    pub fn values(&self) -> [(u32, f64); {}] {{\n        [", params.len()).unwrap();
+    writeln!(
+        o,
+        "    /// Every parameter as (value reference, value as f64), in XML order."
+    )
+    .unwrap();
+    writeln!(
+        o,
+        "    pub fn values(&self) -> [(u32, f64); {}] {{\n        [",
+        params.len()
+    )
+    .unwrap();
     for v in &params {
         let cast = if v.ty == "Real" { "" } else { " as f64" };
         writeln!(o, "            ({}, self.{}{cast}),", v.vr, v.name).unwrap();
@@ -254,6 +382,10 @@ fn generate_fmi_bindings(manifest: &Path, out: &Path) {
         .prepend_enum_name(false)
         .generate_comments(false)
         .generate()
-        .unwrap_or_else(|e| panic!("bindgen failed on {HEADER} (is libclang installed? see tools/setup.sh): {e}"));
-    bindings.write_to_file(out.join("fmi2_bindings.rs")).expect("cannot write fmi2_bindings.rs");
+        .unwrap_or_else(|e| {
+            panic!("bindgen failed on {HEADER} (is libclang installed? see tools/setup.sh): {e}")
+        });
+    bindings
+        .write_to_file(out.join("fmi2_bindings.rs"))
+        .expect("cannot write fmi2_bindings.rs");
 }

@@ -23,7 +23,14 @@ fn run(rtol: f64) -> (f64, Vec<f64>, servovalve::solver::SolverStats) {
     let start = Instant::now();
     for k in 0..STEPS {
         let t = k as f64 * H;
-        let u = Inputs { u_cmd: 4.0 * (2.0 * PI * 100.0 * t).sin(), i_in: 0.0, p_S: 211e5, p_T: 1e5, p_A: mid, p_B: mid };
+        let u = Inputs {
+            u_cmd: 4.0 * (2.0 * PI * 100.0 * t).sin(),
+            i_in: 0.0,
+            p_S: 211e5,
+            p_T: 1e5,
+            p_A: mid,
+            p_B: mid,
+        };
         v.set_inputs(u).unwrap();
         v.advance_to((k + 1) as f64 * H).unwrap();
         xs.push(v.outputs().x_s);
@@ -43,7 +50,10 @@ fn main() {
     let (_, reference, ref_stats) = run(1e-10);
     println!("reference rtol 1e-10: {} steps", ref_stats.steps);
     let x_amp = 0.4 * Parameters::default().x_s_max;
-    println!("{:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>13}", "rtol", "wall ms", "steps", "rejected", "rhs evals", "jac", "max err/ampl");
+    println!(
+        "{:>8} {:>10} {:>9} {:>9} {:>10} {:>9} {:>13}",
+        "rtol", "wall ms", "steps", "rejected", "rhs evals", "jac", "max err/ampl"
+    );
     for rtol in [1e-4, 1e-5, 1e-6, 1e-7] {
         let mut best = f64::INFINITY;
         let mut last = None;
@@ -53,7 +63,20 @@ fn main() {
             last = Some((xs, stats));
         }
         let (xs, s) = last.unwrap();
-        let err = xs.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / x_amp;
-        println!("{rtol:>8.0e} {:>10.1} {:>9} {:>9} {:>10} {:>9} {:>13.2e}", best * 1e3, s.steps, s.rejected, s.rhs_evals, s.jac_evals, err);
+        let err = xs
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+            / x_amp;
+        println!(
+            "{rtol:>8.0e} {:>10.1} {:>9} {:>9} {:>10} {:>9} {:>13.2e}",
+            best * 1e3,
+            s.steps,
+            s.rejected,
+            s.rhs_evals,
+            s.jac_evals,
+            err
+        );
     }
 }

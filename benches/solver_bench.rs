@@ -11,7 +11,9 @@ struct Stiff7 {
     u: f64,
 }
 impl OdeSystem for Stiff7 {
-    fn dim(&self) -> usize { 7 }
+    fn dim(&self) -> usize {
+        7
+    }
     fn rhs(&self, _t: f64, x: &[f64], d: &mut [f64]) {
         d[0] = -1e5 * (x[0] - x[1]) + self.u;
         d[1] = 1e3 * (x[0] - x[1]) - x[1] * x[2].abs();
@@ -21,12 +23,18 @@ impl OdeSystem for Stiff7 {
         d[5] = -1e4 * x[4] - 20.0 * x[5] + x[2] * 1e2;
         d[6] = self.u - x[4];
     }
-    fn is_autonomous(&self) -> bool { true }
+    fn is_autonomous(&self) -> bool {
+        true
+    }
 }
 
 fn run(dt: f64, calls: u32, toggle_every: u32) {
     let mut sys = Stiff7 { u: 1.0 };
-    let mut solver = Rodas4::new(SolverOptions { rtol: 1e-6, atol: [1e-9; N_MAX], ..SolverOptions::default() });
+    let mut solver = Rodas4::new(SolverOptions {
+        rtol: 1e-6,
+        atol: [1e-9; N_MAX],
+        ..SolverOptions::default()
+    });
     let (mut t, mut x) = (0.0, [0.0; 7]);
     let start = Instant::now();
     for k in 1..=calls {
@@ -34,7 +42,9 @@ fn run(dt: f64, calls: u32, toggle_every: u32) {
             sys.u = -sys.u;
             solver.restart();
         }
-        solver.advance(&sys, &mut t, &mut x, k as f64 * dt).expect("integration failed");
+        solver
+            .advance(&sys, &mut t, &mut x, k as f64 * dt)
+            .expect("integration failed");
     }
     let secs = start.elapsed().as_secs_f64();
     let s = solver.stats();

@@ -30,6 +30,10 @@
     <Unit name="A/(m.s)"><BaseUnit A="1" m="-1" s="-1"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="m2"><BaseUnit m="2"/></Unit>
+    <Unit name="H"><BaseUnit kg="1" m="2" s="-2" A="-2"/></Unit>
+    <Unit name="Ohm"><BaseUnit kg="1" m="2" s="-3" A="-2"/></Unit>
+    <Unit name="V.s/rad"><BaseUnit kg="1" m="2" s="-2" A="-1" rad="-1"/></Unit>
+    <Unit name="Hz"><BaseUnit s="-1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life-cycle events: instantiation, initialization, reset, termination, FMU states"/>
@@ -186,6 +190,34 @@
       <Real unit="m" displayUnit="mm"/></ScalarVariable>
     <!-- 72 --><ScalarVariable name="A_s" valueReference="1104" causality="calculatedParameter" variability="fixed" initial="calculated" description="Spool end area pi d_s^2 / 4">
       <Real unit="m2"/></ScalarVariable>
+    <!-- 73 --><ScalarVariable name="L_c" valueReference="1200" causality="parameter" variability="fixed" description="Torque-motor coil inductance, extension coil (effects.md): L_c di/dt = v - R_c i + K_b dtheta_f/dt. 0 (default): ideal current source, coil and driver off. Typical 0.05 H.">
+      <Real unit="H" min="0.0" max="10.0" start="0.0"/></ScalarVariable>
+    <!-- 74 --><ScalarVariable name="R_c" valueReference="1201" causality="parameter" variability="tunable" description="Coil resistance, used when L_c is above 0. Typical 80 Ohm.">
+      <Real unit="Ohm" min="0.1" max="10000.0" start="80.0"/></ScalarVariable>
+    <!-- 75 --><ScalarVariable name="K_b" valueReference="1202" causality="parameter" variability="tunable" description="Back-EMF constant of the torque motor, used when L_c is above 0; K_b = K_m conserves energy with T_m = -K_m i.">
+      <Real unit="V.s/rad" min="0.0" max="100.0" start="0.9"/></ScalarVariable>
+    <!-- 76 --><ScalarVariable name="K_drv" valueReference="1203" causality="parameter" variability="tunable" description="Current-driver gain, v = sat(K_drv (i_dem - i), +-V_max), used when L_c is above 0; (R_c + K_drv) / (2 pi L_c) = 2 kHz with L_c = 0.05 H.">
+      <Real unit="Ohm" min="0.0" max="1000000.0" start="548.0"/></ScalarVariable>
+    <!-- 77 --><ScalarVariable name="V_max" valueReference="1204" causality="parameter" variability="tunable" description="Voltage limit of the current driver, used when L_c is above 0.">
+      <Real unit="V" min="0.1" max="1000.0" start="24.0"/></ScalarVariable>
+    <!-- 78 --><ScalarVariable name="tau_m" valueReference="1205" causality="parameter" variability="fixed" description="Eddy-current lag of the torque, extension eddy: the torque follows -K_m i through a first-order lag. 0 (default): off. Typical 0.2 ms.">
+      <Real unit="s" min="0.0" max="0.1" start="0.0"/></ScalarVariable>
+    <!-- 79 --><ScalarVariable name="w_h" valueReference="1206" causality="parameter" variability="fixed" description="Magnetic hysteresis width, extension hysteresis: the torque follows the current through a play operator of this width. 0 (default): off. Typical 0.5 % of i_max.">
+      <Real unit="A" displayUnit="mA" min="0.0" max="0.1" start="0.0"/></ScalarVariable>
+    <!-- 80 --><ScalarVariable name="tau_d" valueReference="1207" causality="parameter" variability="fixed" description="Electronics delay of the current demand, extension delay (2nd-order Pade approximation, phase within 1 deg up to f tau_d = 0.2). 0 (default): off.">
+      <Real unit="s" min="0.0" max="0.01" start="0.0"/></ScalarVariable>
+    <!-- 81 --><ScalarVariable name="f_sensor" valueReference="1208" causality="parameter" variability="fixed" description="Bandwidth of the spool-position sensor (LVDT demodulator, 2nd-order low-pass), extension sensor: seen by the controller and the output x_s_meas. 0 (default): ideal sensor. Typical 1.5 kHz.">
+      <Real unit="Hz" min="0.0" max="100000.0" start="0.0"/></ScalarVariable>
+    <!-- 82 --><ScalarVariable name="zeta_sensor" valueReference="1209" causality="parameter" variability="tunable" description="Damping ratio of the spool-position sensor filter, used when f_sensor is above 0.">
+      <Real unit="1" min="0.05" max="5.0" start="0.7"/></ScalarVariable>
+    <!-- 83 --><ScalarVariable name="F_c" valueReference="1210" causality="parameter" variability="tunable" description="Coulomb friction on the spool, extension friction: F = -F_c tanh(v_s / v_c). 0 (default): off.">
+      <Real unit="N" min="0.0" max="1000.0" start="0.0"/></ScalarVariable>
+    <!-- 84 --><ScalarVariable name="v_c" valueReference="1211" causality="parameter" variability="tunable" description="Velocity scale of the smoothed Coulomb friction, used when F_c is above 0.">
+      <Real unit="m/s" min="1e-06" max="1.0" start="0.001"/></ScalarVariable>
+    <!-- 85 --><ScalarVariable name="air_fraction" valueReference="1212" causality="parameter" variability="tunable" description="Entrained air volume fraction in the pilot chambers at 1 bar, extension air: the effective bulk modulus falls at low pressure (isentropic air, kappa 1.4). 0 (default): off.">
+      <Real unit="1" displayUnit="%" min="0.0" max="0.2" start="0.0"/></ScalarVariable>
+    <!-- 86 --><ScalarVariable name="x_s_meas" valueReference="130" causality="output" variability="continuous" description="Spool position as the position sensor measures it (equal to x_s with the ideal sensor, f_sensor = 0)">
+      <Real unit="m" displayUnit="mm"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -205,6 +237,7 @@
       <Unknown index="20" dependencies=""/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
+      <Unknown index="86" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <!-- Knowns in Initialization Mode: the inputs and every parameter (initial = exact).
@@ -230,6 +263,7 @@
       <Unknown index="70" dependencies="41 42 48 49"/>
       <Unknown index="71" dependencies="41 42 49"/>
       <Unknown index="72" dependencies="36"/>
+      <Unknown index="86" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

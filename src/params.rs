@@ -15,7 +15,12 @@ use crate::variables::{Causality, VarType, VARIABLES};
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParamError {
     /// A value outside its declared range (or not finite).
-    OutOfRange { name: &'static str, value: f64, min: f64, max: f64 },
+    OutOfRange {
+        name: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
     /// A relation between parameters does not hold.
     Inconsistent { names: &'static str, reason: String },
 }
@@ -23,8 +28,16 @@ pub enum ParamError {
 impl std::fmt::Display for ParamError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ParamError::OutOfRange { name, value, min, max } => {
-                write!(f, "parameter {name} = {value:e} is outside its allowed range [{min:e}, {max:e}]")
+            ParamError::OutOfRange {
+                name,
+                value,
+                min,
+                max,
+            } => {
+                write!(
+                    f,
+                    "parameter {name} = {value:e} is outside its allowed range [{min:e}, {max:e}]"
+                )
             }
             ParamError::Inconsistent { names, reason } => write!(f, "parameters {names}: {reason}"),
         }
@@ -94,9 +107,17 @@ pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
             .iter()
             .find(|d| d.vr == vr && d.causality == Causality::Parameter && d.ty != VarType::Boolean)
             .expect("every parameter is in the variable table");
-        let (min, max) = (def.min.unwrap_or(f64::NEG_INFINITY), def.max.unwrap_or(f64::INFINITY));
+        let (min, max) = (
+            def.min.unwrap_or(f64::NEG_INFINITY),
+            def.max.unwrap_or(f64::INFINITY),
+        );
         if !value.is_finite() || value < min || value > max {
-            return Err(ParamError::OutOfRange { name: def.name, value, min, max });
+            return Err(ParamError::OutOfRange {
+                name: def.name,
+                value,
+                min,
+                max,
+            });
         }
     }
     let drive = match p.drive_mode {
@@ -114,7 +135,10 @@ pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
     if p.x_s_stop < p.x_s_max {
         return Err(ParamError::Inconsistent {
             names: "x_s_stop, x_s_max",
-            reason: format!("the end caps (x_s_stop = {:e} m) must not be inside the rated stroke ({:e} m)", p.x_s_stop, p.x_s_max),
+            reason: format!(
+                "the end caps (x_s_stop = {:e} m) must not be inside the rated stroke ({:e} m)",
+                p.x_s_stop, p.x_s_max
+            ),
         });
     }
     if p.x_f0 >= p.d_n / 4.0 {
@@ -125,7 +149,9 @@ pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
     }
     let d_0 = ((p.d_r * p.d_r + (p.d_r + 2.0 * p.e).powi(2)).sqrt() - p.d_r) / 2.0;
     let x_0 = p.e.powi(3) / (48.0 * p.delta * p.delta * d_0 * d_0);
-    let k_I = p.k_t * (p.e.powi(3) * p.d_r / (24.0 * p.delta * p.delta * d_0 * d_0 * (2.0 * d_0 + p.d_r)) - d_0);
+    let k_I = p.k_t
+        * (p.e.powi(3) * p.d_r / (24.0 * p.delta * p.delta * d_0 * d_0 * (2.0 * d_0 + p.d_r))
+            - d_0);
     let L_t = p.k_t * d_0;
     // L_eq(x) = x_0 - x + k_I tanh(-x / L_t) must stay positive and increasing with the
     // overlap -x: its slope at x = 0 is 1 + k_I / L_t, the smallest slope when k_I < 0.
@@ -135,7 +161,11 @@ pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
             reason: format!("the overlap equivalent length would decrease with the overlap (k_I / L_t = {:.3} <= -1)", k_I / L_t),
         });
     }
-    let h_max = if p.h_max > 0.0 { p.h_max } else { auto_h_max(p) };
+    let h_max = if p.h_max > 0.0 {
+        p.h_max
+    } else {
+        auto_h_max(p)
+    };
     Ok(Derived {
         drive,
         A_s: PI * p.d_s * p.d_s / 4.0,

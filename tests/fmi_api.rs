@@ -4,15 +4,24 @@
 mod common;
 
 use common::importer::*;
-use servovalve::variables::{vr, Causality, Variability, VarType, GUID, VARIABLES};
+use servovalve::variables::{vr, Causality, VarType, Variability, GUID, VARIABLES};
 
 const H: f64 = 1e-4;
 
 /// Sets `u_cmd`, then steps from communication point `k0` (t = k H) for `steps` steps: the
 /// Real outputs after each step, as bit patterns.
 fn run(inst: &Instance, k0: usize, steps: usize, u_cmd: f64) -> Vec<Vec<u64>> {
-    let outs: Vec<u32> = VARIABLES.iter().filter(|v| v.causality == Causality::Output && v.ty == VarType::Real).map(|v| v.vr).collect();
-    assert_eq!(inst.set_real(&[vr::u_cmd], &[u_cmd]), OK, "{}", inst.all_messages());
+    let outs: Vec<u32> = VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output && v.ty == VarType::Real)
+        .map(|v| v.vr)
+        .collect();
+    assert_eq!(
+        inst.set_real(&[vr::u_cmd], &[u_cmd]),
+        OK,
+        "{}",
+        inst.all_messages()
+    );
     let mut rows = vec![];
     for k in 0..steps {
         let t = (k0 + k) as f64 * H;
@@ -34,23 +43,67 @@ fn version_and_platform() {
 #[test]
 fn instantiate_refuses_wrong_type_guid_and_name_with_a_log() {
     let fmu = Fmu::load();
-    let log = fmu.try_instantiate("a", MODEL_EXCHANGE, GUID, None, false).err().expect("model exchange refused");
-    assert!(log.iter().any(|e| e.status == ERROR && e.message.contains("co-simulation")), "{log:?}");
-    let log = fmu.try_instantiate("a", CO_SIMULATION, "{00000000-0000-0000-0000-000000000000}", None, false).err().expect("wrong GUID refused");
-    assert!(log.iter().any(|e| e.message.contains("{00000000-0000-0000-0000-000000000000}") && e.message.contains(GUID)), "{log:?}");
-    let log = fmu.try_instantiate("  ", CO_SIMULATION, GUID, None, false).err().expect("blank name refused");
-    assert!(log.iter().any(|e| e.message.contains("instanceName")), "{log:?}");
+    let log = fmu
+        .try_instantiate("a", MODEL_EXCHANGE, GUID, None, false)
+        .err()
+        .expect("model exchange refused");
+    assert!(
+        log.iter()
+            .any(|e| e.status == ERROR && e.message.contains("co-simulation")),
+        "{log:?}"
+    );
+    let log = fmu
+        .try_instantiate(
+            "a",
+            CO_SIMULATION,
+            "{00000000-0000-0000-0000-000000000000}",
+            None,
+            false,
+        )
+        .err()
+        .expect("wrong GUID refused");
+    assert!(
+        log.iter().any(
+            |e| e.message.contains("{00000000-0000-0000-0000-000000000000}")
+                && e.message.contains(GUID)
+        ),
+        "{log:?}"
+    );
+    let log = fmu
+        .try_instantiate("  ", CO_SIMULATION, GUID, None, false)
+        .err()
+        .expect("blank name refused");
+    assert!(
+        log.iter().any(|e| e.message.contains("instanceName")),
+        "{log:?}"
+    );
     // A NULL resource location is fine.
-    assert!(fmu.try_instantiate("a", CO_SIMULATION, GUID, None, false).is_ok());
+    assert!(fmu
+        .try_instantiate("a", CO_SIMULATION, GUID, None, false)
+        .is_ok());
 }
 
 #[test]
 fn a_resource_location_that_cannot_be_read_is_ignored_with_a_warning() {
     // The model reads no resources: what an importer passes there never costs the instance.
     let fmu = Fmu::load();
-    for loc in ["http://example.com/r", "file://C:/fmu/resources", "/tmp/fmu/resources", "file:///tmp/100%/resources", "file:///tmp/x%+1"] {
-        let inst = fmu.try_instantiate("a", CO_SIMULATION, GUID, Some(loc), false).unwrap_or_else(|l| panic!("{loc}: refused: {l:?}"));
-        assert!(inst.logs().iter().any(|e| e.status == WARNING && e.message.contains(loc) && e.message.contains("ignored")), "{loc}: {}", inst.all_messages());
+    for loc in [
+        "http://example.com/r",
+        "file://C:/fmu/resources",
+        "/tmp/fmu/resources",
+        "file:///tmp/100%/resources",
+        "file:///tmp/x%+1",
+    ] {
+        let inst = fmu
+            .try_instantiate("a", CO_SIMULATION, GUID, Some(loc), false)
+            .unwrap_or_else(|l| panic!("{loc}: refused: {l:?}"));
+        assert!(
+            inst.logs().iter().any(|e| e.status == WARNING
+                && e.message.contains(loc)
+                && e.message.contains("ignored")),
+            "{loc}: {}",
+            inst.all_messages()
+        );
         inst.initialize();
         assert_eq!(inst.do_step(0.0, H), OK, "{loc}: {}", inst.all_messages());
     }
@@ -59,12 +112,30 @@ fn a_resource_location_that_cannot_be_read_is_ignored_with_a_warning() {
 #[test]
 fn every_resource_uri_form_is_decoded_to_the_same_path() {
     let fmu = Fmu::load();
-    for uri in ["file:/tmp/fmu%20dir/resources", "file:///tmp/fmu%20dir/resources", "file:////tmp/fmu%20dir/resources", "file://localhost/tmp/fmu%20dir/resources", "file:/tmp/fmu dir/resources"] {
-        let inst = fmu.try_instantiate("uri", CO_SIMULATION, GUID, Some(uri), true).unwrap_or_else(|l| panic!("{uri}: {l:?}"));
-        assert!(inst.logged(&["resources at /tmp/fmu dir/resources"]), "{uri}: {}", inst.all_messages());
+    for uri in [
+        "file:/tmp/fmu%20dir/resources",
+        "file:///tmp/fmu%20dir/resources",
+        "file:////tmp/fmu%20dir/resources",
+        "file://localhost/tmp/fmu%20dir/resources",
+        "file:/tmp/fmu dir/resources",
+    ] {
+        let inst = fmu
+            .try_instantiate("uri", CO_SIMULATION, GUID, Some(uri), true)
+            .unwrap_or_else(|l| panic!("{uri}: {l:?}"));
+        assert!(
+            inst.logged(&["resources at /tmp/fmu dir/resources"]),
+            "{uri}: {}",
+            inst.all_messages()
+        );
     }
-    let inst = fmu.try_instantiate("uri", CO_SIMULATION, GUID, None, true).unwrap();
-    assert!(inst.logged(&["no resource location"]), "{}", inst.all_messages());
+    let inst = fmu
+        .try_instantiate("uri", CO_SIMULATION, GUID, None, true)
+        .unwrap();
+    assert!(
+        inst.logged(&["no resource location"]),
+        "{}",
+        inst.all_messages()
+    );
 }
 
 #[test]
@@ -73,7 +144,9 @@ fn a_percent_in_a_message_is_never_a_conversion() {
     // printf-style logger prints it as it is, and one that prints the format unexpanded
     // still shows the text.
     let fmu = Fmu::load();
-    let inst = fmu.try_instantiate("pct%d%s%n", CO_SIMULATION, GUID, None, true).unwrap();
+    let inst = fmu
+        .try_instantiate("pct%d%s%n", CO_SIMULATION, GUID, None, true)
+        .unwrap();
     assert_eq!(inst.set_debug_logging(true, &["log%s%n%x"]), WARNING);
     let logs = inst.logs();
     assert!(!logs.is_empty());
@@ -82,8 +155,15 @@ fn a_percent_in_a_message_is_never_a_conversion() {
         assert!(!singles.contains('%'), "a lone % in the format: {e:?}");
     }
     assert!(logs.iter().all(|e| e.instance == "pct%d%s%n"), "{logs:?}");
-    assert!(logs.iter().any(|e| e.format.contains("pct%%d%%s%%n")), "{logs:?}");
-    assert!(inst.logged(&["unknown log category \"log%s%n%x\" ignored"]), "{}", inst.all_messages());
+    assert!(
+        logs.iter().any(|e| e.format.contains("pct%%d%%s%%n")),
+        "{logs:?}"
+    );
+    assert!(
+        inst.logged(&["unknown log category \"log%s%n%x\" ignored"]),
+        "{}",
+        inst.all_messages()
+    );
     // The warning left the instance usable.
     assert_eq!(inst.setup(None, 0.0, None), OK, "{}", inst.all_messages());
 }
@@ -94,11 +174,18 @@ fn logging_is_filtered_by_category_but_errors_always_pass() {
     let inst = fmu.instantiate("quiet");
     inst.initialize();
     assert_eq!(inst.do_step(0.0, H), OK);
-    assert!(inst.logs().is_empty(), "logging off: {}", inst.all_messages());
+    assert!(
+        inst.logs().is_empty(),
+        "logging off: {}",
+        inst.all_messages()
+    );
     assert_eq!(inst.set_debug_logging(true, &["logSolver"]), OK);
     assert_eq!(inst.do_step(H, H), OK);
     let logs = inst.take_logs();
-    assert!(!logs.is_empty() && logs.iter().all(|e| e.category == "logSolver"), "{logs:?}");
+    assert!(
+        !logs.is_empty() && logs.iter().all(|e| e.category == "logSolver"),
+        "{logs:?}"
+    );
     // With everything on, naming categories restricts the output to them.
     assert_eq!(inst.set_debug_logging(true, &[]), OK);
     assert_eq!(inst.do_step(2.0 * H, H), OK);
@@ -108,13 +195,20 @@ fn logging_is_filtered_by_category_but_errors_always_pass() {
     inst.take_logs();
     assert_eq!(inst.do_step(3.0 * H, H), OK);
     let logs = inst.take_logs();
-    assert!(!logs.is_empty() && logs.iter().all(|e| e.category == "logSolver"), "only logSolver: {logs:?}");
+    assert!(
+        !logs.is_empty() && logs.iter().all(|e| e.category == "logSolver"),
+        "only logSolver: {logs:?}"
+    );
     let (t0, t_end) = (4.0 * H, H);
     assert_eq!(inst.set_debug_logging(false, &[]), OK);
     let _ = (t0, t_end);
     assert_eq!(inst.do_step(0.5, H), ERROR);
     let logs = inst.logs();
-    assert!(logs.iter().any(|e| e.status == ERROR && e.category == "logStatusError"), "{logs:?}");
+    assert!(
+        logs.iter()
+            .any(|e| e.status == ERROR && e.category == "logStatusError"),
+        "{logs:?}"
+    );
 }
 
 #[test]
@@ -123,7 +217,10 @@ fn start_values_are_readable_in_initialization_mode() {
     let inst = fmu.instantiate("start");
     assert_eq!(inst.setup(None, 0.0, None), OK);
     assert_eq!(inst.enter_init(), OK);
-    for v in VARIABLES.iter().filter(|v| matches!(v.causality, Causality::Input | Causality::Parameter)) {
+    for v in VARIABLES
+        .iter()
+        .filter(|v| matches!(v.causality, Causality::Input | Causality::Parameter))
+    {
         let got = match v.ty {
             VarType::Real => inst.real(v.vr),
             VarType::Integer => inst.get_integer(&[v.vr]).1[0] as f64,
@@ -131,7 +228,10 @@ fn start_values_are_readable_in_initialization_mode() {
         };
         assert_eq!(got, v.start.unwrap(), "{}", v.name);
     }
-    for v in VARIABLES.iter().filter(|v| v.causality == Causality::CalculatedParameter) {
+    for v in VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::CalculatedParameter)
+    {
         assert!(inst.real(v.vr).is_finite(), "{}", v.name);
     }
     let x_s = inst.real(vr::x_s);
@@ -143,14 +243,42 @@ fn start_values_are_readable_in_initialization_mode() {
 #[test]
 fn unknown_or_mistyped_value_references_are_errors_naming_them() {
     let fmu = Fmu::load();
-    type Case = (&'static str, Box<dyn Fn(&Instance) -> Status>, &'static [&'static str]);
+    type Case = (
+        &'static str,
+        Box<dyn Fn(&Instance) -> Status>,
+        &'static [&'static str],
+    );
     let cases: [Case; 6] = [
-        ("unknown Real", Box::new(|i| i.get_real(&[vr::p_S, 987_654]).0), &["987654"]),
-        ("Integer as Real", Box::new(|i| i.get_real(&[vr::drive_mode]).0), &["2000", "drive_mode", "Integer"]),
-        ("set an output", Box::new(|i| i.set_real(&[vr::q_A], &[1.0])), &["q_A", "output"]),
-        ("set a calculated parameter", Box::new(|i| i.set_real(&[vr::d_0], &[1.0])), &["d_0", "calculated"]),
-        ("set a Boolean output", Box::new(|i| i.set_boolean(&[vr::cavitation], &[1])), &["cavitation", "output"]),
-        ("unknown Integer", Box::new(|i| i.set_integer(&[5], &[1])), &["value reference 5 (p_A)", "Real"]),
+        (
+            "unknown Real",
+            Box::new(|i| i.get_real(&[vr::p_S, 987_654]).0),
+            &["987654"],
+        ),
+        (
+            "Integer as Real",
+            Box::new(|i| i.get_real(&[vr::drive_mode]).0),
+            &["2000", "drive_mode", "Integer"],
+        ),
+        (
+            "set an output",
+            Box::new(|i| i.set_real(&[vr::q_A], &[1.0])),
+            &["q_A", "output"],
+        ),
+        (
+            "set a calculated parameter",
+            Box::new(|i| i.set_real(&[vr::d_0], &[1.0])),
+            &["d_0", "calculated"],
+        ),
+        (
+            "set a Boolean output",
+            Box::new(|i| i.set_boolean(&[vr::cavitation], &[1])),
+            &["cavitation", "output"],
+        ),
+        (
+            "unknown Integer",
+            Box::new(|i| i.set_integer(&[5], &[1])),
+            &["value reference 5 (p_A)", "Real"],
+        ),
     ];
     for (what, call, parts) in cases {
         let inst = fmu.instantiate(what);
@@ -166,16 +294,36 @@ fn fixed_parameters_are_refused_after_initialization_and_tunable_ones_accepted()
     let fmu = Fmu::load();
     let inst = fmu.instantiate("tune");
     inst.initialize();
-    let tunable = VARIABLES.iter().find(|v| v.causality == Causality::Parameter && v.variability == Variability::Tunable && v.name == "B_s").unwrap();
-    assert_eq!(inst.set_real(&[tunable.vr], &[5.0]), OK, "{}", inst.all_messages());
+    let tunable = VARIABLES
+        .iter()
+        .find(|v| {
+            v.causality == Causality::Parameter
+                && v.variability == Variability::Tunable
+                && v.name == "B_s"
+        })
+        .unwrap();
+    assert_eq!(
+        inst.set_real(&[tunable.vr], &[5.0]),
+        OK,
+        "{}",
+        inst.all_messages()
+    );
     assert_eq!(inst.real(tunable.vr), 5.0);
     assert_eq!(inst.do_step(0.0, H), OK);
     assert_eq!(inst.set_real(&[vr::rho], &[900.0]), ERROR);
-    assert!(inst.logged(&["rho", "fixed parameter", "1001"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["rho", "fixed parameter", "1001"]),
+        "{}",
+        inst.all_messages()
+    );
     let inst = fmu.instantiate("tune2");
     inst.initialize();
     assert_eq!(inst.set_integer(&[vr::drive_mode], &[1]), ERROR);
-    assert!(inst.logged(&["drive_mode", "fixed parameter"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["drive_mode", "fixed parameter"]),
+        "{}",
+        inst.all_messages()
+    );
     // A tunable parameter out of its range is refused after initialization too.
     let inst = fmu.instantiate("tune3");
     inst.initialize();
@@ -186,7 +334,12 @@ fn fixed_parameters_are_refused_after_initialization_and_tunable_ones_accepted()
 #[test]
 fn non_finite_values_are_refused_by_name_and_not_stored() {
     let fmu = Fmu::load();
-    for (name, r, before_init) in [("p_A", vr::p_A, false), ("u_cmd", vr::u_cmd, true), ("K_p", vr::K_p, false), ("beta", vr::beta, true)] {
+    for (name, r, before_init) in [
+        ("p_A", vr::p_A, false),
+        ("u_cmd", vr::u_cmd, true),
+        ("K_p", vr::K_p, false),
+        ("beta", vr::beta, true),
+    ] {
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let inst = fmu.instantiate(name);
             if before_init {
@@ -197,11 +350,23 @@ fn non_finite_values_are_refused_by_name_and_not_stored() {
             }
             let old = inst.real(r);
             // Set together with a good value: neither is stored.
-            assert_eq!(inst.set_real(&[vr::p_T, r], &[2e5, bad]), ERROR, "{name} = {bad}");
-            assert!(inst.logged(&[name, "not finite"]), "{name}: {}", inst.all_messages());
+            assert_eq!(
+                inst.set_real(&[vr::p_T, r], &[2e5, bad]),
+                ERROR,
+                "{name} = {bad}"
+            );
+            assert!(
+                inst.logged(&[name, "not finite"]),
+                "{name}: {}",
+                inst.all_messages()
+            );
             // Readable in Error (for diagnosis): unchanged.
             assert_eq!(inst.real(r).to_bits(), old.to_bits(), "{name} was stored");
-            assert_eq!(inst.real(vr::p_T), 1e5, "the good value of the same call was stored");
+            assert_eq!(
+                inst.real(vr::p_T),
+                1e5,
+                "the good value of the same call was stored"
+            );
         }
     }
 }
@@ -213,7 +378,11 @@ fn out_of_range_parameters_are_refused_at_initialization_with_name_and_range() {
     assert_eq!(inst.setup(None, 0.0, None), OK);
     // A value outside its declared range is refused when it is set, with name and range.
     assert_eq!(inst.set_real(&[vr::rho], &[5000.0]), ERROR);
-    assert!(inst.logged(&["rho", "5e3", "1.5e3", "not stored"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["rho", "5e3", "1.5e3", "not stored"]),
+        "{}",
+        inst.all_messages()
+    );
     assert_eq!(inst.real(vr::rho), 850.0, "nothing was stored");
     // A combination that no range can express is refused on leaving initialization mode.
     let inst = fmu.instantiate("range2");
@@ -221,7 +390,11 @@ fn out_of_range_parameters_are_refused_at_initialization_with_name_and_range() {
     assert_eq!(inst.enter_init(), OK);
     assert_eq!(inst.set_real(&[vr::l_t], &[20e-3]), OK);
     assert_eq!(inst.exit_init(), ERROR);
-    assert!(inst.logged(&["l_f", "l_t", "pivot"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["l_f", "l_t", "pivot"]),
+        "{}",
+        inst.all_messages()
+    );
     // And one set inside initialization mode outside its range, at once.
     let inst = fmu.instantiate("range3");
     assert_eq!(inst.enter_init(), OK);
@@ -230,7 +403,11 @@ fn out_of_range_parameters_are_refused_at_initialization_with_name_and_range() {
     // A tolerance outside rtol's range is brought into it, with a warning.
     let inst = fmu.instantiate("tol");
     assert_eq!(inst.setup(Some(0.5), 0.0, None), WARNING);
-    assert!(inst.logged(&["tolerance", "rtol = 1e-2"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["tolerance", "rtol = 1e-2"]),
+        "{}",
+        inst.all_messages()
+    );
     assert_eq!(inst.enter_init(), OK);
     assert_eq!(inst.real(vr::rtol), 1e-2);
     // A parameter combination is judged when it is complete: in Initialization Mode the
@@ -253,7 +430,11 @@ fn setup_experiment_sets_start_stop_and_tolerance() {
     assert_eq!(inst.real(vr::rtol), 1e-8);
     assert_eq!(inst.exit_init(), OK);
     assert_eq!(inst.do_step(0.0, H), ERROR, "t must be the start time");
-    assert!(inst.logged(&["currentCommunicationPoint"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["currentCommunicationPoint"]),
+        "{}",
+        inst.all_messages()
+    );
     let inst = fmu.instantiate("exp2");
     assert_eq!(inst.setup(None, 0.25, Some(0.25 + 3.0 * H)), OK);
     assert_eq!(inst.enter_init(), OK);
@@ -270,7 +451,12 @@ fn setup_experiment_sets_start_stop_and_tolerance() {
 #[test]
 fn do_step_checks_time_and_step_size() {
     let fmu = Fmu::load();
-    for (t, h, part) in [(0.0, 0.0, "positive"), (0.0, -1e-3, "positive"), (1e-3, H, "not the instance's time"), (0.0, f64::NAN, "finite")] {
+    for (t, h, part) in [
+        (0.0, 0.0, "positive"),
+        (0.0, -1e-3, "positive"),
+        (1e-3, H, "not the instance's time"),
+        (0.0, f64::NAN, "finite"),
+    ] {
         let inst = fmu.instantiate("dostep");
         inst.initialize();
         assert_eq!(inst.do_step(t, h), ERROR, "t = {t}, h = {h}");
@@ -302,17 +488,28 @@ fn a_solver_failure_is_a_discard_with_the_last_successful_time() {
     // An internal step bound so small that the step needs more than the solver's limit.
     assert_eq!(inst.set_real(&[vr::h_max], &[1e-12]), OK);
     assert_eq!(inst.do_step(H, 1e-3), DISCARD, "{}", inst.all_messages());
-    assert!(inst.logged(&["discarded", "last successful time"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["discarded", "last successful time"]),
+        "{}",
+        inst.all_messages()
+    );
     let (s, t_last) = inst.real_status(LAST_SUCCESSFUL_TIME);
     assert_eq!(s, OK);
-    assert!((H..H + 1e-3).contains(&t_last), "last successful time {t_last}");
+    assert!(
+        (H..H + 1e-3).contains(&t_last),
+        "last successful time {t_last}"
+    );
     assert_eq!(inst.boolean_status(TERMINATED), (OK, 0));
     assert_eq!(inst.status(DO_STEP_STATUS).0, DISCARD);
     // StepFailed: no further step...
     let saved = inst.get_state();
     assert_eq!(saved.0, OK, "a state can be saved in StepFailed");
     assert_eq!(inst.do_step(t_last, H), ERROR);
-    assert!(inst.logged(&["fmi2DoStep called in state StepFailed"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["fmi2DoStep called in state StepFailed"]),
+        "{}",
+        inst.all_messages()
+    );
     // ...but Terminate is fine (back in StepFailed through the saved state first, since the
     // refused step put the instance in Error).
     assert_eq!(inst.set_state(&saved.1), OK, "{}", inst.all_messages());
@@ -326,19 +523,51 @@ fn unsupported_derivative_functions_return_error_with_a_log() {
     inst.initialize();
     let api = inst.api();
     let (vrs, mut out, order) = ([vr::q_A], [0.0f64], [1i32]);
-    let s = unsafe { (api.get_directional_derivative)(inst.c, vrs.as_ptr(), 1, [vr::p_A].as_ptr(), 1, [1.0].as_ptr(), out.as_mut_ptr()) };
+    let s = unsafe {
+        (api.get_directional_derivative)(
+            inst.c,
+            vrs.as_ptr(),
+            1,
+            [vr::p_A].as_ptr(),
+            1,
+            [1.0].as_ptr(),
+            out.as_mut_ptr(),
+        )
+    };
     assert_eq!(s, ERROR);
-    assert!(inst.logged(&["providesDirectionalDerivative"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["providesDirectionalDerivative"]),
+        "{}",
+        inst.all_messages()
+    );
     assert_eq!(inst.reset(), OK);
     inst.initialize();
-    let s = unsafe { (api.set_real_input_derivatives)(inst.c, [vr::p_A].as_ptr(), 1, order.as_ptr(), [1.0].as_ptr()) };
+    let s = unsafe {
+        (api.set_real_input_derivatives)(
+            inst.c,
+            [vr::p_A].as_ptr(),
+            1,
+            order.as_ptr(),
+            [1.0].as_ptr(),
+        )
+    };
     assert_eq!(s, ERROR);
-    assert!(inst.logged(&["canInterpolateInputs"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["canInterpolateInputs"]),
+        "{}",
+        inst.all_messages()
+    );
     assert_eq!(inst.reset(), OK);
     inst.initialize();
-    let s = unsafe { (api.get_real_output_derivatives)(inst.c, vrs.as_ptr(), 1, order.as_ptr(), out.as_mut_ptr()) };
+    let s = unsafe {
+        (api.get_real_output_derivatives)(inst.c, vrs.as_ptr(), 1, order.as_ptr(), out.as_mut_ptr())
+    };
     assert_eq!(s, ERROR);
-    assert!(inst.logged(&["maxOutputDerivativeOrder"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["maxOutputDerivativeOrder"]),
+        "{}",
+        inst.all_messages()
+    );
 }
 
 #[test]
@@ -355,7 +584,11 @@ fn reset_gives_a_fresh_instance_bit_for_bit() {
     let (sa, mut fa) = a.get_state();
     let (sb, mut fb) = b.get_state();
     assert_eq!((sa, sb), (OK, OK));
-    assert_eq!(a.serialize(&fa).1, b.serialize(&fb).1, "reset state differs from a fresh one");
+    assert_eq!(
+        a.serialize(&fa).1,
+        b.serialize(&fb).1,
+        "reset state differs from a fresh one"
+    );
     a.free_state(&mut fa);
     b.free_state(&mut fb);
     a.initialize();
@@ -382,7 +615,11 @@ fn fmu_state_round_trip_continues_bit_for_bit() {
     assert_eq!(saved.0, before);
     let later = run(&inst, 20, 10, 1.0);
     assert_eq!(inst.set_state(&saved), OK, "{}", inst.all_messages());
-    assert_eq!(run(&inst, 20, 10, 1.0), later, "the overwritten state is the later one");
+    assert_eq!(
+        run(&inst, 20, 10, 1.0),
+        later,
+        "the overwritten state is the later one"
+    );
     assert_eq!(inst.free_state(&mut saved), OK);
     assert!(saved.0.is_null());
 }
@@ -438,12 +675,23 @@ fn corrupted_truncated_and_foreign_states_are_refused_with_a_clear_log() {
         let (s, st) = b.deserialize(&bytes);
         assert_eq!(s, ERROR, "{what}");
         assert!(st.0.is_null(), "{what}: a state was created");
-        assert!(b.logged(&["serialized FMU state refused", part]), "{what}: {}", b.all_messages());
+        assert!(
+            b.logged(&["serialized FMU state refused", part]),
+            "{what}: {}",
+            b.all_messages()
+        );
     }
     // A serialization buffer that is too small.
     let (_, mut st) = a.get_state();
     let mut small = vec![0u8; 10];
-    let s = unsafe { (a.api().serialize_fmu_state)(a.c, st.0, small.as_mut_ptr() as *mut std::ffi::c_char, small.len()) };
+    let s = unsafe {
+        (a.api().serialize_fmu_state)(
+            a.c,
+            st.0,
+            small.as_mut_ptr() as *mut std::ffi::c_char,
+            small.len(),
+        )
+    };
     assert_eq!(s, ERROR);
     assert!(a.logged(&["10 bytes"]), "{}", a.all_messages());
     a.free_state(&mut st);
@@ -460,7 +708,11 @@ fn after_an_error_a_saved_state_brings_the_instance_back() {
     assert_eq!(inst.set_state(&st), OK);
     assert_eq!(inst.do_step(1.0, H), ERROR);
     assert_eq!(inst.do_step(4.0 * H, H), ERROR);
-    assert!(inst.logged(&["fmi2DoStep called in state Error"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["fmi2DoStep called in state Error"]),
+        "{}",
+        inst.all_messages()
+    );
     assert_eq!(inst.set_state(&st), OK, "{}", inst.all_messages());
     assert_eq!(run(&inst, 4, 6, 2.0), expected);
     inst.free_state(&mut st);
@@ -523,8 +775,16 @@ fn freeing_a_null_fmu_state_is_ignored() {
     let inst = fmu.instantiate("free");
     inst.initialize();
     // SAFETY: the FMI call with a NULL pointer and with a pointer to NULL.
-    assert_eq!(unsafe { (inst.api().free_fmu_state)(inst.c, std::ptr::null_mut()) }, OK, "{}", inst.all_messages());
+    assert_eq!(
+        unsafe { (inst.api().free_fmu_state)(inst.c, std::ptr::null_mut()) },
+        OK,
+        "{}",
+        inst.all_messages()
+    );
     let mut none: *mut std::ffi::c_void = std::ptr::null_mut();
-    assert_eq!(unsafe { (inst.api().free_fmu_state)(inst.c, &mut none) }, OK);
+    assert_eq!(
+        unsafe { (inst.api().free_fmu_state)(inst.c, &mut none) },
+        OK
+    );
     assert_eq!(inst.do_step(0.0, H), OK, "the instance is still usable");
 }

@@ -51,7 +51,11 @@ fn our_header() -> PathBuf {
 
 /// Every `fmi2*` identifier declared in our header (not the macros).
 fn our_identifiers(text: &str) -> Vec<String> {
-    let macros: Vec<&str> = text.lines().filter_map(|l| l.trim().strip_prefix("#define ")).filter_map(|l| l.split_whitespace().next()).collect();
+    let macros: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("#define "))
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
     let mut ids: Vec<String> = vec![];
     let bytes = text.as_bytes();
     let mut i = 0;
@@ -61,7 +65,8 @@ fn our_identifiers(text: &str) -> Vec<String> {
         while end < bytes.len() && (bytes[end].is_ascii_alphanumeric() || bytes[end] == b'_') {
             end += 1;
         }
-        let before_ok = start == 0 || !(bytes[start - 1].is_ascii_alphanumeric() || bytes[start - 1] == b'_');
+        let before_ok =
+            start == 0 || !(bytes[start - 1].is_ascii_alphanumeric() || bytes[start - 1] == b'_');
         let id = &text[start..end];
         if before_ok && id != "fmi2" && !macros.contains(&id) && !ids.iter().any(|x| x == id) {
             ids.push(id.to_string());
@@ -76,8 +81,17 @@ fn our_enums(text: &str) -> Vec<(String, Vec<String>)> {
     let mut out = vec![];
     for block in text.split("typedef enum {").skip(1) {
         let close = block.find('}').unwrap();
-        let members = block[..close].split(',').map(|m| m.trim().to_string()).filter(|m| !m.is_empty()).collect();
-        let name = block[close + 1..].split(';').next().unwrap().trim().to_string();
+        let members = block[..close]
+            .split(',')
+            .map(|m| m.trim().to_string())
+            .filter(|m| !m.is_empty())
+            .collect();
+        let name = block[close + 1..]
+            .split(';')
+            .next()
+            .unwrap()
+            .trim()
+            .to_string();
         out.push((name, members));
     }
     out
@@ -97,7 +111,11 @@ fn compile(name: &str, source: &str, include: &Path) -> Result<(), String> {
     if out.status.success() {
         Ok(())
     } else {
-        Err(format!("{}:\n{}", file.display(), String::from_utf8_lossy(&out.stderr)))
+        Err(format!(
+            "{}:\n{}",
+            file.display(),
+            String::from_utf8_lossy(&out.stderr)
+        ))
     }
 }
 
@@ -113,7 +131,13 @@ const BASIC: [&str; 10] = [
     "fmi2String",
     "fmi2Byte",
 ];
-const CALLBACK_MEMBERS: [&str; 5] = ["logger", "allocateMemory", "freeMemory", "stepFinished", "componentEnvironment"];
+const CALLBACK_MEMBERS: [&str; 5] = [
+    "logger",
+    "allocateMemory",
+    "freeMemory",
+    "stepFinished",
+    "componentEnvironment",
+];
 
 /// Unit 1: basic types and enumerations.
 fn unit_basic_and_enums(ours: &str) -> String {
@@ -176,7 +200,14 @@ fn unit_callbacks(ours: &str) -> String {
 /// renamed), `wrong` appended.
 fn unit_functions(ours: &str, wrong: &str) -> String {
     let types: Vec<String> = TABLE.iter().map(|r| format!("{}TYPE", r.name)).collect();
-    let mut s = after_standard(ours, &["SERVOVALVE_FMI2_SKIP_ENUMS", "SERVOVALVE_FMI2_SKIP_CALLBACK_STRUCT"], &types);
+    let mut s = after_standard(
+        ours,
+        &[
+            "SERVOVALVE_FMI2_SKIP_ENUMS",
+            "SERVOVALVE_FMI2_SKIP_CALLBACK_STRUCT",
+        ],
+        &types,
+    );
     for t in &types {
         s += &format!("_Static_assert(__builtin_types_compatible_p(ours_{t}, {t} *) || __builtin_types_compatible_p(ours_{t}, {t}), \"{t}\");\n");
     }
@@ -187,9 +218,20 @@ fn unit_functions(ours: &str, wrong: &str) -> String {
 fn our_header_is_compatible_with_the_standard_headers_of_fmpy() {
     let include = fmpy_headers();
     let ours = our_header().display().to_string();
-    compile("fmi2_compat_basic.c", &unit_basic_and_enums(&ours), &include).unwrap_or_else(|e| panic!("{e}"));
-    compile("fmi2_compat_callbacks.c", &unit_callbacks(&ours), &include).unwrap_or_else(|e| panic!("{e}"));
-    compile("fmi2_compat_functions.c", &unit_functions(&ours, ""), &include).unwrap_or_else(|e| panic!("{e}"));
+    compile(
+        "fmi2_compat_basic.c",
+        &unit_basic_and_enums(&ours),
+        &include,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    compile("fmi2_compat_callbacks.c", &unit_callbacks(&ours), &include)
+        .unwrap_or_else(|e| panic!("{e}"));
+    compile(
+        "fmi2_compat_functions.c",
+        &unit_functions(&ours, ""),
+        &include,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]
@@ -199,12 +241,21 @@ fn the_check_catches_an_incompatible_typedef() {
     // fmi2DoStep with its Boolean argument declared as Real: must not compile.
     let wrong = "typedef fmi2Status (*bad_DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Real);\n\
                  _Static_assert(__builtin_types_compatible_p(bad_DoStep, fmi2DoStepTYPE *), \"bad\");\n";
-    let err = compile("fmi2_compat_negative.c", &unit_functions(&ours, wrong), &include).expect_err("an incompatible typedef compiled");
+    let err = compile(
+        "fmi2_compat_negative.c",
+        &unit_functions(&ours, wrong),
+        &include,
+    )
+    .expect_err("an incompatible typedef compiled");
     assert!(err.contains("bad"), "{err}");
     // And one identifier list sanity check: every function typedef is found in our header.
     let text = std::fs::read_to_string(our_header()).unwrap();
     let ids = our_identifiers(&text);
     for r in TABLE.iter() {
-        assert!(ids.contains(&format!("{}TYPE", r.name)), "{}TYPE missing from fmi2.h", r.name);
+        assert!(
+            ids.contains(&format!("{}TYPE", r.name)),
+            "{}TYPE missing from fmi2.h",
+            r.name
+        );
     }
 }

@@ -34,21 +34,36 @@ fn a_panic_becomes_fmi2_fatal_and_only_free_is_accepted_after_it() {
     normal.initialize();
     let status = hooked.do_step(0.0, 1e-4);
     assert_eq!(status, FATAL, "{}", hooked.all_messages());
-    let fatal: Vec<_> = hooked.logs().into_iter().filter(|e| e.status == FATAL).collect();
+    let fatal: Vec<_> = hooked
+        .logs()
+        .into_iter()
+        .filter(|e| e.status == FATAL)
+        .collect();
     assert_eq!(fatal.len(), 1, "{}", hooked.all_messages());
-    assert!(fatal[0].message.contains("fmi2DoStep") && fatal[0].message.contains("panic"), "{:?}", fatal[0]);
+    assert!(
+        fatal[0].message.contains("fmi2DoStep") && fatal[0].message.contains("panic"),
+        "{:?}",
+        fatal[0]
+    );
     assert_eq!(fatal[0].category, "logStatusFatal");
     // Fatal: everything is refused, even what Error would allow.
     assert_eq!(hooked.get_real(&[vr::x_s]).0, ERROR);
     assert_eq!(hooked.reset(), ERROR);
-    assert!(hooked.logged(&["fmi2Reset called in state Fatal"]), "{}", hooked.all_messages());
+    assert!(
+        hooked.logged(&["fmi2Reset called in state Fatal"]),
+        "{}",
+        hooked.all_messages()
+    );
     // The other instance, created without the variable, is unaffected.
     assert_eq!(normal.do_step(0.0, 1e-4), OK, "{}", normal.all_messages());
     drop(hooked); // fmi2FreeInstance in Fatal
 }
 
 #[test]
-#[cfg_attr(any(debug_assertions, feature = "fmi-test-hooks"), ignore = "this build has the test hook")]
+#[cfg_attr(
+    any(debug_assertions, feature = "fmi-test-hooks"),
+    ignore = "this build has the test hook"
+)]
 fn the_shipped_build_has_no_panic_hook() {
     let fmu = Fmu::load();
     std::env::set_var(HOOK, "fmi2DoStep");

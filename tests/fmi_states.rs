@@ -77,17 +77,36 @@ fn call(inst: &Instance, name: &str, saved: &FmuState, bytes: &[u8]) -> Status {
             "fmi2SetFMUstate" => (api.set_fmu_state)(c, saved.0),
             "fmi2FreeFMUstate" => (api.free_fmu_state)(c, &mut new_state),
             "fmi2SerializedFMUstateSize" => (api.serialized_fmu_state_size)(c, saved.0, &mut size),
-            "fmi2SerializeFMUstate" => (api.serialize_fmu_state)(c, saved.0, buf.as_mut_ptr() as *mut c_char, buf.len()),
+            "fmi2SerializeFMUstate" => {
+                (api.serialize_fmu_state)(c, saved.0, buf.as_mut_ptr() as *mut c_char, buf.len())
+            }
             "fmi2DeSerializeFMUstate" => {
-                let s = (api.deserialize_fmu_state)(c, bytes.as_ptr() as *const c_char, bytes.len(), &mut new_state);
+                let s = (api.deserialize_fmu_state)(
+                    c,
+                    bytes.as_ptr() as *const c_char,
+                    bytes.len(),
+                    &mut new_state,
+                );
                 if !new_state.is_null() {
                     (api.free_fmu_state)(c, &mut new_state);
                 }
                 s
             }
-            "fmi2GetDirectionalDerivative" => (api.get_directional_derivative)(c, vr0, 0, vr0, 0, std::ptr::null(), r.as_mut_ptr()),
-            "fmi2SetRealInputDerivatives" => (api.set_real_input_derivatives)(c, vr0, 0, i.as_ptr(), r.as_ptr()),
-            "fmi2GetRealOutputDerivatives" => (api.get_real_output_derivatives)(c, vr0, 0, i.as_ptr(), r.as_mut_ptr()),
+            "fmi2GetDirectionalDerivative" => (api.get_directional_derivative)(
+                c,
+                vr0,
+                0,
+                vr0,
+                0,
+                std::ptr::null(),
+                r.as_mut_ptr(),
+            ),
+            "fmi2SetRealInputDerivatives" => {
+                (api.set_real_input_derivatives)(c, vr0, 0, i.as_ptr(), r.as_ptr())
+            }
+            "fmi2GetRealOutputDerivatives" => {
+                (api.get_real_output_derivatives)(c, vr0, 0, i.as_ptr(), r.as_mut_ptr())
+            }
             "fmi2DoStep" => (api.do_step)(c, 0.0, H, 0),
             "fmi2CancelStep" => (api.cancel_step)(c),
             "fmi2GetStatus" => (api.get_status)(c, DO_STEP_STATUS, &mut st),
@@ -122,8 +141,20 @@ fn every_function_in_every_reachable_state_follows_the_table() {
     helper.initialize();
     let (_, saved) = helper.get_state();
     let (_, bytes) = helper.serialize(&saved);
-    let states = [State::Instantiated, State::InitializationMode, State::StepComplete, State::StepFailed, State::Terminated, State::Error];
-    let no_instance = ["fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2Instantiate", "fmi2FreeInstance"];
+    let states = [
+        State::Instantiated,
+        State::InitializationMode,
+        State::StepComplete,
+        State::StepFailed,
+        State::Terminated,
+        State::Error,
+    ];
+    let no_instance = [
+        "fmi2GetTypesPlatform",
+        "fmi2GetVersion",
+        "fmi2Instantiate",
+        "fmi2FreeInstance",
+    ];
     let mut checked = 0;
     for row in TABLE.iter().filter(|r| !no_instance.contains(&r.name)) {
         for state in states {
@@ -134,15 +165,29 @@ fn every_function_in_every_reachable_state_follows_the_table() {
             let refusal = format!("{} called in state {}", row.name, state.name());
             let refused = inst.logged(&[&refusal]);
             if allowed {
-                assert!(!refused, "{refusal}: the table allows it\n{}", inst.all_messages());
-                assert!(status != FATAL, "{} in {}: fatal\n{}", row.name, state.name(), inst.all_messages());
+                assert!(
+                    !refused,
+                    "{refusal}: the table allows it\n{}",
+                    inst.all_messages()
+                );
+                assert!(
+                    status != FATAL,
+                    "{} in {}: fatal\n{}",
+                    row.name,
+                    state.name(),
+                    inst.all_messages()
+                );
             } else {
                 assert_eq!(status, ERROR, "{refusal}: must be fmi2Error");
                 assert!(refused, "{refusal}: no such log\n{}", inst.all_messages());
                 // The instance is now in Error: a step is refused as such.
                 assert_eq!(inst.do_step(0.0, H), ERROR);
                 if state != State::Error {
-                    assert!(inst.logged(&["fmi2DoStep called in state Error"]), "{}", inst.all_messages());
+                    assert!(
+                        inst.logged(&["fmi2DoStep called in state Error"]),
+                        "{}",
+                        inst.all_messages()
+                    );
                 }
             }
             checked += 1;
@@ -169,14 +214,25 @@ fn allowed_calls_give_the_status_the_standard_asks_for() {
     assert_eq!(inst.real_status(LAST_SUCCESSFUL_TIME), (OK, H));
     // An fmi2StatusKind outside the enumeration is an error.
     assert_eq!(inst.status(17).0, ERROR);
-    assert!(inst.logged(&["17 is not an fmi2StatusKind"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["17 is not an fmi2StatusKind"]),
+        "{}",
+        inst.all_messages()
+    );
     // Null pointers with a non-zero count are refused, not dereferenced.
     let inst = fmu.instantiate("nulls");
     inst.initialize();
     let s = unsafe { (inst.api().get_real)(inst.c, std::ptr::null(), 3, std::ptr::null_mut()) };
     assert_eq!(s, ERROR);
-    assert!(inst.logged(&["vr is NULL with 3 elements"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["vr is NULL with 3 elements"]),
+        "{}",
+        inst.all_messages()
+    );
     // A NULL instance is refused quietly (there is no logger to tell).
-    assert_eq!(unsafe { (inst.api().do_step)(std::ptr::null_mut(), 0.0, H, 0) }, ERROR);
+    assert_eq!(
+        unsafe { (inst.api().do_step)(std::ptr::null_mut(), 0.0, H, 0) },
+        ERROR
+    );
     unsafe { (inst.api().free_instance)(std::ptr::null_mut()) };
 }

@@ -17,7 +17,11 @@ fn exactly_the_34_fmi_functions_are_exported() {
         .arg(&lib)
         .output()
         .unwrap_or_else(|e| panic!("cannot run nm (binutils) on {}: {e}", lib.display()));
-    assert!(out.status.success(), "nm failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "nm failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let exported: BTreeSet<String> = String::from_utf8(out.stdout)
         .unwrap()
         .lines()
@@ -26,6 +30,9 @@ fn exactly_the_34_fmi_functions_are_exported() {
     let table: BTreeSet<String> = TABLE.iter().map(|r| r.name.to_string()).collect();
     let importer: BTreeSet<String> = NAMES.iter().map(|n| n.to_string()).collect();
     assert_eq!(table.len(), 34);
-    assert_eq!(table, importer, "the importer's list and the state table differ");
+    assert_eq!(
+        table, importer,
+        "the importer's list and the state table differ"
+    );
     assert_eq!(exported, table, "exported symbols of {}", lib.display());
 }

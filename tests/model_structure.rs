@@ -33,11 +33,20 @@ fn declared() -> (Deps, Deps) {
                         let v = String::from_utf8(a.value.to_vec()).unwrap();
                         match a.key.as_ref() {
                             b"index" => idx = v.parse().unwrap(),
-                            b"dependencies" => deps = v.split_whitespace().map(|d| name(d.parse().unwrap())).collect(),
+                            b"dependencies" => {
+                                deps = v
+                                    .split_whitespace()
+                                    .map(|d| name(d.parse().unwrap()))
+                                    .collect()
+                            }
                             _ => {}
                         }
                     }
-                    let target = if section == "outputs" { &mut outputs } else { &mut initial };
+                    let target = if section == "outputs" {
+                        &mut outputs
+                    } else {
+                        &mut initial
+                    };
                     target.insert(name(idx), deps);
                 }
                 _ => {}
@@ -81,13 +90,23 @@ fn perturbed(u: Inputs, which: &str) -> Inputs {
 
 /// An operating point with every path active: spool off null, flows through all lands.
 fn operating_point() -> Inputs {
-    Inputs { u_cmd: 0.5, i_in: 4e-3, p_S: 211e5, p_T: 2e5, p_A: 120e5, p_B: 90e5 }
+    Inputs {
+        u_cmd: 0.5,
+        i_in: 4e-3,
+        p_S: 211e5,
+        p_T: 2e5,
+        p_A: 120e5,
+        p_B: 90e5,
+    }
 }
 
 fn add(found: &mut Deps, base: &BTreeMap<String, f64>, moved: &BTreeMap<String, f64>, input: &str) {
     for (name, x) in base {
         if moved[name].to_bits() != x.to_bits() {
-            found.entry(name.clone()).or_default().insert(input.to_string());
+            found
+                .entry(name.clone())
+                .or_default()
+                .insert(input.to_string());
         } else {
             found.entry(name.clone()).or_default();
         }
@@ -123,8 +142,14 @@ fn initial_values(p: Parameters, u: Inputs) -> BTreeMap<String, f64> {
     v.set_inputs(u).unwrap();
     v.initialize(0.0);
     let mut out = values(&v.outputs());
-    for def in VARIABLES.iter().filter(|d| d.causality == Causality::CalculatedParameter) {
-        out.insert(def.name.to_string(), v.derived().calculated(def.vr).unwrap());
+    for def in VARIABLES
+        .iter()
+        .filter(|d| d.causality == Causality::CalculatedParameter)
+    {
+        out.insert(
+            def.name.to_string(),
+            v.derived().calculated(def.vr).unwrap(),
+        );
     }
     out
 }
@@ -138,7 +163,11 @@ fn moved(p: Parameters, name: &str) -> Parameters {
         q.set_integer(def.vr, 1 - p.get_integer(def.vr).unwrap());
     } else {
         let x = p.get_real(def.vr).unwrap();
-        let y = if x == 0.0 { def.max.unwrap().min(1.0) * 1e-3 } else { x * 1.05 };
+        let y = if x == 0.0 {
+            def.max.unwrap().min(1.0) * 1e-3
+        } else {
+            x * 1.05
+        };
         q.set_real(def.vr, y);
     }
     q
@@ -153,8 +182,18 @@ fn initial_unknown_dependencies_on_inputs_and_parameters_are_exact() {
     // metering law, an overlapped spool for the overlap law).
     let (_, declared_initial) = declared();
     let mut found = Deps::new();
-    let params: Vec<&str> = VARIABLES.iter().filter(|v| v.causality == Causality::Parameter).map(|v| v.name).collect();
-    let low_supply = Inputs { p_S: 6e5, p_T: 1e5, p_A: 3.6e5, p_B: 3.4e5, ..operating_point() };
+    let params: Vec<&str> = VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .map(|v| v.name)
+        .collect();
+    let low_supply = Inputs {
+        p_S: 6e5,
+        p_T: 1e5,
+        p_A: 3.6e5,
+        p_B: 3.4e5,
+        ..operating_point()
+    };
     let cases: [(i32, f64, bool, Inputs); 5] = [
         (0, 0.5, false, operating_point()),
         (0, 10.0, false, operating_point()),
@@ -171,7 +210,12 @@ fn initial_unknown_dependencies_on_inputs_and_parameters_are_exact() {
         let u = Inputs { u_cmd, ..inputs };
         let base = initial_values(p, u);
         for input in INPUTS {
-            add(&mut found, &base, &initial_values(p, perturbed(u, input)), input);
+            add(
+                &mut found,
+                &base,
+                &initial_values(p, perturbed(u, input)),
+                input,
+            );
         }
         for name in &params {
             let q = moved(p, name);
@@ -184,7 +228,10 @@ fn initial_unknown_dependencies_on_inputs_and_parameters_are_exact() {
     // XML from.
     if std::env::var_os("SERVOVALVE_DUMP_DEPS").is_some() {
         for (name, deps) in &found {
-            let mut idx: Vec<usize> = deps.iter().map(|d| servovalve::variables::by_name(d).unwrap().index).collect();
+            let mut idx: Vec<usize> = deps
+                .iter()
+                .map(|d| servovalve::variables::by_name(d).unwrap().index)
+                .collect();
             idx.sort();
             let idx: Vec<String> = idx.iter().map(|i| i.to_string()).collect();
             eprintln!("FOUND {name} {}", idx.join(" "));
@@ -201,7 +248,10 @@ fn initial_unknown_dependencies_on_inputs_and_parameters_are_exact() {
     }
     let cavitation: BTreeSet<String> = declared_initial_of("cavitation");
     let pilot = &declared["p_L"];
-    assert!(pilot.is_subset(&cavitation) && cavitation.contains("p_vap"), "cavitation at the start follows p_L, p_R and p_vap: {cavitation:?}");
+    assert!(
+        pilot.is_subset(&cavitation) && cavitation.contains("p_vap"),
+        "cavitation at the start follows p_L, p_R and p_vap: {cavitation:?}"
+    );
     assert_eq!(found, declared);
 }
 

@@ -4,7 +4,11 @@
 use servovalve::solver::{Matrix, OdeSystem, Rodas4, SolverError, SolverOptions, N_MAX};
 
 fn opts(rtol: f64, atol: f64) -> SolverOptions {
-    SolverOptions { rtol, atol: [atol; N_MAX], ..SolverOptions::default() }
+    SolverOptions {
+        rtol,
+        atol: [atol; N_MAX],
+        ..SolverOptions::default()
+    }
 }
 
 /// Integrates with co-simulation calls of `dt` up to `t_end`, checking each call lands
@@ -29,9 +33,15 @@ struct Decay {
     lambda: f64,
 }
 impl OdeSystem for Decay {
-    fn dim(&self) -> usize { 1 }
-    fn rhs(&self, _t: f64, x: &[f64], d: &mut [f64]) { d[0] = -self.lambda * x[0]; }
-    fn is_autonomous(&self) -> bool { true }
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t: f64, x: &[f64], d: &mut [f64]) {
+        d[0] = -self.lambda * x[0];
+    }
+    fn is_autonomous(&self) -> bool {
+        true
+    }
 }
 
 /// x' = A x with A = H diag(lambda) H, H the Householder reflection of v (H = H^-1), so
@@ -73,13 +83,17 @@ impl StiffLinear {
     }
 }
 impl OdeSystem for StiffLinear {
-    fn dim(&self) -> usize { 6 }
+    fn dim(&self) -> usize {
+        6
+    }
     fn rhs(&self, _t: f64, x: &[f64], d: &mut [f64]) {
         for i in 0..6 {
             d[i] = (0..6).map(|j| self.a[i][j] * x[j]).sum();
         }
     }
-    fn is_autonomous(&self) -> bool { true }
+    fn is_autonomous(&self) -> bool {
+        true
+    }
 }
 
 /// Prothero-Robinson: y' = -L (y - g(t)) + g'(t), g = sin(t) + 1, exact y = g.
@@ -87,8 +101,12 @@ struct ProtheroRobinson {
     l: f64,
 }
 impl OdeSystem for ProtheroRobinson {
-    fn dim(&self) -> usize { 1 }
-    fn rhs(&self, t: f64, x: &[f64], d: &mut [f64]) { d[0] = -self.l * (x[0] - (t.sin() + 1.0)) + t.cos(); }
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, t: f64, x: &[f64], d: &mut [f64]) {
+        d[0] = -self.l * (x[0] - (t.sin() + 1.0)) + t.cos();
+    }
 }
 
 /// x'' = -omega^2 x as a first-order system; x = cos(omega t) from (1, 0).
@@ -96,12 +114,16 @@ struct Oscillator {
     omega: f64,
 }
 impl OdeSystem for Oscillator {
-    fn dim(&self) -> usize { 2 }
+    fn dim(&self) -> usize {
+        2
+    }
     fn rhs(&self, _t: f64, x: &[f64], d: &mut [f64]) {
         d[0] = x[1];
         d[1] = -self.omega * self.omega * x[0];
     }
-    fn is_autonomous(&self) -> bool { true }
+    fn is_autonomous(&self) -> bool {
+        true
+    }
 }
 
 /// A nonlinear, non-autonomous system with a manufactured exact solution
@@ -110,11 +132,17 @@ impl OdeSystem for Oscillator {
 /// is measured, not the finite-difference Jacobian's).
 struct Manufactured;
 impl Manufactured {
-    fn exact(t: f64) -> [f64; 2] { [2.0 + t.sin(), 1.0 + 0.5 * (2.0 * t).cos()] }
-    fn big_f(y: &[f64]) -> [f64; 2] { [-y[0] * y[1], y[0] - y[1] * y[1]] }
+    fn exact(t: f64) -> [f64; 2] {
+        [2.0 + t.sin(), 1.0 + 0.5 * (2.0 * t).cos()]
+    }
+    fn big_f(y: &[f64]) -> [f64; 2] {
+        [-y[0] * y[1], y[0] - y[1] * y[1]]
+    }
 }
 impl OdeSystem for Manufactured {
-    fn dim(&self) -> usize { 2 }
+    fn dim(&self) -> usize {
+        2
+    }
     fn rhs(&self, t: f64, x: &[f64], d: &mut [f64]) {
         let ye = Self::exact(t);
         let dye = [t.cos(), -(2.0 * t).sin()];
@@ -135,9 +163,15 @@ impl OdeSystem for Manufactured {
 /// y' = y^2 from y(0) = 1: y = 1 / (1 - t), a pole at t = 1.
 struct BlowUp;
 impl OdeSystem for BlowUp {
-    fn dim(&self) -> usize { 1 }
-    fn rhs(&self, _t: f64, x: &[f64], d: &mut [f64]) { d[0] = x[0] * x[0]; }
-    fn is_autonomous(&self) -> bool { true }
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t: f64, x: &[f64], d: &mut [f64]) {
+        d[0] = x[0] * x[0];
+    }
+    fn is_autonomous(&self) -> bool {
+        true
+    }
 }
 
 /// Decay whose right-hand side turns NaN after `t_bad`.
@@ -145,8 +179,12 @@ struct NanAfter {
     t_bad: f64,
 }
 impl OdeSystem for NanAfter {
-    fn dim(&self) -> usize { 1 }
-    fn rhs(&self, t: f64, x: &[f64], d: &mut [f64]) { d[0] = if t > self.t_bad { f64::NAN } else { -x[0] }; }
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, t: f64, x: &[f64], d: &mut [f64]) {
+        d[0] = if t > self.t_bad { f64::NAN } else { -x[0] };
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -162,7 +200,10 @@ fn scalar_decay_matches_the_exponential() {
             s.advance(&sys, &mut t, &mut x, t_end).unwrap();
             let exact = (-3.0 * t_end).exp();
             let rel = (x[0] - exact).abs() / exact;
-            assert!(rel < 10.0 * rtol, "rtol {rtol}: relative error {rel:e} at t = {t_end}");
+            assert!(
+                rel < 10.0 * rtol,
+                "rtol {rtol}: relative error {rel:e} at t = {t_end}"
+            );
         }
     }
 }
@@ -183,21 +224,34 @@ fn stiff_linear_system_matches_its_eigen_decomposition() {
                 worst = worst.max((x[i] - e[i]).abs() / (atol + rtol * e[i].abs()));
             }
         }
-        assert!(worst < 20.0, "rtol {rtol}: error {worst:.2} times the tolerance");
+        assert!(
+            worst < 20.0,
+            "rtol {rtol}: error {worst:.2} times the tolerance"
+        );
         // A stiff problem must not be integrated at explicit-method step sizes: 3e5 is the
         // fastest rate, so an explicit method would need ~1e6 steps over 2 s. (At rtol 1e-9
         // the difference Jacobian's sqrt(eps) error costs about 2.5 times the steps of the
         // exact one; see the next test.)
-        assert!(s.stats().steps < 5000, "rtol {rtol}: {} steps", s.stats().steps);
+        assert!(
+            s.stats().steps < 5000,
+            "rtol {rtol}: {} steps",
+            s.stats().steps
+        );
     }
 }
 
 /// The same system offering its exact Jacobian.
 struct StiffLinearExactJ(StiffLinear);
 impl OdeSystem for StiffLinearExactJ {
-    fn dim(&self) -> usize { 6 }
-    fn rhs(&self, t: f64, x: &[f64], d: &mut [f64]) { self.0.rhs(t, x, d) }
-    fn is_autonomous(&self) -> bool { true }
+    fn dim(&self) -> usize {
+        6
+    }
+    fn rhs(&self, t: f64, x: &[f64], d: &mut [f64]) {
+        self.0.rhs(t, x, d)
+    }
+    fn is_autonomous(&self) -> bool {
+        true
+    }
     fn jacobian(&self, _t: f64, _x: &[f64], jac: &mut Matrix) -> bool {
         for i in 0..6 {
             jac[i][..6].copy_from_slice(&self.0.a[i]);
@@ -216,7 +270,12 @@ fn an_offered_exact_jacobian_replaces_the_differences() {
     s.advance(&sys, &mut t, &mut x, 2.0).unwrap();
     let e = sys.0.exact(&x0, 2.0);
     for i in 0..6 {
-        assert!((x[i] - e[i]).abs() < 20.0 * (atol + rtol * e[i].abs()), "x[{i}] = {} vs {}", x[i], e[i]);
+        assert!(
+            (x[i] - e[i]).abs() < 20.0 * (atol + rtol * e[i].abs()),
+            "x[{i}] = {} vs {}",
+            x[i],
+            e[i]
+        );
     }
     let st = s.stats();
     // No difference columns: f + 5 stages per accepted step, 5 per rejected one, 1 for the
@@ -239,8 +298,15 @@ fn prothero_robinson_stays_on_the_smooth_solution() {
             let g = t_end.sin() + 1.0;
             worst = worst.max((x[0] - g).abs() / (rtol * (1.0 + g)));
         }
-        assert!(worst < 10.0, "rtol {rtol}: error {worst:.2} times the tolerance");
-        assert!(s.stats().steps < 2000, "rtol {rtol}: {} steps for L = 1e6", s.stats().steps);
+        assert!(
+            worst < 10.0,
+            "rtol {rtol}: error {worst:.2} times the tolerance"
+        );
+        assert!(
+            s.stats().steps < 2000,
+            "rtol {rtol}: {} steps for L = 1e6",
+            s.stats().steps
+        );
     }
 }
 
@@ -255,10 +321,16 @@ fn harmonic_oscillator_keeps_phase_and_energy() {
         let t_end = period as f64;
         s.advance(&sys, &mut t, &mut x, t_end).unwrap();
         let energy = x[0] * x[0] + (x[1] / omega).powi(2);
-        assert!((energy - 1.0).abs() < 1e-6, "energy {energy} after {period} periods");
+        assert!(
+            (energy - 1.0).abs() < 1e-6,
+            "energy {energy} after {period} periods"
+        );
         // At whole periods x = cos(2 pi k) = 1 and v = 0: phase error shows in v.
         let phase = (x[1] / omega).atan2(x[0]);
-        assert!(phase.abs() < 1e-6, "phase error {phase:e} rad after {period} periods");
+        assert!(
+            phase.abs() < 1e-6,
+            "phase error {phase:e} rad after {period} periods"
+        );
     }
 }
 
@@ -275,7 +347,8 @@ fn fixed_step_error(steps: u32, embedded: bool) -> f64 {
     let mut x = Manufactured::exact(0.0);
     let (mut y4, mut y3) = ([0.0; 2], [0.0; 2]);
     for k in 0..steps {
-        s.fixed_step(&sys, k as f64 * h, &x, h, &mut y4, &mut y3).unwrap();
+        s.fixed_step(&sys, k as f64 * h, &x, h, &mut y4, &mut y3)
+            .unwrap();
         x = if embedded { y3 } else { y4 };
     }
     let e = Manufactured::exact(t_final);
@@ -283,7 +356,10 @@ fn fixed_step_error(steps: u32, embedded: bool) -> f64 {
 }
 
 fn observed_orders(embedded: bool) -> Vec<f64> {
-    let errs: Vec<f64> = [10, 20, 40, 80].iter().map(|&n| fixed_step_error(n, embedded)).collect();
+    let errs: Vec<f64> = [10, 20, 40, 80]
+        .iter()
+        .map(|&n| fixed_step_error(n, embedded))
+        .collect();
     errs.windows(2).map(|w| (w[0] / w[1]).log2()).collect()
 }
 
@@ -314,7 +390,12 @@ fn many_short_calls_land_exactly_on_each_target() {
     let x = run(&sys, &mut s, &x0, 1e-4, 0.1);
     let e = sys.exact(&x0, 0.1);
     for i in 0..6 {
-        assert!((x[i] - e[i]).abs() < 1e-5 * (1.0 + e[i].abs()), "x[{i}] = {} vs {}", x[i], e[i]);
+        assert!(
+            (x[i] - e[i]).abs() < 1e-5 * (1.0 + e[i].abs()),
+            "x[{i}] = {} vs {}",
+            x[i],
+            e[i]
+        );
     }
 }
 
@@ -328,7 +409,12 @@ fn every_communication_step_from_1e_6_to_1e_2_is_accurate() {
         let x = run(&sys, &mut s, &x0, dt, t_end);
         let e = sys.exact(&x0, t_end);
         for i in 0..6 {
-            assert!((x[i] - e[i]).abs() < 1e-5 * (1.0 + e[i].abs()), "dt {dt}: x[{i}] = {} vs {}", x[i], e[i]);
+            assert!(
+                (x[i] - e[i]).abs() < 1e-5 * (1.0 + e[i].abs()),
+                "dt {dt}: x[{i}] = {} vs {}",
+                x[i],
+                e[i]
+            );
         }
     }
 }
@@ -362,10 +448,17 @@ fn short_calls_keep_the_step_size_and_restarts_are_cheap() {
 #[test]
 fn h_max_is_respected_and_restart_caps_h_next() {
     let sys = Decay { lambda: 1.0 };
-    let mut s = Rodas4::new(SolverOptions { h_max: 0.01, ..opts(1e-6, 1e-9) });
+    let mut s = Rodas4::new(SolverOptions {
+        h_max: 0.01,
+        ..opts(1e-6, 1e-9)
+    });
     let (mut t, mut x) = (0.0, [1.0]);
     let r = s.advance(&sys, &mut t, &mut x, 1.0).unwrap();
-    assert!(r.h_max_used <= 0.01 * (1.0 + 1e-12), "step {} above h_max", r.h_max_used);
+    assert!(
+        r.h_max_used <= 0.01 * (1.0 + 1e-12),
+        "step {} above h_max",
+        r.h_max_used
+    );
     assert!(r.work.steps >= 100);
     s.set_h_next(1.0);
     s.restart();
@@ -411,7 +504,10 @@ fn two_runs_are_bit_identical() {
     let mut b = Rodas4::new(opts(1e-7, 1e-10));
     let xa = run(&sys, &mut a, &x0, 1e-3, 0.3);
     let xb = run(&sys, &mut b, &x0, 1e-3, 0.3);
-    assert_eq!(xa.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), xb.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+    assert_eq!(
+        xa.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        xb.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
     assert_eq!(a, b);
 }
 
@@ -424,7 +520,8 @@ fn save_and_restore_continue_identically() {
         a.advance(&sys, &mut t, &mut x, k as f64 * 7e-3).unwrap();
     }
     // Save: the options, h_next and stats, plus the state and time the caller owns.
-    let (opts_saved, h_saved, stats_saved, t_saved, x_saved) = (*a.options(), a.h_next(), a.stats(), t, x);
+    let (opts_saved, h_saved, stats_saved, t_saved, x_saved) =
+        (*a.options(), a.h_next(), a.stats(), t, x);
     let clone = a.clone();
     let mut tail_a = Vec::new();
     for k in 38..=80 {
@@ -458,7 +555,9 @@ fn blow_up_past_the_pole_fails_at_the_last_good_point() {
     let (mut t, mut x) = (0.0, [1.0]);
     let err = s.advance(&sys, &mut t, &mut x, 2.0).unwrap_err();
     let t_err = match err {
-        SolverError::StepTooSmall { t, .. } | SolverError::TooManySteps { t, .. } | SolverError::NonFinite { t } => t,
+        SolverError::StepTooSmall { t, .. }
+        | SolverError::TooManySteps { t, .. }
+        | SolverError::NonFinite { t } => t,
         other => panic!("unexpected error {other:?}"),
     };
     assert_eq!(t_err, t, "error time is not the time of the returned state");
@@ -480,21 +579,36 @@ fn nan_right_hand_side_is_an_error_not_a_result() {
     let mut s = Rodas4::new(opts(1e-6, 1e-9));
     let (mut t, mut x) = (0.0, [1.0]);
     let err = s.advance(&sys, &mut t, &mut x, 1.0).unwrap_err();
-    assert!(matches!(err, SolverError::StepTooSmall { .. } | SolverError::NonFinite { .. }), "{err:?}");
+    assert!(
+        matches!(
+            err,
+            SolverError::StepTooSmall { .. } | SolverError::NonFinite { .. }
+        ),
+        "{err:?}"
+    );
     assert!(t <= 0.5 && t > 0.49, "stopped at t = {t}");
     assert!((x[0] - (-t).exp()).abs() < 1e-6);
     // NaN already at the start: NonFinite at that time, state untouched.
     let (mut t, mut x) = (0.6, [1.0]);
-    assert_eq!(s.advance(&sys, &mut t, &mut x, 1.0), Err(SolverError::NonFinite { t: 0.6 }));
+    assert_eq!(
+        s.advance(&sys, &mut t, &mut x, 1.0),
+        Err(SolverError::NonFinite { t: 0.6 })
+    );
     assert_eq!((t, x[0]), (0.6, 1.0));
 }
 
 /// y' = -1, undefined (NaN) for y < 0: a state leaving the model's domain.
 struct Drain;
 impl OdeSystem for Drain {
-    fn dim(&self) -> usize { 1 }
-    fn rhs(&self, _t: f64, x: &[f64], d: &mut [f64]) { d[0] = if x[0] < 0.0 { f64::NAN } else { -1.0 }; }
-    fn is_autonomous(&self) -> bool { true }
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t: f64, x: &[f64], d: &mut [f64]) {
+        d[0] = if x[0] < 0.0 { f64::NAN } else { -1.0 };
+    }
+    fn is_autonomous(&self) -> bool {
+        true
+    }
 }
 
 #[test]
@@ -502,15 +616,26 @@ fn leaving_the_domain_of_f_stops_inside_it() {
     let mut s = Rodas4::new(opts(1e-6, 1e-9));
     let (mut t, mut x) = (0.0, [1.0]);
     let err = s.advance(&Drain, &mut t, &mut x, 2.0).unwrap_err();
-    assert!(matches!(err, SolverError::StepTooSmall { t: te, .. } | SolverError::NonFinite { t: te } if te == t), "{err:?}");
+    assert!(
+        matches!(err, SolverError::StepTooSmall { t: te, .. } | SolverError::NonFinite { t: te } if te == t),
+        "{err:?}"
+    );
     assert!(x[0] >= 0.0 && x[0] < 1e-6, "last state {}", x[0]);
-    assert!((x[0] - (1.0 - t)).abs() < 1e-12, "state {} at t = {t}", x[0]);
+    assert!(
+        (x[0] - (1.0 - t)).abs() < 1e-12,
+        "state {} at t = {t}",
+        x[0]
+    );
 }
 
 #[test]
 fn too_many_steps_stops_at_an_accepted_point() {
     let sys = Decay { lambda: 1.0 };
-    let mut s = Rodas4::new(SolverOptions { max_steps: 5, h_max: 1e-3, ..opts(1e-6, 1e-9) });
+    let mut s = Rodas4::new(SolverOptions {
+        max_steps: 5,
+        h_max: 1e-3,
+        ..opts(1e-6, 1e-9)
+    });
     let (mut t, mut x) = (0.0, [1.0]);
     let err = s.advance(&sys, &mut t, &mut x, 1.0).unwrap_err();
     assert_eq!(err, SolverError::TooManySteps { t, steps: 5 });
@@ -537,8 +662,25 @@ fn invalid_arguments_are_named() {
     check(good, 0.0, f64::NAN, 1.0, "state");
     check(opts(0.0, 1e-9), 0.0, 1.0, 1.0, "rtol");
     check(opts(1e-6, 0.0), 0.0, 1.0, 1.0, "atol");
-    check(SolverOptions { h_min: 1.0, h_max: 0.1, ..good }, 0.0, 1.0, 1.0, "h_min");
-    check(SolverOptions { max_steps: 0, ..good }, 0.0, 1.0, 1.0, "max_steps");
+    check(
+        SolverOptions {
+            h_min: 1.0,
+            h_max: 0.1,
+            ..good
+        },
+        0.0,
+        1.0,
+        1.0,
+        "h_min",
+    );
+    check(
+        SolverOptions {
+            max_steps: 0,
+            ..good
+        },
+        0.0,
+        1.0,
+        1.0,
+        "max_steps",
+    );
 }
-
-

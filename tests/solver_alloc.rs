@@ -11,7 +11,9 @@ thread_local! {
     static ALLOCS: Cell<u64> = const { Cell::new(0) };
 }
 
-fn count() { let _ = ALLOCS.try_with(|c| c.set(c.get() + 1)); }
+fn count() {
+    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
@@ -26,13 +28,17 @@ unsafe impl GlobalAlloc for Counting {
         count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) { unsafe { System.dealloc(ptr, layout) } }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
 }
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn allocations() -> u64 { ALLOCS.with(|c| c.get()) }
+fn allocations() -> u64 {
+    ALLOCS.with(|c| c.get())
+}
 
 /// A stiff, nonlinear, non-autonomous 7-state system (the valve's size), so that the
 /// difference Jacobian, the time derivative, rejections and restarts all run.
@@ -40,7 +46,9 @@ struct Stiff7 {
     u: f64,
 }
 impl OdeSystem for Stiff7 {
-    fn dim(&self) -> usize { 7 }
+    fn dim(&self) -> usize {
+        7
+    }
     fn rhs(&self, t: f64, x: &[f64], d: &mut [f64]) {
         d[0] = -1e5 * (x[0] - x[1]) + self.u;
         d[1] = 1e3 * (x[0] - x[1]) - x[1] * x[2].abs();
@@ -55,7 +63,11 @@ impl OdeSystem for Stiff7 {
 #[test]
 fn advance_allocates_nothing() {
     let mut sys = Stiff7 { u: 1.0 };
-    let opts = SolverOptions { rtol: 1e-6, atol: [1e-9; N_MAX], ..SolverOptions::default() };
+    let opts = SolverOptions {
+        rtol: 1e-6,
+        atol: [1e-9; N_MAX],
+        ..SolverOptions::default()
+    };
     let mut solver = Rodas4::new(opts);
     let mut x = [0.0; 7];
     let mut t = 0.0;
@@ -70,7 +82,9 @@ fn advance_allocates_nothing() {
             sys.u = -sys.u;
             solver.restart();
         }
-        let r = solver.advance(&sys, &mut t, &mut x, k as f64 * 1e-4).unwrap();
+        let r = solver
+            .advance(&sys, &mut t, &mut x, k as f64 * 1e-4)
+            .unwrap();
         worked += r.work.steps;
     }
     let during = allocations() - before;
@@ -79,5 +93,9 @@ fn advance_allocates_nothing() {
     assert!(worked >= 2999 && x.iter().all(|v| v.is_finite()));
     let probe = allocations();
     drop(std::hint::black_box(vec![1u8; 16]));
-    assert_eq!(allocations(), probe + 1, "the counting allocator is not active");
+    assert_eq!(
+        allocations(),
+        probe + 1,
+        "the counting allocator is not active"
+    );
 }

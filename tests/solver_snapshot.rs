@@ -19,14 +19,38 @@ fn standard_run_work_matches_the_snapshot() {
     let mut v = Servovalve::new(Parameters::default()).unwrap();
     for k in 0..1000 {
         let t = k as f64 * 1e-4;
-        let u = Inputs { u_cmd: 4.0 * (2.0 * std::f64::consts::PI * 100.0 * t).sin(), i_in: 0.0, p_S: 211e5, p_T: 1e5, p_A: 106e5, p_B: 106e5 };
+        let u = Inputs {
+            u_cmd: 4.0 * (2.0 * std::f64::consts::PI * 100.0 * t).sin(),
+            i_in: 0.0,
+            p_S: 211e5,
+            p_T: 1e5,
+            p_A: 106e5,
+            p_B: 106e5,
+        };
         v.set_inputs(u).unwrap();
         v.advance_to(t + 1e-4).unwrap();
     }
     let s = v.stats();
     eprintln!("standard run: {s:?}");
-    let within = |got: u64, want: u64| (got as f64) <= want as f64 * 1.10 && (got as f64) >= want as f64 * 0.75;
-    assert!(within(s.steps, SNAPSHOT.0), "steps {} vs snapshot {}", s.steps, SNAPSHOT.0);
-    assert!(within(s.rhs_evals, SNAPSHOT.2), "rhs evaluations {} vs snapshot {}", s.rhs_evals, SNAPSHOT.2);
-    assert!(s.rejected as f64 <= SNAPSHOT.1 as f64 * 1.10 + 10.0, "rejected {} vs snapshot {}", s.rejected, SNAPSHOT.1);
+    let within = |got: u64, want: u64| {
+        (got as f64) <= want as f64 * 1.10 && (got as f64) >= want as f64 * 0.75
+    };
+    assert!(
+        within(s.steps, SNAPSHOT.0),
+        "steps {} vs snapshot {}",
+        s.steps,
+        SNAPSHOT.0
+    );
+    assert!(
+        within(s.rhs_evals, SNAPSHOT.2),
+        "rhs evaluations {} vs snapshot {}",
+        s.rhs_evals,
+        SNAPSHOT.2
+    );
+    assert!(
+        s.rejected as f64 <= SNAPSHOT.1 as f64 * 1.10 + 10.0,
+        "rejected {} vs snapshot {}",
+        s.rejected,
+        SNAPSHOT.1
+    );
 }

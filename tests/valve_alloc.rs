@@ -29,7 +29,14 @@ static GLOBAL: Counting = Counting;
 
 fn step(v: &mut Servovalve, k: usize, p: Parameters) -> f64 {
     let t = k as f64 * 1e-4;
-    let u = Inputs { u_cmd: 6.0 * (2.0 * std::f64::consts::PI * 80.0 * t).sin(), i_in: 0.0, p_S: 211e5, p_T: 1e5, p_A: 100e5, p_B: 110e5 };
+    let u = Inputs {
+        u_cmd: 6.0 * (2.0 * std::f64::consts::PI * 80.0 * t).sin(),
+        i_in: 0.0,
+        p_S: 211e5,
+        p_T: 1e5,
+        p_A: 100e5,
+        p_B: 110e5,
+    };
     v.set_inputs(u).unwrap();
     v.advance_to(t + 1e-4).unwrap();
     let _ = p;
@@ -52,7 +59,12 @@ fn co_simulation_steps_allocate_nothing() {
         }
         let after = ALLOCS.load(Ordering::SeqCst);
         assert!(sum.is_finite());
-        assert_eq!(after - before, 0, "m_f = {m_f}: {} allocations in 1000 steps", after - before);
+        assert_eq!(
+            after - before,
+            0,
+            "m_f = {m_f}: {} allocations in 1000 steps",
+            after - before
+        );
         assert!(v.stats().steps > 1000, "the solver really worked");
     }
 }

@@ -4,13 +4,36 @@
 //! [`load`] reads the manifest and every file it lists, checks each one completely (units
 //! in column names, monotonic time, ascending frequency, finite values, the columns each
 //! test kind needs) and returns either the whole data set or the first [`DataError`], with
-//! the file, the line and the column at fault. Nothing partly read is returned.
+//! the file, the line and the column at fault. Nothing partly read is returned. A UTF-8
+//! byte-order mark at the start of the manifest or of a CSV file is ignored, as are CRLF
+//! line ends and blank lines (see [`super::table`] for the CSV details).
 //!
 //! Units: a column is named `quantity_unit`. The forms of the spec are always accepted, and a
-//! few others are converted on reading (kHz, ms, mm, um, mA, bar, lpm for l/min, rad); a known
-//! quantity with any other unit is an error, a column of unknown quantity is ignored.
-//! Manifest pressures are absolute, like the model's ports, unless the manifest says
-//! `"pressure_reference": "gauge"`, in which case 1e5 Pa (the model's default tank) is added.
+//! few others are converted on reading (kHz, ms, mm, um, mA, bar, lpm for l/min, rad). Only a
+//! suffix that is a unit of the quantity's kind makes a column a candidate for it: `x_s_in`
+//! (a length in inches, not converted) or `q_leak_gpm` is an error at the header, while
+//! `x_s_rel`, `x_s_max_m` or `i_in` (no unit of that kind after the quantity) are other
+//! columns and are ignored, like any column of unknown quantity. The first candidate column
+//! of a quantity is the one read.
+//!
+//! Time series must be uniformly sampled: with `t_0` and `dt` the least-squares line through
+//! the points `(k, t_k)`, every sample must satisfy `|t_k - (t_0 + k dt)| <= 0.01 dt`, which
+//! accepts the rounding of time stamps stored as float32. If that line does not fit, the
+//! line followed by most samples is sought (median step and offset, then least squares on
+//! the samples within 1 % of it); the file is rejected at the first sample more than 1 % of
+//! a step off that grid (e.g. the first sample after a missing one).
+//!
+//! Leakage curves may be given with the abscissa strictly ascending or strictly descending;
+//! a descending curve is reversed on reading, so [`LeakageCurve`] is always ascending.
+//!
+//! Pressures: the model's ports are absolute. `"pressure_reference"`, when present, must be
+//! the string `"absolute"` or `"gauge"` (anything else, a non-string or `null` included, is
+//! an error at that key); with `"gauge"`, 1e5 Pa (the model's default tank) is added to the
+//! supply and tank pressures. When it is absent, the pressures are absolute, except that a
+//! `tank_pressure_Pa` below 0.5e5 Pa (as the spec's own example, `0.0`, which would be a
+//! vacuum) is taken as gauge: 1e5 Pa is added to both and the assumption is recorded in
+//! [`Dataset::warnings`] for the report. Without `tank_pressure_Pa` the tank is 1e5 Pa
+//! absolute and the supply pressure is taken as absolute.
 
 use std::path::{Path, PathBuf};
 
@@ -100,151 +123,410 @@ pub struct Dataset {
     pub frequency_response: Vec<FrequencyResponse>,
     pub time_series: Vec<TimeSeries>,
     pub leakage: Vec<LeakageCurve>,
+    /// What the reader assumed where the manifest left it open (e.g. gauge pressures); the
+    /// report must print these.
+    pub warnings: Vec<String>,
 }
 
-/// Quantities the reader knows, with the accepted units and their factor to the stored unit
-/// (SI, except phase in degrees and gain in dB as the format has them).
-const QUANTITIES: &[(&str, &[(&str, f64)])] = &[
-    ("frequency", &[("Hz", 1.0), ("kHz", 1e3)]),
-    ("gain", &[("dB", 1.0)]),
-    ("phase", &[("deg", 1.0), ("rad", 57.29577951308232)]),
-    ("time", &[("s", 1.0), ("ms", 1e-3)]),
-    ("u_cmd", &[("V", 1.0)]),
-    ("x_s", &[("m", 1.0), ("mm", 1e-3), ("um", 1e-6)]),
-    ("i", &[("A", 1.0), ("mA", 1e-3)]),
-    ("p_S", &[("Pa", 1.0), ("bar", 1e5)]),
-    ("p_T", &[("Pa", 1.0), ("bar", 1e5)]),
-    ("p_A", &[("Pa", 1.0), ("bar", 1e5)]),
-    ("p_B", &[("Pa", 1.0), ("bar", 1e5)]),
-    ("q_A", &[("m3s", 1.0), ("lpm", 1.0 / 60000.0)]),
-    ("q_B", &[("m3s", 1.0), ("lpm", 1.0 / 60000.0)]),
-    ("q_leak", &[("m3s", 1.0), ("lpm", 1.0 / 60000.0)]),
+/// A quantity the reader knows: the units it accepts with their factor to the stored unit
+/// (SI, except phase in degrees and gain in dB as the format has them), and other units of
+/// the same kind that it recognises but does not convert (a column in one of those is an
+/// error, not an extra column).
+struct Quantity {
+    name: &'static str,
+    accepted: &'static [(&'static str, f64)],
+    other: &'static [&'static str],
+}
+
+const FREQUENCY_OTHER: &[&str] = &["mHz", "MHz", "GHz", "rpm", "rad_s", "rads", "cps"];
+const GAIN_OTHER: &[&str] = &["Np", "B", "abs", "lin", "ratio", "1"];
+const ANGLE_OTHER: &[&str] = &[
+    "grad", "gon", "mrad", "urad", "turn", "rev", "cyc", "cycle", "arcmin", "arcsec",
+];
+const TIME_OTHER: &[&str] = &["us", "ns", "ks", "min", "h", "hr", "d"];
+const VOLTAGE_OTHER: &[&str] = &["uV", "mV", "kV"];
+const LENGTH_OTHER: &[&str] = &[
+    "nm", "pm", "cm", "dm", "km", "in", "inch", "mil", "thou", "ft", "yd",
+];
+const CURRENT_OTHER: &[&str] = &["nA", "uA", "kA"];
+const PRESSURE_OTHER: &[&str] = &[
+    "mPa", "hPa", "kPa", "MPa", "GPa", "mbar", "kbar", "bara", "barg", "psi", "psia", "psig",
+    "ksi", "atm", "at", "Torr", "torr", "mmHg", "inHg",
+];
+const FLOW_OTHER: &[&str] = &[
+    "m3_s", "m3h", "m3_h", "m3min", "lps", "l_s", "L_s", "l_min", "L_min", "Lpm", "LPM", "lph",
+    "l_h", "ccs", "cc_s", "ccm", "cc_min", "cm3s", "cm3_s", "cm3_min", "mls", "ml_s", "ml_min",
+    "gpm", "GPM", "gps", "cfm", "cis", "in3s", "in3_s",
 ];
 
-/// The spec's column name for a quantity (its first unit).
-fn spec_name(quantity: &str) -> String {
-    let (_, units) = QUANTITIES.iter().find(|(q, _)| *q == quantity).expect("known quantity");
-    format!("{quantity}_{}", units[0].0)
+const PRESSURE: &[(&str, f64)] = &[("Pa", 1.0), ("bar", 1e5)];
+const FLOW: &[(&str, f64)] = &[("m3s", 1.0), ("lpm", 1.0 / 60000.0)];
+
+const QUANTITIES: &[Quantity] = &[
+    Quantity {
+        name: "frequency",
+        accepted: &[("Hz", 1.0), ("kHz", 1e3)],
+        other: FREQUENCY_OTHER,
+    },
+    Quantity {
+        name: "gain",
+        accepted: &[("dB", 1.0)],
+        other: GAIN_OTHER,
+    },
+    Quantity {
+        name: "phase",
+        accepted: &[("deg", 1.0), ("rad", 57.29577951308232)],
+        other: ANGLE_OTHER,
+    },
+    Quantity {
+        name: "time",
+        accepted: &[("s", 1.0), ("ms", 1e-3)],
+        other: TIME_OTHER,
+    },
+    Quantity {
+        name: "u_cmd",
+        accepted: &[("V", 1.0)],
+        other: VOLTAGE_OTHER,
+    },
+    Quantity {
+        name: "x_s",
+        accepted: &[("m", 1.0), ("mm", 1e-3), ("um", 1e-6)],
+        other: LENGTH_OTHER,
+    },
+    Quantity {
+        name: "i",
+        accepted: &[("A", 1.0), ("mA", 1e-3)],
+        other: CURRENT_OTHER,
+    },
+    Quantity {
+        name: "p_S",
+        accepted: PRESSURE,
+        other: PRESSURE_OTHER,
+    },
+    Quantity {
+        name: "p_T",
+        accepted: PRESSURE,
+        other: PRESSURE_OTHER,
+    },
+    Quantity {
+        name: "p_A",
+        accepted: PRESSURE,
+        other: PRESSURE_OTHER,
+    },
+    Quantity {
+        name: "p_B",
+        accepted: PRESSURE,
+        other: PRESSURE_OTHER,
+    },
+    Quantity {
+        name: "q_A",
+        accepted: FLOW,
+        other: FLOW_OTHER,
+    },
+    Quantity {
+        name: "q_B",
+        accepted: FLOW,
+        other: FLOW_OTHER,
+    },
+    Quantity {
+        name: "q_leak",
+        accepted: FLOW,
+        other: FLOW_OTHER,
+    },
+];
+
+fn quantity(name: &str) -> &'static Quantity {
+    QUANTITIES
+        .iter()
+        .find(|q| q.name == name)
+        .expect("known quantity")
 }
 
-/// Finds the column of `quantity` in `t` and its values in the stored unit. A column of the
-/// quantity with a unit the reader does not know is an error (wrong unit), as is a missing
-/// column when `required`.
-fn quantity_column(t: &Table, quantity: &str, required: bool) -> Result<Option<Vec<f64>>, DataError> {
-    let (_, units) = QUANTITIES.iter().find(|(q, _)| *q == quantity).expect("known quantity");
+/// The spec's column name for a quantity (its first unit).
+fn spec_name(q: &Quantity) -> String {
+    format!("{}_{}", q.name, q.accepted[0].0)
+}
+
+/// Finds the column of `quantity` in `t`: its index and its values in the stored unit. Only a
+/// column whose suffix is a unit of the quantity's kind is a candidate (see the module docs);
+/// the first candidate in a unit the reader does not convert is an error (wrong unit), as is
+/// a missing column when `required`.
+fn quantity_column(
+    t: &Table,
+    quantity_name: &str,
+    required: bool,
+) -> Result<Option<(usize, Vec<f64>)>, DataError> {
+    let q = quantity(quantity_name);
     for (j, name) in t.columns.iter().enumerate() {
-        let Some(unit) = name.strip_prefix(quantity).and_then(|r| r.strip_prefix('_')) else { continue };
-        // "x_s_m" also starts with "x" + "_": only a unit-shaped rest (no '_') counts.
-        if unit.contains('_') && !units.iter().any(|(u, _)| *u == unit) {
+        let Some(unit) = name.strip_prefix(q.name).and_then(|r| r.strip_prefix('_')) else {
             continue;
-        }
-        return match units.iter().find(|(u, _)| *u == unit) {
-            Some((_, factor)) => Ok(Some(t.rows.iter().map(|r| r[j] * factor).collect())),
-            None => {
-                let accepted: Vec<String> = units.iter().map(|(u, _)| format!("{quantity}_{u}")).collect();
-                Err(DataError::new(&t.file, Some(1), Some(name), format!("unit '{unit}' is not accepted for {quantity} (use {})", accepted.join(" or "))))
-            }
         };
+        if let Some((_, factor)) = q.accepted.iter().find(|(u, _)| *u == unit) {
+            return Ok(Some((j, t.rows.iter().map(|r| r[j] * factor).collect())));
+        }
+        if q.other.contains(&unit) {
+            let accepted: Vec<String> = q
+                .accepted
+                .iter()
+                .map(|(u, _)| format!("{}_{u}", q.name))
+                .collect();
+            return Err(DataError::new(
+                &t.file,
+                Some(t.header_line),
+                Some(name),
+                format!(
+                    "unit '{unit}' is not accepted for {} (use {})",
+                    q.name,
+                    accepted.join(" or ")
+                ),
+            ));
+        }
+        // Not a unit of this quantity: another column (e.g. x_s_rel), ignored.
     }
     if required {
-        let header_line = t.lines.first().map(|l| l.saturating_sub(1)).unwrap_or(1).max(1);
-        Err(DataError::new(&t.file, Some(header_line), Some(&spec_name(quantity)), "missing column"))
+        Err(DataError::new(
+            &t.file,
+            Some(t.header_line),
+            Some(&spec_name(q)),
+            "missing column",
+        ))
     } else {
         Ok(None)
     }
 }
 
-fn column_index(t: &Table, quantity: &str) -> usize {
-    t.columns.iter().position(|c| c.strip_prefix(quantity).is_some_and(|r| r.starts_with('_') && !r[1..].contains('_'))).unwrap_or(0)
+/// A required column: its index and values.
+fn required_column(t: &Table, quantity_name: &str) -> Result<(usize, Vec<f64>), DataError> {
+    Ok(quantity_column(t, quantity_name, true)?.expect("a required column is there or an error"))
 }
 
 fn need_rows(t: &Table, n: usize) -> Result<(), DataError> {
     if t.rows.len() < n {
-        return Err(DataError::new(&t.file, None, None, format!("{} data rows; at least {n} needed", t.rows.len())));
+        return Err(DataError::new(
+            &t.file,
+            None,
+            None,
+            format!("{} data rows; at least {n} needed", t.rows.len()),
+        ));
     }
     Ok(())
 }
 
 /// Reads a frequency-response file `frequency_Hz,gain_dB,phase_deg`.
-pub fn read_frequency_response(path: &Path, amplitude_pct: f64) -> Result<FrequencyResponse, DataError> {
+pub fn read_frequency_response(
+    path: &Path,
+    amplitude_pct: f64,
+) -> Result<FrequencyResponse, DataError> {
     let t = read_csv(path)?;
-    let f = quantity_column(&t, "frequency", true)?.unwrap_or_default();
-    let g = quantity_column(&t, "gain", true)?.unwrap_or_default();
-    let p = quantity_column(&t, "phase", true)?.unwrap_or_default();
+    let (jf, f) = required_column(&t, "frequency")?;
+    let (_, g) = required_column(&t, "gain")?;
+    let (_, p) = required_column(&t, "phase")?;
     need_rows(&t, 1)?;
-    let jf = column_index(&t, "frequency");
     for (k, &fk) in f.iter().enumerate() {
         if fk <= 0.0 {
             return Err(t.error_at(k, jf, format!("frequency {fk} must be positive")));
         }
     }
     t.check_increasing(jf)?;
-    let points = (0..f.len()).map(|k| BodePoint { frequency_Hz: f[k], gain_dB: g[k], phase_deg: p[k] }).collect();
-    Ok(FrequencyResponse { file: path.to_path_buf(), amplitude_pct, points })
+    let points = (0..f.len())
+        .map(|k| BodePoint {
+            frequency_Hz: f[k],
+            gain_dB: g[k],
+            phase_deg: p[k],
+        })
+        .collect();
+    Ok(FrequencyResponse {
+        file: path.to_path_buf(),
+        amplitude_pct,
+        points,
+    })
 }
 
-/// Reads a time series `time_s,u_cmd_V,x_s_m[,...]`, uniformly sampled.
-pub fn read_time_series(path: &Path, kind: SeriesKind, amplitude_pct: f64, frequency_hz: Option<f64>) -> Result<TimeSeries, DataError> {
+/// Least-squares line `t_k = t0 + k dt` through the samples `ks` of `time` (at least two
+/// distinct indices); returns `(t0, dt)`. Centred sums, so large time offsets cost nothing.
+fn grid_fit(time: &[f64], ks: &[usize]) -> (f64, f64) {
+    let n = ks.len() as f64;
+    let k_mean = ks.iter().map(|&k| k as f64).sum::<f64>() / n;
+    let base = time[ks[0]];
+    let t_mean = base + ks.iter().map(|&k| time[k] - base).sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for &k in ks {
+        let dk = k as f64 - k_mean;
+        sxy += dk * (time[k] - t_mean);
+        sxx += dk * dk;
+    }
+    let dt = sxy / sxx;
+    (t_mean - dt * k_mean, dt)
+}
+
+/// Relative tolerance of a time stamp off the uniform grid, in steps.
+const GRID_TOLERANCE: f64 = 0.01;
+
+/// Checks uniform sampling of the (strictly increasing) times `time` of column `jt`; see
+/// the module docs for the rule.
+fn check_uniform(t: &Table, jt: usize, time: &[f64]) -> Result<(), DataError> {
+    let n = time.len();
+    let off = |(t0, dt): (f64, f64), k: usize| time[k] - (t0 + k as f64 * dt);
+    let first_bad =
+        |line: (f64, f64)| (0..n).find(|&k| off(line, k).abs() > GRID_TOLERANCE * line.1);
+    let all: Vec<usize> = (0..n).collect();
+    let mut line = grid_fit(time, &all);
+    if first_bad(line).is_none() {
+        return Ok(());
+    }
+    // The least-squares line is pulled by the faulty samples: find the grid most samples
+    // follow (median step and offset), then refine it on the samples close to it.
+    let lower_median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[(v.len() - 1) / 2]
+    };
+    let dt = lower_median((1..n).map(|k| time[k] - time[k - 1]).collect());
+    let t0 = lower_median((0..n).map(|k| time[k] - k as f64 * dt).collect());
+    line = (t0, dt);
+    let mut inliers: Vec<usize> = vec![];
+    for _ in 0..20 {
+        let next: Vec<usize> = (0..n)
+            .filter(|&k| off(line, k).abs() <= GRID_TOLERANCE * line.1)
+            .collect();
+        if next == inliers || next.len() < 2 {
+            break;
+        }
+        line = grid_fit(time, &next);
+        inliers = next;
+    }
+    match first_bad(line) {
+        None => Ok(()),
+        Some(k) => {
+            let (d, dt) = (off(line, k), line.1);
+            Err(t.error_at(
+                k,
+                jt,
+                format!(
+                    "not uniformly sampled: t = {} s is {d:+.3e} s ({:+.1} % of the step {dt:.6e} s) off the uniform grid t_0 + k dt; at most 1 % is allowed",
+                    time[k],
+                    100.0 * d / dt
+                ),
+            ))
+        }
+    }
+}
+
+/// Reads a time series `time_s,u_cmd_V,x_s_m[,...]`, uniformly sampled (see the module docs).
+pub fn read_time_series(
+    path: &Path,
+    kind: SeriesKind,
+    amplitude_pct: f64,
+    frequency_hz: Option<f64>,
+) -> Result<TimeSeries, DataError> {
     let t = read_csv(path)?;
-    let time = quantity_column(&t, "time", true)?.unwrap_or_default();
-    let u = quantity_column(&t, "u_cmd", true)?.unwrap_or_default();
-    let x = quantity_column(&t, "x_s", true)?.unwrap_or_default();
+    let (jt, time) = required_column(&t, "time")?;
+    let (_, u) = required_column(&t, "u_cmd")?;
+    let (_, x) = required_column(&t, "x_s")?;
     for q in ["i", "p_S", "p_T", "p_A", "p_B", "q_A", "q_B"] {
         quantity_column(&t, q, false)?; // optional, but a wrong unit is still an error
     }
     need_rows(&t, 8)?;
-    let jt = column_index(&t, "time");
     t.check_increasing(jt)?;
-    let dt = (time[time.len() - 1] - time[0]) / (time.len() - 1) as f64;
-    for k in 1..time.len() {
-        let d = time[k] - time[k - 1];
-        if (d - dt).abs() > 1e-3 * dt {
-            return Err(t.error_at(k, jt, format!("not uniformly sampled: step {d:e} s where the mean step is {dt:e} s")));
-        }
-    }
-    Ok(TimeSeries { file: path.to_path_buf(), kind, amplitude_pct, frequency_Hz: frequency_hz, time_s: time, u_cmd_V: u, x_s_m: x })
+    check_uniform(&t, jt, &time)?;
+    Ok(TimeSeries {
+        file: path.to_path_buf(),
+        kind,
+        amplitude_pct,
+        frequency_Hz: frequency_hz,
+        time_s: time,
+        u_cmd_V: u,
+        x_s_m: x,
+    })
 }
 
-/// Reads a leakage curve `u_cmd_V,q_leak_m3s` or `x_s_m,q_leak_m3s`, abscissa ascending.
+/// Reads a leakage curve `u_cmd_V,q_leak_m3s` or `x_s_m,q_leak_m3s`, abscissa strictly
+/// ascending or strictly descending; the curve returned is ascending.
 pub fn read_leakage(path: &Path) -> Result<LeakageCurve, DataError> {
     let t = read_csv(path)?;
-    let q = quantity_column(&t, "q_leak", true)?.unwrap_or_default();
-    let (abscissa, j) = match (quantity_column(&t, "u_cmd", false)?, quantity_column(&t, "x_s", false)?) {
-        (Some(u), _) => (LeakageAbscissa::Command(u), column_index(&t, "u_cmd")),
-        (None, Some(x)) => (LeakageAbscissa::Position(x), column_index(&t, "x_s")),
+    let (jq, mut q) = required_column(&t, "q_leak")?;
+    let (abscissa, j) = match (
+        quantity_column(&t, "u_cmd", false)?,
+        quantity_column(&t, "x_s", false)?,
+    ) {
+        (Some((j, u)), _) => (LeakageAbscissa::Command(u), j),
+        (None, Some((j, x))) => (LeakageAbscissa::Position(x), j),
         (None, None) => {
-            return Err(DataError::new(&t.file, Some(1), Some("u_cmd_V"), "missing column (a leakage curve needs u_cmd_V or x_s_m)"))
+            return Err(DataError::new(
+                &t.file,
+                Some(t.header_line),
+                Some("u_cmd_V"),
+                "missing column (a leakage curve needs u_cmd_V or x_s_m)",
+            ))
         }
     };
     need_rows(&t, 3)?;
-    t.check_increasing(j)?;
-    let jq = column_index(&t, "q_leak");
+    let descending = t.check_monotonic(j)?;
     for (k, &qk) in q.iter().enumerate() {
         if qk < 0.0 {
             return Err(t.error_at(k, jq, format!("leakage {qk} must not be negative")));
         }
     }
-    Ok(LeakageCurve { file: path.to_path_buf(), abscissa, q_leak_m3s: q })
+    let mut abscissa = abscissa;
+    if descending {
+        // Strictly descending, so reversing sorts it ascending, pairs kept.
+        q.reverse();
+        match &mut abscissa {
+            LeakageAbscissa::Command(v) | LeakageAbscissa::Position(v) => v.reverse(),
+        }
+    }
+    Ok(LeakageCurve {
+        file: path.to_path_buf(),
+        abscissa,
+        q_leak_m3s: q,
+    })
 }
 
 /// A manifest error at the key path `key`; the line is where `needle` first appears.
-fn manifest_error(path: &Path, text: &str, key: &str, needle: &str, message: impl Into<String>) -> DataError {
+fn manifest_error(
+    path: &Path,
+    text: &str,
+    key: &str,
+    needle: &str,
+    message: impl Into<String>,
+) -> DataError {
     let line = text.lines().position(|l| l.contains(needle)).map(|i| i + 1);
     DataError::new(path, line, Some(key), message)
 }
 
 /// Loads and checks a data set from its folder (or its `dataset.json`).
 pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
-    let manifest = if dir_or_manifest.is_dir() { dir_or_manifest.join("dataset.json") } else { dir_or_manifest.to_path_buf() };
+    let manifest = if dir_or_manifest.is_dir() {
+        dir_or_manifest.join("dataset.json")
+    } else {
+        dir_or_manifest.to_path_buf()
+    };
     let dir = manifest.parent().map(Path::to_path_buf).unwrap_or_default();
-    let text = std::fs::read_to_string(&manifest).map_err(|e| DataError::new(&manifest, None, None, format!("cannot read: {e}")))?;
-    let root: Value = serde_json::from_str(&text)
-        .map_err(|e| DataError::new(&manifest, Some(e.line()), Some(&format!("{} (character)", e.column())), format!("invalid JSON: {e}")))?;
-    let err = |key: &str, needle: &str, msg: String| manifest_error(&manifest, &text, key, needle, msg);
-    let obj = root.as_object().ok_or_else(|| err("(top level)", "{", "the manifest must be a JSON object".into()))?;
+    let text = std::fs::read_to_string(&manifest)
+        .map_err(|e| DataError::new(&manifest, None, None, format!("cannot read: {e}")))?;
+    // A byte-order mark is not JSON; editors hide it, so columns are counted without it.
+    let body = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    let root: Value = serde_json::from_str(body).map_err(|e| {
+        DataError::new(
+            &manifest,
+            Some(e.line()),
+            Some(&format!("{} (character)", e.column())),
+            format!("invalid JSON: {e}"),
+        )
+    })?;
+    let err =
+        |key: &str, needle: &str, msg: String| manifest_error(&manifest, &text, key, needle, msg);
+    let obj = root.as_object().ok_or_else(|| {
+        err(
+            "(top level)",
+            "{",
+            "the manifest must be a JSON object".into(),
+        )
+    })?;
 
     let num = |v: &Value, key: &str, needle: &str| -> Result<f64, DataError> {
-        v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| err(key, needle, format!("must be a number, found {v}")))
+        v.as_f64()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| err(key, needle, format!("must be a number, found {v}")))
     };
     let top_num = |key: &str, required: bool| -> Result<Option<f64>, DataError> {
         match obj.get(key) {
@@ -256,47 +538,111 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     let name = match obj.get("name") {
         Some(Value::String(s)) => s.clone(),
         None => String::new(),
-        Some(v) => return Err(err("name", "\"name\"", format!("must be a string, found {v}"))),
+        Some(v) => {
+            return Err(err(
+                "name",
+                "\"name\"",
+                format!("must be a string, found {v}"),
+            ))
+        }
     };
     let synthetic = match obj.get("synthetic") {
         Some(Value::Bool(b)) => *b,
         None => false,
-        Some(v) => return Err(err("synthetic", "\"synthetic\"", format!("must be true or false, found {v}"))),
+        Some(v) => {
+            return Err(err(
+                "synthetic",
+                "\"synthetic\"",
+                format!("must be true or false, found {v}"),
+            ))
+        }
     };
-    let offset = match obj.get("pressure_reference").and_then(Value::as_str) {
-        None | Some("absolute") => 0.0,
-        Some("gauge") => 1e5,
-        Some(o) => return Err(err("pressure_reference", "\"pressure_reference\"", format!("'{o}' is not absolute or gauge"))),
+    let reference = match obj.get("pressure_reference") {
+        None => None,
+        Some(Value::String(r)) if r == "absolute" => Some(0.0),
+        Some(Value::String(r)) if r == "gauge" => Some(1e5),
+        Some(v) => {
+            return Err(err(
+                "pressure_reference",
+                "\"pressure_reference\"",
+                format!("must be \"absolute\" or \"gauge\", found {v}"),
+            ))
+        }
     };
-    let p_s = top_num("supply_pressure_Pa", true)?.unwrap_or_default() + offset;
-    let p_t = top_num("tank_pressure_Pa", false)?.map(|p| p + offset).unwrap_or(1e5);
+    let supply_given = top_num("supply_pressure_Pa", true)?.unwrap_or_default();
+    let tank_given = top_num("tank_pressure_Pa", false)?;
+    let mut warnings = vec![];
+    let offset = match (reference, tank_given) {
+        (Some(offset), _) => offset,
+        // Absolute pressures below 0.5 bar would be a vacuum in the tank line.
+        (None, Some(tank)) if tank < 0.5e5 => {
+            warnings.push(format!(
+                "tank_pressure_Pa = {tank} Pa and no pressure_reference: taken as gauge (an absolute tank below 0.5e5 Pa would be a vacuum), \
+                 so 1e5 Pa is added to the supply and tank pressures; say \"pressure_reference\": \"gauge\" or \"absolute\" in the manifest"
+            ));
+            1e5
+        }
+        (None, _) => 0.0,
+    };
+    let p_s = supply_given + offset;
+    let p_t = tank_given.map(|p| p + offset).unwrap_or(1e5);
     if !(p_s > p_t && p_t >= 0.0) {
-        return Err(err("supply_pressure_Pa", "\"supply_pressure_Pa\"", format!("supply {p_s} Pa must exceed tank {p_t} Pa (absolute)")));
+        return Err(err(
+            "supply_pressure_Pa",
+            "\"supply_pressure_Pa\"",
+            format!("supply {p_s} Pa must exceed tank {p_t} Pa (absolute)"),
+        ));
     }
     let oil = top_num("oil_temperature_C", false)?;
 
     // The entries of one list, each an object with a "file" that exists.
-    let entries = |key: &str| -> Result<Vec<(String, PathBuf, &serde_json::Map<String, Value>)>, DataError> {
-        let list = match obj.get(key) {
-            None | Some(Value::Null) => return Ok(vec![]),
-            Some(Value::Array(a)) => a,
-            Some(v) => return Err(err(key, &format!("\"{key}\""), format!("must be a list, found {v}"))),
-        };
-        let mut out = vec![];
-        for (i, e) in list.iter().enumerate() {
-            let at = format!("{key}[{i}]");
-            let o = e.as_object().ok_or_else(|| err(&at, &format!("\"{key}\""), "must be an object".into()))?;
-            let file = o.get("file").and_then(Value::as_str).ok_or_else(|| err(&format!("{at}.file"), &format!("\"{key}\""), "missing file name".into()))?;
-            let path = dir.join(file);
-            if !path.is_file() {
-                return Err(err(&format!("{at}.file"), &format!("\"{file}\""), format!("file {} does not exist", path.display())));
+    let entries =
+        |key: &str| -> Result<Vec<(String, PathBuf, &serde_json::Map<String, Value>)>, DataError> {
+            let list = match obj.get(key) {
+                None | Some(Value::Null) => return Ok(vec![]),
+                Some(Value::Array(a)) => a,
+                Some(v) => {
+                    return Err(err(
+                        key,
+                        &format!("\"{key}\""),
+                        format!("must be a list, found {v}"),
+                    ))
+                }
+            };
+            let mut out = vec![];
+            for (i, e) in list.iter().enumerate() {
+                let at = format!("{key}[{i}]");
+                let o = e
+                    .as_object()
+                    .ok_or_else(|| err(&at, &format!("\"{key}\""), "must be an object".into()))?;
+                let file = o.get("file").and_then(Value::as_str).ok_or_else(|| {
+                    err(
+                        &format!("{at}.file"),
+                        &format!("\"{key}\""),
+                        "missing file name".into(),
+                    )
+                })?;
+                let path = dir.join(file);
+                if !path.is_file() {
+                    return Err(err(
+                        &format!("{at}.file"),
+                        &format!("\"{file}\""),
+                        format!("file {} does not exist", path.display()),
+                    ));
+                }
+                out.push((at, path, o));
             }
-            out.push((at, path, o));
-        }
-        Ok(out)
-    };
-    let field = |o: &serde_json::Map<String, Value>, at: &str, path: &Path, key: &str| -> Result<Option<f64>, DataError> {
-        let needle = format!("\"{}\"", path.file_name().unwrap_or_default().to_string_lossy());
+            Ok(out)
+        };
+    let field = |o: &serde_json::Map<String, Value>,
+                 at: &str,
+                 path: &Path,
+                 key: &str|
+     -> Result<Option<f64>, DataError> {
+        let needle = format!(
+            "\"{}\"",
+            path.file_name().unwrap_or_default().to_string_lossy()
+        );
         match o.get(key) {
             None => Ok(None),
             Some(v) => num(v, &format!("{at}.{key}"), &needle).map(Some),
@@ -304,11 +650,22 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     };
     let amplitude = |o, at: &str, path: &Path| -> Result<f64, DataError> {
         let a = field(o, at, path, "amplitude_pct")?;
-        let needle = format!("\"{}\"", path.file_name().unwrap_or_default().to_string_lossy());
+        let needle = format!(
+            "\"{}\"",
+            path.file_name().unwrap_or_default().to_string_lossy()
+        );
         match a {
             Some(a) if a > 0.0 && a <= 100.0 => Ok(a),
-            Some(a) => Err(err(&format!("{at}.amplitude_pct"), &needle, format!("{a} is not in (0, 100]"))),
-            None => Err(err(&format!("{at}.amplitude_pct"), &needle, "missing key".into())),
+            Some(a) => Err(err(
+                &format!("{at}.amplitude_pct"),
+                &needle,
+                format!("{a} is not in (0, 100]"),
+            )),
+            None => Err(err(
+                &format!("{at}.amplitude_pct"),
+                &needle,
+                "missing key".into(),
+            )),
         }
     };
 
@@ -319,27 +676,49 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     }
     let mut time_series = vec![];
     for (at, path, o) in entries("time_series")? {
-        let needle = format!("\"{}\"", path.file_name().unwrap_or_default().to_string_lossy());
+        let needle = format!(
+            "\"{}\"",
+            path.file_name().unwrap_or_default().to_string_lossy()
+        );
         let kind = match o.get("kind").and_then(Value::as_str) {
             Some("sine") => SeriesKind::Sine,
             Some("sweep" | "chirp" | "multisine" | "noise" | "broadband") => SeriesKind::Broadband,
             other => {
-                return Err(err(&format!("{at}.kind"), &needle, format!("{other:?} is not one of sine, sweep, chirp, multisine, noise, broadband")))
+                return Err(err(
+                    &format!("{at}.kind"),
+                    &needle,
+                    format!(
+                        "{other:?} is not one of sine, sweep, chirp, multisine, noise, broadband"
+                    ),
+                ))
             }
         };
         let a = amplitude(o, &at, &path)?;
         let f = field(o, &at, &path, "frequency_Hz")?;
         if kind == SeriesKind::Sine && !f.is_some_and(|f| f > 0.0) {
-            return Err(err(&format!("{at}.frequency_Hz"), &needle, "a sine test needs a positive frequency_Hz".into()));
+            return Err(err(
+                &format!("{at}.frequency_Hz"),
+                &needle,
+                "a sine test needs a positive frequency_Hz".into(),
+            ));
         }
         time_series.push(read_time_series(&path, kind, a, f)?);
     }
     let mut leakage = vec![];
     for (at, path, o) in entries("leakage")? {
-        let needle = format!("\"{}\"", path.file_name().unwrap_or_default().to_string_lossy());
+        let needle = format!(
+            "\"{}\"",
+            path.file_name().unwrap_or_default().to_string_lossy()
+        );
         match o.get("ports").and_then(Value::as_str) {
             None | Some("blocked") => {}
-            Some(p) => return Err(err(&format!("{at}.ports"), &needle, format!("'{p}': only blocked-port leakage is supported"))),
+            Some(p) => {
+                return Err(err(
+                    &format!("{at}.ports"),
+                    &needle,
+                    format!("'{p}': only blocked-port leakage is supported"),
+                ))
+            }
         }
         leakage.push(read_leakage(&path)?);
     }
@@ -353,5 +732,6 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
         frequency_response,
         time_series,
         leakage,
+        warnings,
     })
 }

@@ -44,7 +44,16 @@ impl SineTestConfig {
     #[allow(non_snake_case)]
     pub fn new(p_S: f64, p_T: f64) -> Self {
         let p_L = 0.5 * (p_S + p_T);
-        SineTestConfig { p_S, p_T, p_A: p_L, p_B: p_L, settle_cycles: 3, settle_time: 0.03, fit_cycles: 2, fit_time: 0.02 }
+        SineTestConfig {
+            p_S,
+            p_T,
+            p_A: p_L,
+            p_B: p_L,
+            settle_cycles: 3,
+            settle_time: 0.03,
+            fit_cycles: 2,
+            fit_time: 0.02,
+        }
     }
 }
 
@@ -82,21 +91,40 @@ pub fn step_for(f: f64) -> (usize, f64) {
 
 /// Runs one sine test; with `record`, also returns the sampled command and spool position
 /// from t = 0 on.
-pub fn sine_test(params: &Parameters, amplitude_pct: f64, f: f64, cfg: &SineTestConfig, record: bool) -> Result<(SinePoint, Option<Recording>), ModelError> {
+pub fn sine_test(
+    params: &Parameters,
+    amplitude_pct: f64,
+    f: f64,
+    cfg: &SineTestConfig,
+    record: bool,
+) -> Result<(SinePoint, Option<Recording>), ModelError> {
     let mut p = *params;
     p.drive_mode = 0;
     let u_amp = amplitude_pct / 100.0 * 10.0;
     let (n_per, h) = step_for(f);
     let cycles = |c: usize, t: f64| c.max((t * f).ceil() as usize);
-    let (n_settle, n_fit) = (cycles(cfg.settle_cycles, cfg.settle_time), cycles(cfg.fit_cycles, cfg.fit_time));
+    let (n_settle, n_fit) = (
+        cycles(cfg.settle_cycles, cfg.settle_time),
+        cycles(cfg.fit_cycles, cfg.fit_time),
+    );
     let n_total = (n_settle + n_fit) * n_per;
     let w = 2.0 * PI * f;
     let mut valve = Servovalve::new(p)?;
-    let mut inputs = Inputs { u_cmd: 0.0, i_in: 0.0, p_S: cfg.p_S, p_T: cfg.p_T, p_A: cfg.p_A, p_B: cfg.p_B };
+    let mut inputs = Inputs {
+        u_cmd: 0.0,
+        i_in: 0.0,
+        p_S: cfg.p_S,
+        p_T: cfg.p_T,
+        p_A: cfg.p_A,
+        p_B: cfg.p_B,
+    };
     valve.set_inputs(inputs)?;
     valve.initialize(0.0);
     let mut rec = Recording::default();
-    let (mut tf, mut xf) = (Vec::with_capacity(n_fit * n_per), Vec::with_capacity(n_fit * n_per));
+    let (mut tf, mut xf) = (
+        Vec::with_capacity(n_fit * n_per),
+        Vec::with_capacity(n_fit * n_per),
+    );
     for k in 0..n_total {
         let t = k as f64 * h;
         let x = valve.outputs().x_s;
@@ -113,9 +141,15 @@ pub fn sine_test(params: &Parameters, amplitude_pct: f64, f: f64, cfg: &SineTest
         valve.set_inputs(inputs)?;
         valve.advance_to((k + 1) as f64 * h)?;
     }
-    let fit = sine_fit(&tf, &xf, f).expect("an integer number of periods with at least 4 samples each");
+    let fit =
+        sine_fit(&tf, &xf, f).expect("an integer number of periods with at least 4 samples each");
     let x_ref = p.x_s_max * u_amp / 10.0;
-    let point = SinePoint { amplitude_pct, frequency_Hz: f, gain_dB: 20.0 * (fit.amplitude / x_ref).log10(), phase_deg: fit.phase.to_degrees() };
+    let point = SinePoint {
+        amplitude_pct,
+        frequency_Hz: f,
+        gain_dB: 20.0 * (fit.amplitude / x_ref).log10(),
+        phase_deg: fit.phase.to_degrees(),
+    };
     Ok((point, record.then_some(rec)))
 }
 
@@ -149,7 +183,10 @@ pub fn sweep(
 ) -> Result<Vec<ModelResponse>, (SinePoint, ModelError)> {
     let mut freqs = frequencies_hz.to_vec();
     freqs.sort_by(f64::total_cmp);
-    let jobs: Vec<(f64, f64)> = amplitudes_pct.iter().flat_map(|&a| freqs.iter().map(move |&f| (a, f))).collect();
+    let jobs: Vec<(f64, f64)> = amplitudes_pct
+        .iter()
+        .flat_map(|&a| freqs.iter().map(move |&f| (a, f)))
+        .collect();
     let done = AtomicUsize::new(0);
     // Longest runs (low frequency) first, so the pool stays busy to the end.
     let mut order: Vec<usize> = (0..jobs.len()).collect();
@@ -160,7 +197,17 @@ pub fn sweep(
             let (a, f) = jobs[i];
             let r = sine_test(params, a, f, cfg, false).map(|(p, _)| (i, p));
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, jobs.len());
-            r.map_err(|e| (SinePoint { amplitude_pct: a, frequency_Hz: f, gain_dB: f64::NAN, phase_deg: f64::NAN }, e))
+            r.map_err(|e| {
+                (
+                    SinePoint {
+                        amplitude_pct: a,
+                        frequency_Hz: f,
+                        gain_dB: f64::NAN,
+                        phase_deg: f64::NAN,
+                    },
+                    e,
+                )
+            })
         })
         .collect::<Result<_, _>>()?;
     results.sort_by_key(|(i, _)| *i);
@@ -170,7 +217,11 @@ pub fn sweep(
             let mut pts: Vec<BodePoint> = results
                 .iter()
                 .filter(|(_, p)| p.amplitude_pct == a)
-                .map(|(_, p)| BodePoint { frequency_Hz: p.frequency_Hz, gain_dB: p.gain_dB, phase_deg: p.phase_deg })
+                .map(|(_, p)| BodePoint {
+                    frequency_Hz: p.frequency_Hz,
+                    gain_dB: p.gain_dB,
+                    phase_deg: p.phase_deg,
+                })
                 .collect();
             let mut ph: Vec<f64> = pts.iter().map(|p| p.phase_deg).collect();
             unwrap_deg(&mut ph);
@@ -178,7 +229,12 @@ pub fn sweep(
                 p.phase_deg = v;
             }
             let (f_3dB, f_90) = bandwidth(&pts);
-            ModelResponse { amplitude_pct: a, points: pts, f_3dB, f_90 }
+            ModelResponse {
+                amplitude_pct: a,
+                points: pts,
+                f_3dB,
+                f_90,
+            }
         })
         .collect())
 }

@@ -35,7 +35,10 @@ pub const DEFAULT_FIT: [&str; 6] = ["e", "d_r", "x_10", "x_20", "x_30", "x_40"];
 pub type LeakageModel = dyn Fn(&Parameters, f64) -> Result<f64, ModelError> + Sync;
 
 /// The model's own blocked-port leakage at supply `p_s` and tank `p_t` (absolute Pa).
-pub fn model_leakage(p_s: f64, p_t: f64) -> impl Fn(&Parameters, f64) -> Result<f64, ModelError> + Sync {
+pub fn model_leakage(
+    p_s: f64,
+    p_t: f64,
+) -> impl Fn(&Parameters, f64) -> Result<f64, ModelError> + Sync {
     move |p, x| blocked_port_leakage(p, x, p_s, p_t).map(|l| l.q_total)
 }
 
@@ -55,7 +58,13 @@ pub struct FitOptions {
 
 impl Default for FitOptions {
     fn default() -> Self {
-        FitOptions { names: DEFAULT_FIT.iter().map(|s| s.to_string()).collect(), rel_sv_min: 1e-4, max_correlation: 0.995, max_theta_sd: 0.1, confidence: 0.95 }
+        FitOptions {
+            names: DEFAULT_FIT.iter().map(|s| s.to_string()).collect(),
+            rel_sv_min: 1e-4,
+            max_correlation: 0.995,
+            max_theta_sd: 0.1,
+            confidence: 0.95,
+        }
     }
 }
 
@@ -118,7 +127,9 @@ impl std::fmt::Display for FitError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             FitError::BadInput(s) => write!(f, "{s}"),
-            FitError::Model(e) => write!(f, "the leakage model failed at the start parameters: {e}"),
+            FitError::Model(e) => {
+                write!(f, "the leakage model failed at the start parameters: {e}")
+            }
             FitError::NotConverged(s) => write!(f, "{s}"),
         }
     }
@@ -171,11 +182,17 @@ impl Problem<'_> {
     }
     fn curve(&self, theta: &[f64]) -> Option<Vec<f64>> {
         let p = self.params_at(theta);
-        self.x_s.par_iter().map(|&x| (self.model)(&p, x).ok()).collect()
+        self.x_s
+            .par_iter()
+            .map(|&x| (self.model)(&p, x).ok())
+            .collect()
     }
     fn residuals_at(&self, theta: &[f64]) -> Option<DVector<f64>> {
         let c = self.curve(theta)?;
-        Some(DVector::from_iterator(c.len(), c.iter().zip(self.q).map(|(m, q)| (m - q) * LPM)))
+        Some(DVector::from_iterator(
+            c.len(),
+            c.iter().zip(self.q).map(|(m, q)| (m - q) * LPM),
+        ))
     }
     fn jacobian_at(&self, theta: &[f64]) -> Option<DMatrix<f64>> {
         let h = 1e-4;
@@ -203,37 +220,108 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     }
     fn residuals(&self) -> Option<DVector<f64>> {
         // A parameter set the model refuses is a barrier, not an abort.
-        Some(self.residuals_at(self.theta.as_slice()).unwrap_or_else(|| DVector::from_element(self.x_s.len(), FAILED_RESIDUAL)))
+        Some(
+            self.residuals_at(self.theta.as_slice())
+                .unwrap_or_else(|| DVector::from_element(self.x_s.len(), FAILED_RESIDUAL)),
+        )
     }
     fn jacobian(&self) -> Option<DMatrix<f64>> {
         self.jacobian_at(self.theta.as_slice())
     }
 }
 
-/// Two-sided Student-t quantile for `confidence` with `dof` degrees of freedom (normal
-/// quantile with the Cornish-Fisher expansion in 1/dof; within 1 % for dof >= 5).
+/// Two-sided Student-t quantile: the `t > 0` with `P(|T| <= t) = confidence` for `dof`
+/// degrees of freedom, accurate to about 1e-12 relative for every `dof >= 1` (NaN when
+/// `dof == 0` or `confidence` is not in (0, 1)).
+///
+/// The two-sided tail of Student's t is a regularized incomplete beta function,
+/// `P(|T| > t) = I_x(dof/2, 1/2)` with `x = dof / (dof + t^2)` ([`beta_regularized`]); it
+/// decreases strictly in `t`, so `t` is found by bracketing (doubling an upper bound) and
+/// bisection to the last bits.
 pub fn t_quantile(confidence: f64, dof: usize) -> f64 {
-    let p = 0.5 + confidence / 2.0;
-    // The normal quantile by bisection on erf, then the expansion in 1/dof.
-    let (mut lo, mut hi) = (0.0f64, 10.0f64);
-    for _ in 0..80 {
-        let m = 0.5 * (lo + hi);
-        if 0.5 * (1.0 + erf(m / std::f64::consts::SQRT_2)) < p {
-            lo = m
-        } else {
-            hi = m
+    if dof == 0 || !(confidence > 0.0 && confidence < 1.0) {
+        return f64::NAN;
+    }
+    let v = dof as f64;
+    let alpha = 1.0 - confidence;
+    // x and 1 - x are both formed directly, so neither loses digits near 0.
+    let tail = |t: f64| beta_regularized(v / (v + t * t), t * t / (v + t * t), 0.5 * v, 0.5);
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    while tail(hi) > alpha {
+        lo = hi;
+        hi *= 2.0;
+        if !hi.is_finite() {
+            return f64::INFINITY;
         }
     }
-    let z = 0.5 * (lo + hi);
-    let v = dof.max(1) as f64;
-    z + (z.powi(3) + z) / (4.0 * v) + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * v * v)
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if tail(mid) > alpha {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    0.5 * (lo + hi)
 }
 
-/// The error function (Abramowitz & Stegun 7.1.26, |error| < 1.5e-7).
-fn erf(x: f64) -> f64 {
-    let t = 1.0 / (1.0 + 0.3275911 * x.abs());
-    let y = 1.0 - (((((1.061405429 * t - 1.453152027) * t) + 1.421413741) * t - 0.284496736) * t + 0.254829592) * t * (-x * x).exp();
-    y.copysign(x)
+/// `ln Gamma(z)` for `z > 0`: the recurrence `Gamma(z) = Gamma(z + 1) / z` up to `z >= 10`,
+/// then Stirling's series to the `z^-9` term (truncation below 2e-14 there).
+fn ln_gamma(z: f64) -> f64 {
+    let (mut z, mut shift) = (z, 1.0f64);
+    while z < 10.0 {
+        shift *= z;
+        z += 1.0;
+    }
+    let w = 1.0 / (z * z);
+    let series = (1.0 / 12.0
+        + w * (-1.0 / 360.0 + w * (1.0 / 1260.0 + w * (-1.0 / 1680.0 + w * (1.0 / 1188.0)))))
+        / z;
+    (z - 0.5) * z.ln() - z + 0.5 * (2.0 * std::f64::consts::PI).ln() + series - shift.ln()
+}
+
+/// The regularized incomplete beta function `I_x(a, b)` for `a, b > 0`, `0 <= x <= 1`,
+/// given `x` and `y = 1 - x`.
+///
+/// `I_x(a, b) = x^a (1 - x)^b / (a B(a, b)) / (1 + d_1 / (1 + d_2 / (1 + ...)))` with
+/// `d_{2m+1} = -(a + m)(a + b + m) x / ((a + 2m)(a + 2m + 1))` and
+/// `d_{2m} = m (b - m) x / ((a + 2m - 1)(a + 2m))`, a continued fraction that converges
+/// quickly for `x < (a + 1) / (a + b + 2)`; above, `I_x(a, b) = 1 - I_{1-x}(b, a)`. The
+/// fraction is evaluated forwards with the modified Lentz method.
+fn beta_regularized(x: f64, y: f64, a: f64, b: f64) -> f64 {
+    if x <= 0.0 {
+        return 0.0;
+    }
+    if x >= 1.0 {
+        return 1.0;
+    }
+    if x > (a + 1.0) / (a + b + 2.0) {
+        return 1.0 - beta_regularized(y, x, b, a);
+    }
+    let ln_front = a * x.ln() + b * y.ln() - (ln_gamma(a) + ln_gamma(b) - ln_gamma(a + b));
+    const TINY: f64 = 1e-300;
+    let guard = |v: f64| if v.abs() < TINY { TINY.copysign(v) } else { v };
+    // f = 1 / (1 + d_1 / (1 + d_2 / ...)): Lentz on the fraction 1 + d_1 / (1 + ...).
+    let (mut c, mut d) = (1.0, 1.0 / guard(1.0 - (a + b) * x / (a + 1.0)));
+    let mut f = d;
+    for m in 1..100_000 {
+        let m = m as f64;
+        for coef in [
+            m * (b - m) * x / ((a + 2.0 * m - 1.0) * (a + 2.0 * m)),
+            -(a + m) * (a + b + m) * x / ((a + 2.0 * m) * (a + 2.0 * m + 1.0)),
+        ] {
+            d = 1.0 / guard(1.0 + coef * d);
+            c = guard(1.0 + coef / c);
+            f *= c * d;
+        }
+        if (c * d - 1.0).abs() < 1e-16 {
+            break;
+        }
+    }
+    (ln_front.exp() * f / a).min(1.0)
 }
 
 /// Index of the coordinate that loads the weakest singular direction of `j` most, with
@@ -279,7 +367,15 @@ fn partner(j: &DMatrix<f64>, k: usize) -> Option<(usize, f64)> {
 /// Returns, for each exchange of fitted laps whose sum of squares is within 4 s^2 of the
 /// optimum, the second lap of the pair and why: the report then says that the two values
 /// may belong to either port.
-fn swap_ambiguities(model: &LeakageModel, p: &Parameters, coords: &[Coord], x_s: &[f64], q: &[f64], ssr: f64, s2: f64) -> Vec<(&'static str, String)> {
+fn swap_ambiguities(
+    model: &LeakageModel,
+    p: &Parameters,
+    coords: &[Coord],
+    x_s: &[f64],
+    q: &[f64],
+    ssr: f64,
+    s2: f64,
+) -> Vec<(&'static str, String)> {
     let fitted = |n: &str| coords.iter().any(|c| c.name == n);
     let mut out = vec![];
     for (a, b) in [("x_20", "x_40"), ("x_10", "x_30")] {
@@ -307,65 +403,148 @@ fn swap_ambiguities(model: &LeakageModel, p: &Parameters, coords: &[Coord], x_s:
 
 /// Identifies the parameters in `opts.names` from the curve `q` (m^3/s) at spool positions
 /// `x_s` (m); see the module docs.
-pub fn fit_leakage(model: &LeakageModel, start: &Parameters, x_s: &[f64], q: &[f64], opts: &FitOptions) -> Result<LeakageFit, FitError> {
+pub fn fit_leakage(
+    model: &LeakageModel,
+    start: &Parameters,
+    x_s: &[f64],
+    q: &[f64],
+    opts: &FitOptions,
+) -> Result<LeakageFit, FitError> {
     if x_s.len() != q.len() {
-        return Err(FitError::BadInput(format!("{} positions but {} leakage values", x_s.len(), q.len())));
+        return Err(FitError::BadInput(format!(
+            "{} positions but {} leakage values",
+            x_s.len(),
+            q.len()
+        )));
     }
     let mut coords = vec![];
     for name in &opts.names {
-        let def = by_name(name).filter(|d| d.causality == crate::variables::Causality::Parameter && d.ty == crate::variables::VarType::Real);
-        let def = def.ok_or_else(|| FitError::BadInput(format!("'{name}' is not a real model parameter")))?;
+        let def = by_name(name).filter(|d| {
+            d.causality == crate::variables::Causality::Parameter
+                && d.ty == crate::variables::VarType::Real
+        });
+        let def = def
+            .ok_or_else(|| FitError::BadInput(format!("'{name}' is not a real model parameter")))?;
         let v = start.get_real(def.vr).expect("a real parameter");
         let scale = if name.starts_with("x_") && name.ends_with('0') {
             Scale::Linear(v.abs().max(1e-6))
         } else if v > 0.0 {
             Scale::Log
         } else {
-            return Err(FitError::BadInput(format!("parameter {name} = {v} must be positive to be fitted on a log scale")));
+            return Err(FitError::BadInput(format!(
+                "parameter {name} = {v} must be positive to be fitted on a log scale"
+            )));
         };
-        coords.push(Coord { name: name.clone(), vr: def.vr, start: v, scale });
+        coords.push(Coord {
+            name: name.clone(),
+            vr: def.vr,
+            start: v,
+            scale,
+        });
     }
     if x_s.len() <= coords.len() {
-        return Err(FitError::BadInput(format!("{} points cannot determine {} parameters", x_s.len(), coords.len())));
+        return Err(FitError::BadInput(format!(
+            "{} points cannot determine {} parameters",
+            x_s.len(),
+            coords.len()
+        )));
     }
-    let base = Problem { model, base: *start, coords: vec![], x_s, q, theta: DVector::zeros(0) };
-    let q_start = base.curve(&[]).ok_or_else(|| FitError::Model(model(start, x_s[0]).err().unwrap_or(ModelError::BadState { reason: "leakage model failed".into() })))?;
+    let base = Problem {
+        model,
+        base: *start,
+        coords: vec![],
+        x_s,
+        q,
+        theta: DVector::zeros(0),
+    };
+    let q_start = base.curve(&[]).ok_or_else(|| {
+        FitError::Model(model(start, x_s[0]).err().unwrap_or(ModelError::BadState {
+            reason: "leakage model failed".into(),
+        }))
+    })?;
     let errs = |m: &[f64]| {
-        let e: Vec<f64> = m.iter().zip(q).map(|(a, b)| ((a - b) * LPM).abs()).collect();
-        (e.iter().sum::<f64>() / e.len() as f64, e.iter().fold(0.0f64, |a, &b| a.max(b)), (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt())
+        let e: Vec<f64> = m
+            .iter()
+            .zip(q)
+            .map(|(a, b)| ((a - b) * LPM).abs())
+            .collect();
+        (
+            e.iter().sum::<f64>() / e.len() as f64,
+            e.iter().fold(0.0f64, |a, &b| a.max(b)),
+            (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt(),
+        )
     };
     let mut held: Vec<Held> = vec![];
-    let hold = |coords: &mut Vec<Coord>, held: &mut Vec<Held>, j: &DMatrix<f64>, k: usize, why: String| {
-        let reason = match partner(j, k) {
-            Some((i, c)) if c.abs() > 0.9 => format!("{why}; not separable from {} (column correlation {c:+.3})", coords[i].name),
-            _ => why,
+    let hold =
+        |coords: &mut Vec<Coord>, held: &mut Vec<Held>, j: &DMatrix<f64>, k: usize, why: String| {
+            let reason = match partner(j, k) {
+                Some((i, c)) if c.abs() > 0.9 => format!(
+                    "{why}; not separable from {} (column correlation {c:+.3})",
+                    coords[i].name
+                ),
+                _ => why,
+            };
+            let c = coords.remove(k);
+            held.push(Held {
+                name: c.name,
+                value: c.start,
+                reason,
+            });
         };
-        let c = coords.remove(k);
-        held.push(Held { name: c.name, value: c.start, reason });
-    };
     // Pre-fit: hold what is degenerate at the start point.
     loop {
         if coords.is_empty() {
-            return Err(FitError::BadInput("the curve determines none of the parameters".into()));
+            return Err(FitError::BadInput(
+                "the curve determines none of the parameters".into(),
+            ));
         }
-        let pr = Problem { model, base: *start, coords: coords.clone(), x_s, q, theta: DVector::zeros(coords.len()) };
-        let j = pr.jacobian_at(&vec![0.0; coords.len()]).ok_or_else(|| FitError::BadInput("the model fails next to the start parameters".into()))?;
+        let pr = Problem {
+            model,
+            base: *start,
+            coords: coords.clone(),
+            x_s,
+            q,
+            theta: DVector::zeros(coords.len()),
+        };
+        let j = pr.jacobian_at(&vec![0.0; coords.len()]).ok_or_else(|| {
+            FitError::BadInput("the model fails next to the start parameters".into())
+        })?;
         let (k, ratio) = weakest(&j);
         if ratio >= opts.rel_sv_min {
             break;
         }
-        hold(&mut coords, &mut held, &j, k, format!("scaled Jacobian singular value ratio {ratio:.1e} at the start"));
+        hold(
+            &mut coords,
+            &mut held,
+            &j,
+            k,
+            format!("scaled Jacobian singular value ratio {ratio:.1e} at the start"),
+        );
     }
     // Fit, then check the optimum; hold and refit while something is undetermined.
     loop {
-        let pr = Problem { model, base: *start, coords: coords.clone(), x_s, q, theta: DVector::zeros(coords.len()) };
+        let pr = Problem {
+            model,
+            base: *start,
+            coords: coords.clone(),
+            x_s,
+            q,
+            theta: DVector::zeros(coords.len()),
+        };
         let (pr, report) = LevenbergMarquardt::new().with_patience(200).minimize(pr);
         if !report.termination.was_successful() {
-            return Err(FitError::NotConverged(format!("Levenberg-Marquardt stopped without converging ({:?}) after {} evaluations", report.termination, report.number_of_evaluations)));
+            return Err(FitError::NotConverged(format!(
+                "Levenberg-Marquardt stopped without converging ({:?}) after {} evaluations",
+                report.termination, report.number_of_evaluations
+            )));
         }
         let theta = pr.theta.clone();
-        let r = pr.residuals_at(theta.as_slice()).ok_or_else(|| FitError::BadInput("the model fails at the optimum".into()))?;
-        let j = pr.jacobian_at(theta.as_slice()).ok_or_else(|| FitError::BadInput("the model fails next to the optimum".into()))?;
+        let r = pr
+            .residuals_at(theta.as_slice())
+            .ok_or_else(|| FitError::BadInput("the model fails at the optimum".into()))?;
+        let j = pr
+            .jacobian_at(theta.as_slice())
+            .ok_or_else(|| FitError::BadInput("the model fails next to the optimum".into()))?;
         let (n, np) = (x_s.len(), coords.len());
         let s2 = r.norm_squared() / (n - np) as f64;
         let (k, ratio) = weakest(&j);
@@ -375,7 +554,10 @@ pub fn fit_leakage(model: &LeakageModel, start: &Parameters, x_s: &[f64], q: &[f
         // later member of the pair (the fit list is ordered by importance); a singular
         // Jacobian or a too large standard error holds the weakest direction's parameter.
         let problem: Option<(usize, String)> = match &cov {
-            _ if ratio < opts.rel_sv_min => Some((k, format!("scaled Jacobian singular value ratio {ratio:.1e} at the optimum"))),
+            _ if ratio < opts.rel_sv_min => Some((
+                k,
+                format!("scaled Jacobian singular value ratio {ratio:.1e} at the optimum"),
+            )),
             None => Some((k, "J^T J is singular at the optimum".to_string())),
             Some(c) => {
                 let sd: Vec<f64> = (0..np).map(|i| c[(i, i)].max(0.0).sqrt()).collect();
@@ -383,46 +565,84 @@ pub fn fit_leakage(model: &LeakageModel, start: &Parameters, x_s: &[f64], q: &[f
                 for a in 0..np {
                     for b in a + 1..np {
                         let rho = c[(a, b)] / (sd[a] * sd[b]);
-                        if rho.abs() > opts.max_correlation && worst.is_none_or(|w| rho.abs() > w.0.abs()) {
+                        if rho.abs() > opts.max_correlation
+                            && worst.is_none_or(|w| rho.abs() > w.0.abs())
+                        {
                             worst = Some((rho, a, b));
                         }
                     }
                 }
                 match worst {
-                    Some((rho, a, b)) => Some((b, format!("correlation {rho:+.3} with {} at the optimum", coords[a].name))),
+                    Some((rho, a, b)) => Some((
+                        b,
+                        format!(
+                            "correlation {rho:+.3} with {} at the optimum",
+                            coords[a].name
+                        ),
+                    )),
                     None => (0..np)
                         .max_by(|&a, &b| sd[a].total_cmp(&sd[b]))
                         .filter(|&i| sd[i] > opts.max_theta_sd)
-                        .map(|i| (i, format!("standard error {:.2} in scaled units at the optimum", sd[i]))),
+                        .map(|i| {
+                            (
+                                i,
+                                format!(
+                                    "standard error {:.2} in scaled units at the optimum",
+                                    sd[i]
+                                ),
+                            )
+                        }),
                 }
             }
         };
         if let Some((which, why)) = problem {
             if np == 1 {
-                return Err(FitError::BadInput(format!("the curve does not determine {}: {why}", coords[0].name)));
+                return Err(FitError::BadInput(format!(
+                    "the curve does not determine {}: {why}",
+                    coords[0].name
+                )));
             }
             hold(&mut coords, &mut held, &j, which, why);
             continue;
         }
         let cov = cov.expect("checked above");
         let tq = t_quantile(opts.confidence, n - np);
+        if !tq.is_finite() {
+            return Err(FitError::BadInput(format!("no confidence interval at confidence {} with {} degrees of freedom (the confidence must be in (0, 1))", opts.confidence, n - np)));
+        }
         let sd: Vec<f64> = (0..np).map(|i| cov[(i, i)].sqrt()).collect();
         let fitted = coords
             .iter()
             .enumerate()
             .map(|(i, c)| {
-                let (a, b) = (c.value(theta[i] - tq * sd[i]), c.value(theta[i] + tq * sd[i]));
-                Fitted { name: c.name.clone(), start: c.start, value: c.value(theta[i]), ci_low: a.min(b), ci_high: a.max(b), theta_sd: sd[i] }
+                let (a, b) = (
+                    c.value(theta[i] - tq * sd[i]),
+                    c.value(theta[i] + tq * sd[i]),
+                );
+                Fitted {
+                    name: c.name.clone(),
+                    start: c.start,
+                    value: c.value(theta[i]),
+                    ci_low: a.min(b),
+                    ci_high: a.max(b),
+                    theta_sd: sd[i],
+                }
             })
             .collect();
-        let correlation = (0..np).map(|a| (0..np).map(|b| cov[(a, b)] / (sd[a] * sd[b])).collect()).collect();
+        let correlation = (0..np)
+            .map(|a| (0..np).map(|b| cov[(a, b)] / (sd[a] * sd[b])).collect())
+            .collect();
         let q_fitted = pr.curve(theta.as_slice()).expect("evaluated above");
         let fitted_params = pr.params_at(theta.as_slice());
         // An exchangeable pair of laps is a second, discrete minimum: both values are
         // determined, only their assignment to the ports is not. Keep this optimum (holding
         // one lap at its start would bias the other and give it a narrow, wrong interval)
         // and report the ambiguity.
-        let ambiguities: Vec<String> = swap_ambiguities(model, &fitted_params, &coords, x_s, q, r.norm_squared(), s2).into_iter().map(|(_, why)| why).collect();
+        let ambiguities: Vec<String> =
+            swap_ambiguities(model, &fitted_params, &coords, x_s, q, r.norm_squared(), s2)
+                .into_iter()
+                .map(|(_, why)| why)
+                .collect();
         let (m, mx, rms) = errs(&q_fitted);
         let (m0, mx0, _) = errs(&q_start);
         return Ok(LeakageFit {

@@ -16,7 +16,10 @@ impl Rng {
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         z ^= z >> 31;
-        Rng { state: if z == 0 { 1 } else { z }, spare: None }
+        Rng {
+            state: if z == 0 { 1 } else { z },
+            spare: None,
+        }
     }
 
     fn next_u64(&mut self) -> u64 {

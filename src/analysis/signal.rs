@@ -34,11 +34,17 @@ impl Complex {
         Complex::new(self.re, -self.im)
     }
     pub fn mul(self, o: Complex) -> Self {
-        Complex::new(self.re * o.re - self.im * o.im, self.re * o.im + self.im * o.re)
+        Complex::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
     }
     pub fn div(self, o: Complex) -> Self {
         let d = o.re * o.re + o.im * o.im;
-        Complex::new((self.re * o.re + self.im * o.im) / d, (self.im * o.re - self.re * o.im) / d)
+        Complex::new(
+            (self.re * o.re + self.im * o.im) / d,
+            (self.im * o.re - self.re * o.im) / d,
+        )
     }
     pub fn add(self, o: Complex) -> Self {
         Complex::new(self.re + o.re, self.im + o.im)
@@ -96,7 +102,10 @@ pub struct SineFit {
 impl SineFit {
     /// The phasor `amplitude exp(i phase)`.
     pub fn phasor(&self) -> Complex {
-        Complex::new(self.amplitude * self.phase.cos(), self.amplitude * self.phase.sin())
+        Complex::new(
+            self.amplitude * self.phase.cos(),
+            self.amplitude * self.phase.sin(),
+        )
     }
 }
 
@@ -121,9 +130,18 @@ pub fn sine_fit(t: &[f64], y: &[f64], frequency_hz: f64) -> Option<SineFit> {
     }
     let c = solve3(m, r)?;
     let (off, a, b) = (c[0], c[1], c[2]);
-    let ss: f64 = t.iter().zip(y).map(|(&tk, &yk)| (yk - off - a * (w * tk).cos() - b * (w * tk).sin()).powi(2)).sum();
+    let ss: f64 = t
+        .iter()
+        .zip(y)
+        .map(|(&tk, &yk)| (yk - off - a * (w * tk).cos() - b * (w * tk).sin()).powi(2))
+        .sum();
     // a cos + b sin = A sin(wt + phi) with A cos(phi) = b, A sin(phi) = a.
-    Some(SineFit { amplitude: a.hypot(b), phase: a.atan2(b), offset: off, rms_residual: (ss / t.len() as f64).sqrt() })
+    Some(SineFit {
+        amplitude: a.hypot(b),
+        phase: a.atan2(b),
+        offset: off,
+        rms_residual: (ss / t.len() as f64).sqrt(),
+    })
 }
 
 fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> Option<[f64; 3]> {
@@ -176,12 +194,21 @@ pub struct H1Estimate {
 /// of two, at most the signal length), Hann window, 50 % overlap.
 pub fn h1_estimate(u: &[f64], y: &[f64], fs: f64, nperseg: usize) -> Result<H1Estimate, String> {
     if u.len() != y.len() {
-        return Err(format!("input and output lengths differ ({} and {})", u.len(), y.len()));
+        return Err(format!(
+            "input and output lengths differ ({} and {})",
+            u.len(),
+            y.len()
+        ));
     }
     if !nperseg.is_power_of_two() || nperseg < 8 || nperseg > u.len() {
-        return Err(format!("segment length {nperseg} must be a power of two from 8 to the signal length {}", u.len()));
+        return Err(format!(
+            "segment length {nperseg} must be a power of two from 8 to the signal length {}",
+            u.len()
+        ));
     }
-    let win: Vec<f64> = (0..nperseg).map(|n| 0.5 - 0.5 * (2.0 * PI * n as f64 / nperseg as f64).cos()).collect();
+    let win: Vec<f64> = (0..nperseg)
+        .map(|n| 0.5 - 0.5 * (2.0 * PI * n as f64 / nperseg as f64).cos())
+        .collect();
     let nb = nperseg / 2 + 1;
     let (mut suu, mut syy, mut suy) = (vec![0.0; nb], vec![0.0; nb], vec![Complex::default(); nb]);
     let hop = nperseg / 2;
@@ -190,11 +217,18 @@ pub fn h1_estimate(u: &[f64], y: &[f64], fs: f64, nperseg: usize) -> Result<H1Es
     while start + nperseg <= u.len() {
         let seg = |s: &[f64]| {
             let mean = s.iter().sum::<f64>() / s.len() as f64;
-            let mut v: Vec<Complex> = s.iter().zip(&win).map(|(x, w)| Complex::new((x - mean) * w, 0.0)).collect();
+            let mut v: Vec<Complex> = s
+                .iter()
+                .zip(&win)
+                .map(|(x, w)| Complex::new((x - mean) * w, 0.0))
+                .collect();
             fft(&mut v);
             v
         };
-        let (fu, fy) = (seg(&u[start..start + nperseg]), seg(&y[start..start + nperseg]));
+        let (fu, fy) = (
+            seg(&u[start..start + nperseg]),
+            seg(&y[start..start + nperseg]),
+        );
         for k in 0..nb {
             suu[k] += fu[k].abs().powi(2);
             syy[k] += fy[k].abs().powi(2);
@@ -203,11 +237,32 @@ pub fn h1_estimate(u: &[f64], y: &[f64], fs: f64, nperseg: usize) -> Result<H1Es
         segments += 1;
         start += hop;
     }
-    let h = (0..nb).map(|k| if suu[k] > 0.0 { suy[k].div(Complex::new(suu[k], 0.0)) } else { Complex::default() }).collect();
-    let coherence =
-        (0..nb).map(|k| if suu[k] > 0.0 && syy[k] > 0.0 { suy[k].abs().powi(2) / (suu[k] * syy[k]) } else { 0.0 }).collect();
+    let h = (0..nb)
+        .map(|k| {
+            if suu[k] > 0.0 {
+                suy[k].div(Complex::new(suu[k], 0.0))
+            } else {
+                Complex::default()
+            }
+        })
+        .collect();
+    let coherence = (0..nb)
+        .map(|k| {
+            if suu[k] > 0.0 && syy[k] > 0.0 {
+                suy[k].abs().powi(2) / (suu[k] * syy[k])
+            } else {
+                0.0
+            }
+        })
+        .collect();
     let frequency_hz = (0..nb).map(|k| k as f64 * fs / nperseg as f64).collect();
-    Ok(H1Estimate { frequency_hz, h, coherence, s_uu: suu, segments })
+    Ok(H1Estimate {
+        frequency_hz,
+        h,
+        coherence,
+        s_uu: suu,
+        segments,
+    })
 }
 
 /// An H1 estimate at one frequency, with its coherence.
@@ -225,24 +280,45 @@ pub struct H1Point {
 /// frequency, and `H1 = sum(conj(U) Y) / sum(|U|^2)`, coherence
 /// `|sum(conj(U) Y)|^2 / (sum |U|^2 sum |Y|^2)`. With one segment the coherence is 1 by
 /// construction; at least 8 are needed for it to mean anything, and fewer is an error.
-pub fn h1_at_frequency(u: &[f64], y: &[f64], fs: f64, frequency_hz: f64, segments: usize) -> Result<H1Point, String> {
+pub fn h1_at_frequency(
+    u: &[f64],
+    y: &[f64],
+    fs: f64,
+    frequency_hz: f64,
+    segments: usize,
+) -> Result<H1Point, String> {
     if u.len() != y.len() {
-        return Err(format!("input and output lengths differ ({} and {})", u.len(), y.len()));
+        return Err(format!(
+            "input and output lengths differ ({} and {})",
+            u.len(),
+            y.len()
+        ));
     }
     if segments < 8 {
-        return Err(format!("{segments} segments: at least 8 are needed for a meaningful coherence"));
+        return Err(format!(
+            "{segments} segments: at least 8 are needed for a meaningful coherence"
+        ));
     }
     let per_period = fs / frequency_hz;
     let periods = (u.len() as f64 / per_period).floor() as usize;
     let per_segment = periods / segments;
     if per_segment == 0 {
-        return Err(format!("{periods} periods cannot make {segments} segments of whole periods"));
+        return Err(format!(
+            "{periods} periods cannot make {segments} segments of whole periods"
+        ));
     }
     let len = (per_segment as f64 * per_period).round() as usize;
     let w = 2.0 * PI * frequency_hz / fs;
     let dft = |x: &[f64]| {
         let mean = x.iter().sum::<f64>() / x.len() as f64;
-        x.iter().enumerate().fold(Complex::default(), |acc, (n, v)| acc.add(Complex::new((v - mean) * (w * n as f64).cos(), -(v - mean) * (w * n as f64).sin())))
+        x.iter()
+            .enumerate()
+            .fold(Complex::default(), |acc, (n, v)| {
+                acc.add(Complex::new(
+                    (v - mean) * (w * n as f64).cos(),
+                    -(v - mean) * (w * n as f64).sin(),
+                ))
+            })
     };
     let (mut suu, mut syy, mut suy) = (0.0, 0.0, Complex::default());
     for k in 0..segments {
@@ -255,7 +331,11 @@ pub fn h1_at_frequency(u: &[f64], y: &[f64], fs: f64, frequency_hz: f64, segment
     if suu <= 0.0 || syy <= 0.0 {
         return Err("no signal at the test frequency".into());
     }
-    Ok(H1Point { h: suy.div(Complex::new(suu, 0.0)), coherence: suy.abs().powi(2) / (suu * syy), segments })
+    Ok(H1Point {
+        h: suy.div(Complex::new(suu, 0.0)),
+        coherence: suy.abs().powi(2) / (suu * syy),
+        segments,
+    })
 }
 
 /// Unwraps a phase sequence (deg) so that no step exceeds 180 deg.

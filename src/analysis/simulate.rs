@@ -28,7 +28,10 @@ pub enum RunError {
     /// The step/stop options do not make a communication grid.
     BadOptions(String),
     /// The model refused the parameters or an input, or the solver failed, at time `t`.
-    Model { t: f64, error: ModelError },
+    Model {
+        t: f64,
+        error: ModelError,
+    },
 }
 
 impl std::fmt::Display for RunError {
@@ -36,7 +39,9 @@ impl std::fmt::Display for RunError {
         match self {
             RunError::Data(e) => write!(f, "{e}"),
             RunError::BadParameter(s) | RunError::BadOptions(s) => write!(f, "{s}"),
-            RunError::Model { t, error } => write!(f, "model error at t = {t} s: {}", model_error_text(error)),
+            RunError::Model { t, error } => {
+                write!(f, "model error at t = {t} s: {}", model_error_text(error))
+            }
         }
     }
 }
@@ -56,17 +61,25 @@ pub fn model_error_text(e: &ModelError) -> String {
 
 /// Sets one parameter by its XML name from text (`NAME=VALUE` on the command line).
 pub fn set_parameter(p: &mut Parameters, name: &str, value: &str) -> Result<(), RunError> {
-    let def = by_name(name).ok_or_else(|| RunError::BadParameter(format!("unknown parameter '{name}'")))?;
+    let def = by_name(name)
+        .ok_or_else(|| RunError::BadParameter(format!("unknown parameter '{name}'")))?;
     if def.causality != Causality::Parameter {
-        return Err(RunError::BadParameter(format!("'{name}' is not a settable parameter (it is {:?})", def.causality)));
+        return Err(RunError::BadParameter(format!(
+            "'{name}' is not a settable parameter (it is {:?})",
+            def.causality
+        )));
     }
     let ok = match def.ty {
         VarType::Real => {
-            let v: f64 = value.trim().parse().map_err(|_| RunError::BadParameter(format!("parameter {name}: '{value}' is not a number")))?;
+            let v: f64 = value.trim().parse().map_err(|_| {
+                RunError::BadParameter(format!("parameter {name}: '{value}' is not a number"))
+            })?;
             p.set_real(def.vr, v)
         }
         VarType::Integer => {
-            let v: i32 = value.trim().parse().map_err(|_| RunError::BadParameter(format!("parameter {name}: '{value}' is not an integer")))?;
+            let v: i32 = value.trim().parse().map_err(|_| {
+                RunError::BadParameter(format!("parameter {name}: '{value}' is not an integer"))
+            })?;
             p.set_integer(def.vr, v)
         }
         VarType::Boolean => false,
@@ -74,14 +87,18 @@ pub fn set_parameter(p: &mut Parameters, name: &str, value: &str) -> Result<(), 
     if ok {
         Ok(())
     } else {
-        Err(RunError::BadParameter(format!("parameter '{name}' cannot be set")))
+        Err(RunError::BadParameter(format!(
+            "parameter '{name}' cannot be set"
+        )))
     }
 }
 
 /// Applies `NAME=VALUE` assignments to a parameter set.
 pub fn apply_assignments(p: &mut Parameters, assignments: &[String]) -> Result<(), RunError> {
     for a in assignments {
-        let (n, v) = a.split_once('=').ok_or_else(|| RunError::BadParameter(format!("'{a}' is not NAME=VALUE")))?;
+        let (n, v) = a
+            .split_once('=')
+            .ok_or_else(|| RunError::BadParameter(format!("'{a}' is not NAME=VALUE")))?;
         set_parameter(p, n.trim(), v)?;
     }
     Ok(())
@@ -89,31 +106,22 @@ pub fn apply_assignments(p: &mut Parameters, assignments: &[String]) -> Result<(
 
 /// Names of the model outputs, in XML order (the output file's columns after `time`).
 pub fn output_names() -> Vec<&'static str> {
-    VARIABLES.iter().filter(|v| v.causality == Causality::Output).map(|v| v.name).collect()
+    VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .map(|v| v.name)
+        .collect()
 }
 
 /// The value of the output called `name` (booleans as 0/1), or None for an unknown name.
 pub fn output_value(o: &Outputs, name: &str) -> Option<f64> {
-    let b = |x: bool| if x { 1.0 } else { 0.0 };
-    Some(match name {
-        "q_A" => o.q_A,
-        "q_B" => o.q_B,
-        "q_S" => o.q_S,
-        "q_T" => o.q_T,
-        "x_s" => o.x_s,
-        "x_s_rel" => o.x_s_rel,
-        "theta_f" => o.theta_f,
-        "x_f" => o.x_f,
-        "p_L" => o.p_L,
-        "p_R" => o.p_R,
-        "p_E" => o.p_E,
-        "i_tm" => o.i_tm,
-        "F_flow" => o.F_flow,
-        "cavitation" => b(o.cavitation),
-        "flapper_contact" => b(o.flapper_contact),
-        "spool_contact" => b(o.spool_contact),
-        _ => return None,
-    })
+    let def = VARIABLES
+        .iter()
+        .find(|v| v.name == name && v.causality == Causality::Output)?;
+    match def.ty {
+        VarType::Boolean => o.boolean(def.vr).map(|b| if b { 1.0 } else { 0.0 }),
+        _ => o.real(def.vr),
+    }
 }
 
 /// Input rows read from a file: times and the inputs in force from each time on.
@@ -141,7 +149,15 @@ fn schedule_from_table(t: &Table) -> Result<InputSchedule, DataError> {
     let mut idx = [0usize; 7];
     for (k, name) in INPUT_COLUMNS.iter().enumerate() {
         idx[k] = t.index(name).ok_or_else(|| {
-            DataError::new(&t.file, Some(1), Some(name), format!("missing column (the header must have {})", INPUT_COLUMNS.join(",")))
+            DataError::new(
+                &t.file,
+                Some(1),
+                Some(name),
+                format!(
+                    "missing column (the header must have {})",
+                    INPUT_COLUMNS.join(",")
+                ),
+            )
         })?;
     }
     if t.rows.is_empty() {
@@ -152,27 +168,44 @@ fn schedule_from_table(t: &Table) -> Result<InputSchedule, DataError> {
     let inputs = t
         .rows
         .iter()
-        .map(|r| Inputs { u_cmd: r[idx[1]], i_in: r[idx[2]], p_S: r[idx[3]], p_T: r[idx[4]], p_A: r[idx[5]], p_B: r[idx[6]] })
+        .map(|r| Inputs {
+            u_cmd: r[idx[1]],
+            i_in: r[idx[2]],
+            p_S: r[idx[3]],
+            p_T: r[idx[4]],
+            p_A: r[idx[5]],
+            p_B: r[idx[6]],
+        })
         .collect();
     Ok(InputSchedule { times, inputs })
 }
 
 /// The communication points: the rows' times, or `t0 + k step` up to `stop`.
-pub fn communication_grid(s: &InputSchedule, step: Option<f64>, stop: Option<f64>) -> Result<Vec<f64>, RunError> {
+pub fn communication_grid(
+    s: &InputSchedule,
+    step: Option<f64>,
+    stop: Option<f64>,
+) -> Result<Vec<f64>, RunError> {
     let t0 = s.times[0];
     let stop = stop.unwrap_or(*s.times.last().unwrap_or(&t0));
     if !stop.is_finite() || stop < t0 {
-        return Err(RunError::BadOptions(format!("--stop {stop} is before the first input time {t0}")));
+        return Err(RunError::BadOptions(format!(
+            "--stop {stop} is before the first input time {t0}"
+        )));
     }
     match step {
         None => Ok(s.times.iter().copied().filter(|&t| t <= stop).collect()),
         Some(h) => {
             if !(h.is_finite() && h > 0.0) {
-                return Err(RunError::BadOptions(format!("--step {h} must be a positive number")));
+                return Err(RunError::BadOptions(format!(
+                    "--step {h} must be a positive number"
+                )));
             }
             let n = ((stop - t0) / h * (1.0 + 1e-12)).floor() as usize;
             if n > 100_000_000 {
-                return Err(RunError::BadOptions(format!("--step {h} gives {n} steps; choose a larger step")));
+                return Err(RunError::BadOptions(format!(
+                    "--step {h} gives {n} steps; choose a larger step"
+                )));
             }
             Ok((0..=n).map(|k| t0 + k as f64 * h).collect())
         }
@@ -181,23 +214,39 @@ pub fn communication_grid(s: &InputSchedule, step: Option<f64>, stop: Option<f64
 
 /// Runs the model over the grid; returns one row per communication point: time, outputs.
 /// `progress` is called with the fraction done.
-pub fn run(params: Parameters, s: &InputSchedule, grid: &[f64], mut progress: impl FnMut(f64)) -> Result<Vec<Vec<f64>>, RunError> {
+pub fn run(
+    params: Parameters,
+    s: &InputSchedule,
+    grid: &[f64],
+    mut progress: impl FnMut(f64),
+) -> Result<Vec<Vec<f64>>, RunError> {
     let names = output_names();
     let t0 = grid[0];
     let mut valve = Servovalve::new(params).map_err(|error| RunError::Model { t: t0, error })?;
-    valve.set_inputs(s.at(t0)).map_err(|error| RunError::Model { t: t0, error })?;
+    valve
+        .set_inputs(s.at(t0))
+        .map_err(|error| RunError::Model { t: t0, error })?;
     valve.initialize(t0);
     let row = |v: &Servovalve, t: f64| {
         let o = v.outputs();
         let mut r = vec![t];
-        r.extend(names.iter().map(|n| output_value(&o, n).unwrap_or(f64::NAN)));
+        r.extend(
+            names
+                .iter()
+                .map(|n| output_value(&o, n).unwrap_or(f64::NAN)),
+        );
         r
     };
     let mut rows = vec![row(&valve, t0)];
     for k in 1..grid.len() {
         let (ta, tb) = (grid[k - 1], grid[k]);
-        valve.set_inputs(s.at(ta)).map_err(|error| RunError::Model { t: ta, error })?;
-        valve.advance_to(tb).map_err(|error| RunError::Model { t: valve.time(), error })?;
+        valve
+            .set_inputs(s.at(ta))
+            .map_err(|error| RunError::Model { t: ta, error })?;
+        valve.advance_to(tb).map_err(|error| RunError::Model {
+            t: valve.time(),
+            error,
+        })?;
         rows.push(row(&valve, tb));
         if k % 1000 == 0 {
             progress(k as f64 / grid.len() as f64);
@@ -222,7 +271,13 @@ pub fn simulate_file(
     let rows = run(p, &s, &grid, progress)?;
     let mut cols = vec!["time"];
     cols.extend(output_names());
-    table::write_csv(output, &cols, &rows)
-        .map_err(|e| RunError::Data(DataError::new(output, None, None, format!("cannot write: {e}"))))?;
+    table::write_csv(output, &cols, &rows).map_err(|e| {
+        RunError::Data(DataError::new(
+            output,
+            None,
+            None,
+            format!("cannot write: {e}"),
+        ))
+    })?;
     Ok(rows.len())
 }

@@ -41,7 +41,11 @@ const B: f64 = 45.0;
 fn nice_step(span: f64) -> f64 {
     let raw = span / 6.0;
     let mag = 10f64.powf(raw.log10().floor());
-    [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * mag).find(|s| *s >= raw).unwrap_or(10.0 * mag)
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag)
 }
 
 /// Renders panels stacked vertically into one SVG document.
@@ -52,7 +56,11 @@ pub fn render(panels: &[Plot], notice: Option<&str>) -> String {
     writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#).unwrap();
     if let Some(text) = notice {
         let text = text.replace('&', "&amp;").replace('<', "&lt;");
-        writeln!(s, r##"<text x="6" y="13" fill="#b00000" font-weight="bold">{text}</text>"##).unwrap();
+        writeln!(
+            s,
+            r##"<text x="6" y="13" fill="#b00000" font-weight="bold">{text}</text>"##
+        )
+        .unwrap();
     }
     for (i, p) in panels.iter().enumerate() {
         panel(&mut s, p, i as f64 * H);
@@ -63,8 +71,17 @@ pub fn render(panels: &[Plot], notice: Option<&str>) -> String {
 
 fn panel(s: &mut String, p: &Plot, y0: f64) {
     let tx = |x: f64| if p.log_x { x.log10() } else { x };
-    let pts = p.series.iter().flat_map(|se| se.points.iter()).filter(|(x, y)| x.is_finite() && y.is_finite() && (!p.log_x || *x > 0.0));
-    let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    let pts = p
+        .series
+        .iter()
+        .flat_map(|se| se.points.iter())
+        .filter(|(x, y)| x.is_finite() && y.is_finite() && (!p.log_x || *x > 0.0));
+    let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
     for &(x, y) in pts {
         x_lo = x_lo.min(tx(x));
         x_hi = x_hi.max(tx(x));
@@ -90,8 +107,22 @@ fn panel(s: &mut String, p: &Plot, y0: f64) {
     y_hi = (y_hi / ystep).ceil() * ystep;
     let px = |x: f64| L + (tx(x) - x_lo) / (x_hi - x_lo) * (W - L - R);
     let py = |y: f64| y0 + T + (y_hi - y) / (y_hi - y_lo) * (H - T - B);
-    writeln!(s, r##"<text x="{}" y="{}" text-anchor="middle" font-size="13">{}</text>"##, W / 2.0, y0 + 18.0, esc(&p.title)).unwrap();
-    writeln!(s, r##"<rect x="{L}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>"##, y0 + T, W - L - R, H - T - B).unwrap();
+    writeln!(
+        s,
+        r##"<text x="{}" y="{}" text-anchor="middle" font-size="13">{}</text>"##,
+        W / 2.0,
+        y0 + 18.0,
+        esc(&p.title)
+    )
+    .unwrap();
+    writeln!(
+        s,
+        r##"<rect x="{L}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>"##,
+        y0 + T,
+        W - L - R,
+        H - T - B
+    )
+    .unwrap();
     // y grid
     let mut y = y_lo;
     while y <= y_hi + 1e-9 * ystep {
@@ -100,7 +131,10 @@ fn panel(s: &mut String, p: &Plot, y0: f64) {
     }
     // x grid: decades on a log axis, nice steps otherwise
     let ticks: Vec<f64> = if p.log_x {
-        (x_lo.floor() as i32..=x_hi.ceil() as i32).map(|d| 10f64.powi(d)).filter(|&v| v.log10() >= x_lo - 1e-9 && v.log10() <= x_hi + 1e-9).collect()
+        (x_lo.floor() as i32..=x_hi.ceil() as i32)
+            .map(|d| 10f64.powi(d))
+            .filter(|&v| v.log10() >= x_lo - 1e-9 && v.log10() <= x_hi + 1e-9)
+            .collect()
     } else {
         let st = nice_step(x_hi - x_lo);
         let mut v = (x_lo / st).ceil() * st;
@@ -114,21 +148,55 @@ fn panel(s: &mut String, p: &Plot, y0: f64) {
     for x in ticks {
         writeln!(s, r##"<line x1="{0:.1}" x2="{0:.1}" y1="{1}" y2="{2}" stroke="#ddd"/><text x="{0:.1}" y="{3}" text-anchor="middle">{4}</text>"##, px(x), y0 + T, y0 + H - B, y0 + H - B + 14.0, fmt_tick(x)).unwrap();
     }
-    writeln!(s, r##"<text x="{}" y="{}" text-anchor="middle">{}</text>"##, (L + W - R) / 2.0, y0 + H - 10.0, esc(&p.x_label)).unwrap();
-    writeln!(s, r##"<text x="14" y="{0}" text-anchor="middle" transform="rotate(-90 14 {0})">{1}</text>"##, y0 + (T + H - B) / 2.0, esc(&p.y_label)).unwrap();
+    writeln!(
+        s,
+        r##"<text x="{}" y="{}" text-anchor="middle">{}</text>"##,
+        (L + W - R) / 2.0,
+        y0 + H - 10.0,
+        esc(&p.x_label)
+    )
+    .unwrap();
+    writeln!(
+        s,
+        r##"<text x="14" y="{0}" text-anchor="middle" transform="rotate(-90 14 {0})">{1}</text>"##,
+        y0 + (T + H - B) / 2.0,
+        esc(&p.y_label)
+    )
+    .unwrap();
     for (v, label) in &p.h_lines {
         writeln!(s, r##"<line x1="{L}" x2="{0}" y1="{1:.1}" y2="{1:.1}" stroke="#999" stroke-dasharray="4 3"/><text x="{2}" y="{3:.1}" fill="#777">{4}</text>"##, W - R, py(*v), L + 4.0, py(*v) - 3.0, esc(label)).unwrap();
     }
     for (k, se) in p.series.iter().enumerate() {
-        let good: Vec<(f64, f64)> = se.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite() && (!p.log_x || *x > 0.0)).collect();
+        let good: Vec<(f64, f64)> = se
+            .points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite() && (!p.log_x || *x > 0.0))
+            .collect();
         match se.style {
             Style::Line => {
-                let d: Vec<String> = good.iter().map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y))).collect();
-                writeln!(s, r##"<polyline fill="none" stroke="{}" stroke-width="1.6" points="{}"/>"##, se.color, d.join(" ")).unwrap();
+                let d: Vec<String> = good
+                    .iter()
+                    .map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y)))
+                    .collect();
+                writeln!(
+                    s,
+                    r##"<polyline fill="none" stroke="{}" stroke-width="1.6" points="{}"/>"##,
+                    se.color,
+                    d.join(" ")
+                )
+                .unwrap();
             }
             Style::Markers => {
                 for &(x, y) in &good {
-                    writeln!(s, r##"<circle cx="{:.1}" cy="{:.1}" r="2.5" fill="none" stroke="{}"/>"##, px(x), py(y), se.color).unwrap();
+                    writeln!(
+                        s,
+                        r##"<circle cx="{:.1}" cy="{:.1}" r="2.5" fill="none" stroke="{}"/>"##,
+                        px(x),
+                        py(y),
+                        se.color
+                    )
+                    .unwrap();
                 }
             }
         }
@@ -149,5 +217,7 @@ fn fmt_tick(v: f64) -> String {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }

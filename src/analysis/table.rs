@@ -4,6 +4,12 @@
 //! one header line of column names and then rows of numbers. [`read_csv`] reads the whole
 //! file or nothing: any unreadable field, wrong field count, NaN or infinity is a
 //! [`DataError`] pointing at the first bad place, so no partly read table is ever used.
+//!
+//! What is tolerated: a UTF-8 byte-order mark at the start of the file, CRLF line ends, blank
+//! (or whitespace-only) lines anywhere, spaces around fields, and fields in double quotes
+//! (`"frequency_Hz"`, with `""` for a quote inside; a quoted field may hold a comma). Blank
+//! lines are skipped without renumbering: [`Table::header_line`] and [`Table::lines`] are
+//! the real 1-based lines of the file, so every error names the line an editor shows.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -22,8 +28,18 @@ pub struct DataError {
 }
 
 impl DataError {
-    pub fn new(file: &Path, line: Option<usize>, column: Option<&str>, message: impl Into<String>) -> Self {
-        DataError { file: file.to_path_buf(), line, column: column.map(str::to_string), message: message.into() }
+    pub fn new(
+        file: &Path,
+        line: Option<usize>,
+        column: Option<&str>,
+        message: impl Into<String>,
+    ) -> Self {
+        DataError {
+            file: file.to_path_buf(),
+            line,
+            column: column.map(str::to_string),
+            message: message.into(),
+        }
     }
 }
 
@@ -47,6 +63,8 @@ impl std::error::Error for DataError {}
 pub struct Table {
     pub file: PathBuf,
     pub columns: Vec<String>,
+    /// The 1-based file line of the header (after any blank lines before it).
+    pub header_line: usize,
     /// Rows, each as long as `columns`.
     pub rows: Vec<Vec<f64>>,
     /// The 1-based file line of each row (for errors found after reading).
@@ -66,7 +84,12 @@ impl Table {
 
     /// An error at row `row` (0-based) and column `col` of this table.
     pub fn error_at(&self, row: usize, col: usize, message: impl Into<String>) -> DataError {
-        DataError::new(&self.file, self.lines.get(row).copied(), self.columns.get(col).map(String::as_str), message)
+        DataError::new(
+            &self.file,
+            self.lines.get(row).copied(),
+            self.columns.get(col).map(String::as_str),
+            message,
+        )
     }
 
     /// Checks that column `col` strictly increases; names the first row that does not.
@@ -76,37 +99,140 @@ impl Table {
                 return Err(self.error_at(
                     k,
                     col,
-                    format!("values must strictly increase ({} after {})", self.rows[k][col], self.rows[k - 1][col]),
+                    format!(
+                        "values must strictly increase ({} after {})",
+                        self.rows[k][col],
+                        self.rows[k - 1][col]
+                    ),
                 ));
             }
         }
         Ok(())
     }
+
+    /// Checks that column `col` is strictly monotonic, ascending or descending (the direction
+    /// of the first two rows); names the first row that breaks it. Returns true if descending.
+    pub fn check_monotonic(&self, col: usize) -> Result<bool, DataError> {
+        if self.rows.len() < 2 {
+            return Ok(false);
+        }
+        let descending = self.rows[1][col] < self.rows[0][col];
+        for k in 1..self.rows.len() {
+            let (a, b) = (self.rows[k - 1][col], self.rows[k][col]);
+            if (descending && b >= a) || (!descending && b <= a) {
+                let dir = if descending { "decrease" } else { "increase" };
+                return Err(self.error_at(
+                    k,
+                    col,
+                    format!("values must be strictly monotonic ({b} after {a}, where the first rows {dir})"),
+                ));
+            }
+        }
+        Ok(descending)
+    }
+}
+
+/// Splits one CSV line into trimmed fields, removing the quotes of quoted fields. On a
+/// malformed quote, returns the 0-based index of the field at fault and what is wrong.
+fn split_fields(line: &str) -> Result<Vec<String>, (usize, String)> {
+    let mut fields = Vec::new();
+    let mut chars = line.chars().peekable();
+    loop {
+        let j = fields.len();
+        while chars.peek().is_some_and(|c| c.is_whitespace()) {
+            chars.next();
+        }
+        let mut field = String::new();
+        if chars.peek() == Some(&'"') {
+            chars.next();
+            loop {
+                match chars.next() {
+                    None => return Err((j, "quote not closed on this line".into())),
+                    Some('"') if chars.peek() == Some(&'"') => {
+                        chars.next();
+                        field.push('"');
+                    }
+                    Some('"') => break,
+                    Some(c) => field.push(c),
+                }
+            }
+            while chars.peek().is_some_and(|c| c.is_whitespace()) {
+                chars.next();
+            }
+            match chars.peek() {
+                None | Some(',') => {}
+                Some(c) => return Err((j, format!("'{c}' after the closing quote"))),
+            }
+            fields.push(field.trim().to_string());
+        } else {
+            while let Some(&c) = chars.peek() {
+                if c == ',' {
+                    break;
+                }
+                field.push(c);
+                chars.next();
+            }
+            fields.push(field.trim().to_string());
+        }
+        match chars.next() {
+            Some(',') => continue,
+            _ => return Ok(fields),
+        }
+    }
 }
 
 /// Reads a numeric CSV file (header line, then rows); see the module docs.
 pub fn read_csv(path: &Path) -> Result<Table, DataError> {
-    let text = std::fs::read_to_string(path).map_err(|e| DataError::new(path, None, None, format!("cannot read: {e}")))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| DataError::new(path, None, None, format!("cannot read: {e}")))?;
     parse_csv(path, &text)
 }
 
 /// Parses CSV text as [`read_csv`] does; `path` is only used in errors.
 pub fn parse_csv(path: &Path, text: &str) -> Result<Table, DataError> {
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
     let (header_line, header) = loop {
         match lines.next() {
-            None => return Err(DataError::new(path, None, None, "empty file: no header line")),
+            None => {
+                return Err(DataError::new(
+                    path,
+                    None,
+                    None,
+                    "empty file: no header line",
+                ))
+            }
             Some((_, l)) if l.trim().is_empty() => continue,
             Some(h) => break h,
         }
     };
-    let columns: Vec<String> = header.split(',').map(|c| c.trim().to_string()).collect();
+    let columns = split_fields(header).map_err(|(j, why)| {
+        DataError::new(
+            path,
+            Some(header_line),
+            Some(&format!("#{}", j + 1)),
+            format!("{why} in the header"),
+        )
+    })?;
     for (j, c) in columns.iter().enumerate() {
         if c.is_empty() {
-            return Err(DataError::new(path, Some(header_line), Some(&format!("#{}", j + 1)), "empty column name in the header"));
+            return Err(DataError::new(
+                path,
+                Some(header_line),
+                Some(&format!("#{}", j + 1)),
+                "empty column name in the header",
+            ));
         }
         if columns[..j].contains(c) {
-            return Err(DataError::new(path, Some(header_line), Some(c), "column name appears twice in the header"));
+            return Err(DataError::new(
+                path,
+                Some(header_line),
+                Some(c),
+                "column name appears twice in the header",
+            ));
         }
     }
     let mut rows = Vec::new();
@@ -115,29 +241,51 @@ pub fn parse_csv(path: &Path, text: &str) -> Result<Table, DataError> {
         if line.trim().is_empty() {
             continue;
         }
-        let fields: Vec<&str> = line.split(',').collect();
+        let at = |j: usize| columns.get(j.min(columns.len() - 1)).map(String::as_str);
+        let fields =
+            split_fields(line).map_err(|(j, why)| DataError::new(path, Some(n), at(j), why))?;
         if fields.len() != columns.len() {
-            let col = columns.get(fields.len().min(columns.len() - 1)).map(String::as_str);
             return Err(DataError::new(
                 path,
                 Some(n),
-                col,
-                format!("{} fields where the header has {} (truncated or extra field)", fields.len(), columns.len()),
+                at(fields.len()),
+                format!(
+                    "{} fields where the header has {} (truncated or extra field)",
+                    fields.len(),
+                    columns.len()
+                ),
             ));
         }
         let mut row = Vec::with_capacity(fields.len());
         for (j, f) in fields.iter().enumerate() {
-            let f = f.trim();
-            let v: f64 = f.parse().map_err(|_| DataError::new(path, Some(n), Some(&columns[j]), format!("'{f}' is not a number")))?;
+            let v: f64 = f.parse().map_err(|_| {
+                DataError::new(
+                    path,
+                    Some(n),
+                    Some(&columns[j]),
+                    format!("'{f}' is not a number"),
+                )
+            })?;
             if !v.is_finite() {
-                return Err(DataError::new(path, Some(n), Some(&columns[j]), format!("'{f}' is not a finite number")));
+                return Err(DataError::new(
+                    path,
+                    Some(n),
+                    Some(&columns[j]),
+                    format!("'{f}' is not a finite number"),
+                ));
             }
             row.push(v);
         }
         rows.push(row);
         row_lines.push(n);
     }
-    Ok(Table { file: path.to_path_buf(), columns, rows, lines: row_lines })
+    Ok(Table {
+        file: path.to_path_buf(),
+        columns,
+        header_line,
+        rows,
+        lines: row_lines,
+    })
 }
 
 /// Writes a numeric table as CSV (17 significant digits, so a value reads back exactly).

@@ -91,7 +91,10 @@ struct Options {
 impl Options {
     /// Parses `args` given the options that take a value and the flags (no value).
     fn parse(args: &[String], with_value: &[&str], flags: &[&str]) -> Result<Options, Failure> {
-        let mut o = Options { values: vec![], flags: vec![] };
+        let mut o = Options {
+            values: vec![],
+            flags: vec![],
+        };
         let mut it = args.iter();
         while let Some(a) = it.next() {
             let (name, inline) = match a.split_once('=') {
@@ -105,7 +108,10 @@ impl Options {
             if with_value.contains(&key) {
                 let v = match inline {
                     Some(v) => v,
-                    None => it.next().cloned().ok_or_else(|| Failure::Usage(format!("option --{key} needs a value")))?,
+                    None => it
+                        .next()
+                        .cloned()
+                        .ok_or_else(|| Failure::Usage(format!("option --{key} needs a value")))?,
                 };
                 o.values.push((key.to_string(), v));
             } else if flags.contains(&key) && inline.is_none() {
@@ -117,13 +123,22 @@ impl Options {
         Ok(o)
     }
     fn get(&self, key: &str) -> Option<&str> {
-        self.values.iter().rev().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+        self.values
+            .iter()
+            .rev()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
     }
     fn all(&self, key: &str) -> Vec<String> {
-        self.values.iter().filter(|(k, _)| k == key).map(|(_, v)| v.clone()).collect()
+        self.values
+            .iter()
+            .filter(|(k, _)| k == key)
+            .map(|(_, v)| v.clone())
+            .collect()
     }
     fn required(&self, key: &str) -> Result<&str, Failure> {
-        self.get(key).ok_or_else(|| Failure::Usage(format!("missing required option --{key}")))
+        self.get(key)
+            .ok_or_else(|| Failure::Usage(format!("missing required option --{key}")))
     }
     fn path(&self, key: &str) -> Result<PathBuf, Failure> {
         self.required(key).map(PathBuf::from)
@@ -133,7 +148,9 @@ impl Options {
             None => Ok(None),
             Some(s) => match s.trim().parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(Some(v)),
-                _ => Err(Failure::Usage(format!("--{key}: '{s}' is not a finite number"))),
+                _ => Err(Failure::Usage(format!(
+                    "--{key}: '{s}' is not a finite number"
+                ))),
             },
         }
     }
@@ -147,15 +164,23 @@ fn cmd_simulate(args: &[String]) -> Result<(), Failure> {
     let o = Options::parse(args, &["input", "output", "param", "step", "stop"], &[])?;
     let (input, output) = (o.path("input")?, o.path("output")?);
     let (step, stop) = (o.number("step")?, o.number("stop")?);
-    let n = simulate::simulate_file(&input, &output, &o.all("param"), step, stop, progress("simulate"))
-        .map_err(|e| Failure::Job(e.to_string()))?;
+    let n = simulate::simulate_file(
+        &input,
+        &output,
+        &o.all("param"),
+        step,
+        stop,
+        progress("simulate"),
+    )
+    .map_err(|e| Failure::Job(e.to_string()))?;
     eprintln!("\rsimulate: wrote {n} rows to {}", output.display());
     Ok(())
 }
 
 fn params_from(o: &Options) -> Result<Parameters, Failure> {
     let mut p = Parameters::default();
-    simulate::apply_assignments(&mut p, &o.all("param")).map_err(|e| Failure::Usage(e.to_string()))?;
+    simulate::apply_assignments(&mut p, &o.all("param"))
+        .map_err(|e| Failure::Usage(e.to_string()))?;
     Ok(p)
 }
 
@@ -164,44 +189,110 @@ fn number_list(o: &Options, key: &str, default: &[f64]) -> Result<Vec<f64>, Fail
         None => Ok(default.to_vec()),
         Some(s) => s
             .split(',')
-            .map(|x| x.trim().parse::<f64>().ok().filter(|v| v.is_finite() && *v > 0.0))
+            .map(|x| {
+                x.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite() && *v > 0.0)
+            })
             .collect::<Option<Vec<f64>>>()
-            .ok_or_else(|| Failure::Usage(format!("--{key}: '{s}' is not a comma-separated list of positive numbers"))),
+            .ok_or_else(|| {
+                Failure::Usage(format!(
+                    "--{key}: '{s}' is not a comma-separated list of positive numbers"
+                ))
+            }),
     }
 }
 
 fn write_json(path: &std::path::Path, v: &serde_json::Value) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(v).expect("serialisable") + "\n";
-    std::fs::write(path, text).map_err(|e| Failure::Job(format!("{}: cannot write: {e}", path.display())))
+    std::fs::write(path, text)
+        .map_err(|e| Failure::Job(format!("{}: cannot write: {e}", path.display())))
 }
 
 fn cmd_bode(args: &[String]) -> Result<(), Failure> {
-    let o = Options::parse(args, &["output", "json", "amplitudes", "f-min", "f-max", "points", "supply", "tank", "param"], &[])?;
+    let o = Options::parse(
+        args,
+        &[
+            "output",
+            "json",
+            "amplitudes",
+            "f-min",
+            "f-max",
+            "points",
+            "supply",
+            "tank",
+            "param",
+        ],
+        &[],
+    )?;
     let out = o.path("output")?;
     let p = params_from(&o)?;
     let amps = number_list(&o, "amplitudes", &[5.0, 40.0, 100.0])?;
     if let Some(a) = amps.iter().find(|a| **a > 100.0) {
-        return Err(Failure::Usage(format!("--amplitudes: {a} % is beyond the rated stroke")));
+        return Err(Failure::Usage(format!(
+            "--amplitudes: {a} % is beyond the rated stroke"
+        )));
     }
-    if let Some((_, a)) = amps.iter().enumerate().find(|(i, a)| amps[..*i].contains(a)) {
-        return Err(Failure::Usage(format!("--amplitudes: {a} % is given twice")));
+    if let Some((_, a)) = amps
+        .iter()
+        .enumerate()
+        .find(|(i, a)| amps[..*i].contains(a))
+    {
+        return Err(Failure::Usage(format!(
+            "--amplitudes: {a} % is given twice"
+        )));
     }
-    let (f_min, f_max) = (o.number("f-min")?.unwrap_or(1.0), o.number("f-max")?.unwrap_or(1000.0));
+    let (f_min, f_max) = (
+        o.number("f-min")?.unwrap_or(1.0),
+        o.number("f-max")?.unwrap_or(1000.0),
+    );
     let n = o.number("points")?.unwrap_or(25.0);
     if !(f_min > 0.0 && f_max >= f_min && (1.0..=10000.0).contains(&n)) {
-        return Err(Failure::Usage("need 0 < --f-min <= --f-max and 1 <= --points <= 10000".into()));
+        return Err(Failure::Usage(
+            "need 0 < --f-min <= --f-max and 1 <= --points <= 10000".into(),
+        ));
     }
-    let cfg = frf::SineTestConfig::new(o.number("supply")?.unwrap_or(211e5), o.number("tank")?.unwrap_or(1e5));
+    let cfg = frf::SineTestConfig::new(
+        o.number("supply")?.unwrap_or(211e5),
+        o.number("tank")?.unwrap_or(1e5),
+    );
     let freqs = frf::log_space(f_min, f_max, n as usize);
-    let resp = frf::sweep(&p, &amps, &freqs, &cfg, &|d, n| eprint!("\rbode: {d}/{n} sine tests"))
-        .map_err(|(pt, e)| Failure::Job(format!("model failed at {} % and {} Hz: {e}", pt.amplitude_pct, pt.frequency_Hz)))?;
+    let resp = frf::sweep(&p, &amps, &freqs, &cfg, &|d, n| {
+        eprint!("\rbode: {d}/{n} sine tests")
+    })
+    .map_err(|(pt, e)| {
+        Failure::Job(format!(
+            "model failed at {} % and {} Hz: {e}",
+            pt.amplitude_pct, pt.frequency_Hz
+        ))
+    })?;
     eprintln!();
-    let rows: Vec<Vec<f64>> = resp.iter().flat_map(|r| r.points.iter().map(move |p| vec![p.frequency_Hz, r.amplitude_pct, p.gain_dB, p.phase_deg])).collect();
-    table::write_csv(&out, &["frequency_Hz", "amplitude_pct", "gain_dB", "phase_deg"], &rows)
-        .map_err(|e| Failure::Job(format!("{}: cannot write: {e}", out.display())))?;
+    let rows: Vec<Vec<f64>> = resp
+        .iter()
+        .flat_map(|r| {
+            r.points
+                .iter()
+                .map(move |p| vec![p.frequency_Hz, r.amplitude_pct, p.gain_dB, p.phase_deg])
+        })
+        .collect();
+    table::write_csv(
+        &out,
+        &["frequency_Hz", "amplitude_pct", "gain_dB", "phase_deg"],
+        &rows,
+    )
+    .map_err(|e| Failure::Job(format!("{}: cannot write: {e}", out.display())))?;
     for r in &resp {
-        let f = |v: Option<f64>| v.map(|f| format!("{f:.0} Hz")).unwrap_or_else(|| "not reached".into());
-        println!("{:5.1} % stroke: f_-3dB {}, f_-90deg {}", r.amplitude_pct, f(r.f_3dB), f(r.f_90));
+        let f = |v: Option<f64>| {
+            v.map(|f| format!("{f:.0} Hz"))
+                .unwrap_or_else(|| "not reached".into())
+        };
+        println!(
+            "{:5.1} % stroke: f_-3dB {}, f_-90deg {}",
+            r.amplitude_pct,
+            f(r.f_3dB),
+            f(r.f_90)
+        );
     }
     if let Some(j) = o.get("json") {
         let v = json!({"supply_pressure_Pa": cfg.p_S, "tank_pressure_Pa": cfg.p_T, "load_pressure_Pa": cfg.p_A, "responses": resp.iter().map(|r| json!({
@@ -219,18 +310,47 @@ fn cmd_fit_leakage(args: &[String]) -> Result<(), Failure> {
     let p = params_from(&o)?;
     let mut opts = leakage::FitOptions::default();
     if let Some(names) = o.get("fit") {
-        opts.names = names.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect();
+        opts.names = names
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect();
     }
-    let curve = ds.leakage.first().ok_or_else(|| Failure::Job(format!("{}: the data set has no leakage curve", ds.dir.display())))?;
+    let curve = ds.leakage.first().ok_or_else(|| {
+        Failure::Job(format!(
+            "{}: the data set has no leakage curve",
+            ds.dir.display()
+        ))
+    })?;
     if ds.synthetic {
-        println!("SYNTHETIC DATA: {} was generated by a model, not measured.", ds.name);
+        println!(
+            "SYNTHETIC DATA: {} was generated by a model, not measured.",
+            ds.name
+        );
     }
-    eprintln!("fit-leakage: fitting {} to {} points", opts.names.join(","), curve.q_leak_m3s.len());
+    eprintln!(
+        "fit-leakage: fitting {} to {} points",
+        opts.names.join(","),
+        curve.q_leak_m3s.len()
+    );
     let model = leakage::model_leakage(ds.supply_pressure_Pa, ds.tank_pressure_Pa);
-    let fit = leakage::fit_leakage(&model, &p, &curve.positions(p.x_s_max), &curve.q_leak_m3s, &opts).map_err(|e| Failure::Job(e.to_string()))?;
-    println!("residuals: mean {:.4} l/min, max {:.4} l/min (start: mean {:.4}, max {:.4})", fit.mean_error_lpm, fit.max_error_lpm, fit.start_mean_error_lpm, fit.start_max_error_lpm);
+    let fit = leakage::fit_leakage(
+        &model,
+        &p,
+        &curve.positions(p.x_s_max),
+        &curve.q_leak_m3s,
+        &opts,
+    )
+    .map_err(|e| Failure::Job(e.to_string()))?;
+    println!(
+        "residuals: mean {:.4} l/min, max {:.4} l/min (start: mean {:.4}, max {:.4})",
+        fit.mean_error_lpm, fit.max_error_lpm, fit.start_mean_error_lpm, fit.start_max_error_lpm
+    );
     for f in &fit.fitted {
-        println!("  {:8} {:12.5e} (start {:.4e}), 95 % interval [{:.4e}, {:.4e}]", f.name, f.value, f.start, f.ci_low, f.ci_high);
+        println!(
+            "  {:8} {:12.5e} (start {:.4e}), 95 % interval [{:.4e}, {:.4e}]",
+            f.name, f.value, f.start, f.ci_low, f.ci_high
+        );
     }
     for h in &fit.held {
         println!("  {:8} held at {:.4e}: {}", h.name, h.value, h.reason);
@@ -255,13 +375,24 @@ fn cmd_compare(args: &[String]) -> Result<(), Failure> {
     let out = o.path("out")?;
     let p = params_from(&o)?;
     if ds.synthetic {
-        println!("SYNTHETIC DATA: {} was generated by a model, not measured.", ds.name);
+        println!(
+            "SYNTHETIC DATA: {} was generated by a model, not measured.",
+            ds.name
+        );
     }
     let c = report::compare(&ds, &p, &|m| eprintln!("compare: {m}")).map_err(Failure::Job)?;
     report::write_report(&ds, &c, &out).map_err(Failure::Job)?;
     for a in &c.amplitudes {
-        let f = |v: Option<f64>| v.map(|f| format!("{f:.0} Hz")).unwrap_or_else(|| "-".into());
-        println!("{:5.1} % stroke: model within 0.5 dB / 6 deg up to {} (first violation {})", a.amplitude_pct, f(a.valid_up_to_hz), f(a.first_violation_hz));
+        let f = |v: Option<f64>| {
+            v.map(|f| format!("{f:.0} Hz"))
+                .unwrap_or_else(|| "-".into())
+        };
+        println!(
+            "{:5.1} % stroke: model within 0.5 dB / 6 deg up to {} (first violation {})",
+            a.amplitude_pct,
+            f(a.valid_up_to_hz),
+            f(a.first_violation_hz)
+        );
     }
     println!("report: {}", out.join("report.md").display());
     Ok(())
@@ -272,11 +403,20 @@ fn cmd_make_dataset(args: &[String]) -> Result<(), Failure> {
     let (config, out) = (o.path("config")?, o.path("out")?);
     let seed = match o.get("seed") {
         None => 1,
-        Some(s) => s.trim().parse::<u64>().map_err(|_| Failure::Usage(format!("--seed: '{s}' is not a non-negative integer")))?,
+        Some(s) => s
+            .trim()
+            .parse::<u64>()
+            .map_err(|_| Failure::Usage(format!("--seed: '{s}' is not a non-negative integer")))?,
     };
     let cfg = synth::read_config(&config).map_err(|e| Failure::Job(e.to_string()))?;
-    synth::make_dataset(&cfg, &config.to_string_lossy(), &out, seed, &|m| eprintln!("make-dataset: {m}")).map_err(Failure::Job)?;
-    println!("wrote {} (synthetic, seed {seed})", out.join("dataset.json").display());
+    synth::make_dataset(&cfg, &config.to_string_lossy(), &out, seed, &|m| {
+        eprintln!("make-dataset: {m}")
+    })
+    .map_err(Failure::Job)?;
+    println!(
+        "wrote {} (synthetic, seed {seed})",
+        out.join("dataset.json").display()
+    );
     Ok(())
 }
 
@@ -307,7 +447,9 @@ fn main() -> ExitCode {
         return ExitCode::SUCCESS;
     }
     // A panic is a bug, not a user error: one line instead of a backtrace.
-    std::panic::set_hook(Box::new(|info| eprintln!("\nservovalve: internal error: {info}")));
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("\nservovalve: internal error: {info}")
+    }));
     match std::panic::catch_unwind(|| run(rest)) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(Failure::Usage(m))) => {

@@ -22,7 +22,11 @@ pub const CAVITATION_REPORT_BANDS: f64 = 1.0;
 /// `q_net` (m^3/s, flow in minus the volume growth rate `dV/dt`).
 #[inline]
 pub fn pressure_rate(p: f64, v: f64, q_net: f64, beta: f64, p_vap: f64) -> f64 {
-    let k = if q_net < 0.0 { 1.0 - (-(p - p_vap) / CAVITATION_BAND).exp() } else { 1.0 };
+    let k = if q_net < 0.0 {
+        1.0 - (-(p - p_vap) / CAVITATION_BAND).exp()
+    } else {
+        1.0
+    };
     beta * k * q_net / v
 }
 
@@ -37,4 +41,24 @@ pub fn is_cavitating(p: f64, p_vap: f64) -> bool {
 #[inline]
 pub fn stored_energy(p: f64, v: f64, beta: f64) -> f64 {
     v * p * p / (2.0 * beta)
+}
+
+/// Reference pressure (Pa) at which the entrained air fraction is given.
+pub const AIR_P0: f64 = 1e5;
+/// Polytropic exponent of the entrained air (isentropic).
+pub const AIR_KAPPA: f64 = 1.4;
+
+/// Effective bulk modulus (Pa) of oil with entrained air (volume fraction `eps` at
+/// [`AIR_P0`]) at pressure `p`: the oil's and the air's compliances in parallel,
+/// `beta_eff = (1 + eps r) / (1 / beta + eps r / (kappa p))` with `r = (p0 / p)^(1/kappa)`.
+/// Equal to `beta` when `eps = 0`; far below it at low pressure. The pressure is taken no
+/// lower than `p_min` (the vapour pressure).
+#[inline]
+pub fn effective_bulk_modulus(beta: f64, eps: f64, p: f64, p_min: f64) -> f64 {
+    if eps <= 0.0 {
+        return beta;
+    }
+    let p = p.max(p_min).max(1.0);
+    let r = (AIR_P0 / p).powf(1.0 / AIR_KAPPA);
+    (1.0 + eps * r) / (1.0 / beta + eps * r / (AIR_KAPPA * p))
 }

@@ -45,3 +45,10 @@ pub fn spring_energy(k: f64, x: f64) -> f64 {
 pub fn kinetic_energy(m: f64, v: f64) -> f64 {
     0.5 * m * v * v
 }
+
+/// Smoothed Coulomb friction (N) on a body moving at `v`: `-F_c tanh(v / v_c)`, always
+/// against the motion (its power `-F v` is never negative dissipation).
+#[inline]
+pub fn coulomb_friction(f_c: f64, v_c: f64, v: f64) -> f64 {
+    -f_c * (v / v_c).tanh()
+}

@@ -12,8 +12,11 @@
 //! - [`chamber`]: the pilot chambers, a 2-port C element (compressibility, volume changed by
 //!   the spool through the TF of area A_s), with the vapour-pressure limit.
 //! - [`mechanics`]: I, C and R elements of the mechanical side, the contact of hard stops,
-//!   and the torque motor's gyrator.
+//!   the spool's Coulomb friction, and the torque motor's gyrator.
+//! - [`torque_motor`]: the extensions of the torque motor: coil and driver, magnetic
+//!   hysteresis, eddy-current lag.
 
 pub mod chamber;
 pub mod mechanics;
 pub mod orifice;
+pub mod torque_motor;

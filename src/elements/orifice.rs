@@ -38,7 +38,9 @@ pub struct Orifice {
 impl Orifice {
     /// A round orifice of diameter `d` (m) and discharge coefficient `c_d`.
     pub fn round(c_d: f64, d: f64) -> Self {
-        Orifice { cd_area: c_d * PI * d * d / 4.0 }
+        Orifice {
+            cd_area: c_d * PI * d * d / 4.0,
+        }
     }
     /// Flow (m^3/s) from the high to the low side for the drop `dp` (Pa).
     #[inline]
@@ -157,11 +159,17 @@ impl Metering {
         let adp = dp.abs();
         let (q_lam, q_turb) = if x >= 0.0 {
             let d = self.opening(x);
-            (4.0 * self.delta * self.delta * self.w * d * d * adp / self.mu, turb_coeff * d * adp.sqrt())
+            (
+                4.0 * self.delta * self.delta * self.w * d * d * adp / self.mu,
+                turb_coeff * d * adp.sqrt(),
+            )
         } else {
             let e3 = self.e * self.e * self.e;
             let l_eq = self.overlap_length(x);
-            (self.w * e3 * adp / (12.0 * self.mu * l_eq), turb_coeff * self.d_0 * (self.x_0 / l_eq) * adp.sqrt())
+            (
+                self.w * e3 * adp / (12.0 * self.mu * l_eq),
+                turb_coeff * self.d_0 * (self.x_0 / l_eq) * adp.sqrt(),
+            )
         };
         if q_lam == 0.0 {
             return 0.0;

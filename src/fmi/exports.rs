@@ -69,14 +69,22 @@ fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
 ///
 /// # Safety
 /// `c` is null or a live pointer returned by `fmi2Instantiate`.
-unsafe fn run(c: fmi2Component, call: Call, body: impl FnOnce(&mut Component) -> Outcome) -> fmi2Status {
+unsafe fn run(
+    c: fmi2Component,
+    call: Call,
+    body: impl FnOnce(&mut Component) -> Outcome,
+) -> fmi2Status {
     if c.is_null() {
         return fmi2Error;
     }
     // SAFETY: the caller's contract.
     let comp = unsafe { &mut *(c as *mut Component) };
     if !call.allowed_in(comp.state) {
-        comp.logger.log(fmi2Error, Category::StatusError, &format!("{} called in state {}", call.name(), comp.state.name()));
+        comp.logger.log(
+            fmi2Error,
+            Category::StatusError,
+            &format!("{} called in state {}", call.name(), comp.state.name()),
+        );
         if comp.state != State::Fatal {
             comp.state = State::Error;
         }
@@ -96,7 +104,11 @@ unsafe fn run(c: fmi2Component, call: Call, body: impl FnOnce(&mut Component) ->
             fmi2OK
         }
         Ok(Ok(Done::Warning(msg))) => {
-            comp.logger.log(fmi2Warning, Category::StatusWarning, &format!("{}: {msg}", call.name()));
+            comp.logger.log(
+                fmi2Warning,
+                Category::StatusWarning,
+                &format!("{}: {msg}", call.name()),
+            );
             comp.state = call.next_state(comp.state);
             fmi2Warning
         }
@@ -107,12 +119,20 @@ unsafe fn run(c: fmi2Component, call: Call, body: impl FnOnce(&mut Component) ->
             fmi2Discard
         }
         Ok(Err(FmiError(msg))) => {
-            comp.logger.log(fmi2Error, Category::StatusError, &format!("{}: {msg}", call.name()));
+            comp.logger.log(
+                fmi2Error,
+                Category::StatusError,
+                &format!("{}: {msg}", call.name()),
+            );
             comp.state = State::Error;
             fmi2Error
         }
         Err(p) => {
-            let msg = format!("{}: internal error (panic): {}; the instance cannot be used any more", call.name(), panic_text(&*p));
+            let msg = format!(
+                "{}: internal error (panic): {}; the instance cannot be used any more",
+                call.name(),
+                panic_text(&*p)
+            );
             comp.logger.log(fmi2Fatal, Category::StatusFatal, &msg);
             comp.state = State::Fatal;
             fmi2Fatal
@@ -132,7 +152,9 @@ unsafe fn slice_in<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], 
         return Err(FmiError(format!("{what} is NULL with {n} elements")));
     }
     if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(FmiError(format!("{what}: {n} elements is not a valid count")));
+        return Err(FmiError(format!(
+            "{what}: {n} elements is not a valid count"
+        )));
     }
     // SAFETY: non-null, the caller's contract for the length.
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
@@ -150,7 +172,9 @@ unsafe fn slice_out<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T
         return Err(FmiError(format!("{what} is NULL with {n} elements")));
     }
     if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(FmiError(format!("{what}: {n} elements is not a valid count")));
+        return Err(FmiError(format!(
+            "{what}: {n} elements is not a valid count"
+        )));
     }
     // SAFETY: as above.
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
@@ -165,7 +189,9 @@ unsafe fn str_arg<'a>(p: fmi2String, what: &str) -> Result<&'a str, FmiError> {
         return Err(FmiError(format!("{what} is NULL")));
     }
     // SAFETY: non-null, NUL-terminated by contract.
-    unsafe { CStr::from_ptr(p) }.to_str().map_err(|_| FmiError(format!("{what} is not UTF-8")))
+    unsafe { CStr::from_ptr(p) }
+        .to_str()
+        .map_err(|_| FmiError(format!("{what} is not UTF-8")))
 }
 
 /// A non-null out-pointer as a reference.
@@ -194,11 +220,19 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 /// # Safety
 /// `c` from `fmi2Instantiate`; `categories` holds `n` C strings.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, logging_on: fmi2Boolean, n: usize, categories: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
     unsafe {
         run(c, Call::SetDebugLogging, |comp| {
             let ptrs = slice_in(categories, n, "categories")?;
-            let names = ptrs.iter().map(|p| str_arg(*p, "a category")).collect::<Result<Vec<_>, _>>()?;
+            let names = ptrs
+                .iter()
+                .map(|p| str_arg(*p, "a category"))
+                .collect::<Result<Vec<_>, _>>()?;
             let unknown = comp.logger.set_debug_logging(logging_on != 0, &names);
             if unknown.is_empty() {
                 Ok(Done::Ok)
@@ -206,7 +240,11 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, logging_on: fmi2B
                 Ok(Done::Warning(format!(
                     "unknown log categor{} {} ignored (known: {})",
                     if unknown.len() == 1 { "y" } else { "ies" },
-                    unknown.iter().map(|u| format!("\"{u}\"")).collect::<Vec<_>>().join(", "),
+                    unknown
+                        .iter()
+                        .map(|u| format!("\"{u}\""))
+                        .collect::<Vec<_>>()
+                        .join(", "),
                     super::log::CATEGORIES.join(", ")
                 )))
             }
@@ -232,13 +270,20 @@ pub unsafe extern "C" fn fmi2Instantiate(
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
     // SAFETY: `functions` null or valid by contract; the structure is copied.
-    let Some(callbacks) = (unsafe { functions.as_ref() }) else { return std::ptr::null_mut() };
+    let Some(callbacks) = (unsafe { functions.as_ref() }) else {
+        return std::ptr::null_mut();
+    };
     if callbacks.logger.is_none() {
         return std::ptr::null_mut();
     }
     // SAFETY: the name is null or NUL-terminated.
     let name = unsafe { str_arg(instance_name, "instanceName") };
-    let logger = Logger::new(callbacks.logger, callbacks.componentEnvironment, name.as_deref().unwrap_or("?"), logging_on != 0);
+    let logger = Logger::new(
+        callbacks.logger,
+        callbacks.componentEnvironment,
+        name.as_deref().unwrap_or("?"),
+        logging_on != 0,
+    );
     let made = catch_unwind(AssertUnwindSafe(|| -> Result<Instance, FmiError> {
         let name = name?;
         if name.trim().is_empty() {
@@ -250,7 +295,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
         // SAFETY: null or NUL-terminated.
         let guid = unsafe { str_arg(fmu_guid, "fmuGUID") }?;
         if guid != GUID {
-            return Err(FmiError(format!("fmuGUID {guid} does not match this FMU's GUID {GUID}")));
+            return Err(FmiError(format!(
+                "fmuGUID {guid} does not match this FMU's GUID {GUID}"
+            )));
         }
         // The model reads no resources: a location it cannot parse (a plain path, a Windows
         // drive URI, an unescaped '%', a non-UTF-8 path) is reported and ignored, never a
@@ -260,7 +307,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
         } else {
             // SAFETY: non-null, NUL-terminated.
             let raw = unsafe { CStr::from_ptr(fmu_resource_location) };
-            match raw.to_str().map_err(|_| FmiError("is not UTF-8".into())).and_then(|t| uri::resource_path(t).map_err(FmiError::from)) {
+            match raw
+                .to_str()
+                .map_err(|_| FmiError("is not UTF-8".into()))
+                .and_then(|t| uri::resource_path(t).map_err(FmiError::from))
+            {
                 Ok(p) => Some(p),
                 Err(FmiError(why)) => {
                     let shown = raw.to_string_lossy();
@@ -274,11 +325,22 @@ pub unsafe extern "C" fn fmi2Instantiate(
     let instance = match made {
         Ok(Ok(i)) => i,
         Ok(Err(FmiError(msg))) => {
-            logger.log(fmi2Error, Category::StatusError, &format!("fmi2Instantiate: {msg}"));
+            logger.log(
+                fmi2Error,
+                Category::StatusError,
+                &format!("fmi2Instantiate: {msg}"),
+            );
             return std::ptr::null_mut();
         }
         Err(p) => {
-            logger.log(fmi2Fatal, Category::StatusFatal, &format!("fmi2Instantiate: internal error (panic): {}", panic_text(&*p)));
+            logger.log(
+                fmi2Fatal,
+                Category::StatusFatal,
+                &format!(
+                    "fmi2Instantiate: internal error (panic): {}",
+                    panic_text(&*p)
+                ),
+            );
             return std::ptr::null_mut();
         }
     };
@@ -286,7 +348,14 @@ pub unsafe extern "C" fn fmi2Instantiate(
         Some(p) => format!("resources at {}", p.display()),
         None => "no resource location".into(),
     };
-    logger.log(fmi2OK, Category::Events, &format!("fmi2Instantiate: instance \"{}\" created, {resources}", logger.instance_name()));
+    logger.log(
+        fmi2OK,
+        Category::Events,
+        &format!(
+            "fmi2Instantiate: instance \"{}\" created, {resources}",
+            logger.instance_name()
+        ),
+    );
     let comp = Component {
         state: State::Instantiated,
         logger,
@@ -310,7 +379,11 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     // SAFETY: the caller's contract.
     let comp = unsafe { &mut *(c as *mut Component) };
     if !Call::FreeInstance.allowed_in(comp.state) {
-        comp.logger.log(fmi2Error, Category::StatusError, &format!("fmi2FreeInstance called in state {}", comp.state.name()));
+        comp.logger.log(
+            fmi2Error,
+            Category::StatusError,
+            &format!("fmi2FreeInstance called in state {}", comp.state.name()),
+        );
         return;
     }
     // SAFETY: from Box::into_raw in fmi2Instantiate; not used again by contract.
@@ -334,10 +407,12 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
         run(c, Call::SetupExperiment, |comp| {
             let tol = (tolerance_defined != 0).then_some(tolerance);
             let stop = (stop_time_defined != 0).then_some(stop_time);
-            Ok(match comp.instance.setup_experiment(tol, start_time, stop)? {
-                None => Done::Ok,
-                Some(note) => Done::Warning(note),
-            })
+            Ok(
+                match comp.instance.setup_experiment(tol, start_time, stop)? {
+                    None => Done::Ok,
+                    Some(note) => Done::Warning(note),
+                },
+            )
         })
     }
 }
@@ -362,7 +437,11 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
         run(c, Call::ExitInitializationMode, |comp| {
             comp.instance.exit_initialization()?;
             let t = comp.instance.time();
-            comp.logger.log(fmi2OK, Category::Events, &format!("initialized at the null equilibrium, t = {t} s"));
+            comp.logger.log(
+                fmi2OK,
+                Category::Events,
+                &format!("initialized at the null equilibrium, t = {t} s"),
+            );
             Ok(Done::Ok)
         })
     }
@@ -375,7 +454,16 @@ pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
     unsafe {
         run(c, Call::Terminate, |comp| {
             let s = comp.instance.model().stats();
-            comp.logger.log(fmi2OK, Category::Events, &format!("terminated at t = {} s ({} steps, {} rejected)", comp.instance.time(), s.steps, s.rejected));
+            comp.logger.log(
+                fmi2OK,
+                Category::Events,
+                &format!(
+                    "terminated at t = {} s ({} steps, {} rejected)",
+                    comp.instance.time(),
+                    s.steps,
+                    s.rejected
+                ),
+            );
             Ok(Done::Ok)
         })
     }
@@ -391,7 +479,8 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     unsafe {
         run(c, Call::Reset, |comp| {
             comp.instance = Instance::new(comp.instance.resources().cloned())?;
-            comp.logger.set_debug_logging(comp.logging_on_at_instantiation, &[]);
+            comp.logger
+                .set_debug_logging(comp.logging_on_at_instantiation, &[]);
             comp.logger.log(fmi2OK, Category::Events, "reset");
             Ok(Done::Ok)
         })
@@ -403,7 +492,12 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 /// # Safety
 /// `c` from `fmi2Instantiate`; `vr` and `value` hold `nvr` elements.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
         run(c, Call::GetReal, |comp| {
             let (vrs, out) = (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?);
@@ -416,7 +510,12 @@ pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 /// # Safety
 /// As [`fmi2GetReal`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe {
         run(c, Call::GetInteger, |comp| {
             let (vrs, out) = (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?);
@@ -429,7 +528,12 @@ pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// As [`fmi2GetReal`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         run(c, Call::GetBoolean, |comp| {
             let (vrs, out) = (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?);
@@ -448,7 +552,12 @@ pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// As [`fmi2GetReal`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe {
         run(c, Call::GetString, |comp| {
             let (vrs, _) = (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?);
@@ -463,7 +572,12 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
 /// # Safety
 /// As [`fmi2GetReal`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
     unsafe {
         run(c, Call::SetReal, |comp| {
             let (vrs, vals) = (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?);
@@ -476,7 +590,12 @@ pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 /// # Safety
 /// As [`fmi2GetReal`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
     unsafe {
         run(c, Call::SetInteger, |comp| {
             let (vrs, vals) = (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?);
@@ -491,7 +610,12 @@ pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// As [`fmi2GetReal`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         run(c, Call::SetBoolean, |comp| {
             let (vrs, _) = (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?);
@@ -506,7 +630,12 @@ pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// As [`fmi2GetReal`].
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
     unsafe {
         run(c, Call::SetString, |comp| {
             let (vrs, _) = (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?);
@@ -537,7 +666,8 @@ unsafe fn store_state(slot: &mut fmi2FMUstate, snap: Snapshot) {
 /// An FMU state of this FMU, not freed, or null.
 unsafe fn state_arg<'a>(s: fmi2FMUstate) -> Result<&'a Snapshot, FmiError> {
     // SAFETY: the caller's contract.
-    unsafe { (s as *const Snapshot).as_ref() }.ok_or_else(|| FmiError("the FMU state is NULL".into()))
+    unsafe { (s as *const Snapshot).as_ref() }
+        .ok_or_else(|| FmiError("the FMU state is NULL".into()))
 }
 
 /// # Safety
@@ -548,7 +678,11 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUst
         run(c, Call::GetFMUstate, |comp| {
             let slot = out_arg(state, "FMUstate")?;
             store_state(slot, comp.instance.snapshot(comp.state));
-            comp.logger.log(fmi2OK, Category::Events, &format!("FMU state saved at t = {} s", comp.instance.time()));
+            comp.logger.log(
+                fmi2OK,
+                Category::Events,
+                &format!("FMU state saved at t = {} s", comp.instance.time()),
+            );
             Ok(Done::Ok)
         })
     }
@@ -562,7 +696,15 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
         run(c, Call::SetFMUstate, |comp| {
             let snap = state_arg(state)?;
             comp.state = comp.instance.restore(snap)?;
-            comp.logger.log(fmi2OK, Category::Events, &format!("FMU state restored: t = {} s, state {}", comp.instance.time(), comp.state.name()));
+            comp.logger.log(
+                fmi2OK,
+                Category::Events,
+                &format!(
+                    "FMU state restored: t = {} s, state {}",
+                    comp.instance.time(),
+                    comp.state.name()
+                ),
+            );
             Ok(Done::Ok)
         })
     }
@@ -573,11 +715,16 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
 /// # Safety
 /// `c` from `fmi2Instantiate`; `state` valid, `*state` NULL or a live FMU state.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         run(c, Call::FreeFMUstate, |_| {
             // A NULL pointer, or a pointer to NULL, is nothing to free: the call is ignored.
-            let Some(slot) = state.as_mut() else { return Ok(Done::Ok) };
+            let Some(slot) = state.as_mut() else {
+                return Ok(Done::Ok);
+            };
             if !slot.is_null() {
                 // SAFETY: from Box::into_raw in this file, not freed yet by contract.
                 drop(Box::from_raw(*slot as *mut Snapshot));
@@ -591,7 +738,11 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUs
 /// # Safety
 /// `c` from `fmi2Instantiate`; `state` a live FMU state; `size` valid.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     unsafe {
         run(c, Call::SerializedFMUstateSize, |_| {
             let snap = state_arg(state)?;
@@ -604,12 +755,20 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi
 /// # Safety
 /// `c` from `fmi2Instantiate`; `state` a live FMU state; `bytes` holds `size` bytes.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     unsafe {
         run(c, Call::SerializeFMUstate, |_| {
             let data = state::serialize(state_arg(state)?);
             if size < data.len() {
-                return Err(FmiError(format!("the buffer has {size} bytes, the state needs {} (fmi2SerializedFMUstateSize)", data.len())));
+                return Err(FmiError(format!(
+                    "the buffer has {size} bytes, the state needs {} (fmi2SerializedFMUstateSize)",
+                    data.len()
+                )));
             }
             let out = slice_out(bytes as *mut u8, data.len(), "serializedState")?;
             out.copy_from_slice(&data);
@@ -622,12 +781,18 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUs
 /// `c` from `fmi2Instantiate`; `bytes` holds `size` bytes; `state` valid, `*state` NULL or a
 /// live FMU state.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         run(c, Call::DeSerializeFMUstate, |_| {
             let data = slice_in(bytes as *const u8, size, "serializedState")?;
             let slot = out_arg(state, "FMUstate")?;
-            let snap = state::deserialize(data).map_err(|e| FmiError(format!("serialized FMU state refused: {e}")))?;
+            let snap = state::deserialize(data)
+                .map_err(|e| FmiError(format!("serialized FMU state refused: {e}")))?;
             store_state(slot, snap);
             Ok(Done::Ok)
         })
@@ -650,7 +815,13 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dv_known: *const fmi2Real,
     _dv_unknown: *mut fmi2Real,
 ) -> fmi2Status {
-    unsafe { run(c, Call::GetDirectionalDerivative, |_| Err(FmiError("not provided by this FMU (providesDirectionalDerivative = false)".into()))) }
+    unsafe {
+        run(c, Call::GetDirectionalDerivative, |_| {
+            Err(FmiError(
+                "not provided by this FMU (providesDirectionalDerivative = false)".into(),
+            ))
+        })
+    }
 }
 
 /// Not supported (`canInterpolateInputs = false`): fmi2Error.
@@ -665,7 +836,13 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    unsafe { run(c, Call::SetRealInputDerivatives, |_| Err(FmiError("input derivatives are not supported (canInterpolateInputs = false)".into()))) }
+    unsafe {
+        run(c, Call::SetRealInputDerivatives, |_| {
+            Err(FmiError(
+                "input derivatives are not supported (canInterpolateInputs = false)".into(),
+            ))
+        })
+    }
 }
 
 /// Not provided (`maxOutputDerivativeOrder = 0`): fmi2Error.
@@ -680,7 +857,13 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     _order: *const fmi2Integer,
     _value: *mut fmi2Real,
 ) -> fmi2Status {
-    unsafe { run(c, Call::GetRealOutputDerivatives, |_| Err(FmiError("output derivatives are not provided (maxOutputDerivativeOrder = 0)".into()))) }
+    unsafe {
+        run(c, Call::GetRealOutputDerivatives, |_| {
+            Err(FmiError(
+                "output derivatives are not provided (maxOutputDerivativeOrder = 0)".into(),
+            ))
+        })
+    }
 }
 
 // ---- Stepping and status --------------------------------------------------------------
@@ -692,24 +875,31 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 /// # Safety
 /// `c` from `fmi2Instantiate`.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_set_fmu_state_prior: fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_set_fmu_state_prior: fmi2Boolean,
+) -> fmi2Status {
     unsafe {
-        run(c, Call::DoStep, |comp| match comp.instance.do_step(t, h)? {
-            StepOutcome::Complete(r) => {
-                if comp.logger.is_enabled(Category::Solver) {
-                    let w = r.work;
-                    let msg = format!(
+        run(c, Call::DoStep, |comp| {
+            match comp.instance.do_step(t, h)? {
+                StepOutcome::Complete(r) => {
+                    if comp.logger.is_enabled(Category::Solver) {
+                        let w = r.work;
+                        let msg = format!(
                         "step to t = {} s: {} steps, {} rejected, {} rhs, {} Jacobians, h in [{:e}, {:e}] s",
                         r.t, w.steps, w.rejected, w.rhs_evals, w.jac_evals, r.h_min_used, r.h_max_used
                     );
-                    comp.logger.log(fmi2OK, Category::Solver, &msg);
+                        comp.logger.log(fmi2OK, Category::Solver, &msg);
+                    }
+                    Ok(Done::Ok)
                 }
-                Ok(Done::Ok)
-            }
-            StepOutcome::Discarded { t: last, reason } => {
-                let msg = format!("fmi2DoStep: step from t = {t} s by {h:e} s discarded: {reason}; last successful time {last} s");
-                comp.logger.log(fmi2Discard, Category::StatusDiscard, &msg);
-                Ok(Done::Discard)
+                StepOutcome::Discarded { t: last, reason } => {
+                    let msg = format!("fmi2DoStep: step from t = {t} s by {h:e} s discarded: {reason}; last successful time {last} s");
+                    comp.logger.log(fmi2Discard, Category::StatusDiscard, &msg);
+                    Ok(Done::Discard)
+                }
             }
         })
     }
@@ -722,13 +912,20 @@ pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, 
 /// `c` from `fmi2Instantiate`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    unsafe { run(c, Call::CancelStep, |_| Err(FmiError("no asynchronous step to cancel".into()))) }
+    unsafe {
+        run(c, Call::CancelStep, |_| {
+            Err(FmiError("no asynchronous step to cancel".into()))
+        })
+    }
 }
 
 /// The status kind, checked against the enumeration.
 fn status_kind(kind: fmi2StatusKind) -> Result<fmi2StatusKind, FmiError> {
     match kind {
-        ffi::fmi2DoStepStatus | ffi::fmi2PendingStatus | ffi::fmi2LastSuccessfulTime | ffi::fmi2Terminated => Ok(kind),
+        ffi::fmi2DoStepStatus
+        | ffi::fmi2PendingStatus
+        | ffi::fmi2LastSuccessfulTime
+        | ffi::fmi2Terminated => Ok(kind),
         _ => Err(FmiError(format!("{kind} is not an fmi2StatusKind"))),
     }
 }
@@ -744,7 +941,11 @@ fn kind_name(kind: fmi2StatusKind) -> &'static str {
 
 /// fmi2Discard, logged: the slave cannot give this status (the standard's answer).
 fn no_status(comp: &Component, call: Call, kind: fmi2StatusKind, why: &str) -> Outcome {
-    comp.logger.log(fmi2Discard, Category::StatusDiscard, &format!("{}: no {} status: {why}", call.name(), kind_name(kind)));
+    comp.logger.log(
+        fmi2Discard,
+        Category::StatusDiscard,
+        &format!("{}: no {} status: {why}", call.name(), kind_name(kind)),
+    );
     Ok(Done::Discard)
 }
 
@@ -753,12 +954,21 @@ fn no_status(comp: &Component, call: Call, kind: fmi2StatusKind, why: &str) -> O
 /// # Safety
 /// `c` from `fmi2Instantiate`; `value` valid.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     unsafe {
         run(c, Call::GetStatus, |comp| {
             let kind = status_kind(kind)?;
             out_arg(value, "value")?;
-            no_status(comp, Call::GetStatus, kind, "fmi2DoStep is synchronous and never returns fmi2Pending")
+            no_status(
+                comp,
+                Call::GetStatus,
+                kind,
+                "fmi2DoStep is synchronous and never returns fmi2Pending",
+            )
         })
     }
 }
@@ -769,7 +979,11 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, kind: fmi2StatusKind, v
 /// # Safety
 /// `c` from `fmi2Instantiate`; `value` valid.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
         run(c, Call::GetRealStatus, |comp| {
             let kind = status_kind(kind)?;
@@ -789,7 +1003,11 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, kind: fmi2StatusKin
 /// # Safety
 /// `c` from `fmi2Instantiate`; `value` valid.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe {
         run(c, Call::GetIntegerStatus, |comp| {
             let kind = status_kind(kind)?;
@@ -805,7 +1023,11 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, kind: fmi2Status
 /// # Safety
 /// `c` from `fmi2Instantiate`; `value` valid.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         run(c, Call::GetBooleanStatus, |comp| {
             let kind = status_kind(kind)?;
@@ -825,12 +1047,21 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, kind: fmi2Status
 /// # Safety
 /// `c` from `fmi2Instantiate`; `value` valid.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, kind: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe {
         run(c, Call::GetStringStatus, |comp| {
             let kind = status_kind(kind)?;
             out_arg(value, "value")?;
-            no_status(comp, Call::GetStringStatus, kind, "no asynchronous step is pending")
+            no_status(
+                comp,
+                Call::GetStringStatus,
+                kind,
+                "no asynchronous step is pending",
+            )
         })
     }
 }

@@ -2,6 +2,11 @@
 //! header `src/fmi/fmi2.h`. Nothing here is safe to use directly outside the FFI layer
 //! (`exports.rs` and the logger call in `log.rs`).
 
-#![allow(non_upper_case_globals, non_camel_case_types, non_snake_case, dead_code)]
+#![allow(
+    non_upper_case_globals,
+    non_camel_case_types,
+    non_snake_case,
+    dead_code
+)]
 
 include!(concat!(env!("OUT_DIR"), "/fmi2_bindings.rs"));

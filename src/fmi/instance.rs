@@ -76,8 +76,20 @@ impl Instance {
         let params = Parameters::default();
         let model = Servovalve::new(params)?;
         let inputs = model.inputs();
-        let experiment = Experiment { start: 0.0, stop: None, tolerance: None };
-        Ok(Instance { params, inputs, model, dirty: true, experiment, last_successful_time: 0.0, resources })
+        let experiment = Experiment {
+            start: 0.0,
+            stop: None,
+            tolerance: None,
+        };
+        Ok(Instance {
+            params,
+            inputs,
+            model,
+            dirty: true,
+            experiment,
+            last_successful_time: 0.0,
+            resources,
+        })
     }
 
     pub fn resources(&self) -> Option<&PathBuf> {
@@ -98,7 +110,12 @@ impl Instance {
 
     /// `fmi2SetupExperiment`. A defined tolerance becomes the solver's relative tolerance
     /// `rtol`, clamped into rtol's declared range; returns a warning text if it was clamped.
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Result<Option<String>, FmiError> {
+    pub fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Result<Option<String>, FmiError> {
         if !start.is_finite() {
             fail!("startTime = {start} is not finite");
         }
@@ -122,7 +139,11 @@ impl Instance {
             }
             self.params.rtol = used;
         }
-        self.experiment = Experiment { start, stop, tolerance };
+        self.experiment = Experiment {
+            start,
+            stop,
+            tolerance,
+        };
         self.last_successful_time = start;
         self.dirty = true;
         Ok(note)
@@ -160,7 +181,11 @@ impl Instance {
             return Ok(def);
         }
         match VARIABLES.iter().find(|v| v.vr == r) {
-            Some(other) => fail!("value reference {r} ({}) is of type {:?}, not {ty:?}", other.name, other.ty),
+            Some(other) => fail!(
+                "value reference {r} ({}) is of type {:?}, not {ty:?}",
+                other.name,
+                other.ty
+            ),
             None => fail!("value reference {r} is not a {ty:?} variable of this FMU"),
         }
     }
@@ -186,7 +211,14 @@ impl Instance {
     /// read as stored, so reading them back never judges a half-set parameter combination.
     /// In the other states the model is what it is (in StepFailed and Error, for diagnosis).
     fn prepare_read(&mut self, state: State, ty: VarType, vrs: &[u32]) -> Result<(), FmiError> {
-        let computed = |r: &u32| variables::find(ty, *r).is_some_and(|d| matches!(d.causality, Causality::Output | Causality::CalculatedParameter));
+        let computed = |r: &u32| {
+            variables::find(ty, *r).is_some_and(|d| {
+                matches!(
+                    d.causality,
+                    Causality::Output | Causality::CalculatedParameter
+                )
+            })
+        };
         if state == State::InitializationMode && vrs.iter().any(computed) {
             self.rebuild()?;
         }
@@ -205,26 +237,45 @@ impl Instance {
                 Causality::Output => outputs.get_or_insert_with(|| self.model.outputs()).real(*r),
                 Causality::Local => None,
             }
-            .ok_or_else(|| FmiError(format!("{} (value reference {r}) has no value in this FMU", def.name)))?;
+            .ok_or_else(|| {
+                FmiError(format!(
+                    "{} (value reference {r}) has no value in this FMU",
+                    def.name
+                ))
+            })?;
         }
         Ok(())
     }
 
-    pub fn get_integer(&mut self, state: State, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
+    pub fn get_integer(
+        &mut self,
+        state: State,
+        vrs: &[u32],
+        out: &mut [i32],
+    ) -> Result<(), FmiError> {
         self.prepare_read(state, VarType::Integer, vrs)?;
         for (r, slot) in vrs.iter().zip(out.iter_mut()) {
             let def = Self::lookup(VarType::Integer, *r)?;
-            *slot = self.params.get_integer(*r).ok_or_else(|| FmiError(format!("{} (value reference {r}) has no value", def.name)))?;
+            *slot = self.params.get_integer(*r).ok_or_else(|| {
+                FmiError(format!("{} (value reference {r}) has no value", def.name))
+            })?;
         }
         Ok(())
     }
 
-    pub fn get_boolean(&mut self, state: State, vrs: &[u32], out: &mut [bool]) -> Result<(), FmiError> {
+    pub fn get_boolean(
+        &mut self,
+        state: State,
+        vrs: &[u32],
+        out: &mut [bool],
+    ) -> Result<(), FmiError> {
         self.prepare_read(state, VarType::Boolean, vrs)?;
         let outputs = self.model.outputs();
         for (r, slot) in vrs.iter().zip(out.iter_mut()) {
             let def = Self::lookup(VarType::Boolean, *r)?;
-            *slot = outputs.boolean(*r).ok_or_else(|| FmiError(format!("{} (value reference {r}) has no value", def.name)))?;
+            *slot = outputs.boolean(*r).ok_or_else(|| {
+                FmiError(format!("{} (value reference {r}) has no value", def.name))
+            })?;
         }
         Ok(())
     }
@@ -232,8 +283,13 @@ impl Instance {
     /// The FMU has no String variables: any value reference is an error.
     pub fn string_variable(&self, r: u32) -> FmiError {
         match VARIABLES.iter().find(|v| v.vr == r) {
-            Some(other) => FmiError(format!("value reference {r} ({}) is of type {:?}, not String", other.name, other.ty)),
-            None => FmiError(format!("value reference {r} is not a String variable of this FMU (it has none)")),
+            Some(other) => FmiError(format!(
+                "value reference {r} ({}) is of type {:?}, not String",
+                other.name, other.ty
+            )),
+            None => FmiError(format!(
+                "value reference {r} is not a String variable of this FMU (it has none)"
+            )),
         }
     }
 
@@ -245,10 +301,16 @@ impl Instance {
             let def = Self::lookup(VarType::Real, *r)?;
             Self::check_settable(def, state)?;
             if !v.is_finite() {
-                fail!("{} (value reference {r}) = {v} is not finite; the value was not stored", def.name);
+                fail!(
+                    "{} (value reference {r}) = {v} is not finite; the value was not stored",
+                    def.name
+                );
             }
             if def.causality == Causality::Parameter {
-                let (min, max) = (def.min.unwrap_or(f64::NEG_INFINITY), def.max.unwrap_or(f64::INFINITY));
+                let (min, max) = (
+                    def.min.unwrap_or(f64::NEG_INFINITY),
+                    def.max.unwrap_or(f64::INFINITY),
+                );
                 if *v < min || *v > max {
                     fail!("parameter {} (value reference {r}) = {v:e} is outside its allowed range [{min:e}, {max:e}]; the value was not stored", def.name);
                 }
@@ -265,7 +327,12 @@ impl Instance {
     }
 
     /// Sets Integer parameters (drive_mode), checked as [`Instance::set_real`].
-    pub fn set_integer(&mut self, state: State, vrs: &[u32], values: &[i32]) -> Result<(), FmiError> {
+    pub fn set_integer(
+        &mut self,
+        state: State,
+        vrs: &[u32],
+        values: &[i32],
+    ) -> Result<(), FmiError> {
         let mut params = self.params;
         for (r, v) in vrs.iter().zip(values) {
             let def = Self::lookup(VarType::Integer, *r)?;
@@ -335,18 +402,28 @@ impl Instance {
         match self.model.advance_to(t_end) {
             Ok(report) => {
                 let o = self.model.outputs();
-                if let Some(bad) = VARIABLES.iter().filter(|v| v.causality == Causality::Output).find(|v| o.real(v.vr).is_some_and(|x| !x.is_finite())) {
+                if let Some(bad) = VARIABLES
+                    .iter()
+                    .filter(|v| v.causality == Causality::Output)
+                    .find(|v| o.real(v.vr).is_some_and(|x| !x.is_finite()))
+                {
                     // Back to the start of the step: the last point with finite outputs.
                     self.model.restore(&before)?;
                     self.last_successful_time = t;
-                    return Ok(StepOutcome::Discarded { t, reason: format!("output {} is not finite at t = {t_end:?} s", bad.name) });
+                    return Ok(StepOutcome::Discarded {
+                        t,
+                        reason: format!("output {} is not finite at t = {t_end:?} s", bad.name),
+                    });
                 }
                 self.last_successful_time = t_end;
                 Ok(StepOutcome::Complete(report))
             }
             Err(crate::valve::ModelError::Solver(e)) => {
                 self.last_successful_time = self.model.time();
-                Ok(StepOutcome::Discarded { t: self.model.time(), reason: e.to_string() })
+                Ok(StepOutcome::Discarded {
+                    t: self.model.time(),
+                    reason: e.to_string(),
+                })
             }
             Err(e) => Err(e.into()),
         }

@@ -20,8 +20,15 @@ use super::ffi;
 
 /// The log categories, in the order of modelDescription.xml's `<LogCategories>` (where
 /// each is described).
-pub const CATEGORIES: [&str; 7] =
-    ["logEvents", "logSolver", "logFmiCalls", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal"];
+pub const CATEGORIES: [&str; 7] = [
+    "logEvents",
+    "logSolver",
+    "logFmiCalls",
+    "logStatusWarning",
+    "logStatusDiscard",
+    "logStatusError",
+    "logStatusFatal",
+];
 
 /// A log category, an index into [`CATEGORIES`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -57,7 +64,12 @@ impl Logger {
         instance_name: &str,
         logging_on: bool,
     ) -> Logger {
-        Logger { logger, environment, instance_name: c_string(instance_name), enabled: [logging_on; CATEGORIES.len()] }
+        Logger {
+            logger,
+            environment,
+            instance_name: c_string(instance_name),
+            enabled: [logging_on; CATEGORIES.len()],
+        }
     }
 
     pub fn instance_name(&self) -> &str {
@@ -97,7 +109,8 @@ impl Logger {
 
     /// Passes `message` to the importer, if `status` is an error or its category is enabled.
     pub fn log(&self, status: ffi::fmi2Status, category: Category, message: &str) {
-        let always = status == ffi::fmi2Warning || status == ffi::fmi2Error || status == ffi::fmi2Fatal;
+        let always =
+            status == ffi::fmi2Warning || status == ffi::fmi2Error || status == ffi::fmi2Fatal;
         if !(always || self.is_enabled(category)) {
             return;
         }
@@ -107,7 +120,15 @@ impl Logger {
         // SAFETY: `logger` is the importer's callback, non-null (checked at instantiation);
         // every pointer passed is a valid NUL-terminated string that outlives the call, and
         // the format has no conversion but "%%", so it reads no variadic argument.
-        unsafe { logger(self.environment, self.instance_name.as_ptr(), status, category.as_ptr(), format.as_ptr() as *const c_char) }
+        unsafe {
+            logger(
+                self.environment,
+                self.instance_name.as_ptr(),
+                status,
+                category.as_ptr(),
+                format.as_ptr() as *const c_char,
+            )
+        }
     }
 }
 
@@ -123,7 +144,9 @@ mod tests {
     #[test]
     fn categories_are_those_of_the_model_description() {
         let xml = crate::variables::MODEL_DESCRIPTION_XML;
-        let start = xml.find("<LogCategories>").expect("modelDescription.xml declares <LogCategories>");
+        let start = xml
+            .find("<LogCategories>")
+            .expect("modelDescription.xml declares <LogCategories>");
         let end = xml.find("</LogCategories>").unwrap();
         let declared: Vec<&str> = xml[start..end]
             .split("<Category name=\"")
@@ -138,7 +161,11 @@ mod tests {
         let mut l = Logger::new(None, std::ptr::null_mut(), "x", true);
         let unknown = l.set_debug_logging(true, &["logSolver", "logNonsense"]);
         assert_eq!(unknown, vec!["logNonsense".to_string()]);
-        assert!(l.is_enabled(Category::Solver) && !l.is_enabled(Category::Events) && !l.is_enabled(Category::FmiCalls));
+        assert!(
+            l.is_enabled(Category::Solver)
+                && !l.is_enabled(Category::Events)
+                && !l.is_enabled(Category::FmiCalls)
+        );
         assert!(l.set_debug_logging(false, &["logSolver"]).is_empty());
         assert!(!l.is_enabled(Category::Solver));
         l.set_debug_logging(true, &[]);

@@ -110,7 +110,11 @@ struct Reader<'a> {
 impl<'a> Reader<'a> {
     fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], String> {
         if self.bytes.len() - self.pos < n {
-            return Err(format!("truncated: {what} needs {n} bytes at offset {}, {} left", self.pos, self.bytes.len() - self.pos));
+            return Err(format!(
+                "truncated: {what} needs {n} bytes at offset {}, {} left",
+                self.pos,
+                self.bytes.len() - self.pos
+            ));
         }
         let s = &self.bytes[self.pos..self.pos + n];
         self.pos += n;
@@ -144,14 +148,20 @@ impl<'a> Reader<'a> {
         let mut p = Parameters::default();
         let n = self.u32("parameter count")? as usize;
         if n != p.values().len() {
-            return Err(format!("{n} parameters stored, the model has {}", p.values().len()));
+            return Err(format!(
+                "{n} parameters stored, the model has {}",
+                p.values().len()
+            ));
         }
         for _ in 0..n {
             let vr = self.u32("parameter value reference")?;
             let v = self.f64("parameter value")?;
-            let stored = p.set_real(vr, v) || (v.fract() == 0.0 && v.abs() <= i32::MAX as f64 && p.set_integer(vr, v as i32));
+            let stored = p.set_real(vr, v)
+                || (v.fract() == 0.0 && v.abs() <= i32::MAX as f64 && p.set_integer(vr, v as i32));
             if !stored {
-                return Err(format!("value reference {vr} = {v} is not a parameter of this model"));
+                return Err(format!(
+                    "value reference {vr} = {v} is not a parameter of this model"
+                ));
             }
         }
         Ok(p)
@@ -170,7 +180,11 @@ impl<'a> Reader<'a> {
 
 fn payload(s: &Snapshot) -> Vec<u8> {
     let mut w = Writer(Vec::with_capacity(1024));
-    let mode = MODES.iter().find(|(m, _)| *m == s.mode).map(|(_, c)| *c).expect("snapshots are only taken in a table state");
+    let mode = MODES
+        .iter()
+        .find(|(m, _)| *m == s.mode)
+        .map(|(_, c)| *c)
+        .expect("snapshots are only taken in a table state");
     w.u8(mode);
     w.u8(s.dirty as u8);
     w.f64(s.experiment.start);
@@ -189,7 +203,13 @@ fn payload(s: &Snapshot) -> Vec<u8> {
     w.params(&r.parameters);
     w.u8(r.energy_audit as u8);
     w.f64(r.h_next);
-    for c in [r.stats.steps, r.stats.rejected, r.stats.rhs_evals, r.stats.jac_evals, r.stats.lu_decomps] {
+    for c in [
+        r.stats.steps,
+        r.stats.rejected,
+        r.stats.rhs_evals,
+        r.stats.jac_evals,
+        r.stats.lu_decomps,
+    ] {
         w.u64(c);
     }
     w.0
@@ -217,28 +237,46 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
     }
     let version = r.u32("format version")?;
     if version != FORMAT_VERSION {
-        return Err(format!("format version {version}, this FMU reads version {FORMAT_VERSION}"));
+        return Err(format!(
+            "format version {version}, this FMU reads version {FORMAT_VERSION}"
+        ));
     }
     let guid_len = r.u32("GUID length")? as usize;
     let guid = r.take(guid_len, "GUID")?;
     if guid != GUID.as_bytes() {
-        return Err(format!("saved by the FMU with GUID {}, this FMU is {GUID}", String::from_utf8_lossy(guid)));
+        return Err(format!(
+            "saved by the FMU with GUID {}, this FMU is {GUID}",
+            String::from_utf8_lossy(guid)
+        ));
     }
     let len = r.u64("payload length")?;
     let sum = r.u64("checksum")?;
     let left = (bytes.len() - r.pos) as u64;
     if len != left {
-        return Err(format!("payload length {len} bytes, but {left} bytes follow the header (truncated or padded)"));
+        return Err(format!(
+            "payload length {len} bytes, but {left} bytes follow the header (truncated or padded)"
+        ));
     }
     let body = &bytes[r.pos..];
     if fnv1a64(body) != sum {
         return Err("checksum mismatch: the state is corrupted".into());
     }
-    let mut r = Reader { bytes: body, pos: 0 };
+    let mut r = Reader {
+        bytes: body,
+        pos: 0,
+    };
     let code = r.u8("mode")?;
-    let mode = MODES.iter().find(|(_, c)| *c == code).map(|(m, _)| *m).ok_or(format!("unknown mode code {code}"))?;
+    let mode = MODES
+        .iter()
+        .find(|(_, c)| *c == code)
+        .map(|(m, _)| *m)
+        .ok_or(format!("unknown mode code {code}"))?;
     let dirty = r.bool("dirty")?;
-    let experiment = Experiment { start: r.f64("start time")?, stop: r.opt_f64("stop time")?, tolerance: r.opt_f64("tolerance")? };
+    let experiment = Experiment {
+        start: r.f64("start time")?,
+        stop: r.opt_f64("stop time")?,
+        tolerance: r.opt_f64("tolerance")?,
+    };
     let last_successful_time = r.f64("last successful time")?;
     let params = r.params()?;
     let inputs = r.inputs()?;
@@ -263,10 +301,29 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
         lu_decomps: r.u64("lu_decomps")?,
     };
     if r.pos != body.len() {
-        return Err(format!("{} unexpected bytes after the state", body.len() - r.pos));
+        return Err(format!(
+            "{} unexpected bytes after the state",
+            body.len() - r.pos
+        ));
     }
-    let model = StateRecord { t, x, inputs: rec_inputs, parameters, energy_audit, h_next, stats };
-    Ok(Snapshot { mode, dirty, params, inputs, experiment, last_successful_time, model })
+    let model = StateRecord {
+        t,
+        x,
+        inputs: rec_inputs,
+        parameters,
+        energy_audit,
+        h_next,
+        stats,
+    };
+    Ok(Snapshot {
+        mode,
+        dirty,
+        params,
+        inputs,
+        experiment,
+        last_successful_time,
+        model,
+    })
 }
 
 #[cfg(test)]
@@ -274,7 +331,11 @@ mod tests {
     use super::*;
 
     fn sample() -> Snapshot {
-        let params = Parameters { drive_mode: 1, B_s: 1.25, ..Parameters::default() };
+        let params = Parameters {
+            drive_mode: 1,
+            B_s: 1.25,
+            ..Parameters::default()
+        };
         let mut x = [0.0; N_MAX];
         x[3] = -1.0e-300;
         x[5] = f64::MIN_POSITIVE;
@@ -282,8 +343,15 @@ mod tests {
             mode: State::StepComplete,
             dirty: false,
             params,
-            inputs: Inputs { u_cmd: 1.5, ..Inputs::default() },
-            experiment: Experiment { start: 0.1, stop: Some(2.0), tolerance: None },
+            inputs: Inputs {
+                u_cmd: 1.5,
+                ..Inputs::default()
+            },
+            experiment: Experiment {
+                start: 0.1,
+                stop: Some(2.0),
+                tolerance: None,
+            },
             last_successful_time: 0.3,
             model: StateRecord {
                 t: 0.3,
@@ -292,7 +360,13 @@ mod tests {
                 parameters: params,
                 energy_audit: true,
                 h_next: 1e-7,
-                stats: SolverStats { steps: 1, rejected: 2, rhs_evals: 3, jac_evals: 4, lu_decomps: 5 },
+                stats: SolverStats {
+                    steps: 1,
+                    rejected: 2,
+                    rhs_evals: 3,
+                    jac_evals: 4,
+                    lu_decomps: 5,
+                },
             },
         }
     }
@@ -310,7 +384,9 @@ mod tests {
         let last = bad.len() - 1;
         bad[last] ^= 1;
         assert!(deserialize(&bad).unwrap_err().contains("checksum"));
-        assert!(deserialize(&good[..good.len() - 3]).unwrap_err().contains("truncated"));
+        assert!(deserialize(&good[..good.len() - 3])
+            .unwrap_err()
+            .contains("truncated"));
         assert!(deserialize(&good[..10]).unwrap_err().contains("truncated"));
         let mut bad = good.clone();
         bad[8] = 9;
@@ -318,6 +394,8 @@ mod tests {
         let mut bad = good.clone();
         bad[17] ^= 0x20;
         assert!(deserialize(&bad).unwrap_err().contains("GUID"));
-        assert!(deserialize(b"definitely not a state").unwrap_err().contains("magic"));
+        assert!(deserialize(b"definitely not a state")
+            .unwrap_err()
+            .contains("magic"));
     }
 }

@@ -118,7 +118,11 @@ pub struct Row {
 }
 
 const fn row(call: Call, name: &'static str, allowed: [bool; 10]) -> Row {
-    Row { call, name, allowed }
+    Row {
+        call,
+        name,
+        allowed,
+    }
 }
 
 /// The call table. Footnotes (the per-variable rules, in `instance.rs`):
@@ -173,7 +177,10 @@ pub static TABLE: [Row; 34] = [
 
 impl Call {
     fn row(self) -> &'static Row {
-        TABLE.iter().find(|r| r.call == self).expect("every call has a row")
+        TABLE
+            .iter()
+            .find(|r| r.call == self)
+            .expect("every call has a row")
     }
 
     /// The function's C name.
@@ -208,8 +215,17 @@ mod tests {
     #[test]
     fn every_call_has_exactly_one_row_with_an_fmi2_name() {
         for (i, r) in TABLE.iter().enumerate() {
-            assert_eq!(TABLE.iter().filter(|o| o.call == r.call).count(), 1, "{} twice", r.name);
-            assert!(TABLE.iter().skip(i + 1).all(|o| o.name != r.name), "{} twice", r.name);
+            assert_eq!(
+                TABLE.iter().filter(|o| o.call == r.call).count(),
+                1,
+                "{} twice",
+                r.name
+            );
+            assert!(
+                TABLE.iter().skip(i + 1).all(|o| o.name != r.name),
+                "{} twice",
+                r.name
+            );
             assert!(r.name.starts_with("fmi2"));
         }
     }
@@ -217,19 +233,45 @@ mod tests {
     #[test]
     fn a_step_is_only_possible_after_initialization() {
         for s in State::ALL {
-            assert_eq!(Call::DoStep.allowed_in(s), s == State::StepComplete, "{}", s.name());
+            assert_eq!(
+                Call::DoStep.allowed_in(s),
+                s == State::StepComplete,
+                "{}",
+                s.name()
+            );
         }
-        assert_eq!(Call::ExitInitializationMode.next_state(State::InitializationMode), State::StepComplete);
+        assert_eq!(
+            Call::ExitInitializationMode.next_state(State::InitializationMode),
+            State::StepComplete
+        );
     }
 
     #[test]
     fn after_an_error_only_recovery_release_and_inquiry_are_accepted() {
-        let allowed: Vec<&str> = TABLE.iter().filter(|r| r.allowed[State::Error.column()]).map(|r| r.name).collect();
-        for must in ["fmi2Reset", "fmi2SetFMUstate", "fmi2FreeInstance", "fmi2GetReal"] {
+        let allowed: Vec<&str> = TABLE
+            .iter()
+            .filter(|r| r.allowed[State::Error.column()])
+            .map(|r| r.name)
+            .collect();
+        for must in [
+            "fmi2Reset",
+            "fmi2SetFMUstate",
+            "fmi2FreeInstance",
+            "fmi2GetReal",
+        ] {
             assert!(allowed.contains(&must), "{must} must be allowed in Error");
         }
-        for never in ["fmi2DoStep", "fmi2SetReal", "fmi2GetFMUstate", "fmi2Terminate", "fmi2EnterInitializationMode"] {
-            assert!(!allowed.contains(&never), "{never} must not be allowed in Error");
+        for never in [
+            "fmi2DoStep",
+            "fmi2SetReal",
+            "fmi2GetFMUstate",
+            "fmi2Terminate",
+            "fmi2EnterInitializationMode",
+        ] {
+            assert!(
+                !allowed.contains(&never),
+                "{never} must not be allowed in Error"
+            );
         }
     }
 }

@@ -9,9 +9,14 @@ use std::path::PathBuf;
 
 /// The local path of a `file:` URI, percent-decoded.
 pub fn resource_path(uri: &str) -> Result<PathBuf, String> {
-    let scheme_end = uri.find(':').ok_or_else(|| format!("resource location \"{uri}\" is not a URI (no scheme)"))?;
+    let scheme_end = uri
+        .find(':')
+        .ok_or_else(|| format!("resource location \"{uri}\" is not a URI (no scheme)"))?;
     if !uri[..scheme_end].eq_ignore_ascii_case("file") {
-        return Err(format!("resource location \"{uri}\": only file: URIs are supported, not {}:", &uri[..scheme_end]));
+        return Err(format!(
+            "resource location \"{uri}\": only file: URIs are supported, not {}:",
+            &uri[..scheme_end]
+        ));
     }
     let rest = &uri[scheme_end + 1..];
     let path = if let Some(after) = rest.strip_prefix("//") {
@@ -22,7 +27,9 @@ pub fn resource_path(uri: &str) -> Result<PathBuf, String> {
             let slash = after.find('/').unwrap_or(after.len());
             let host = &after[..slash];
             if !host.eq_ignore_ascii_case("localhost") {
-                return Err(format!("resource location \"{uri}\": remote host \"{host}\" is not supported"));
+                return Err(format!(
+                    "resource location \"{uri}\": remote host \"{host}\" is not supported"
+                ));
             }
             &after[slash..]
         }
@@ -30,7 +37,9 @@ pub fn resource_path(uri: &str) -> Result<PathBuf, String> {
         rest
     };
     if !path.starts_with('/') {
-        return Err(format!("resource location \"{uri}\": the path must be absolute"));
+        return Err(format!(
+            "resource location \"{uri}\": the path must be absolute"
+        ));
     }
     // Collapse the leading slashes of file:////p to one.
     let path = format!("/{}", path.trim_start_matches('/'));
@@ -56,7 +65,10 @@ fn percent_decode(s: &str) -> Result<String, String> {
     while i < bytes.len() {
         if bytes[i] == b'%' {
             // Two hex digits exactly (from_str_radix alone would take "+1").
-            let hex = bytes.get(i + 1..i + 3).filter(|h| h.iter().all(u8::is_ascii_hexdigit)).and_then(|h| std::str::from_utf8(h).ok());
+            let hex = bytes
+                .get(i + 1..i + 3)
+                .filter(|h| h.iter().all(u8::is_ascii_hexdigit))
+                .and_then(|h| std::str::from_utf8(h).ok());
             let value = hex.and_then(|h| u8::from_str_radix(h, 16).ok());
             match value {
                 Some(v) => out.push(v),
@@ -77,19 +89,42 @@ mod tests {
 
     #[test]
     fn every_file_uri_form_gives_the_same_path() {
-        for uri in ["file:/tmp/x y/resources", "file:///tmp/x%20y/resources", "file:////tmp/x%20y/resources", "file://localhost/tmp/x%20y/resources", "FILE:/tmp/x%20y/resources"] {
-            assert_eq!(resource_path(uri).unwrap(), PathBuf::from("/tmp/x y/resources"), "{uri}");
+        for uri in [
+            "file:/tmp/x y/resources",
+            "file:///tmp/x%20y/resources",
+            "file:////tmp/x%20y/resources",
+            "file://localhost/tmp/x%20y/resources",
+            "FILE:/tmp/x%20y/resources",
+        ] {
+            assert_eq!(
+                resource_path(uri).unwrap(),
+                PathBuf::from("/tmp/x y/resources"),
+                "{uri}"
+            );
         }
-        assert_eq!(resource_path("file:///tmp/%C3%A9t%C3%A9").unwrap(), PathBuf::from("/tmp/été"));
+        assert_eq!(
+            resource_path("file:///tmp/%C3%A9t%C3%A9").unwrap(),
+            PathBuf::from("/tmp/été")
+        );
     }
 
     #[test]
     fn bad_uris_are_refused_with_the_reason() {
-        assert!(resource_path("http://host/r").unwrap_err().contains("only file:"));
-        assert!(resource_path("file://server/share").unwrap_err().contains("remote host"));
-        assert!(resource_path("file:relative/r").unwrap_err().contains("absolute"));
-        assert!(resource_path("file:///tmp/%zz").unwrap_err().contains("percent escape"));
-        assert!(resource_path("file:///tmp/%2").unwrap_err().contains("percent escape"));
+        assert!(resource_path("http://host/r")
+            .unwrap_err()
+            .contains("only file:"));
+        assert!(resource_path("file://server/share")
+            .unwrap_err()
+            .contains("remote host"));
+        assert!(resource_path("file:relative/r")
+            .unwrap_err()
+            .contains("absolute"));
+        assert!(resource_path("file:///tmp/%zz")
+            .unwrap_err()
+            .contains("percent escape"));
+        assert!(resource_path("file:///tmp/%2")
+            .unwrap_err()
+            .contains("percent escape"));
         assert!(resource_path("/tmp/r").unwrap_err().contains("not a URI"));
     }
 }

@@ -132,7 +132,9 @@ mod tests {
         let mut s: u64 = 12345;
         for row in a0.iter_mut().take(n) {
             for v in row.iter_mut().take(n) {
-                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 *v = ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5;
             }
         }
@@ -143,7 +145,10 @@ mod tests {
         let mut a = a0;
         let mut piv = [0; N_MAX];
         lu_factor(&mut a, n, &mut piv).unwrap();
-        assert!((0..n).any(|k| piv[k] != k), "test matrix should need pivoting");
+        assert!(
+            (0..n).any(|k| piv[k] != k),
+            "test matrix should need pivoting"
+        );
         let mut x = b0;
         lu_solve(&a, n, &piv, &mut x);
         for i in 0..n {

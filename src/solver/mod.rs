@@ -59,7 +59,9 @@ pub trait OdeSystem {
     /// True if `f` does not depend on `t` (e.g. the valve with its inputs held during a
     /// call). The integrator then skips the one evaluation per step that estimates `df/dt`.
     /// The default, `false`, is always correct.
-    fn is_autonomous(&self) -> bool { false }
+    fn is_autonomous(&self) -> bool {
+        false
+    }
     /// Writes the exact Jacobian `df/dx` into the leading `dim() x dim()` block of `jac`
     /// (`jac[i][j] = df_i/dx_j`) and returns true, or returns false (the default) to let the
     /// integrator form it by forward differences.
@@ -86,7 +88,13 @@ pub struct SolverOptions {
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        SolverOptions { rtol: 1e-6, atol: [1e-9; N_MAX], h_max: f64::INFINITY, h_min: 1e-14, max_steps: 100_000 }
+        SolverOptions {
+            rtol: 1e-6,
+            atol: [1e-9; N_MAX],
+            h_max: f64::INFINITY,
+            h_min: 1e-14,
+            max_steps: 100_000,
+        }
     }
 }
 
@@ -136,8 +144,12 @@ pub enum SolverError {
 impl std::fmt::Display for SolverError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            SolverError::StepTooSmall { t, h } => write!(f, "step size {h:e} s below the minimum at t = {t} s"),
-            SolverError::TooManySteps { t, steps } => write!(f, "more than {steps} internal steps, stopped at t = {t} s"),
+            SolverError::StepTooSmall { t, h } => {
+                write!(f, "step size {h:e} s below the minimum at t = {t} s")
+            }
+            SolverError::TooManySteps { t, steps } => {
+                write!(f, "more than {steps} internal steps, stopped at t = {t} s")
+            }
             SolverError::NonFinite { t } => write!(f, "non-finite derivative at t = {t} s"),
             SolverError::Singular { t } => write!(f, "singular iteration matrix at t = {t} s"),
             SolverError::InvalidArgument { what } => write!(f, "invalid solver argument: {what}"),

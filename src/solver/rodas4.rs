@@ -17,7 +17,9 @@
 //! Everything lives on the stack in arrays of [`N_MAX`]; loops run over `sys.dim()` only.
 //! The integrator's whole state is `(options, h_next, stats)`; a clone continues bit for bit.
 use super::lu::{lu_factor, lu_solve};
-use super::{Matrix, OdeSystem, SolverError, SolverOptions, SolverStats, StepReport, Vector, N_MAX};
+use super::{
+    Matrix, OdeSystem, SolverError, SolverOptions, SolverStats, StepReport, Vector, N_MAX,
+};
 
 const GAMMA: f64 = 0.25;
 /// Stage times as fractions of the step.
@@ -34,20 +36,68 @@ const D: [f64; 6] = [0.25, -0.1043, 0.1035, -0.3620000000000023e-01, 0.0, 0.0];
 const A: [[f64; 5]; 6] = [
     [0.0; 5],
     [0.1544000000000000e+01, 0.0, 0.0, 0.0, 0.0],
-    [0.9466785280815826e+00, 0.2557011698983284e+00, 0.0, 0.0, 0.0],
-    [0.3314825187068521e+01, 0.2896124015972201e+01, 0.9986419139977817e+00, 0.0, 0.0],
-    [0.1221224509226641e+01, 0.6019134481288629e+01, 0.1253708332932087e+02, -0.6878860361058950e+00, 0.0],
-    [0.1221224509226641e+01, 0.6019134481288629e+01, 0.1253708332932087e+02, -0.6878860361058950e+00, 1.0],
+    [
+        0.9466785280815826e+00,
+        0.2557011698983284e+00,
+        0.0,
+        0.0,
+        0.0,
+    ],
+    [
+        0.3314825187068521e+01,
+        0.2896124015972201e+01,
+        0.9986419139977817e+00,
+        0.0,
+        0.0,
+    ],
+    [
+        0.1221224509226641e+01,
+        0.6019134481288629e+01,
+        0.1253708332932087e+02,
+        -0.6878860361058950e+00,
+        0.0,
+    ],
+    [
+        0.1221224509226641e+01,
+        0.6019134481288629e+01,
+        0.1253708332932087e+02,
+        -0.6878860361058950e+00,
+        1.0,
+    ],
 ];
 /// Transformed coupling coefficients `c_ij` (divided by h when used).
 #[allow(clippy::excessive_precision)]
 const CC: [[f64; 5]; 6] = [
     [0.0; 5],
     [-0.5668800000000000e+01, 0.0, 0.0, 0.0, 0.0],
-    [-0.2430093356833875e+01, -0.2063599157091915e+00, 0.0, 0.0, 0.0],
-    [-0.1073529058151375e+00, -0.9594562251023355e+01, -0.2047028614809616e+02, 0.0, 0.0],
-    [0.7496443313967647e+01, -0.1024680431464352e+02, -0.3399990352819905e+02, 0.1170890893206160e+02, 0.0],
-    [0.8083246795921522e+01, -0.7981132988064893e+01, -0.3152159432874371e+02, 0.1631930543123136e+02, -0.6058818238834054e+01],
+    [
+        -0.2430093356833875e+01,
+        -0.2063599157091915e+00,
+        0.0,
+        0.0,
+        0.0,
+    ],
+    [
+        -0.1073529058151375e+00,
+        -0.9594562251023355e+01,
+        -0.2047028614809616e+02,
+        0.0,
+        0.0,
+    ],
+    [
+        0.7496443313967647e+01,
+        -0.1024680431464352e+02,
+        -0.3399990352819905e+02,
+        0.1170890893206160e+02,
+        0.0,
+    ],
+    [
+        0.8083246795921522e+01,
+        -0.7981132988064893e+01,
+        -0.3152159432874371e+02,
+        0.1631930543123136e+02,
+        -0.6058818238834054e+01,
+    ],
 ];
 
 /// Controller constants: safety factor and bounds on `h_new / h`.
@@ -82,9 +132,19 @@ pub struct Rodas4 {
 }
 
 impl Rodas4 {
-    pub fn new(opts: SolverOptions) -> Self { Rodas4 { opts, h_next: 0.0, stats: SolverStats::default() } }
-    pub fn options(&self) -> &SolverOptions { &self.opts }
-    pub fn set_options(&mut self, opts: SolverOptions) { self.opts = opts }
+    pub fn new(opts: SolverOptions) -> Self {
+        Rodas4 {
+            opts,
+            h_next: 0.0,
+            stats: SolverStats::default(),
+        }
+    }
+    pub fn options(&self) -> &SolverOptions {
+        &self.opts
+    }
+    pub fn set_options(&mut self, opts: SolverOptions) {
+        self.opts = opts
+    }
 
     /// Advances `x` (length `sys.dim()`) from `*t` to exactly `t_end`.
     ///
@@ -93,13 +153,24 @@ impl Rodas4 {
     /// [`OdeSystem::is_autonomous`] is true saves that one evaluation per step. On success
     /// `*t == t_end` bit for bit. On error `x` and `*t` hold the last accepted point, and the
     /// work done so far is still added to [`Rodas4::stats`].
-    pub fn advance<S: OdeSystem>(&mut self, sys: &S, t: &mut f64, x: &mut [f64], t_end: f64) -> Result<StepReport, SolverError> {
+    pub fn advance<S: OdeSystem>(
+        &mut self,
+        sys: &S,
+        t: &mut f64,
+        x: &mut [f64],
+        t_end: f64,
+    ) -> Result<StepReport, SolverError> {
         let n = sys.dim();
         self.check_arguments(n, *t, x, t_end)?;
         let mut work = SolverStats::default();
         let result = self.integrate(sys, n, t, x, t_end, &mut work);
         add_stats(&mut self.stats, &work);
-        result.map(|(h_min_used, h_max_used)| StepReport { t: *t, work, h_min_used, h_max_used })
+        result.map(|(h_min_used, h_max_used)| StepReport {
+            t: *t,
+            work,
+            h_min_used,
+            h_max_used,
+        })
     }
 
     /// Call after the inputs changed.
@@ -115,23 +186,43 @@ impl Rodas4 {
         }
     }
 
-    pub fn stats(&self) -> SolverStats { self.stats }
-    pub fn set_stats(&mut self, s: SolverStats) { self.stats = s }
+    pub fn stats(&self) -> SolverStats {
+        self.stats
+    }
+    pub fn set_stats(&mut self, s: SolverStats) {
+        self.stats = s
+    }
     /// The step size the controller proposes for the next step (0: none yet).
-    pub fn h_next(&self) -> f64 { self.h_next }
-    pub fn set_h_next(&mut self, h: f64) { self.h_next = h }
+    pub fn h_next(&self) -> f64 {
+        self.h_next
+    }
+    pub fn set_h_next(&mut self, h: f64) {
+        self.h_next = h
+    }
 
     /// One step of exactly `h` from `(t, x)` without error control, writing the order-4
     /// solution to `y4` and the embedded order-3 solution to `y3` (both of length `dim()`).
     /// For order-of-convergence tests; counts its work in `stats` but leaves `h_next` alone.
     #[doc(hidden)]
-    pub fn fixed_step<S: OdeSystem>(&mut self, sys: &S, t: f64, x: &[f64], h: f64, y4: &mut [f64], y3: &mut [f64]) -> Result<(), SolverError> {
+    pub fn fixed_step<S: OdeSystem>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        x: &[f64],
+        h: f64,
+        y4: &mut [f64],
+        y3: &mut [f64],
+    ) -> Result<(), SolverError> {
         let n = sys.dim();
         if !(h > 0.0 && h.is_finite()) {
-            return Err(SolverError::InvalidArgument { what: "fixed step size must be positive and finite" });
+            return Err(SolverError::InvalidArgument {
+                what: "fixed step size must be positive and finite",
+            });
         }
         if y4.len() < n || y3.len() < n {
-            return Err(SolverError::InvalidArgument { what: "output slice shorter than dim()" });
+            return Err(SolverError::InvalidArgument {
+                what: "output slice shorter than dim()",
+            });
         }
         self.check_arguments(n, t, x, t + h)?;
         let mut work = SolverStats::default();
@@ -198,7 +289,15 @@ impl Rodas4 {
     }
 
     /// The step loop of [`Rodas4::advance`]; returns the smallest and largest accepted step.
-    fn integrate<S: OdeSystem>(&mut self, sys: &S, n: usize, t: &mut f64, x: &mut [f64], t_end: f64, work: &mut SolverStats) -> Result<(f64, f64), SolverError> {
+    fn integrate<S: OdeSystem>(
+        &mut self,
+        sys: &S,
+        n: usize,
+        t: &mut f64,
+        x: &mut [f64],
+        t_end: f64,
+        work: &mut SolverStats,
+    ) -> Result<(f64, f64), SolverError> {
         if t_end == *t || n == 0 {
             *t = t_end;
             return Ok((0.0, 0.0));
@@ -207,7 +306,11 @@ impl Rodas4 {
         let mut y = [0.0; N_MAX];
         y[..n].copy_from_slice(&x[..n]);
         let mut lin = self.linearize(sys, n, *t, &y, work)?;
-        let mut h = if self.h_next > 0.0 { self.h_next } else { self.initial_step(sys, n, *t, &y, &lin.f0, t_end - *t, work) };
+        let mut h = if self.h_next > 0.0 {
+            self.h_next
+        } else {
+            self.initial_step(sys, n, *t, &y, &lin.f0, t_end - *t, work)
+        };
         h = h.min(o.h_max);
         let (mut h_lo, mut h_hi) = (f64::INFINITY, 0.0f64);
         let mut rejected_since_accept = false;
@@ -220,7 +323,14 @@ impl Rodas4 {
                 Err(e)
             };
             if work.steps + work.rejected >= o.max_steps {
-                return fail(self, SolverError::TooManySteps { t: *t, steps: o.max_steps }, h);
+                return fail(
+                    self,
+                    SolverError::TooManySteps {
+                        t: *t,
+                        steps: o.max_steps,
+                    },
+                    h,
+                );
             }
             // Clip the step to land on t_end exactly; a step within 0.01 % of the remaining
             // span is stretched to it rather than leaving a sliver.
@@ -254,7 +364,11 @@ impl Rodas4 {
             };
             // err is NaN-free here: a non-finite stage or estimate counts as infinite error.
             let err = if err.is_finite() { err } else { f64::INFINITY };
-            let raw = if err == 0.0 { f64::INFINITY } else { SAFETY * err.powf(-0.25) };
+            let raw = if err == 0.0 {
+                f64::INFINITY
+            } else {
+                SAFETY * err.powf(-0.25)
+            };
             let mut h_new = h * raw.clamp(FAC_MIN, FAC_MAX);
             // Linearize at the new point before committing to it: a non-finite f or Jacobian
             // there (a state outside the model's domain) rejects the step like a bad stage.
@@ -284,7 +398,11 @@ impl Rodas4 {
                     // co-simulation steps. Keep the unclipped proposal, grown by what this
                     // step's error allows (at most FAC_MAX per call), unless the error asks
                     // for less or the call saw a rejection.
-                    let keep = if after_reject || raw < 1.0 { h_new } else { h_opt.max((h * raw).min(h_opt * FAC_MAX)) };
+                    let keep = if after_reject || raw < 1.0 {
+                        h_new
+                    } else {
+                        h_opt.max((h * raw).min(h_opt * FAC_MAX))
+                    };
                     self.h_next = keep.min(o.h_max);
                     return Ok((h_lo, h_hi));
                 }
@@ -306,8 +424,19 @@ impl Rodas4 {
 
     /// `f`, `df/dx` (analytic if the system offers it, else forward differences) and `df/dt`
     /// at `(t, y)`. A non-finite value here means the accepted state itself is bad.
-    fn linearize<S: OdeSystem>(&self, sys: &S, n: usize, t: f64, y: &Vector, work: &mut SolverStats) -> Result<Linearization, SolverError> {
-        let mut lin = Linearization { f0: [0.0; N_MAX], jac: [[0.0; N_MAX]; N_MAX], f_t: [0.0; N_MAX] };
+    fn linearize<S: OdeSystem>(
+        &self,
+        sys: &S,
+        n: usize,
+        t: f64,
+        y: &Vector,
+        work: &mut SolverStats,
+    ) -> Result<Linearization, SolverError> {
+        let mut lin = Linearization {
+            f0: [0.0; N_MAX],
+            jac: [[0.0; N_MAX]; N_MAX],
+            f_t: [0.0; N_MAX],
+        };
         sys.rhs(t, &y[..n], &mut lin.f0[..n]);
         work.rhs_evals += 1;
         if !all_finite(&lin.f0[..n]) {
@@ -352,7 +481,18 @@ impl Rodas4 {
 
     /// One Rodas4 step of size `h`: the new solution in `ynew`, the embedded one in `yemb`.
     #[allow(clippy::too_many_arguments)]
-    fn attempt<S: OdeSystem>(&self, sys: &S, n: usize, t: f64, y: &Vector, h: f64, lin: &Linearization, ynew: &mut Vector, yemb: &mut Vector, work: &mut SolverStats) -> Result<(), Attempt> {
+    fn attempt<S: OdeSystem>(
+        &self,
+        sys: &S,
+        n: usize,
+        t: f64,
+        y: &Vector,
+        h: f64,
+        lin: &Linearization,
+        ynew: &mut Vector,
+        yemb: &mut Vector,
+        work: &mut SolverStats,
+    ) -> Result<(), Attempt> {
         let mut e = [[0.0; N_MAX]; N_MAX];
         let diag = 1.0 / (GAMMA * h);
         for i in 0..n {
@@ -410,7 +550,16 @@ impl Rodas4 {
     /// A first step from a cheap explicit estimate (Hairer, Norsett & Wanner, *Solving ODEs
     /// I*, II.4), bounded by the span and `h_max`. Costs one right-hand-side evaluation.
     #[allow(clippy::too_many_arguments)]
-    fn initial_step<S: OdeSystem>(&self, sys: &S, n: usize, t: f64, y: &Vector, f0: &Vector, span: f64, work: &mut SolverStats) -> f64 {
+    fn initial_step<S: OdeSystem>(
+        &self,
+        sys: &S,
+        n: usize,
+        t: f64,
+        y: &Vector,
+        f0: &Vector,
+        span: f64,
+        work: &mut SolverStats,
+    ) -> f64 {
         let o = &self.opts;
         let mut d0 = 0.0;
         let mut d1 = 0.0;
@@ -420,7 +569,11 @@ impl Rodas4 {
             d1 += (f0[i] / sk).powi(2);
         }
         let (d0, d1) = ((d0 / n as f64).sqrt(), (d1 / n as f64).sqrt());
-        let mut h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        let mut h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        };
         h0 = h0.min(span).min(o.h_max);
         let mut y1 = [0.0; N_MAX];
         for i in 0..n {
@@ -458,7 +611,9 @@ fn error_norm(o: &SolverOptions, n: usize, y: &Vector, ynew: &Vector, yemb: &Vec
     (sum / n as f64).sqrt()
 }
 
-fn all_finite(v: &[f64]) -> bool { v.iter().all(|x| x.is_finite()) }
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
 
 fn add_stats(total: &mut SolverStats, w: &SolverStats) {
     total.steps += w.steps;

@@ -14,7 +14,14 @@ pub const U_FULL_SCALE: f64 = 10.0;
 
 /// Current (A) and integral rate (m) of the drive.
 #[inline]
-pub fn drive(p: &Parameters, mode: DriveMode, u_cmd: f64, i_in: f64, x_s: f64, z: f64) -> (f64, f64) {
+pub fn drive(
+    p: &Parameters,
+    mode: DriveMode,
+    u_cmd: f64,
+    i_in: f64,
+    x_s: f64,
+    z: f64,
+) -> (f64, f64) {
     match mode {
         DriveMode::Current => (i_in, 0.0),
         DriveMode::Command => {
@@ -22,8 +29,35 @@ pub fn drive(p: &Parameters, mode: DriveMode, u_cmd: f64, i_in: f64, x_s: f64, z
             let e = x_ref - x_s;
             let i_dem = p.K_p * e + p.K_I * z;
             let i = i_dem.clamp(-p.i_max, p.i_max);
-            let dz = if p.K_I > 0.0 && p.K_p > 0.0 { e + (i - i_dem) / p.K_p } else { e };
+            let dz = if p.K_I > 0.0 && p.K_p > 0.0 {
+                e + (i - i_dem) / p.K_p
+            } else {
+                e
+            };
             (i, dz)
         }
     }
+}
+
+/// State derivatives of the second-order Pade approximation of a delay `tau` on input `u`,
+/// in states `z` scaled to the input's unit (A): `z1' = z2 / tau`,
+/// `z2' = 12 (u - z1) / tau - 6 z2 / tau`; the delayed signal is `u - z2`. At steady state
+/// `z = (u, 0)` and the output is `u`. Its phase matches the delay's `-360 f tau` to 1 deg
+/// up to `f tau = 0.2`, its gain is exactly 1.
+#[inline]
+pub fn pade_rates(u: f64, z1: f64, z2: f64, tau: f64) -> (f64, f64) {
+    (z2 / tau, (12.0 * (u - z1) - 6.0 * z2) / tau)
+}
+
+/// The Pade delay's output.
+#[inline]
+pub fn pade_output(u: f64, z2: f64) -> f64 {
+    u - z2
+}
+
+/// State derivatives of the position sensor's second-order low-pass (natural frequency
+/// `omega`, damping `zeta`): measured position `x_m` and its rate `v_m` follow `x_s`.
+#[inline]
+pub fn sensor_rates(x_s: f64, x_m: f64, v_m: f64, omega: f64, zeta: f64) -> (f64, f64) {
+    (v_m, omega * omega * (x_s - x_m) - 2.0 * zeta * omega * v_m)
 }

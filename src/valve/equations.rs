@@ -5,7 +5,10 @@
 
 use crate::elements::chamber;
 use crate::elements::mechanics::{self, contact};
-use crate::elements::orifice::{curtain_area, nozzle_jet_force, sqrt_pm, sqrt_pm_slope, Metering, Orifice};
+use crate::elements::orifice::{
+    curtain_area, nozzle_jet_force, sqrt_pm, sqrt_pm_slope, Metering, Orifice,
+};
+use crate::elements::torque_motor;
 use crate::params::{Derived, Parameters};
 
 use super::electronics;
@@ -54,8 +57,27 @@ pub struct Eval {
     /// Force of the nozzle contact on the flapper (N, toward +x).
     pub F_fc: f64,
     pub T_m: f64,
+    /// Current in the torque-motor coil (A).
     pub i_tm: f64,
     pub dz: f64,
+    /// Spool position the controller sees (m): the sensor's output, or x_s.
+    pub x_s_meas: f64,
+    /// Current demand of the electronics (A), before the delay.
+    pub i_dem: f64,
+    /// Current demand after the electronics delay (A).
+    pub i_del: f64,
+    /// Driver voltage on the coil (V), extension coil.
+    pub v_coil: f64,
+    /// Current that makes the torque (A): the coil current through the hysteresis operator.
+    pub i_mag: f64,
+    /// Static torque -K_m i_mag (N m), before the eddy-current lag.
+    pub T_static: f64,
+    /// Coulomb friction force on the spool (N, toward +x).
+    pub F_fric: f64,
+    /// The Pade delay's states (A), extension delay.
+    pub z_delay: [f64; 2],
+    /// Rate of the measured position (m/s), extension sensor.
+    pub v_s_meas: f64,
     // Spool (eqs. 11-21).
     pub x_s: f64,
     pub v_s: f64,
@@ -95,7 +117,14 @@ impl Assembly {
             k_I: d.k_I,
             L_t: d.L_t,
         };
-        Assembly { p, d, layout, inlet: Orifice::round(p.C_d0, p.d_in), drain: Orifice::round(p.C_dd, p.d_d), metering }
+        Assembly {
+            p,
+            d,
+            layout,
+            inlet: Orifice::round(p.C_d0, p.d_in),
+            drain: Orifice::round(p.C_dd, p.d_d),
+            metering,
+        }
     }
 
     /// Flow through one nozzle curtain for gap `gap` and drop `dp`.
@@ -114,8 +143,13 @@ impl Assembly {
         let a_l = curtain_area(self.p.C_df, self.p.d_n, gap_L) * k;
         let a_r = curtain_area(self.p.C_df, self.p.d_n, gap_R) * k;
         let a_d = self.drain.cd_area * k;
-        let g = |pe: f64| a_l * sqrt_pm(p_L - pe) + a_r * sqrt_pm(p_R - pe) - a_d * sqrt_pm(pe - p_T);
-        let dg = |pe: f64| -(a_l * sqrt_pm_slope(p_L - pe) + a_r * sqrt_pm_slope(p_R - pe) + a_d * sqrt_pm_slope(pe - p_T));
+        let g =
+            |pe: f64| a_l * sqrt_pm(p_L - pe) + a_r * sqrt_pm(p_R - pe) - a_d * sqrt_pm(pe - p_T);
+        let dg = |pe: f64| {
+            -(a_l * sqrt_pm_slope(p_L - pe)
+                + a_r * sqrt_pm_slope(p_R - pe)
+                + a_d * sqrt_pm_slope(pe - p_T))
+        };
         let mut lo = p_T.min(p_L).min(p_R);
         let mut hi = p_T.max(p_L).max(p_R);
         if hi - lo <= 0.0 {
@@ -124,7 +158,11 @@ impl Assembly {
         // Start from the drain-limited estimate: both nozzles at the mean chamber pressure.
         let a_n = a_l + a_r;
         let pm = 0.5 * (p_L + p_R);
-        let mut x = if a_n + a_d > 0.0 { p_T + (pm - p_T) * a_n * a_n / (a_n * a_n + a_d * a_d) } else { p_T };
+        let mut x = if a_n + a_d > 0.0 {
+            p_T + (pm - p_T) * a_n * a_n / (a_n * a_n + a_d * a_d)
+        } else {
+            p_T
+        };
         x = x.clamp(lo, hi);
         for _ in 0..100 {
             let gx = g(x);
@@ -141,7 +179,9 @@ impl Assembly {
             if !(next > lo && next < hi) {
                 next = 0.5 * (lo + hi);
             }
-            if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1.0) || hi - lo <= 4.0 * f64::EPSILON * hi.abs() {
+            if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1.0)
+                || hi - lo <= 4.0 * f64::EPSILON * hi.abs()
+            {
                 return next;
             }
             x = next;
@@ -154,7 +194,11 @@ impl Assembly {
     pub fn evaluate(&self, u: &Inputs, x: &[f64]) -> Eval {
         let p = &self.p;
         let d = &self.d;
-        let mut e = Eval { p_L: x[layout::P_L], p_R: x[layout::P_R], ..Default::default() };
+        let mut e = Eval {
+            p_L: x[layout::P_L],
+            p_R: x[layout::P_R],
+            ..Default::default()
+        };
         e.theta_f = x[layout::THETA_F];
         e.omega_f = x[layout::OMEGA_F];
         e.x_s = x[layout::X_S];
@@ -194,14 +238,44 @@ impl Assembly {
         e.F_fc = f_l - f_r;
         e.flapper_contact = f_l > 0.0 || f_r > 0.0 || e.gap_L == 0.0 || e.gap_R == 0.0;
 
-        // Drive and torque motor.
-        let (i, dz) = electronics::drive(p, d.drive, u.u_cmd, u.i_in, e.x_s, x[layout::Z_I]);
-        e.i_tm = i;
+        // Electronics: the sensor, the PI loop or the current input, the delay.
+        e.x_s_meas = self.layout.sensor.map_or(e.x_s, |k| x[k]);
+        e.v_s_meas = self.layout.sensor.map_or(e.v_s, |k| x[k + 1]);
+        if let Some(k) = self.layout.delay {
+            e.z_delay = [x[k], x[k + 1]];
+        }
+        let (i_dem, dz) =
+            electronics::drive(p, d.drive, u.u_cmd, u.i_in, e.x_s_meas, x[layout::Z_I]);
+        e.i_dem = i_dem;
         e.dz = dz;
-        e.T_m = mechanics::motor_torque(p.K_m, i);
+        e.i_del = self
+            .layout
+            .delay
+            .map_or(i_dem, |k| electronics::pade_output(i_dem, x[k + 1]));
+        // Torque motor: coil and driver, hysteresis, eddy-current lag (each optional).
+        e.i_tm = match self.layout.coil {
+            Some(k) => {
+                e.v_coil = torque_motor::driver_voltage(p.K_drv, p.V_max, e.i_del, x[k]);
+                x[k]
+            }
+            None => e.i_del,
+        };
+        e.i_mag = self.layout.hysteresis.map_or(e.i_tm, |k| x[k]);
+        e.T_static = mechanics::motor_torque(p.K_m, e.i_mag);
+        e.T_m = self.layout.eddy.map_or(e.T_static, |k| x[k]);
+        e.F_fric = if p.F_c > 0.0 {
+            mechanics::coulomb_friction(p.F_c, p.v_c, e.v_s)
+        } else {
+            0.0
+        };
 
         // Spool metering (eqs. 11-19) and flow forces (eq. 20).
-        e.x_i = [p.x_10 + e.x_s, p.x_20 - e.x_s, p.x_30 + e.x_s, p.x_40 - e.x_s];
+        e.x_i = [
+            p.x_10 + e.x_s,
+            p.x_20 - e.x_s,
+            p.x_30 + e.x_s,
+            p.x_40 - e.x_s,
+        ];
         e.dp_i = [u.p_S - u.p_A, u.p_A - u.p_T, u.p_B - u.p_T, u.p_S - u.p_B];
         // Orifices 1 and 3 open with +x_s: their jets push toward -x_s; 2 and 4 toward +x_s.
         const EDGE_SIGN: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
@@ -220,7 +294,8 @@ impl Assembly {
         e.q_B = e.Q_i[3] - e.Q_i[2];
         e.q_S = e.Q_i[0] + e.Q_i[3] + e.Q_SL + e.Q_SR;
         e.q_T = e.Q_i[1] + e.Q_i[2] + e.Q_ET;
-        e.cavitation = chamber::is_cavitating(e.p_L, p.p_vap) || chamber::is_cavitating(e.p_R, p.p_vap);
+        e.cavitation =
+            chamber::is_cavitating(e.p_L, p.p_vap) || chamber::is_cavitating(e.p_R, p.p_vap);
         e
     }
 
@@ -239,8 +314,10 @@ impl Assembly {
         let (v_l, v_r) = self.volumes(e.x_s);
         let q_l = e.Q_SL - e.Q_LE - d.A_s * e.v_s;
         let q_r = e.Q_SR - e.Q_RE + d.A_s * e.v_s;
-        dx[layout::P_L] = chamber::pressure_rate(e.p_L, v_l, q_l, p.beta, p.p_vap);
-        dx[layout::P_R] = chamber::pressure_rate(e.p_R, v_r, q_r, p.beta, p.p_vap);
+        let beta_l = chamber::effective_bulk_modulus(p.beta, p.air_fraction, e.p_L, p.p_vap);
+        let beta_r = chamber::effective_bulk_modulus(p.beta, p.air_fraction, e.p_R, p.p_vap);
+        dx[layout::P_L] = chamber::pressure_rate(e.p_L, v_l, q_l, beta_l, p.p_vap);
+        dx[layout::P_R] = chamber::pressure_rate(e.p_R, v_r, q_r, beta_r, p.p_vap);
 
         // Flapper: force at the nozzle axis (hydrostatic, jets, contact).
         let f_n = e.F_fhs + e.F_fhd + e.F_fc;
@@ -253,21 +330,44 @@ impl Assembly {
                 let tube_t = 4.0 * p.K_t * p.l_t * p.l_t * e.theta_f + 6.0 * p.K_t * p.l_t * e.x_fG;
                 dx[k] = e.v_fG;
                 dx[k + 1] = (f_fb + f_n - tube_f - p.B_fG * e.v_fG) / p.m_f;
-                dx[layout::OMEGA_F] =
-                    (e.T_m - tube_t + (p.l_r + p.l_f) * f_fb + p.l_f * f_n - p.B_f * e.omega_f) / p.J_f;
+                dx[layout::OMEGA_F] = (e.T_m - tube_t + (p.l_r + p.l_f) * f_fb + p.l_f * f_n
+                    - p.B_f * e.omega_f)
+                    / p.J_f;
             }
             None => {
                 // Reduced model, eq. (10).
-                dx[layout::OMEGA_F] = (e.T_m - p.K_t * p.l_t * p.l_t * e.theta_f + d.l_re * f_fb + d.l_fe * f_n
-                    - p.B_f * e.omega_f)
-                    / p.J_f;
+                dx[layout::OMEGA_F] =
+                    (e.T_m - p.K_t * p.l_t * p.l_t * e.theta_f + d.l_re * f_fb + d.l_fe * f_n
+                        - p.B_f * e.omega_f)
+                        / p.J_f;
             }
         }
 
         // Spool, eq. (20).
         dx[layout::X_S] = e.v_s;
-        dx[layout::V_S] = (d.A_s * (e.p_L - e.p_R) - f_fb - p.B_s * e.v_s + e.F_flow + e.F_sc) / p.m_s;
+        dx[layout::V_S] =
+            (d.A_s * (e.p_L - e.p_R) - f_fb - p.B_s * e.v_s + e.F_flow + e.F_sc + e.F_fric) / p.m_s;
         dx[layout::Z_I] = e.dz;
+
+        // Extensions of effects.md.
+        if let Some(k) = self.layout.coil {
+            dx[k] = torque_motor::coil_rate(p.L_c, p.R_c, p.K_b, e.v_coil, e.i_tm, e.omega_f);
+        }
+        if let Some(k) = self.layout.hysteresis {
+            dx[k] = torque_motor::play_rate(e.i_tm, e.i_mag, p.w_h);
+        }
+        if let Some(k) = self.layout.eddy {
+            dx[k] = torque_motor::lag_rate(e.T_static, e.T_m, p.tau_m);
+        }
+        if let Some(k) = self.layout.delay {
+            (dx[k], dx[k + 1]) =
+                electronics::pade_rates(e.i_dem, e.z_delay[0], e.z_delay[1], p.tau_d);
+        }
+        if let Some(k) = self.layout.sensor {
+            let omega = 2.0 * std::f64::consts::PI * p.f_sensor;
+            (dx[k], dx[k + 1]) =
+                electronics::sensor_rates(e.x_s, e.x_s_meas, e.v_s_meas, omega, p.zeta_sensor);
+        }
 
         if let Some(k) = self.layout.audit {
             let pw = self.power(e, u);
@@ -284,41 +384,70 @@ impl Assembly {
         let d = &self.d;
         // Sources: supply and tank pressure sources, the load ports (power leaving the valve
         // counts negative), and the torque motor's gyrator delivering T_m omega.
-        let sources = u.p_S * e.q_S - u.p_T * e.q_T - u.p_A * e.q_A - u.p_B * e.q_B + e.T_m * e.omega_f;
+        let mut sources =
+            u.p_S * e.q_S - u.p_T * e.q_T - u.p_A * e.q_A - u.p_B * e.q_B + e.T_m * e.omega_f;
+        // With the coil, its circuit balances on its own: the driver's power and the
+        // back-EMF's go into the coil's inductance and resistance (with K_b = K_m the
+        // back-EMF term and T_m omega cancel: the gyrator conserves energy).
+        let mut coil_loss = 0.0;
+        if self.layout.coil.is_some() {
+            sources += e.v_coil * e.i_tm + p.K_b * e.omega_f * e.i_tm;
+            coil_loss = p.R_c * e.i_tm * e.i_tm;
+        }
         // R elements. The nozzles and the metering orifices are 2-port R elements: the power
         // they take from their hydraulic port minus the power their forces deliver to the
         // flapper or the spool.
         let inlets = (u.p_S - e.p_L) * e.Q_SL + (u.p_S - e.p_R) * e.Q_SR;
         let drain = (e.p_E - u.p_T) * e.Q_ET;
-        let nozzles = (e.p_L - e.p_E) * e.Q_LE + (e.p_R - e.p_E) * e.Q_RE - (e.F_fhs + e.F_fhd) * e.v_f;
+        let nozzles =
+            (e.p_L - e.p_E) * e.Q_LE + (e.p_R - e.p_E) * e.Q_RE - (e.F_fhs + e.F_fhd) * e.v_f;
         let metering: f64 = (0..4).map(|k| e.dp_i[k] * e.Q_i[k]).sum::<f64>() - e.F_flow * e.v_s;
         let mut viscous = p.B_s * e.v_s * e.v_s + p.B_f * e.omega_f * e.omega_f;
         if self.layout.x_fg.is_some() {
             viscous += p.B_fG * e.v_fG * e.v_fG;
         }
-        let dissipated = inlets + drain + nozzles + metering + viscous + e.P_contact;
+        let dissipated = inlets + drain + nozzles + metering + viscous + e.P_contact + coil_loss
+            - e.F_fric * e.v_s;
         // The paper's chamber law (eqs. 6-7) with V = V_0 ± A_s x_s is not exactly
-        // conservative for the energy V p^2 / (2 beta): this is the difference.
+        // conservative for the energy V p^2 / (2 beta): this is the difference. (With
+        // entrained air, extension air, the stored energy is not V p^2 / (2 beta) either:
+        // the audit then does not close, and is not used.)
         let modulated_c = d.A_s * e.v_s * (e.p_L * e.p_L - e.p_R * e.p_R) / (2.0 * p.beta);
-        Power { sources, dissipated, modulated_c }
+        Power {
+            sources,
+            dissipated,
+            modulated_c,
+        }
     }
 
     /// Energy stored in the C and I elements (J) at evaluation `e`.
     pub fn stored_energy(&self, e: &Eval) -> f64 {
         let p = &self.p;
         let (v_l, v_r) = self.volumes(e.x_s);
-        let mut w = chamber::stored_energy(e.p_L, v_l, p.beta) + chamber::stored_energy(e.p_R, v_r, p.beta);
+        let mut w =
+            chamber::stored_energy(e.p_L, v_l, p.beta) + chamber::stored_energy(e.p_R, v_r, p.beta);
         w += mechanics::kinetic_energy(p.m_s, e.v_s) + mechanics::kinetic_energy(p.J_f, e.omega_f);
         w += mechanics::spring_energy(3.0 * p.K_r, e.x_r);
+        if self.layout.coil.is_some() {
+            w += 0.5 * p.L_c * e.i_tm * e.i_tm;
+        }
         match self.layout.x_fg {
             Some(_) => {
                 w += mechanics::kinetic_energy(p.m_f, e.v_fG);
-                w += p.K_t * (6.0 * e.x_fG * e.x_fG + 6.0 * p.l_t * e.x_fG * e.theta_f + 2.0 * p.l_t * p.l_t * e.theta_f * e.theta_f);
+                w += p.K_t
+                    * (6.0 * e.x_fG * e.x_fG
+                        + 6.0 * p.l_t * e.x_fG * e.theta_f
+                        + 2.0 * p.l_t * p.l_t * e.theta_f * e.theta_f);
             }
             None => w += mechanics::spring_energy(p.K_t * p.l_t * p.l_t, e.theta_f),
         }
         // Contact springs.
-        let depth = [-(p.x_f0 + e.x_f), e.x_f - p.x_f0, -p.x_s_stop - e.x_s, e.x_s - p.x_s_stop];
+        let depth = [
+            -(p.x_f0 + e.x_f),
+            e.x_f - p.x_f0,
+            -p.x_s_stop - e.x_s,
+            e.x_s - p.x_s_stop,
+        ];
         for dpt in depth {
             if dpt > 0.0 {
                 w += mechanics::spring_energy(p.K_stop, dpt);

@@ -1,9 +1,11 @@
 //! Where each state lives in the solver's state vector.
 //!
 //! The base model's states come first at fixed places; optional states (the full flapper
-//! model's translation, the energy audit's quadratures, and later the extensions of
-//! `effects.md`) are appended after them, so adding one never moves another.
+//! model's translation, the extensions of `effects.md`, the energy audit's quadratures) are
+//! appended after them only when switched on, so the base model keeps exactly its seven
+//! states and adding one never moves another.
 
+use crate::params::Parameters;
 use crate::solver::N_MAX;
 
 /// Left pilot chamber pressure (Pa).
@@ -28,26 +30,49 @@ pub const N_BASE: usize = 7;
 pub struct Layout {
     /// Number of states.
     pub n: usize,
-    /// Index of the flexure-tube translation x_fG (velocity at +1), full model only.
+    /// Flexure-tube translation x_fG (velocity at +1): full flapper model (m_f > 0).
     pub x_fg: Option<usize>,
-    /// Index of the first of the three energy quadratures (sources, dissipation,
-    /// modulated-C residual), when the audit is on.
+    /// Coil current (A): extension coil (L_c > 0).
+    pub coil: Option<usize>,
+    /// Torque lagged by eddy currents (N m): extension eddy (tau_m > 0).
+    pub eddy: Option<usize>,
+    /// Output of the hysteresis play operator (A): extension hysteresis (w_h > 0).
+    pub hysteresis: Option<usize>,
+    /// The two states of the Pade delay (A): extension delay (tau_d > 0).
+    pub delay: Option<usize>,
+    /// Measured position and its rate (m, m/s): extension sensor (f_sensor > 0).
+    pub sensor: Option<usize>,
+    /// The three energy quadratures (sources, dissipation, modulated-C residual).
     pub audit: Option<usize>,
 }
 
 impl Layout {
-    pub fn new(full_flapper: bool, audit: bool) -> Self {
+    pub fn new(p: &Parameters, audit: bool) -> Self {
         let mut n = N_BASE;
-        let x_fg = full_flapper.then(|| {
-            n += 2;
-            n - 2
-        });
-        let audit = audit.then(|| {
-            n += 3;
-            n - 3
-        });
+        let mut take = |on: bool, k: usize| {
+            on.then(|| {
+                n += k;
+                n - k
+            })
+        };
+        let x_fg = take(p.m_f > 0.0, 2);
+        let coil = take(p.L_c > 0.0, 1);
+        let eddy = take(p.tau_m > 0.0, 1);
+        let hysteresis = take(p.w_h > 0.0, 1);
+        let delay = take(p.tau_d > 0.0, 2);
+        let sensor = take(p.f_sensor > 0.0, 2);
+        let audit = take(audit, 3);
         assert!(n <= N_MAX, "state layout exceeds N_MAX");
-        Layout { n, x_fg, audit }
+        Layout {
+            n,
+            x_fg,
+            coil,
+            eddy,
+            hysteresis,
+            delay,
+            sensor,
+            audit,
+        }
     }
 
     /// A typical magnitude of each state, for the absolute tolerance `rtol * scale`.
@@ -60,13 +85,18 @@ impl Layout {
         s[X_S] = 1e-5;
         s[V_S] = 1e-2;
         s[Z_I] = 1e-8;
-        if let Some(k) = self.x_fg {
-            s[k] = 1e-7;
-            s[k + 1] = 1e-3;
-        }
-        if let Some(k) = self.audit {
-            s[k..k + 3].fill(1e-3);
-        }
+        let mut set = |k: Option<usize>, v: &[f64]| {
+            if let Some(k) = k {
+                s[k..k + v.len()].copy_from_slice(v);
+            }
+        };
+        set(self.x_fg, &[1e-7, 1e-3]);
+        set(self.coil, &[1e-3]);
+        set(self.eddy, &[1e-3]);
+        set(self.hysteresis, &[1e-3]);
+        set(self.delay, &[1e-3, 1e-3]);
+        set(self.sensor, &[1e-5, 1e-2]);
+        set(self.audit, &[1e-3, 1e-3, 1e-3]);
         s
     }
 }

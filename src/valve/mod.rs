@@ -26,7 +26,9 @@ pub mod layout;
 pub mod steady;
 
 use crate::params::{self, ParamError, Parameters};
-use crate::solver::{OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, N_MAX};
+use crate::solver::{
+    OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, N_MAX,
+};
 use crate::variables::{self, vr};
 use equations::{Assembly, Eval};
 use layout::Layout;
@@ -52,7 +54,11 @@ pub struct Inputs {
 impl Default for Inputs {
     /// The start values of modelDescription.xml.
     fn default() -> Self {
-        let start = |vr: u32| variables::find(variables::VarType::Real, vr).and_then(|v| v.start).unwrap_or(0.0);
+        let start = |vr: u32| {
+            variables::find(variables::VarType::Real, vr)
+                .and_then(|v| v.start)
+                .unwrap_or(0.0)
+        };
         Inputs {
             u_cmd: start(vr::u_cmd),
             i_in: start(vr::i_in),
@@ -67,7 +73,14 @@ impl Default for Inputs {
 impl Inputs {
     /// The inputs with their XML names.
     pub fn named(&self) -> [(&'static str, f64); 6] {
-        [("u_cmd", self.u_cmd), ("i_in", self.i_in), ("p_S", self.p_S), ("p_T", self.p_T), ("p_A", self.p_A), ("p_B", self.p_B)]
+        [
+            ("u_cmd", self.u_cmd),
+            ("i_in", self.i_in),
+            ("p_S", self.p_S),
+            ("p_T", self.p_T),
+            ("p_A", self.p_A),
+            ("p_B", self.p_B),
+        ]
     }
 }
 
@@ -88,6 +101,7 @@ pub struct Outputs {
     pub p_E: f64,
     pub i_tm: f64,
     pub F_flow: f64,
+    pub x_s_meas: f64,
     pub cavitation: bool,
     pub flapper_contact: bool,
     pub spool_contact: bool,
@@ -110,6 +124,7 @@ impl Outputs {
             vr::p_E => self.p_E,
             vr::i_tm => self.i_tm,
             vr::F_flow => self.F_flow,
+            vr::x_s_meas => self.x_s_meas,
             _ => return None,
         })
     }
@@ -141,7 +156,9 @@ impl std::fmt::Display for ModelError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             ModelError::Parameter(e) => e.fmt(f),
-            ModelError::NonFiniteInput { name, value } => write!(f, "input {name} is not finite ({value})"),
+            ModelError::NonFiniteInput { name, value } => {
+                write!(f, "input {name} is not finite ({value})")
+            }
             ModelError::Solver(e) => write!(f, "solver failure: {e}"),
             ModelError::BadState { reason } => write!(f, "invalid model state: {reason}"),
         }
@@ -206,7 +223,13 @@ fn solver_options(asm: &Assembly) -> SolverOptions {
     for k in 0..N_MAX {
         atol[k] = rtol * scales[k];
     }
-    SolverOptions { rtol, atol, h_max: asm.d.h_max, h_min: 1e-14, max_steps: 200_000 }
+    SolverOptions {
+        rtol,
+        atol,
+        h_max: asm.d.h_max,
+        h_min: 1e-14,
+        max_steps: 200_000,
+    }
 }
 
 impl Servovalve {
@@ -225,10 +248,17 @@ impl Servovalve {
 
     fn build(params: Parameters, energy_audit: bool) -> Result<Self, ModelError> {
         let d = params::check(&params)?;
-        let layout = Layout::new(params.m_f > 0.0, energy_audit);
+        let layout = Layout::new(&params, energy_audit);
         let asm = Assembly::new(params, d, layout);
         let solver = Rodas4::new(solver_options(&asm));
-        let mut v = Servovalve { asm, inputs: Inputs::default(), t: 0.0, x: [0.0; N_MAX], solver, energy_audit };
+        let mut v = Servovalve {
+            asm,
+            inputs: Inputs::default(),
+            t: 0.0,
+            x: [0.0; N_MAX],
+            solver,
+            energy_audit,
+        };
         v.initialize(0.0);
         Ok(v)
     }
@@ -250,7 +280,7 @@ impl Servovalve {
     /// change of model structure (m_f between zero and non-zero) is refused.
     pub fn set_parameters(&mut self, params: Parameters) -> Result<(), ModelError> {
         let d = params::check(&params)?;
-        let layout = Layout::new(params.m_f > 0.0, self.energy_audit);
+        let layout = Layout::new(&params, self.energy_audit);
         if layout != self.asm.layout {
             return Err(ModelError::Parameter(ParamError::Inconsistent {
                 names: "m_f",
@@ -291,6 +321,19 @@ impl Servovalve {
         self.x = [0.0; N_MAX];
         self.x[layout::P_L] = p_l;
         self.x[layout::P_R] = p_r;
+        // The electronics and the torque motor's extensions start at their steady state for
+        // the initial current demand (the valve was powered before t0).
+        let l = self.asm.layout;
+        let i0 = self.asm.evaluate(&self.inputs, &self.x).i_dem;
+        if let Some(k) = l.delay {
+            self.x[k] = i0;
+        }
+        for k in [l.coil, l.hysteresis].into_iter().flatten() {
+            self.x[k] = i0;
+        }
+        if let Some(k) = l.eddy {
+            self.x[k] = crate::elements::mechanics::motor_torque(self.asm.p.K_m, i0);
+        }
         self.t = t0;
         self.solver = Rodas4::new(solver_options(&self.asm));
     }
@@ -307,9 +350,14 @@ impl Servovalve {
     /// Advances to `t_end` with the inputs held. On error the state is the last accepted
     /// one and [`Servovalve::time`] tells its time.
     pub fn advance_to(&mut self, t_end: f64) -> Result<StepReport, ModelError> {
-        let sys = System { asm: &self.asm, u: &self.inputs };
+        let sys = System {
+            asm: &self.asm,
+            u: &self.inputs,
+        };
         let n = self.asm.layout.n;
-        self.solver.advance(&sys, &mut self.t, &mut self.x[..n], t_end).map_err(ModelError::Solver)
+        self.solver
+            .advance(&sys, &mut self.t, &mut self.x[..n], t_end)
+            .map_err(ModelError::Solver)
     }
 
     /// Every bond quantity at the current time and inputs.
@@ -335,6 +383,7 @@ impl Servovalve {
             p_E: e.p_E,
             i_tm: e.i_tm,
             F_flow: e.F_flow,
+            x_s_meas: e.x_s_meas,
             cavitation: e.cavitation,
             flapper_contact: e.flapper_contact,
             spool_contact: e.spool_contact,
@@ -379,15 +428,27 @@ impl Servovalve {
                 return Err(ModelError::NonFiniteInput { name, value });
             }
         }
-        let layout = Layout::new(rec.parameters.m_f > 0.0, rec.energy_audit);
-        if !rec.t.is_finite() || rec.x[..layout.n].iter().any(|v| !v.is_finite()) || !(rec.h_next >= 0.0 && rec.h_next.is_finite()) {
-            return Err(ModelError::BadState { reason: "non-finite time, state or step size".into() });
+        let layout = Layout::new(&rec.parameters, rec.energy_audit);
+        if !rec.t.is_finite()
+            || rec.x[..layout.n].iter().any(|v| !v.is_finite())
+            || !(rec.h_next >= 0.0 && rec.h_next.is_finite())
+        {
+            return Err(ModelError::BadState {
+                reason: "non-finite time, state or step size".into(),
+            });
         }
         let asm = Assembly::new(rec.parameters, d, layout);
         let mut solver = Rodas4::new(solver_options(&asm));
         solver.set_h_next(rec.h_next);
         solver.set_stats(rec.stats);
-        *self = Servovalve { asm, inputs: rec.inputs, t: rec.t, x: rec.x, solver, energy_audit: rec.energy_audit };
+        *self = Servovalve {
+            asm,
+            inputs: rec.inputs,
+            t: rec.t,
+            x: rec.x,
+            solver,
+            energy_audit: rec.energy_audit,
+        };
         Ok(())
     }
 }
@@ -419,13 +480,18 @@ pub struct Leakage {
 /// (absolute Pa): the port pressures at which both ports carry no flow, the metering flow
 /// to tank there, and the pilot flow with the flapper where the spool's forces balance.
 #[allow(non_snake_case)]
-pub fn blocked_port_leakage(params: &Parameters, x_s: f64, p_S: f64, p_T: f64) -> Result<Leakage, ModelError> {
+pub fn blocked_port_leakage(
+    params: &Parameters,
+    x_s: f64,
+    p_S: f64,
+    p_T: f64,
+) -> Result<Leakage, ModelError> {
     for (name, value) in [("x_s", x_s), ("p_S", p_S), ("p_T", p_T)] {
         if !value.is_finite() {
             return Err(ModelError::NonFiniteInput { name, value });
         }
     }
     let d = params::check(params)?;
-    let asm = Assembly::new(*params, d, Layout::new(false, false));
+    let asm = Assembly::new(*params, d, Layout::new(params, false));
     Ok(steady::leakage(&asm, x_s, p_S, p_T))
 }

@@ -58,10 +58,17 @@ pub fn pilot_at_rest(asm: &Assembly, x_f: f64, p_S: f64, p_T: f64) -> (f64, f64,
     let gap_r = (p.x_f0 - x_f).max(0.0);
     let tol = 1e-9 * (p_S - p_T).abs().max(1.0);
     let nozzle = |gap: f64, dp: f64| {
-        crate::elements::orifice::curtain_area(p.C_df, p.d_n, gap) * (2.0 / p.rho).sqrt() * crate::elements::orifice::sqrt_pm(dp)
+        crate::elements::orifice::curtain_area(p.C_df, p.d_n, gap)
+            * (2.0 / p.rho).sqrt()
+            * crate::elements::orifice::sqrt_pm(dp)
     };
     let chamber = |gap: f64, p_e: f64| {
-        root(|pc| asm.inlet.flow(p_S - pc, p.rho) - nozzle(gap, pc - p_e), p_e.min(p_S), p_e.max(p_S), tol)
+        root(
+            |pc| asm.inlet.flow(p_S - pc, p.rho) - nozzle(gap, pc - p_e),
+            p_e.min(p_S),
+            p_e.max(p_S),
+            tol,
+        )
     };
     let p_e = root(
         |pe| {
@@ -83,12 +90,29 @@ pub fn leakage(asm: &Assembly, x_s: f64, p_S: f64, p_T: f64) -> super::Leakage {
     let tol = 1e-10 * (p_S - p_T).abs().max(1.0);
     let (lo, hi) = (p_T.min(p_S), p_T.max(p_S));
     // Port A: Q_1 (S->A) = Q_2 (A->T); port B: Q_4 (S->B) = Q_3 (B->T).
-    let p_A = root(|pa| m.flow(p.x_10 + x_s, p_S - pa) - m.flow(p.x_20 - x_s, pa - p_T), lo, hi, tol);
-    let p_B = root(|pb| m.flow(p.x_40 - x_s, p_S - pb) - m.flow(p.x_30 + x_s, pb - p_T), lo, hi, tol);
+    let p_A = root(
+        |pa| m.flow(p.x_10 + x_s, p_S - pa) - m.flow(p.x_20 - x_s, pa - p_T),
+        lo,
+        hi,
+        tol,
+    );
+    let p_B = root(
+        |pb| m.flow(p.x_40 - x_s, p_S - pb) - m.flow(p.x_30 + x_s, pb - p_T),
+        lo,
+        hi,
+        tol,
+    );
     let q_spool = m.flow(p.x_20 - x_s, p_A - p_T) + m.flow(p.x_30 + x_s, p_B - p_T);
     // Pilot: the flapper sits where the spool's forces balance (reduced kinematics,
     // x_r = x_s - (l_re / l_fe) x_f): A_s (p_L - p_R) + F_flow - 3 K_r x_r = 0.
-    let u = Inputs { u_cmd: 0.0, i_in: 0.0, p_S, p_T, p_A, p_B };
+    let u = Inputs {
+        u_cmd: 0.0,
+        i_in: 0.0,
+        p_S,
+        p_T,
+        p_A,
+        p_B,
+    };
     let mut x = [0.0; crate::solver::N_MAX];
     x[super::layout::X_S] = x_s;
     let f_flow = asm.evaluate(&u, &x).F_flow;
@@ -100,5 +124,11 @@ pub fn leakage(asm: &Assembly, x_s: f64, p_S: f64, p_T: f64) -> super::Leakage {
     let x_f = root(balance, -p.x_f0, p.x_f0, 1e-6 * p.x_f0);
     let (pl, pr, _) = pilot_at_rest(asm, x_f, p_S, p_T);
     let q_pilot = asm.inlet.flow(p_S - pl, p.rho) + asm.inlet.flow(p_S - pr, p.rho);
-    super::Leakage { q_spool, q_pilot, q_total: q_spool + q_pilot, p_A, p_B }
+    super::Leakage {
+        q_spool,
+        q_pilot,
+        q_total: q_spool + q_pilot,
+        p_A,
+        p_B,
+    }
 }

@@ -110,8 +110,17 @@ pub fn library_path() -> PathBuf {
     if let Some(profile_dir) = deps.parent() {
         candidates.push(profile_dir.join(&name));
     }
-    candidates.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target").join("debug").join(&name));
-    candidates.iter().find(|p| p.exists()).cloned().unwrap_or_else(|| panic!("the FMU binary is in none of {candidates:?}"))
+    candidates.push(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("target")
+            .join("debug")
+            .join(&name),
+    );
+    candidates
+        .iter()
+        .find(|p| p.exists())
+        .cloned()
+        .unwrap_or_else(|| panic!("the FMU binary is in none of {candidates:?}"))
 }
 
 /// The loaded FMU binary.
@@ -124,25 +133,49 @@ impl Fmu {
     pub fn load() -> Fmu {
         let path = library_path();
         // SAFETY: loading the crate's own cdylib, whose initializers do nothing unusual.
-        let lib = unsafe { libloading::Library::new(&path) }.unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
-        Fmu { api: Api::load(&lib), _lib: lib }
+        let lib = unsafe { libloading::Library::new(&path) }
+            .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
+        Fmu {
+            api: Api::load(&lib),
+            _lib: lib,
+        }
     }
 
     pub fn types_platform(&self) -> String {
-        unsafe { CStr::from_ptr((self.api.get_types_platform)()) }.to_str().unwrap().to_string()
+        unsafe { CStr::from_ptr((self.api.get_types_platform)()) }
+            .to_str()
+            .unwrap()
+            .to_string()
     }
 
     pub fn version(&self) -> String {
-        unsafe { CStr::from_ptr((self.api.get_version)()) }.to_str().unwrap().to_string()
+        unsafe { CStr::from_ptr((self.api.get_version)()) }
+            .to_str()
+            .unwrap()
+            .to_string()
     }
 
     /// Instantiates a co-simulation instance with the right GUID.
     pub fn instantiate(&self, name: &str) -> Instance<'_> {
-        self.try_instantiate(name, CO_SIMULATION, servovalve::variables::GUID, None, false).expect("fmi2Instantiate returned NULL")
+        self.try_instantiate(
+            name,
+            CO_SIMULATION,
+            servovalve::variables::GUID,
+            None,
+            false,
+        )
+        .expect("fmi2Instantiate returned NULL")
     }
 
     /// Instantiates with the given arguments; Err(log) if fmi2Instantiate returned NULL.
-    pub fn try_instantiate(&self, name: &str, fmu_type: c_uint, guid: &str, resources: Option<&str>, logging_on: bool) -> Result<Instance<'_>, Vec<LogEntry>> {
+    pub fn try_instantiate(
+        &self,
+        name: &str,
+        fmu_type: c_uint,
+        guid: &str,
+        resources: Option<&str>,
+        logging_on: bool,
+    ) -> Result<Instance<'_>, Vec<LogEntry>> {
         let log = Box::new(Mutex::new(Vec::new()));
         let callbacks = Box::new(CallbackFunctions {
             logger: Some(record_log),
@@ -194,10 +227,22 @@ unsafe fn text(p: *const c_char) -> String {
     }
 }
 
-unsafe extern "C" fn record_log(env: C, instance: *const c_char, status: Status, category: *const c_char, format: *const c_char) {
+unsafe extern "C" fn record_log(
+    env: C,
+    instance: *const c_char,
+    status: Status,
+    category: *const c_char,
+    format: *const c_char,
+) {
     let format_s = unsafe { text(format) };
     let message = format_s.replace("%%", "%");
-    let entry = LogEntry { instance: unsafe { text(instance) }, status, category: unsafe { text(category) }, format: format_s, message };
+    let entry = LogEntry {
+        instance: unsafe { text(instance) },
+        status,
+        category: unsafe { text(category) },
+        format: format_s,
+        message,
+    };
     let log = unsafe { &*(env as *const Mutex<Vec<LogEntry>>) };
     log.lock().unwrap().push(entry);
 }
@@ -230,21 +275,39 @@ impl<'a> Instance<'a> {
 
     /// Whether a logged message contains every one of `parts`.
     pub fn logged(&self, parts: &[&str]) -> bool {
-        self.logs().iter().any(|e| parts.iter().all(|p| e.message.contains(p)))
+        self.logs()
+            .iter()
+            .any(|e| parts.iter().all(|p| e.message.contains(p)))
     }
 
     pub fn all_messages(&self) -> String {
-        self.logs().iter().map(|e| format!("[{} {}] {}", e.status, e.category, e.message)).collect::<Vec<_>>().join("\n")
+        self.logs()
+            .iter()
+            .map(|e| format!("[{} {}] {}", e.status, e.category, e.message))
+            .collect::<Vec<_>>()
+            .join("\n")
     }
 
     pub fn set_debug_logging(&self, on: bool, categories: &[&str]) -> Status {
-        let cs: Vec<CString> = categories.iter().map(|c| CString::new(*c).unwrap()).collect();
+        let cs: Vec<CString> = categories
+            .iter()
+            .map(|c| CString::new(*c).unwrap())
+            .collect();
         let ps: Vec<*const c_char> = cs.iter().map(|c| c.as_ptr()).collect();
         unsafe { (self.api().set_debug_logging)(self.c, on as c_int, ps.len(), ps.as_ptr()) }
     }
 
     pub fn setup(&self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
-        unsafe { (self.api().setup_experiment)(self.c, tolerance.is_some() as c_int, tolerance.unwrap_or(0.0), start, stop.is_some() as c_int, stop.unwrap_or(0.0)) }
+        unsafe {
+            (self.api().setup_experiment)(
+                self.c,
+                tolerance.is_some() as c_int,
+                tolerance.unwrap_or(0.0),
+                start,
+                stop.is_some() as c_int,
+                stop.unwrap_or(0.0),
+            )
+        }
     }
 
     pub fn enter_init(&self) -> Status {
@@ -293,7 +356,8 @@ impl<'a> Instance<'a> {
 
     pub fn get_integer(&self, vrs: &[u32]) -> (Status, Vec<i32>) {
         let mut v = vec![i32::MIN; vrs.len()];
-        let s = unsafe { (self.api().get_integer)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
+        let s =
+            unsafe { (self.api().get_integer)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
         (s, v)
     }
 
@@ -303,7 +367,8 @@ impl<'a> Instance<'a> {
 
     pub fn get_boolean(&self, vrs: &[u32]) -> (Status, Vec<i32>) {
         let mut v = vec![-1; vrs.len()];
-        let s = unsafe { (self.api().get_boolean)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
+        let s =
+            unsafe { (self.api().get_boolean)(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) };
         (s, v)
     }
 
@@ -337,13 +402,22 @@ impl<'a> Instance<'a> {
             return (s, vec![]);
         }
         let mut buf = vec![0u8; size];
-        let s = unsafe { (self.api().serialize_fmu_state)(self.c, state.0, buf.as_mut_ptr() as *mut c_char, size) };
+        let s = unsafe {
+            (self.api().serialize_fmu_state)(self.c, state.0, buf.as_mut_ptr() as *mut c_char, size)
+        };
         (s, buf)
     }
 
     pub fn deserialize(&self, bytes: &[u8]) -> (Status, FmuState) {
         let mut p = std::ptr::null_mut();
-        let s = unsafe { (self.api().deserialize_fmu_state)(self.c, bytes.as_ptr() as *const c_char, bytes.len(), &mut p) };
+        let s = unsafe {
+            (self.api().deserialize_fmu_state)(
+                self.c,
+                bytes.as_ptr() as *const c_char,
+                bytes.len(),
+                &mut p,
+            )
+        };
         (s, FmuState(p))
     }
 

@@ -11,27 +11,56 @@ pub const LPM: f64 = 1.0 / 60000.0;
 /// Inputs with the load ports at their mean pressure (a symmetric load at rest).
 pub fn mid_load(u_cmd: f64, i_in: f64) -> Inputs {
     let mid = 0.5 * (P_S + P_T);
-    Inputs { u_cmd, i_in, p_S: P_S, p_T: P_T, p_A: mid, p_B: mid }
+    Inputs {
+        u_cmd,
+        i_in,
+        p_S: P_S,
+        p_T: P_T,
+        p_A: mid,
+        p_B: mid,
+    }
 }
 
 /// Runs `valve` to `t_end` in communication steps `h` with ports blocked: before each step
 /// the port pressures are set to those at which the ports carry no flow at the present
 /// spool position (a blocked port with no line volume).
-pub fn run_blocked(valve: &mut Servovalve, u_cmd: f64, i_in: f64, t_end: f64, h: f64, mut each: impl FnMut(&Servovalve)) {
+pub fn run_blocked(
+    valve: &mut Servovalve,
+    u_cmd: f64,
+    i_in: f64,
+    t_end: f64,
+    h: f64,
+    mut each: impl FnMut(&Servovalve),
+) {
     let p = *valve.parameters();
     let n = ((t_end - valve.time()) / h).round() as usize;
     let t0 = valve.time();
     for k in 1..=n {
         let x_s = valve.outputs().x_s;
         let leak = blocked_port_leakage(&p, x_s, P_S, P_T).unwrap();
-        valve.set_inputs(Inputs { u_cmd, i_in, p_S: P_S, p_T: P_T, p_A: leak.p_A, p_B: leak.p_B }).unwrap();
+        valve
+            .set_inputs(Inputs {
+                u_cmd,
+                i_in,
+                p_S: P_S,
+                p_T: P_T,
+                p_A: leak.p_A,
+                p_B: leak.p_B,
+            })
+            .unwrap();
         valve.advance_to(t0 + k as f64 * h).unwrap();
         each(valve);
     }
 }
 
 /// Runs with inputs held, in communication steps `h`.
-pub fn run_held(valve: &mut Servovalve, u: Inputs, t_end: f64, h: f64, mut each: impl FnMut(&Servovalve)) {
+pub fn run_held(
+    valve: &mut Servovalve,
+    u: Inputs,
+    t_end: f64,
+    h: f64,
+    mut each: impl FnMut(&Servovalve),
+) {
     valve.set_inputs(u).unwrap();
     let n = ((t_end - valve.time()) / h).round() as usize;
     let t0 = valve.time();

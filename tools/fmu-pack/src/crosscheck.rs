@@ -31,21 +31,49 @@ const SINE_FREQ: f64 = 250.0;
 
 /// The input names, in the order of the input CSV's columns.
 pub fn inputs() -> Vec<&'static VarDef> {
-    VARIABLES.iter().filter(|v| v.causality == Causality::Input).collect()
+    VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+        .collect()
 }
 
 /// The output variables, in the order of the result CSV's columns.
 pub fn outputs() -> Vec<&'static VarDef> {
-    VARIABLES.iter().filter(|v| v.causality == Causality::Output).collect()
+    VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .collect()
 }
 
 /// The input table: rows of (time, value of each input in `inputs()` order).
 pub fn input_table() -> Vec<(f64, Vec<f64>)> {
     let ins = inputs();
-    let start_of = |name: &str| ins.iter().find(|v| v.name == name).and_then(|v| v.start).unwrap_or(0.0);
-    let u_cmd = |t: f64| if t < T_STEP { 0.0 } else if t < T_SINE { 10.0 } else { SINE_MEAN + SINE_AMPL * (2.0 * std::f64::consts::PI * SINE_FREQ * (t - T_SINE)).sin() };
+    let start_of = |name: &str| {
+        ins.iter()
+            .find(|v| v.name == name)
+            .and_then(|v| v.start)
+            .unwrap_or(0.0)
+    };
+    let u_cmd = |t: f64| {
+        if t < T_STEP {
+            0.0
+        } else if t < T_SINE {
+            10.0
+        } else {
+            SINE_MEAN + SINE_AMPL * (2.0 * std::f64::consts::PI * SINE_FREQ * (t - T_SINE)).sin()
+        }
+    };
     let row = |t: f64, u: f64| -> (f64, Vec<f64>) {
-        let vals = ins.iter().map(|v| if v.name == "u_cmd" { u } else { start_of(v.name) }).collect();
+        let vals = ins
+            .iter()
+            .map(|v| {
+                if v.name == "u_cmd" {
+                    u
+                } else {
+                    start_of(v.name)
+                }
+            })
+            .collect();
         (t, vals)
     };
     let n = ((STOP - START) / STEP).round() as usize;
@@ -67,10 +95,17 @@ pub fn input_table() -> Vec<(f64, Vec<f64>)> {
 /// the value after the step at a repeated time, the last row held after the end.
 pub fn sample(table: &[(f64, Vec<f64>)], t: f64) -> Vec<f64> {
     let eps = 1e-9 * STEP;
-    let i = table.iter().rposition(|(ti, _)| *ti <= t + eps).unwrap_or(0);
+    let i = table
+        .iter()
+        .rposition(|(ti, _)| *ti <= t + eps)
+        .unwrap_or(0);
     let (t0, v0) = &table[i];
     match table.get(i + 1) {
-        Some((t1, v1)) if *t1 > *t0 && t > *t0 => v0.iter().zip(v1).map(|(a, b)| a + (b - a) * (t - t0) / (t1 - t0)).collect(),
+        Some((t1, v1)) if *t1 > *t0 && t > *t0 => v0
+            .iter()
+            .zip(v1)
+            .map(|(a, b)| a + (b - a) * (t - t0) / (t1 - t0))
+            .collect(),
         _ => v0.clone(),
     }
 }
@@ -102,7 +137,11 @@ pub fn opt_text(rel_tol: f64) -> String {
 
 /// The relative tolerance the run uses: the solver's default `rtol`.
 pub fn rel_tol() -> f64 {
-    VARIABLES.iter().find(|v| v.name == "rtol").and_then(|v| v.start).unwrap_or(1e-6)
+    VARIABLES
+        .iter()
+        .find(|v| v.name == "rtol")
+        .and_then(|v| v.start)
+        .unwrap_or(1e-6)
 }
 
 /// Runs the library at `lib` on the input table and returns the result CSV's text.
@@ -110,15 +149,31 @@ pub fn reference_csv(lib: &std::path::Path, table: &[(f64, Vec<f64>)]) -> Result
     let ins = inputs();
     let outs = outputs();
     let in_vrs: Vec<u32> = ins.iter().map(|v| v.vr).collect();
-    let real_vrs: Vec<u32> = outs.iter().filter(|v| v.ty == VarType::Real).map(|v| v.vr).collect();
-    let bool_vrs: Vec<u32> = outs.iter().filter(|v| v.ty == VarType::Boolean).map(|v| v.vr).collect();
+    let real_vrs: Vec<u32> = outs
+        .iter()
+        .filter(|v| v.ty == VarType::Real)
+        .map(|v| v.vr)
+        .collect();
+    let bool_vrs: Vec<u32> = outs
+        .iter()
+        .filter(|v| v.ty == VarType::Boolean)
+        .map(|v| v.vr)
+        .collect();
     if outs.iter().any(|v| v.ty == VarType::Integer) {
         return Err("the cross-check writer does not handle Integer outputs".into());
     }
 
     let mut names = vec!["time"];
-    names.extend(outs.iter().filter(|v| v.ty == VarType::Real).map(|v| v.name));
-    names.extend(outs.iter().filter(|v| v.ty == VarType::Boolean).map(|v| v.name));
+    names.extend(
+        outs.iter()
+            .filter(|v| v.ty == VarType::Real)
+            .map(|v| v.name),
+    );
+    names.extend(
+        outs.iter()
+            .filter(|v| v.ty == VarType::Boolean)
+            .map(|v| v.name),
+    );
     let mut csv = csv_header(&names);
 
     let mut fmu = Instance::load(lib, GUID)?;
@@ -162,7 +217,11 @@ mod tests {
     fn a_step_is_two_rows_and_sampling_takes_the_value_after_it() {
         let table = input_table();
         let col = inputs().iter().position(|v| v.name == "u_cmd").unwrap();
-        let at_step: Vec<f64> = table.iter().filter(|(t, _)| (*t - T_STEP).abs() < 1e-12).map(|(_, v)| v[col]).collect();
+        let at_step: Vec<f64> = table
+            .iter()
+            .filter(|(t, _)| (*t - T_STEP).abs() < 1e-12)
+            .map(|(_, v)| v[col])
+            .collect();
         assert_eq!(at_step, vec![0.0, 10.0]);
         assert_eq!(sample(&table, T_STEP - STEP)[col], 0.0);
         assert_eq!(sample(&table, T_STEP)[col], 10.0);
@@ -181,8 +240,13 @@ mod tests {
         let text = input_csv(&table);
         let mut lines = text.lines();
         let header = lines.next().unwrap();
-        assert_eq!(header, "\"time\",\"u_cmd\",\"i_in\",\"p_S\",\"p_T\",\"p_A\",\"p_B\"");
-        let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+        assert_eq!(
+            header,
+            "\"time\",\"u_cmd\",\"i_in\",\"p_S\",\"p_T\",\"p_A\",\"p_B\""
+        );
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
         assert_eq!(rows.len(), table.len());
         for (r, (t, v)) in rows.iter().zip(&table) {
             assert_eq!(r[0], *t);

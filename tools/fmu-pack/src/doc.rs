@@ -8,19 +8,59 @@
 
 use std::fmt::Write as _;
 
-use servovalve::variables::{Causality, VarDef, VARIABLES, MODEL_DESCRIPTION_XML};
+use servovalve::variables::{Causality, VarDef, MODEL_DESCRIPTION_XML, VARIABLES};
 
 /// The effects of the project's `effects.md`: id, what it is, the parameters that switch it
 /// on (any one present means the FMU has the extension), and its signature in data.
 const EFFECTS: &[(&str, &str, &[&str], &str)] = &[
-    ("coil", "torque-motor coil inductance and current driver", &["L_c", "R_c", "K_b", "V_max"], "first-order current lag; the driver's voltage limit makes the lag grow with amplitude"),
-    ("hysteresis", "magnetic hysteresis of the torque motor", &["w_h"], "gain loss and phase lag at low frequency too, largest at small amplitude"),
-    ("eddy", "eddy-current lag of the torque", &["tau_m"], "first-order lag independent of amplitude"),
-    ("flapper_mode", "flapper/armature translation mode (full eqs. 8-9)", &["m_f"], "resonance near the mode frequency, independent of amplitude"),
-    ("delay", "electronics delay (sampling, hold)", &["tau_d"], "phase lag linear in frequency, no gain change in open loop"),
-    ("friction", "spool Coulomb/Stribeck friction", &["F_c", "v_s"], "threshold and amplitude dependence at small command changes"),
-    ("sensor", "spool-position sensor (LVDT demodulator) filter", &["f_s", "zeta_s"], "phase lag rising with frequency, possible closed-loop gain peak"),
-    ("air", "entrained air in the pilot chambers", &["x_air", "air_fraction"], "softer pilot stage depending on supply pressure"),
+    (
+        "coil",
+        "torque-motor coil inductance and current driver",
+        &["L_c", "R_c", "K_b", "K_drv", "V_max"],
+        "first-order current lag; the driver's voltage limit makes the lag grow with amplitude",
+    ),
+    (
+        "hysteresis",
+        "magnetic hysteresis of the torque motor",
+        &["w_h"],
+        "gain loss and phase lag at low frequency too, largest at small amplitude",
+    ),
+    (
+        "eddy",
+        "eddy-current lag of the torque",
+        &["tau_m"],
+        "first-order lag independent of amplitude",
+    ),
+    (
+        "flapper_mode",
+        "flapper/armature translation mode (full eqs. 8-9)",
+        &["m_f"],
+        "resonance near the mode frequency, independent of amplitude",
+    ),
+    (
+        "delay",
+        "electronics delay (sampling, hold)",
+        &["tau_d"],
+        "phase lag linear in frequency, no gain change in open loop",
+    ),
+    (
+        "friction",
+        "spool Coulomb/Stribeck friction",
+        &["F_c", "v_c"],
+        "threshold and amplitude dependence at small command changes",
+    ),
+    (
+        "sensor",
+        "spool-position sensor (LVDT demodulator) filter",
+        &["f_sensor", "zeta_sensor"],
+        "phase lag rising with frequency, possible closed-loop gain peak",
+    ),
+    (
+        "air",
+        "entrained air in the pilot chambers",
+        &["air_fraction"],
+        "softer pilot stage depending on supply pressure",
+    ),
 ];
 
 /// The display-unit factors declared in modelDescription.xml (`<DisplayUnit name factor>`).
@@ -37,7 +77,9 @@ fn display_factor(name: &str) -> Option<f64> {
 
 /// The model's description attribute (the first `description="..."` of the file).
 fn model_description() -> String {
-    let root = MODEL_DESCRIPTION_XML.find("<fmiModelDescription").unwrap_or(0);
+    let root = MODEL_DESCRIPTION_XML
+        .find("<fmiModelDescription")
+        .unwrap_or(0);
     let rest = &MODEL_DESCRIPTION_XML[root..];
     rest.find("description=\"")
         .and_then(|i| {
@@ -48,7 +90,10 @@ fn model_description() -> String {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 fn num(x: Option<f64>) -> String {
@@ -57,7 +102,11 @@ fn num(x: Option<f64>) -> String {
 
 /// A value in SI with, when the variable has a display unit, the same in that unit.
 fn with_display(v: &VarDef, x: Option<f64>) -> String {
-    match (x, v.display_unit.and_then(|d| display_factor(d).map(|f| (d, f)))) {
+    match (
+        x,
+        v.display_unit
+            .and_then(|d| display_factor(d).map(|f| (d, f))),
+    ) {
         (Some(x), Some((d, f))) => format!("{x} ({} {d})", trim(x * f)),
         _ => num(x),
     }
@@ -66,7 +115,11 @@ fn with_display(v: &VarDef, x: Option<f64>) -> String {
 fn trim(x: f64) -> String {
     let s = format!("{x:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s == "-0" { "0".into() } else { s.to_string() }
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
 }
 
 fn table(out: &mut String, title: &str, intro: &str, vars: &[&VarDef]) {
@@ -80,7 +133,11 @@ fn table(out: &mut String, title: &str, intro: &str, vars: &[&VarDef]) {
             (None, None) => String::new(),
             (a, b) => format!("[{}, {}]", with_display(v, a), with_display(v, b)),
         };
-        let estimate = if v.description.contains("Estimate") { " class=\"estimate\"" } else { "" };
+        let estimate = if v.description.contains("Estimate") {
+            " class=\"estimate\""
+        } else {
+            ""
+        };
         writeln!(
             out,
             "<tr{estimate}><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?} / {:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
@@ -102,12 +159,18 @@ fn table(out: &mut String, title: &str, intro: &str, vars: &[&VarDef]) {
 
 /// The whole page.
 pub fn index_html() -> String {
-    let by = |c: Causality| -> Vec<&VarDef> { VARIABLES.iter().filter(|v| v.causality == c).collect() };
-    let n_est = VARIABLES.iter().filter(|v| v.description.contains("Estimate")).count();
+    let by =
+        |c: Causality| -> Vec<&VarDef> { VARIABLES.iter().filter(|v| v.causality == c).collect() };
+    let n_est = VARIABLES
+        .iter()
+        .filter(|v| v.description.contains("Estimate"))
+        .count();
     let mut o = String::new();
     o.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>Servovalve FMU</title>\n");
     o.push_str("<style>body{font-family:sans-serif;max-width:80em;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px;font-size:90%}tr.estimate td:last-child{font-style:italic}</style></head>\n<body>\n");
-    o.push_str("<h1>Servovalve: two-stage electro-hydraulic servovalve (FMI 2.0 co-simulation)</h1>\n");
+    o.push_str(
+        "<h1>Servovalve: two-stage electro-hydraulic servovalve (FMI 2.0 co-simulation)</h1>\n",
+    );
     writeln!(o, "<p>{}.</p>", esc(&model_description())).unwrap();
     o.push_str(concat!(
         "<p>The valve receives pressures at its four hydraulic ports (supply S, tank T, loads A and B, ",
@@ -122,8 +185,14 @@ pub fn index_html() -> String {
         "relative tolerance <code>rtol</code>.</p>\n"
     ));
     let capabilities: Vec<&str> = [
-        ("canHandleVariableCommunicationStepSize", "variable communication step sizes"),
-        ("canGetAndSetFMUstate", "saving and restoring its state (fmi2Get/SetFMUstate)"),
+        (
+            "canHandleVariableCommunicationStepSize",
+            "variable communication step sizes",
+        ),
+        (
+            "canGetAndSetFMUstate",
+            "saving and restoring its state (fmi2Get/SetFMUstate)",
+        ),
         ("canSerializeFMUstate", "serialising its state"),
     ]
     .iter()
@@ -154,16 +223,57 @@ pub fn index_html() -> String {
     o.push_str("<h2>What is left out</h2>\n<p>The base model is the paper's. The paper reports that it fits its bench data to about 100 Hz and misses at 500 Hz; it neglects these effects. Where this FMU has parameters for an effect, their defaults switch it off.</p>\n");
     o.push_str("<table>\n<tr><th>effect</th><th>what</th><th>signature in measured data</th><th>in this FMU</th></tr>\n");
     for (id, what, names, signature) in EFFECTS {
-        let have: Vec<&str> = names.iter().copied().filter(|n| VARIABLES.iter().any(|v| v.name == *n && v.causality == Causality::Parameter)).collect();
-        let status = if have.is_empty() { "not modelled".to_string() } else { format!("available, off by default: <code>{}</code>", have.join("</code>, <code>")) };
-        writeln!(o, "<tr><td>{id}</td><td>{}</td><td>{}</td><td>{status}</td></tr>", esc(what), esc(signature)).unwrap();
+        let have: Vec<&str> = names
+            .iter()
+            .copied()
+            .filter(|n| {
+                VARIABLES
+                    .iter()
+                    .any(|v| v.name == *n && v.causality == Causality::Parameter)
+            })
+            .collect();
+        let status = if have.is_empty() {
+            "not modelled".to_string()
+        } else {
+            format!(
+                "available, off by default: <code>{}</code>",
+                have.join("</code>, <code>")
+            )
+        };
+        writeln!(
+            o,
+            "<tr><td>{id}</td><td>{}</td><td>{}</td><td>{status}</td></tr>",
+            esc(what),
+            esc(signature)
+        )
+        .unwrap();
     }
     o.push_str("</table>\n<p>Also outside the model: temperature dependence of the oil, wear, and the dynamics of the supply and load lines (these belong to the importing simulation).</p>\n");
 
-    table(&mut o, "Inputs", "Set by the importer before every communication step; held during the step.", &by(Causality::Input));
-    table(&mut o, "Outputs", "Values at the end of each communication step.", &by(Causality::Output));
-    table(&mut o, "Parameters", "Fixed ones are set before initialisation; tunable ones may also change between steps.", &by(Causality::Parameter));
-    table(&mut o, "Calculated parameters", "Derived once from the parameters at initialisation.", &by(Causality::CalculatedParameter));
+    table(
+        &mut o,
+        "Inputs",
+        "Set by the importer before every communication step; held during the step.",
+        &by(Causality::Input),
+    );
+    table(
+        &mut o,
+        "Outputs",
+        "Values at the end of each communication step.",
+        &by(Causality::Output),
+    );
+    table(
+        &mut o,
+        "Parameters",
+        "Fixed ones are set before initialisation; tunable ones may also change between steps.",
+        &by(Causality::Parameter),
+    );
+    table(
+        &mut o,
+        "Calculated parameters",
+        "Derived once from the parameters at initialisation.",
+        &by(Causality::CalculatedParameter),
+    );
 
     o.push_str(concat!(
         "<h2>Cross-check files</h2>\n<p><code>documentation/crosscheck/</code> holds, in the FMI cross-check ",
@@ -184,8 +294,20 @@ mod tests {
     fn every_variable_appears_with_its_unit_and_meaning() {
         let html = index_html();
         for v in VARIABLES {
-            assert!(html.contains(&format!("<code>{}</code></td><td>{}</td>", esc(v.name), v.vr)), "{} missing", v.name);
-            assert!(html.contains(&esc(v.description)), "description of {} missing", v.name);
+            assert!(
+                html.contains(&format!(
+                    "<code>{}</code></td><td>{}</td>",
+                    esc(v.name),
+                    v.vr
+                )),
+                "{} missing",
+                v.name
+            );
+            assert!(
+                html.contains(&esc(v.description)),
+                "description of {} missing",
+                v.name
+            );
         }
     }
 
@@ -203,8 +325,15 @@ mod tests {
         let html = index_html();
         // m_f exists in the XML: the flapper mode is available; an effect whose parameters
         // are absent is not.
-        assert!(html.contains("<tr><td>flapper_mode</td>") && html.contains("available, off by default: <code>m_f</code>"));
-        let missing = EFFECTS.iter().find(|(_, _, names, _)| names.iter().all(|n| !VARIABLES.iter().any(|v| v.name == *n)));
+        assert!(
+            html.contains("<tr><td>flapper_mode</td>")
+                && html.contains("available, off by default: <code>m_f</code>")
+        );
+        let missing = EFFECTS.iter().find(|(_, _, names, _)| {
+            names
+                .iter()
+                .all(|n| !VARIABLES.iter().any(|v| v.name == *n))
+        });
         if let Some((id, ..)) = missing {
             let row = html.split(&format!("<tr><td>{id}</td>")).nth(1).unwrap();
             assert!(row.split("</tr>").next().unwrap().contains("not modelled"));

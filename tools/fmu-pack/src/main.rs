@@ -24,7 +24,8 @@ use std::process::ExitCode;
 use servovalve::variables::{MODEL_DESCRIPTION_XML, MODEL_IDENTIFIER};
 use zip::write::SimpleFileOptions;
 
-const USAGE: &str = "usage: fmu-pack --lib <path to libservovalve.so> --out <path of the .fmu to write>";
+const USAGE: &str =
+    "usage: fmu-pack --lib <path to libservovalve.so> --out <path of the .fmu to write>";
 
 struct Args {
     lib: PathBuf,
@@ -41,7 +42,10 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
             "-h" | "--help" => return Err(String::new()),
             other => return Err(format!("unknown argument '{other}'")),
         };
-        let value = it.next().filter(|v| !v.starts_with("--")).ok_or_else(|| format!("{a} needs a path"))?;
+        let value = it
+            .next()
+            .filter(|v| !v.starts_with("--"))
+            .ok_or_else(|| format!("{a} needs a path"))?;
         if slot.replace(PathBuf::from(value)).is_some() {
             return Err(format!("{a} given twice"));
         }
@@ -52,7 +56,10 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
         return Err(format!("--lib {}: no such file", lib.display()));
     }
     if out.extension().and_then(|e| e.to_str()) != Some("fmu") {
-        return Err(format!("--out {}: the archive's name must end in .fmu", out.display()));
+        return Err(format!(
+            "--out {}: the archive's name must end in .fmu",
+            out.display()
+        ));
     }
     Ok(Args { lib, out })
 }
@@ -61,14 +68,30 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
 fn entries(lib: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     let binary = std::fs::read(lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
     let table = crosscheck::input_table();
-    let reference = crosscheck::reference_csv(lib, &table).map_err(|e| format!("running {} for the cross-check result: {e}", lib.display()))?;
+    let reference = crosscheck::reference_csv(lib, &table)
+        .map_err(|e| format!("running {} for the cross-check result: {e}", lib.display()))?;
     Ok(vec![
-        ("modelDescription.xml".into(), MODEL_DESCRIPTION_XML.as_bytes().to_vec()),
+        (
+            "modelDescription.xml".into(),
+            MODEL_DESCRIPTION_XML.as_bytes().to_vec(),
+        ),
         (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary),
-        ("documentation/index.html".into(), doc::index_html().into_bytes()),
-        (format!("documentation/crosscheck/{MODEL_IDENTIFIER}_in.csv"), crosscheck::input_csv(&table).into_bytes()),
-        (format!("documentation/crosscheck/{MODEL_IDENTIFIER}_ref.csv"), reference.into_bytes()),
-        (format!("documentation/crosscheck/{MODEL_IDENTIFIER}_ref.opt"), crosscheck::opt_text(crosscheck::rel_tol()).into_bytes()),
+        (
+            "documentation/index.html".into(),
+            doc::index_html().into_bytes(),
+        ),
+        (
+            format!("documentation/crosscheck/{MODEL_IDENTIFIER}_in.csv"),
+            crosscheck::input_csv(&table).into_bytes(),
+        ),
+        (
+            format!("documentation/crosscheck/{MODEL_IDENTIFIER}_ref.csv"),
+            reference.into_bytes(),
+        ),
+        (
+            format!("documentation/crosscheck/{MODEL_IDENTIFIER}_ref.opt"),
+            crosscheck::opt_text(crosscheck::rel_tol()).into_bytes(),
+        ),
     ])
 }
 
@@ -80,9 +103,12 @@ fn write_archive(out: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String
     let tmp = out.with_extension("fmu.partial");
     let file = std::fs::File::create(&tmp).map_err(|e| err(&e))?;
     let mut zip = zip::ZipWriter::new(file);
-    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated).unix_permissions(0o644);
+    let options = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
     for (name, data) in entries {
-        zip.start_file(name.as_str(), options).map_err(|e| err(&e))?;
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| err(&e))?;
         zip.write_all(data).map_err(|e| err(&e))?;
     }
     zip.finish().map_err(|e| err(&e))?;
@@ -125,14 +151,29 @@ mod tests {
     fn bad_arguments_are_named() {
         let this = std::env::current_exe().unwrap();
         let lib = this.to_str().unwrap();
-        assert_eq!(parse(&["--lob", "x"]).err().unwrap(), "unknown argument '--lob'");
+        assert_eq!(
+            parse(&["--lob", "x"]).err().unwrap(),
+            "unknown argument '--lob'"
+        );
         assert_eq!(parse(&["--lib"]).err().unwrap(), "--lib needs a path");
-        assert_eq!(parse(&["--lib", "--out", "a.fmu"]).err().unwrap(), "--lib needs a path");
+        assert_eq!(
+            parse(&["--lib", "--out", "a.fmu"]).err().unwrap(),
+            "--lib needs a path"
+        );
         assert_eq!(parse(&["--out", "a.fmu"]).err().unwrap(), "missing --lib");
         assert_eq!(parse(&["--lib", lib]).err().unwrap(), "missing --out");
-        assert_eq!(parse(&["--lib", lib, "--lib", lib]).err().unwrap(), "--lib given twice");
-        assert!(parse(&["--lib", "/no/such.so", "--out", "a.fmu"]).err().unwrap().contains("/no/such.so: no such file"));
-        assert!(parse(&["--lib", lib, "--out", "a.zip"]).err().unwrap().contains("must end in .fmu"));
+        assert_eq!(
+            parse(&["--lib", lib, "--lib", lib]).err().unwrap(),
+            "--lib given twice"
+        );
+        assert!(parse(&["--lib", "/no/such.so", "--out", "a.fmu"])
+            .err()
+            .unwrap()
+            .contains("/no/such.so: no such file"));
+        assert!(parse(&["--lib", lib, "--out", "a.zip"])
+            .err()
+            .unwrap()
+            .contains("must end in .fmu"));
         let ok = parse(&["--out", "t/x.fmu", "--lib", lib]).unwrap();
         assert_eq!(ok.out, PathBuf::from("t/x.fmu"));
     }
@@ -153,7 +194,10 @@ mod tests {
     /// as a dependency of fmu-pack.
     fn built_library() -> PathBuf {
         let exe = std::env::current_exe().unwrap();
-        let lib = exe.parent().unwrap().join(format!("lib{MODEL_IDENTIFIER}.so"));
+        let lib = exe
+            .parent()
+            .unwrap()
+            .join(format!("lib{MODEL_IDENTIFIER}.so"));
         assert!(lib.is_file(), "{} not built", lib.display());
         lib
     }
@@ -168,39 +212,73 @@ mod tests {
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
         let mut read = |name: &str| {
             let mut s = Vec::new();
-            std::io::Read::read_to_end(&mut zip.by_name(name).unwrap_or_else(|e| panic!("{name}: {e}")), &mut s).unwrap();
+            std::io::Read::read_to_end(
+                &mut zip.by_name(name).unwrap_or_else(|e| panic!("{name}: {e}")),
+                &mut s,
+            )
+            .unwrap();
             s
         };
-        assert_eq!(read("modelDescription.xml"), MODEL_DESCRIPTION_XML.as_bytes());
-        assert_eq!(read("binaries/linux64/servovalve.so"), std::fs::read(&lib).unwrap());
-        assert!(String::from_utf8(read("documentation/index.html")).unwrap().contains("<h2>Outputs</h2>"));
-        let reference = String::from_utf8(read("documentation/crosscheck/servovalve_ref.csv")).unwrap();
+        assert_eq!(
+            read("modelDescription.xml"),
+            MODEL_DESCRIPTION_XML.as_bytes()
+        );
+        assert_eq!(
+            read("binaries/linux64/servovalve.so"),
+            std::fs::read(&lib).unwrap()
+        );
+        assert!(String::from_utf8(read("documentation/index.html"))
+            .unwrap()
+            .contains("<h2>Outputs</h2>"));
+        let reference =
+            String::from_utf8(read("documentation/crosscheck/servovalve_ref.csv")).unwrap();
         let header: Vec<&str> = reference.lines().next().unwrap().split(',').collect();
         let col = header.iter().position(|h| *h == "\"x_s_rel\"").unwrap();
-        let rows: Vec<Vec<f64>> = reference.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+        let rows: Vec<Vec<f64>> = reference
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
         assert_eq!(rows.len(), 201);
         assert!(rows.iter().all(|r| r.len() == header.len()));
         // The run is the FMU's: at rest before the step, near full stroke 7 ms after it.
-        assert!(rows[10][col].abs() < 1e-9, "x_s_rel at 1 ms = {}", rows[10][col]);
-        assert!(rows[79][col] > 0.95, "x_s_rel at 7.9 ms = {}", rows[79][col]);
+        assert!(
+            rows[10][col].abs() < 1e-9,
+            "x_s_rel at 1 ms = {}",
+            rows[10][col]
+        );
+        assert!(
+            rows[79][col] > 0.95,
+            "x_s_rel at 7.9 ms = {}",
+            rows[79][col]
+        );
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
     fn a_wrong_guid_is_refused_with_the_fmus_own_message() {
-        let e = run::Instance::load(&built_library(), "{not-the-guid}").err().unwrap();
-        assert!(e.starts_with("fmi2Instantiate returned NULL; FMU log: "), "{e}");
+        let e = run::Instance::load(&built_library(), "{not-the-guid}")
+            .err()
+            .unwrap();
+        assert!(
+            e.starts_with("fmi2Instantiate returned NULL; FMU log: "),
+            "{e}"
+        );
         assert!(e.to_lowercase().contains("guid"), "{e}");
     }
 
     #[test]
     fn a_shared_library_without_the_fmi_functions_is_refused_by_name() {
         // The C maths library loads, but is no FMU.
-        let libm = ["/lib/x86_64-linux-gnu/libm.so.6", "/usr/lib/x86_64-linux-gnu/libm.so.6", "/lib64/libm.so.6"]
-            .into_iter()
-            .map(Path::new)
-            .find(|p| p.exists())
-            .expect("libm.so.6 not found");
+        let libm = [
+            "/lib/x86_64-linux-gnu/libm.so.6",
+            "/usr/lib/x86_64-linux-gnu/libm.so.6",
+            "/lib64/libm.so.6",
+        ]
+        .into_iter()
+        .map(Path::new)
+        .find(|p| p.exists())
+        .expect("libm.so.6 not found");
         let e = entries(libm).err().unwrap();
         assert!(e.contains("does not export fmi2Instantiate"), "{e}");
     }

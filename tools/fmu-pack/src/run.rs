@@ -28,7 +28,8 @@ const CO_SIMULATION: c_int = 1;
 /// AArch64 Linux conventions (the only platform this packager builds for, linux64) a
 /// variadic call passes it in the same register as a fixed one. It is read only when the
 /// format is exactly "%s" (what this FMU passes); any other format is kept as it is.
-type Logger = extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char, *const c_char);
+type Logger =
+    extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char, *const c_char);
 
 #[repr(C)]
 struct CallbackFunctions {
@@ -48,7 +49,14 @@ extern "C" {
 /// of its own, so they are collected here; the packager runs one instance at a time).
 static LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
 
-extern "C" fn logger(_env: *mut c_void, instance: *const c_char, status: Status, category: *const c_char, format: *const c_char, arg: *const c_char) {
+extern "C" fn logger(
+    _env: *mut c_void,
+    instance: *const c_char,
+    status: Status,
+    category: *const c_char,
+    format: *const c_char,
+    arg: *const c_char,
+) {
     let text = |p: *const c_char| {
         if p.is_null() {
             String::new()
@@ -59,13 +67,25 @@ extern "C" fn logger(_env: *mut c_void, instance: *const c_char, status: Status,
     };
     let format = text(format);
     let message = if format == "%s" { text(arg) } else { format };
-    let line = format!("[{}] {} (status {status}): {message}", text(instance), text(category));
+    let line = format!(
+        "[{}] {} (status {status}): {message}",
+        text(instance),
+        text(category)
+    );
     if let Ok(mut log) = LOG.lock() {
         log.push(line);
     }
 }
 
-type InstantiateFn = unsafe extern "C" fn(*const c_char, c_int, *const c_char, *const c_char, *const CallbackFunctions, c_int, c_int) -> Component;
+type InstantiateFn = unsafe extern "C" fn(
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const CallbackFunctions,
+    c_int,
+    c_int,
+) -> Component;
 type SetupFn = unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> Status;
 type ComponentFn = unsafe extern "C" fn(Component) -> Status;
 type FreeFn = unsafe extern "C" fn(Component);
@@ -93,14 +113,22 @@ pub struct Instance {
 
 fn symbol<T: Copy>(lib: &Library, name: &str) -> Result<T, String> {
     // SAFETY: the type T given at each call site is the FMI 2.0 signature of `name`.
-    let s: Symbol<T> = unsafe { lib.get(name.as_bytes()) }.map_err(|e| format!("the library does not export {name}: {e}"))?;
+    let s: Symbol<T> = unsafe { lib.get(name.as_bytes()) }
+        .map_err(|e| format!("the library does not export {name}: {e}"))?;
     Ok(*s)
 }
 
 fn take_log() -> String {
-    let mut log = LOG.lock().map(|mut l| std::mem::take(&mut *l)).unwrap_or_default();
+    let mut log = LOG
+        .lock()
+        .map(|mut l| std::mem::take(&mut *l))
+        .unwrap_or_default();
     log.truncate(5);
-    if log.is_empty() { String::new() } else { format!("; FMU log: {}", log.join(" | ")) }
+    if log.is_empty() {
+        String::new()
+    } else {
+        format!("; FMU log: {}", log.join(" | "))
+    }
 }
 
 fn check(status: Status, what: &str) -> Result<(), String> {
@@ -115,7 +143,8 @@ impl Instance {
     /// Loads `lib` and instantiates it as a co-simulation FMU with this GUID.
     pub fn load(lib: &Path, guid: &str) -> Result<Instance, String> {
         // SAFETY: loading a library runs its initialisers; this is the FMU under test.
-        let library = unsafe { Library::new(lib) }.map_err(|e| format!("cannot load {}: {e}", lib.display()))?;
+        let library = unsafe { Library::new(lib) }
+            .map_err(|e| format!("cannot load {}: {e}", lib.display()))?;
         let instantiate: InstantiateFn = symbol(&library, "fmi2Instantiate")?;
         let setup = symbol(&library, "fmi2SetupExperiment")?;
         let enter_init = symbol(&library, "fmi2EnterInitializationMode")?;
@@ -127,8 +156,12 @@ impl Instance {
         let terminate = symbol(&library, "fmi2Terminate")?;
         let free_instance = symbol(&library, "fmi2FreeInstance")?;
 
-        let dir = lib.parent().and_then(|d| d.canonicalize().ok()).unwrap_or_else(|| ".".into());
-        let resources = CString::new(format!("file://{}", dir.display())).map_err(|e| e.to_string())?;
+        let dir = lib
+            .parent()
+            .and_then(|d| d.canonicalize().ok())
+            .unwrap_or_else(|| ".".into());
+        let resources =
+            CString::new(format!("file://{}", dir.display())).map_err(|e| e.to_string())?;
         let name = CString::new("fmu-pack").expect("no NUL in a literal");
         let guid_c = CString::new(guid).map_err(|e| e.to_string())?;
         let callbacks = Box::new(CallbackFunctions {
@@ -141,7 +174,17 @@ impl Instance {
         take_log();
         // SAFETY: all pointers are valid NUL-terminated strings or a live callback structure
         // that stays alive (boxed, owned by the instance) as long as the instance.
-        let instance = unsafe { instantiate(name.as_ptr(), CO_SIMULATION, guid_c.as_ptr(), resources.as_ptr(), &*callbacks, 0, 0) };
+        let instance = unsafe {
+            instantiate(
+                name.as_ptr(),
+                CO_SIMULATION,
+                guid_c.as_ptr(),
+                resources.as_ptr(),
+                &*callbacks,
+                0,
+                0,
+            )
+        };
         if instance.is_null() {
             return Err(format!("fmi2Instantiate returned NULL{}", take_log()));
         }
@@ -164,38 +207,59 @@ impl Instance {
     /// fmi2SetupExperiment, then fmi2EnterInitializationMode.
     pub fn setup(&mut self, tolerance: f64, start: f64, stop: f64) -> Result<(), String> {
         // SAFETY: live instance of this library.
-        check(unsafe { (self.setup)(self.instance, 1, tolerance, start, 1, stop) }, "fmi2SetupExperiment")?;
-        check(unsafe { (self.enter_init)(self.instance) }, "fmi2EnterInitializationMode")
+        check(
+            unsafe { (self.setup)(self.instance, 1, tolerance, start, 1, stop) },
+            "fmi2SetupExperiment",
+        )?;
+        check(
+            unsafe { (self.enter_init)(self.instance) },
+            "fmi2EnterInitializationMode",
+        )
     }
 
     pub fn exit_initialization(&mut self) -> Result<(), String> {
         // SAFETY: live instance of this library.
-        check(unsafe { (self.exit_init)(self.instance) }, "fmi2ExitInitializationMode")
+        check(
+            unsafe { (self.exit_init)(self.instance) },
+            "fmi2ExitInitializationMode",
+        )
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
         assert_eq!(vrs.len(), values.len());
         // SAFETY: both slices hold vrs.len() elements.
-        check(unsafe { (self.set_real)(self.instance, vrs.as_ptr(), vrs.len(), values.as_ptr()) }, "fmi2SetReal")
+        check(
+            unsafe { (self.set_real)(self.instance, vrs.as_ptr(), vrs.len(), values.as_ptr()) },
+            "fmi2SetReal",
+        )
     }
 
     pub fn get_real(&mut self, vrs: &[u32]) -> Result<Vec<f64>, String> {
         let mut out = vec![0.0; vrs.len()];
         // SAFETY: both buffers hold vrs.len() elements.
-        check(unsafe { (self.get_real)(self.instance, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }, "fmi2GetReal")?;
+        check(
+            unsafe { (self.get_real)(self.instance, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) },
+            "fmi2GetReal",
+        )?;
         Ok(out)
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32]) -> Result<Vec<bool>, String> {
         let mut out: Vec<c_int> = vec![0; vrs.len()];
         // SAFETY: both buffers hold vrs.len() elements.
-        check(unsafe { (self.get_boolean)(self.instance, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }, "fmi2GetBoolean")?;
+        check(
+            unsafe { (self.get_boolean)(self.instance, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) },
+            "fmi2GetBoolean",
+        )?;
         Ok(out.into_iter().map(|b| b != 0).collect())
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         // SAFETY: live instance of this library.
-        check(unsafe { (self.do_step)(self.instance, t, h, 1) }, &format!("fmi2DoStep at t = {t}"))
+        check(
+            unsafe { (self.do_step)(self.instance, t, h, 1) },
+            &format!("fmi2DoStep at t = {t}"),
+        )
     }
 
     pub fn terminate(&mut self) -> Result<(), String> {

@@ -417,6 +417,9 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<(), Stri
         ds.supply_pressure_Pa / 1e5,
         ds.tank_pressure_Pa / 1e5
     ));
+    for w in &ds.warnings {
+        md.push_str(&format!("> **Warning** (reading the data set): {w}\n\n"));
+    }
     if c.calibrated.is_empty() {
         md.push_str("Simulated with the start parameters (no leakage calibration).\n\n");
     } else {
@@ -534,7 +537,7 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<(), Stri
         }
     }
     wr("report.md", &md)?;
-    let j = json!({"dataset": ds.name, "synthetic": ds.synthetic, "criterion": {"gain_dB": GAIN_TOL_DB, "phase_deg": PHASE_TOL_DEG}, "frequency_response": j_amp, "time_series": j_ts, "leakage": j_lk, "calibrated_parameters": c.calibrated.iter().map(|(n, v)| json!({"name": n, "value": v})).collect::<Vec<_>>()});
+    let j = json!({"dataset": ds.name, "synthetic": ds.synthetic, "warnings": ds.warnings, "criterion": {"gain_dB": GAIN_TOL_DB, "phase_deg": PHASE_TOL_DEG}, "frequency_response": j_amp, "time_series": j_ts, "leakage": j_lk, "calibrated_parameters": c.calibrated.iter().map(|(n, v)| json!({"name": n, "value": v})).collect::<Vec<_>>()});
     wr(
         "report.json",
         &(serde_json::to_string_pretty(&j).expect("serialisable") + "\n"),

@@ -151,7 +151,7 @@ fn schedule_from_table(t: &Table) -> Result<InputSchedule, DataError> {
         idx[k] = t.index(name).ok_or_else(|| {
             DataError::new(
                 &t.file,
-                Some(1),
+                Some(t.header_line),
                 Some(name),
                 format!(
                     "missing column (the header must have {})",

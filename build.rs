@@ -36,6 +36,8 @@ struct Var {
 }
 
 struct ModelDescription {
+    /// Units declared in UnitDefinitions.
+    units: Vec<String>,
     guid: String,
     model_identifier: String,
     vars: Vec<Var>,
@@ -63,6 +65,7 @@ fn read_model_description(path: &Path) -> ModelDescription {
         fs::read_to_string(path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
     let mut reader = Reader::from_str(&text);
     let mut md = ModelDescription {
+        units: vec![],
         guid: String::new(),
         model_identifier: String::new(),
         vars: vec![],
@@ -114,6 +117,7 @@ fn read_model_description(path: &Path) -> ModelDescription {
                         v.min = a.get("min").cloned();
                         v.max = a.get("max").cloned();
                     }
+                    b"Unit" => md.units.push(a["name"].clone()),
                     b"Outputs" => in_outputs = true,
                     b"Unknown" if in_outputs => md.outputs.push(a["index"].parse().unwrap()),
                     _ => {}
@@ -145,6 +149,9 @@ fn check(md: &ModelDescription) {
             "modelDescription.xml: {} has no type element",
             v.name
         );
+        if let Some(u) = &v.unit {
+            assert!(md.units.contains(u), "modelDescription.xml: the unit {u} of {} is not in UnitDefinitions", v.name);
+        }
         if v.causality == "parameter" || v.causality == "input" {
             assert!(
                 v.start.is_some(),

@@ -60,7 +60,9 @@ def log_space(f_min: float, f_max: float, n: int) -> list[float]:
     if n < 2:
         return [f_min]
     a, b = math.log(f_min), math.log(f_max)
-    return [math.exp(a + (b - a) * k / (n - 1)) for k in range(n)]
+    # The end points exactly as given, as the CLI does (exp(log(x)) need not return x).
+    inner = [math.exp(a + (b - a) * k / (n - 1)) for k in range(1, n - 1)]
+    return [f_min] + inner + [f_max]
 
 
 def step_for(f: float) -> tuple[int, float]:

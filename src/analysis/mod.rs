@@ -11,6 +11,7 @@
 //! - [`report`] and [`svg`]: the comparison report (Markdown, SVG, JSON).
 //! - [`synth`] and [`rng`]: the synthetic data-set generator and its seeded noise.
 pub mod data;
+pub mod diagnose;
 pub mod frf;
 pub mod leakage;
 pub mod report;

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use serde_json::json;
-use servovalve::analysis::{data, frf, leakage, report, simulate, synth, table};
+use servovalve::analysis::{data, diagnose, frf, leakage, report, simulate, synth, table};
 use servovalve::params::Parameters;
 
 const USAGE: &str = "\
@@ -22,6 +22,7 @@ commands:
   bode          frequency response of the model by sine tests (parallel)
   fit-leakage   identify spool metering parameters from a data set's leakage curve (LM)
   compare       simulate every test of a data set and write a report (Markdown, SVG, JSON)
+  diagnose      name the effect the base model leaves out of a data set's frequency responses
   make-dataset  generate the synthetic bench data set from a configuration
 ";
 
@@ -67,6 +68,23 @@ Simulates every test of the data set and writes REPORT_DIR/report.md (with SVG B
 leakage figures) and REPORT_DIR/report.json: gain and phase errors per frequency, the
 frequency up to which the model stays within 0.5 dB and 6 deg, time-series estimates (sine
 fit, H1) and the leakage fit.
+";
+
+const DIAGNOSE_HELP: &str = "\
+servovalve diagnose --data DIR [--train-up-to HZ | --hold-out-amplitude PCT | --train-fraction F]
+                    [--candidates delay,eddy,...] [--criterion bic|aic] [--margin M]
+                    [--param NAME=VALUE ...] [--json out.json] [--params-out fitted.json]
+
+Fits each candidate effect (default delay,eddy,coil,hysteresis,flapper_mode,sensor; also
+friction, air) to a training part of the data set's frequency responses by Levenberg-Marquardt
+(gain errors in dB, phase errors weighted 1 dB ~ 10 deg), ranks them and the base model by an
+information criterion (default BIC), names the cause when it wins by the margin (default 10)
+or says which candidates explain the data equally well and which test would separate them, and
+compares base and extended model on the held-out part (RMS errors before and after). The start
+is the defaults plus --param. Split (one of): train up to HZ; hold out the response at PCT %;
+train on the lowest fraction F of the log band (default 0.8).
+--params-out writes the extended model's parameters that differ from the FMU's start values as
+.json, .csv (name,value,unit) or .ssv (SSP parameter set).
 ";
 
 const MAKE_HELP: &str = "\
@@ -388,6 +406,107 @@ fn cmd_compare(args: &[String]) -> Result<(), Failure> {
     Ok(())
 }
 
+fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
+    let o = Options::parse(
+        args,
+        &[
+            "data",
+            "train-up-to",
+            "hold-out-amplitude",
+            "train-fraction",
+            "candidates",
+            "criterion",
+            "margin",
+            "param",
+            "json",
+            "params-out",
+        ],
+        &[],
+    )?;
+    let data_dir = o.path("data")?;
+    let p = params_from(&o)?;
+    let mut opts = diagnose::DiagnoseOptions::default();
+    let splits: Vec<diagnose::Split> = [
+        o.number("train-up-to")?.map(diagnose::Split::TrainUpTo),
+        o.number("hold-out-amplitude")?
+            .map(diagnose::Split::HoldOutAmplitude),
+        o.number("train-fraction")?
+            .map(diagnose::Split::BandFraction),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    match splits.as_slice() {
+        [] => {}
+        [s] => opts.split = *s,
+        _ => {
+            return Err(Failure::Usage(
+                "give at most one of --train-up-to, --hold-out-amplitude, --train-fraction".into(),
+            ))
+        }
+    }
+    if let Some(c) = o.get("candidates") {
+        opts.candidates = c
+            .split(',')
+            .map(|s| s.trim().to_string())
+            .filter(|s| !s.is_empty())
+            .collect();
+        if let Some(bad) = opts
+            .candidates
+            .iter()
+            .find(|c| diagnose::effect(c).is_none())
+        {
+            return Err(Failure::Usage(format!(
+                "--candidates: unknown effect '{bad}' (known: {})",
+                diagnose::EFFECTS
+                    .iter()
+                    .map(|e| e.id)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
+    }
+    opts.criterion = match o.get("criterion").map(|s| s.trim().to_lowercase()) {
+        None => opts.criterion,
+        Some(s) if s == "bic" => diagnose::Criterion::Bic,
+        Some(s) if s == "aic" => diagnose::Criterion::Aic,
+        Some(s) => {
+            return Err(Failure::Usage(format!(
+                "--criterion: '{s}' is neither bic nor aic"
+            )))
+        }
+    };
+    if let Some(m) = o.number("margin")? {
+        opts.margin = m;
+    }
+    let params_out = o.get("params-out").map(PathBuf::from);
+    if let Some(path) = &params_out {
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_lowercase())
+            .unwrap_or_default();
+        if !["json", "csv", "ssv"].contains(&ext.as_str()) {
+            return Err(Failure::Usage(format!(
+                "--params-out: '{}' must end in .json, .csv or .ssv",
+                path.display()
+            )));
+        }
+    }
+    let ds = data::load(&data_dir).map_err(|e| Failure::Job(e.to_string()))?;
+    announce(&ds);
+    let d = diagnose::diagnose_with_log(&ds, &p, &opts, &|m| eprintln!("diagnose: {m}"))
+        .map_err(|e| Failure::Job(e.to_string()))?;
+    print!("{}", diagnose::summary(&d));
+    if let Some(j) = o.get("json") {
+        write_json(std::path::Path::new(j), &diagnose::to_json(&d))?;
+    }
+    if let Some(path) = &params_out {
+        diagnose::write_parameter_set(path, &d).map_err(Failure::Job)?;
+        println!("parameter set ({}): {}", d.chosen, path.display());
+    }
+    Ok(())
+}
+
 fn cmd_make_dataset(args: &[String]) -> Result<(), Failure> {
     let o = Options::parse(args, &["config", "out", "seed"], &[])?;
     let (config, out) = (o.path("config")?, o.path("out")?);
@@ -433,13 +552,14 @@ fn main() -> ExitCode {
         "bode" => (BODE_HELP, cmd_bode),
         "fit-leakage" => (FIT_HELP, cmd_fit_leakage),
         "compare" => (COMPARE_HELP, cmd_compare),
+        "diagnose" => (DIAGNOSE_HELP, cmd_diagnose),
         "make-dataset" => (MAKE_HELP, cmd_make_dataset),
         "-h" | "--help" | "help" => {
             print!("{USAGE}");
             return ExitCode::SUCCESS;
         }
         other => {
-            eprintln!("servovalve: unknown command '{other}' (commands: simulate, bode, fit-leakage, compare, make-dataset; see --help)");
+            eprintln!("servovalve: unknown command '{other}' (commands: simulate, bode, fit-leakage, compare, diagnose, make-dataset; see --help)");
             return ExitCode::from(2);
         }
     };

@@ -9,6 +9,8 @@
 //! - [`leakage`]: Levenberg-Marquardt identification of the spool metering parameters from a
 //!   blocked-port leakage curve, with confidence intervals and identifiability checks.
 //! - [`report`] and [`svg`]: the comparison report (Markdown, SVG, JSON).
+//! - [`diagnose`]: which extension of `effects.md` the data show: candidates fitted to a
+//!   training part, ranked by an information criterion, the gain on held-out data.
 //! - [`synth`] and [`rng`]: the synthetic data-set generator and its seeded noise.
 pub mod data;
 pub mod diagnose;

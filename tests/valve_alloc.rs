@@ -27,7 +27,7 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn step(v: &mut Servovalve, k: usize, p: Parameters) -> f64 {
+fn step(v: &mut Servovalve, k: usize) -> f64 {
     let t = k as f64 * 1e-4;
     let u = Inputs {
         u_cmd: 6.0 * (2.0 * std::f64::consts::PI * 80.0 * t).sin(),
@@ -39,7 +39,6 @@ fn step(v: &mut Servovalve, k: usize, p: Parameters) -> f64 {
     };
     v.set_inputs(u).unwrap();
     v.advance_to(t + 1e-4).unwrap();
-    let _ = p;
     v.outputs().q_A
 }
 
@@ -51,11 +50,11 @@ fn co_simulation_steps_allocate_nothing() {
         let mut v = Servovalve::new(p).unwrap();
         let mut sum = 0.0;
         for k in 0..10 {
-            sum += step(&mut v, k, p);
+            sum += step(&mut v, k);
         }
         let before = ALLOCS.load(Ordering::SeqCst);
         for k in 10..1010 {
-            sum += step(&mut v, k, p);
+            sum += step(&mut v, k);
         }
         let after = ALLOCS.load(Ordering::SeqCst);
         assert!(sum.is_finite());

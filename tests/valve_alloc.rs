@@ -1,25 +1,44 @@
 //! The servovalve's co-simulation step allocates nothing: a counting global allocator
 //! watches many `set_inputs` + `advance_to` + `outputs` calls after a warm-up.
+//!
+//! The count is per thread: the test harness's own threads (and any other test running in
+//! parallel) allocate while this one measures, and must not be counted.
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use servovalve::params::Parameters;
 use servovalve::valve::{Inputs, Servovalve};
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    static ALLOCS: Cell<u64> = const { Cell::new(0) };
+}
+
+fn count() {
+    // try_with: the allocator may run while this thread's locals are being torn down.
+    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn allocations() -> u64 {
+    ALLOCS.with(|c| c.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc_zeroed(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -52,11 +71,11 @@ fn co_simulation_steps_allocate_nothing() {
         for k in 0..10 {
             sum += step(&mut v, k);
         }
-        let before = ALLOCS.load(Ordering::SeqCst);
+        let before = allocations();
         for k in 10..1010 {
             sum += step(&mut v, k);
         }
-        let after = ALLOCS.load(Ordering::SeqCst);
+        let after = allocations();
         assert!(sum.is_finite());
         assert_eq!(
             after - before,

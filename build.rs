@@ -1,11 +1,10 @@
-//! Build script: generates Rust code from the project's two sources of truth.
+//! Build script of the model crate: generates Rust code from the project's source of truth.
 //!
-//! 1. `modelDescription/modelDescription.xml` (read with quick-xml) becomes
-//!    `$OUT_DIR/variables.rs`: the variable table, value-reference constants and the typed
-//!    `Parameters` structure with defaults and ranges. Nothing in `src/` repeats a name, a
-//!    unit or a default that the XML holds.
-//! 2. The project's own FMI 2.0 C declarations (`src/fmi/fmi2.h`) become
-//!    `$OUT_DIR/fmi2_bindings.rs` through bindgen (see `generate_fmi_bindings`).
+//! `modelDescription/modelDescription.xml` (read with quick-xml) becomes
+//! `$OUT_DIR/variables.rs`: the variable table, value-reference constants and the typed
+//! `Parameters` structure with defaults and ranges. Nothing in `src/` repeats a name, a
+//! unit or a default that the XML holds. (The FMI C declarations are the FMI crate's:
+//! `crates/servovalve-fmu/build.rs`.)
 
 use std::collections::BTreeMap;
 use std::env;
@@ -371,28 +370,4 @@ fn main() {
     let md = read_model_description(&md_path);
     check(&md);
     fs::write(out.join("variables.rs"), generate_variables(&md)).unwrap();
-    generate_fmi_bindings(&manifest, &out);
-}
-
-/// Runs bindgen on the project's own FMI 2.0 declarations, `src/fmi/fmi2.h`, giving
-/// `$OUT_DIR/fmi2_bindings.rs` (included by `src/fmi/ffi.rs`). Enumerations become plain
-/// constants of the C enum's integer type (`fmi2OK: fmi2Status`), as the C side sees them;
-/// the `fmi2XxxTYPE` pointer typedefs become `Option<unsafe extern "C" fn ..>`.
-fn generate_fmi_bindings(manifest: &Path, out: &Path) {
-    const HEADER: &str = "src/fmi/fmi2.h";
-    println!("cargo:rerun-if-changed={HEADER}");
-    let bindings = bindgen::Builder::default()
-        .header(manifest.join(HEADER).to_string_lossy())
-        .allowlist_type("fmi2.*")
-        .allowlist_var("fmi2.*")
-        .default_enum_style(bindgen::EnumVariation::Consts)
-        .prepend_enum_name(false)
-        .generate_comments(false)
-        .generate()
-        .unwrap_or_else(|e| {
-            panic!("bindgen failed on {HEADER} (is libclang installed? see tools/setup.sh): {e}")
-        });
-    bindings
-        .write_to_file(out.join("fmi2_bindings.rs"))
-        .expect("cannot write fmi2_bindings.rs");
 }

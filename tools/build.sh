@@ -9,4 +9,4 @@ cd "$(dirname "$0")/.."
 echo "== cargo build --release (library and CLI)"
 cargo build --release
 echo "== fmu-pack: target/fmu/servovalve.fmu"
-cargo run --release -q -p fmu-pack -- --lib target/release/libservovalve.so --out target/fmu/servovalve.fmu
+cargo run --release -q -p fmu-pack -- --lib target/release/libservovalve_fmu.so --out target/fmu/servovalve.fmu

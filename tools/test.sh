@@ -17,8 +17,8 @@ echo "== pytest tests/python (fmpy, fmutool, libcosim, ecos on target/fmu/servov
 .venv/bin/pytest -q tests/python || failed+=("pytest")
 # Last, so that nothing above uses it: the release build with the FMI layer's panic test
 # hook (a separate build of the library; the packaged .fmu never has the hook).
-echo "== cargo test --release --features fmi-test-hooks --test fmi_panic"
-cargo test --release --features fmi-test-hooks --test fmi_panic || failed+=("fmi_panic with test hooks")
+echo "== cargo test --release -p servovalve-fmu --features fmi-test-hooks --test fmi_panic"
+cargo test --release -p servovalve-fmu --features fmi-test-hooks --test fmi_panic || failed+=("fmi_panic with test hooks")
 
 took=$(( $(date +%s) - start ))
 if [ ${#failed[@]} -gt 0 ]; then

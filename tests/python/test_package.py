@@ -39,7 +39,7 @@ def test_archive_holds_the_xml_verbatim_the_binary_and_the_documentation(fmu):
         assert z.read("modelDescription.xml") == (ROOT / "modelDescription" / "modelDescription.xml").read_bytes()
         so = z.read("binaries/linux64/servovalve.so")
         assert so[:4] == b"\x7fELF"
-        assert so == (ROOT / "target" / "release" / "libservovalve.so").read_bytes(), \
+        assert so == (ROOT / "target" / "release" / "libservovalve_fmu.so").read_bytes(), \
             "the packaged binary is not the one cargo build --release made"
         html = z.read("documentation/index.html").decode()
         for d in ("servovalve_in.csv", "servovalve_ref.csv", "servovalve_ref.opt"):
@@ -48,6 +48,18 @@ def test_archive_holds_the_xml_verbatim_the_binary_and_the_documentation(fmu):
     for v in md.modelVariables:
         assert f"<code>{v.name}</code>" in html, f"{v.name} is not documented"
     assert "Estimate" in html and "What is left out" in html
+
+
+def test_the_shipped_binary_links_the_model_and_the_fmi_layer_only(fmu):
+    # The FMU's binary is built from crates/servovalve-fmu over the model crate; the
+    # analysis crates (rayon, levenberg-marquardt, serde_json, nalgebra) must not be in it.
+    # Their names appear in the symbols and debug information of any binary that links
+    # them (checked once on the binary built before the crate split: all four were there).
+    with zipfile.ZipFile(fmu) as z:
+        so = z.read("binaries/linux64/servovalve.so")
+    assert b"servovalve" in so and b"fmi2DoStep" in so
+    for crate in (b"rayon", b"levenberg_marquardt", b"serde_json", b"nalgebra"):
+        assert crate not in so, f"the FMU binary links {crate.decode()}"
 
 
 def test_the_shipped_cross_check_result_is_reproduced_by_fmpy(fmu, tmp_path):

@@ -1,6 +1,6 @@
 //! fmu-pack: builds the servovalve's FMI 2.0 co-simulation archive.
 //!
-//!     cargo run -p fmu-pack --release -- --lib target/release/libservovalve.so \
+//!     cargo run -p fmu-pack --release -- --lib target/release/libservovalve_fmu.so \
 //!         --out target/fmu/servovalve.fmu
 //!
 //! The archive holds `modelDescription.xml` (verbatim, the crate's single source of truth),
@@ -25,7 +25,7 @@ use servovalve::variables::{MODEL_DESCRIPTION_XML, MODEL_IDENTIFIER};
 use zip::write::SimpleFileOptions;
 
 const USAGE: &str =
-    "usage: fmu-pack --lib <path to libservovalve.so> --out <path of the .fmu to write>";
+    "usage: fmu-pack --lib <path to libservovalve_fmu.so> --out <path of the .fmu to write>";
 
 struct Args {
     lib: PathBuf,
@@ -190,14 +190,14 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
-    /// The crate's cdylib, which cargo builds next to this test binary (target/<profile>/deps)
-    /// as a dependency of fmu-pack.
+    /// The FMU's cdylib (crate servovalve-fmu), which cargo builds next to this test binary
+    /// (target/<profile>/deps) as a dev-dependency of fmu-pack.
     fn built_library() -> PathBuf {
         let exe = std::env::current_exe().unwrap();
         let lib = exe
             .parent()
             .unwrap()
-            .join(format!("lib{MODEL_IDENTIFIER}.so"));
+            .join("libservovalve_fmu.so");
         assert!(lib.is_file(), "{} not built", lib.display());
         lib
     }

@@ -1,0 +1,932 @@
+//! Diagnosis of what the base model leaves out, from measured frequency responses
+//! (`spec/effects.md`, workflow steps 4 to 6): `servovalve diagnose`.
+//!
+//! 1. **Split.** The data set's frequency-response points are split into a training part
+//!    and a held-out part ([`Split`]): by default the training part is every point up to
+//!    80 % of the measured band in log frequency and the rest is held out (extrapolation to
+//!    higher frequencies, where the effects of `effects.md` grow); or up to a given
+//!    frequency; or every amplitude but one, which is held out.
+//! 2. **Fit.** Each candidate effect ([`EFFECTS`]) has its main parameter(s) fitted to the
+//!    training part by Levenberg-Marquardt (the `levenberg-marquardt` crate), on a log scale
+//!    `p = p_typ exp(theta)` clamped to the effect's bounds, from the best of a three-point
+//!    scan (`p_typ / 4`, `p_typ`, `4 p_typ`). The residuals are the gain errors in dB and the
+//!    phase errors in degrees divided by `deg_per_db` (default 10: 1 dB weighs as 10 deg,
+//!    about the ratio of a bench's gain and phase noise). The Jacobian is by forward
+//!    differences (0.03 in theta) at the start and at the optimum, by secant updates in
+//!    between (see `diagnose/fit.rs`); a parameter pushed beyond its bound has a zero column (the
+//!    model cannot follow it there). Every other parameter stays at the start set (the
+//!    coil's driver at its defaults).
+//! 3. **Rank.** Each candidate, and the base model with no extra parameter, gets an
+//!    information criterion on its weighted training residuals: `n ln(SSR / n) + c k` with
+//!    `n` residuals, `k` fitted parameters and `c = ln n` (BIC, default) or 2 (AIC). The
+//!    fitted values get standard errors from `s^2 (J^T J)^-1`, `s^2 = SSR / (n - k)`, and
+//!    intervals from the Student-t quantile (in theta, so the intervals are asymmetric).
+//! 4. **Verdict.** The best candidate is named when it beats the base model and the
+//!    runner-up by `margin` (default 10, "very strong" on Kass and Raftery's scale); when
+//!    the runner-up is within the margin, both (all within it) are reported as explaining
+//!    the data equally well, with the test that would separate them ([`separating_test`]);
+//!    when nothing beats the base model by the margin, no effect is needed.
+//! 5. **Extend.** The extended model is the start set plus the fitted parameters of the best
+//!    candidate; [`write_parameter_set`] writes the parameters that differ from the FMU's
+//!    start values as JSON, CSV (`name,value,unit`) or an SSP parameter set (`.ssv`).
+//! 6. **Gain.** Base and extended model are simulated on the held-out points: the errors
+//!    per point and as RMS, before and after, in dB and degrees.
+//!
+//! Every simulation is a sine test of [`super::frf`] with the data set's supply and tank
+//! pressures, settling at least 30 ms and one period and fitting at least 20 ms and one
+//! period (the defaults ask for 3 and 2 periods: the same responses to 1e-4 deg, 2.5 times
+//! faster at low frequency). They run in parallel over (parameter set, point) with rayon;
+//! the scans of all candidates form one batch, the fits run side by side. A diagnosis of a
+//! 2-amplitude x 9-frequency data set (20 Hz to 1 kHz) makes about 50 sweeps of its 14
+//! training points and takes 20 to 35 s on 2 cores; small time constants (tau_d, tau_m
+//! near their lower bounds) are the slowest to simulate.
+//!
+//! `diagnose/fit.rs` holds the least-squares problem, `diagnose/output.rs` the JSON, the
+//! summary and the parameter-set files.
+
+mod fit;
+mod output;
+
+use rayon::prelude::*;
+
+use super::data::{BodePoint, Dataset};
+use super::frf::SineTestConfig;
+use servovalve::params::Parameters;
+use servovalve::variables::by_name;
+use fit::{fit_candidate, simulate, weighted, Coord, Scanned, Setup};
+pub use output::{differing, summary, to_json, write_parameter_set};
+
+/// A fitted parameter of an effect: its typical value (the scan's centre) and bounds (SI).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EffectParameter {
+    pub name: &'static str,
+    pub typical: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+/// A candidate effect of `effects.md`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Effect {
+    pub id: &'static str,
+    pub description: &'static str,
+    pub parameters: &'static [EffectParameter],
+}
+
+const fn par(name: &'static str, typical: f64, min: f64, max: f64) -> EffectParameter {
+    EffectParameter {
+        name,
+        typical,
+        min,
+        max,
+    }
+}
+
+/// The effects the diagnosis knows. Typical values from `effects.md` and the parameters'
+/// descriptions. The bound towards "off" (lower, upper for `f_sensor`) puts the effect near
+/// the noise of a bench (about 0.3 deg below 500 Hz for tau_d, tau_m = 5 us and f_sensor =
+/// 50 kHz) without the cost of ever faster dynamics. Three candidates never quite reduce to
+/// the base model, whatever their parameter: the coil's proportional driver leaves a static
+/// current error, the hysteresis operator has a fixed 20 us catch-up lag, and the full
+/// flapper model (8)-(9) with a small mass still differs from the reduced model (10); the
+/// criterion compares them with the base model all the same.
+pub const EFFECTS: [Effect; 8] = [
+    Effect {
+        id: "delay",
+        description: "electronics delay of the current demand",
+        parameters: &[par("tau_d", 1e-4, 5e-6, 2e-3)],
+    },
+    Effect {
+        id: "eddy",
+        description: "eddy-current lag of the torque",
+        parameters: &[par("tau_m", 2e-4, 5e-6, 5e-3)],
+    },
+    Effect {
+        id: "coil",
+        description:
+            "torque-motor coil inductance with the current driver (driver at its start values)",
+        parameters: &[par("L_c", 0.05, 1e-3, 1.0)],
+    },
+    Effect {
+        id: "hysteresis",
+        description: "magnetic hysteresis of the torque motor (play operator)",
+        parameters: &[par("w_h", 4e-4, 1e-6, 1e-2)],
+    },
+    Effect {
+        id: "flapper_mode",
+        description: "flapper/armature vibration mode (flapper mass of eq. 8)",
+        parameters: &[par("m_f", 0.01, 1e-4, 0.1)],
+    },
+    Effect {
+        id: "sensor",
+        description: "spool-position sensor filter (2nd order, damping at its start value)",
+        parameters: &[par("f_sensor", 1500.0, 100.0, 5e4)],
+    },
+    Effect {
+        id: "friction",
+        description: "Coulomb friction on the spool",
+        parameters: &[par("F_c", 2.0, 1e-3, 200.0)],
+    },
+    Effect {
+        id: "air",
+        description: "entrained air in the pilot chambers",
+        parameters: &[par("air_fraction", 0.01, 1e-6, 0.2)],
+    },
+];
+
+/// The candidates tried by default (friction and air on request: friction needs time series
+/// to be told from hysteresis, air another supply pressure).
+pub const DEFAULT_CANDIDATES: [&str; 6] = [
+    "delay",
+    "eddy",
+    "coil",
+    "hysteresis",
+    "flapper_mode",
+    "sensor",
+];
+
+/// The effect with this id.
+pub fn effect(id: &str) -> Option<&'static Effect> {
+    EFFECTS.iter().find(|e| e.id == id)
+}
+
+/// Which test separates two effects that explain the data equally well: the specific pair
+/// first, then a rule for either member (`*`), else a generic advice.
+const SEPARATING_TESTS: &[(&str, &str, &str)] = &[
+    ("coil", "eddy", "another (larger) amplitude at high frequency: the driver's voltage limit makes the coil's lag grow with amplitude, the eddy lag does not (without that data they are one class)"),
+    ("delay", "sensor", "the closed-loop gain peak and the low-frequency phase: the sensor filter in the loop raises a gain peak and leads the phase, a delay changes no gain in open loop"),
+    ("delay", "eddy", "frequencies above the fitted band: a delay's lag grows linearly in frequency without gain loss, a first-order lag tends to -90 deg with falling gain"),
+    ("delay", "coil", "frequencies above the fitted band: a delay's lag grows linearly in frequency without gain loss, the coil's first-order lag tends to -90 deg with falling gain"),
+    ("hysteresis", "*", "a smaller amplitude, or a time series: hysteresis is largest at small amplitude, does not depend on frequency and makes odd harmonics"),
+    ("friction", "*", "a time series at small amplitude: friction has a threshold (no motion below a minimal command change)"),
+    ("air", "*", "another supply pressure: entrained air softens the oil at low pressure only"),
+    ("flapper_mode", "*", "frequencies around the mode: a resonance raises the gain, then the phase drops fast, at every amplitude alike"),
+];
+
+/// The test that would separate effects `a` and `b`.
+pub fn separating_test(a: &str, b: &str) -> String {
+    let exact = SEPARATING_TESTS
+        .iter()
+        .find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a));
+    let either = || {
+        SEPARATING_TESTS
+            .iter()
+            .find(|(x, y, _)| *y == "*" && (*x == a || *x == b))
+    };
+    match exact.or_else(either) {
+        Some((_, _, t)) => t.to_string(),
+        None => "another amplitude and frequencies above the fitted band".to_string(),
+    }
+}
+
+/// How the points are split into training and held-out parts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Split {
+    /// Train up to `f_min (f_max / f_min)^fraction` (the lower part of the log band).
+    BandFraction(f64),
+    /// Train up to this frequency (Hz), hold out above.
+    TrainUpTo(f64),
+    /// Hold out the response at this amplitude (%), train on the others.
+    HoldOutAmplitude(f64),
+}
+
+/// The information criterion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Criterion {
+    Aic,
+    Bic,
+}
+
+impl Criterion {
+    fn name(self) -> &'static str {
+        match self {
+            Criterion::Aic => "AIC",
+            Criterion::Bic => "BIC",
+        }
+    }
+    fn penalty(self, n: usize) -> f64 {
+        match self {
+            Criterion::Aic => 2.0,
+            Criterion::Bic => (n as f64).ln(),
+        }
+    }
+}
+
+/// Settings of a diagnosis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagnoseOptions {
+    pub split: Split,
+    /// Effect ids to try (see [`EFFECTS`]).
+    pub candidates: Vec<String>,
+    /// Degrees of phase error that weigh as 1 dB of gain error.
+    pub deg_per_db: f64,
+    pub criterion: Criterion,
+    /// Criterion difference that counts as clear.
+    pub margin: f64,
+    /// Levenberg-Marquardt patience: at most `patience (k + 1)` residual evaluations.
+    pub patience: usize,
+    /// Confidence level of the intervals.
+    pub confidence: f64,
+    /// Least settling and fitting periods of each sine test (on top of the 30 ms and 20 ms
+    /// that [`SineTestConfig`] asks for).
+    pub settle_cycles: usize,
+    pub fit_cycles: usize,
+}
+
+impl Default for DiagnoseOptions {
+    fn default() -> Self {
+        DiagnoseOptions {
+            split: Split::BandFraction(0.8),
+            candidates: DEFAULT_CANDIDATES.iter().map(|s| s.to_string()).collect(),
+            deg_per_db: 10.0,
+            criterion: Criterion::Bic,
+            margin: 10.0,
+            patience: 6,
+            confidence: 0.95,
+            settle_cycles: 1,
+            fit_cycles: 1,
+        }
+    }
+}
+
+/// Simulated minus measured at one point.
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PointError {
+    pub amplitude_pct: f64,
+    pub frequency_Hz: f64,
+    pub gain_error_dB: f64,
+    pub phase_error_deg: f64,
+}
+
+/// A fitted effect parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FittedParameter {
+    pub name: String,
+    pub unit: String,
+    /// Where the fit started (after the scan).
+    pub start: f64,
+    pub value: f64,
+    /// Standard error (SI, linearised) and the confidence interval; `None` when the data do
+    /// not determine the parameter (at a bound, or J^T J singular).
+    pub sd: Option<f64>,
+    pub ci: Option<(f64, f64)>,
+    pub at_bound: bool,
+}
+
+/// One candidate (or the base model) fitted and scored.
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct CandidateFit {
+    /// Effect id, or "base".
+    pub id: String,
+    pub parameters: Vec<FittedParameter>,
+    /// Weighted sum of squares on the training part and the criterion.
+    pub ssr: f64,
+    pub criterion: f64,
+    pub train_rms_dB: f64,
+    pub train_rms_deg: f64,
+    pub held_rms_dB: f64,
+    pub held_rms_deg: f64,
+    pub held_out: Vec<PointError>,
+    pub evaluations: usize,
+    pub termination: String,
+    /// The start set with the fitted values.
+    pub model: Parameters,
+}
+
+/// What the diagnosis concludes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Verdict {
+    /// The base model is not beaten by the margin.
+    NoEffect,
+    /// This effect explains the data clearly better than the base and every other candidate.
+    Named(String),
+    /// These effects (best first) beat the base model but not each other by the margin.
+    Ambiguous(Vec<String>),
+}
+
+/// The held-out errors of base and extended model at one point.
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeldOutPoint {
+    pub amplitude_pct: f64,
+    pub frequency_Hz: f64,
+    pub base_gain_dB: f64,
+    pub base_phase_deg: f64,
+    pub extended_gain_dB: f64,
+    pub extended_phase_deg: f64,
+}
+
+/// The result of [`diagnose`].
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct Diagnosis {
+    pub data_name: String,
+    pub synthetic: bool,
+    pub warnings: Vec<String>,
+    /// The split used, in words, and the sizes of both parts (points).
+    pub split: String,
+    pub n_train: usize,
+    pub n_held: usize,
+    pub criterion: Criterion,
+    pub margin: f64,
+    pub deg_per_db: f64,
+    /// Every candidate and the base model, best criterion first.
+    pub candidates: Vec<CandidateFit>,
+    /// Candidates the model could not run, with why.
+    pub failed: Vec<(String, String)>,
+    pub verdict: Verdict,
+    /// The conclusion in one or two sentences.
+    pub explanation: String,
+    pub separating_test: Option<String>,
+    /// Id of the extended model ("base" when no effect is needed).
+    pub chosen: String,
+    /// The extended model's parameters that differ from the FMU's start values.
+    pub parameter_set: Vec<(String, f64)>,
+    pub held_out: Vec<HeldOutPoint>,
+    /// RMS held-out errors (dB, deg) of the base and the extended model.
+    pub held_rms_base: (f64, f64),
+    pub held_rms_extended: (f64, f64),
+    pub elapsed_s: f64,
+}
+
+impl Diagnosis {
+    /// The candidate with this id.
+    pub fn candidate(&self, id: &str) -> Option<&CandidateFit> {
+        self.candidates.iter().find(|c| c.id == id)
+    }
+}
+
+/// Why a diagnosis could not be made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DiagnoseError {
+    BadInput(String),
+    Model(String),
+}
+
+impl std::fmt::Display for DiagnoseError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DiagnoseError::BadInput(s) => write!(f, "{s}"),
+            DiagnoseError::Model(s) => write!(f, "{s}"),
+        }
+    }
+}
+
+impl std::error::Error for DiagnoseError {}
+
+/// A measured point.
+#[derive(Debug, Clone, Copy)]
+struct Point {
+    amplitude_pct: f64,
+    meas: BodePoint,
+}
+
+pub(super) fn criterion_of(c: Criterion, ssr: f64, n: usize, k: usize) -> f64 {
+    n as f64 * (ssr.max(1e-300) / n as f64).ln() + c.penalty(n) * k as f64
+}
+
+pub(super) fn unit_of(name: &str) -> String {
+    by_name(name)
+        .and_then(|d| d.unit)
+        .unwrap_or("1")
+        .to_string()
+}
+
+pub(super) fn rms(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+    if n == 0 {
+        f64::NAN
+    } else {
+        (s / n as f64).sqrt()
+    }
+}
+
+/// Whether a point is in the training part.
+type TrainRule = Box<dyn Fn(&Point) -> bool>;
+
+/// Splits the data set's points; returns (training, held out, description).
+fn split_points(
+    ds: &Dataset,
+    split: Split,
+) -> Result<(Vec<Point>, Vec<Point>, String), DiagnoseError> {
+    let bad = |s: String| Err(DiagnoseError::BadInput(s));
+    let all: Vec<Point> = ds
+        .frequency_response
+        .iter()
+        .flat_map(|r| {
+            r.points.iter().map(|&meas| Point {
+                amplitude_pct: r.amplitude_pct,
+                meas,
+            })
+        })
+        .collect();
+    if all.is_empty() {
+        return bad(format!(
+            "{}: the data set has no frequency response to diagnose",
+            ds.dir.display()
+        ));
+    }
+    let (is_train, text): (TrainRule, String) = match split {
+        Split::BandFraction(fr) => {
+            if !(fr > 0.0 && fr < 1.0) {
+                return bad(format!(
+                    "the training fraction of the band must be in (0, 1), not {fr}"
+                ));
+            }
+            let f = |p: &Point| p.meas.frequency_Hz;
+            let lo = all.iter().map(f).fold(f64::INFINITY, f64::min);
+            let hi = all.iter().map(f).fold(0.0, f64::max);
+            let up_to = lo * (hi / lo).powf(fr);
+            (
+                Box::new(move |p: &Point| p.meas.frequency_Hz <= up_to * (1.0 + 1e-9)),
+                format!("training on frequencies up to {up_to:.4} Hz ({:.0} % of the measured band {lo} to {hi} Hz in log frequency), holding out the frequencies above", 100.0 * fr),
+            )
+        }
+        Split::TrainUpTo(up_to) => {
+            if !(up_to > 0.0 && up_to.is_finite()) {
+                return bad(format!(
+                    "the training band's upper frequency must be positive, not {up_to}"
+                ));
+            }
+            (
+                Box::new(move |p: &Point| p.meas.frequency_Hz <= up_to * (1.0 + 1e-9)),
+                format!(
+                    "training on frequencies up to {up_to} Hz, holding out the frequencies above"
+                ),
+            )
+        }
+        Split::HoldOutAmplitude(a) => {
+            let amps: Vec<f64> = ds
+                .frequency_response
+                .iter()
+                .map(|r| r.amplitude_pct)
+                .collect();
+            if !amps
+                .iter()
+                .any(|&x| (x - a).abs() <= 1e-9 * a.abs().max(1.0))
+            {
+                return bad(format!(
+                    "no frequency response at {a} % to hold out (the data set has {})",
+                    amps.iter()
+                        .map(|x| format!("{x} %"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            (
+                Box::new(move |p: &Point| (p.amplitude_pct - a).abs() > 1e-9 * a.abs().max(1.0)),
+                format!("training on every amplitude but {a} %, holding out the response at {a} %"),
+            )
+        }
+    };
+    let (train, held): (Vec<Point>, Vec<Point>) = all.into_iter().partition(|p| is_train(p));
+    if held.is_empty() {
+        return bad(format!("the split leaves nothing held out ({text})"));
+    }
+    if train.len() < 3 {
+        return bad(format!(
+            "the split leaves {} training point(s), too few to fit ({text})",
+            train.len()
+        ));
+    }
+    Ok((train, held, text))
+}
+
+/// Diagnoses which effect of `effects.md` the data set's frequency responses show, starting
+/// from the base parameter set `start` (see the module docs).
+pub fn diagnose(
+    ds: &Dataset,
+    start: &Parameters,
+    opts: &DiagnoseOptions,
+) -> Result<Diagnosis, DiagnoseError> {
+    diagnose_with_log(ds, start, opts, &|_| {})
+}
+
+/// [`diagnose`] with progress lines.
+pub fn diagnose_with_log(
+    ds: &Dataset,
+    start: &Parameters,
+    opts: &DiagnoseOptions,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<Diagnosis, DiagnoseError> {
+    let t0 = std::time::Instant::now();
+    let effects = checked_effects(start, opts)?;
+    let (train, held, split_text) = split_points(ds, opts.split)?;
+    let setup = Setup {
+        cfg: SineTestConfig {
+            settle_cycles: opts.settle_cycles.max(1),
+            fit_cycles: opts.fit_cycles.max(1),
+            ..SineTestConfig::new(ds.supply_pressure_Pa, ds.tank_pressure_Pa)
+        },
+        train: &train,
+        deg_per_db: opts.deg_per_db,
+    };
+    log(&format!(
+        "{split_text}: {} training, {} held-out points",
+        train.len(),
+        held.len()
+    ));
+    log(&format!(
+        "scan: {} sweeps of the training points",
+        1 + SCAN.len() * effects.len()
+    ));
+    let (base, scanned, mut failed) = scan(&setup, start, &effects, opts)?;
+    log(&format!(
+        "{:.1} s: fitting {} candidates",
+        t0.elapsed().as_secs_f64(),
+        scanned.len()
+    ));
+    let n = 2 * train.len();
+    let mut fits: Vec<CandidateFit> = scanned
+        .par_iter()
+        .map(|s| fit_candidate(&setup, start, s, opts, n))
+        .collect();
+    fits.push(base);
+    log(&format!(
+        "{:.1} s: simulating the held-out points",
+        t0.elapsed().as_secs_f64()
+    ));
+    score_held_out(&setup.cfg, &held, &mut fits, &mut failed)?;
+    fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
+    let (verdict, explanation, separating_test) = decide(&fits, opts);
+    let chosen = match &verdict {
+        Verdict::NoEffect => "base".to_string(),
+        Verdict::Named(id) => id.clone(),
+        Verdict::Ambiguous(ids) => ids[0].clone(),
+    };
+    let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
+    let ext = fits.iter().find(|f| f.id == chosen).expect("a fit");
+    Ok(Diagnosis {
+        data_name: ds.name.clone(),
+        synthetic: ds.synthetic,
+        warnings: ds.warnings.clone(),
+        split: split_text,
+        n_train: train.len(),
+        n_held: held.len(),
+        criterion: opts.criterion,
+        margin: opts.margin,
+        deg_per_db: opts.deg_per_db,
+        held_rms_base: (base.held_rms_dB, base.held_rms_deg),
+        held_rms_extended: (ext.held_rms_dB, ext.held_rms_deg),
+        parameter_set: differing(&ext.model),
+        held_out: before_and_after(base, ext),
+        chosen,
+        verdict,
+        explanation,
+        separating_test,
+        failed,
+        candidates: fits,
+        elapsed_s: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// The options checked and the candidates' effects, each once.
+fn checked_effects(
+    start: &Parameters,
+    opts: &DiagnoseOptions,
+) -> Result<Vec<&'static Effect>, DiagnoseError> {
+    let bad = |s: String| Err(DiagnoseError::BadInput(s));
+    if !(opts.deg_per_db > 0.0 && opts.deg_per_db.is_finite()) {
+        return bad(format!(
+            "the phase weight must be a positive number of degrees per dB, not {}",
+            opts.deg_per_db
+        ));
+    }
+    if !(opts.margin >= 0.0 && opts.margin.is_finite()) {
+        return bad(format!(
+            "the criterion margin must be a non-negative number, not {}",
+            opts.margin
+        ));
+    }
+    if !(opts.confidence > 0.0 && opts.confidence < 1.0) {
+        return bad(format!(
+            "the confidence level must be in (0, 1), not {}",
+            opts.confidence
+        ));
+    }
+    if opts.candidates.is_empty() {
+        return bad("no candidate effect to try".into());
+    }
+    let mut effects = vec![];
+    for id in &opts.candidates {
+        let e = effect(id).ok_or_else(|| {
+            DiagnoseError::BadInput(format!(
+                "unknown effect '{id}' (known: {})",
+                EFFECTS.iter().map(|e| e.id).collect::<Vec<_>>().join(", ")
+            ))
+        })?;
+        if !effects.contains(&e) {
+            effects.push(e);
+        }
+    }
+    servovalve::params::check(start)
+        .map_err(|e| DiagnoseError::BadInput(format!("start parameters: {e}")))?;
+    Ok(effects)
+}
+
+/// Candidates the model could not run, with why.
+type Failed = Vec<(String, String)>;
+
+/// The scan's values of every parameter, in theta: a quarter, once and four times typical.
+const SCAN: [f64; 3] = [
+    -std::f64::consts::LN_2 * 2.0,
+    0.0,
+    std::f64::consts::LN_2 * 2.0,
+];
+
+/// Runs the base model and the scan of every candidate in one parallel batch; returns the
+/// base model's fit, each candidate's start (its best scanned value) and the candidates
+/// the model could not run.
+fn scan(
+    setup: &Setup,
+    start: &Parameters,
+    effects: &[&'static Effect],
+    opts: &DiagnoseOptions,
+) -> Result<(CandidateFit, Vec<Scanned>, Failed), DiagnoseError> {
+    let coords_of = |e: &Effect| -> Vec<Coord> {
+        e.parameters
+            .iter()
+            .map(|&par| Coord {
+                vr: by_name(par.name)
+                    .expect("effect parameters are model parameters")
+                    .vr,
+                par,
+            })
+            .collect()
+    };
+    let mut sets = vec![*start];
+    for e in effects {
+        let c = coords_of(e);
+        sets.extend(
+            SCAN.iter()
+                .map(|&t| setup.params_at(start, &c, &vec![t; c.len()])),
+        );
+    }
+    let mut runs = simulate(&setup.cfg, &sets, setup.train).into_iter();
+    let base_errs = runs
+        .next()
+        .expect("the base run")
+        .map_err(|e| DiagnoseError::Model(format!("the base model: {e}")))?;
+    let (mut scanned, mut failed) = (vec![], vec![]);
+    for e in effects {
+        let best = SCAN
+            .iter()
+            .filter_map(|&t| {
+                let run = runs.next().expect("one run per scanned value");
+                run.ok().map(|errs| (t, weighted(&errs, opts.deg_per_db)))
+            })
+            .min_by(|a, b| a.1.norm_squared().total_cmp(&b.1.norm_squared()));
+        match best {
+            Some((t, r0)) => {
+                let coords = coords_of(e);
+                scanned.push(Scanned {
+                    effect: e,
+                    theta0: vec![t; coords.len()],
+                    coords,
+                    r0,
+                })
+            }
+            None => failed.push((
+                e.id.to_string(),
+                "the model failed at every scanned value".to_string(),
+            )),
+        }
+    }
+    let n = 2 * setup.train.len();
+    let ssr = weighted(&base_errs, opts.deg_per_db).norm_squared();
+    let base = CandidateFit {
+        id: "base".into(),
+        parameters: vec![],
+        ssr,
+        criterion: criterion_of(opts.criterion, ssr, n, 0),
+        train_rms_dB: rms(base_errs.iter().map(|e| e.gain_error_dB)),
+        train_rms_deg: rms(base_errs.iter().map(|e| e.phase_error_deg)),
+        held_rms_dB: f64::NAN,
+        held_rms_deg: f64::NAN,
+        held_out: vec![],
+        evaluations: 1,
+        termination: "no parameter".into(),
+        model: *start,
+    };
+    Ok((base, scanned, failed))
+}
+
+/// Simulates every fitted model on the held-out points (one batch) and fills in their
+/// held-out errors; a candidate that fails there is dropped and listed as failed.
+fn score_held_out(
+    cfg: &SineTestConfig,
+    held: &[Point],
+    fits: &mut Vec<CandidateFit>,
+    failed: &mut Failed,
+) -> Result<(), DiagnoseError> {
+    let models: Vec<Parameters> = fits.iter().map(|f| f.model).collect();
+    for (f, r) in fits.iter_mut().zip(simulate(cfg, &models, held)) {
+        match r {
+            Ok(errs) => {
+                f.held_rms_dB = rms(errs.iter().map(|e| e.gain_error_dB));
+                f.held_rms_deg = rms(errs.iter().map(|e| e.phase_error_deg));
+                f.held_out = errs;
+            }
+            Err(e) if f.id == "base" => {
+                return Err(DiagnoseError::Model(format!(
+                    "the base model on the held-out points: {e}"
+                )))
+            }
+            Err(e) => failed.push((f.id.clone(), format!("held-out points: {e}"))),
+        }
+    }
+    fits.retain(|f| !f.held_out.is_empty());
+    Ok(())
+}
+
+/// Base and extended model's errors side by side at each held-out point.
+fn before_and_after(base: &CandidateFit, ext: &CandidateFit) -> Vec<HeldOutPoint> {
+    base.held_out
+        .iter()
+        .zip(&ext.held_out)
+        .map(|(b, e)| HeldOutPoint {
+            amplitude_pct: b.amplitude_pct,
+            frequency_Hz: b.frequency_Hz,
+            base_gain_dB: b.gain_error_dB,
+            base_phase_deg: b.phase_error_deg,
+            extended_gain_dB: e.gain_error_dB,
+            extended_phase_deg: e.phase_error_deg,
+        })
+        .collect()
+}
+
+pub(super) fn describe_values(f: &CandidateFit) -> String {
+    f.parameters
+        .iter()
+        .map(|p| {
+            let sd = match (p.sd, p.at_bound) {
+                (_, true) => " (at its bound)".to_string(),
+                (Some(sd), _) => format!(" +- {:.1} %", 100.0 * sd / p.value),
+                (None, _) => " (undetermined)".to_string(),
+            };
+            format!("{} = {:.4e} {}{sd}", p.name, p.value, p.unit)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The verdict from the ranked fits (best first): verdict, explanation, separating test.
+fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Option<String>) {
+    let name = opts.criterion.name();
+    let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
+    let effects: Vec<&CandidateFit> = fits.iter().filter(|f| f.id != "base").collect();
+    let Some(best) = effects
+        .first()
+        .filter(|b| b.criterion <= base.criterion - opts.margin)
+    else {
+        let by = effects
+            .first()
+            .map(|b| {
+                format!(
+                    " (best candidate {}: {name} {:+.1} against the base)",
+                    b.id,
+                    b.criterion - base.criterion
+                )
+            })
+            .unwrap_or_default();
+        return (
+            Verdict::NoEffect,
+            format!("no effect needed: no candidate improves the {name} of the base model by the margin {}{by}", opts.margin),
+            None,
+        );
+    };
+    let close: Vec<&&CandidateFit> = effects[1..]
+        .iter()
+        .filter(|f| {
+            f.criterion < best.criterion + opts.margin
+                && f.criterion <= base.criterion - opts.margin
+        })
+        .collect();
+    if close.is_empty() {
+        let runner = effects
+            .get(1)
+            .map(|r| {
+                format!(
+                    " and the runner-up {} by {:.1}",
+                    r.id,
+                    r.criterion - best.criterion
+                )
+            })
+            .unwrap_or_default();
+        let d = effect(&best.id).map(|e| e.description).unwrap_or("");
+        return (
+            Verdict::Named(best.id.clone()),
+            format!(
+                "the cause is {} ({d}): {}; it beats the base model by {:.1} in {name}{runner}",
+                best.id,
+                describe_values(best),
+                base.criterion - best.criterion
+            ),
+            None,
+        );
+    }
+    let mut ids = vec![best.id.clone()];
+    ids.extend(close.iter().map(|f| f.id.clone()));
+    let test = separating_test(&best.id, &close[0].id);
+    (
+        Verdict::Ambiguous(ids.clone()),
+        format!(
+            "{} explain the data equally well (within {} in {name}; best {}: {}); the extended model uses {}",
+            ids.join(" and "),
+            opts.margin,
+            best.id,
+            describe_values(best),
+            best.id
+        ),
+        Some(test),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use servovalve::variables::Causality;
+
+    fn fit(id: &str, criterion: f64) -> CandidateFit {
+        CandidateFit {
+            id: id.into(),
+            parameters: vec![],
+            ssr: 1.0,
+            criterion,
+            train_rms_dB: 0.0,
+            train_rms_deg: 0.0,
+            held_rms_dB: 0.0,
+            held_rms_deg: 0.0,
+            held_out: vec![],
+            evaluations: 1,
+            termination: String::new(),
+            model: Parameters::default(),
+        }
+    }
+
+    fn verdict(fits: &[(&str, f64)]) -> (Verdict, Option<String>) {
+        let mut f: Vec<CandidateFit> = fits.iter().map(|(i, c)| fit(i, *c)).collect();
+        f.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
+        let (v, _, t) = decide(&f, &DiagnoseOptions::default());
+        (v, t)
+    }
+
+    #[test]
+    fn the_best_is_named_only_when_it_beats_base_and_runner_up_by_the_margin() {
+        let (v, t) = verdict(&[("base", 0.0), ("delay", -50.0), ("eddy", -30.0)]);
+        assert_eq!(v, Verdict::Named("delay".into()));
+        assert!(t.is_none());
+        // Within the margin of the base model: nothing is needed.
+        let (v, _) = verdict(&[("base", 0.0), ("delay", -9.0), ("eddy", -5.0)]);
+        assert_eq!(v, Verdict::NoEffect);
+        // Two close candidates that both beat the base: ambiguous, with the separating test.
+        let (v, t) = verdict(&[
+            ("base", 0.0),
+            ("eddy", -50.0),
+            ("coil", -45.0),
+            ("delay", -20.0),
+        ]);
+        assert_eq!(v, Verdict::Ambiguous(vec!["eddy".into(), "coil".into()]));
+        assert!(t.unwrap().contains("amplitude"));
+        // A runner-up close to the best but not clearly better than the base does not count.
+        let (v, _) = verdict(&[("base", 0.0), ("delay", -12.0), ("eddy", -5.0)]);
+        assert_eq!(v, Verdict::Named("delay".into()));
+    }
+
+    #[test]
+    fn the_criterion_charges_for_every_parameter() {
+        let n = 28;
+        let (a, b) = (
+            criterion_of(Criterion::Bic, 1.0, n, 0),
+            criterion_of(Criterion::Bic, 1.0, n, 1),
+        );
+        assert!((b - a - (n as f64).ln()).abs() < 1e-12);
+        let (a, b) = (
+            criterion_of(Criterion::Aic, 1.0, n, 0),
+            criterion_of(Criterion::Aic, 1.0, n, 2),
+        );
+        assert!((b - a - 4.0).abs() < 1e-12);
+        // Halving the sum of squares is worth n ln 2.
+        let d = criterion_of(Criterion::Bic, 1.0, n, 0) - criterion_of(Criterion::Bic, 0.5, n, 0);
+        assert!((d - n as f64 * 2f64.ln()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn every_default_candidate_is_an_effect_with_model_parameters_and_sane_bounds() {
+        for id in DEFAULT_CANDIDATES {
+            let e = effect(id).unwrap();
+            for p in e.parameters {
+                let d = by_name(p.name).unwrap();
+                assert_eq!(d.causality, Causality::Parameter, "{}", p.name);
+                assert!(p.min < p.typical && p.typical < p.max, "{}", p.name);
+                assert!(
+                    d.min.unwrap_or(0.0) <= p.min && p.max <= d.max.unwrap(),
+                    "{}",
+                    p.name
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,363 @@
+//! The least-squares side of the diagnosis: sine tests of many parameter sets at once, and
+//! the Levenberg-Marquardt fit of one candidate's parameters (see the parent module's docs
+//! for the coordinates, weights and bounds).
+//!
+//! The minimizer sees forward-difference Jacobians at its start and a rank-one secant
+//! (Broyden) update of the last Jacobian at each later point (about half the sweeps of
+//! new differences each time); the uncertainty at the optimum comes from new differences.
+
+use std::cell::{Cell, RefCell};
+
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
+use rayon::prelude::*;
+
+use super::{
+    criterion_of, rms, unit_of, CandidateFit, DiagnoseOptions, Effect, EffectParameter,
+    FittedParameter, Point, PointError,
+};
+use crate::frf::{sine_test, SineTestConfig};
+use crate::leakage::t_quantile;
+use crate::report::phase_error;
+use servovalve::params::Parameters;
+
+/// Sine tests of every set at every point, in parallel; per set, the errors at each point
+/// or the first failure.
+pub(super) fn simulate(
+    cfg: &SineTestConfig,
+    sets: &[Parameters],
+    pts: &[Point],
+) -> Vec<Result<Vec<PointError>, String>> {
+    let mut jobs: Vec<(usize, usize)> = (0..sets.len())
+        .flat_map(|s| (0..pts.len()).map(move |k| (s, k)))
+        .collect();
+    // Longest runs (low frequency) first, so the pool stays busy to the end.
+    jobs.sort_by(|a, b| {
+        pts[a.1]
+            .meas
+            .frequency_Hz
+            .total_cmp(&pts[b.1].meas.frequency_Hz)
+    });
+    let results: Vec<((usize, usize), Result<PointError, String>)> = jobs
+        .par_iter()
+        .map(|&(s, k)| {
+            let p = pts[k];
+            let r = sine_test(&sets[s], p.amplitude_pct, p.meas.frequency_Hz, cfg, false)
+                .map(|(sim, _)| PointError {
+                    amplitude_pct: p.amplitude_pct,
+                    frequency_Hz: p.meas.frequency_Hz,
+                    gain_error_dB: sim.gain_dB - p.meas.gain_dB,
+                    phase_error_deg: phase_error(sim.phase_deg, p.meas.phase_deg),
+                })
+                .map_err(|e| {
+                    format!(
+                        "model failed at {} % and {} Hz: {e}",
+                        p.amplitude_pct, p.meas.frequency_Hz
+                    )
+                });
+            ((s, k), r)
+        })
+        .collect();
+    let mut out: Vec<Result<Vec<Option<PointError>>, String>> =
+        vec![Ok(vec![None; pts.len()]); sets.len()];
+    for ((s, k), r) in results {
+        match (r, &mut out[s]) {
+            (Ok(e), Ok(v)) => v[k] = Some(e),
+            (Err(m), o @ Ok(_)) => *o = Err(m),
+            (_, Err(_)) => {}
+        }
+    }
+    out.into_iter()
+        .map(|r| r.map(|v| v.into_iter().map(|e| e.expect("every job ran")).collect()))
+        .collect()
+}
+
+/// Weighted residuals: gain errors in dB, phase errors in units of `deg_per_db`.
+pub(super) fn weighted(errs: &[PointError], deg_per_db: f64) -> DVector<f64> {
+    DVector::from_iterator(
+        2 * errs.len(),
+        errs.iter()
+            .flat_map(|e| [e.gain_error_dB, e.phase_error_deg / deg_per_db]),
+    )
+}
+
+/// Weighted residual of a failed simulation: a barrier, not an abort.
+const FAILED_RESIDUAL: f64 = 1e3;
+
+/// A fitted effect parameter in the fit's coordinates.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Coord {
+    pub vr: u32,
+    pub par: EffectParameter,
+}
+
+impl Coord {
+    fn bounds(&self) -> (f64, f64) {
+        (
+            (self.par.min / self.par.typical).ln(),
+            (self.par.max / self.par.typical).ln(),
+        )
+    }
+    fn clamp(&self, theta: f64) -> f64 {
+        let (lo, hi) = self.bounds();
+        theta.clamp(lo, hi)
+    }
+    fn value(&self, theta: f64) -> f64 {
+        self.par.typical * self.clamp(theta).exp()
+    }
+}
+
+/// Everything a fit needs to simulate.
+pub(super) struct Setup<'a> {
+    pub cfg: SineTestConfig,
+    pub train: &'a [Point],
+    pub deg_per_db: f64,
+}
+
+impl Setup<'_> {
+    pub fn params_at(&self, start: &Parameters, coords: &[Coord], theta: &[f64]) -> Parameters {
+        let mut p = *start;
+        for (c, &t) in coords.iter().zip(theta) {
+            p.set_real(c.vr, c.value(t));
+        }
+        p
+    }
+    fn residuals(&self, sets: &[Parameters]) -> Vec<DVector<f64>> {
+        simulate(&self.cfg, sets, self.train)
+            .into_iter()
+            .map(|r| match r {
+                Ok(e) => weighted(&e, self.deg_per_db),
+                Err(_) => DVector::from_element(2 * self.train.len(), FAILED_RESIDUAL),
+            })
+            .collect()
+    }
+}
+
+/// The least-squares problem of one candidate, with a cache of the last residuals (the
+/// Jacobian's forward differences start from them, the minimizer returns to its best
+/// point), of the last Jacobian, and of the point
+/// where the last Jacobian was made (for the secant update).
+struct Fit<'a> {
+    setup: &'a Setup<'a>,
+    start: Parameters,
+    coords: Vec<Coord>,
+    theta: DVector<f64>,
+    /// The last few residual evaluations (the minimizer returns to earlier points).
+    cache: RefCell<Vec<(Vec<f64>, DVector<f64>)>>,
+    last_j: RefCell<Option<(Vec<f64>, DMatrix<f64>)>>,
+    anchor: RefCell<Option<Anchor>>,
+    sweeps: Cell<usize>,
+}
+
+/// Where the last Jacobian was made: theta, residuals, Jacobian.
+type Anchor = (Vec<f64>, DVector<f64>, DMatrix<f64>);
+
+/// Forward-difference step in theta, and the least step (max norm) between two Jacobians
+/// for which the secant (Broyden) update replaces new differences.
+const FD_STEP: f64 = 0.03;
+const SECANT_MIN_STEP: f64 = 0.01;
+
+impl Fit<'_> {
+    fn clamped(&self, theta: &[f64]) -> Vec<f64> {
+        self.coords
+            .iter()
+            .zip(theta)
+            .map(|(c, &t)| c.clamp(t))
+            .collect()
+    }
+    fn residuals_at(&self, theta: &[f64]) -> DVector<f64> {
+        let key = self.clamped(theta);
+        if let Some((_, r)) = self.cache.borrow().iter().find(|(k, _)| *k == key) {
+            return r.clone();
+        }
+        let p = self.setup.params_at(&self.start, &self.coords, &key);
+        self.sweeps.set(self.sweeps.get() + 1);
+        let r = self.setup.residuals(&[p]).remove(0);
+        let mut c = self.cache.borrow_mut();
+        if c.len() >= 8 {
+            c.remove(0);
+        }
+        c.push((key, r.clone()));
+        r
+    }
+    /// The Jacobian the minimizer sees: at a new point a rank-one secant (Broyden) update of
+    /// the last one when the step from it is long enough to measure a difference, else
+    /// forward differences. Columns of parameters beyond their bounds are zero.
+    fn jacobian_at(&self, theta: &[f64]) -> DMatrix<f64> {
+        if let Some((k, j)) = &*self.last_j.borrow() {
+            if k.as_slice() == theta {
+                return j.clone();
+            }
+        }
+        let r = self.residuals_at(theta);
+        let key = self.clamped(theta);
+        let secant = self.anchor.borrow().as_ref().and_then(|(ta, ra, ja)| {
+            let dt = DVector::from_iterator(key.len(), key.iter().zip(ta).map(|(a, b)| a - b));
+            (dt.amax() >= SECANT_MIN_STEP).then(|| {
+                let mut j = ja + (&r - ra - ja * &dt) * dt.transpose() / dt.norm_squared();
+                for (k, (c, &t)) in self.coords.iter().zip(theta).enumerate() {
+                    let (lo, hi) = c.bounds();
+                    if t < lo || t > hi {
+                        j.column_mut(k).fill(0.0);
+                    }
+                }
+                j
+            })
+        });
+        let j = match secant {
+            Some(j) => j,
+            None => self.differences_at(theta),
+        };
+        *self.anchor.borrow_mut() = Some((key, r, j.clone()));
+        *self.last_j.borrow_mut() = Some((theta.to_vec(), j.clone()));
+        j
+    }
+
+    /// The Jacobian by forward differences (towards the inside at a bound).
+    fn differences_at(&self, theta: &[f64]) -> DMatrix<f64> {
+        let r0 = self.residuals_at(theta);
+        let key = self.clamped(theta);
+        // Per column: zero beyond a bound, else a step towards the inside.
+        let steps: Vec<Option<f64>> = self
+            .coords
+            .iter()
+            .zip(theta)
+            .map(|(c, &t)| {
+                let (lo, hi) = c.bounds();
+                if t < lo || t > hi {
+                    None
+                } else if t + FD_STEP <= hi {
+                    Some(FD_STEP)
+                } else {
+                    Some(-FD_STEP)
+                }
+            })
+            .collect();
+        let sets: Vec<Parameters> = steps
+            .iter()
+            .enumerate()
+            .filter_map(|(k, s)| {
+                s.map(|h| {
+                    let mut t = key.clone();
+                    t[k] += h;
+                    self.setup.params_at(&self.start, &self.coords, &t)
+                })
+            })
+            .collect();
+        self.sweeps.set(self.sweeps.get() + 1);
+        let mut rs = self.setup.residuals(&sets).into_iter();
+        let mut j = DMatrix::zeros(r0.len(), self.coords.len());
+        for (k, s) in steps.iter().enumerate() {
+            if let Some(h) = s {
+                let r = rs.next().expect("one run per step");
+                j.set_column(k, &((r - &r0) / *h));
+            }
+        }
+        j
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Fit<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.theta.copy_from(x);
+    }
+    fn params(&self) -> DVector<f64> {
+        self.theta.clone()
+    }
+    fn residuals(&self) -> Option<DVector<f64>> {
+        Some(self.residuals_at(self.theta.as_slice()))
+    }
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        Some(self.jacobian_at(self.theta.as_slice()))
+    }
+}
+
+/// A candidate after the scan: where its fit starts.
+pub(super) struct Scanned {
+    pub effect: &'static Effect,
+    pub coords: Vec<Coord>,
+    pub theta0: Vec<f64>,
+    pub r0: DVector<f64>,
+}
+
+/// Fits one candidate from its scanned start; returns the fit without held-out figures.
+pub(super) fn fit_candidate(
+    setup: &Setup,
+    start: &Parameters,
+    s: &Scanned,
+    opts: &DiagnoseOptions,
+    n: usize,
+) -> CandidateFit {
+    let k = s.coords.len();
+    let fit = Fit {
+        setup,
+        start: *start,
+        coords: s.coords.clone(),
+        theta: DVector::from_vec(s.theta0.clone()),
+        cache: RefCell::new(vec![(s.theta0.clone(), s.r0.clone())]),
+        last_j: RefCell::new(None),
+        anchor: RefCell::new(None),
+        sweeps: Cell::new(0),
+    };
+    let (fit, report) = LevenbergMarquardt::new()
+        .with_patience(opts.patience.max(1))
+        .with_ftol(1e-2)
+        .with_xtol(1e-3)
+        .minimize(fit);
+    let theta = fit.clamped(fit.theta.as_slice());
+    let r = fit.residuals_at(&theta);
+    let ssr = r.norm_squared();
+    // The uncertainty from true differences, not from the secant estimate.
+    let j = fit.differences_at(&theta);
+    let s2 = ssr / (n.saturating_sub(k).max(1)) as f64;
+    let cov = (j.transpose() * &j).try_inverse().map(|m| m * s2);
+    let tq = t_quantile(opts.confidence, n.saturating_sub(k).max(1));
+    let parameters = s
+        .coords
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let (lo, hi) = c.bounds();
+            let at_bound = theta[i] <= lo + 1e-9 || theta[i] >= hi - 1e-9;
+            let sd_theta = cov
+                .as_ref()
+                .map(|m| m[(i, i)])
+                .filter(|v| v.is_finite() && *v > 0.0 && !at_bound)
+                .map(f64::sqrt);
+            let value = c.value(theta[i]);
+            FittedParameter {
+                name: c.par.name.to_string(),
+                unit: unit_of(c.par.name),
+                start: c.value(s.theta0[i]),
+                value,
+                sd: sd_theta.map(|sd| sd * value),
+                ci: sd_theta.map(|sd| {
+                    (
+                        c.par.typical * (theta[i] - tq * sd).exp(),
+                        c.par.typical * (theta[i] + tq * sd).exp(),
+                    )
+                }),
+                at_bound,
+            }
+        })
+        .collect();
+    let g = (0..r.len() / 2).map(|i| r[2 * i]);
+    let ph = (0..r.len() / 2).map(|i| r[2 * i + 1] * opts.deg_per_db);
+    CandidateFit {
+        id: s.effect.id.to_string(),
+        parameters,
+        ssr,
+        criterion: criterion_of(opts.criterion, ssr, n, k),
+        train_rms_dB: rms(g),
+        train_rms_deg: rms(ph),
+        held_rms_dB: f64::NAN,
+        held_rms_deg: f64::NAN,
+        held_out: vec![],
+        evaluations: fit.sweeps.get(),
+        termination: format!("{:?}", report.termination),
+        model: setup.params_at(start, &s.coords, &theta),
+    }
+}

@@ -1,0 +1,211 @@
+//! The diagnosis written out: JSON, a human summary, and the extended model's parameter
+//! set as start values (JSON, CSV or an SSP 1.0 parameter set, `.ssv`).
+
+use std::path::Path;
+
+use serde_json::{json, Value};
+
+use super::{describe_values, unit_of, Diagnosis, PointError, Verdict};
+use servovalve::params::Parameters;
+use servovalve::variables::{by_name, Causality, VarType, GUID, MODEL_IDENTIFIER, VARIABLES};
+
+/// The parameters of `p` that differ from the FMU's start values, in XML order.
+pub fn differing(p: &Parameters) -> Vec<(String, f64)> {
+    let d = Parameters::default();
+    VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .filter_map(|v| {
+            let (a, b) = match v.ty {
+                VarType::Real => (p.get_real(v.vr)?, d.get_real(v.vr)?),
+                VarType::Integer => (p.get_integer(v.vr)? as f64, d.get_integer(v.vr)? as f64),
+                VarType::Boolean => return None,
+            };
+            (a != b).then(|| (v.name.to_string(), a))
+        })
+        .collect()
+}
+
+fn f(v: f64) -> Value {
+    if v.is_finite() {
+        json!(v)
+    } else {
+        Value::Null
+    }
+}
+
+/// The diagnosis as JSON.
+pub fn to_json(d: &Diagnosis) -> Value {
+    let errs = |v: &[PointError]| {
+        v.iter()
+            .map(|e| json!({"amplitude_pct": e.amplitude_pct, "frequency_Hz": e.frequency_Hz, "gain_error_dB": f(e.gain_error_dB), "phase_error_deg": f(e.phase_error_deg)}))
+            .collect::<Vec<_>>()
+    };
+    let verdict = match &d.verdict {
+        Verdict::NoEffect => json!({"kind": "no_effect"}),
+        Verdict::Named(id) => json!({"kind": "named", "effect": id}),
+        Verdict::Ambiguous(ids) => json!({"kind": "ambiguous", "effects": ids}),
+    };
+    json!({
+        "data_set": d.data_name,
+        "synthetic": d.synthetic,
+        "warnings": d.warnings,
+        "split": d.split,
+        "n_train": d.n_train,
+        "n_held_out": d.n_held,
+        "criterion": d.criterion.name(),
+        "margin": d.margin,
+        "deg_per_dB": d.deg_per_db,
+        "verdict": verdict,
+        "explanation": d.explanation,
+        "separating_test": d.separating_test,
+        "extended_model": d.chosen,
+        "parameter_set": d.parameter_set.iter().map(|(n, v)| json!({"name": n, "value": v, "unit": unit_of(n)})).collect::<Vec<_>>(),
+        "candidates": d.candidates.iter().map(|c| json!({
+            "id": c.id,
+            "criterion": f(c.criterion),
+            "ssr": f(c.ssr),
+            "parameters": c.parameters.iter().map(|p| json!({
+                "name": p.name, "unit": p.unit, "start": p.start, "value": p.value,
+                "sd": p.sd, "ci_low": p.ci.map(|c| c.0), "ci_high": p.ci.map(|c| c.1), "at_bound": p.at_bound
+            })).collect::<Vec<_>>(),
+            "train_rms_dB": f(c.train_rms_dB), "train_rms_deg": f(c.train_rms_deg),
+            "held_out_rms_dB": f(c.held_rms_dB), "held_out_rms_deg": f(c.held_rms_deg),
+            "held_out": errs(&c.held_out),
+            "sweeps": c.evaluations, "termination": c.termination,
+        })).collect::<Vec<_>>(),
+        "failed": d.failed.iter().map(|(id, why)| json!({"id": id, "reason": why})).collect::<Vec<_>>(),
+        "held_out_gain": {
+            "rms_before_dB": f(d.held_rms_base.0), "rms_before_deg": f(d.held_rms_base.1),
+            "rms_after_dB": f(d.held_rms_extended.0), "rms_after_deg": f(d.held_rms_extended.1),
+            "points": d.held_out.iter().map(|h| json!({
+                "amplitude_pct": h.amplitude_pct, "frequency_Hz": h.frequency_Hz,
+                "before_gain_error_dB": f(h.base_gain_dB), "before_phase_error_deg": f(h.base_phase_deg),
+                "after_gain_error_dB": f(h.extended_gain_dB), "after_phase_error_deg": f(h.extended_phase_deg),
+            })).collect::<Vec<_>>(),
+        },
+        "elapsed_s": d.elapsed_s,
+    })
+}
+
+/// A human summary (several lines): split, ranking, verdict, held-out gain. It does not
+/// repeat the data set's banner (synthetic data, reader's warnings), which the caller prints
+/// first, as every command of the CLI does.
+pub fn summary(d: &Diagnosis) -> String {
+    let mut s = String::new();
+    s += &format!(
+        "split: {} ({} training, {} held-out points)\n",
+        d.split, d.n_train, d.n_held
+    );
+    s += &format!(
+        "criterion: {} on the weighted training residuals (1 dB ~ {} deg), clear margin {}\n\n",
+        d.criterion.name(),
+        d.deg_per_db,
+        d.margin
+    );
+    s += "rank candidate     criterion   vs best  train dB  train deg  held dB  held deg  fitted\n";
+    let best = d.candidates.first().map(|c| c.criterion).unwrap_or(0.0);
+    for (i, c) in d.candidates.iter().enumerate() {
+        s += &format!(
+            "{:4} {:13} {:9.1} {:9.1} {:9.3} {:10.2} {:8.3} {:9.2}  {}\n",
+            i + 1,
+            c.id,
+            c.criterion,
+            c.criterion - best,
+            c.train_rms_dB,
+            c.train_rms_deg,
+            c.held_rms_dB,
+            c.held_rms_deg,
+            describe_values(c)
+        );
+    }
+    for (id, why) in &d.failed {
+        s += &format!("     {id:13} failed: {why}\n");
+    }
+    s += &format!("\nverdict: {}\n", d.explanation);
+    if let Some(t) = &d.separating_test {
+        s += &format!("to separate them: {t}\n");
+    }
+    s += &format!(
+        "\nheld-out errors, base -> extended ({}):\n  RMS gain {:.3} dB -> {:.3} dB, RMS phase {:.2} deg -> {:.2} deg\n",
+        d.chosen, d.held_rms_base.0, d.held_rms_extended.0, d.held_rms_base.1, d.held_rms_extended.1
+    );
+    s += "  amplitude %  frequency Hz   gain dB before  after   phase deg before  after\n";
+    for h in &d.held_out {
+        s += &format!(
+            "  {:11.1} {:13.2} {:15.3} {:7.3} {:17.2} {:7.2}\n",
+            h.amplitude_pct,
+            h.frequency_Hz,
+            h.base_gain_dB,
+            h.extended_gain_dB,
+            h.base_phase_deg,
+            h.extended_phase_deg
+        );
+    }
+    s
+}
+
+/// Writes the extended model's parameter set (those differing from the FMU's start values)
+/// by the file's extension: `.json`, `.csv` (`name,value,unit`) or `.ssv` (SSP 1.0
+/// parameter set).
+pub fn write_parameter_set(path: &Path, d: &Diagnosis) -> Result<(), String> {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_lowercase())
+        .unwrap_or_default();
+    let text = match ext.as_str() {
+        "json" => {
+            let v = json!({
+                "model": MODEL_IDENTIFIER,
+                "guid": GUID,
+                "description": format!("start values of the extended model ({}) fitted by servovalve diagnose to {}", d.chosen, d.data_name),
+                "synthetic_data": d.synthetic,
+                "effect": d.chosen,
+                "parameters": d.parameter_set.iter().map(|(n, v)| json!({"name": n, "value": v, "unit": unit_of(n)})).collect::<Vec<_>>(),
+            });
+            serde_json::to_string_pretty(&v).expect("a JSON value serialises") + "\n"
+        }
+        "csv" => {
+            let mut t = String::from("name,value,unit\n");
+            for (n, v) in &d.parameter_set {
+                t += &format!("{n},{v:e},{}\n", unit_of(n));
+            }
+            t
+        }
+        "ssv" => {
+            let mut t = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+            t += &format!(
+                "<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{}\">\n  <ssv:Parameters>\n",
+                xml_escape(&format!("{MODEL_IDENTIFIER} extended: {}", d.chosen))
+            );
+            for (n, v) in &d.parameter_set {
+                let integer = by_name(n).is_some_and(|v| v.ty == VarType::Integer);
+                let value = if integer {
+                    format!("<ssv:Integer value=\"{}\"/>", *v as i64)
+                } else {
+                    format!("<ssv:Real value=\"{v:e}\"/>")
+                };
+                t += &format!(
+                    "    <ssv:Parameter name=\"{}\">{value}</ssv:Parameter>\n",
+                    xml_escape(n)
+                );
+            }
+            t += "  </ssv:Parameters>\n</ssv:ParameterSet>\n";
+            t
+        }
+        _ => {
+            return Err(format!(
+                "{}: the parameter set's extension must be .json, .csv or .ssv",
+                path.display()
+            ))
+        }
+    };
+    std::fs::write(path, text).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}

@@ -1,0 +1,33 @@
+//! servovalve-analysis: what turns the model (crate `servovalve`) into answers about a
+//! real valve, and the command line `servovalve` (`src/bin/servovalve.rs`).
+//!
+//! - [`table`]: numeric CSV reading/writing with file/line/column errors ([`DataError`]).
+//! - [`data`]: bench data sets (`dataset.json` + CSV files, `spec/data-formats.md`), checked
+//!   completely on reading.
+//! - [`simulate`]: the model's own run of an input file (the reference for the FMU tests).
+//! - [`signal`]: sine fit, Welch H1 with coherence, FFT, phase unwrapping, crossings.
+//! - [`frf`]: sine tests on the model, parallel over test points (rayon), f_-3dB and f_-90.
+//! - [`leakage`]: Levenberg-Marquardt identification of the spool metering parameters from a
+//!   blocked-port leakage curve, with confidence intervals and identifiability checks.
+//! - [`report`] and [`svg`]: the comparison report (Markdown, SVG, JSON).
+//! - [`diagnose`]: which extension of `effects.md` the data show: candidates fitted to a
+//!   training part, ranked by an information criterion, the gain on held-out data.
+//! - [`synth`] and [`rng`]: the synthetic data-set generator and its seeded noise.
+#![forbid(unsafe_code)]
+#![allow(clippy::needless_range_loop)]
+// The spec's names (p_S, Q_LE, K_I, ...) are kept everywhere, case included.
+#![allow(non_snake_case)]
+
+pub mod data;
+pub mod diagnose;
+pub mod frf;
+pub mod leakage;
+pub mod report;
+pub mod rng;
+pub mod signal;
+pub mod simulate;
+pub mod svg;
+pub mod synth;
+pub mod table;
+
+pub use table::DataError;

@@ -1,0 +1,545 @@
+//! The comparison report: a data set against the model (`servovalve compare`).
+//!
+//! For every test of the data set the model is run the same way ([`frf::sweep`] at each
+//! measured frequency and amplitude, the leakage identification on each leakage curve) and
+//! the report gives: Bode plots measured vs simulated per amplitude, gain and phase errors per
+//! frequency, the frequency up to which the model stays within 0.5 dB and 6 deg (the
+//! paper's criterion: valid up to the last frequency before the first point outside it), the
+//! consistency of time series with the frequency responses (sine fit and H1 both), and the
+//! leakage curve with its fit. The frequency responses are simulated with the metering
+//! parameters calibrated on the leakage curve, as in the paper. Written as `report.md` with
+//! SVG figures and `report.json`.
+//! A synthetic data set says so at the top of both.
+
+use std::path::Path;
+
+use serde_json::{json, Value};
+
+use super::data::{BodePoint, Dataset, SeriesKind, TimeSeries};
+use super::frf::{self, SineTestConfig};
+use super::leakage::{self, FitOptions, LeakageFit};
+use super::signal::{h1_at_frequency, sine_response, Complex, H1Point};
+use super::svg::{render, Plot, Series, Style};
+use servovalve::params::Parameters;
+
+/// The paper's validity criterion.
+pub const GAIN_TOL_DB: f64 = 0.5;
+pub const PHASE_TOL_DEG: f64 = 6.0;
+
+/// Measured vs simulated at one amplitude.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AmplitudeComparison {
+    pub amplitude_pct: f64,
+    pub measured: Vec<BodePoint>,
+    pub simulated: Vec<BodePoint>,
+    /// Highest frequency with every point up to it within the criterion (None: the first is out).
+    pub valid_up_to_hz: Option<f64>,
+    pub first_violation_hz: Option<f64>,
+}
+
+/// Simulated minus measured phase, wrapped to (-180, 180].
+pub fn phase_error(sim: f64, meas: f64) -> f64 {
+    let mut d = (sim - meas) % 360.0;
+    if d > 180.0 {
+        d -= 360.0;
+    }
+    if d <= -180.0 {
+        d += 360.0;
+    }
+    d
+}
+
+/// Validity range by the paper's criterion.
+pub fn validity(measured: &[BodePoint], simulated: &[BodePoint]) -> (Option<f64>, Option<f64>) {
+    let mut valid = None;
+    for (m, s) in measured.iter().zip(simulated) {
+        if (s.gain_dB - m.gain_dB).abs() > GAIN_TOL_DB
+            || phase_error(s.phase_deg, m.phase_deg).abs() > PHASE_TOL_DEG
+        {
+            return (valid, Some(m.frequency_Hz));
+        }
+        valid = Some(m.frequency_Hz);
+    }
+    (valid, None)
+}
+
+/// A time series' response estimates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SeriesCheck {
+    pub file: String,
+    pub amplitude_pct: f64,
+    pub frequency_hz: f64,
+    pub sine_fit: Option<Complex>,
+    /// H1 at the test frequency over 8 segments of whole periods, with its coherence.
+    pub h1: Option<H1Point>,
+    /// The data set's own frequency response at this amplitude, interpolated.
+    pub fr_file: Option<Complex>,
+}
+
+/// Estimates a stepped sine's response by sine fit over whole periods and by H1 at the test
+/// frequency (8 segments of whole periods); the response is x_s over x_ref = x_s_max
+/// u_cmd / 10 V.
+pub fn check_series(ts: &TimeSeries, x_s_max: f64) -> Option<SeriesCheck> {
+    let f = ts.frequency_Hz?;
+    let dt = (ts.time_s[ts.time_s.len() - 1] - ts.time_s[0]) / (ts.time_s.len() - 1) as f64;
+    let per = 1.0 / (f * dt);
+    let n = ((ts.time_s.len() as f64 / per).floor() * per).round() as usize;
+    let x_ref: Vec<f64> = ts.u_cmd_V.iter().map(|u| x_s_max * u / 10.0).collect();
+    let sf = if n >= 3 {
+        sine_response(&ts.time_s[..n], &x_ref[..n], &ts.x_s_m[..n], f)
+    } else {
+        None
+    };
+    let h1 = h1_at_frequency(&x_ref, &ts.x_s_m, 1.0 / dt, f, 8).ok();
+    Some(SeriesCheck {
+        file: file_name(&ts.file),
+        amplitude_pct: ts.amplitude_pct,
+        frequency_hz: f,
+        sine_fit: sf,
+        h1,
+        fr_file: None,
+    })
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Log-frequency interpolation of a measured response (None outside its range).
+pub fn interpolate(points: &[BodePoint], f: f64) -> Option<Complex> {
+    let k = points.iter().position(|p| p.frequency_Hz >= f)?;
+    let (g, ph) = if k == 0 {
+        if points[0].frequency_Hz != f {
+            return None;
+        }
+        (points[0].gain_dB, points[0].phase_deg)
+    } else {
+        let (a, b) = (points[k - 1], points[k]);
+        let s = (f.ln() - a.frequency_Hz.ln()) / (b.frequency_Hz.ln() - a.frequency_Hz.ln());
+        (
+            a.gain_dB + s * (b.gain_dB - a.gain_dB),
+            a.phase_deg + s * (b.phase_deg - a.phase_deg),
+        )
+    };
+    let m = 10f64.powf(g / 20.0);
+    Some(Complex::new(
+        m * ph.to_radians().cos(),
+        m * ph.to_radians().sin(),
+    ))
+}
+
+/// Everything the report shows.
+#[derive(Debug, Clone)]
+pub struct Comparison {
+    pub amplitudes: Vec<AmplitudeComparison>,
+    pub series: Vec<SeriesCheck>,
+    pub leakage: Vec<Result<LeakageFit, String>>,
+    /// The parameters calibrated on the leakage curve and used for the simulations.
+    pub calibrated: Vec<(String, f64)>,
+}
+
+/// Runs every test of `ds` on the model, as the paper does: first the spool metering
+/// parameters are calibrated on the data set's (first) leakage curve, starting from `p`;
+/// the frequency responses and time series are then simulated with the calibrated set
+/// (`p` itself when the data set has no leakage curve or its fit fails).
+pub fn compare(
+    ds: &Dataset,
+    p: &Parameters,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<Comparison, String> {
+    let mut leak = vec![];
+    for lc in &ds.leakage {
+        log(&format!(
+            "fitting leakage parameters to {}",
+            file_name(&lc.file)
+        ));
+        let model = leakage::model_leakage(ds.supply_pressure_Pa, ds.tank_pressure_Pa);
+        leak.push(
+            leakage::fit_leakage(
+                &model,
+                p,
+                &lc.positions(p.x_s_max),
+                &lc.q_leak_m3s,
+                &FitOptions::default(),
+            )
+            .map_err(|e| e.to_string()),
+        );
+    }
+    let mut cal = *p;
+    let mut calibrated = vec![];
+    if let Some(Ok(fit)) = leak.first() {
+        for f in &fit.fitted {
+            let vr = servovalve::variables::by_name(&f.name)
+                .map(|d| d.vr)
+                .ok_or_else(|| format!("fitted parameter {} is unknown", f.name))?;
+            cal.set_real(vr, f.value);
+            calibrated.push((f.name.clone(), f.value));
+        }
+        servovalve::params::check(&cal)
+            .map_err(|e| format!("the leakage-calibrated parameters are not usable: {e}"))?;
+    }
+    let cfg = SineTestConfig::new(ds.supply_pressure_Pa, ds.tank_pressure_Pa);
+    let mut amplitudes = vec![];
+    for fr in &ds.frequency_response {
+        log(&format!(
+            "simulating {} ({} % stroke, {} frequencies)",
+            file_name(&fr.file),
+            fr.amplitude_pct,
+            fr.points.len()
+        ));
+        let freqs: Vec<f64> = fr.points.iter().map(|p| p.frequency_Hz).collect();
+        let sim = frf::sweep(&cal, &[fr.amplitude_pct], &freqs, &cfg, &|d, n| {
+            log(&format!("  sine test {d}/{n}"))
+        })
+        .map_err(|(pt, e)| {
+            format!(
+                "model failed at {} % and {} Hz: {e}",
+                pt.amplitude_pct, pt.frequency_Hz
+            )
+        })?;
+        let mut simulated = sim[0].points.clone();
+        // Put the simulated phase on the measured branch at the first point.
+        if let (Some(m0), Some(s0)) = (fr.points.first(), simulated.first()) {
+            let shift = 360.0 * ((m0.phase_deg - s0.phase_deg) / 360.0).round();
+            simulated.iter_mut().for_each(|s| s.phase_deg += shift);
+        }
+        let (valid_up_to_hz, first_violation_hz) = validity(&fr.points, &simulated);
+        amplitudes.push(AmplitudeComparison {
+            amplitude_pct: fr.amplitude_pct,
+            measured: fr.points.clone(),
+            simulated,
+            valid_up_to_hz,
+            first_violation_hz,
+        });
+    }
+    let mut series = vec![];
+    for ts in ds.time_series.iter().filter(|t| t.kind == SeriesKind::Sine) {
+        if let Some(mut c) = check_series(ts, cal.x_s_max) {
+            c.fr_file = ds
+                .frequency_response
+                .iter()
+                .find(|fr| fr.amplitude_pct == ts.amplitude_pct)
+                .and_then(|fr| interpolate(&fr.points, c.frequency_hz));
+            series.push(c);
+        }
+    }
+    Ok(Comparison {
+        amplitudes,
+        series,
+        leakage: leak,
+        calibrated,
+    })
+}
+
+const COLORS: [&str; 4] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
+
+fn bode_plot(a: &AmplitudeComparison, notice: Option<&str>) -> String {
+    let pts = |v: &[BodePoint], g: bool| {
+        v.iter()
+            .map(|p| (p.frequency_Hz, if g { p.gain_dB } else { p.phase_deg }))
+            .collect::<Vec<_>>()
+    };
+    let s = |label: &str, c, st, v: Vec<(f64, f64)>| Series {
+        label: label.into(),
+        color: c,
+        style: st,
+        points: v,
+    };
+    let err_g: Vec<(f64, f64)> = a
+        .measured
+        .iter()
+        .zip(&a.simulated)
+        .map(|(m, s)| (m.frequency_Hz, s.gain_dB - m.gain_dB))
+        .collect();
+    let err_p: Vec<(f64, f64)> = a
+        .measured
+        .iter()
+        .zip(&a.simulated)
+        .map(|(m, s)| (m.frequency_Hz, phase_error(s.phase_deg, m.phase_deg)))
+        .collect();
+    render(
+        &[
+            Plot {
+                title: format!("Gain, {} % stroke", a.amplitude_pct),
+                x_label: "frequency (Hz)".into(),
+                y_label: "gain (dB)".into(),
+                log_x: true,
+                series: vec![
+                    s(
+                        "measured",
+                        COLORS[0],
+                        Style::Markers,
+                        pts(&a.measured, true),
+                    ),
+                    s("simulated", COLORS[1], Style::Line, pts(&a.simulated, true)),
+                ],
+                h_lines: vec![(-3.0, "-3 dB".into())],
+            },
+            Plot {
+                title: "Phase".into(),
+                x_label: "frequency (Hz)".into(),
+                y_label: "phase (deg)".into(),
+                log_x: true,
+                series: vec![
+                    s(
+                        "measured",
+                        COLORS[0],
+                        Style::Markers,
+                        pts(&a.measured, false),
+                    ),
+                    s(
+                        "simulated",
+                        COLORS[1],
+                        Style::Line,
+                        pts(&a.simulated, false),
+                    ),
+                ],
+                h_lines: vec![(-90.0, "-90 deg".into())],
+            },
+            Plot {
+                title: "Gain error (simulated - measured)".into(),
+                x_label: "frequency (Hz)".into(),
+                y_label: "gain error (dB)".into(),
+                log_x: true,
+                series: vec![s("gain error", COLORS[2], Style::Line, err_g)],
+                h_lines: vec![
+                    (GAIN_TOL_DB, "+0.5 dB".into()),
+                    (-GAIN_TOL_DB, "-0.5 dB".into()),
+                ],
+            },
+            Plot {
+                title: "Phase error (simulated - measured)".into(),
+                x_label: "frequency (Hz)".into(),
+                y_label: "phase error (deg)".into(),
+                log_x: true,
+                series: vec![s("phase error", COLORS[3], Style::Line, err_p)],
+                h_lines: vec![
+                    (PHASE_TOL_DEG, "+6 deg".into()),
+                    (-PHASE_TOL_DEG, "-6 deg".into()),
+                ],
+            },
+        ],
+        notice,
+    )
+}
+
+fn leakage_plot(f: &LeakageFit, notice: Option<&str>) -> String {
+    let curve = |q: &[f64]| {
+        f.x_s
+            .iter()
+            .zip(q)
+            .map(|(x, q)| (x * 1e6, q * 60000.0))
+            .collect::<Vec<_>>()
+    };
+    let near: Vec<usize> = (0..f.x_s.len())
+        .filter(|&k| f.x_s[k].abs() <= 25e-6)
+        .collect();
+    let sub = |q: &[f64]| {
+        near.iter()
+            .map(|&k| (f.x_s[k] * 1e6, q[k] * 60000.0))
+            .collect::<Vec<_>>()
+    };
+    let mk = |v: [Vec<(f64, f64)>; 3]| {
+        let [a, b, c] = v;
+        vec![
+            Series {
+                label: "measured".into(),
+                color: COLORS[0],
+                style: Style::Markers,
+                points: a,
+            },
+            Series {
+                label: "start".into(),
+                color: "#aaaaaa",
+                style: Style::Line,
+                points: b,
+            },
+            Series {
+                label: "fitted".into(),
+                color: COLORS[1],
+                style: Style::Line,
+                points: c,
+            },
+        ]
+    };
+    render(
+        &[
+            Plot {
+                title: "Blocked-port leakage".into(),
+                x_label: "x_s (um)".into(),
+                y_label: "q_leak (l/min)".into(),
+                log_x: false,
+                series: mk([curve(&f.q_measured), curve(&f.q_start), curve(&f.q_fitted)]),
+                h_lines: vec![],
+            },
+            Plot {
+                title: "Near null".into(),
+                x_label: "x_s (um)".into(),
+                y_label: "q_leak (l/min)".into(),
+                log_x: false,
+                series: mk([sub(&f.q_measured), sub(&f.q_start), sub(&f.q_fitted)]),
+                h_lines: vec![],
+            },
+        ],
+        notice,
+    )
+}
+
+fn opt_hz(v: Option<f64>) -> String {
+    v.map(|f| format!("{f:.0} Hz"))
+        .unwrap_or_else(|| "-".into())
+}
+
+fn cjson(c: Option<Complex>) -> Value {
+    c.map(|c| json!({"gain_dB": c.db(), "phase_deg": c.arg().to_degrees()}))
+        .unwrap_or(Value::Null)
+}
+
+/// Writes `report.md`, `report.json` and the SVG figures into `out`.
+pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+    let wr = |name: &str, text: &str| {
+        std::fs::write(out.join(name), text)
+            .map_err(|e| format!("{}: cannot write: {e}", out.join(name).display()))
+    };
+    let notice = ds
+        .synthetic
+        .then_some("SYNTHETIC DATA: generated by a model, not measured");
+    let mut md = String::new();
+    if ds.synthetic {
+        md.push_str("> **SYNTHETIC DATA**: this data set was generated by a model, not measured on a bench.\n\n");
+    }
+    md.push_str(&format!(
+        "# Model vs data: {}\n\nSupply {:.1} bar, tank {:.1} bar (absolute).\n\n",
+        ds.name,
+        ds.supply_pressure_Pa / 1e5,
+        ds.tank_pressure_Pa / 1e5
+    ));
+    for w in &ds.warnings {
+        md.push_str(&format!("> **Warning** (reading the data set): {w}\n\n"));
+    }
+    if c.calibrated.is_empty() {
+        md.push_str("Simulated with the start parameters (no leakage calibration).\n\n");
+    } else {
+        let list: Vec<String> = c
+            .calibrated
+            .iter()
+            .map(|(n, v)| format!("{n} = {v:.4e}"))
+            .collect();
+        md.push_str(&format!("Simulated, as in the paper, with the spool metering parameters calibrated on the leakage curve: {}.\n\n", list.join(", ")));
+    }
+    md.push_str("Simulated tests: command drive (integrated spool-position controller), load ports held at (p_S + p_T) / 2, sine commands held over each communication step at their mid-step value, gain and phase of the fundamental of x_s over x_ref = x_s_max u_cmd / 10 V after the transient.\n\n");
+    md.push_str(&format!("## Frequency response\n\nCriterion (the paper's): |gain error| <= {GAIN_TOL_DB} dB and |phase error| <= {PHASE_TOL_DEG} deg.\n\n"));
+    md.push_str("f_-3dB and f_-90 are the first frequencies where the gain (x_s over x_ref) is at or below -3 dB and the phase at or below -90 deg, interpolated in log frequency; the lowest tested frequency means at or below it, '-' means not reached within the tested band (for the validity columns: no frequency valid, or no violation).\n\n");
+    md.push_str("| amplitude | model valid up to | first violation | measured f_-3dB | simulated f_-3dB | measured f_-90 | simulated f_-90 |\n|---|---|---|---|---|---|---|\n");
+    let mut j_amp = vec![];
+    for a in &c.amplitudes {
+        let (m3, m90) = frf::bandwidth(&a.measured);
+        let (s3, s90) = frf::bandwidth(&a.simulated);
+        md.push_str(&format!(
+            "| {} % | {} | {} | {} | {} | {} | {} |\n",
+            a.amplitude_pct,
+            opt_hz(a.valid_up_to_hz),
+            opt_hz(a.first_violation_hz),
+            opt_hz(m3),
+            opt_hz(s3),
+            opt_hz(m90),
+            opt_hz(s90)
+        ));
+        let svg = format!("bode_{:03.0}.svg", a.amplitude_pct);
+        wr(&svg, &bode_plot(a, notice))?;
+        let pts: Vec<Value> = a.measured.iter().zip(&a.simulated).map(|(m, s)| json!({"frequency_Hz": m.frequency_Hz, "gain_dB_measured": m.gain_dB, "phase_deg_measured": m.phase_deg, "gain_dB_simulated": s.gain_dB, "phase_deg_simulated": s.phase_deg, "gain_error_dB": s.gain_dB - m.gain_dB, "phase_error_deg": phase_error(s.phase_deg, m.phase_deg)})).collect();
+        j_amp.push(json!({"amplitude_pct": a.amplitude_pct, "valid_up_to_Hz": a.valid_up_to_hz, "first_violation_Hz": a.first_violation_hz, "f_3dB_measured_Hz": m3, "f_3dB_simulated_Hz": s3, "f_90_measured_Hz": m90, "f_90_simulated_Hz": s90, "figure": svg, "points": pts}));
+    }
+    for a in &c.amplitudes {
+        md.push_str(&format!("\n### {} % stroke\n\n![Bode {} %](bode_{:03.0}.svg)\n\n| f (Hz) | gain meas. (dB) | gain sim. (dB) | error (dB) | phase meas. (deg) | phase sim. (deg) | error (deg) |\n|---|---|---|---|---|---|---|\n", a.amplitude_pct, a.amplitude_pct, a.amplitude_pct));
+        for (m, s) in a.measured.iter().zip(&a.simulated) {
+            let (eg, ep) = (s.gain_dB - m.gain_dB, phase_error(s.phase_deg, m.phase_deg));
+            let flag = if eg.abs() > GAIN_TOL_DB || ep.abs() > PHASE_TOL_DEG {
+                " **x**"
+            } else {
+                ""
+            };
+            md.push_str(&format!(
+                "| {:.1} | {:.2} | {:.2} | {:+.2} | {:.1} | {:.1} | {:+.1}{flag} |\n",
+                m.frequency_Hz, m.gain_dB, s.gain_dB, eg, m.phase_deg, s.phase_deg, ep
+            ));
+        }
+    }
+    let mut j_ts = vec![];
+    if !c.series.is_empty() {
+        md.push_str("\n## Time series: sine fit, H1 estimate and the frequency-response file\n\n| file | amplitude | f (Hz) | sine fit (dB / deg) | H1 (dB / deg, coherence) | FR file (dB / deg) |\n|---|---|---|---|---|---|\n");
+        let f = |c: Option<Complex>| {
+            c.map(|c| format!("{:.2} / {:.1}", c.db(), c.arg().to_degrees()))
+                .unwrap_or_else(|| "-".into())
+        };
+        for s in &c.series {
+            let h1 =
+                s.h1.map(|e| {
+                    format!(
+                        "{:.2} / {:.1}, {:.3} ({} segments)",
+                        e.h.db(),
+                        e.h.arg().to_degrees(),
+                        e.coherence,
+                        e.segments
+                    )
+                })
+                .unwrap_or_else(|| "too short for 8 segments".into());
+            md.push_str(&format!(
+                "| {} | {} % | {} | {} | {} | {} |\n",
+                s.file,
+                s.amplitude_pct,
+                s.frequency_hz,
+                f(s.sine_fit),
+                h1,
+                f(s.fr_file)
+            ));
+            j_ts.push(json!({"file": s.file, "amplitude_pct": s.amplitude_pct, "frequency_Hz": s.frequency_hz, "sine_fit": cjson(s.sine_fit), "h1": cjson(s.h1.map(|x| x.h)), "coherence": s.h1.map(|x| x.coherence), "h1_segments": s.h1.map(|x| x.segments), "frequency_response_file": cjson(s.fr_file)}));
+        }
+    }
+    let mut j_lk = vec![];
+    for (i, l) in c.leakage.iter().enumerate() {
+        md.push_str("\n## Leakage identification (Levenberg-Marquardt)\n\n");
+        match l {
+            Err(e) => {
+                md.push_str(&format!("Failed: {e}\n"));
+                j_lk.push(json!({"error": e}));
+            }
+            Ok(f) => {
+                let svg = format!("leakage_{i}.svg");
+                wr(&svg, &leakage_plot(f, notice))?;
+                md.push_str(&format!("![leakage]({svg})\n\nResiduals: mean {:.4} l/min, max {:.4} l/min (start: mean {:.4}, max {:.4}); {} evaluations, {}.\n\n| parameter | start | fitted | 95 % interval |\n|---|---|---|---|\n", f.mean_error_lpm, f.max_error_lpm, f.start_mean_error_lpm, f.start_max_error_lpm, f.evaluations, f.termination));
+                for p in &f.fitted {
+                    md.push_str(&format!(
+                        "| {} | {:.4e} | {:.4e} | [{:.4e}, {:.4e}] |\n",
+                        p.name, p.start, p.value, p.ci_low, p.ci_high
+                    ));
+                }
+                for h in &f.held {
+                    md.push_str(&format!(
+                        "| {} | {:.4e} | held | not identifiable: {} |\n",
+                        h.name, h.value, h.reason
+                    ));
+                }
+                for a in &f.ambiguities {
+                    md.push_str(&format!("\nAmbiguous: {a}.\n"));
+                }
+                md.push_str("\nThe intervals are linearised at the optimum and conditional on every parameter not fitted (the held ones and all others at their start values): a start value that is wrong shifts the fitted ones without widening their intervals.\n");
+                j_lk.push(json!({
+                    "figure": svg, "mean_error_lpm": f.mean_error_lpm, "max_error_lpm": f.max_error_lpm, "rms_error_lpm": f.rms_error_lpm,
+                    "fitted": f.fitted.iter().map(|p| json!({"name": p.name, "start": p.start, "value": p.value, "ci_low": p.ci_low, "ci_high": p.ci_high})).collect::<Vec<_>>(),
+                    "held": f.held.iter().map(|h| json!({"name": h.name, "value": h.value, "reason": h.reason})).collect::<Vec<_>>(),
+                    "ambiguities": f.ambiguities,
+                }));
+            }
+        }
+    }
+    wr("report.md", &md)?;
+    let j = json!({"dataset": ds.name, "synthetic": ds.synthetic, "warnings": ds.warnings, "criterion": {"gain_dB": GAIN_TOL_DB, "phase_deg": PHASE_TOL_DEG}, "frequency_response": j_amp, "time_series": j_ts, "leakage": j_lk, "calibrated_parameters": c.calibrated.iter().map(|(n, v)| json!({"name": n, "value": v})).collect::<Vec<_>>()});
+    wr(
+        "report.json",
+        &(serde_json::to_string_pretty(&j).expect("serialisable") + "\n"),
+    )
+}

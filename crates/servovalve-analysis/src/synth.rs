@@ -1,0 +1,306 @@
+//! The synthetic bench data set generator: `servovalve make-dataset`.
+//!
+//! A configuration file (JSON) names a high-fidelity configuration of the model (parameter
+//! overrides by XML name: the full flapper model with `m_f > 0`, and small perturbations of
+//! base parameters), the tests to run and the measurement noise. The generator runs the tests
+//! on the model ([`frf::sweep`], [`frf::sine_test`] with recording, and the blocked-port
+//! leakage), adds Gaussian noise from a seeded [`Rng`], and writes a data set in the format of
+//! `spec/data-formats.md` with `"synthetic": true`, the configuration and the seed recorded
+//! in the manifest so that the set can be remade bit for bit.
+//!
+//! Configuration keys (all SI; see `tools/data/d765-synthetic.json`):
+//! `name`, `supply_pressure_Pa`, `tank_pressure_Pa`, `parameters` {NAME: value},
+//! `frequency_response` {`amplitudes_pct`, `f_min_Hz`, `f_max_Hz`, `points`, `gain_noise_dB`,
+//! `phase_noise_deg`}, `time_series` [{`amplitude_pct`, `frequency_Hz`}] with
+//! `time_series_noise_rel` (noise SD relative to the reference amplitude), `leakage`
+//! {`dense_half_width_m`, `dense_points`, `coarse_points`, `noise_lpm`}.
+
+use std::path::Path;
+
+use serde_json::{json, Map, Value};
+
+use super::frf::{self, SineTestConfig};
+use super::rng::Rng;
+use super::simulate::set_parameter;
+use super::table::write_csv;
+use super::table::DataError;
+use servovalve::params::Parameters;
+use servovalve::valve::blocked_port_leakage;
+
+/// A parsed generator configuration.
+#[allow(non_snake_case)]
+#[derive(Debug, Clone)]
+pub struct SynthConfig {
+    pub name: String,
+    pub p_S: f64,
+    pub p_T: f64,
+    /// The "true" valve: defaults plus the overrides.
+    pub truth: Parameters,
+    pub overrides: Map<String, Value>,
+    pub amplitudes_pct: Vec<f64>,
+    pub frequencies_hz: Vec<f64>,
+    pub gain_noise_db: f64,
+    pub phase_noise_deg: f64,
+    pub time_series: Vec<(f64, f64)>,
+    pub time_series_noise_rel: f64,
+    pub leakage_positions: Vec<f64>,
+    pub leakage_noise_lpm: f64,
+}
+
+fn cfg_err(path: &Path, key: &str, msg: impl Into<String>) -> DataError {
+    DataError::new(path, None, Some(key), msg)
+}
+
+/// Reads a generator configuration.
+pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| DataError::new(path, None, None, format!("cannot read: {e}")))?;
+    let v: Value = serde_json::from_str(&text).map_err(|e| {
+        DataError::new(
+            path,
+            Some(e.line()),
+            Some(&format!("{} (character)", e.column())),
+            format!("invalid JSON: {e}"),
+        )
+    })?;
+    let num = |v: &Value, key: &str| {
+        v.as_f64()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| cfg_err(path, key, format!("must be a number, found {v}")))
+    };
+    let get = |obj: &Value, key: &str, full: &str| -> Result<f64, DataError> {
+        num(
+            obj.get(key)
+                .ok_or_else(|| cfg_err(path, full, "missing key"))?,
+            full,
+        )
+    };
+    let mut truth = Parameters::default();
+    let overrides = v
+        .get("parameters")
+        .and_then(Value::as_object)
+        .cloned()
+        .unwrap_or_default();
+    for (k, val) in &overrides {
+        let text = match val {
+            Value::Number(n) => n.to_string(),
+            other => {
+                return Err(cfg_err(
+                    path,
+                    &format!("parameters.{k}"),
+                    format!("must be a number, found {other}"),
+                ))
+            }
+        };
+        set_parameter(&mut truth, k, &text)
+            .map_err(|e| cfg_err(path, &format!("parameters.{k}"), e.to_string()))?;
+    }
+    servovalve::params::check(&truth).map_err(|e| cfg_err(path, "parameters", e.to_string()))?;
+    let fr = v.get("frequency_response").cloned().unwrap_or(Value::Null);
+    let amplitudes_pct = match fr.get("amplitudes_pct").and_then(Value::as_array) {
+        Some(a) => a
+            .iter()
+            .map(|x| num(x, "frequency_response.amplitudes_pct"))
+            .collect::<Result<Vec<_>, _>>()?,
+        None => vec![],
+    };
+    let frequencies_hz = if amplitudes_pct.is_empty() {
+        vec![]
+    } else {
+        let n = get(&fr, "points", "frequency_response.points")? as usize;
+        frf::log_space(
+            get(&fr, "f_min_Hz", "frequency_response.f_min_Hz")?,
+            get(&fr, "f_max_Hz", "frequency_response.f_max_Hz")?,
+            n,
+        )
+    };
+    let mut time_series = vec![];
+    for (i, t) in v
+        .get("time_series")
+        .and_then(Value::as_array)
+        .cloned()
+        .unwrap_or_default()
+        .iter()
+        .enumerate()
+    {
+        time_series.push((
+            get(
+                t,
+                "amplitude_pct",
+                &format!("time_series[{i}].amplitude_pct"),
+            )?,
+            get(t, "frequency_Hz", &format!("time_series[{i}].frequency_Hz"))?,
+        ));
+    }
+    let lk = v.get("leakage").cloned().unwrap_or(Value::Null);
+    let mut leakage_positions = vec![];
+    let mut leakage_noise_lpm = 0.0;
+    if !lk.is_null() {
+        let half = get(&lk, "dense_half_width_m", "leakage.dense_half_width_m")?;
+        let nd = get(&lk, "dense_points", "leakage.dense_points")? as usize;
+        let nc = get(&lk, "coarse_points", "leakage.coarse_points")? as usize;
+        let x_max = truth.x_s_max;
+        leakage_positions
+            .extend((0..nd).map(|k| -half + 2.0 * half * k as f64 / (nd.max(2) - 1) as f64));
+        leakage_positions
+            .extend((0..nc).map(|k| -x_max + 2.0 * x_max * k as f64 / (nc.max(2) - 1) as f64));
+        leakage_positions.sort_by(f64::total_cmp);
+        leakage_positions.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        leakage_noise_lpm = get(&lk, "noise_lpm", "leakage.noise_lpm")?;
+    }
+    Ok(SynthConfig {
+        name: v
+            .get("name")
+            .and_then(Value::as_str)
+            .unwrap_or("synthetic data set")
+            .to_string(),
+        p_S: get(&v, "supply_pressure_Pa", "supply_pressure_Pa")?,
+        p_T: get(&v, "tank_pressure_Pa", "tank_pressure_Pa")?,
+        truth,
+        overrides,
+        amplitudes_pct,
+        frequencies_hz,
+        gain_noise_db: fr
+            .get("gain_noise_dB")
+            .and_then(Value::as_f64)
+            .unwrap_or(0.0),
+        phase_noise_deg: fr
+            .get("phase_noise_deg")
+            .and_then(Value::as_f64)
+            .unwrap_or(0.0),
+        time_series,
+        time_series_noise_rel: v
+            .get("time_series_noise_rel")
+            .and_then(Value::as_f64)
+            .unwrap_or(0.0),
+        leakage_positions,
+        leakage_noise_lpm,
+    })
+}
+
+/// Generates the data set into `out` (created if needed); `log` receives progress lines.
+pub fn make_dataset(
+    cfg: &SynthConfig,
+    config_file: &str,
+    out: &Path,
+    seed: u64,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<(), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+    let io = |p: &Path, e: std::io::Error| format!("{}: cannot write: {e}", p.display());
+    let mut rng = Rng::new(seed);
+    let test = SineTestConfig::new(cfg.p_S, cfg.p_T);
+    let mut manifest_fr = vec![];
+    if !cfg.amplitudes_pct.is_empty() {
+        log(&format!(
+            "frequency responses: {} amplitudes x {} frequencies",
+            cfg.amplitudes_pct.len(),
+            cfg.frequencies_hz.len()
+        ));
+        let resp = frf::sweep(
+            &cfg.truth,
+            &cfg.amplitudes_pct,
+            &cfg.frequencies_hz,
+            &test,
+            &|d, n| log(&format!("  sine test {d}/{n}")),
+        )
+        .map_err(|(p, e)| {
+            format!(
+                "model failed at {} % and {} Hz: {e}",
+                p.amplitude_pct, p.frequency_Hz
+            )
+        })?;
+        for r in &resp {
+            let file = format!("fr_{:03.0}.csv", r.amplitude_pct);
+            let rows: Vec<Vec<f64>> = r
+                .points
+                .iter()
+                .map(|p| {
+                    vec![
+                        round(p.frequency_Hz, 4),
+                        round(p.gain_dB + cfg.gain_noise_db * rng.normal(), 4),
+                        round(p.phase_deg + cfg.phase_noise_deg * rng.normal(), 3),
+                    ]
+                })
+                .collect();
+            let path = out.join(&file);
+            write_csv(&path, &["frequency_Hz", "gain_dB", "phase_deg"], &rows)
+                .map_err(|e| io(&path, e))?;
+            manifest_fr.push(json!({"file": file, "amplitude_pct": r.amplitude_pct}));
+        }
+    }
+    let mut manifest_ts = vec![];
+    for &(a, f) in &cfg.time_series {
+        log(&format!("time series: {a} % at {f} Hz"));
+        // Ten recorded periods at least: enough for an H1 estimate over 8 segments of whole
+        // periods, whose coherence then means something.
+        let ts_test = frf::SineTestConfig {
+            fit_cycles: test.fit_cycles.max(10),
+            ..test
+        };
+        let (_, rec) = frf::sine_test(&cfg.truth, a, f, &ts_test, true)
+            .map_err(|e| format!("model failed at {a} % and {f} Hz: {e}"))?;
+        let rec = rec.expect("recorded");
+        let (n_per, _) = frf::step_for(f);
+        let n_settle = test
+            .settle_cycles
+            .max((test.settle_time * f).ceil() as usize)
+            * n_per;
+        let x_ref = cfg.truth.x_s_max * a / 100.0;
+        let rows: Vec<Vec<f64>> = (n_settle..rec.t.len())
+            .map(|k| {
+                vec![
+                    round(rec.t[k] - rec.t[n_settle], 9),
+                    round(rec.u_cmd[k], 6),
+                    round(
+                        rec.x_s[k] + cfg.time_series_noise_rel * x_ref * rng.normal(),
+                        11,
+                    ),
+                ]
+            })
+            .collect();
+        let file = format!("sine_{a:03.0}pct_{f:04.0}Hz.csv");
+        let path = out.join(&file);
+        write_csv(&path, &["time_s", "u_cmd_V", "x_s_m"], &rows).map_err(|e| io(&path, e))?;
+        manifest_ts
+            .push(json!({"file": file, "kind": "sine", "amplitude_pct": a, "frequency_Hz": f}));
+    }
+    let mut manifest_lk = vec![];
+    if !cfg.leakage_positions.is_empty() {
+        log(&format!(
+            "leakage curve: {} points",
+            cfg.leakage_positions.len()
+        ));
+        let mut rows = vec![];
+        for &x in &cfg.leakage_positions {
+            let q = blocked_port_leakage(&cfg.truth, x, cfg.p_S, cfg.p_T)
+                .map_err(|e| format!("leakage model failed at x_s = {x:e} m: {e}"))?;
+            let noisy = (q.q_total + cfg.leakage_noise_lpm / 60000.0 * rng.normal()).max(0.0);
+            rows.push(vec![round(x, 12), noisy]);
+        }
+        let path = out.join("leakage.csv");
+        write_csv(&path, &["x_s_m", "q_leak_m3s"], &rows).map_err(|e| io(&path, e))?;
+        manifest_lk.push(json!({"file": "leakage.csv", "ports": "blocked"}));
+    }
+    let manifest = json!({
+        "name": cfg.name,
+        "synthetic": true,
+        "supply_pressure_Pa": cfg.p_S,
+        "tank_pressure_Pa": cfg.p_T,
+        "oil_temperature_C": 40,
+        "generator": {"command": "servovalve make-dataset", "config": config_file, "seed": seed, "parameters": cfg.overrides},
+        "frequency_response": manifest_fr,
+        "time_series": manifest_ts,
+        "leakage": manifest_lk,
+    });
+    let path = out.join("dataset.json");
+    let text = serde_json::to_string_pretty(&manifest).expect("a JSON value serialises");
+    std::fs::write(&path, text + "\n").map_err(|e| io(&path, e))?;
+    Ok(())
+}
+
+/// Rounds to `digits` decimals (keeps the committed files small and readable).
+fn round(v: f64, digits: i32) -> f64 {
+    let s = 10f64.powi(digits);
+    (v * s).round() / s
+}

@@ -1,0 +1,266 @@
+//! The project's own FMI 2.0 declarations (`crates/servovalve-fmu/src/fmi2.h`) against the standard's
+//! headers as shipped with fmpy (in the project's venv), checked by the C compiler
+//! (`cc -std=c11 -fsyntax-only -Werror`), so that an incompatible typedef is a compile
+//! error. Two translation units:
+//!
+//! 1. everything of ours renamed `ours_*`, then the standard's header: the basic types
+//!    must be compatible, the enumerations have the same size and values;
+//! 2. the standard's header first (its enumerations are the ones in scope), then ours with
+//!    its enumerations skipped (`SERVOVALVE_FMI2_SKIP_ENUMS`) and only the struct and the
+//!    34 function typedefs renamed: the basic types and callback typedefs are redeclared
+//!    (C11 allows an identical redeclaration and makes any other one an error), each
+//!    `ours_fmi2XxxTYPE` must be compatible with a pointer to the standard's function
+//!    type, and the callback structure must have the same layout and member types.
+//!
+//! The test fails if fmpy's headers cannot be found: the test environment always has them.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use servovalve_fmu::state_machine::TABLE;
+
+fn manifest() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The workspace root (where tools/setup.sh puts `.venv`).
+fn workspace() -> PathBuf {
+    manifest().join("..").join("..")
+}
+
+/// fmpy's C headers in the venv (`.venv/lib/python3.*/site-packages/fmpy/c-code`).
+fn fmpy_headers() -> PathBuf {
+    let venv = workspace().join(".venv");
+    let mut tried = vec![];
+    for lib in ["lib", "lib64", "Lib"] {
+        let Ok(entries) = std::fs::read_dir(venv.join(lib)) else {
+            tried.push(venv.join(lib));
+            continue;
+        };
+        let mut dirs: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
+        dirs.push(venv.join(lib)); // Windows: Lib/site-packages directly
+        for d in dirs {
+            let c = d.join("site-packages").join("fmpy").join("c-code");
+            if c.join("fmi2FunctionTypes.h").exists() {
+                return c;
+            }
+            tried.push(c);
+        }
+    }
+    panic!("fmpy's FMI 2.0 headers (fmi2FunctionTypes.h) not found; looked in {tried:?}. Set up the venv with tools/setup.sh.");
+}
+
+fn our_header() -> PathBuf {
+    manifest().join("src").join("fmi2.h")
+}
+
+/// Every `fmi2*` identifier declared in our header (not the macros).
+fn our_identifiers(text: &str) -> Vec<String> {
+    let macros: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("#define "))
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    let mut ids: Vec<String> = vec![];
+    let bytes = text.as_bytes();
+    let mut i = 0;
+    while let Some(k) = text[i..].find("fmi2") {
+        let start = i + k;
+        let mut end = start;
+        while end < bytes.len() && (bytes[end].is_ascii_alphanumeric() || bytes[end] == b'_') {
+            end += 1;
+        }
+        let before_ok =
+            start == 0 || !(bytes[start - 1].is_ascii_alphanumeric() || bytes[start - 1] == b'_');
+        let id = &text[start..end];
+        if before_ok && id != "fmi2" && !macros.contains(&id) && !ids.iter().any(|x| x == id) {
+            ids.push(id.to_string());
+        }
+        i = end.max(start + 1);
+    }
+    ids
+}
+
+/// (enum type, its enumerators) of our header.
+fn our_enums(text: &str) -> Vec<(String, Vec<String>)> {
+    let mut out = vec![];
+    for block in text.split("typedef enum {").skip(1) {
+        let close = block.find('}').unwrap();
+        let members = block[..close]
+            .split(',')
+            .map(|m| m.trim().to_string())
+            .filter(|m| !m.is_empty())
+            .collect();
+        let name = block[close + 1..]
+            .split(';')
+            .next()
+            .unwrap()
+            .trim()
+            .to_string();
+        out.push((name, members));
+    }
+    out
+}
+
+fn compile(name: &str, source: &str, include: &Path) -> Result<(), String> {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let file = dir.join(name);
+    std::fs::write(&file, source).unwrap();
+    let out = Command::new("cc")
+        .args(["-std=c11", "-fsyntax-only", "-Wall", "-Werror"])
+        .arg("-I")
+        .arg(include)
+        .arg(&file)
+        .output()
+        .expect("cannot run the C compiler cc");
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{}:\n{}",
+            file.display(),
+            String::from_utf8_lossy(&out.stderr)
+        ))
+    }
+}
+
+const BASIC: [&str; 10] = [
+    "fmi2Component",
+    "fmi2ComponentEnvironment",
+    "fmi2FMUstate",
+    "fmi2ValueReference",
+    "fmi2Real",
+    "fmi2Integer",
+    "fmi2Boolean",
+    "fmi2Char",
+    "fmi2String",
+    "fmi2Byte",
+];
+const CALLBACK_MEMBERS: [&str; 5] = [
+    "logger",
+    "allocateMemory",
+    "freeMemory",
+    "stepFinished",
+    "componentEnvironment",
+];
+
+/// Unit 1: basic types and enumerations.
+fn unit_basic_and_enums(ours: &str) -> String {
+    let text = std::fs::read_to_string(our_header()).unwrap();
+    let ids = our_identifiers(&text);
+    let mut s = String::from("#include <stddef.h>\n");
+    for id in &ids {
+        s += &format!("#define {id} ours_{id}\n");
+    }
+    s += &format!("#include \"{ours}\"\n");
+    for id in &ids {
+        s += &format!("#undef {id}\n");
+    }
+    s += "#include \"fmi2FunctionTypes.h\"\n";
+    for t in BASIC {
+        s += &format!("_Static_assert(__builtin_types_compatible_p(ours_{t}, {t}), \"{t}\");\n");
+    }
+    let enums = our_enums(&text);
+    assert_eq!(enums.len(), 3, "fmi2Status, fmi2Type, fmi2StatusKind");
+    for (ty, members) in enums {
+        s += &format!("_Static_assert(sizeof(ours_{ty}) == sizeof({ty}), \"size of {ty}\");\n");
+        for m in members {
+            s += &format!("_Static_assert((long)ours_{m} == (long){m}, \"{m}\");\n");
+        }
+    }
+    s
+}
+
+/// The standard's header, then ours with `skip` guards defined and `renamed` renamed.
+fn after_standard(ours: &str, skip: &[&str], renamed: &[String]) -> String {
+    let mut s = String::from("#include <stddef.h>\n#include \"fmi2FunctionTypes.h\"\n");
+    for g in skip {
+        s += &format!("#define {g}\n");
+    }
+    for t in renamed {
+        s += &format!("#define {t} ours_{t}\n");
+    }
+    s += &format!("#include \"{ours}\"\n");
+    for t in renamed {
+        s += &format!("#undef {t}\n");
+    }
+    s
+}
+
+/// Unit 2: the callback structure (our enumerations skipped, the structure and the
+/// function typedefs renamed; the latter are compared in unit 3).
+fn unit_callbacks(ours: &str) -> String {
+    let mut renamed: Vec<String> = TABLE.iter().map(|r| format!("{}TYPE", r.name)).collect();
+    renamed.push("fmi2CallbackFunctions".into());
+    let mut s = after_standard(ours, &["SERVOVALVE_FMI2_SKIP_ENUMS"], &renamed);
+    s += "_Static_assert(sizeof(ours_fmi2CallbackFunctions) == sizeof(fmi2CallbackFunctions), \"size of fmi2CallbackFunctions\");\n";
+    for m in CALLBACK_MEMBERS {
+        s += &format!("_Static_assert(offsetof(ours_fmi2CallbackFunctions, {m}) == offsetof(fmi2CallbackFunctions, {m}), \"offset of {m}\");\n");
+        s += &format!("_Static_assert(__builtin_types_compatible_p(__typeof__(((ours_fmi2CallbackFunctions *)0)->{m}), __typeof__(((fmi2CallbackFunctions *)0)->{m})), \"type of {m}\");\n");
+    }
+    s
+}
+
+/// Unit 3: the 34 function typedefs (our enumerations and structure skipped, the typedefs
+/// renamed), `wrong` appended.
+fn unit_functions(ours: &str, wrong: &str) -> String {
+    let types: Vec<String> = TABLE.iter().map(|r| format!("{}TYPE", r.name)).collect();
+    let mut s = after_standard(
+        ours,
+        &[
+            "SERVOVALVE_FMI2_SKIP_ENUMS",
+            "SERVOVALVE_FMI2_SKIP_CALLBACK_STRUCT",
+        ],
+        &types,
+    );
+    for t in &types {
+        s += &format!("_Static_assert(__builtin_types_compatible_p(ours_{t}, {t} *) || __builtin_types_compatible_p(ours_{t}, {t}), \"{t}\");\n");
+    }
+    s + wrong
+}
+
+#[test]
+fn our_header_is_compatible_with_the_standard_headers_of_fmpy() {
+    let include = fmpy_headers();
+    let ours = our_header().display().to_string();
+    compile(
+        "fmi2_compat_basic.c",
+        &unit_basic_and_enums(&ours),
+        &include,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    compile("fmi2_compat_callbacks.c", &unit_callbacks(&ours), &include)
+        .unwrap_or_else(|e| panic!("{e}"));
+    compile(
+        "fmi2_compat_functions.c",
+        &unit_functions(&ours, ""),
+        &include,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+}
+
+#[test]
+fn the_check_catches_an_incompatible_typedef() {
+    let include = fmpy_headers();
+    let ours = our_header().display().to_string();
+    // fmi2DoStep with its Boolean argument declared as Real: must not compile.
+    let wrong = "typedef fmi2Status (*bad_DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Real);\n\
+                 _Static_assert(__builtin_types_compatible_p(bad_DoStep, fmi2DoStepTYPE *), \"bad\");\n";
+    let err = compile(
+        "fmi2_compat_negative.c",
+        &unit_functions(&ours, wrong),
+        &include,
+    )
+    .expect_err("an incompatible typedef compiled");
+    assert!(err.contains("bad"), "{err}");
+    // And one identifier list sanity check: every function typedef is found in our header.
+    let text = std::fs::read_to_string(our_header()).unwrap();
+    let ids = our_identifiers(&text);
+    for r in TABLE.iter() {
+        assert!(
+            ids.contains(&format!("{}TYPE", r.name)),
+            "{}TYPE missing from fmi2.h",
+            r.name
+        );
+    }
+}

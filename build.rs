@@ -359,7 +359,64 @@ fn generate_variables(md: &ModelDescription) -> String {
         writeln!(o, "            ({}, self.{}{cast}),", v.vr, v.name).unwrap();
     }
     writeln!(o, "        ]\n    }}\n}}").unwrap();
+    generate_io(md, &mut o);
     o
+}
+
+/// The `Inputs` and `Outputs` structures: one field per input / output of the XML, in
+/// XML order, with access by name and by value reference (so the FMI layer, the FMU-state
+/// codec and the analysis never list them by hand).
+fn generate_io(md: &ModelDescription, o: &mut String) {
+    let inputs: Vec<&Var> = md.vars.iter().filter(|v| v.causality == "input").collect();
+    assert!(
+        inputs.iter().all(|v| v.ty == "Real"),
+        "modelDescription.xml: every input must be Real"
+    );
+    writeln!(o, "\n/// The model's inputs (SI units; pressures absolute), one field per input of\n/// modelDescription.xml, with the XML start values as default.").unwrap();
+    writeln!(o, "#[allow(non_snake_case)]\n#[derive(Debug, Clone, Copy, PartialEq)]\npub struct Inputs {{").unwrap();
+    for v in &inputs {
+        let unit = v.unit.clone().unwrap_or_else(|| "-".into());
+        writeln!(o, "    /// {} [{unit}]\n    pub {}: f64,", v.description, v.name).unwrap();
+    }
+    writeln!(o, "}}\n\nimpl Default for Inputs {{\n    fn default() -> Self {{\n        Inputs {{").unwrap();
+    for v in &inputs {
+        let s = v.start.as_deref().unwrap_or("0.0");
+        writeln!(o, "            {}: {},", v.name, rust_f64(s)).unwrap();
+    }
+    writeln!(o, "        }}\n    }}\n}}\n\nimpl Inputs {{").unwrap();
+    writeln!(o, "    /// The number of inputs.\n    pub const COUNT: usize = {};", inputs.len()).unwrap();
+    writeln!(o, "    /// The inputs with their XML names, in XML order.\n    pub fn named(&self) -> [(&'static str, f64); {}] {{\n        [", inputs.len()).unwrap();
+    for v in &inputs {
+        writeln!(o, "            ({:?}, self.{}),", v.name, v.name).unwrap();
+    }
+    writeln!(o, "        ]\n    }}").unwrap();
+    writeln!(o, "    /// The input called `name`.\n    pub fn get(&self, name: &str) -> Option<f64> {{\n        Some(match name {{").unwrap();
+    for v in &inputs {
+        writeln!(o, "            {:?} => self.{},", v.name, v.name).unwrap();
+    }
+    writeln!(o, "            _ => return None,\n        }})\n    }}").unwrap();
+    writeln!(o, "    /// Sets the input called `name`; false if there is none.\n    pub fn set(&mut self, name: &str, value: f64) -> bool {{\n        match name {{").unwrap();
+    for v in &inputs {
+        writeln!(o, "            {:?} => self.{} = value,", v.name, v.name).unwrap();
+    }
+    writeln!(o, "            _ => return false,\n        }}\n        true\n    }}\n}}").unwrap();
+
+    let outputs: Vec<&Var> = md.vars.iter().filter(|v| v.causality == "output").collect();
+    writeln!(o, "\n/// Everything the model reports at the current time (SI units), one field per\n/// output of modelDescription.xml.").unwrap();
+    writeln!(o, "#[allow(non_snake_case)]\n#[derive(Debug, Clone, Copy, PartialEq, Default)]\npub struct Outputs {{").unwrap();
+    for v in &outputs {
+        let t = match v.ty.as_str() { "Real" => "f64", "Boolean" => "bool", t => panic!("output {} of type {t}", v.name) };
+        writeln!(o, "    /// {}\n    pub {}: {t},", v.description, v.name).unwrap();
+    }
+    writeln!(o, "}}\n\nimpl Outputs {{").unwrap();
+    for (ty, rt, lower) in [("Real", "f64", "real"), ("Boolean", "bool", "boolean")] {
+        writeln!(o, "    /// The {ty} output with value reference `r`.\n    pub fn {lower}(&self, r: u32) -> Option<{rt}> {{\n        Some(match r {{").unwrap();
+        for v in outputs.iter().filter(|v| v.ty == ty) {
+            writeln!(o, "            {} => self.{},", v.vr, v.name).unwrap();
+        }
+        writeln!(o, "            _ => return None,\n        }})\n    }}").unwrap();
+    }
+    writeln!(o, "}}").unwrap();
 }
 
 fn main() {

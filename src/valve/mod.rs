@@ -29,115 +29,13 @@ use crate::params::{self, ParamError, Parameters};
 use crate::solver::{
     OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, N_MAX,
 };
-use crate::variables::{self, vr};
+
 use equations::{Assembly, Eval};
 use layout::Layout;
 
-/// The FMU's inputs (SI units, absolute pressures).
-#[allow(non_snake_case)]
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Inputs {
-    /// Command (V), +-10 V = +-100 % stroke.
-    pub u_cmd: f64,
-    /// Torque-motor current (A) in direct-current drive.
-    pub i_in: f64,
-    /// Supply pressure (Pa).
-    pub p_S: f64,
-    /// Tank pressure (Pa).
-    pub p_T: f64,
-    /// Port A pressure (Pa).
-    pub p_A: f64,
-    /// Port B pressure (Pa).
-    pub p_B: f64,
-}
-
-impl Default for Inputs {
-    /// The start values of modelDescription.xml.
-    fn default() -> Self {
-        let start = |vr: u32| {
-            variables::find(variables::VarType::Real, vr)
-                .and_then(|v| v.start)
-                .unwrap_or(0.0)
-        };
-        Inputs {
-            u_cmd: start(vr::u_cmd),
-            i_in: start(vr::i_in),
-            p_S: start(vr::p_S),
-            p_T: start(vr::p_T),
-            p_A: start(vr::p_A),
-            p_B: start(vr::p_B),
-        }
-    }
-}
-
-impl Inputs {
-    /// The inputs with their XML names.
-    pub fn named(&self) -> [(&'static str, f64); 6] {
-        [
-            ("u_cmd", self.u_cmd),
-            ("i_in", self.i_in),
-            ("p_S", self.p_S),
-            ("p_T", self.p_T),
-            ("p_A", self.p_A),
-            ("p_B", self.p_B),
-        ]
-    }
-}
-
-/// Everything the model reports at the current time (SI units).
-#[allow(non_snake_case)]
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Outputs {
-    pub q_A: f64,
-    pub q_B: f64,
-    pub q_S: f64,
-    pub q_T: f64,
-    pub x_s: f64,
-    pub x_s_rel: f64,
-    pub theta_f: f64,
-    pub x_f: f64,
-    pub p_L: f64,
-    pub p_R: f64,
-    pub p_E: f64,
-    pub i_tm: f64,
-    pub F_flow: f64,
-    pub x_s_meas: f64,
-    pub cavitation: bool,
-    pub flapper_contact: bool,
-    pub spool_contact: bool,
-}
-
-impl Outputs {
-    /// The Real output with value reference `r`.
-    pub fn real(&self, r: u32) -> Option<f64> {
-        Some(match r {
-            vr::q_A => self.q_A,
-            vr::q_B => self.q_B,
-            vr::q_S => self.q_S,
-            vr::q_T => self.q_T,
-            vr::x_s => self.x_s,
-            vr::x_s_rel => self.x_s_rel,
-            vr::theta_f => self.theta_f,
-            vr::x_f => self.x_f,
-            vr::p_L => self.p_L,
-            vr::p_R => self.p_R,
-            vr::p_E => self.p_E,
-            vr::i_tm => self.i_tm,
-            vr::F_flow => self.F_flow,
-            vr::x_s_meas => self.x_s_meas,
-            _ => return None,
-        })
-    }
-    /// The Boolean output with value reference `r`.
-    pub fn boolean(&self, r: u32) -> Option<bool> {
-        Some(match r {
-            vr::cavitation => self.cavitation,
-            vr::flapper_contact => self.flapper_contact,
-            vr::spool_contact => self.spool_contact,
-            _ => return None,
-        })
-    }
-}
+/// The FMU's inputs and outputs: generated from modelDescription.xml (see
+/// [`crate::variables`]), one field per variable, so no list of them is written by hand.
+pub use crate::variables::{Inputs, Outputs};
 
 /// Why the model cannot go on.
 #[derive(Debug, Clone, PartialEq)]

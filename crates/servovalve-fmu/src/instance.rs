@@ -9,52 +9,69 @@
 //! initialization, inputs go to the model at once (the port flows follow the port
 //! pressures directly) and only tunable parameters may change.
 //!
-//! No `unsafe` here: `exports.rs` turns the C arguments into slices before calling in.
+//! Inputs outside their declared range (modelDescription.xml's min/max) are **clamped**
+//! into it: the model runs on the clamped value, `fmi2GetReal` reads it back, and the
+//! call returns `fmi2Warning` with a message naming the input, the value given and the
+//! range (a non-finite value is an error and nothing is stored). So no input, however
+//! absurd, reaches the equations outside the range the model is declared for, and no output
+//! can become non-finite through direct feed-through. Parameters outside their range are
+//! errors (nothing stored), for Real and Integer parameters alike, at the call.
+//!
+//! No `unsafe` here: the FMI layer (crate fmi2) turns the C arguments into slices before
+//! calling in.
+#![forbid(unsafe_code)]
 
 use std::path::PathBuf;
 
-use crate::state::Snapshot;
-use crate::state_machine::State;
+use fmi2::{vars, Done, Experiment, FmiError, Slave, State};
 use servovalve::params::Parameters;
 use servovalve::solver::StepReport;
 use servovalve::valve::{Inputs, Outputs, Servovalve};
-use servovalve::variables::{self, vr, Causality, VarDef, VarType, Variability, VARIABLES};
+use servovalve::variables::{self, Causality, VarDef, VarType, VARIABLES};
+
+use crate::state::{self, Snapshot};
 
 /// Relative tolerance within which `fmi2DoStep`'s current communication point must equal
-/// the instance's time (scaled by the larger of the time and the step).
+/// the instance's time (relative to the larger magnitude of the two times, never to the
+/// step size, so a wrong time is refused whatever the step).
 pub const TIME_MATCH_RTOL: f64 = 1e-12;
-
-/// An error to report with `fmi2Error`; the text names what is wrong.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FmiError(pub String);
-
-impl<E: std::fmt::Display> From<E> for FmiError {
-    fn from(e: E) -> Self {
-        FmiError(e.to_string())
-    }
-}
 
 macro_rules! fail {
     ($($arg:tt)*) => { return Err(FmiError(format!($($arg)*))) };
 }
 
-/// What `fmi2SetupExperiment` said.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Experiment {
-    pub start: f64,
-    pub stop: Option<f64>,
-    pub tolerance: Option<f64>,
+/// The FMI layer's view of a variable of the model's table.
+pub fn var(d: &VarDef) -> vars::Var {
+    use servovalve::variables::Variability as V;
+    vars::Var {
+        name: d.name,
+        vr: d.vr,
+        ty: match d.ty {
+            VarType::Real => vars::VarType::Real,
+            VarType::Integer => vars::VarType::Integer,
+            VarType::Boolean => vars::VarType::Boolean,
+        },
+        causality: match d.causality {
+            Causality::Input => vars::Causality::Input,
+            Causality::Output => vars::Causality::Output,
+            Causality::Parameter => vars::Causality::Parameter,
+            Causality::CalculatedParameter => vars::Causality::CalculatedParameter,
+            Causality::Local => vars::Causality::Local,
+        },
+        variability: match d.variability {
+            V::Constant => vars::Variability::Constant,
+            V::Fixed => vars::Variability::Fixed,
+            V::Tunable => vars::Variability::Tunable,
+            V::Discrete => vars::Variability::Discrete,
+            V::Continuous => vars::Variability::Continuous,
+        },
+        min: d.min,
+        max: d.max,
+    }
 }
 
-/// How a communication step ended.
-#[derive(Debug, Clone, PartialEq)]
-pub enum StepOutcome {
-    /// The step reached its end time.
-    Complete(StepReport),
-    /// The solver could not complete it (`fmi2Discard`); the model stays at `t`, its last
-    /// accepted point.
-    Discarded { t: f64, reason: String },
-}
+/// The last step's solver report, for the logSolver line.
+type LastStep = Option<StepReport>;
 
 pub struct Instance {
     /// The parameters as set by the importer (the model's own once initialized).
@@ -68,6 +85,7 @@ pub struct Instance {
     experiment: Experiment,
     last_successful_time: f64,
     resources: Option<PathBuf>,
+    last_step: LastStep,
 }
 
 impl Instance {
@@ -76,11 +94,7 @@ impl Instance {
         let params = Parameters::default();
         let model = Servovalve::new(params)?;
         let inputs = model.inputs();
-        let experiment = Experiment {
-            start: 0.0,
-            stop: None,
-            tolerance: None,
-        };
+        let experiment = Experiment::default();
         Ok(Instance {
             params,
             inputs,
@@ -89,6 +103,7 @@ impl Instance {
             experiment,
             last_successful_time: 0.0,
             resources,
+            last_step: None,
         })
     }
 
@@ -108,29 +123,14 @@ impl Instance {
         &self.model
     }
 
-    /// `fmi2SetupExperiment`. A defined tolerance becomes the solver's relative tolerance
-    /// `rtol`, clamped into rtol's declared range; returns a warning text if it was clamped.
-    pub fn setup_experiment(
-        &mut self,
-        tolerance: Option<f64>,
-        start: f64,
-        stop: Option<f64>,
-    ) -> Result<Option<String>, FmiError> {
-        if !start.is_finite() {
-            fail!("startTime = {start} is not finite");
-        }
-        if let Some(stop) = stop {
-            if !stop.is_finite() || stop < start {
-                fail!("stopTime = {stop} must be finite and not before startTime = {start}");
-            }
-        }
+    /// `fmi2SetupExperiment` (times already checked by the FMI layer). A defined tolerance
+    /// becomes the solver's relative tolerance `rtol`, clamped into rtol's declared range;
+    /// returns a warning text if it was clamped.
+    pub fn setup_experiment(&mut self, e: Experiment) -> Result<Option<String>, FmiError> {
         let mut note = None;
-        if let Some(tol) = tolerance {
+        if let Some(tol) = e.tolerance {
             let def = variables::by_name("rtol").expect("rtol is a parameter");
             let (min, max) = (def.min.unwrap_or(0.0), def.max.unwrap_or(f64::INFINITY));
-            if !tol.is_finite() {
-                fail!("tolerance = {tol} is not finite");
-            }
             // The importer's tolerance is a wish: one outside what the solver accepts is
             // brought into range, with a warning.
             let used = tol.clamp(min, max);
@@ -139,12 +139,8 @@ impl Instance {
             }
             self.params.rtol = used;
         }
-        self.experiment = Experiment {
-            start,
-            stop,
-            tolerance,
-        };
-        self.last_successful_time = start;
+        self.experiment = e;
+        self.last_successful_time = e.start;
         self.dirty = true;
         Ok(note)
     }
@@ -177,33 +173,8 @@ impl Instance {
 
     /// The variable of type `ty` with value reference `r`, or an error naming `r`.
     fn lookup(ty: VarType, r: u32) -> Result<&'static VarDef, FmiError> {
-        if let Some(def) = variables::find(ty, r) {
-            return Ok(def);
-        }
-        match VARIABLES.iter().find(|v| v.vr == r) {
-            Some(other) => fail!(
-                "value reference {r} ({}) is of type {:?}, not {ty:?}",
-                other.name,
-                other.ty
-            ),
-            None => fail!("value reference {r} is not a {ty:?} variable of this FMU"),
-        }
-    }
-
-    /// Whether `def` may be set in `state` (the call table's footnote (b)).
-    fn check_settable(def: &VarDef, state: State) -> Result<(), FmiError> {
-        let name = def.name;
-        match def.causality {
-            Causality::Input => Ok(()),
-            Causality::Parameter => match state {
-                State::Instantiated | State::InitializationMode => Ok(()),
-                _ if def.variability == Variability::Tunable => Ok(()),
-                _ => fail!("{name} (value reference {}) is a fixed parameter: it cannot be set after initialization (state {})", def.vr, state.name()),
-            },
-            Causality::Output => fail!("{name} (value reference {}) is an output: it cannot be set", def.vr),
-            Causality::CalculatedParameter => fail!("{name} (value reference {}) is a calculated parameter: it cannot be set", def.vr),
-            Causality::Local => fail!("{name} (value reference {}) is a local variable: it cannot be set", def.vr),
-        }
+        variables::find(ty, r)
+            .ok_or_else(|| vars::not_of_type(VARIABLES.iter().map(var), &format!("{ty:?}"), r))
     }
 
     /// Brings the model up to date for reading a value computed from the parameters (an
@@ -231,7 +202,7 @@ impl Instance {
         for (r, slot) in vrs.iter().zip(out.iter_mut()) {
             let def = Self::lookup(VarType::Real, *r)?;
             *slot = match def.causality {
-                Causality::Input => input(&self.inputs, *r),
+                Causality::Input => self.inputs.get(def.name),
                 Causality::Parameter => self.params.get_real(*r),
                 Causality::CalculatedParameter => self.model.derived().calculated(*r),
                 Causality::Output => outputs.get_or_insert_with(|| self.model.outputs()).real(*r),
@@ -282,75 +253,82 @@ impl Instance {
 
     /// The FMU has no String variables: any value reference is an error.
     pub fn string_variable(&self, r: u32) -> FmiError {
-        match VARIABLES.iter().find(|v| v.vr == r) {
-            Some(other) => FmiError(format!(
-                "value reference {r} ({}) is of type {:?}, not String",
-                other.name, other.ty
-            )),
-            None => FmiError(format!(
-                "value reference {r} is not a String variable of this FMU (it has none)"
-            )),
-        }
+        vars::not_of_type(VARIABLES.iter().map(var), "String (this FMU has none)", r)
     }
 
     /// Sets Real inputs and parameters. Every value is checked first (known, settable now,
-    /// finite); if one fails, none is stored.
-    pub fn set_real(&mut self, state: State, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
+    /// finite, a parameter within its range); if one fails, none is stored. An input outside
+    /// its declared range is clamped into it, with a warning (the module's policy).
+    pub fn set_real(
+        &mut self,
+        state: State,
+        vrs: &[u32],
+        values: &[f64],
+    ) -> Result<Done, FmiError> {
         let (mut params, mut inputs) = (self.params, self.inputs);
+        let mut clamped = vec![];
         for (r, v) in vrs.iter().zip(values) {
             let def = Self::lookup(VarType::Real, *r)?;
-            Self::check_settable(def, state)?;
-            if !v.is_finite() {
-                fail!(
-                    "{} (value reference {r}) = {v} is not finite; the value was not stored",
-                    def.name
-                );
-            }
-            if def.causality == Causality::Parameter {
-                let (min, max) = (
-                    def.min.unwrap_or(f64::NEG_INFINITY),
-                    def.max.unwrap_or(f64::INFINITY),
-                );
-                if *v < min || *v > max {
-                    fail!("parameter {} (value reference {r}) = {v:e} is outside its allowed range [{min:e}, {max:e}]; the value was not stored", def.name);
-                }
-            }
+            let fv = var(def);
+            vars::check_settable(&fv, state)?;
+            vars::check_real(&fv, *v)?;
             let stored = match def.causality {
-                Causality::Input => input_mut(&mut inputs, *r).map(|s| *s = *v).is_some(),
+                Causality::Input => {
+                    let (lo, hi) = (
+                        def.min.unwrap_or(f64::NEG_INFINITY),
+                        def.max.unwrap_or(f64::INFINITY),
+                    );
+                    if let Some(why) = vars::out_of_range(&fv, *v) {
+                        clamped.push(format!("{why}: clamped to {:e}", v.clamp(lo, hi)));
+                    }
+                    inputs.set(def.name, v.clamp(lo, hi))
+                }
                 _ => params.set_real(*r, *v),
             };
             if !stored {
                 fail!("{} (value reference {r}) cannot be stored", def.name);
             }
         }
-        self.commit(state, params, inputs)
+        self.commit(state, params, inputs)?;
+        Ok(if clamped.is_empty() {
+            Done::Ok
+        } else {
+            Done::Warning(format!(
+                "input outside its declared range: {}",
+                clamped.join("; ")
+            ))
+        })
     }
 
-    /// Sets Integer parameters (drive_mode), checked as [`Instance::set_real`].
+    /// Sets Integer parameters (drive_mode), checked as [`Instance::set_real`], the range
+    /// at once.
     pub fn set_integer(
         &mut self,
         state: State,
         vrs: &[u32],
         values: &[i32],
-    ) -> Result<(), FmiError> {
+    ) -> Result<Done, FmiError> {
         let mut params = self.params;
         for (r, v) in vrs.iter().zip(values) {
             let def = Self::lookup(VarType::Integer, *r)?;
-            Self::check_settable(def, state)?;
+            let fv = var(def);
+            vars::check_settable(&fv, state)?;
+            vars::check_integer(&fv, *v)?;
             if !params.set_integer(*r, *v) {
                 fail!("{} (value reference {r}) cannot be stored", def.name);
             }
         }
-        self.commit(state, params, self.inputs)
+        self.commit(state, params, self.inputs)?;
+        Ok(Done::Ok)
     }
 
     /// The FMU has no Boolean inputs or parameters: the error names the variable.
-    pub fn set_boolean(&mut self, state: State, vrs: &[u32]) -> Result<(), FmiError> {
+    pub fn set_boolean(&mut self, state: State, vrs: &[u32]) -> Result<Done, FmiError> {
         for r in vrs {
             let def = Self::lookup(VarType::Boolean, *r)?;
-            Self::check_settable(def, state)?;
+            vars::check_settable(&var(def), state)?;
         }
-        Ok(())
+        Ok(Done::Ok)
     }
 
     /// Stores checked values: before the end of initialization for the next rebuild,
@@ -378,7 +356,7 @@ impl Instance {
     }
 
     /// `fmi2DoStep`: from `t` (which must be the current time) to `t + h`.
-    pub fn do_step(&mut self, t: f64, h: f64) -> Result<StepOutcome, FmiError> {
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<Done, FmiError> {
         let now = self.model.time();
         if !t.is_finite() || !h.is_finite() {
             fail!("currentCommunicationPoint = {t} and communicationStepSize = {h} must be finite");
@@ -386,7 +364,7 @@ impl Instance {
         if h <= 0.0 {
             fail!("communicationStepSize = {h:e} must be positive");
         }
-        if (t - now).abs() > TIME_MATCH_RTOL * now.abs().max(h) {
+        if (t - now).abs() > TIME_MATCH_RTOL * now.abs().max(t.abs()) {
             fail!("currentCommunicationPoint = {t:?} s is not the instance's time {now:?} s");
         }
         let t_end = t + h;
@@ -410,22 +388,37 @@ impl Instance {
                     // Back to the start of the step: the last point with finite outputs.
                     self.model.restore(&before)?;
                     self.last_successful_time = t;
-                    return Ok(StepOutcome::Discarded {
-                        t,
-                        reason: format!("output {} is not finite at t = {t_end:?} s", bad.name),
-                    });
+                    return Ok(Done::Discard(format!(
+                        "step from t = {t} s by {h:e} s discarded: output {} is not finite at t = {t_end:?} s; last successful time {t} s",
+                        bad.name
+                    )));
                 }
                 self.last_successful_time = t_end;
-                Ok(StepOutcome::Complete(report))
+                self.last_step = Some(report);
+                Ok(Done::Ok)
             }
             Err(servovalve::valve::ModelError::Solver(e)) => {
-                self.last_successful_time = self.model.time();
-                Ok(StepOutcome::Discarded {
-                    t: self.model.time(),
-                    reason: e.to_string(),
-                })
+                let last = self.model.time();
+                self.last_successful_time = last;
+                Ok(Done::Discard(format!(
+                    "step from t = {t} s by {h:e} s discarded: {e}; last successful time {last} s"
+                )))
             }
             Err(e) => Err(e.into()),
+        }
+    }
+
+    /// The logSolver line of the last completed step.
+    pub fn step_log(&self) -> String {
+        match &self.last_step {
+            Some(r) => {
+                let w = r.work;
+                format!(
+                    "step to t = {} s: {} steps, {} rejected, {} rhs, {} Jacobians, h in [{:e}, {:e}] s",
+                    r.t, w.steps, w.rejected, w.rhs_evals, w.jac_evals, r.h_min_used, r.h_max_used
+                )
+            }
+            None => "no step completed yet".into(),
         }
     }
 
@@ -454,37 +447,89 @@ impl Instance {
     }
 }
 
-fn input(u: &Inputs, r: u32) -> Option<f64> {
-    let mut copy = *u;
-    input_mut(&mut copy, r).map(|x| *x)
-}
+/// The FMI layer's entry points: [`Instance`] is this FMU's [`Slave`].
+impl Slave for Instance {
+    const GUID: &'static str = variables::GUID;
+    const TEST_PANIC_ENV: &'static str = "SERVOVALVE_FMI_TEST_PANIC";
+    type Snapshot = Snapshot;
 
-fn input_mut(u: &mut Inputs, r: u32) -> Option<&mut f64> {
-    Some(match r {
-        vr::u_cmd => &mut u.u_cmd,
-        vr::i_in => &mut u.i_in,
-        vr::p_S => &mut u.p_S,
-        vr::p_T => &mut u.p_T,
-        vr::p_A => &mut u.p_A,
-        vr::p_B => &mut u.p_B,
-        _ => return None,
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn input_slots_follow_the_variable_names() {
-        let mut u = Inputs::default();
-        for (k, (name, _)) in Inputs::default().named().iter().enumerate() {
-            let r = variables::by_name(name).unwrap().vr;
-            *input_mut(&mut u, r).unwrap() = k as f64 + 0.5;
-        }
-        for (k, (name, x)) in u.named().iter().enumerate() {
-            assert_eq!(*x, k as f64 + 0.5, "{name}");
-            assert_eq!(input(&u, variables::by_name(name).unwrap().vr), Some(*x));
-        }
+    fn instantiate(resources: Option<PathBuf>) -> Result<Self, FmiError> {
+        Instance::new(resources)
+    }
+    fn resources(&self) -> Option<PathBuf> {
+        self.resources.clone()
+    }
+    fn setup_experiment(&mut self, e: Experiment) -> Result<Done, FmiError> {
+        Ok(match Instance::setup_experiment(self, e)? {
+            None => Done::Ok,
+            Some(note) => Done::Warning(note),
+        })
+    }
+    fn enter_initialization(&mut self) -> Result<Done, FmiError> {
+        Instance::enter_initialization(self)?;
+        Ok(Done::Ok)
+    }
+    fn exit_initialization(&mut self) -> Result<Done, FmiError> {
+        Instance::exit_initialization(self)?;
+        Ok(Done::Ok)
+    }
+    fn terminate(&mut self) -> String {
+        let s = self.model.stats();
+        format!(
+            "terminated at t = {} s ({} steps, {} rejected)",
+            self.time(),
+            s.steps,
+            s.rejected
+        )
+    }
+    fn time(&self) -> f64 {
+        Instance::time(self)
+    }
+    fn last_successful_time(&self) -> f64 {
+        self.last_successful_time
+    }
+    fn get_real(&mut self, state: State, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
+        Instance::get_real(self, state, vrs, out)
+    }
+    fn get_integer(&mut self, state: State, vrs: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
+        Instance::get_integer(self, state, vrs, out)
+    }
+    fn get_boolean(&mut self, state: State, vrs: &[u32], out: &mut [bool]) -> Result<(), FmiError> {
+        Instance::get_boolean(self, state, vrs, out)
+    }
+    fn set_real(&mut self, state: State, vrs: &[u32], values: &[f64]) -> Result<Done, FmiError> {
+        Instance::set_real(self, state, vrs, values)
+    }
+    fn set_integer(&mut self, state: State, vrs: &[u32], values: &[i32]) -> Result<Done, FmiError> {
+        Instance::set_integer(self, state, vrs, values)
+    }
+    fn set_boolean(
+        &mut self,
+        state: State,
+        vrs: &[u32],
+        _values: &[bool],
+    ) -> Result<Done, FmiError> {
+        Instance::set_boolean(self, state, vrs)
+    }
+    fn string_variable(&self, vr: u32) -> FmiError {
+        Instance::string_variable(self, vr)
+    }
+    fn do_step(&mut self, t: f64, h: f64) -> Result<Done, FmiError> {
+        Instance::do_step(self, t, h)
+    }
+    fn step_log(&self) -> String {
+        Instance::step_log(self)
+    }
+    fn snapshot(&self, mode: State) -> Snapshot {
+        Instance::snapshot(self, mode)
+    }
+    fn restore(&mut self, s: &Snapshot) -> Result<State, FmiError> {
+        Instance::restore(self, s)
+    }
+    fn serialize(s: &Snapshot) -> Vec<u8> {
+        state::serialize(s)
+    }
+    fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
+        state::deserialize(bytes)
     }
 }

@@ -5,35 +5,34 @@
 //! state-machine state, the importer's parameter and input values, the experiment set-up,
 //! and the model's [`StateRecord`].
 //!
-//! Byte format, version 1, all numbers little-endian:
-//!
-//! | bytes | content |
-//! |---|---|
-//! | 8 | magic `SVFMUST\0` |
-//! | 4 | format version (u32) |
-//! | 4 + n | GUID length (u32) and GUID bytes (UTF-8) |
-//! | 8 | payload length (u64) |
-//! | 8 | FNV-1a 64 checksum of the payload |
-//! | ... | payload |
-//!
-//! Payload, field by field (f64 as its IEEE bit pattern, so the round trip is exact):
+//! Byte format: the header of [`fmi2::codec`] (magic `SVFMUST\0`, version 2, GUID, payload
+//! length, FNV-1a checksum), then the payload, field by field:
 //! mode (u8), dirty (u8), start (f64), stop (u8 flag, f64), tolerance (u8 flag, f64),
 //! last successful time (f64), parameters, inputs, then the model record: t, x (u32 count
 //! and values), inputs, parameters, energy_audit (u8), h_next, the five solver counters
 //! (u64). Parameters are a u32 count of (value reference u32, value f64) pairs, in XML
-//! order; inputs the six values of `Inputs::named`. Reading checks size, magic, version,
-//! GUID, length and checksum, then every field, and refuses trailing bytes.
+//! order; inputs a u32 count of values in the XML order of `Inputs::named` — the writer
+//! and the reader both follow that one generated list.
+//!
+//! Reading is as strict as setting through the API: a checksum only catches accidents, so
+//! every field of a (possibly forged) state is validated: a legal mode, finite times in
+//! order, every parameter finite and in its declared range (the model record's also
+//! through the relation checks of `params::check`), every input finite and in its declared
+//! range, finite states and a non-negative step size.
+#![forbid(unsafe_code)]
 
-use crate::state_machine::State;
-use servovalve::params::Parameters;
+use fmi2::codec::{self, Reader, Writer};
+use fmi2::{vars, Experiment, State};
+use servovalve::params::{self, Parameters};
 use servovalve::solver::{SolverStats, N_MAX};
 use servovalve::valve::{Inputs, StateRecord};
-use servovalve::variables::GUID;
+use servovalve::variables::{self, VarType, GUID};
 
-use crate::instance::Experiment;
+use crate::instance::var;
 
 const MAGIC: &[u8; 8] = b"SVFMUST\0";
-pub const FORMAT_VERSION: u32 = 1;
+/// Version 2: inputs carry their count (version 1 read them in a hand-written order).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// A saved instance state.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,124 +57,82 @@ const MODES: [(State, u8); 6] = [
     (State::Terminated, 6),
 ];
 
-/// FNV-1a, 64 bit.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= *b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
-
-struct Writer(Vec<u8>);
-
-impl Writer {
-    fn u8(&mut self, v: u8) {
-        self.0.push(v)
-    }
-    fn u32(&mut self, v: u32) {
-        self.0.extend_from_slice(&v.to_le_bytes())
-    }
-    fn u64(&mut self, v: u64) {
-        self.0.extend_from_slice(&v.to_le_bytes())
-    }
-    fn f64(&mut self, v: f64) {
-        self.u64(v.to_bits())
-    }
-    fn opt_f64(&mut self, v: Option<f64>) {
-        self.u8(v.is_some() as u8);
-        self.f64(v.unwrap_or(0.0));
-    }
-    fn params(&mut self, p: &Parameters) {
-        let values = p.values();
-        self.u32(values.len() as u32);
-        for (vr, v) in values {
-            self.u32(vr);
-            self.f64(v);
-        }
-    }
-    fn inputs(&mut self, u: &Inputs) {
-        for (_, v) in u.named() {
-            self.f64(v);
-        }
+fn write_params(w: &mut Writer, p: &Parameters) {
+    let values = p.values();
+    w.u32(values.len() as u32);
+    for (vr, v) in values {
+        w.u32(vr);
+        w.f64(v);
     }
 }
 
-struct Reader<'a> {
-    bytes: &'a [u8],
-    pos: usize,
+fn write_inputs(w: &mut Writer, u: &Inputs) {
+    let named = u.named();
+    w.u32(named.len() as u32);
+    for (_, v) in named {
+        w.f64(v);
+    }
 }
 
-impl<'a> Reader<'a> {
-    fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], String> {
-        if self.bytes.len() - self.pos < n {
-            return Err(format!(
-                "truncated: {what} needs {n} bytes at offset {}, {} left",
-                self.pos,
-                self.bytes.len() - self.pos
-            ));
-        }
-        let s = &self.bytes[self.pos..self.pos + n];
-        self.pos += n;
-        Ok(s)
+/// Parameters, each finite and within its declared range.
+fn read_params(r: &mut Reader) -> Result<Parameters, String> {
+    let mut p = Parameters::default();
+    let n = r.u32("parameter count")? as usize;
+    if n != p.values().len() {
+        return Err(format!(
+            "{n} parameters stored, the model has {}",
+            p.values().len()
+        ));
     }
-    fn u8(&mut self, what: &str) -> Result<u8, String> {
-        Ok(self.take(1, what)?[0])
-    }
-    fn bool(&mut self, what: &str) -> Result<bool, String> {
-        match self.u8(what)? {
-            0 => Ok(false),
-            1 => Ok(true),
-            b => Err(format!("{what}: {b} is not a boolean")),
-        }
-    }
-    fn u32(&mut self, what: &str) -> Result<u32, String> {
-        Ok(u32::from_le_bytes(self.take(4, what)?.try_into().unwrap()))
-    }
-    fn u64(&mut self, what: &str) -> Result<u64, String> {
-        Ok(u64::from_le_bytes(self.take(8, what)?.try_into().unwrap()))
-    }
-    fn f64(&mut self, what: &str) -> Result<f64, String> {
-        Ok(f64::from_bits(self.u64(what)?))
-    }
-    fn opt_f64(&mut self, what: &str) -> Result<Option<f64>, String> {
-        let some = self.bool(what)?;
-        let v = self.f64(what)?;
-        Ok(some.then_some(v))
-    }
-    fn params(&mut self) -> Result<Parameters, String> {
-        let mut p = Parameters::default();
-        let n = self.u32("parameter count")? as usize;
-        if n != p.values().len() {
-            return Err(format!(
-                "{n} parameters stored, the model has {}",
-                p.values().len()
-            ));
-        }
-        for _ in 0..n {
-            let vr = self.u32("parameter value reference")?;
-            let v = self.f64("parameter value")?;
-            let stored = p.set_real(vr, v)
-                || (v.fract() == 0.0 && v.abs() <= i32::MAX as f64 && p.set_integer(vr, v as i32));
-            if !stored {
-                return Err(format!(
-                    "value reference {vr} = {v} is not a parameter of this model"
-                ));
+    for _ in 0..n {
+        let vr = r.u32("parameter value reference")?;
+        let v = r.f64("parameter value")?;
+        let def = variables::find(VarType::Real, vr)
+            .or_else(|| variables::find(VarType::Integer, vr))
+            .filter(|d| d.causality == variables::Causality::Parameter)
+            .ok_or(format!(
+                "value reference {vr} is not a parameter of this model"
+            ))?;
+        let fv = var(def);
+        let stored = match def.ty {
+            VarType::Real => {
+                vars::check_real(&fv, v).map_err(|e| e.0)?;
+                p.set_real(vr, v)
             }
+            _ => {
+                if !(v.fract() == 0.0 && v.abs() <= i32::MAX as f64) {
+                    return Err(format!("{} = {v} is not an integer", def.name));
+                }
+                vars::check_integer(&fv, v as i32).map_err(|e| e.0)?;
+                p.set_integer(vr, v as i32)
+            }
+        };
+        if !stored {
+            return Err(format!("{} cannot be stored", def.name));
         }
-        Ok(p)
     }
-    fn inputs(&mut self) -> Result<Inputs, String> {
-        Ok(Inputs {
-            u_cmd: self.f64("u_cmd")?,
-            i_in: self.f64("i_in")?,
-            p_S: self.f64("p_S")?,
-            p_T: self.f64("p_T")?,
-            p_A: self.f64("p_A")?,
-            p_B: self.f64("p_B")?,
-        })
+    Ok(p)
+}
+
+/// Inputs, each finite and within its declared range, in the order of `Inputs::named`.
+fn read_inputs(r: &mut Reader) -> Result<Inputs, String> {
+    let mut u = Inputs::default();
+    let n = r.u32("input count")? as usize;
+    if n != Inputs::COUNT {
+        return Err(format!(
+            "{n} inputs stored, the model has {}",
+            Inputs::COUNT
+        ));
     }
+    for (name, _) in Inputs::default().named() {
+        let v = r.finite(name)?;
+        let def = variables::by_name(name).expect("every input is in the table");
+        if let Some(why) = vars::out_of_range(&var(def), v) {
+            return Err(why);
+        }
+        u.set(name, v);
+    }
+    Ok(u)
 }
 
 fn payload(s: &Snapshot) -> Vec<u8> {
@@ -183,25 +140,24 @@ fn payload(s: &Snapshot) -> Vec<u8> {
     let mode = MODES
         .iter()
         .find(|(m, _)| *m == s.mode)
-        .map(|(_, c)| *c)
-        .expect("snapshots are only taken in a table state");
+        .map_or(0, |(_, c)| *c);
     w.u8(mode);
-    w.u8(s.dirty as u8);
+    w.bool(s.dirty);
     w.f64(s.experiment.start);
     w.opt_f64(s.experiment.stop);
     w.opt_f64(s.experiment.tolerance);
     w.f64(s.last_successful_time);
-    w.params(&s.params);
-    w.inputs(&s.inputs);
+    write_params(&mut w, &s.params);
+    write_inputs(&mut w, &s.inputs);
     let r = &s.model;
     w.f64(r.t);
     w.u32(r.x.len() as u32);
     for v in r.x {
         w.f64(v);
     }
-    w.inputs(&r.inputs);
-    w.params(&r.parameters);
-    w.u8(r.energy_audit as u8);
+    write_inputs(&mut w, &r.inputs);
+    write_params(&mut w, &r.parameters);
+    w.bool(r.energy_audit);
     w.f64(r.h_next);
     for c in [
         r.stats.steps,
@@ -217,54 +173,14 @@ fn payload(s: &Snapshot) -> Vec<u8> {
 
 /// The serialized form of `s`.
 pub fn serialize(s: &Snapshot) -> Vec<u8> {
-    let body = payload(s);
-    let mut w = Writer(Vec::with_capacity(body.len() + 64));
-    w.0.extend_from_slice(MAGIC);
-    w.u32(FORMAT_VERSION);
-    w.u32(GUID.len() as u32);
-    w.0.extend_from_slice(GUID.as_bytes());
-    w.u64(body.len() as u64);
-    w.u64(fnv1a64(&body));
-    w.0.extend_from_slice(&body);
-    w.0
+    codec::seal(MAGIC, FORMAT_VERSION, GUID, &payload(s))
 }
 
-/// Reads a serialized state; the error says what is wrong with the bytes.
+/// Reads a serialized state; the error says what is wrong with the bytes or which field
+/// is not acceptable.
 pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
-    let mut r = Reader { bytes, pos: 0 };
-    if r.take(MAGIC.len(), "magic")? != MAGIC {
-        return Err("not a servovalve FMU state (bad magic)".into());
-    }
-    let version = r.u32("format version")?;
-    if version != FORMAT_VERSION {
-        return Err(format!(
-            "format version {version}, this FMU reads version {FORMAT_VERSION}"
-        ));
-    }
-    let guid_len = r.u32("GUID length")? as usize;
-    let guid = r.take(guid_len, "GUID")?;
-    if guid != GUID.as_bytes() {
-        return Err(format!(
-            "saved by the FMU with GUID {}, this FMU is {GUID}",
-            String::from_utf8_lossy(guid)
-        ));
-    }
-    let len = r.u64("payload length")?;
-    let sum = r.u64("checksum")?;
-    let left = (bytes.len() - r.pos) as u64;
-    if len != left {
-        return Err(format!(
-            "payload length {len} bytes, but {left} bytes follow the header (truncated or padded)"
-        ));
-    }
-    let body = &bytes[r.pos..];
-    if fnv1a64(body) != sum {
-        return Err("checksum mismatch: the state is corrupted".into());
-    }
-    let mut r = Reader {
-        bytes: body,
-        pos: 0,
-    };
+    let body = codec::open(bytes, MAGIC, FORMAT_VERSION, GUID, "servovalve")?;
+    let mut r = Reader::new(body);
     let code = r.u8("mode")?;
     let mode = MODES
         .iter()
@@ -272,27 +188,31 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
         .map(|(m, _)| *m)
         .ok_or(format!("unknown mode code {code}"))?;
     let dirty = r.bool("dirty")?;
-    let experiment = Experiment {
-        start: r.f64("start time")?,
-        stop: r.opt_f64("stop time")?,
-        tolerance: r.opt_f64("tolerance")?,
-    };
-    let last_successful_time = r.f64("last successful time")?;
-    let params = r.params()?;
-    let inputs = r.inputs()?;
-    let t = r.f64("t")?;
+    let start = r.finite("start time")?;
+    let stop = r.opt_f64("stop time")?;
+    let tolerance = r.opt_f64("tolerance")?;
+    let experiment =
+        Experiment::checked(tolerance, start, stop).map_err(|e| format!("experiment: {}", e.0))?;
+    let last_successful_time = r.finite("last successful time")?;
+    let params = read_params(&mut r)?;
+    let inputs = read_inputs(&mut r)?;
+    let t = r.finite("t")?;
     let n = r.u32("state count")? as usize;
     if n != N_MAX {
         return Err(format!("{n} states stored, the model has {N_MAX}"));
     }
     let mut x = [0.0; N_MAX];
     for v in x.iter_mut() {
-        *v = r.f64("state")?;
+        *v = r.finite("state")?;
     }
-    let rec_inputs = r.inputs()?;
-    let parameters = r.params()?;
+    let rec_inputs = read_inputs(&mut r)?;
+    let parameters = read_params(&mut r)?;
+    params::check(&parameters).map_err(|e| format!("model parameters: {e}"))?;
     let energy_audit = r.bool("energy_audit")?;
-    let h_next = r.f64("h_next")?;
+    let h_next = r.finite("h_next")?;
+    if h_next < 0.0 {
+        return Err(format!("h_next = {h_next:e} is negative"));
+    }
     let stats = SolverStats {
         steps: r.u64("steps")?,
         rejected: r.u64("rejected")?,
@@ -300,10 +220,10 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
         jac_evals: r.u64("jac_evals")?,
         lu_decomps: r.u64("lu_decomps")?,
     };
-    if r.pos != body.len() {
+    r.finish()?;
+    if t < experiment.start || last_successful_time < experiment.start || last_successful_time > t {
         return Err(format!(
-            "{} unexpected bytes after the state",
-            body.len() - r.pos
+            "times out of order: start {start} s, last successful {last_successful_time} s, model {t} s"
         ));
     }
     let model = StateRecord {
@@ -339,14 +259,28 @@ mod tests {
         let mut x = [0.0; N_MAX];
         x[3] = -1.0e-300;
         x[5] = f64::MIN_POSITIVE;
+        // Every input different, so that any exchange of two in the codec shows.
+        let inputs = Inputs {
+            u_cmd: 1.5,
+            i_in: 0.01,
+            p_S: 200e5,
+            p_T: 2e5,
+            p_A: 90e5,
+            p_B: 110e5,
+        };
+        let rec_inputs = Inputs {
+            u_cmd: -2.5,
+            i_in: -0.02,
+            p_S: 190e5,
+            p_T: 3e5,
+            p_A: 80e5,
+            p_B: 120e5,
+        };
         Snapshot {
             mode: State::StepComplete,
             dirty: false,
             params,
-            inputs: Inputs {
-                u_cmd: 1.5,
-                ..Inputs::default()
-            },
+            inputs,
             experiment: Experiment {
                 start: 0.1,
                 stop: Some(2.0),
@@ -356,7 +290,7 @@ mod tests {
             model: StateRecord {
                 t: 0.3,
                 x,
-                inputs: Inputs::default(),
+                inputs: rec_inputs,
                 parameters: params,
                 energy_audit: true,
                 h_next: 1e-7,
@@ -372,9 +306,12 @@ mod tests {
     }
 
     #[test]
-    fn round_trip_is_exact() {
+    fn round_trip_is_exact_field_by_field() {
         let s = sample();
-        assert_eq!(deserialize(&serialize(&s)).unwrap(), s);
+        let back = deserialize(&serialize(&s)).unwrap();
+        assert_eq!(back.inputs.named(), s.inputs.named());
+        assert_eq!(back.model.inputs.named(), s.model.inputs.named());
+        assert_eq!(back, s);
     }
 
     #[test]
@@ -397,5 +334,33 @@ mod tests {
         assert!(deserialize(b"definitely not a state")
             .unwrap_err()
             .contains("magic"));
+    }
+
+    /// A forged state with a valid checksum: each non-physical field is refused by name.
+    #[test]
+    fn a_forged_state_with_a_valid_checksum_is_validated_field_by_field() {
+        let forge = |f: &dyn Fn(&mut Snapshot)| {
+            let mut s = sample();
+            f(&mut s);
+            deserialize(&serialize(&s)).unwrap_err()
+        };
+        let e = forge(&|s| s.params.B_f = f64::NAN);
+        assert!(e.contains("B_f") && e.contains("not finite"), "{e}");
+        let e = forge(&|s| s.model.parameters.drive_mode = 7);
+        assert!(e.contains("drive_mode"), "{e}");
+        let e = forge(&|s| s.model.t = f64::NAN);
+        assert!(e.contains("t = NaN"), "{e}");
+        let e = forge(&|s| s.experiment.start = f64::INFINITY);
+        assert!(e.contains("start time"), "{e}");
+        let e = forge(&|s| s.inputs.p_A = -1e308);
+        assert!(e.contains("p_A") && e.contains("declared range"), "{e}");
+        let e = forge(&|s| s.model.x[0] = f64::NAN);
+        assert!(e.contains("state"), "{e}");
+        let e = forge(&|s| s.model.h_next = -1.0);
+        assert!(e.contains("h_next"), "{e}");
+        let e = forge(&|s| s.last_successful_time = 5.0);
+        assert!(e.contains("out of order"), "{e}");
+        let e = forge(&|s| s.mode = State::Error);
+        assert!(e.contains("mode"), "{e}");
     }
 }

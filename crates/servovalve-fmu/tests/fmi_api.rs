@@ -661,7 +661,7 @@ fn corrupted_truncated_and_foreign_states_are_refused_with_a_clear_log() {
     let mut foreign = good.clone();
     foreign[guid_at + 1] = b'0';
     let mut version = good.clone();
-    version[8] = 2;
+    version[8] = 1; // the previous format version
     let cases: [(&str, Vec<u8>, &str); 6] = [
         ("corrupted", flipped, "checksum"),
         ("truncated", good[..good.len() - 1].to_vec(), "truncated"),

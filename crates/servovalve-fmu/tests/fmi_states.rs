@@ -1,7 +1,9 @@
 //! Every FMI function with an instance argument, called in every state the FMU can reach,
-//! against the one call table of `crates/servovalve-fmu/src/state_machine.rs`: a call the table forbids
-//! returns fmi2Error with "fmi2X called in state Y" and leaves the instance in Error; a
-//! call it allows is not refused for its state.
+//! against the FMI 2.0 standard's co-simulation call table (section 4.2.4), encoded here
+//! from the standard's text independently of the FMI layer's own table (`fmi2::state_machine`),
+//! with the FMU's two documented deviations listed: a call the standard forbids returns
+//! fmi2Error with "fmi2X called in state Y" and leaves the instance in Error; a call it
+//! allows is not refused for its state.
 //!
 //! States reached: Instantiated, InitializationMode, StepComplete, StepFailed (a discarded
 //! step, reproduced by restoring a saved state), Terminated, Error. StepInProgress and
@@ -12,10 +14,75 @@ mod common;
 use std::ffi::{c_char, c_int, c_void};
 
 use common::importer::*;
-use servovalve_fmu::state_machine::{State, TABLE};
+use fmi2::state_machine::State;
 use servovalve::variables::vr;
 
 const H: f64 = 1e-4;
+
+/// The standard's table, state columns: StartAndEnd, Instantiated, InitializationMode,
+/// StepComplete, StepInProgress, StepFailed, StepCanceled, Terminated, Error, Fatal.
+/// `x`: allowed (with or without one of the standard's footnotes), `.`: not allowed.
+#[rustfmt::skip]
+const STANDARD: [(&str, &str); 34] = [
+    ("fmi2GetTypesPlatform",          "xxxxxxxxxx"),
+    ("fmi2GetVersion",                "xxxxxxxxxx"),
+    ("fmi2SetDebugLogging",           ".xxxxxxxx."),
+    ("fmi2Instantiate",               "x........."),
+    ("fmi2FreeInstance",              ".xxx.xxxx."),
+    ("fmi2SetupExperiment",           ".x........"),
+    ("fmi2EnterInitializationMode",   ".x........"),
+    ("fmi2ExitInitializationMode",    "..x......."),
+    ("fmi2Terminate",                 "...x.xx..."),
+    ("fmi2Reset",                     ".xxx.xxxx."),
+    ("fmi2GetReal",                   "..xx.xxxx."),
+    ("fmi2GetInteger",                "..xx.xxxx."),
+    ("fmi2GetBoolean",                "..xx.xxxx."),
+    ("fmi2GetString",                 "..xx.xxxx."),
+    ("fmi2SetReal",                   ".xxx......"),
+    ("fmi2SetInteger",                ".xxx......"),
+    ("fmi2SetBoolean",                ".xxx......"),
+    ("fmi2SetString",                 ".xxx......"),
+    ("fmi2GetFMUstate",               ".xxx.xxxx."),
+    ("fmi2SetFMUstate",               ".xxx.xxxx."),
+    ("fmi2FreeFMUstate",              ".xxx.xxxx."),
+    ("fmi2SerializedFMUstateSize",    ".xxx.xxxx."),
+    ("fmi2SerializeFMUstate",         ".xxx.xxxx."),
+    ("fmi2DeSerializeFMUstate",       ".xxx.xxxx."),
+    ("fmi2GetDirectionalDerivative",  "..xx.xxxx."),
+    ("fmi2SetRealInputDerivatives",   ".xxx......"),
+    ("fmi2GetRealOutputDerivatives",  "...x.xxxx."),
+    ("fmi2DoStep",                    "...x......"),
+    ("fmi2CancelStep",                "....x....."),
+    ("fmi2GetStatus",                 "...xxx.x.."),
+    ("fmi2GetRealStatus",             "...xxx.x.."),
+    ("fmi2GetIntegerStatus",          "...xxx.x.."),
+    ("fmi2GetBooleanStatus",          "...xxx.x.."),
+    ("fmi2GetStringStatus",           "...xxx.x.."),
+];
+
+/// Where the FMU deliberately differs from [`STANDARD`] (README and `fmi2::state_machine`):
+/// fmi2GetFMUstate in Error would save a possibly inconsistent state (the standard allows
+/// it "for debugging only"): refused; fmi2FreeInstance after fmi2Fatal releases memory
+/// (the standard forbids every call): accepted.
+const DEVIATIONS: [(&str, State, bool); 2] = [
+    ("fmi2GetFMUstate", State::Error, false),
+    ("fmi2FreeInstance", State::Fatal, true),
+];
+
+/// Whether the FMU must accept `name` in `state`.
+fn allowed(name: &str, state: State) -> bool {
+    if let Some((_, _, a)) = DEVIATIONS
+        .iter()
+        .find(|(n, s, _)| *n == name && *s == state)
+    {
+        return *a;
+    }
+    let (_, row) = STANDARD
+        .iter()
+        .find(|(n, _)| *n == name)
+        .expect("a standard function");
+    row.as_bytes()[state as usize] == b'x'
+}
 
 /// Brings a fresh instance into `state`. `failed` is a saved state taken in StepFailed.
 fn reach(inst: &Instance, state: State, failed: &FmuState) {
@@ -156,13 +223,13 @@ fn every_function_in_every_reachable_state_follows_the_table() {
         "fmi2FreeInstance",
     ];
     let mut checked = 0;
-    for row in TABLE.iter().filter(|r| !no_instance.contains(&r.name)) {
+    for (name, _) in STANDARD.iter().filter(|(n, _)| !no_instance.contains(n)) {
         for state in states {
             let inst = fmu.instantiate("table");
             reach(&inst, state, &failed);
-            let allowed = row.call.allowed_in(state);
-            let status = call(&inst, row.name, &saved, &bytes);
-            let refusal = format!("{} called in state {}", row.name, state.name());
+            let allowed = allowed(name, state);
+            let status = call(&inst, name, &saved, &bytes);
+            let refusal = format!("{name} called in state {}", state.name());
             let refused = inst.logged(&[&refusal]);
             if allowed {
                 assert!(
@@ -172,8 +239,7 @@ fn every_function_in_every_reachable_state_follows_the_table() {
                 );
                 assert!(
                     status != FATAL,
-                    "{} in {}: fatal\n{}",
-                    row.name,
+                    "{name} in {}: fatal\n{}",
                     state.name(),
                     inst.all_messages()
                 );
@@ -194,6 +260,18 @@ fn every_function_in_every_reachable_state_follows_the_table() {
         }
     }
     assert_eq!(checked, 30 * states.len());
+    // And the FMI layer's own table says the same everywhere (it is what the exports use).
+    for row in fmi2::state_machine::TABLE.iter() {
+        for s in State::ALL {
+            assert_eq!(
+                row.call.allowed_in(s),
+                allowed(row.name, s),
+                "{} in {}",
+                row.name,
+                s.name()
+            );
+        }
+    }
     let mut failed = failed;
     let mut saved = saved;
     helper.free_state(&mut saved);

@@ -7,7 +7,7 @@ use std::collections::BTreeSet;
 use std::process::Command;
 
 use common::importer::{library_path, NAMES};
-use servovalve_fmu::state_machine::TABLE;
+use fmi2::state_machine::TABLE;
 
 #[test]
 fn exactly_the_34_fmi_functions_are_exported() {

@@ -5,12 +5,15 @@
 //! each `%` doubled and no further argument, so a `%` in a message (a variable name, a path)
 //! is never read as a conversion, and a logger that prints the format without expanding it
 //! (some ctypes- or Java-based importers do) still shows the message.
-//! The categories are those declared as `<LogCategories>` in modelDescription.xml (a test
-//! checks both lists are the same).
+//! The categories are the same for every FMU of the project; each FMU declares them as
+//! `<LogCategories>` in its modelDescription.xml (each FMU's tests check both lists are
+//! the same).
 //!
-//! Filtering: `fmi2Warning`, `fmi2Error` and `fmi2Fatal` messages are always passed to the
-//! logger (they explain the status the importer receives); all others only when their
-//! category is enabled by `loggingOn` at instantiation or by `fmi2SetDebugLogging`. The logger must not call back into the same instance.
+//! Filtering: `fmi2Warning`, `fmi2Discard`, `fmi2Error` and `fmi2Fatal` messages are
+//! always passed to the logger (they explain the status the importer receives, whether
+//! logging is on or not); all others only when their category is enabled by `loggingOn` at
+//! instantiation or by `fmi2SetDebugLogging`. The logger must not call back into the same
+//! instance.
 //!
 //! This file holds the one `unsafe` block that calls the logger (part of the FFI layer).
 
@@ -18,8 +21,8 @@ use std::ffi::{c_char, CString};
 
 use crate::ffi;
 
-/// The log categories, in the order of modelDescription.xml's `<LogCategories>` (where
-/// each is described).
+/// The log categories, in the order of each modelDescription.xml's `<LogCategories>`
+/// (where each is described).
 pub const CATEGORIES: [&str; 7] = [
     "logEvents",
     "logSolver",
@@ -109,8 +112,10 @@ impl Logger {
 
     /// Passes `message` to the importer, if `status` is an error or its category is enabled.
     pub fn log(&self, status: ffi::fmi2Status, category: Category, message: &str) {
-        let always =
-            status == ffi::fmi2Warning || status == ffi::fmi2Error || status == ffi::fmi2Fatal;
+        let always = status == ffi::fmi2Warning
+            || status == ffi::fmi2Discard
+            || status == ffi::fmi2Error
+            || status == ffi::fmi2Fatal;
         if !(always || self.is_enabled(category)) {
             return;
         }
@@ -140,21 +145,6 @@ fn c_string(s: &str) -> CString {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn categories_are_those_of_the_model_description() {
-        let xml = servovalve::variables::MODEL_DESCRIPTION_XML;
-        let start = xml
-            .find("<LogCategories>")
-            .expect("modelDescription.xml declares <LogCategories>");
-        let end = xml.find("</LogCategories>").unwrap();
-        let declared: Vec<&str> = xml[start..end]
-            .split("<Category name=\"")
-            .skip(1)
-            .map(|s| &s[..s.find('"').unwrap()])
-            .collect();
-        assert_eq!(declared, CATEGORIES);
-    }
 
     #[test]
     fn debug_logging_enables_exactly_the_named_categories_and_returns_unknown_names() {

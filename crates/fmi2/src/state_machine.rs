@@ -6,7 +6,7 @@
 //! the table so that it reads like the standard's and so that `fmi2CancelStep` is refused
 //! for the right reason.
 //!
-//! Two rules sit on top of the table (they are applied in `exports.rs`):
+//! Two rules sit on top of the table (they are applied in `glue.rs`):
 //! - a call the table does not allow logs "fmi2X called in state Y" and returns
 //!   `fmi2Error`;
 //! - every `fmi2Error` puts the instance in `Error`, every `fmi2Fatal` in `Fatal` (the
@@ -14,21 +14,24 @@
 //!   or the instance reset or freed).
 //!
 //! Where the table says "some variables" (the standard's footnotes), the per-variable rule
-//! is in `instance.rs` (`Instance::check_settable`).
+//! is in [`crate::vars`] (`check_settable`) and the FMU's own instance.
+//!
+//! Lookups never fail: a state's column is its discriminant, a call's row its discriminant
+//! (a test checks that every row sits at its call's index).
 
 /// The states of a co-simulation slave (`StartAndEnd` is "no instance").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum State {
-    StartAndEnd,
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepInProgress,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-    Fatal,
+    StartAndEnd = 0,
+    Instantiated = 1,
+    InitializationMode = 2,
+    StepComplete = 3,
+    StepInProgress = 4,
+    StepFailed = 5,
+    StepCanceled = 6,
+    Terminated = 7,
+    Error = 8,
+    Fatal = 9,
 }
 
 impl State {
@@ -47,7 +50,7 @@ impl State {
     ];
 
     fn column(self) -> usize {
-        State::ALL.iter().position(|s| *s == self).unwrap()
+        self as usize
     }
 
     /// The state's name as the standard writes it, for log messages.
@@ -125,7 +128,8 @@ const fn row(call: Call, name: &'static str, allowed: [bool; 10]) -> Row {
     }
 }
 
-/// The call table. Footnotes (the per-variable rules, in `instance.rs`):
+/// The call table, one row per call in the order of [`Call`]. Footnotes (the per-variable
+/// rules, in [`crate::vars`] and the FMU's instance):
 /// - (a) Get: in `InitializationMode` outputs, calculated parameters, inputs and parameters
 ///   (the initial unknowns and what they depend on); in `StepFailed` and `Error` the values
 ///   are for diagnosis only.
@@ -168,19 +172,16 @@ pub static TABLE: [Row; 34] = [
     row(Call::GetRealOutputDerivatives,"fmi2GetRealOutputDerivatives",[O,  O,   O,   X,   O,   X,   X,   X,   X,   O]),
     row(Call::DoStep,                  "fmi2DoStep",                  [O,  O,   O,   X,   O,   O,   O,   O,   O,   O]),
     row(Call::CancelStep,              "fmi2CancelStep",              [O,  O,   O,   O,   X,   O,   O,   O,   O,   O]),
-    row(Call::GetStatus,               "fmi2GetStatus",               [O,  O,   O,   X,   X,   X,   X,   X,   O,   O]),
-    row(Call::GetRealStatus,           "fmi2GetRealStatus",           [O,  O,   O,   X,   X,   X,   X,   X,   O,   O]),
-    row(Call::GetIntegerStatus,        "fmi2GetIntegerStatus",        [O,  O,   O,   X,   X,   X,   X,   X,   O,   O]),
-    row(Call::GetBooleanStatus,        "fmi2GetBooleanStatus",        [O,  O,   O,   X,   X,   X,   X,   X,   O,   O]),
-    row(Call::GetStringStatus,         "fmi2GetStringStatus",         [O,  O,   O,   X,   X,   X,   X,   X,   O,   O]),
+    row(Call::GetStatus,               "fmi2GetStatus",               [O,  O,   O,   X,   X,   X,   O,   X,   O,   O]),
+    row(Call::GetRealStatus,           "fmi2GetRealStatus",           [O,  O,   O,   X,   X,   X,   O,   X,   O,   O]),
+    row(Call::GetIntegerStatus,        "fmi2GetIntegerStatus",        [O,  O,   O,   X,   X,   X,   O,   X,   O,   O]),
+    row(Call::GetBooleanStatus,        "fmi2GetBooleanStatus",        [O,  O,   O,   X,   X,   X,   O,   X,   O,   O]),
+    row(Call::GetStringStatus,         "fmi2GetStringStatus",         [O,  O,   O,   X,   X,   X,   O,   X,   O,   O]),
 ];
 
 impl Call {
     fn row(self) -> &'static Row {
-        TABLE
-            .iter()
-            .find(|r| r.call == self)
-            .expect("every call has a row")
+        &TABLE[self as usize]
     }
 
     /// The function's C name.
@@ -211,6 +212,16 @@ impl Call {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_row_sits_at_its_calls_index_and_every_column_at_its_states() {
+        for (i, r) in TABLE.iter().enumerate() {
+            assert_eq!(r.call as usize, i, "{} is not at index {i}", r.name);
+        }
+        for (i, s) in State::ALL.iter().enumerate() {
+            assert_eq!(s.column(), i, "{}", s.name());
+        }
+    }
 
     #[test]
     fn every_call_has_exactly_one_row_with_an_fmi2_name() {

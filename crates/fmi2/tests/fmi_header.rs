@@ -1,4 +1,4 @@
-//! The project's own FMI 2.0 declarations (`crates/servovalve-fmu/src/fmi2.h`) against the standard's
+//! The project's own FMI 2.0 declarations (`crates/fmi2/src/fmi2.h`) against the standard's
 //! headers as shipped with fmpy (in the project's venv), checked by the C compiler
 //! (`cc -std=c11 -fsyntax-only -Werror`), so that an incompatible typedef is a compile
 //! error. Two translation units:
@@ -17,7 +17,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use servovalve_fmu::state_machine::TABLE;
+use fmi2::state_machine::TABLE;
 
 fn manifest() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -1,0 +1,231 @@
+//! The checked byte form of saved FMU states, shared by the project's FMUs.
+//!
+//! Header, all numbers little-endian: 8 bytes magic (the FMU's own), format version (u32),
+//! GUID length (u32) and GUID bytes, payload length (u64), FNV-1a 64 checksum of the
+//! payload (u64), then the payload, which each FMU writes field by field with [`Writer`]
+//! and reads back with [`Reader`] (f64 as its IEEE bit pattern, so the round trip is exact).
+//! [`open`] checks size, magic, version, GUID, length and checksum; the FMU's reader checks
+//! every field and [`Reader::finish`] refuses trailing bytes. A checksum only detects
+//! accidents: a forged state with a valid checksum must still be validated field by field.
+
+/// The FNV-1a 64-bit hash.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= *b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// A payload being written.
+#[derive(Default)]
+pub struct Writer(pub Vec<u8>);
+
+impl Writer {
+    pub fn u8(&mut self, v: u8) {
+        self.0.push(v);
+    }
+    pub fn u32(&mut self, v: u32) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    pub fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    pub fn f64(&mut self, v: f64) {
+        self.u64(v.to_bits());
+    }
+    pub fn bool(&mut self, v: bool) {
+        self.u8(v as u8);
+    }
+    pub fn opt_f64(&mut self, v: Option<f64>) {
+        match v {
+            Some(x) => {
+                self.u8(1);
+                self.f64(x);
+            }
+            None => {
+                self.u8(0);
+                self.f64(0.0);
+            }
+        }
+    }
+}
+
+/// A payload being read; every read names the field it wanted when the bytes run out.
+pub struct Reader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Reader<'a> {
+    pub fn new(bytes: &'a [u8]) -> Reader<'a> {
+        Reader { bytes, pos: 0 }
+    }
+    pub fn take(&mut self, n: usize, what: &str) -> Result<&'a [u8], String> {
+        let end = self.pos.checked_add(n).filter(|e| *e <= self.bytes.len());
+        let Some(end) = end else {
+            return Err(format!(
+                "truncated: {what} needs {n} bytes at offset {}, {} left",
+                self.pos,
+                self.bytes.len() - self.pos
+            ));
+        };
+        let s = &self.bytes[self.pos..end];
+        self.pos = end;
+        Ok(s)
+    }
+    pub fn u8(&mut self, what: &str) -> Result<u8, String> {
+        Ok(self.take(1, what)?[0])
+    }
+    pub fn u32(&mut self, what: &str) -> Result<u32, String> {
+        let b = self.take(4, what)?;
+        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    }
+    pub fn u64(&mut self, what: &str) -> Result<u64, String> {
+        let b = self.take(8, what)?;
+        let mut a = [0u8; 8];
+        a.copy_from_slice(b);
+        Ok(u64::from_le_bytes(a))
+    }
+    pub fn f64(&mut self, what: &str) -> Result<f64, String> {
+        Ok(f64::from_bits(self.u64(what)?))
+    }
+    /// A finite f64 (NaN and infinities are refused with the field's name).
+    pub fn finite(&mut self, what: &str) -> Result<f64, String> {
+        let x = self.f64(what)?;
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            Err(format!("{what} = {x} is not finite"))
+        }
+    }
+    pub fn bool(&mut self, what: &str) -> Result<bool, String> {
+        match self.u8(what)? {
+            0 => Ok(false),
+            1 => Ok(true),
+            b => Err(format!("{what}: {b} is not a boolean (0 or 1)")),
+        }
+    }
+    pub fn opt_f64(&mut self, what: &str) -> Result<Option<f64>, String> {
+        let flag = self.bool(what)?;
+        let x = self.f64(what)?;
+        Ok(flag.then_some(x))
+    }
+    /// Refuses bytes left over after the last field.
+    pub fn finish(self) -> Result<(), String> {
+        if self.pos == self.bytes.len() {
+            Ok(())
+        } else {
+            Err(format!(
+                "{} unexpected bytes after the state",
+                self.bytes.len() - self.pos
+            ))
+        }
+    }
+}
+
+/// The full byte form: header then `payload`.
+pub fn seal(magic: &[u8; 8], version: u32, guid: &str, payload: &[u8]) -> Vec<u8> {
+    let mut w = Writer(Vec::with_capacity(payload.len() + 40 + guid.len()));
+    w.0.extend_from_slice(magic);
+    w.u32(version);
+    w.u32(guid.len() as u32);
+    w.0.extend_from_slice(guid.as_bytes());
+    w.u64(payload.len() as u64);
+    w.u64(fnv1a64(payload));
+    w.0.extend_from_slice(payload);
+    w.0
+}
+
+/// Checks the header of `bytes` and returns the payload; the error says what is wrong.
+pub fn open<'a>(
+    bytes: &'a [u8],
+    magic: &[u8; 8],
+    version: u32,
+    guid: &str,
+    what: &str,
+) -> Result<&'a [u8], String> {
+    let mut r = Reader::new(bytes);
+    if r.take(magic.len(), "magic")? != magic {
+        return Err(format!("not a {what} FMU state (bad magic)"));
+    }
+    let v = r.u32("format version")?;
+    if v != version {
+        return Err(format!(
+            "format version {v}, this FMU reads version {version}"
+        ));
+    }
+    let guid_len = r.u32("GUID length")? as usize;
+    let saved = r.take(guid_len, "GUID")?;
+    if saved != guid.as_bytes() {
+        return Err(format!(
+            "saved by the FMU with GUID {}, this FMU is {guid}",
+            String::from_utf8_lossy(saved)
+        ));
+    }
+    let len = r.u64("payload length")?;
+    let sum = r.u64("checksum")?;
+    let left = (bytes.len() - r.pos) as u64;
+    if len != left {
+        return Err(format!(
+            "payload length {len} bytes, but {left} bytes follow the header (truncated or padded)"
+        ));
+    }
+    let body = &bytes[r.pos..];
+    if fnv1a64(body) != sum {
+        return Err("checksum mismatch: the state is corrupted".into());
+    }
+    Ok(body)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a64_matches_the_published_test_vectors() {
+        // From the FNV reference (Fowler, Noll, Vo): "" and "a".
+        assert_eq!(fnv1a64(b""), 0xcbf29ce484222325);
+        assert_eq!(fnv1a64(b"a"), 0xaf63dc4c8601ec8c);
+        assert_eq!(fnv1a64(b"foobar"), 0x85944171f73967e8);
+    }
+
+    #[test]
+    fn a_sealed_payload_opens_and_every_header_defect_is_named() {
+        let b = seal(b"TESTST\0\0", 3, "{g}", b"payload");
+        assert_eq!(
+            open(&b, b"TESTST\0\0", 3, "{g}", "test").unwrap(),
+            b"payload"
+        );
+        assert!(open(&b, b"OTHER\0\0\0", 3, "{g}", "test")
+            .unwrap_err()
+            .contains("magic"));
+        assert!(open(&b, b"TESTST\0\0", 4, "{g}", "test")
+            .unwrap_err()
+            .contains("version"));
+        assert!(open(&b, b"TESTST\0\0", 3, "{h}", "test")
+            .unwrap_err()
+            .contains("GUID"));
+        assert!(open(&b[..b.len() - 1], b"TESTST\0\0", 3, "{g}", "test")
+            .unwrap_err()
+            .contains("truncated"));
+        let mut c = b.clone();
+        *c.last_mut().unwrap() ^= 1;
+        assert!(open(&c, b"TESTST\0\0", 3, "{g}", "test")
+            .unwrap_err()
+            .contains("checksum"));
+    }
+
+    #[test]
+    fn the_reader_refuses_non_finite_values_bad_booleans_and_trailing_bytes() {
+        let mut w = Writer::default();
+        w.f64(f64::NAN);
+        w.u8(2);
+        w.u8(0);
+        let mut r = Reader::new(&w.0);
+        assert!(r.finite("B_f").unwrap_err().contains("B_f"));
+        assert!(r.bool("flag").is_err());
+        assert!(r.finish().unwrap_err().contains("1 unexpected"));
+    }
+}

@@ -6,9 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # Debian packages: libclang for bindgen (build.rs), libtbb12 for ecospy,
-# a C compiler for the header-compatibility test.
+# a C compiler for the header-compatibility test, binutils (nm) for the symbol test.
 need=()
-for p in libclang1-14 libclang-common-14-dev libtbb12 gcc; do
+for p in libclang1-14 libclang-common-14-dev libtbb12 gcc binutils; do
   dpkg -s "$p" >/dev/null 2>&1 || need+=("$p")
 done
 if [ ${#need[@]} -gt 0 ]; then

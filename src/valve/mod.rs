@@ -180,9 +180,27 @@ impl Servovalve {
         let d = params::check(&params)?;
         let layout = Layout::new(&params, self.energy_audit);
         if layout != self.asm.layout {
+            // The parameters whose zero / non-zero value adds or removes states.
+            let old = &self.asm.p;
+            let switches = [
+                ("m_f", old.m_f, params.m_f),
+                ("L_c", old.L_c, params.L_c),
+                ("tau_m", old.tau_m, params.tau_m),
+                ("w_h", old.w_h, params.w_h),
+                ("tau_d", old.tau_d, params.tau_d),
+                ("f_sensor", old.f_sensor, params.f_sensor),
+            ];
+            let changed: Vec<&'static str> = switches
+                .iter()
+                .filter(|(_, a, b)| (*a > 0.0) != (*b > 0.0))
+                .map(|(n, _, _)| *n)
+                .collect();
             return Err(ModelError::Parameter(ParamError::Inconsistent {
-                names: "m_f",
-                reason: "switching between the reduced (m_f = 0) and the full flapper model needs a new instance".into(),
+                names: changed.first().copied().unwrap_or("model structure"),
+                reason: format!(
+                    "switching {} between zero and non-zero adds or removes states of the model; that needs a new instance",
+                    changed.join(", ")
+                ),
             }));
         }
         self.asm = Assembly::new(params, d, layout);

@@ -30,6 +30,7 @@ use servovalve::valve::{Inputs, Outputs, Servovalve};
 use servovalve::variables::{self, Causality, VarDef, VarType, VARIABLES};
 
 use crate::state::{self, Snapshot};
+use crate::vars::var;
 
 /// Relative tolerance within which `fmi2DoStep`'s current communication point must equal
 /// the instance's time (relative to the larger magnitude of the two times, never to the
@@ -38,36 +39,6 @@ pub const TIME_MATCH_RTOL: f64 = 1e-12;
 
 macro_rules! fail {
     ($($arg:tt)*) => { return Err(FmiError(format!($($arg)*))) };
-}
-
-/// The FMI layer's view of a variable of the model's table.
-pub fn var(d: &VarDef) -> vars::Var {
-    use servovalve::variables::Variability as V;
-    vars::Var {
-        name: d.name,
-        vr: d.vr,
-        ty: match d.ty {
-            VarType::Real => vars::VarType::Real,
-            VarType::Integer => vars::VarType::Integer,
-            VarType::Boolean => vars::VarType::Boolean,
-        },
-        causality: match d.causality {
-            Causality::Input => vars::Causality::Input,
-            Causality::Output => vars::Causality::Output,
-            Causality::Parameter => vars::Causality::Parameter,
-            Causality::CalculatedParameter => vars::Causality::CalculatedParameter,
-            Causality::Local => vars::Causality::Local,
-        },
-        variability: match d.variability {
-            V::Constant => vars::Variability::Constant,
-            V::Fixed => vars::Variability::Fixed,
-            V::Tunable => vars::Variability::Tunable,
-            V::Discrete => vars::Variability::Discrete,
-            V::Continuous => vars::Variability::Continuous,
-        },
-        min: d.min,
-        max: d.max,
-    }
 }
 
 /// The last step's solver report, for the logSolver line.
@@ -214,8 +185,26 @@ impl Instance {
                     def.name
                 ))
             })?;
+            // Never a non-finite value with fmi2OK: the state behind it is non-physical.
+            if !slot.is_finite() {
+                fail!(
+                    "{} (value reference {r}) is {slot} at t = {} s: the model's state is non-physical",
+                    def.name,
+                    self.model.time()
+                );
+            }
         }
         Ok(())
+    }
+
+    /// The name of a Real output that is not finite now, if any.
+    fn non_finite_output(&self) -> Option<&'static str> {
+        let o = self.model.outputs();
+        VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .find(|v| o.real(v.vr).is_some_and(|x| !x.is_finite()))
+            .map(|v| v.name)
     }
 
     pub fn get_integer(
@@ -379,18 +368,12 @@ impl Instance {
         let before = self.model.save();
         match self.model.advance_to(t_end) {
             Ok(report) => {
-                let o = self.model.outputs();
-                if let Some(bad) = VARIABLES
-                    .iter()
-                    .filter(|v| v.causality == Causality::Output)
-                    .find(|v| o.real(v.vr).is_some_and(|x| !x.is_finite()))
-                {
+                if let Some(bad) = self.non_finite_output() {
                     // Back to the start of the step: the last point with finite outputs.
                     self.model.restore(&before)?;
                     self.last_successful_time = t;
                     return Ok(Done::Discard(format!(
-                        "step from t = {t} s by {h:e} s discarded: output {} is not finite at t = {t_end:?} s; last successful time {t} s",
-                        bad.name
+                        "step from t = {t} s by {h:e} s discarded: output {bad} is not finite at t = {t_end:?} s; last successful time {t} s"
                     )));
                 }
                 self.last_successful_time = t_end;
@@ -436,8 +419,15 @@ impl Instance {
     }
 
     /// Restores a snapshot (on error nothing changes); returns its state-machine state.
+    /// A state whose outputs are not finite (a forged one: its values each in range, their
+    /// combination non-physical) is refused.
     pub fn restore(&mut self, s: &Snapshot) -> Result<State, FmiError> {
+        let before = self.model.save();
         self.model.restore(&s.model)?;
+        if let Some(bad) = self.non_finite_output() {
+            self.model.restore(&before)?;
+            fail!("the FMU state gives a non-finite output {bad}: refused, nothing changed");
+        }
         self.params = s.params;
         self.inputs = s.inputs;
         self.dirty = s.dirty;

@@ -6,7 +6,11 @@
 //! - [`instance`]: one instance in safe Rust, wrapping [`servovalve::valve::Servovalve`]
 //!   and the variable table of modelDescription.xml, as an [`fmi2::Slave`], with this
 //!   FMU's policy for inputs outside their declared range (clamped, with a warning);
-//! - [`state`]: saved FMU states and their versioned, checksummed, validated byte form.
+//! - [`state`]: saved FMU states and their versioned, checksummed, validated byte form;
+//! - [`vars`]: the model's variable table as the FMI layer's rules see it.
+//!
+//! Dependencies inside the crate point one way: `instance` uses `state` and `vars`,
+//! `state` uses `vars`.
 //!
 //! The exports themselves are one line: `fmi2::export_fmi2!(instance::Instance)`.
 //!
@@ -17,6 +21,7 @@
 
 pub mod instance;
 pub mod state;
+pub mod vars;
 
 fmi2::export_fmi2!(instance::Instance);
 

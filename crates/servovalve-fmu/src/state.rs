@@ -28,7 +28,7 @@ use servovalve::solver::{SolverStats, N_MAX};
 use servovalve::valve::{Inputs, StateRecord};
 use servovalve::variables::{self, VarType, GUID};
 
-use crate::instance::var;
+use crate::vars::var;
 
 const MAGIC: &[u8; 8] = b"SVFMUST\0";
 /// Version 2: inputs carry their count (version 1 read them in a hand-written order).

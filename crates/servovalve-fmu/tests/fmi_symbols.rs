@@ -16,7 +16,7 @@ fn exactly_the_34_fmi_functions_are_exported() {
         .args(["-D", "--defined-only"])
         .arg(&lib)
         .output()
-        .unwrap_or_else(|e| panic!("cannot run nm (binutils) on {}: {e}", lib.display()));
+        .unwrap_or_else(|e| panic!("cannot run nm (binutils) on {}: {e}; run `bash tools/setup.sh` once on this machine", lib.display()));
     assert!(
         out.status.success(),
         "nm failed: {}",

@@ -23,13 +23,11 @@ const WARNING: Status = 1;
 const CO_SIMULATION: c_int = 1;
 
 /// The logger as the FMU calls it. The standard declares it variadic (a printf format and
-/// its arguments); defining a C-variadic function is not stable Rust, so this one takes the
-/// first variadic argument as a sixth, fixed pointer parameter. On the x86-64 System V and
-/// AArch64 Linux conventions (the only platform this packager builds for, linux64) a
-/// variadic call passes it in the same register as a fixed one. It is read only when the
-/// format is exactly "%s" (what this FMU passes); any other format is kept as it is.
-type Logger =
-    extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char, *const c_char);
+/// its arguments); defining a C-variadic function is not stable Rust, and this FMU passes
+/// no argument: the message is the format itself, with every `%` doubled (see the fmi2
+/// crate's log.rs). So the logger takes the five fixed parameters and prints the format as
+/// printf would with no conversion: `%%` read as `%`.
+type Logger = extern "C" fn(*mut c_void, *const c_char, Status, *const c_char, *const c_char);
 
 #[repr(C)]
 struct CallbackFunctions {
@@ -55,7 +53,6 @@ extern "C" fn logger(
     status: Status,
     category: *const c_char,
     format: *const c_char,
-    arg: *const c_char,
 ) {
     let text = |p: *const c_char| {
         if p.is_null() {
@@ -65,8 +62,7 @@ extern "C" fn logger(
             unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
         }
     };
-    let format = text(format);
-    let message = if format == "%s" { text(arg) } else { format };
+    let message = text(format).replace("%%", "%");
     let line = format!(
         "[{}] {} (status {status}): {message}",
         text(instance),

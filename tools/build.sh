@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-echo "== cargo build --release (library and CLI)"
-cargo build --release
+echo "== cargo build --release --workspace (model, FMU cdylib, CLI, packager)"
+cargo build --release --workspace
 echo "== fmu-pack: target/fmu/servovalve.fmu"
 cargo run --release -q -p fmu-pack -- --lib target/release/libservovalve_fmu.so --out target/fmu/servovalve.fmu

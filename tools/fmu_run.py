@@ -243,7 +243,7 @@ def read_csv(path: Path) -> np.ndarray:
 def run_core(stop: float, step: float, inputs: dict | None = None, params: dict | None = None) -> np.ndarray:
     """The model core's run of the same inputs: `servovalve simulate --step --stop`."""
     if not CLI.is_file():
-        raise FileNotFoundError(f"{CLI} does not exist: run `cargo build --release`")
+        raise FileNotFoundError(f"{CLI} does not exist: run `bash tools/build.sh`")
     t = grid(stop, step)
     table = input_table(t, inputs or {})
     with tempfile.TemporaryDirectory() as d:

@@ -14,14 +14,14 @@ import fmu_run  # noqa: E402
 @pytest.fixture(scope="session")
 def fmu() -> str:
     if not fmu_run.FMU.is_file():
-        pytest.fail(f"{fmu_run.FMU} is missing: build it with `bash tools/test.sh` (cargo build --release, then fmu-pack)")
+        pytest.fail(f"{fmu_run.FMU} is missing: build it with `bash tools/test.sh` (cargo build --release --workspace, then fmu-pack)")
     return str(fmu_run.FMU)
 
 
 @pytest.fixture(scope="session")
 def cli() -> Path:
     if not fmu_run.CLI.is_file():
-        pytest.fail(f"{fmu_run.CLI} is missing: run `cargo build --release`")
+        pytest.fail(f"{fmu_run.CLI} is missing: run `bash tools/build.sh`")
     return fmu_run.CLI
 
 

@@ -16,6 +16,26 @@ import fmu_run
 from conftest import assert_close
 
 ROOT = Path(__file__).resolve().parents[2]
+PORTABLE = ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "libservovalve_fmu.so"
+
+
+def glibc_versions(so: Path) -> list:
+    """The GLIBC_x.y symbol versions the binary needs (objdump -T, binutils)."""
+    out = subprocess.run(["objdump", "-T", str(so)], capture_output=True, text=True, check=True).stdout
+    found = {tuple(int(p) for p in v.split(".")) for v in re.findall(r"GLIBC_([0-9]+(?:\.[0-9]+)+)", out)}
+    return sorted(found)
+
+
+def test_the_shipped_binary_needs_no_glibc_newer_than_2_17(fmu, tmp_path):
+    with zipfile.ZipFile(fmu) as z:
+        so = tmp_path / "servovalve.so"
+        so.write_bytes(z.read("binaries/linux64/servovalve.so"))
+    versions = glibc_versions(so)
+    assert versions, "objdump found no GLIBC symbol versions: not a glibc binary?"
+    assert max(versions) <= (2, 17), f"needs GLIBC_{'.'.join(map(str, max(versions)))} (> 2.17)"
+    # The check can fail: the host build of the same crate needs a newer glibc.
+    host = ROOT / "target" / "release" / "libservovalve_fmu.so"
+    assert max(glibc_versions(host)) > (2, 17), "the host build is no counter-example here"
 
 
 def test_fmpy_validation_reports_no_problem(fmu):
@@ -39,8 +59,8 @@ def test_archive_holds_the_xml_verbatim_the_binary_and_the_documentation(fmu):
         assert z.read("modelDescription.xml") == (ROOT / "modelDescription" / "modelDescription.xml").read_bytes()
         so = z.read("binaries/linux64/servovalve.so")
         assert so[:4] == b"\x7fELF"
-        assert so == (ROOT / "target" / "release" / "libservovalve_fmu.so").read_bytes(), \
-            "the packaged binary is not the one cargo build --release made"
+        assert so == PORTABLE.read_bytes(), \
+            "the packaged binary is not the one tools/build.sh made for glibc 2.17"
         html = z.read("documentation/index.html").decode()
         for d in ("servovalve_in.csv", "servovalve_ref.csv", "servovalve_ref.opt"):
             assert f"documentation/crosscheck/{d}" in names

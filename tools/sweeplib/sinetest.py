@@ -136,10 +136,15 @@ def unwrap_deg(phase: list) -> list:
     """The phases (deg) with multiples of 360 deg added so that no step exceeds 180 deg."""
     out = list(phase)
     for k in range(1, len(out)):
-        while out[k] - out[k - 1] > 180.0:
-            out[k] -= 360.0
-        while out[k] - out[k - 1] < -180.0:
-            out[k] += 360.0
+        # The fewest whole turns in one operation, as the Rust unwrap_deg (a loop of single
+        # turns would never end on a huge value).
+        d = out[k] - out[k - 1]
+        if not math.isfinite(d):
+            continue
+        if d > 180.0:
+            out[k] -= 360.0 * math.ceil((d - 180.0) / 360.0)
+        elif d < -180.0:
+            out[k] += 360.0 * math.ceil((-180.0 - d) / 360.0)
     return out
 
 

@@ -21,14 +21,30 @@
 //! accepts the rounding of time stamps stored as float32. If that line does not fit, the
 //! line followed by most samples is sought (median step and offset, then least squares on
 //! the samples within 1 % of it); the file is rejected at the first sample more than 1 % of
-//! a step off that grid (e.g. the first sample after a missing one).
+//! a step off that grid. The error names the first step between two samples that differs
+//! from the grid's step by more than 2 % (which two samples within 1 % of the grid cannot
+//! make), so a missing sample is reported at the first sample after it, wherever it is in
+//! the file; only a drift with no such step is reported at the first sample off the grid.
+//!
+//! Magnitudes: every value read must be physically possible for a servovalve bench (see
+//! [`limit`]: e.g. at most 1e5 Hz, 1 m of spool travel, 1 m^3/s of flow, the model's
+//! declared pressure range); a larger one is an error at its file, line and column that
+//! names the limit. This also catches a value that overflows on unit conversion, and keeps
+//! every later computation (the leakage fit, the sine tests) finite and bounded.
+//!
+//! Files: the manifest and every file it names are read only if they are regular files
+//! (a FIFO or a device is refused, it could block the reader), and the names in the
+//! manifest must stay inside the data-set folder: absolute paths, `..` and symbolic links
+//! that lead out of it are errors (see [`super::files`]). A key given twice in one JSON
+//! object is an error. An error repeats at most a few dozen characters of a file's content.
 //!
 //! Leakage curves may be given with the abscissa strictly ascending or strictly descending;
 //! a descending curve is reversed on reading, so [`LeakageCurve`] is always ascending.
 //!
 //! Pressures: the model's ports are absolute. `"pressure_reference"`, when present, must be
 //! the string `"absolute"` or `"gauge"` (anything else, a non-string or `null` included, is
-//! an error at that key); with `"gauge"`, 1e5 Pa (the model's default tank) is added to the
+//! an error at that key); with `"gauge"`, 1e5 Pa (the model's default tank, the start value
+//! of `p_T` in modelDescription.xml, which is what the code uses) is added to the
 //! supply and tank pressures. When it is absent, the pressures are absolute, except that a
 //! `tank_pressure_Pa` below 0.5e5 Pa (as the spec's own example, `0.0`, which would be a
 //! vacuum) is taken as gauge: 1e5 Pa is added to both and the assumption is recorded in
@@ -39,7 +55,9 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-use super::table::{read_csv, DataError, Table};
+use super::files::{self, shown};
+use super::table::{format_value, numbered_lines, read_csv, DataError, Table};
+use crate::defaults;
 
 /// One point of a frequency response: spool position over commanded position.
 #[allow(non_snake_case)]
@@ -104,7 +122,10 @@ impl LeakageCurve {
     pub fn positions(&self, x_s_max: f64) -> Vec<f64> {
         match &self.abscissa {
             LeakageAbscissa::Position(x) => x.clone(),
-            LeakageAbscissa::Command(u) => u.iter().map(|u| x_s_max * u / 10.0).collect(),
+            LeakageAbscissa::Command(u) => u
+                .iter()
+                .map(|u| x_s_max * u / defaults::U_FULL_SCALE)
+                .collect(),
         }
     }
 }
@@ -136,6 +157,27 @@ struct Quantity {
     name: &'static str,
     accepted: &'static [(&'static str, f64)],
     other: &'static [&'static str],
+    /// The largest magnitude that is physically possible, in the stored unit.
+    limit: fn() -> f64,
+}
+
+/// The largest magnitude of a quantity (in its stored unit: Hz, dB, deg, s, V, m, A, Pa,
+/// m^3/s) that the reader accepts, or None for an unknown quantity. Generous bounds of what
+/// a servovalve bench can show, so that a larger value is a unit or file error:
+/// frequency 1e5 Hz, gain 400 dB, phase 1e6 deg, time 1e10 s, command 1000 V, spool
+/// position 1 m, current 1000 A, flow 1 m^3/s, and for the pressures the model's declared
+/// maximum of p_S (modelDescription.xml).
+pub fn limit(quantity_name: &str) -> Option<f64> {
+    QUANTITIES
+        .iter()
+        .find(|q| q.name == quantity_name)
+        .map(|q| (q.limit)())
+}
+
+const FREQUENCY_LIMIT_HZ: f64 = 1e5;
+
+fn pressure_limit() -> f64 {
+    defaults::declared_max("p_S")
 }
 
 const FREQUENCY_OTHER: &[&str] = &["mHz", "MHz", "GHz", "rpm", "rad_s", "rads", "cps"];
@@ -167,71 +209,85 @@ const QUANTITIES: &[Quantity] = &[
         name: "frequency",
         accepted: &[("Hz", 1.0), ("kHz", 1e3)],
         other: FREQUENCY_OTHER,
+        limit: || FREQUENCY_LIMIT_HZ,
     },
     Quantity {
         name: "gain",
         accepted: &[("dB", 1.0)],
         other: GAIN_OTHER,
+        limit: || 400.0,
     },
     Quantity {
         name: "phase",
         accepted: &[("deg", 1.0), ("rad", 57.29577951308232)],
         other: ANGLE_OTHER,
+        limit: || 1e6,
     },
     Quantity {
         name: "time",
         accepted: &[("s", 1.0), ("ms", 1e-3)],
         other: TIME_OTHER,
+        limit: || 1e10,
     },
     Quantity {
         name: "u_cmd",
         accepted: &[("V", 1.0)],
         other: VOLTAGE_OTHER,
+        limit: || 1e3,
     },
     Quantity {
         name: "x_s",
         accepted: &[("m", 1.0), ("mm", 1e-3), ("um", 1e-6)],
         other: LENGTH_OTHER,
+        limit: || 1.0,
     },
     Quantity {
         name: "i",
         accepted: &[("A", 1.0), ("mA", 1e-3)],
         other: CURRENT_OTHER,
+        limit: || 1e3,
     },
     Quantity {
         name: "p_S",
         accepted: PRESSURE,
         other: PRESSURE_OTHER,
+        limit: pressure_limit,
     },
     Quantity {
         name: "p_T",
         accepted: PRESSURE,
         other: PRESSURE_OTHER,
+        limit: pressure_limit,
     },
     Quantity {
         name: "p_A",
         accepted: PRESSURE,
         other: PRESSURE_OTHER,
+        limit: pressure_limit,
     },
     Quantity {
         name: "p_B",
         accepted: PRESSURE,
         other: PRESSURE_OTHER,
+        limit: pressure_limit,
     },
     Quantity {
         name: "q_A",
         accepted: FLOW,
         other: FLOW_OTHER,
+        limit: || 1.0,
     },
     Quantity {
         name: "q_B",
         accepted: FLOW,
         other: FLOW_OTHER,
+        limit: || 1.0,
     },
     Quantity {
         name: "q_leak",
         accepted: FLOW,
         other: FLOW_OTHER,
+        limit: || 1.0,
     },
 ];
 
@@ -262,7 +318,21 @@ fn quantity_column(
             continue;
         };
         if let Some((_, factor)) = q.accepted.iter().find(|(u, _)| *u == unit) {
-            return Ok(Some((j, t.rows.iter().map(|r| r[j] * factor).collect())));
+            let values: Vec<f64> = t.rows.iter().map(|r| r[j] * factor).collect();
+            let lim = (q.limit)();
+            if let Some(k) = values.iter().position(|v| !(v.abs() <= lim)) {
+                return Err(t.error_at(
+                    k,
+                    j,
+                    format!(
+                        "{} {unit} is beyond the physical limit |{}| <= {lim:e} {} (a unit or file error?)",
+                        format_value(t.rows[k][j]),
+                        q.name,
+                        q.accepted[0].0
+                    ),
+                ));
+            }
+            return Ok(Some((j, values)));
         }
         if q.other.contains(&unit) {
             let accepted: Vec<String> = q
@@ -273,7 +343,7 @@ fn quantity_column(
             return Err(DataError::new(
                 &t.file,
                 Some(t.header_line),
-                Some(name),
+                Some(&shown(name)),
                 format!(
                     "unit '{unit}' is not accepted for {} (use {})",
                     q.name,
@@ -394,9 +464,22 @@ fn check_uniform(t: &Table, jt: usize, time: &[f64]) -> Result<(), DataError> {
         line = grid_fit(time, &next);
         inliers = next;
     }
-    match first_bad(line) {
-        None => Ok(()),
-        Some(k) => {
+    let dt = line.1;
+    let jump = (1..n).find(|&k| ((time[k] - time[k - 1]) - dt).abs() > 2.0 * GRID_TOLERANCE * dt);
+    match (first_bad(line), jump) {
+        (None, _) => Ok(()),
+        (Some(_), Some(k)) => Err(t.error_at(
+            k,
+            jt,
+            format!(
+                "not uniformly sampled: the step from t = {} s (line {}) to t = {} s is {:.3} times the sampling step {dt:.6e} s (a missing, extra or shifted sample); every sample must lie within 1 % of a step of the uniform grid t_0 + k dt",
+                time[k - 1],
+                t.lines.get(k - 1).copied().unwrap_or(0),
+                time[k],
+                (time[k] - time[k - 1]) / dt
+            ),
+        )),
+        (Some(k), None) => {
             let (d, dt) = (off(line, k), line.1);
             Err(t.error_at(
                 k,
@@ -489,7 +572,9 @@ fn manifest_error(
     needle: &str,
     message: impl Into<String>,
 ) -> DataError {
-    let line = text.lines().position(|l| l.contains(needle)).map(|i| i + 1);
+    let line = numbered_lines(text)
+        .find(|(_, l)| l.contains(needle))
+        .map(|(n, _)| n);
     DataError::new(path, line, Some(key), message)
 }
 
@@ -501,11 +586,18 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
         dir_or_manifest.to_path_buf()
     };
     let dir = manifest.parent().map(Path::to_path_buf).unwrap_or_default();
-    let text = std::fs::read_to_string(&manifest)
-        .map_err(|e| DataError::new(&manifest, None, None, format!("cannot read: {e}")))?;
+    let text = files::read_text(&manifest, files::MAX_JSON_BYTES)
+        .map_err(|e| DataError::new(&manifest, None, None, e.message))?;
+    // serde_json counts lines at LF only: CR-only line ends become LF so that its line
+    // numbers are the editor's (CRLF stays, a CR before LF is whitespace).
+    let text = if text.contains('\r') {
+        numbered_lines(&text).map(|(_, l)| l).collect::<Vec<_>>().join("\n")
+    } else {
+        text
+    };
     // A byte-order mark is not JSON; editors hide it, so columns are counted without it.
     let body = text.strip_prefix('\u{feff}').unwrap_or(&text);
-    let root: Value = serde_json::from_str(body).map_err(|e| {
+    let root: Value = files::parse_json(body).map_err(|e| {
         DataError::new(
             &manifest,
             Some(e.line()),
@@ -526,7 +618,7 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     let num = |v: &Value, key: &str, needle: &str| -> Result<f64, DataError> {
         v.as_f64()
             .filter(|x| x.is_finite())
-            .ok_or_else(|| err(key, needle, format!("must be a number, found {v}")))
+            .ok_or_else(|| err(key, needle, format!("must be a number, found {}", shown(&v.to_string()))))
     };
     let top_num = |key: &str, required: bool| -> Result<Option<f64>, DataError> {
         match obj.get(key) {
@@ -542,7 +634,7 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
             return Err(err(
                 "name",
                 "\"name\"",
-                format!("must be a string, found {v}"),
+                format!("must be a string, found {}", shown(&v.to_string())),
             ))
         }
     };
@@ -553,39 +645,53 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
             return Err(err(
                 "synthetic",
                 "\"synthetic\"",
-                format!("must be true or false, found {v}"),
+                format!("must be true or false, found {}", shown(&v.to_string())),
             ))
         }
     };
     let reference = match obj.get("pressure_reference") {
         None => None,
         Some(Value::String(r)) if r == "absolute" => Some(0.0),
-        Some(Value::String(r)) if r == "gauge" => Some(1e5),
+        Some(Value::String(r)) if r == "gauge" => Some(defaults::tank_pressure_Pa()),
         Some(v) => {
             return Err(err(
                 "pressure_reference",
                 "\"pressure_reference\"",
-                format!("must be \"absolute\" or \"gauge\", found {v}"),
+                format!("must be \"absolute\" or \"gauge\", found {}", shown(&v.to_string())),
             ))
         }
     };
     let supply_given = top_num("supply_pressure_Pa", true)?.unwrap_or_default();
     let tank_given = top_num("tank_pressure_Pa", false)?;
     let mut warnings = vec![];
+    let p_max = pressure_limit();
+    for (key, v) in [("supply_pressure_Pa", Some(supply_given)), ("tank_pressure_Pa", tank_given)] {
+        if let Some(v) = v.filter(|v| v.abs() > p_max) {
+            return Err(err(
+                key,
+                &format!("\"{key}\""),
+                format!(
+                    "{} Pa is beyond the model's pressure range (at most {p_max:e} Pa)",
+                    format_value(v)
+                ),
+            ));
+        }
+    }
+    let atmosphere = defaults::tank_pressure_Pa();
     let offset = match (reference, tank_given) {
         (Some(offset), _) => offset,
         // Absolute pressures below 0.5 bar would be a vacuum in the tank line.
         (None, Some(tank)) if tank < 0.5e5 => {
             warnings.push(format!(
                 "tank_pressure_Pa = {tank} Pa and no pressure_reference: taken as gauge (an absolute tank below 0.5e5 Pa would be a vacuum), \
-                 so 1e5 Pa is added to the supply and tank pressures; say \"pressure_reference\": \"gauge\" or \"absolute\" in the manifest"
+                 so {atmosphere:e} Pa is added to the supply and tank pressures; say \"pressure_reference\": \"gauge\" or \"absolute\" in the manifest"
             ));
-            1e5
+            atmosphere
         }
         (None, _) => 0.0,
     };
     let p_s = supply_given + offset;
-    let p_t = tank_given.map(|p| p + offset).unwrap_or(1e5);
+    let p_t = tank_given.map(|p| p + offset).unwrap_or(atmosphere);
     if !(p_s > p_t && p_t >= 0.0) {
         return Err(err(
             "supply_pressure_Pa",
@@ -594,6 +700,16 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
         ));
     }
     let oil = top_num("oil_temperature_C", false)?;
+    if let Some(t) = oil.filter(|t| !(-273.15..=1000.0).contains(t)) {
+        return Err(err(
+            "oil_temperature_C",
+            "\"oil_temperature_C\"",
+            format!(
+                "{} C is not a possible oil temperature (-273.15 to 1000 C)",
+                format_value(t)
+            ),
+        ));
+    }
 
     // The entries of one list, each an object with a "file" that exists.
     let entries =
@@ -605,7 +721,7 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
                     return Err(err(
                         key,
                         &format!("\"{key}\""),
-                        format!("must be a list, found {v}"),
+                        format!("must be a list, found {}", shown(&v.to_string())),
                     ))
                 }
             };
@@ -622,14 +738,8 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
                         "missing file name".into(),
                     )
                 })?;
-                let path = dir.join(file);
-                if !path.is_file() {
-                    return Err(err(
-                        &format!("{at}.file"),
-                        &format!("\"{file}\""),
-                        format!("file {} does not exist", path.display()),
-                    ));
-                }
+                let path = files::inside(&dir, file)
+                    .map_err(|why| err(&format!("{at}.file"), &format!("\"{file}\""), why))?;
                 out.push((at, path, o));
             }
             Ok(out)
@@ -688,7 +798,8 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
                     &format!("{at}.kind"),
                     &needle,
                     format!(
-                        "{other:?} is not one of sine, sweep, chirp, multisine, noise, broadband"
+                        "{} is not one of sine, sweep, chirp, multisine, noise, broadband",
+                        shown(&format!("{other:?}"))
                     ),
                 ))
             }
@@ -700,6 +811,16 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
                 &format!("{at}.frequency_Hz"),
                 &needle,
                 "a sine test needs a positive frequency_Hz".into(),
+            ));
+        }
+        if let Some(f) = f.filter(|f| f.abs() > FREQUENCY_LIMIT_HZ) {
+            return Err(err(
+                &format!("{at}.frequency_Hz"),
+                &needle,
+                format!(
+                    "{} Hz is beyond the physical limit of {FREQUENCY_LIMIT_HZ:e} Hz",
+                    format_value(f)
+                ),
             ));
         }
         time_series.push(read_time_series(&path, kind, a, f)?);
@@ -716,7 +837,7 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
                 return Err(err(
                     &format!("{at}.ports"),
                     &needle,
-                    format!("'{p}': only blocked-port leakage is supported"),
+                    format!("'{}': only blocked-port leakage is supported", shown(p)),
                 ))
             }
         }

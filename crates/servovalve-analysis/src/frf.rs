@@ -13,6 +13,10 @@
 //! and the reference `x_ref = x_s_max u_cmd / 10 V` by least squares over an integer number
 //! of periods (at least `fit_cycles` and `fit_time`). Gain is `20 log10 |X_s / X_ref|`, phase
 //! that of `x_s` relative to `u_cmd`, unwrapped along frequency.
+//!
+//! Size: a sine test takes [`test_steps`] communication steps; more than [`MAX_TEST_STEPS`]
+//! is an error before anything is allocated or run ([`SineTestError::TooLong`]), which
+//! bounds the frequencies to about 1e-3 Hz .. 2.5e7 Hz with the default lengths.
 
 use std::f64::consts::PI;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -23,6 +27,77 @@ use super::data::BodePoint;
 use super::signal::{first_crossing, sine_fit, unwrap_deg};
 use servovalve::params::Parameters;
 use servovalve::valve::{Inputs, ModelError, Servovalve};
+
+use crate::defaults;
+
+/// Most communication steps of one sine test: 5 million (a 1e-3 Hz test, some 20 s of
+/// computing; 80 MB for the fitted samples).
+pub const MAX_TEST_STEPS: usize = 5_000_000;
+
+/// Why a sine test could not be done.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SineTestError {
+    /// The test frequency or amplitude is not a positive finite number in range.
+    BadPoint(String),
+    /// The test would take more than [`MAX_TEST_STEPS`] communication steps.
+    TooLong { frequency_Hz: f64, steps: f64 },
+    /// The model refused the parameters or an input, or its solver failed.
+    Model(ModelError),
+}
+
+impl std::fmt::Display for SineTestError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SineTestError::BadPoint(s) => write!(f, "{s}"),
+            SineTestError::TooLong { frequency_Hz, steps } => write!(
+                f,
+                "a sine test at {} Hz takes {steps:.3e} communication steps, more than the limit of {MAX_TEST_STEPS:.0e}",
+                crate::table::format_value(*frequency_Hz)
+            ),
+            SineTestError::Model(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for SineTestError {}
+
+impl From<ModelError> for SineTestError {
+    fn from(e: ModelError) -> Self {
+        SineTestError::Model(e)
+    }
+}
+
+/// Communication steps of the sine test at `f` (as a float: an absurd frequency gives a
+/// huge number, not an overflow).
+pub fn test_steps(f: f64, cfg: &SineTestConfig) -> f64 {
+    let period = 1.0 / f;
+    let n_per = (period / (period / 200.0).clamp(1e-5, 1e-3)).ceil().max(4.0);
+    let cycles = |c: usize, t: f64| (c as f64).max((t * f).ceil());
+    (cycles(cfg.settle_cycles, cfg.settle_time) + cycles(cfg.fit_cycles, cfg.fit_time)) * n_per
+}
+
+/// Checks a test point before it runs: amplitude in (0, 100] %, frequency positive and
+/// finite, at most [`MAX_TEST_STEPS`] steps.
+pub fn check_point(amplitude_pct: f64, f: f64, cfg: &SineTestConfig) -> Result<(), SineTestError> {
+    if !(amplitude_pct > 0.0 && amplitude_pct <= 100.0) {
+        return Err(SineTestError::BadPoint(format!(
+            "amplitude {amplitude_pct} % is not in (0, 100] %"
+        )));
+    }
+    if !(f.is_finite() && f > 0.0) {
+        return Err(SineTestError::BadPoint(format!(
+            "frequency {f} Hz is not a positive number"
+        )));
+    }
+    let steps = test_steps(f, cfg);
+    if !(steps <= MAX_TEST_STEPS as f64) {
+        return Err(SineTestError::TooLong {
+            frequency_Hz: f,
+            steps,
+        });
+    }
+    Ok(())
+}
 
 /// How the sine tests are run.
 #[allow(non_snake_case)]
@@ -59,7 +134,7 @@ impl SineTestConfig {
 
 impl Default for SineTestConfig {
     fn default() -> Self {
-        SineTestConfig::new(211e5, 1e5)
+        SineTestConfig::new(defaults::supply_pressure_Pa(), defaults::tank_pressure_Pa())
     }
 }
 
@@ -97,10 +172,11 @@ pub fn sine_test(
     f: f64,
     cfg: &SineTestConfig,
     record: bool,
-) -> Result<(SinePoint, Option<Recording>), ModelError> {
+) -> Result<(SinePoint, Option<Recording>), SineTestError> {
+    check_point(amplitude_pct, f, cfg)?;
     let mut p = *params;
     p.drive_mode = 0;
-    let u_amp = amplitude_pct / 100.0 * 10.0;
+    let u_amp = amplitude_pct / 100.0 * defaults::U_FULL_SCALE;
     let (n_per, h) = step_for(f);
     let cycles = |c: usize, t: f64| c.max((t * f).ceil() as usize);
     let (n_settle, n_fit) = (
@@ -143,7 +219,7 @@ pub fn sine_test(
     }
     let fit =
         sine_fit(&tf, &xf, f).expect("an integer number of periods with at least 4 samples each");
-    let x_ref = p.x_s_max * u_amp / 10.0;
+    let x_ref = p.x_s_max * u_amp / defaults::U_FULL_SCALE;
     let point = SinePoint {
         amplitude_pct,
         frequency_Hz: f,
@@ -180,13 +256,28 @@ pub fn sweep(
     frequencies_hz: &[f64],
     cfg: &SineTestConfig,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<Vec<ModelResponse>, (SinePoint, ModelError)> {
+) -> Result<Vec<ModelResponse>, (SinePoint, SineTestError)> {
     let mut freqs = frequencies_hz.to_vec();
     freqs.sort_by(f64::total_cmp);
     let jobs: Vec<(f64, f64)> = amplitudes_pct
         .iter()
         .flat_map(|&a| freqs.iter().map(move |&f| (a, f)))
         .collect();
+    let failed = |a: f64, f: f64, e| {
+        (
+            SinePoint {
+                amplitude_pct: a,
+                frequency_Hz: f,
+                gain_dB: f64::NAN,
+                phase_deg: f64::NAN,
+            },
+            e,
+        )
+    };
+    // Every point is checked before any runs: an absurd one fails at once.
+    for &(a, f) in &jobs {
+        check_point(a, f, cfg).map_err(|e| failed(a, f, e))?;
+    }
     let done = AtomicUsize::new(0);
     // Longest runs (low frequency) first, so the pool stays busy to the end.
     let mut order: Vec<usize> = (0..jobs.len()).collect();
@@ -197,17 +288,7 @@ pub fn sweep(
             let (a, f) = jobs[i];
             let r = sine_test(params, a, f, cfg, false).map(|(p, _)| (i, p));
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, jobs.len());
-            r.map_err(|e| {
-                (
-                    SinePoint {
-                        amplitude_pct: a,
-                        frequency_Hz: f,
-                        gain_dB: f64::NAN,
-                        phase_deg: f64::NAN,
-                    },
-                    e,
-                )
-            })
+            r.map_err(|e| failed(a, f, e))
         })
         .collect::<Result<_, _>>()?;
     results.sort_by_key(|(i, _)| *i);

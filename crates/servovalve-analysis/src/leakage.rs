@@ -19,7 +19,7 @@
 //! as well exchanged (a second minimum the local intervals cannot show): the second is held. Confidence intervals come from the covariance
 //! `s^2 (J^T J)^-1` at the optimum, `s^2 = SSR / (n - p)`, with a Student-t quantile.
 
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
 use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
 use rayon::prelude::*;
 
@@ -204,7 +204,8 @@ impl Problem<'_> {
             let (ra, rb) = (self.residuals_at(&a)?, self.residuals_at(&b)?);
             j.set_column(k, &((ra - rb) / (2.0 * h)));
         }
-        Some(j)
+        // A non-finite entry is a failed evaluation, not a direction.
+        Some(j).filter(|j| j.iter().all(|v| v.is_finite()))
     }
 }
 
@@ -227,6 +228,27 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     }
     fn jacobian(&self) -> Option<DMatrix<f64>> {
         self.jacobian_at(self.theta.as_slice())
+    }
+}
+
+/// Why Levenberg-Marquardt stopped, in words (not the crate's variant names).
+pub fn termination_text(t: &TerminationReason) -> String {
+    match t {
+        TerminationReason::User("jacobian") => {
+            "the model could not be evaluated next to a trial parameter set (for the Jacobian)".into()
+        }
+        TerminationReason::User(_) => {
+            "the model could not be evaluated at a trial parameter set".into()
+        }
+        TerminationReason::Numerical(what) => format!("a non-finite value appeared ({what})"),
+        TerminationReason::ResidualsZero => "converged (zero residuals)".into(),
+        TerminationReason::Orthogonal => "converged (gradient test)".into(),
+        TerminationReason::Converged { .. } => "converged".into(),
+        TerminationReason::NoImprovementPossible(what) => {
+            format!("no further improvement possible ({what} at machine precision)")
+        }
+        TerminationReason::LostPatience => "the evaluation budget ran out".into(),
+        other => format!("{other:?}"),
     }
 }
 
@@ -327,7 +349,16 @@ fn beta_regularized(x: f64, y: f64, a: f64, b: f64) -> f64 {
 /// Index of the coordinate that loads the weakest singular direction of `j` most, with
 /// the ratio of smallest to largest singular value.
 fn weakest(j: &DMatrix<f64>) -> (usize, f64) {
-    let svd = j.clone().svd(false, true);
+    // Bounded: nalgebra's plain svd() iterates without limit and never ends on some
+    // non-finite or extreme matrices; one that does not converge counts as singular.
+    let svd = j
+        .iter()
+        .all(|v| v.is_finite())
+        .then(|| j.clone().try_svd(false, true, f64::EPSILON, 10_000))
+        .flatten();
+    let Some(svd) = svd else {
+        return (j.ncols().saturating_sub(1), 0.0);
+    };
     let v_t = svd.v_t.expect("requested");
     let (mut kmin, mut smin, mut smax) = (0, f64::INFINITY, 0.0f64);
     for (k, &s) in svd.singular_values.iter().enumerate() {
@@ -534,8 +565,9 @@ pub fn fit_leakage(
         let (pr, report) = LevenbergMarquardt::new().with_patience(200).minimize(pr);
         if !report.termination.was_successful() {
             return Err(FitError::NotConverged(format!(
-                "Levenberg-Marquardt stopped without converging ({:?}) after {} evaluations",
-                report.termination, report.number_of_evaluations
+                "Levenberg-Marquardt stopped without converging after {} evaluations: {}",
+                report.number_of_evaluations,
+                termination_text(&report.termination)
             )));
         }
         let theta = pr.theta.clone();
@@ -660,7 +692,7 @@ pub fn fit_leakage(
             q_fitted,
             q_start,
             evaluations: report.number_of_evaluations,
-            termination: format!("{:?}", report.termination),
+            termination: termination_text(&report.termination),
             ambiguities,
         });
     }

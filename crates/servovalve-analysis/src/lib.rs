@@ -1,6 +1,10 @@
 //! servovalve-analysis: what turns the model (crate `servovalve`) into answers about a
 //! real valve, and the command line `servovalve` (`src/bin/servovalve.rs`).
 //!
+//! - [`defaults`]: the model's default pressures and full-scale command, from the generated
+//!   variable table (modelDescription.xml).
+//! - [`files`]: safe reading (regular files inside the data-set folder, size limits, no
+//!   echo of foreign content), atomic writing, JSON with duplicate keys refused.
 //! - [`table`]: numeric CSV reading/writing with file/line/column errors ([`DataError`]).
 //! - [`data`]: bench data sets (`dataset.json` + CSV files, `spec/data-formats.md`), checked
 //!   completely on reading.
@@ -9,6 +13,7 @@
 //! - [`frf`]: sine tests on the model, parallel over test points (rayon), f_-3dB and f_-90.
 //! - [`leakage`]: Levenberg-Marquardt identification of the spool metering parameters from a
 //!   blocked-port leakage curve, with confidence intervals and identifiability checks.
+//! - [`progress`]: progress lines with elapsed time and ETA (`\r` only on a terminal).
 //! - [`report`] and [`svg`]: the comparison report (Markdown, SVG, JSON).
 //! - [`diagnose`]: which extension of `effects.md` the data show: candidates fitted to a
 //!   training part, ranked by an information criterion, the gain on held-out data.
@@ -19,9 +24,12 @@
 #![allow(non_snake_case)]
 
 pub mod data;
+pub mod defaults;
 pub mod diagnose;
+pub mod files;
 pub mod frf;
 pub mod leakage;
+pub mod progress;
 pub mod report;
 pub mod rng;
 pub mod signal;

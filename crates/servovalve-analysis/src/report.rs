@@ -9,7 +9,9 @@
 //! leakage curve with its fit. The frequency responses are simulated with the metering
 //! parameters calibrated on the leakage curve, as in the paper. Written as `report.md` with
 //! SVG figures and `report.json`.
-//! A synthetic data set says so at the top of both.
+//! A synthetic data set says so at the top of both. The files are written into a staging
+//! folder and moved into place only when all of them are written: a failed run leaves no
+//! half report (see [`crate::files::StagedDir`]).
 
 use std::path::Path;
 
@@ -20,6 +22,8 @@ use super::frf::{self, SineTestConfig};
 use super::leakage::{self, FitOptions, LeakageFit};
 use super::signal::{h1_at_frequency, sine_response, Complex, H1Point};
 use super::svg::{render, Plot, Series, Style};
+use crate::defaults::U_FULL_SCALE;
+use crate::files::{self, StagedDir};
 use servovalve::params::Parameters;
 
 /// The paper's validity criterion.
@@ -84,7 +88,7 @@ pub fn check_series(ts: &TimeSeries, x_s_max: f64) -> Option<SeriesCheck> {
     let dt = (ts.time_s[ts.time_s.len() - 1] - ts.time_s[0]) / (ts.time_s.len() - 1) as f64;
     let per = 1.0 / (f * dt);
     let n = ((ts.time_s.len() as f64 / per).floor() * per).round() as usize;
-    let x_ref: Vec<f64> = ts.u_cmd_V.iter().map(|u| x_s_max * u / 10.0).collect();
+    let x_ref: Vec<f64> = ts.u_cmd_V.iter().map(|u| x_s_max * u / U_FULL_SCALE).collect();
     let sf = if n >= 3 {
         sine_response(&ts.time_s[..n], &x_ref[..n], &ts.x_s_m[..n], f)
     } else {
@@ -149,6 +153,18 @@ pub fn compare(
     p: &Parameters,
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<Comparison, String> {
+    compare_with_progress(ds, p, log, &|_, _| {})
+}
+
+/// [`compare`] with `progress(done, total)` over all the sine tests of the data set.
+pub fn compare_with_progress(
+    ds: &Dataset,
+    p: &Parameters,
+    log: &(dyn Fn(&str) + Sync),
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Comparison, String> {
+    let total: usize = ds.frequency_response.iter().map(|f| f.points.len()).sum();
+    let mut done_before = 0;
     let mut leak = vec![];
     for lc in &ds.leakage {
         log(&format!(
@@ -164,7 +180,7 @@ pub fn compare(
                 &lc.q_leak_m3s,
                 &FitOptions::default(),
             )
-            .map_err(|e| e.to_string()),
+            .map_err(|e| format!("{}: leakage fit: {e}", lc.file.display())),
         );
     }
     let mut cal = *p;
@@ -190,8 +206,8 @@ pub fn compare(
             fr.points.len()
         ));
         let freqs: Vec<f64> = fr.points.iter().map(|p| p.frequency_Hz).collect();
-        let sim = frf::sweep(&cal, &[fr.amplitude_pct], &freqs, &cfg, &|d, n| {
-            log(&format!("  sine test {d}/{n}"))
+        let sim = frf::sweep(&cal, &[fr.amplitude_pct], &freqs, &cfg, &|d, _| {
+            progress(done_before + d, total)
         })
         .map_err(|(pt, e)| {
             format!(
@@ -199,6 +215,7 @@ pub fn compare(
                 pt.amplitude_pct, pt.frequency_Hz
             )
         })?;
+        done_before += freqs.len();
         let mut simulated = sim[0].points.clone();
         // Put the simulated phase on the measured branch at the first point.
         if let (Some(m0), Some(s0)) = (fr.points.first(), simulated.first()) {
@@ -397,12 +414,24 @@ fn cjson(c: Option<Complex>) -> Value {
         .unwrap_or(Value::Null)
 }
 
-/// Writes `report.md`, `report.json` and the SVG figures into `out`.
-pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<(), String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+/// Whether `name` is a file of a report (what a new report in the same folder replaces).
+pub fn is_report_file(name: &str) -> bool {
+    name == "report.md"
+        || name == "report.json"
+        || (name.ends_with(".svg") && (name.starts_with("bode_") || name.starts_with("leakage_")))
+}
+
+/// Writes `report.md`, `report.json` and the SVG figures into `out`, all or nothing: they
+/// are staged beside `out` and moved in at the end, replacing an earlier report's files
+/// (figures of the earlier report that this one does not have are removed; other files
+/// in `out` are left alone). Returns the number of files replaced.
+pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, String> {
+    let staged = StagedDir::create(out).map_err(|e| e.to_string())?;
+    let stage = staged.path().to_path_buf();
     let wr = |name: &str, text: &str| {
-        std::fs::write(out.join(name), text)
-            .map_err(|e| format!("{}: cannot write: {e}", out.join(name).display()))
+        files::write_atomic(&stage.join(name), text.as_bytes())
+            .map(|_| ())
+            .map_err(|e| format!("{}: {}", out.join(name).display(), e.message))
     };
     let notice = ds
         .synthetic
@@ -541,5 +570,6 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<(), Stri
     wr(
         "report.json",
         &(serde_json::to_string_pretty(&j).expect("serialisable") + "\n"),
-    )
+    )?;
+    staged.commit(&is_report_file).map_err(|e| e.to_string())
 }

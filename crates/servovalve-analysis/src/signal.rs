@@ -338,14 +338,16 @@ pub fn h1_at_frequency(
     })
 }
 
-/// Unwraps a phase sequence (deg) so that no step exceeds 180 deg.
+/// Unwraps a phase sequence (deg) so that no step exceeds 180 deg: the fewest whole turns
+/// are added to each value, in one operation (a loop of single turns would never end on a
+/// huge value, where adding 360 changes nothing).
 pub fn unwrap_deg(phase: &mut [f64]) {
     for k in 1..phase.len() {
-        while phase[k] - phase[k - 1] > 180.0 {
-            phase[k] -= 360.0;
-        }
-        while phase[k] - phase[k - 1] < -180.0 {
-            phase[k] += 360.0;
+        let d = phase[k] - phase[k - 1];
+        if d > 180.0 {
+            phase[k] -= 360.0 * ((d - 180.0) / 360.0).ceil();
+        } else if d < -180.0 {
+            phase[k] += 360.0 * ((-180.0 - d) / 360.0).ceil();
         }
     }
 }

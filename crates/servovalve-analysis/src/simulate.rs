@@ -8,13 +8,26 @@
 //! step. The communication points are the rows' times, or, with a fixed `step`, the grid
 //! `t0 + k step` up to `stop`; the input in force at a point is the last row at or before it.
 //! This is the reference that the FMU tests (fmpy) compare with.
+//!
+//! Limits, checked before anything runs: every input value must lie in the range that
+//! modelDescription.xml declares for it (e.g. u_cmd in [-10, 10] V, pressures in [0, 1e9]
+//! Pa), and a run has at most [`MAX_POINTS`] communication points. Rows are written to the
+//! output as they are computed (nothing grows with the length of the run) through a
+//! temporary file that replaces the output only at the end, so a failed run leaves no
+//! truncated file; the output may not be the input file.
 
 use std::path::Path;
 
+use std::io::Write;
+
+use super::files::{self, AtomicFile};
 use super::table::{self, DataError, Table};
 use servovalve::params::Parameters;
 use servovalve::valve::{Inputs, ModelError, Outputs, Servovalve};
 use servovalve::variables::{by_name, Causality, VarType, VARIABLES};
+
+/// Most communication points of one run (t0 included): 2 million, about 1 GB of output CSV.
+pub const MAX_POINTS: usize = 2_000_000;
 
 /// The input columns of a simulation input file, in the model's order.
 pub const INPUT_COLUMNS: [&str; 7] = ["time", "u_cmd", "i_in", "p_S", "p_T", "p_A", "p_B"];
@@ -164,6 +177,21 @@ fn schedule_from_table(t: &Table) -> Result<InputSchedule, DataError> {
         return Err(DataError::new(&t.file, None, None, "no data rows"));
     }
     t.check_increasing(idx[0])?;
+    for (k, name) in INPUT_COLUMNS.iter().enumerate().skip(1) {
+        let def = by_name(name).expect("an input of the model");
+        let (lo, hi) = (def.min.unwrap_or(f64::MIN), def.max.unwrap_or(f64::MAX));
+        if let Some(row) = t.rows.iter().position(|r| !(lo..=hi).contains(&r[idx[k]])) {
+            return Err(t.error_at(
+                row,
+                idx[k],
+                format!(
+                    "{name} = {} is outside its declared range [{lo:e}, {hi:e}] {}",
+                    t.rows[row][idx[k]],
+                    def.unit.unwrap_or("")
+                ),
+            ));
+        }
+    }
     let times = t.column(idx[0]);
     let inputs = t
         .rows
@@ -180,12 +208,42 @@ fn schedule_from_table(t: &Table) -> Result<InputSchedule, DataError> {
     Ok(InputSchedule { times, inputs })
 }
 
-/// The communication points: the rows' times, or `t0 + k step` up to `stop`.
+/// The communication points of a run: the rows' times, or the uniform grid `t0 + k step`
+/// (computed when needed, never stored).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Grid {
+    Rows(Vec<f64>),
+    Uniform { t0: f64, step: f64, points: usize },
+}
+
+impl Grid {
+    /// Number of communication points.
+    pub fn len(&self) -> usize {
+        match self {
+            Grid::Rows(t) => t.len(),
+            Grid::Uniform { points, .. } => *points,
+        }
+    }
+    /// Whether there is no point at all.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The `k`-th communication point.
+    pub fn at(&self, k: usize) -> f64 {
+        match self {
+            Grid::Rows(t) => t[k],
+            Grid::Uniform { t0, step, .. } => t0 + k as f64 * step,
+        }
+    }
+}
+
+/// The communication points: the rows' times, or `t0 + k step` up to `stop`; at most
+/// [`MAX_POINTS`] of them.
 pub fn communication_grid(
     s: &InputSchedule,
     step: Option<f64>,
     stop: Option<f64>,
-) -> Result<Vec<f64>, RunError> {
+) -> Result<Grid, RunError> {
     let t0 = s.times[0];
     let stop = stop.unwrap_or(*s.times.last().unwrap_or(&t0));
     if !stop.is_finite() || stop < t0 {
@@ -193,35 +251,50 @@ pub fn communication_grid(
             "--stop {stop} is before the first input time {t0}"
         )));
     }
+    let too_many = |n: f64| {
+        RunError::BadOptions(format!(
+            "{n:.0} communication points, more than the limit of {MAX_POINTS}: choose a larger --step or an earlier --stop, or split the run"
+        ))
+    };
     match step {
-        None => Ok(s.times.iter().copied().filter(|&t| t <= stop).collect()),
+        None => {
+            let t: Vec<f64> = s.times.iter().copied().filter(|&t| t <= stop).collect();
+            if t.len() > MAX_POINTS {
+                return Err(too_many(t.len() as f64));
+            }
+            Ok(Grid::Rows(t))
+        }
         Some(h) => {
             if !(h.is_finite() && h > 0.0) {
                 return Err(RunError::BadOptions(format!(
                     "--step {h} must be a positive number"
                 )));
             }
-            let n = ((stop - t0) / h * (1.0 + 1e-12)).floor() as usize;
-            if n > 100_000_000 {
-                return Err(RunError::BadOptions(format!(
-                    "--step {h} gives {n} steps; choose a larger step"
-                )));
+            // Counted in floating point first: a huge count never reaches an integer.
+            let n = ((stop - t0) / h * (1.0 + 1e-12)).floor();
+            if !(n + 1.0 <= MAX_POINTS as f64) {
+                return Err(too_many(n + 1.0));
             }
-            Ok((0..=n).map(|k| t0 + k as f64 * h).collect())
+            Ok(Grid::Uniform {
+                t0,
+                step: h,
+                points: n as usize + 1,
+            })
         }
     }
 }
 
-/// Runs the model over the grid; returns one row per communication point: time, outputs.
-/// `progress` is called with the fraction done.
+/// Runs the model over the grid and gives `sink` one row per communication point: time,
+/// outputs. `progress(done, total)` is called every 1000 points.
 pub fn run(
     params: Parameters,
     s: &InputSchedule,
-    grid: &[f64],
-    mut progress: impl FnMut(f64),
-) -> Result<Vec<Vec<f64>>, RunError> {
+    grid: &Grid,
+    mut progress: impl FnMut(usize, usize),
+    mut sink: impl FnMut(&[f64]) -> Result<(), RunError>,
+) -> Result<usize, RunError> {
     let names = output_names();
-    let t0 = grid[0];
+    let t0 = grid.at(0);
     let mut valve = Servovalve::new(params).map_err(|error| RunError::Model { t: t0, error })?;
     valve
         .set_inputs(s.at(t0))
@@ -237,9 +310,9 @@ pub fn run(
         );
         r
     };
-    let mut rows = vec![row(&valve, t0)];
+    sink(&row(&valve, t0))?;
     for k in 1..grid.len() {
-        let (ta, tb) = (grid[k - 1], grid[k]);
+        let (ta, tb) = (grid.at(k - 1), grid.at(k));
         valve
             .set_inputs(s.at(ta))
             .map_err(|error| RunError::Model { t: ta, error })?;
@@ -247,37 +320,41 @@ pub fn run(
             t: valve.time(),
             error,
         })?;
-        rows.push(row(&valve, tb));
+        sink(&row(&valve, tb))?;
         if k % 1000 == 0 {
-            progress(k as f64 / grid.len() as f64);
+            progress(k, grid.len());
         }
     }
-    Ok(rows)
+    progress(grid.len(), grid.len());
+    Ok(grid.len())
 }
 
-/// The whole `simulate` job: read, run, write.
+/// The whole `simulate` job: read, run, write. Returns the number of rows written and
+/// whether an existing output file was replaced.
 pub fn simulate_file(
     input: &Path,
     output: &Path,
     assignments: &[String],
     step: Option<f64>,
     stop: Option<f64>,
-    progress: impl FnMut(f64),
-) -> Result<usize, RunError> {
+    progress: impl FnMut(usize, usize),
+) -> Result<(usize, bool), RunError> {
+    let file_error = |e: files::FileError| RunError::Data(DataError::new(&e.path, None, None, e.message));
+    files::refuse_same_file(input, output).map_err(file_error)?;
     let mut p = Parameters::default();
     apply_assignments(&mut p, assignments)?;
     let s = read_inputs(input)?;
     let grid = communication_grid(&s, step, stop)?;
-    let rows = run(p, &s, &grid, progress)?;
+    let mut out = AtomicFile::create(output).map_err(file_error)?;
     let mut cols = vec!["time"];
     cols.extend(output_names());
-    table::write_csv(output, &cols, &rows).map_err(|e| {
-        RunError::Data(DataError::new(
-            output,
-            None,
-            None,
-            format!("cannot write: {e}"),
-        ))
+    let write_error = |e: std::io::Error| {
+        RunError::Data(DataError::new(output, None, None, format!("cannot write: {e}")))
+    };
+    writeln!(out.writer(), "{}", cols.join(",")).map_err(write_error)?;
+    let n = run(p, &s, &grid, progress, |r| {
+        table::write_row(out.writer(), r).map_err(write_error)
     })?;
-    Ok(rows.len())
+    let replaced = out.commit().map_err(file_error)?;
+    Ok((n, replaced))
 }

@@ -19,6 +19,7 @@ use std::path::Path;
 
 use serde_json::{json, Map, Value};
 
+use super::files::{self, StagedDir};
 use super::frf::{self, SineTestConfig};
 use super::rng::Rng;
 use super::simulate::set_parameter;
@@ -53,9 +54,10 @@ fn cfg_err(path: &Path, key: &str, msg: impl Into<String>) -> DataError {
 
 /// Reads a generator configuration.
 pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| DataError::new(path, None, None, format!("cannot read: {e}")))?;
-    let v: Value = serde_json::from_str(&text).map_err(|e| {
+    let text = files::read_text(path, files::MAX_JSON_BYTES)
+        .map_err(|e| DataError::new(path, None, None, e.message))?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(&text);
+    let v: Value = files::parse_json(text).map_err(|e| {
         DataError::new(
             path,
             Some(e.line()),
@@ -64,9 +66,13 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
         )
     })?;
     let num = |v: &Value, key: &str| {
-        v.as_f64()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| cfg_err(path, key, format!("must be a number, found {v}")))
+        v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+            cfg_err(
+                path,
+                key,
+                format!("must be a number, found {}", files::shown(&v.to_string())),
+            )
+        })
     };
     let get = |obj: &Value, key: &str, full: &str| -> Result<f64, DataError> {
         num(
@@ -74,6 +80,18 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
                 .ok_or_else(|| cfg_err(path, full, "missing key"))?,
             full,
         )
+    };
+    // A count: a whole number from `lo` to `hi` (checked before anything is allocated).
+    let count = |obj: &Value, key: &str, full: &str, lo: usize, hi: usize| -> Result<usize, DataError> {
+        let x = get(obj, key, full)?;
+        if !(x >= lo as f64 && x <= hi as f64 && x.fract() == 0.0) {
+            return Err(cfg_err(
+                path,
+                full,
+                format!("{x} is not a whole number from {lo} to {hi}"),
+            ));
+        }
+        Ok(x as usize)
     };
     let mut truth = Parameters::default();
     let overrides = v
@@ -107,7 +125,7 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
     let frequencies_hz = if amplitudes_pct.is_empty() {
         vec![]
     } else {
-        let n = get(&fr, "points", "frequency_response.points")? as usize;
+        let n = count(&fr, "points", "frequency_response.points", 1, 10_000)?;
         frf::log_space(
             get(&fr, "f_min_Hz", "frequency_response.f_min_Hz")?,
             get(&fr, "f_max_Hz", "frequency_response.f_max_Hz")?,
@@ -137,8 +155,8 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
     let mut leakage_noise_lpm = 0.0;
     if !lk.is_null() {
         let half = get(&lk, "dense_half_width_m", "leakage.dense_half_width_m")?;
-        let nd = get(&lk, "dense_points", "leakage.dense_points")? as usize;
-        let nc = get(&lk, "coarse_points", "leakage.coarse_points")? as usize;
+        let nd = count(&lk, "dense_points", "leakage.dense_points", 0, 100_000)?;
+        let nc = count(&lk, "coarse_points", "leakage.coarse_points", 0, 100_000)?;
         let x_max = truth.x_s_max;
         leakage_positions
             .extend((0..nd).map(|k| -half + 2.0 * half * k as f64 / (nd.max(2) - 1) as f64));
@@ -179,6 +197,8 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
 }
 
 /// Generates the data set into `out` (created if needed); `log` receives progress lines.
+/// The files are written into a staging folder and moved into `out` only when all are
+/// written (see [`StagedDir`]): a failed run leaves `out` as it was.
 pub fn make_dataset(
     cfg: &SynthConfig,
     config_file: &str,
@@ -186,8 +206,26 @@ pub fn make_dataset(
     seed: u64,
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<(), String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
-    let io = |p: &Path, e: std::io::Error| format!("{}: cannot write: {e}", p.display());
+    make_dataset_with_progress(cfg, config_file, out, seed, log, &|_, _| {})
+}
+
+/// [`make_dataset`] with `progress(done, total)` after each sine test of the frequency
+/// responses.
+pub fn make_dataset_with_progress(
+    cfg: &SynthConfig,
+    config_file: &str,
+    out: &Path,
+    seed: u64,
+    log: &(dyn Fn(&str) + Sync),
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(), String> {
+    let staged = StagedDir::create(out).map_err(|e| e.to_string())?;
+    let stage = staged.path().to_path_buf();
+    let io = |e: files::FileError| {
+        // Name the final file, not the staging one.
+        let name = e.path.file_name().map(|n| out.join(n)).unwrap_or_else(|| out.to_path_buf());
+        format!("{}: {}", name.display(), e.message)
+    };
     let mut rng = Rng::new(seed);
     let test = SineTestConfig::new(cfg.p_S, cfg.p_T);
     let mut manifest_fr = vec![];
@@ -202,7 +240,7 @@ pub fn make_dataset(
             &cfg.amplitudes_pct,
             &cfg.frequencies_hz,
             &test,
-            &|d, n| log(&format!("  sine test {d}/{n}")),
+            progress,
         )
         .map_err(|(p, e)| {
             format!(
@@ -223,9 +261,8 @@ pub fn make_dataset(
                     ]
                 })
                 .collect();
-            let path = out.join(&file);
-            write_csv(&path, &["frequency_Hz", "gain_dB", "phase_deg"], &rows)
-                .map_err(|e| io(&path, e))?;
+            write_csv(&stage.join(&file), &["frequency_Hz", "gain_dB", "phase_deg"], &rows)
+                .map_err(io)?;
             manifest_fr.push(json!({"file": file, "amplitude_pct": r.amplitude_pct}));
         }
     }
@@ -260,8 +297,7 @@ pub fn make_dataset(
             })
             .collect();
         let file = format!("sine_{a:03.0}pct_{f:04.0}Hz.csv");
-        let path = out.join(&file);
-        write_csv(&path, &["time_s", "u_cmd_V", "x_s_m"], &rows).map_err(|e| io(&path, e))?;
+        write_csv(&stage.join(&file), &["time_s", "u_cmd_V", "x_s_m"], &rows).map_err(io)?;
         manifest_ts
             .push(json!({"file": file, "kind": "sine", "amplitude_pct": a, "frequency_Hz": f}));
     }
@@ -278,8 +314,7 @@ pub fn make_dataset(
             let noisy = (q.q_total + cfg.leakage_noise_lpm / 60000.0 * rng.normal()).max(0.0);
             rows.push(vec![round(x, 12), noisy]);
         }
-        let path = out.join("leakage.csv");
-        write_csv(&path, &["x_s_m", "q_leak_m3s"], &rows).map_err(|e| io(&path, e))?;
+        write_csv(&stage.join("leakage.csv"), &["x_s_m", "q_leak_m3s"], &rows).map_err(io)?;
         manifest_lk.push(json!({"file": "leakage.csv", "ports": "blocked"}));
     }
     let manifest = json!({
@@ -293,9 +328,15 @@ pub fn make_dataset(
         "time_series": manifest_ts,
         "leakage": manifest_lk,
     });
-    let path = out.join("dataset.json");
     let text = serde_json::to_string_pretty(&manifest).expect("a JSON value serialises");
-    std::fs::write(&path, text + "\n").map_err(|e| io(&path, e))?;
+    files::write_atomic(&stage.join("dataset.json"), (text + "\n").as_bytes()).map_err(io)?;
+    staged
+        .commit(&|name| {
+            name == "dataset.json"
+                || name == "leakage.csv"
+                || (name.ends_with(".csv") && (name.starts_with("fr_") || name.starts_with("sine_")))
+        })
+        .map_err(|e| e.to_string())?;
     Ok(())
 }
 

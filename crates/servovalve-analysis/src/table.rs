@@ -5,14 +5,23 @@
 //! file or nothing: any unreadable field, wrong field count, NaN or infinity is a
 //! [`DataError`] pointing at the first bad place, so no partly read table is ever used.
 //!
-//! What is tolerated: a UTF-8 byte-order mark at the start of the file, CRLF line ends, blank
+//! What is tolerated: a UTF-8 byte-order mark at the start of the file, CRLF and CR-only line
+//! ends (old Mac files), blank
 //! (or whitespace-only) lines anywhere, spaces around fields, and fields in double quotes
 //! (`"frequency_Hz"`, with `""` for a quote inside; a quoted field may hold a comma). Blank
 //! lines are skipped without renumbering: [`Table::header_line`] and [`Table::lines`] are
 //! the real 1-based lines of the file, so every error names the line an editor shows.
+//!
+//! Only regular files up to [`files::MAX_CSV_BYTES`] are read (see [`files`]); an error
+//! repeats at most [`files::SHOWN_CHARS`] characters of a field. [`write_csv`] writes
+//! through a temporary file, so a failed write leaves the old file (or none), never half a
+//! table.
 
 use std::fmt;
+use std::io::Write;
 use std::path::{Path, PathBuf};
+
+use super::files::{self, shown, AtomicFile};
 
 /// A data file the tools cannot use, with the place of the fault.
 #[derive(Debug, Clone, PartialEq)]
@@ -183,18 +192,23 @@ fn split_fields(line: &str) -> Result<Vec<String>, (usize, String)> {
 
 /// Reads a numeric CSV file (header line, then rows); see the module docs.
 pub fn read_csv(path: &Path) -> Result<Table, DataError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| DataError::new(path, None, None, format!("cannot read: {e}")))?;
+    let text = files::read_text(path, files::MAX_CSV_BYTES)
+        .map_err(|e| DataError::new(path, None, None, e.message))?;
     parse_csv(path, &text)
+}
+
+/// The lines of `text` with their 1-based numbers; a line ends at LF, CRLF or a lone CR.
+pub fn numbered_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.split('\n')
+        .flat_map(|piece| piece.strip_suffix('\r').unwrap_or(piece).split('\r'))
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
 }
 
 /// Parses CSV text as [`read_csv`] does; `path` is only used in errors.
 pub fn parse_csv(path: &Path, text: &str) -> Result<Table, DataError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let mut lines = numbered_lines(text);
     let (header_line, header) = loop {
         match lines.next() {
             None => {
@@ -230,7 +244,7 @@ pub fn parse_csv(path: &Path, text: &str) -> Result<Table, DataError> {
             return Err(DataError::new(
                 path,
                 Some(header_line),
-                Some(c),
+                Some(&shown(c)),
                 "column name appears twice in the header",
             ));
         }
@@ -241,14 +255,14 @@ pub fn parse_csv(path: &Path, text: &str) -> Result<Table, DataError> {
         if line.trim().is_empty() {
             continue;
         }
-        let at = |j: usize| columns.get(j.min(columns.len() - 1)).map(String::as_str);
+        let at = |j: usize| columns.get(j.min(columns.len() - 1)).map(|c| shown(c));
         let fields =
-            split_fields(line).map_err(|(j, why)| DataError::new(path, Some(n), at(j), why))?;
+            split_fields(line).map_err(|(j, why)| DataError::new(path, Some(n), at(j).as_deref(), why))?;
         if fields.len() != columns.len() {
             return Err(DataError::new(
                 path,
                 Some(n),
-                at(fields.len()),
+                at(fields.len()).as_deref(),
                 format!(
                     "{} fields where the header has {} (truncated or extra field)",
                     fields.len(),
@@ -262,16 +276,16 @@ pub fn parse_csv(path: &Path, text: &str) -> Result<Table, DataError> {
                 DataError::new(
                     path,
                     Some(n),
-                    Some(&columns[j]),
-                    format!("'{f}' is not a number"),
+                    Some(&shown(&columns[j])),
+                    format!("'{}' is not a number", shown(f)),
                 )
             })?;
             if !v.is_finite() {
                 return Err(DataError::new(
                     path,
                     Some(n),
-                    Some(&columns[j]),
-                    format!("'{f}' is not a finite number"),
+                    Some(&shown(&columns[j])),
+                    format!("'{}' is not a finite number", shown(f)),
                 ));
             }
             row.push(v);
@@ -289,15 +303,26 @@ pub fn parse_csv(path: &Path, text: &str) -> Result<Table, DataError> {
 }
 
 /// Writes a numeric table as CSV (17 significant digits, so a value reads back exactly).
-pub fn write_csv(path: &Path, columns: &[&str], rows: &[Vec<f64>]) -> std::io::Result<()> {
-    use std::io::Write;
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(w, "{}", columns.join(","))?;
-    for r in rows {
-        let fields: Vec<String> = r.iter().map(|v| format_value(*v)).collect();
-        writeln!(w, "{}", fields.join(","))?;
-    }
-    w.flush()
+/// The file is written through a temporary file and renamed (see [`files::AtomicFile`]):
+/// on an error the old file, if any, is left as it was. Returns whether a file was replaced.
+pub fn write_csv(path: &Path, columns: &[&str], rows: &[Vec<f64>]) -> Result<bool, files::FileError> {
+    let mut f = AtomicFile::create(path)?;
+    let w = f.writer();
+    let r: std::io::Result<()> = (|| {
+        writeln!(w, "{}", columns.join(","))?;
+        for r in rows {
+            write_row(w, r)?;
+        }
+        Ok(())
+    })();
+    r.map_err(|e| f.error(e))?;
+    f.commit()
+}
+
+/// One CSV row of values (see [`format_value`]).
+pub fn write_row(w: &mut impl Write, row: &[f64]) -> std::io::Result<()> {
+    let fields: Vec<String> = row.iter().map(|v| format_value(*v)).collect();
+    writeln!(w, "{}", fields.join(","))
 }
 
 /// A value in the shortest form that reads back exactly.

@@ -1,21 +1,28 @@
 //! `servovalve`: the command line of the analysis layer, one command per job.
 //!
-//! Every command has `--help`, prints progress on stderr, writes machine-readable output
+//! Every command has `--help`, prints progress on stderr (with elapsed time and ETA where
+//! the amount of work is known; `\r` only on a terminal), writes machine-readable output
 //! (CSV or JSON) beside the human one, and turns any bad argument or bad file into one line
 //! on stderr and a non-zero exit code (2 for usage, 1 for a failed job). No user input is
-//! unwrapped.
+//! unwrapped. Outputs are written through temporary files (never half a file), replacing an
+//! existing output is said on stderr, and `simulate` refuses to write over its input.
+//! `servovalve --version` names the version and the model (modelDescription GUID).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use serde_json::json;
-use servovalve_analysis::{data, diagnose, frf, leakage, report, simulate, synth, table};
 use servovalve::params::Parameters;
+use servovalve_analysis::progress::Progress;
+use servovalve_analysis::{
+    data, defaults, diagnose, files, frf, leakage, report, simulate, synth, table,
+};
 
 const USAGE: &str = "\
 servovalve: simulation and analysis of the two-stage servovalve model
 
 usage: servovalve <command> [options]   (servovalve <command> --help for its options)
+       servovalve --version
 
 commands:
   simulate      run the model on an input CSV (time,u_cmd,i_in,p_S,p_T,p_A,p_B)
@@ -40,17 +47,31 @@ by its modelDescription.xml name, at t0 and after each step.
   --param NAME=VALUE  set a parameter by name (repeatable)
   --step H            communication step (s)
   --stop T            stop time (s)
+
+Every input value must lie in its range declared in modelDescription.xml; at most 2,000,000
+communication points. The output may not be the input file; an existing output is replaced
+only when the run succeeded.
 ";
 
-const BODE_HELP: &str = "\
+/// The help of `bode`, with the defaults of the variable table (modelDescription.xml).
+fn bode_help() -> String {
+    format!("\
 servovalve bode --output resp.csv [--amplitudes 5,40,100] [--f-min 1] [--f-max 1000] [--points 25]
-                [--supply 211e5] [--tank 1e5] [--param NAME=VALUE ...] [--json resp.json]
+                [--supply {:e}] [--tank {:e}] [--param NAME=VALUE ...] [--json resp.json]
 
 Sine tests on the model in command drive, load ports held at (supply + tank) / 2, gain and
-phase of x_s over x_ref = x_s_max u_cmd / 10 V after the transient, fitted over an integer
+phase of x_s over x_ref = x_s_max u_cmd / {} V after the transient, fitted over an integer
 number of periods. Writes CSV frequency_Hz,amplitude_pct,gain_dB,phase_deg (the columns the
 Python sweeps use) and, with --json, the same with f_-3dB and f_-90 per amplitude.
-";
+The supply and tank defaults are the start values of p_S and p_T (absolute Pa). A sine test
+may take at most {:e} communication steps (frequencies from about 1e-3 Hz to 2e7 Hz).
+",
+        defaults::supply_pressure_Pa(),
+        defaults::tank_pressure_Pa(),
+        defaults::U_FULL_SCALE,
+        frf::MAX_TEST_STEPS as f64
+    )
+}
 
 const FIT_HELP: &str = "\
 servovalve fit-leakage --data DIR [--fit e,d_r,x_10,...] [--param NAME=VALUE ...] [--json fit.json]
@@ -67,7 +88,9 @@ servovalve compare --data DIR --out REPORT_DIR [--param NAME=VALUE ...]
 Simulates every test of the data set and writes REPORT_DIR/report.md (with SVG Bode and
 leakage figures) and REPORT_DIR/report.json: gain and phase errors per frequency, the
 frequency up to which the model stays within 0.5 dB and 6 deg, time-series estimates (sine
-fit, H1) and the leakage fit.
+fit, H1) and the leakage fit. The report's files replace those of an earlier report in
+REPORT_DIR only when all are written. If the leakage fit fails, the report (complete, with
+the failure and simulated with the start parameters) is written and the exit status is 1.
 ";
 
 const DIAGNOSE_HELP: &str = "\
@@ -174,24 +197,35 @@ impl Options {
     }
 }
 
-fn progress(label: &str) -> impl FnMut(f64) + '_ {
-    move |f| eprint!("\r{label}: {:5.1} %", 100.0 * f)
+/// Says on stderr that an existing output file was replaced.
+fn replaced(path: &std::path::Path, was: bool) {
+    if was {
+        eprintln!("note: replaced the existing {}", path.display());
+    }
 }
 
 fn cmd_simulate(args: &[String]) -> Result<(), Failure> {
     let o = Options::parse(args, &["input", "output", "param", "step", "stop"], &[])?;
     let (input, output) = (o.path("input")?, o.path("output")?);
     let (step, stop) = (o.number("step")?, o.number("stop")?);
-    let n = simulate::simulate_file(
+    let mut bar: Option<Progress> = None;
+    let (n, was) = simulate::simulate_file(
         &input,
         &output,
         &o.all("param"),
         step,
         stop,
-        progress("simulate"),
+        |done, total| {
+            bar.get_or_insert_with(|| Progress::new("simulate", "points", total))
+                .update(done)
+        },
     )
     .map_err(|e| Failure::Job(e.to_string()))?;
-    eprintln!("\rsimulate: wrote {n} rows to {}", output.display());
+    if let Some(b) = &bar {
+        b.finish(n);
+    }
+    eprintln!("simulate: wrote {n} rows to {}", output.display());
+    replaced(&output, was);
     Ok(())
 }
 
@@ -224,8 +258,9 @@ fn number_list(o: &Options, key: &str, default: &[f64]) -> Result<Vec<f64>, Fail
 
 fn write_json(path: &std::path::Path, v: &serde_json::Value) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(v).expect("serialisable") + "\n";
-    std::fs::write(path, text)
-        .map_err(|e| Failure::Job(format!("{}: cannot write: {e}", path.display())))
+    let was = files::write_atomic(path, text.as_bytes()).map_err(|e| Failure::Job(e.to_string()))?;
+    replaced(path, was);
+    Ok(())
 }
 
 fn cmd_bode(args: &[String]) -> Result<(), Failure> {
@@ -272,20 +307,21 @@ fn cmd_bode(args: &[String]) -> Result<(), Failure> {
         ));
     }
     let cfg = frf::SineTestConfig::new(
-        o.number("supply")?.unwrap_or(211e5),
-        o.number("tank")?.unwrap_or(1e5),
+        o.number("supply")?.unwrap_or_else(defaults::supply_pressure_Pa),
+        o.number("tank")?.unwrap_or_else(defaults::tank_pressure_Pa),
     );
+    for f in [f_min, f_max] {
+        frf::check_point(amps[0], f, &cfg).map_err(|e| Failure::Usage(e.to_string()))?;
+    }
     let freqs = frf::log_space(f_min, f_max, n as usize);
-    let resp = frf::sweep(&p, &amps, &freqs, &cfg, &|d, n| {
-        eprint!("\rbode: {d}/{n} sine tests")
-    })
-    .map_err(|(pt, e)| {
+    let bar = Progress::new("bode", "sine tests", amps.len() * freqs.len());
+    let resp = frf::sweep(&p, &amps, &freqs, &cfg, &|d, _| bar.update(d)).map_err(|(pt, e)| {
         Failure::Job(format!(
             "model failed at {} % and {} Hz: {e}",
             pt.amplitude_pct, pt.frequency_Hz
         ))
     })?;
-    eprintln!();
+    bar.finish(amps.len() * freqs.len());
     let rows: Vec<Vec<f64>> = resp
         .iter()
         .flat_map(|r| {
@@ -294,12 +330,13 @@ fn cmd_bode(args: &[String]) -> Result<(), Failure> {
                 .map(move |p| vec![p.frequency_Hz, r.amplitude_pct, p.gain_dB, p.phase_deg])
         })
         .collect();
-    table::write_csv(
+    let was = table::write_csv(
         &out,
         &["frequency_Hz", "amplitude_pct", "gain_dB", "phase_deg"],
         &rows,
     )
-    .map_err(|e| Failure::Job(format!("{}: cannot write: {e}", out.display())))?;
+    .map_err(|e| Failure::Job(e.to_string()))?;
+    replaced(&out, was);
     for r in &resp {
         let f = |v: Option<f64>| {
             v.map(|f| format!("{f:.0} Hz"))
@@ -354,7 +391,7 @@ fn cmd_fit_leakage(args: &[String]) -> Result<(), Failure> {
         &curve.q_leak_m3s,
         &opts,
     )
-    .map_err(|e| Failure::Job(e.to_string()))?;
+    .map_err(|e| Failure::Job(format!("{}: leakage fit: {e}", curve.file.display())))?;
     println!(
         "residuals: mean {:.4} l/min, max {:.4} l/min (start: mean {:.4}, max {:.4})",
         fit.mean_error_lpm, fit.max_error_lpm, fit.start_mean_error_lpm, fit.start_max_error_lpm
@@ -388,8 +425,17 @@ fn cmd_compare(args: &[String]) -> Result<(), Failure> {
     let out = o.path("out")?;
     let p = params_from(&o)?;
     announce(&ds);
-    let c = report::compare(&ds, &p, &|m| eprintln!("compare: {m}")).map_err(Failure::Job)?;
-    report::write_report(&ds, &c, &out).map_err(Failure::Job)?;
+    let total: usize = ds.frequency_response.iter().map(|f| f.points.len()).sum();
+    let bar = Progress::new("compare", "sine tests", total);
+    let c = report::compare_with_progress(&ds, &p, &|m| bar.line(&format!("compare: {m}")), &|d, _| {
+        bar.update(d)
+    })
+    .map_err(Failure::Job)?;
+    bar.finish(total);
+    let was = report::write_report(&ds, &c, &out).map_err(Failure::Job)?;
+    if was > 0 {
+        eprintln!("note: replaced the earlier report in {}", out.display());
+    }
     for a in &c.amplitudes {
         let f = |v: Option<f64>| {
             v.map(|f| format!("{f:.0} Hz"))
@@ -403,6 +449,12 @@ fn cmd_compare(args: &[String]) -> Result<(), Failure> {
         );
     }
     println!("report: {}", out.join("report.md").display());
+    if let Some(Err(e)) = c.leakage.iter().find(|l| l.is_err()) {
+        return Err(Failure::Job(format!(
+            "{e} (the report in {} says so and simulates with the start parameters)",
+            out.display()
+        )));
+    }
     Ok(())
 }
 
@@ -494,8 +546,16 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
     }
     let ds = data::load(&data_dir).map_err(|e| Failure::Job(e.to_string()))?;
     announce(&ds);
-    let d = diagnose::diagnose_with_log(&ds, &p, &opts, &|m| eprintln!("diagnose: {m}"))
-        .map_err(|e| Failure::Job(e.to_string()))?;
+    // The diagnosis's own lines; the amount of work of its fits is not known ahead, so
+    // they carry the elapsed time but no ETA.
+    let t0 = std::time::Instant::now();
+    let d = diagnose::diagnose_with_log(&ds, &p, &opts, &|m| {
+        eprintln!(
+            "diagnose: [{} elapsed] {m}",
+            servovalve_analysis::progress::human(t0.elapsed())
+        )
+    })
+    .map_err(|e| Failure::Job(e.to_string()))?;
     print!("{}", diagnose::summary(&d));
     if let Some(j) = o.get("json") {
         write_json(std::path::Path::new(j), &diagnose::to_json(&d))?;
@@ -518,9 +578,16 @@ fn cmd_make_dataset(args: &[String]) -> Result<(), Failure> {
             .map_err(|_| Failure::Usage(format!("--seed: '{s}' is not a non-negative integer")))?,
     };
     let cfg = synth::read_config(&config).map_err(|e| Failure::Job(e.to_string()))?;
-    synth::make_dataset(&cfg, &config.to_string_lossy(), &out, seed, &|m| {
-        eprintln!("make-dataset: {m}")
-    })
+    let total = cfg.amplitudes_pct.len() * cfg.frequencies_hz.len();
+    let bar = Progress::new("make-dataset", "sine tests", total);
+    synth::make_dataset_with_progress(
+        &cfg,
+        &config.to_string_lossy(),
+        &out,
+        seed,
+        &|m| bar.line(&format!("make-dataset: {m}")),
+        &|d, _| bar.update(d),
+    )
     .map_err(Failure::Job)?;
     println!(
         "wrote {} (synthetic, seed {seed})",
@@ -547,15 +614,25 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     let rest = &args[1..];
+    let bode = bode_help();
     let (help, run): (&str, fn(&[String]) -> Result<(), Failure>) = match command.as_str() {
         "simulate" => (SIMULATE_HELP, cmd_simulate),
-        "bode" => (BODE_HELP, cmd_bode),
+        "bode" => (&bode, cmd_bode),
         "fit-leakage" => (FIT_HELP, cmd_fit_leakage),
         "compare" => (COMPARE_HELP, cmd_compare),
         "diagnose" => (DIAGNOSE_HELP, cmd_diagnose),
         "make-dataset" => (MAKE_HELP, cmd_make_dataset),
         "-h" | "--help" | "help" => {
             print!("{USAGE}");
+            return ExitCode::SUCCESS;
+        }
+        "-V" | "--version" => {
+            println!(
+                "servovalve {} (model {}, modelDescription.xml guid {})",
+                env!("CARGO_PKG_VERSION"),
+                servovalve::variables::MODEL_IDENTIFIER,
+                servovalve::variables::GUID
+            );
             return ExitCode::SUCCESS;
         }
         other => {

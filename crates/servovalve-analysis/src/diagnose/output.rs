@@ -200,7 +200,9 @@ pub fn write_parameter_set(path: &Path, d: &Diagnosis) -> Result<(), String> {
             ))
         }
     };
-    std::fs::write(path, text).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+    crate::files::write_atomic(path, text.as_bytes())
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }
 
 fn xml_escape(s: &str) -> String {

@@ -436,6 +436,19 @@ impl StagedDir {
             Ok(v)
         };
         let new = list(&self.stage)?;
+        // Every name must be free or a regular file before anything is moved, so that a
+        // folder in the way fails the commit with the target untouched.
+        for name in &new {
+            let to = self.target.join(name);
+            if let Ok(m) = std::fs::symlink_metadata(&to) {
+                if !m.is_file() {
+                    return Err(FileError::new(
+                        &to,
+                        format!("cannot write: it is {}", kind(&m)),
+                    ));
+                }
+            }
+        }
         let mut replaced = 0;
         for name in &new {
             let to = self.target.join(name);

@@ -1,5 +1,9 @@
 //! Hand-written SVG line plots for the reports (no plotting dependency): one or more series
 //! on linear or logarithmic x axes, with ticks, grid, labels and a legend.
+//!
+//! A notice (the "SYNTHETIC DATA" banner) gets a band of its own above the panels, so it
+//! never overlaps a title; a legend entry shows what its series draws (a line, or a marker
+//! circle for a series of markers). Grids have at most [`MAX_TICKS`] lines per axis.
 
 use std::fmt::Write;
 
@@ -37,6 +41,10 @@ const L: f64 = 70.0;
 const R: f64 = 20.0;
 const T: f64 = 30.0;
 const B: f64 = 45.0;
+/// Height of the notice band above the panels.
+pub const BANNER: f64 = 24.0;
+/// Most grid lines of one axis (a bound on the loops, whatever the data).
+pub const MAX_TICKS: usize = 50;
 
 fn nice_step(span: f64) -> f64 {
     let raw = span / 6.0;
@@ -51,19 +59,21 @@ fn nice_step(span: f64) -> f64 {
 /// Renders panels stacked vertically into one SVG document.
 pub fn render(panels: &[Plot], notice: Option<&str>) -> String {
     let mut s = String::new();
-    let total_h = H * panels.len() as f64;
+    let top = if notice.is_some() { BANNER } else { 0.0 };
+    let total_h = top + H * panels.len() as f64;
     writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{total_h}" viewBox="0 0 {W} {total_h}" font-family="sans-serif" font-size="11">"#).unwrap();
     writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#).unwrap();
     if let Some(text) = notice {
         let text = text.replace('&', "&amp;").replace('<', "&lt;");
         writeln!(
             s,
-            r##"<text x="6" y="13" fill="#b00000" font-weight="bold">{text}</text>"##
+            r##"<text x="6" y="{}" fill="#b00000" font-weight="bold" font-size="12">{text}</text>"##,
+            BANNER - 8.0
         )
         .unwrap();
     }
     for (i, p) in panels.iter().enumerate() {
-        panel(&mut s, p, i as f64 * H);
+        panel(&mut s, p, top + i as f64 * H);
     }
     s.push_str("</svg>\n");
     s
@@ -123,27 +133,28 @@ fn panel(s: &mut String, p: &Plot, y0: f64) {
         H - T - B
     )
     .unwrap();
-    // y grid
-    let mut y = y_lo;
-    while y <= y_hi + 1e-9 * ystep {
+    // y grid: the k-th line at y_lo + k ystep (a running sum could stall on huge values)
+    for k in 0..MAX_TICKS {
+        let y = y_lo + k as f64 * ystep;
+        if !(y <= y_hi + 1e-9 * ystep) {
+            break;
+        }
         writeln!(s, r##"<line x1="{L}" x2="{0}" y1="{1:.1}" y2="{1:.1}" stroke="#ddd"/><text x="{2}" y="{3:.1}" text-anchor="end">{4}</text>"##, W - R, py(y), L - 4.0, py(y) + 4.0, fmt_tick(y)).unwrap();
-        y += ystep;
     }
     // x grid: decades on a log axis, nice steps otherwise
     let ticks: Vec<f64> = if p.log_x {
         (x_lo.floor() as i32..=x_hi.ceil() as i32)
             .map(|d| 10f64.powi(d))
             .filter(|&v| v.log10() >= x_lo - 1e-9 && v.log10() <= x_hi + 1e-9)
+            .take(MAX_TICKS)
             .collect()
     } else {
         let st = nice_step(x_hi - x_lo);
-        let mut v = (x_lo / st).ceil() * st;
-        let mut out = vec![];
-        while v <= x_hi + 1e-9 * st {
-            out.push(v);
-            v += st;
-        }
-        out
+        let v0 = (x_lo / st).ceil() * st;
+        (0..MAX_TICKS)
+            .map(|k| v0 + k as f64 * st)
+            .take_while(|v| *v <= x_hi + 1e-9 * st)
+            .collect()
     };
     for x in ticks {
         writeln!(s, r##"<line x1="{0:.1}" x2="{0:.1}" y1="{1}" y2="{2}" stroke="#ddd"/><text x="{0:.1}" y="{3}" text-anchor="middle">{4}</text>"##, px(x), y0 + T, y0 + H - B, y0 + H - B + 14.0, fmt_tick(x)).unwrap();
@@ -201,7 +212,12 @@ fn panel(s: &mut String, p: &Plot, y0: f64) {
             }
         }
         let ly = y0 + T + 12.0 + 13.0 * k as f64;
-        writeln!(s, r##"<rect x="{}" y="{:.1}" width="10" height="3" fill="{}"/><text x="{}" y="{:.1}">{}</text>"##, W - R - 150.0, ly - 4.0, se.color, W - R - 136.0, ly, esc(&se.label)).unwrap();
+        let (sx, sy) = (W - R - 150.0, ly - 4.0);
+        match se.style {
+            Style::Line => writeln!(s, r##"<line class="swatch" x1="{sx}" x2="{}" y1="{sy:.1}" y2="{sy:.1}" stroke="{}" stroke-width="1.6"/>"##, sx + 10.0, se.color).unwrap(),
+            Style::Markers => writeln!(s, r##"<circle class="swatch" cx="{}" cy="{sy:.1}" r="2.5" fill="none" stroke="{}"/>"##, sx + 5.0, se.color).unwrap(),
+        }
+        writeln!(s, r##"<text x="{}" y="{ly:.1}">{}</text>"##, W - R - 136.0, esc(&se.label)).unwrap();
     }
 }
 

@@ -11,7 +11,7 @@
 //!
 //! The data sets and diagnoses are made once and shared between tests (`OnceLock`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 use std::sync::OnceLock;
 
@@ -388,8 +388,16 @@ fn the_cli_diagnoses_a_data_set_and_writes_json_and_the_parameter_set() {
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(v["verdict"]["effect"], "delay");
     assert_eq!(v["candidates"].as_array().unwrap().len(), 3);
-    assert!(std::fs::read_to_string(&params)
-        .unwrap()
-        .contains("name=\"tau_d\""));
-    assert!(Path::new(&params).exists());
+    // The SSP file holds the fitted delay as a Real value near the hidden 1.5e-4 s, and
+    // nothing else.
+    let ssv = std::fs::read_to_string(&params).unwrap();
+    let value: f64 = ssv
+        .split("<ssv:Parameter name=\"tau_d\"><ssv:Real value=\"")
+        .nth(1)
+        .and_then(|r| r.split('"').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no Real value of tau_d in {ssv}"));
+    assert!((value / 1.5e-4 - 1.0).abs() < 0.10, "tau_d = {value:e} in {ssv}");
+    assert_eq!(ssv.matches("<ssv:Parameter ").count(), 1, "{ssv}");
+    assert!(ssv.trim_end().ends_with("</ssv:ParameterSet>"), "{ssv}");
 }

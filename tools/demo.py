@@ -1,7 +1,11 @@
 """The servovalve FMU's key figures, computed through fmpy as an importing engineer would,
 set beside the catalogue figures the default (estimated) parameters were sized for.
 
-    python tools/demo.py [--fmu target/fmu/servovalve.fmu] [--out out]
+    python tools/demo.py [--fmu FMU] [--out out]     (or `servovalve-demo` after pip install ./tools)
+
+The FMU is --fmu, else $SERVOVALVE_FMU, else target/fmu/servovalve.fmu. Supply and tank are
+the FMU's start values of p_S and p_T (211e5 Pa and 1e5 Pa absolute: the catalogue's 210 bar
+gauge supply), the full-scale command its declared maximum of u_cmd (10 V).
 
 - rated flow: full command, 70 bar valve drop with A joined to B; with pressure inputs
   that is p_A = p_S - 35 bar and p_B = p_T + 35 bar (35 bar across each metering land);
@@ -9,8 +13,9 @@ set beside the catalogue figures the default (estimated) parameters were sized f
   bisection, and the leakage is then the flow to tank q_T (spool plus pilot);
 - 0-100 % command step at 210 bar (gauge) supply, both ports blocked (re-blocked before
   every communication step): t90 and overshoot of the spool position;
-- small-signal frequency response at 5 % stroke, ports held at their null blocking
-  pressures: the -3 dB and -90 degree frequencies;
+- small-signal frequency response at 5 % stroke by the sine test of `servovalve bode` and
+  `tools/sweep.py` (`sweeplib.sinetest`, load ports at (p_S + p_T) / 2): the -3 dB and -90
+  degree frequencies;
 - the flow curve q_A(u_cmd) at rated conditions (slow command ramp).
 
 Writes out/key_figures.json and out/{step,bode,flow_curve}.png; prints a summary.
@@ -28,26 +33,40 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 import fmu_run  # noqa: E402
+import sweep  # noqa: E402
 from fmu_run import BAR, LPM  # noqa: E402
+from sweeplib.sinetest import log_space  # noqa: E402
 
-P_T = 1e5               # tank, absolute
-P_S = 211e5             # the catalogue's 210 bar gauge supply, absolute
-P_S_RATED = P_T + 70e5  # 70 bar valve drop
+
+def supply() -> float:
+    """Absolute supply pressure: the FMU's start value of p_S (the catalogue's 210 bar gauge)."""
+    return fmu_run.start_value("p_S")
+
+
+def tank() -> float:
+    """Absolute tank pressure: the FMU's start value of p_T."""
+    return fmu_run.start_value("p_T")
+
+
+def full_scale() -> float:
+    """The full-scale command (V): the FMU's declared maximum of u_cmd."""
+    return fmu_run.declared("u_cmd", "max")
 
 
 def rated_flow() -> dict:
-    inputs = {"u_cmd": 10.0, "p_S": P_S_RATED, "p_T": P_T, "p_A": P_S_RATED - 35 * BAR, "p_B": P_T + 35 * BAR}
+    p_T = tank()
+    p_S_rated = p_T + 70 * BAR  # 70 bar valve drop
+    inputs = {"u_cmd": full_scale(), "p_S": p_S_rated, "p_T": p_T, "p_A": p_S_rated - 35 * BAR, "p_B": p_T + 35 * BAR}
     r = fmu_run.simulate(0.03, 1e-4, inputs, output=["q_A", "q_B", "x_s_rel"])
     return {"q_A_lpm": float(r["q_A"][-1] * LPM), "q_B_lpm": float(r["q_B"][-1] * LPM),
             "static_error_pct": float(100 * (1.0 - r["x_s_rel"][-1]))}
 
 
 def null_leakage() -> dict:
-    b = fmu_run.blocked_ports(0.0, P_S, P_T)
+    b = fmu_run.blocked_ports(0.0, supply(), tank())
     return {"q_leak_lpm": b["q_T"] * LPM, "q_supply_lpm": b["q_S"] * LPM, "p_A_bar": b["p_A"] / BAR,
-            "p_B_bar": b["p_B"] / BAR, "p_L_over_p_S": b["p_L"] / P_S, "p_R_over_p_S": b["p_R"] / P_S}
+            "p_B_bar": b["p_B"] / BAR, "p_L_over_p_S": b["p_L"] / supply(), "p_R_over_p_S": b["p_R"] / supply()}
 
 
 def step_response(out: Path) -> dict:
@@ -55,12 +74,13 @@ def step_response(out: Path) -> dict:
     pressures are set to those that carry no flow in the present state (a blocked port
     with no line volume), through the FMU's direct feedthrough of pressure to flow."""
     h, t_step, stop = 1e-5, 1e-3, 0.015
+    P_S, P_T, u_full = supply(), tank(), full_scale()
     inst = fmu_run.Instance({"u_cmd": 0.0, "p_S": P_S, "p_T": P_T}, name="step")
     try:
         rows = []
         for k in range(int(round(stop / h)) + 1):
             t = k * h
-            inst.set_inputs({"u_cmd": 10.0 if t >= t_step - 1e-12 else 0.0})
+            inst.set_inputs({"u_cmd": u_full if t >= t_step - 1e-12 else 0.0})
             p_A, p_B = inst.block_ports(P_S, P_T)
             rows.append([t, *inst.get("x_s_rel", "i_tm", "q_A", "q_B"), p_A, p_B])
             if k < int(round(stop / h)):
@@ -105,17 +125,18 @@ def crossing(f: np.ndarray, y: np.ndarray, level: float) -> float | None:
     return float(np.exp(np.log(f[k - 1]) + a * (np.log(f[k]) - np.log(f[k - 1]))))
 
 
-def bode(p_A: float, p_B: float, out: Path) -> dict:
-    f = np.geomspace(20.0, 4000.0, 28)
-    inputs = {"p_S": P_S, "p_T": P_T, "p_A": p_A, "p_B": p_B}
-    gp = np.array([fmu_run.sine_response(fi, 0.5, inputs=inputs) for fi in f])
-    gp[:, 1] = np.degrees(np.unwrap(np.radians(gp[:, 1])))  # phase continuous from low frequency
+def bode(out: Path, frequencies=None) -> dict:
+    """The 5 % stroke frequency response by the sweep's sine test (the same table as
+    `servovalve bode --amplitudes 5`), 28 log-spaced points from 20 Hz to 4 kHz by default."""
+    f = np.array(log_space(20.0, 4000.0, 28) if frequencies is None else list(frequencies), dtype=float)
+    table = sweep.sweep([5.0], list(f), fmu=fmu_run.FMU, progress=False)
+    gp = table[["gain_dB", "phase_deg"]].to_numpy()  # phases unwrapped along frequency
     f3, f90 = crossing(f, gp[:, 0], -3.0), crossing(f, gp[:, 1], -90.0)
     fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
     ax[0].semilogx(f, gp[:, 0], "o-")
     ax[0].axhline(-3, ls=":", c="k")
     ax[0].set_ylabel("gain x_s/x_ref (dB)")
-    ax[0].set_title("Frequency response at 5 % stroke, 210 bar")
+    ax[0].set_title(f"Frequency response at 5 % stroke, {supply() / BAR - tank() / BAR:.0f} bar")
     ax[1].semilogx(f, gp[:, 1], "o-")
     ax[1].axhline(-90, ls=":", c="k")
     ax[1].set_ylabel("phase (deg)")
@@ -130,7 +151,9 @@ def bode(p_A: float, p_B: float, out: Path) -> dict:
 def flow_curve(out: Path) -> dict:
     stop, h = 0.4, 1e-4
     t = fmu_run.grid(stop, h)
-    u = np.interp(t, [0, 0.02, 0.38, 0.4], [-10, -10, 10, 10])
+    u_full, P_T = full_scale(), tank()
+    P_S_RATED = P_T + 70 * BAR
+    u = np.interp(t, [0, 0.02, 0.38, 0.4], [-u_full, -u_full, u_full, u_full])
     inputs = {"u_cmd": u, "p_S": P_S_RATED, "p_T": P_T, "p_A": P_S_RATED - 35 * BAR, "p_B": P_T + 35 * BAR}
     r = fmu_run.simulate(stop, h, inputs, output=["q_A", "x_s_rel"])
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -152,7 +175,7 @@ def fmt(x, unit, digits=2):
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--fmu", default=str(fmu_run.FMU))
+    ap.add_argument("--fmu", default=str(fmu_run.FMU), help="the FMU (default $SERVOVALVE_FMU, else target/fmu/servovalve.fmu)")
     ap.add_argument("--out", default="out")
     a = ap.parse_args()
     fmu_run.FMU = Path(a.fmu)  # every helper reads it at call time
@@ -168,11 +191,10 @@ def main() -> int:
     rated = rated_flow()
     print("demo: null leakage (bisection for the blocked-port pressures) ...", flush=True)
     leak = null_leakage()
-    p_A, p_B = leak["p_A_bar"] * BAR, leak["p_B_bar"] * BAR
     print("demo: 0-100 % step ...", flush=True)
     step = step_response(out)
-    print("demo: frequency response at 5 % stroke ...", flush=True)
-    fr = bode(p_A, p_B, out)
+    print("demo: frequency response at 5 % stroke (the sine test of servovalve bode) ...", flush=True)
+    fr = bode(out)
     print("demo: flow curve ...", flush=True)
     curve = flow_curve(out)
 
@@ -199,8 +221,9 @@ def main() -> int:
     for name, value, cat in rows:
         print(f"{name:<{w}}  {value:>18}  {cat}")
     print(f"\nthe step re-blocks both ports before every communication step (largest port flow left: "
-          f"{step['max_port_flow_lpm']:.1e} l/min); the frequency response holds them at their null blocking "
-          f"pressures, p_A = {leak['p_A_bar']:.1f} bar, p_B = {leak['p_B_bar']:.1f} bar (absolute).")
+          f"{step['max_port_flow_lpm']:.1e} l/min); the frequency response is the sine test of `servovalve bode` "
+          f"(load ports at (p_S + p_T) / 2; null blocking pressures p_A = {leak['p_A_bar']:.1f} bar, "
+          f"p_B = {leak['p_B_bar']:.1f} bar absolute).")
     print(f"wrote {out}/key_figures.json, {out}/step.png, {out}/bode.png, {out}/flow_curve.png")
     return 0
 

@@ -7,15 +7,16 @@ Python tests share.
 - `blocked_ports`: the port pressures p_A, p_B at which q_A = q_B = 0 (ports blocked) for a
   pressure-input FMU, by bisection on a settled instance (its state is saved once and
   restored before every trial, so each trial starts from the same point).
-- `sine_response`: gain and phase of x_s against x_ref for a command sine.
+- (the frequency response is the sweep's sine test, `sweeplib.sinetest`, also in the demo)
 - `run_core`: the model core's own run through the CLI `servovalve simulate`.
 
-All values are SI (Pa, m^3/s, m, V, A); pressures are absolute.
+All values are SI (Pa, m^3/s, m, V, A); pressures are absolute. The FMU is
+`sweeplib.default_fmu()` ($SERVOVALVE_FMU, else target/fmu/servovalve.fmu) unless a function
+is given another.
 """
 from __future__ import annotations
 
 import csv
-import os
 import subprocess
 import tempfile
 from functools import lru_cache
@@ -25,9 +26,10 @@ import numpy as np
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
-ROOT = Path(__file__).resolve().parents[1]
+from sweeplib import ROOT, default_fmu
+
 # The FMU that tools/build.sh makes; SERVOVALVE_FMU points the helpers at another build.
-FMU = Path(os.environ.get("SERVOVALVE_FMU", ROOT / "target" / "fmu" / "servovalve.fmu"))
+FMU = default_fmu()
 CLI = ROOT / "target" / "release" / "servovalve"
 INPUTS = ("u_cmd", "i_in", "p_S", "p_T", "p_A", "p_B")
 BAR = 1e5
@@ -56,10 +58,18 @@ def _model(fmu: str):
 
 
 def start_value(name: str, fmu: str | None = None) -> float:
+    return declared(name, "start", fmu)
+
+
+def declared(name: str, attribute: str, fmu: str | None = None) -> float:
+    """A variable's declared start, min or max, from the FMU's modelDescription.xml."""
     for v in model(fmu).modelVariables:
         if v.name == name:
-            return float(v.start)
-    raise KeyError(f"no variable {name!r} in {fmu}")
+            value = getattr(v, attribute)
+            if value is None:
+                raise KeyError(f"{name} has no {attribute} in {fmu or FMU}")
+            return float(value)
+    raise KeyError(f"no variable {name!r} in {fmu or FMU}")
 
 
 def outputs(fmu: str | None = None) -> list[str]:
@@ -193,36 +203,6 @@ def blocked_ports(u_cmd: float, p_S: float, p_T: float, params: dict | None = No
         return values
     finally:
         inst.close()
-
-
-def sine_fit(t: np.ndarray, y: np.ndarray, f: float) -> complex:
-    """Complex amplitude of the f component of y(t) (least squares with an offset)."""
-    w = 2 * np.pi * f
-    a = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t)])
-    s, c, _ = np.linalg.lstsq(a, y, rcond=None)[0]
-    return complex(s, c)  # y ~ Re/Im: s sin + c cos = |A| sin(wt + angle)
-
-
-def sine_response(f: float, amplitude_V: float, params: dict | None = None, inputs: dict | None = None,
-                  cycles: int = 8, settle_cycles: int = 4, points_per_cycle: int = 100) -> tuple[float, float]:
-    """(gain in dB, phase in degrees) of x_s over x_ref = x_s_max u_cmd / 10 V at f.
-
-    The FMU holds each input over a communication step; the held staircase's fundamental
-    lags the sine by half a step and is smaller by sinc(pi f h). Both are corrected, so the
-    figures are those of the valve, not of the sampling."""
-    h = 1.0 / (f * points_per_cycle)
-    stop = cycles / f
-    t = grid(stop, h)
-    u = amplitude_V * np.sin(2 * np.pi * f * t)
-    r = simulate(stop, h, dict(inputs or {}, u_cmd=u), params, output=["x_s"])
-    x_s_max = (params or {}).get("x_s_max", start_value("x_s_max"))
-    keep = r["time"] >= settle_cycles / f - 1e-12
-    tt = r["time"][keep][:-1]  # whole cycles: drop the closing point
-    xs = sine_fit(tt, r["x_s"][keep][:-1], f)
-    ref = complex(x_s_max * amplitude_V / 10.0, 0.0)
-    hold = np.sinc(f * h)  # numpy sinc(x) = sin(pi x)/(pi x)
-    g = xs / (ref * hold)
-    return 20 * np.log10(abs(g)), float(np.degrees(np.angle(g))) + 180.0 * f * h
 
 
 def write_cli_input(path: Path, table: np.ndarray):

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # THE main job (README): set-up, build, package the .fmu, then the demo through fmpy
 # (key figures on stdout and in out/key_figures.json, plots in out/*.png), then the
-# comparison report on the shipped data set (out/report/) when the CLI has it.
+# comparison report on the shipped data set (out/report/, tools/report.sh; DATASET=<folder>
+# for another).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,14 +14,6 @@ echo "== demo: the FMU through fmpy"
 .venv/bin/python tools/demo.py --fmu target/fmu/servovalve.fmu --out out
 
 echo "== comparison report"
-cli=target/release/servovalve
-dataset=${DATASET:-tools/data/d765-synthetic}
-if ! "$cli" compare --help >/dev/null 2>&1; then
-  echo "skipped: $cli has no 'compare' command yet"
-elif [ ! -f "$dataset/dataset.json" ]; then
-  echo "skipped: no data set at $dataset (no dataset.json; set DATASET=<folder>)"
-else
-  "$cli" compare --data "$dataset" --out out/report
-  echo "report: out/report/report.md (from $dataset)"
-fi
+# Fails the main job (never skips) if the CLI, the data set or the comparison fails.
+bash tools/report.sh out/report
 echo "== done: key figures and plots in out/, report in out/report/"

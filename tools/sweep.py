@@ -8,7 +8,9 @@ it, the native communication step, settle and fit lengths, and least-squares fit
 and the CLI run the same model and solver on the same inputs, so their tables agree to
 round-off (bit for bit on the build this was written on).
 
-Usage (from the repository root, after `bash tools/build.sh`; python = .venv/bin/python):
+Usage (from the repository root, after `bash tools/build.sh`; python = .venv/bin/python; or
+`servovalve-sweep` after `pip install ./tools`). The FMU is `--fmu`, else $SERVOVALVE_FMU, else
+target/fmu/servovalve.fmu; supply and tank default to the FMU's start values of p_S and p_T.
 
     # the CLI's sweep, through the FMU (same options and defaults as `servovalve bode`)
     python tools/sweep.py --output resp.csv --amplitudes 5,40 --f-min 10 --f-max 800 --points 4
@@ -45,15 +47,12 @@ import math
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sweeplib import ROOT, SweepError, UsageError, default_fmu
+from sweeplib.execute import PointFailed, run_dask, run_pool, run_serial
+from sweeplib.model import ModelInfo, check_perturbations, monte_carlo_samples, parse_assignments, parse_perturbations
+from sweeplib.sinetest import TestConfig, log_space, unwrap_deg
 
-from sweeplib import SweepError, UsageError  # noqa: E402
-from sweeplib.execute import PointFailed, run_dask, run_pool, run_serial  # noqa: E402
-from sweeplib.model import ModelInfo, check_perturbations, monte_carlo_samples, parse_assignments, parse_perturbations  # noqa: E402
-from sweeplib.sinetest import TestConfig, log_space, unwrap_deg  # noqa: E402
-
-ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_FMU = ROOT / "target" / "fmu" / "servovalve.fmu"
+DEFAULT_FMU = default_fmu()
 COLUMNS = ["frequency_Hz", "amplitude_pct", "gain_dB", "phase_deg"]
 
 
@@ -76,13 +75,15 @@ def _check_points(amplitudes, frequencies, supply: float, tank: float):
 
 
 def sweep(amplitudes=(5.0, 40.0, 100.0), frequencies=None, *, f_min: float = 1.0, f_max: float = 1000.0,
-          points: int = 25, fmu=DEFAULT_FMU, params: dict | None = None, supply: float = 211e5,
-          tank: float = 1e5, samples: list | None = None, jobs: int = 1, dask: bool = False,
+          points: int = 25, fmu=None, params: dict | None = None, supply: float | None = None,
+          tank: float | None = None, samples: list | None = None, jobs: int = 1, dask: bool = False,
           scheduler: str | None = None, workers: int | None = None, partitions: int | None = None,
           progress: bool = True):
     """The sine-test table of the FMU as a pandas DataFrame (columns as in the module doc).
 
     `frequencies` defaults to `points` log-spaced values from f_min to f_max (the CLI's).
+    `fmu` defaults to `default_fmu()`; `supply` and `tank` to the FMU's start values of p_S
+    and p_T (absolute Pa).
     `params` {name: value} applies to every point; `samples` (from `monte_carlo_samples`)
     runs every point once per parameter set and adds the `sample` and parameter columns.
     `jobs` > 1 uses a local process pool; `dask` (or a `scheduler` address) dask.distributed.
@@ -93,8 +94,11 @@ def sweep(amplitudes=(5.0, 40.0, 100.0), frequencies=None, *, f_min: float = 1.0
         if not (f_min > 0.0 and f_max >= f_min and 1 <= points <= 10000):
             raise UsageError("need 0 < --f-min <= --f-max and 1 <= --points <= 10000")
         frequencies = log_space(f_min, f_max, int(points))
-    amplitudes, frequencies = _check_points(amplitudes, frequencies, supply, tank)
+    fmu = default_fmu() if fmu is None else fmu
     info = ModelInfo.read(fmu)
+    supply = info.start("p_S") if supply is None else supply
+    tank = info.start("p_T") if tank is None else tank
+    amplitudes, frequencies = _check_points(amplitudes, frequencies, supply, tank)
     params = {k: info.check_value(k, float(v), "--param") for k, v in (params or {}).items()}
     for s in samples or []:
         for k, v in s.items():
@@ -144,9 +148,10 @@ def sweep(amplitudes=(5.0, 40.0, 100.0), frequencies=None, *, f_min: float = 1.0
     return pd.DataFrame(rows, columns=columns)
 
 
-def monte_carlo(n: int, perturb: dict, *, seed: int = 1, distribution: str = "uniform", fmu=DEFAULT_FMU,
+def monte_carlo(n: int, perturb: dict, *, seed: int = 1, distribution: str = "uniform", fmu=None,
                 params: dict | None = None, **kwargs):
     """`sweep` over `n` seeded random parameter sets: perturb {name: relative spread}."""
+    fmu = default_fmu() if fmu is None else fmu
     info = ModelInfo.read(fmu)
     checked = check_perturbations(perturb, info)
     samples = monte_carlo_samples(info, dict(params or {}), checked, int(n), int(seed), distribution)
@@ -191,14 +196,16 @@ def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="sweep.py", description="Sine-test sweeps of the servovalve FMU (fmpy; serial, process pool or Dask).",
                 epilog="See the module docstring of tools/sweep.py for examples.")
     p.add_argument("--output", required=True, type=Path, help="CSV file to write (and .parquet beside it with pyarrow)")
-    p.add_argument("--fmu", type=Path, default=DEFAULT_FMU, help=f"the FMU (default {DEFAULT_FMU.relative_to(ROOT)})")
+    fmu = default_fmu()
+    shown = fmu.relative_to(ROOT) if fmu.is_relative_to(ROOT) else fmu
+    p.add_argument("--fmu", type=Path, default=fmu, help=f"the FMU (default $SERVOVALVE_FMU, else target/fmu/servovalve.fmu: now {shown})")
     p.add_argument("--amplitudes", default="5,40,100", help="command amplitudes, %% of rated stroke (default 5,40,100)")
     p.add_argument("--frequencies", help="explicit frequency list (Hz), instead of --f-min/--f-max/--points")
     p.add_argument("--f-min", type=float, default=1.0, help="lowest frequency, Hz (default 1)")
     p.add_argument("--f-max", type=float, default=1000.0, help="highest frequency, Hz (default 1000)")
     p.add_argument("--points", type=int, default=25, help="log-spaced frequencies (default 25)")
-    p.add_argument("--supply", type=float, default=211e5, help="absolute supply pressure, Pa (default 211e5)")
-    p.add_argument("--tank", type=float, default=1e5, help="absolute tank pressure, Pa (default 1e5)")
+    p.add_argument("--supply", type=float, help="absolute supply pressure, Pa (default: the FMU's start value of p_S)")
+    p.add_argument("--tank", type=float, help="absolute tank pressure, Pa (default: the FMU's start value of p_T)")
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE", help="set a parameter (repeatable)")
     p.add_argument("--jobs", type=int, default=1, help="local worker processes without Dask (default 1: serial)")
     p.add_argument("--dask", action="store_true", help="run on dask.distributed (LocalCluster unless --scheduler)")

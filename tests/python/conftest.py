@@ -1,14 +1,9 @@
 """Shared set-up of the Python tests: the packaged FMU and the CLI, both built by
 `tools/test.sh` (the same builder and path as `tools/main.sh`). A missing artefact is a
 test failure with the command that builds it, never a skip."""
-import sys
-from pathlib import Path
-
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
-
-import fmu_run  # noqa: E402
+import fmu_run  # tools/, on the path by pytest.ini
 
 
 @pytest.fixture(scope="session")

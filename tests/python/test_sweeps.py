@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-import sweep  # tools/ is on sys.path (conftest.py)
+import sweep  # tools/, on the path by pytest.ini
 
 SCRIPT = Path(__file__).resolve().parents[2] / "tools" / "sweep.py"
 AMPLITUDES = (5.0, 40.0)

@@ -73,9 +73,20 @@ class ModelInfo:
                 raise SweepError(f"{path} has no variable {name}: not the servovalve FMU")
         return ModelInfo(md.guid, md.coSimulation.modelIdentifier, variables)
 
+    def start(self, name: str) -> float:
+        """The FMU's start value of `name` (e.g. the default supply pressure p_S)."""
+        v = self.variables[name].start
+        if v is None:
+            raise SweepError(f"the FMU gives no start value of {name}")
+        return v
+
     def spec(self) -> dict:
         """What a worker needs to instantiate the FMU: plain data, cheap to send."""
+        u = self.variables["u_cmd"]
+        if u.max is None or not u.max > 0:
+            raise SweepError("the FMU declares no positive maximum of u_cmd (the full-scale command)")
         return {
+            "u_full_scale": u.max,
             "guid": self.guid,
             "model_identifier": self.model_identifier,
             "vr": {n: v.vr for n, v in self.variables.items()},

@@ -3,7 +3,9 @@
 The definition is the native one, step for step, so that the two agree to round-off:
 
 - command drive (`drive_mode = 0`), `u_cmd = U sin(2 pi f t)` with `U = amplitude_pct / 100
-  * 10 V`; supply and tank as given, both load ports at (p_S + p_T) / 2; `i_in = 0`;
+  * u_fs`, u_fs = 10 V the full-scale command (the declared maximum of u_cmd, from the FMU's
+  modelDescription); supply and tank as given (by default the FMU's start values of p_S
+  and p_T), both load ports at (p_S + p_T) / 2; `i_in = 0`;
 - communication step `h = T / n`, `n = max(4, ceil(T / clamp(T / 200, 1e-5 s, 1e-3 s)))`
   ([`step_for`]); before the step from `k h` the command takes its value at `(k + 1/2) h`
   and is held over the step (the FMU does not interpolate inputs);
@@ -11,7 +13,7 @@ The definition is the native one, step for step, so that the two agree to round-
   `k h` (before each step) over `max(fit_cycles, ceil(fit_time f))` periods and fitted with
   `c + a cos(wt) + b sin(wt)` by the same normal equations and pivoting as the Rust
   `sine_fit`;
-- `gain_dB = 20 log10(|X_s| / x_ref)` with `x_ref = x_s_max U / 10 V`, `phase_deg` that of
+- `gain_dB = 20 log10(|X_s| / x_ref)` with `x_ref = x_s_max U / u_fs`, `phase_deg` that of
   `x_s` against the command sine; phases are unwrapped along frequency by [`unwrap_deg`].
 
 Step ends are the same floating-point numbers as the native `advance_to((k + 1) h)`: the
@@ -47,7 +49,8 @@ class TestConfig:
     fit_time: float = 0.02
 
     @staticmethod
-    def new(p_S: float = 211e5, p_T: float = 1e5) -> "TestConfig":
+    def new(p_S: float, p_T: float) -> "TestConfig":
+        """Supply and tank as given (absolute Pa), load ports at their mean."""
         p_L = 0.5 * (p_S + p_T)
         return TestConfig(p_S, p_T, p_L, p_L)
 
@@ -206,7 +209,8 @@ class SineTester:
         fmu.exitInitializationMode()
         x_s_max = fmu.getReal([self.spec["vr"]["x_s_max"]])[0]
 
-        u_amp = amplitude_pct / 100.0 * 10.0
+        u_fs = self.spec["u_full_scale"]
+        u_amp = amplitude_pct / 100.0 * u_fs
         n_per, h = step_for(f)
         n_settle, n_fit = periods(cfg, f)
         n_total = (n_settle + n_fit) * n_per
@@ -228,7 +232,7 @@ class SineTester:
             set_real(c, vr_u, 1, u)
             do_step(c, t, (k + 1) * h - t, 1)
         amplitude, phase = sine_fit(tf, xf, f)
-        x_ref = x_s_max * u_amp / 10.0
+        x_ref = x_s_max * u_amp / u_fs
         return 20.0 * math.log10(amplitude / x_ref), math.degrees(phase)
 
     def failure(self, e: Exception) -> str:

@@ -1,6 +1,8 @@
 """Shared set-up of the Python tests: the packaged FMU and the CLI, both built by
 `tools/test.sh` (the same builder and path as `tools/main.sh`). A missing artefact is a
 test failure with the command that builds it, never a skip."""
+from pathlib import Path
+
 import pytest
 
 import fmu_run  # tools/, on the path by pytest.ini

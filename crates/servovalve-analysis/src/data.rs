@@ -320,7 +320,7 @@ fn quantity_column(
         if let Some((_, factor)) = q.accepted.iter().find(|(u, _)| *u == unit) {
             let values: Vec<f64> = t.rows.iter().map(|r| r[j] * factor).collect();
             let lim = (q.limit)();
-            if let Some(k) = values.iter().position(|v| !(v.abs() <= lim)) {
+            if let Some(k) = values.iter().position(|v| v.is_nan() || v.abs() > lim) {
                 return Err(t.error_at(
                     k,
                     j,
@@ -591,7 +591,10 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     // serde_json counts lines at LF only: CR-only line ends become LF so that its line
     // numbers are the editor's (CRLF stays, a CR before LF is whitespace).
     let text = if text.contains('\r') {
-        numbered_lines(&text).map(|(_, l)| l).collect::<Vec<_>>().join("\n")
+        numbered_lines(&text)
+            .map(|(_, l)| l)
+            .collect::<Vec<_>>()
+            .join("\n")
     } else {
         text
     };
@@ -616,9 +619,13 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     })?;
 
     let num = |v: &Value, key: &str, needle: &str| -> Result<f64, DataError> {
-        v.as_f64()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| err(key, needle, format!("must be a number, found {}", shown(&v.to_string()))))
+        v.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+            err(
+                key,
+                needle,
+                format!("must be a number, found {}", shown(&v.to_string())),
+            )
+        })
     };
     let top_num = |key: &str, required: bool| -> Result<Option<f64>, DataError> {
         match obj.get(key) {
@@ -657,7 +664,10 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
             return Err(err(
                 "pressure_reference",
                 "\"pressure_reference\"",
-                format!("must be \"absolute\" or \"gauge\", found {}", shown(&v.to_string())),
+                format!(
+                    "must be \"absolute\" or \"gauge\", found {}",
+                    shown(&v.to_string())
+                ),
             ))
         }
     };
@@ -665,7 +675,10 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     let tank_given = top_num("tank_pressure_Pa", false)?;
     let mut warnings = vec![];
     let p_max = pressure_limit();
-    for (key, v) in [("supply_pressure_Pa", Some(supply_given)), ("tank_pressure_Pa", tank_given)] {
+    for (key, v) in [
+        ("supply_pressure_Pa", Some(supply_given)),
+        ("tank_pressure_Pa", tank_given),
+    ] {
         if let Some(v) = v.filter(|v| v.abs() > p_max) {
             return Err(err(
                 key,

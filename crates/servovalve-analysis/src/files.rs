@@ -79,7 +79,8 @@ fn kind(m: &std::fs::Metadata) -> &'static str {
 /// The whole text of the regular file `path`, at most `max_bytes` long, UTF-8 (a leading
 /// byte-order mark is kept; the readers strip it).
 pub fn read_text(path: &Path, max_bytes: u64) -> Result<String, FileError> {
-    let m = std::fs::metadata(path).map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
+    let m =
+        std::fs::metadata(path).map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
     if !m.is_file() {
         return Err(FileError::new(
             path,
@@ -126,7 +127,11 @@ pub fn inside(dir: &Path, name: &str) -> Result<PathBuf, String> {
     if name.is_empty() {
         return Err("empty file name".into());
     }
-    if rel.is_absolute() || rel.components().any(|c| matches!(c, Component::Prefix(_) | Component::RootDir)) {
+    if rel.is_absolute()
+        || rel
+            .components()
+            .any(|c| matches!(c, Component::Prefix(_) | Component::RootDir))
+    {
         return Err(format!(
             "'{}' is an absolute path; files must be named relative to the data-set folder",
             shown(name)
@@ -139,8 +144,17 @@ pub fn inside(dir: &Path, name: &str) -> Result<PathBuf, String> {
         ));
     }
     let path = dir.join(rel);
-    let base = std::fs::canonicalize(if dir.as_os_str().is_empty() { Path::new(".") } else { dir })
-        .map_err(|e| format!("the data-set folder {} cannot be resolved: {e}", dir.display()))?;
+    let base = std::fs::canonicalize(if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    })
+    .map_err(|e| {
+        format!(
+            "the data-set folder {} cannot be resolved: {e}",
+            dir.display()
+        )
+    })?;
     let real = std::fs::canonicalize(&path)
         .map_err(|e| format!("file {} does not exist ({e})", path.display()))?;
     if !real.starts_with(&base) {

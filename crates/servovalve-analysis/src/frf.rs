@@ -90,7 +90,7 @@ pub fn check_point(amplitude_pct: f64, f: f64, cfg: &SineTestConfig) -> Result<(
         )));
     }
     let steps = test_steps(f, cfg);
-    if !(steps <= MAX_TEST_STEPS as f64) {
+    if steps.is_nan() || steps > MAX_TEST_STEPS as f64 {
         return Err(SineTestError::TooLong {
             frequency_Hz: f,
             steps,

@@ -35,7 +35,11 @@ pub fn human(d: Duration) -> String {
     } else if s < 3600.0 {
         format!("{} min {:02} s", (s / 60.0) as u64, (s as u64) % 60)
     } else {
-        format!("{} h {:02} min", (s / 3600.0) as u64, ((s as u64) / 60) % 60)
+        format!(
+            "{} h {:02} min",
+            (s / 3600.0) as u64,
+            ((s as u64) / 60) % 60
+        )
     }
 }
 

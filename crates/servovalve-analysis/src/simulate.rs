@@ -272,7 +272,7 @@ pub fn communication_grid(
             }
             // Counted in floating point first: a huge count never reaches an integer.
             let n = ((stop - t0) / h * (1.0 + 1e-12)).floor();
-            if !(n + 1.0 <= MAX_POINTS as f64) {
+            if n.is_nan() || n + 1.0 > MAX_POINTS as f64 {
                 return Err(too_many(n + 1.0));
             }
             Ok(Grid::Uniform {
@@ -339,7 +339,8 @@ pub fn simulate_file(
     stop: Option<f64>,
     progress: impl FnMut(usize, usize),
 ) -> Result<(usize, bool), RunError> {
-    let file_error = |e: files::FileError| RunError::Data(DataError::new(&e.path, None, None, e.message));
+    let file_error =
+        |e: files::FileError| RunError::Data(DataError::new(&e.path, None, None, e.message));
     files::refuse_same_file(input, output).map_err(file_error)?;
     let mut p = Parameters::default();
     apply_assignments(&mut p, assignments)?;
@@ -349,7 +350,12 @@ pub fn simulate_file(
     let mut cols = vec!["time"];
     cols.extend(output_names());
     let write_error = |e: std::io::Error| {
-        RunError::Data(DataError::new(output, None, None, format!("cannot write: {e}")))
+        RunError::Data(DataError::new(
+            output,
+            None,
+            None,
+            format!("cannot write: {e}"),
+        ))
     };
     writeln!(out.writer(), "{}", cols.join(",")).map_err(write_error)?;
     let n = run(p, &s, &grid, progress, |r| {

@@ -136,7 +136,7 @@ fn panel(s: &mut String, p: &Plot, y0: f64) {
     // y grid: the k-th line at y_lo + k ystep (a running sum could stall on huge values)
     for k in 0..MAX_TICKS {
         let y = y_lo + k as f64 * ystep;
-        if !(y <= y_hi + 1e-9 * ystep) {
+        if y.is_nan() || y > y_hi + 1e-9 * ystep {
             break;
         }
         writeln!(s, r##"<line x1="{L}" x2="{0}" y1="{1:.1}" y2="{1:.1}" stroke="#ddd"/><text x="{2}" y="{3:.1}" text-anchor="end">{4}</text>"##, W - R, py(y), L - 4.0, py(y) + 4.0, fmt_tick(y)).unwrap();
@@ -217,7 +217,13 @@ fn panel(s: &mut String, p: &Plot, y0: f64) {
             Style::Line => writeln!(s, r##"<line class="swatch" x1="{sx}" x2="{}" y1="{sy:.1}" y2="{sy:.1}" stroke="{}" stroke-width="1.6"/>"##, sx + 10.0, se.color).unwrap(),
             Style::Markers => writeln!(s, r##"<circle class="swatch" cx="{}" cy="{sy:.1}" r="2.5" fill="none" stroke="{}"/>"##, sx + 5.0, se.color).unwrap(),
         }
-        writeln!(s, r##"<text x="{}" y="{ly:.1}">{}</text>"##, W - R - 136.0, esc(&se.label)).unwrap();
+        writeln!(
+            s,
+            r##"<text x="{}" y="{ly:.1}">{}</text>"##,
+            W - R - 136.0,
+            esc(&se.label)
+        )
+        .unwrap();
     }
 }
 

@@ -82,17 +82,18 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
         )
     };
     // A count: a whole number from `lo` to `hi` (checked before anything is allocated).
-    let count = |obj: &Value, key: &str, full: &str, lo: usize, hi: usize| -> Result<usize, DataError> {
-        let x = get(obj, key, full)?;
-        if !(x >= lo as f64 && x <= hi as f64 && x.fract() == 0.0) {
-            return Err(cfg_err(
-                path,
-                full,
-                format!("{x} is not a whole number from {lo} to {hi}"),
-            ));
-        }
-        Ok(x as usize)
-    };
+    let count =
+        |obj: &Value, key: &str, full: &str, lo: usize, hi: usize| -> Result<usize, DataError> {
+            let x = get(obj, key, full)?;
+            if !(x >= lo as f64 && x <= hi as f64 && x.fract() == 0.0) {
+                return Err(cfg_err(
+                    path,
+                    full,
+                    format!("{x} is not a whole number from {lo} to {hi}"),
+                ));
+            }
+            Ok(x as usize)
+        };
     let mut truth = Parameters::default();
     let overrides = v
         .get("parameters")
@@ -223,7 +224,11 @@ pub fn make_dataset_with_progress(
     let stage = staged.path().to_path_buf();
     let io = |e: files::FileError| {
         // Name the final file, not the staging one.
-        let name = e.path.file_name().map(|n| out.join(n)).unwrap_or_else(|| out.to_path_buf());
+        let name = e
+            .path
+            .file_name()
+            .map(|n| out.join(n))
+            .unwrap_or_else(|| out.to_path_buf());
         format!("{}: {}", name.display(), e.message)
     };
     let mut rng = Rng::new(seed);
@@ -261,8 +266,12 @@ pub fn make_dataset_with_progress(
                     ]
                 })
                 .collect();
-            write_csv(&stage.join(&file), &["frequency_Hz", "gain_dB", "phase_deg"], &rows)
-                .map_err(io)?;
+            write_csv(
+                &stage.join(&file),
+                &["frequency_Hz", "gain_dB", "phase_deg"],
+                &rows,
+            )
+            .map_err(io)?;
             manifest_fr.push(json!({"file": file, "amplitude_pct": r.amplitude_pct}));
         }
     }
@@ -334,7 +343,8 @@ pub fn make_dataset_with_progress(
         .commit(&|name| {
             name == "dataset.json"
                 || name == "leakage.csv"
-                || (name.ends_with(".csv") && (name.starts_with("fr_") || name.starts_with("sine_")))
+                || (name.ends_with(".csv")
+                    && (name.starts_with("fr_") || name.starts_with("sine_")))
         })
         .map_err(|e| e.to_string())?;
     Ok(())

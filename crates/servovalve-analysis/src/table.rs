@@ -256,8 +256,8 @@ pub fn parse_csv(path: &Path, text: &str) -> Result<Table, DataError> {
             continue;
         }
         let at = |j: usize| columns.get(j.min(columns.len() - 1)).map(|c| shown(c));
-        let fields =
-            split_fields(line).map_err(|(j, why)| DataError::new(path, Some(n), at(j).as_deref(), why))?;
+        let fields = split_fields(line)
+            .map_err(|(j, why)| DataError::new(path, Some(n), at(j).as_deref(), why))?;
         if fields.len() != columns.len() {
             return Err(DataError::new(
                 path,
@@ -305,7 +305,11 @@ pub fn parse_csv(path: &Path, text: &str) -> Result<Table, DataError> {
 /// Writes a numeric table as CSV (17 significant digits, so a value reads back exactly).
 /// The file is written through a temporary file and renamed (see [`files::AtomicFile`]):
 /// on an error the old file, if any, is left as it was. Returns whether a file was replaced.
-pub fn write_csv(path: &Path, columns: &[&str], rows: &[Vec<f64>]) -> Result<bool, files::FileError> {
+pub fn write_csv(
+    path: &Path,
+    columns: &[&str],
+    rows: &[Vec<f64>],
+) -> Result<bool, files::FileError> {
     let mut f = AtomicFile::create(path)?;
     let w = f.writer();
     let r: std::io::Result<()> = (|| {

@@ -71,7 +71,10 @@ fn one_line(out: &Output, code: i32) -> String {
     assert_eq!(out.status.code(), Some(code), "exit status; stderr: {err}");
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
     assert_eq!(lines.len(), 1, "one line expected, got: {err}");
-    assert!(!err.contains("panicked") && !err.contains("internal error"), "{err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("internal error"),
+        "{err}"
+    );
     lines[0].to_string()
 }
 
@@ -80,9 +83,20 @@ fn one_line(out: &Output, code: i32) -> String {
 fn failure_line(out: &Output, code: i32) -> String {
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert_eq!(out.status.code(), Some(code), "exit status; stderr: {err}");
-    assert!(!err.contains("panicked") && !err.contains("internal error"), "{err}");
-    let last = err.lines().filter(|l| !l.trim().is_empty()).last().unwrap_or("").to_string();
-    assert!(last.starts_with("servovalve "), "the error is the last line: {err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("internal error"),
+        "{err}"
+    );
+    let last = err
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .next_back()
+        .unwrap_or("")
+        .to_string();
+    assert!(
+        last.starts_with("servovalve "),
+        "the error is the last line: {err}"
+    );
     last
 }
 
@@ -113,7 +127,9 @@ fn leakage_curve() -> String {
     let mut t = String::from("x_s_m,q_leak_m3s\n");
     for k in 0..21 {
         let x = p.x_s_max * (k as f64 / 10.0 - 1.0);
-        let q = servovalve::valve::blocked_port_leakage(&p, x, 2.11e7, 1e5).unwrap().q_total;
+        let q = servovalve::valve::blocked_port_leakage(&p, x, 2.11e7, 1e5)
+            .unwrap()
+            .q_total;
         t += &format!("{x:e},{q:e}\n");
     }
     t
@@ -125,15 +141,25 @@ fn huge_finite_numbers_are_refused_at_reading_with_the_limit() {
     let good = leakage_curve();
     let mut lines: Vec<String> = good.lines().map(str::to_string).collect();
     let cases: Vec<(&str, String, &str, &str)> = vec![
-        ("leak1e308", {
-            lines[3] = format!("{},1e308", lines[3].split(',').next().unwrap());
-            lines.join("\n") + "\n"
-        }, "", "leak.csv:4: column q_leak_m3s"),
-        ("x1e300", {
-            let mut l: Vec<String> = good.lines().map(str::to_string).collect();
-            l[1] = format!("-1e300,{}", l[1].split(',').nth(1).unwrap());
-            l.join("\n") + "\n"
-        }, "", "leak.csv:2: column x_s_m"),
+        (
+            "leak1e308",
+            {
+                lines[3] = format!("{},1e308", lines[3].split(',').next().unwrap());
+                lines.join("\n") + "\n"
+            },
+            "",
+            "leak.csv:4: column q_leak_m3s",
+        ),
+        (
+            "x1e300",
+            {
+                let mut l: Vec<String> = good.lines().map(str::to_string).collect();
+                l[1] = format!("-1e300,{}", l[1].split(',').nth(1).unwrap());
+                l.join("\n") + "\n"
+            },
+            "",
+            "leak.csv:2: column x_s_m",
+        ),
     ];
     for (tag, rows, extra, place) in cases {
         let dir = scratch(tag);
@@ -148,8 +174,14 @@ fn huge_finite_numbers_are_refused_at_reading_with_the_limit() {
     let m = fs::read_to_string(dir.join("dataset.json")).unwrap();
     fs::write(dir.join("dataset.json"), m.replace("2.11e7", "1e308")).unwrap();
     let line = one_line(&cli(&["fit-leakage", "--data", s(&dir)]), 1);
-    assert!(line.contains("dataset.json:1: column supply_pressure_Pa"), "{line}");
-    assert!(line.contains("1e9 Pa"), "the model's declared maximum is named: {line}");
+    assert!(
+        line.contains("dataset.json:1: column supply_pressure_Pa"),
+        "{line}"
+    );
+    assert!(
+        line.contains("1e9 Pa"),
+        "the model's declared maximum is named: {line}"
+    );
 }
 
 #[test]
@@ -157,8 +189,18 @@ fn absurd_frequencies_are_refused_before_anything_is_allocated() {
     // 1e12 Hz aborted the process (a 640 GB allocation); 1e306 kHz overflowed to infinity
     // on conversion and panicked later.
     for (tag, header, row, place) in [
-        ("f1e12", "frequency_Hz", "1e12", "fr.csv:3: column frequency_Hz"),
-        ("f-overflow", "frequency_kHz", "1e306", "fr.csv:3: column frequency_kHz"),
+        (
+            "f1e12",
+            "frequency_Hz",
+            "1e12",
+            "fr.csv:3: column frequency_Hz",
+        ),
+        (
+            "f-overflow",
+            "frequency_kHz",
+            "1e306",
+            "fr.csv:3: column frequency_kHz",
+        ),
     ] {
         let dir = scratch(tag);
         dataset(&dir, &leakage_curve(), "");
@@ -168,13 +210,22 @@ fn absurd_frequencies_are_refused_before_anything_is_allocated() {
         )
         .unwrap();
         let report = dir.join("report");
-        let line = one_line(&cli(&["compare", "--data", s(&dir), "--out", s(&report)]), 1);
-        assert!(line.contains(place) && line.contains("1e5 Hz"), "{tag}: {line}");
+        let line = one_line(
+            &cli(&["compare", "--data", s(&dir), "--out", s(&report)]),
+            1,
+        );
+        assert!(
+            line.contains(place) && line.contains("1e5 Hz"),
+            "{tag}: {line}"
+        );
         assert!(!report.exists(), "{tag}: no report for a refused data set");
     }
     let out = scratch("bode").join("resp.csv");
     let line = one_line(&cli(&["bode", "--output", s(&out), "--f-max", "1e12"]), 2);
-    assert!(line.contains("1000000000000 Hz") && line.contains("limit of 5e6"), "{line}");
+    assert!(
+        line.contains("1000000000000 Hz") && line.contains("limit of 5e6"),
+        "{line}"
+    );
     assert!(!out.exists());
 }
 
@@ -185,15 +236,34 @@ fn simulate_refuses_a_run_beyond_its_point_limit_before_running() {
     fs::write(&input, "time,u_cmd,i_in,p_S,p_T,p_A,p_B\n0,0,0,211e5,1e5,106e5,106e5\n0.01,1,0,211e5,1e5,106e5,106e5\n").unwrap();
     let output = dir.join("out.csv");
     let line = one_line(
-        &cli(&["simulate", "--input", s(&input), "--output", s(&output), "--step", "1e-10", "--stop", "0.01"]),
+        &cli(&[
+            "simulate",
+            "--input",
+            s(&input),
+            "--output",
+            s(&output),
+            "--step",
+            "1e-10",
+            "--stop",
+            "0.01",
+        ]),
         1,
     );
-    assert!(line.contains("100000001 communication points") && line.contains("limit of 2000000"), "{line}");
+    assert!(
+        line.contains("100000001 communication points") && line.contains("limit of 2000000"),
+        "{line}"
+    );
     assert!(!output.exists(), "nothing is written");
     // An input outside its declared range is named at its line and column.
     fs::write(&input, "time,u_cmd,i_in,p_S,p_T,p_A,p_B\n0,0,0,211e5,1e5,106e5,106e5\n0.01,12,0,211e5,1e5,106e5,106e5\n").unwrap();
-    let line = one_line(&cli(&["simulate", "--input", s(&input), "--output", s(&output)]), 1);
-    assert!(line.contains("in.csv:3: column u_cmd") && line.contains("[-1e1, 1e1]"), "{line}");
+    let line = one_line(
+        &cli(&["simulate", "--input", s(&input), "--output", s(&output)]),
+        1,
+    );
+    assert!(
+        line.contains("in.csv:3: column u_cmd") && line.contains("[-1e1, 1e1]"),
+        "{line}"
+    );
 }
 
 #[test]
@@ -213,36 +283,74 @@ fn manifest_files_must_stay_inside_the_data_set_folder_and_foreign_content_is_no
         ("../outside/secret.csv".to_string(), "contains '..'"),
         ("link.csv".to_string(), "leads out of the data-set folder"),
     ] {
-        fs::write(dir.join("dataset.json"), manifest.replace("\"leak.csv\"", &format!("{name:?}"))).unwrap();
+        fs::write(
+            dir.join("dataset.json"),
+            manifest.replace("\"leak.csv\"", &format!("{name:?}")),
+        )
+        .unwrap();
         let out = cli(&["fit-leakage", "--data", s(&dir)]);
         let line = one_line(&out, 1);
-        assert!(line.contains("column leakage[0].file") && line.contains(says), "{name}: {line}");
-        let all = String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
-        assert!(!all.contains("SECRET"), "{name}: the foreign file's content is echoed: {all}");
+        assert!(
+            line.contains("column leakage[0].file") && line.contains(says),
+            "{name}: {line}"
+        );
+        let all = String::from_utf8_lossy(&out.stderr).to_string()
+            + &String::from_utf8_lossy(&out.stdout);
+        assert!(
+            !all.contains("SECRET"),
+            "{name}: the foreign file's content is echoed: {all}"
+        );
     }
     // Inside the folder, a subfolder and a symbolic link that stays inside are fine.
     for name in ["sub/leak.csv", "inner-link.csv"] {
-        fs::write(dir.join("dataset.json"), manifest.replace("\"leak.csv\"", &format!("{name:?}"))).unwrap();
+        fs::write(
+            dir.join("dataset.json"),
+            manifest.replace("\"leak.csv\"", &format!("{name:?}")),
+        )
+        .unwrap();
         let out = cli(&["fit-leakage", "--data", s(&dir)]);
-        assert!(out.status.success(), "{name}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     }
 }
 
 #[test]
 fn a_fifo_is_refused_without_blocking() {
     let dir = scratch("fifo");
-    let ok = Command::new("mkfifo").arg(dir.join("dataset.json")).status().unwrap();
+    let ok = Command::new("mkfifo")
+        .arg(dir.join("dataset.json"))
+        .status()
+        .unwrap();
     assert!(ok.success(), "mkfifo");
     let line = one_line(&cli(&["fit-leakage", "--data", s(&dir)]), 1);
-    assert!(line.contains("dataset.json") && line.contains("FIFO"), "{line}");
+    assert!(
+        line.contains("dataset.json") && line.contains("FIFO"),
+        "{line}"
+    );
     // A FIFO named by a manifest, and one given to simulate as its input.
     let dir = scratch("fifo2");
     dataset(&dir, &leakage_curve(), "");
     fs::remove_file(dir.join("leak.csv")).unwrap();
-    assert!(Command::new("mkfifo").arg(dir.join("leak.csv")).status().unwrap().success());
+    assert!(Command::new("mkfifo")
+        .arg(dir.join("leak.csv"))
+        .status()
+        .unwrap()
+        .success());
     let line = one_line(&cli(&["fit-leakage", "--data", s(&dir)]), 1);
     assert!(line.contains("leak.csv") && line.contains("FIFO"), "{line}");
-    let line = one_line(&cli(&["simulate", "--input", s(&dir.join("leak.csv")), "--output", s(&dir.join("o.csv"))]), 1);
+    let line = one_line(
+        &cli(&[
+            "simulate",
+            "--input",
+            s(&dir.join("leak.csv")),
+            "--output",
+            s(&dir.join("o.csv")),
+        ]),
+        1,
+    );
     assert!(line.contains("FIFO"), "{line}");
 }
 
@@ -254,24 +362,45 @@ fn simulate_never_destroys_its_input_nor_leaves_a_half_file() {
     fs::write(&input, text).unwrap();
     // Same path, another spelling of it, and a hard link: all refused, the input intact.
     fs::hard_link(&input, dir.join("hard.csv")).unwrap();
-    for out in [input.clone(), dir.join(".").join("in.csv"), dir.join("hard.csv")] {
-        let line = one_line(&cli(&["simulate", "--input", s(&input), "--output", s(&out)]), 1);
+    for out in [
+        input.clone(),
+        dir.join(".").join("in.csv"),
+        dir.join("hard.csv"),
+    ] {
+        let line = one_line(
+            &cli(&["simulate", "--input", s(&input), "--output", s(&out)]),
+            1,
+        );
         assert!(line.contains("refusing to write over the input"), "{line}");
-        assert_eq!(fs::read_to_string(&input).unwrap(), text, "the input was changed");
+        assert_eq!(
+            fs::read_to_string(&input).unwrap(),
+            text,
+            "the input was changed"
+        );
     }
     // A failed run leaves an existing output as it was, and no temporary file behind.
     let output = dir.join("out.csv");
     fs::write(&output, "OLD\n").unwrap();
     let bad = dir.join("bad.csv");
     fs::write(&bad, "time,u_cmd,i_in,p_S,p_T,p_A,p_B\n0,0,0,211e5,1e5,106e5,106e5\n0.001,1,0,-5,1e5,106e5,106e5\n").unwrap();
-    one_line(&cli(&["simulate", "--input", s(&bad), "--output", s(&output)]), 1);
+    one_line(
+        &cli(&["simulate", "--input", s(&bad), "--output", s(&output)]),
+        1,
+    );
     assert_eq!(fs::read_to_string(&output).unwrap(), "OLD\n");
     // A good run replaces it, says so, and leaves only the two files it should.
     let out = cli(&["simulate", "--input", s(&input), "--output", s(&output)]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("replaced the existing"));
     assert!(fs::read_to_string(&output).unwrap().starts_with("time,"));
-    let mut names: Vec<String> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut names: Vec<String> = fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     names.sort();
     assert_eq!(names, ["bad.csv", "hard.csv", "in.csv", "out.csv"]);
 }
@@ -286,13 +415,35 @@ fn a_failed_compare_leaves_the_earlier_report_untouched() {
     // report.json cannot be written (a folder is in the way): the run fails after the
     // figures and report.md were made, which used to leave a new report.md beside no JSON.
     fs::create_dir(report.join("report.json")).unwrap();
-    let line = failure_line(&cli(&["compare", "--data", s(&dir), "--out", s(&report)]), 1);
+    let line = failure_line(
+        &cli(&["compare", "--data", s(&dir), "--out", s(&report)]),
+        1,
+    );
     assert!(line.contains("report.json"), "{line}");
-    assert_eq!(fs::read_to_string(report.join("report.md")).unwrap(), "OLD REPORT\n");
-    let mut names: Vec<String> = fs::read_dir(&report).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(
+        fs::read_to_string(report.join("report.md")).unwrap(),
+        "OLD REPORT\n"
+    );
+    let mut names: Vec<String> = fs::read_dir(&report)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     names.sort();
-    assert_eq!(names, ["report.json", "report.md"], "no figure of the failed run");
-    let staging: Vec<_> = fs::read_dir(&dir).unwrap().filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().contains(".tmp-")).collect();
+    assert_eq!(
+        names,
+        ["report.json", "report.md"],
+        "no figure of the failed run"
+    );
+    let staging: Vec<_> = fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .contains(".tmp-")
+        })
+        .collect();
     assert!(staging.is_empty(), "the staging folder is removed");
 }
 
@@ -300,17 +451,30 @@ fn a_failed_compare_leaves_the_earlier_report_untouched() {
 fn compare_fails_when_its_leakage_fit_fails_and_the_error_names_the_file() {
     let dir = scratch("fitfail");
     // Three points cannot determine six parameters.
-    let rows: String = leakage_curve().lines().take(4).map(|l| format!("{l}\n")).collect();
+    let rows: String = leakage_curve()
+        .lines()
+        .take(4)
+        .map(|l| format!("{l}\n"))
+        .collect();
     dataset(&dir, &rows, "");
     let report = dir.join("report");
     let out = cli(&["compare", "--data", s(&dir), "--out", s(&report)]);
     let line = failure_line(&out, 1);
-    assert!(line.contains("leak.csv: leakage fit: 3 points cannot determine 6 parameters"), "{line}");
+    assert!(
+        line.contains("leak.csv: leakage fit: 3 points cannot determine 6 parameters"),
+        "{line}"
+    );
     let md = fs::read_to_string(report.join("report.md")).unwrap();
-    assert!(md.contains("Failed: ") && md.contains("leak.csv"), "the report says so: {md}");
+    assert!(
+        md.contains("Failed: ") && md.contains("leak.csv"),
+        "the report says so: {md}"
+    );
     // fit-leakage names the file too, and no internal variant names.
     let line = failure_line(&cli(&["fit-leakage", "--data", s(&dir)]), 1);
-    assert!(line.contains("leak.csv: leakage fit:") && !line.contains("User("), "{line}");
+    assert!(
+        line.contains("leak.csv: leakage fit:") && !line.contains("User("),
+        "{line}"
+    );
 }
 
 #[test]
@@ -319,21 +483,57 @@ fn version_names_the_package_and_the_model_description() {
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     // The GUID read from the XML here, independently of the generated table.
-    let xml = fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../modelDescription/modelDescription.xml")).unwrap();
-    let guid = xml.split("guid=\"").nth(1).unwrap().split('"').next().unwrap();
-    assert!(text.starts_with(&format!("servovalve {} ", env!("CARGO_PKG_VERSION"))), "{text}");
+    let xml = fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../modelDescription/modelDescription.xml"
+    ))
+    .unwrap();
+    let guid = xml
+        .split("guid=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap();
+    assert!(
+        text.starts_with(&format!("servovalve {} ", env!("CARGO_PKG_VERSION"))),
+        "{text}"
+    );
     assert!(text.contains(guid), "{text}");
 }
 
 #[test]
 fn progress_has_elapsed_time_and_eta_and_no_carriage_return_into_a_file() {
     let out = scratch("progress").join("resp.csv");
-    let run = cli(&["bode", "--output", s(&out), "--amplitudes", "10", "--f-min", "100", "--f-max", "400", "--points", "3"]);
+    let run = cli(&[
+        "bode",
+        "--output",
+        s(&out),
+        "--amplitudes",
+        "10",
+        "--f-min",
+        "100",
+        "--f-max",
+        "400",
+        "--points",
+        "3",
+    ]);
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "{err}");
-    assert!(!err.contains('\r'), "a carriage return went into a pipe: {err:?}");
-    assert!(err.lines().any(|l| l.contains("elapsed") && l.contains("ETA")), "{err}");
-    assert!(err.lines().any(|l| l.starts_with("bode: 3/3 sine tests (100 %)")), "{err}");
+    assert!(
+        !err.contains('\r'),
+        "a carriage return went into a pipe: {err:?}"
+    );
+    assert!(
+        err.lines()
+            .any(|l| l.contains("elapsed") && l.contains("ETA")),
+        "{err}"
+    );
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("bode: 3/3 sine tests (100 %)")),
+        "{err}"
+    );
 }
 
 #[test]
@@ -341,10 +541,34 @@ fn make_dataset_refuses_absurd_counts_and_duplicate_keys() {
     let dir = scratch("synthcfg");
     let cfg = dir.join("c.json");
     fs::write(&cfg, r#"{"supply_pressure_Pa": 2.11e7, "tank_pressure_Pa": 1e5, "frequency_response": {"amplitudes_pct": [10], "f_min_Hz": 10, "f_max_Hz": 100, "points": 1e300}}"#).unwrap();
-    let line = one_line(&cli(&["make-dataset", "--config", s(&cfg), "--out", s(&dir.join("d"))]), 1);
-    assert!(line.contains("frequency_response.points") && line.contains("10000"), "{line}");
+    let line = one_line(
+        &cli(&[
+            "make-dataset",
+            "--config",
+            s(&cfg),
+            "--out",
+            s(&dir.join("d")),
+        ]),
+        1,
+    );
+    assert!(
+        line.contains("frequency_response.points") && line.contains("10000"),
+        "{line}"
+    );
     fs::write(&cfg, "{\"supply_pressure_Pa\": 2.11e7,\n \"supply_pressure_Pa\": 3e7, \"tank_pressure_Pa\": 1e5}").unwrap();
-    let line = one_line(&cli(&["make-dataset", "--config", s(&cfg), "--out", s(&dir.join("d"))]), 1);
-    assert!(line.contains("c.json:2") && line.contains("\"supply_pressure_Pa\" is given twice"), "{line}");
+    let line = one_line(
+        &cli(&[
+            "make-dataset",
+            "--config",
+            s(&cfg),
+            "--out",
+            s(&dir.join("d")),
+        ]),
+        1,
+    );
+    assert!(
+        line.contains("c.json:2") && line.contains("\"supply_pressure_Pa\" is given twice"),
+        "{line}"
+    );
     assert!(!dir.join("d").exists());
 }

@@ -107,3 +107,17 @@ def test_the_report_step_of_the_main_job_fails_instead_of_skipping(tmp_path, hel
     # And the main job runs this step under `set -e`, as its last word on the report.
     main = (TOOLS / "main.sh").read_text()
     assert "set -euo pipefail" in main and "bash tools/report.sh" in main and "skipped" not in main
+
+
+def test_sweep_progress_has_elapsed_time_and_eta_and_no_carriage_return_off_a_terminal(capsys):
+    from sweeplib.execute import Progress
+
+    bar = Progress(4, True, " (2 processes)", terminal=False)
+    for _ in range(4):
+        bar.add(1)
+    bar.close()
+    err = capsys.readouterr().err
+    assert "\r" not in err, repr(err)
+    lines = err.splitlines()
+    assert lines[0].startswith("sweep: 1/4 sine tests (25 %) (2 processes), ") and "elapsed, ETA " in lines[0], err
+    assert lines[-1].startswith("sweep: 4/4 sine tests (100 %)") and lines[-1].endswith("elapsed, done"), err

@@ -12,13 +12,15 @@ partition extracts them into its own temporary directory, so workers on other ma
 need fmpy but neither the file nor this repository (`run_partition` and the sine-test
 code it uses are sent by value, see [`ByValue`]).
 
-Progress is a counter on stderr, `sweep: done/total sine tests`, updated after each point
-(serial) or each finished partition (pool, Dask).
+Progress is a counter on stderr, `sweep: done/total sine tests (pct %), elapsed, ETA`,
+updated after each point (serial) or each finished partition (pool, Dask); rewritten in place
+with `\r` only when stderr is a terminal, else one line per tenth of the work (and the last).
 """
 from __future__ import annotations
 
 import os
 import sys
+import time
 from pathlib import Path
 
 from . import SweepError
@@ -37,20 +39,55 @@ def balance(costs: list[int], n: int) -> list[list[int]]:
     return [sorted(p) for p in parts if p]
 
 
-class Progress:
-    """`sweep: done/total sine tests` on stderr (or nothing)."""
+def human(seconds: float) -> str:
+    """A duration as the Rust CLI prints it: 850 ms, 42 s, 3 min 05 s, 2 h 07 min."""
+    if seconds < 1.0:
+        return f"{1e3 * seconds:.0f} ms"
+    if seconds < 60.0:
+        return f"{seconds:.0f} s"
+    if seconds < 3600.0:
+        return f"{int(seconds // 60)} min {int(seconds) % 60:02d} s"
+    return f"{int(seconds // 3600)} h {(int(seconds) // 60) % 60:02d} min"
 
-    def __init__(self, total: int, enabled: bool, label: str = ""):
+
+class Progress:
+    """`sweep: done/total sine tests (pct %), elapsed, ETA` on stderr (or nothing)."""
+
+    def __init__(self, total: int, enabled: bool, label: str = "", terminal: bool | None = None):
         self.total, self.enabled, self.label, self.done = total, enabled, label, 0
+        self.terminal = sys.stderr.isatty() if terminal is None else terminal
+        self.start = time.monotonic()
+        self.tenth = 0
+
+    def text(self, elapsed: float, extra: str = "") -> str:
+        total = max(self.total, 1)
+        done = min(self.done, total)
+        if done == 0:
+            eta = "ETA unknown"
+        elif done == total:
+            eta = "done"
+        else:
+            eta = f"ETA {human(elapsed * (total - done) / done)}"
+        return (f"sweep: {self.done}/{self.total} sine tests ({100 * done / total:.0f} %){extra}{self.label}, "
+                f"{human(elapsed)} elapsed, {eta}")
 
     def add(self, n: int, extra: str = ""):
         self.done += n
-        if self.enabled:
-            sys.stderr.write(f"\rsweep: {self.done}/{self.total} sine tests{extra}{self.label}")
-            sys.stderr.flush()
+        if not self.enabled:
+            return
+        text = self.text(time.monotonic() - self.start, extra)
+        if self.terminal:
+            sys.stderr.write(f"\r{text}\x1b[K")
+        else:
+            tenth = 10 * min(self.done, self.total) // max(self.total, 1)
+            if tenth <= self.tenth and self.done < self.total:
+                return
+            self.tenth = tenth
+            sys.stderr.write(text + "\n")
+        sys.stderr.flush()
 
     def close(self):
-        if self.enabled:
+        if self.enabled and self.terminal:
             sys.stderr.write("\n")
             sys.stderr.flush()
 

@@ -112,7 +112,7 @@ fn compile(name: &str, source: &str, include: &Path) -> Result<(), String> {
         .arg(include)
         .arg(&file)
         .output()
-        .expect("cannot run the C compiler cc");
+        .expect("cannot run the C compiler cc: run `bash tools/setup.sh` once on this machine");
     if out.status.success() {
         Ok(())
     } else {

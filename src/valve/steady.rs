@@ -82,9 +82,10 @@ pub fn pilot_at_rest(asm: &Assembly, x_f: f64, p_S: f64, p_T: f64) -> (f64, f64,
     (chamber(gap_l, p_e), chamber(gap_r, p_e), p_e)
 }
 
-/// Steady blocked-port leakage, see [`super::blocked_port_leakage`].
+/// The spool's part of the blocked-port leakage at `x_s`: (flow to tank through the spool,
+/// p_A, p_B), with each port's pressure where its two metering flows balance.
 #[allow(non_snake_case)]
-pub fn leakage(asm: &Assembly, x_s: f64, p_S: f64, p_T: f64) -> super::Leakage {
+pub fn spool_leakage(asm: &Assembly, x_s: f64, p_S: f64, p_T: f64) -> (f64, f64, f64) {
     let p = &asm.p;
     let m = &asm.metering;
     let tol = 1e-10 * (p_S - p_T).abs().max(1.0);
@@ -103,6 +104,14 @@ pub fn leakage(asm: &Assembly, x_s: f64, p_S: f64, p_T: f64) -> super::Leakage {
         tol,
     );
     let q_spool = m.flow(p.x_20 - x_s, p_A - p_T) + m.flow(p.x_30 + x_s, p_B - p_T);
+    (q_spool, p_A, p_B)
+}
+
+/// Steady blocked-port leakage, see [`super::blocked_port_leakage`].
+#[allow(non_snake_case)]
+pub fn leakage(asm: &Assembly, x_s: f64, p_S: f64, p_T: f64) -> super::Leakage {
+    let p = &asm.p;
+    let (q_spool, p_A, p_B) = spool_leakage(asm, x_s, p_S, p_T);
     // Pilot: the flapper sits where the spool's forces balance (reduced kinematics,
     // x_r = x_s - (l_re / l_fe) x_f): A_s (p_L - p_R) + F_flow - 3 K_r x_r = 0.
     let u = Inputs {

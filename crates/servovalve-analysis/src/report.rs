@@ -186,12 +186,15 @@ pub fn compare_with_progress(
     let mut cal = *p;
     let mut calibrated = vec![];
     if let Some(Ok(fit)) = leak.first() {
-        for f in &fit.fitted {
-            let vr = servovalve::variables::by_name(&f.name)
+        for name in &FitOptions::default().names {
+            let vr = servovalve::variables::by_name(name)
                 .map(|d| d.vr)
-                .ok_or_else(|| format!("fitted parameter {} is unknown", f.name))?;
-            cal.set_real(vr, f.value);
-            calibrated.push((f.name.clone(), f.value));
+                .ok_or_else(|| format!("fitted parameter {name} is unknown"))?;
+            let v = fit.parameters.get_real(vr).expect("a real parameter");
+            if v != p.get_real(vr).expect("a real parameter") {
+                cal.set_real(vr, v);
+                calibrated.push((name.clone(), v));
+            }
         }
         servovalve::params::check(&cal)
             .map_err(|e| format!("the leakage-calibrated parameters are not usable: {e}"))?;
@@ -539,11 +542,34 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
             Ok(f) => {
                 let svg = format!("leakage_{i}.svg");
                 wr(&svg, &leakage_plot(f, notice))?;
-                md.push_str(&format!("![leakage]({svg})\n\nResiduals: mean {:.4} l/min, max {:.4} l/min (start: mean {:.4}, max {:.4}); {} evaluations, {}.\n\n| parameter | start | fitted | 95 % interval |\n|---|---|---|---|\n", f.mean_error_lpm, f.max_error_lpm, f.start_mean_error_lpm, f.start_max_error_lpm, f.evaluations, f.termination));
+                for w in &f.warnings {
+                    md.push_str(&format!("**Warning: {w}.**\n\n"));
+                }
+                md.push_str(&format!("![leakage]({svg})\n\nResiduals: mean {:.4} l/min, max {:.4} l/min (start: mean {:.4}, max {:.4}); residual SD {:.4} l/min against the curve's own noise {} (from its point-to-point scatter): lack of fit {}; {} evaluations, {}.\n\n| parameter | start | fitted | 95 % interval | method |\n|---|---|---|---|---|\n", f.mean_error_lpm, f.max_error_lpm, f.start_mean_error_lpm, f.start_max_error_lpm, f.residual_sd_lpm, f.noise_lpm.map(|n| format!("{n:.4} l/min")).unwrap_or_else(|| "unknown".into()), if f.lack_of_fit { "YES" } else { "no" }, f.evaluations, f.termination));
                 for p in &f.fitted {
+                    let note = if p.assignment_open {
+                        ", one assignment"
+                    } else {
+                        ""
+                    };
                     md.push_str(&format!(
-                        "| {} | {:.4e} | {:.4e} | [{:.4e}, {:.4e}] |\n",
-                        p.name, p.start, p.value, p.ci_low, p.ci_high
+                        "| {} | {:.4e} | {:.4e} | [{:.4e}, {:.4e}] | {}{note} |\n",
+                        p.name,
+                        p.start,
+                        p.value,
+                        p.ci_low,
+                        p.ci_high,
+                        p.method.name()
+                    ));
+                }
+                for c in &f.combinations {
+                    md.push_str(&format!(
+                        "| {} | | {:.4e} | [{:.4e}, {:.4e}] | {}, any assignment |\n",
+                        c.label,
+                        c.value,
+                        c.ci_low,
+                        c.ci_high,
+                        c.method.name()
                     ));
                 }
                 for h in &f.held {
@@ -555,13 +581,10 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
                 for a in &f.ambiguities {
                     md.push_str(&format!("\nAmbiguous: {a}.\n"));
                 }
-                md.push_str("\nThe intervals are linearised at the optimum and conditional on every parameter not fitted (the held ones and all others at their start values): a start value that is wrong shifts the fitted ones without widening their intervals.\n");
-                j_lk.push(json!({
-                    "figure": svg, "mean_error_lpm": f.mean_error_lpm, "max_error_lpm": f.max_error_lpm, "rms_error_lpm": f.rms_error_lpm,
-                    "fitted": f.fitted.iter().map(|p| json!({"name": p.name, "start": p.start, "value": p.value, "ci_low": p.ci_low, "ci_high": p.ci_high})).collect::<Vec<_>>(),
-                    "held": f.held.iter().map(|h| json!({"name": h.name, "value": h.value, "reason": h.reason})).collect::<Vec<_>>(),
-                    "ambiguities": f.ambiguities,
-                }));
+                md.push_str("\nThe intervals (linearised, or from the profile likelihood where that differs) are conditional on every parameter not fitted (the held ones and all others at their start values) and on the model's laws: a start value or a law that is wrong shifts the fitted values without widening their intervals, and is seen only when it leaves a lack of fit.\n");
+                let mut j = leakage_json(f);
+                j["figure"] = json!(svg);
+                j_lk.push(j);
             }
         }
     }
@@ -572,4 +595,23 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
         &(serde_json::to_string_pretty(&j).expect("serialisable") + "\n"),
     )?;
     staged.commit(&is_report_file).map_err(|e| e.to_string())
+}
+
+/// A leakage fit as JSON: values, intervals and how they were obtained, the combinations
+/// the curve determines, what is held, the lack-of-fit test and the ambiguities.
+pub fn leakage_json(f: &LeakageFit) -> serde_json::Value {
+    json!({
+        "mean_error_lpm": f.mean_error_lpm, "max_error_lpm": f.max_error_lpm, "rms_error_lpm": f.rms_error_lpm,
+        "residual_sd_lpm": f.residual_sd_lpm, "noise_lpm": f.noise_lpm,
+        "residual_to_noise_ratio": f.noise_ratio, "lack_of_fit": f.lack_of_fit,
+        "intervals_trustworthy": f.intervals_trustworthy, "converged": f.converged,
+        "termination": f.termination, "evaluations": f.evaluations,
+        "warnings": f.warnings,
+        "fitted": f.fitted.iter().map(|p| json!({"name": p.name, "start": p.start, "value": p.value, "ci_low": p.ci_low, "ci_high": p.ci_high, "interval": p.method.name(), "open_low": p.open_low, "open_high": p.open_high, "assignment_open": p.assignment_open})).collect::<Vec<_>>(),
+        "combinations": f.combinations.iter().map(|c| json!({"name": c.label, "value": c.value, "ci_low": c.ci_low, "ci_high": c.ci_high, "interval": c.method.name()})).collect::<Vec<_>>(),
+        "held": f.held.iter().map(|h| json!({"name": h.name, "value": h.value, "reason": h.reason})).collect::<Vec<_>>(),
+        "ambiguities": f.ambiguities,
+        "coordinates": f.coordinates,
+        "correlation": f.correlation,
+    })
 }

@@ -216,9 +216,9 @@ fn the_leakage_fit_ends_with_a_readable_error_on_a_model_with_absurd_values() {
     let x: Vec<f64> = (0..21).map(|k| 4e-4 * (k as f64 / 10.0 - 1.0)).collect();
     let q: Vec<f64> = x.iter().map(|x| 1e-5 + 1e-2 * x.abs()).collect();
     let r = ends("fit_leakage", move || {
-        let model = |p: &Parameters, x: f64| {
-            let q = if x > 1e-4 { 1e308 } else { 1e-5 * (1.0 + p.e) };
-            Ok::<f64, servovalve::valve::ModelError>(q)
+        let model = |p: &Parameters, x: &[f64]| {
+            let q = x.iter().map(|&x| if x > 1e-4 { 1e308 } else { 1e-5 * (1.0 + p.e) });
+            Ok::<Vec<f64>, servovalve::valve::ModelError>(q.collect())
         };
         fit_leakage(
             &model,

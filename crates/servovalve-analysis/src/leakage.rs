@@ -39,7 +39,11 @@
 //!    1.5: with about 80 points the two SDs are each known to about 10 %, so 1.5 is about 3
 //!    SD of their log ratio) the model cannot follow the curve: `lack_of_fit` is set, a
 //!    warning says where the misfit is largest, and the intervals are marked untrustworthy
-//!    (they describe the model curve nearest to the data, not the valve).
+//!    (they describe the model curve nearest to the data, not the valve). A mismatch that the
+//!    fitted parameters can mimic (a smooth Cd(Re) transition, an eccentric spool's overlap
+//!    flow: tried in `tests/analysis_leakage.rs`) leaves residuals at the noise and biased
+//!    values: no test on one curve can see it, and every interval is conditional on the
+//!    model's laws and on the parameters not fitted.
 
 mod coords;
 mod noise;

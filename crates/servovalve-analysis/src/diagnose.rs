@@ -134,15 +134,18 @@ pub const EFFECTS: [Effect; 8] = [
     },
 ];
 
-/// The candidates tried by default (friction and air on request: friction needs time series
-/// to be told from hysteresis, air another supply pressure).
-pub const DEFAULT_CANDIDATES: [&str; 6] = [
+/// The candidates tried by default: every effect of `effects.md` (a default diagnosis must be
+/// able to find any of them; friction is told from hysteresis by a time series, air by
+/// another supply pressure, which the separating tests say).
+pub const DEFAULT_CANDIDATES: [&str; 8] = [
     "delay",
     "eddy",
     "coil",
     "hysteresis",
     "flapper_mode",
     "sensor",
+    "friction",
+    "air",
 ];
 
 /// The effect with this id.
@@ -304,6 +307,10 @@ pub enum Verdict {
     Named(String),
     /// These effects (best first) beat the base model but not each other by the margin.
     Ambiguous(Vec<String>),
+    /// This effect fits the training part clearly best, but the extended model predicts the
+    /// held-out part worse than the base model: it is not named as the cause (the training
+    /// improvement is the effect absorbing something else), and the base model is kept.
+    WorseOnHeldOut(String),
 }
 
 /// The held-out errors of base and extended model at one point.
@@ -550,9 +557,9 @@ pub fn diagnose_with_log(
     ));
     score_held_out(&setup.cfg, &held, &mut fits, &mut failed)?;
     fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    let (verdict, explanation, separating_test) = decide(&fits, opts);
+    let (verdict, explanation, separating_test) = confirm_on_held_out(decide(&fits, opts), &fits, opts);
     let chosen = match &verdict {
-        Verdict::NoEffect => "base".to_string(),
+        Verdict::NoEffect | Verdict::WorseOnHeldOut(_) => "base".to_string(),
         Verdict::Named(id) => id.clone(),
         Verdict::Ambiguous(ids) => ids[0].clone(),
     };
@@ -772,6 +779,41 @@ pub(super) fn describe_values(f: &CandidateFit) -> String {
         .join(", ")
 }
 
+/// Weighted held-out RMS of a fit (dB, with the phase in units of `deg_per_db`).
+fn held_score(f: &CandidateFit, deg_per_db: f64) -> f64 {
+    (f.held_rms_dB.powi(2) + (f.held_rms_deg / deg_per_db).powi(2)).sqrt()
+}
+
+/// A named (or ambiguous-best) effect whose extended model predicts the held-out part worse
+/// than the base model is not the cause: the verdict says so and keeps the base model.
+fn confirm_on_held_out(
+    decided: (Verdict, String, Option<String>),
+    fits: &[CandidateFit],
+    opts: &DiagnoseOptions,
+) -> (Verdict, String, Option<String>) {
+    let id = match &decided.0 {
+        Verdict::Named(id) => id.clone(),
+        Verdict::Ambiguous(ids) => ids[0].clone(),
+        _ => return decided,
+    };
+    let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
+    let Some(ext) = fits.iter().find(|f| f.id == id) else {
+        return decided;
+    };
+    let (b, e) = (held_score(base, opts.deg_per_db), held_score(ext, opts.deg_per_db));
+    if !(e > b) {
+        return decided;
+    }
+    (
+        Verdict::WorseOnHeldOut(id.clone()),
+        format!(
+            "{id} fits the training part best ({}), but the extended model predicts the held-out part WORSE than the base model (RMS {:.3} dB / {:.2} deg against {:.3} dB / {:.2} deg): it is not named as the cause and the base model is kept; the training gain came from the effect absorbing something the candidates do not describe (a base parameter off, or another effect)",
+            decided.1, ext.held_rms_dB, ext.held_rms_deg, base.held_rms_dB, base.held_rms_deg
+        ),
+        decided.2,
+    )
+}
+
 /// The verdict from the ranked fits (best first): verdict, explanation, separating test.
 fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Option<String>) {
     let name = opts.criterion.name();
@@ -893,6 +935,26 @@ mod tests {
         // A runner-up close to the best but not clearly better than the base does not count.
         let (v, _) = verdict(&[("base", 0.0), ("delay", -12.0), ("eddy", -5.0)]);
         assert_eq!(v, Verdict::Named("delay".into()));
+    }
+
+    #[test]
+    fn an_effect_that_predicts_the_held_out_part_worse_than_the_base_is_not_named() {
+        // The case: hysteresis wins the training criterion, but the held-out band
+        // goes from 0.33 dB / 3.0 deg (base) to 0.55 dB / 7.8 deg.
+        let mut base = fit("base", 0.0);
+        (base.held_rms_dB, base.held_rms_deg) = (0.33, 3.0);
+        let mut hyst = fit("hysteresis", -60.0);
+        (hyst.held_rms_dB, hyst.held_rms_deg) = (0.55, 7.8);
+        let fits = vec![hyst.clone(), base.clone()];
+        let opts = DiagnoseOptions::default();
+        let (v, why, _) = confirm_on_held_out(decide(&fits, &opts), &fits, &opts);
+        assert_eq!(v, Verdict::WorseOnHeldOut("hysteresis".into()));
+        assert!(why.contains("WORSE") && why.contains("7.80"), "{why}");
+        // Better on the held-out part: the named effect stands.
+        (hyst.held_rms_dB, hyst.held_rms_deg) = (0.1, 1.0);
+        let fits = vec![hyst, base];
+        let (v, _, _) = confirm_on_held_out(decide(&fits, &opts), &fits, &opts);
+        assert_eq!(v, Verdict::Named("hysteresis".into()));
     }
 
     #[test]

@@ -9,10 +9,12 @@
 //! Each point runs the model with communication step `h = T/n`, `n = ceil(T / min(max(T/200,
 //! 1e-5 s), 1e-3 s))` (an integer number of steps per period T), holding during each step the
 //! command's value at the step's midpoint (a zero-order hold with no half-step delay). It
-//! discards the settling cycles (at least `settle_cycles` and `settle_time`), then fits `x_s`
-//! and the reference `x_ref = x_s_max u_cmd / 10 V` by least squares over an integer number
-//! of periods (at least `fit_cycles` and `fit_time`). Gain is `20 log10 |X_s / X_ref|`, phase
-//! that of `x_s` relative to `u_cmd`, unwrapped along frequency.
+//! discards the settling cycles (at least `settle_cycles` and `settle_time`), then fits the
+//! spool position as the bench records it, `x_s_meas` (through the valve's own position
+//! sensor, `spec/data-formats.md`; equal to `x_s` with the ideal sensor, `f_sensor = 0`), by
+//! least squares over an integer number of periods (at least `fit_cycles` and `fit_time`).
+//! Gain is `20 log10 |X_s,meas / X_ref|` with `x_ref = x_s_max u_cmd / 10 V`, phase that of
+//! `x_s_meas` relative to `u_cmd`, unwrapped along frequency.
 //!
 //! Size: a sine test takes [`test_steps`] communication steps; more than [`MAX_TEST_STEPS`]
 //! is an error before anything is allocated or run ([`SineTestError::TooLong`]), which
@@ -153,6 +155,8 @@ pub struct SinePoint {
 pub struct Recording {
     pub t: Vec<f64>,
     pub u_cmd: Vec<f64>,
+    /// The spool position as the bench records it (`x_s_meas`) and the true one (`x_s`).
+    pub x_s_meas: Vec<f64>,
     pub x_s: Vec<f64>,
 }
 
@@ -203,11 +207,13 @@ pub fn sine_test(
     );
     for k in 0..n_total {
         let t = k as f64 * h;
-        let x = valve.outputs().x_s;
+        let o = valve.outputs();
+        let x = o.x_s_meas;
         if record {
             rec.t.push(t);
             rec.u_cmd.push(u_amp * (w * t).sin());
-            rec.x_s.push(x);
+            rec.x_s_meas.push(x);
+            rec.x_s.push(o.x_s);
         }
         if k >= n_settle * n_per {
             tf.push(t);

@@ -299,7 +299,7 @@ pub fn make_dataset_with_progress(
                     round(rec.t[k] - rec.t[n_settle], 9),
                     round(rec.u_cmd[k], 6),
                     round(
-                        rec.x_s[k] + cfg.time_series_noise_rel * x_ref * rng.normal(),
+                        rec.x_s_meas[k] + cfg.time_series_noise_rel * x_ref * rng.normal(),
                         11,
                     ),
                 ]

@@ -222,6 +222,40 @@ fn bandwidth_figures_are_interpolated_crossings() {
 }
 
 #[test]
+fn the_sine_test_records_the_position_through_the_sensor_as_a_bench_does() {
+    // With the sensor filter on, what the test reports is x_s_meas: its ratio to the true
+    // x_s is the filter of effects.md, H = w_n^2 / (w_n^2 - w^2 + 2 j zeta w_n w), whatever
+    // the loop does to x_s itself.
+    use servovalve::params::Parameters;
+    use servovalve_analysis::frf::{sine_test, step_for, SineTestConfig};
+    let mut p = Parameters::default();
+    p.f_sensor = 800.0;
+    let cfg = SineTestConfig::default();
+    for f in [100.0, 400.0] {
+        let (pt, rec) = sine_test(&p, 10.0, f, &cfg, true).unwrap();
+        let rec = rec.unwrap();
+        let (n_per, _) = step_for(f);
+        let start = rec.t.len() - 2 * n_per;
+        let t = &rec.t[start..];
+        let meas = sine_response(t, &rec.x_s[start..], &rec.x_s_meas[start..], f).unwrap();
+        let (wn, w, z) = (2.0 * PI * p.f_sensor, 2.0 * PI * f, p.zeta_sensor);
+        let den = Complex::new(wn * wn - w * w, 2.0 * z * wn * w);
+        let filter = Complex::new(wn * wn, 0.0).div(den);
+        assert!((meas.db() - filter.db()).abs() < 0.05, "{f} Hz: {} dB vs {} dB", meas.db(), filter.db());
+        assert!(
+            (meas.arg() - filter.arg()).to_degrees().abs() < 0.5,
+            "{f} Hz: {} deg vs {} deg",
+            meas.arg().to_degrees(),
+            filter.arg().to_degrees()
+        );
+        // The reported point is the recorded (measured) position over the reference.
+        let x_ref: Vec<f64> = rec.u_cmd.iter().map(|u| p.x_s_max * u / 10.0).collect();
+        let rep = sine_response(t, &x_ref[start..], &rec.x_s_meas[start..], f).unwrap();
+        assert!((rep.db() - pt.gain_dB).abs() < 0.05 && (rep.arg().to_degrees() - pt.phase_deg).abs() < 0.5);
+    }
+}
+
+#[test]
 fn model_sine_test_is_consistent_with_its_own_recording_and_tracks_at_low_frequency() {
     use servovalve_analysis::frf::{sine_test, step_for, sweep, SineTestConfig};
     use servovalve::params::Parameters;

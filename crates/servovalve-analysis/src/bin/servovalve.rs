@@ -98,12 +98,14 @@ servovalve diagnose --data DIR [--train-up-to HZ | --hold-out-amplitude PCT | --
                     [--candidates delay,eddy,...] [--criterion bic|aic] [--margin M]
                     [--param NAME=VALUE ...] [--json out.json] [--params-out fitted.json]
 
-Fits each candidate effect (default delay,eddy,coil,hysteresis,flapper_mode,sensor; also
-friction, air) to a training part of the data set's frequency responses by Levenberg-Marquardt
+Fits each candidate effect (default: every effect of effects.md, delay,eddy,coil,hysteresis,
+flapper_mode,sensor,friction,air) to a training part of the data set's frequency responses by Levenberg-Marquardt
 (gain errors in dB, phase errors weighted 1 dB ~ 10 deg), ranks them and the base model by an
 information criterion (default BIC), names the cause when it wins by the margin (default 10)
 or says which candidates explain the data equally well and which test would separate them, and
-compares base and extended model on the held-out part (RMS errors before and after). The start
+compares base and extended model on the held-out part (RMS errors before and after); an effect
+whose extended model predicts the held-out part worse than the base model is reported as such
+and not named. The start
 is the defaults plus --param. Split (one of): train up to HZ; hold out the response at PCT %;
 train on the lowest fraction F of the log band (default 0.8).
 --params-out writes the extended model's parameters that differ from the FMU's start values as

@@ -45,6 +45,7 @@ pub fn to_json(d: &Diagnosis) -> Value {
         Verdict::NoEffect => json!({"kind": "no_effect"}),
         Verdict::Named(id) => json!({"kind": "named", "effect": id}),
         Verdict::Ambiguous(ids) => json!({"kind": "ambiguous", "effects": ids}),
+        Verdict::WorseOnHeldOut(id) => json!({"kind": "worse_on_held_out", "effect": id}),
     };
     json!({
         "data_set": d.data_name,

@@ -196,7 +196,7 @@ pub(super) fn undetermined(
     for a in 0..np {
         for b in a + 1..np {
             let rho = c[(a, b)] / (sd[a] * sd[b]);
-            if rho.abs() > lim.max_correlation && worst.is_none_or(|w| rho.abs() > w.0.abs()) {
+            if rho.abs() > lim.max_correlation && worst.map_or(true, |w| rho.abs() > w.0.abs()) {
                 worst = Some((rho, a, b));
             }
         }

@@ -19,15 +19,20 @@ cat > "$work/config.json" <<'JSON'
    "points": 13, "gain_noise_dB": 0.05, "phase_noise_deg": 0.3}}
 JSON
 "$cli" make-dataset --config "$work/config.json" --out "$work/data" --seed 7 >/dev/null 2>&1
+# Wall and CPU (user + sys) seconds: on a machine shared with other jobs the wall time
+# is inflated, the CPU time much less; both are printed with the load average.
 run() {
   local label=$1 dir=$2
-  local t0 t1
+  local t0 t1 c0 c1
   t0=$(date +%s.%N)
+  c0=$(awk '{print $14 + $15 + $16 + $17}' /proc/$$/stat)
   "$cli" diagnose --data "$dir" --json "$work/d.json" >"$work/out.txt" 2>"$work/err.txt"
   t1=$(date +%s.%N)
-  printf '%-34s %6.1f s  %s\n' "$label" "$(echo "$t1 - $t0" | bc)" \
-    "$(grep -m1 '^verdict:' "$work/out.txt" | cut -c1-110)"
+  c1=$(awk '{print $14 + $15 + $16 + $17}' /proc/$$/stat)
+  printf '%-34s wall %6.1f s, CPU %6.1f s  %s\n' "$label" "$(echo "$t1 - $t0" | bc)" \
+    "$(echo "($c1 - $c0) / $(getconf CLK_TCK)" | bc -l)" \
+    "$(grep -m1 '^verdict:' "$work/out.txt" | cut -c1-100)"
 }
-echo "cores: $(nproc)"
+echo "cores: $(nproc), load average: $(cut -d' ' -f1-3 /proc/loadavg)"
 run "3 x 13 (target 30 s)" "$work/data"
 run "shipped d765-synthetic (target 60 s)" tools/data/d765-synthetic

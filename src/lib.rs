@@ -7,6 +7,7 @@
 //! - [`params`]: the parameter checks (ranges and relations) and the derived quantities;
 //! - [`elements`]: the bond-graph elements with their constitutive laws;
 //! - [`valve`]: the servovalve assembled from them, its states, inputs and outputs;
+//! - [`effects`]: the catalogue of the extensions of `effects.md` (all off by default);
 //! - [`solver`]: the stiff integrator.
 //!
 //! The FMI 2.0 interface is the crate `servovalve-fmu`, the analysis and the command line
@@ -32,6 +33,7 @@
 // The spec's names (p_S, Q_LE, K_I, ...) are kept everywhere, case included.
 #![allow(non_snake_case)]
 
+pub mod effects;
 pub mod elements;
 pub mod params;
 pub mod solver;

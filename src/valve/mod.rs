@@ -180,20 +180,11 @@ impl Servovalve {
         let d = params::check(&params)?;
         let layout = Layout::new(&params, self.energy_audit);
         if layout != self.asm.layout {
-            // The parameters whose zero / non-zero value adds or removes states.
-            let old = &self.asm.p;
-            let switches = [
-                ("m_f", old.m_f, params.m_f),
-                ("L_c", old.L_c, params.L_c),
-                ("tau_m", old.tau_m, params.tau_m),
-                ("w_h", old.w_h, params.w_h),
-                ("tau_d", old.tau_d, params.tau_d),
-                ("f_sensor", old.f_sensor, params.f_sensor),
-            ];
-            let changed: Vec<&'static str> = switches
+            // The effects whose switch changed between zero and non-zero.
+            let changed: Vec<&'static str> = crate::effects::EFFECTS
                 .iter()
-                .filter(|(_, a, b)| (*a > 0.0) != (*b > 0.0))
-                .map(|(n, _, _)| *n)
+                .filter(|e| e.states > 0 && e.is_on(&self.asm.p) != e.is_on(&params))
+                .map(|e| e.switch)
                 .collect();
             return Err(ModelError::Parameter(ParamError::Inconsistent {
                 names: changed.first().copied().unwrap_or("model structure"),

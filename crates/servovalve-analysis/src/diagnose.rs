@@ -65,12 +65,20 @@ pub struct EffectParameter {
     pub max: f64,
 }
 
-/// A candidate effect of `effects.md`.
+/// A candidate effect of `effects.md`: an effect of the model's catalogue
+/// ([`servovalve::effects::EFFECTS`], which says what it is) with the parameters the
+/// diagnosis fits and their search ranges.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Effect {
     pub id: &'static str,
-    pub description: &'static str,
     pub parameters: &'static [EffectParameter],
+}
+
+impl Effect {
+    /// What the effect is, from the model's catalogue.
+    pub fn description(&self) -> &'static str {
+        servovalve::effects::effect(self.id).map_or("", |e| e.description)
+    }
 }
 
 const fn par(name: &'static str, typical: f64, min: f64, max: f64) -> EffectParameter {
@@ -93,43 +101,34 @@ const fn par(name: &'static str, typical: f64, min: f64, max: f64) -> EffectPara
 pub const EFFECTS: [Effect; 8] = [
     Effect {
         id: "delay",
-        description: "electronics delay of the current demand",
         parameters: &[par("tau_d", 1e-4, 5e-6, 2e-3)],
     },
     Effect {
         id: "eddy",
-        description: "eddy-current lag of the torque",
         parameters: &[par("tau_m", 2e-4, 5e-6, 5e-3)],
     },
     Effect {
         id: "coil",
-        description:
-            "torque-motor coil inductance with the current driver (driver at its start values)",
         parameters: &[par("L_c", 0.05, 1e-3, 1.0)],
     },
     Effect {
         id: "hysteresis",
-        description: "magnetic hysteresis of the torque motor (play operator)",
         parameters: &[par("w_h", 4e-4, 1e-6, 1e-2)],
     },
     Effect {
         id: "flapper_mode",
-        description: "flapper/armature vibration mode (flapper mass of eq. 8)",
         parameters: &[par("m_f", 0.01, 1e-4, 0.1)],
     },
     Effect {
         id: "sensor",
-        description: "spool-position sensor filter (2nd order, damping at its start value)",
         parameters: &[par("f_sensor", 1500.0, 100.0, 5e4)],
     },
     Effect {
         id: "friction",
-        description: "Coulomb friction on the spool",
         parameters: &[par("F_c", 2.0, 1e-3, 200.0)],
     },
     Effect {
         id: "air",
-        description: "entrained air in the pilot chambers",
         parameters: &[par("air_fraction", 0.01, 1e-6, 0.2)],
     },
 ];
@@ -857,7 +856,7 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
                 )
             })
             .unwrap_or_default();
-        let d = effect(&best.id).map(|e| e.description).unwrap_or("");
+        let d = effect(&best.id).map(|e| e.description()).unwrap_or("");
         return (
             Verdict::Named(best.id.clone()),
             format!(
@@ -889,6 +888,26 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_candidates_are_the_models_effect_catalogue_and_fit_its_parameters() {
+        let ids: Vec<&str> = EFFECTS.iter().map(|e| e.id).collect();
+        let catalogue: Vec<&str> = servovalve::effects::EFFECTS.iter().map(|e| e.id).collect();
+        let (mut a, mut b) = (ids.clone(), catalogue.clone());
+        a.sort();
+        b.sort();
+        assert_eq!(a, b, "the diagnosis knows exactly the model's effects");
+        let mut d = DEFAULT_CANDIDATES.to_vec();
+        d.sort();
+        assert_eq!(d, b, "every effect is a default candidate");
+        for e in EFFECTS {
+            let model = servovalve::effects::effect(e.id).unwrap();
+            for p in e.parameters {
+                assert!(model.parameters.contains(&p.name), "{}: {} is not its parameter", e.id, p.name);
+            }
+            assert!(!e.description().is_empty());
+        }
+    }
     use servovalve::variables::Causality;
 
     fn fit(id: &str, criterion: f64) -> CandidateFit {

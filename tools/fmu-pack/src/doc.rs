@@ -8,60 +8,8 @@
 
 use std::fmt::Write as _;
 
+use servovalve::effects::EFFECTS;
 use servovalve::variables::{Causality, VarDef, MODEL_DESCRIPTION_XML, VARIABLES};
-
-/// The effects of the project's `effects.md`: id, what it is, the parameters that switch it
-/// on (any one present means the FMU has the extension), and its signature in data.
-const EFFECTS: &[(&str, &str, &[&str], &str)] = &[
-    (
-        "coil",
-        "torque-motor coil inductance and current driver",
-        &["L_c", "R_c", "K_b", "K_drv", "V_max"],
-        "first-order current lag; the driver's voltage limit makes the lag grow with amplitude",
-    ),
-    (
-        "hysteresis",
-        "magnetic hysteresis of the torque motor",
-        &["w_h"],
-        "gain loss and phase lag at low frequency too, largest at small amplitude",
-    ),
-    (
-        "eddy",
-        "eddy-current lag of the torque",
-        &["tau_m"],
-        "first-order lag independent of amplitude",
-    ),
-    (
-        "flapper_mode",
-        "flapper/armature translation mode (full eqs. 8-9)",
-        &["m_f"],
-        "resonance near the mode frequency, independent of amplitude",
-    ),
-    (
-        "delay",
-        "electronics delay (sampling, hold)",
-        &["tau_d"],
-        "phase lag linear in frequency, no gain change in open loop",
-    ),
-    (
-        "friction",
-        "spool Coulomb/Stribeck friction",
-        &["F_c", "v_c"],
-        "threshold and amplitude dependence at small command changes",
-    ),
-    (
-        "sensor",
-        "spool-position sensor (LVDT demodulator) filter",
-        &["f_sensor", "zeta_sensor"],
-        "phase lag rising with frequency, possible closed-loop gain peak",
-    ),
-    (
-        "air",
-        "entrained air in the pilot chambers",
-        &["air_fraction"],
-        "softer pilot stage depending on supply pressure",
-    ),
-];
 
 /// The display-unit factors declared in modelDescription.xml (`<DisplayUnit name factor>`).
 fn display_factor(name: &str) -> Option<f64> {
@@ -222,7 +170,8 @@ pub fn index_html() -> String {
 
     o.push_str("<h2>What is left out</h2>\n<p>The base model is the paper's. The paper reports that it fits its bench data to about 100 Hz and misses at 500 Hz; it neglects these effects. Where this FMU has parameters for an effect, their defaults switch it off.</p>\n");
     o.push_str("<table>\n<tr><th>effect</th><th>what</th><th>signature in measured data</th><th>in this FMU</th></tr>\n");
-    for (id, what, names, signature) in EFFECTS {
+    for e in EFFECTS {
+        let (id, what, names, signature) = (e.id, e.description, e.parameters, e.signature);
         let have: Vec<&str> = names
             .iter()
             .copied()
@@ -329,12 +278,12 @@ mod tests {
             html.contains("<tr><td>flapper_mode</td>")
                 && html.contains("available, off by default: <code>m_f</code>")
         );
-        let missing = EFFECTS.iter().find(|(_, _, names, _)| {
-            names
+        let missing = EFFECTS.iter().find(|e| {
+            e.parameters
                 .iter()
                 .all(|n| !VARIABLES.iter().any(|v| v.name == *n))
         });
-        if let Some((id, ..)) = missing {
+        if let Some(id) = missing.map(|e| e.id) {
             let row = html.split(&format!("<tr><td>{id}</td>")).nth(1).unwrap();
             assert!(row.split("</tr>").next().unwrap().contains("not modelled"));
         }

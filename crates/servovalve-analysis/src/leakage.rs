@@ -49,7 +49,6 @@ mod coords;
 mod noise;
 mod problem;
 mod profile;
-mod stats;
 
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -63,7 +62,7 @@ pub use noise::noise_sd;
 use problem::{curve, minimize, params_at, ssr_of, Coord, Minimum, Problem, Scale, LPM};
 use profile::ProfileSetup;
 pub use problem::termination_text;
-pub use stats::t_quantile;
+pub use crate::lsq::t_quantile;
 
 /// Parameters fitted by default, most important first (a later one is held before an
 /// earlier one when the curve cannot separate them).
@@ -261,8 +260,8 @@ fn linearise(pr: &Problem, m: &Minimum, held: &[Option<f64>], n: usize) -> Linea
     let free: Vec<usize> = (0..held.len()).filter(|&i| held[i].is_none()).collect();
     let th: Vec<f64> = free.iter().map(|&i| m.theta[i]).collect();
     let j = pr.jacobian_at(&th);
-    let s2 = m.ssr / (n - free.len()).max(1) as f64;
-    let cov = (j.transpose() * &j).try_inverse().map(|c| c * s2);
+    let s2 = m.ssr / n.saturating_sub(free.len()).max(1) as f64;
+    let cov = crate::lsq::covariance(&j, m.ssr, n);
     Linearised { free, j, cov, s2 }
 }
 

@@ -14,6 +14,8 @@
 //! - [`leakage`]: Levenberg-Marquardt identification of the spool metering parameters from a
 //!   blocked-port leakage curve, with confidence intervals and identifiability checks.
 //! - [`progress`]: progress lines with elapsed time and ETA (`\r` only on a terminal).
+//! - [`lsq`]: least squares shared by the leakage fit and the diagnosis (coordinates,
+//!   covariance, Wald intervals, exact t quantiles, LM stop reasons in words).
 //! - [`report`] and [`svg`]: the comparison report (Markdown, SVG, JSON).
 //! - [`diagnose`]: which extension of `effects.md` the data show: candidates fitted to a
 //!   training part, ranked by an information criterion, the gain on held-out data.
@@ -29,6 +31,7 @@ pub mod diagnose;
 pub mod files;
 pub mod frf;
 pub mod leakage;
+pub mod lsq;
 pub mod progress;
 pub mod report;
 pub mod rng;

@@ -17,7 +17,7 @@ use super::{
     FittedParameter, Point, PointError,
 };
 use crate::frf::{sine_test, SineTestConfig};
-use crate::leakage::t_quantile;
+use crate::lsq::{self, t_quantile, Scale};
 use crate::report::phase_error;
 use servovalve::params::Parameters;
 
@@ -103,7 +103,7 @@ impl Coord {
         theta.clamp(lo, hi)
     }
     fn value(&self, theta: f64) -> f64 {
-        self.par.typical * self.clamp(theta).exp()
+        Scale::Log.value(self.par.typical, self.clamp(theta))
     }
 }
 
@@ -312,8 +312,7 @@ pub(super) fn fit_candidate(
     let ssr = r.norm_squared();
     // The uncertainty from true differences, not from the secant estimate.
     let j = fit.differences_at(&theta);
-    let s2 = ssr / (n.saturating_sub(k).max(1)) as f64;
-    let cov = (j.transpose() * &j).try_inverse().map(|m| m * s2);
+    let cov = lsq::covariance(&j, ssr, n);
     let tq = t_quantile(opts.confidence, n.saturating_sub(k).max(1));
     let parameters = s
         .coords
@@ -334,12 +333,8 @@ pub(super) fn fit_candidate(
                 start: c.value(s.theta0[i]),
                 value,
                 sd: sd_theta.map(|sd| sd * value),
-                ci: sd_theta.map(|sd| {
-                    (
-                        c.par.typical * (theta[i] - tq * sd).exp(),
-                        c.par.typical * (theta[i] + tq * sd).exp(),
-                    )
-                }),
+                ci: sd_theta
+                    .map(|sd| lsq::wald_interval(Scale::Log, c.par.typical, theta[i], sd, tq)),
                 at_bound,
             }
         })
@@ -357,7 +352,7 @@ pub(super) fn fit_candidate(
         held_rms_deg: f64::NAN,
         held_out: vec![],
         evaluations: fit.sweeps.get(),
-        termination: format!("{:?}", report.termination),
+        termination: lsq::termination_text(&report.termination),
         model: setup.params_at(start, &s.coords, &theta),
     }
 }

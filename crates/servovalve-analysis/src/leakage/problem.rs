@@ -4,7 +4,7 @@
 //! on one side, and the Levenberg-Marquardt run with some coordinates fixed (for holds and
 //! for profiles).
 
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt, TerminationReason};
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
 use rayon::prelude::*;
 
@@ -14,15 +14,9 @@ use servovalve::params::Parameters;
 pub(super) const LPM: f64 = 60000.0;
 const FAILED_RESIDUAL: f64 = 1e6;
 
-/// How a coordinate maps to parameter values.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum Scale {
-    /// `p = start exp(theta)` (one positive parameter).
-    Log,
-    /// The coordinate's value is `start + theta s`; each member parameter moves by
-    /// `theta s weight` from its start.
-    Linear(f64),
-}
+/// How a coordinate maps to parameter values ([`crate::lsq::Scale`]); for a linear
+/// coordinate each member parameter moves by `theta s weight` from its start.
+pub(super) use crate::lsq::Scale;
 
 /// One fitted coordinate: a parameter, or a combination of two laps.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,17 +33,11 @@ pub(super) struct Coord {
 
 impl Coord {
     pub fn value(&self, theta: f64) -> f64 {
-        match self.scale {
-            Scale::Log => self.start * theta.exp(),
-            Scale::Linear(s) => self.start + theta * s,
-        }
+        self.scale.value(self.start, theta)
     }
     /// The coordinate `theta` of a value (inverse of [`Coord::value`]).
     pub fn theta_of(&self, value: f64) -> f64 {
-        match self.scale {
-            Scale::Log => (value / self.start).ln(),
-            Scale::Linear(s) => (value - self.start) / s,
-        }
+        self.scale.theta_of(self.start, value)
     }
 }
 
@@ -171,26 +159,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
     }
 }
 
-/// Why Levenberg-Marquardt stopped, in words (not the crate's variant names).
-pub fn termination_text(t: &TerminationReason) -> String {
-    match t {
-        TerminationReason::User("jacobian") => {
-            "the model could not be evaluated next to a trial parameter set (for the Jacobian)".into()
-        }
-        TerminationReason::User(_) => {
-            "the model could not be evaluated at a trial parameter set".into()
-        }
-        TerminationReason::Numerical(what) => format!("a non-finite value appeared ({what})"),
-        TerminationReason::ResidualsZero => "converged (zero residuals)".into(),
-        TerminationReason::Orthogonal => "converged (gradient test)".into(),
-        TerminationReason::Converged { .. } => "converged".into(),
-        TerminationReason::NoImprovementPossible(what) => {
-            format!("no further improvement possible ({what} at machine precision)")
-        }
-        TerminationReason::LostPatience => "the evaluation budget ran out".into(),
-        other => format!("{other:?}"),
-    }
-}
+pub use crate::lsq::termination_text;
 
 /// A minimisation's outcome: every coordinate, the sum of squares, how it ended.
 #[derive(Debug, Clone)]

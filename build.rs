@@ -385,6 +385,16 @@ fn generate_io(md: &ModelDescription, o: &mut String) {
     }
     writeln!(o, "        }}\n    }}\n}}\n\nimpl Inputs {{").unwrap();
     writeln!(o, "    /// The number of inputs.\n    pub const COUNT: usize = {};", inputs.len()).unwrap();
+    writeln!(o, "    /// Every input zero (as input derivatives: none).\n    pub const ZERO: Inputs = Inputs {{").unwrap();
+    for v in &inputs {
+        writeln!(o, "        {}: 0.0,", v.name).unwrap();
+    }
+    writeln!(o, "    }};").unwrap();
+    writeln!(o, "    /// `self + rate * dt`, input by input: first-order extrapolation.\n    pub fn extrapolated(&self, rate: &Inputs, dt: f64) -> Inputs {{\n        Inputs {{").unwrap();
+    for v in &inputs {
+        writeln!(o, "            {0}: self.{0} + rate.{0} * dt,", v.name).unwrap();
+    }
+    writeln!(o, "        }}\n    }}").unwrap();
     writeln!(o, "    /// The inputs with their XML names, in XML order.\n    pub fn named(&self) -> [(&'static str, f64); {}] {{\n        [", inputs.len()).unwrap();
     for v in &inputs {
         writeln!(o, "            ({:?}, self.{}),", v.name, v.name).unwrap();

@@ -22,12 +22,36 @@ pub const CAVITATION_REPORT_BANDS: f64 = 1.0;
 /// `q_net` (m^3/s, flow in minus the volume growth rate `dV/dt`).
 #[inline]
 pub fn pressure_rate(p: f64, v: f64, q_net: f64, beta: f64, p_vap: f64) -> f64 {
-    let k = if q_net < 0.0 {
-        1.0 - (-(p - p_vap) / CAVITATION_BAND).exp()
+    beta * stiffness_factor(p, q_net, p_vap).0 * q_net / v
+}
+
+/// Beyond this many bands above vapour pressure `exp(-bands)` is below half an ulp of 1,
+/// so the factor is exactly 1 and its exponential need not be computed.
+const EXACT_BANDS: f64 = 40.0;
+
+/// The factor `k` of the bulk modulus and its slope dk/dp (see the module's text).
+#[inline]
+fn stiffness_factor(p: f64, q_net: f64, p_vap: f64) -> (f64, f64) {
+    let bands = (p - p_vap) / CAVITATION_BAND;
+    if q_net < 0.0 && bands < EXACT_BANDS {
+        let ex = (-bands).exp();
+        (1.0 - ex, ex / CAVITATION_BAND)
     } else {
-        1.0
-    };
-    beta * k * q_net / v
+        (1.0, 0.0)
+    }
+}
+
+/// The partial derivatives of [`pressure_rate`] with respect to `(p, v, q_net, beta)`, the
+/// bulk modulus held (its own dependence on `p` is [`effective_bulk_modulus_slope`]).
+#[inline]
+pub fn pressure_rate_partials(p: f64, v: f64, q_net: f64, beta: f64, p_vap: f64) -> [f64; 4] {
+    let (k, dk) = stiffness_factor(p, q_net, p_vap);
+    [
+        beta * q_net * dk / v,
+        -beta * k * q_net / (v * v),
+        beta * k / v,
+        k * q_net / v,
+    ]
 }
 
 /// True when the chamber is at the vapour-pressure limit.
@@ -61,4 +85,20 @@ pub fn effective_bulk_modulus(beta: f64, eps: f64, p: f64, p_min: f64) -> f64 {
     let p = p.max(p_min).max(1.0);
     let r = (AIR_P0 / p).powf(1.0 / AIR_KAPPA);
     (1.0 + eps * r) / (1.0 / beta + eps * r / (AIR_KAPPA * p))
+}
+
+/// d(beta_eff)/dp of [`effective_bulk_modulus`] (zero without air, and where the pressure
+/// is taken at its floor).
+#[inline]
+pub fn effective_bulk_modulus_slope(beta: f64, eps: f64, p: f64, p_min: f64) -> f64 {
+    if eps <= 0.0 || p <= p_min || p <= 1.0 {
+        return 0.0;
+    }
+    let r = (AIR_P0 / p).powf(1.0 / AIR_KAPPA);
+    let dr = -r / (AIR_KAPPA * p);
+    let num = 1.0 + eps * r;
+    let den = 1.0 / beta + eps * r / (AIR_KAPPA * p);
+    let dnum = eps * dr;
+    let dden = eps * (dr / (AIR_KAPPA * p) - r / (AIR_KAPPA * p * p));
+    (dnum * den - num * dden) / (den * den)
 }

@@ -34,6 +34,25 @@ pub fn contact(depth: f64, rate: f64, k: f64, b: f64) -> (f64, f64) {
     }
 }
 
+/// The partial derivatives `(d/d depth, d/d rate)` of the force of [`contact`] (zero out
+/// of contact and while the damper would pull).
+#[inline]
+pub fn contact_partials(depth: f64, rate: f64, k: f64, b: f64) -> (f64, f64) {
+    if depth <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let fade = (depth / CONTACT_FADE).min(1.0);
+    if k * depth + b * fade * rate <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let dfade = if depth < CONTACT_FADE {
+        1.0 / CONTACT_FADE
+    } else {
+        0.0
+    };
+    (k + b * dfade * rate, b * fade)
+}
+
 /// Energy (J) of a linear spring of stiffness `k` deflected by `x`.
 #[inline]
 pub fn spring_energy(k: f64, x: f64) -> f64 {
@@ -51,4 +70,11 @@ pub fn kinetic_energy(m: f64, v: f64) -> f64 {
 #[inline]
 pub fn coulomb_friction(f_c: f64, v_c: f64, v: f64) -> f64 {
     -f_c * (v / v_c).tanh()
+}
+
+/// d(force)/dv of [`coulomb_friction`].
+#[inline]
+pub fn coulomb_friction_slope(f_c: f64, v_c: f64, v: f64) -> f64 {
+    let th = (v / v_c).tanh();
+    -f_c * (1.0 - th * th) / v_c
 }

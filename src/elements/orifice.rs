@@ -28,6 +28,15 @@ pub fn sqrt_pm_slope(dp: f64) -> f64 {
     1.0 / q - 0.5 * dp * dp / (q * s)
 }
 
+/// [`sqrt_pm`] and [`sqrt_pm_slope`] from one pair of square roots (bit-identical to the
+/// two functions), for the drain-pressure Newton iteration and the Jacobian.
+#[inline]
+pub fn sqrt_pm_with_slope(dp: f64) -> (f64, f64) {
+    let s = dp * dp + DP_REG * DP_REG;
+    let q = s.sqrt().sqrt();
+    (dp / q, 1.0 / q - 0.5 * dp * dp / (q * s))
+}
+
 /// Turbulent sharp-edged orifice, `q = C_d A sqrt±(2 dp / rho)`: eqs. (1), (2), (5).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Orifice {
@@ -61,11 +70,27 @@ pub fn curtain_area(c_df: f64, d_n: f64, gap: f64) -> f64 {
     c_df * PI * d_n * gap.max(0.0)
 }
 
+/// d(curtain area)/d(gap): zero once the flapper closes the nozzle.
+#[inline]
+pub fn curtain_area_slope(c_df: f64, d_n: f64, gap: f64) -> f64 {
+    if gap > 0.0 {
+        c_df * PI * d_n
+    } else {
+        0.0
+    }
+}
+
 /// Jet momentum force (N) of a nozzle of area `a_n` carrying flow `q`, on the flapper,
 /// pushing it away from the nozzle: `rho q^2 / a_n` (the paper's `4 rho Q^2 / (pi d_n^2)`).
 #[inline]
 pub fn nozzle_jet_force(rho: f64, a_n: f64, q: f64) -> f64 {
     rho * q * q / a_n
+}
+
+/// d(jet force)/dq of [`nozzle_jet_force`].
+#[inline]
+pub fn nozzle_jet_force_slope(rho: f64, a_n: f64, q: f64) -> f64 {
+    2.0 * rho * q / a_n
 }
 
 /// Width (relative to the flow ratio) of the band over which the laminar/turbulent switch
@@ -85,6 +110,19 @@ pub fn soft_min1(r: f64) -> f64 {
     } else {
         let s = r - (1.0 - b);
         r - s * s / (4.0 * b)
+    }
+}
+
+/// Derivative of [`soft_min1`].
+#[inline]
+pub fn soft_min1_slope(r: f64) -> f64 {
+    let b = TRANSITION_BAND;
+    if r <= 1.0 - b {
+        1.0
+    } else if r >= 1.0 + b {
+        0.0
+    } else {
+        1.0 - (r - (1.0 - b)) / (2.0 * b)
     }
 }
 
@@ -128,11 +166,35 @@ impl Metering {
         }
     }
 
+    /// [`Metering::opening`] and its slope d(opening)/dx (continuous: zero where the
+    /// rounded edge starts to matter), from one square root.
+    #[inline]
+    pub fn opening_with_slope(&self, x: f64) -> (f64, f64) {
+        if x < -self.d_r / 2.0 {
+            (self.e, 0.0)
+        } else {
+            let a = self.d_r + 2.0 * x;
+            let b = self.d_r + 2.0 * self.e;
+            let r = (a * a + b * b).sqrt();
+            ((r - self.d_r) / 2.0, a / r)
+        }
+    }
+
     /// Equivalent laminar length of an overlapped land, eq. (15): positive and increasing
     /// with the overlap `-x` (checked by `params::check`).
     #[inline]
     pub fn overlap_length(&self, x: f64) -> f64 {
         self.x_0 - x + self.k_I * (-x / self.L_t).tanh()
+    }
+
+    /// [`Metering::overlap_length`] and its slope d(L_eq)/dx (negative), from one tanh.
+    #[inline]
+    pub fn overlap_length_with_slope(&self, x: f64) -> (f64, f64) {
+        let th = (-x / self.L_t).tanh();
+        (
+            self.x_0 - x + self.k_I * th,
+            -1.0 - self.k_I / self.L_t * (1.0 - th * th),
+        )
     }
 
     /// Metering flow (m^3/s) through an orifice with opening `x` (m) and drop `dp` (Pa).
@@ -155,10 +217,15 @@ impl Metering {
     /// laminar one, and every metering flow is monotonic in its opening.
     #[inline]
     pub fn flow(&self, x: f64, dp: f64) -> f64 {
+        self.flow_with_opening(x, dp, self.opening(x))
+    }
+
+    /// [`Metering::flow`] given `d = opening(x)`.
+    #[inline]
+    fn flow_with_opening(&self, x: f64, dp: f64, d: f64) -> f64 {
         let turb_coeff = self.C_d_inf * self.w * (2.0 / self.rho).sqrt();
         let adp = dp.abs();
         let (q_lam, q_turb) = if x >= 0.0 {
-            let d = self.opening(x);
             (
                 4.0 * self.delta * self.delta * self.w * d * d * adp / self.mu,
                 turb_coeff * d * adp.sqrt(),
@@ -177,6 +244,60 @@ impl Metering {
         dp.signum() * q_turb * soft_min1(q_lam / q_turb)
     }
 
+    /// The partial derivatives of the flow `q` of [`Metering::flow`] and of the force of
+    /// [`Metering::flow_force`] at opening `x` and drop `dp`, where `q` is that flow:
+    /// `(dq/dx, dq/d(dp), dF/dx, dF/dq)`. The flow's are both zero at `dp = 0` (where the
+    /// law is not differentiable in `dp`).
+    pub fn partials(&self, x: f64, dp: f64, q: f64) -> [f64; 4] {
+        let (d, dd) = self.opening_with_slope(x);
+        let (f_x, f_q) = self.force_partials(x, q, d, dd);
+        let adp = dp.abs();
+        if adp == 0.0 {
+            return [0.0, 0.0, f_x, f_q];
+        }
+        let turb_coeff = self.C_d_inf * self.w * (2.0 / self.rho).sqrt();
+        let sq = adp.sqrt();
+        // q = sign(dp) q_turb sm(r), r = q_lam / q_turb.
+        let (q_lam, q_turb, dq_lam_dx, dq_turb_dx) = if x >= 0.0 {
+            let c_lam = 4.0 * self.delta * self.delta * self.w * adp / self.mu;
+            (
+                c_lam * d * d,
+                turb_coeff * d * sq,
+                2.0 * c_lam * d * dd,
+                turb_coeff * dd * sq,
+            )
+        } else {
+            let e3 = self.e * self.e * self.e;
+            let (l_eq, dl) = self.overlap_length_with_slope(x);
+            let q_lam = self.w * e3 * adp / (12.0 * self.mu * l_eq);
+            let q_turb = turb_coeff * self.d_0 * (self.x_0 / l_eq) * sq;
+            (q_lam, q_turb, -q_lam * dl / l_eq, -q_turb * dl / l_eq)
+        };
+        if q_lam == 0.0 {
+            return [0.0, 0.0, f_x, f_q];
+        }
+        let r = q_lam / q_turb;
+        let (sm, dsm) = (soft_min1(r), soft_min1_slope(r));
+        let dr_dx = (dq_lam_dx * q_turb - q_lam * dq_turb_dx) / (q_turb * q_turb);
+        let dq_dx = dq_turb_dx * sm + q_turb * dsm * dr_dx;
+        // In |dp|: q_lam ~ |dp| and q_turb ~ |dp|^(1/2), so q_turb' = q_turb / (2|dp|) and
+        // r' = r / (2|dp|); the sign of dp cancels in dq/d(dp).
+        let dq_ddp = (q_turb * sm + q_turb * dsm * r) / (2.0 * adp);
+        [dp.signum() * dq_dx, dq_ddp, f_x, f_q]
+    }
+
+    /// `(dF/dx, dF/dq)` of [`Metering::flow_force`], given the opening `d` and its slope.
+    #[inline]
+    fn force_partials(&self, x: f64, q: f64, d: f64, dd: f64) -> (f64, f64) {
+        let (th, dth) = self.jet_angle_with_slope(x);
+        let (sin, cos) = th.sin_cos();
+        let c = self.rho / self.w;
+        (
+            c * q * q * (-sin * dth / d - cos * dd / (d * d)),
+            2.0 * c * q * cos / d,
+        )
+    }
+
     /// Jet angle (rad) of the flow leaving the orifice, eq. (21), by the closed-form fit of
     /// von Mises' relation: 21 deg at `x/e -> 0`, 69 deg for `x/e >> 1`. An overlapped land
     /// takes the closed-orifice angle.
@@ -184,6 +305,27 @@ impl Metering {
     pub fn jet_angle(&self, x: f64) -> f64 {
         let x = x.max(0.0);
         0.3663 + 0.8373 * (1.0 - (-x / (1.848 * self.e)).exp())
+    }
+
+    /// [`Metering::jet_angle`] and its slope (zero for an overlapped land), from one exp.
+    #[inline]
+    pub fn jet_angle_with_slope(&self, x: f64) -> (f64, f64) {
+        if x > 0.0 {
+            let l = 1.848 * self.e;
+            let ex = (-x / l).exp();
+            (0.3663 + 0.8373 * (1.0 - ex), 0.8373 * ex / l)
+        } else {
+            (self.jet_angle(x), 0.0)
+        }
+    }
+
+    /// [`Metering::flow`] and [`Metering::flow_force`] of that flow together, sharing the
+    /// opening (bit-identical to the two calls).
+    #[inline]
+    pub fn flow_and_force(&self, x: f64, dp: f64) -> (f64, f64) {
+        let d = self.opening(x);
+        let q = self.flow_with_opening(x, dp, d);
+        (q, self.rho * q * q * self.jet_angle(x).cos() / (self.w * d))
     }
 
     /// Magnitude (N) of the steady flow force of flow `q` leaving through opening `x`:

@@ -26,6 +26,16 @@ pub fn driver_voltage(k_drv: f64, v_max: f64, i_dem: f64, i: f64) -> f64 {
     (k_drv * (i_dem - i)).clamp(-v_max, v_max)
 }
 
+/// d(driver voltage)/d(i_dem - i): the gain, or zero at the voltage limit.
+#[inline]
+pub fn driver_voltage_slope(k_drv: f64, v_max: f64, i_dem: f64, i: f64) -> f64 {
+    if (k_drv * (i_dem - i)).abs() < v_max {
+        k_drv
+    } else {
+        0.0
+    }
+}
+
 /// Rate of change of the coil current (A/s).
 #[inline]
 pub fn coil_rate(l_c: f64, r_c: f64, k_b: f64, v: f64, i: f64, omega_f: f64) -> f64 {
@@ -45,6 +55,16 @@ pub fn play_rate(i: f64, y: f64, w: f64) -> f64 {
         0.0
     };
     excess / HYSTERESIS_TAU
+}
+
+/// d(play rate)/di of [`play_rate`] (its derivative in `y` is the negative of this).
+#[inline]
+pub fn play_rate_slope(i: f64, y: f64, w: f64) -> f64 {
+    if (i - y).abs() > 0.5 * w {
+        1.0 / HYSTERESIS_TAU
+    } else {
+        0.0
+    }
 }
 
 /// Rate of change of a first-order lag's output `y` toward `target` with time constant `tau`.

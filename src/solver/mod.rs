@@ -36,6 +36,7 @@
 
 mod lu;
 mod rodas4;
+mod rosw;
 
 pub use lu::{lu_factor, lu_solve, LuError};
 pub use rodas4::Rodas4;
@@ -69,6 +70,47 @@ pub trait OdeSystem {
         let _ = (t, x, jac);
         false
     }
+    /// Writes `f(t, x)` into `dxdt`, the exact `df/dx` into `jac` and the exact `df/dt`
+    /// into `f_t` (zeros for an autonomous system) in one pass, and returns true; or
+    /// returns false (the default), writing nothing, to let the integrator use
+    /// [`OdeSystem::rhs`], [`OdeSystem::jacobian`] and differences. A system whose
+    /// Jacobian shares most of its work with `f` (the valve's) saves that work here.
+    fn linearization(
+        &self,
+        t: f64,
+        x: &[f64],
+        dxdt: &mut [f64],
+        jac: &mut Matrix,
+        f_t: &mut [f64],
+    ) -> bool {
+        let _ = (t, x, dxdt, jac, f_t);
+        false
+    }
+}
+
+/// How the integrator forms its Jacobian and carries its step size from one call to the
+/// next. Both run the same Rodas4 step and error estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// The system's own linearization ([`OdeSystem::linearization`], else
+    /// [`OdeSystem::jacobian`], else differences). A call of several steps hands the next
+    /// call the step its *first* step proposed (if smaller than the last proposal): in a
+    /// co-simulation the inputs change at every call boundary, and the first step of a
+    /// call is the one that meets the new transient, so the next call's first step is then
+    /// rarely rejected.
+    #[default]
+    Rodas4,
+    /// The Rosenbrock-W method ROS34PW2 of Rang & Angermann (2005): four stages, order 3
+    /// with any matrix in place of the Jacobian (embedded order 2), stiffly accurate and
+    /// L-stable. Its Jacobian is formed once per call (and again only after a rejected step
+    /// from an older one); every other step costs four evaluations of `f` and one LU.
+    /// Step-size hand-over as [`Method::Rodas4`].
+    Ros34Pw2,
+    /// The method before issue 8, kept for comparison: the Jacobian by forward differences
+    /// at every step (even if the system offers it; [`OdeSystem::jacobian`] alone is used
+    /// if offered), `df/dt` by one more difference, and the next call starts from the
+    /// unclipped step proposal.
+    Rodas4Classic,
 }
 
 /// Integrator settings.
@@ -84,6 +126,8 @@ pub struct SolverOptions {
     pub h_min: f64,
     /// Largest number of internal steps (accepted + rejected) in one `advance` call.
     pub max_steps: u64,
+    /// Jacobian source and step-size hand-over between calls.
+    pub method: Method,
 }
 
 impl Default for SolverOptions {
@@ -94,6 +138,7 @@ impl Default for SolverOptions {
             h_max: f64::INFINITY,
             h_min: 1e-14,
             max_steps: 100_000,
+            method: Method::default(),
         }
     }
 }

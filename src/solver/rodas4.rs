@@ -17,8 +17,9 @@
 //! Everything lives on the stack in arrays of [`N_MAX`]; loops run over `sys.dim()` only.
 //! The integrator's whole state is `(options, h_next, stats)`; a clone continues bit for bit.
 use super::lu::{lu_factor, lu_solve};
+use super::rosw;
 use super::{
-    Matrix, OdeSystem, SolverError, SolverOptions, SolverStats, StepReport, Vector, N_MAX,
+    Matrix, Method, OdeSystem, SolverError, SolverOptions, SolverStats, StepReport, Vector, N_MAX,
 };
 
 const GAMMA: f64 = 0.25;
@@ -108,7 +109,7 @@ const FAC_MAX: f64 = 6.0;
 const MAX_SINGULAR: u32 = 5;
 
 /// Why one step attempt failed (internal).
-enum Attempt {
+pub(super) enum Attempt {
     /// `E` was singular for this h.
     Singular,
     /// A stage produced NaN or infinity.
@@ -116,11 +117,11 @@ enum Attempt {
 }
 
 /// The Jacobian data of the current point, reused by every attempt from that point.
-struct Linearization {
-    f0: Vector,
-    jac: Matrix,
+pub(super) struct Linearization {
+    pub(super) f0: Vector,
+    pub(super) jac: Matrix,
     /// `df/dt`, zero for an autonomous system.
-    f_t: Vector,
+    pub(super) f_t: Vector,
 }
 
 /// The Rodas4 integrator with its step-size controller state.
@@ -201,7 +202,8 @@ impl Rodas4 {
     }
 
     /// One step of exactly `h` from `(t, x)` without error control, writing the order-4
-    /// solution to `y4` and the embedded order-3 solution to `y3` (both of length `dim()`).
+    /// solution to `y4` and the embedded order-3 solution to `y3` (both of length `dim()`;
+    /// orders 3 and 2 with [`Method::Ros34Pw2`]).
     /// For order-of-convergence tests; counts its work in `stats` but leaves `h_next` alone.
     #[doc(hidden)]
     pub fn fixed_step<S: OdeSystem>(
@@ -231,7 +233,12 @@ impl Rodas4 {
         let result = self.linearize(sys, n, t, &xs, &mut work).and_then(|lin| {
             let mut ynew = [0.0; N_MAX];
             let mut yemb = [0.0; N_MAX];
-            match self.attempt(sys, n, t, &xs, h, &lin, &mut ynew, &mut yemb, &mut work) {
+            let outcome = if self.opts.method == Method::Ros34Pw2 {
+                rosw::attempt(sys, n, t, &xs, h, &lin, &mut ynew, &mut yemb, &mut work)
+            } else {
+                self.attempt(sys, n, t, &xs, h, &lin, &mut ynew, &mut yemb, &mut work)
+            };
+            match outcome {
                 Ok(()) => {
                     y4[..n].copy_from_slice(&ynew[..n]);
                     y3[..n].copy_from_slice(&yemb[..n]);
@@ -306,6 +313,10 @@ impl Rodas4 {
         let mut y = [0.0; N_MAX];
         y[..n].copy_from_slice(&x[..n]);
         let mut lin = self.linearize(sys, n, *t, &y, work)?;
+        let w_method = o.method == Method::Ros34Pw2;
+        let exponent = if w_method { 1.0 / 3.0 } else { 0.25 };
+        // Whether `lin.jac` belongs to the current point (the W-method's may be older).
+        let mut jac_fresh = true;
         let mut h = if self.h_next > 0.0 {
             self.h_next
         } else {
@@ -314,6 +325,8 @@ impl Rodas4 {
         h = h.min(o.h_max);
         let (mut h_lo, mut h_hi) = (f64::INFINITY, 0.0f64);
         let mut rejected_since_accept = false;
+        // The proposal after the first accepted step of this call (see Method::Rodas4).
+        let mut h_first_new = f64::INFINITY;
         let mut singular_count = 0;
         let mut ynew = [0.0; N_MAX];
         let mut yemb = [0.0; N_MAX];
@@ -335,6 +348,14 @@ impl Rodas4 {
             // Clip the step to land on t_end exactly; a step within 0.01 % of the remaining
             // span is stretched to it rather than leaving a sliver.
             let h_opt = h;
+            if o.method != Method::Rodas4Classic {
+                // Divide what is left of the call evenly rather than leave a sliver: a
+                // short last step costs as much as a full one.
+                let steps_left = ((t_end - *t) / h).ceil();
+                if steps_left > 1.0 && steps_left < 1e6 {
+                    h = (t_end - *t) / steps_left;
+                }
+            }
             let last = *t + 1.0001 * h >= t_end;
             if last {
                 h = t_end - *t;
@@ -344,7 +365,11 @@ impl Rodas4 {
                 }
                 h = (*t + h) - *t;
             }
-            let outcome = self.attempt(sys, n, *t, &y, h, &lin, &mut ynew, &mut yemb, work);
+            let outcome = if w_method {
+                rosw::attempt(sys, n, *t, &y, h, &lin, &mut ynew, &mut yemb, work)
+            } else {
+                self.attempt(sys, n, *t, &y, h, &lin, &mut ynew, &mut yemb, work)
+            };
             let err = match outcome {
                 Ok(()) => {
                     singular_count = 0;
@@ -367,14 +392,20 @@ impl Rodas4 {
             let raw = if err == 0.0 {
                 f64::INFINITY
             } else {
-                SAFETY * err.powf(-0.25)
+                SAFETY * err.powf(-exponent)
             };
             let mut h_new = h * raw.clamp(FAC_MIN, FAC_MAX);
             // Linearize at the new point before committing to it: a non-finite f or Jacobian
             // there (a state outside the model's domain) rejects the step like a bad stage.
+            // The W-method keeps its Jacobian and needs only f there.
             let mut next_lin = None;
             if err <= 1.0 && !last {
-                match self.linearize(sys, n, *t + h, &ynew, work) {
+                let next = if w_method {
+                    self.refresh_f(sys, n, *t + h, &ynew, &lin, work)
+                } else {
+                    self.linearize(sys, n, *t + h, &ynew, work)
+                };
+                match next {
                     Ok(l) => next_lin = Some(l),
                     Err(_) => h_new = h * FAC_MIN,
                 }
@@ -398,23 +429,36 @@ impl Rodas4 {
                     // co-simulation steps. Keep the unclipped proposal, grown by what this
                     // step's error allows (at most FAC_MAX per call), unless the error asks
                     // for less or the call saw a rejection.
-                    let keep = if after_reject || raw < 1.0 {
+                    let mut keep = if after_reject || raw < 1.0 {
                         h_new
                     } else {
                         h_opt.max((h * raw).min(h_opt * FAC_MAX))
                     };
+                    if o.method != Method::Rodas4Classic {
+                        keep = keep.min(h_first_new);
+                    }
                     self.h_next = keep.min(o.h_max);
                     return Ok((h_lo, h_hi));
+                }
+                if work.steps == 1 {
+                    h_first_new = h_new;
                 }
                 *t += h;
                 h = h_new.min(o.h_max);
                 if let Some(l) = next_lin {
                     lin = l;
+                    jac_fresh = !w_method;
                 }
             } else {
                 work.rejected += 1;
                 rejected_since_accept = true;
                 h = h_new;
+                if !jac_fresh {
+                    // The W-method's Jacobian is from an earlier point: renew it before the
+                    // retry, in case it is what failed (a contact closing, a saturation).
+                    lin = self.linearize(sys, n, *t, &y, work)?;
+                    jac_fresh = true;
+                }
                 if h < o.h_min {
                     return fail(self, SolverError::StepTooSmall { t: *t, h }, h);
                 }
@@ -437,6 +481,26 @@ impl Rodas4 {
             jac: [[0.0; N_MAX]; N_MAX],
             f_t: [0.0; N_MAX],
         };
+        if self.opts.method == Method::Rodas4
+            && sys.linearization(
+                t,
+                &y[..n],
+                &mut lin.f0[..n],
+                &mut lin.jac,
+                &mut lin.f_t[..n],
+            )
+        {
+            work.rhs_evals += 1;
+            work.jac_evals += 1;
+            let finite = all_finite(&lin.f0[..n])
+                && all_finite(&lin.f_t[..n])
+                && lin.jac[..n].iter().all(|row| all_finite(&row[..n]));
+            return if finite {
+                Ok(lin)
+            } else {
+                Err(SolverError::NonFinite { t })
+            };
+        }
         sys.rhs(t, &y[..n], &mut lin.f0[..n]);
         work.rhs_evals += 1;
         if !all_finite(&lin.f0[..n]) {
@@ -477,6 +541,30 @@ impl Rodas4 {
             }
         }
         Ok(lin)
+    }
+
+    /// `f` at a new point with the Jacobian and `df/dt` of `old` kept (the W-method).
+    fn refresh_f<S: OdeSystem>(
+        &self,
+        sys: &S,
+        n: usize,
+        t: f64,
+        y: &Vector,
+        old: &Linearization,
+        work: &mut SolverStats,
+    ) -> Result<Linearization, SolverError> {
+        let mut lin = Linearization {
+            f0: [0.0; N_MAX],
+            jac: old.jac,
+            f_t: old.f_t,
+        };
+        sys.rhs(t, &y[..n], &mut lin.f0[..n]);
+        work.rhs_evals += 1;
+        if all_finite(&lin.f0[..n]) {
+            Ok(lin)
+        } else {
+            Err(SolverError::NonFinite { t })
+        }
     }
 
     /// One Rodas4 step of size `h`: the new solution in `ynew`, the embedded one in `yemb`.
@@ -611,7 +699,7 @@ fn error_norm(o: &SolverOptions, n: usize, y: &Vector, ynew: &Vector, yemb: &Vec
     (sum / n as f64).sqrt()
 }
 
-fn all_finite(v: &[f64]) -> bool {
+pub(super) fn all_finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 

@@ -39,6 +39,41 @@ pub fn drive(
     }
 }
 
+/// Partial derivatives of [`drive`]: `(di/dx_s, di/dz, di/du_cmd, di/di_in)` of the
+/// current and `(d dz/dx_s, d dz/dz, d dz/du_cmd)` of the integral rate. At the current
+/// limit the current no longer depends on the error, and back-calculation makes the
+/// integral decay toward the limit.
+#[inline]
+pub fn drive_partials(
+    p: &Parameters,
+    mode: DriveMode,
+    u_cmd: f64,
+    x_s: f64,
+    z: f64,
+) -> ([f64; 4], [f64; 3]) {
+    match mode {
+        DriveMode::Current => ([0.0, 0.0, 0.0, 1.0], [0.0; 3]),
+        DriveMode::Command => {
+            let dx_ref = p.x_s_max / U_FULL_SCALE;
+            let e = p.x_s_max * u_cmd / U_FULL_SCALE - x_s;
+            let i_dem = p.K_p * e + p.K_I * z;
+            let saturated = i_dem.abs() > p.i_max;
+            let di = if saturated {
+                [0.0; 4]
+            } else {
+                [-p.K_p, p.K_I, p.K_p * dx_ref, 0.0]
+            };
+            let ddz = if saturated && p.K_I > 0.0 && p.K_p > 0.0 {
+                // dz = e + (+-i_max - K_p e - K_I z) / K_p = +-i_max / K_p - K_I z / K_p.
+                [0.0, -p.K_I / p.K_p, 0.0]
+            } else {
+                [-1.0, 0.0, dx_ref]
+            };
+            (di, ddz)
+        }
+    }
+}
+
 /// State derivatives of the second-order Pade approximation of a delay `tau` on input `u`,
 /// in states `z` scaled to the input's unit (A): `z1' = z2 / tau`,
 /// `z2' = 12 (u - z1) / tau - 6 z2 / tau`; the delayed signal is `u - z2`. At steady state

@@ -6,7 +6,7 @@
 use crate::elements::chamber;
 use crate::elements::mechanics::{self, contact};
 use crate::elements::orifice::{
-    curtain_area, nozzle_jet_force, sqrt_pm, sqrt_pm_slope, Metering, Orifice,
+    curtain_area, nozzle_jet_force, sqrt_pm, sqrt_pm_with_slope, Metering, Orifice,
 };
 use crate::elements::torque_motor;
 use crate::params::{Derived, Parameters};
@@ -143,12 +143,15 @@ impl Assembly {
         let a_l = curtain_area(self.p.C_df, self.p.d_n, gap_L) * k;
         let a_r = curtain_area(self.p.C_df, self.p.d_n, gap_R) * k;
         let a_d = self.drain.cd_area * k;
-        let g =
-            |pe: f64| a_l * sqrt_pm(p_L - pe) + a_r * sqrt_pm(p_R - pe) - a_d * sqrt_pm(pe - p_T);
-        let dg = |pe: f64| {
-            -(a_l * sqrt_pm_slope(p_L - pe)
-                + a_r * sqrt_pm_slope(p_R - pe)
-                + a_d * sqrt_pm_slope(pe - p_T))
+        // The residual and its slope from one pair of square roots per orifice.
+        let g_dg = |pe: f64| {
+            let (s_l, d_l) = sqrt_pm_with_slope(p_L - pe);
+            let (s_r, d_r) = sqrt_pm_with_slope(p_R - pe);
+            let (s_d, d_d) = sqrt_pm_with_slope(pe - p_T);
+            (
+                a_l * s_l + a_r * s_r - a_d * s_d,
+                -(a_l * d_l + a_r * d_r + a_d * d_d),
+            )
         };
         let mut lo = p_T.min(p_L).min(p_R);
         let mut hi = p_T.max(p_L).max(p_R);
@@ -165,7 +168,7 @@ impl Assembly {
         };
         x = x.clamp(lo, hi);
         for _ in 0..100 {
-            let gx = g(x);
+            let (gx, slope) = g_dg(x);
             if gx == 0.0 {
                 return x;
             }
@@ -174,12 +177,17 @@ impl Assembly {
             } else {
                 hi = x;
             }
-            let slope = dg(x);
             let mut next = x - gx / slope;
-            if !(next > lo && next < hi) {
+            let newton = next > lo && next < hi;
+            if !newton {
                 next = 0.5 * (lo + hi);
             }
-            if (next - x).abs() <= 4.0 * f64::EPSILON * x.abs().max(1.0)
+            // Convergence is quadratic: after a Newton correction below 1e-10 of P_E the
+            // error left is of the order of its square, so the confirming iteration (a
+            // quarter of this solve's cost) is skipped.
+            let dx = (next - x).abs();
+            if dx <= 4.0 * f64::EPSILON * x.abs().max(1.0)
+                || (newton && dx <= 1e-10 * x.abs())
                 || hi - lo <= 4.0 * f64::EPSILON * hi.abs()
             {
                 return next;
@@ -280,8 +288,9 @@ impl Assembly {
         // Orifices 1 and 3 open with +x_s: their jets push toward -x_s; 2 and 4 toward +x_s.
         const EDGE_SIGN: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
         for k in 0..4 {
-            e.Q_i[k] = self.metering.flow(e.x_i[k], e.dp_i[k]);
-            e.F_i[k] = EDGE_SIGN[k] * self.metering.flow_force(e.x_i[k], e.Q_i[k]);
+            let (q, f) = self.metering.flow_and_force(e.x_i[k], e.dp_i[k]);
+            e.Q_i[k] = q;
+            e.F_i[k] = EDGE_SIGN[k] * f;
         }
         e.F_flow = e.F_i.iter().sum();
         let (f_lo, pd_lo) = contact(-p.x_s_stop - e.x_s, -e.v_s, p.K_stop, p.B_stop);

@@ -22,12 +22,13 @@
 
 pub mod electronics;
 pub mod equations;
+pub mod jacobian;
 pub mod layout;
 pub mod steady;
 
 use crate::params::{self, ParamError, Parameters};
 use crate::solver::{
-    OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, N_MAX,
+    Matrix, Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, N_MAX,
 };
 
 use equations::{Assembly, Eval};
@@ -71,34 +72,74 @@ impl From<ParamError> for ModelError {
     }
 }
 
-/// Everything needed to continue a run bit for bit (for fmi2Get/SetFMUstate).
+/// Everything needed to continue a run bit for bit (for fmi2Get/SetFMUstate). The solver
+/// method is a setting of the instance, not part of its state: [`Servovalve::restore`]
+/// keeps the instance's.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateRecord {
     pub t: f64,
     pub x: [f64; N_MAX],
+    /// The inputs as set at `t_inputs`.
     pub inputs: Inputs,
+    /// Their time derivatives (see [`Servovalve::set_input_derivatives`]).
+    pub input_derivatives: Inputs,
+    /// The time at which `inputs` hold exactly (the communication point of the last
+    /// [`Servovalve::set_inputs`] or [`Servovalve::set_input_derivatives`]).
+    pub t_inputs: f64,
     pub parameters: Parameters,
     pub energy_audit: bool,
     pub h_next: f64,
     pub stats: SolverStats,
 }
 
-/// The equations with the inputs held: what the integrator sees.
+/// The equations with the inputs held, or extrapolated to first order from `t0` at rates
+/// `du`: what the integrator sees.
 struct System<'a> {
     asm: &'a Assembly,
     u: &'a Inputs,
+    du: &'a Inputs,
+    t0: f64,
+    /// Offer the analytic Jacobian (not with the energy audit, whose rows it lacks).
+    analytic: bool,
+}
+
+impl System<'_> {
+    fn inputs_at(&self, t: f64) -> Inputs {
+        if self.is_autonomous() {
+            *self.u
+        } else {
+            self.u.extrapolated(self.du, t - self.t0)
+        }
+    }
 }
 
 impl OdeSystem for System<'_> {
     fn dim(&self) -> usize {
         self.asm.layout.n
     }
-    fn rhs(&self, _t: f64, x: &[f64], dxdt: &mut [f64]) {
-        let e = self.asm.evaluate(self.u, x);
-        self.asm.derivatives(&e, self.u, dxdt);
+    fn rhs(&self, t: f64, x: &[f64], dxdt: &mut [f64]) {
+        let u = self.inputs_at(t);
+        let e = self.asm.evaluate(&u, x);
+        self.asm.derivatives(&e, &u, dxdt);
     }
-    /// The inputs are held within a call: the equations do not depend on time.
+    /// With the inputs held the equations do not depend on time.
     fn is_autonomous(&self) -> bool {
+        *self.du == Inputs::ZERO
+    }
+    fn linearization(
+        &self,
+        t: f64,
+        x: &[f64],
+        dxdt: &mut [f64],
+        jac: &mut Matrix,
+        f_t: &mut [f64],
+    ) -> bool {
+        if !self.analytic {
+            return false;
+        }
+        let u = self.inputs_at(t);
+        let e = self.asm.jacobian(&u, self.du, x, jac, f_t);
+        self.asm.derivatives(&e, &u, dxdt);
         true
     }
 }
@@ -108,25 +149,37 @@ impl OdeSystem for System<'_> {
 pub struct Servovalve {
     asm: Assembly,
     inputs: Inputs,
+    input_derivatives: Inputs,
+    t_inputs: f64,
     t: f64,
     x: [f64; N_MAX],
     solver: Rodas4,
+    method: Method,
     energy_audit: bool,
 }
 
-fn solver_options(asm: &Assembly) -> SolverOptions {
+/// The solver settings for these equations. `Method::Rodas4` takes its steps from the error
+/// estimate alone unless the parameter `h_max` sets a bound; `Method::Rodas4Classic` keeps
+/// the automatic bound of [`params::Derived::h_max`] (a tenth of the fastest mechanical
+/// mode's period).
+fn solver_options(asm: &Assembly, method: Method) -> SolverOptions {
     let scales = asm.layout.scales();
     let rtol = asm.p.rtol;
     let mut atol = [0.0; N_MAX];
     for k in 0..N_MAX {
         atol[k] = rtol * scales[k];
     }
+    let h_max = match method {
+        Method::Rodas4 if asm.p.h_max <= 0.0 => f64::INFINITY,
+        _ => asm.d.h_max,
+    };
     SolverOptions {
         rtol,
         atol,
-        h_max: asm.d.h_max,
+        h_max,
         h_min: 1e-14,
         max_steps: 200_000,
+        method,
     }
 }
 
@@ -148,13 +201,17 @@ impl Servovalve {
         let d = params::check(&params)?;
         let layout = Layout::new(&params, energy_audit);
         let asm = Assembly::new(params, d, layout);
-        let solver = Rodas4::new(solver_options(&asm));
+        let method = Method::default();
+        let solver = Rodas4::new(solver_options(&asm, method));
         let mut v = Servovalve {
             asm,
             inputs: Inputs::default(),
+            input_derivatives: Inputs::ZERO,
+            t_inputs: 0.0,
             t: 0.0,
             x: [0.0; N_MAX],
             solver,
+            method,
             energy_audit,
         };
         v.initialize(0.0);
@@ -195,25 +252,94 @@ impl Servovalve {
             }));
         }
         self.asm = Assembly::new(params, d, layout);
-        self.solver.set_options(solver_options(&self.asm));
+        self.solver
+            .set_options(solver_options(&self.asm, self.method));
         self.solver.restart();
         Ok(())
     }
 
+    /// The integration method (default [`Method::Rodas4`]).
+    pub fn solver_method(&self) -> Method {
+        self.method
+    }
+
+    /// Selects the integration method; [`Method::Rodas4Classic`] is the solver as it was
+    /// before issue 8 (finite-difference Jacobian at every step, the automatic `h_max`),
+    /// kept for comparison. The state and counters are kept.
+    pub fn set_solver_method(&mut self, method: Method) {
+        self.method = method;
+        self.solver.set_options(solver_options(&self.asm, method));
+        self.solver.restart();
+    }
+
+    /// The inputs as last set (at time [`Servovalve::inputs_time`]; see
+    /// [`Servovalve::inputs_now`] for their extrapolation to the current time).
     pub fn inputs(&self) -> Inputs {
         self.inputs
     }
 
-    /// Sets the inputs, held until the next call; a non-finite input is refused by name and
-    /// nothing changes.
+    /// The inputs at the current time: the values set, extrapolated with their
+    /// derivatives (if any) from the time they were set.
+    pub fn inputs_now(&self) -> Inputs {
+        self.inputs_at(self.t)
+    }
+
+    /// The communication point at which the inputs were last set.
+    pub fn inputs_time(&self) -> f64 {
+        self.t_inputs
+    }
+
+    /// The input derivatives in use (zero unless set since the last `set_inputs`).
+    pub fn input_derivatives(&self) -> Inputs {
+        self.input_derivatives
+    }
+
+    fn inputs_at(&self, t: f64) -> Inputs {
+        if self.input_derivatives == Inputs::ZERO {
+            self.inputs
+        } else {
+            self.inputs
+                .extrapolated(&self.input_derivatives, t - self.t_inputs)
+        }
+    }
+
+    /// Sets the inputs at the current time, held until the next call; a non-finite input is
+    /// refused by name and nothing changes. As `fmi2SetReal` does in FMI 2.0, setting the
+    /// inputs resets their derivatives to zero (call
+    /// [`Servovalve::set_input_derivatives`] after this to extrapolate again).
     pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ModelError> {
         for (name, value) in inputs.named() {
             if !value.is_finite() {
                 return Err(ModelError::NonFiniteInput { name, value });
             }
         }
-        if inputs != self.inputs {
-            self.inputs = inputs;
+        let changed = inputs != self.inputs_now() || self.input_derivatives != Inputs::ZERO;
+        self.inputs = inputs;
+        self.input_derivatives = Inputs::ZERO;
+        self.t_inputs = self.t;
+        if changed {
+            self.solver.restart();
+        }
+        Ok(())
+    }
+
+    /// Sets the first time derivatives of the inputs at the current communication point
+    /// (`fmi2SetRealInputDerivatives` with order 1): until the next `set_inputs` or
+    /// `set_input_derivatives`, every input is `u(t) = u(t_c) + du * (t - t_c)`, where
+    /// `t_c` is the current time and `u(t_c)` the inputs now (as set, extrapolated to
+    /// `t_c` if derivatives were already in use). The outputs' direct feed-through follows
+    /// the extrapolated inputs. A non-finite rate is refused by name and nothing changes.
+    pub fn set_input_derivatives(&mut self, du: &Inputs) -> Result<(), ModelError> {
+        for (name, value) in du.named() {
+            if !value.is_finite() {
+                return Err(ModelError::NonFiniteInput { name, value });
+            }
+        }
+        let now = self.inputs_now();
+        if *du != self.input_derivatives || now != self.inputs {
+            self.inputs = now;
+            self.t_inputs = self.t;
+            self.input_derivatives = *du;
             self.solver.restart();
         }
         Ok(())
@@ -242,7 +368,8 @@ impl Servovalve {
             self.x[k] = crate::elements::mechanics::motor_torque(self.asm.p.K_m, i0);
         }
         self.t = t0;
-        self.solver = Rodas4::new(solver_options(&self.asm));
+        self.t_inputs = t0;
+        self.solver = Rodas4::new(solver_options(&self.asm, self.method));
     }
 
     pub fn time(&self) -> f64 {
@@ -260,6 +387,9 @@ impl Servovalve {
         let sys = System {
             asm: &self.asm,
             u: &self.inputs,
+            du: &self.input_derivatives,
+            t0: self.t_inputs,
+            analytic: self.asm.layout.audit.is_none(),
         };
         let n = self.asm.layout.n;
         self.solver
@@ -269,7 +399,7 @@ impl Servovalve {
 
     /// Every bond quantity at the current time and inputs.
     pub fn evaluate(&self) -> Eval {
-        self.asm.evaluate(&self.inputs, &self.x)
+        self.asm.evaluate(&self.inputs_now(), &self.x)
     }
 
     /// The outputs at the current time and the current inputs (the flows follow a change
@@ -320,6 +450,14 @@ impl Servovalve {
             t: self.t,
             x: self.x,
             inputs: self.inputs,
+            input_derivatives: self.input_derivatives,
+            // Without derivatives the time the inputs were set does not matter: record the
+            // current time, so that equal states give equal records.
+            t_inputs: if self.input_derivatives == Inputs::ZERO {
+                self.t
+            } else {
+                self.t_inputs
+            },
             parameters: self.asm.p,
             energy_audit: self.energy_audit,
             h_next: self.solver.h_next(),
@@ -330,13 +468,19 @@ impl Servovalve {
     /// Restores a saved record; on error nothing changes.
     pub fn restore(&mut self, rec: &StateRecord) -> Result<(), ModelError> {
         let d = params::check(&rec.parameters)?;
-        for (name, value) in rec.inputs.named() {
+        for (name, value) in rec
+            .inputs
+            .named()
+            .into_iter()
+            .chain(rec.input_derivatives.named())
+        {
             if !value.is_finite() {
                 return Err(ModelError::NonFiniteInput { name, value });
             }
         }
         let layout = Layout::new(&rec.parameters, rec.energy_audit);
         if !rec.t.is_finite()
+            || !rec.t_inputs.is_finite()
             || rec.x[..layout.n].iter().any(|v| !v.is_finite())
             || !(rec.h_next >= 0.0 && rec.h_next.is_finite())
         {
@@ -345,15 +489,18 @@ impl Servovalve {
             });
         }
         let asm = Assembly::new(rec.parameters, d, layout);
-        let mut solver = Rodas4::new(solver_options(&asm));
+        let mut solver = Rodas4::new(solver_options(&asm, self.method));
         solver.set_h_next(rec.h_next);
         solver.set_stats(rec.stats);
         *self = Servovalve {
             asm,
             inputs: rec.inputs,
+            input_derivatives: rec.input_derivatives,
+            t_inputs: rec.t_inputs,
             t: rec.t,
             x: rec.x,
             solver,
+            method: self.method,
             energy_audit: rec.energy_audit,
         };
         Ok(())

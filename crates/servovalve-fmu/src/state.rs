@@ -230,6 +230,10 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
         t,
         x,
         inputs: rec_inputs,
+        // The FMU does not take input derivatives (canInterpolateInputs is false), so a
+        // state never holds any: none are written, and they read back as zero.
+        input_derivatives: Inputs::ZERO,
+        t_inputs: t,
         parameters,
         energy_audit,
         h_next,
@@ -291,6 +295,8 @@ mod tests {
                 t: 0.3,
                 x,
                 inputs: rec_inputs,
+                input_derivatives: Inputs::ZERO,
+                t_inputs: 0.3,
                 parameters: params,
                 energy_audit: true,
                 h_next: 1e-7,

@@ -1,0 +1,329 @@
+//! The analytic Jacobian of the state equations, assembled from the elements' own partial
+//! derivatives (each orifice's conductance, each chamber's capacitance, each spring's and
+//! contact's stiffness) by the chain rule along the bond graph of [`super::equations`].
+//!
+//! Every bond quantity is carried with its gradient with respect to the states (a
+//! [`Tangent`]); one extra slot carries its rate along the inputs' time derivatives (first-
+//! order input extrapolation), so the same pass gives `df/dx` and `df/dt`. The drain
+//! pressure P_E is algebraic (eq. 5, the root of `Q_LE + Q_RE - Q_ET = 0`); its sensitivities
+//! come from the implicit function theorem: `dP_E = -(dG/dy) dy / (dG/dP_E)`.
+//!
+//! Where a law has a kink (a gap closing, a contact starting, a saturation, the jet angle
+//! at a closed land) the one-sided derivative of the branch that [`Assembly::evaluate`]
+//! takes is used. The energy audit's quadratures are not covered: with the audit on, the
+//! valve lets the integrator form the Jacobian by differences.
+
+use std::ops::{Add, Mul, Neg, Sub};
+
+use crate::elements::chamber;
+use crate::elements::mechanics::{contact_partials, coulomb_friction_slope};
+use crate::elements::orifice::{
+    curtain_area, curtain_area_slope, nozzle_jet_force_slope, sqrt_pm_with_slope,
+};
+use crate::elements::torque_motor::{self, HYSTERESIS_TAU};
+use crate::solver::{Matrix, N_MAX};
+
+use super::electronics;
+use super::equations::{Assembly, Eval};
+use super::layout;
+use super::Inputs;
+
+/// The gradient of one quantity: its partial derivatives with respect to the states
+/// `0..W-1`, then (the last slot) its time derivative through the inputs. The width is
+/// fixed at compile time, so that the base model's seven states cost 8 slots, not 17.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tangent<const W: usize>(pub [f64; W]);
+
+impl<const W: usize> Tangent<W> {
+    pub const ZERO: Tangent<W> = Tangent([0.0; W]);
+    /// The slot that holds the rate along the inputs' time derivatives.
+    pub const TIME: usize = W - 1;
+    /// The gradient of state `k`.
+    #[inline]
+    pub fn state(k: usize) -> Tangent<W> {
+        let mut t = Self::ZERO;
+        t.0[k] = 1.0;
+        t
+    }
+    /// The gradient of an input whose time derivative is `rate`.
+    #[inline]
+    pub fn input(rate: f64) -> Tangent<W> {
+        let mut t = Self::ZERO;
+        t.0[Self::TIME] = rate;
+        t
+    }
+}
+
+impl<const W: usize> Add for Tangent<W> {
+    type Output = Tangent<W>;
+    #[inline]
+    fn add(mut self, o: Tangent<W>) -> Tangent<W> {
+        for (a, b) in self.0.iter_mut().zip(o.0.iter()) {
+            *a += b;
+        }
+        self
+    }
+}
+
+impl<const W: usize> Sub for Tangent<W> {
+    type Output = Tangent<W>;
+    #[inline]
+    fn sub(mut self, o: Tangent<W>) -> Tangent<W> {
+        for (a, b) in self.0.iter_mut().zip(o.0.iter()) {
+            *a -= b;
+        }
+        self
+    }
+}
+
+impl<const W: usize> Mul<f64> for Tangent<W> {
+    type Output = Tangent<W>;
+    #[inline]
+    fn mul(mut self, c: f64) -> Tangent<W> {
+        for a in self.0.iter_mut() {
+            *a *= c;
+        }
+        self
+    }
+}
+
+impl<const W: usize> Neg for Tangent<W> {
+    type Output = Tangent<W>;
+    #[inline]
+    fn neg(self) -> Tangent<W> {
+        self * -1.0
+    }
+}
+
+/// The gradients of the inputs along their time derivatives `du`.
+#[allow(non_snake_case)]
+struct InputTangents<const W: usize> {
+    u_cmd: f64,
+    i_in: f64,
+    p_S: Tangent<W>,
+    p_T: Tangent<W>,
+    p_A: Tangent<W>,
+    p_B: Tangent<W>,
+}
+
+impl Assembly {
+    /// Writes `df/dx` of [`Assembly::derivatives`] at state `x`, inputs `u`, into the leading
+    /// `n x n` block of `jac`, and `df/dt` for inputs moving at rates `du` into `f_t`
+    /// (zero rates: zero). Returns the evaluation at `(u, x)`. The rows of the energy
+    /// audit's quadratures, if any, are left zero.
+    pub fn jacobian(
+        &self,
+        u: &Inputs,
+        du: &Inputs,
+        x: &[f64],
+        jac: &mut Matrix,
+        f_t: &mut [f64],
+    ) -> Eval {
+        let e = self.evaluate(u, x);
+        if self.layout.n < 8 {
+            self.jacobian_in::<8>(&e, u, du, x, jac, f_t);
+        } else {
+            self.jacobian_in::<{ N_MAX + 1 }>(&e, u, du, x, jac, f_t);
+        }
+        e
+    }
+
+    /// [`Assembly::jacobian`] with tangents of width `W > n`.
+    #[allow(non_snake_case)]
+    fn jacobian_in<const W: usize>(
+        &self,
+        e: &Eval,
+        u: &Inputs,
+        du: &Inputs,
+        x: &[f64],
+        jac: &mut Matrix,
+        f_t: &mut [f64],
+    ) {
+        let p = &self.p;
+        let d = &self.d;
+        let l = &self.layout;
+        let n = l.n;
+        let st = Tangent::<W>::state;
+        let ut = InputTangents {
+            u_cmd: du.u_cmd,
+            i_in: du.i_in,
+            p_S: Tangent::<W>::input(du.p_S),
+            p_T: Tangent::<W>::input(du.p_T),
+            p_A: Tangent::<W>::input(du.p_A),
+            p_B: Tangent::<W>::input(du.p_B),
+        };
+        let mut rows = [Tangent::<W>::ZERO; N_MAX];
+
+        // Kinematics.
+        let (g_xf, g_vf, g_xr) = match l.x_fg {
+            Some(k) => (
+                st(k) + st(layout::THETA_F) * p.l_f,
+                st(k + 1) + st(layout::OMEGA_F) * p.l_f,
+                st(layout::X_S) - st(k) - st(layout::THETA_F) * (p.l_r + p.l_f),
+            ),
+            None => (
+                st(layout::THETA_F) * d.l_fe,
+                st(layout::OMEGA_F) * d.l_fe,
+                st(layout::X_S) - st(layout::THETA_F) * d.l_re,
+            ),
+        };
+        let g_pl = st(layout::P_L);
+        let g_pr = st(layout::P_R);
+
+        // Pilot stage: curtains, P_E by the implicit function theorem, flows.
+        let k = (2.0 / p.rho).sqrt();
+        let g_gap_l = g_xf * if p.x_f0 + e.x_f > 0.0 { 1.0 } else { 0.0 };
+        let g_gap_r = -g_xf * if p.x_f0 - e.x_f > 0.0 { 1.0 } else { 0.0 };
+        let a_l = curtain_area(p.C_df, p.d_n, e.gap_L) * k;
+        let a_r = curtain_area(p.C_df, p.d_n, e.gap_R) * k;
+        let da_l = curtain_area_slope(p.C_df, p.d_n, e.gap_L) * k;
+        let da_r = curtain_area_slope(p.C_df, p.d_n, e.gap_R) * k;
+        let a_d = self.drain.cd_area * k;
+        let (s_l, c_l) = sqrt_pm_with_slope(e.p_L - e.p_E);
+        let (s_r, c_r) = sqrt_pm_with_slope(e.p_R - e.p_E);
+        let (_, c_d) = sqrt_pm_with_slope(e.p_E - u.p_T);
+        // G(P_E, y) = a_l s(p_L - P_E) + a_r s(p_R - P_E) - a_d s(P_E - p_T); dG/dP_E = -den.
+        let den = a_l * c_l + a_r * c_r + a_d * c_d;
+        let g_dG = g_pl * (a_l * c_l)
+            + g_pr * (a_r * c_r)
+            + g_gap_l * (da_l * s_l)
+            + g_gap_r * (da_r * s_r)
+            + ut.p_T * (a_d * c_d);
+        let g_pe = if den > 0.0 {
+            g_dG * (1.0 / den)
+        } else {
+            Tangent::<W>::ZERO
+        };
+        let g_qsl = (ut.p_S - g_pl) * self.inlet.conductance(u.p_S - e.p_L, p.rho);
+        let g_qsr = (ut.p_S - g_pr) * self.inlet.conductance(u.p_S - e.p_R, p.rho);
+        let g_qle = g_gap_l * (da_l * s_l) + (g_pl - g_pe) * (a_l * c_l);
+        let g_qre = g_gap_r * (da_r * s_r) + (g_pr - g_pe) * (a_r * c_r);
+
+        // Forces on the flapper at the nozzles.
+        let g_fhs = (g_pl - g_pr) * d.A_n;
+        let g_fhd = g_qle * nozzle_jet_force_slope(p.rho, d.A_n, e.Q_LE)
+            - g_qre * nozzle_jet_force_slope(p.rho, d.A_n, e.Q_RE);
+        let (fl_d, fl_r) = contact_partials(-(p.x_f0 + e.x_f), -e.v_f, p.K_stop, p.B_stop);
+        let (fr_d, fr_r) = contact_partials(e.x_f - p.x_f0, e.v_f, p.K_stop, p.B_stop);
+        let g_fc = -(g_xf * fl_d + g_vf * fl_r) - (g_xf * fr_d + g_vf * fr_r);
+
+        // Electronics and torque motor.
+        let g_xm = l.sensor.map_or(st(layout::X_S), st);
+        let (di, ddz) =
+            electronics::drive_partials(p, d.drive, u.u_cmd, e.x_s_meas, x[layout::Z_I]);
+        let g_idem = g_xm * di[0]
+            + st(layout::Z_I) * di[1]
+            + Tangent::<W>::input(di[2] * ut.u_cmd + di[3] * ut.i_in);
+        let g_dz =
+            g_xm * ddz[0] + st(layout::Z_I) * ddz[1] + Tangent::<W>::input(ddz[2] * ut.u_cmd);
+        let g_idel = l.delay.map_or(g_idem, |k| g_idem - st(k + 1));
+        let g_itm = l.coil.map_or(g_idel, st);
+        let g_imag = l.hysteresis.map_or(g_itm, st);
+        let g_tstatic = g_imag * -p.K_m;
+        let g_tm = l.eddy.map_or(g_tstatic, st);
+        let g_fric = if p.F_c > 0.0 {
+            st(layout::V_S) * coulomb_friction_slope(p.F_c, p.v_c, e.v_s)
+        } else {
+            Tangent::<W>::ZERO
+        };
+
+        // Spool metering and flow forces: x_i = x_i0 +- x_s; the drops are inputs.
+        const EDGE_SIGN: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
+        const OPEN_SIGN: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
+        let g_dp = [
+            ut.p_S - ut.p_A,
+            ut.p_A - ut.p_T,
+            ut.p_B - ut.p_T,
+            ut.p_S - ut.p_B,
+        ];
+        let mut g_fflow = Tangent::<W>::ZERO;
+        for i in 0..4 {
+            let [q_x, q_dp, f_x, f_q] = self.metering.partials(e.x_i[i], e.dp_i[i], e.Q_i[i]);
+            let g_xi = st(layout::X_S) * OPEN_SIGN[i];
+            let g_q = g_xi * q_x + g_dp[i] * q_dp;
+            g_fflow = g_fflow + (g_xi * f_x + g_q * f_q) * EDGE_SIGN[i];
+        }
+        let (lo_d, lo_r) = contact_partials(-p.x_s_stop - e.x_s, -e.v_s, p.K_stop, p.B_stop);
+        let (hi_d, hi_r) = contact_partials(e.x_s - p.x_s_stop, e.v_s, p.K_stop, p.B_stop);
+        let g_fsc = -(st(layout::X_S) * lo_d + st(layout::V_S) * lo_r)
+            - (st(layout::X_S) * hi_d + st(layout::V_S) * hi_r);
+
+        // Pilot chambers (eqs. 6-7).
+        let (v_l, v_r) = self.volumes(e.x_s);
+        let q_l = e.Q_SL - e.Q_LE - d.A_s * e.v_s;
+        let q_r = e.Q_SR - e.Q_RE + d.A_s * e.v_s;
+        let g_ql = g_qsl - g_qle - st(layout::V_S) * d.A_s;
+        let g_qr = g_qsr - g_qre + st(layout::V_S) * d.A_s;
+        let chamber_row =
+            |pr: f64, v: f64, q: f64, g_p: Tangent<W>, g_v: Tangent<W>, g_q: Tangent<W>| {
+                let beta = chamber::effective_bulk_modulus(p.beta, p.air_fraction, pr, p.p_vap);
+                let dbeta =
+                    chamber::effective_bulk_modulus_slope(p.beta, p.air_fraction, pr, p.p_vap);
+                let [r_p, r_v, r_q, r_b] = chamber::pressure_rate_partials(pr, v, q, beta, p.p_vap);
+                g_p * (r_p + r_b * dbeta) + g_v * r_v + g_q * r_q
+            };
+        rows[layout::P_L] = chamber_row(e.p_L, v_l, q_l, g_pl, st(layout::X_S) * d.A_s, g_ql);
+        rows[layout::P_R] = chamber_row(e.p_R, v_r, q_r, g_pr, st(layout::X_S) * -d.A_s, g_qr);
+
+        // Flapper.
+        let g_fn = g_fhs + g_fhd + g_fc;
+        let g_ffb = g_xr * (3.0 * p.K_r);
+        rows[layout::THETA_F] = st(layout::OMEGA_F);
+        match l.x_fg {
+            Some(k) => {
+                let g_tube_f = st(k) * (12.0 * p.K_t) + st(layout::THETA_F) * (6.0 * p.K_t * p.l_t);
+                let g_tube_t = st(layout::THETA_F) * (4.0 * p.K_t * p.l_t * p.l_t)
+                    + st(k) * (6.0 * p.K_t * p.l_t);
+                rows[k] = st(k + 1);
+                rows[k + 1] = (g_ffb + g_fn - g_tube_f - st(k + 1) * p.B_fG) * (1.0 / p.m_f);
+                rows[layout::OMEGA_F] = (g_tm - g_tube_t + g_ffb * (p.l_r + p.l_f) + g_fn * p.l_f
+                    - st(layout::OMEGA_F) * p.B_f)
+                    * (1.0 / p.J_f);
+            }
+            None => {
+                rows[layout::OMEGA_F] = (g_tm - st(layout::THETA_F) * (p.K_t * p.l_t * p.l_t)
+                    + g_ffb * d.l_re
+                    + g_fn * d.l_fe
+                    - st(layout::OMEGA_F) * p.B_f)
+                    * (1.0 / p.J_f);
+            }
+        }
+
+        // Spool, eq. (20), and the controller's integral.
+        rows[layout::X_S] = st(layout::V_S);
+        rows[layout::V_S] =
+            ((g_pl - g_pr) * d.A_s - g_ffb - st(layout::V_S) * p.B_s + g_fflow + g_fsc + g_fric)
+                * (1.0 / p.m_s);
+        rows[layout::Z_I] = g_dz;
+
+        // Extensions.
+        if let Some(k) = l.coil {
+            let sv = torque_motor::driver_voltage_slope(p.K_drv, p.V_max, e.i_del, e.i_tm);
+            let g_v = (g_idel - g_itm) * sv;
+            rows[k] = (g_v - g_itm * p.R_c + st(layout::OMEGA_F) * p.K_b) * (1.0 / p.L_c);
+        }
+        if let Some(k) = l.hysteresis {
+            let s = torque_motor::play_rate_slope(e.i_tm, e.i_mag, p.w_h);
+            debug_assert!(s == 0.0 || s == 1.0 / HYSTERESIS_TAU);
+            rows[k] = (g_itm - st(k)) * s;
+        }
+        if let Some(k) = l.eddy {
+            rows[k] = (g_tstatic - st(k)) * (1.0 / p.tau_m);
+        }
+        if let Some(k) = l.delay {
+            rows[k] = st(k + 1) * (1.0 / p.tau_d);
+            rows[k + 1] = ((g_idem - st(k)) * 12.0 - st(k + 1) * 6.0) * (1.0 / p.tau_d);
+        }
+        if let Some(k) = l.sensor {
+            let omega = 2.0 * std::f64::consts::PI * p.f_sensor;
+            rows[k] = st(k + 1);
+            rows[k + 1] = (st(layout::X_S) - st(k)) * (omega * omega)
+                - st(k + 1) * (2.0 * p.zeta_sensor * omega);
+        }
+
+        for i in 0..n {
+            jac[i][..n].copy_from_slice(&rows[i].0[..n]);
+            f_t[i] = rows[i].0[Tangent::<W>::TIME];
+        }
+    }
+}

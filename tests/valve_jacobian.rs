@@ -1,0 +1,215 @@
+//! The analytic Jacobian (`Assembly::jacobian`, assembled from the elements' partial
+//! derivatives and the implicit-function-theorem sensitivities of P_E) against central
+//! differences of the right-hand side (`Assembly::evaluate` + `derivatives`, the path the
+//! integrator's finite-difference Jacobian takes) at many random states and inputs, in the
+//! base model, the full flapper model, and with every extension on in both drive modes; and
+//! its `df/dt` for moving inputs against differences along the extrapolated inputs.
+//!
+//! An entry whose left and right differences disagree has a kink of the model inside the
+//! stencil (a contact starting, a saturation, a closing land): there the derivative is
+//! one-sided and the entry is not compared; the test requires such entries to be rare.
+
+use servovalve::params::Parameters;
+use servovalve::solver::{Matrix, N_MAX};
+use servovalve::valve::equations::Assembly;
+use servovalve::valve::{Inputs, Servovalve};
+
+/// A small deterministic generator (no dependency, same draws on every run).
+struct Lcg(u64);
+impl Lcg {
+    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+fn rhs(asm: &Assembly, u: &Inputs, x: &[f64]) -> Vec<f64> {
+    let mut d = vec![0.0; asm.layout.n];
+    let e = asm.evaluate(u, x);
+    asm.derivatives(&e, u, &mut d);
+    d
+}
+
+/// A random state in and around the operating envelope (contacts and cavitation included).
+fn random_state(asm: &Assembly, g: &mut Lcg) -> Vec<f64> {
+    let p = &asm.p;
+    let l = &asm.layout;
+    let mut x = vec![0.0; l.n];
+    x[0] = g.uniform(0.5e5, 200e5);
+    x[1] = g.uniform(0.5e5, 200e5);
+    // Flapper at the nozzle axis within 1.1 gaps (a few percent of draws in contact).
+    let lever = asm.d.l_fe;
+    x[2] = g.uniform(-1.1, 1.1) * p.x_f0 / lever;
+    x[3] = g.uniform(-2.0, 2.0);
+    x[4] = g.uniform(-1.05, 1.05) * p.x_s_stop;
+    x[5] = g.uniform(-0.2, 0.2);
+    x[6] = g.uniform(-2e-7, 2e-7);
+    if let Some(k) = l.x_fg {
+        x[k] = g.uniform(-0.2, 0.2) * p.x_f0;
+        x[k + 1] = g.uniform(-0.05, 0.05);
+    }
+    for k in [l.coil, l.hysteresis].into_iter().flatten() {
+        x[k] = g.uniform(-0.09, 0.09);
+    }
+    if let Some(k) = l.eddy {
+        x[k] = g.uniform(-0.08, 0.08);
+    }
+    if let Some(k) = l.delay {
+        x[k] = g.uniform(-0.09, 0.09);
+        x[k + 1] = g.uniform(-0.02, 0.02);
+    }
+    if let Some(k) = l.sensor {
+        x[k] = g.uniform(-1.0, 1.0) * p.x_s_max;
+        x[k + 1] = g.uniform(-0.2, 0.2);
+    }
+    x
+}
+
+fn random_inputs(g: &mut Lcg) -> (Inputs, Inputs) {
+    let p_s = g.uniform(50e5, 300e5);
+    let p_t = g.uniform(1e5, 5e5);
+    let u = Inputs {
+        u_cmd: g.uniform(-10.0, 10.0),
+        i_in: g.uniform(-0.09, 0.09),
+        p_S: p_s,
+        p_T: p_t,
+        p_A: g.uniform(p_t, p_s),
+        p_B: g.uniform(p_t, p_s),
+    };
+    let du = Inputs {
+        u_cmd: g.uniform(-1e4, 1e4),
+        i_in: g.uniform(-100.0, 100.0),
+        p_S: g.uniform(-1e9, 1e9),
+        p_T: g.uniform(-1e8, 1e8),
+        p_A: g.uniform(-1e9, 1e9),
+        p_B: g.uniform(-1e9, 1e9),
+    };
+    (u, du)
+}
+
+/// Compares the analytic Jacobian with central differences at `states` random points;
+/// returns (entries compared, entries skipped at kinks).
+fn check(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
+    let v = Servovalve::new(p).unwrap();
+    let asm = *v.assembly();
+    let n = asm.layout.n;
+    let scales = asm.layout.scales();
+    let mut g = Lcg(seed);
+    let (mut compared, mut skipped) = (0, 0);
+    for s in 0..states {
+        let x = random_state(&asm, &mut g);
+        let (u, du) = random_inputs(&mut g);
+        let mut jac: Matrix = [[0.0; N_MAX]; N_MAX];
+        let mut f_t = [0.0; N_MAX];
+        let e = asm.jacobian(&u, &du, &x, &mut jac, &mut f_t);
+        // The evaluation returned is the one the right-hand side uses.
+        assert_eq!(e, asm.evaluate(&u, &x));
+        // Finite-difference columns; each row's entries are compared in units of that
+        // row's largest scaled entry, so that a column that barely matters is not held to
+        // a relative tolerance its own differences cannot meet.
+        let mut fd = vec![vec![0.0; n + 1]; n];
+        let mut kink = vec![vec![false; n + 1]; n];
+        for j in 0..=n {
+            let (step, plus, minus) = if j < n {
+                let hj = 1e-6 * x[j].abs().max(scales[j]);
+                let mut xp = x.clone();
+                let mut xm = x.clone();
+                xp[j] += hj;
+                xm[j] -= hj;
+                (hj, rhs(&asm, &u, &xp), rhs(&asm, &u, &xm))
+            } else {
+                let dt = 1e-9;
+                (
+                    dt,
+                    rhs(&asm, &u.extrapolated(&du, dt), &x),
+                    rhs(&asm, &u.extrapolated(&du, -dt), &x),
+                )
+            };
+            let f0 = rhs(&asm, &u, &x);
+            for i in 0..n {
+                let right = (plus[i] - f0[i]) / step;
+                let left = (f0[i] - minus[i]) / step;
+                fd[i][j] = (plus[i] - minus[i]) / (2.0 * step);
+                kink[i][j] = (right - left).abs() > 1e-4 * (right.abs() + left.abs()) + 1e-300
+                    && (right - left).abs() > 1e-3 * fd[i][j].abs().max(1e-300);
+            }
+        }
+        for i in 0..n {
+            let col_scale = |j: usize| {
+                if j < n {
+                    x[j].abs().max(scales[j])
+                } else {
+                    1.0
+                }
+            };
+            let analytic = |j: usize| if j < n { jac[i][j] } else { f_t[i] };
+            let row_size = (0..=n)
+                .map(|j| fd[i][j].abs().max(analytic(j).abs()) * col_scale(j))
+                .fold(0.0, f64::max);
+            for j in 0..=n {
+                if kink[i][j] {
+                    skipped += 1;
+                    continue;
+                }
+                compared += 1;
+                let diff = (analytic(j) - fd[i][j]).abs() * col_scale(j);
+                assert!(
+                    diff <= 2e-5 * row_size + 1e-300,
+                    "state {s}: d f_{i} / d {} analytic {:e}, differences {:e} (row size {row_size:e})\nx = {x:?}\nu = {u:?}",
+                    if j < n { format!("x_{j}") } else { "t".into() },
+                    analytic(j),
+                    fd[i][j]
+                );
+            }
+        }
+    }
+    (compared, skipped)
+}
+
+fn all_extensions(drive_mode: i32) -> Parameters {
+    let mut p = Parameters::default();
+    p.drive_mode = drive_mode;
+    p.m_f = 1e-4;
+    p.L_c = 0.05;
+    p.tau_m = 2e-4;
+    p.w_h = 4e-3;
+    p.tau_d = 1e-4;
+    p.f_sensor = 1500.0;
+    p.F_c = 2.0;
+    p.air_fraction = 0.01;
+    p
+}
+
+fn assert_rarely_skipped((compared, skipped): (usize, usize)) {
+    eprintln!("compared {compared}, skipped {skipped}");
+    assert!(compared > 0);
+    assert!(
+        (skipped as f64) < 0.03 * (compared + skipped) as f64,
+        "{skipped} of {} entries at kinks",
+        compared + skipped
+    );
+}
+
+#[test]
+fn base_model_jacobian_matches_differences() {
+    assert_rarely_skipped(check(Parameters::default(), 150, 1));
+    let mut p = Parameters::default();
+    p.drive_mode = 1;
+    assert_rarely_skipped(check(p, 50, 2));
+}
+
+#[test]
+fn full_flapper_model_jacobian_matches_differences() {
+    let mut p = Parameters::default();
+    p.m_f = 1e-4;
+    assert_rarely_skipped(check(p, 100, 3));
+}
+
+#[test]
+fn jacobian_with_every_extension_on_matches_differences() {
+    assert_rarely_skipped(check(all_extensions(0), 150, 4));
+    assert_rarely_skipped(check(all_extensions(1), 100, 5));
+}

@@ -8,6 +8,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use servovalve::params::Parameters;
+use servovalve::solver::Method;
 use servovalve::valve::{Inputs, Servovalve};
 
 struct Counting;
@@ -46,10 +47,11 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn step(v: &mut Servovalve, k: usize) -> f64 {
+fn step(v: &mut Servovalve, k: usize, interpolate: bool) -> f64 {
+    let u_cmd = |t: f64| 6.0 * (2.0 * std::f64::consts::PI * 80.0 * t).sin();
     let t = k as f64 * 1e-4;
     let u = Inputs {
-        u_cmd: 6.0 * (2.0 * std::f64::consts::PI * 80.0 * t).sin(),
+        u_cmd: u_cmd(t),
         i_in: 0.0,
         p_S: 211e5,
         p_T: 1e5,
@@ -57,30 +59,45 @@ fn step(v: &mut Servovalve, k: usize) -> f64 {
         p_B: 110e5,
     };
     v.set_inputs(u).unwrap();
+    if interpolate {
+        let du = Inputs {
+            u_cmd: (u_cmd(t + 1e-4) - u.u_cmd) / 1e-4,
+            ..Inputs::ZERO
+        };
+        v.set_input_derivatives(&du).unwrap();
+    }
     v.advance_to(t + 1e-4).unwrap();
     v.outputs().q_A
 }
 
 #[test]
 fn co_simulation_steps_allocate_nothing() {
-    for m_f in [0.0, 1e-4] {
+    let methods = [Method::Rodas4, Method::Ros34Pw2, Method::Rodas4Classic];
+    for (m_f, method, interpolate) in [
+        (0.0, methods[0], false),
+        (1e-4, methods[0], false),
+        (0.0, methods[0], true),
+        (0.0, methods[1], true),
+        (0.0, methods[2], false),
+    ] {
         let mut p = Parameters::default();
         p.m_f = m_f;
         let mut v = Servovalve::new(p).unwrap();
+        v.set_solver_method(method);
         let mut sum = 0.0;
         for k in 0..10 {
-            sum += step(&mut v, k);
+            sum += step(&mut v, k, interpolate);
         }
         let before = allocations();
         for k in 10..1010 {
-            sum += step(&mut v, k);
+            sum += step(&mut v, k, interpolate);
         }
         let after = allocations();
         assert!(sum.is_finite());
         assert_eq!(
             after - before,
             0,
-            "m_f = {m_f}: {} allocations in 1000 steps",
+            "m_f = {m_f}, {method:?}, interpolated {interpolate}: {} allocations in 1000 steps",
             after - before
         );
         assert!(v.stats().steps > 1000, "the solver really worked");

@@ -36,7 +36,7 @@
 
 mod lu;
 mod rodas4;
-mod rosw;
+pub mod rosw;
 
 pub use lu::{lu_factor, lu_solve, LuError};
 pub use rodas4::Rodas4;

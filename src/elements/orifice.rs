@@ -126,6 +126,11 @@ pub fn soft_min1_slope(r: f64) -> f64 {
     }
 }
 
+/// `cos` of the jet angle of a closed (overlapped) land, 0.3663 rad (checked in a test
+/// against the library's cosine).
+#[allow(clippy::excessive_precision)]
+pub const COS_JET_CLOSED: f64 = 0.933658937878089;
+
 /// Geometry and fluid constants shared by the four metering orifices of the spool.
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -289,8 +294,13 @@ impl Metering {
     /// `(dF/dx, dF/dq)` of [`Metering::flow_force`], given the opening `d` and its slope.
     #[inline]
     fn force_partials(&self, x: f64, q: f64, d: f64, dd: f64) -> (f64, f64) {
-        let (th, dth) = self.jet_angle_with_slope(x);
-        let (sin, cos) = th.sin_cos();
+        let (sin, cos, dth) = if x <= 0.0 {
+            (0.0, COS_JET_CLOSED, 0.0)
+        } else {
+            let (th, dth) = self.jet_angle_with_slope(x);
+            let (sin, cos) = th.sin_cos();
+            (sin, cos, dth)
+        };
         let c = self.rho / self.w;
         (
             c * q * q * (-sin * dth / d - cos * dd / (d * d)),
@@ -320,12 +330,18 @@ impl Metering {
     }
 
     /// [`Metering::flow`] and [`Metering::flow_force`] of that flow together, sharing the
-    /// opening (bit-identical to the two calls).
+    /// opening, and taking the closed land's jet angle's cosine as the constant it is
+    /// (bit-identical to the two calls).
     #[inline]
     pub fn flow_and_force(&self, x: f64, dp: f64) -> (f64, f64) {
         let d = self.opening(x);
         let q = self.flow_with_opening(x, dp, d);
-        (q, self.rho * q * q * self.jet_angle(x).cos() / (self.w * d))
+        let cos = if x <= 0.0 {
+            COS_JET_CLOSED
+        } else {
+            self.jet_angle(x).cos()
+        };
+        (q, self.rho * q * q * cos / (self.w * d))
     }
 
     /// Magnitude (N) of the steady flow force of flow `q` leaving through opening `x`:
@@ -334,5 +350,34 @@ impl Metering {
     #[inline]
     pub fn flow_force(&self, x: f64, q: f64) -> f64 {
         self.rho * q * q * self.jet_angle(x).cos() / (self.w * self.opening(x))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_closed_lands_jet_cosine_is_the_librarys() {
+        let m = Metering {
+            w: 1e-3,
+            e: 1.5e-6,
+            d_r: 4e-6,
+            delta: 0.2,
+            C_d_inf: 0.61,
+            rho: 850.0,
+            mu: 0.02,
+            d_0: 2e-6,
+            x_0: 1e-6,
+            k_I: 1e-7,
+            L_t: 1e-6,
+        };
+        assert_eq!(COS_JET_CLOSED, m.jet_angle(0.0).cos());
+        assert_eq!(COS_JET_CLOSED, m.jet_angle(-1e-6).cos());
+        for x in [-3e-6, -1e-9, 0.0, 1e-9, 2e-6] {
+            let (q, f) = m.flow_and_force(x, 7e6);
+            assert_eq!(q, m.flow(x, 7e6));
+            assert_eq!(f, m.flow_force(x, q));
+        }
     }
 }

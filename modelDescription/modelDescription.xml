@@ -179,7 +179,7 @@
       <Real unit="N.s/m" min="0.0" max="100000000.0" start="1000.0"/></ScalarVariable>
     <!-- 66 --><ScalarVariable name="rtol" valueReference="1042" causality="parameter" variability="tunable" description="Relative tolerance of the stiff solver">
       <Real unit="1" min="1e-12" max="0.01" start="1e-06"/></ScalarVariable>
-    <!-- 67 --><ScalarVariable name="h_max" valueReference="1043" causality="parameter" variability="tunable" description="Largest internal solver step; 0 = automatic (a tenth of the fastest mechanical mode's period)">
+    <!-- 67 --><ScalarVariable name="h_max" valueReference="1043" causality="parameter" variability="tunable" description="Largest internal solver step; 0 = none, the error estimate sets the step (the old solver method, kept for comparison, then takes a tenth of the fastest mechanical mode's period)">
       <Real unit="s" min="0.0" max="1.0" start="0.0"/></ScalarVariable>
     <!-- 68 --><ScalarVariable name="d_0" valueReference="1100" causality="calculatedParameter" variability="fixed" initial="calculated" description="Initial opening of a metering orifice at x_i = 0, eq. (13)">
       <Real unit="m" displayUnit="mm"/></ScalarVariable>

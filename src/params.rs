@@ -80,7 +80,9 @@ pub struct Derived {
     pub l_re: f64,
     /// Effective lever from the mid-tube pivot to the nozzle axis, l_f - l_t/2.
     pub l_fe: f64,
-    /// Automatic bound on the internal solver step (s), from the fastest mechanical mode.
+    /// The parameter `h_max` if set, else the automatic bound of the old solver method
+    /// (`Method::Rodas4Classic`): a tenth of the fastest mechanical mode's period (s). The
+    /// default method takes `h_max` only if set, and otherwise its error estimate alone.
     pub h_max: f64,
 }
 

@@ -1,38 +1,46 @@
-//! The stiff integrator: a Rosenbrock method of order 4 with embedded order-3 error estimate
-//! (Rodas4, Hairer & Wanner, *Solving ODEs II*, 2nd ed., section IV.7), on fixed-size stack
-//! arrays, with its own partially pivoted LU. See ARCHITECTURE.md for why it is hand-written.
+//! The stiff integrators: Rosenbrock methods on fixed-size stack arrays, with their own
+//! partially pivoted LU. See ARCHITECTURE.md for why they are hand-written.
 //!
-//! The integrator advances a system `dx/dt = f(t, x)` exactly to a requested time (one
-//! co-simulation step, inputs held), restarts cheaply after an input change, allocates
-//! nothing, is deterministic, and reports what it did.
+//! An integrator advances a system `dx/dt = f(t, x)` exactly to a requested time (one
+//! co-simulation step), restarts cheaply after an input change, allocates nothing, is
+//! deterministic, and reports what it did. [`SolverOptions::method`] selects:
 //!
-//! **Method.** Rodas4 is a six-stage, linearly implicit (Rosenbrock) method, stiffly accurate
-//! and L-stable, with the coefficients of Hairer & Wanner's RODAS code (`gamma = 1/4`, in the
-//! transformed form that needs one LU of `I/(gamma h) - J` per step and six solves); the
-//! difference of the order-4 and embedded order-3 solutions is the error estimate. Being
-//! linearly implicit, it needs no Newton iteration, but it needs a good Jacobian: `J` is
-//! formed once per step at the step's starting point, by forward differences column by
-//! column (`n` extra evaluations, increment `sqrt(eps) * max(|x_j|, atol_j / rtol)`), unless
-//! the system supplies it ([`OdeSystem::jacobian`]); a rejected step reuses it and only
-//! refactors. Non-autonomous systems get `df/dt` by one more forward difference per step
-//! (skipped if [`OdeSystem::is_autonomous`]). **Control.** The weighted RMS norm uses
-//! `atol_i + rtol * max(|x_i|, |x_new_i|)`; `h_new = h * clamp(0.9 err^(-1/4), 0.2, 6)`, no
-//! growth right after a rejection; a step with a non-finite stage, or ending where `f` or
-//! `J` is non-finite, counts as rejected (the end point of a call's last step is first
-//! evaluated by the next call, which then reports `NonFinite`); a singular iteration matrix
-//! halves h (five times at most). The last step of a call is clipped to land on `t_end`
-//! exactly, and the unclipped proposal is kept in `h_next`, so many short co-simulation
-//! steps do not ratchet the step size down. **Restarts.** The only
-//! state carried between calls is `h_next` (plus options and counters), so `restart()`
-//! merely caps `h_next` at `h_max`: the first step after an input change is error-tested
-//! like any other and shrinks if the new transient demands it. **Limits.** The finite-
-//! difference Jacobian is accurate to about `sqrt(eps)` relative; a Rosenbrock method loses
-//! order with an inexact Jacobian, so below `rtol ~ 1e-8` the error control still holds but
-//! pays in steps and rejections (2.5 times the steps on the stiff 6 x 6 test at `rtol =
-//! 1e-9`); supply [`OdeSystem::jacobian`] for tight tolerances (the order tests do). Discontinuities of `f` inside a call (contacts, saturations)
-//! are handled only by step rejection, not located; there is no regularization of the model,
-//! so a right-hand side that is not Lipschitz (e.g. `sqrt` of a pressure difference at zero)
-//! costs small steps near the kink. `h_min` and `max_steps` bound the work of one call.
+//! - [`Method::Rodas4`] (default): Rodas4 (Hairer & Wanner, *Solving ODEs II*, 2nd ed.,
+//!   IV.7), six stages, order 4 with an embedded order-3 estimate, stiffly accurate and
+//!   L-stable, with the system's own linearization ([`OdeSystem::linearization`]: `f`,
+//!   `df/dx` and `df/dt` in one pass; the valve's is analytic) at every step.
+//! - [`Method::Ros34Pw2`]: the Rosenbrock-W method ROS34PW2 (Rang & Angermann 2005), four
+//!   stages, order 3 with any matrix in place of the Jacobian, which it therefore keeps
+//!   over a whole call (see [`rosw`]).
+//! - [`Method::Rodas4Classic`]: Rodas4 as it was before issue 8, for comparison.
+//!
+//! **Method.** Rodas4 in the transformed form with `gamma = 1/4` needs one LU of
+//! `I/(gamma h) - J` per step and six solves; being linearly implicit, it needs no Newton
+//! iteration, but it needs a good Jacobian. Without a system linearization, `J` is formed
+//! by forward differences column by column (`n` extra evaluations, increment
+//! `sqrt(eps) * max(|x_j|, atol_j / rtol)`) unless [`OdeSystem::jacobian`] supplies it, and
+//! `df/dt` by one more difference (skipped if [`OdeSystem::is_autonomous`]); a rejected
+//! step reuses the linearization and only refactors. **Control.** The weighted RMS norm
+//! uses `atol_i + rtol * max(|x_i|, |x_new_i|)`; `h_new = h * clamp(0.9 err^(-1/q), 0.2, 6)`
+//! (`q` = 4, 3 for ROS34PW2), no growth right after a rejection; a step with a non-finite
+//! stage, or ending where `f` or `J` is non-finite, counts as rejected (the end point of a
+//! call's last step is first evaluated by the next call, which then reports `NonFinite`); a
+//! singular iteration matrix halves h (five times at most). A call lands on `t_end`
+//! exactly: the new methods divide what is left of it into equal steps no longer than the
+//! proposal (a sliver would cost a full step), the classic one clips the last step. The
+//! unclipped proposal is kept in `h_next`, so many short co-simulation steps do not ratchet
+//! the step size down; the new methods hand the next call the smaller of that and what the
+//! call's *first* step proposed, since in a co-simulation the inputs change at every call
+//! boundary and the first step is the one that meets the new transient. **Restarts.** The
+//! only state carried between calls is `h_next` (plus options and counters), so
+//! `restart()` merely caps `h_next` at `h_max`. **Limits.** A finite-difference Jacobian is
+//! accurate to about `sqrt(eps)` relative; a Rosenbrock method (not a W-method) loses order
+//! with an inexact Jacobian, so below `rtol ~ 1e-8` the error control still holds but pays
+//! in steps and rejections; supply [`OdeSystem::linearization`] or
+//! [`OdeSystem::jacobian`] for tight tolerances (the order tests do). Discontinuities of
+//! `f` inside a call (contacts, saturations) are handled only by step rejection, not
+//! located; a right-hand side that is not Lipschitz costs small steps near the kink.
+//! `h_min` and `max_steps` bound the work of one call.
 
 mod lu;
 mod rodas4;

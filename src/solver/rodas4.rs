@@ -234,7 +234,18 @@ impl Rodas4 {
             let mut ynew = [0.0; N_MAX];
             let mut yemb = [0.0; N_MAX];
             let outcome = if self.opts.method == Method::Ros34Pw2 {
-                rosw::attempt(sys, n, t, &xs, h, &lin, &mut ynew, &mut yemb, &mut work)
+                rosw::attempt(
+                    &rosw::transformed(),
+                    sys,
+                    n,
+                    t,
+                    &xs,
+                    h,
+                    &lin,
+                    &mut ynew,
+                    &mut yemb,
+                    &mut work,
+                )
             } else {
                 self.attempt(sys, n, t, &xs, h, &lin, &mut ynew, &mut yemb, &mut work)
             };
@@ -314,6 +325,7 @@ impl Rodas4 {
         y[..n].copy_from_slice(&x[..n]);
         let mut lin = self.linearize(sys, n, *t, &y, work)?;
         let w_method = o.method == Method::Ros34Pw2;
+        let w_table = rosw::transformed();
         let exponent = if w_method { 1.0 / 3.0 } else { 0.25 };
         // Whether `lin.jac` belongs to the current point (the W-method's may be older).
         let mut jac_fresh = true;
@@ -366,7 +378,9 @@ impl Rodas4 {
                 h = (*t + h) - *t;
             }
             let outcome = if w_method {
-                rosw::attempt(sys, n, *t, &y, h, &lin, &mut ynew, &mut yemb, work)
+                rosw::attempt(
+                    &w_table, sys, n, *t, &y, h, &lin, &mut ynew, &mut yemb, work,
+                )
             } else {
                 self.attempt(sys, n, *t, &y, h, &lin, &mut ynew, &mut yemb, work)
             };

@@ -15,8 +15,9 @@
 //! a = alpha Gamma^-1, c = diag(1/gamma) - Gamma^-1, m = b Gamma^-1, m_hat = b_hat Gamma^-1.
 //! ```
 //!
-//! The conversion runs at compile time (a `const fn`); `tests/solver_rosw.rs` checks the
-//! W-method order conditions on the published table and the observed orders.
+//! The conversion ([`transformed`], a few dozen operations) runs once per `advance` call;
+//! `tests/solver_rosw.rs` checks the W-method order conditions on the published table and
+//! the observed orders.
 use super::lu::{lu_factor, lu_solve};
 use super::rodas4::{all_finite, Attempt, Linearization};
 use super::{OdeSystem, SolverStats, Vector, N_MAX};
@@ -78,10 +79,8 @@ pub struct Transformed {
     pub gamma: [f64; 4],
 }
 
-/// The transformed coefficients (computed at compile time).
-pub const TRANSFORMED: Transformed = transform();
-
-const fn transform() -> Transformed {
+/// The transformed coefficients.
+pub fn transformed() -> Transformed {
     // Full Gamma, then its inverse G (lower triangular, forward substitution by columns).
     let mut g_full = [[0.0; 4]; 4];
     let mut i = 0;
@@ -148,6 +147,7 @@ const fn transform() -> Transformed {
 /// `f(t, y) = lin.f0`: the order-3 solution in `ynew`, the embedded one in `yemb`.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn attempt<S: OdeSystem>(
+    tr: &Transformed,
     sys: &S,
     n: usize,
     t: f64,
@@ -158,7 +158,6 @@ pub(super) fn attempt<S: OdeSystem>(
     yemb: &mut Vector,
     work: &mut SolverStats,
 ) -> Result<(), Attempt> {
-    let tr = &TRANSFORMED;
     let mut e = [[0.0; N_MAX]; N_MAX];
     let diag = 1.0 / (GAMMA * h);
     for i in 0..n {

@@ -196,7 +196,7 @@ fn main() {
         return;
     }
     println!("standard case: 1 s, 100 Hz sine at 40 % stroke, 210 bar, 1e-4 s communication steps");
-    let rtols = [1e-4, 1e-5, 1e-6, 1e-7];
+    let rtols = [1e-4, 3e-5, 1e-5, 1e-6, 1e-7];
     standard_case(false, &rtols);
     standard_case(true, &rtols);
     spool_mode();

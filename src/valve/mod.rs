@@ -158,8 +158,8 @@ pub struct Servovalve {
     energy_audit: bool,
 }
 
-/// The solver settings for these equations. `Method::Rodas4` takes its steps from the error
-/// estimate alone unless the parameter `h_max` sets a bound; `Method::Rodas4Classic` keeps
+/// The solver settings for these equations. The new methods take their steps from the
+/// error estimate alone unless the parameter `h_max` sets a bound; `Method::Rodas4Classic` keeps
 /// the automatic bound of [`params::Derived::h_max`] (a tenth of the fastest mechanical
 /// mode's period).
 fn solver_options(asm: &Assembly, method: Method) -> SolverOptions {
@@ -170,7 +170,7 @@ fn solver_options(asm: &Assembly, method: Method) -> SolverOptions {
         atol[k] = rtol * scales[k];
     }
     let h_max = match method {
-        Method::Rodas4 if asm.p.h_max <= 0.0 => f64::INFINITY,
+        Method::Rodas4 | Method::Ros34Pw2 if asm.p.h_max <= 0.0 => f64::INFINITY,
         _ => asm.d.h_max,
     };
     SolverOptions {

@@ -53,6 +53,9 @@ pub struct Instance {
     /// Parameters or inputs changed since the model was last rebuilt (before and during
     /// initialization only).
     dirty: bool,
+    /// Input derivatives set before the end of initialization (`fmi2SetRealInputDerivatives`),
+    /// applied when the model is built.
+    pending_du: Inputs,
     experiment: Experiment,
     last_successful_time: f64,
     resources: Option<PathBuf>,
@@ -71,6 +74,7 @@ impl Instance {
             inputs,
             model,
             dirty: true,
+            pending_du: Inputs::ZERO,
             experiment,
             last_successful_time: 0.0,
             resources,
@@ -123,6 +127,7 @@ impl Instance {
             let mut model = Servovalve::new(self.params)?;
             model.set_inputs(self.inputs)?;
             model.initialize(self.experiment.start);
+            model.set_input_derivatives(&self.pending_du)?;
             self.model = model;
             self.last_successful_time = self.experiment.start;
             self.dirty = false;
@@ -256,6 +261,7 @@ impl Instance {
     ) -> Result<Done, FmiError> {
         let (mut params, mut inputs) = (self.params, self.inputs);
         let mut clamped = vec![];
+        let mut inputs_set = false;
         for (r, v) in vrs.iter().zip(values) {
             let def = Self::lookup(VarType::Real, *r)?;
             let fv = var(def);
@@ -263,6 +269,7 @@ impl Instance {
             vars::check_real(&fv, *v)?;
             let stored = match def.causality {
                 Causality::Input => {
+                    inputs_set = true;
                     let (lo, hi) = (
                         def.min.unwrap_or(f64::NEG_INFINITY),
                         def.max.unwrap_or(f64::INFINITY),
@@ -278,7 +285,7 @@ impl Instance {
                 fail!("{} (value reference {r}) cannot be stored", def.name);
             }
         }
-        self.commit(state, params, inputs)?;
+        self.commit(state, params, inputs, inputs_set)?;
         Ok(if clamped.is_empty() {
             Done::Ok
         } else {
@@ -307,7 +314,7 @@ impl Instance {
                 fail!("{} (value reference {r}) cannot be stored", def.name);
             }
         }
-        self.commit(state, params, self.inputs)?;
+        self.commit(state, params, self.inputs, false)?;
         Ok(Done::Ok)
     }
 
@@ -323,10 +330,21 @@ impl Instance {
     /// Stores checked values: before the end of initialization for the next rebuild,
     /// afterwards in the model (which checks the parameters again; on error nothing is
     /// stored).
-    fn commit(&mut self, state: State, params: Parameters, inputs: Inputs) -> Result<(), FmiError> {
+    /// Setting an input (`inputs_set`) resets the input derivatives, as `fmi2SetReal` does.
+    fn commit(
+        &mut self,
+        state: State,
+        params: Parameters,
+        inputs: Inputs,
+        inputs_set: bool,
+    ) -> Result<(), FmiError> {
         match state {
             State::Instantiated | State::InitializationMode => {
                 if params != self.params || inputs != self.inputs {
+                    self.dirty = true;
+                }
+                if inputs_set && self.pending_du != Inputs::ZERO {
+                    self.pending_du = Inputs::ZERO;
                     self.dirty = true;
                 }
             }
@@ -334,7 +352,7 @@ impl Instance {
                 if params != self.params {
                     self.model.set_parameters(params)?;
                 }
-                if inputs != self.inputs {
+                if inputs != self.inputs || (inputs_set && self.model.input_derivatives() != Inputs::ZERO) {
                     self.model.set_inputs(inputs)?;
                 }
             }
@@ -342,6 +360,47 @@ impl Instance {
         self.params = params;
         self.inputs = inputs;
         Ok(())
+    }
+
+    /// `fmi2SetRealInputDerivatives`: first derivatives (order 1) of Real inputs, used to
+    /// extrapolate the inputs linearly over the following steps (until the input is set
+    /// again). Order 0 or above 1, a value reference that is not an input, or a non-finite
+    /// rate is an error and nothing is stored.
+    pub fn set_input_derivatives(
+        &mut self,
+        state: State,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Result<Done, FmiError> {
+        let before_init = matches!(state, State::Instantiated | State::InitializationMode);
+        let mut du = if before_init {
+            self.pending_du
+        } else {
+            self.model.input_derivatives()
+        };
+        for ((r, order), v) in vrs.iter().zip(orders).zip(values) {
+            let def = Self::lookup(VarType::Real, *r)?;
+            if def.causality != Causality::Input {
+                fail!("{} (value reference {r}) is not an input: it has no input derivative", def.name);
+            }
+            if *order != 1 {
+                fail!("derivative order {order} of {}: this FMU interpolates inputs to first order only (order 1)", def.name);
+            }
+            if !v.is_finite() {
+                fail!("the derivative of {} = {v} is not finite; nothing was stored", def.name);
+            }
+            du.set(def.name, *v);
+        }
+        if before_init {
+            if du != self.pending_du {
+                self.pending_du = du;
+                self.dirty = true;
+            }
+        } else {
+            self.model.set_input_derivatives(&du)?;
+        }
+        Ok(Done::Ok)
     }
 
     /// `fmi2DoStep`: from `t` (which must be the current time) to `t + h`.
@@ -410,6 +469,7 @@ impl Instance {
         Snapshot {
             mode,
             dirty: self.dirty,
+            pending_du: self.pending_du,
             params: self.params,
             inputs: self.inputs,
             experiment: self.experiment,
@@ -431,6 +491,7 @@ impl Instance {
         self.params = s.params;
         self.inputs = s.inputs;
         self.dirty = s.dirty;
+        self.pending_du = s.pending_du;
         self.experiment = s.experiment;
         self.last_successful_time = s.last_successful_time;
         Ok(s.mode)
@@ -509,6 +570,15 @@ impl Slave for Instance {
     }
     fn step_log(&self) -> String {
         Instance::step_log(self)
+    }
+    fn set_input_derivatives(
+        &mut self,
+        state: State,
+        vrs: &[u32],
+        order: &[i32],
+        values: &[f64],
+    ) -> Result<Done, FmiError> {
+        Instance::set_input_derivatives(self, state, vrs, order, values)
     }
     fn snapshot(&self, mode: State) -> Snapshot {
         Instance::snapshot(self, mode)

@@ -8,9 +8,9 @@
 //! Byte format: the header of [`fmi2::codec`] (magic `SVFMUST\0`, version 2, GUID, payload
 //! length, FNV-1a checksum), then the payload, field by field:
 //! mode (u8), dirty (u8), start (f64), stop (u8 flag, f64), tolerance (u8 flag, f64),
-//! last successful time (f64), parameters, inputs, then the model record: t, x (u32 count
-//! and values), inputs, parameters, energy_audit (u8), h_next, the five solver counters
-//! (u64). Parameters are a u32 count of (value reference u32, value f64) pairs, in XML
+//! last successful time (f64), parameters, inputs, pending input derivatives, then the
+//! model record: t, x (u32 count and values), inputs, input derivatives, the time the inputs
+//! hold at, parameters, energy_audit (u8), h_next, the five solver counters (u64). Parameters are a u32 count of (value reference u32, value f64) pairs, in XML
 //! order; inputs a u32 count of values in the XML order of `Inputs::named` — the writer
 //! and the reader both follow that one generated list.
 //!
@@ -32,13 +32,16 @@ use crate::vars::var;
 
 const MAGIC: &[u8; 8] = b"SVFMUST\0";
 /// Version 2: inputs carry their count (version 1 read them in a hand-written order).
-pub const FORMAT_VERSION: u32 = 2;
+/// Version 3: the input derivatives (pending ones, and the model's with their time).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// A saved instance state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Snapshot {
     pub mode: State,
     pub dirty: bool,
+    /// Input derivatives set before the end of initialization.
+    pub pending_du: Inputs,
     pub params: Parameters,
     pub inputs: Inputs,
     pub experiment: Experiment,
@@ -135,6 +138,19 @@ fn read_inputs(r: &mut Reader) -> Result<Inputs, String> {
     Ok(u)
 }
 
+/// Input derivatives: each finite (rates have no declared range).
+fn read_rates(r: &mut Reader, what: &str) -> Result<Inputs, String> {
+    let mut u = Inputs::ZERO;
+    let n = r.u32(what)? as usize;
+    if n != Inputs::COUNT {
+        return Err(format!("{n} {what} stored, the model has {}", Inputs::COUNT));
+    }
+    for (name, _) in Inputs::ZERO.named() {
+        u.set(name, r.finite(&format!("d{name}/dt"))?);
+    }
+    Ok(u)
+}
+
 fn payload(s: &Snapshot) -> Vec<u8> {
     let mut w = Writer(Vec::with_capacity(1024));
     let mode = MODES
@@ -149,6 +165,7 @@ fn payload(s: &Snapshot) -> Vec<u8> {
     w.f64(s.last_successful_time);
     write_params(&mut w, &s.params);
     write_inputs(&mut w, &s.inputs);
+    write_inputs(&mut w, &s.pending_du);
     let r = &s.model;
     w.f64(r.t);
     w.u32(r.x.len() as u32);
@@ -156,6 +173,8 @@ fn payload(s: &Snapshot) -> Vec<u8> {
         w.f64(v);
     }
     write_inputs(&mut w, &r.inputs);
+    write_inputs(&mut w, &r.input_derivatives);
+    w.f64(r.t_inputs);
     write_params(&mut w, &r.parameters);
     w.bool(r.energy_audit);
     w.f64(r.h_next);
@@ -196,6 +215,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
     let last_successful_time = r.finite("last successful time")?;
     let params = read_params(&mut r)?;
     let inputs = read_inputs(&mut r)?;
+    let pending_du = read_rates(&mut r, "pending input derivatives")?;
     let t = r.finite("t")?;
     let n = r.u32("state count")? as usize;
     if n != N_MAX {
@@ -206,6 +226,11 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
         *v = r.finite("state")?;
     }
     let rec_inputs = read_inputs(&mut r)?;
+    let input_derivatives = read_rates(&mut r, "input derivatives")?;
+    let t_inputs = r.finite("t_inputs")?;
+    if t_inputs > t {
+        return Err(format!("t_inputs = {t_inputs} s is after the model's time {t} s"));
+    }
     let parameters = read_params(&mut r)?;
     params::check(&parameters).map_err(|e| format!("model parameters: {e}"))?;
     let energy_audit = r.bool("energy_audit")?;
@@ -230,10 +255,8 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
         t,
         x,
         inputs: rec_inputs,
-        // The FMU does not take input derivatives (canInterpolateInputs is false), so a
-        // state never holds any: none are written, and they read back as zero.
-        input_derivatives: Inputs::ZERO,
-        t_inputs: t,
+        input_derivatives,
+        t_inputs,
         parameters,
         energy_audit,
         h_next,
@@ -242,6 +265,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
     Ok(Snapshot {
         mode,
         dirty,
+        pending_du,
         params,
         inputs,
         experiment,
@@ -283,6 +307,10 @@ mod tests {
         Snapshot {
             mode: State::StepComplete,
             dirty: false,
+            pending_du: Inputs {
+                p_S: 1e6,
+                ..Inputs::ZERO
+            },
             params,
             inputs,
             experiment: Experiment {
@@ -295,8 +323,12 @@ mod tests {
                 t: 0.3,
                 x,
                 inputs: rec_inputs,
-                input_derivatives: Inputs::ZERO,
-                t_inputs: 0.3,
+                input_derivatives: Inputs {
+                    u_cmd: 100.0,
+                    p_A: -3e7,
+                    ..Inputs::ZERO
+                },
+                t_inputs: 0.25,
                 parameters: params,
                 energy_audit: true,
                 h_next: 1e-7,

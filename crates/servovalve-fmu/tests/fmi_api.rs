@@ -518,6 +518,7 @@ fn a_solver_failure_is_a_discard_with_the_last_successful_time() {
 
 #[test]
 fn unsupported_derivative_functions_return_error_with_a_log() {
+    // (Input derivatives are supported: see fmi_input_derivatives.rs.)
     let fmu = Fmu::load();
     let inst = fmu.instantiate("deriv");
     inst.initialize();
@@ -542,21 +543,6 @@ fn unsupported_derivative_functions_return_error_with_a_log() {
     );
     assert_eq!(inst.reset(), OK);
     inst.initialize();
-    let s = unsafe {
-        (api.set_real_input_derivatives)(
-            inst.c,
-            [vr::p_A].as_ptr(),
-            1,
-            order.as_ptr(),
-            [1.0].as_ptr(),
-        )
-    };
-    assert_eq!(s, ERROR);
-    assert!(
-        inst.logged(&["canInterpolateInputs"]),
-        "{}",
-        inst.all_messages()
-    );
     assert_eq!(inst.reset(), OK);
     inst.initialize();
     let s = unsafe {

@@ -545,9 +545,18 @@ pub fn diagnose_with_log(
         scanned.len()
     ));
     let n = 2 * train.len();
+    // Progress of the fits, with an ETA from the candidates done so far (their work is
+    // not known ahead, only bounded by the patience).
+    let fitting = crate::progress::Progress::with_terminal("fits", "candidates", scanned.len(), false);
+    let (t_fit, done) = (std::time::Instant::now(), std::sync::atomic::AtomicUsize::new(0));
     let mut fits: Vec<CandidateFit> = scanned
         .par_iter()
-        .map(|s| fit_candidate(&setup, start, s, opts, n))
+        .map(|s| {
+            let f = fit_candidate(&setup, start, s, opts, n);
+            let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+            log(&fitting.text(k, t_fit.elapsed()));
+            f
+        })
         .collect();
     fits.push(base);
     log(&format!(

@@ -391,6 +391,12 @@ fn the_cli_diagnoses_a_data_set_and_writes_json_and_the_parameter_set() {
         params.to_str().unwrap(),
     ]);
     assert_eq!(c, 0, "{err}");
+    // Progress: the fits carry the elapsed time and an ETA, and end with "done".
+    assert!(
+        err.contains("fits: 1/2 candidates") && err.contains("ETA") && err.contains("fits: 2/2 candidates") && err.contains("done"),
+        "{err}"
+    );
+    assert!(!err.contains('\r'), "no carriage return into a pipe");
     assert!(out.starts_with("SYNTHETIC DATA"), "{out}");
     assert!(out.contains("verdict: the cause is delay"), "{out}");
     assert!(out.contains("held-out errors"), "{out}");

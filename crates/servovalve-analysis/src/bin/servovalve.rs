@@ -595,8 +595,8 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
     }
     let ds = data::load(&data_dir).map_err(|e| Failure::Job(e.to_string()))?;
     announce(&ds);
-    // The diagnosis's own lines; the amount of work of its fits is not known ahead, so
-    // they carry the elapsed time but no ETA.
+    // The diagnosis's own lines, with the elapsed time; while the candidates are fitted
+    // each line carries an ETA from the candidates done so far.
     let t0 = std::time::Instant::now();
     let d = diagnose::diagnose_with_log(&ds, &p, &opts, &|m| {
         eprintln!(

@@ -20,6 +20,18 @@ fn generate_fmi_bindings(manifest: &Path, out: &Path) {
     const HEADER: &str = "src/fmi2.h";
     println!("cargo:rerun-if-changed={HEADER}");
     let header = manifest.join(HEADER);
+    // The header needs nothing but the compiler's own <stddef.h>: its bindings are the same
+    // for every glibc. A cross build (cargo-zigbuild for the glibc
+    // 2.17 binary) passes zig's own clang options through BINDGEN_EXTRA_CLANG_ARGS, and
+    // libclang 14 then did not always find <stddef.h>; the host's libclang is used as it is.
+    let target = env::var("TARGET").unwrap_or_default();
+    for var in [
+        "BINDGEN_EXTRA_CLANG_ARGS".to_string(),
+        format!("BINDGEN_EXTRA_CLANG_ARGS_{target}"),
+        format!("BINDGEN_EXTRA_CLANG_ARGS_{}", target.replace('-', "_")),
+    ] {
+        env::remove_var(var);
+    }
     // bindgen panics (inside clang-sys) when it cannot load libclang; catch that and say
     // in one line what to do, instead of a page of backtrace.
     let generated = std::panic::catch_unwind(|| {

@@ -1,0 +1,333 @@
+//! The cylinder assembled: parameters, inputs held between calls, the state and the stiff
+//! solver (the project's Rodas4, `servovalve::solver`).
+
+use servovalve::elements::chamber;
+use servovalve::solver::{
+    Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, N_MAX,
+};
+
+use crate::equations::{self, Eval, N, P_A, P_B, V_P, X_P};
+use crate::params::{self, Derived, ParamError, Parameters};
+use crate::ports;
+use crate::variables::{Inputs, Outputs};
+
+/// A chamber pressure this far below the vapour pressure is non-physical (the chamber law
+/// cannot cross `p_vap` in exact arithmetic; a solver overshoot of this size, or a state
+/// set from outside, is refused).
+pub const VAPOUR_MARGIN: f64 = 1e5;
+
+/// Why the model cannot go on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CylinderError {
+    /// The parameter set failed its checks.
+    Parameter(ParamError),
+    /// An input is NaN or infinite.
+    NonFiniteInput { name: &'static str, value: f64 },
+    /// The initial state asked for is not physical (e.g. a balancing pressure below vapour).
+    Initial(String),
+    /// The integrator failed; the state is the last accepted one.
+    Solver(SolverError),
+    /// A state record that does not fit this model.
+    BadState { reason: String },
+}
+
+impl std::fmt::Display for CylinderError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CylinderError::Parameter(e) => e.fmt(f),
+            CylinderError::NonFiniteInput { name, value } => {
+                write!(f, "input {name} is not finite ({value})")
+            }
+            CylinderError::Initial(s) => write!(f, "initial state: {s}"),
+            CylinderError::Solver(e) => write!(f, "solver failure: {e}"),
+            CylinderError::BadState { reason } => write!(f, "invalid model state: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for CylinderError {}
+
+impl From<ParamError> for CylinderError {
+    fn from(e: ParamError) -> Self {
+        CylinderError::Parameter(e)
+    }
+}
+
+/// Everything needed to continue a run bit for bit (for fmi2Get/SetFMUstate).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateRecord {
+    pub t: f64,
+    pub x: [f64; N],
+    pub inputs: Inputs,
+    pub parameters: Parameters,
+    pub h_next: f64,
+    pub stats: SolverStats,
+}
+
+struct System<'a> {
+    p: &'a Parameters,
+    d: &'a Derived,
+    u: &'a Inputs,
+}
+
+impl OdeSystem for System<'_> {
+    fn dim(&self) -> usize {
+        N
+    }
+    fn rhs(&self, _t: f64, x: &[f64], dxdt: &mut [f64]) {
+        let e = equations::evaluate(self.p, self.d, self.u, x);
+        equations::derivatives(self.p, &e, self.u, dxdt);
+    }
+    /// Inputs are held within a call.
+    fn is_autonomous(&self) -> bool {
+        true
+    }
+}
+
+fn solver_options(p: &Parameters, d: &Derived) -> SolverOptions {
+    let mut atol = [0.0; N_MAX];
+    // Scales: the stroke, 1 m/s, 10 bar.
+    atol[X_P] = p.rtol * p.L_s;
+    atol[V_P] = p.rtol;
+    atol[P_A] = p.rtol * 1e6;
+    atol[P_B] = p.rtol * 1e6;
+    SolverOptions {
+        rtol: p.rtol,
+        atol,
+        h_max: d.h_max,
+        h_min: 1e-14,
+        max_steps: 200_000,
+        // Rodas4 with its Jacobian by differences (the cylinder's four states are cheap).
+        method: Method::Rodas4,
+    }
+}
+
+/// The cylinder: parameters, inputs, state and solver.
+#[derive(Debug, Clone)]
+pub struct Cylinder {
+    p: Parameters,
+    d: Derived,
+    inputs: Inputs,
+    t: f64,
+    x: [f64; N],
+    solver: Rodas4,
+}
+
+impl Cylinder {
+    /// A cylinder with these parameters (checked), the default inputs, initialized at t = 0.
+    pub fn new(params: Parameters) -> Result<Self, CylinderError> {
+        let d = params::check(&params)?;
+        let mut c = Cylinder {
+            p: params,
+            d,
+            inputs: Inputs::default(),
+            t: 0.0,
+            x: [0.0; N],
+            solver: Rodas4::new(solver_options(&params, &d)),
+        };
+        c.initialize(0.0)?;
+        Ok(c)
+    }
+
+    pub fn parameters(&self) -> &Parameters {
+        &self.p
+    }
+
+    pub fn derived(&self) -> &Derived {
+        &self.d
+    }
+
+    /// Replaces the parameters (checked; on error nothing changes); the state is kept.
+    pub fn set_parameters(&mut self, params: Parameters) -> Result<(), CylinderError> {
+        let d = params::check(&params)?;
+        if d.port_mode != self.d.port_mode {
+            return Err(ParamError::Inconsistent {
+                names: "port_mode",
+                reason: "the port causality cannot change during a run".into(),
+            }
+            .into());
+        }
+        self.p = params;
+        self.d = d;
+        self.solver.set_options(solver_options(&self.p, &self.d));
+        self.solver.restart();
+        Ok(())
+    }
+
+    pub fn inputs(&self) -> Inputs {
+        self.inputs
+    }
+
+    /// Sets the inputs, held until the next call; a non-finite input, or a TLM impedance
+    /// that is not positive, is refused by name and nothing changes.
+    pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), CylinderError> {
+        for (name, value) in inputs.named() {
+            if !value.is_finite() {
+                return Err(CylinderError::NonFiniteInput { name, value });
+            }
+        }
+        for (name, value) in [("Zc_A", inputs.Zc_A), ("Zc_B", inputs.Zc_B)] {
+            if value <= 0.0 {
+                return Err(CylinderError::Initial(format!(
+                    "the characteristic impedance {name} = {value:e} must be positive"
+                )));
+            }
+        }
+        if inputs != self.inputs {
+            self.inputs = inputs;
+            self.solver.restart();
+        }
+        Ok(())
+    }
+
+    /// The initial chamber pressures: `p_A0` and `p_B0`, or with `init_mode = 1` the
+    /// chamber-B pressure that balances `p_A0` and the load: `p_B0 = (p_A0 A_A - F_L) / A_B`.
+    pub fn initial_pressures(&self) -> Result<(f64, f64), CylinderError> {
+        let p = &self.p;
+        if p.init_mode == 0 {
+            return Ok((p.p_A0, p.p_B0));
+        }
+        let p_b = (p.p_A0 * self.d.A_A - self.inputs.F_L) / self.d.A_B;
+        if !(p_b >= p.p_vap && p_b <= p.p_max) {
+            return Err(CylinderError::Initial(format!(
+                "init_mode = 1: balancing p_A0 = {:e} Pa against F_L = {:e} N needs p_B = {p_b:e} Pa, outside [p_vap, p_max] = [{:e}, {:e}] Pa; raise p_A0 or set init_mode = 0",
+                p.p_A0, self.inputs.F_L, p.p_vap, p.p_max
+            )));
+        }
+        Ok((p.p_A0, p_b))
+    }
+
+    /// Puts the piston at rest at `x_0` with the initial chamber pressures, at time `t0`;
+    /// the solver's counters and step-size history are cleared.
+    pub fn initialize(&mut self, t0: f64) -> Result<(), CylinderError> {
+        let (p_a, p_b) = self.initial_pressures()?;
+        self.x = [self.p.x_0, 0.0, p_a, p_b];
+        self.t = t0;
+        self.solver = Rodas4::new(solver_options(&self.p, &self.d));
+        Ok(())
+    }
+
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The state `[x_p, v_p, p_A, p_B]`.
+    pub fn state(&self) -> &[f64; N] {
+        &self.x
+    }
+
+    /// Advances to `t_end` with the inputs held. On error the state is the last accepted
+    /// one and [`Cylinder::time`] tells its time.
+    pub fn advance_to(&mut self, t_end: f64) -> Result<StepReport, CylinderError> {
+        let sys = System {
+            p: &self.p,
+            d: &self.d,
+            u: &self.inputs,
+        };
+        self.solver
+            .advance(&sys, &mut self.t, &mut self.x, t_end)
+            .map_err(CylinderError::Solver)
+    }
+
+    /// Every bond quantity now.
+    pub fn evaluate(&self) -> Eval {
+        equations::evaluate(&self.p, &self.d, &self.inputs, &self.x)
+    }
+
+    /// The outputs now (the TLM port flows follow c and Zc at once: direct feed-through).
+    pub fn outputs(&self) -> Outputs {
+        let e = self.evaluate();
+        Outputs {
+            x_p: e.x_p,
+            v_p: e.v_p,
+            p_A: e.p_A,
+            p_B: e.p_B,
+            p_A_tlm: e.p_A,
+            q_A_tlm: ports::port_flow_out(e.q_in_A),
+            p_B_tlm: e.p_B,
+            q_B_tlm: ports::port_flow_out(e.q_in_B),
+            F_p: e.F_p,
+            V_A: e.V_A,
+            V_B: e.V_B,
+            q_int: e.q_int,
+            q_ext: e.q_ext,
+            end_stop: e.in_contact,
+            cavitation: chamber::is_cavitating(e.p_A, self.p.p_vap)
+                || chamber::is_cavitating(e.p_B, self.p.p_vap),
+        }
+    }
+
+    /// Why the current state is not physical, if it is not: a non-finite state, a chamber
+    /// pressure below `p_vap - VAPOUR_MARGIN` or above `p_max`, a chamber volume crushed
+    /// to its floor.
+    pub fn non_physical(&self) -> Option<String> {
+        let names = ["x_p", "v_p", "p_A", "p_B"];
+        if let Some(k) = self.x.iter().position(|v| !v.is_finite()) {
+            return Some(format!("{} = {} is not finite", names[k], self.x[k]));
+        }
+        for (name, p) in [("p_A", self.x[P_A]), ("p_B", self.x[P_B])] {
+            if p < self.p.p_vap - VAPOUR_MARGIN {
+                return Some(format!(
+                    "chamber pressure {name} = {p:e} Pa is below the vapour pressure {:e} Pa by more than {VAPOUR_MARGIN:e} Pa",
+                    self.p.p_vap
+                ));
+            }
+            if p > self.p.p_max {
+                return Some(format!(
+                    "chamber pressure {name} = {p:e} Pa is above p_max = {:e} Pa (the proof pressure)",
+                    self.p.p_max
+                ));
+            }
+        }
+        if !self.evaluate().volume_ok {
+            return Some(format!(
+                "the piston at x_p = {:e} m has crushed a chamber to its volume floor",
+                self.x[X_P]
+            ));
+        }
+        None
+    }
+
+    pub fn stats(&self) -> SolverStats {
+        self.solver.stats()
+    }
+
+    /// A record from which [`Cylinder::restore`] continues the run bit for bit.
+    pub fn save(&self) -> StateRecord {
+        StateRecord {
+            t: self.t,
+            x: self.x,
+            inputs: self.inputs,
+            parameters: self.p,
+            h_next: self.solver.h_next(),
+            stats: self.solver.stats(),
+        }
+    }
+
+    /// Restores a saved record (parameters checked, inputs and state finite); on error
+    /// nothing changes.
+    pub fn restore(&mut self, rec: &StateRecord) -> Result<(), CylinderError> {
+        let d = params::check(&rec.parameters)?;
+        if !rec.t.is_finite()
+            || rec.x.iter().any(|v| !v.is_finite())
+            || !(rec.h_next >= 0.0 && rec.h_next.is_finite())
+        {
+            return Err(CylinderError::BadState {
+                reason: "non-finite time, state or step size".into(),
+            });
+        }
+        let mut next = Cylinder {
+            p: rec.parameters,
+            d,
+            inputs: self.inputs,
+            t: rec.t,
+            x: rec.x,
+            solver: Rodas4::new(solver_options(&rec.parameters, &d)),
+        };
+        next.set_inputs(rec.inputs)?;
+        next.solver.set_h_next(rec.h_next);
+        next.solver.set_stats(rec.stats);
+        *self = next;
+        Ok(())
+    }
+}

@@ -98,12 +98,18 @@ api! {
     get_string_status: "fmi2GetStringStatus" => fn(C, c_uint, *mut *const c_char) -> Status;
 }
 
-/// The path of the cdylib built with the tests. `cargo test` builds the library (cdylib
-/// and rlib) into `target/<profile>/deps/`, next to the test binary, and does not copy it
-/// up to `target/<profile>/` (only `cargo build` does); so the test binary's own folder
-/// comes first, then its parent, then `target/debug` under the manifest directory.
+/// The path of the servovalve FMU's cdylib built with the tests (see [`library_path_of`]).
 pub fn library_path() -> PathBuf {
-    let name = libloading::library_filename("servovalve_fmu");
+    library_path_of("servovalve_fmu")
+}
+
+/// The path of the cdylib `lib<stem>.so` built with the tests. `cargo test` builds the
+/// library (cdylib and rlib) into `target/<profile>/deps/`, next to the test binary, and
+/// does not copy it up to `target/<profile>/` (only `cargo build` does); so the test
+/// binary's own folder comes first, then its parent, then `target/debug` under the
+/// manifest directory. (The cylinder FMU's tests include this file too.)
+pub fn library_path_of(stem: &str) -> PathBuf {
+    let name = libloading::library_filename(stem);
     let exe = std::env::current_exe().expect("test binary path");
     let deps = exe.parent().expect("target/<profile>/deps").to_path_buf();
     let mut candidates = vec![deps.join(&name)];
@@ -126,17 +132,26 @@ pub fn library_path() -> PathBuf {
 /// The loaded FMU binary.
 pub struct Fmu {
     pub api: Api,
+    /// The GUID [`Fmu::instantiate`] passes.
+    pub guid: &'static str,
     _lib: libloading::Library,
 }
 
 impl Fmu {
+    /// The servovalve FMU.
     pub fn load() -> Fmu {
-        let path = library_path();
-        // SAFETY: loading the crate's own cdylib, whose initializers do nothing unusual.
+        Fmu::load_named("servovalve_fmu", servovalve::variables::GUID)
+    }
+
+    /// The FMU binary `lib<stem>.so` built with the tests, whose GUID is `guid`.
+    pub fn load_named(stem: &str, guid: &'static str) -> Fmu {
+        let path = library_path_of(stem);
+        // SAFETY: loading the workspace's own cdylib, whose initializers do nothing unusual.
         let lib = unsafe { libloading::Library::new(&path) }
             .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
         Fmu {
             api: Api::load(&lib),
+            guid,
             _lib: lib,
         }
     }
@@ -157,13 +172,7 @@ impl Fmu {
 
     /// Instantiates a co-simulation instance with the right GUID.
     pub fn instantiate(&self, name: &str) -> Instance<'_> {
-        self.try_instantiate(
-            name,
-            CO_SIMULATION,
-            servovalve::variables::GUID,
-            None,
-            false,
-        )
+        self.try_instantiate(name, CO_SIMULATION, self.guid, None, false)
         .expect("fmi2Instantiate returned NULL")
     }
 

@@ -1,0 +1,341 @@
+//! Saved instance states (`fmi2GetFMUstate` / `fmi2SetFMUstate`) and their byte form
+//! (`fmi2SerializeFMUstate` / `fmi2DeSerializeFMUstate`), through the shared checked format
+//! of `fmi2::codec`.
+//!
+//! Byte format: the codec's header (magic `CYFMUST\0`, version 1, GUID, payload length,
+//! FNV-1a checksum), then the payload, field by field: mode (u8), dirty (u8), start (f64),
+//! stop (u8 flag, f64), tolerance (u8 flag, f64), last successful time (f64), parameters,
+//! inputs, then the model record: t, x (u32 count and values), inputs, parameters, h_next,
+//! the five solver counters (u64). Parameters are a u32 count of (value reference u32,
+//! value f64) pairs in XML order; inputs a u32 count of values in the XML order of
+//! `Inputs::named`: writer and reader follow the one generated list.
+//!
+//! Reading is as strict as setting through the API: every field of a (possibly forged)
+//! state is validated: a legal mode, finite times in order, every parameter finite and in
+//! its declared range (the model record's also through `params::check`), every input
+//! finite and in its declared range, finite states, a non-negative step size. (The
+//! instance then refuses a state that is non-physical as a whole.)
+#![forbid(unsafe_code)]
+
+use cylinder::equations::N;
+use cylinder::params::{self, Parameters};
+use cylinder::variables::{self, VarType, GUID};
+use cylinder::{Inputs, SolverStats, StateRecord};
+use fmi2::codec::{self, Reader, Writer};
+use fmi2::{vars, Experiment, State};
+
+use crate::vars::var;
+
+const MAGIC: &[u8; 8] = b"CYFMUST\0";
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A saved instance state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    pub mode: State,
+    pub dirty: bool,
+    pub params: Parameters,
+    pub inputs: Inputs,
+    pub experiment: Experiment,
+    pub last_successful_time: f64,
+    pub model: StateRecord,
+}
+
+/// The states a snapshot can be taken in, with their byte codes.
+const MODES: [(State, u8); 6] = [
+    (State::Instantiated, 1),
+    (State::InitializationMode, 2),
+    (State::StepComplete, 3),
+    (State::StepFailed, 4),
+    (State::StepCanceled, 5),
+    (State::Terminated, 6),
+];
+
+fn write_params(w: &mut Writer, p: &Parameters) {
+    let values = p.values();
+    w.u32(values.len() as u32);
+    for (vr, v) in values {
+        w.u32(vr);
+        w.f64(v);
+    }
+}
+
+fn write_inputs(w: &mut Writer, u: &Inputs) {
+    let named = u.named();
+    w.u32(named.len() as u32);
+    for (_, v) in named {
+        w.f64(v);
+    }
+}
+
+fn read_params(r: &mut Reader) -> Result<Parameters, String> {
+    let mut p = Parameters::default();
+    let n = r.u32("parameter count")? as usize;
+    if n != p.values().len() {
+        return Err(format!("{n} parameters stored, the model has {}", p.values().len()));
+    }
+    for _ in 0..n {
+        let vr = r.u32("parameter value reference")?;
+        let v = r.f64("parameter value")?;
+        let def = variables::find(VarType::Real, vr)
+            .or_else(|| variables::find(VarType::Integer, vr))
+            .filter(|d| d.causality == variables::Causality::Parameter)
+            .ok_or(format!("value reference {vr} is not a parameter of this model"))?;
+        let fv = var(def);
+        let stored = match def.ty {
+            VarType::Real => {
+                vars::check_real(&fv, v).map_err(|e| e.0)?;
+                p.set_real(vr, v)
+            }
+            _ => {
+                if !(v.fract() == 0.0 && v.abs() <= i32::MAX as f64) {
+                    return Err(format!("{} = {v} is not an integer", def.name));
+                }
+                vars::check_integer(&fv, v as i32).map_err(|e| e.0)?;
+                p.set_integer(vr, v as i32)
+            }
+        };
+        if !stored {
+            return Err(format!("{} cannot be stored", def.name));
+        }
+    }
+    Ok(p)
+}
+
+fn read_inputs(r: &mut Reader) -> Result<Inputs, String> {
+    let mut u = Inputs::default();
+    let n = r.u32("input count")? as usize;
+    if n != Inputs::COUNT {
+        return Err(format!("{n} inputs stored, the model has {}", Inputs::COUNT));
+    }
+    for (name, _) in Inputs::default().named() {
+        let v = r.finite(name)?;
+        let def = variables::by_name(name).expect("every input is in the table");
+        if let Some(why) = vars::out_of_range(&var(def), v) {
+            return Err(why);
+        }
+        u.set(name, v);
+    }
+    Ok(u)
+}
+
+fn payload(s: &Snapshot) -> Vec<u8> {
+    let mut w = Writer(Vec::with_capacity(1024));
+    let mode = MODES.iter().find(|(m, _)| *m == s.mode).map_or(0, |(_, c)| *c);
+    w.u8(mode);
+    w.bool(s.dirty);
+    w.f64(s.experiment.start);
+    w.opt_f64(s.experiment.stop);
+    w.opt_f64(s.experiment.tolerance);
+    w.f64(s.last_successful_time);
+    write_params(&mut w, &s.params);
+    write_inputs(&mut w, &s.inputs);
+    let r = &s.model;
+    w.f64(r.t);
+    w.u32(r.x.len() as u32);
+    for v in r.x {
+        w.f64(v);
+    }
+    write_inputs(&mut w, &r.inputs);
+    write_params(&mut w, &r.parameters);
+    w.f64(r.h_next);
+    for c in [
+        r.stats.steps,
+        r.stats.rejected,
+        r.stats.rhs_evals,
+        r.stats.jac_evals,
+        r.stats.lu_decomps,
+    ] {
+        w.u64(c);
+    }
+    w.0
+}
+
+/// The serialized form of `s`.
+pub fn serialize(s: &Snapshot) -> Vec<u8> {
+    codec::seal(MAGIC, FORMAT_VERSION, GUID, &payload(s))
+}
+
+/// Reads a serialized state; the error says what is wrong with the bytes or which field
+/// is not acceptable.
+pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
+    let body = codec::open(bytes, MAGIC, FORMAT_VERSION, GUID, "cylinder")?;
+    let mut r = Reader::new(body);
+    let code = r.u8("mode")?;
+    let mode = MODES
+        .iter()
+        .find(|(_, c)| *c == code)
+        .map(|(m, _)| *m)
+        .ok_or(format!("unknown mode code {code}"))?;
+    let dirty = r.bool("dirty")?;
+    let start = r.finite("start time")?;
+    let stop = r.opt_f64("stop time")?;
+    let tolerance = r.opt_f64("tolerance")?;
+    let experiment =
+        Experiment::checked(tolerance, start, stop).map_err(|e| format!("experiment: {}", e.0))?;
+    let last_successful_time = r.finite("last successful time")?;
+    let params = read_params(&mut r)?;
+    let inputs = read_inputs(&mut r)?;
+    let t = r.finite("t")?;
+    let n = r.u32("state count")? as usize;
+    if n != N {
+        return Err(format!("{n} states stored, the model has {N}"));
+    }
+    let mut x = [0.0; N];
+    for (v, name) in x.iter_mut().zip(["x_p", "v_p", "p_A", "p_B"]) {
+        *v = r.finite(name)?;
+    }
+    let rec_inputs = read_inputs(&mut r)?;
+    let parameters = read_params(&mut r)?;
+    params::check(&parameters).map_err(|e| format!("model parameters: {e}"))?;
+    let h_next = r.finite("h_next")?;
+    if h_next < 0.0 {
+        return Err(format!("h_next = {h_next:e} is negative"));
+    }
+    let stats = SolverStats {
+        steps: r.u64("steps")?,
+        rejected: r.u64("rejected")?,
+        rhs_evals: r.u64("rhs_evals")?,
+        jac_evals: r.u64("jac_evals")?,
+        lu_decomps: r.u64("lu_decomps")?,
+    };
+    r.finish()?;
+    if t < experiment.start || last_successful_time < experiment.start || last_successful_time > t {
+        return Err(format!(
+            "times out of order: start {start} s, last successful {last_successful_time} s, model {t} s"
+        ));
+    }
+    Ok(Snapshot {
+        mode,
+        dirty,
+        params,
+        inputs,
+        experiment,
+        last_successful_time,
+        model: StateRecord {
+            t,
+            x,
+            inputs: rec_inputs,
+            parameters,
+            h_next,
+            stats,
+        },
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> Snapshot {
+        let params = Parameters {
+            port_mode: 1,
+            B_v: 1234.5,
+            ..Parameters::default()
+        };
+        // Every input different, so that any exchange of two in the codec shows.
+        let inputs = Inputs {
+            q_A: 1e-4,
+            q_B: -2e-4,
+            c_A: 80e5,
+            Zc_A: 3e9,
+            c_B: 40e5,
+            Zc_B: 4e9,
+            F_L: 1500.0,
+        };
+        let rec_inputs = Inputs {
+            q_A: -3e-4,
+            q_B: 5e-4,
+            c_A: 70e5,
+            Zc_A: 6e9,
+            c_B: 30e5,
+            Zc_B: 7e9,
+            F_L: -800.0,
+        };
+        Snapshot {
+            mode: State::StepComplete,
+            dirty: false,
+            params,
+            inputs,
+            experiment: Experiment {
+                start: 0.1,
+                stop: Some(2.0),
+                tolerance: Some(1e-7),
+            },
+            last_successful_time: 0.3,
+            model: StateRecord {
+                t: 0.3,
+                x: [0.12, -1e-300, 51e5, 49e5],
+                inputs: rec_inputs,
+                parameters: params,
+                h_next: 1e-5,
+                stats: SolverStats {
+                    steps: 1,
+                    rejected: 2,
+                    rhs_evals: 3,
+                    jac_evals: 4,
+                    lu_decomps: 5,
+                },
+            },
+        }
+    }
+
+    #[test]
+    fn round_trip_is_exact_field_by_field() {
+        let s = sample();
+        let back = deserialize(&serialize(&s)).unwrap();
+        assert_eq!(back.inputs.named(), s.inputs.named());
+        assert_eq!(back.model.inputs.named(), s.model.inputs.named());
+        assert_eq!(back.model.x.map(f64::to_bits), s.model.x.map(f64::to_bits));
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn every_corruption_is_refused() {
+        let good = serialize(&sample());
+        let mut bad = good.clone();
+        let last = bad.len() - 1;
+        bad[last] ^= 1;
+        assert!(deserialize(&bad).unwrap_err().contains("checksum"));
+        assert!(deserialize(&good[..good.len() - 3]).unwrap_err().contains("truncated"));
+        let mut bad = good.clone();
+        bad[8] = 9;
+        assert!(deserialize(&bad).unwrap_err().contains("version"));
+        let mut bad = good.clone();
+        bad[17] ^= 0x20;
+        assert!(deserialize(&bad).unwrap_err().contains("GUID"));
+        assert!(deserialize(b"SVFMUST\0 a servovalve state").unwrap_err().contains("magic"));
+    }
+
+    /// A forged state with a valid checksum: each bad field is refused by name.
+    #[test]
+    fn a_forged_state_with_a_valid_checksum_is_validated_field_by_field() {
+        let forge = |f: &dyn Fn(&mut Snapshot)| {
+            let mut s = sample();
+            f(&mut s);
+            deserialize(&serialize(&s)).unwrap_err()
+        };
+        let e = forge(&|s| s.params.beta = f64::NAN);
+        assert!(e.contains("beta") && e.contains("not finite"), "{e}");
+        let e = forge(&|s| s.model.parameters.port_mode = 3);
+        assert!(e.contains("port_mode"), "{e}");
+        let e = forge(&|s| s.model.parameters.d_r = 0.05);
+        assert!(e.contains("d_r, d_p"), "{e}");
+        let e = forge(&|s| s.model.t = f64::NAN);
+        assert!(e.contains("t = NaN"), "{e}");
+        let e = forge(&|s| s.model.x[2] = f64::INFINITY);
+        assert!(e.contains("p_A = inf"), "{e}");
+        let e = forge(&|s| s.inputs.Zc_A = 0.0);
+        assert!(e.contains("Zc_A") && e.contains("declared range"), "{e}");
+        let e = forge(&|s| s.model.inputs.q_B = 1e9);
+        assert!(e.contains("q_B"), "{e}");
+        let e = forge(&|s| s.model.h_next = -1.0);
+        assert!(e.contains("h_next"), "{e}");
+        let e = forge(&|s| s.last_successful_time = 5.0);
+        assert!(e.contains("out of order"), "{e}");
+        let e = forge(&|s| s.mode = State::Fatal);
+        assert!(e.contains("mode"), "{e}");
+        let e = forge(&|s| s.experiment.tolerance = Some(-1.0));
+        assert!(e.contains("tolerance"), "{e}");
+    }
+}

@@ -1,0 +1,185 @@
+//! The cylinder FMU through its C API, loaded as an importer loads it (the servovalve FMU's
+//! test importer, `crates/servovalve-fmu/tests/common/importer.rs`, shared): its own GUID,
+//! the input policy (clamped with fmi2Warning, non-finite refused), a non-physical step
+//! discarded with a message, TLM ports, FMU states that continue bit for bit, and the
+//! output dependencies of ModelStructure checked numerically.
+
+#[path = "../../servovalve-fmu/tests/common/importer.rs"]
+mod importer;
+
+use cylinder::variables::{self, vr, Causality, VarType, VARIABLES};
+use importer::*;
+
+const H: f64 = 1e-4;
+
+fn fmu() -> Fmu {
+    Fmu::load_named("cylinder_fmu", variables::GUID)
+}
+
+#[test]
+fn only_the_cylinders_own_guid_is_accepted() {
+    let fmu = fmu();
+    let e = fmu
+        .try_instantiate("x", CO_SIMULATION, servovalve::variables::GUID, None, false)
+        .err()
+        .expect("the servovalve's GUID must be refused");
+    assert!(e.iter().any(|l| l.message.contains("does not match")), "{e:?}");
+    let inst = fmu.instantiate("ok");
+    inst.initialize();
+    assert_eq!(inst.do_step(0.0, H), OK, "{}", inst.all_messages());
+}
+
+#[test]
+fn inputs_outside_their_range_are_clamped_with_a_warning_and_nan_is_refused() {
+    let fmu = fmu();
+    let inst = fmu.instantiate("clamp");
+    inst.initialize();
+    assert_eq!(inst.set_real(&[vr::q_A], &[5.0]), WARNING);
+    assert!(inst.logged(&["q_A", "5e0", "declared range", "clamped"]), "{}", inst.all_messages());
+    assert_eq!(inst.real(vr::q_A), variables::by_name("q_A").unwrap().max.unwrap());
+    // Every output stays finite; the step with the clamped flow is judged on its physics.
+    let st = inst.do_step(0.0, H);
+    assert!(st == OK || st == DISCARD, "{st}");
+    let inst = fmu.instantiate("nan");
+    inst.initialize();
+    assert_eq!(inst.set_real(&[vr::F_L], &[f64::NAN]), ERROR);
+    assert!(inst.logged(&["F_L", "not finite"]), "{}", inst.all_messages());
+}
+
+/// The plain coupling's failure mode: a held inflow into a 1 cm3 chamber drives the
+/// pressure past p_max within one step. The step is discarded with a message naming the
+/// chamber, and the instance stays at the start of the step with its outputs finite.
+#[test]
+fn a_step_that_ends_non_physical_is_discarded_with_a_message() {
+    let fmu = fmu();
+    let inst = fmu.instantiate("discard");
+    assert_eq!(inst.setup(None, 0.0, None), OK);
+    assert_eq!(inst.enter_init(), OK);
+    assert_eq!(inst.set_integer(&[vr::init_mode], &[0]), OK);
+    assert_eq!(inst.set_real(&[vr::V_A0, vr::x_0], &[1e-6, 0.0]), OK);
+    assert_eq!(inst.exit_init(), OK, "{}", inst.all_messages());
+    assert_eq!(inst.do_step(0.0, H), OK);
+    let p_before = inst.real(vr::p_A);
+    assert_eq!(inst.set_real(&[vr::q_A, vr::F_L], &[1e-3, 2e5]), OK);
+    assert_eq!(inst.do_step(H, H), DISCARD, "{}", inst.all_messages());
+    assert!(inst.logged(&["discarded", "p_A", "p_max"]), "{}", inst.all_messages());
+    let (s, t) = inst.real_status(LAST_SUCCESSFUL_TIME);
+    assert_eq!((s, t), (OK, H));
+    assert_eq!(inst.real(vr::p_A), p_before, "the instance is at the start of the step");
+}
+
+/// TLM ports through the API: after each step the outputs satisfy p = c + Zc q exactly
+/// (q positive out of the cylinder), and a wave pressure above the chamber's fills it.
+#[test]
+fn tlm_ports_satisfy_the_boundary_relation_at_every_communication_point() {
+    let fmu = fmu();
+    let inst = fmu.instantiate("tlm");
+    assert_eq!(inst.set_integer(&[vr::port_mode], &[1]), OK);
+    let (c_a, zc) = (80e5, 5e10);
+    assert_eq!(inst.set_real(&[vr::c_A, vr::Zc_A, vr::Zc_B], &[c_a, zc, zc]), OK);
+    inst.initialize();
+    let p0 = inst.real(vr::p_A);
+    for k in 0..50 {
+        assert_eq!(inst.do_step(k as f64 * H, H), OK, "{}", inst.all_messages());
+        let (s, y) = inst.get_real(&[vr::p_A_tlm, vr::q_A_tlm, vr::p_A, vr::p_B_tlm, vr::q_B_tlm, vr::c_B]);
+        assert_eq!(s, OK);
+        assert_eq!(y[0], y[2]);
+        assert!((c_a + zc * y[1] - y[0]).abs() <= 1e-9 * y[0], "port A at step {k}: {y:?}");
+        assert!((y[5] + zc * y[4] - y[3]).abs() <= 1e-9 * y[3], "port B at step {k}: {y:?}");
+    }
+    assert!(inst.real(vr::p_A) > p0 && inst.real(vr::q_A_tlm) < 0.0, "A is being filled");
+}
+
+#[test]
+fn a_saved_and_serialized_state_continues_bit_for_bit() {
+    let fmu = fmu();
+    let inst = fmu.instantiate("state");
+    inst.initialize();
+    assert_eq!(inst.set_real(&[vr::q_A, vr::F_L], &[2e-5, 500.0]), OK);
+    for k in 0..10 {
+        assert_eq!(inst.do_step(k as f64 * H, H), OK);
+    }
+    let (s, saved) = inst.get_state();
+    assert_eq!(s, OK);
+    let (s, bytes) = inst.serialize(&saved);
+    assert_eq!(s, OK);
+    let outs: Vec<u32> = VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output && v.ty == VarType::Real)
+        .map(|v| v.vr)
+        .collect();
+    let run = |inst: &Instance| -> Vec<u64> {
+        let mut bits = vec![];
+        for k in 10..30 {
+            assert_eq!(inst.do_step(k as f64 * H, H), OK);
+            bits.extend(inst.get_real(&outs).1.iter().map(|x| x.to_bits()));
+        }
+        bits
+    };
+    let first = run(&inst);
+    assert_eq!(inst.set_state(&saved), OK);
+    assert_eq!(run(&inst), first, "after fmi2SetFMUstate");
+    let other = fmu.instantiate("other");
+    let (s, restored) = other.deserialize(&bytes);
+    assert_eq!(s, OK, "{}", other.all_messages());
+    assert_eq!(other.set_state(&restored), OK, "{}", other.all_messages());
+    assert_eq!(run(&other), first, "in another instance, from the bytes");
+}
+
+/// ModelStructure/Outputs of the XML against the FMU: perturbing one input at a time
+/// (no step) changes exactly the outputs that list it, in one port mode or the other.
+#[test]
+fn the_declared_output_dependencies_are_the_numerical_ones() {
+    let xml = variables::MODEL_DESCRIPTION_XML;
+    let block = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
+    let declared: Vec<(usize, Vec<usize>)> = block
+        .split("<Unknown index=\"")
+        .skip(1)
+        .map(|s| {
+            let index = s[..s.find('"').unwrap()].parse().unwrap();
+            let d = s.split("dependencies=\"").nth(1).unwrap();
+            let deps = d[..d.find('"').unwrap()]
+                .split_whitespace()
+                .map(|n| n.parse().unwrap())
+                .collect();
+            (index, deps)
+        })
+        .collect();
+    let fmu = fmu();
+    let mut found: Vec<(usize, usize)> = vec![];
+    for mode in [0, 1] {
+        let inst = fmu.instantiate("deps");
+        assert_eq!(inst.set_integer(&[vr::port_mode], &[mode]), OK);
+        // A generic operating point: flows, waves off the chamber pressures, a load.
+        let generic = [vr::q_A, vr::q_B, vr::c_A, vr::c_B, vr::F_L];
+        assert_eq!(inst.set_real(&generic, &[1e-5, -2e-5, 70e5, 55e5, 100.0]), OK);
+        inst.initialize();
+        for input in VARIABLES.iter().filter(|v| v.causality == Causality::Input) {
+            let x0 = inst.real(input.vr);
+            let before: Vec<f64> = declared.iter().map(|(i, _)| output_value(&inst, *i)).collect();
+            let x1 = if x0 == 0.0 { 1e-5 } else { x0 * 1.01 };
+            assert_eq!(inst.set_real(&[input.vr], &[x1]), OK);
+            for ((i, _), b) in declared.iter().zip(&before) {
+                if output_value(&inst, *i) != *b {
+                    found.push((*i, input.index));
+                }
+            }
+            assert_eq!(inst.set_real(&[input.vr], &[x0]), OK);
+        }
+    }
+    for (i, deps) in &declared {
+        let mut numerical: Vec<usize> = found.iter().filter(|(o, _)| o == i).map(|(_, k)| *k).collect();
+        numerical.sort();
+        numerical.dedup();
+        assert_eq!(&numerical, deps, "output {}", VARIABLES[i - 1].name);
+    }
+}
+
+/// The value of the output with XML index `i` (Booleans as 0/1).
+fn output_value(inst: &Instance, i: usize) -> f64 {
+    let v = &VARIABLES[i - 1];
+    match v.ty {
+        VarType::Real => inst.real(v.vr),
+        _ => inst.get_boolean(&[v.vr]).1[0] as f64,
+    }
+}

@@ -15,12 +15,17 @@
 //!   a crushed chamber, a non-finite value), returns **fmi2Discard** with a message; the
 //!   instance stays at the start of the step (`fmi2LastSuccessfulTime` says so). This is
 //!   how an unstable explicit coupling shows itself to the importer, never as fmi2OK.
+//! - A completed step whose chamber pressures show the signature of an unstable explicit
+//!   coupling (the change over a step alternating in sign and growing for several steps:
+//!   `cylinder::monitor`) returns **fmi2Warning** naming the port, with an estimate of the
+//!   step it would need, and the advice to use TLM ports.
 //! - No Real is ever returned non-finite with fmi2OK.
 #![forbid(unsafe_code)]
 
 use std::path::PathBuf;
 
-use cylinder::params::Parameters;
+use cylinder::monitor::{CouplingMonitor, StepSample};
+use cylinder::params::{Parameters, PortMode};
 use cylinder::variables::{self, Causality, VarDef, VarType, VARIABLES};
 use cylinder::{Cylinder, CylinderError, Inputs, Outputs, StepReport};
 use fmi2::{vars, Done, Experiment, FmiError, Slave, State};
@@ -45,6 +50,7 @@ pub struct Instance {
     last_successful_time: f64,
     resources: Option<PathBuf>,
     last_step: Option<StepReport>,
+    monitor: CouplingMonitor,
 }
 
 impl Instance {
@@ -60,6 +66,7 @@ impl Instance {
             last_successful_time: 0.0,
             resources,
             last_step: None,
+            monitor: CouplingMonitor::default(),
         })
     }
 
@@ -93,6 +100,8 @@ impl Instance {
             let mut model = Cylinder::new(self.params)?;
             model.set_inputs(self.inputs)?;
             model.initialize(self.experiment.start)?;
+            let x = model.state();
+            self.monitor = CouplingMonitor::new([x[2], x[3]]);
             self.model = model;
             self.last_successful_time = self.experiment.start;
             self.dirty = false;
@@ -285,7 +294,16 @@ impl Instance {
                 }
                 self.last_successful_time = t_end;
                 self.last_step = Some(report);
-                Ok(Done::Ok)
+                let e = self.model.evaluate();
+                let flows = self.model.derived().port_mode == PortMode::Flow;
+                let samples = [
+                    StepSample { p: e.p_A, q_in: flows.then_some(e.q_in_A), volume: e.V_A },
+                    StepSample { p: e.p_B, q_in: flows.then_some(e.q_in_B), volume: e.V_B },
+                ];
+                Ok(match self.monitor.observe(samples, self.params.beta, h) {
+                    Some(why) => Done::Warning(format!("step to t = {t_end:?} s: {why}")),
+                    None => Done::Ok,
+                })
             }
             Err(CylinderError::Solver(e)) => {
                 self.model.restore(&before)?;
@@ -318,6 +336,7 @@ impl Instance {
             experiment: self.experiment,
             last_successful_time: self.last_successful_time,
             model: self.model.save(),
+            monitor: self.monitor,
         }
     }
 
@@ -335,6 +354,7 @@ impl Instance {
         self.dirty = s.dirty;
         self.experiment = s.experiment;
         self.last_successful_time = s.last_successful_time;
+        self.monitor = s.monitor;
         Ok(s.mode)
     }
 }

@@ -6,7 +6,10 @@
 //! FNV-1a checksum), then the payload, field by field: mode (u8), dirty (u8), start (f64),
 //! stop (u8 flag, f64), tolerance (u8 flag, f64), last successful time (f64), parameters,
 //! inputs, then the model record: t, x (u32 count and values), inputs, parameters, h_next,
-//! the five solver counters (u64). Parameters are a u32 count of (value reference u32,
+//! the five solver counters (u64), then the coupling monitor: per chamber A, B the last
+//! pressure and inflow (f64), the steps seen (u32), the last pressure and inflow changes
+//! (2 x 2 WINDOW f64).
+//! Parameters are a u32 count of (value reference u32,
 //! value f64) pairs in XML order; inputs a u32 count of values in the XML order of
 //! `Inputs::named`: writer and reader follow the one generated list.
 //!
@@ -18,6 +21,7 @@
 #![forbid(unsafe_code)]
 
 use cylinder::equations::N;
+use cylinder::monitor::{CouplingMonitor, WINDOW};
 use cylinder::params::{self, Parameters};
 use cylinder::variables::{self, VarType, GUID};
 use cylinder::{Inputs, SolverStats, StateRecord};
@@ -39,6 +43,7 @@ pub struct Snapshot {
     pub experiment: Experiment,
     pub last_successful_time: f64,
     pub model: StateRecord,
+    pub monitor: CouplingMonitor,
 }
 
 /// The states a snapshot can be taken in, with their byte codes.
@@ -148,6 +153,14 @@ fn payload(s: &Snapshot) -> Vec<u8> {
     ] {
         w.u64(c);
     }
+    for p in &s.monitor.ports {
+        w.f64(p.p_last);
+        w.f64(p.q_last);
+        w.u32(p.filled);
+        for x in p.dp.iter().chain(&p.dq) {
+            w.f64(*x);
+        }
+    }
     w.0
 }
 
@@ -199,6 +212,21 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
         jac_evals: r.u64("jac_evals")?,
         lu_decomps: r.u64("lu_decomps")?,
     };
+    let mut monitor = CouplingMonitor::default();
+    for (w, name) in monitor.ports.iter_mut().zip(["A", "B"]) {
+        w.p_last = r.finite(&format!("monitor p_{name}"))?;
+        w.q_last = r.finite(&format!("monitor q_{name}"))?;
+        w.filled = r.u32(&format!("monitor steps {name}"))?;
+        if w.filled as usize > 2 * WINDOW {
+            return Err(format!("monitor steps {name} = {} above {}", w.filled, 2 * WINDOW));
+        }
+        for x in w.dp.iter_mut() {
+            *x = r.finite(&format!("monitor dp_{name}"))?;
+        }
+        for x in w.dq.iter_mut() {
+            *x = r.finite(&format!("monitor dq_{name}"))?;
+        }
+    }
     r.finish()?;
     if t < experiment.start || last_successful_time < experiment.start || last_successful_time > t {
         return Err(format!(
@@ -220,6 +248,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
             h_next,
             stats,
         },
+        monitor,
     })
 }
 
@@ -276,6 +305,24 @@ mod tests {
                     jac_evals: 4,
                     lu_decomps: 5,
                 },
+            },
+            monitor: cylinder::monitor::CouplingMonitor {
+                ports: [
+                    cylinder::monitor::PortWatch {
+                        p_last: 51e5,
+                        q_last: 1e-5,
+                        filled: 9,
+                        dp: std::array::from_fn(|k| k as f64 * 1e3 - 4e3),
+                        dq: std::array::from_fn(|k| k as f64 * -1e-7),
+                    },
+                    cylinder::monitor::PortWatch {
+                        p_last: 49e5,
+                        q_last: -2e-5,
+                        filled: 16,
+                        dp: std::array::from_fn(|k| (k as f64).sin()),
+                        dq: std::array::from_fn(|k| (k as f64).cos() * 1e-6),
+                    },
+                ],
             },
         }
     }
@@ -335,6 +382,10 @@ mod tests {
         assert!(e.contains("out of order"), "{e}");
         let e = forge(&|s| s.mode = State::Fatal);
         assert!(e.contains("mode"), "{e}");
+        let e = forge(&|s| s.monitor.ports[1].dp[3] = f64::NAN);
+        assert!(e.contains("monitor dp_B"), "{e}");
+        let e = forge(&|s| s.monitor.ports[0].filled = 17);
+        assert!(e.contains("monitor steps A"), "{e}");
         let e = forge(&|s| s.experiment.tolerance = Some(-1.0));
         assert!(e.contains("tolerance"), "{e}");
     }

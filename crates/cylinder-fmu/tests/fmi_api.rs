@@ -183,3 +183,47 @@ fn output_value(inst: &Instance, i: usize) -> f64 {
         _ => inst.get_boolean(&[v.vr]).1[0] as f64,
     }
 }
+
+/// An explicit coupling with a linear flow source, q = K (p_S - p_A) from the pressure of
+/// the previous communication point (a master passing variables), on a 1 cm3 chamber: with
+/// loop gain K beta h / V = 0.3 it is stable and every step is fmi2OK; with 3 it oscillates
+/// and grows, and the FMU says so with fmi2Warning (then fmi2Discard once a pressure leaves
+/// its physical range), never a silent fmi2OK throughout.
+#[test]
+fn an_unstable_explicit_coupling_is_reported_with_warnings_a_stable_one_is_not() {
+    let fmu = fmu();
+    let p_s = 150e5;
+    for (gain, unstable) in [(0.3, false), (3.0, true)] {
+        let inst = fmu.instantiate("coupled");
+        assert_eq!(inst.setup(None, 0.0, None), OK);
+        assert_eq!(inst.enter_init(), OK);
+        assert_eq!(inst.set_integer(&[vr::init_mode], &[0]), OK);
+        // The piston held on its A-side stop by the load: chamber A stays at 1 cm3.
+        assert_eq!(inst.set_real(&[vr::V_A0, vr::x_0, vr::F_L], &[1e-6, 0.0, 3e4]), OK);
+        assert_eq!(inst.exit_init(), OK, "{}", inst.all_messages());
+        let (v_a, beta) = (inst.real(vr::V_A), inst.real(vr::beta));
+        let k = gain * v_a / (beta * H);
+        let mut statuses = vec![];
+        let mut p_seen = inst.real(vr::p_A);
+        for n in 0..200 {
+            // Jacobi: the flow from the pressure the source saw one point earlier.
+            let q = k * (p_s - p_seen);
+            p_seen = inst.real(vr::p_A);
+            assert!(matches!(inst.set_real(&[vr::q_A], &[q]), OK | WARNING));
+            let s = inst.do_step(n as f64 * H, H);
+            statuses.push(s);
+            if s == DISCARD {
+                break;
+            }
+        }
+        if unstable {
+            assert!(statuses.contains(&WARNING), "{statuses:?}");
+            assert!(inst.logged(&["chamber A", "numerically unstable", "port_mode = 1"]), "{}", inst.all_messages());
+            // The first report comes while the pressures are still physical.
+            assert_eq!(statuses.iter().position(|s| *s != OK), statuses.iter().position(|s| *s == WARNING));
+        } else {
+            assert!(statuses.iter().all(|s| *s == OK), "{statuses:?}\n{}", inst.all_messages());
+            assert!((inst.real(vr::p_A) - p_s).abs() < 1e3, "settled at the source pressure");
+        }
+    }
+}

@@ -29,6 +29,9 @@
 //! assert!(c.outputs().v_p > 0.0 && c.outputs().x_p > 0.1);
 //! ```
 //!
+//! [`monitor`] watches the chamber pressures from one communication step to the next and
+//! names an unstable explicit coupling (the FMU reports it with fmi2Warning).
+//!
 //! The solver is the project's Rodas4 (`servovalve::solver`), the element laws the
 //! servovalve's (`servovalve::elements`); the variable table is generated from
 //! `modelDescription/modelDescription.xml` by the shared `md-codegen`.
@@ -38,6 +41,7 @@
 
 pub mod cylinder;
 pub mod equations;
+pub mod monitor;
 pub mod params;
 pub mod ports;
 pub mod variables;

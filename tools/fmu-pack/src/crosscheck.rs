@@ -1,10 +1,9 @@
-//! The FMI cross-check files shipped inside the .fmu (`documentation/crosscheck/`):
-//! an input signal (`servovalve_in.csv`), the FMU's own result for it
-//! (`servovalve_ref.csv`) and the experiment settings (`servovalve_ref.opt`).
-//!
-//! The experiment is a 0-100 % command step followed by a sine about half stroke, at the
-//! catalogue's 210 bar (gauge) supply with both ports held at the start pressure: it
-//! exercises the pilot stage, the spool loop at the current limit and the metering flows.
+//! The FMI cross-check files shipped inside each .fmu (`documentation/crosscheck/`):
+//! an input signal (`<id>_in.csv`), the FMU's own result for it (`<id>_ref.csv`) and the
+//! experiment settings (`<id>_ref.opt`). The experiment of each FMU is its [`Model`]'s
+//! (`model.rs`): for the servovalve a 0-100 % command step followed by a sine about half
+//! stroke at the catalogue's 210 bar (gauge) supply with both ports held at the start
+//! pressure; for the cylinder a flow step and sine into its ports and a load step.
 //!
 //! Inputs follow the cross-check convention an importer applies: linear interpolation
 //! between rows, and at a repeated time (a step) the value after the step. The result is
@@ -13,88 +12,58 @@
 
 use std::fmt::Write as _;
 
-use servovalve::variables::{Causality, VarDef, VarType, GUID, VARIABLES};
+use servovalve::variables::{Causality, VarDef, VarType};
 
+use crate::model::Model;
 use crate::run::Instance;
 
-/// The experiment of the cross-check files.
-pub const START: f64 = 0.0;
-pub const STOP: f64 = 0.02;
-pub const STEP: f64 = 1e-4;
-/// Time of the 0-100 % command step, and of the change to the sine.
-const T_STEP: f64 = 1e-3;
-const T_SINE: f64 = 8e-3;
-/// Sine about half stroke: 5 V +- 2.5 V at 250 Hz.
-const SINE_MEAN: f64 = 5.0;
-const SINE_AMPL: f64 = 2.5;
-const SINE_FREQ: f64 = 250.0;
-
 /// The input names, in the order of the input CSV's columns.
-pub fn inputs() -> Vec<&'static VarDef> {
-    VARIABLES
+pub fn inputs(m: &Model) -> Vec<&'static VarDef> {
+    m.vars
         .iter()
         .filter(|v| v.causality == Causality::Input)
         .collect()
 }
 
 /// The output variables, in the order of the result CSV's columns.
-pub fn outputs() -> Vec<&'static VarDef> {
-    VARIABLES
+pub fn outputs(m: &Model) -> Vec<&'static VarDef> {
+    m.vars
         .iter()
         .filter(|v| v.causality == Causality::Output)
         .collect()
 }
 
 /// The input table: rows of (time, value of each input in `inputs()` order).
-pub fn input_table() -> Vec<(f64, Vec<f64>)> {
-    let ins = inputs();
-    let start_of = |name: &str| {
-        ins.iter()
-            .find(|v| v.name == name)
-            .and_then(|v| v.start)
-            .unwrap_or(0.0)
-    };
-    let u_cmd = |t: f64| {
-        if t < T_STEP {
-            0.0
-        } else if t < T_SINE {
-            10.0
-        } else {
-            SINE_MEAN + SINE_AMPL * (2.0 * std::f64::consts::PI * SINE_FREQ * (t - T_SINE)).sin()
-        }
-    };
-    let row = |t: f64, u: f64| -> (f64, Vec<f64>) {
+pub fn input_table(m: &Model) -> Vec<(f64, Vec<f64>)> {
+    let ins = inputs(m);
+    let row = |t: f64| -> (f64, Vec<f64>) {
         let vals = ins
             .iter()
-            .map(|v| {
-                if v.name == "u_cmd" {
-                    u
-                } else {
-                    start_of(v.name)
-                }
-            })
+            .map(|v| (m.signal)(v.name, t).unwrap_or(v.start.unwrap_or(0.0)))
             .collect();
         (t, vals)
     };
-    let n = ((STOP - START) / STEP).round() as usize;
-    let mut rows = Vec::with_capacity(n + 3);
+    let (start, stop, step) = (m.start, m.stop, m.step);
+    let n = ((stop - start) / step).round() as usize;
+    let mut rows = Vec::with_capacity(n + 1 + m.jumps.len());
     for k in 0..=n {
-        let t = START + k as f64 * STEP;
+        let t = start + k as f64 * step;
         // A step is two rows at the same time: the value before, then the value after.
-        for &te in &[T_STEP, T_SINE] {
-            if (t - te).abs() < 1e-9 * STEP.max(1.0) {
-                rows.push(row(t, u_cmd(t - 0.5 * STEP)));
+        for &te in m.jumps {
+            if (t - te).abs() < 1e-9 * step.max(1.0) {
+                let before = row(t - 0.5 * step);
+                rows.push((t, before.1));
             }
         }
-        rows.push(row(t, u_cmd(t)));
+        rows.push(row(t));
     }
     rows
 }
 
 /// The inputs at time t, as an importer takes them from the table: linear interpolation,
 /// the value after the step at a repeated time, the last row held after the end.
-pub fn sample(table: &[(f64, Vec<f64>)], t: f64) -> Vec<f64> {
-    let eps = 1e-9 * STEP;
+pub fn sample(table: &[(f64, Vec<f64>)], step: f64, t: f64) -> Vec<f64> {
+    let eps = 1e-9 * step;
     let i = table
         .iter()
         .rposition(|(ti, _)| *ti <= t + eps)
@@ -116,9 +85,9 @@ fn csv_header(names: &[&str]) -> String {
 }
 
 /// The input CSV's text.
-pub fn input_csv(table: &[(f64, Vec<f64>)]) -> String {
+pub fn input_csv(m: &Model, table: &[(f64, Vec<f64>)]) -> String {
     let mut names = vec!["time"];
-    names.extend(inputs().iter().map(|v| v.name));
+    names.extend(inputs(m).iter().map(|v| v.name));
     let mut s = csv_header(&names);
     for (t, vals) in table {
         write!(s, "{t:e}").unwrap();
@@ -131,13 +100,14 @@ pub fn input_csv(table: &[(f64, Vec<f64>)]) -> String {
 }
 
 /// The experiment settings, in the cross-check `.opt` form.
-pub fn opt_text(rel_tol: f64) -> String {
-    format!("StartTime, {START:e}\nStopTime, {STOP:e}\nStepSize, {STEP:e}\nRelTol, {rel_tol:e}\n")
+pub fn opt_text(m: &Model) -> String {
+    let (start, stop, step, rel_tol) = (m.start, m.stop, m.step, rel_tol(m));
+    format!("StartTime, {start:e}\nStopTime, {stop:e}\nStepSize, {step:e}\nRelTol, {rel_tol:e}\n")
 }
 
 /// The relative tolerance the run uses: the solver's default `rtol`.
-pub fn rel_tol() -> f64 {
-    VARIABLES
+pub fn rel_tol(m: &Model) -> f64 {
+    m.vars
         .iter()
         .find(|v| v.name == "rtol")
         .and_then(|v| v.start)
@@ -145,9 +115,13 @@ pub fn rel_tol() -> f64 {
 }
 
 /// Runs the library at `lib` on the input table and returns the result CSV's text.
-pub fn reference_csv(lib: &std::path::Path, table: &[(f64, Vec<f64>)]) -> Result<String, String> {
-    let ins = inputs();
-    let outs = outputs();
+pub fn reference_csv(
+    m: &Model,
+    lib: &std::path::Path,
+    table: &[(f64, Vec<f64>)],
+) -> Result<String, String> {
+    let ins = inputs(m);
+    let outs = outputs(m);
     let in_vrs: Vec<u32> = ins.iter().map(|v| v.vr).collect();
     let real_vrs: Vec<u32> = outs
         .iter()
@@ -176,7 +150,7 @@ pub fn reference_csv(lib: &std::path::Path, table: &[(f64, Vec<f64>)]) -> Result
     );
     let mut csv = csv_header(&names);
 
-    let mut fmu = Instance::load(lib, GUID)?;
+    let mut fmu = Instance::load(lib, m.guid)?;
     let record = |fmu: &mut Instance, t: f64, csv: &mut String| -> Result<(), String> {
         let reals = fmu.get_real(&real_vrs)?;
         let bools = fmu.get_boolean(&bool_vrs)?;
@@ -194,16 +168,17 @@ pub fn reference_csv(lib: &std::path::Path, table: &[(f64, Vec<f64>)]) -> Result
         Ok(())
     };
 
-    fmu.setup(rel_tol(), START, STOP)?;
-    fmu.set_real(&in_vrs, &sample(table, START))?;
+    let (start, stop, step) = (m.start, m.stop, m.step);
+    fmu.setup(rel_tol(m), start, stop)?;
+    fmu.set_real(&in_vrs, &sample(table, step, start))?;
     fmu.exit_initialization()?;
-    record(&mut fmu, START, &mut csv)?;
-    let n = ((STOP - START) / STEP).round() as usize;
+    record(&mut fmu, start, &mut csv)?;
+    let n = ((stop - start) / step).round() as usize;
     for k in 0..n {
-        let t = START + k as f64 * STEP;
-        fmu.set_real(&in_vrs, &sample(table, t))?;
-        fmu.do_step(t, STEP)?;
-        record(&mut fmu, START + (k + 1) as f64 * STEP, &mut csv)?;
+        let t = start + k as f64 * step;
+        fmu.set_real(&in_vrs, &sample(table, step, t))?;
+        fmu.do_step(t, step)?;
+        record(&mut fmu, start + (k + 1) as f64 * step, &mut csv)?;
     }
     fmu.terminate()?;
     Ok(csv)
@@ -212,11 +187,23 @@ pub fn reference_csv(lib: &std::path::Path, table: &[(f64, Vec<f64>)]) -> Result
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::{CYLINDER, SERVOVALVE};
+
+    const STEP: f64 = 1e-4;
+    const STOP: f64 = 0.02;
+    const T_STEP: f64 = 1e-3;
+    const T_SINE: f64 = 8e-3;
+
+    fn sample(table: &[(f64, Vec<f64>)], t: f64) -> Vec<f64> {
+        super::sample(table, STEP, t)
+    }
 
     #[test]
     fn a_step_is_two_rows_and_sampling_takes_the_value_after_it() {
-        let table = input_table();
-        let col = inputs().iter().position(|v| v.name == "u_cmd").unwrap();
+        let m = &SERVOVALVE;
+        assert_eq!((m.step, m.stop, m.jumps), (STEP, STOP, &[T_STEP, T_SINE][..]));
+        let table = input_table(m);
+        let col = inputs(m).iter().position(|v| v.name == "u_cmd").unwrap();
         let at_step: Vec<f64> = table
             .iter()
             .filter(|(t, _)| (*t - T_STEP).abs() < 1e-12)
@@ -236,8 +223,8 @@ mod tests {
 
     #[test]
     fn the_input_csv_has_time_and_every_input_and_parses_back() {
-        let table = input_table();
-        let text = input_csv(&table);
+        let table = input_table(&SERVOVALVE);
+        let text = input_csv(&SERVOVALVE, &table);
         let mut lines = text.lines();
         let header = lines.next().unwrap();
         assert_eq!(
@@ -258,9 +245,26 @@ mod tests {
 
     #[test]
     fn the_opt_file_names_the_four_settings() {
-        let text = opt_text(1e-6);
+        let text = opt_text(&SERVOVALVE);
         let keys: Vec<&str> = text.lines().map(|l| l.split(',').next().unwrap()).collect();
         assert_eq!(keys, ["StartTime", "StopTime", "StepSize", "RelTol"]);
         assert!(text.contains("StopTime, 2e-2"));
+    }
+
+    #[test]
+    fn the_cylinders_table_steps_the_flows_in_balance_and_the_load() {
+        let m = &CYLINDER;
+        let table = input_table(m);
+        let names: Vec<&str> = inputs(m).iter().map(|v| v.name).collect();
+        let col = |n: &str| names.iter().position(|x| *x == n).unwrap();
+        let text = input_csv(m, &table);
+        assert!(text.starts_with("\"time\",\"q_A\",\"q_B\",\"c_A\""), "{}", &text[..60]);
+        for (t, v) in &table {
+            // Flows in the ratio of the areas: the chambers are fed as the piston moves.
+            assert!((v[col("q_B")] + 0.75 * v[col("q_A")]).abs() < 1e-18, "t = {t}");
+        }
+        assert!(table.iter().any(|(_, v)| v[col("q_A")] > 8e-5));
+        assert!(table.iter().any(|(_, v)| v[col("F_L")] == 2000.0));
+        assert_eq!(table.first().unwrap().1[col("q_A")], 0.0);
     }
 }

@@ -11,11 +11,17 @@ use std::fmt::Write as _;
 use servovalve::effects::EFFECTS;
 use servovalve::variables::{Causality, VarDef, MODEL_DESCRIPTION_XML, VARIABLES};
 
-/// The display-unit factors declared in modelDescription.xml (`<DisplayUnit name factor>`).
+/// The servovalve's display-unit factors (see [`display_factor_in`]).
+#[cfg(test)]
 fn display_factor(name: &str) -> Option<f64> {
+    display_factor_in(MODEL_DESCRIPTION_XML, name)
+}
+
+/// The display-unit factors declared in a modelDescription.xml (`<DisplayUnit name factor>`).
+pub(crate) fn display_factor_in(xml: &str, name: &str) -> Option<f64> {
     let key = format!("<DisplayUnit name=\"{name}\"");
-    let at = MODEL_DESCRIPTION_XML.find(&key)? + key.len();
-    let rest = &MODEL_DESCRIPTION_XML[at..];
+    let at = xml.find(&key)? + key.len();
+    let rest = &xml[at..];
     let end = rest.find("/>")?;
     let attr = &rest[..end];
     let f = attr.find("factor=\"")? + "factor=\"".len();
@@ -24,11 +30,9 @@ fn display_factor(name: &str) -> Option<f64> {
 }
 
 /// The model's description attribute (the first `description="..."` of the file).
-fn model_description() -> String {
-    let root = MODEL_DESCRIPTION_XML
-        .find("<fmiModelDescription")
-        .unwrap_or(0);
-    let rest = &MODEL_DESCRIPTION_XML[root..];
+pub(crate) fn model_description(xml: &str) -> String {
+    let root = xml.find("<fmiModelDescription").unwrap_or(0);
+    let rest = &xml[root..];
     rest.find("description=\"")
         .and_then(|i| {
             let s = &rest[i + 13..];
@@ -37,7 +41,7 @@ fn model_description() -> String {
         .unwrap_or_default()
 }
 
-fn esc(s: &str) -> String {
+pub(crate) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
@@ -49,11 +53,11 @@ fn num(x: Option<f64>) -> String {
 }
 
 /// A value in SI with, when the variable has a display unit, the same in that unit.
-fn with_display(v: &VarDef, x: Option<f64>) -> String {
+fn with_display(xml: &str, v: &VarDef, x: Option<f64>) -> String {
     match (
         x,
         v.display_unit
-            .and_then(|d| display_factor(d).map(|f| (d, f))),
+            .and_then(|d| display_factor_in(xml, d).map(|f| (d, f))),
     ) {
         (Some(x), Some((d, f))) => format!("{x} ({} {d})", trim(x * f)),
         _ => num(x),
@@ -70,7 +74,8 @@ fn trim(x: f64) -> String {
     }
 }
 
-fn table(out: &mut String, title: &str, intro: &str, vars: &[&VarDef]) {
+/// A table of `vars` (units and display units from `xml`) under a heading.
+pub(crate) fn table(out: &mut String, xml: &str, title: &str, intro: &str, vars: &[&VarDef]) {
     if vars.is_empty() {
         return;
     }
@@ -79,7 +84,7 @@ fn table(out: &mut String, title: &str, intro: &str, vars: &[&VarDef]) {
     for v in vars {
         let range = match (v.min, v.max) {
             (None, None) => String::new(),
-            (a, b) => format!("[{}, {}]", with_display(v, a), with_display(v, b)),
+            (a, b) => format!("[{}, {}]", with_display(xml, v, a), with_display(xml, v, b)),
         };
         let estimate = if v.description.contains("Estimate") {
             " class=\"estimate\""
@@ -96,7 +101,7 @@ fn table(out: &mut String, title: &str, intro: &str, vars: &[&VarDef]) {
             v.variability,
             esc(v.unit.unwrap_or("")),
             esc(v.display_unit.unwrap_or("")),
-            esc(&with_display(v, v.start)),
+            esc(&with_display(xml, v, v.start)),
             esc(&range),
             esc(v.description)
         )
@@ -119,7 +124,7 @@ pub fn index_html() -> String {
     o.push_str(
         "<h1>Servovalve: two-stage electro-hydraulic servovalve (FMI 2.0 co-simulation)</h1>\n",
     );
-    writeln!(o, "<p>{}.</p>", esc(&model_description())).unwrap();
+    writeln!(o, "<p>{}.</p>", esc(&model_description(MODEL_DESCRIPTION_XML))).unwrap();
     o.push_str(concat!(
         "<p>The valve receives pressures at its four hydraulic ports (supply S, tank T, loads A and B, ",
         "all absolute, in Pa) and returns the flows through them (bond-graph causality), so it plugs into a ",
@@ -201,24 +206,28 @@ pub fn index_html() -> String {
 
     table(
         &mut o,
+        MODEL_DESCRIPTION_XML,
         "Inputs",
         "Set by the importer before every communication step; held during the step.",
         &by(Causality::Input),
     );
     table(
         &mut o,
+        MODEL_DESCRIPTION_XML,
         "Outputs",
         "Values at the end of each communication step.",
         &by(Causality::Output),
     );
     table(
         &mut o,
+        MODEL_DESCRIPTION_XML,
         "Parameters",
         "Fixed ones are set before initialisation; tunable ones may also change between steps.",
         &by(Causality::Parameter),
     );
     table(
         &mut o,
+        MODEL_DESCRIPTION_XML,
         "Calculated parameters",
         "Derived once from the parameters at initialisation.",
         &by(Causality::CalculatedParameter),

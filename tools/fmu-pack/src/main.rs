@@ -1,8 +1,11 @@
-//! fmu-pack: builds the servovalve's FMI 2.0 co-simulation archive.
+//! fmu-pack: builds the project's FMI 2.0 co-simulation archives.
 //!
 //!     cargo run -p fmu-pack --release -- --lib target/release/libservovalve_fmu.so \
 //!         --out target/fmu/servovalve.fmu
+//!     cargo run -p fmu-pack --release -- --model cylinder \
+//!         --lib target/release/libcylinder_fmu.so --out target/fmu/cylinder.fmu
 //!
+//! `--model` names the FMU (`servovalve`, the default, or `cylinder`: see `model.rs`).
 //! The archive holds `modelDescription.xml` (verbatim, the crate's single source of truth),
 //! the library as `binaries/linux64/<modelIdentifier>.so`, `documentation/index.html`
 //! (generated from the variable table) and `documentation/crosscheck/` (input, settings and
@@ -15,41 +18,52 @@
 
 mod crosscheck;
 mod doc;
+mod doc_cylinder;
+mod model;
 mod run;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use servovalve::variables::{MODEL_DESCRIPTION_XML, MODEL_IDENTIFIER};
+use model::Model;
 use zip::write::SimpleFileOptions;
 
 const USAGE: &str =
-    "usage: fmu-pack --lib <path to libservovalve_fmu.so> --out <path of the .fmu to write>";
+    "usage: fmu-pack [--model servovalve|cylinder] --lib <path to the FMU's cdylib, e.g. libservovalve_fmu.so> --out <path of the .fmu to write>";
 
 struct Args {
+    model: &'static Model,
     lib: PathBuf,
     out: PathBuf,
 }
 
 fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
-    let (mut lib, mut out) = (None, None);
+    let (mut lib, mut out, mut model) = (None, None, None);
     let mut it = args.into_iter();
     while let Some(a) = it.next() {
         let slot = match a.as_str() {
             "--lib" => &mut lib,
             "--out" => &mut out,
+            "--model" => &mut model,
             "-h" | "--help" => return Err(String::new()),
             other => return Err(format!("unknown argument '{other}'")),
         };
         let value = it
             .next()
             .filter(|v| !v.starts_with("--"))
-            .ok_or_else(|| format!("{a} needs a path"))?;
+            .ok_or_else(|| format!("{a} needs a {}", if a == "--model" { "name" } else { "path" }))?;
         if slot.replace(PathBuf::from(value)).is_some() {
             return Err(format!("{a} given twice"));
         }
     }
+    let model = match model {
+        None => &model::SERVOVALVE,
+        Some(m) => {
+            let m = m.to_string_lossy().into_owned();
+            model::by_name(&m).ok_or(format!("--model {m}: not one of servovalve, cylinder"))?
+        }
+    };
     let lib = lib.ok_or("missing --lib")?;
     let out = out.ok_or("missing --out")?;
     if !lib.is_file() {
@@ -61,36 +75,37 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
             out.display()
         ));
     }
-    Ok(Args { lib, out })
+    Ok(Args { model, lib, out })
 }
 
 /// The archive's entries, in order: (path in the archive, content).
-fn entries(lib: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
+fn entries(m: &Model, lib: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
     let binary = std::fs::read(lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
-    let table = crosscheck::input_table();
-    let reference = crosscheck::reference_csv(lib, &table)
-        .map_err(|e| format!("running {} for the cross-check result: {e}", lib.display()))?;
+    let table = crosscheck::input_table(m);
+    let reference = crosscheck::reference_csv(m, lib, &table).map_err(|e| {
+        format!(
+            "running {} as the {} FMU (expected: {}) for the cross-check result: {e}",
+            lib.display(),
+            m.name,
+            m.library
+        )
+    })?;
+    let id = m.identifier;
     Ok(vec![
+        ("modelDescription.xml".into(), m.xml.as_bytes().to_vec()),
+        (format!("binaries/linux64/{id}.so"), binary),
+        ("documentation/index.html".into(), (m.html)().into_bytes()),
         (
-            "modelDescription.xml".into(),
-            MODEL_DESCRIPTION_XML.as_bytes().to_vec(),
-        ),
-        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary),
-        (
-            "documentation/index.html".into(),
-            doc::index_html().into_bytes(),
+            format!("documentation/crosscheck/{id}_in.csv"),
+            crosscheck::input_csv(m, &table).into_bytes(),
         ),
         (
-            format!("documentation/crosscheck/{MODEL_IDENTIFIER}_in.csv"),
-            crosscheck::input_csv(&table).into_bytes(),
-        ),
-        (
-            format!("documentation/crosscheck/{MODEL_IDENTIFIER}_ref.csv"),
+            format!("documentation/crosscheck/{id}_ref.csv"),
             reference.into_bytes(),
         ),
         (
-            format!("documentation/crosscheck/{MODEL_IDENTIFIER}_ref.opt"),
-            crosscheck::opt_text(crosscheck::rel_tol()).into_bytes(),
+            format!("documentation/crosscheck/{id}_ref.opt"),
+            crosscheck::opt_text(m).into_bytes(),
         ),
     ])
 }
@@ -127,7 +142,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match entries(&args.lib).and_then(|e| write_archive(&args.out, &e)) {
+    match entries(args.model, &args.lib).and_then(|e| write_archive(&args.out, &e)) {
         Ok(()) => {
             println!("fmu-pack: wrote {}", args.out.display());
             ExitCode::SUCCESS
@@ -176,6 +191,14 @@ mod tests {
             .contains("must end in .fmu"));
         let ok = parse(&["--out", "t/x.fmu", "--lib", lib]).unwrap();
         assert_eq!(ok.out, PathBuf::from("t/x.fmu"));
+        assert_eq!(ok.model.name, "servovalve", "the default model");
+        let cyl = parse(&["--model", "cylinder", "--out", "c.fmu", "--lib", lib]).unwrap();
+        assert_eq!(cyl.model.name, "cylinder");
+        assert!(parse(&["--model", "pump", "--out", "c.fmu", "--lib", lib])
+            .err()
+            .unwrap()
+            .contains("--model pump: not one of servovalve, cylinder"));
+        assert_eq!(parse(&["--model"]).err().unwrap(), "--model needs a name");
     }
 
     #[test]
@@ -184,22 +207,55 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let fake = dir.join("libfake.so");
         std::fs::write(&fake, b"not an ELF file").unwrap();
-        let e = entries(&fake).err().unwrap();
+        let e = entries(&model::SERVOVALVE, &fake).err().unwrap();
         assert!(e.contains("cannot load"), "{e}");
         assert!(!dir.join("x.fmu").exists());
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
-    /// The FMU's cdylib (crate servovalve-fmu), which cargo builds next to this test binary
-    /// (target/<profile>/deps) as a dev-dependency of fmu-pack.
+    /// The servovalve FMU's cdylib (see [`built`]).
     fn built_library() -> PathBuf {
+        built("libservovalve_fmu.so")
+    }
+
+    /// An FMU cdylib (crates servovalve-fmu, cylinder-fmu), which cargo builds next to this
+    /// test binary (target/<profile>/deps) as a dev-dependency of fmu-pack.
+    fn built(name: &str) -> PathBuf {
         let exe = std::env::current_exe().unwrap();
-        let lib = exe
-            .parent()
-            .unwrap()
-            .join("libservovalve_fmu.so");
+        let lib = exe.parent().unwrap().join(name);
         assert!(lib.is_file(), "{} not built", lib.display());
         lib
+    }
+
+    #[test]
+    fn the_cylinder_archive_holds_its_own_xml_binary_page_and_reference_run() {
+        let lib = built("libcylinder_fmu.so");
+        let m = &model::CYLINDER;
+        let e = entries(m, &lib).unwrap();
+        let get = |name: &str| &e.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("{name}")).1;
+        assert_eq!(get("modelDescription.xml"), cylinder::variables::MODEL_DESCRIPTION_XML.as_bytes());
+        assert_eq!(get("binaries/linux64/cylinder.so"), &std::fs::read(&lib).unwrap());
+        let html = String::from_utf8(get("documentation/index.html").clone()).unwrap();
+        assert!(html.contains("Cylinder") && html.contains("p = c + Zc q"));
+        let reference = String::from_utf8(get("documentation/crosscheck/cylinder_ref.csv").clone()).unwrap();
+        let header: Vec<&str> = reference.lines().next().unwrap().split(',').collect();
+        let col = |n: &str| header.iter().position(|h| *h == format!("\"{n}\"")).unwrap();
+        let rows: Vec<Vec<f64>> = reference
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), 1001);
+        // At rest until the flow starts at 10 ms; then the piston displaces the volume fed
+        // into A (compression of the chambers and the lightly damped 168 Hz mode: < 1 %).
+        let (x, v) = (col("x_p"), col("v_p"));
+        assert!(rows[100][v].abs() < 1e-9 && (rows[100][x] - 0.1).abs() < 1e-12, "{:?}", rows[100]);
+        let dx_expected = 5.0 / 60000.0 * 0.04 / (std::f64::consts::PI * 0.04 * 0.04 / 4.0);
+        let dx = rows[500][x] - rows[100][x];
+        assert!((dx / dx_expected - 1.0).abs() < 0.02, "{dx} m from 10 to 50 ms, {dx_expected} m fed");
+        // The same library refused as the other model: its GUID is not the servovalve's.
+        let wrong = entries(&model::SERVOVALVE, &lib).err().unwrap();
+        assert!(wrong.contains("GUID") && wrong.contains("libservovalve_fmu.so"), "{wrong}");
     }
 
     #[test]
@@ -207,7 +263,7 @@ mod tests {
         let lib = built_library();
         let dir = std::env::temp_dir().join(format!("fmu-pack-e2e-{}", std::process::id()));
         let out = dir.join("sub").join("servovalve.fmu");
-        write_archive(&out, &entries(&lib).unwrap()).unwrap();
+        write_archive(&out, &entries(&model::SERVOVALVE, &lib).unwrap()).unwrap();
         assert!(!out.with_extension("fmu.partial").exists());
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
         let mut read = |name: &str| {
@@ -221,7 +277,7 @@ mod tests {
         };
         assert_eq!(
             read("modelDescription.xml"),
-            MODEL_DESCRIPTION_XML.as_bytes()
+            servovalve::variables::MODEL_DESCRIPTION_XML.as_bytes()
         );
         assert_eq!(
             read("binaries/linux64/servovalve.so"),
@@ -279,7 +335,7 @@ mod tests {
         .map(Path::new)
         .find(|p| p.exists())
         .expect("libm.so.6 not found");
-        let e = entries(libm).err().unwrap();
+        let e = entries(&model::SERVOVALVE, libm).err().unwrap();
         assert!(e.contains("does not export fmi2Instantiate"), "{e}");
     }
 }

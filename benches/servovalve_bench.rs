@@ -43,6 +43,7 @@ fn inputs(t: f64) -> Inputs {
         p_T: 1e5,
         p_A: mid,
         p_B: mid,
+        ..Inputs::default()
     }
 }
 

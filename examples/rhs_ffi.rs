@@ -24,6 +24,7 @@ fn inputs_from(u: &[f64]) -> Inputs {
         p_T: u[3],
         p_A: u[4],
         p_B: u[5],
+        ..Inputs::default()
     }
 }
 
@@ -185,6 +186,7 @@ pub unsafe extern "C" fn sv_run_sine(
                 p_T: 1e5,
                 p_A: 106e5,
                 p_B: 106e5,
+                ..Inputs::default()
             };
             if v.set_inputs(u).is_err() || v.advance_to((k + 1) as f64 * h).is_err() {
                 return -1;

@@ -35,6 +35,7 @@
     <Unit name="V.s/rad"><BaseUnit kg="1" m="2" s="-2" A="-1" rad="-1"/></Unit>
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="Pa.s/m3"><BaseUnit kg="1" m="-4" s="-1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life-cycle events: instantiation, initialization, reset, termination, FMU states"/>
@@ -219,13 +220,31 @@
       <Real unit="1" displayUnit="%" min="0.0" max="0.2" start="0.0"/></ScalarVariable>
     <!-- 86 --><ScalarVariable name="x_s_meas" valueReference="130" causality="output" variability="continuous" description="Spool position as the position sensor measures it (equal to x_s with the ideal sensor, f_sensor = 0)">
       <Real unit="m" displayUnit="mm"/></ScalarVariable>
+    <!-- 87 --><ScalarVariable name="c_A" valueReference="7" causality="input" variability="continuous" description="TLM wave variable at port A (Hopsan convention: p_A_tlm = c_A + Zc_A q_A_tlm, q positive out of the valve), used when port_mode = 1">
+      <Real unit="Pa" displayUnit="bar" min="-10000000000.0" max="10000000000.0" start="10600000.0"/></ScalarVariable>
+    <!-- 88 --><ScalarVariable name="Zc_A" valueReference="8" causality="input" variability="continuous" description="TLM characteristic impedance at port A, used when port_mode = 1">
+      <Real unit="Pa.s/m3" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
+    <!-- 89 --><ScalarVariable name="c_B" valueReference="9" causality="input" variability="continuous" description="TLM wave variable at port B (p_B_tlm = c_B + Zc_B q_B_tlm), used when port_mode = 1">
+      <Real unit="Pa" displayUnit="bar" min="-10000000000.0" max="10000000000.0" start="10600000.0"/></ScalarVariable>
+    <!-- 90 --><ScalarVariable name="Zc_B" valueReference="10" causality="input" variability="continuous" description="TLM characteristic impedance at port B, used when port_mode = 1">
+      <Real unit="Pa.s/m3" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
+    <!-- 91 --><ScalarVariable name="port_mode" valueReference="2001" causality="parameter" variability="fixed" description="Load ports A and B: 0 (default) pressures p_A, p_B in, flows out; 1 TLM ports (c, Zc in; p_X_tlm, q_X_tlm out, Hopsan convention), the port pressures solved from p = c + Zc q inside the stiff solver (p_A, p_B then unused)">
+      <Integer min="0" max="1" start="0"/></ScalarVariable>
+    <!-- 92 --><ScalarVariable name="p_A_tlm" valueReference="131" causality="output" variability="continuous" description="Pressure at port A: the input p_A when port_mode = 0, solved from p_A_tlm = c_A + Zc_A q_A when port_mode = 1">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 93 --><ScalarVariable name="q_A_tlm" valueReference="132" causality="output" variability="continuous" description="TLM port A flow, positive out of the valve (Hopsan convention; equal to q_A)">
+      <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
+    <!-- 94 --><ScalarVariable name="p_B_tlm" valueReference="133" causality="output" variability="continuous" description="Pressure at port B: the input p_B when port_mode = 0, solved from p_B_tlm = c_B + Zc_B q_B when port_mode = 1">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 95 --><ScalarVariable name="q_B_tlm" valueReference="134" causality="output" variability="continuous" description="TLM port B flow, positive out of the valve (Hopsan convention; equal to q_B)">
+      <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="7" dependencies="3 4 5"/>
-      <Unknown index="8" dependencies="3 4 6"/>
-      <Unknown index="9" dependencies="3 5 6"/>
-      <Unknown index="10" dependencies="4 5 6"/>
+      <Unknown index="7" dependencies="3 4 5 87 88"/>
+      <Unknown index="8" dependencies="3 4 6 89 90"/>
+      <Unknown index="9" dependencies="3 4 5 6 87 88 89 90"/>
+      <Unknown index="10" dependencies="3 4 5 6 87 88 89 90"/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
@@ -234,19 +253,23 @@
       <Unknown index="16" dependencies=""/>
       <Unknown index="17" dependencies="4"/>
       <Unknown index="18" dependencies="1 2"/>
-      <Unknown index="19" dependencies="3 4 5 6"/>
+      <Unknown index="19" dependencies="3 4 5 6 87 88 89 90"/>
       <Unknown index="20" dependencies=""/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
       <Unknown index="86" dependencies=""/>
+      <Unknown index="92" dependencies="3 4 5 87 88"/>
+      <Unknown index="93" dependencies="3 4 5 87 88"/>
+      <Unknown index="94" dependencies="3 4 6 89 90"/>
+      <Unknown index="95" dependencies="3 4 6 89 90"/>
     </Outputs>
     <InitialUnknowns>
       <!-- Knowns in Initialization Mode: the inputs and every parameter (initial = exact).
            tests/model_structure.rs checks each list numerically. -->
-      <Unknown index="7" dependencies="3 4 5 25 26 37 41 42 43 44 47 48 49"/>
-      <Unknown index="8" dependencies="3 4 6 25 26 37 41 42 45 46 47 48 49"/>
-      <Unknown index="9" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 46 47 48 49"/>
-      <Unknown index="10" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 44 45 47 48 49"/>
+      <Unknown index="7" dependencies="3 4 5 25 26 37 41 42 43 44 47 48 49 87 88 91"/>
+      <Unknown index="8" dependencies="3 4 6 25 26 37 41 42 45 46 47 48 49 89 90 91"/>
+      <Unknown index="9" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91"/>
+      <Unknown index="10" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91"/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
@@ -255,7 +278,7 @@
       <Unknown index="16" dependencies="3 4 25 28 29 30 31 32 33 34"/>
       <Unknown index="17" dependencies="3 4 25 28 29 30 31 32 33 34"/>
       <Unknown index="18" dependencies="1 2 23 38 58 61"/>
-      <Unknown index="19" dependencies="3 4 5 6 25 26 37 41 42 43 44 45 46 47 48 49"/>
+      <Unknown index="19" dependencies="3 4 5 6 25 26 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91"/>
       <Unknown index="20" dependencies="3 4 24 25 28 29 30 31 32 33 34"/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
@@ -265,6 +288,10 @@
       <Unknown index="71" dependencies="41 42 49"/>
       <Unknown index="72" dependencies="36"/>
       <Unknown index="86" dependencies=""/>
+      <Unknown index="92" dependencies="3 4 5 25 26 37 41 42 43 44 47 48 49 87 88 91"/>
+      <Unknown index="93" dependencies="3 4 5 25 26 37 41 42 43 44 47 48 49 87 88 91"/>
+      <Unknown index="94" dependencies="3 4 6 25 26 37 41 42 45 46 47 48 49 89 90 91"/>
+      <Unknown index="95" dependencies="3 4 6 25 26 37 41 42 45 46 47 48 49 89 90 91"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,7 +1,8 @@
 //! The ModelStructure of modelDescription.xml is exact: an output is listed as depending
 //! on an input if and only if changing that input changes the output, with the state held
 //! (Outputs: at a communication point) or before initialization (InitialUnknowns: the
-//! initial values). Checked numerically on the model core, in both drive modes.
+//! initial values). Checked numerically on the model core, in both drive modes and both
+//! port modes (pressure inputs, TLM ports).
 
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -72,7 +73,9 @@ fn values(o: &Outputs) -> BTreeMap<String, f64> {
         .collect()
 }
 
-const INPUTS: [&str; 6] = ["u_cmd", "i_in", "p_S", "p_T", "p_A", "p_B"];
+const INPUTS: [&str; 10] = [
+    "u_cmd", "i_in", "p_S", "p_T", "p_A", "p_B", "c_A", "Zc_A", "c_B", "Zc_B",
+];
 
 fn perturbed(u: Inputs, which: &str) -> Inputs {
     let mut v = u;
@@ -83,6 +86,10 @@ fn perturbed(u: Inputs, which: &str) -> Inputs {
         "p_T" => v.p_T += 0.5e5,
         "p_A" => v.p_A *= 1.03,
         "p_B" => v.p_B *= 0.97,
+        "c_A" => v.c_A *= 1.03,
+        "Zc_A" => v.Zc_A *= 1.1,
+        "c_B" => v.c_B *= 0.97,
+        "Zc_B" => v.Zc_B *= 0.9,
         _ => unreachable!(),
     }
     v
@@ -97,6 +104,11 @@ fn operating_point() -> Inputs {
         p_T: 2e5,
         p_A: 120e5,
         p_B: 90e5,
+        // TLM ports: waves off the port pressures, impedances of a short hose.
+        c_A: 100e5,
+        Zc_A: 3e10,
+        c_B: 70e5,
+        Zc_B: 4e10,
     }
 }
 
@@ -117,9 +129,10 @@ fn add(found: &mut Deps, base: &BTreeMap<String, f64>, moved: &BTreeMap<String, 
 fn output_dependencies_are_exact() {
     let (declared_outputs, _) = declared();
     let mut found = Deps::new();
-    for drive in [0, 1] {
+    for (drive, port_mode) in [(0, 0), (1, 0), (0, 1)] {
         let mut p = Parameters::default();
         p.drive_mode = drive;
+        p.port_mode = port_mode;
         let mut v = Servovalve::new(p).unwrap();
         v.set_inputs(operating_point()).unwrap();
         v.initialize(0.0);
@@ -194,16 +207,26 @@ fn initial_unknown_dependencies_on_inputs_and_parameters_are_exact() {
         p_B: 3.4e5,
         ..operating_point()
     };
-    let cases: [(i32, f64, bool, Inputs); 5] = [
-        (0, 0.5, false, operating_point()),
-        (0, 10.0, false, operating_point()),
-        (1, 0.5, false, operating_point()),
-        (0, 0.5, false, low_supply),
-        (0, 0.5, true, operating_point()),
+    let low_supply_tlm = Inputs {
+        c_A: 3.7e5,
+        c_B: 3.3e5,
+        ..low_supply
+    };
+    // (drive mode, port mode, command, overlapped spool, inputs)
+    let cases: [(i32, i32, f64, bool, Inputs); 8] = [
+        (0, 0, 0.5, false, operating_point()),
+        (0, 0, 10.0, false, operating_point()),
+        (1, 0, 0.5, false, operating_point()),
+        (0, 0, 0.5, false, low_supply),
+        (0, 0, 0.5, true, operating_point()),
+        (0, 1, 0.5, false, operating_point()),
+        (0, 1, 0.5, true, operating_point()),
+        (0, 1, 0.5, false, low_supply_tlm),
     ];
-    for (drive, u_cmd, overlapped, inputs) in cases {
+    for (drive, port_mode, u_cmd, overlapped, inputs) in cases {
         let mut p = Parameters::default();
         p.drive_mode = drive;
+        p.port_mode = port_mode;
         if overlapped {
             (p.x_10, p.x_20, p.x_30, p.x_40) = (-2e-6, -1.5e-6, -2.5e-6, -1e-6);
         }

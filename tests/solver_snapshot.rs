@@ -34,6 +34,7 @@ fn standard_run(method: Method) -> SolverStats {
             p_T: 1e5,
             p_A: 106e5,
             p_B: 106e5,
+            ..Inputs::default()
         };
         v.set_inputs(u).unwrap();
         v.advance_to(t + 1e-4).unwrap();

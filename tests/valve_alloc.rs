@@ -57,6 +57,7 @@ fn step(v: &mut Servovalve, k: usize, interpolate: bool) -> f64 {
         p_T: 1e5,
         p_A: 100e5,
         p_B: 110e5,
+        ..Inputs::default()
     };
     v.set_inputs(u).unwrap();
     if interpolate {

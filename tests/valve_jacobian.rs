@@ -78,6 +78,7 @@ fn random_inputs(g: &mut Lcg) -> (Inputs, Inputs) {
         p_T: p_t,
         p_A: g.uniform(p_t, p_s),
         p_B: g.uniform(p_t, p_s),
+        ..Inputs::default()
     };
     let du = Inputs {
         u_cmd: g.uniform(-1e4, 1e4),
@@ -86,8 +87,22 @@ fn random_inputs(g: &mut Lcg) -> (Inputs, Inputs) {
         p_T: g.uniform(-1e8, 1e8),
         p_A: g.uniform(-1e9, 1e9),
         p_B: g.uniform(-1e9, 1e9),
+        ..Inputs::ZERO
     };
     (u, du)
+}
+
+/// TLM port inputs (waves between tank and supply, impedances of hoses from 4 to 20 mm
+/// bore) and their rates, drawn after [`random_inputs`] for the TLM checks only.
+fn random_tlm(g: &mut Lcg, u: &mut Inputs, du: &mut Inputs) {
+    u.c_A = g.uniform(u.p_T, u.p_S);
+    u.c_B = g.uniform(u.p_T, u.p_S);
+    u.Zc_A = 10f64.powf(g.uniform(9.0, 11.0));
+    u.Zc_B = 10f64.powf(g.uniform(9.0, 11.0));
+    du.c_A = g.uniform(-1e9, 1e9);
+    du.c_B = g.uniform(-1e9, 1e9);
+    du.Zc_A = g.uniform(-1e12, 1e12);
+    du.Zc_B = g.uniform(-1e12, 1e12);
 }
 
 /// Compares the analytic Jacobian with central differences at `states` random points;
@@ -101,7 +116,10 @@ fn check(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
     let (mut compared, mut skipped) = (0, 0);
     for s in 0..states {
         let x = random_state(&asm, &mut g);
-        let (u, du) = random_inputs(&mut g);
+        let (mut u, mut du) = random_inputs(&mut g);
+        if p.port_mode == 1 {
+            random_tlm(&mut g, &mut u, &mut du);
+        }
         let mut jac: Matrix = [[0.0; N_MAX]; N_MAX];
         let mut f_t = [0.0; N_MAX];
         let e = asm.jacobian(&u, &du, &x, &mut jac, &mut f_t);
@@ -212,4 +230,16 @@ fn full_flapper_model_jacobian_matches_differences() {
 fn jacobian_with_every_extension_on_matches_differences() {
     assert_rarely_skipped(check(all_extensions(0), 150, 4));
     assert_rarely_skipped(check(all_extensions(1), 100, 5));
+}
+
+#[test]
+fn jacobian_with_tlm_load_ports_matches_differences() {
+    let p = Parameters {
+        port_mode: 1,
+        ..Parameters::default()
+    };
+    assert_rarely_skipped(check(p, 150, 6));
+    let mut q = all_extensions(1);
+    q.port_mode = 1;
+    assert_rarely_skipped(check(q, 50, 7));
 }

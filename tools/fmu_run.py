@@ -31,7 +31,7 @@ from sweeplib import ROOT, default_fmu
 # The FMU that tools/build.sh makes; SERVOVALVE_FMU points the helpers at another build.
 FMU = default_fmu()
 CLI = ROOT / "target" / "release" / "servovalve"
-INPUTS = ("u_cmd", "i_in", "p_S", "p_T", "p_A", "p_B")
+INPUTS = ("u_cmd", "i_in", "p_S", "p_T", "p_A", "p_B", "c_A", "Zc_A", "c_B", "Zc_B")
 BAR = 1e5
 LPM = 60000.0  # (m^3/s) -> l/min
 

@@ -13,7 +13,7 @@ bash tools/build.sh
 failed=()
 echo "== cargo test --release --workspace"
 cargo test --release --workspace --no-fail-fast || failed+=("cargo test")
-echo "== pytest tests/python (fmpy, fmutool, libcosim, ecos on target/fmu/servovalve.fmu)"
+echo "== pytest tests/python (fmpy, fmutool, libcosim, ecos on target/fmu/servovalve.fmu and cylinder.fmu)"
 .venv/bin/pytest -q tests/python || failed+=("pytest")
 # Last, so that nothing above uses it: the release build with the FMI layer's panic test
 # hook (a separate build of the library; the packaged .fmu never has the hook).

@@ -89,6 +89,10 @@ pub struct Eval {
     pub F_flow: f64,
     /// Force of the end caps on the spool (N, toward +x).
     pub F_sc: f64,
+    /// Pressures at the load ports A and B: the inputs p_A, p_B, or with TLM ports the
+    /// solution of `p = c + Zc q`.
+    pub p_A: f64,
+    pub p_B: f64,
     // Port flows (eq. 19).
     pub q_A: f64,
     pub q_B: f64,
@@ -197,6 +201,58 @@ impl Assembly {
         x
     }
 
+    /// The pressure of a TLM load port (Hopsan's convention, flow positive out of the valve)
+    /// fed from supply through the metering edge with opening `x_in` and drained to tank
+    /// through the edge with opening `x_out`: the root of
+    /// `g(p) = p - c - zc (Q(x_in, p_S - p) - Q(x_out, p - p_T))`.
+    /// Each metering flow has the sign of its drop, so `g` is strictly increasing and
+    /// changes sign on the bracket `[min(c, p_T, p_S), max(c, p_S, p_T)]`; the root is found
+    /// by the Illinois variant of regula falsi to the last bits (a deterministic, smooth
+    /// function of the state and the inputs, as the solver's finite-difference Jacobian needs).
+    pub fn tlm_port_pressure(&self, x_in: f64, x_out: f64, p_S: f64, p_T: f64, c: f64, zc: f64) -> f64 {
+        let m = &self.metering;
+        let g = |pp: f64| pp - c - zc * (m.flow(x_in, p_S - pp) - m.flow(x_out, pp - p_T));
+        let (mut lo, mut hi) = (c.min(p_T).min(p_S), c.max(p_S).max(p_T));
+        let (mut g_lo, mut g_hi) = (g(lo), g(hi));
+        if g_lo >= 0.0 {
+            return lo;
+        }
+        if g_hi <= 0.0 {
+            return hi;
+        }
+        // Which end was kept last (for the Illinois halving).
+        let mut side = 0i8;
+        for _ in 0..200 {
+            let mut x = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+            if !(x > lo && x < hi) {
+                x = 0.5 * (lo + hi);
+            }
+            if hi - lo <= 4.0 * f64::EPSILON * hi.abs().max(lo.abs()).max(1.0) {
+                return x;
+            }
+            let gx = g(x);
+            if gx == 0.0 {
+                return x;
+            }
+            if gx < 0.0 {
+                lo = x;
+                g_lo = gx;
+                if side == -1 {
+                    g_hi *= 0.5;
+                }
+                side = -1;
+            } else {
+                hi = x;
+                g_hi = gx;
+                if side == 1 {
+                    g_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// Every bond quantity for state `x` and inputs `u`.
     #[allow(non_snake_case)]
     pub fn evaluate(&self, u: &Inputs, x: &[f64]) -> Eval {
@@ -284,7 +340,16 @@ impl Assembly {
             p.x_30 + e.x_s,
             p.x_40 - e.x_s,
         ];
-        e.dp_i = [u.p_S - u.p_A, u.p_A - u.p_T, u.p_B - u.p_T, u.p_S - u.p_B];
+        (e.p_A, e.p_B) = if d.tlm {
+            (
+                // An impedance extrapolated below zero (input derivatives) is taken as zero.
+                self.tlm_port_pressure(e.x_i[0], e.x_i[1], u.p_S, u.p_T, u.c_A, u.Zc_A.max(0.0)),
+                self.tlm_port_pressure(e.x_i[3], e.x_i[2], u.p_S, u.p_T, u.c_B, u.Zc_B.max(0.0)),
+            )
+        } else {
+            (u.p_A, u.p_B)
+        };
+        e.dp_i = [u.p_S - e.p_A, e.p_A - u.p_T, e.p_B - u.p_T, u.p_S - e.p_B];
         // Orifices 1 and 3 open with +x_s: their jets push toward -x_s; 2 and 4 toward +x_s.
         const EDGE_SIGN: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
         for k in 0..4 {
@@ -394,7 +459,7 @@ impl Assembly {
         // Sources: supply and tank pressure sources, the load ports (power leaving the valve
         // counts negative), and the torque motor's gyrator delivering T_m omega.
         let mut sources =
-            u.p_S * e.q_S - u.p_T * e.q_T - u.p_A * e.q_A - u.p_B * e.q_B + e.T_m * e.omega_f;
+            u.p_S * e.q_S - u.p_T * e.q_T - e.p_A * e.q_A - e.p_B * e.q_B + e.T_m * e.omega_f;
         // With the coil, its circuit balances on its own: the driver's power and the
         // back-EMF's go into the coil's inductance and resistance (with K_b = K_m the
         // back-EMF term and T_m omega cancel: the gyrator conserves energy).

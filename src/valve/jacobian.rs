@@ -6,7 +6,8 @@
 //! [`Tangent`]); one extra slot carries its rate along the inputs' time derivatives (first-
 //! order input extrapolation), so the same pass gives `df/dx` and `df/dt`. The drain
 //! pressure P_E is algebraic (eq. 5, the root of `Q_LE + Q_RE - Q_ET = 0`); its sensitivities
-//! come from the implicit function theorem: `dP_E = -(dG/dy) dy / (dG/dP_E)`.
+//! come from the implicit function theorem: `dP_E = -(dG/dy) dy / (dG/dP_E)`. So do those
+//! of the TLM load-port pressures (`port_mode = 1`), the roots of `p = c + Zc q(p)`.
 //!
 //! Where a law has a kink (a gap closing, a contact starting, a saturation, the jet angle
 //! at a closed land) the one-sided derivative of the branch that [`Assembly::evaluate`]
@@ -230,11 +231,32 @@ impl Assembly {
         // Spool metering and flow forces: x_i = x_i0 +- x_s; the drops are inputs.
         const EDGE_SIGN: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
         const OPEN_SIGN: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
+        // The load-port pressures: inputs, or the TLM roots of p = c + Zc (Q_in - Q_out)
+        // (implicit function theorem: (1 + Zc (dQ_in/ddp + dQ_out/ddp)) dp
+        //  = dc + q dZc + Zc (dQ_in/dx dx_in + dQ_in/ddp dp_S - dQ_out/dx dx_out
+        //  + dQ_out/ddp dp_T)).
+        let tlm_port = |i_in: usize, i_out: usize, q: f64, zc: f64, dc: f64, dzc: f64| {
+            let [qi_x, qi_dp, _, _] = self.metering.partials(e.x_i[i_in], e.dp_i[i_in], e.Q_i[i_in]);
+            let [qo_x, qo_dp, _, _] = self.metering.partials(e.x_i[i_out], e.dp_i[i_out], e.Q_i[i_out]);
+            let dq_rest = st(layout::X_S) * (qi_x * OPEN_SIGN[i_in] - qo_x * OPEN_SIGN[i_out])
+                + ut.p_S * qi_dp
+                + ut.p_T * qo_dp;
+            let num = Tangent::<W>::input(dc + q * dzc) + dq_rest * zc;
+            num * (1.0 / (1.0 + zc * (qi_dp + qo_dp)))
+        };
+        let (g_pa, g_pb) = if d.tlm {
+            (
+                tlm_port(0, 1, e.q_A, u.Zc_A.max(0.0), du.c_A, du.Zc_A),
+                tlm_port(3, 2, e.q_B, u.Zc_B.max(0.0), du.c_B, du.Zc_B),
+            )
+        } else {
+            (ut.p_A, ut.p_B)
+        };
         let g_dp = [
-            ut.p_S - ut.p_A,
-            ut.p_A - ut.p_T,
-            ut.p_B - ut.p_T,
-            ut.p_S - ut.p_B,
+            ut.p_S - g_pa,
+            g_pa - ut.p_T,
+            g_pb - ut.p_T,
+            ut.p_S - g_pb,
         ];
         let mut g_fflow = Tangent::<W>::ZERO;
         for i in 0..4 {

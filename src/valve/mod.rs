@@ -45,6 +45,8 @@ pub enum ModelError {
     Parameter(ParamError),
     /// An input is NaN or infinite.
     NonFiniteInput { name: &'static str, value: f64 },
+    /// An input outside what the equations accept (a negative TLM impedance).
+    BadInput { name: &'static str, reason: String },
     /// The integrator failed; the state is the last accepted one.
     Solver(SolverError),
     /// A state record that does not fit this model (wrong length or non-finite values).
@@ -58,6 +60,7 @@ impl std::fmt::Display for ModelError {
             ModelError::NonFiniteInput { name, value } => {
                 write!(f, "input {name} is not finite ({value})")
             }
+            ModelError::BadInput { name, reason } => write!(f, "input {name}: {reason}"),
             ModelError::Solver(e) => write!(f, "solver failure: {e}"),
             ModelError::BadState { reason } => write!(f, "invalid model state: {reason}"),
         }
@@ -303,14 +306,22 @@ impl Servovalve {
         }
     }
 
-    /// Sets the inputs at the current time, held until the next call; a non-finite input is
-    /// refused by name and nothing changes. As `fmi2SetReal` does in FMI 2.0, setting the
+    /// Sets the inputs at the current time, held until the next call; a non-finite input,
+    /// or a negative TLM impedance, is refused by name and nothing changes. As `fmi2SetReal` does in FMI 2.0, setting the
     /// inputs resets their derivatives to zero (call
     /// [`Servovalve::set_input_derivatives`] after this to extrapolate again).
     pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ModelError> {
         for (name, value) in inputs.named() {
             if !value.is_finite() {
                 return Err(ModelError::NonFiniteInput { name, value });
+            }
+        }
+        for (name, value) in [("Zc_A", inputs.Zc_A), ("Zc_B", inputs.Zc_B)] {
+            if value < 0.0 {
+                return Err(ModelError::BadInput {
+                    name,
+                    reason: format!("characteristic impedance {value:e} Pa s/m3 is negative"),
+                });
             }
         }
         let changed = inputs != self.inputs_now() || self.input_derivatives != Inputs::ZERO;
@@ -421,6 +432,10 @@ impl Servovalve {
             i_tm: e.i_tm,
             F_flow: e.F_flow,
             x_s_meas: e.x_s_meas,
+            p_A_tlm: e.p_A,
+            q_A_tlm: e.q_A,
+            p_B_tlm: e.p_B,
+            q_B_tlm: e.q_B,
             cavitation: e.cavitation,
             flapper_contact: e.flapper_contact,
             spool_contact: e.spool_contact,

@@ -121,6 +121,7 @@ pub fn leakage(asm: &Assembly, x_s: f64, p_S: f64, p_T: f64) -> super::Leakage {
         p_T,
         p_A,
         p_B,
+        ..Inputs::default()
     };
     let mut x = [0.0; crate::solver::N_MAX];
     x[super::layout::X_S] = x_s;

@@ -18,6 +18,7 @@ pub fn mid_load(u_cmd: f64, i_in: f64) -> Inputs {
         p_T: P_T,
         p_A: mid,
         p_B: mid,
+        ..Inputs::default()
     }
 }
 
@@ -46,6 +47,7 @@ pub fn run_blocked(
                 p_T: P_T,
                 p_A: leak.p_A,
                 p_B: leak.p_B,
+                ..Inputs::default()
             })
             .unwrap();
         valve.advance_to(t0 + k as f64 * h).unwrap();

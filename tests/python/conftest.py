@@ -16,6 +16,14 @@ def fmu() -> str:
 
 
 @pytest.fixture(scope="session")
+def cylinder_fmu() -> str:
+    path = fmu_run.ROOT / "target" / "fmu" / "cylinder.fmu"
+    if not path.is_file():
+        pytest.fail(f"{path} is missing: build it with `bash tools/build.sh` (fmu-pack --model cylinder)")
+    return str(path)
+
+
+@pytest.fixture(scope="session")
 def cli() -> Path:
     if not fmu_run.CLI.is_file():
         pytest.fail(f"{fmu_run.CLI} is missing: run `bash tools/build.sh`")

@@ -197,6 +197,7 @@ pub fn sine_test(
         p_T: cfg.p_T,
         p_A: cfg.p_A,
         p_B: cfg.p_B,
+        ..Inputs::default()
     };
     valve.set_inputs(inputs)?;
     valve.initialize(0.0);

@@ -203,6 +203,7 @@ fn schedule_from_table(t: &Table) -> Result<InputSchedule, DataError> {
             p_T: r[idx[4]],
             p_A: r[idx[5]],
             p_B: r[idx[6]],
+            ..Inputs::default()
         })
         .collect();
     Ok(InputSchedule { times, inputs })

@@ -86,6 +86,7 @@ fn static_error_at_rated_flow_is_below_one_percent() {
         p_T: 1e5,
         p_A: 36e5,
         p_B: 36e5,
+        ..Inputs::default()
     };
     v.set_inputs(u).unwrap();
     v.initialize(0.0);

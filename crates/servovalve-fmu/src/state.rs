@@ -5,7 +5,7 @@
 //! state-machine state, the importer's parameter and input values, the experiment set-up,
 //! and the model's [`StateRecord`].
 //!
-//! Byte format: the header of [`fmi2::codec`] (magic `SVFMUST\0`, version 2, GUID, payload
+//! Byte format: the header of [`fmi2::codec`] (magic `SVFMUST\0`, version 4, GUID, payload
 //! length, FNV-1a checksum), then the payload, field by field:
 //! mode (u8), dirty (u8), start (f64), stop (u8 flag, f64), tolerance (u8 flag, f64),
 //! last successful time (f64), parameters, inputs, pending input derivatives, then the
@@ -31,9 +31,10 @@ use servovalve::variables::{self, VarType, GUID};
 use crate::vars::var;
 
 const MAGIC: &[u8; 8] = b"SVFMUST\0";
-/// Version 2: inputs carry their count (version 1 read them in a hand-written order).
-/// Version 3: the input derivatives (pending ones, and the model's with their time).
-pub const FORMAT_VERSION: u32 = 3;
+/// Version 4: ten inputs (the TLM ports' c and Zc added). Version 3: the input
+/// derivatives (pending ones, and the model's with their time). Version 2: inputs carry
+/// their count (version 1 read them in a hand-written order).
+pub const FORMAT_VERSION: u32 = 4;
 
 /// A saved instance state.
 #[derive(Debug, Clone, PartialEq)]
@@ -295,6 +296,10 @@ mod tests {
             p_T: 2e5,
             p_A: 90e5,
             p_B: 110e5,
+            c_A: 95e5,
+            Zc_A: 1e10,
+            c_B: 105e5,
+            Zc_B: 2e10,
         };
         let rec_inputs = Inputs {
             u_cmd: -2.5,
@@ -303,6 +308,10 @@ mod tests {
             p_T: 3e5,
             p_A: 80e5,
             p_B: 120e5,
+            c_A: 85e5,
+            Zc_A: 3e10,
+            c_B: 115e5,
+            Zc_B: 4e10,
         };
         Snapshot {
             mode: State::StepComplete,

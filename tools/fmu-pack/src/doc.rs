@@ -134,6 +134,15 @@ pub fn index_html() -> String {
         "<code>u_cmd</code> (+-10 V = +-100 % of the rated stroke) goes through the integrated PI spool-position ",
         "controller; in current drive (<code>drive_mode = 1</code>) <code>i_in</code> is the torque-motor current. ",
         "Internally everything is SI; display units (bar, l/min, mm, mA, %) are declared for the importer.</p>\n",
+        "<p><b>TLM load ports</b> (<code>port_mode = 1</code>; the default 0 is the pressure-input causality above): ",
+        "ports A and B take the wave variable <code>c_A</code>, <code>c_B</code> (Pa) and characteristic impedance ",
+        "<code>Zc_A</code>, <code>Zc_B</code> (Pa s/m3) of their lines and return <code>p_A_tlm</code>, ",
+        "<code>q_A_tlm</code>, <code>p_B_tlm</code>, <code>q_B_tlm</code> in Hopsan's convention for a Q-type ",
+        "component: <code>p = c + Zc q</code> with <code>q</code> positive out of the valve (the same sign as ",
+        "<code>q_A</code>); the port pressures are solved from it inside every evaluation of the stiff solver, so a ",
+        "master joining the valve to a TLM-ported load (such as the project's cylinder FMU) through lines of delay ",
+        "one communication step stays stable whatever the load volume. Modelica's port flow is positive into the ",
+        "component: <code>port_A.q = -q_A</code>. Supply and tank stay pressure inputs.</p>\n",
         "<p>Each communication step is integrated by a stiff, error-controlled Rosenbrock method (Rodas4) with ",
         "relative tolerance <code>rtol</code>.</p>\n"
     ));

@@ -17,8 +17,10 @@ from fmpy.validation import validate_fmu
 
 import cosim
 from conftest import assert_close
+from test_package import glibc_versions
 
 ROOT = Path(__file__).resolve().parents[2]
+PORTABLE = ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "libcylinder_fmu.so"
 BAR = 1e5
 H = 1e-4
 # Piston on its A-side stop, 1 cm3 left in chamber A, a 10 kN load; the valve opens fully.
@@ -45,7 +47,8 @@ def test_archive_holds_the_xml_verbatim_the_binary_and_the_documentation(cylinde
         names = set(z.namelist())
         xml = ROOT / "crates" / "cylinder" / "modelDescription" / "modelDescription.xml"
         assert z.read("modelDescription.xml") == xml.read_bytes()
-        assert z.read("binaries/linux64/cylinder.so") == (ROOT / "target" / "release" / "libcylinder_fmu.so").read_bytes()
+        assert z.read("binaries/linux64/cylinder.so") == PORTABLE.read_bytes(), \
+            "the packaged binary is not the one tools/build.sh made for glibc 2.17"
         html = z.read("documentation/index.html").decode()
         for d in ("cylinder_in.csv", "cylinder_ref.csv", "cylinder_ref.opt"):
             assert f"documentation/crosscheck/{d}" in names
@@ -54,6 +57,14 @@ def test_archive_holds_the_xml_verbatim_the_binary_and_the_documentation(cylinde
     assert md.guid != read_model_description(str(ROOT / "target" / "fmu" / "servovalve.fmu")).guid
     for v in md.modelVariables:
         assert f"<code>{v.name}</code>" in html, f"{v.name} is not documented"
+
+
+def test_the_shipped_binary_needs_no_glibc_newer_than_2_17(cylinder_fmu, tmp_path):
+    with zipfile.ZipFile(cylinder_fmu) as z:
+        so = tmp_path / "cylinder.so"
+        so.write_bytes(z.read("binaries/linux64/cylinder.so"))
+    versions = glibc_versions(so)
+    assert versions and max(versions) <= (2, 17), versions
 
 
 def test_the_shipped_cross_check_result_is_reproduced_by_fmpy(cylinder_fmu, tmp_path):

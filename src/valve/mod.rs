@@ -181,12 +181,27 @@ fn solver_options(asm: &Assembly, method: Method) -> SolverOptions {
         atol,
         h_max,
         h_min: 1e-14,
-        max_steps: 200_000,
+        max_steps: MAX_STEPS_PER_CALL,
         method,
     }
 }
 
+/// The most internal steps one [`Servovalve::advance_to`] may take before it fails.
+pub const MAX_STEPS_PER_CALL: u64 = 200_000;
+
 impl Servovalve {
+    /// The fewest internal steps an advance by `dt` needs under the step bound `h_max`
+    /// (0 when the step is unbounded): more than [`MAX_STEPS_PER_CALL`] means the call
+    /// would fail after all that work, which a caller can tell beforehand.
+    pub fn min_steps_for(&self, dt: f64) -> f64 {
+        let h_max = self.solver.options().h_max;
+        if h_max.is_finite() && h_max > 0.0 {
+            (dt / h_max).ceil()
+        } else {
+            0.0
+        }
+    }
+
     /// A valve with these parameters (checked), the default inputs, and the null
     /// equilibrium state at t = 0.
     pub fn new(params: Parameters) -> Result<Self, ModelError> {

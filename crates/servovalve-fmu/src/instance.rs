@@ -424,6 +424,18 @@ impl Instance {
                 fail!("the step to t = {t_end:?} s goes past the stop time {stop:?} s");
             }
         }
+        // The work of one step is bounded before it starts: a step that needs more internal
+        // steps than the solver's limit (a tiny tunable h_max) is discarded at once, not
+        // after seconds of computing.
+        let need = self.model.min_steps_for(t_end - now);
+        if need > servovalve::valve::MAX_STEPS_PER_CALL as f64 {
+            self.last_successful_time = now;
+            return Ok(Done::Discard(format!(
+                "step from t = {t} s by {h:e} s discarded before it started: at h_max = {:e} s it needs at least {need:e} internal steps, more than the limit {} per step; raise h_max (0 = no bound) or shorten the communication step; last successful time {now} s",
+                self.params.h_max,
+                servovalve::valve::MAX_STEPS_PER_CALL
+            )));
+        }
         let before = self.model.save();
         match self.model.advance_to(t_end) {
             Ok(report) => {

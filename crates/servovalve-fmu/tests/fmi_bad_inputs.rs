@@ -168,3 +168,38 @@ fn a_discarded_step_gives_its_reason_to_the_logger_with_logging_off() {
         inst.all_messages()
     );
 }
+
+#[test]
+fn a_step_that_cannot_finish_within_the_work_limit_is_discarded_before_it_starts() {
+    // h_max = 1e-12 s made one 1e-3 s step run the solver's 200,000 internal steps (about
+    // a second or more) before fmi2Discard; now the bound is checked first.
+    let fmu = Fmu::load();
+    let inst = fmu.instantiate("work");
+    inst.initialize();
+    inst.set_debug_logging(true, &["logEvents"]);
+    assert_eq!(inst.do_step(0.0, H), OK);
+    assert_eq!(inst.set_real(&[vr::h_max], &[1e-12]), OK);
+    assert_eq!(inst.do_step(H, 1e-3), DISCARD);
+    assert!(
+        inst.logged(&["discarded before it started", "h_max", "internal steps"]),
+        "{}",
+        inst.all_messages()
+    );
+    assert_eq!(inst.real_status(LAST_SUCCESSFUL_TIME), (OK, H));
+    // It did no work: the solver's cumulative count at Terminate is that of the one
+    // ordinary step before it (a few tens), not the limit's 200,000.
+    assert_eq!(inst.terminate(), OK);
+    let line = inst
+        .logs()
+        .iter()
+        .find(|l| l.message.starts_with("terminated at"))
+        .map(|l| l.message.clone())
+        .expect("the Terminate line");
+    let steps: u64 = line
+        .split('(')
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no step count in {line}"));
+    assert!(steps < 1_000, "{line}");
+}

@@ -53,6 +53,10 @@ pub use rodas4::Rodas4;
 /// room for the extensions of `effects.md`).
 pub const N_MAX: usize = 16;
 
+/// The models' bound on the internal steps of one `advance` (their `max_steps`): a call that
+/// needs more fails, and a co-simulation step can check it before it starts.
+pub const MAX_STEPS_PER_CALL: u64 = 200_000;
+
 /// A state-sized stack vector.
 pub type Vector = [f64; N_MAX];
 /// A state-sized stack matrix, row major: `m[row][col]`.

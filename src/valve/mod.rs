@@ -187,7 +187,7 @@ fn solver_options(asm: &Assembly, method: Method) -> SolverOptions {
 }
 
 /// The most internal steps one [`Servovalve::advance_to`] may take before it fails.
-pub const MAX_STEPS_PER_CALL: u64 = 200_000;
+pub use crate::solver::MAX_STEPS_PER_CALL;
 
 impl Servovalve {
     /// The fewest internal steps an advance by `dt` needs under the step bound `h_max`

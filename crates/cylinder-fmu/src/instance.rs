@@ -279,6 +279,16 @@ impl Instance {
                 fail!("the step to t = {t_end:?} s goes past the stop time {stop:?} s");
             }
         }
+        // The work of one step is bounded before it starts (a tiny tunable h_max).
+        let need = self.model.min_steps_for(t_end - now);
+        if need > cylinder::MAX_STEPS_PER_CALL as f64 {
+            self.last_successful_time = now;
+            return Ok(Done::Discard(format!(
+                "step from t = {t} s by {h:e} s discarded before it started: at h_max = {:e} s it needs at least {need:e} internal steps, more than the limit {} per step; raise h_max (0 = automatic) or shorten the communication step; last successful time {now} s",
+                self.params.h_max,
+                cylinder::MAX_STEPS_PER_CALL
+            )));
+        }
         let before = self.model.save();
         let discard = |why: String| {
             Done::Discard(format!(

@@ -227,3 +227,21 @@ fn an_unstable_explicit_coupling_is_reported_with_warnings_a_stable_one_is_not()
         }
     }
 }
+
+#[test]
+fn a_step_beyond_the_work_limit_is_discarded_before_it_starts() {
+    // A tiny tunable h_max would make one step compute the solver's 200,000 internal
+    // steps before failing; the bound is checked first.
+    let fmu = fmu();
+    let inst = fmu.instantiate("work");
+    inst.initialize();
+    assert_eq!(inst.do_step(0.0, H), OK);
+    assert_eq!(inst.set_real(&[vr::h_max], &[1e-12]), OK, "{}", inst.all_messages());
+    assert_eq!(inst.do_step(H, 1e-3), DISCARD);
+    assert!(
+        inst.logged(&["discarded before it started", "h_max", "internal steps"]),
+        "{}",
+        inst.all_messages()
+    );
+    assert_eq!(inst.real_status(LAST_SUCCESSFUL_TIME), (OK, H));
+}

@@ -2,7 +2,7 @@
 //! solver (the project's Rodas4, `servovalve::solver`).
 
 use servovalve::elements::chamber;
-use servovalve::solver::{
+use servovalve::solver::{MAX_STEPS_PER_CALL, 
     Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, N_MAX,
 };
 
@@ -96,7 +96,7 @@ fn solver_options(p: &Parameters, d: &Derived) -> SolverOptions {
         atol,
         h_max: d.h_max,
         h_min: 1e-14,
-        max_steps: 200_000,
+        max_steps: MAX_STEPS_PER_CALL,
         // Rodas4 with its Jacobian by differences (the cylinder's four states are cheap).
         method: Method::Rodas4,
     }
@@ -218,6 +218,18 @@ impl Cylinder {
 
     /// Advances to `t_end` with the inputs held. On error the state is the last accepted
     /// one and [`Cylinder::time`] tells its time.
+    /// The fewest internal steps an advance by `dt` needs under the step bound `h_max`
+    /// (0 when unbounded); above [`MAX_STEPS_PER_CALL`] the advance would fail after all
+    /// that work.
+    pub fn min_steps_for(&self, dt: f64) -> f64 {
+        let h_max = self.solver.options().h_max;
+        if h_max.is_finite() && h_max > 0.0 {
+            (dt / h_max).ceil()
+        } else {
+            0.0
+        }
+    }
+
     pub fn advance_to(&mut self, t_end: f64) -> Result<StepReport, CylinderError> {
         let sys = System {
             p: &self.p,

@@ -51,4 +51,4 @@ pub use params::{Derived, ParamError, Parameters, PortMode};
 pub use variables::{Inputs, Outputs};
 /// The solver's types that the cylinder's API returns (the solver is the project's,
 /// `servovalve::solver`).
-pub use servovalve::solver::{SolverError, SolverStats, StepReport};
+pub use servovalve::solver::{SolverError, SolverStats, StepReport, MAX_STEPS_PER_CALL};

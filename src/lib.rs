@@ -11,7 +11,8 @@
 //! - [`solver`]: the stiff integrator.
 //!
 //! The FMI 2.0 interface is the crate `servovalve-fmu`, the analysis and the command line
-//! the crate `servovalve-analysis`; this crate has no unsafe code and no dependencies.
+//! the crate `servovalve-analysis`; this crate has no unsafe code, and
+//! its one dependency is md-types, the variable table's row types.
 //!
 //! ```
 //! use servovalve::params::Parameters;

@@ -31,7 +31,6 @@ use cylinder::{Cylinder, CylinderError, Inputs, Outputs, StepReport};
 use fmi2::{vars, Done, Experiment, FmiError, Slave, State};
 
 use crate::state::{self, Snapshot};
-use crate::vars::var;
 
 /// Relative tolerance within which `fmi2DoStep`'s current communication point must equal
 /// the instance's time (relative to the larger magnitude of the two times).
@@ -111,7 +110,7 @@ impl Instance {
 
     fn lookup(ty: VarType, r: u32) -> Result<&'static VarDef, FmiError> {
         variables::find(ty, r)
-            .ok_or_else(|| vars::not_of_type(VARIABLES.iter().map(var), &format!("{ty:?}"), r))
+            .ok_or_else(|| vars::not_of_type(VARIABLES.iter(), &format!("{ty:?}"), r))
     }
 
     /// In Initialization Mode, a read of an output or calculated parameter rebuilds the
@@ -185,16 +184,15 @@ impl Instance {
         let mut clamped = vec![];
         for (r, v) in vrs.iter().zip(values) {
             let def = Self::lookup(VarType::Real, *r)?;
-            let fv = var(def);
-            vars::check_settable(&fv, state)?;
-            vars::check_real(&fv, *v)?;
+            vars::check_settable(def, state)?;
+            vars::check_real(def, *v)?;
             let stored = match def.causality {
                 Causality::Input => {
                     let (lo, hi) = (
                         def.min.unwrap_or(f64::NEG_INFINITY),
                         def.max.unwrap_or(f64::INFINITY),
                     );
-                    if let Some(why) = vars::out_of_range(&fv, *v) {
+                    if let Some(why) = vars::out_of_range(def, *v) {
                         clamped.push(format!("{why}: clamped to {:e}", v.clamp(lo, hi)));
                     }
                     inputs.set(def.name, v.clamp(lo, hi))
@@ -217,9 +215,8 @@ impl Instance {
         let mut params = self.params;
         for (r, v) in vrs.iter().zip(values) {
             let def = Self::lookup(VarType::Integer, *r)?;
-            let fv = var(def);
-            vars::check_settable(&fv, state)?;
-            vars::check_integer(&fv, *v)?;
+            vars::check_settable(def, state)?;
+            vars::check_integer(def, *v)?;
             if !params.set_integer(*r, *v) {
                 fail!("{} (value reference {r}) cannot be stored", def.name);
             }
@@ -232,7 +229,7 @@ impl Instance {
     pub fn set_boolean(&mut self, state: State, vrs: &[u32]) -> Result<Done, FmiError> {
         for r in vrs {
             let def = Self::lookup(VarType::Boolean, *r)?;
-            vars::check_settable(&var(def), state)?;
+            vars::check_settable(def, state)?;
         }
         Ok(Done::Ok)
     }
@@ -428,7 +425,7 @@ impl Slave for Instance {
         Instance::set_boolean(self, state, vrs)
     }
     fn string_variable(&self, vr: u32) -> FmiError {
-        vars::not_of_type(VARIABLES.iter().map(var), "String (this FMU has none)", vr)
+        vars::not_of_type(VARIABLES.iter(), "String (this FMU has none)", vr)
     }
     fn do_step(&mut self, t: f64, h: f64) -> Result<Done, FmiError> {
         Instance::do_step(self, t, h)

@@ -9,8 +9,7 @@
 //!   state, or that the solver cannot complete, is discarded with a message and the
 //!   instance stays at the start of the step);
 //! - [`state`]: saved FMU states and their versioned, checksummed, validated byte form
-//!   (through `fmi2::codec`);
-//! - [`vars`]: the model's variable table as the FMI layer's rules see it.
+//!   (through `fmi2::codec`).
 //!
 //! The exports are one line: `fmi2::export_fmi2!(instance::Instance)`.
 
@@ -18,7 +17,6 @@
 
 pub mod instance;
 pub mod state;
-pub mod vars;
 
 fmi2::export_fmi2!(instance::Instance);
 

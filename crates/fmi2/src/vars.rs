@@ -1,55 +1,17 @@
 //! The per-variable rules of the call table (its footnotes): which variable may be set in
-//! which state, which values are acceptable. Each FMU describes its variables to these
-//! functions as [`Var`]s, converted from its own variable table.
+//! which state, which values are acceptable. They read each FMU's own variable table,
+//! whose rows ([`VarDef`], crate md-types) every model crate generates.
 
 use crate::slave::FmiError;
 use crate::state_machine::State;
 
-/// Data type of a variable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum VarType {
-    Real,
-    Integer,
-    Boolean,
-}
-
-/// FMI 2.0 causality.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Causality {
-    Input,
-    Output,
-    Parameter,
-    CalculatedParameter,
-    Local,
-}
-
-/// FMI 2.0 variability.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-/// What the rules need to know of one variable.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Var {
-    pub name: &'static str,
-    pub vr: u32,
-    pub ty: VarType,
-    pub causality: Causality,
-    pub variability: Variability,
-    pub min: Option<f64>,
-    pub max: Option<f64>,
-}
+pub use md_types::{Causality, VarDef, VarType, Variability};
 
 /// Whether `v` may be set in `state` (the call table's footnote (b)): inputs always (the
 /// table has already refused the states where nothing may be set), parameters before the
 /// end of initialization, afterwards only tunable ones; never outputs, calculated
 /// parameters or locals.
-pub fn check_settable(v: &Var, state: State) -> Result<(), FmiError> {
+pub fn check_settable(v: &VarDef, state: State) -> Result<(), FmiError> {
     let (name, r) = (v.name, v.vr);
     let refuse = |what: &str| Err(FmiError(format!("{name} (value reference {r}) {what}")));
     match v.causality {
@@ -71,7 +33,7 @@ pub fn check_settable(v: &Var, state: State) -> Result<(), FmiError> {
 /// A Real value for `v`: finite always, and within [min, max] for a parameter (an error
 /// that names the range; nothing is stored). Inputs outside their range are the FMU's
 /// policy (see [`out_of_range`]).
-pub fn check_real(v: &Var, x: f64) -> Result<(), FmiError> {
+pub fn check_real(v: &VarDef, x: f64) -> Result<(), FmiError> {
     let (name, r) = (v.name, v.vr);
     if !x.is_finite() {
         return Err(FmiError(format!(
@@ -90,7 +52,7 @@ pub fn check_real(v: &Var, x: f64) -> Result<(), FmiError> {
 
 /// An Integer value for `v`, checked against its declared range as [`check_real`] does, at
 /// once (not only when initialization ends).
-pub fn check_integer(v: &Var, x: i32) -> Result<(), FmiError> {
+pub fn check_integer(v: &VarDef, x: i32) -> Result<(), FmiError> {
     match out_of_range(v, x as f64) {
         Some(why) => Err(FmiError(format!("{why}; the value was not stored"))),
         None => Ok(()),
@@ -98,7 +60,7 @@ pub fn check_integer(v: &Var, x: i32) -> Result<(), FmiError> {
 }
 
 /// If `x` is outside `v`'s declared [min, max], the sentence saying so.
-pub fn out_of_range(v: &Var, x: f64) -> Option<String> {
+pub fn out_of_range(v: &VarDef, x: f64) -> Option<String> {
     let (min, max) = (
         v.min.unwrap_or(f64::NEG_INFINITY),
         v.max.unwrap_or(f64::INFINITY),
@@ -113,8 +75,8 @@ pub fn out_of_range(v: &Var, x: f64) -> Option<String> {
 
 /// The error for a value reference that is not a variable of type `ty`: it names the
 /// variable's real type if `vr` belongs to another type.
-pub fn not_of_type(mut table: impl Iterator<Item = Var>, ty: &str, vr: u32) -> FmiError {
-    match table.find(|v| v.vr == vr) {
+pub fn not_of_type<'a>(table: impl IntoIterator<Item = &'a VarDef>, ty: &str, vr: u32) -> FmiError {
+    match table.into_iter().find(|v| v.vr == vr) {
         Some(other) => FmiError(format!(
             "value reference {vr} ({}) is of type {:?}, not {ty}",
             other.name, other.ty
@@ -129,15 +91,21 @@ pub fn not_of_type(mut table: impl Iterator<Item = Var>, ty: &str, vr: u32) -> F
 mod tests {
     use super::*;
 
-    fn var(causality: Causality, variability: Variability) -> Var {
-        Var {
+    fn var(causality: Causality, variability: Variability) -> VarDef {
+        VarDef {
+            index: 1,
             name: "x",
             vr: 7,
             ty: VarType::Real,
             causality,
             variability,
+            initial: None,
+            unit: None,
+            display_unit: None,
+            start: None,
             min: Some(0.0),
             max: Some(1.0),
+            description: "",
         }
     }
 

@@ -30,7 +30,6 @@ use servovalve::valve::{Inputs, Outputs, Servovalve};
 use servovalve::variables::{self, Causality, VarDef, VarType, VARIABLES};
 
 use crate::state::{self, Snapshot};
-use crate::vars::var;
 
 /// Relative tolerance within which `fmi2DoStep`'s current communication point must equal
 /// the instance's time (relative to the larger magnitude of the two times, never to the
@@ -150,7 +149,7 @@ impl Instance {
     /// The variable of type `ty` with value reference `r`, or an error naming `r`.
     fn lookup(ty: VarType, r: u32) -> Result<&'static VarDef, FmiError> {
         variables::find(ty, r)
-            .ok_or_else(|| vars::not_of_type(VARIABLES.iter().map(var), &format!("{ty:?}"), r))
+            .ok_or_else(|| vars::not_of_type(VARIABLES.iter(), &format!("{ty:?}"), r))
     }
 
     /// Brings the model up to date for reading a value computed from the parameters (an
@@ -247,7 +246,7 @@ impl Instance {
 
     /// The FMU has no String variables: any value reference is an error.
     pub fn string_variable(&self, r: u32) -> FmiError {
-        vars::not_of_type(VARIABLES.iter().map(var), "String (this FMU has none)", r)
+        vars::not_of_type(VARIABLES.iter(), "String (this FMU has none)", r)
     }
 
     /// Sets Real inputs and parameters. Every value is checked first (known, settable now,
@@ -264,9 +263,8 @@ impl Instance {
         let mut inputs_set = false;
         for (r, v) in vrs.iter().zip(values) {
             let def = Self::lookup(VarType::Real, *r)?;
-            let fv = var(def);
-            vars::check_settable(&fv, state)?;
-            vars::check_real(&fv, *v)?;
+            vars::check_settable(def, state)?;
+            vars::check_real(def, *v)?;
             let stored = match def.causality {
                 Causality::Input => {
                     inputs_set = true;
@@ -274,7 +272,7 @@ impl Instance {
                         def.min.unwrap_or(f64::NEG_INFINITY),
                         def.max.unwrap_or(f64::INFINITY),
                     );
-                    if let Some(why) = vars::out_of_range(&fv, *v) {
+                    if let Some(why) = vars::out_of_range(def, *v) {
                         clamped.push(format!("{why}: clamped to {:e}", v.clamp(lo, hi)));
                     }
                     inputs.set(def.name, v.clamp(lo, hi))
@@ -307,9 +305,8 @@ impl Instance {
         let mut params = self.params;
         for (r, v) in vrs.iter().zip(values) {
             let def = Self::lookup(VarType::Integer, *r)?;
-            let fv = var(def);
-            vars::check_settable(&fv, state)?;
-            vars::check_integer(&fv, *v)?;
+            vars::check_settable(def, state)?;
+            vars::check_integer(def, *v)?;
             if !params.set_integer(*r, *v) {
                 fail!("{} (value reference {r}) cannot be stored", def.name);
             }
@@ -322,7 +319,7 @@ impl Instance {
     pub fn set_boolean(&mut self, state: State, vrs: &[u32]) -> Result<Done, FmiError> {
         for r in vrs {
             let def = Self::lookup(VarType::Boolean, *r)?;
-            vars::check_settable(&var(def), state)?;
+            vars::check_settable(def, state)?;
         }
         Ok(Done::Ok)
     }

@@ -6,11 +6,10 @@
 //! - [`instance`]: one instance in safe Rust, wrapping [`servovalve::valve::Servovalve`]
 //!   and the variable table of modelDescription.xml, as an [`fmi2::Slave`], with this
 //!   FMU's policy for inputs outside their declared range (clamped, with a warning);
-//! - [`state`]: saved FMU states and their versioned, checksummed, validated byte form;
-//! - [`vars`]: the model's variable table as the FMI layer's rules see it.
+//! - [`state`]: saved FMU states and their versioned, checksummed, validated byte form.
 //!
-//! Dependencies inside the crate point one way: `instance` uses `state` and `vars`,
-//! `state` uses `vars`.
+//! Dependencies inside the crate point one way: `instance` uses `state`. Both apply the
+//! FMI layer's per-variable rules (`fmi2::vars`) to the model's own table directly.
 //!
 //! The exports themselves are one line: `fmi2::export_fmi2!(instance::Instance)`.
 //!
@@ -21,7 +20,6 @@
 
 pub mod instance;
 pub mod state;
-pub mod vars;
 
 fmi2::export_fmi2!(instance::Instance);
 

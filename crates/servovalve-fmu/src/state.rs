@@ -28,7 +28,6 @@ use servovalve::solver::{SolverStats, N_MAX};
 use servovalve::valve::{Inputs, StateRecord};
 use servovalve::variables::{self, VarType, GUID};
 
-use crate::vars::var;
 
 const MAGIC: &[u8; 8] = b"SVFMUST\0";
 /// Version 4: ten inputs (the TLM ports' c and Zc added). Version 3: the input
@@ -97,17 +96,16 @@ fn read_params(r: &mut Reader) -> Result<Parameters, String> {
             .ok_or(format!(
                 "value reference {vr} is not a parameter of this model"
             ))?;
-        let fv = var(def);
         let stored = match def.ty {
             VarType::Real => {
-                vars::check_real(&fv, v).map_err(|e| e.0)?;
+                vars::check_real(def, v).map_err(|e| e.0)?;
                 p.set_real(vr, v)
             }
             _ => {
                 if !(v.fract() == 0.0 && v.abs() <= i32::MAX as f64) {
                     return Err(format!("{} = {v} is not an integer", def.name));
                 }
-                vars::check_integer(&fv, v as i32).map_err(|e| e.0)?;
+                vars::check_integer(def, v as i32).map_err(|e| e.0)?;
                 p.set_integer(vr, v as i32)
             }
         };
@@ -131,7 +129,7 @@ fn read_inputs(r: &mut Reader) -> Result<Inputs, String> {
     for (name, _) in Inputs::default().named() {
         let v = r.finite(name)?;
         let def = variables::by_name(name).expect("every input is in the table");
-        if let Some(why) = vars::out_of_range(&var(def), v) {
+        if let Some(why) = vars::out_of_range(def, v) {
             return Err(why);
         }
         u.set(name, v);

@@ -8,6 +8,34 @@
 //! every field and [`Reader::finish`] refuses trailing bytes. A checksum only detects
 //! accidents: a forged state with a valid checksum must still be validated field by field.
 
+use crate::state_machine::State;
+use crate::vars::{self, Causality, VarDef, VarType};
+
+/// The states an FMU state can be saved in (the call table allows fmi2GetFMUstate
+/// there), with their byte codes.
+const MODES: [(State, u8); 6] = [
+    (State::Instantiated, 1),
+    (State::InitializationMode, 2),
+    (State::StepComplete, 3),
+    (State::StepFailed, 4),
+    (State::StepCanceled, 5),
+    (State::Terminated, 6),
+];
+
+/// The byte code of a state-machine state (0 for one a state is never saved in).
+pub fn mode_code(mode: State) -> u8 {
+    MODES.iter().find(|(m, _)| *m == mode).map_or(0, |(_, c)| *c)
+}
+
+/// The state-machine state of a byte code.
+pub fn mode_of(code: u8) -> Result<State, String> {
+    MODES
+        .iter()
+        .find(|(_, c)| *c == code)
+        .map(|(m, _)| *m)
+        .ok_or(format!("unknown mode code {code}"))
+}
+
 /// The FNV-1a 64-bit hash.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -48,6 +76,24 @@ impl Writer {
                 self.u8(0);
                 self.f64(0.0);
             }
+        }
+    }
+}
+
+impl Writer {
+    /// Parameters: a u32 count of (value reference u32, value f64) pairs.
+    pub fn parameters(&mut self, values: &[(u32, f64)]) {
+        self.u32(values.len() as u32);
+        for &(vr, v) in values {
+            self.u32(vr);
+            self.f64(v);
+        }
+    }
+    /// Values in a fixed order (inputs, their rates): a u32 count and the values.
+    pub fn values(&mut self, values: &[f64]) {
+        self.u32(values.len() as u32);
+        for &v in values {
+            self.f64(v);
         }
     }
 }
@@ -112,6 +158,68 @@ impl<'a> Reader<'a> {
         let x = self.f64(what)?;
         Ok(flag.then_some(x))
     }
+    /// Parameters as [`Writer::parameters`] wrote them, `count` of them: each must be a Real
+    /// or Integer parameter of `table`, finite, within its declared range (an Integer one a
+    /// whole number), and `store` must take it.
+    pub fn parameters(
+        &mut self,
+        table: &[VarDef],
+        count: usize,
+        mut store: impl FnMut(&VarDef, f64) -> bool,
+    ) -> Result<(), String> {
+        let n = self.u32("parameter count")? as usize;
+        if n != count {
+            return Err(format!("{n} parameters stored, the model has {count}"));
+        }
+        for _ in 0..n {
+            let vr = self.u32("parameter value reference")?;
+            let v = self.f64("parameter value")?;
+            let def = table
+                .iter()
+                .find(|d| d.vr == vr && d.causality == Causality::Parameter && d.ty != VarType::Boolean)
+                .ok_or(format!("value reference {vr} is not a parameter of this model"))?;
+            match def.ty {
+                VarType::Real => vars::check_real(def, v).map_err(|e| e.0)?,
+                _ => {
+                    if !(v.fract() == 0.0 && v.abs() <= i32::MAX as f64) {
+                        return Err(format!("{} = {v} is not an integer", def.name));
+                    }
+                    vars::check_integer(def, v as i32).map_err(|e| e.0)?
+                }
+            }
+            if !store(def, v) {
+                return Err(format!("{} cannot be stored", def.name));
+            }
+        }
+        Ok(())
+    }
+
+    /// Inputs as [`Writer::values`] wrote them, in the order of `names`: each finite and
+    /// within its declared range in `table`.
+    pub fn inputs(
+        &mut self,
+        table: &[VarDef],
+        names: &[&str],
+        mut store: impl FnMut(&str, f64),
+    ) -> Result<(), String> {
+        let n = self.u32("input count")? as usize;
+        if n != names.len() {
+            return Err(format!("{n} inputs stored, the model has {}", names.len()));
+        }
+        for &name in names {
+            let v = self.finite(name)?;
+            let def = table
+                .iter()
+                .find(|d| d.name == name)
+                .ok_or(format!("{name} is not a variable of this model"))?;
+            if let Some(why) = vars::out_of_range(def, v) {
+                return Err(why);
+            }
+            store(name, v);
+        }
+        Ok(())
+    }
+
     /// Refuses bytes left over after the last field.
     pub fn finish(self) -> Result<(), String> {
         if self.pos == self.bytes.len() {

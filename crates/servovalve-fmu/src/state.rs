@@ -22,11 +22,11 @@
 #![forbid(unsafe_code)]
 
 use fmi2::codec::{self, Reader, Writer};
-use fmi2::{vars, Experiment, State};
+use fmi2::{Experiment, State};
 use servovalve::params::{self, Parameters};
 use servovalve::solver::{SolverStats, N_MAX};
 use servovalve::valve::{Inputs, StateRecord};
-use servovalve::variables::{self, VarType, GUID};
+use servovalve::variables::{VarType, GUID, VARIABLES};
 
 
 const MAGIC: &[u8; 8] = b"SVFMUST\0";
@@ -49,91 +49,32 @@ pub struct Snapshot {
     pub model: StateRecord,
 }
 
-/// The states a snapshot can be taken in (the call table allows fmi2GetFMUstate there),
-/// with their byte codes.
-const MODES: [(State, u8); 6] = [
-    (State::Instantiated, 1),
-    (State::InitializationMode, 2),
-    (State::StepComplete, 3),
-    (State::StepFailed, 4),
-    (State::StepCanceled, 5),
-    (State::Terminated, 6),
-];
-
 fn write_params(w: &mut Writer, p: &Parameters) {
-    let values = p.values();
-    w.u32(values.len() as u32);
-    for (vr, v) in values {
-        w.u32(vr);
-        w.f64(v);
-    }
+    w.parameters(&p.values());
 }
 
 fn write_inputs(w: &mut Writer, u: &Inputs) {
-    let named = u.named();
-    w.u32(named.len() as u32);
-    for (_, v) in named {
-        w.f64(v);
-    }
+    w.values(&u.named().map(|(_, v)| v));
 }
 
-/// Parameters, each finite and within its declared range.
+/// Parameters, each finite and within its declared range (fmi2::codec's rules).
 fn read_params(r: &mut Reader) -> Result<Parameters, String> {
     let mut p = Parameters::default();
-    let n = r.u32("parameter count")? as usize;
-    if n != p.values().len() {
-        return Err(format!(
-            "{n} parameters stored, the model has {}",
-            p.values().len()
-        ));
-    }
-    for _ in 0..n {
-        let vr = r.u32("parameter value reference")?;
-        let v = r.f64("parameter value")?;
-        let def = variables::find(VarType::Real, vr)
-            .or_else(|| variables::find(VarType::Integer, vr))
-            .filter(|d| d.causality == variables::Causality::Parameter)
-            .ok_or(format!(
-                "value reference {vr} is not a parameter of this model"
-            ))?;
-        let stored = match def.ty {
-            VarType::Real => {
-                vars::check_real(def, v).map_err(|e| e.0)?;
-                p.set_real(vr, v)
-            }
-            _ => {
-                if !(v.fract() == 0.0 && v.abs() <= i32::MAX as f64) {
-                    return Err(format!("{} = {v} is not an integer", def.name));
-                }
-                vars::check_integer(def, v as i32).map_err(|e| e.0)?;
-                p.set_integer(vr, v as i32)
-            }
-        };
-        if !stored {
-            return Err(format!("{} cannot be stored", def.name));
-        }
-    }
+    let count = p.values().len();
+    r.parameters(&VARIABLES, count, |def, v| match def.ty {
+        VarType::Real => p.set_real(def.vr, v),
+        _ => p.set_integer(def.vr, v as i32),
+    })?;
     Ok(p)
 }
 
 /// Inputs, each finite and within its declared range, in the order of `Inputs::named`.
 fn read_inputs(r: &mut Reader) -> Result<Inputs, String> {
     let mut u = Inputs::default();
-    let n = r.u32("input count")? as usize;
-    if n != Inputs::COUNT {
-        return Err(format!(
-            "{n} inputs stored, the model has {}",
-            Inputs::COUNT
-        ));
-    }
-    for (name, _) in Inputs::default().named() {
-        let v = r.finite(name)?;
-        let def = variables::by_name(name).expect("every input is in the table");
-        if let Some(why) = vars::out_of_range(def, v) {
-            return Err(why);
-        }
+    let names = Inputs::default().named().map(|(n, _)| n);
+    r.inputs(&VARIABLES, &names, |name, v| {
         u.set(name, v);
-    }
+    })?;
     Ok(u)
 }
 
@@ -152,10 +93,7 @@ fn read_rates(r: &mut Reader, what: &str) -> Result<Inputs, String> {
 
 fn payload(s: &Snapshot) -> Vec<u8> {
     let mut w = Writer(Vec::with_capacity(1024));
-    let mode = MODES
-        .iter()
-        .find(|(m, _)| *m == s.mode)
-        .map_or(0, |(_, c)| *c);
+    let mode = codec::mode_code(s.mode);
     w.u8(mode);
     w.bool(s.dirty);
     w.f64(s.experiment.start);
@@ -200,11 +138,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
     let body = codec::open(bytes, MAGIC, FORMAT_VERSION, GUID, "servovalve")?;
     let mut r = Reader::new(body);
     let code = r.u8("mode")?;
-    let mode = MODES
-        .iter()
-        .find(|(_, c)| *c == code)
-        .map(|(m, _)| *m)
-        .ok_or(format!("unknown mode code {code}"))?;
+    let mode = codec::mode_of(code)?;
     let dirty = r.bool("dirty")?;
     let start = r.finite("start time")?;
     let stop = r.opt_f64("stop time")?;

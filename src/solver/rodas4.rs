@@ -596,16 +596,8 @@ impl Rodas4 {
         work: &mut SolverStats,
     ) -> Result<(), Attempt> {
         let mut e = [[0.0; N_MAX]; N_MAX];
-        let diag = 1.0 / (GAMMA * h);
-        for i in 0..n {
-            for j in 0..n {
-                e[i][j] = -lin.jac[i][j];
-            }
-            e[i][i] += diag;
-        }
         let mut piv = [0usize; N_MAX];
-        work.lu_decomps += 1;
-        lu_factor(&mut e, n, &mut piv).map_err(|_| Attempt::Singular)?;
+        factor_iteration_matrix(&lin.jac, n, GAMMA * h, &mut e, &mut piv, work)?;
 
         let mut k = [[0.0; N_MAX]; 6];
         let mut arg = [0.0; N_MAX];
@@ -711,6 +703,27 @@ fn error_norm(o: &SolverOptions, n: usize, y: &Vector, ynew: &Vector, yemb: &Vec
         sum += e * e;
     }
     (sum / n as f64).sqrt()
+}
+
+/// Forms and factors the iteration matrix `E = I / (gamma h) - J` of a Rosenbrock step
+/// (Rodas4's and ROS34PW2's alike), counting the factorization.
+pub(super) fn factor_iteration_matrix(
+    jac: &Matrix,
+    n: usize,
+    gamma_h: f64,
+    e: &mut Matrix,
+    piv: &mut [usize; N_MAX],
+    work: &mut SolverStats,
+) -> Result<(), Attempt> {
+    let diag = 1.0 / gamma_h;
+    for i in 0..n {
+        for j in 0..n {
+            e[i][j] = -jac[i][j];
+        }
+        e[i][i] += diag;
+    }
+    work.lu_decomps += 1;
+    lu_factor(e, n, piv).map_err(|_| Attempt::Singular)
 }
 
 pub(super) fn all_finite(v: &[f64]) -> bool {

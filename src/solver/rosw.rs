@@ -18,8 +18,8 @@
 //! The conversion ([`transformed`], a few dozen operations) runs once per `advance` call;
 //! `tests/solver_rosw.rs` checks the W-method order conditions on the published table and
 //! the observed orders.
-use super::lu::{lu_factor, lu_solve};
-use super::rodas4::{all_finite, Attempt, Linearization};
+use super::lu::lu_solve;
+use super::rodas4::{all_finite, factor_iteration_matrix, Attempt, Linearization};
 use super::{OdeSystem, SolverStats, Vector, N_MAX};
 
 /// Number of stages.
@@ -159,16 +159,8 @@ pub(super) fn attempt<S: OdeSystem>(
     work: &mut SolverStats,
 ) -> Result<(), Attempt> {
     let mut e = [[0.0; N_MAX]; N_MAX];
-    let diag = 1.0 / (GAMMA * h);
-    for i in 0..n {
-        for j in 0..n {
-            e[i][j] = -lin.jac[i][j];
-        }
-        e[i][i] += diag;
-    }
     let mut piv = [0usize; N_MAX];
-    work.lu_decomps += 1;
-    lu_factor(&mut e, n, &mut piv).map_err(|_| Attempt::Singular)?;
+    factor_iteration_matrix(&lin.jac, n, GAMMA * h, &mut e, &mut piv, work)?;
 
     let mut u = [[0.0; N_MAX]; STAGES];
     let mut arg = [0.0; N_MAX];

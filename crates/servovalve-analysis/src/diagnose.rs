@@ -56,8 +56,10 @@
 mod calibrate;
 mod fit;
 mod output;
+mod pairs;
 
 pub use calibrate::{BaseSensitivity, Calibration, BASE_CANDIDATES};
+pub use pairs::{is_pair, members, pair_id};
 
 use rayon::prelude::*;
 
@@ -75,6 +77,8 @@ pub struct EffectParameter {
     pub typical: f64,
     pub min: f64,
     pub max: f64,
+    /// The effect vanishes towards `max` (the sensor's corner frequency), else towards `min`.
+    pub off_at_max: bool,
 }
 
 /// A candidate effect of `effects.md`: an effect of the model's catalogue
@@ -99,6 +103,7 @@ const fn par(name: &'static str, typical: f64, min: f64, max: f64) -> EffectPara
         typical,
         min,
         max,
+        off_at_max: false,
     }
 }
 
@@ -133,7 +138,10 @@ pub const EFFECTS: [Effect; 8] = [
     },
     Effect {
         id: "sensor",
-        parameters: &[par("f_sensor", 1500.0, 100.0, 5e4)],
+        parameters: &[EffectParameter {
+            off_at_max: true,
+            ..par("f_sensor", 1500.0, 100.0, 5e4)
+        }],
     },
     Effect {
         id: "friction",
@@ -177,8 +185,20 @@ const SEPARATING_TESTS: &[(&str, &str, &str)] = &[
     ("flapper_mode", "*", "frequencies around the mode: a resonance raises the gain, then the phase drops fast, at every amplitude alike"),
 ];
 
-/// The test that would separate effects `a` and `b`.
+/// The test that would separate effects `a` and `b` (single effects or pairs: for pairs,
+/// the test between the members they do not share).
 pub fn separating_test(a: &str, b: &str) -> String {
+    if is_pair(a) || is_pair(b) {
+        let only = |x: &str, y: &str| -> Vec<String> {
+            x.split('+').filter(|m| !y.split('+').any(|n| n == *m)).map(String::from).collect()
+        };
+        let (ma, mb) = (only(a, b), only(b, a));
+        return match (ma.first(), mb.first()) {
+            (Some(x), Some(y)) => separating_test(x, y),
+            (Some(x), None) | (None, Some(x)) => separating_test(x, "*"),
+            (None, None) => "another amplitude and frequencies above the fitted band".to_string(),
+        };
+    }
     let exact = SEPARATING_TESTS
         .iter()
         .find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a));
@@ -248,6 +268,9 @@ pub struct DiagnoseOptions {
     /// Calibrate the spool metering parameters on the data set's leakage curve first (if
     /// it has one), as `compare` does.
     pub use_leakage: bool,
+    /// Pairs of effects are tried among this many best single effects that beat the base
+    /// model (0: no pairs); see `diagnose/pairs.rs`.
+    pub pairs: usize,
 }
 
 impl Default for DiagnoseOptions {
@@ -263,6 +286,7 @@ impl Default for DiagnoseOptions {
             settle_cycles: 1,
             fit_cycles: 1,
             use_leakage: true,
+            pairs: PAIR_POOL,
         }
     }
 }
@@ -623,12 +647,38 @@ pub fn diagnose_with_log(
             f
         })
         .collect();
-    // The best effects again, jointly with the base parameters (the base values found
-    // without the effect may have absorbed part of it).
     fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    let joint: Vec<Scanned> = fits
+    // Pairs of the best single effects, each from its members' fits.
+    let singles: Vec<&CandidateFit> = fits.iter().collect();
+    let pair_runs = pairs::pair_starts(&setup, &calibrated, &singles, calibration.fit.criterion, opts);
+    if !pair_runs.is_empty() {
+        log(&format!(
+            "{:.1} s: fitting {} pairs ({})",
+            t0.elapsed().as_secs_f64(),
+            pair_runs.len(),
+            pair_runs.iter().map(|s| s.id.as_str()).collect::<Vec<_>>().join(", ")
+        ));
+        let pair_fits: Vec<CandidateFit> = pair_runs
+            .par_iter()
+            .map(|s| fit_candidate(&setup, &calibrated, s, opts, n, k_base))
+            .collect();
+        fits.extend(pair_fits);
+        fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
+    }
+    // The best effects again, jointly with the base parameters (the base values found
+    // without the effect may have absorbed part of it). A pair among them brings its
+    // members along, so that the pair is weighed against its members fitted alike.
+    let mut joint_ids: Vec<String> = vec![];
+    for f in fits.iter().take(JOINT_TOP) {
+        for id in std::iter::once(f.id.as_str()).chain(f.id.split('+').filter(|_| is_pair(&f.id))) {
+            if !joint_ids.iter().any(|j| j == id) {
+                joint_ids.push(id.to_string());
+            }
+        }
+    }
+    let joint: Vec<Scanned> = joint_ids
         .iter()
-        .take(JOINT_TOP)
+        .filter_map(|id| fits.iter().find(|f| &f.id == id))
         .filter_map(|f| joint_start(&base_coords, &calibration.fit, f))
         .collect();
     if !joint.is_empty() {
@@ -886,6 +936,9 @@ fn calibration_points(train: &[Point]) -> Vec<Point> {
     }
 }
 
+/// Of how many best single effects the pairs are tried by default (4: six pairs).
+pub const PAIR_POOL: usize = 4;
+
 /// How many of the best effects are refitted jointly with the calibrated base parameters.
 const JOINT_TOP: usize = 3;
 
@@ -899,21 +952,9 @@ fn joint_start(
     if base.is_empty() {
         return None;
     }
-    let e = effect(&eff.id)?;
     let mut coords = base.to_vec();
-    coords.extend(effect_coords(e));
-    let mut theta0: Vec<f64> = cal
-        .parameters
-        .iter()
-        .zip(base)
-        .map(|(p, c)| (p.value / c.par.typical).ln())
-        .collect();
-    theta0.extend(
-        eff.parameters
-            .iter()
-            .zip(e.parameters)
-            .map(|(p, par)| (p.value / par.typical).ln()),
-    );
+    coords.extend(pairs::coords_of(&eff.id)?);
+    let theta0 = pairs::theta_from(&coords, &[cal, eff])?;
     let n = eff.train_residuals.len();
     let j0 = match (&cal.jacobian, &eff.jacobian) {
         (Some(jb), Some(je)) if jb.nrows() == n && je.nrows() == n => {
@@ -1035,7 +1076,11 @@ fn confirm_on_held_out(
 fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Option<String>) {
     let name = opts.criterion.name();
     let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
-    let effects: Vec<&CandidateFit> = fits.iter().filter(|f| f.id != "base").collect();
+    // A pair counts only when it beats each of its members by the margin.
+    let effects: Vec<&CandidateFit> = fits
+        .iter()
+        .filter(|f| f.id != "base" && pairs::eligible(f, fits, opts.margin))
+        .collect();
     let Some(best) = effects
         .first()
         .filter(|b| b.criterion <= base.criterion - opts.margin)
@@ -1074,7 +1119,7 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
                 )
             })
             .unwrap_or_default();
-        let d = effect(&best.id).map(|e| e.description()).unwrap_or("");
+        let d = pairs::description(&best.id);
         return (
             Verdict::Named(best.id.clone()),
             format!(

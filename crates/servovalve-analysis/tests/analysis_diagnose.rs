@@ -321,6 +321,11 @@ fn the_separating_tests_name_what_tells_look_alikes_apart() {
     assert!(separating_test("air", "eddy").contains("supply pressure"));
     assert!(separating_test("delay", "hysteresis").contains("smaller amplitude"));
     assert!(separating_test("eddy", "flapper_mode").contains("resonance"));
+    // Pairs: the test between the members they do not share.
+    assert_eq!(separating_test("delay+sensor", "delay+eddy"), separating_test("sensor", "eddy"));
+    assert_eq!(separating_test("delay+sensor", "eddy+sensor"), separating_test("delay", "eddy"));
+    assert_eq!(separating_test("eddy+flapper_mode", "eddy"), separating_test("flapper_mode", "*"));
+    assert!(separating_test("eddy+flapper_mode", "eddy").contains("resonance"));
 }
 
 fn cli() -> Command {

@@ -92,6 +92,7 @@ pub(super) fn base_coord(name: &'static str, start: &Parameters) -> Coord {
             typical: v,
             min: v / BASE_RANGE,
             max: v * BASE_RANGE,
+            off_at_max: false,
         },
     }
 }

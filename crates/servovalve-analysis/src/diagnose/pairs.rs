@@ -1,0 +1,258 @@
+//! Pairs of effects (`effects.md`, workflow step 4: "and pairs, where one does not explain
+//! it all").
+//!
+//! A hypothesis is one effect or two; a pair's id is its members' ids joined by `+`, in the
+//! order of [`EFFECTS`] (`delay+sensor`, `eddy+flapper_mode`). The pairs tried are those of
+//! the [`DiagnoseOptions::pairs`] best single effects that each beat the base model, except
+//! pairs that are one class in the data ([`SAME_CLASS`]); each pair's fit starts from its
+//! members' single fits, so it costs a few sweeps. The information criterion charges the pair
+//! for both parameters; the verdict only counts a pair that beats each of its members by the
+//! margin ([`eligible`]): when one effect brings the residual down to what is left, the second
+//! parameter buys less than the charge and the single effect is kept.
+
+use super::fit::{Coord, Scanned, Setup};
+use super::{effect, effect_coords, CandidateFit, DiagnoseOptions, Effect, EFFECTS};
+use servovalve::params::Parameters;
+
+/// Pairs that are one class in frequency responses (effects.md: the eddy lag and the
+/// coil's lag are not separable without amplitude dependence): not tried together.
+pub(super) const SAME_CLASS: &[(&str, &str)] = &[("eddy", "coil")];
+
+/// The id of the pair of `a` and `b`, in the order of [`EFFECTS`].
+pub fn pair_id(a: &str, b: &str) -> String {
+    let pos = |id: &str| EFFECTS.iter().position(|e| e.id == id).unwrap_or(usize::MAX);
+    if pos(a) <= pos(b) {
+        format!("{a}+{b}")
+    } else {
+        format!("{b}+{a}")
+    }
+}
+
+/// The effects of a hypothesis id (one, or two for a pair); None for "base" or an unknown id.
+pub fn members(id: &str) -> Option<Vec<&'static Effect>> {
+    id.split('+').map(effect).collect()
+}
+
+/// Whether `id` names a pair.
+pub fn is_pair(id: &str) -> bool {
+    id.contains('+')
+}
+
+/// The fitted coordinates of a hypothesis: its members' parameters in turn.
+pub(super) fn coords_of(id: &str) -> Option<Vec<Coord>> {
+    Some(members(id)?.into_iter().flat_map(effect_coords).collect())
+}
+
+/// The start of a hypothesis's fit from earlier fits: each coordinate at the value one of
+/// `fits` found for it (matched by name; theta = ln(value / typical)).
+pub(super) fn theta_from(coords: &[Coord], fits: &[&CandidateFit]) -> Option<Vec<f64>> {
+    coords
+        .iter()
+        .map(|c| {
+            fits.iter()
+                .flat_map(|f| &f.parameters)
+                .find(|p| p.name == c.par.name)
+                .map(|p| (p.value / c.par.typical).ln())
+        })
+        .collect()
+}
+
+/// A weak value of an effect parameter, in theta: halfway (in log) from the typical value to
+/// the bound where the effect vanishes.
+fn weak(c: &Coord) -> f64 {
+    let (lo, hi) = c.bounds();
+    0.5 * if c.par.off_at_max { hi } else { lo }
+}
+
+/// The pairs to try, from the single effects' fits `singles` (best first) and the base
+/// model's criterion; per pair, its starts: both members at their single fits, and each
+/// member at its single fit with the other weak (a single fit has absorbed all it could, so
+/// two of them together may overshoot).
+fn pairs_to_try(
+    singles: &[&CandidateFit],
+    base_criterion: f64,
+    pool: usize,
+) -> Vec<(String, Vec<Vec<f64>>)> {
+    let good: Vec<&CandidateFit> = singles
+        .iter()
+        .copied()
+        .filter(|f| !is_pair(&f.id) && f.criterion < base_criterion)
+        .take(pool)
+        .collect();
+    let mut out = vec![];
+    for (i, a) in good.iter().enumerate() {
+        for b in &good[i + 1..] {
+            let same = SAME_CLASS
+                .iter()
+                .any(|(x, y)| (a.id == *x && b.id == *y) || (a.id == *y && b.id == *x));
+            let id = pair_id(&a.id, &b.id);
+            let (Some(coords), false) = (coords_of(&id), same) else {
+                continue;
+            };
+            let Some(both) = theta_from(&coords, &[a, b]) else {
+                continue;
+            };
+            let mut starts = vec![both.clone()];
+            for keep in [&a.id, &b.id] {
+                let own = coords_of(keep).unwrap_or_default();
+                let t = coords
+                    .iter()
+                    .zip(&both)
+                    .map(|(c, &v)| if own.iter().any(|o| o.par.name == c.par.name) { v } else { weak(c) })
+                    .collect();
+                starts.push(t);
+            }
+            out.push((id, starts));
+        }
+    }
+    out
+}
+
+/// The pairs' starts: for each pair the best of its starts (one batch of sweeps), with its
+/// residuals there; pairs the model cannot run at any start are left out.
+pub(super) fn pair_starts(
+    setup: &Setup,
+    calibrated: &Parameters,
+    singles: &[&CandidateFit],
+    base_criterion: f64,
+    opts: &DiagnoseOptions,
+) -> Vec<Scanned> {
+    let tries = pairs_to_try(singles, base_criterion, opts.pairs);
+    let sets: Vec<Parameters> = tries
+        .iter()
+        .flat_map(|(id, starts)| {
+            let c = coords_of(id).expect("known pair");
+            starts.iter().map(move |t| setup.params_at(calibrated, &c, t)).collect::<Vec<_>>()
+        })
+        .collect();
+    let mut runs = setup.try_residuals(&sets).into_iter();
+    let mut out = vec![];
+    for (id, starts) in tries {
+        let best = starts
+            .into_iter()
+            .filter_map(|t| {
+                let r = runs.next().expect("one run per start");
+                r.ok().map(|r| (t, r))
+            })
+            .min_by(|x, y| x.1.norm_squared().total_cmp(&y.1.norm_squared()));
+        if let (Some((theta0, r0)), Some(coords)) = (best, coords_of(&id)) {
+            out.push(Scanned {
+                id,
+                coords,
+                theta0,
+                r0,
+                j0: None,
+            });
+        }
+    }
+    out
+}
+
+/// Whether a fit may be named: a single effect always; a pair only when it beats each of its
+/// members' own fits by the margin (a member that was not fitted counts as not beaten).
+pub(super) fn eligible(f: &CandidateFit, fits: &[CandidateFit], margin: f64) -> bool {
+    if !is_pair(&f.id) {
+        return true;
+    }
+    f.id.split('+').all(|m| {
+        fits.iter()
+            .find(|g| g.id == m)
+            .is_some_and(|g| f.criterion <= g.criterion - margin)
+    })
+}
+
+/// What a hypothesis is: its members' descriptions joined.
+pub(super) fn description(id: &str) -> String {
+    members(id)
+        .map(|ms| ms.iter().map(|e| e.description()).collect::<Vec<_>>().join("; with "))
+        .unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pair_id_is_its_members_in_catalogue_order() {
+        assert_eq!(pair_id("sensor", "delay"), "delay+sensor");
+        assert_eq!(pair_id("delay", "sensor"), "delay+sensor");
+        assert_eq!(pair_id("flapper_mode", "eddy"), "eddy+flapper_mode");
+        let m = members("eddy+flapper_mode").unwrap();
+        assert_eq!(m.iter().map(|e| e.id).collect::<Vec<_>>(), ["eddy", "flapper_mode"]);
+        assert!(members("base").is_none());
+        assert!(members("delay+nothing").is_none());
+        assert_eq!(
+            coords_of("delay+sensor")
+                .unwrap()
+                .iter()
+                .map(|c| c.par.name)
+                .collect::<Vec<_>>(),
+            ["tau_d", "f_sensor"]
+        );
+    }
+
+    fn fit(id: &str, criterion: f64) -> CandidateFit {
+        CandidateFit {
+            id: id.into(),
+            parameters: vec![],
+            ssr: 1.0,
+            criterion,
+            train_rms_dB: 0.0,
+            train_rms_deg: 0.0,
+            held_rms_dB: 0.0,
+            held_rms_deg: 0.0,
+            held_out: vec![],
+            evaluations: 1,
+            termination: String::new(),
+            model: Parameters::default(),
+            jacobian: None,
+            train_residuals: nalgebra::DVector::zeros(0),
+        }
+    }
+
+    #[test]
+    fn a_pair_is_eligible_only_when_it_beats_each_member_by_the_margin() {
+        let fits = vec![fit("delay", -100.0), fit("sensor", -80.0)];
+        assert!(eligible(&fit("delay", -100.0), &fits, 10.0), "a single effect always");
+        assert!(eligible(&fit("delay+sensor", -110.0), &fits, 10.0));
+        assert!(!eligible(&fit("delay+sensor", -109.0), &fits, 10.0), "not by the margin over delay");
+        assert!(!eligible(&fit("delay+eddy", -200.0), &fits, 10.0), "eddy was not fitted alone");
+    }
+
+    #[test]
+    fn the_starts_of_a_pair_are_its_members_fits_and_each_with_the_other_weak() {
+        let mut a = fit("delay", -100.0);
+        let mut b = fit("sensor", -80.0);
+        let fp = |name: &str, value: f64| crate::diagnose::FittedParameter {
+            name: name.into(),
+            unit: String::new(),
+            start: value,
+            value,
+            sd: None,
+            ci: None,
+            at_bound: false,
+        };
+        a.parameters = vec![fp("tau_d", 2e-4)];
+        b.parameters = vec![fp("f_sensor", 800.0)];
+        let air = fit("air", 5.0); // does not beat the base (criterion 0): not in a pair
+        let tries = pairs_to_try(&[&a, &b, &air], 0.0, 4);
+        assert_eq!(tries.len(), 1);
+        let (id, starts) = &tries[0];
+        assert_eq!(id, "delay+sensor");
+        let c = coords_of(id).unwrap();
+        let v = |t: &[f64]| -> Vec<f64> { c.iter().zip(t).map(|(c, &t)| c.value(t)).collect() };
+        let close = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(a, b)| (a / b - 1.0).abs() < 1e-9);
+        assert!(close(&v(&starts[0]), &[2e-4, 800.0]));
+        // Weak: halfway in log from typical to the "off" bound (5 us for tau_d, 50 kHz for
+        // f_sensor, whose effect vanishes upwards).
+        assert!(close(&v(&starts[1]), &[2e-4, (1500.0f64 * 5e4).sqrt()]));
+        assert!(close(&v(&starts[2]), &[(1e-4f64 * 5e-6).sqrt(), 800.0]));
+        // One class: eddy and coil are never a pair.
+        let (e, k) = (fit("eddy", -50.0), fit("coil", -40.0));
+        let (mut e, mut k) = (e, k);
+        e.parameters = vec![fp("tau_m", 1e-4)];
+        k.parameters = vec![fp("L_c", 0.05)];
+        let ids: Vec<String> = pairs_to_try(&[&e, &k], 0.0, 4).into_iter().map(|t| t.0).collect();
+        assert!(ids.is_empty(), "{ids:?}");
+    }
+}

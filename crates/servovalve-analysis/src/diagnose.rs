@@ -268,8 +268,8 @@ pub struct DiagnoseOptions {
     /// Calibrate the spool metering parameters on the data set's leakage curve first (if
     /// it has one), as `compare` does.
     pub use_leakage: bool,
-    /// Pairs of effects are tried among this many best single effects that beat the base
-    /// model (0: no pairs); see `diagnose/pairs.rs`.
+    /// Pairs of effects: the best single effect with each other one that beats the base
+    /// model, and every pair among this many best ones (0: no pairs); see `diagnose/pairs.rs`.
     pub pairs: usize,
 }
 
@@ -648,9 +648,18 @@ pub fn diagnose_with_log(
         })
         .collect();
     fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    // Pairs of the best single effects, each from its members' fits.
-    let singles: Vec<&CandidateFit> = fits.iter().collect();
-    let pair_runs = pairs::pair_starts(&setup, &calibrated, &singles, calibration.fit.criterion, opts);
+    // The best effects again, jointly with the base parameters (the base values found
+    // without the effect may have absorbed part of it).
+    let joint: Vec<Scanned> = fits
+        .iter()
+        .take(JOINT_TOP)
+        .filter_map(|f| joint_start(&base_coords, &calibration.fit, f))
+        .collect();
+    refit_jointly(&setup, start, opts, n, &joint, &mut fits, k_base, &t0, log);
+    // Pairs, on the base parameters of the best single effect's (joint) fit: the
+    // calibrated base may have absorbed part of an effect.
+    let best_single = fits[0].clone();
+    let pair_runs = pairs::pair_starts(&setup, &best_single.model, &fits.iter().collect::<Vec<_>>(), calibration.fit.criterion, opts);
     if !pair_runs.is_empty() {
         log(&format!(
             "{:.1} s: fitting {} pairs ({})",
@@ -660,45 +669,20 @@ pub fn diagnose_with_log(
         ));
         let pair_fits: Vec<CandidateFit> = pair_runs
             .par_iter()
-            .map(|s| fit_candidate(&setup, &calibrated, s, opts, n, k_base))
+            .map(|s| {
+                let mut f = fit_candidate(&setup, &best_single.model, s, opts, n, k_base);
+                calibrate::set_start_values(&mut f, start);
+                f
+            })
             .collect();
         fits.extend(pair_fits);
         fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    }
-    // The best effects again, jointly with the base parameters (the base values found
-    // without the effect may have absorbed part of it). A pair among them brings its
-    // members along, so that the pair is weighed against its members fitted alike.
-    let mut joint_ids: Vec<String> = vec![];
-    for f in fits.iter().take(JOINT_TOP) {
-        for id in std::iter::once(f.id.as_str()).chain(f.id.split('+').filter(|_| is_pair(&f.id))) {
-            if !joint_ids.iter().any(|j| j == id) {
-                joint_ids.push(id.to_string());
-            }
-        }
-    }
-    let joint: Vec<Scanned> = joint_ids
-        .iter()
-        .filter_map(|id| fits.iter().find(|f| &f.id == id))
-        .filter_map(|f| joint_start(&base_coords, &calibration.fit, f))
-        .collect();
-    if !joint.is_empty() {
-        log(&format!(
-            "{:.1} s: joint fits of {} with the {} base parameters",
-            t0.elapsed().as_secs_f64(),
-            joint.iter().map(|s| s.id.as_str()).collect::<Vec<_>>().join(", "),
-            k_base
-        ));
-        let refits: Vec<CandidateFit> = joint
-            .par_iter()
-            .map(|s| fit_candidate(&setup, start, s, opts, n, 0))
-            .collect();
-        for mut r in refits {
-            calibrate::set_start_values(&mut r, start);
-            if let Some(f) = fits.iter_mut().find(|f| f.id == r.id) {
-                if r.criterion <= f.criterion {
-                    *f = r;
-                }
-            }
+        // The best pair, if it is the best hypothesis, jointly with the base parameters.
+        if let Some(p) = fits.first().filter(|f| is_pair(&f.id)) {
+            let joint: Vec<Scanned> = joint_from(&base_coords, &[p, &best_single, &calibration.fit], &p.id)
+                .into_iter()
+                .collect();
+            refit_jointly(&setup, start, opts, n, &joint, &mut fits, k_base, &t0, log);
         }
     }
     fits.push(calibration.fit.clone());
@@ -708,7 +692,8 @@ pub fn diagnose_with_log(
     ));
     score_held_out(&setup.cfg, &held, &mut fits, &mut failed)?;
     fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    let (verdict, mut explanation, separating_test) = confirm_on_held_out(decide(&fits, opts), &fits, opts);
+    let (verdict, mut explanation, separating_test) =
+        confirm_on_held_out(order_by_held_out(decide(&fits, opts), &fits, opts), &fits, opts);
     let chosen = match &verdict {
         Verdict::NoEffect | Verdict::WorseOnHeldOut(_) => "base".to_string(),
         Verdict::Named(id) => id.clone(),
@@ -936,11 +921,79 @@ fn calibration_points(train: &[Point]) -> Vec<Point> {
     }
 }
 
-/// Of how many best single effects the pairs are tried by default (4: six pairs).
-pub const PAIR_POOL: usize = 4;
+/// Among how many best single effects every pair is tried by default (3: three pairs, on
+/// top of the best one's pairs with every effect that beats the base).
+pub const PAIR_POOL: usize = 3;
 
 /// How many of the best effects are refitted jointly with the calibrated base parameters.
 const JOINT_TOP: usize = 3;
+
+/// Fits the starts `joint` jointly with the base parameters (their coordinates include
+/// them) from the start set, and keeps each refit that improves its candidate's criterion.
+#[allow(clippy::too_many_arguments)]
+fn refit_jointly(
+    setup: &Setup,
+    start: &Parameters,
+    opts: &DiagnoseOptions,
+    n: usize,
+    joint: &[Scanned],
+    fits: &mut Vec<CandidateFit>,
+    k_base: usize,
+    t0: &std::time::Instant,
+    log: &(dyn Fn(&str) + Sync),
+) {
+    if joint.is_empty() {
+        return;
+    }
+    log(&format!(
+        "{:.1} s: joint fits of {} with the {} base parameters",
+        t0.elapsed().as_secs_f64(),
+        joint.iter().map(|s| s.id.as_str()).collect::<Vec<_>>().join(", "),
+        k_base
+    ));
+    let refits: Vec<CandidateFit> = joint
+        .par_iter()
+        .map(|s| fit_candidate(setup, start, s, opts, n, 0))
+        .collect();
+    for mut r in refits {
+        calibrate::set_start_values(&mut r, start);
+        if let Some(f) = fits.iter_mut().find(|f| f.id == r.id) {
+            if r.criterion <= f.criterion {
+                *f = r;
+            }
+        }
+    }
+    fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
+}
+
+/// The joint fit of hypothesis `id` with the base parameters, from the values that the fits
+/// `sources` found (the first that has a parameter gives it; a base parameter none has
+/// stays at its start); no Jacobian to start with.
+fn joint_from(base: &[Coord], sources: &[&CandidateFit], id: &str) -> Option<Scanned> {
+    if base.is_empty() {
+        return None;
+    }
+    let mut coords = base.to_vec();
+    coords.extend(pairs::coords_of(id)?);
+    let theta0: Vec<f64> = coords
+        .iter()
+        .map(|c| {
+            sources
+                .iter()
+                .flat_map(|f| &f.parameters)
+                .find(|p| p.name == c.par.name)
+                .map_or(0.0, |p| (p.value / c.par.typical).ln())
+        })
+        .collect();
+    let r0 = sources.first()?.train_residuals.clone();
+    Some(Scanned {
+        id: id.to_string(),
+        coords,
+        theta0,
+        r0,
+        j0: None,
+    })
+}
 
 /// The joint fit of an effect (fitted on the calibrated base) with the base parameters,
 /// from where both fits ended; None when nothing was calibrated.
@@ -1042,6 +1095,39 @@ fn held_score(f: &CandidateFit, deg_per_db: f64) -> f64 {
     (f.held_rms_dB.powi(2) + (f.held_rms_deg / deg_per_db).powi(2)).sqrt()
 }
 
+/// Look-alikes the training part cannot tell apart (an ambiguous verdict) are ordered by how
+/// well they predict the held-out part, which is what their separating test looks at when the
+/// held-out part is the band above the training band (or another amplitude); the extended
+/// model is the best of them there, and the explanation says that this choice was made on
+/// the held-out part (so that part no longer measures the chosen model independently).
+fn order_by_held_out(
+    decided: (Verdict, String, Option<String>),
+    fits: &[CandidateFit],
+    opts: &DiagnoseOptions,
+) -> (Verdict, String, Option<String>) {
+    let (Verdict::Ambiguous(ids), why, test) = decided else {
+        return decided;
+    };
+    let score = |id: &str| {
+        fits.iter()
+            .find(|f| f.id == id)
+            .map_or(f64::INFINITY, |f| held_score(f, opts.deg_per_db))
+    };
+    let mut ordered = ids.clone();
+    ordered.sort_by(|a, b| score(a).total_cmp(&score(b)));
+    let rms = |id: &str| {
+        fits.iter().find(|f| f.id == id).map_or(String::new(), |f| {
+            format!("{id} {:.3} dB / {:.2} deg", f.held_rms_dB, f.held_rms_deg)
+        })
+    };
+    let why = format!(
+        "{why}; on the held-out part they predict RMS {}: the extended model uses {}, chosen on the held-out part among the look-alikes (its held-out errors below are therefore not an independent check)",
+        ordered.iter().map(|i| rms(i)).collect::<Vec<_>>().join(", "),
+        ordered[0]
+    );
+    (Verdict::Ambiguous(ordered), why, test)
+}
+
 /// A named (or ambiguous-best) effect whose extended model predicts the held-out part worse
 /// than the base model is not the cause: the verdict says so and keeps the base model.
 fn confirm_on_held_out(
@@ -1137,12 +1223,11 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
     (
         Verdict::Ambiguous(ids.clone()),
         format!(
-            "{} explain the data equally well (within {} in {name}; best {}: {}); the extended model uses {}",
+            "{} explain the data equally well (within {} in {name}; best {}: {})",
             ids.join(" and "),
             opts.margin,
             best.id,
             describe_values(best),
-            best.id
         ),
         Some(test),
     )

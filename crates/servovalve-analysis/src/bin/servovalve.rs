@@ -100,7 +100,7 @@ the failure and simulated with the start parameters) is written and the exit sta
 
 const DIAGNOSE_HELP: &str = "\
 servovalve diagnose --data DIR [--train-up-to HZ | --hold-out-amplitude PCT | --train-fraction F]
-                    [--candidates delay,eddy,...] [--criterion bic|aic] [--margin M]
+                    [--candidates delay,eddy,...] [--criterion bic|aic] [--margin M] [--pairs K]
                     [--param NAME=VALUE ...] [--json out.json] [--params-out fitted.json]
 
 Fits each candidate effect (default: every effect of effects.md, delay,eddy,coil,hysteresis,
@@ -110,7 +110,9 @@ information criterion (default BIC), names the cause when it wins by the margin 
 or says which candidates explain the data equally well and which test would separate them, and
 compares base and extended model on the held-out part (RMS errors before and after); an effect
 whose extended model predicts the held-out part worse than the base model is reported as such
-and not named. The start
+and not named. Pairs of effects are tried (the best single effect with each other one that beats the
+base model, and every pair among the K best: default 3; 0: no pairs) and named only when they
+beat each member by the margin. The start
 is the defaults plus --param. Split (one of): train up to HZ; hold out the response at PCT %;
 train on the lowest fraction F of the log band (default 0.8).
 --params-out writes the extended model's parameters that differ from the FMU's start values as
@@ -556,6 +558,7 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
             "candidates",
             "criterion",
             "margin",
+            "pairs",
             "param",
             "params",
             "json",
@@ -618,6 +621,14 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
     };
     if let Some(m) = o.number("margin")? {
         opts.margin = m;
+    }
+    if let Some(k) = o.number("pairs")? {
+        if !(0.0..=8.0).contains(&k) || k.fract() != 0.0 {
+            return Err(Failure::Usage(format!(
+                "--pairs: {k} is not a whole number from 0 to 8 (of how many best single effects pairs are tried; 0: none)"
+            )));
+        }
+        opts.pairs = k as usize;
     }
     let params_out = o.get("params-out").map(PathBuf::from);
     if let Some(path) = &params_out {

@@ -250,7 +250,7 @@ fn base_only(
         id: "base".into(),
         parameters: vec![],
         ssr,
-        criterion: super::criterion_of(opts.criterion, ssr, n, 0),
+        criterion: setup.criterion(opts.criterion, r0, 0),
         train_rms_dB: super::rms(g),
         train_rms_deg: super::rms(ph),
         held_rms_dB: f64::NAN,

@@ -13,7 +13,7 @@ use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
 use rayon::prelude::*;
 
 use super::{
-    criterion_of, rms, unit_of, CandidateFit, DiagnoseOptions, EffectParameter, FittedParameter,
+    criterion_of, rms, unit_of, CandidateFit, Criterion, DiagnoseOptions, EffectParameter, FittedParameter,
     Point, PointError,
 };
 use crate::frf::{sine_test, SineTestConfig};
@@ -128,6 +128,29 @@ impl Setup<'_> {
             .into_iter()
             .map(|r| r.map(|e| weighted(&e, self.deg_per_db)))
             .collect()
+    }
+    /// The information criterion of weighted residuals `r` over the training points, with
+    /// `k` fitted parameters: each amplitude has a noise variance of its own (a bench's
+    /// relative noise and a model's misfit differ between amplitudes), so the Gaussian
+    /// log-likelihood profiled over those variances gives `sum_a n_a ln(SSR_a / n_a)`, plus
+    /// the parameters' charge on all `n` residuals. With one amplitude it is
+    /// `n ln(SSR / n) + c k`. A gain at one amplitude (where hysteresis or friction shows)
+    /// counts by its ratio there, not drowned in the others' misfit.
+    pub fn criterion(&self, c: Criterion, r: &DVector<f64>, k: usize) -> f64 {
+        let mut groups: Vec<(f64, f64, usize)> = vec![];
+        for (i, p) in self.train.iter().enumerate() {
+            let ssr = r[2 * i].powi(2) + r[2 * i + 1].powi(2);
+            match groups.iter_mut().find(|g| g.0 == p.amplitude_pct) {
+                Some(g) => (g.1, g.2) = (g.1 + ssr, g.2 + 2),
+                None => groups.push((p.amplitude_pct, ssr, 2)),
+            }
+        }
+        let n = r.len();
+        groups
+            .iter()
+            .map(|&(_, ssr, m)| criterion_of(c, ssr, m, 0))
+            .sum::<f64>()
+            + c.penalty(n) * k as f64
     }
     pub fn residuals(&self, sets: &[Parameters]) -> Vec<DVector<f64>> {
         simulate(&self.cfg, sets, self.train)
@@ -357,7 +380,7 @@ pub(super) fn fit_candidate(
         id: s.id.clone(),
         parameters,
         ssr,
-        criterion: criterion_of(opts.criterion, ssr, n, k + k_held),
+        criterion: setup.criterion(opts.criterion, &r, k + k_held),
         train_rms_dB: rms(g),
         train_rms_deg: rms(ph),
         held_rms_dB: f64::NAN,

@@ -2,10 +2,12 @@
 //! it all").
 //!
 //! A hypothesis is one effect or two; a pair's id is its members' ids joined by `+`, in the
-//! order of [`EFFECTS`] (`delay+sensor`, `eddy+flapper_mode`). The pairs tried are those of
-//! the [`DiagnoseOptions::pairs`] best single effects that each beat the base model, except
-//! pairs that are one class in the data ([`SAME_CLASS`]); each pair's fit starts from its
-//! members' single fits, so it costs a few sweeps. The information criterion charges the pair
+//! order of [`EFFECTS`] (`delay+sensor`, `eddy+flapper_mode`). Among the single effects that
+//! beat the base model, the pairs tried are the best one with each of the others (a forward
+//! step: a second effect may show little alone, as a flapper mode above the training band)
+//! and every pair of the [`DiagnoseOptions::pairs`] best ones, except pairs that are one class
+//! in the data ([`SAME_CLASS`]); each pair's fit starts from its members' single fits, so it
+//! costs a few sweeps. The information criterion charges the pair
 //! for both parameters; the verdict only counts a pair that beats each of its members by the
 //! margin ([`eligible`]): when one effect brings the residual down to what is left, the second
 //! parameter buys less than the charge and the single effect is kept.
@@ -77,11 +79,16 @@ fn pairs_to_try(
         .iter()
         .copied()
         .filter(|f| !is_pair(&f.id) && f.criterion < base_criterion)
-        .take(pool)
         .collect();
+    if pool == 0 {
+        return vec![];
+    }
     let mut out = vec![];
     for (i, a) in good.iter().enumerate() {
-        for b in &good[i + 1..] {
+        // The best single effect with every other one that beats the base (a forward
+        // step: the second member may show little alone), the others among the pool.
+        let partners = if i == 0 { &good[1..] } else if i < pool { &good[i + 1..pool.min(good.len())] } else { &[][..] };
+        for b in partners {
             let same = SAME_CLASS
                 .iter()
                 .any(|(x, y)| (a.id == *x && b.id == *y) || (a.id == *y && b.id == *x));

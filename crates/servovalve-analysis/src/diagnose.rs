@@ -23,20 +23,33 @@
 //!    calibrated base parameters. Every other parameter stays at the start set (the
 //!    coil's driver at its defaults). The criterion counts the calibrated parameters in
 //!    every hypothesis.
-//! 3. **Rank.** Each candidate, and the base model with no extra parameter, gets an
-//!    information criterion on its weighted training residuals: `n ln(SSR / n) + c k` with
-//!    `n` residuals, `k` fitted parameters and `c = ln n` (BIC, default) or 2 (AIC). The
-//!    fitted values get standard errors from `s^2 (J^T J)^-1`, `s^2 = SSR / (n - k)`, and
-//!    intervals from the Student-t quantile (in theta, so the intervals are asymmetric).
-//! 4. **Verdict.** The best candidate is named when it beats the base model and the
+//! 3. **Pairs** (`diagnose/pairs.rs`). On the base parameters of the best single effect's
+//!    joint fit, pairs of effects: the best single effect with each other one that beats the
+//!    base model (a forward step), and every pair among the [`PAIR_POOL`] best; the best
+//!    pair again jointly with the base parameters. A pair is named only when it beats each
+//!    of its members by the margin.
+//! 4. **Rank.** Each hypothesis, and the base model with no extra parameter, gets an
+//!    information criterion on its weighted training residuals, with a noise variance of
+//!    its own for each amplitude: `sum_a n_a ln(SSR_a / n_a) + c k` with `n_a` residuals at
+//!    amplitude `a`, `k` fitted parameters and `c = ln n` (BIC, default) or 2 (AIC). (A
+//!    gain at one amplitude, where hysteresis or friction shows, counts by its ratio there
+//!    and is not drowned in the other amplitudes' misfit.) The fitted values get standard
+//!    errors from `s^2 (J^T J)^-1`, `s^2 = SSR / (n - k)`, and intervals from the Student-t
+//!    quantile (in theta, so the intervals are asymmetric).
+//! 5. **Verdict.** The best candidate is named when it beats the base model and the
 //!    runner-up by `margin` (default 10, "very strong" on Kass and Raftery's scale); when
-//!    the runner-up is within the margin, both (all within it) are reported as explaining
-//!    the data equally well, with the test that would separate them ([`separating_test`]);
-//!    when nothing beats the base model by the margin, no effect is needed.
-//! 5. **Extend.** The extended model is the start set plus the fitted parameters of the best
+//!    the runner-up is within the margin, all within it are reported as explaining the
+//!    training data equally well, with the test that would separate them
+//!    ([`separating_test`]), ordered by how well they predict the held-out part (the
+//!    separating test when that part is the band above or another amplitude): the extended
+//!    model is the best of them there, and the verdict says that this choice used the
+//!    held-out part. When nothing beats the base model by the margin, no effect is needed.
+//!    An effect whose extended model predicts the held-out part worse than the base model is
+//!    reported as such ([`Verdict::WorseOnHeldOut`]) and not named.
+//! 6. **Extend.** The extended model is the start set plus the fitted parameters of the best
 //!    candidate; [`write_parameter_set`] writes the parameters that differ from the FMU's
 //!    start values as JSON, CSV (`name,value,unit`) or an SSP parameter set (`.ssv`).
-//! 6. **Gain.** Base and extended model are simulated on the held-out points: the errors
+//! 7. **Gain.** Base and extended model are simulated on the held-out points: the errors
 //!    per point and as RMS, before and after, in dB and degrees.
 //!
 //! Every simulation is a sine test of [`super::frf`] with the data set's supply and tank

@@ -59,6 +59,17 @@ pub(super) fn theta_from(coords: &[Coord], fits: &[&CandidateFit]) -> Option<Vec
         .collect()
 }
 
+/// Whether a fitted value is on the effect's side of its [`weak`] value (the effect more
+/// than a token one).
+pub(super) fn strong(c: &Coord, value: f64) -> bool {
+    let t = (value / c.par.typical).ln();
+    if c.par.off_at_max {
+        t < weak(c)
+    } else {
+        t > weak(c)
+    }
+}
+
 /// A weak value of an effect parameter, in theta: halfway (in log) from the typical value to
 /// the bound where the effect vanishes.
 fn weak(c: &Coord) -> f64 {
@@ -156,12 +167,24 @@ pub(super) fn pair_starts(
 }
 
 /// Whether a fit may be named: a single effect always; a pair only when it beats each of its
-/// members' own fits by the margin (a member that was not fitted counts as not beaten).
+/// members' own fits by the margin (a member that was not fitted counts as not beaten) and
+/// each member's parameters are strong ([`strong`]): a pair whose second member ends near
+/// "off" explains what is left of the residual (a base parameter not calibrated, a misfit of
+/// the first member's form) with a token amount of a second effect.
 pub(super) fn eligible(f: &CandidateFit, fits: &[CandidateFit], margin: f64) -> bool {
     if !is_pair(&f.id) {
         return true;
     }
-    f.id.split('+').all(|m| {
+    let Some(coords) = coords_of(&f.id) else {
+        return false;
+    };
+    let all_strong = coords.iter().all(|c| {
+        f.parameters
+            .iter()
+            .find(|p| p.name == c.par.name)
+            .is_some_and(|p| strong(c, p.value))
+    });
+    all_strong && f.id.split('+').all(|m| {
         fits.iter()
             .find(|g| g.id == m)
             .is_some_and(|g| f.criterion <= g.criterion - margin)
@@ -217,20 +240,8 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_pair_is_eligible_only_when_it_beats_each_member_by_the_margin() {
-        let fits = vec![fit("delay", -100.0), fit("sensor", -80.0)];
-        assert!(eligible(&fit("delay", -100.0), &fits, 10.0), "a single effect always");
-        assert!(eligible(&fit("delay+sensor", -110.0), &fits, 10.0));
-        assert!(!eligible(&fit("delay+sensor", -109.0), &fits, 10.0), "not by the margin over delay");
-        assert!(!eligible(&fit("delay+eddy", -200.0), &fits, 10.0), "eddy was not fitted alone");
-    }
-
-    #[test]
-    fn the_starts_of_a_pair_are_its_members_fits_and_each_with_the_other_weak() {
-        let mut a = fit("delay", -100.0);
-        let mut b = fit("sensor", -80.0);
-        let fp = |name: &str, value: f64| crate::diagnose::FittedParameter {
+    fn fp(name: &str, value: f64) -> crate::diagnose::FittedParameter {
+        crate::diagnose::FittedParameter {
             name: name.into(),
             unit: String::new(),
             start: value,
@@ -238,7 +249,38 @@ mod tests {
             sd: None,
             ci: None,
             at_bound: false,
-        };
+        }
+    }
+
+    fn pair(id: &str, criterion: f64, values: &[(&str, f64)]) -> CandidateFit {
+        let mut f = fit(id, criterion);
+        f.parameters = values.iter().map(|&(n, v)| fp(n, v)).collect();
+        f
+    }
+
+    #[test]
+    fn a_pair_is_eligible_only_when_it_beats_each_member_by_the_margin() {
+        let fits = vec![fit("delay", -100.0), fit("sensor", -80.0), fit("eddy", -90.0)];
+        let ds = |c: f64| pair("delay+sensor", c, &[("tau_d", 1e-4), ("f_sensor", 900.0)]);
+        assert!(eligible(&fit("delay", -100.0), &fits, 10.0), "a single effect always");
+        assert!(eligible(&ds(-110.0), &fits, 10.0));
+        assert!(!eligible(&ds(-109.0), &fits, 10.0), "not by the margin over delay");
+        let de = pair("delay+flapper_mode", -200.0, &[("tau_d", 1e-4), ("m_f", 0.01)]);
+        assert!(!eligible(&de, &fits, 10.0), "flapper_mode was not fitted alone");
+        // A member at a token value (beyond its weak value: tau_m below sqrt(2e-4 * 5e-6) =
+        // 3.2e-5 s, f_sensor above sqrt(1500 * 5e4) = 8.7 kHz) does not make a pair.
+        let token = pair("delay+eddy", -200.0, &[("tau_d", 1e-4), ("tau_m", 9e-6)]);
+        assert!(!eligible(&token, &fits, 10.0));
+        let token = pair("delay+sensor", -200.0, &[("tau_d", 1e-4), ("f_sensor", 2e4)]);
+        assert!(!eligible(&token, &fits, 10.0));
+        let real = pair("delay+eddy", -200.0, &[("tau_d", 1e-4), ("tau_m", 5e-5)]);
+        assert!(eligible(&real, &fits, 10.0));
+    }
+
+    #[test]
+    fn the_starts_of_a_pair_are_its_members_fits_and_each_with_the_other_weak() {
+        let mut a = fit("delay", -100.0);
+        let mut b = fit("sensor", -80.0);
         a.parameters = vec![fp("tau_d", 2e-4)];
         b.parameters = vec![fp("f_sensor", 800.0)];
         let air = fit("air", 5.0); // does not beat the base (criterion 0): not in a pair

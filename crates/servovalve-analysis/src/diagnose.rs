@@ -1175,11 +1175,30 @@ fn confirm_on_held_out(
 fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Option<String>) {
     let name = opts.criterion.name();
     let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
-    // A pair counts only when it beats each of its members by the margin.
+    // An effect at a token value does not count, nor a pair that does not beat each of its
+    // members by the margin (`pairs::eligible`).
     let effects: Vec<&CandidateFit> = fits
         .iter()
         .filter(|f| f.id != "base" && pairs::eligible(f, fits, opts.margin))
         .collect();
+    let token: Vec<&str> = fits
+        .iter()
+        .filter(|f| {
+            f.id != "base"
+                && !is_pair(&f.id)
+                && f.criterion <= base.criterion - opts.margin
+                && !pairs::eligible(f, fits, opts.margin)
+        })
+        .map(|f| f.id.as_str())
+        .collect();
+    let token = if token.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; {} improve the fit only at token values of their parameters (beyond the weak value: absorbing what the calibrated base leaves, not a cause; not counted)",
+            token.join(", ")
+        )
+    };
     let Some(best) = effects
         .first()
         .filter(|b| b.criterion <= base.criterion - opts.margin)
@@ -1196,7 +1215,7 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
             .unwrap_or_default();
         return (
             Verdict::NoEffect,
-            format!("no effect needed: no candidate improves the {name} of the base model by the margin {}{by}", opts.margin),
+            format!("no effect needed: no candidate improves the {name} of the base model by the margin {}{by}{token}", opts.margin),
             None,
         );
     };
@@ -1222,7 +1241,7 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
         return (
             Verdict::Named(best.id.clone()),
             format!(
-                "the cause is {} ({d}): {}; it beats the base model by {:.1} in {name}{runner}",
+                "the cause is {} ({d}): {}; it beats the base model by {:.1} in {name}{runner}{token}",
                 best.id,
                 describe_values(best),
                 base.criterion - best.criterion
@@ -1236,7 +1255,7 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
     (
         Verdict::Ambiguous(ids.clone()),
         format!(
-            "{} explain the data equally well (within {} in {name}; best {}: {})",
+            "{} explain the data equally well (within {} in {name}; best {}: {}){token}",
             ids.join(" and "),
             opts.margin,
             best.id,
@@ -1271,10 +1290,25 @@ mod tests {
     }
     use servovalve::variables::Causality;
 
+    /// A fit of `id` with its parameters at their typical values (strong, see
+    /// `pairs::strong`).
     fn fit(id: &str, criterion: f64) -> CandidateFit {
+        let parameters = pairs::coords_of(id)
+            .unwrap_or_default()
+            .iter()
+            .map(|c| FittedParameter {
+                name: c.par.name.into(),
+                unit: String::new(),
+                start: c.par.typical,
+                value: c.par.typical,
+                sd: None,
+                ci: None,
+                at_bound: false,
+            })
+            .collect();
         CandidateFit {
             id: id.into(),
-            parameters: vec![],
+            parameters,
             ssr: 1.0,
             criterion,
             train_rms_dB: 0.0,
@@ -1317,6 +1351,17 @@ mod tests {
         // A runner-up close to the best but not clearly better than the base does not count.
         let (v, _) = verdict(&[("base", 0.0), ("delay", -12.0), ("eddy", -5.0)]);
         assert_eq!(v, Verdict::Named("delay".into()));
+    }
+
+    #[test]
+    fn an_effect_at_a_token_value_is_not_named_and_said_so() {
+        let mut token = fit("eddy", -40.0);
+        token.parameters[0].value = 1e-5; // below the weak value 3.2e-5 s
+        let mut f = vec![fit("base", 0.0), token, fit("friction", -15.0)];
+        f.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
+        let (v, why, _) = decide(&f, &DiagnoseOptions::default());
+        assert_eq!(v, Verdict::Named("friction".into()), "{why}");
+        assert!(why.contains("eddy improve the fit only at token values"), "{why}");
     }
 
     #[test]

@@ -166,15 +166,11 @@ pub(super) fn pair_starts(
     out
 }
 
-/// Whether a fit may be named: a single effect always; a pair only when it beats each of its
-/// members' own fits by the margin (a member that was not fitted counts as not beaten) and
-/// each member's parameters are strong ([`strong`]): a pair whose second member ends near
-/// "off" explains what is left of the residual (a base parameter not calibrated, a misfit of
-/// the first member's form) with a token amount of a second effect.
+/// Whether a fit may be named: its parameters are strong ([`strong`]: an effect fitted to a
+/// token value explains what is left of the residual, a base parameter not calibrated or a
+/// misfit of another effect's form, not a cause of its own), and a pair beats each of its
+/// members' own fits by the margin (a member that was not fitted counts as not beaten).
 pub(super) fn eligible(f: &CandidateFit, fits: &[CandidateFit], margin: f64) -> bool {
-    if !is_pair(&f.id) {
-        return true;
-    }
     let Some(coords) = coords_of(&f.id) else {
         return false;
     };
@@ -184,6 +180,9 @@ pub(super) fn eligible(f: &CandidateFit, fits: &[CandidateFit], margin: f64) -> 
             .find(|p| p.name == c.par.name)
             .is_some_and(|p| strong(c, p.value))
     });
+    if !is_pair(&f.id) {
+        return all_strong;
+    }
     all_strong && f.id.split('+').all(|m| {
         fits.iter()
             .find(|g| g.id == m)
@@ -262,7 +261,8 @@ mod tests {
     fn a_pair_is_eligible_only_when_it_beats_each_member_by_the_margin() {
         let fits = vec![fit("delay", -100.0), fit("sensor", -80.0), fit("eddy", -90.0)];
         let ds = |c: f64| pair("delay+sensor", c, &[("tau_d", 1e-4), ("f_sensor", 900.0)]);
-        assert!(eligible(&fit("delay", -100.0), &fits, 10.0), "a single effect always");
+        assert!(eligible(&pair("delay", -100.0, &[("tau_d", 1e-4)]), &fits, 10.0));
+        assert!(!eligible(&pair("delay", -100.0, &[("tau_d", 1e-5)]), &fits, 10.0), "a token delay");
         assert!(eligible(&ds(-110.0), &fits, 10.0));
         assert!(!eligible(&ds(-109.0), &fits, 10.0), "not by the margin over delay");
         let de = pair("delay+flapper_mode", -200.0, &[("tau_d", 1e-4), ("m_f", 0.01)]);

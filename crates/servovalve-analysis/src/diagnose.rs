@@ -1195,8 +1195,9 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
         String::new()
     } else {
         format!(
-            "; {} improve the fit only at token values of their parameters (beyond the weak value: absorbing what the calibrated base leaves, not a cause; not counted)",
-            token.join(", ")
+            "; {} {} the fit only at a token value (beyond the weak value: absorbing what the calibrated base leaves, not a cause; not counted)",
+            token.join(", "),
+            if token.len() == 1 { "improves" } else { "improve" }
         )
     };
     let Some(best) = effects
@@ -1361,7 +1362,7 @@ mod tests {
         f.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
         let (v, why, _) = decide(&f, &DiagnoseOptions::default());
         assert_eq!(v, Verdict::Named("friction".into()), "{why}");
-        assert!(why.contains("eddy improve the fit only at token values"), "{why}");
+        assert!(why.contains("eddy improves the fit only at a token value"), "{why}");
     }
 
     #[test]

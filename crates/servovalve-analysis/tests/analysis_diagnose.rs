@@ -430,7 +430,15 @@ fn the_cli_diagnoses_a_data_set_and_writes_json_and_the_parameter_set() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(v["verdict"]["effect"], "delay");
-    assert_eq!(v["candidates"].as_array().unwrap().len(), 3);
+    // The two candidates, their pair (both beat the base model here) and the base model.
+    let mut ids: Vec<&str> = v["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["id"].as_str().unwrap())
+        .collect();
+    ids.sort();
+    assert_eq!(ids, ["base", "delay", "delay+eddy", "eddy"]);
     // The SSP file holds the fitted delay as a Real value near the hidden 1.5e-4 s, and
     // besides it only the calibrated base parameters.
     let ssv = std::fs::read_to_string(&params).unwrap();

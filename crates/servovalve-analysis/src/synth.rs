@@ -13,7 +13,20 @@
 //! `frequency_response` {`amplitudes_pct`, `f_min_Hz`, `f_max_Hz`, `points`, `gain_noise_dB`,
 //! `phase_noise_deg`}, `time_series` [{`amplitude_pct`, `frequency_Hz`}] with
 //! `time_series_noise_rel` (noise SD relative to the reference amplitude), `leakage`
-//! {`dense_half_width_m`, `dense_points`, `coarse_points`, `noise_lpm`}.
+//! {`dense_half_width_m`, `dense_points`, `coarse_points`, `noise_lpm`}, and optionally
+//! `sine_test` {`settle_cycles`, `settle_time_s`, `fit_cycles`, `fit_time_s`, `rtol`,
+//! `step_division`}.
+//!
+//! The sine tests are the reference test of [`frf`] ([`SineTestConfig::new`]: midpoint
+//! hold, fixed settling of at least 3 cycles and 0.03 s from rest, a fit over at least 2
+//! cycles and 0.02 s, the parameter set's solver tolerance `rtol`, the normal communication
+//! step). The `sine_test` block changes any of these (every key optional): settling and
+//! fitted periods (whole numbers, `fit_cycles` at least 1) and times (s, at most 10 s),
+//! the solver's relative tolerance (1e-12 to 1e-2, the model's range) and `step_division`
+//! (1 to 100 communication steps per normal step). A data set made with a finer test than
+//! the diagnosis' fast one ([`SineTestConfig::fast`]) is made by another path than the
+//! fit: what the blind study ([`crate::blind`]) does. The effective block (every key) is
+//! recorded in the manifest's `generator` when the configuration has one.
 
 use std::path::Path;
 
@@ -46,6 +59,10 @@ pub struct SynthConfig {
     pub time_series_noise_rel: f64,
     pub leakage_positions: Vec<f64>,
     pub leakage_noise_lpm: f64,
+    /// How the sine tests are run: the reference test with the `sine_test` block's changes.
+    pub sine_test: SineTestConfig,
+    /// Whether the configuration has a `sine_test` block (then recorded in the manifest).
+    pub sine_test_given: bool,
 }
 
 fn cfg_err(path: &Path, key: &str, msg: impl Into<String>) -> DataError {
@@ -167,14 +184,72 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
         leakage_positions.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
         leakage_noise_lpm = get(&lk, "noise_lpm", "leakage.noise_lpm")?;
     }
+    let p_S = get(&v, "supply_pressure_Pa", "supply_pressure_Pa")?;
+    let p_T = get(&v, "tank_pressure_Pa", "tank_pressure_Pa")?;
+    let mut sine_test = SineTestConfig::new(p_S, p_T);
+    let st = v.get("sine_test").cloned().unwrap_or(Value::Null);
+    let sine_test_given = !st.is_null();
+    if sine_test_given {
+        if !st.is_object() {
+            return Err(cfg_err(path, "sine_test", "must be an object"));
+        }
+        for k in st.as_object().expect("an object").keys() {
+            if !SINE_TEST_KEYS.contains(&k.as_str()) {
+                return Err(cfg_err(
+                    path,
+                    &format!("sine_test.{k}"),
+                    format!("unknown key (known: {})", SINE_TEST_KEYS.join(", ")),
+                ));
+            }
+        }
+        let has = |k: &str| st.get(k).is_some();
+        if has("settle_cycles") {
+            sine_test.settle_cycles =
+                count(&st, "settle_cycles", "sine_test.settle_cycles", 0, 1000)?;
+        }
+        if has("fit_cycles") {
+            sine_test.fit_cycles = count(&st, "fit_cycles", "sine_test.fit_cycles", 1, 1000)?;
+        }
+        if has("step_division") {
+            sine_test.step_division =
+                count(&st, "step_division", "sine_test.step_division", 1, 100)?;
+        }
+        let seconds = |key: &str| -> Result<f64, DataError> {
+            let full = format!("sine_test.{key}");
+            let x = get(&st, key, &full)?;
+            if !(0.0..=10.0).contains(&x) {
+                return Err(cfg_err(path, &full, format!("{x} s is not from 0 to 10 s")));
+            }
+            Ok(x)
+        };
+        if has("settle_time_s") {
+            sine_test.settle_time = seconds("settle_time_s")?;
+        }
+        if has("fit_time_s") {
+            sine_test.fit_time = seconds("fit_time_s")?;
+        }
+        if has("rtol") {
+            let x = get(&st, "rtol", "sine_test.rtol")?;
+            if !(1e-12..=1e-2).contains(&x) {
+                return Err(cfg_err(
+                    path,
+                    "sine_test.rtol",
+                    format!("{x} is not from 1e-12 to 1e-2 (the model's range of rtol)"),
+                ));
+            }
+            sine_test.rtol = Some(x);
+        }
+    }
     Ok(SynthConfig {
+        sine_test,
+        sine_test_given,
         name: v
             .get("name")
             .and_then(Value::as_str)
             .unwrap_or("synthetic data set")
             .to_string(),
-        p_S: get(&v, "supply_pressure_Pa", "supply_pressure_Pa")?,
-        p_T: get(&v, "tank_pressure_Pa", "tank_pressure_Pa")?,
+        p_S,
+        p_T,
         truth,
         overrides,
         amplitudes_pct,
@@ -194,6 +269,29 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
             .unwrap_or(0.0),
         leakage_positions,
         leakage_noise_lpm,
+    })
+}
+
+/// The keys of the configuration's `sine_test` block.
+pub const SINE_TEST_KEYS: [&str; 6] = [
+    "settle_cycles",
+    "settle_time_s",
+    "fit_cycles",
+    "fit_time_s",
+    "rtol",
+    "step_division",
+];
+
+/// The effective `sine_test` block of a configuration (every key), as recorded in the
+/// manifest; `rtol` is null when the parameter set's own is used.
+pub fn sine_test_json(t: &SineTestConfig) -> Value {
+    json!({
+        "settle_cycles": t.settle_cycles,
+        "settle_time_s": t.settle_time,
+        "fit_cycles": t.fit_cycles,
+        "fit_time_s": t.fit_time,
+        "rtol": t.rtol,
+        "step_division": t.step_division,
     })
 }
 
@@ -232,7 +330,7 @@ pub fn make_dataset_with_progress(
         format!("{}: {}", name.display(), e.message)
     };
     let mut rng = Rng::new(seed);
-    let test = SineTestConfig::new(cfg.p_S, cfg.p_T);
+    let test = cfg.sine_test;
     let mut manifest_fr = vec![];
     if !cfg.amplitudes_pct.is_empty() {
         log(&format!(
@@ -287,7 +385,7 @@ pub fn make_dataset_with_progress(
         let (_, rec) = frf::sine_test(&cfg.truth, a, f, &ts_test, true)
             .map_err(|e| format!("model failed at {a} % and {f} Hz: {e}"))?;
         let rec = rec.expect("recorded");
-        let (n_per, _) = frf::step_for(f);
+        let n_per = frf::step_for(f).0 * test.step_division.max(1);
         let n_settle = test
             .settle_cycles
             .max((test.settle_time * f).ceil() as usize)
@@ -326,13 +424,17 @@ pub fn make_dataset_with_progress(
         write_csv(&stage.join("leakage.csv"), &["x_s_m", "q_leak_m3s"], &rows).map_err(io)?;
         manifest_lk.push(json!({"file": "leakage.csv", "ports": "blocked"}));
     }
+    let mut generator = json!({"command": "servovalve make-dataset", "config": config_file, "seed": seed, "parameters": cfg.overrides});
+    if cfg.sine_test_given {
+        generator["sine_test"] = sine_test_json(&cfg.sine_test);
+    }
     let manifest = json!({
         "name": cfg.name,
         "synthetic": true,
         "supply_pressure_Pa": cfg.p_S,
         "tank_pressure_Pa": cfg.p_T,
         "oil_temperature_C": 40,
-        "generator": {"command": "servovalve make-dataset", "config": config_file, "seed": seed, "parameters": cfg.overrides},
+        "generator": generator,
         "frequency_response": manifest_fr,
         "time_series": manifest_ts,
         "leakage": manifest_lk,

@@ -25,11 +25,14 @@
 //! - [`paramset`]: parameter-set files (.json, .csv, SSP .ssv) written and read back
 //!   (`--params FILE` of the CLI).
 //! - [`synth`] and [`rng`]: the synthetic data-set generator and its seeded noise.
+//! - [`blind`]: the blind study of the diagnosis (hidden effects, data made through another
+//!   path than the fit, perturbed base parameters), shared by its example and CI test.
 #![forbid(unsafe_code)]
 #![allow(clippy::needless_range_loop)]
 // The spec's names (p_S, Q_LE, K_I, ...) are kept everywhere, case included.
 #![allow(non_snake_case)]
 
+pub mod blind;
 pub mod data;
 pub mod defaults;
 pub mod diagnose;

@@ -1,0 +1,557 @@
+//! The blind study of the diagnosis (issue 10, item 7): hidden-effect data that are not an
+//! inverse crime. Shared by the full study (`examples/blind_study.rs`, run by
+//! `tools/bench/blind_diagnosis.sh`) and the CI test on a reduced grid
+//! (`tests/analysis_blind.rs`).
+//!
+//! For each [`Case`] a hidden "true" valve is built: the effect(s) at a physically typical
+//! value that is **not** one of the diagnosis' scan values (`typical / 4`, `typical`,
+//! `4 typical` of [`diagnose::EFFECTS`]), and the base parameters [`PERTURBED`] each 5 %
+//! off their defaults, up or down as a seeded [`Rng`] says (different per case). Its data
+//! set is made by the synthetic generator ([`synth`], `servovalve make-dataset`) through
+//! another path than the fit uses: the midpoint hold instead of the linear one, fixed
+//! settling from rest instead of the periodic start, twice as many communication steps,
+//! solver tolerance 1e-8 instead of 1e-4, longer windows ([`blind_sine_test`]); the
+//! recording is `x_s_meas` (what a bench records, through the sensor filter when there is
+//! one); noise 0.05 dB / 0.3 deg; a blocked-port leakage curve as the shipped
+//! configuration has. The diagnosis then runs from [`Parameters::default`] with the default
+//! options, as a user would.
+//!
+//! **Acceptance** ([`accept`]), as the issue states:
+//!
+//! - no effect: [`Verdict::NoEffect`], and the calibrated base model within 0.5 dB / 6 deg
+//!   RMS on the held-out band (the start set is 5 % off; calibrating it is the diagnosis'
+//!   job);
+//! - one effect or a pair: the verdict names it (`Verdict::Named(id)`; a pair is named
+//!   `"a+b"`, the ids in the order of [`diagnose::EFFECTS`]), or reports it
+//!   [`Verdict::Ambiguous`] only with genuine look-alikes ([`LOOK_ALIKES`]) and a separating
+//!   test; every hidden parameter within 10 % in the truth's candidate
+//!   ([`Diagnosis::candidate`]); the extended model within 0.5 dB / 6 deg RMS on the
+//!   held-out band ([`Diagnosis::held_rms_extended`]).
+
+use std::path::Path;
+
+use serde_json::{json, Map, Value};
+
+use crate::data::{self, Dataset};
+use crate::diagnose::{self, diagnose, DiagnoseOptions, Diagnosis, Verdict};
+use crate::rng::Rng;
+use crate::synth;
+use servovalve::params::Parameters;
+use servovalve::variables::by_name;
+
+/// A hidden effect: its id (of [`diagnose::EFFECTS`]), the parameter and the true value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hidden {
+    pub id: &'static str,
+    pub parameter: &'static str,
+    pub value: f64,
+}
+
+/// One case of the study: a name, the hidden effects (none, one or two) and the seed of
+/// its base-parameter perturbation and noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Case {
+    pub name: &'static str,
+    pub hidden: &'static [Hidden],
+    pub seed: u64,
+}
+
+const fn h(id: &'static str, parameter: &'static str, value: f64) -> Hidden {
+    Hidden {
+        id,
+        parameter,
+        value,
+    }
+}
+
+/// The full set: every effect of `effects.md`, none, and two pairs. Values typical for a
+/// two-stage valve of the D765 class (`effects.md`, the parameters' descriptions in
+/// `modelDescription.xml`) and off the scan values (in brackets):
+///
+/// - delay: tau_d = 160 us, a digital driver's sampling and hold (25, 100, 400 us);
+/// - eddy: tau_m = 0.3 ms, typical 0.2 ms (50, 200, 800 us);
+/// - coil: L_c = 80 mH with the default driver (80 Ohm, 548 Ohm gain: corner 1.25 kHz),
+///   typical 50 mH (12.5, 50, 200 mH);
+/// - hysteresis: w_h = 3 % and 1 % of i_max = 80 mA, the issue's cases (0.1, 0.4, 1.6 mA);
+/// - flapper_mode: m_f = 15 g, typical 10 g (2.5, 10, 40 g);
+/// - sensor: f_sensor = 1.1 kHz, the issue's recorded failure, typical 1.5 kHz (375 Hz,
+///   1.5 kHz, 6 kHz);
+/// - friction: F_c = 2.3 N, about the issue's 2 N but not the scan's 2 N (0.5, 2, 8 N);
+/// - air: 2 % entrained air at 1 bar (0.25, 1, 4 %);
+/// - pairs: delay 120 us with a 900 Hz sensor filter; eddy 0.25 ms with a 13 g flapper.
+pub const CASES: [Case; 12] = [
+    Case { name: "none", hidden: &[], seed: 101 },
+    Case { name: "delay", hidden: &[h("delay", "tau_d", 1.6e-4)], seed: 102 },
+    Case { name: "eddy", hidden: &[h("eddy", "tau_m", 3e-4)], seed: 103 },
+    Case { name: "coil", hidden: &[h("coil", "L_c", 0.08)], seed: 104 },
+    Case { name: "hysteresis 3 %", hidden: &[h("hysteresis", "w_h", 2.4e-3)], seed: 105 },
+    Case { name: "hysteresis 1 %", hidden: &[h("hysteresis", "w_h", 8e-4)], seed: 106 },
+    Case { name: "flapper_mode", hidden: &[h("flapper_mode", "m_f", 0.015)], seed: 107 },
+    Case { name: "sensor", hidden: &[h("sensor", "f_sensor", 1100.0)], seed: 108 },
+    Case { name: "friction", hidden: &[h("friction", "F_c", 2.3)], seed: 109 },
+    Case { name: "air", hidden: &[h("air", "air_fraction", 0.02)], seed: 110 },
+    Case {
+        name: "delay+sensor",
+        hidden: &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)],
+        seed: 111,
+    },
+    Case {
+        name: "eddy+flapper_mode",
+        hidden: &[h("eddy", "tau_m", 2.5e-4), h("flapper_mode", "m_f", 0.013)],
+        seed: 112,
+    },
+];
+
+/// The case with this name.
+pub fn case(name: &str) -> Option<&'static Case> {
+    CASES.iter().find(|c| c.name == name)
+}
+
+/// The base parameters perturbed in every case, each by [`PERTURBATION`] up or down.
+pub const PERTURBED: [&str; 7] = ["K_m", "K_t", "B_f", "m_s", "B_s", "K_r", "beta"];
+/// The relative perturbation of each of [`PERTURBED`].
+pub const PERTURBATION: f64 = 0.05;
+
+/// Effects that the data of this study cannot tell apart, accepted as
+/// [`Verdict::Ambiguous`] with each other (and only with each other):
+///
+/// - **eddy and coil**: both a first-order lag of the torque, independent of amplitude;
+///   `effects.md` says to report them as one class unless the coil driver's voltage limit
+///   shows (large amplitude at high frequency, above this study's 1 kHz with the default
+///   24 V).
+/// - **hysteresis and friction**: both amplitude-dependent, largest at small amplitude,
+///   nearly independent of frequency; `effects.md` separates them by friction's threshold,
+///   which shows in a time series at small amplitude, and the study's data sets carry
+///   frequency responses only (as the diagnosis reads).
+///
+/// - **delay and sensor**: both lags inside the position loop whose phase grows linearly
+///   with frequency well below the filter's corner. With the default split (training up to
+///   80 % of the log band, 400 Hz here), a second-order filter (damping 0.7) at
+///   `f_sensor` = 1.1 kHz is a delay of `1.4 / (2 pi f_sensor)` to 0.2 deg and 0.002 dB
+///   up to 200 Hz and to 1.2 deg and 0.05 dB at 400 Hz (on the recording alone): the
+///   bench's noise but for the top training points, where the calibrated base parameters
+///   and the delay's own value take up the rest. They part above the training band (at
+///   1 kHz by 9 deg and 2 dB), which is the
+///   separating test. Accepting them as ambiguous is what the issue asks ("never name the
+///   wrong one with a clear margin"): its recorded failure was the sensor *named* as a
+///   delay.
+///
+/// Not accepted as look-alikes: the first-order lags (eddy, coil) with a delay or a sensor
+/// (a first-order lag loses gain in the training band already), and everything with the
+/// flapper mode (a resonance) or air (which softens the pilot stage). A pair is ambiguous
+/// only with pairs of the same classes, member by member.
+pub const LOOK_ALIKES: [&[&str]; 3] = [
+    &["eddy", "coil"],
+    &["hysteresis", "friction"],
+    &["delay", "sensor"],
+];
+
+/// An effect's look-alike class: the first member of its [`LOOK_ALIKES`] class, or itself.
+pub fn class_of(id: &str) -> &str {
+    LOOK_ALIKES
+        .iter()
+        .find(|c| c.contains(&id))
+        .map_or(id, |c| c[0])
+}
+
+/// A candidate id's classes, member by member (a pair `"a+b"` gives both, sorted).
+fn classes(id: &str) -> Vec<&str> {
+    let mut v: Vec<&str> = id.split('+').map(class_of).collect();
+    v.sort();
+    v
+}
+
+/// The grid of the frequency responses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    pub amplitudes_pct: Vec<f64>,
+    pub f_min_Hz: f64,
+    pub f_max_Hz: f64,
+    pub points: usize,
+}
+
+impl Grid {
+    /// The issue's grid: 3 amplitudes (10, 40, 100 %) x 13 frequencies, 10 Hz to 1 kHz.
+    pub fn full() -> Self {
+        Grid {
+            amplitudes_pct: vec![10.0, 40.0, 100.0],
+            f_min_Hz: 10.0,
+            f_max_Hz: 1000.0,
+            points: 13,
+        }
+    }
+
+    /// The CI grid: 3 amplitudes x 8 frequencies, 10 Hz to 1 kHz.
+    pub fn reduced() -> Self {
+        Grid {
+            points: 8,
+            ..Grid::full()
+        }
+    }
+}
+
+/// The data sets' sine test, another path than the diagnosis' fast one
+/// ([`crate::frf::SineTestConfig::fast`]: linear hold, periodic start, rtol 1e-4): the reference test
+/// (midpoint hold, fixed settling from rest) with twice the communication steps, solver
+/// tolerance 1e-8, settling 5 cycles and 0.05 s, fitting 3 cycles and 0.03 s. As the
+/// configuration's `sine_test` block.
+pub fn blind_sine_test() -> Value {
+    json!({"settle_cycles": 5, "settle_time_s": 0.05, "fit_cycles": 3, "fit_time_s": 0.03,
+           "rtol": 1e-8, "step_division": 2})
+}
+
+/// A parameter's default value, by name.
+fn default_of(name: &str) -> f64 {
+    let vr = by_name(name).expect("a model parameter").vr;
+    Parameters::default().get_real(vr).expect("a real parameter")
+}
+
+/// The true base parameters of a case: each of [`PERTURBED`] times `1 +- PERTURBATION`,
+/// the sign from the case's seed.
+pub fn perturbation(case: &Case) -> Vec<(&'static str, f64)> {
+    let mut rng = Rng::new(case.seed ^ 0x5EED_BA5E);
+    PERTURBED
+        .iter()
+        .map(|&n| {
+            let s = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+            (n, default_of(n) * (1.0 + s * PERTURBATION))
+        })
+        .collect()
+}
+
+/// The generator configuration of a case (what `servovalve make-dataset --config` reads).
+pub fn config(case: &Case, grid: &Grid) -> Value {
+    let mut params = Map::new();
+    for (n, v) in perturbation(case) {
+        params.insert(n.into(), json!(v));
+    }
+    for e in case.hidden {
+        params.insert(e.parameter.into(), json!(e.value));
+    }
+    json!({
+        "name": format!("blind study: {}", case.name),
+        "supply_pressure_Pa": 21100000.0,
+        "tank_pressure_Pa": 100000.0,
+        "parameters": params,
+        "frequency_response": {
+            "amplitudes_pct": grid.amplitudes_pct,
+            "f_min_Hz": grid.f_min_Hz, "f_max_Hz": grid.f_max_Hz, "points": grid.points,
+            "gain_noise_dB": 0.05, "phase_noise_deg": 0.3
+        },
+        "leakage": {"dense_half_width_m": 2e-5, "dense_points": 61, "coarse_points": 21,
+                    "noise_lpm": 0.005},
+        "sine_test": blind_sine_test(),
+    })
+}
+
+/// Makes a case's data set in `dir` (the configuration as `config.json`, the data set in
+/// `data/`) and loads it.
+pub fn make_data(case: &Case, grid: &Grid, dir: &Path) -> Result<Dataset, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let cfg_path = dir.join("config.json");
+    let text = serde_json::to_string_pretty(&config(case, grid)).expect("JSON");
+    std::fs::write(&cfg_path, text).map_err(|e| format!("{}: {e}", cfg_path.display()))?;
+    let cfg = synth::read_config(&cfg_path).map_err(|e| e.to_string())?;
+    synth::make_dataset(&cfg, "config.json", &dir.join("data"), case.seed, &|_| {})?;
+    data::load(&dir.join("data")).map_err(|e| e.to_string())
+}
+
+/// The id the verdict must name: "none", the effect's id, or a pair "a+b" in the order of
+/// [`diagnose::EFFECTS`].
+pub fn expected_id(case: &Case) -> String {
+    if case.hidden.is_empty() {
+        return "none".into();
+    }
+    let mut ids: Vec<&str> = case.hidden.iter().map(|e| e.id).collect();
+    let pos = |id: &str| diagnose::EFFECTS.iter().position(|e| e.id == id).unwrap_or(usize::MAX);
+    ids.sort_by_key(|id| pos(id));
+    ids.join("+")
+}
+
+/// Held-out RMS limits of the extended model (dB, deg): the paper's validity criterion.
+pub const HELD_OUT_LIMIT: (f64, f64) = (0.5, 6.0);
+/// Largest relative error of a recovered parameter.
+pub const PARAMETER_TOLERANCE: f64 = 0.10;
+
+/// A hidden parameter's fitted value in the truth's candidate and its relative error.
+pub fn recovered(case: &Case, d: &Diagnosis) -> Vec<(Hidden, Option<f64>)> {
+    let id = expected_id(case);
+    case.hidden
+        .iter()
+        .map(|e| {
+            let v = d
+                .candidate(&id)
+                .and_then(|c| c.parameters.iter().find(|p| p.name == e.parameter))
+                .map(|p| p.value);
+            (*e, v)
+        })
+        .collect()
+}
+
+/// Why a verdict is not the expected one (`expected_id`; empty: it is, or it is
+/// ambiguous only among look-alikes of it with a separating test).
+pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&str>) -> Vec<String> {
+    let mut why = vec![];
+    match (v, expected) {
+        (Verdict::NoEffect, "none") => {}
+        (v, "none") => why.push(format!("verdict {v:?}, not NoEffect")),
+        (Verdict::Named(n), _) if n == expected => {}
+        (Verdict::Ambiguous(ids), _) if ids.iter().any(|x| x == expected) => {
+            let foreign: Vec<&String> =
+                ids.iter().filter(|x| classes(x) != classes(expected)).collect();
+            if !foreign.is_empty() {
+                why.push(format!(
+                    "ambiguous with {foreign:?}, not genuine look-alikes of {expected}"
+                ));
+            }
+            if separating_test.unwrap_or("").is_empty() {
+                why.push("ambiguous without a separating test".into());
+            }
+        }
+        (v, _) => why.push(format!("verdict {v:?}, not {expected}")),
+    }
+    why
+}
+
+/// Why a diagnosis fails the case's acceptance (empty: it passes).
+pub fn accept(case: &Case, d: &Diagnosis) -> Vec<String> {
+    let id = expected_id(case);
+    let mut why = verdict_failures(&id, &d.verdict, d.separating_test.as_deref());
+    for (e, v) in recovered(case, d) {
+        match v {
+            Some(v) if ((v / e.value) - 1.0).abs() <= PARAMETER_TOLERANCE => {}
+            Some(v) => why.push(format!(
+                "{} = {v:.4e}, {:+.1} % off the hidden {:.4e}",
+                e.parameter,
+                100.0 * (v / e.value - 1.0),
+                e.value
+            )),
+            None => why.push(format!("no candidate {id} with {} fitted", e.parameter)),
+        }
+    }
+    let (g, p) = d.held_rms_extended;
+    if !(g <= HELD_OUT_LIMIT.0 && p <= HELD_OUT_LIMIT.1) {
+        why.push(format!(
+            "held-out RMS of the extended model {g:.3} dB / {p:.2} deg, limit {} dB / {} deg",
+            HELD_OUT_LIMIT.0, HELD_OUT_LIMIT.1
+        ));
+    }
+    why
+}
+
+/// One case's result.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub case: Case,
+    pub diagnosis: Diagnosis,
+    /// Why it fails (empty: it passes).
+    pub failures: Vec<String>,
+    /// Seconds to make the data set and to diagnose it.
+    pub data_s: f64,
+    pub diagnose_s: f64,
+}
+
+impl Outcome {
+    pub fn passed(&self) -> bool {
+        self.failures.is_empty()
+    }
+}
+
+/// Makes the case's data in `dir` and diagnoses it from the defaults, default options.
+pub fn run(case: &Case, grid: &Grid, dir: &Path) -> Result<Outcome, String> {
+    let t0 = std::time::Instant::now();
+    let ds = make_data(case, grid, dir)?;
+    let data_s = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let d = diagnose(&ds, &Parameters::default(), &DiagnoseOptions::default())
+        .map_err(|e| format!("{}: diagnosis failed: {e}", case.name))?;
+    Ok(Outcome {
+        failures: accept(case, &d),
+        case: *case,
+        diagnosis: d,
+        data_s,
+        diagnose_s: t1.elapsed().as_secs_f64(),
+    })
+}
+
+/// The verdict in a few words.
+pub fn verdict_text(v: &Verdict) -> String {
+    match v {
+        Verdict::NoEffect => "no effect".into(),
+        Verdict::Named(id) => id.clone(),
+        Verdict::Ambiguous(ids) => format!("ambiguous: {}", ids.join(" | ")),
+        Verdict::WorseOnHeldOut(id) => format!("worse on held-out: {id}"),
+    }
+}
+
+/// The truth in a few words.
+pub fn truth_text(case: &Case) -> String {
+    if case.hidden.is_empty() {
+        return "none".into();
+    }
+    case.hidden
+        .iter()
+        .map(|e| format!("{} {}={:.4e}", e.id, e.parameter, e.value))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The fitted hidden parameters with their errors, in a few words.
+fn fitted_text(o: &Outcome) -> String {
+    let r = recovered(&o.case, &o.diagnosis);
+    if r.is_empty() {
+        return "-".into();
+    }
+    r.iter()
+        .map(|(e, v)| match v {
+            Some(v) => format!("{}={v:.4e} ({:+.1} %)", e.parameter, 100.0 * (v / e.value - 1.0)),
+            None => format!("{}: not fitted", e.parameter),
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The ranking: each candidate's criterion against the base model's, best first.
+pub fn ranking_text(d: &Diagnosis, n: usize) -> String {
+    let base = d.candidate("base").map_or(f64::NAN, |b| b.criterion);
+    d.candidates
+        .iter()
+        .take(n)
+        .map(|c| format!("{} {:+.1}", c.id, c.criterion - base))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The calibrated base parameters of the chosen model against the truth: name, fitted
+/// change and true change (per cent of the default).
+pub fn base_recovery(o: &Outcome) -> Vec<(String, f64, Option<f64>)> {
+    let d = &o.diagnosis;
+    let truth = perturbation(&o.case);
+    let chosen = d.candidate(&d.chosen);
+    let in_chosen = |name: &str| {
+        chosen.and_then(|c| c.parameters.iter().find(|p| p.name == name).map(|p| p.value))
+    };
+    diagnose::BASE_CANDIDATES
+        .iter()
+        .filter_map(|&n| {
+            let cal = d.calibration.fit.parameters.iter().find(|p| p.name == n).map(|p| p.value);
+            let v = in_chosen(n).or(cal)?;
+            let def = default_of(n);
+            let t = truth.iter().find(|(m, _)| *m == n).map(|(_, t)| 100.0 * (t / def - 1.0));
+            Some((n.to_string(), 100.0 * (v / def - 1.0), t))
+        })
+        .collect()
+}
+
+/// One line per case: truth, verdict, fitted values with errors, held-out RMS before and
+/// after, time, pass or the reasons of failure.
+pub fn line(o: &Outcome) -> String {
+    let d = &o.diagnosis;
+    format!(
+        "{:<18} truth {:<44} verdict {:<34} fitted {:<44} held-out {:.3} dB / {:.2} deg -> {:.3} dB / {:.2} deg  {:.0}+{:.0} s  {}",
+        o.case.name,
+        truth_text(&o.case),
+        verdict_text(&d.verdict),
+        fitted_text(o),
+        d.held_rms_base.0,
+        d.held_rms_base.1,
+        d.held_rms_extended.0,
+        d.held_rms_extended.1,
+        o.data_s,
+        o.diagnose_s,
+        if o.passed() { "PASS".to_string() } else { format!("FAIL: {}", o.failures.join("; ")) }
+    )
+}
+
+/// The study as a Markdown table, with the ranking and the base calibration per case.
+pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
+    let mut s = String::from("# Blind study of the diagnosis\n\n");
+    s += &format!(
+        "Data through another path than the fit (midpoint hold, fixed settling 5 cycles / 0.05 s, \
+         fit 3 cycles / 0.03 s, rtol 1e-8, step division 2), {} amplitudes ({} %) x {} \
+         frequencies {} Hz to {} Hz, noise 0.05 dB / 0.3 deg, leakage curve, base parameters \
+         {} each 5 % off (seeded signs). Diagnosis from the defaults, default options. \
+         Acceptance: the effect named (or ambiguous among look-alikes), its parameter within \
+         10 %, the extended model within 0.5 dB / 6 deg RMS on the held-out band.\n\n",
+        grid.amplitudes_pct.len(),
+        grid.amplitudes_pct.iter().map(|a| a.to_string()).collect::<Vec<_>>().join(", "),
+        grid.points,
+        grid.f_min_Hz,
+        grid.f_max_Hz,
+        PERTURBED.join(", ")
+    );
+    s += "| case | truth | verdict | fitted (error) | held-out base (dB / deg) | held-out extended (dB / deg) | time (s) | result |\n";
+    s += "|---|---|---|---|---|---|---|---|\n";
+    for o in outcomes {
+        let d = &o.diagnosis;
+        s += &format!(
+            "| {} | {} | {} | {} | {:.3} / {:.2} | {:.3} / {:.2} | {:.0} + {:.0} | {} |\n",
+            o.case.name,
+            truth_text(&o.case),
+            verdict_text(&d.verdict),
+            fitted_text(o),
+            d.held_rms_base.0,
+            d.held_rms_base.1,
+            d.held_rms_extended.0,
+            d.held_rms_extended.1,
+            o.data_s,
+            o.diagnose_s,
+            if o.passed() { "pass".to_string() } else { format!("FAIL: {}", o.failures.join("; ")) }
+        );
+    }
+    s += &format!(
+        "\n{} of {} cases pass.\n\n## Details\n\n",
+        outcomes.iter().filter(|o| o.passed()).count(),
+        outcomes.len()
+    );
+    for o in outcomes {
+        let d = &o.diagnosis;
+        s += &format!("### {}\n\n", o.case.name);
+        s += &format!("- ranking (criterion against the base): {}\n", ranking_text(d, 9));
+        s += &format!(
+            "- per amplitude: {}\n",
+            d.per_amplitude
+                .iter()
+                .map(|a| format!("{} %: {} ({:+.1})", a.amplitude_pct, a.best, a.vs_base))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        s += &format!(
+            "- base parameters of the chosen model ({}), fitted change against the true change: {}\n",
+            d.chosen,
+            base_recovery(o)
+                .iter()
+                .map(|(n, v, t)| match t {
+                    Some(t) => format!("{n} {v:+.1} % (true {t:+.0} %)"),
+                    None => format!("{n} {v:+.1} % (true 0 %)"),
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        s += &format!("- explanation: {}\n\n", d.explanation);
+    }
+    s
+}
+
+/// The study as JSON: per case the truth, the verdict, the acceptance and the diagnosis'
+/// own JSON.
+pub fn to_json(outcomes: &[Outcome]) -> Value {
+    json!(outcomes
+        .iter()
+        .map(|o| {
+            json!({
+                "case": o.case.name,
+                "seed": o.case.seed,
+                "hidden": o.case.hidden.iter().map(|e| json!({"effect": e.id, "parameter": e.parameter, "value": e.value})).collect::<Vec<_>>(),
+                "perturbation": perturbation(&o.case).iter().map(|(n, v)| (n.to_string(), json!(v))).collect::<Map<_, _>>(),
+                "expected": expected_id(&o.case),
+                "verdict": verdict_text(&o.diagnosis.verdict),
+                "passed": o.passed(),
+                "failures": o.failures,
+                "data_s": o.data_s,
+                "diagnose_s": o.diagnose_s,
+                "diagnosis": diagnose::to_json(&o.diagnosis),
+            })
+        })
+        .collect::<Vec<_>>())
+}

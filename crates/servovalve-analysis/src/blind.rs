@@ -16,6 +16,15 @@
 //! configuration has. The diagnosis then runs from [`Parameters::default`] with the default
 //! options, as a user would.
 //!
+//! The other path alone moves the data by little: against the fast test, at most 2e-4 dB
+//! and 7e-3 deg from 10 Hz to 1 kHz (`tests/synth_sine_test.rs`), far below the noise. It
+//! rules out that the fit succeeds only because it re-runs the generator's numbers; what
+//! the diagnosis must cope with is the rest: a valve that is not its start set (seven
+//! parameters off, only some of which the data determine), the recording through the
+//! sensor, the noise, and effects at values it does not scan. Each case also reports the
+//! size of its effects' signature in its data ([`signature`]): an effect whose signature is
+//! below the noise cannot be named by any diagnosis, and such a case would test nothing.
+//!
 //! **Acceptance** ([`accept`]), as the issue states:
 //!
 //! - no effect: [`Verdict::NoEffect`], and the calibrated base model within 0.5 dB / 6 deg
@@ -54,6 +63,8 @@ pub struct Case {
     pub name: &'static str,
     pub hidden: &'static [Hidden],
     pub seed: u64,
+    /// The bench's supply pressure (Pa, absolute; tank at 1 bar).
+    pub supply_Pa: f64,
 }
 
 const fn h(id: &'static str, parameter: &'static str, value: f64) -> Hidden {
@@ -64,9 +75,16 @@ const fn h(id: &'static str, parameter: &'static str, value: f64) -> Hidden {
     }
 }
 
-/// The full set: every effect of `effects.md`, none, and two pairs. Values typical for a
-/// two-stage valve of the D765 class (`effects.md`, the parameters' descriptions in
-/// `modelDescription.xml`) and off the scan values (in brackets):
+/// The rated supply pressure of the D765 class (Pa, absolute): every case's but air's
+/// (entrained air shows at low pressure only: its case is a bench at 20 bar).
+pub const P_S: f64 = 21.1e6;
+/// The tank pressure (Pa, absolute).
+pub const P_T: f64 = 1e5;
+
+/// The full set: every effect of `effects.md` (friction at two values), none, and two
+/// pairs. Values typical for a two-stage valve of the D765 class (`effects.md`, the
+/// parameters' descriptions in `modelDescription.xml`) and off the scan values (in
+/// brackets):
 ///
 /// - delay: tau_d = 160 us, a digital driver's sampling and hold (25, 100, 400 us);
 /// - eddy: tau_m = 0.3 ms, typical 0.2 ms (50, 200, 800 us);
@@ -77,28 +95,39 @@ const fn h(id: &'static str, parameter: &'static str, value: f64) -> Hidden {
 /// - sensor: f_sensor = 1.1 kHz, the issue's recorded failure, typical 1.5 kHz (375 Hz,
 ///   1.5 kHz, 6 kHz);
 /// - friction: F_c = 2.3 N, about the issue's 2 N but not the scan's 2 N (0.5, 2, 8 N);
-/// - air: 2 % entrained air at 1 bar (0.25, 1, 4 %);
+///   its signature is at the noise level (0.025 dB / 0.31 deg RMS, 0.6 deg at most), so
+///   also 5 N (0.055 dB / 0.67 deg RMS, 1.3 deg at most): in a stiff position loop the
+///   spool's friction shows little;
+/// - air: 5 % entrained air at 1 bar, a poorly bled pilot stage (0.25, 1, 4 %), on a bench
+///   at 20 bar supply (a low-pressure test, as `effects.md`'s separating test asks): at the
+///   rated 211 bar the air is compressed to nothing, and even 20 % changes the responses by
+///   at most 0.05 dB / 0.22 deg (the noise; 2 %: 0.005 dB / 0.03 deg), so that no
+///   diagnosis could see it; at 35 bar 5 % changes them by 0.12 dB / 0.34 deg RMS, at 20
+///   bar by 0.34 dB / 1.06 deg RMS, 1.24 dB / 3.2 deg at most ([`signature`]);
 /// - pairs: delay 120 us with a 900 Hz sensor filter; eddy 0.25 ms with a 13 g flapper.
-pub const CASES: [Case; 12] = [
-    Case { name: "none", hidden: &[], seed: 101 },
-    Case { name: "delay", hidden: &[h("delay", "tau_d", 1.6e-4)], seed: 102 },
-    Case { name: "eddy", hidden: &[h("eddy", "tau_m", 3e-4)], seed: 103 },
-    Case { name: "coil", hidden: &[h("coil", "L_c", 0.08)], seed: 104 },
-    Case { name: "hysteresis 3 %", hidden: &[h("hysteresis", "w_h", 2.4e-3)], seed: 105 },
-    Case { name: "hysteresis 1 %", hidden: &[h("hysteresis", "w_h", 8e-4)], seed: 106 },
-    Case { name: "flapper_mode", hidden: &[h("flapper_mode", "m_f", 0.015)], seed: 107 },
-    Case { name: "sensor", hidden: &[h("sensor", "f_sensor", 1100.0)], seed: 108 },
-    Case { name: "friction", hidden: &[h("friction", "F_c", 2.3)], seed: 109 },
-    Case { name: "air", hidden: &[h("air", "air_fraction", 0.02)], seed: 110 },
+pub const CASES: [Case; 13] = [
+    Case { name: "none", hidden: &[], seed: 101, supply_Pa: P_S },
+    Case { name: "delay", hidden: &[h("delay", "tau_d", 1.6e-4)], seed: 102, supply_Pa: P_S },
+    Case { name: "eddy", hidden: &[h("eddy", "tau_m", 3e-4)], seed: 103, supply_Pa: P_S },
+    Case { name: "coil", hidden: &[h("coil", "L_c", 0.08)], seed: 104, supply_Pa: P_S },
+    Case { name: "hysteresis 3 %", hidden: &[h("hysteresis", "w_h", 2.4e-3)], seed: 105, supply_Pa: P_S },
+    Case { name: "hysteresis 1 %", hidden: &[h("hysteresis", "w_h", 8e-4)], seed: 106, supply_Pa: P_S },
+    Case { name: "flapper_mode", hidden: &[h("flapper_mode", "m_f", 0.015)], seed: 107, supply_Pa: P_S },
+    Case { name: "sensor", hidden: &[h("sensor", "f_sensor", 1100.0)], seed: 108, supply_Pa: P_S },
+    Case { name: "friction", hidden: &[h("friction", "F_c", 2.3)], seed: 109, supply_Pa: P_S },
+    Case { name: "friction 5 N", hidden: &[h("friction", "F_c", 5.0)], seed: 113, supply_Pa: P_S },
+    Case { name: "air", hidden: &[h("air", "air_fraction", 0.05)], seed: 110, supply_Pa: 2e6 },
     Case {
         name: "delay+sensor",
         hidden: &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)],
         seed: 111,
+        supply_Pa: P_S,
     },
     Case {
         name: "eddy+flapper_mode",
         hidden: &[h("eddy", "tau_m", 2.5e-4), h("flapper_mode", "m_f", 0.013)],
         seed: 112,
+        supply_Pa: P_S,
     },
 ];
 
@@ -219,6 +248,46 @@ pub fn perturbation(case: &Case) -> Vec<(&'static str, f64)> {
         .collect()
 }
 
+/// The true valve of a case, with or without its hidden effects.
+pub fn truth(case: &Case, with_effects: bool) -> Parameters {
+    let mut p = Parameters::default();
+    let set = |p: &mut Parameters, n: &str, v: f64| {
+        assert!(p.set_real(by_name(n).expect("a model parameter").vr, v), "{n} = {v}");
+    };
+    for (n, v) in perturbation(case) {
+        set(&mut p, n, v);
+    }
+    if with_effects {
+        for e in case.hidden {
+            set(&mut p, e.parameter, e.value);
+        }
+    }
+    p
+}
+
+/// How large the hidden effects' signature is in the data: the RMS and largest difference
+/// (dB, deg) between the true valve with and without them over the grid (fast sine tests,
+/// no noise). Against the noise (0.05 dB, 0.3 deg) it says whether the data can show the
+/// effect at all.
+pub fn signature(case: &Case, grid: &Grid) -> Result<[f64; 4], String> {
+    let freqs = crate::frf::log_space(grid.f_min_Hz, grid.f_max_Hz, grid.points);
+    let cfg = crate::frf::SineTestConfig::fast(case.supply_Pa, P_T);
+    let run = |p: &Parameters| {
+        crate::frf::sweep(p, &grid.amplitudes_pct, &freqs, &cfg, &|_, _| {})
+            .map_err(|(pt, e)| format!("{} % {} Hz: {e}", pt.amplitude_pct, pt.frequency_Hz))
+    };
+    let (a, b) = (run(&truth(case, true))?, run(&truth(case, false))?);
+    let d: Vec<(f64, f64)> = a
+        .iter()
+        .zip(&b)
+        .flat_map(|(x, y)| x.points.iter().zip(&y.points))
+        .map(|(p, q)| (p.gain_dB - q.gain_dB, p.phase_deg - q.phase_deg))
+        .collect();
+    let rms = |f: &dyn Fn(&(f64, f64)) -> f64| (d.iter().map(|x| f(x).powi(2)).sum::<f64>() / d.len() as f64).sqrt();
+    let max = |f: &dyn Fn(&(f64, f64)) -> f64| d.iter().map(|x| f(x).abs()).fold(0.0, f64::max);
+    Ok([rms(&|x| x.0), rms(&|x| x.1), max(&|x| x.0), max(&|x| x.1)])
+}
+
 /// The generator configuration of a case (what `servovalve make-dataset --config` reads).
 pub fn config(case: &Case, grid: &Grid) -> Value {
     let mut params = Map::new();
@@ -230,8 +299,8 @@ pub fn config(case: &Case, grid: &Grid) -> Value {
     }
     json!({
         "name": format!("blind study: {}", case.name),
-        "supply_pressure_Pa": 21100000.0,
-        "tank_pressure_Pa": 100000.0,
+        "supply_pressure_Pa": case.supply_Pa,
+        "tank_pressure_Pa": P_T,
         "parameters": params,
         "frequency_response": {
             "amplitudes_pct": grid.amplitudes_pct,
@@ -349,6 +418,8 @@ pub struct Outcome {
     /// Seconds to make the data set and to diagnose it.
     pub data_s: f64,
     pub diagnose_s: f64,
+    /// The hidden effects' signature ([`signature`]: RMS dB, RMS deg, max dB, max deg).
+    pub signature: [f64; 4],
 }
 
 impl Outcome {
@@ -365,7 +436,9 @@ pub fn run(case: &Case, grid: &Grid, dir: &Path) -> Result<Outcome, String> {
     let t1 = std::time::Instant::now();
     let d = diagnose(&ds, &Parameters::default(), &DiagnoseOptions::default())
         .map_err(|e| format!("{}: diagnosis failed: {e}", case.name))?;
+    let signature = signature(case, grid)?;
     Ok(Outcome {
+        signature,
         failures: accept(case, &d),
         case: *case,
         diagnosis: d,
@@ -379,7 +452,7 @@ pub fn verdict_text(v: &Verdict) -> String {
     match v {
         Verdict::NoEffect => "no effect".into(),
         Verdict::Named(id) => id.clone(),
-        Verdict::Ambiguous(ids) => format!("ambiguous: {}", ids.join(" | ")),
+        Verdict::Ambiguous(ids) => format!("ambiguous: {}", ids.join(", ")),
         Verdict::WorseOnHeldOut(id) => format!("worse on held-out: {id}"),
     }
 }
@@ -443,14 +516,18 @@ pub fn base_recovery(o: &Outcome) -> Vec<(String, f64, Option<f64>)> {
         .collect()
 }
 
-/// One line per case: truth, verdict, fitted values with errors, held-out RMS before and
+/// One line per case: truth (and the size of its signature), verdict, fitted values with errors, held-out RMS before and
 /// after, time, pass or the reasons of failure.
 pub fn line(o: &Outcome) -> String {
     let d = &o.diagnosis;
     format!(
-        "{:<18} truth {:<44} verdict {:<34} fitted {:<44} held-out {:.3} dB / {:.2} deg -> {:.3} dB / {:.2} deg  {:.0}+{:.0} s  {}",
+        "{:<18} truth {:<44} (signature RMS {:.3} dB / {:.2} deg, max {:.2} dB / {:.1} deg) verdict {:<34} fitted {:<44} held-out {:.3} dB / {:.2} deg -> {:.3} dB / {:.2} deg  {:.0}+{:.0} s  {}",
         o.case.name,
         truth_text(&o.case),
+        o.signature[0],
+        o.signature[1],
+        o.signature[2],
+        o.signature[3],
         verdict_text(&d.verdict),
         fitted_text(o),
         d.held_rms_base.0,
@@ -480,14 +557,18 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
         grid.f_max_Hz,
         PERTURBED.join(", ")
     );
-    s += "| case | truth | verdict | fitted (error) | held-out base (dB / deg) | held-out extended (dB / deg) | time (s) | result |\n";
-    s += "|---|---|---|---|---|---|---|---|\n";
+    s += "| case | truth | signature RMS / max (dB / deg) | verdict | fitted (error) | held-out base (dB / deg) | held-out extended (dB / deg) | time (s) | result |\n";
+    s += "|---|---|---|---|---|---|---|---|---|\n";
     for o in outcomes {
         let d = &o.diagnosis;
         s += &format!(
-            "| {} | {} | {} | {} | {:.3} / {:.2} | {:.3} / {:.2} | {:.0} + {:.0} | {} |\n",
+            "| {} | {} | {:.3} / {:.2}, {:.2} / {:.1} | {} | {} | {:.3} / {:.2} | {:.3} / {:.2} | {:.0} + {:.0} | {} |\n",
             o.case.name,
             truth_text(&o.case),
+            o.signature[0],
+            o.signature[1],
+            o.signature[2],
+            o.signature[3],
             verdict_text(&d.verdict),
             fitted_text(o),
             d.held_rms_base.0,
@@ -508,6 +589,14 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
         let d = &o.diagnosis;
         s += &format!("### {}\n\n", o.case.name);
         s += &format!("- ranking (criterion against the base): {}\n", ranking_text(d, 9));
+        s += &format!(
+            "- held-out RMS of each candidate (dB / deg): {}\n",
+            d.candidates
+                .iter()
+                .map(|c| format!("{} {:.3} / {:.2}", c.id, c.held_rms_dB, c.held_rms_deg))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
         s += &format!(
             "- per amplitude: {}\n",
             d.per_amplitude
@@ -548,6 +637,7 @@ pub fn to_json(outcomes: &[Outcome]) -> Value {
                 "verdict": verdict_text(&o.diagnosis.verdict),
                 "passed": o.passed(),
                 "failures": o.failures,
+                "signature": {"rms_dB": o.signature[0], "rms_deg": o.signature[1], "max_dB": o.signature[2], "max_deg": o.signature[3]},
                 "data_s": o.data_s,
                 "diagnose_s": o.diagnose_s,
                 "diagnosis": diagnose::to_json(&o.diagnosis),

@@ -8,8 +8,12 @@
 //! frequencies above 80 % of the log band) with at most a quarter of the base model's RMS
 //! phase error and no more gain error. Data from the base model with noise only must need no
 //! effect. Data sets: 2 amplitudes (10 %, 40 %) x 9 frequencies from 20 Hz to 1 kHz. These
-//! data are made by the same code path as the fit (an inverse crime, issue 10 item 7): the
-//! tests that are not are still to be written.
+//! data are close to an inverse crime (issue 10 item 7): the same model with one base
+//! parameter off, the reference sine test where the fit uses the fast one. The tests that
+//! are not are the blind study (`servovalve_analysis::blind`): data through a finer path
+//! (step/2, rtol 1e-8, longer windows), seven base parameters 5 % off, a leakage curve,
+//! every effect, none and pairs; a reduced grid in `tests/analysis_blind.rs`, the full set
+//! in `tools/bench/blind_diagnosis.sh`.
 //!
 //! The data sets and diagnoses are made once and shared between tests (`OnceLock`).
 

@@ -19,7 +19,9 @@ fn main() {
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
-            "--out" => out = PathBuf::from(args.next().unwrap_or_else(|| usage("--out needs a folder"))),
+            "--out" => {
+                out = PathBuf::from(args.next().unwrap_or_else(|| usage("--out needs a folder")))
+            }
             "--cases" => {
                 let v = args.next().unwrap_or_else(|| usage("--cases needs a list"));
                 names = Some(v.split(',').map(|s| s.trim().to_string()).collect());
@@ -95,6 +97,8 @@ fn write(out: &std::path::Path, outcomes: &[Outcome], grid: &Grid) {
 }
 
 fn usage(msg: &str) -> ! {
-    eprintln!("blind_study: {msg}\nusage: blind_study [--out DIR] [--cases NAME,NAME,...] [--reduced]");
+    eprintln!(
+        "blind_study: {msg}\nusage: blind_study [--out DIR] [--cases NAME,NAME,...] [--reduced]"
+    );
     std::process::exit(2);
 }

@@ -36,10 +36,16 @@
 //!   test; every hidden parameter within 10 % in the truth's candidate
 //!   ([`Diagnosis::candidate`]); the extended model within 0.5 dB / 6 deg RMS on the
 //!   held-out band ([`Diagnosis::held_rms_extended`]).
+//!
+//! `blind/report.rs` writes the results: a line per case, a Markdown table with each
+//! case's ranking and base calibration against the truth, and JSON.
 
 use std::path::Path;
 
 use serde_json::{json, Map, Value};
+
+mod report;
+pub use report::{base_recovery, line, markdown, ranking_text, to_json, truth_text, verdict_text};
 
 use crate::data::{self, Dataset};
 use crate::diagnose::{self, diagnose, DiagnoseOptions, Diagnosis, Verdict};
@@ -106,17 +112,72 @@ pub const P_T: f64 = 1e5;
 ///   bar by 0.34 dB / 1.06 deg RMS, 1.24 dB / 3.2 deg at most ([`signature`]);
 /// - pairs: delay 120 us with a 900 Hz sensor filter; eddy 0.25 ms with a 13 g flapper.
 pub const CASES: [Case; 13] = [
-    Case { name: "none", hidden: &[], seed: 101, supply_Pa: P_S },
-    Case { name: "delay", hidden: &[h("delay", "tau_d", 1.6e-4)], seed: 102, supply_Pa: P_S },
-    Case { name: "eddy", hidden: &[h("eddy", "tau_m", 3e-4)], seed: 103, supply_Pa: P_S },
-    Case { name: "coil", hidden: &[h("coil", "L_c", 0.08)], seed: 104, supply_Pa: P_S },
-    Case { name: "hysteresis 3 %", hidden: &[h("hysteresis", "w_h", 2.4e-3)], seed: 105, supply_Pa: P_S },
-    Case { name: "hysteresis 1 %", hidden: &[h("hysteresis", "w_h", 8e-4)], seed: 106, supply_Pa: P_S },
-    Case { name: "flapper_mode", hidden: &[h("flapper_mode", "m_f", 0.015)], seed: 107, supply_Pa: P_S },
-    Case { name: "sensor", hidden: &[h("sensor", "f_sensor", 1100.0)], seed: 108, supply_Pa: P_S },
-    Case { name: "friction", hidden: &[h("friction", "F_c", 2.3)], seed: 109, supply_Pa: P_S },
-    Case { name: "friction 5 N", hidden: &[h("friction", "F_c", 5.0)], seed: 113, supply_Pa: P_S },
-    Case { name: "air", hidden: &[h("air", "air_fraction", 0.05)], seed: 110, supply_Pa: 2e6 },
+    Case {
+        name: "none",
+        hidden: &[],
+        seed: 101,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "delay",
+        hidden: &[h("delay", "tau_d", 1.6e-4)],
+        seed: 102,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "eddy",
+        hidden: &[h("eddy", "tau_m", 3e-4)],
+        seed: 103,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "coil",
+        hidden: &[h("coil", "L_c", 0.08)],
+        seed: 104,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "hysteresis 3 %",
+        hidden: &[h("hysteresis", "w_h", 2.4e-3)],
+        seed: 105,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "hysteresis 1 %",
+        hidden: &[h("hysteresis", "w_h", 8e-4)],
+        seed: 106,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "flapper_mode",
+        hidden: &[h("flapper_mode", "m_f", 0.015)],
+        seed: 107,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "sensor",
+        hidden: &[h("sensor", "f_sensor", 1100.0)],
+        seed: 108,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "friction",
+        hidden: &[h("friction", "F_c", 2.3)],
+        seed: 109,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "friction 5 N",
+        hidden: &[h("friction", "F_c", 5.0)],
+        seed: 113,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "air",
+        hidden: &[h("air", "air_fraction", 0.05)],
+        seed: 110,
+        supply_Pa: 2e6,
+    },
     Case {
         name: "delay+sensor",
         hidden: &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)],
@@ -232,7 +293,9 @@ pub fn blind_sine_test() -> Value {
 /// A parameter's default value, by name.
 fn default_of(name: &str) -> f64 {
     let vr = by_name(name).expect("a model parameter").vr;
-    Parameters::default().get_real(vr).expect("a real parameter")
+    Parameters::default()
+        .get_real(vr)
+        .expect("a real parameter")
 }
 
 /// The true base parameters of a case: each of [`PERTURBED`] times `1 +- PERTURBATION`,
@@ -252,7 +315,10 @@ pub fn perturbation(case: &Case) -> Vec<(&'static str, f64)> {
 pub fn truth(case: &Case, with_effects: bool) -> Parameters {
     let mut p = Parameters::default();
     let set = |p: &mut Parameters, n: &str, v: f64| {
-        assert!(p.set_real(by_name(n).expect("a model parameter").vr, v), "{n} = {v}");
+        assert!(
+            p.set_real(by_name(n).expect("a model parameter").vr, v),
+            "{n} = {v}"
+        );
     };
     for (n, v) in perturbation(case) {
         set(&mut p, n, v);
@@ -283,7 +349,9 @@ pub fn signature(case: &Case, grid: &Grid) -> Result<[f64; 4], String> {
         .flat_map(|(x, y)| x.points.iter().zip(&y.points))
         .map(|(p, q)| (p.gain_dB - q.gain_dB, p.phase_deg - q.phase_deg))
         .collect();
-    let rms = |f: &dyn Fn(&(f64, f64)) -> f64| (d.iter().map(|x| f(x).powi(2)).sum::<f64>() / d.len() as f64).sqrt();
+    let rms = |f: &dyn Fn(&(f64, f64)) -> f64| {
+        (d.iter().map(|x| f(x).powi(2)).sum::<f64>() / d.len() as f64).sqrt()
+    };
     let max = |f: &dyn Fn(&(f64, f64)) -> f64| d.iter().map(|x| f(x).abs()).fold(0.0, f64::max);
     Ok([rms(&|x| x.0), rms(&|x| x.1), max(&|x| x.0), max(&|x| x.1)])
 }
@@ -332,7 +400,12 @@ pub fn expected_id(case: &Case) -> String {
         return "none".into();
     }
     let mut ids: Vec<&str> = case.hidden.iter().map(|e| e.id).collect();
-    let pos = |id: &str| diagnose::EFFECTS.iter().position(|e| e.id == id).unwrap_or(usize::MAX);
+    let pos = |id: &str| {
+        diagnose::EFFECTS
+            .iter()
+            .position(|e| e.id == id)
+            .unwrap_or(usize::MAX)
+    };
     ids.sort_by_key(|id| pos(id));
     ids.join("+")
 }
@@ -366,8 +439,10 @@ pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&st
         (v, "none") => why.push(format!("verdict {v:?}, not NoEffect")),
         (Verdict::Named(n), _) if n == expected => {}
         (Verdict::Ambiguous(ids), _) if ids.iter().any(|x| x == expected) => {
-            let foreign: Vec<&String> =
-                ids.iter().filter(|x| classes(x) != classes(expected)).collect();
+            let foreign: Vec<&String> = ids
+                .iter()
+                .filter(|x| classes(x) != classes(expected))
+                .collect();
             if !foreign.is_empty() {
                 why.push(format!(
                     "ambiguous with {foreign:?}, not genuine look-alikes of {expected}"
@@ -447,201 +522,3 @@ pub fn run(case: &Case, grid: &Grid, dir: &Path) -> Result<Outcome, String> {
     })
 }
 
-/// The verdict in a few words.
-pub fn verdict_text(v: &Verdict) -> String {
-    match v {
-        Verdict::NoEffect => "no effect".into(),
-        Verdict::Named(id) => id.clone(),
-        Verdict::Ambiguous(ids) => format!("ambiguous: {}", ids.join(", ")),
-        Verdict::WorseOnHeldOut(id) => format!("worse on held-out: {id}"),
-    }
-}
-
-/// The truth in a few words.
-pub fn truth_text(case: &Case) -> String {
-    if case.hidden.is_empty() {
-        return "none".into();
-    }
-    case.hidden
-        .iter()
-        .map(|e| format!("{} {}={:.4e}", e.id, e.parameter, e.value))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// The fitted hidden parameters with their errors, in a few words.
-fn fitted_text(o: &Outcome) -> String {
-    let r = recovered(&o.case, &o.diagnosis);
-    if r.is_empty() {
-        return "-".into();
-    }
-    r.iter()
-        .map(|(e, v)| match v {
-            Some(v) => format!("{}={v:.4e} ({:+.1} %)", e.parameter, 100.0 * (v / e.value - 1.0)),
-            None => format!("{}: not fitted", e.parameter),
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// The ranking: each candidate's criterion against the base model's, best first.
-pub fn ranking_text(d: &Diagnosis, n: usize) -> String {
-    let base = d.candidate("base").map_or(f64::NAN, |b| b.criterion);
-    d.candidates
-        .iter()
-        .take(n)
-        .map(|c| format!("{} {:+.1}", c.id, c.criterion - base))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// The calibrated base parameters of the chosen model against the truth: name, fitted
-/// change and true change (per cent of the default).
-pub fn base_recovery(o: &Outcome) -> Vec<(String, f64, Option<f64>)> {
-    let d = &o.diagnosis;
-    let truth = perturbation(&o.case);
-    let chosen = d.candidate(&d.chosen);
-    let in_chosen = |name: &str| {
-        chosen.and_then(|c| c.parameters.iter().find(|p| p.name == name).map(|p| p.value))
-    };
-    diagnose::BASE_CANDIDATES
-        .iter()
-        .filter_map(|&n| {
-            let cal = d.calibration.fit.parameters.iter().find(|p| p.name == n).map(|p| p.value);
-            let v = in_chosen(n).or(cal)?;
-            let def = default_of(n);
-            let t = truth.iter().find(|(m, _)| *m == n).map(|(_, t)| 100.0 * (t / def - 1.0));
-            Some((n.to_string(), 100.0 * (v / def - 1.0), t))
-        })
-        .collect()
-}
-
-/// One line per case: truth (and the size of its signature), verdict, fitted values with errors, held-out RMS before and
-/// after, time, pass or the reasons of failure.
-pub fn line(o: &Outcome) -> String {
-    let d = &o.diagnosis;
-    format!(
-        "{:<18} truth {:<44} (signature RMS {:.3} dB / {:.2} deg, max {:.2} dB / {:.1} deg) verdict {:<34} fitted {:<44} held-out {:.3} dB / {:.2} deg -> {:.3} dB / {:.2} deg  {:.0}+{:.0} s  {}",
-        o.case.name,
-        truth_text(&o.case),
-        o.signature[0],
-        o.signature[1],
-        o.signature[2],
-        o.signature[3],
-        verdict_text(&d.verdict),
-        fitted_text(o),
-        d.held_rms_base.0,
-        d.held_rms_base.1,
-        d.held_rms_extended.0,
-        d.held_rms_extended.1,
-        o.data_s,
-        o.diagnose_s,
-        if o.passed() { "PASS".to_string() } else { format!("FAIL: {}", o.failures.join("; ")) }
-    )
-}
-
-/// The study as a Markdown table, with the ranking and the base calibration per case.
-pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
-    let mut s = String::from("# Blind study of the diagnosis\n\n");
-    s += &format!(
-        "Data through another path than the fit (midpoint hold, fixed settling 5 cycles / 0.05 s, \
-         fit 3 cycles / 0.03 s, rtol 1e-8, step division 2), {} amplitudes ({} %) x {} \
-         frequencies {} Hz to {} Hz, noise 0.05 dB / 0.3 deg, leakage curve, base parameters \
-         {} each 5 % off (seeded signs). Diagnosis from the defaults, default options. \
-         Acceptance: the effect named (or ambiguous among look-alikes), its parameter within \
-         10 %, the extended model within 0.5 dB / 6 deg RMS on the held-out band.\n\n",
-        grid.amplitudes_pct.len(),
-        grid.amplitudes_pct.iter().map(|a| a.to_string()).collect::<Vec<_>>().join(", "),
-        grid.points,
-        grid.f_min_Hz,
-        grid.f_max_Hz,
-        PERTURBED.join(", ")
-    );
-    s += "| case | truth | signature RMS / max (dB / deg) | verdict | fitted (error) | held-out base (dB / deg) | held-out extended (dB / deg) | time (s) | result |\n";
-    s += "|---|---|---|---|---|---|---|---|---|\n";
-    for o in outcomes {
-        let d = &o.diagnosis;
-        s += &format!(
-            "| {} | {} | {:.3} / {:.2}, {:.2} / {:.1} | {} | {} | {:.3} / {:.2} | {:.3} / {:.2} | {:.0} + {:.0} | {} |\n",
-            o.case.name,
-            truth_text(&o.case),
-            o.signature[0],
-            o.signature[1],
-            o.signature[2],
-            o.signature[3],
-            verdict_text(&d.verdict),
-            fitted_text(o),
-            d.held_rms_base.0,
-            d.held_rms_base.1,
-            d.held_rms_extended.0,
-            d.held_rms_extended.1,
-            o.data_s,
-            o.diagnose_s,
-            if o.passed() { "pass".to_string() } else { format!("FAIL: {}", o.failures.join("; ")) }
-        );
-    }
-    s += &format!(
-        "\n{} of {} cases pass.\n\n## Details\n\n",
-        outcomes.iter().filter(|o| o.passed()).count(),
-        outcomes.len()
-    );
-    for o in outcomes {
-        let d = &o.diagnosis;
-        s += &format!("### {}\n\n", o.case.name);
-        s += &format!("- ranking (criterion against the base): {}\n", ranking_text(d, 9));
-        s += &format!(
-            "- held-out RMS of each candidate (dB / deg): {}\n",
-            d.candidates
-                .iter()
-                .map(|c| format!("{} {:.3} / {:.2}", c.id, c.held_rms_dB, c.held_rms_deg))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        s += &format!(
-            "- per amplitude: {}\n",
-            d.per_amplitude
-                .iter()
-                .map(|a| format!("{} %: {} ({:+.1})", a.amplitude_pct, a.best, a.vs_base))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        s += &format!(
-            "- base parameters of the chosen model ({}), fitted change against the true change: {}\n",
-            d.chosen,
-            base_recovery(o)
-                .iter()
-                .map(|(n, v, t)| match t {
-                    Some(t) => format!("{n} {v:+.1} % (true {t:+.0} %)"),
-                    None => format!("{n} {v:+.1} % (true 0 %)"),
-                })
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-        s += &format!("- explanation: {}\n\n", d.explanation);
-    }
-    s
-}
-
-/// The study as JSON: per case the truth, the verdict, the acceptance and the diagnosis'
-/// own JSON.
-pub fn to_json(outcomes: &[Outcome]) -> Value {
-    json!(outcomes
-        .iter()
-        .map(|o| {
-            json!({
-                "case": o.case.name,
-                "seed": o.case.seed,
-                "hidden": o.case.hidden.iter().map(|e| json!({"effect": e.id, "parameter": e.parameter, "value": e.value})).collect::<Vec<_>>(),
-                "perturbation": perturbation(&o.case).iter().map(|(n, v)| (n.to_string(), json!(v))).collect::<Map<_, _>>(),
-                "expected": expected_id(&o.case),
-                "verdict": verdict_text(&o.diagnosis.verdict),
-                "passed": o.passed(),
-                "failures": o.failures,
-                "signature": {"rms_dB": o.signature[0], "rms_deg": o.signature[1], "max_dB": o.signature[2], "max_deg": o.signature[3]},
-                "data_s": o.data_s,
-                "diagnose_s": o.diagnose_s,
-                "diagnosis": diagnose::to_json(&o.diagnosis),
-            })
-        })
-        .collect::<Vec<_>>())
-}

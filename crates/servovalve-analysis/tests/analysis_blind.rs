@@ -64,8 +64,14 @@ fn the_acceptance_refuses_a_wrong_name_and_a_look_alike_outside_its_class() {
     use servovalve_analysis::blind::{class_of, expected_id, verdict_failures, CASES, LOOK_ALIKES};
     use servovalve_analysis::diagnose::Verdict;
     // The pair's id follows the order of diagnose::EFFECTS, whatever the case lists first.
-    assert_eq!(expected_id(blind::case("eddy+flapper_mode").unwrap()), "eddy+flapper_mode");
-    assert_eq!(expected_id(blind::case("delay+sensor").unwrap()), "delay+sensor");
+    assert_eq!(
+        expected_id(blind::case("eddy+flapper_mode").unwrap()),
+        "eddy+flapper_mode"
+    );
+    assert_eq!(
+        expected_id(blind::case("delay+sensor").unwrap()),
+        "delay+sensor"
+    );
     assert_eq!(expected_id(blind::case("none").unwrap()), "none");
     // The classes are what the module says, and delay and sensor are not one.
     assert_eq!(class_of("coil"), class_of("eddy"));
@@ -78,33 +84,66 @@ fn the_acceptance_refuses_a_wrong_name_and_a_look_alike_outside_its_class() {
     let amb = |v: &[&str]| Verdict::Ambiguous(v.iter().map(|s| s.to_string()).collect());
     let sep = Some("another amplitude");
     assert!(verdict_failures("sensor", &named("sensor"), None).is_empty());
-    assert!(!verdict_failures("sensor", &named("delay"), None).is_empty(), "the issue's failure");
+    assert!(
+        !verdict_failures("sensor", &named("delay"), None).is_empty(),
+        "the issue's failure"
+    );
     assert!(verdict_failures("sensor", &amb(&["delay", "sensor"]), sep).is_empty());
     assert!(!verdict_failures("delay", &amb(&["delay", "eddy"]), sep).is_empty());
     assert!(verdict_failures("eddy", &amb(&["coil", "eddy"]), sep).is_empty());
-    assert!(!verdict_failures("eddy", &amb(&["coil", "eddy"]), None).is_empty(), "no separating test");
-    assert!(!verdict_failures("eddy", &amb(&["coil", "delay"]), sep).is_empty(), "the truth not among them");
+    assert!(
+        !verdict_failures("eddy", &amb(&["coil", "eddy"]), None).is_empty(),
+        "no separating test"
+    );
+    assert!(
+        !verdict_failures("eddy", &amb(&["coil", "delay"]), sep).is_empty(),
+        "the truth not among them"
+    );
     assert!(!verdict_failures("none", &named("delay"), None).is_empty());
     assert!(!verdict_failures("delay", &Verdict::NoEffect, None).is_empty());
-    assert!(!verdict_failures("hysteresis", &Verdict::WorseOnHeldOut("hysteresis".into()), None).is_empty());
+    assert!(!verdict_failures(
+        "hysteresis",
+        &Verdict::WorseOnHeldOut("hysteresis".into()),
+        None
+    )
+    .is_empty());
     // A pair is one candidate: its stronger member alone is not the pair, and a pair is
     // ambiguous only with the pair of look-alikes.
     assert!(verdict_failures("delay+sensor", &named("delay+sensor"), None).is_empty());
     assert!(!verdict_failures("delay+sensor", &named("delay"), None).is_empty());
-    assert!(verdict_failures("eddy+flapper_mode", &amb(&["coil+flapper_mode", "eddy+flapper_mode"]), sep).is_empty());
+    assert!(verdict_failures(
+        "eddy+flapper_mode",
+        &amb(&["coil+flapper_mode", "eddy+flapper_mode"]),
+        sep
+    )
+    .is_empty());
     assert!(!verdict_failures("delay+sensor", &amb(&["delay+sensor", "delay"]), sep).is_empty());
-    assert!(!verdict_failures("eddy+flapper_mode", &amb(&["eddy+flapper_mode", "eddy"]), sep).is_empty());
+    assert!(!verdict_failures(
+        "eddy+flapper_mode",
+        &amb(&["eddy+flapper_mode", "eddy"]),
+        sep
+    )
+    .is_empty());
     // Every effect of the diagnosis appears in a case, no value at a scan value, and the
     // seeds (hence the perturbations) differ.
     for e in servovalve_analysis::diagnose::EFFECTS {
-        assert!(CASES.iter().any(|c| c.hidden.iter().any(|h| h.id == e.id)), "{}", e.id);
+        assert!(
+            CASES.iter().any(|c| c.hidden.iter().any(|h| h.id == e.id)),
+            "{}",
+            e.id
+        );
     }
     for c in CASES {
         for h in c.hidden {
             let e = servovalve_analysis::diagnose::effect(h.id).unwrap();
             let p = e.parameters.iter().find(|p| p.name == h.parameter).unwrap();
             for s in [0.25, 1.0, 4.0] {
-                assert!((h.value / (p.typical * s) - 1.0).abs() > 0.1, "{}: {} at a scan value", c.name, h.parameter);
+                assert!(
+                    (h.value / (p.typical * s) - 1.0).abs() > 0.1,
+                    "{}: {} at a scan value",
+                    c.name,
+                    h.parameter
+                );
             }
         }
         let perturbed = blind::perturbation(&c);
@@ -119,10 +158,15 @@ fn the_acceptance_refuses_a_wrong_name_and_a_look_alike_outside_its_class() {
                 .collect()
         })
         .collect();
-    assert!(signs.len() > CASES.len() / 2, "the perturbations' signs hardly differ between cases");
+    assert!(
+        signs.len() > CASES.len() / 2,
+        "the perturbations' signs hardly differ between cases"
+    );
 }
 
 fn default_of(name: &str) -> f64 {
     let vr = servovalve::variables::by_name(name).unwrap().vr;
-    servovalve::params::Parameters::default().get_real(vr).unwrap()
+    servovalve::params::Parameters::default()
+        .get_real(vr)
+        .unwrap()
 }

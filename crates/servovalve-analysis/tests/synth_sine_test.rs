@@ -55,14 +55,24 @@ fn bad_sine_test_values_are_refused_naming_the_key() {
         (r#""fit_time": 0.02"#, "sine_test.fit_time"),
     ];
     for (i, (kv, key)) in bad.iter().enumerate() {
-        let e = read(&format!("bad{i}"), &config((10.0, 100.0, 2), &format!(r#", "sine_test": {{{kv}}}"#)))
-            .expect_err(kv);
+        let e = read(
+            &format!("bad{i}"),
+            &config((10.0, 100.0, 2), &format!(r#", "sine_test": {{{kv}}}"#)),
+        )
+        .expect_err(kv);
         assert!(e.contains(key), "{kv}: {e}");
     }
     let e = read("notobj", &config((10.0, 100.0, 2), r#", "sine_test": 3"#)).unwrap_err();
     assert!(e.contains("sine_test") && e.contains("object"), "{e}");
-    let e = read("unknown", &config((10.0, 100.0, 2), r#", "sine_test": {"hold": 1}"#)).unwrap_err();
-    assert!(e.contains("sine_test.hold") && e.contains("step_division"), "{e}");
+    let e = read(
+        "unknown",
+        &config((10.0, 100.0, 2), r#", "sine_test": {"hold": 1}"#),
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("sine_test.hold") && e.contains("step_division"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -70,7 +80,14 @@ fn without_the_block_the_reference_test_is_used_and_keys_override_it_one_by_one(
     let c = read("none", &config((10.0, 100.0, 2), "")).unwrap();
     assert_eq!(c.sine_test, SineTestConfig::new(211e5, 1e5));
     assert!(!c.sine_test_given);
-    let c = read("some", &config((10.0, 100.0, 2), r#", "sine_test": {"rtol": 1e-8, "fit_cycles": 4}"#)).unwrap();
+    let c = read(
+        "some",
+        &config(
+            (10.0, 100.0, 2),
+            r#", "sine_test": {"rtol": 1e-8, "fit_cycles": 4}"#,
+        ),
+    )
+    .unwrap();
     let want = SineTestConfig {
         rtol: Some(1e-8),
         fit_cycles: 4,
@@ -89,7 +106,8 @@ fn generate(tag: &str, text: &str) -> (Vec<(f64, f64, f64)>, serde_json::Value) 
     synth::make_dataset(&c, "config.json", &dir.join("data"), 3, &|_| {}).unwrap();
     let ds = data::load(&dir.join("data")).unwrap();
     let manifest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("data/dataset.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.join("data/dataset.json")).unwrap())
+            .unwrap();
     let pts = ds.frequency_response[0]
         .points
         .iter()
@@ -125,12 +143,29 @@ fn a_finer_path_agrees_with_the_reference_within_the_sine_tests_accuracy_and_is_
     for ((f, g, p), ((_, g0, p0), q)) in fine.iter().zip(reference.iter().zip(&fast[0].points)) {
         // The midpoint hold's error at the normal step bounds the difference (halving the
         // step removes three quarters of it): 0.1 deg and 2e-3 dB.
-        assert!((g - g0).abs() <= 2e-3 && (p - p0).abs() <= 0.1, "{f} Hz: fine {g} dB {p} deg, reference {g0} dB {p0} deg");
+        assert!(
+            (g - g0).abs() <= 2e-3 && (p - p0).abs() <= 0.1,
+            "{f} Hz: fine {g} dB {p} deg, reference {g0} dB {p0} deg"
+        );
         // The fine path is near the converged limit, the fast test within 1e-3 dB / 0.01 deg
         // of it (plus the files' rounding to 1e-4 dB / 1e-3 deg).
-        assert!((g - q.gain_dB).abs() <= 1.1e-3 && (p - q.phase_deg).abs() <= 0.011, "{f} Hz: fine {g} dB {p} deg, fast {} dB {} deg", q.gain_dB, q.phase_deg);
-        println!("{f} Hz: fine - reference {:+.1e} dB {:+.1e} deg, fine - fast {:+.1e} dB {:+.1e} deg", g - g0, p - p0, g - q.gain_dB, p - q.phase_deg);
+        assert!(
+            (g - q.gain_dB).abs() <= 1.1e-3 && (p - q.phase_deg).abs() <= 0.011,
+            "{f} Hz: fine {g} dB {p} deg, fast {} dB {} deg",
+            q.gain_dB,
+            q.phase_deg
+        );
+        println!(
+            "{f} Hz: fine - reference {:+.1e} dB {:+.1e} deg, fine - fast {:+.1e} dB {:+.1e} deg",
+            g - g0,
+            p - p0,
+            g - q.gain_dB,
+            p - q.phase_deg
+        );
         differs |= g != g0 || p != p0;
     }
-    assert!(differs, "the finer path gave the reference's numbers: the block was not used");
+    assert!(
+        differs,
+        "the finer path gave the reference's numbers: the block was not used"
+    );
 }

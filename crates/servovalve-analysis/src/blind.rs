@@ -1,0 +1,524 @@
+//! The blind study of the diagnosis (issue 10, item 7): hidden-effect data that are not an
+//! inverse crime. Shared by the full study (`examples/blind_study.rs`, run by
+//! `tools/bench/blind_diagnosis.sh`) and the CI test on a reduced grid
+//! (`tests/analysis_blind.rs`).
+//!
+//! For each [`Case`] a hidden "true" valve is built: the effect(s) at a physically typical
+//! value that is **not** one of the diagnosis' scan values (`typical / 4`, `typical`,
+//! `4 typical` of [`diagnose::EFFECTS`]), and the base parameters [`PERTURBED`] each 5 %
+//! off their defaults, up or down as a seeded [`Rng`] says (different per case). Its data
+//! set is made by the synthetic generator ([`synth`], `servovalve make-dataset`) through
+//! another path than the fit uses: the midpoint hold instead of the linear one, fixed
+//! settling from rest instead of the periodic start, twice as many communication steps,
+//! solver tolerance 1e-8 instead of 1e-4, longer windows ([`blind_sine_test`]); the
+//! recording is `x_s_meas` (what a bench records, through the sensor filter when there is
+//! one); noise 0.05 dB / 0.3 deg; a blocked-port leakage curve as the shipped
+//! configuration has. The diagnosis then runs from [`Parameters::default`] with the default
+//! options, as a user would.
+//!
+//! The other path alone moves the data by little: against the fast test, at most 2e-4 dB
+//! and 7e-3 deg from 10 Hz to 1 kHz (`tests/synth_sine_test.rs`), far below the noise. It
+//! rules out that the fit succeeds only because it re-runs the generator's numbers; what
+//! the diagnosis must cope with is the rest: a valve that is not its start set (seven
+//! parameters off, only some of which the data determine), the recording through the
+//! sensor, the noise, and effects at values it does not scan. Each case also reports the
+//! size of its effects' signature in its data ([`signature`]): an effect whose signature is
+//! below the noise cannot be named by any diagnosis, and such a case would test nothing.
+//!
+//! **Acceptance** ([`accept`]), as the issue states:
+//!
+//! - no effect: [`Verdict::NoEffect`], and the calibrated base model within 0.5 dB / 6 deg
+//!   RMS on the held-out band (the start set is 5 % off; calibrating it is the diagnosis'
+//!   job);
+//! - one effect or a pair: the verdict names it (`Verdict::Named(id)`; a pair is named
+//!   `"a+b"`, the ids in the order of [`diagnose::EFFECTS`]), or reports it
+//!   [`Verdict::Ambiguous`] only with genuine look-alikes ([`LOOK_ALIKES`]) and a separating
+//!   test; every hidden parameter within 10 % in the truth's candidate
+//!   ([`Diagnosis::candidate`]); the extended model within 0.5 dB / 6 deg RMS on the
+//!   held-out band ([`Diagnosis::held_rms_extended`]).
+//!
+//! `blind/report.rs` writes the results: a line per case, a Markdown table with each
+//! case's ranking and base calibration against the truth, and JSON.
+
+use std::path::Path;
+
+use serde_json::{json, Map, Value};
+
+mod report;
+pub use report::{base_recovery, line, markdown, ranking_text, to_json, truth_text, verdict_text};
+
+use crate::data::{self, Dataset};
+use crate::diagnose::{self, diagnose, DiagnoseOptions, Diagnosis, Verdict};
+use crate::rng::Rng;
+use crate::synth;
+use servovalve::params::Parameters;
+use servovalve::variables::by_name;
+
+/// A hidden effect: its id (of [`diagnose::EFFECTS`]), the parameter and the true value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hidden {
+    pub id: &'static str,
+    pub parameter: &'static str,
+    pub value: f64,
+}
+
+/// One case of the study: a name, the hidden effects (none, one or two) and the seed of
+/// its base-parameter perturbation and noise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Case {
+    pub name: &'static str,
+    pub hidden: &'static [Hidden],
+    pub seed: u64,
+    /// The bench's supply pressure (Pa, absolute; tank at 1 bar).
+    pub supply_Pa: f64,
+}
+
+const fn h(id: &'static str, parameter: &'static str, value: f64) -> Hidden {
+    Hidden {
+        id,
+        parameter,
+        value,
+    }
+}
+
+/// The rated supply pressure of the D765 class (Pa, absolute): every case's but air's
+/// (entrained air shows at low pressure only: its case is a bench at 20 bar).
+pub const P_S: f64 = 21.1e6;
+/// The tank pressure (Pa, absolute).
+pub const P_T: f64 = 1e5;
+
+/// The full set: every effect of `effects.md` (friction at two values), none, and two
+/// pairs. Values typical for a two-stage valve of the D765 class (`effects.md`, the
+/// parameters' descriptions in `modelDescription.xml`) and off the scan values (in
+/// brackets):
+///
+/// - delay: tau_d = 160 us, a digital driver's sampling and hold (25, 100, 400 us);
+/// - eddy: tau_m = 0.3 ms, typical 0.2 ms (50, 200, 800 us);
+/// - coil: L_c = 80 mH with the default driver (80 Ohm, 548 Ohm gain: corner 1.25 kHz),
+///   typical 50 mH (12.5, 50, 200 mH);
+/// - hysteresis: w_h = 3 % and 1 % of i_max = 80 mA, the issue's cases (0.1, 0.4, 1.6 mA);
+/// - flapper_mode: m_f = 15 g, typical 10 g (2.5, 10, 40 g);
+/// - sensor: f_sensor = 1.1 kHz, the issue's recorded failure, typical 1.5 kHz (375 Hz,
+///   1.5 kHz, 6 kHz);
+/// - friction: F_c = 2.3 N, about the issue's 2 N but not the scan's 2 N (0.5, 2, 8 N);
+///   its signature is at the noise level (0.025 dB / 0.31 deg RMS, 0.6 deg at most), so
+///   also 5 N (0.055 dB / 0.67 deg RMS, 1.3 deg at most): in a stiff position loop the
+///   spool's friction shows little;
+/// - air: 5 % entrained air at 1 bar, a poorly bled pilot stage (0.25, 1, 4 %), on a bench
+///   at 20 bar supply (a low-pressure test, as `effects.md`'s separating test asks): at the
+///   rated 211 bar the air is compressed to nothing, and even 20 % changes the responses by
+///   at most 0.05 dB / 0.22 deg (the noise; 2 %: 0.005 dB / 0.03 deg), so that no
+///   diagnosis could see it; at 35 bar 5 % changes them by 0.12 dB / 0.34 deg RMS, at 20
+///   bar by 0.34 dB / 1.06 deg RMS, 1.24 dB / 3.2 deg at most ([`signature`]);
+/// - pairs: delay 120 us with a 900 Hz sensor filter; eddy 0.25 ms with a 13 g flapper.
+pub const CASES: [Case; 13] = [
+    Case {
+        name: "none",
+        hidden: &[],
+        seed: 101,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "delay",
+        hidden: &[h("delay", "tau_d", 1.6e-4)],
+        seed: 102,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "eddy",
+        hidden: &[h("eddy", "tau_m", 3e-4)],
+        seed: 103,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "coil",
+        hidden: &[h("coil", "L_c", 0.08)],
+        seed: 104,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "hysteresis 3 %",
+        hidden: &[h("hysteresis", "w_h", 2.4e-3)],
+        seed: 105,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "hysteresis 1 %",
+        hidden: &[h("hysteresis", "w_h", 8e-4)],
+        seed: 106,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "flapper_mode",
+        hidden: &[h("flapper_mode", "m_f", 0.015)],
+        seed: 107,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "sensor",
+        hidden: &[h("sensor", "f_sensor", 1100.0)],
+        seed: 108,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "friction",
+        hidden: &[h("friction", "F_c", 2.3)],
+        seed: 109,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "friction 5 N",
+        hidden: &[h("friction", "F_c", 5.0)],
+        seed: 113,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "air",
+        hidden: &[h("air", "air_fraction", 0.05)],
+        seed: 110,
+        supply_Pa: 2e6,
+    },
+    Case {
+        name: "delay+sensor",
+        hidden: &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)],
+        seed: 111,
+        supply_Pa: P_S,
+    },
+    Case {
+        name: "eddy+flapper_mode",
+        hidden: &[h("eddy", "tau_m", 2.5e-4), h("flapper_mode", "m_f", 0.013)],
+        seed: 112,
+        supply_Pa: P_S,
+    },
+];
+
+/// The case with this name.
+pub fn case(name: &str) -> Option<&'static Case> {
+    CASES.iter().find(|c| c.name == name)
+}
+
+/// The base parameters perturbed in every case, each by [`PERTURBATION`] up or down.
+pub const PERTURBED: [&str; 7] = ["K_m", "K_t", "B_f", "m_s", "B_s", "K_r", "beta"];
+/// The relative perturbation of each of [`PERTURBED`].
+pub const PERTURBATION: f64 = 0.05;
+
+/// Effects that the data of this study cannot tell apart, accepted as
+/// [`Verdict::Ambiguous`] with each other (and only with each other):
+///
+/// - **eddy and coil**: both a first-order lag of the torque, independent of amplitude;
+///   `effects.md` says to report them as one class unless the coil driver's voltage limit
+///   shows (large amplitude at high frequency, above this study's 1 kHz with the default
+///   24 V).
+/// - **hysteresis and friction**: both amplitude-dependent, largest at small amplitude,
+///   nearly independent of frequency; `effects.md` separates them by friction's threshold,
+///   which shows in a time series at small amplitude, and the study's data sets carry
+///   frequency responses only (as the diagnosis reads).
+///
+/// - **delay and sensor**: both lags inside the position loop whose phase grows linearly
+///   with frequency well below the filter's corner. With the default split (training up to
+///   80 % of the log band, 400 Hz here), a second-order filter (damping 0.7) at
+///   `f_sensor` = 1.1 kHz is a delay of `1.4 / (2 pi f_sensor)` to 0.2 deg and 0.002 dB
+///   up to 200 Hz and to 1.2 deg and 0.05 dB at 400 Hz (on the recording alone): the
+///   bench's noise but for the top training points, where the calibrated base parameters
+///   and the delay's own value take up the rest. They part above the training band (at
+///   1 kHz by 9 deg and 2 dB), which is the
+///   separating test. Accepting them as ambiguous is what the issue asks ("never name the
+///   wrong one with a clear margin"): its recorded failure was the sensor *named* as a
+///   delay.
+///
+/// Not accepted as look-alikes: the first-order lags (eddy, coil) with a delay or a sensor
+/// (a first-order lag loses gain in the training band already), and everything with the
+/// flapper mode (a resonance) or air (which softens the pilot stage). A pair is ambiguous
+/// only with pairs of the same classes, member by member.
+pub const LOOK_ALIKES: [&[&str]; 3] = [
+    &["eddy", "coil"],
+    &["hysteresis", "friction"],
+    &["delay", "sensor"],
+];
+
+/// An effect's look-alike class: the first member of its [`LOOK_ALIKES`] class, or itself.
+pub fn class_of(id: &str) -> &str {
+    LOOK_ALIKES
+        .iter()
+        .find(|c| c.contains(&id))
+        .map_or(id, |c| c[0])
+}
+
+/// A candidate id's classes, member by member (a pair `"a+b"` gives both, sorted).
+fn classes(id: &str) -> Vec<&str> {
+    let mut v: Vec<&str> = id.split('+').map(class_of).collect();
+    v.sort();
+    v
+}
+
+/// The grid of the frequency responses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    pub amplitudes_pct: Vec<f64>,
+    pub f_min_Hz: f64,
+    pub f_max_Hz: f64,
+    pub points: usize,
+}
+
+impl Grid {
+    /// The issue's grid: 3 amplitudes (10, 40, 100 %) x 13 frequencies, 10 Hz to 1 kHz.
+    pub fn full() -> Self {
+        Grid {
+            amplitudes_pct: vec![10.0, 40.0, 100.0],
+            f_min_Hz: 10.0,
+            f_max_Hz: 1000.0,
+            points: 13,
+        }
+    }
+
+    /// The CI grid: 3 amplitudes x 8 frequencies, 10 Hz to 1 kHz.
+    pub fn reduced() -> Self {
+        Grid {
+            points: 8,
+            ..Grid::full()
+        }
+    }
+}
+
+/// The data sets' sine test, another path than the diagnosis' fast one
+/// ([`crate::frf::SineTestConfig::fast`]: linear hold, periodic start, rtol 1e-4): the reference test
+/// (midpoint hold, fixed settling from rest) with twice the communication steps, solver
+/// tolerance 1e-8, settling 5 cycles and 0.05 s, fitting 3 cycles and 0.03 s. As the
+/// configuration's `sine_test` block.
+pub fn blind_sine_test() -> Value {
+    json!({"settle_cycles": 5, "settle_time_s": 0.05, "fit_cycles": 3, "fit_time_s": 0.03,
+           "rtol": 1e-8, "step_division": 2})
+}
+
+/// A parameter's default value, by name.
+fn default_of(name: &str) -> f64 {
+    let vr = by_name(name).expect("a model parameter").vr;
+    Parameters::default()
+        .get_real(vr)
+        .expect("a real parameter")
+}
+
+/// The true base parameters of a case: each of [`PERTURBED`] times `1 +- PERTURBATION`,
+/// the sign from the case's seed.
+pub fn perturbation(case: &Case) -> Vec<(&'static str, f64)> {
+    let mut rng = Rng::new(case.seed ^ 0x5EED_BA5E);
+    PERTURBED
+        .iter()
+        .map(|&n| {
+            let s = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
+            (n, default_of(n) * (1.0 + s * PERTURBATION))
+        })
+        .collect()
+}
+
+/// The true valve of a case, with or without its hidden effects.
+pub fn truth(case: &Case, with_effects: bool) -> Parameters {
+    let mut p = Parameters::default();
+    let set = |p: &mut Parameters, n: &str, v: f64| {
+        assert!(
+            p.set_real(by_name(n).expect("a model parameter").vr, v),
+            "{n} = {v}"
+        );
+    };
+    for (n, v) in perturbation(case) {
+        set(&mut p, n, v);
+    }
+    if with_effects {
+        for e in case.hidden {
+            set(&mut p, e.parameter, e.value);
+        }
+    }
+    p
+}
+
+/// How large the hidden effects' signature is in the data: the RMS and largest difference
+/// (dB, deg) between the true valve with and without them over the grid (fast sine tests,
+/// no noise). Against the noise (0.05 dB, 0.3 deg) it says whether the data can show the
+/// effect at all.
+pub fn signature(case: &Case, grid: &Grid) -> Result<[f64; 4], String> {
+    let freqs = crate::frf::log_space(grid.f_min_Hz, grid.f_max_Hz, grid.points);
+    let cfg = crate::frf::SineTestConfig::fast(case.supply_Pa, P_T);
+    let run = |p: &Parameters| {
+        crate::frf::sweep(p, &grid.amplitudes_pct, &freqs, &cfg, &|_, _| {})
+            .map_err(|(pt, e)| format!("{} % {} Hz: {e}", pt.amplitude_pct, pt.frequency_Hz))
+    };
+    let (a, b) = (run(&truth(case, true))?, run(&truth(case, false))?);
+    let d: Vec<(f64, f64)> = a
+        .iter()
+        .zip(&b)
+        .flat_map(|(x, y)| x.points.iter().zip(&y.points))
+        .map(|(p, q)| (p.gain_dB - q.gain_dB, p.phase_deg - q.phase_deg))
+        .collect();
+    let rms = |f: &dyn Fn(&(f64, f64)) -> f64| {
+        (d.iter().map(|x| f(x).powi(2)).sum::<f64>() / d.len() as f64).sqrt()
+    };
+    let max = |f: &dyn Fn(&(f64, f64)) -> f64| d.iter().map(|x| f(x).abs()).fold(0.0, f64::max);
+    Ok([rms(&|x| x.0), rms(&|x| x.1), max(&|x| x.0), max(&|x| x.1)])
+}
+
+/// The generator configuration of a case (what `servovalve make-dataset --config` reads).
+pub fn config(case: &Case, grid: &Grid) -> Value {
+    let mut params = Map::new();
+    for (n, v) in perturbation(case) {
+        params.insert(n.into(), json!(v));
+    }
+    for e in case.hidden {
+        params.insert(e.parameter.into(), json!(e.value));
+    }
+    json!({
+        "name": format!("blind study: {}", case.name),
+        "supply_pressure_Pa": case.supply_Pa,
+        "tank_pressure_Pa": P_T,
+        "parameters": params,
+        "frequency_response": {
+            "amplitudes_pct": grid.amplitudes_pct,
+            "f_min_Hz": grid.f_min_Hz, "f_max_Hz": grid.f_max_Hz, "points": grid.points,
+            "gain_noise_dB": 0.05, "phase_noise_deg": 0.3
+        },
+        "leakage": {"dense_half_width_m": 2e-5, "dense_points": 61, "coarse_points": 21,
+                    "noise_lpm": 0.005},
+        "sine_test": blind_sine_test(),
+    })
+}
+
+/// Makes a case's data set in `dir` (the configuration as `config.json`, the data set in
+/// `data/`) and loads it.
+pub fn make_data(case: &Case, grid: &Grid, dir: &Path) -> Result<Dataset, String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let cfg_path = dir.join("config.json");
+    let text = serde_json::to_string_pretty(&config(case, grid)).expect("JSON");
+    std::fs::write(&cfg_path, text).map_err(|e| format!("{}: {e}", cfg_path.display()))?;
+    let cfg = synth::read_config(&cfg_path).map_err(|e| e.to_string())?;
+    synth::make_dataset(&cfg, "config.json", &dir.join("data"), case.seed, &|_| {})?;
+    data::load(&dir.join("data")).map_err(|e| e.to_string())
+}
+
+/// The id the verdict must name: "none", the effect's id, or a pair "a+b" in the order of
+/// [`diagnose::EFFECTS`].
+pub fn expected_id(case: &Case) -> String {
+    if case.hidden.is_empty() {
+        return "none".into();
+    }
+    let mut ids: Vec<&str> = case.hidden.iter().map(|e| e.id).collect();
+    let pos = |id: &str| {
+        diagnose::EFFECTS
+            .iter()
+            .position(|e| e.id == id)
+            .unwrap_or(usize::MAX)
+    };
+    ids.sort_by_key(|id| pos(id));
+    ids.join("+")
+}
+
+/// Held-out RMS limits of the extended model (dB, deg): the paper's validity criterion.
+pub const HELD_OUT_LIMIT: (f64, f64) = (0.5, 6.0);
+/// Largest relative error of a recovered parameter.
+pub const PARAMETER_TOLERANCE: f64 = 0.10;
+
+/// A hidden parameter's fitted value in the truth's candidate and its relative error.
+pub fn recovered(case: &Case, d: &Diagnosis) -> Vec<(Hidden, Option<f64>)> {
+    let id = expected_id(case);
+    case.hidden
+        .iter()
+        .map(|e| {
+            let v = d
+                .candidate(&id)
+                .and_then(|c| c.parameters.iter().find(|p| p.name == e.parameter))
+                .map(|p| p.value);
+            (*e, v)
+        })
+        .collect()
+}
+
+/// Why a verdict is not the expected one (`expected_id`; empty: it is, or it is
+/// ambiguous only among look-alikes of it with a separating test).
+pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&str>) -> Vec<String> {
+    let mut why = vec![];
+    match (v, expected) {
+        (Verdict::NoEffect, "none") => {}
+        (v, "none") => why.push(format!("verdict {v:?}, not NoEffect")),
+        (Verdict::Named(n), _) if n == expected => {}
+        (Verdict::Ambiguous(ids), _) if ids.iter().any(|x| x == expected) => {
+            let foreign: Vec<&String> = ids
+                .iter()
+                .filter(|x| classes(x) != classes(expected))
+                .collect();
+            if !foreign.is_empty() {
+                why.push(format!(
+                    "ambiguous with {foreign:?}, not genuine look-alikes of {expected}"
+                ));
+            }
+            if separating_test.unwrap_or("").is_empty() {
+                why.push("ambiguous without a separating test".into());
+            }
+        }
+        (v, _) => why.push(format!("verdict {v:?}, not {expected}")),
+    }
+    why
+}
+
+/// Why a diagnosis fails the case's acceptance (empty: it passes).
+pub fn accept(case: &Case, d: &Diagnosis) -> Vec<String> {
+    let id = expected_id(case);
+    let mut why = verdict_failures(&id, &d.verdict, d.separating_test.as_deref());
+    for (e, v) in recovered(case, d) {
+        match v {
+            Some(v) if ((v / e.value) - 1.0).abs() <= PARAMETER_TOLERANCE => {}
+            Some(v) => why.push(format!(
+                "{} = {v:.4e}, {:+.1} % off the hidden {:.4e}",
+                e.parameter,
+                100.0 * (v / e.value - 1.0),
+                e.value
+            )),
+            None => why.push(format!("no candidate {id} with {} fitted", e.parameter)),
+        }
+    }
+    let (g, p) = d.held_rms_extended;
+    if !(g <= HELD_OUT_LIMIT.0 && p <= HELD_OUT_LIMIT.1) {
+        why.push(format!(
+            "held-out RMS of the extended model {g:.3} dB / {p:.2} deg, limit {} dB / {} deg",
+            HELD_OUT_LIMIT.0, HELD_OUT_LIMIT.1
+        ));
+    }
+    why
+}
+
+/// One case's result.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub case: Case,
+    pub diagnosis: Diagnosis,
+    /// Why it fails (empty: it passes).
+    pub failures: Vec<String>,
+    /// Seconds to make the data set and to diagnose it.
+    pub data_s: f64,
+    pub diagnose_s: f64,
+    /// The hidden effects' signature ([`signature`]: RMS dB, RMS deg, max dB, max deg).
+    pub signature: [f64; 4],
+}
+
+impl Outcome {
+    pub fn passed(&self) -> bool {
+        self.failures.is_empty()
+    }
+}
+
+/// Makes the case's data in `dir` and diagnoses it from the defaults, default options.
+pub fn run(case: &Case, grid: &Grid, dir: &Path) -> Result<Outcome, String> {
+    let t0 = std::time::Instant::now();
+    let ds = make_data(case, grid, dir)?;
+    let data_s = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let d = diagnose(&ds, &Parameters::default(), &DiagnoseOptions::default())
+        .map_err(|e| format!("{}: diagnosis failed: {e}", case.name))?;
+    let signature = signature(case, grid)?;
+    Ok(Outcome {
+        signature,
+        failures: accept(case, &d),
+        case: *case,
+        diagnosis: d,
+        data_s,
+        diagnose_s: t1.elapsed().as_secs_f64(),
+    })
+}
+

@@ -8,9 +8,10 @@
 //! `4 typical` of [`diagnose::EFFECTS`]), and the base parameters [`PERTURBED`] each 5 %
 //! off their defaults, up or down as a seeded [`Rng`] says (different per case). Its data
 //! set is made by the synthetic generator ([`synth`], `servovalve make-dataset`) through
-//! another path than the fit uses: the midpoint hold instead of the linear one, fixed
-//! settling from rest instead of the periodic start, twice as many communication steps,
-//! solver tolerance 1e-8 instead of 1e-4, longer windows ([`blind_sine_test`]); the
+//! another path than the fit uses: fixed settling from rest instead of the periodic start,
+//! twice as many communication steps, solver tolerance 1e-8 instead of 1e-4, longer windows
+//! ([`blind_sine_test`]; the command is interpolated as in the fit, a smooth command, because
+//! the midpoint hold's staircase dithers the hysteresis, a physical difference); the
 //! recording is `x_s_meas` (what a bench records, through the sensor filter when there is
 //! one); noise 0.05 dB / 0.3 deg; a blocked-port leakage curve as the shipped
 //! configuration has. The diagnosis then runs from [`Parameters::default`] with the default
@@ -281,13 +282,20 @@ impl Grid {
 }
 
 /// The data sets' sine test, another path than the diagnosis' fast one
-/// ([`crate::frf::SineTestConfig::fast`]: linear hold, periodic start, rtol 1e-4): the reference test
-/// (midpoint hold, fixed settling from rest) with twice the communication steps, solver
-/// tolerance 1e-8, settling 5 cycles and 0.05 s, fitting 3 cycles and 0.03 s. As the
-/// configuration's `sine_test` block.
+/// ([`crate::frf::SineTestConfig::fast`]: periodic start, rtol 1e-4, the normal step): fixed
+/// settling from rest, twice the communication steps, solver tolerance 1e-8, settling 5
+/// cycles and 0.05 s, fitting 3 cycles and 0.03 s, the command interpolated (a smooth
+/// command, as a bench's signal generator gives). As the configuration's `sine_test` block.
+///
+/// Not the midpoint hold: its staircase (10 kHz steps of the command, steps of the current
+/// through the position controller's proportional gain) dithers the hysteresis play
+/// operator. That is physics, not numerics (a hysteresis of 3 % of i_max shows 0.015 dB /
+/// 0.17 deg less at 10 % stroke and 31.6 Hz with the staircase at half the step, 0.04 dB /
+/// 0.29 deg less at the normal step, against 0.3 deg of noise), and data made so would test
+/// the diagnosis against a different command, not a different path.
 pub fn blind_sine_test() -> Value {
-    json!({"settle_cycles": 5, "settle_time_s": 0.05, "fit_cycles": 3, "fit_time_s": 0.03,
-           "rtol": 1e-8, "step_division": 2})
+    json!({"hold": "linear", "settle_cycles": 5, "settle_time_s": 0.05, "fit_cycles": 3,
+           "fit_time_s": 0.03, "rtol": 1e-8, "step_division": 2})
 }
 
 /// A parameter's default value, by name.

@@ -14,13 +14,16 @@
 //! `phase_noise_deg`}, `time_series` [{`amplitude_pct`, `frequency_Hz`}] with
 //! `time_series_noise_rel` (noise SD relative to the reference amplitude), `leakage`
 //! {`dense_half_width_m`, `dense_points`, `coarse_points`, `noise_lpm`}, and optionally
-//! `sine_test` {`settle_cycles`, `settle_time_s`, `fit_cycles`, `fit_time_s`, `rtol`,
+//! `sine_test` {`hold`, `settle_cycles`, `settle_time_s`, `fit_cycles`, `fit_time_s`, `rtol`,
 //! `step_division`}.
 //!
 //! The sine tests are the reference test of [`frf`] ([`SineTestConfig::new`]: midpoint
 //! hold, fixed settling of at least 3 cycles and 0.03 s from rest, a fit over at least 2
 //! cycles and 0.02 s, the parameter set's solver tolerance `rtol`, the normal communication
-//! step). The `sine_test` block changes any of these (every key optional): settling and
+//! step). The `sine_test` block changes any of these (every key optional): the command's
+//! hold (`"midpoint"`, or `"linear"`: interpolated through the input derivative, a smooth
+//! command as from a bench's signal generator; the two differ physically where the model
+//! has a play operator, see the README on hysteresis and the command's staircase), settling and
 //! fitted periods (whole numbers, `fit_cycles` at least 1) and times (s, at most 10 s),
 //! the solver's relative tolerance (1e-12 to 1e-2, the model's range) and `step_division`
 //! (1 to 100 communication steps per normal step). A data set made with a finer test than
@@ -228,6 +231,22 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
         if has("fit_time_s") {
             sine_test.fit_time = seconds("fit_time_s")?;
         }
+        if has("hold") {
+            sine_test.hold = match st.get("hold").and_then(Value::as_str) {
+                Some("midpoint") => frf::Hold::Midpoint,
+                Some("linear") => frf::Hold::Linear,
+                _ => {
+                    return Err(cfg_err(
+                        path,
+                        "sine_test.hold",
+                        format!(
+                            "must be \"midpoint\" or \"linear\", found {}",
+                            files::shown(&st["hold"].to_string())
+                        ),
+                    ))
+                }
+            };
+        }
         if has("rtol") {
             let x = get(&st, "rtol", "sine_test.rtol")?;
             if !(1e-12..=1e-2).contains(&x) {
@@ -273,7 +292,8 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
 }
 
 /// The keys of the configuration's `sine_test` block.
-pub const SINE_TEST_KEYS: [&str; 6] = [
+pub const SINE_TEST_KEYS: [&str; 7] = [
+    "hold",
     "settle_cycles",
     "settle_time_s",
     "fit_cycles",
@@ -286,6 +306,10 @@ pub const SINE_TEST_KEYS: [&str; 6] = [
 /// manifest; `rtol` is null when the parameter set's own is used.
 pub fn sine_test_json(t: &SineTestConfig) -> Value {
     json!({
+        "hold": match t.hold {
+            frf::Hold::Midpoint => "midpoint",
+            frf::Hold::Linear => "linear",
+        },
         "settle_cycles": t.settle_cycles,
         "settle_time_s": t.settle_time,
         "fit_cycles": t.fit_cycles,

@@ -53,6 +53,8 @@ fn bad_sine_test_values_are_refused_naming_the_key() {
         (r#""settle_time_s": -0.01"#, "sine_test.settle_time_s"),
         (r#""fit_time_s": 11"#, "sine_test.fit_time_s"),
         (r#""fit_time": 0.02"#, "sine_test.fit_time"),
+        (r#""hold": 1"#, "sine_test.hold"),
+        (r#""hold": "zoh""#, "sine_test.hold"),
     ];
     for (i, (kv, key)) in bad.iter().enumerate() {
         let e = read(
@@ -66,11 +68,11 @@ fn bad_sine_test_values_are_refused_naming_the_key() {
     assert!(e.contains("sine_test") && e.contains("object"), "{e}");
     let e = read(
         "unknown",
-        &config((10.0, 100.0, 2), r#", "sine_test": {"hold": 1}"#),
+        &config((10.0, 100.0, 2), r#", "sine_test": {"holds": "linear"}"#),
     )
     .unwrap_err();
     assert!(
-        e.contains("sine_test.hold") && e.contains("step_division"),
+        e.contains("sine_test.holds") && e.contains("unknown") && e.contains("step_division"),
         "{e}"
     );
 }
@@ -84,13 +86,14 @@ fn without_the_block_the_reference_test_is_used_and_keys_override_it_one_by_one(
         "some",
         &config(
             (10.0, 100.0, 2),
-            r#", "sine_test": {"rtol": 1e-8, "fit_cycles": 4}"#,
+            r#", "sine_test": {"rtol": 1e-8, "fit_cycles": 4, "hold": "linear"}"#,
         ),
     )
     .unwrap();
     let want = SineTestConfig {
         rtol: Some(1e-8),
         fit_cycles: 4,
+        hold: frf::Hold::Linear,
         ..SineTestConfig::new(211e5, 1e5)
     };
     assert_eq!(c.sine_test, want);

@@ -3,7 +3,7 @@
 # inverse crime. For every effect of effects.md, none and two pairs, a hidden true valve
 # (seven base parameters 5 % off, seeded signs) whose data set (3 amplitudes x 13
 # frequencies, 10 Hz to 1 kHz, noise 0.05 dB / 0.3 deg, a leakage curve) is made through
-# another path than the fit (midpoint hold, fixed settling, step/2, rtol 1e-8); the
+# another path than the fit (fixed settling from rest, step/2, rtol 1e-8, longer windows); the
 # diagnosis from the defaults, default options. Cases and acceptance:
 # crates/servovalve-analysis/src/blind.rs; CI runs a reduced grid (tests/analysis_blind.rs).
 #

@@ -1,7 +1,7 @@
 //! The blind study of the diagnosis on a reduced grid (issue 10, item 7): data that are not
 //! an inverse crime. Each data set is made by the synthetic generator through another path
-//! than the fit (midpoint hold, fixed settling from rest, twice the communication steps,
-//! rtol 1e-8, longer windows), recorded through `x_s_meas`, from a hidden true valve with
+//! than the fit (fixed settling from rest, twice the communication steps, rtol 1e-8,
+//! longer windows), recorded through `x_s_meas`, from a hidden true valve with
 //! seven base parameters 5 % off (seeded signs) and a leakage curve; the diagnosis runs
 //! from the defaults with the default options. The cases, the look-alike classes and the
 //! acceptance are those of the full study (`servovalve_analysis::blind`,

@@ -123,8 +123,8 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
     let mut s = String::from("# Blind study of the diagnosis\n\n");
     s +=
         &format!(
-        "Data through another path than the fit (midpoint hold, fixed settling 5 cycles / 0.05 s, \
-         fit 3 cycles / 0.03 s, rtol 1e-8, step division 2), {} amplitudes ({} %) x {} \
+        "Data through another path than the fit (fixed settling 5 cycles / 0.05 s from rest, \
+         fit 3 cycles / 0.03 s, rtol 1e-8, step division 2, interpolated command), {} amplitudes ({} %) x {} \
          frequencies {} Hz to {} Hz, noise 0.05 dB / 0.3 deg, leakage curve, base parameters \
          {} each 5 % off (seeded signs). Diagnosis from the defaults, default options. \
          Acceptance: the effect named (or ambiguous among look-alikes), its parameter within \

@@ -19,8 +19,9 @@
 //!    one), then the base parameters the data determine (an identifiability analysis of
 //!    the sensitivities: not a fixed list) on the lower part of the training band, then
 //!    on all of it; the "no effect" hypothesis is that calibrated base model. Each effect
-//!    is fitted on top of it, and the [`JOINT_TOP`] best again jointly with the
-//!    calibrated base parameters. Every other parameter stays at the start set (the
+//!    is fitted jointly with the calibrated base parameters, from the scan's start on the
+//!    calibrated base (each effect needs base values of its own: a delay and a sensor
+//!    filter alike in phase want different pilot gains). Every other parameter stays at the start set (the
 //!    coil's driver at its defaults). The criterion counts the calibrated parameters in
 //!    every hypothesis.
 //! 3. **Pairs** (`diagnose/pairs.rs`). On the base parameters of the best single effect's
@@ -651,28 +652,31 @@ pub fn diagnose_with_log(
     // not known ahead, only bounded by the patience).
     let fitting = crate::progress::Progress::with_terminal("fits", "candidates", scanned.len(), false);
     let (t_fit, done) = (std::time::Instant::now(), std::sync::atomic::AtomicUsize::new(0));
+    // Each effect jointly with the calibrated base parameters, from the scan's start and
+    // the calibration: the calibrated base may have absorbed part of an effect (on the
+    // lower band a lag looks like a lower pilot gain), and each effect needs base values
+    // of its own (a delay and a sensor filter that look alike in phase want different
+    // pilot gains).
+    let scanned: Vec<Scanned> = scanned
+        .into_iter()
+        .map(|s| with_base(&base_coords, &calibration.fit, s))
+        .collect();
     let mut fits: Vec<CandidateFit> = scanned
         .par_iter()
         .map(|s| {
-            let f = fit_candidate(&setup, &calibrated, s, opts, n, k_base);
+            let mut f = fit_candidate(&setup, start, s, opts, n, 0);
+            calibrate::set_start_values(&mut f, start);
             let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
             log(&fitting.text(k, t_fit.elapsed()));
             f
         })
         .collect();
     fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    // The best effects again, jointly with the base parameters (the base values found
-    // without the effect may have absorbed part of it).
-    let joint: Vec<Scanned> = fits
-        .iter()
-        .take(JOINT_TOP)
-        .filter_map(|f| joint_start(&base_coords, &calibration.fit, f))
-        .collect();
-    refit_jointly(&setup, start, opts, n, &joint, &mut fits, k_base, &t0, log);
     // Pairs, on the base parameters of the best single effect's (joint) fit: the
     // calibrated base may have absorbed part of an effect.
     let best_single = fits[0].clone();
-    let pair_runs = pairs::pair_starts(&setup, &best_single.model, &fits.iter().collect::<Vec<_>>(), calibration.fit.criterion, opts);
+    let pair_base = base_of(&best_single, &calibrated);
+    let pair_runs = pairs::pair_starts(&setup, &pair_base, &fits.iter().collect::<Vec<_>>(), calibration.fit.criterion, opts);
     if !pair_runs.is_empty() {
         log(&format!(
             "{:.1} s: fitting {} pairs ({})",
@@ -683,7 +687,7 @@ pub fn diagnose_with_log(
         let pair_fits: Vec<CandidateFit> = pair_runs
             .par_iter()
             .map(|s| {
-                let mut f = fit_candidate(&setup, &best_single.model, s, opts, n, k_base);
+                let mut f = fit_candidate(&setup, &pair_base, s, opts, n, k_base);
                 calibrate::set_start_values(&mut f, start);
                 f
             })
@@ -938,8 +942,41 @@ fn calibration_points(train: &[Point]) -> Vec<Point> {
 /// top of the best one's pairs with every effect that beats the base).
 pub const PAIR_POOL: usize = 3;
 
-/// How many of the best effects are refitted jointly with the calibrated base parameters.
-const JOINT_TOP: usize = 3;
+/// A fit's model without its effects: its base values, the effects' parameters as in
+/// `calibrated` (off).
+fn base_of(fit: &CandidateFit, calibrated: &Parameters) -> Parameters {
+    let mut base = fit.model;
+    for c in pairs::coords_of(&fit.id).unwrap_or_default() {
+        if let Some(v) = calibrated.get_real(c.vr) {
+            base.set_real(c.vr, v);
+        }
+    }
+    base
+}
+
+/// An effect's scanned start (on the calibrated base) as the start of its joint fit with
+/// the calibrated base parameters (from their calibrated values; the same residuals).
+fn with_base(base: &[Coord], cal: &CandidateFit, s: Scanned) -> Scanned {
+    let mut coords = base.to_vec();
+    coords.extend(s.coords);
+    let mut theta0: Vec<f64> = base
+        .iter()
+        .map(|c| {
+            cal.parameters
+                .iter()
+                .find(|p| p.name == c.par.name)
+                .map_or(0.0, |p| (p.value / c.par.typical).ln())
+        })
+        .collect();
+    theta0.extend(s.theta0);
+    Scanned {
+        id: s.id,
+        coords,
+        theta0,
+        r0: s.r0,
+        j0: None,
+    }
+}
 
 /// Fits the starts `joint` jointly with the base parameters (their coordinates include
 /// them) from the start set, and keeps each refit that improves its candidate's criterion.
@@ -981,7 +1018,8 @@ fn refit_jointly(
 
 /// The joint fit of hypothesis `id` with the base parameters, from the values that the fits
 /// `sources` found (the first that has a parameter gives it; a base parameter none has
-/// stays at its start); no Jacobian to start with.
+/// stays at its start); no Jacobian to start with, and the first source's residuals as the
+/// start's (right when that fit ran on the same base values).
 fn joint_from(base: &[Coord], sources: &[&CandidateFit], id: &str) -> Option<Scanned> {
     if base.is_empty() {
         return None;
@@ -1005,42 +1043,6 @@ fn joint_from(base: &[Coord], sources: &[&CandidateFit], id: &str) -> Option<Sca
         theta0,
         r0,
         j0: None,
-    })
-}
-
-/// The joint fit of an effect (fitted on the calibrated base) with the base parameters,
-/// from where both fits ended; None when nothing was calibrated.
-fn joint_start(
-    base: &[Coord],
-    cal: &CandidateFit,
-    eff: &CandidateFit,
-) -> Option<Scanned> {
-    if base.is_empty() {
-        return None;
-    }
-    let mut coords = base.to_vec();
-    coords.extend(pairs::coords_of(&eff.id)?);
-    let theta0 = pairs::theta_from(&coords, &[cal, eff])?;
-    let n = eff.train_residuals.len();
-    let j0 = match (&cal.jacobian, &eff.jacobian) {
-        (Some(jb), Some(je)) if jb.nrows() == n && je.nrows() == n => {
-            let mut j = nalgebra::DMatrix::zeros(n, coords.len());
-            for k in 0..jb.ncols() {
-                j.set_column(k, &jb.column(k));
-            }
-            for k in 0..je.ncols() {
-                j.set_column(jb.ncols() + k, &je.column(k));
-            }
-            Some(j)
-        }
-        _ => None,
-    };
-    Some(Scanned {
-        id: eff.id.clone(),
-        coords,
-        theta0,
-        r0: eff.train_residuals.clone(),
-        j0,
     })
 }
 

@@ -26,7 +26,7 @@
 //!    every hypothesis.
 //! 3. **Pairs** (`diagnose/pairs.rs`). On the base parameters of the best single effect's
 //!    joint fit, pairs of effects: the best single effect with each other one that beats the
-//!    base model (a forward step), and every pair among the [`PAIR_POOL`] best; the best
+//!    base model by the margin (a forward step), and every pair among the [`PAIR_POOL`] best; the best
 //!    pair again jointly with the base parameters. A pair is named only when it beats each
 //!    of its members by the margin.
 //! 4. **Rank.** Each hypothesis, and the base model with no extra parameter, gets an
@@ -283,7 +283,7 @@ pub struct DiagnoseOptions {
     /// it has one), as `compare` does.
     pub use_leakage: bool,
     /// Pairs of effects: the best single effect with each other one that beats the base
-    /// model, and every pair among this many best ones (0: no pairs); see `diagnose/pairs.rs`.
+    /// model by the margin, and every pair among this many best ones (0: no pairs); see `diagnose/pairs.rs`.
     pub pairs: usize,
 }
 
@@ -939,7 +939,7 @@ fn calibration_points(train: &[Point]) -> Vec<Point> {
 }
 
 /// Among how many best single effects every pair is tried by default (3: three pairs, on
-/// top of the best one's pairs with every effect that beats the base).
+/// top of the best one's pairs with every effect that beats the base by the margin).
 pub const PAIR_POOL: usize = 3;
 
 /// A fit's model without its effects: its base values, the effects' parameters as in

@@ -110,10 +110,10 @@ information criterion (default BIC), names the cause when it wins by the margin 
 or says which candidates explain the data equally well and which test would separate them, and
 compares base and extended model on the held-out part (RMS errors before and after); an effect
 whose extended model predicts the held-out part worse than the base model is reported as such
-and not named. Pairs of effects are tried (the best single effect with each other one that beats the
-base model, and every pair among the K best: default 3; 0: no pairs) and named only when they
-beat each member by the margin. The start
-is the defaults plus --param. Split (one of): train up to HZ; hold out the response at PCT %;
+and not named. Pairs of effects are tried (the best single effect with each other one that
+beats the base model by the margin, and every pair among the K best: default 3; 0: no pairs)
+and named only when they beat each member by the margin. The start is the defaults plus
+--param. Split (one of): train up to HZ; hold out the response at PCT %;
 train on the lowest fraction F of the log band (default 0.8).
 --params-out writes the extended model's parameters that differ from the FMU's start values as
 .json, .csv (name,value,unit) or .ssv (SSP parameter set).

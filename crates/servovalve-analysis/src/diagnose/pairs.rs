@@ -3,7 +3,7 @@
 //!
 //! A hypothesis is one effect or two; a pair's id is its members' ids joined by `+`, in the
 //! order of [`EFFECTS`] (`delay+sensor`, `eddy+flapper_mode`). Among the single effects that
-//! beat the base model, the pairs tried are the best one with each of the others (a forward
+//! beat the base model by the margin, the pairs tried are the best one with each of the others (a forward
 //! step: a second effect may show little alone, as a flapper mode above the training band)
 //! and every pair of the [`DiagnoseOptions::pairs`] best ones, except pairs that are one class
 //! in the data ([`SAME_CLASS`]); each pair's fit starts from its members' single fits, so it
@@ -85,11 +85,12 @@ fn pairs_to_try(
     singles: &[&CandidateFit],
     base_criterion: f64,
     pool: usize,
+    margin: f64,
 ) -> Vec<(String, Vec<Vec<f64>>)> {
     let good: Vec<&CandidateFit> = singles
         .iter()
         .copied()
-        .filter(|f| !is_pair(&f.id) && f.criterion < base_criterion)
+        .filter(|f| !is_pair(&f.id) && f.criterion <= base_criterion - margin)
         .collect();
     if pool == 0 {
         return vec![];
@@ -135,7 +136,7 @@ pub(super) fn pair_starts(
     base_criterion: f64,
     opts: &DiagnoseOptions,
 ) -> Vec<Scanned> {
-    let tries = pairs_to_try(singles, base_criterion, opts.pairs);
+    let tries = pairs_to_try(singles, base_criterion, opts.pairs, opts.margin);
     let sets: Vec<Parameters> = tries
         .iter()
         .flat_map(|(id, starts)| {
@@ -284,7 +285,7 @@ mod tests {
         a.parameters = vec![fp("tau_d", 2e-4)];
         b.parameters = vec![fp("f_sensor", 800.0)];
         let air = fit("air", 5.0); // does not beat the base (criterion 0): not in a pair
-        let tries = pairs_to_try(&[&a, &b, &air], 0.0, 4);
+        let tries = pairs_to_try(&[&a, &b, &air], 0.0, 4, 10.0);
         assert_eq!(tries.len(), 1);
         let (id, starts) = &tries[0];
         assert_eq!(id, "delay+sensor");
@@ -301,7 +302,7 @@ mod tests {
         let (mut e, mut k) = (e, k);
         e.parameters = vec![fp("tau_m", 1e-4)];
         k.parameters = vec![fp("L_c", 0.05)];
-        let ids: Vec<String> = pairs_to_try(&[&e, &k], 0.0, 4).into_iter().map(|t| t.0).collect();
+        let ids: Vec<String> = pairs_to_try(&[&e, &k], 0.0, 4, 10.0).into_iter().map(|t| t.0).collect();
         assert!(ids.is_empty(), "{ids:?}");
     }
 }

@@ -295,7 +295,7 @@ impl Default for DiagnoseOptions {
             deg_per_db: 10.0,
             criterion: Criterion::Bic,
             margin: 10.0,
-            patience: 4,
+            patience: 6,
             confidence: 0.95,
             settle_cycles: 1,
             fit_cycles: 1,

@@ -21,8 +21,9 @@
 //!    on the lower part of the training band (the parent module's `CALIBRATION_BAND`),
 //!    where the effects matter least, so that the base does not absorb one. The "no
 //!    effect" hypothesis is this calibrated base model, scored on the whole training
-//!    part; every effect is fitted on top of it, the best ones again jointly with it (see
-//!    the parent module).
+//!    part; every effect is fitted jointly with the calibrated parameters, from there (see
+//!    the parent module; the lower band still carries part of a lag, which the calibration
+//!    takes as a lower pilot gain, so the effects need base values of their own).
 //!
 //! A calibrated parameter whose interval excludes its start value is "off", by the
 //! fitted change in per cent: that is also what the simulation gets wrong.

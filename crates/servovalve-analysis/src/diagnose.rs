@@ -1294,8 +1294,8 @@ mod tests {
     use servovalve::variables::Causality;
 
     /// A fit of `id` with its parameters at their typical values (strong, see
-    /// `pairs::strong`).
-    fn fit(id: &str, criterion: f64) -> CandidateFit {
+    /// `pairs::strong`); shared with the pairs' tests.
+    pub(super) fn fit(id: &str, criterion: f64) -> CandidateFit {
         let parameters = pairs::coords_of(id)
             .unwrap_or_default()
             .iter()

@@ -221,24 +221,7 @@ mod tests {
         );
     }
 
-    fn fit(id: &str, criterion: f64) -> CandidateFit {
-        CandidateFit {
-            id: id.into(),
-            parameters: vec![],
-            ssr: 1.0,
-            criterion,
-            train_rms_dB: 0.0,
-            train_rms_deg: 0.0,
-            held_rms_dB: 0.0,
-            held_rms_deg: 0.0,
-            held_out: vec![],
-            evaluations: 1,
-            termination: String::new(),
-            model: Parameters::default(),
-            jacobian: None,
-            train_residuals: nalgebra::DVector::zeros(0),
-        }
-    }
+    use super::super::tests::fit;
 
     fn fp(name: &str, value: f64) -> crate::diagnose::FittedParameter {
         crate::diagnose::FittedParameter {

@@ -294,12 +294,12 @@ impl Grid {
 /// 0.29 deg less at the normal step, against 0.3 deg of noise), and data made so would test
 /// the diagnosis against a different command, not a different path.
 pub fn blind_sine_test() -> Value {
-    json!({"hold": "linear", "settle_cycles": 5, "settle_time_s": 0.05, "fit_cycles": 3,
+    json!({"hold": crate::frf::Hold::Linear.name(), "settle_cycles": 5, "settle_time_s": 0.05, "fit_cycles": 3,
            "fit_time_s": 0.03, "rtol": 1e-8, "step_division": 2})
 }
 
 /// A parameter's default value, by name.
-fn default_of(name: &str) -> f64 {
+pub fn default_of(name: &str) -> f64 {
     let vr = by_name(name).expect("a model parameter").vr;
     Parameters::default()
         .get_real(vr)
@@ -404,18 +404,12 @@ pub fn make_data(case: &Case, grid: &Grid, dir: &Path) -> Result<Dataset, String
 /// The id the verdict must name: "none", the effect's id, or a pair "a+b" in the order of
 /// [`diagnose::EFFECTS`].
 pub fn expected_id(case: &Case) -> String {
-    if case.hidden.is_empty() {
-        return "none".into();
+    match case.hidden {
+        [] => "none".into(),
+        [e] => e.id.into(),
+        [a, b] => diagnose::pair_id(a.id, b.id),
+        more => panic!("{}: a case hides at most two effects, not {}", case.name, more.len()),
     }
-    let mut ids: Vec<&str> = case.hidden.iter().map(|e| e.id).collect();
-    let pos = |id: &str| {
-        diagnose::EFFECTS
-            .iter()
-            .position(|e| e.id == id)
-            .unwrap_or(usize::MAX)
-    };
-    ids.sort_by_key(|id| pos(id));
-    ids.join("+")
 }
 
 /// Held-out RMS limits of the extended model (dB, deg): the paper's validity criterion.

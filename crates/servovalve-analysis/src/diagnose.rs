@@ -674,32 +674,34 @@ pub fn diagnose_with_log(
     fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
     // Pairs, on the base parameters of the best single effect's (joint) fit: the
     // calibrated base may have absorbed part of an effect.
-    let best_single = fits[0].clone();
-    let pair_base = base_of(&best_single, &calibrated);
-    let pair_runs = pairs::pair_starts(&setup, &pair_base, &fits.iter().collect::<Vec<_>>(), calibration.fit.criterion, opts);
-    if !pair_runs.is_empty() {
-        log(&format!(
-            "{:.1} s: fitting {} pairs ({})",
-            t0.elapsed().as_secs_f64(),
-            pair_runs.len(),
-            pair_runs.iter().map(|s| s.id.as_str()).collect::<Vec<_>>().join(", ")
-        ));
-        let pair_fits: Vec<CandidateFit> = pair_runs
-            .par_iter()
-            .map(|s| {
-                let mut f = fit_candidate(&setup, &pair_base, s, opts, n, k_base);
-                calibrate::set_start_values(&mut f, start);
-                f
-            })
-            .collect();
-        fits.extend(pair_fits);
-        fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-        // The best pair, if it is the best hypothesis, jointly with the base parameters.
-        if let Some(p) = fits.first().filter(|f| is_pair(&f.id)) {
-            let joint: Vec<Scanned> = joint_from(&base_coords, &[p, &best_single, &calibration.fit], &p.id)
-                .into_iter()
+    // (No single effect could be fitted at all when every scan failed: then no pairs.)
+    if let Some(best_single) = fits.first().cloned() {
+        let pair_base = base_of(&best_single, &calibrated);
+        let pair_runs = pairs::pair_starts(&setup, &pair_base, &fits, calibration.fit.criterion, opts);
+        if !pair_runs.is_empty() {
+            log(&format!(
+                "{:.1} s: fitting {} pairs ({})",
+                t0.elapsed().as_secs_f64(),
+                pair_runs.len(),
+                pair_runs.iter().map(|s| s.id.as_str()).collect::<Vec<_>>().join(", ")
+            ));
+            let pair_fits: Vec<CandidateFit> = pair_runs
+                .par_iter()
+                .map(|s| {
+                    let mut f = fit_candidate(&setup, &pair_base, s, opts, n, k_base);
+                    calibrate::set_start_values(&mut f, start);
+                    f
+                })
                 .collect();
-            refit_jointly(&setup, start, opts, n, &joint, &mut fits, k_base, &t0, log);
+            fits.extend(pair_fits);
+            fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
+            // The best pair, if it is the best hypothesis, jointly with the base parameters.
+            if let Some(p) = fits.first().filter(|f| is_pair(&f.id)) {
+                let joint: Vec<Scanned> = joint_from(&base_coords, &[p, &best_single, &calibration.fit], &p.id)
+                    .into_iter()
+                    .collect();
+                refit_jointly(&setup, start, opts, n, &joint, &mut fits, k_base, &t0, log);
+            }
         }
     }
     fits.push(calibration.fit.clone());
@@ -961,12 +963,7 @@ fn with_base(base: &[Coord], cal: &CandidateFit, s: Scanned) -> Scanned {
     coords.extend(s.coords);
     let mut theta0: Vec<f64> = base
         .iter()
-        .map(|c| {
-            cal.parameters
-                .iter()
-                .find(|p| p.name == c.par.name)
-                .map_or(0.0, |p| (p.value / c.par.typical).ln())
-        })
+        .map(|c| pairs::found_theta(c, &[cal]).unwrap_or(0.0))
         .collect();
     theta0.extend(s.theta0);
     Scanned {
@@ -1028,13 +1025,7 @@ fn joint_from(base: &[Coord], sources: &[&CandidateFit], id: &str) -> Option<Sca
     coords.extend(pairs::coords_of(id)?);
     let theta0: Vec<f64> = coords
         .iter()
-        .map(|c| {
-            sources
-                .iter()
-                .flat_map(|f| &f.parameters)
-                .find(|p| p.name == c.par.name)
-                .map_or(0.0, |p| (p.value / c.par.typical).ln())
-        })
+        .map(|c| pairs::found_theta(c, sources).unwrap_or(0.0))
         .collect();
     let r0 = sources.first()?.train_residuals.clone();
     Some(Scanned {

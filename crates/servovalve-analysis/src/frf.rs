@@ -139,6 +139,20 @@ pub enum Hold {
     Linear,
 }
 
+impl Hold {
+    /// The hold's name in configurations and manifests.
+    pub fn name(self) -> &'static str {
+        match self {
+            Hold::Midpoint => "midpoint",
+            Hold::Linear => "linear",
+        }
+    }
+    /// The hold of that name.
+    pub fn from_name(name: &str) -> Option<Hold> {
+        [Hold::Midpoint, Hold::Linear].into_iter().find(|h| h.name() == name)
+    }
+}
+
 /// How a sine test reaches its periodic steady state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Settling {

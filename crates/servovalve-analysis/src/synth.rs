@@ -232,10 +232,9 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
             sine_test.fit_time = seconds("fit_time_s")?;
         }
         if has("hold") {
-            sine_test.hold = match st.get("hold").and_then(Value::as_str) {
-                Some("midpoint") => frf::Hold::Midpoint,
-                Some("linear") => frf::Hold::Linear,
-                _ => {
+            sine_test.hold = match st.get("hold").and_then(Value::as_str).and_then(frf::Hold::from_name) {
+                Some(h) => h,
+                None => {
                     return Err(cfg_err(
                         path,
                         "sine_test.hold",
@@ -306,10 +305,7 @@ pub const SINE_TEST_KEYS: [&str; 7] = [
 /// manifest; `rtol` is null when the parameter set's own is used.
 pub fn sine_test_json(t: &SineTestConfig) -> Value {
     json!({
-        "hold": match t.hold {
-            frf::Hold::Midpoint => "midpoint",
-            frf::Hold::Linear => "linear",
-        },
+        "hold": t.hold.name(),
         "settle_cycles": t.settle_cycles,
         "settle_time_s": t.settle_time,
         "fit_cycles": t.fit_cycles,

@@ -81,7 +81,8 @@ fn the_acceptance_refuses_a_wrong_name_and_a_look_alike_outside_its_class() {
         "delay+sensor"
     );
     assert_eq!(expected_id(blind::case("none").unwrap()), "none");
-    // The classes are what the module says, and delay and sensor are not one.
+    // The classes are what the module says (delay and sensor are one: alike up to the top
+    // of the training band), and delay and eddy are not.
     assert_eq!(class_of("coil"), class_of("eddy"));
     assert_eq!(class_of("friction"), class_of("hysteresis"));
     assert_eq!(class_of("delay"), class_of("sensor"));
@@ -162,7 +163,7 @@ fn the_acceptance_refuses_a_wrong_name_and_a_look_alike_outside_its_class() {
         .map(|c| {
             blind::perturbation(c)
                 .iter()
-                .map(|(n, v)| *v > default_of(n))
+                .map(|(n, v)| *v > blind::default_of(n))
                 .collect()
         })
         .collect();
@@ -170,11 +171,4 @@ fn the_acceptance_refuses_a_wrong_name_and_a_look_alike_outside_its_class() {
         signs.len() > CASES.len() / 2,
         "the perturbations' signs hardly differ between cases"
     );
-}
-
-fn default_of(name: &str) -> f64 {
-    let vr = servovalve::variables::by_name(name).unwrap().vr;
-    servovalve::params::Parameters::default()
-        .get_real(vr)
-        .unwrap()
 }

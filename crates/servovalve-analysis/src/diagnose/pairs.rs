@@ -45,18 +45,19 @@ pub(super) fn coords_of(id: &str) -> Option<Vec<Coord>> {
     Some(members(id)?.into_iter().flat_map(effect_coords).collect())
 }
 
+/// The value the first of `fits` that has coordinate `c`'s parameter found for it, in the
+/// coordinate (theta = ln(value / typical)); None when none has it.
+pub(super) fn found_theta(c: &Coord, fits: &[&CandidateFit]) -> Option<f64> {
+    fits.iter()
+        .flat_map(|f| &f.parameters)
+        .find(|p| p.name == c.par.name)
+        .map(|p| (p.value / c.par.typical).ln())
+}
+
 /// The start of a hypothesis's fit from earlier fits: each coordinate at the value one of
-/// `fits` found for it (matched by name; theta = ln(value / typical)).
+/// `fits` found for it ([`found_theta`]); None unless every coordinate is found.
 pub(super) fn theta_from(coords: &[Coord], fits: &[&CandidateFit]) -> Option<Vec<f64>> {
-    coords
-        .iter()
-        .map(|c| {
-            fits.iter()
-                .flat_map(|f| &f.parameters)
-                .find(|p| p.name == c.par.name)
-                .map(|p| (p.value / c.par.typical).ln())
-        })
-        .collect()
+    coords.iter().map(|c| found_theta(c, fits)).collect()
 }
 
 /// Whether a fitted value is on the effect's side of its [`weak`] value (the effect more
@@ -99,7 +100,11 @@ fn pairs_to_try(
     for (i, a) in good.iter().enumerate() {
         // The best single effect with every other one that beats the base (a forward
         // step: the second member may show little alone), the others among the pool.
-        let partners = if i == 0 { &good[1..] } else if i < pool { &good[i + 1..pool.min(good.len())] } else { &[][..] };
+        let partners = match i {
+            0 => &good[1..],
+            i if i < pool => &good[i + 1..pool.min(good.len())],
+            _ => &[][..],
+        };
         for b in partners {
             let same = SAME_CLASS
                 .iter()
@@ -127,21 +132,23 @@ fn pairs_to_try(
     out
 }
 
-/// The pairs' starts: for each pair the best of its starts (one batch of sweeps), with its
-/// residuals there; pairs the model cannot run at any start are left out.
+/// The pairs' starts on the base model `base`, from the single effects' fits `singles` (best
+/// first): for each pair the best of its starts (one batch of sweeps), with its residuals
+/// there; pairs the model cannot run at any start are left out.
 pub(super) fn pair_starts(
     setup: &Setup,
-    calibrated: &Parameters,
-    singles: &[&CandidateFit],
+    base: &Parameters,
+    singles: &[CandidateFit],
     base_criterion: f64,
     opts: &DiagnoseOptions,
 ) -> Vec<Scanned> {
-    let tries = pairs_to_try(singles, base_criterion, opts.pairs, opts.margin);
+    let singles: Vec<&CandidateFit> = singles.iter().collect();
+    let tries = pairs_to_try(&singles, base_criterion, opts.pairs, opts.margin);
     let sets: Vec<Parameters> = tries
         .iter()
         .flat_map(|(id, starts)| {
             let c = coords_of(id).expect("known pair");
-            starts.iter().map(move |t| setup.params_at(calibrated, &c, t)).collect::<Vec<_>>()
+            starts.iter().map(move |t| setup.params_at(base, &c, t)).collect::<Vec<_>>()
         })
         .collect();
     let mut runs = setup.try_residuals(&sets).into_iter();

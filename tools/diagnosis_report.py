@@ -224,7 +224,7 @@ def report_md(d, meta, rows, figs, agree, params) -> str:
         s.append("| parameter | start | fitted | interval |")
         s.append("|---|---|---|---|")
         for p in chosen["parameters"]:
-            ci = f"[{p['ci_low']:.4g}, {p['ci_high']:.4g}]" if p.get("ci_low") is not None else ("at its bound" if p["at_bound"] else "undetermined")
+            ci = f"[{p['ci_low']:.4g}, {p['ci_high']:.4g}]" if p.get("ci_low") is not None else ("at its bound" if p["at_bound"] else ("undetermined" if chosen.get("intervals", True) else "not computed"))
             s.append(f"| {p['name']} ({p['unit']}) | {p['start']:.4g} | {p['value']:.4g} | {ci} |")
     else:
         s.append("No parameter fitted.\n")

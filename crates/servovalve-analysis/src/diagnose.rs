@@ -352,6 +352,10 @@ pub struct CandidateFit {
     /// The Jacobian of the weighted training residuals at the fit (columns: the fitted
     /// parameters' log coordinates), and the residuals there.
     pub jacobian: Option<nalgebra::DMatrix<f64>>,
+    /// Whether the standard errors and intervals were computed: only for the hypotheses
+    /// within [`INTERVAL_MARGINS`] margins of the best one (a sweep per parameter each);
+    /// the others are rejected by far and have none.
+    pub intervals: bool,
     pub train_residuals: nalgebra::DVector<f64>,
 }
 
@@ -413,6 +417,9 @@ pub struct Diagnosis {
     pub candidates: Vec<CandidateFit>,
     /// Candidates the model could not run, with why.
     pub failed: Vec<(String, String)>,
+    /// Pairs of the best single effect not fitted because, to first order, the second
+    /// effect cannot improve the criterion by half the margin (id, that predicted gain).
+    pub pairs_not_fitted: Vec<(String, f64)>,
     pub verdict: Verdict,
     /// The conclusion in one or two sentences.
     pub explanation: String,
@@ -647,7 +654,6 @@ pub fn diagnose_with_log(
         t0.elapsed().as_secs_f64(),
         scanned.len()
     ));
-    let n = 2 * train.len();
     // Progress of the fits, with an ETA from the candidates done so far (their work is
     // not known ahead, only bounded by the patience).
     let fitting = crate::progress::Progress::with_terminal("fits", "candidates", scanned.len(), false);
@@ -657,14 +663,15 @@ pub fn diagnose_with_log(
     // lower band a lag looks like a lower pilot gain), and each effect needs base values
     // of its own (a delay and a sensor filter that look alike in phase want different
     // pilot gains).
-    let scanned: Vec<Scanned> = scanned
+    let mut scanned: Vec<Scanned> = scanned
         .into_iter()
         .map(|s| with_base(&base_coords, &calibration.fit, s))
         .collect();
+    fit::seed_jacobians(&setup, start, &mut scanned, calibration.fit.jacobian.as_ref());
     let mut fits: Vec<CandidateFit> = scanned
         .par_iter()
         .map(|s| {
-            let mut f = fit_candidate(&setup, start, s, opts, n, 0);
+            let mut f = fit_candidate(&setup, start, s, opts, 0, false);
             calibrate::set_start_values(&mut f, start);
             let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
             log(&fitting.text(k, t_fit.elapsed()));
@@ -675,9 +682,26 @@ pub fn diagnose_with_log(
     // Pairs, on the base parameters of the best single effect's (joint) fit: the
     // calibrated base may have absorbed part of an effect.
     // (No single effect could be fitted at all when every scan failed: then no pairs.)
-    if let Some(best_single) = fits.first().cloned() {
+    let mut pairs_skipped = vec![];
+    if opts.pairs > 0 {
+        // The best single effect's intervals now: its Jacobian screens its pairs.
+        if let Some(best) = fits.first_mut() {
+            let coords = coords_of_fit(best, &base_coords);
+            fit::add_intervals(&setup, opts, coords.map(|c| (best, c.0, c.1)).into_iter().collect());
+        }
+    }
+    if let Some(best_single) = fits.first().cloned().filter(|_| opts.pairs > 0) {
         let pair_base = base_of(&best_single, &calibrated);
-        let pair_runs = pairs::pair_starts(&setup, &pair_base, &fits, calibration.fit.criterion, opts);
+        let (pair_runs, skipped) = pairs::pair_starts(&setup, &pair_base, &fits, calibration.fit.criterion, opts);
+        if !skipped.is_empty() {
+            log(&format!(
+                "{:.1} s: pairs not fitted, their first-order gain over {} below half the margin: {}",
+                t0.elapsed().as_secs_f64(),
+                best_single.id,
+                skipped.iter().map(|(id, g)| format!("{id} ({g:+.1})")).collect::<Vec<_>>().join(", ")
+            ));
+        }
+        pairs_skipped = skipped;
         if !pair_runs.is_empty() {
             log(&format!(
                 "{:.1} s: fitting {} pairs ({})",
@@ -688,7 +712,7 @@ pub fn diagnose_with_log(
             let pair_fits: Vec<CandidateFit> = pair_runs
                 .par_iter()
                 .map(|s| {
-                    let mut f = fit_candidate(&setup, &pair_base, s, opts, n, k_base);
+                    let mut f = fit_candidate(&setup, &pair_base, s, opts, k_base, false);
                     calibrate::set_start_values(&mut f, start);
                     f
                 })
@@ -700,10 +724,11 @@ pub fn diagnose_with_log(
                 let joint: Vec<Scanned> = joint_from(&base_coords, &[p, &best_single, &calibration.fit], &p.id)
                     .into_iter()
                     .collect();
-                refit_jointly(&setup, start, opts, n, &joint, &mut fits, k_base, &t0, log);
+                refit_jointly(&setup, start, opts, &joint, &mut fits, k_base, &t0, log);
             }
         }
     }
+    with_intervals(&setup, &base_coords, &mut fits, opts, &t0, log);
     fits.push(calibration.fit.clone());
     log(&format!(
         "{:.1} s: simulating the held-out points",
@@ -759,6 +784,7 @@ pub fn diagnose_with_log(
         explanation,
         separating_test,
         failed,
+        pairs_not_fitted: pairs_skipped,
         candidates: fits,
         elapsed_s: t0.elapsed().as_secs_f64(),
     })
@@ -982,7 +1008,6 @@ fn refit_jointly(
     setup: &Setup,
     start: &Parameters,
     opts: &DiagnoseOptions,
-    n: usize,
     joint: &[Scanned],
     fits: &mut Vec<CandidateFit>,
     k_base: usize,
@@ -1000,7 +1025,7 @@ fn refit_jointly(
     ));
     let refits: Vec<CandidateFit> = joint
         .par_iter()
-        .map(|s| fit_candidate(setup, start, s, opts, n, 0))
+        .map(|s| fit_candidate(setup, start, s, opts, 0, false))
         .collect();
     for mut r in refits {
         calibrate::set_start_values(&mut r, start);
@@ -1011,6 +1036,52 @@ fn refit_jointly(
         }
     }
     fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
+}
+
+/// Standard errors and intervals are computed for the hypotheses within this many margins
+/// of the best one (they cost a sweep per parameter each; a hypothesis farther off is
+/// rejected by far, and its fitted values are reported without them).
+pub const INTERVAL_MARGINS: f64 = 5.0;
+
+/// The intervals of the fits within [`INTERVAL_MARGINS`] margins of the best (`fits` sorted
+/// best first), in one batch of sweeps. A fit's coordinates follow from its parameters: the
+/// calibrated base parameters `base` (jointly fitted; none held) and its effects' (a pair
+/// on a fixed base holds the base's).
+fn with_intervals(
+    setup: &Setup,
+    base: &[Coord],
+    fits: &mut [CandidateFit],
+    opts: &DiagnoseOptions,
+    t0: &std::time::Instant,
+    log: &(dyn Fn(&str) + Sync),
+) {
+    let Some(best) = fits.first().map(|f| f.criterion) else { return };
+    let limit = best + INTERVAL_MARGINS * opts.margin;
+    let jobs: Vec<(&mut CandidateFit, Vec<Coord>, usize)> = fits
+        .iter_mut()
+        .filter(|f| f.criterion <= limit && !f.intervals)
+        .filter_map(|f| {
+            let (coords, k_held) = coords_of_fit(f, base)?;
+            Some((f, coords, k_held))
+        })
+        .collect();
+    log(&format!(
+        "{:.1} s: intervals of the {} hypotheses within {} of the best",
+        t0.elapsed().as_secs_f64(),
+        jobs.len(),
+        INTERVAL_MARGINS * opts.margin
+    ));
+    fit::add_intervals(setup, opts, jobs);
+}
+
+/// A fit's coordinates, from its parameters, and how many parameters fitted before it
+/// holds: the calibrated base parameters `base` when fitted jointly (none held), then its
+/// effects' (a pair on a fixed base holds the base's). None for the base model.
+fn coords_of_fit(f: &CandidateFit, base: &[Coord]) -> Option<(Vec<Coord>, usize)> {
+    let joint = f.parameters.iter().any(|p| BASE_CANDIDATES.contains(&p.name.as_str()));
+    let mut coords = if joint { base.to_vec() } else { vec![] };
+    coords.extend(pairs::coords_of(&f.id)?);
+    (coords.len() == f.parameters.len()).then_some((coords, if joint { 0 } else { base.len() }))
 }
 
 /// The joint fit of hypothesis `id` with the base parameters, from the values that the fits
@@ -1088,6 +1159,7 @@ pub(super) fn describe_values(f: &CandidateFit) -> String {
             let sd = match (p.sd, p.at_bound) {
                 (_, true) => " (at its bound)".to_string(),
                 (Some(sd), _) => format!(" +- {:.1} %", 100.0 * sd / p.value),
+                (None, _) if !f.intervals => String::new(),
                 (None, _) => " (undetermined)".to_string(),
             };
             format!("{} = {:.4e} {}{sd}", p.name, p.value, p.unit)
@@ -1314,6 +1386,7 @@ mod tests {
             termination: String::new(),
             model: Parameters::default(),
             jacobian: None,
+            intervals: false,
             train_residuals: nalgebra::DVector::zeros(0),
         }
     }

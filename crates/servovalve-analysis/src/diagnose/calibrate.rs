@@ -160,7 +160,7 @@ pub(super) fn calibrate(
             r0: r0.clone(),
             j0: Some(DMatrix::from_fn(n, chosen.len(), |i, c| j[(i, chosen[c])])),
         };
-        let mut f = fit_candidate(setup, start, &s, opts, n, 0);
+        let mut f = fit_candidate(setup, start, &s, opts, 0, false);
         f.termination = format!("base calibrated: {}", f.termination);
         f
     };
@@ -188,7 +188,7 @@ pub(super) fn calibrate(
                 r0: r.clone(),
                 j0: None,
             };
-            let mut f = fit_candidate(full, start, &s, opts, r.len(), 0);
+            let mut f = fit_candidate(full, start, &s, opts, 0, true);
             f.termination = format!("base calibrated on the lower band, then on all: {}", f.termination);
             f.evaluations += fit.evaluations;
             f
@@ -261,6 +261,7 @@ fn base_only(
         termination: "no parameter".into(),
         model: *start,
         jacobian: None,
+        intervals: true,
         train_residuals: r0.clone(),
     }
 }

@@ -246,8 +246,15 @@ impl Fit<'_> {
     /// The Jacobian by forward differences (towards the inside at a bound).
     fn differences_at(&self, theta: &[f64]) -> DMatrix<f64> {
         let r0 = self.residuals_at(theta);
+        let (steps, sets) = self.difference_sets(theta);
+        self.sweeps.set(self.sweeps.get() + 1);
+        difference_columns(&r0, &steps, self.setup.residuals(&sets))
+    }
+
+    /// The forward-difference steps at `theta` (per column: None beyond a bound, else a
+    /// step towards the inside) and the parameter sets they need.
+    fn difference_sets(&self, theta: &[f64]) -> (Vec<Option<f64>>, Vec<Parameters>) {
         let key = self.clamped(theta);
-        // Per column: zero beyond a bound, else a step towards the inside.
         let steps: Vec<Option<f64>> = self
             .coords
             .iter()
@@ -263,7 +270,7 @@ impl Fit<'_> {
                 }
             })
             .collect();
-        let sets: Vec<Parameters> = steps
+        let sets = steps
             .iter()
             .enumerate()
             .filter_map(|(k, s)| {
@@ -274,17 +281,22 @@ impl Fit<'_> {
                 })
             })
             .collect();
-        self.sweeps.set(self.sweeps.get() + 1);
-        let mut rs = self.setup.residuals(&sets).into_iter();
-        let mut j = DMatrix::zeros(r0.len(), self.coords.len());
-        for (k, s) in steps.iter().enumerate() {
-            if let Some(h) = s {
-                let r = rs.next().expect("one run per step");
-                j.set_column(k, &((r - &r0) / *h));
-            }
-        }
-        j
+        (steps, sets)
     }
+}
+
+/// The Jacobian's columns from the residuals `r0` at the point and those of the sets of
+/// [`Fit::difference_sets`] (zero where a column has no step).
+fn difference_columns(r0: &DVector<f64>, steps: &[Option<f64>], runs: Vec<DVector<f64>>) -> DMatrix<f64> {
+    let mut rs = runs.into_iter();
+    let mut j = DMatrix::zeros(r0.len(), steps.len());
+    for (k, s) in steps.iter().enumerate() {
+        if let Some(h) = s {
+            let r = rs.next().expect("one run per step");
+            j.set_column(k, &((r - r0) / *h));
+        }
+    }
+    j
 }
 
 impl LeastSquaresProblem<f64, Dyn, Dyn> for Fit<'_> {
@@ -314,18 +326,59 @@ pub(super) struct Scanned {
     pub j0: Option<DMatrix<f64>>,
 }
 
+/// The first Jacobians of several starts, in one batch of sweeps: the columns of the
+/// calibrated base parameters (the first `known.ncols()` coordinates of each start) from
+/// `known`, the calibration's Jacobian at the calibrated base (an effect changes them
+/// little, and the secant updates mend the rest), the others (the effect's) by new forward
+/// differences at each start.
+pub(super) fn seed_jacobians(setup: &Setup, start: &Parameters, starts: &mut [Scanned], known: Option<&DMatrix<f64>>) {
+    let k_known = known.map_or(0, |j| j.ncols());
+    let mut plans = vec![];
+    let mut sets = vec![];
+    for s in starts.iter() {
+        let fit = Fit {
+            setup,
+            start: *start,
+            coords: s.coords.clone(),
+            theta: DVector::from_vec(s.theta0.clone()),
+            cache: RefCell::new(vec![]),
+            last_j: RefCell::new(None),
+            anchor: RefCell::new(None),
+            sweeps: Cell::new(0),
+        };
+        let (mut steps, mut s_sets) = fit.difference_sets(&s.theta0);
+        // Drop the known columns' runs (they come first).
+        let k = k_known.min(steps.len());
+        let known_runs = steps[..k].iter().flatten().count();
+        s_sets.drain(..known_runs);
+        steps[..k].iter_mut().for_each(|h| *h = None);
+        sets.extend(s_sets);
+        plans.push(steps);
+    }
+    let mut runs = setup.residuals(&sets).into_iter();
+    for (s, steps) in starts.iter_mut().zip(plans) {
+        let mine: Vec<DVector<f64>> = runs.by_ref().take(steps.iter().flatten().count()).collect();
+        let mut j = difference_columns(&s.r0, &steps, mine);
+        if let Some(kj) = known.filter(|kj| kj.nrows() == j.nrows() && k_known <= j.ncols()) {
+            j.columns_mut(0, k_known).copy_from(kj);
+        }
+        s.j0 = Some(j);
+    }
+}
+
 /// Fits one candidate from its scanned start; returns the fit without held-out figures.
 /// `k_held` parameters fitted before on the same data (the base calibration) count in the
-/// criterion too.
+/// criterion too. With `intervals`, the standard errors and intervals from new forward
+/// differences at the optimum (one sweep per parameter); without, none yet (see
+/// [`add_intervals`]).
 pub(super) fn fit_candidate(
     setup: &Setup,
     start: &Parameters,
     s: &Scanned,
     opts: &DiagnoseOptions,
-    n: usize,
     k_held: usize,
+    intervals: bool,
 ) -> CandidateFit {
-    let k = s.coords.len();
     let seed = s.j0.as_ref().map(|j| (s.theta0.clone(), j.clone()));
     let fit = Fit {
         setup,
@@ -344,52 +397,113 @@ pub(super) fn fit_candidate(
         .minimize(fit);
     let theta = fit.clamped(fit.theta.as_slice());
     let r = fit.residuals_at(&theta);
-    let ssr = r.norm_squared();
-    // The uncertainty from true differences, not from the secant estimate.
-    let j = fit.differences_at(&theta);
-    let cov = lsq::covariance(&j, ssr, n);
-    let tq = t_quantile(opts.confidence, n.saturating_sub(k + k_held).max(1));
-    let parameters = s
-        .coords
-        .iter()
-        .enumerate()
-        .map(|(i, c)| {
-            let (lo, hi) = c.bounds();
-            let at_bound = theta[i] <= lo + 1e-9 || theta[i] >= hi - 1e-9;
-            let sd_theta = cov
-                .as_ref()
-                .map(|m| m[(i, i)])
-                .filter(|v| v.is_finite() && *v > 0.0 && !at_bound)
-                .map(f64::sqrt);
-            let value = c.value(theta[i]);
-            FittedParameter {
-                name: c.par.name.to_string(),
-                unit: unit_of(c.par.name),
-                start: c.value(s.theta0[i]),
-                value,
-                sd: sd_theta.map(|sd| sd * value),
-                ci: sd_theta
-                    .map(|sd| lsq::wald_interval(Scale::Log, c.par.typical, theta[i], sd, tq)),
-                at_bound,
-            }
-        })
-        .collect();
     let g = (0..r.len() / 2).map(|i| r[2 * i]);
     let ph = (0..r.len() / 2).map(|i| r[2 * i + 1] * opts.deg_per_db);
-    CandidateFit {
+    let mut out = CandidateFit {
         id: s.id.clone(),
-        parameters,
-        ssr,
-        criterion: setup.criterion(opts.criterion, &r, k + k_held),
+        parameters: s
+            .coords
+            .iter()
+            .zip(&theta)
+            .zip(&s.theta0)
+            .map(|((c, &t), &t0)| {
+                let (lo, hi) = c.bounds();
+                FittedParameter {
+                    name: c.par.name.to_string(),
+                    unit: unit_of(c.par.name),
+                    start: c.value(t0),
+                    value: c.value(t),
+                    sd: None,
+                    ci: None,
+                    at_bound: t <= lo + 1e-9 || t >= hi - 1e-9,
+                }
+            })
+            .collect(),
+        ssr: r.norm_squared(),
+        criterion: setup.criterion(opts.criterion, &r, s.coords.len() + k_held),
         train_rms_dB: rms(g),
         train_rms_deg: rms(ph),
         held_rms_dB: f64::NAN,
         held_rms_deg: f64::NAN,
         held_out: vec![],
-        evaluations: fit.sweeps.get(),
+        evaluations: 0,
         termination: lsq::termination_text(&report.termination),
         model: setup.params_at(start, &s.coords, &theta),
-        jacobian: Some(j),
+        jacobian: None,
+        intervals: false,
         train_residuals: r,
+    };
+    if intervals {
+        // The uncertainty from true differences, not from the secant estimate.
+        let j = fit.differences_at(&theta);
+        set_intervals(&mut out, &s.coords, &theta, j, opts, k_held);
+    }
+    out.evaluations = fit.sweeps.get();
+    out
+}
+
+/// Standard errors and intervals of `out`'s parameters (coordinates `coords` at `theta`)
+/// from the Jacobian `j` of its training residuals there.
+fn set_intervals(
+    out: &mut CandidateFit,
+    coords: &[Coord],
+    theta: &[f64],
+    j: DMatrix<f64>,
+    opts: &DiagnoseOptions,
+    k_held: usize,
+) {
+    let n = out.train_residuals.len();
+    let cov = lsq::covariance(&j, out.ssr, n);
+    let tq = t_quantile(opts.confidence, n.saturating_sub(coords.len() + k_held).max(1));
+    for (i, (p, c)) in out.parameters.iter_mut().zip(coords).enumerate() {
+        let sd_theta = cov
+            .as_ref()
+            .map(|m| m[(i, i)])
+            .filter(|v| v.is_finite() && *v > 0.0 && !p.at_bound)
+            .map(f64::sqrt);
+        p.sd = sd_theta.map(|sd| sd * p.value);
+        p.ci = sd_theta.map(|sd| lsq::wald_interval(Scale::Log, c.par.typical, theta[i], sd, tq));
+    }
+    out.jacobian = Some(j);
+    out.intervals = true;
+}
+
+/// The intervals of several fits (each with its coordinates and the number of parameters
+/// fitted before on the same data), from new forward differences at each optimum, in one
+/// batch of sweeps.
+pub(super) fn add_intervals(
+    setup: &Setup,
+    opts: &DiagnoseOptions,
+    jobs: Vec<(&mut CandidateFit, Vec<Coord>, usize)>,
+) {
+    let mut plans = vec![];
+    let mut sets = vec![];
+    for (f, coords, k_held) in jobs {
+        let theta: Vec<f64> = f
+            .parameters
+            .iter()
+            .zip(&coords)
+            .map(|(p, c)| (p.value / c.par.typical).ln())
+            .collect();
+        let fit = Fit {
+            setup,
+            start: f.model,
+            coords: coords.clone(),
+            theta: DVector::from_vec(theta.clone()),
+            cache: RefCell::new(vec![]),
+            last_j: RefCell::new(None),
+            anchor: RefCell::new(None),
+            sweeps: Cell::new(0),
+        };
+        let (steps, s) = fit.difference_sets(&theta);
+        sets.extend(s);
+        plans.push((f, coords, theta, steps, k_held));
+    }
+    let mut runs = setup.residuals(&sets).into_iter();
+    for (f, coords, theta, steps, k_held) in plans {
+        let mine: Vec<DVector<f64>> = runs.by_ref().take(steps.iter().flatten().count()).collect();
+        let j = difference_columns(&f.train_residuals, &steps, mine);
+        f.evaluations += 1;
+        set_intervals(f, &coords, &theta, j, opts, k_held);
     }
 }

@@ -73,9 +73,10 @@ pub fn to_json(d: &Diagnosis) -> Value {
             "train_rms_dB": f(c.train_rms_dB), "train_rms_deg": f(c.train_rms_deg),
             "held_out_rms_dB": f(c.held_rms_dB), "held_out_rms_deg": f(c.held_rms_deg),
             "held_out": errs(&c.held_out),
-            "sweeps": c.evaluations, "termination": c.termination,
+            "sweeps": c.evaluations, "termination": c.termination, "intervals": c.intervals,
         })).collect::<Vec<_>>(),
         "failed": d.failed.iter().map(|(id, why)| json!({"id": id, "reason": why})).collect::<Vec<_>>(),
+        "pairs_not_fitted": d.pairs_not_fitted.iter().map(|(id, g)| json!({"id": id, "predicted_gain": f(*g)})).collect::<Vec<_>>(),
         "held_out_gain": {
             "rms_before_dB": f(d.held_rms_base.0), "rms_before_deg": f(d.held_rms_base.1),
             "rms_after_dB": f(d.held_rms_extended.0), "rms_after_deg": f(d.held_rms_extended.1),
@@ -212,8 +213,21 @@ pub fn summary(d: &Diagnosis) -> String {
             describe_values(c)
         );
     }
+    if d.candidates.iter().any(|c| !c.intervals) {
+        s += &format!(
+            "     (standard errors only for the hypotheses within {} of the best: the others are rejected by far)\n",
+            super::INTERVAL_MARGINS * d.margin
+        );
+    }
     for (id, why) in &d.failed {
         s += &format!("     {id:13} failed: {why}\n");
+    }
+    if !d.pairs_not_fitted.is_empty() {
+        s += &format!(
+            "     pairs not fitted (to first order they gain less than {} on the best single effect): {}\n",
+            0.5 * d.margin,
+            d.pairs_not_fitted.iter().map(|(id, g)| format!("{id} {g:+.1}")).collect::<Vec<_>>().join(", ")
+        );
     }
     if !d.per_amplitude.is_empty() {
         s += "\nper amplitude (training points of each amplitude alone): ";

@@ -12,6 +12,8 @@
 //! margin ([`eligible`]): when one effect brings the residual down to what is left, the second
 //! parameter buys less than the charge and the single effect is kept.
 
+use nalgebra::DVector;
+
 use super::fit::{Coord, Scanned, Setup};
 use super::{effect, effect_coords, CandidateFit, DiagnoseOptions, Effect, EFFECTS};
 use servovalve::params::Parameters;
@@ -134,14 +136,16 @@ fn pairs_to_try(
 
 /// The pairs' starts on the base model `base`, from the single effects' fits `singles` (best
 /// first): for each pair the best of its starts (one batch of sweeps), with its residuals
-/// there; pairs the model cannot run at any start are left out.
+/// there; pairs the model cannot run at any start are left out, and so are the best single
+/// effect's pairs that cannot pay ([`worth_fitting`]), returned apart with their predicted
+/// criterion gain over the best single effect.
 pub(super) fn pair_starts(
     setup: &Setup,
     base: &Parameters,
     singles: &[CandidateFit],
     base_criterion: f64,
     opts: &DiagnoseOptions,
-) -> Vec<Scanned> {
+) -> (Vec<Scanned>, Vec<(String, f64)>) {
     let singles: Vec<&CandidateFit> = singles.iter().collect();
     let tries = pairs_to_try(&singles, base_criterion, opts.pairs, opts.margin);
     let sets: Vec<Parameters> = tries
@@ -152,16 +156,25 @@ pub(super) fn pair_starts(
         })
         .collect();
     let mut runs = setup.try_residuals(&sets).into_iter();
-    let mut out = vec![];
+    let (mut out, mut skipped) = (vec![], vec![]);
     for (id, starts) in tries {
-        let best = starts
+        let runs: Vec<Option<DVector<f64>>> = starts.iter().map(|_| runs.next().expect("one run per start").ok()).collect();
+        // The best single effect with the other one weak (its second start): what the
+        // other one adds to it.
+        let best = singles.first().filter(|b| id.split('+').any(|m| m == b.id));
+        if let (Some(b), Some(Some(r_weak))) = (best, best.and(runs.get(1))) {
+            let gain = predicted_gain(setup, b, r_weak, opts);
+            if gain < 0.5 * opts.margin {
+                skipped.push((id, gain));
+                continue;
+            }
+        }
+        let best_start = starts
             .into_iter()
-            .filter_map(|t| {
-                let r = runs.next().expect("one run per start");
-                r.ok().map(|r| (t, r))
-            })
+            .zip(runs)
+            .filter_map(|(t, r)| r.map(|r| (t, r)))
             .min_by(|x, y| x.1.norm_squared().total_cmp(&y.1.norm_squared()));
-        if let (Some((theta0, r0)), Some(coords)) = (best, coords_of(&id)) {
+        if let (Some((theta0, r0)), Some(coords)) = (best_start, coords_of(&id)) {
             out.push(Scanned {
                 id,
                 coords,
@@ -171,7 +184,37 @@ pub(super) fn pair_starts(
             });
         }
     }
-    out
+    (out, skipped)
+}
+
+/// How much a second effect could improve the criterion of the best single effect `best`,
+/// to first order (a score test): `r_weak` are the residuals with the second effect added
+/// weak, so `d = r_weak - r` is its direction; the part of `d` that `best`'s own parameters
+/// (its Jacobian's columns) cannot make, taken with the best non-negative weight, is what
+/// the pair can remove from the residuals `r`. The criterion of those predicted residuals,
+/// charged for one more parameter, against `best`'s. Infinite (always worth fitting) when
+/// `best` has no Jacobian.
+fn predicted_gain(setup: &Setup, best: &CandidateFit, r_weak: &DVector<f64>, opts: &DiagnoseOptions) -> f64 {
+    let Some(j) = best.jacobian.as_ref().filter(|j| j.nrows() == r_weak.len()) else {
+        return f64::INFINITY;
+    };
+    let r = &best.train_residuals;
+    let perp = |v: &DVector<f64>| -> DVector<f64> {
+        match j.clone().svd(true, true).solve(v, 1e-12) {
+            Ok(c) => v - j * c,
+            Err(_) => v.clone(),
+        }
+    };
+    let (r_p, d_p) = (perp(r), perp(&(r_weak - r)));
+    let dd = d_p.norm_squared();
+    if dd <= 0.0 {
+        return 0.0;
+    }
+    let alpha = (-r_p.dot(&d_p) / dd).max(0.0);
+    let k = best.parameters.len() + 1;
+    let predicted = setup.criterion(opts.criterion, &(r_p + d_p * alpha), k);
+    // Against best's criterion with the same structure (its residuals, its parameters).
+    setup.criterion(opts.criterion, r, k - 1) - predicted
 }
 
 /// Whether a fit may be named: its parameters are strong ([`strong`]: an effect fitted to a

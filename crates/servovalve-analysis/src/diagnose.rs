@@ -21,14 +21,19 @@
 //!    on all of it; the "no effect" hypothesis is that calibrated base model. Each effect
 //!    is fitted jointly with the calibrated base parameters, from the scan's start on the
 //!    calibrated base (each effect needs base values of its own: a delay and a sensor
-//!    filter alike in phase want different pilot gains). Every other parameter stays at the start set (the
+//!    filter alike in phase want different pilot gains); its first Jacobian takes the base
+//!    parameters' columns from the calibration's and only the effect's from new
+//!    differences. Every other parameter stays at the start set (the
 //!    coil's driver at its defaults). The criterion counts the calibrated parameters in
 //!    every hypothesis.
 //! 3. **Pairs** (`diagnose/pairs.rs`). On the base parameters of the best single effect's
 //!    joint fit, pairs of effects: the best single effect with each other one that beats the
 //!    base model by the margin (a forward step), and every pair among the [`PAIR_POOL`] best; the best
-//!    pair again jointly with the base parameters. A pair is named only when it beats each
-//!    of its members by the margin.
+//!    pair again jointly with the base parameters. The forward step's pairs are screened
+//!    first by a score test (what the second effect, added weak, changes in the residuals
+//!    outside the best fit's Jacobian): a pair that cannot gain half the margin to first
+//!    order is not fitted, and listed as such ([`Diagnosis::pairs_not_fitted`]). A pair is
+//!    named only when it beats each of its members by the margin.
 //! 4. **Rank.** Each hypothesis, and the base model with no extra parameter, gets an
 //!    information criterion on its weighted training residuals, with a noise variance of
 //!    its own for each amplitude: `sum_a n_a ln(SSR_a / n_a) + c k` with `n_a` residuals at
@@ -36,7 +41,9 @@
 //!    gain at one amplitude, where hysteresis or friction shows, counts by its ratio there
 //!    and is not drowned in the other amplitudes' misfit.) The fitted values get standard
 //!    errors from `s^2 (J^T J)^-1`, `s^2 = SSR / (n - k)`, and intervals from the Student-t
-//!    quantile (in theta, so the intervals are asymmetric).
+//!    quantile (in theta, so the intervals are asymmetric), with `J` from new forward
+//!    differences at the optimum: for the hypotheses within [`INTERVAL_MARGINS`] margins of
+//!    the best (one batch; a hypothesis rejected by far is reported without them).
 //! 5. **Verdict.** The best candidate is named when it beats the base model and the
 //!    runner-up by `margin` (default 10, "very strong" on Kass and Raftery's scale); when
 //!    the runner-up is within the margin, all within it are reported as explaining the
@@ -719,10 +726,14 @@ pub fn diagnose_with_log(
                 .collect();
             fits.extend(pair_fits);
             fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-            // The best pair, if it is the best hypothesis, jointly with the base parameters.
+            // The best pair, if it is the best hypothesis, jointly with the base parameters;
+            // and its look-alike (a member swapped for one of its class), which the data
+            // cannot tell from it: both get the same freedom.
             if let Some(p) = fits.first().filter(|f| is_pair(&f.id)) {
-                let joint: Vec<Scanned> = joint_from(&base_coords, &[p, &best_single, &calibration.fit], &p.id)
-                    .into_iter()
+                let joint: Vec<Scanned> = fits
+                    .iter()
+                    .filter(|q| q.id == p.id || pairs::look_alike_pairs(&q.id, &p.id))
+                    .filter_map(|q| joint_from(&base_coords, &[q, &best_single, &calibration.fit], &q.id))
                     .collect();
                 refit_jointly(&setup, start, opts, &joint, &mut fits, k_base, &t0, log);
             }

@@ -7,7 +7,14 @@
 //! step: a second effect may show little alone, as a flapper mode above the training band)
 //! and every pair of the [`DiagnoseOptions::pairs`] best ones, except pairs that are one class
 //! in the data ([`SAME_CLASS`]); each pair's fit starts from its members' single fits, so it
-//! costs a few sweeps. The information criterion charges the pair
+//! costs a few sweeps. The forward step's pairs are screened before they are fitted: with
+//! the second effect added weak to the best single fit (one of the pair's starts, already
+//! run), the change of the residuals outside the span of the best fit's Jacobian is what the
+//! pair can do that the best fit cannot; the best non-negative amount of it predicts the
+//! pair's criterion to first order (a score test), and a pair that cannot gain half the
+//! margin is left out (a pair is named only when it gains the whole margin on each member).
+//! In the benchmark with a delay hidden this leaves out all six of the delay's pairs; in the
+//! blind study's delay+sensor case it keeps the pair. The information criterion charges the pair
 //! for both parameters; the verdict only counts a pair that beats each of its members by the
 //! margin ([`eligible`]): when one effect brings the residual down to what is left, the second
 //! parameter buys less than the charge and the single effect is kept.
@@ -80,16 +87,44 @@ fn weak(c: &Coord) -> f64 {
     0.5 * if c.par.off_at_max { hi } else { lo }
 }
 
+/// A pair to try: its id, its starts, and the forward-step pair whose screen decides it
+/// (its own id for the best effect's pairs, that pair's for a look-alike's; None: always
+/// fitted).
+type PairTry = (String, Vec<Vec<f64>>, Option<String>);
+
+/// Whether two effects are one class in the data ([`SAME_CLASS`]).
+fn same_class(a: &str, b: &str) -> bool {
+    SAME_CLASS
+        .iter()
+        .any(|(x, y)| (a == *x && b == *y) || (a == *y && b == *x))
+}
+
+/// Whether two pairs differ only by one member swapped for one of its class (coil+flapper_mode
+/// and eddy+flapper_mode).
+pub(super) fn look_alike_pairs(a: &str, b: &str) -> bool {
+    let (Some(ma), Some(mb)) = (members(a), members(b)) else {
+        return false;
+    };
+    if !(is_pair(a) && is_pair(b)) || a == b {
+        return false;
+    }
+    let only_a: Vec<&str> = ma.iter().map(|e| e.id).filter(|x| !mb.iter().any(|y| y.id == *x)).collect();
+    let only_b: Vec<&str> = mb.iter().map(|e| e.id).filter(|x| !ma.iter().any(|y| y.id == *x)).collect();
+    matches!((only_a.as_slice(), only_b.as_slice()), ([x], [y]) if same_class(x, y))
+}
+
 /// The pairs to try, from the single effects' fits `singles` (best first) and the base
 /// model's criterion; per pair, its starts: both members at their single fits, and each
 /// member at its single fit with the other weak (a single fit has absorbed all it could, so
-/// two of them together may overshoot).
+/// two of them together may overshoot). The best effect's look-alike of its own class (the
+/// eddy lag for the coil) pairs with each of the best effect's partners too: the data
+/// cannot tell which of the two is meant, so each of their pairs is fitted.
 fn pairs_to_try(
     singles: &[&CandidateFit],
     base_criterion: f64,
     pool: usize,
     margin: f64,
-) -> Vec<(String, Vec<Vec<f64>>)> {
+) -> Vec<PairTry> {
     let good: Vec<&CandidateFit> = singles
         .iter()
         .copied()
@@ -108,30 +143,42 @@ fn pairs_to_try(
             _ => &[][..],
         };
         for b in partners {
-            let same = SAME_CLASS
-                .iter()
-                .any(|(x, y)| (a.id == *x && b.id == *y) || (a.id == *y && b.id == *x));
-            let id = pair_id(&a.id, &b.id);
-            let (Some(coords), false) = (coords_of(&id), same) else {
+            if same_class(&a.id, &b.id) {
                 continue;
-            };
-            let Some(both) = theta_from(&coords, &[a, b]) else {
-                continue;
-            };
-            let mut starts = vec![both.clone()];
-            for keep in [&a.id, &b.id] {
-                let own = coords_of(keep).unwrap_or_default();
-                let t = coords
-                    .iter()
-                    .zip(&both)
-                    .map(|(c, &v)| if own.iter().any(|o| o.par.name == c.par.name) { v } else { weak(c) })
-                    .collect();
-                starts.push(t);
             }
-            out.push((id, starts));
+            let id = pair_id(&a.id, &b.id);
+            let screen = (i == 0).then(|| id.clone());
+            let siblings = good.iter().filter(|s| i == 0 && same_class(&s.id, &a.id) && s.id != b.id);
+            for (x, screen) in std::iter::once((a, screen.clone())).chain(siblings.map(|s| (s, screen.clone()))) {
+                let id = pair_id(&x.id, &b.id);
+                if out.iter().any(|t: &PairTry| t.0 == id) {
+                    continue;
+                }
+                if let Some(starts) = starts_of(&id, x, b) {
+                    out.push((id, starts, screen));
+                }
+            }
         }
     }
     out
+}
+
+/// A pair's starts from its members' single fits `a` (first) and `b`: both at their fits,
+/// `a` at its fit with `b` weak, `b` at its fit with `a` weak.
+fn starts_of(id: &str, a: &CandidateFit, b: &CandidateFit) -> Option<Vec<Vec<f64>>> {
+    let coords = coords_of(id)?;
+    let both = theta_from(&coords, &[a, b])?;
+    let mut starts = vec![both.clone()];
+    for keep in [&a.id, &b.id] {
+        let own = coords_of(keep).unwrap_or_default();
+        let t = coords
+            .iter()
+            .zip(&both)
+            .map(|(c, &v)| if own.iter().any(|o| o.par.name == c.par.name) { v } else { weak(c) })
+            .collect();
+        starts.push(t);
+    }
+    Some(starts)
 }
 
 /// The pairs' starts on the base model `base`, from the single effects' fits `singles` (best
@@ -150,20 +197,26 @@ pub(super) fn pair_starts(
     let tries = pairs_to_try(&singles, base_criterion, opts.pairs, opts.margin);
     let sets: Vec<Parameters> = tries
         .iter()
-        .flat_map(|(id, starts)| {
+        .flat_map(|(id, starts, _)| {
             let c = coords_of(id).expect("known pair");
             starts.iter().map(move |t| setup.params_at(base, &c, t)).collect::<Vec<_>>()
         })
         .collect();
     let mut runs = setup.try_residuals(&sets).into_iter();
-    let (mut out, mut skipped) = (vec![], vec![]);
-    for (id, starts) in tries {
+    let (mut out, mut skipped): (Vec<Scanned>, Vec<(String, f64)>) = (vec![], vec![]);
+    for (id, starts, screen) in tries {
         let runs: Vec<Option<DVector<f64>>> = starts.iter().map(|_| runs.next().expect("one run per start").ok()).collect();
         // The best single effect with the other one weak (its second start): what the
-        // other one adds to it.
-        let best = singles.first().filter(|b| id.split('+').any(|m| m == b.id));
-        if let (Some(b), Some(Some(r_weak))) = (best, best.and(runs.get(1))) {
-            let gain = predicted_gain(setup, b, r_weak, opts);
+        // other one adds to it; a look-alike's pair goes with the best effect's.
+        if let Some(s) = screen {
+            let gain = if s == id {
+                match (singles.first(), runs.get(1)) {
+                    (Some(b), Some(Some(r_weak))) => predicted_gain(setup, b, r_weak, opts),
+                    _ => f64::INFINITY,
+                }
+            } else {
+                skipped.iter().find(|k| k.0 == s).map_or(f64::INFINITY, |k| k.1)
+            };
             if gain < 0.5 * opts.margin {
                 skipped.push((id, gain));
                 continue;
@@ -291,6 +344,42 @@ mod tests {
         f
     }
 
+    /// The score test on residuals whose answer is known exactly: the best fit's Jacobian
+    /// is the first unit vector, its residuals `r = (0, 1, 0, 1, 0, 1)` (one amplitude,
+    /// three points), and the second effect's direction `d` given.
+    #[test]
+    fn the_pair_screen_predicts_the_least_squares_gain_outside_the_best_fit() {
+        use crate::data::BodePoint;
+        use crate::frf::SineTestConfig;
+        use nalgebra::{DMatrix, DVector};
+        let pts: Vec<super::super::Point> = [10.0, 20.0, 40.0]
+            .iter()
+            .map(|&f| super::super::Point {
+                amplitude_pct: 10.0,
+                meas: BodePoint { frequency_Hz: f, gain_dB: 0.0, phase_deg: 0.0 },
+            })
+            .collect();
+        let setup = Setup { cfg: SineTestConfig::fast(211e5, 1e5), train: &pts, deg_per_db: 10.0 };
+        let opts = DiagnoseOptions::default();
+        let mut best = pair("delay", 0.0, &[("tau_d", 1e-4)]);
+        best.train_residuals = DVector::from_vec(vec![0.0, 1.0, 0.0, 1.0, 0.0, 1.0]);
+        best.jacobian = Some(DMatrix::from_fn(6, 1, |i, _| if i == 0 { 1.0 } else { 0.0 }));
+        let r = best.train_residuals.clone();
+        let gain = |d: [f64; 6]| predicted_gain(&setup, &best, &(&r + DVector::from_vec(d.to_vec())), &opts);
+        let bic = (6f64).ln();
+        // Outside the Jacobian, d is -r: the pair could remove the whole residual.
+        assert!(gain([3.0, -1.0, 0.0, -1.0, 0.0, -1.0]) > 1e3);
+        // d is +r outside the Jacobian: only a negative amount of the effect would help.
+        assert!((gain([3.0, 1.0, 0.0, 1.0, 0.0, 1.0]) + bic).abs() < 1e-12);
+        // Only the second residual is removed: SSR 3 -> 2, 6 ln(3/2) less the charge.
+        assert!((gain([3.0, -1.0, 0.0, 0.0, 0.0, 0.0]) - (6.0 * 1.5f64.ln() - bic)).abs() < 1e-12);
+        // All of d inside the Jacobian: nothing to gain.
+        assert!((gain([3.0, 0.0, 0.0, 0.0, 0.0, 0.0]) - 0.0).abs() < 1e-12);
+        // Without a Jacobian the pair is always fitted.
+        best.jacobian = None;
+        assert_eq!(predicted_gain(&setup, &best, &r, &opts), f64::INFINITY);
+    }
+
     #[test]
     fn a_pair_is_eligible_only_when_it_beats_each_member_by_the_margin() {
         let fits = vec![fit("delay", -100.0), fit("sensor", -80.0), fit("eddy", -90.0)];
@@ -320,8 +409,9 @@ mod tests {
         let air = fit("air", 5.0); // does not beat the base (criterion 0): not in a pair
         let tries = pairs_to_try(&[&a, &b, &air], 0.0, 4, 10.0);
         assert_eq!(tries.len(), 1);
-        let (id, starts) = &tries[0];
+        let (id, starts, screen) = &tries[0];
         assert_eq!(id, "delay+sensor");
+        assert_eq!(screen.as_deref(), Some("delay+sensor"), "the best effect's pair is screened");
         let c = coords_of(id).unwrap();
         let v = |t: &[f64]| -> Vec<f64> { c.iter().zip(t).map(|(c, &t)| c.value(t)).collect() };
         let close = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(a, b)| (a / b - 1.0).abs() < 1e-9);
@@ -337,5 +427,19 @@ mod tests {
         k.parameters = vec![fp("L_c", 0.05)];
         let ids: Vec<String> = pairs_to_try(&[&e, &k], 0.0, 4, 10.0).into_iter().map(|t| t.0).collect();
         assert!(ids.is_empty(), "{ids:?}");
+        assert!(look_alike_pairs("coil+flapper_mode", "eddy+flapper_mode"));
+        assert!(!look_alike_pairs("coil+flapper_mode", "delay+flapper_mode"));
+        assert!(!look_alike_pairs("coil+flapper_mode", "coil+flapper_mode"));
+        assert!(!look_alike_pairs("eddy+coil", "coil"));
+        // The best effect's look-alike of its class pairs with the best one's partners, and
+        // goes with the best one's screen.
+        let mut m = fit("flapper_mode", -30.0);
+        m.parameters = vec![fp("m_f", 0.01)];
+        let tries = pairs_to_try(&[&e, &k, &m], 0.0, 1, 10.0);
+        let got: Vec<(&str, Option<&str>)> = tries.iter().map(|t| (t.0.as_str(), t.2.as_deref())).collect();
+        assert_eq!(
+            got,
+            [("eddy+flapper_mode", Some("eddy+flapper_mode")), ("coil+flapper_mode", Some("eddy+flapper_mode"))]
+        );
     }
 }

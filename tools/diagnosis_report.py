@@ -237,7 +237,7 @@ def report_md(d, meta, rows, figs, agree, params) -> str:
         for b in cal["identifiability"]:
             s.append(f"| {b['name']} | {fmt(b['rms_dB_for_10pct'])} | {100 * b['independence']:.0f} % | {b['reason']} |")
     if cal.get("start_set_off"):
-        s.append("\n**The start set is off** in: " + ", ".join(f"{o['name']} {o['change_pct']:+.1f} % [{o['ci_low_pct']:+.1f}, {o['ci_high_pct']:+.1f}]" for o in cal["start_set_off"]) + ".\n")
+        s.append("\n**The start set is off** (95 % interval of the change, including the assumed uncertainty of the uncalibrated base parameters) in: " + ", ".join(f"{o['name']} {o['change_pct']:+.1f} % [{o['ci_low_pct']:+.1f}, {o['ci_high_pct']:+.1f}]" for o in cal["start_set_off"]) + ".\n")
     s.append("\n## The gain\n")
     g = d["held_out_gain"]
     s.append(f"Held-out band (native fast sine tests of the diagnosis): RMS {g['rms_before_dB']:.3f} dB / {g['rms_before_deg']:.2f} deg "

@@ -75,6 +75,7 @@
 //! summary and the parameter-set files.
 
 mod calibrate;
+mod consider;
 mod fit;
 mod output;
 mod pairs;
@@ -292,6 +293,10 @@ pub struct DiagnoseOptions {
     /// Pairs of effects: the best single effect with each other one that beats the base
     /// model by the margin, and every pair among this many best ones (0: no pairs); see `diagnose/pairs.rs`.
     pub pairs: usize,
+    /// Relative uncertainty (1 sd) assumed for each base parameter that is not calibrated,
+    /// for the extended model's intervals with the base's uncertainty (`diagnose/
+    /// consider.rs`; 0: none).
+    pub base_uncertainty: f64,
 }
 
 impl Default for DiagnoseOptions {
@@ -308,6 +313,7 @@ impl Default for DiagnoseOptions {
             fit_cycles: 1,
             use_leakage: true,
             pairs: PAIR_POOL,
+            base_uncertainty: BASE_UNCERTAINTY,
         }
     }
 }
@@ -334,6 +340,9 @@ pub struct FittedParameter {
     /// not determine the parameter (at a bound, or J^T J singular).
     pub sd: Option<f64>,
     pub ci: Option<(f64, f64)>,
+    /// The interval that also includes the uncertainty of the base parameters not
+    /// calibrated (`diagnose/consider.rs`; only for the extended model's fit, else None).
+    pub ci_with_base: Option<(f64, f64)>,
     pub at_bound: bool,
 }
 
@@ -420,6 +429,8 @@ pub struct Diagnosis {
     pub criterion: Criterion,
     pub margin: f64,
     pub deg_per_db: f64,
+    /// The relative uncertainty assumed for the uncalibrated base parameters.
+    pub base_uncertainty: f64,
     /// Every candidate and the base model, best criterion first.
     pub candidates: Vec<CandidateFit>,
     /// Candidates the model could not run, with why.
@@ -754,6 +765,12 @@ pub fn diagnose_with_log(
         Verdict::Named(id) => id.clone(),
         Verdict::Ambiguous(ids) => ids[0].clone(),
     };
+    if let Some(ext) = fits.iter_mut().find(|f| f.id == chosen) {
+        let coords = if ext.id == "base" { Some(base_coords.clone()) } else { coords_of_fit(ext, &base_coords).map(|c| c.0) };
+        if let Some(coords) = coords {
+            consider::add_base_uncertainty(&setup, ext, &coords, opts);
+        }
+    }
     let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
     let ext = fits.iter().find(|f| f.id == chosen).expect("a fit");
     // What of the start set is off: in the chosen model's own fit of the base parameters
@@ -762,8 +779,13 @@ pub fn diagnose_with_log(
     calibration.off = calibrate::off_in(if joint { ext } else { &calibration.fit }, start);
     if !calibration.off.is_empty() {
         explanation += &format!(
-            "; the start set is off in {} (calibrated: {})",
+            "; the start set is off in {} (calibrated; {}: {})",
             calibration.off.iter().map(|o| o.0.as_str()).collect::<Vec<_>>().join(", "),
+            if opts.base_uncertainty > 0.0 {
+                format!("{:.0} % intervals that include a {:.0} % uncertainty of each uncalibrated base parameter", 100.0 * opts.confidence, 100.0 * opts.base_uncertainty)
+            } else {
+                format!("{:.0} % intervals", 100.0 * opts.confidence)
+            },
             calibration
                 .off
                 .iter()
@@ -785,6 +807,7 @@ pub fn diagnose_with_log(
         criterion: opts.criterion,
         margin: opts.margin,
         deg_per_db: opts.deg_per_db,
+        base_uncertainty: opts.base_uncertainty,
         held_rms_base: (base.held_rms_dB, base.held_rms_deg),
         held_rms_extended: (ext.held_rms_dB, ext.held_rms_deg),
         parameter_set: differing(&ext.model),
@@ -976,6 +999,10 @@ fn calibration_points(train: &[Point]) -> Vec<Point> {
         pts
     }
 }
+
+/// The default relative uncertainty of the base parameters that are not calibrated: 5 %,
+/// how far a real valve's parameters may differ from a nominal set (an assumption).
+pub const BASE_UNCERTAINTY: f64 = 0.05;
 
 /// Among how many best single effects every pair is tried by default (3: three pairs, on
 /// top of the best one's pairs with every effect that beats the base by the margin).
@@ -1173,7 +1200,10 @@ pub(super) fn describe_values(f: &CandidateFit) -> String {
                 (None, _) if !f.intervals => String::new(),
                 (None, _) => " (undetermined)".to_string(),
             };
-            format!("{} = {:.4e} {}{sd}", p.name, p.value, p.unit)
+            let with_base = p.ci_with_base.map_or(String::new(), |(lo, hi)| {
+                format!(" [{lo:.4e}, {hi:.4e}] with the base's uncertainty")
+            });
+            format!("{} = {:.4e} {}{sd}{with_base}", p.name, p.value, p.unit)
         })
         .collect::<Vec<_>>()
         .join(", ")
@@ -1380,6 +1410,7 @@ mod tests {
                 value: c.par.typical,
                 sd: None,
                 ci: None,
+                ci_with_base: None,
                 at_bound: false,
             })
             .collect();

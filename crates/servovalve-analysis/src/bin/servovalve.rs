@@ -101,7 +101,8 @@ the failure and simulated with the start parameters) is written and the exit sta
 const DIAGNOSE_HELP: &str = "\
 servovalve diagnose --data DIR [--train-up-to HZ | --hold-out-amplitude PCT | --train-fraction F]
                     [--candidates delay,eddy,...] [--criterion bic|aic] [--margin M] [--pairs K]
-                    [--param NAME=VALUE ...] [--json out.json] [--params-out fitted.json]
+                    [--base-uncertainty PCT] [--param NAME=VALUE ...] [--json out.json]
+                    [--params-out fitted.json]
 
 Fits each candidate effect (default: every effect of effects.md, delay,eddy,coil,hysteresis,
 flapper_mode,sensor,friction,air) to a training part of the data set's frequency responses by Levenberg-Marquardt
@@ -112,7 +113,9 @@ compares base and extended model on the held-out part (RMS errors before and aft
 whose extended model predicts the held-out part worse than the base model is reported as such
 and not named. Pairs of effects are tried (the best single effect with each other one that
 beats the base model by the margin, and every pair among the K best: default 3; 0: no pairs)
-and named only when they beat each member by the margin. The start is the defaults plus
+and named only when they beat each member by the margin. The extended model's parameters
+get a second interval that includes an assumed uncertainty of the base parameters the data
+do not determine (--base-uncertainty, default 5 % each; 0: none). The start is the defaults plus
 --param. Split (one of): train up to HZ; hold out the response at PCT %;
 train on the lowest fraction F of the log band (default 0.8).
 --params-out writes the extended model's parameters that differ from the FMU's start values as
@@ -559,6 +562,7 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
             "criterion",
             "margin",
             "pairs",
+            "base-uncertainty",
             "param",
             "params",
             "json",
@@ -629,6 +633,14 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
             )));
         }
         opts.pairs = k as usize;
+    }
+    if let Some(u) = o.number("base-uncertainty")? {
+        if !(0.0..=50.0).contains(&u) {
+            return Err(Failure::Usage(format!(
+                "--base-uncertainty: {u} is not a percentage from 0 to 50 (the assumed uncertainty of each uncalibrated base parameter)"
+            )));
+        }
+        opts.base_uncertainty = u / 100.0;
     }
     let params_out = o.get("params-out").map(PathBuf::from);
     if let Some(path) = &params_out {

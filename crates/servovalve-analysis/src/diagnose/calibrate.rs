@@ -210,13 +210,15 @@ pub(super) fn calibrate(
 }
 
 /// The base parameters of a fit whose interval excludes their value in `start`: (name,
-/// change in per cent, interval of the change in per cent).
+/// change in per cent, interval of the change in per cent). The interval with the
+/// uncalibrated base parameters' uncertainty where the fit has it (a parameter that only
+/// stands in for an uncalibrated one is not called off).
 pub(super) fn off_in(fit: &CandidateFit, start: &Parameters) -> Vec<(String, f64, (f64, f64))> {
     fit.parameters
         .iter()
         .filter(|p| BASE_CANDIDATES.contains(&p.name.as_str()))
         .filter_map(|p| {
-            let (lo, hi) = p.ci?;
+            let (lo, hi) = p.ci_with_base.or(p.ci)?;
             let s = start.get_real(by_name(&p.name)?.vr)?;
             let pct = |v: f64| 100.0 * (v / s - 1.0);
             (lo > s || hi < s).then(|| (p.name.clone(), pct(p.value), (pct(lo), pct(hi))))

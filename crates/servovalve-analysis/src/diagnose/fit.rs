@@ -415,6 +415,7 @@ pub(super) fn fit_candidate(
                     value: c.value(t),
                     sd: None,
                     ci: None,
+                    ci_with_base: None,
                     at_bound: t <= lo + 1e-9 || t >= hi - 1e-9,
                 }
             })

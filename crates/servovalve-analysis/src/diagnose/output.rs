@@ -56,6 +56,7 @@ pub fn to_json(d: &Diagnosis) -> Value {
         "n_held_out": d.n_held,
         "criterion": d.criterion.name(),
         "margin": d.margin,
+        "base_uncertainty": d.base_uncertainty,
         "deg_per_dB": d.deg_per_db,
         "verdict": verdict,
         "explanation": d.explanation,
@@ -68,7 +69,8 @@ pub fn to_json(d: &Diagnosis) -> Value {
             "ssr": f(c.ssr),
             "parameters": c.parameters.iter().map(|p| json!({
                 "name": p.name, "unit": p.unit, "start": p.start, "value": p.value,
-                "sd": p.sd, "ci_low": p.ci.map(|c| c.0), "ci_high": p.ci.map(|c| c.1), "at_bound": p.at_bound
+                "sd": p.sd, "ci_low": p.ci.map(|c| c.0), "ci_high": p.ci.map(|c| c.1), "at_bound": p.at_bound,
+                "ci_with_base_low": p.ci_with_base.map(|c| c.0), "ci_with_base_high": p.ci_with_base.map(|c| c.1)
             })).collect::<Vec<_>>(),
             "train_rms_dB": f(c.train_rms_dB), "train_rms_deg": f(c.train_rms_deg),
             "held_out_rms_dB": f(c.held_rms_dB), "held_out_rms_deg": f(c.held_rms_deg),
@@ -172,7 +174,7 @@ pub fn off_text(d: &Diagnosis) -> String {
         return String::new();
     }
     format!(
-        "start set off (the calibrated value's interval excludes the start value): {}\n",
+        "start set off (the calibrated value's interval, with the uncalibrated base parameters' uncertainty, excludes the start value): {}\n",
         off.iter()
             .map(|(n, pct, (lo, hi))| format!("{n} {pct:+.1} % [{lo:+.1}, {hi:+.1}]"))
             .collect::<Vec<_>>()

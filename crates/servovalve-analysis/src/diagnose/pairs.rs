@@ -334,6 +334,7 @@ mod tests {
             value,
             sd: None,
             ci: None,
+            ci_with_base: None,
             at_bound: false,
         }
     }

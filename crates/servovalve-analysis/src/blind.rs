@@ -417,8 +417,8 @@ pub const HELD_OUT_LIMIT: (f64, f64) = (0.5, 6.0);
 /// Largest relative error of a recovered parameter.
 pub const PARAMETER_TOLERANCE: f64 = 0.10;
 
-/// A hidden parameter's fitted value in the truth's candidate and its relative error.
-pub fn recovered(case: &Case, d: &Diagnosis) -> Vec<(Hidden, Option<f64>)> {
+/// Each hidden parameter as fitted in the truth's candidate (None: not fitted).
+pub fn recovered(case: &Case, d: &Diagnosis) -> Vec<(Hidden, Option<diagnose::FittedParameter>)> {
     let id = expected_id(case);
     case.hidden
         .iter()
@@ -426,7 +426,7 @@ pub fn recovered(case: &Case, d: &Diagnosis) -> Vec<(Hidden, Option<f64>)> {
             let v = d
                 .candidate(&id)
                 .and_then(|c| c.parameters.iter().find(|p| p.name == e.parameter))
-                .map(|p| p.value);
+                .cloned();
             (*e, v)
         })
         .collect()
@@ -463,8 +463,8 @@ pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&st
 pub fn accept(case: &Case, d: &Diagnosis) -> Vec<String> {
     let id = expected_id(case);
     let mut why = verdict_failures(&id, &d.verdict, d.separating_test.as_deref());
-    for (e, v) in recovered(case, d) {
-        match v {
+    for (e, p) in recovered(case, d) {
+        match p.map(|p| p.value) {
             Some(v) if ((v / e.value) - 1.0).abs() <= PARAMETER_TOLERANCE => {}
             Some(v) => why.push(format!(
                 "{} = {v:.4e}, {:+.1} % off the hidden {:.4e}",

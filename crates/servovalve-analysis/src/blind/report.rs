@@ -36,12 +36,16 @@ fn fitted_text(o: &Outcome) -> String {
         return "-".into();
     }
     r.iter()
-        .map(|(e, v)| match v {
-            Some(v) => format!(
-                "{}={v:.4e} ({:+.1} %)",
-                e.parameter,
-                100.0 * (v / e.value - 1.0)
-            ),
+        .map(|(e, p)| match p {
+            Some(p) => {
+                // Whether the truth is inside the widest interval the diagnosis gives.
+                let covered = match p.ci_with_base.or(p.ci) {
+                    Some((lo, hi)) if (lo..=hi).contains(&e.value) => ", inside its interval",
+                    Some(_) => ", OUTSIDE its interval",
+                    None => "",
+                };
+                format!("{}={:.4e} ({:+.1} %{covered})", e.parameter, p.value, 100.0 * (p.value / e.value - 1.0))
+            }
             None => format!("{}: not fitted", e.parameter),
         })
         .collect::<Vec<_>>()
@@ -128,7 +132,10 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
          frequencies {} Hz to {} Hz, noise 0.05 dB / 0.3 deg, leakage curve, base parameters \
          {} each 5 % off (seeded signs). Diagnosis from the defaults, default options. \
          Acceptance: the effect named (or ambiguous among look-alikes), its parameter within \
-         10 %, the extended model within 0.5 dB / 6 deg RMS on the held-out band.\n\n",
+         10 %, the extended model within 0.5 dB / 6 deg RMS on the held-out band. \
+         \"inside / OUTSIDE its interval\": whether the hidden value is in the fitted \
+         parameter's widest 95 % interval (with the uncalibrated base parameters' assumed \
+         5 % uncertainty where the diagnosis gives it, for the extended model).\n\n",
         grid.amplitudes_pct.len(),
         grid.amplitudes_pct.iter().map(|a| a.to_string()).collect::<Vec<_>>().join(", "),
         grid.points,

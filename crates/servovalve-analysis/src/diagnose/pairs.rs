@@ -7,14 +7,17 @@
 //! step: a second effect may show little alone, as a flapper mode above the training band)
 //! and every pair of the [`DiagnoseOptions::pairs`] best ones, except pairs that are one class
 //! in the data ([`SAME_CLASS`]); each pair's fit starts from its members' single fits, so it
-//! costs a few sweeps. The forward step's pairs are screened before they are fitted: with
-//! the second effect added weak to the best single fit (one of the pair's starts, already
-//! run), the change of the residuals outside the span of the best fit's Jacobian is what the
-//! pair can do that the best fit cannot; the best non-negative amount of it predicts the
-//! pair's criterion to first order (a score test), and a pair that cannot gain half the
-//! margin is left out (a pair is named only when it gains the whole margin on each member).
-//! In the benchmark with a delay hidden this leaves out all six of the delay's pairs; in the
-//! blind study's delay+sensor case it keeps the pair. The information criterion charges the pair
+//! costs a few sweeps. The forward step's pairs are screened before they are fitted: each
+//! of the pair's starts (already run: the second effect weak, both at their single fits,
+//! the best one weak) changes the best single fit's residuals; the part of that change
+//! outside the span of the best fit's Jacobian is what the pair can do that the best fit
+//! cannot, and the best non-negative amount of it predicts the pair's criterion (a score
+//! test along that secant). A pair whose best prediction cannot gain half the margin is left
+//! out (a pair is named only when it gains the whole margin on each member). With the weak
+//! start alone the screen is first order and missed the blind study's delay+sensor pair
+//! (predicted +2, fitted +52) once the delay alone was fitted tightly; the secant to both
+//! single fits keeps it. In the benchmark with a delay hidden all six of the delay's pairs
+//! are left out. The information criterion charges the pair
 //! for both parameters; the verdict only counts a pair that beats each of its members by the
 //! margin ([`eligible`]): when one effect brings the residual down to what is left, the second
 //! parameter buys less than the charge and the single effect is kept.
@@ -210,8 +213,12 @@ pub(super) fn pair_starts(
         // other one adds to it; a look-alike's pair goes with the best effect's.
         if let Some(s) = screen {
             let gain = if s == id {
-                match (singles.first(), runs.get(1)) {
-                    (Some(b), Some(Some(r_weak))) => predicted_gain(setup, b, r_weak, opts),
+                match singles.first() {
+                    Some(b) if runs.iter().all(Option::is_some) => runs
+                        .iter()
+                        .flatten()
+                        .map(|r| predicted_gain(setup, b, r, opts))
+                        .fold(f64::NEG_INFINITY, f64::max),
                     _ => f64::INFINITY,
                 }
             } else {
@@ -241,8 +248,8 @@ pub(super) fn pair_starts(
 }
 
 /// How much a second effect could improve the criterion of the best single effect `best`,
-/// to first order (a score test): `r_weak` are the residuals with the second effect added
-/// weak, so `d = r_weak - r` is its direction; the part of `d` that `best`'s own parameters
+/// along one secant (a score test): `r_weak` are the residuals at one of the pair's starts
+/// (say the second effect added weak), so `d = r_weak - r` is its direction; the part of `d` that `best`'s own parameters
 /// (its Jacobian's columns) cannot make, taken with the best non-negative weight, is what
 /// the pair can remove from the residuals `r`. The criterion of those predicted residuals,
 /// charged for one more parameter, against `best`'s. Infinite (always worth fitting) when

@@ -221,11 +221,12 @@ def report_md(d, meta, rows, figs, agree, params) -> str:
     chosen = next((c for c in d["candidates"] if c["id"] == d["extended_model"]), None)
     cal = d.get("calibration", {})
     if chosen is not None and chosen["parameters"]:
-        s.append("| parameter | start | fitted | interval |")
-        s.append("|---|---|---|---|")
+        s.append(f"| parameter | start | fitted | interval | with the uncalibrated base parameters' uncertainty ({100 * d.get('base_uncertainty', 0):.0f} % each, assumed) |")
+        s.append("|---|---|---|---|---|")
         for p in chosen["parameters"]:
             ci = f"[{p['ci_low']:.4g}, {p['ci_high']:.4g}]" if p.get("ci_low") is not None else ("at its bound" if p["at_bound"] else ("undetermined" if chosen.get("intervals", True) else "not computed"))
-            s.append(f"| {p['name']} ({p['unit']}) | {p['start']:.4g} | {p['value']:.4g} | {ci} |")
+            cb = f"[{p['ci_with_base_low']:.4g}, {p['ci_with_base_high']:.4g}]" if p.get("ci_with_base_low") is not None else "-"
+            s.append(f"| {p['name']} ({p['unit']}) | {p['start']:.4g} | {p['value']:.4g} | {ci} | {cb} |")
     else:
         s.append("No parameter fitted.\n")
     if cal.get("leakage_calibrated"):
@@ -236,6 +237,8 @@ def report_md(d, meta, rows, figs, agree, params) -> str:
         s.append("|---|---|---|---|")
         for b in cal["identifiability"]:
             s.append(f"| {b['name']} | {fmt(b['rms_dB_for_10pct'])} | {100 * b['independence']:.0f} % | {b['reason']} |")
+    if cal.get("start_set_off_if_others_nominal"):
+        s.append("\nOff **only if** the uncalibrated base parameters are at their start values (with their assumed uncertainty the change may stand in for one of them): " + ", ".join(f"{o['name']} {o['change_pct']:+.1f} % [{o['ci_low_pct']:+.1f}, {o['ci_high_pct']:+.1f}]" for o in cal["start_set_off_if_others_nominal"]) + ".\n")
     if cal.get("start_set_off"):
         s.append("\n**The start set is off** (95 % interval of the change, including the assumed uncertainty of the uncalibrated base parameters) in: " + ", ".join(f"{o['name']} {o['change_pct']:+.1f} % [{o['ci_low_pct']:+.1f}, {o['ci_high_pct']:+.1f}]" for o in cal["start_set_off"]) + ".\n")
     s.append("\n## The gain\n")

@@ -776,7 +776,12 @@ pub fn diagnose_with_log(
     // What of the start set is off: in the chosen model's own fit of the base parameters
     // (a joint fit), else in the calibrated base it was fitted on.
     let joint = ext.parameters.iter().any(|p| BASE_CANDIDATES.contains(&p.name.as_str()));
-    calibration.off = calibrate::off_in(if joint { ext } else { &calibration.fit }, start);
+    let own = if joint { ext } else { &calibration.fit };
+    calibration.off = calibrate::off_in(own, start, true);
+    calibration.off_if_others_nominal = calibrate::off_in(own, start, false)
+        .into_iter()
+        .filter(|o| !calibration.off.iter().any(|p| p.0 == o.0))
+        .collect();
     if !calibration.off.is_empty() {
         explanation += &format!(
             "; the start set is off in {} (calibrated; {}: {})",
@@ -792,6 +797,20 @@ pub fn diagnose_with_log(
                 .map(|(n, pct, (lo, hi))| format!("{n} {pct:+.1} % [{lo:+.1}, {hi:+.1}]"))
                 .collect::<Vec<_>>()
                 .join(", ")
+        );
+    }
+
+    if !calibration.off_if_others_nominal.is_empty() {
+        explanation += &format!(
+            "; {} would be off if the uncalibrated base parameters were at their start values ({}), but with their assumed {:.0} % uncertainty it may stand in for one of them",
+            calibration.off_if_others_nominal.iter().map(|o| o.0.as_str()).collect::<Vec<_>>().join(", "),
+            calibration
+                .off_if_others_nominal
+                .iter()
+                .map(|(n, pct, (lo, hi))| format!("{n} {pct:+.1} % [{lo:+.1}, {hi:+.1}]"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            100.0 * opts.base_uncertainty
         );
     }
 

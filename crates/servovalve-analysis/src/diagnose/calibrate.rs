@@ -78,6 +78,10 @@ pub struct Calibration {
     /// model's joint fit) whose interval excludes the start value: (name, change in per
     /// cent, interval of the change in per cent).
     pub off: Vec<(String, f64, (f64, f64))>,
+    /// Those that are off only if the uncalibrated base parameters are at their start values
+    /// (the noise-only interval excludes the start value, the one with the base's
+    /// uncertainty does not): same figures, the noise-only interval.
+    pub off_if_others_nominal: Vec<(String, f64, (f64, f64))>,
     /// The metering parameters taken from the leakage curve before (name, value).
     pub leakage: Vec<(String, f64)>,
 }
@@ -196,13 +200,14 @@ pub(super) fn calibrate(
     };
     let mut fit = fit;
     set_start_values(&mut fit, start);
-    let off = off_in(&fit, start);
+    let off = off_in(&fit, start, true);
     Ok((
         Calibration {
             sensitivities,
             singular_values,
             fit,
             off,
+            off_if_others_nominal: vec![],
             leakage: vec![],
         },
         coords,
@@ -210,15 +215,16 @@ pub(super) fn calibrate(
 }
 
 /// The base parameters of a fit whose interval excludes their value in `start`: (name,
-/// change in per cent, interval of the change in per cent). The interval with the
-/// uncalibrated base parameters' uncertainty where the fit has it (a parameter that only
-/// stands in for an uncalibrated one is not called off).
-pub(super) fn off_in(fit: &CandidateFit, start: &Parameters) -> Vec<(String, f64, (f64, f64))> {
+/// change in per cent, interval of the change in per cent). With `with_base`, the interval
+/// with the uncalibrated base parameters' uncertainty where the fit has it (a parameter
+/// that may only stand in for an uncalibrated one is not called off); else the noise-only
+/// one (off if the uncalibrated ones are at their start values).
+pub(super) fn off_in(fit: &CandidateFit, start: &Parameters, with_base: bool) -> Vec<(String, f64, (f64, f64))> {
     fit.parameters
         .iter()
         .filter(|p| BASE_CANDIDATES.contains(&p.name.as_str()))
         .filter_map(|p| {
-            let (lo, hi) = p.ci_with_base.or(p.ci)?;
+            let (lo, hi) = if with_base { p.ci_with_base.or(p.ci) } else { p.ci }?;
             let s = start.get_real(by_name(&p.name)?.vr)?;
             let pct = |v: f64| 100.0 * (v / s - 1.0);
             (lo > s || hi < s).then(|| (p.name.clone(), pct(p.value), (pct(lo), pct(hi))))

@@ -113,6 +113,9 @@ fn calibration_json(d: &Diagnosis) -> Value {
         "start_set_off": c.off.iter().map(|(n, pct, (lo, hi))| json!({
             "name": n, "change_pct": pct, "ci_low_pct": lo, "ci_high_pct": hi,
         })).collect::<Vec<_>>(),
+        "start_set_off_if_others_nominal": c.off_if_others_nominal.iter().map(|(n, pct, (lo, hi))| json!({
+            "name": n, "change_pct": pct, "ci_low_pct": lo, "ci_high_pct": hi,
+        })).collect::<Vec<_>>(),
     })
 }
 
@@ -169,17 +172,28 @@ pub fn calibration_text(d: &Diagnosis) -> String {
 
 /// Which base parameters of the start set are off, and by how much (one line, or empty).
 pub fn off_text(d: &Diagnosis) -> String {
-    let off = &d.calibration.off;
-    if off.is_empty() {
-        return String::new();
-    }
-    format!(
-        "start set off (the calibrated value's interval, with the uncalibrated base parameters' uncertainty, excludes the start value): {}\n",
-        off.iter()
+    let list = |v: &[(String, f64, (f64, f64))]| {
+        v.iter()
             .map(|(n, pct, (lo, hi))| format!("{n} {pct:+.1} % [{lo:+.1}, {hi:+.1}]"))
             .collect::<Vec<_>>()
             .join(", ")
-    )
+    };
+    let c = &d.calibration;
+    let mut s = String::new();
+    if !c.off.is_empty() {
+        s += &format!(
+            "start set off (the calibrated value's interval, with the uncalibrated base parameters' uncertainty, excludes the start value): {}\n",
+            list(&c.off)
+        );
+    }
+    if !c.off_if_others_nominal.is_empty() {
+        s += &format!(
+            "off only if the uncalibrated base parameters are at their start values (with their assumed {:.0} % uncertainty it may stand in for one of them): {}\n",
+            100.0 * d.base_uncertainty,
+            list(&c.off_if_others_nominal)
+        );
+    }
+    s
 }
 
 /// A human summary (several lines): split, ranking, verdict, held-out gain. It does not

@@ -251,38 +251,43 @@ impl Fit<'_> {
         difference_columns(&r0, &steps, self.setup.residuals(&sets))
     }
 
-    /// The forward-difference steps at `theta` (per column: None beyond a bound, else a
-    /// step towards the inside) and the parameter sets they need.
+    /// The forward-difference steps at `theta` and the parameter sets they need.
     fn difference_sets(&self, theta: &[f64]) -> (Vec<Option<f64>>, Vec<Parameters>) {
-        let key = self.clamped(theta);
-        let steps: Vec<Option<f64>> = self
-            .coords
-            .iter()
-            .zip(theta)
-            .map(|(c, &t)| {
-                let (lo, hi) = c.bounds();
-                if t < lo || t > hi {
-                    None
-                } else if t + FD_STEP <= hi {
-                    Some(FD_STEP)
-                } else {
-                    Some(-FD_STEP)
-                }
-            })
-            .collect();
-        let sets = steps
-            .iter()
-            .enumerate()
-            .filter_map(|(k, s)| {
-                s.map(|h| {
-                    let mut t = key.clone();
-                    t[k] += h;
-                    self.setup.params_at(&self.start, &self.coords, &t)
-                })
-            })
-            .collect();
-        (steps, sets)
+        difference_sets(self.setup, &self.start, &self.coords, theta)
     }
+}
+
+/// The forward-difference steps at `theta` in coordinates `coords` about `start` (per
+/// column: None beyond a bound, else a step towards the inside) and the parameter sets they
+/// need.
+fn difference_sets(setup: &Setup, start: &Parameters, coords: &[Coord], theta: &[f64]) -> (Vec<Option<f64>>, Vec<Parameters>) {
+    let key: Vec<f64> = coords.iter().zip(theta).map(|(c, &t)| c.clamp(t)).collect();
+    let steps: Vec<Option<f64>> = coords
+        .iter()
+        .zip(theta)
+        .map(|(c, &t)| {
+            let (lo, hi) = c.bounds();
+            if t < lo || t > hi {
+                None
+            } else if t + FD_STEP <= hi {
+                Some(FD_STEP)
+            } else {
+                Some(-FD_STEP)
+            }
+        })
+        .collect();
+    let sets = steps
+        .iter()
+        .enumerate()
+        .filter_map(|(k, s)| {
+            s.map(|h| {
+                let mut t = key.clone();
+                t[k] += h;
+                setup.params_at(start, coords, &t)
+            })
+        })
+        .collect();
+    (steps, sets)
 }
 
 /// The Jacobian's columns from the residuals `r0` at the point and those of the sets of
@@ -336,17 +341,7 @@ pub(super) fn seed_jacobians(setup: &Setup, start: &Parameters, starts: &mut [Sc
     let mut plans = vec![];
     let mut sets = vec![];
     for s in starts.iter() {
-        let fit = Fit {
-            setup,
-            start: *start,
-            coords: s.coords.clone(),
-            theta: DVector::from_vec(s.theta0.clone()),
-            cache: RefCell::new(vec![]),
-            last_j: RefCell::new(None),
-            anchor: RefCell::new(None),
-            sweeps: Cell::new(0),
-        };
-        let (mut steps, mut s_sets) = fit.difference_sets(&s.theta0);
+        let (mut steps, mut s_sets) = difference_sets(setup, start, &s.coords, &s.theta0);
         // Drop the known columns' runs (they come first).
         let k = k_known.min(steps.len());
         let known_runs = steps[..k].iter().flatten().count();
@@ -486,17 +481,7 @@ pub(super) fn add_intervals(
             .zip(&coords)
             .map(|(p, c)| (p.value / c.par.typical).ln())
             .collect();
-        let fit = Fit {
-            setup,
-            start: f.model,
-            coords: coords.clone(),
-            theta: DVector::from_vec(theta.clone()),
-            cache: RefCell::new(vec![]),
-            last_j: RefCell::new(None),
-            anchor: RefCell::new(None),
-            sweeps: Cell::new(0),
-        };
-        let (steps, s) = fit.difference_sets(&theta);
+        let (steps, s) = difference_sets(setup, &f.model, &coords, &theta);
         sets.extend(s);
         plans.push((f, coords, theta, steps, k_held));
     }

@@ -52,9 +52,17 @@
 //!    separating test when that part is the band above or another amplitude): the extended
 //!    model is the best of them there, and the verdict says that this choice used the
 //!    held-out part. When nothing beats the base model by the margin, no effect is needed.
-//!    An effect whose extended model predicts the held-out part worse than the base model is
-//!    reported as such ([`Verdict::WorseOnHeldOut`]) and not named.
-//! 6. **Extend.** The extended model is the start set plus the fitted parameters of the best
+//!    Then the final estimates of the verdict's pick and of the base model: every base
+//!    parameter that matters ([`MIN_SENSITIVITY`]) fitted with the effect, each under a
+//!    prior of [`DiagnoseOptions::base_uncertainty`] (5 %) about its start-set value (the
+//!    maximum a posteriori values; `fit::fit_with_prior`): the data determine some base
+//!    parameters only together with an effect, and held at the start set they bias it
+//!    (blind study, hysteresis of 3 % of i_max: w_h +27 % with K_m and K_t alone, +2.5 %
+//!    with K_r and B_f under the prior). The ranking is not redone (each hypothesis keeps
+//!    its criterion). An effect whose extended model (its final estimate) predicts the
+//!    held-out part worse than the base model (its final estimate) is reported as such
+//!    ([`Verdict::WorseOnHeldOut`]) and not named.
+//! 6. **Extend.** The extended model is the start set plus the final estimate of the chosen
 //!    candidate; [`write_parameter_set`] writes the parameters that differ from the FMU's
 //!    start values as JSON, CSV (`name,value,unit`) or an SSP parameter set (`.ssv`).
 //! 7. **Gain.** Base and extended model are simulated on the held-out points: the errors
@@ -758,8 +766,32 @@ pub fn diagnose_with_log(
     ));
     score_held_out(&setup.cfg, &held, &mut fits, &mut failed)?;
     fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    let (verdict, mut explanation, separating_test) =
-        confirm_on_held_out(order_by_held_out(decide(&fits, opts), &fits, opts), &fits, opts);
+    let decided = order_by_held_out(decide(&fits, opts), &fits, opts);
+    // The final estimates of the hypothesis the verdict picks and of the base model, and
+    // their held-out errors (the held-out test below compares those).
+    let pick = match &decided.0 {
+        Verdict::Named(id) => id.clone(),
+        Verdict::Ambiguous(ids) => ids[0].clone(),
+        _ => "base".to_string(),
+    };
+    let finals = final_estimates(&setup, start, &fits, &[pick.as_str(), "base"], &calibration.sensitivities, opts, &t0, log);
+    let models: Vec<Parameters> = finals.iter().map(|f| f.model).collect();
+    for (mut g, r) in finals.into_iter().zip(simulate(&setup.cfg, &models, &held)) {
+        // A final estimate the model cannot run on the held-out points is not used.
+        if let (Ok(errs), Some(i)) = (r, fits.iter().position(|f| f.id == g.id)) {
+            set_held_out(&mut g, errs);
+            fits[i] = g;
+        }
+    }
+    let (verdict, mut explanation, separating_test) = confirm_on_held_out(decided, &fits, opts);
+    if let Some(f) = fits.iter().find(|f| f.id == pick && f.termination.starts_with(FINAL)) {
+        explanation += &format!(
+            "; {FINAL} of {} with every base parameter that matters under a {:.0} % prior about the start set: {}",
+            f.id,
+            100.0 * opts.base_uncertainty,
+            describe_values(f)
+        );
+    }
     let chosen = match &verdict {
         Verdict::NoEffect | Verdict::WorseOnHeldOut(_) => "base".to_string(),
         Verdict::Named(id) => id.clone(),
@@ -1131,6 +1163,77 @@ fn with_intervals(
     fit::add_intervals(setup, opts, jobs);
 }
 
+/// Least RMS change of the weighted training residuals (weighted dB) for a 10 % change of a
+/// base parameter for it to be fitted in the final estimates (2 % of a bench's noise).
+pub const MIN_SENSITIVITY: f64 = 1e-3;
+
+/// The final estimates of the hypotheses `ids` (the verdict's pick and the base model):
+/// every base parameter that matters ([`MIN_SENSITIVITY`]) fitted with the hypothesis's
+/// effect parameters, each under a prior of [`DiagnoseOptions::base_uncertainty`] about its
+/// start-set value (`fit::fit_with_prior`). The data determine some base parameters only
+/// together with an effect (the hysteresis' width trades against the feedback spring,
+/// which the base model alone cannot tell from the torque motor's gain), so holding them
+/// at the start set biases the effect. The verdict is made on the fits before (the
+/// hypotheses compared with the same freedom, each keeping its criterion); the values, the
+/// extended model and the held-out errors are the final estimate's.
+/// How a final estimate's termination text starts.
+const FINAL: &str = "final estimate";
+
+#[allow(clippy::too_many_arguments)]
+fn final_estimates(
+    setup: &Setup,
+    start: &Parameters,
+    fits: &[CandidateFit],
+    ids: &[&str],
+    sensitivities: &[BaseSensitivity],
+    opts: &DiagnoseOptions,
+    t0: &std::time::Instant,
+    log: &(dyn Fn(&str) + Sync),
+) -> Vec<CandidateFit> {
+    if opts.base_uncertainty <= 0.0 {
+        return vec![];
+    }
+    // The base parameters that matter at all: a 10 % change moves the training residuals
+    // by at least MIN_SENSITIVITY RMS (the others stay at their start values).
+    let base: Vec<Coord> = sensitivities
+        .iter()
+        .filter(|b| b.effect_10pct >= MIN_SENSITIVITY)
+        .filter_map(|b| BASE_CANDIDATES.iter().find(|n| **n == b.name))
+        .filter(|n| by_name(n).and_then(|d| start.get_real(d.vr)).is_some_and(|v| v > 0.0))
+        .map(|n| calibrate::base_coord(n, start))
+        .collect();
+    let mut targets: Vec<&CandidateFit> = vec![];
+    for id in ids {
+        if let Some(f) = fits.iter().find(|f| f.id == *id && !targets.iter().any(|t| t.id == f.id)) {
+            targets.push(f);
+        }
+    }
+    log(&format!(
+        "{:.1} s: final estimates of {} with {} under a {:.0} % prior",
+        t0.elapsed().as_secs_f64(),
+        targets.iter().map(|f| f.id.as_str()).collect::<Vec<_>>().join(" and "),
+        base.iter().map(|c| c.par.name).collect::<Vec<_>>().join(", "),
+        100.0 * opts.base_uncertainty
+    ));
+    targets
+        .par_iter()
+        .filter_map(|f| {
+            let effect = if f.id == "base" { vec![] } else { pairs::coords_of(&f.id)? };
+            let mut g = fit::fit_with_prior(setup, f, &base, &effect, opts.base_uncertainty, opts);
+            calibrate::set_start_values(&mut g, start);
+            g.criterion = f.criterion;
+            g.termination = format!(
+                "{FINAL}, every base parameter that matters under a {:.0} % prior (ranked by the fit before: {}): {}",
+                100.0 * opts.base_uncertainty,
+                f.termination,
+                g.termination
+            );
+            g.evaluations += f.evaluations;
+            Some(g)
+        })
+        .collect()
+}
+
 /// A fit's coordinates, from its parameters, and how many parameters fitted before it
 /// holds: the calibrated base parameters `base` when fitted jointly (none held), then its
 /// effects' (a pair on a fixed base holds the base's). None for the base model.
@@ -1176,11 +1279,7 @@ fn score_held_out(
     let models: Vec<Parameters> = fits.iter().map(|f| f.model).collect();
     for (f, r) in fits.iter_mut().zip(simulate(cfg, &models, held)) {
         match r {
-            Ok(errs) => {
-                f.held_rms_dB = rms(errs.iter().map(|e| e.gain_error_dB));
-                f.held_rms_deg = rms(errs.iter().map(|e| e.phase_error_deg));
-                f.held_out = errs;
-            }
+            Ok(errs) => set_held_out(f, errs),
             Err(e) if f.id == "base" => {
                 return Err(DiagnoseError::Model(format!(
                     "the base model on the held-out points: {e}"
@@ -1191,6 +1290,13 @@ fn score_held_out(
     }
     fits.retain(|f| !f.held_out.is_empty());
     Ok(())
+}
+
+/// A fit's held-out errors and their RMS.
+fn set_held_out(f: &mut CandidateFit, errs: Vec<PointError>) {
+    f.held_rms_dB = rms(errs.iter().map(|e| e.gain_error_dB));
+    f.held_rms_deg = rms(errs.iter().map(|e| e.phase_error_deg));
+    f.held_out = errs;
 }
 
 /// Base and extended model's errors side by side at each held-out point.

@@ -30,7 +30,7 @@ const FD: f64 = 0.03;
 /// `coords`, its Jacobian from its intervals); nothing when it has no Jacobian, no
 /// uncalibrated base parameter is left, or `J^T J` is singular.
 pub(super) fn add_base_uncertainty(setup: &Setup, f: &mut CandidateFit, coords: &[Coord], opts: &DiagnoseOptions) {
-    let Some(j) = f.jacobian.clone() else { return };
+    let Some(j) = f.jacobian.clone().filter(|j| j.nrows() == f.train_residuals.len()) else { return };
     let others: Vec<u32> = BASE_CANDIDATES
         .iter()
         .filter(|n| !f.parameters.iter().any(|p| p.name == **n))

@@ -177,6 +177,9 @@ struct Fit<'a> {
     last_j: RefCell<Option<(Vec<f64>, DMatrix<f64>)>>,
     anchor: RefCell<Option<Anchor>>,
     sweeps: Cell<usize>,
+    /// Per coordinate the weight of a prior residual `w theta` appended to the data's (0:
+    /// none; see [`fit_with_prior`]).
+    prior: Vec<f64>,
 }
 
 /// Where the last Jacobian was made: theta, residuals, Jacobian.
@@ -202,7 +205,7 @@ impl Fit<'_> {
         }
         let p = self.setup.params_at(&self.start, &self.coords, &key);
         self.sweeps.set(self.sweeps.get() + 1);
-        let r = self.setup.residuals(&[p]).remove(0);
+        let r = self.with_prior(&key, self.setup.residuals(&[p]).remove(0));
         let mut c = self.cache.borrow_mut();
         if c.len() >= 8 {
             c.remove(0);
@@ -248,7 +251,33 @@ impl Fit<'_> {
         let r0 = self.residuals_at(theta);
         let (steps, sets) = self.difference_sets(theta);
         self.sweeps.set(self.sweeps.get() + 1);
-        difference_columns(&r0, &steps, self.setup.residuals(&sets))
+        let key = self.clamped(theta);
+        let stepped = steps.iter().enumerate().filter_map(|(k, h)| {
+            h.map(|h| {
+                let mut t = key.clone();
+                t[k] += h;
+                t
+            })
+        });
+        let runs = self
+            .setup
+            .residuals(&sets)
+            .into_iter()
+            .zip(stepped)
+            .map(|(r, t)| self.with_prior(&t, r))
+            .collect();
+        difference_columns(&r0, &steps, runs)
+    }
+
+    /// The data's residuals `r` at `theta` with the prior residuals appended (if any).
+    fn with_prior(&self, theta: &[f64], r: DVector<f64>) -> DVector<f64> {
+        let extra: Vec<f64> = self.prior.iter().zip(theta).filter(|(w, _)| **w > 0.0).map(|(w, t)| w * t).collect();
+        if extra.is_empty() {
+            return r;
+        }
+        let mut v: Vec<f64> = r.iter().copied().collect();
+        v.extend(extra);
+        DVector::from_vec(v)
     }
 
     /// The forward-difference steps at `theta` and the parameter sets they need.
@@ -374,24 +403,82 @@ pub(super) fn fit_candidate(
     k_held: usize,
     intervals: bool,
 ) -> CandidateFit {
+    fit_impl(setup, start, s, opts, k_held, intervals, vec![0.0; s.coords.len()])
+}
+
+/// The final estimate of a fit `f` (its model, its training residuals): every base
+/// parameter of `base` fitted with its effect's parameters `effect`, each base parameter
+/// under a prior of relative size `sigma` about its start-set value (the coordinates'
+/// typical values): a prior residual `s theta / ln(1 + sigma)` per base parameter, with `s`
+/// the RMS of `f`'s weighted residuals (so the prior weighs as a measurement of that
+/// noise). The maximum a posteriori values; the intervals from the posterior precision
+/// (the data's and the prior's). The criterion is the data's alone, with every parameter
+/// charged.
+pub(super) fn fit_with_prior(
+    setup: &Setup,
+    f: &CandidateFit,
+    base: &[Coord],
+    effect: &[Coord],
+    sigma: f64,
+    opts: &DiagnoseOptions,
+) -> CandidateFit {
+    let mut coords = base.to_vec();
+    coords.extend_from_slice(effect);
+    let theta0: Vec<f64> = coords
+        .iter()
+        .map(|c| {
+            let v = f.model.get_real(c.vr).unwrap_or(c.par.typical);
+            c.clamp((v / c.par.typical).ln())
+        })
+        .collect();
+    let n = f.train_residuals.len();
+    let s_noise = (f.ssr / n.saturating_sub(f.parameters.len()).max(1) as f64).sqrt();
+    let w = s_noise / sigma.ln_1p();
+    let prior = coords.iter().enumerate().map(|(i, _)| if i < base.len() { w } else { 0.0 }).collect();
+    let s = Scanned {
+        id: f.id.clone(),
+        coords,
+        theta0,
+        r0: f.train_residuals.clone(),
+        j0: None,
+    };
+    fit_impl(setup, &f.model, &s, opts, 0, true, prior)
+}
+
+/// [`fit_candidate`] with prior weights per coordinate (see [`fit_with_prior`]; zeros:
+/// none). `s.r0` are the data's residuals at the start.
+fn fit_impl(
+    setup: &Setup,
+    start: &Parameters,
+    s: &Scanned,
+    opts: &DiagnoseOptions,
+    k_held: usize,
+    intervals: bool,
+    prior: Vec<f64>,
+) -> CandidateFit {
     let seed = s.j0.as_ref().map(|j| (s.theta0.clone(), j.clone()));
-    let fit = Fit {
+    let mut fit = Fit {
         setup,
         start: *start,
         coords: s.coords.clone(),
         theta: DVector::from_vec(s.theta0.clone()),
-        cache: RefCell::new(vec![(s.theta0.clone(), s.r0.clone())]),
+        cache: RefCell::new(vec![]),
         last_j: RefCell::new(seed.clone()),
-        anchor: RefCell::new(seed.map(|(t, j)| (t, s.r0.clone(), j))),
+        anchor: RefCell::new(None),
         sweeps: Cell::new(0),
+        prior,
     };
+    let r0 = fit.with_prior(&fit.clamped(&s.theta0), s.r0.clone());
+    fit.cache = RefCell::new(vec![(s.theta0.clone(), r0.clone())]);
+    fit.anchor = RefCell::new(seed.map(|(t, j)| (t, r0, j)));
     let (fit, report) = LevenbergMarquardt::new()
         .with_patience(opts.patience.max(1))
         .with_ftol(1e-2)
         .with_xtol(1e-3)
         .minimize(fit);
     let theta = fit.clamped(fit.theta.as_slice());
-    let r = fit.residuals_at(&theta);
+    let n_data = 2 * setup.train.len();
+    let r = fit.residuals_at(&theta).rows(0, n_data).into_owned();
     let g = (0..r.len() / 2).map(|i| r[2 * i]);
     let ph = (0..r.len() / 2).map(|i| r[2 * i + 1] * opts.deg_per_db);
     let mut out = CandidateFit {

@@ -381,6 +381,9 @@ pub struct CandidateFit {
     /// the others are rejected by far and have none.
     pub intervals: bool,
     pub train_residuals: nalgebra::DVector<f64>,
+    /// The standard deviations (dB, deg) of the model's prediction at each held-out point
+    /// from its parameters' covariance (final estimates only; else empty).
+    pub held_sd: Vec<(f64, f64)>,
 }
 
 /// What the diagnosis concludes.
@@ -775,11 +778,12 @@ pub fn diagnose_with_log(
         _ => "base".to_string(),
     };
     let finals = final_estimates(&setup, start, &fits, &[pick.as_str(), "base"], &calibration.sensitivities, opts, &t0, log);
-    let models: Vec<Parameters> = finals.iter().map(|f| f.model).collect();
-    for (mut g, r) in finals.into_iter().zip(simulate(&setup.cfg, &models, &held)) {
+    let models: Vec<Parameters> = finals.iter().map(|f| f.0.model).collect();
+    for ((mut g, coords), r) in finals.into_iter().zip(simulate(&setup.cfg, &models, &held)) {
         // A final estimate the model cannot run on the held-out points is not used.
         if let (Ok(errs), Some(i)) = (r, fits.iter().position(|f| f.id == g.id)) {
             set_held_out(&mut g, errs);
+            g.held_sd = fit::predictive_sd(&setup, &g, &coords, &held).unwrap_or_default();
             fits[i] = g;
         }
     }
@@ -1189,7 +1193,7 @@ fn final_estimates(
     opts: &DiagnoseOptions,
     t0: &std::time::Instant,
     log: &(dyn Fn(&str) + Sync),
-) -> Vec<CandidateFit> {
+) -> Vec<(CandidateFit, Vec<Coord>)> {
     if opts.base_uncertainty <= 0.0 {
         return vec![];
     }
@@ -1229,7 +1233,9 @@ fn final_estimates(
                 g.termination
             );
             g.evaluations += f.evaluations;
-            Some(g)
+            let mut coords = base.clone();
+            coords.extend(effect);
+            Some((g, coords))
         })
         .collect()
 }
@@ -1334,6 +1340,29 @@ pub(super) fn describe_values(f: &CandidateFit) -> String {
         .join(", ")
 }
 
+/// The held-out log score of a fit (lower is better): `sum (e^2 / (s^2 + v) + ln(s^2 + v))`
+/// over its weighted held-out errors `e`, with `v` its predictive variance there
+/// ([`CandidateFit::held_sd`]) and `s^2` its training residuals' variance (the noise it
+/// implies); None without predictive variances.
+fn log_score(f: &CandidateFit, opts: &DiagnoseOptions) -> Option<f64> {
+    if f.held_sd.is_empty() || f.held_sd.len() != f.held_out.len() {
+        return None;
+    }
+    let n = f.train_residuals.len();
+    let s2 = f.ssr / n.saturating_sub(f.parameters.len()).max(1) as f64;
+    let term = |e: f64, sd: f64| {
+        let v = s2 + sd * sd;
+        e * e / v + v.ln()
+    };
+    Some(
+        f.held_out
+            .iter()
+            .zip(&f.held_sd)
+            .map(|(e, (sg, sp))| term(e.gain_error_dB, *sg) + term(e.phase_error_deg / opts.deg_per_db, sp / opts.deg_per_db))
+            .sum(),
+    )
+}
+
 /// Weighted held-out RMS of a fit (dB, with the phase in units of `deg_per_db`).
 fn held_score(f: &CandidateFit, deg_per_db: f64) -> f64 {
     (f.held_rms_dB.powi(2) + (f.held_rms_deg / deg_per_db).powi(2)).sqrt()
@@ -1391,6 +1420,19 @@ fn confirm_on_held_out(
     let (b, e) = (held_score(base, opts.deg_per_db), held_score(ext, opts.deg_per_db));
     if !(e > b) {
         return decided;
+    }
+    // Worse by RMS; but where the extension's own prediction is uncertain (a point that
+    // hangs on a parameter the training part determines loosely) its errors count less:
+    // the log score with each model's predictive variance decides.
+    if let (Some(lb), Some(le)) = (log_score(base, opts), log_score(ext, opts)) {
+        if le < lb {
+            let mut d = decided;
+            d.1 += &format!(
+                "; its held-out RMS is worse than the base model's ({:.3} dB / {:.2} deg against {:.3} dB / {:.2} deg), but only where its own prediction is uncertain: with each model's predictive uncertainty it predicts the held-out part better (log score {le:.1} against {lb:.1})",
+                ext.held_rms_dB, ext.held_rms_deg, base.held_rms_dB, base.held_rms_deg
+            );
+            return d;
+        }
     }
     (
         Verdict::WorseOnHeldOut(id.clone()),
@@ -1555,6 +1597,7 @@ mod tests {
             jacobian: None,
             intervals: false,
             train_residuals: nalgebra::DVector::zeros(0),
+            held_sd: vec![],
         }
     }
 
@@ -1563,6 +1606,59 @@ mod tests {
         f.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
         let (v, _, t) = decide(&f, &DiagnoseOptions::default());
         (v, t)
+    }
+
+    /// A fit with training residuals of variance 0.01 per entry (ssr 1 over 100 entries, no
+    /// parameter) and the given held-out errors (dB, deg) and predictive sds.
+    fn held(id: &str, errs: &[(f64, f64)], sd: &[(f64, f64)]) -> CandidateFit {
+        let mut f = fit(id, 0.0);
+        f.parameters.clear();
+        f.ssr = 1.0;
+        f.train_residuals = nalgebra::DVector::zeros(100);
+        f.held_out = errs
+            .iter()
+            .map(|&(g, p)| PointError { amplitude_pct: 10.0, frequency_Hz: 500.0, gain_error_dB: g, phase_error_deg: p })
+            .collect();
+        f.held_rms_dB = rms(errs.iter().map(|e| e.0));
+        f.held_rms_deg = rms(errs.iter().map(|e| e.1));
+        f.held_sd = sd.to_vec();
+        f
+    }
+
+    #[test]
+    fn the_log_score_counts_errors_against_the_predictive_variance() {
+        let opts = DiagnoseOptions::default();
+        // e = 0.3 dB with sd 0.4 dB: v = 0.01 + 0.16; phase 1 deg (0.1 weighted), sd 0.
+        let f = held("delay", &[(0.3, 1.0)], &[(0.4, 0.0)]);
+        let want = 0.09 / 0.17 + 0.17f64.ln() + 0.01 / 0.01 + 0.01f64.ln();
+        assert!((log_score(&f, &opts).unwrap() - want).abs() < 1e-12);
+        assert_eq!(log_score(&held("delay", &[(0.3, 1.0)], &[]), &opts), None);
+    }
+
+    #[test]
+    fn an_extension_worse_only_where_its_prediction_is_uncertain_is_kept() {
+        let opts = DiagnoseOptions::default();
+        let named = (Verdict::Named("delay".into()), String::new(), None);
+        // The base is off by 2 deg everywhere; the extension is right but at one point, 10 deg
+        // off where its own prediction has a 30 deg sd: worse by RMS, better by the log score.
+        let base = held("base", &[(0.0, 2.0); 9], &[(0.01, 0.1); 9]);
+        let mut errs = [(0.0, 0.1); 9];
+        errs[8] = (0.0, 10.0);
+        let mut sd = [(0.01, 0.1); 9];
+        sd[8] = (0.01, 30.0);
+        let ext = held("delay", &errs, &sd);
+        assert!(held_score(&ext, opts.deg_per_db) > held_score(&base, opts.deg_per_db));
+        let (v, why, _) = confirm_on_held_out(named.clone(), &[ext.clone(), base.clone()], &opts);
+        assert_eq!(v, Verdict::Named("delay".into()));
+        assert!(why.contains("only where its own prediction is uncertain"), "{why}");
+        // Certain of it there: refused.
+        let sure = held("delay", &errs, &[(0.01, 0.1); 9]);
+        let (v, _, _) = confirm_on_held_out(named.clone(), &[sure, base.clone()], &opts);
+        assert_eq!(v, Verdict::WorseOnHeldOut("delay".into()));
+        // Without predictive variances, the RMS decides.
+        let plain = held("delay", &errs, &[]);
+        let (v, _, _) = confirm_on_held_out(named, &[plain, base], &opts);
+        assert_eq!(v, Verdict::WorseOnHeldOut("delay".into()));
     }
 
     #[test]

@@ -271,6 +271,7 @@ fn base_only(
         jacobian: None,
         intervals: true,
         train_residuals: r0.clone(),
+        held_sd: vec![],
     }
 }
 

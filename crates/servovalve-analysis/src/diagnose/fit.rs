@@ -515,6 +515,7 @@ fn fit_impl(
         jacobian: None,
         intervals: false,
         train_residuals: r,
+        held_sd: vec![],
     };
     if intervals {
         // The uncertainty from true differences, not from the secant estimate.
@@ -579,4 +580,24 @@ pub(super) fn add_intervals(
         f.evaluations += 1;
         set_intervals(f, &coords, &theta, j, opts, k_held);
     }
+}
+
+/// The standard deviations (dB, deg) of a fit's prediction at the points `pts` where its
+/// errors `f.held_out` are known: `diag(H C H^T)` with `H` the points' weighted residuals'
+/// forward differences in the fit's coordinates `coords` (one sweep of `pts` per parameter)
+/// and `C` the parameters' covariance from the fit's Jacobian. None without a Jacobian or
+/// when `J^T J` is singular.
+pub(super) fn predictive_sd(setup: &Setup, f: &CandidateFit, coords: &[Coord], pts: &[Point]) -> Option<Vec<(f64, f64)>> {
+    let j = f.jacobian.as_ref()?;
+    let cov = lsq::covariance(j, f.ssr, f.train_residuals.len())?;
+    if coords.len() != cov.ncols() || f.held_out.len() != pts.len() {
+        return None;
+    }
+    let theta: Vec<f64> = f.parameters.iter().zip(coords).map(|(p, c)| (p.value / c.par.typical).ln()).collect();
+    let held = Setup { cfg: setup.cfg, train: pts, deg_per_db: setup.deg_per_db };
+    let (steps, sets) = difference_sets(&held, &f.model, coords, &theta);
+    let r0 = weighted(&f.held_out, setup.deg_per_db);
+    let h = difference_columns(&r0, &steps, held.residuals(&sets));
+    let v = (&h * cov * h.transpose()).diagonal();
+    Some((0..pts.len()).map(|i| (v[2 * i].max(0.0).sqrt(), v[2 * i + 1].max(0.0).sqrt() * setup.deg_per_db)).collect())
 }

@@ -61,7 +61,10 @@
 //!    with K_r and B_f under the prior). The ranking is not redone (each hypothesis keeps
 //!    its criterion). An effect whose extended model (its final estimate) predicts the
 //!    held-out part worse than the base model (its final estimate) is reported as such
-//!    ([`Verdict::WorseOnHeldOut`]) and not named.
+//!    ([`Verdict::WorseOnHeldOut`]) and not named: worse in RMS and also in the log score
+//!    that weighs each model's errors by its own predictive uncertainty there (an
+//!    extension worse only at a point whose prediction hangs on a loosely determined
+//!    parameter is kept, and the explanation says so).
 //! 6. **Extend.** The extended model is the start set plus the final estimate of the chosen
 //!    candidate; [`write_parameter_set`] writes the parameters that differ from the FMU's
 //!    start values as JSON, CSV (`name,value,unit`) or an SSP parameter set (`.ssv`).

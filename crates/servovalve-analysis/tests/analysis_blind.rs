@@ -56,13 +56,13 @@ fn blind_flapper_mode_is_named_recovered_and_predicts_the_held_out_band() {
 }
 
 #[test]
-#[ignore = "not yet passing (issue 10): w_h about +22 % (K_m trades against it with five base parameters uncalibrated), held-out 7 deg; run with --ignored, or the full study"]
+#[ignore = "not yet passing (issue 10): on the 3 x 8 grid w_h +10.3 % (final estimate with K_r, B_f under the prior; +2.5 % and passing on the full 3 x 13 grid); run with --ignored, or the full study"]
 fn blind_hysteresis_of_3_pct_of_i_max_is_named_and_improves_the_held_out_band() {
     check("hysteresis 3 %");
 }
 
 #[test]
-#[ignore = "not yet passing (issue 10): on the 3 x 8 grid the pair does not beat its delay member by the margin (ambiguous delay, sensor; tau_d -26 %); run with --ignored, or the full study"]
+#[ignore = "not yet passing (issue 10): on the 3 x 8 grid the pair screen leaves delay+sensor out (ambiguous delay, sensor); on the full grid it is named with tau_d -21 %; run with --ignored, or the full study"]
 fn blind_pair_delay_and_sensor_is_named_as_the_pair() {
     check("delay+sensor");
 }

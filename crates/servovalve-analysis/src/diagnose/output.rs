@@ -75,6 +75,7 @@ pub fn to_json(d: &Diagnosis) -> Value {
             "train_rms_dB": f(c.train_rms_dB), "train_rms_deg": f(c.train_rms_deg),
             "held_out_rms_dB": f(c.held_rms_dB), "held_out_rms_deg": f(c.held_rms_deg),
             "held_out": errs(&c.held_out),
+            "held_out_prediction_sd": c.held_sd.iter().map(|(g, p)| json!({"gain_dB": f(*g), "phase_deg": f(*p)})).collect::<Vec<_>>(),
             "sweeps": c.evaluations, "termination": c.termination, "intervals": c.intervals,
         })).collect::<Vec<_>>(),
         "failed": d.failed.iter().map(|(id, why)| json!({"id": id, "reason": why})).collect::<Vec<_>>(),

@@ -30,10 +30,10 @@
 //!    joint fit, pairs of effects: the best single effect with each other one that beats the
 //!    base model by the margin (a forward step), and every pair among the [`PAIR_POOL`] best; the best
 //!    pair again jointly with the base parameters. The forward step's pairs are screened
-//!    first by a score test (what the second effect, added weak, changes in the residuals
-//!    outside the best fit's Jacobian): a pair that cannot gain half the margin to first
-//!    order is not fitted, and listed as such ([`Diagnosis::pairs_not_fitted`]). A pair is
-//!    named only when it beats each of its members by the margin.
+//!    first by a score test (what the second effect, at the pair's starts, changes in the
+//!    residuals outside the best fit's Jacobian): a pair predicted to gain nothing is not
+//!    fitted, and listed as such ([`Diagnosis::pairs_not_fitted`]). A pair is named only
+//!    when it beats each of its members by the margin.
 //! 4. **Rank.** Each hypothesis, and the base model with no extra parameter, gets an
 //!    information criterion on its weighted training residuals, with a noise variance of
 //!    its own for each amplitude: `sum_a n_a ln(SSR_a / n_a) + c k` with `n_a` residuals at
@@ -92,7 +92,7 @@ mod output;
 mod pairs;
 
 pub use calibrate::{BaseSensitivity, Calibration, BASE_CANDIDATES};
-pub use pairs::{is_pair, members, pair_id};
+pub use pairs::{is_pair, members, pair_id, PAIR_SCREEN};
 
 use rayon::prelude::*;
 
@@ -450,7 +450,7 @@ pub struct Diagnosis {
     /// Candidates the model could not run, with why.
     pub failed: Vec<(String, String)>,
     /// Pairs of the best single effect not fitted because, to first order, the second
-    /// effect cannot improve the criterion by half the margin (id, that predicted gain).
+    /// effect is predicted not to improve the criterion at all (id, that predicted gain).
     pub pairs_not_fitted: Vec<(String, f64)>,
     pub verdict: Verdict,
     /// The conclusion in one or two sentences.
@@ -727,7 +727,7 @@ pub fn diagnose_with_log(
         let (pair_runs, skipped) = pairs::pair_starts(&setup, &pair_base, &fits, calibration.fit.criterion, opts);
         if !skipped.is_empty() {
             log(&format!(
-                "{:.1} s: pairs not fitted, their first-order gain over {} below half the margin: {}",
+                "{:.1} s: pairs not fitted, predicted to gain nothing over {}: {}",
                 t0.elapsed().as_secs_f64(),
                 best_single.id,
                 skipped.iter().map(|(id, g)| format!("{id} ({g:+.1})")).collect::<Vec<_>>().join(", ")
@@ -782,12 +782,21 @@ pub fn diagnose_with_log(
     };
     let finals = final_estimates(&setup, start, &fits, &[pick.as_str(), "base"], &calibration.sensitivities, opts, &t0, log);
     let models: Vec<Parameters> = finals.iter().map(|f| f.0.model).collect();
+    let mut final_coords = vec![];
     for ((mut g, coords), r) in finals.into_iter().zip(simulate(&setup.cfg, &models, &held)) {
         // A final estimate the model cannot run on the held-out points is not used.
         if let (Ok(errs), Some(i)) = (r, fits.iter().position(|f| f.id == g.id)) {
             set_held_out(&mut g, errs);
-            g.held_sd = fit::predictive_sd(&setup, &g, &coords, &held).unwrap_or_default();
+            final_coords.push((i, coords));
             fits[i] = g;
+        }
+    }
+    // The predictive uncertainties on the held-out points, only when the held-out test
+    // needs them (the extension's RMS there is worse than the base model's).
+    let score_of = |id: &str, fits: &[CandidateFit]| fits.iter().find(|f| f.id == id).map(|f| held_score(f, opts.deg_per_db));
+    if pick != "base" && score_of(&pick, &fits) > score_of("base", &fits) {
+        for (i, coords) in final_coords {
+            fits[i].held_sd = fit::predictive_sd(&setup, &fits[i], &coords, &held).unwrap_or_default();
         }
     }
     let (verdict, mut explanation, separating_test) = confirm_on_held_out(decided, &fits, opts);

@@ -436,7 +436,7 @@ fn the_cli_diagnoses_a_data_set_and_writes_json_and_the_parameter_set() {
     assert_eq!(v["verdict"]["effect"], "delay");
     // The two candidates and the base model; their pair (both beat the base model here) is
     // screened out: with the delay hidden, the eddy lag added to the fitted delay cannot
-    // gain half the margin to first order, and the JSON says so.
+    // gain anything (the score test), and the JSON says so.
     let mut ids: Vec<&str> = v["candidates"]
         .as_array()
         .unwrap()
@@ -448,7 +448,7 @@ fn the_cli_diagnoses_a_data_set_and_writes_json_and_the_parameter_set() {
     let skipped = v["pairs_not_fitted"].as_array().unwrap();
     assert_eq!(skipped.len(), 1, "{skipped:?}");
     assert_eq!(skipped[0]["id"], "delay+eddy");
-    assert!(skipped[0]["predicted_gain"].as_f64().unwrap() < 5.0, "{skipped:?}");
+    assert!(skipped[0]["predicted_gain"].as_f64().unwrap() < diagnose::PAIR_SCREEN, "{skipped:?}");
     assert!(out.contains("pairs not fitted"), "{out}");
     // The SSP file holds the fitted delay as a Real value near the hidden 1.5e-4 s, and
     // besides it only the calibrated base parameters.

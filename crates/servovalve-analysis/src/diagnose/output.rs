@@ -241,8 +241,8 @@ pub fn summary(d: &Diagnosis) -> String {
     }
     if !d.pairs_not_fitted.is_empty() {
         s += &format!(
-            "     pairs not fitted (to first order they gain less than {} on the best single effect): {}\n",
-            0.5 * d.margin,
+            "     pairs not fitted (predicted to gain no more than {} on the best single effect): {}\n",
+            super::pairs::PAIR_SCREEN,
             d.pairs_not_fitted.iter().map(|(id, g)| format!("{id} {g:+.1}")).collect::<Vec<_>>().join(", ")
         );
     }

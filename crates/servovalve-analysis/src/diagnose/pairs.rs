@@ -12,8 +12,8 @@
 //! the best one weak) changes the best single fit's residuals; the part of that change
 //! outside the span of the best fit's Jacobian is what the pair can do that the best fit
 //! cannot, and the best non-negative amount of it predicts the pair's criterion (a score
-//! test along that secant). A pair whose best prediction cannot gain half the margin is left
-//! out (a pair is named only when it gains the whole margin on each member). With the weak
+//! test along that secant). A pair whose best prediction is no gain at all ([`PAIR_SCREEN`])
+//! is left out (a pair is named only when it gains the whole margin on each member). With the weak
 //! start alone the screen is first order and missed the blind study's delay+sensor pair
 //! (predicted +2, fitted +52) once the delay alone was fitted tightly; the secant to both
 //! single fits keeps it. In the benchmark with a delay hidden all six of the delay's pairs
@@ -102,6 +102,12 @@ fn same_class(a: &str, b: &str) -> bool {
         .any(|(x, y)| (a == *x && b == *y) || (a == *y && b == *x))
 }
 
+/// A pair of the best single effect is fitted when the screen predicts it to improve the
+/// criterion by more than this over the best single effect. Zero, not a share of the
+/// margin: the linear prediction falls far short for look-alikes (blind delay+sensor: +2
+/// predicted, +52 fitted), so only pairs that cannot improve at all are left out.
+pub const PAIR_SCREEN: f64 = 0.0;
+
 /// Whether two pairs differ only by one member swapped for one of its class (coil+flapper_mode
 /// and eddy+flapper_mode).
 pub(super) fn look_alike_pairs(a: &str, b: &str) -> bool {
@@ -187,7 +193,7 @@ fn starts_of(id: &str, a: &CandidateFit, b: &CandidateFit) -> Option<Vec<Vec<f64
 /// The pairs' starts on the base model `base`, from the single effects' fits `singles` (best
 /// first): for each pair the best of its starts (one batch of sweeps), with its residuals
 /// there; pairs the model cannot run at any start are left out, and so are the best single
-/// effect's pairs that cannot pay ([`worth_fitting`]), returned apart with their predicted
+/// effect's pairs predicted to gain nothing ([`predicted_gain`], [`PAIR_SCREEN`]), returned apart with their predicted
 /// criterion gain over the best single effect.
 pub(super) fn pair_starts(
     setup: &Setup,
@@ -224,7 +230,7 @@ pub(super) fn pair_starts(
             } else {
                 skipped.iter().find(|k| k.0 == s).map_or(f64::INFINITY, |k| k.1)
             };
-            if gain < 0.5 * opts.margin {
+            if gain < PAIR_SCREEN {
                 skipped.push((id, gain));
                 continue;
             }

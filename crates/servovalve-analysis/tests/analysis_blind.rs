@@ -62,7 +62,7 @@ fn blind_hysteresis_of_3_pct_of_i_max_is_named_and_improves_the_held_out_band() 
 }
 
 #[test]
-#[ignore = "not yet passing (issue 10): on the 3 x 8 grid the pair screen leaves delay+sensor out (ambiguous delay, sensor); on the full grid it is named with tau_d -21 %; run with --ignored, or the full study"]
+#[ignore = "not yet passing (issue 10): on the 3 x 8 grid the pair does not beat its delay member by the margin (ambiguous delay, sensor; the pair's tau_d -25 %); on the full grid it is named with tau_d -21 %; run with --ignored, or the full study"]
 fn blind_pair_delay_and_sensor_is_named_as_the_pair() {
     check("delay+sensor");
 }

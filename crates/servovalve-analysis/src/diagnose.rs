@@ -839,12 +839,7 @@ pub fn diagnose_with_log(
             } else {
                 format!("{:.0} % intervals", 100.0 * opts.confidence)
             },
-            calibration
-                .off
-                .iter()
-                .map(|(n, pct, (lo, hi))| format!("{n} {pct:+.1} % [{lo:+.1}, {hi:+.1}]"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            output::off_list(&calibration.off)
         );
     }
 
@@ -852,12 +847,7 @@ pub fn diagnose_with_log(
         explanation += &format!(
             "; {} would be off if the uncalibrated base parameters were at their start values ({}), but with their assumed {:.0} % uncertainty it may stand in for one of them",
             calibration.off_if_others_nominal.iter().map(|o| o.0.as_str()).collect::<Vec<_>>().join(", "),
-            calibration
-                .off_if_others_nominal
-                .iter()
-                .map(|(n, pct, (lo, hi))| format!("{n} {pct:+.1} % [{lo:+.1}, {hi:+.1}]"))
-                .collect::<Vec<_>>()
-                .join(", "),
+            output::off_list(&calibration.off_if_others_nominal),
             100.0 * opts.base_uncertainty
         );
     }

@@ -171,27 +171,29 @@ pub fn calibration_text(d: &Diagnosis) -> String {
     s
 }
 
+/// Base parameters off the start set as "name +x.x % [lo, hi]", joined by commas.
+pub(super) fn off_list(v: &[(String, f64, (f64, f64))]) -> String {
+    v.iter()
+        .map(|(n, pct, (lo, hi))| format!("{n} {pct:+.1} % [{lo:+.1}, {hi:+.1}]"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// Which base parameters of the start set are off, and by how much (one line, or empty).
 pub fn off_text(d: &Diagnosis) -> String {
-    let list = |v: &[(String, f64, (f64, f64))]| {
-        v.iter()
-            .map(|(n, pct, (lo, hi))| format!("{n} {pct:+.1} % [{lo:+.1}, {hi:+.1}]"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
     let c = &d.calibration;
     let mut s = String::new();
     if !c.off.is_empty() {
         s += &format!(
             "start set off (the calibrated value's interval, with the uncalibrated base parameters' uncertainty, excludes the start value): {}\n",
-            list(&c.off)
+            off_list(&c.off)
         );
     }
     if !c.off_if_others_nominal.is_empty() {
         s += &format!(
             "off only if the uncalibrated base parameters are at their start values (with their assumed {:.0} % uncertainty it may stand in for one of them): {}\n",
             100.0 * d.base_uncertainty,
-            list(&c.off_if_others_nominal)
+            off_list(&c.off_if_others_nominal)
         );
     }
     s

@@ -5,8 +5,10 @@
 //! configuration and data set) to the output folder; exits 1 if a case fails its
 //! acceptance, 2 on bad arguments or a failed run.
 //!
-//! Usage: `blind_study [--out DIR] [--cases NAME,NAME,...] [--reduced]` (default output
-//! `target/blind-study`, every case, the full 3 x 13 grid).
+//! Usage: `blind_study [--out DIR] [--cases NAME,NAME,...] [--reduced] [--amplitudes A,B,...]`
+//! (default output `target/blind-study`, every case, the full 3 x 13 grid; `--amplitudes`
+//! replaces the grid's amplitudes, % of the rated stroke, e.g. the low amplitudes that the
+//! separating test of an amplitude-dependent effect asks for).
 
 use std::path::PathBuf;
 
@@ -27,6 +29,22 @@ fn main() {
                 names = Some(v.split(',').map(|s| s.trim().to_string()).collect());
             }
             "--reduced" => grid = Grid::reduced(),
+            "--f-max" => {
+                let v = args.next().unwrap_or_else(|| usage("--f-max needs a frequency (Hz)"));
+                grid.f_max_Hz = v
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|f| *f > grid.f_min_Hz && f.is_finite())
+                    .unwrap_or_else(|| usage(&format!("--f-max: '{v}' is not a frequency above {} Hz", grid.f_min_Hz)));
+            }
+            "--amplitudes" => {
+                let v = args.next().unwrap_or_else(|| usage("--amplitudes needs a list of % values"));
+                grid.amplitudes_pct = v
+                    .split(',')
+                    .map(|s| s.trim().parse::<f64>().ok().filter(|a| *a > 0.0 && *a <= 100.0))
+                    .collect::<Option<Vec<_>>>()
+                    .unwrap_or_else(|| usage(&format!("--amplitudes: '{v}' is not a list of values in (0, 100] %")));
+            }
             other => usage(&format!("unknown argument '{other}'")),
         }
     }
@@ -98,7 +116,7 @@ fn write(out: &std::path::Path, outcomes: &[Outcome], grid: &Grid) {
 
 fn usage(msg: &str) -> ! {
     eprintln!(
-        "blind_study: {msg}\nusage: blind_study [--out DIR] [--cases NAME,NAME,...] [--reduced]"
+        "blind_study: {msg}\nusage: blind_study [--out DIR] [--cases NAME,NAME,...] [--reduced] [--amplitudes A,B,...]"
     );
     std::process::exit(2);
 }

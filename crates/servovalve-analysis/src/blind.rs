@@ -38,6 +38,12 @@
 //!   ([`Diagnosis::candidate`]); the extended model within 0.5 dB / 6 deg RMS on the
 //!   held-out band ([`Diagnosis::held_rms_extended`]).
 //!
+//! **Information limit** ([`information_limit`], `blind/information.rs`): for each hidden
+//! parameter, the 95 % interval an ideal estimator would reach at the truth on the case's
+//! training points and noise. Where it is wider than 10 %, the acceptance asks for more than
+//! the data hold, and the failure says so; the follow-up cases ("at low amplitudes") test
+//! the same valves with the data the separating test asks for.
+//!
 //! `blind/report.rs` writes the results: a line per case, a Markdown table with each
 //! case's ranking and base calibration against the truth, and JSON.
 
@@ -45,8 +51,10 @@ use std::path::Path;
 
 use serde_json::{json, Map, Value};
 
+mod information;
 mod report;
-pub use report::{base_recovery, line, markdown, ranking_text, to_json, truth_text, verdict_text};
+pub use information::{information_limit, posterior_sd, Limit};
+pub use report::{base_recovery, beyond_the_data, limits_text, line, markdown, ranking_text, to_json, truth_text, verdict_text};
 
 use crate::data::{self, Dataset};
 use crate::diagnose::{self, diagnose, DiagnoseOptions, Diagnosis, Verdict};
@@ -72,7 +80,40 @@ pub struct Case {
     pub seed: u64,
     /// The bench's supply pressure (Pa, absolute; tank at 1 bar).
     pub supply_Pa: f64,
+    /// The test the diagnosis' separating test asks for, where the grid does not
+    /// determine the hidden parameter within 10 % ([`information_limit`]): other amplitudes
+    /// (%) and a higher upper frequency (Hz) than the study's grid; None: the grid's.
+    pub amplitudes_pct: Option<&'static [f64]>,
+    pub f_max_Hz: Option<f64>,
 }
+
+impl Case {
+    /// The grid of this case's data: the study's, with the case's own amplitudes and upper
+    /// frequency where it has them.
+    pub fn grid(&self, study: &Grid) -> Grid {
+        Grid {
+            amplitudes_pct: self.amplitudes_pct.map_or(study.amplitudes_pct.clone(), |a| a.to_vec()),
+            f_max_Hz: self.f_max_Hz.unwrap_or(study.f_max_Hz),
+            ..study.clone()
+        }
+    }
+}
+
+/// A case on the study's grid.
+const fn case_on_grid(name: &'static str, hidden: &'static [Hidden], seed: u64, supply_Pa: f64) -> Case {
+    Case {
+        name,
+        hidden,
+        seed,
+        supply_Pa,
+        amplitudes_pct: None,
+        f_max_Hz: None,
+    }
+}
+
+/// The low amplitudes (% of the rated stroke) of the separating test of an
+/// amplitude-dependent effect (hysteresis, friction: largest at small amplitude).
+pub const LOW_AMPLITUDES: [f64; 3] = [1.0, 3.0, 10.0];
 
 const fn h(id: &'static str, parameter: &'static str, value: f64) -> Hidden {
     Hidden {
@@ -111,87 +152,43 @@ pub const P_T: f64 = 1e5;
 ///   at most 0.05 dB / 0.22 deg (the noise; 2 %: 0.005 dB / 0.03 deg), so that no
 ///   diagnosis could see it; at 35 bar 5 % changes them by 0.12 dB / 0.34 deg RMS, at 20
 ///   bar by 0.34 dB / 1.06 deg RMS, 1.24 dB / 3.2 deg at most ([`signature`]);
-/// - pairs: delay 120 us with a 900 Hz sensor filter; eddy 0.25 ms with a 13 g flapper.
-pub const CASES: [Case; 13] = [
-    Case {
-        name: "none",
-        hidden: &[],
-        seed: 101,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "delay",
-        hidden: &[h("delay", "tau_d", 1.6e-4)],
-        seed: 102,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "eddy",
-        hidden: &[h("eddy", "tau_m", 3e-4)],
-        seed: 103,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "coil",
-        hidden: &[h("coil", "L_c", 0.08)],
-        seed: 104,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "hysteresis 3 %",
-        hidden: &[h("hysteresis", "w_h", 2.4e-3)],
-        seed: 105,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "hysteresis 1 %",
-        hidden: &[h("hysteresis", "w_h", 8e-4)],
-        seed: 106,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "flapper_mode",
-        hidden: &[h("flapper_mode", "m_f", 0.015)],
-        seed: 107,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "sensor",
-        hidden: &[h("sensor", "f_sensor", 1100.0)],
-        seed: 108,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "friction",
-        hidden: &[h("friction", "F_c", 2.3)],
-        seed: 109,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "friction 5 N",
-        hidden: &[h("friction", "F_c", 5.0)],
-        seed: 113,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "air",
-        hidden: &[h("air", "air_fraction", 0.05)],
-        seed: 110,
-        supply_Pa: 2e6,
-    },
-    Case {
-        name: "delay+sensor",
-        hidden: &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)],
-        seed: 111,
-        supply_Pa: P_S,
-    },
-    Case {
-        name: "eddy+flapper_mode",
-        hidden: &[h("eddy", "tau_m", 2.5e-4), h("flapper_mode", "m_f", 0.013)],
-        seed: 112,
-        supply_Pa: P_S,
-    },
+/// - pairs: delay 120 us with a 900 Hz sensor filter; eddy 0.25 ms with a 13 g flapper;
+/// - follow-ups: the valves of hysteresis 1 % and of both frictions (same seeds: the same
+///   valve and noise stream) tested at the separating test's low amplitudes
+///   [`LOW_AMPLITUDES`] instead of 10, 40, 100 %. On the grid their hidden
+///   parameter is beyond what the data determine (95 % information limits of w_h +-50 %,
+///   F_c +-55 % and +-32 %, [`information_limit`]); at 1, 3, 10 % they are determined to
+///   +-4.5 %, +-6.9 % and +-4.3 %, and the case asks what a user would do on the
+///   diagnosis' advice. (Air is not followed up: its separating test, another supply
+///   pressure, is a second data set, which the diagnosis does not combine; its limit is
+///   +-40 %, the air fraction trading against the oil's bulk modulus.)
+pub const CASES: [Case; 16] = [
+    case_on_grid("none", &[], 101, P_S),
+    case_on_grid("delay", &[h("delay", "tau_d", 1.6e-4)], 102, P_S),
+    case_on_grid("eddy", &[h("eddy", "tau_m", 3e-4)], 103, P_S),
+    case_on_grid("coil", &[h("coil", "L_c", 0.08)], 104, P_S),
+    case_on_grid("hysteresis 3 %", &[h("hysteresis", "w_h", 2.4e-3)], 105, P_S),
+    case_on_grid("hysteresis 1 %", &[h("hysteresis", "w_h", 8e-4)], 106, P_S),
+    case_on_grid("flapper_mode", &[h("flapper_mode", "m_f", 0.015)], 107, P_S),
+    case_on_grid("sensor", &[h("sensor", "f_sensor", 1100.0)], 108, P_S),
+    case_on_grid("friction", &[h("friction", "F_c", 2.3)], 109, P_S),
+    case_on_grid("friction 5 N", &[h("friction", "F_c", 5.0)], 113, P_S),
+    case_on_grid("air", &[h("air", "air_fraction", 0.05)], 110, 2e6),
+    case_on_grid("delay+sensor", &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)], 111, P_S),
+    case_on_grid("eddy+flapper_mode", &[h("eddy", "tau_m", 2.5e-4), h("flapper_mode", "m_f", 0.013)], 112, P_S),
+    low_amplitudes("hysteresis 1 % at low amplitudes", &[h("hysteresis", "w_h", 8e-4)], 106),
+    low_amplitudes("friction at low amplitudes", &[h("friction", "F_c", 2.3)], 109),
+    low_amplitudes("friction 5 N at low amplitudes", &[h("friction", "F_c", 5.0)], 113),
 ];
+
+/// The same valve as the case with `seed` tested at [`LOW_AMPLITUDES`], the separating test
+/// of an amplitude-dependent effect.
+const fn low_amplitudes(name: &'static str, hidden: &'static [Hidden], seed: u64) -> Case {
+    Case {
+        amplitudes_pct: Some(&LOW_AMPLITUDES),
+        ..case_on_grid(name, hidden, seed, P_S)
+    }
+}
 
 /// The case with this name.
 pub fn case(name: &str) -> Option<&'static Case> {
@@ -364,6 +361,10 @@ pub fn signature(case: &Case, grid: &Grid) -> Result<[f64; 4], String> {
     Ok([rms(&|x| x.0), rms(&|x| x.1), max(&|x| x.0), max(&|x| x.1)])
 }
 
+/// The noise of the data sets' gain (dB) and phase (deg), as a bench's (the issue's).
+pub const GAIN_NOISE_DB: f64 = 0.05;
+pub const PHASE_NOISE_DEG: f64 = 0.3;
+
 /// The generator configuration of a case (what `servovalve make-dataset --config` reads).
 pub fn config(case: &Case, grid: &Grid) -> Value {
     let mut params = Map::new();
@@ -381,7 +382,7 @@ pub fn config(case: &Case, grid: &Grid) -> Value {
         "frequency_response": {
             "amplitudes_pct": grid.amplitudes_pct,
             "f_min_Hz": grid.f_min_Hz, "f_max_Hz": grid.f_max_Hz, "points": grid.points,
-            "gain_noise_dB": 0.05, "phase_noise_deg": 0.3
+            "gain_noise_dB": GAIN_NOISE_DB, "phase_noise_deg": PHASE_NOISE_DEG
         },
         "leakage": {"dense_half_width_m": 2e-5, "dense_points": 61, "coarse_points": 21,
                     "noise_lpm": 0.005},
@@ -459,18 +460,27 @@ pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&st
     why
 }
 
-/// Why a diagnosis fails the case's acceptance (empty: it passes).
-pub fn accept(case: &Case, d: &Diagnosis) -> Vec<String> {
+/// Why a diagnosis fails the case's acceptance (empty: it passes). A parameter off by more
+/// than the tolerance says so, and also when the data do not determine it that well at all
+/// (its information limit in `limits`, [`information_limit`], wider than the tolerance).
+pub fn accept(case: &Case, d: &Diagnosis, limits: &[Limit]) -> Vec<String> {
     let id = expected_id(case);
     let mut why = verdict_failures(&id, &d.verdict, d.separating_test.as_deref());
     for (e, p) in recovered(case, d) {
         match p.map(|p| p.value) {
             Some(v) if ((v / e.value) - 1.0).abs() <= PARAMETER_TOLERANCE => {}
             Some(v) => why.push(format!(
-                "{} = {v:.4e}, {:+.1} % off the hidden {:.4e}",
+                "{} = {v:.4e}, {:+.1} % off the hidden {:.4e}{}",
                 e.parameter,
                 100.0 * (v / e.value - 1.0),
-                e.value
+                e.value,
+                limits
+                    .iter()
+                    .find(|l| l.parameter == e.parameter && l.half_width_95() > PARAMETER_TOLERANCE)
+                    .map_or(String::new(), |l| format!(
+                        " (beyond what the data determine: even an ideal estimator's 95 % interval is +-{:.0} %)",
+                        100.0 * l.half_width_95()
+                    ))
             )),
             None => why.push(format!("no candidate {id} with {} fitted", e.parameter)),
         }
@@ -497,6 +507,8 @@ pub struct Outcome {
     pub diagnose_s: f64,
     /// The hidden effects' signature ([`signature`]: RMS dB, RMS deg, max dB, max deg).
     pub signature: [f64; 4],
+    /// The hidden parameters' information limits ([`information_limit`]).
+    pub limits: Vec<Limit>,
 }
 
 impl Outcome {
@@ -507,6 +519,7 @@ impl Outcome {
 
 /// Makes the case's data in `dir` and diagnoses it from the defaults, default options.
 pub fn run(case: &Case, grid: &Grid, dir: &Path) -> Result<Outcome, String> {
+    let grid = &case.grid(grid);
     let t0 = std::time::Instant::now();
     let ds = make_data(case, grid, dir)?;
     let data_s = t0.elapsed().as_secs_f64();
@@ -514,9 +527,11 @@ pub fn run(case: &Case, grid: &Grid, dir: &Path) -> Result<Outcome, String> {
     let d = diagnose(&ds, &Parameters::default(), &DiagnoseOptions::default())
         .map_err(|e| format!("{}: diagnosis failed: {e}", case.name))?;
     let signature = signature(case, grid)?;
+    let limits = information_limit(case, grid)?;
     Ok(Outcome {
         signature,
-        failures: accept(case, &d),
+        failures: accept(case, &d, &limits),
+        limits,
         case: *case,
         diagnosis: d,
         data_s,

@@ -165,6 +165,14 @@ pub enum Settling {
     /// phasor has settled); the last period is fitted. When a period is longer than the
     /// slowest decay, a few decay times are settled first so that one period suffices. At
     /// most four times the periods of [`Settling::Fixed`].
+    ///
+    /// A nonlinear valve can have two periodic responses to one sine (a jump), and then the
+    /// start decides which one a test reaches: with a hysteresis of 1 % of i_max (and the
+    /// blind study's base parameters) at 10 % stroke and 1 kHz, this start settles 9.9 deg
+    /// and 0.08 dB away from a test started at rest, both converged (from rest the same
+    /// after 0.05 s and 0.2 s; from the periodic start at tolerance 1e-8 and 50 periods);
+    /// the neighbouring points (5 and 20 %, 681 Hz) agree. A bench's history picks the
+    /// branch too (the order of the test points, a pause at rest in between).
     Periodic { tol: f64 },
 }
 

@@ -7,9 +7,12 @@
 //! acceptance are those of the full study (`servovalve_analysis::blind`,
 //! `tools/bench/blind_diagnosis.sh`); here 3 amplitudes x 8 frequencies (10 Hz to 1 kHz) and
 //! these cases: no effect, a lag look-alike (the sensor filter, the issue's recorded
-//! failure) and a resonance (the flapper mode); and, ignored because they do not pass yet
-//! (`cargo test -- --ignored` runs them), an amplitude-dependent effect (hysteresis of 3 %
-//! of i_max) and a pair (delay with a sensor filter; a pair is named "delay+sensor").
+//! failure), a resonance (the flapper mode), and the amplitude-dependent effects on the data
+//! their separating test asks for (friction of 5 N and hysteresis of 1 % of i_max, the same
+//! valves tested at 1, 3 and 10 % of the stroke). Ignored (`cargo test -- --ignored` runs
+//! them): hysteresis of 3 % and the pair delay+sensor on the issue's amplitudes, whose
+//! hidden parameters these 3 x 8 points do not determine within 10 % (their information
+//! limit, `blind::information_limit`, says so).
 //!
 //! Acceptance (`blind::accept`): the verdict names the effect (or is ambiguous only among
 //! genuine look-alikes, with a separating test), every hidden parameter within 10 %, the
@@ -56,13 +59,23 @@ fn blind_flapper_mode_is_named_recovered_and_predicts_the_held_out_band() {
 }
 
 #[test]
-#[ignore = "not yet passing (issue 10): on the 3 x 8 grid w_h +10.3 % (final estimate with K_r, B_f under the prior; +2.5 % and passing on the full 3 x 13 grid); run with --ignored, or the full study"]
+fn blind_friction_is_found_at_the_low_amplitudes_its_separating_test_asks_for() {
+    check("friction 5 N at low amplitudes");
+}
+
+#[test]
+fn blind_small_hysteresis_is_found_at_the_low_amplitudes_its_separating_test_asks_for() {
+    check("hysteresis 1 % at low amplitudes");
+}
+
+#[test]
+#[ignore = "beyond these data: on the 3 x 8 grid w_h is determined to +-22 % at best (95 % information limit); fitted +10.3 % (+2.5 % and passing on the full 3 x 13 grid, limit +-17 %); run with --ignored, or the full study"]
 fn blind_hysteresis_of_3_pct_of_i_max_is_named_and_improves_the_held_out_band() {
     check("hysteresis 3 %");
 }
 
 #[test]
-#[ignore = "not yet passing (issue 10): on the 3 x 8 grid the pair does not beat its delay member by the margin (ambiguous delay, sensor; the pair's tau_d -25 %); on the full grid it is named with tau_d -21 %; run with --ignored, or the full study"]
+#[ignore = "beyond these data: on the 3 x 8 grid tau_d and f_sensor are determined to +-86 % and +-39 % at best (95 % information limits); the pair does not beat its delay member by the margin (ambiguous delay, sensor); on the full grid (limits +-13 %, +-4.6 %) it is named with tau_d -21 %; run with --ignored, or the full study"]
 fn blind_pair_delay_and_sensor_is_named_as_the_pair() {
     check("delay+sensor");
 }

@@ -4,7 +4,7 @@
 
 use serde_json::{json, Map, Value};
 
-use super::{default_of, expected_id, perturbation, recovered, Case, Grid, Outcome, PERTURBED};
+use super::{default_of, expected_id, perturbation, recovered, Case, Grid, Outcome, PARAMETER_TOLERANCE, PERTURBED};
 use crate::diagnose::{self, Diagnosis, Verdict};
 
 /// The verdict in a few words.
@@ -98,18 +98,40 @@ pub fn base_recovery(o: &Outcome) -> Vec<(String, f64, Option<f64>)> {
         .collect()
 }
 
+/// The hidden parameters' information limits: "name +-x %" (95 %), "-" for none.
+pub fn limits_text(o: &Outcome) -> String {
+    if o.limits.is_empty() {
+        return "-".into();
+    }
+    o.limits
+        .iter()
+        .map(|l| format!("{} +-{:.1} %", l.parameter, 100.0 * l.half_width_95()))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Whether a hidden parameter misses the tolerance where the data do not determine it so
+/// well (its information limit wider than the tolerance).
+pub fn beyond_the_data(o: &Outcome) -> bool {
+    recovered(&o.case, &o.diagnosis).iter().any(|(h, p)| {
+        let missed = p.as_ref().is_none_or(|p| (p.value / h.value - 1.0).abs() > PARAMETER_TOLERANCE);
+        missed && o.limits.iter().any(|l| l.parameter == h.parameter && l.half_width_95() > PARAMETER_TOLERANCE)
+    })
+}
+
 /// One line per case: truth (and the size of its signature), verdict, fitted values with errors, held-out RMS before and
 /// after, time, pass or the reasons of failure.
 pub fn line(o: &Outcome) -> String {
     let d = &o.diagnosis;
     format!(
-        "{:<18} truth {:<44} (signature RMS {:.3} dB / {:.2} deg, max {:.2} dB / {:.1} deg) verdict {:<34} fitted {:<44} held-out {:.3} dB / {:.2} deg -> {:.3} dB / {:.2} deg  {:.0}+{:.0} s  {}",
+        "{:<18} truth {:<44} (signature RMS {:.3} dB / {:.2} deg, max {:.2} dB / {:.1} deg; information limit {}) verdict {:<34} fitted {:<44} held-out {:.3} dB / {:.2} deg -> {:.3} dB / {:.2} deg  {:.0}+{:.0} s  {}",
         o.case.name,
         truth_text(&o.case),
         o.signature[0],
         o.signature[1],
         o.signature[2],
         o.signature[3],
+        limits_text(o),
         verdict_text(&d.verdict),
         fitted_text(o),
         d.held_rms_base.0,
@@ -129,13 +151,18 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
         &format!(
         "Data through another path than the fit (fixed settling 5 cycles / 0.05 s from rest, \
          fit 3 cycles / 0.03 s, rtol 1e-8, step division 2, interpolated command), {} amplitudes ({} %) x {} \
-         frequencies {} Hz to {} Hz, noise 0.05 dB / 0.3 deg, leakage curve, base parameters \
+         frequencies {} Hz to {} Hz (the follow-up cases \"at low amplitudes\": the same valves at \
+         1, 3, 10 %, the separating test of an amplitude-dependent effect), noise 0.05 dB / 0.3 deg, leakage curve, base parameters \
          {} each 5 % off (seeded signs). Diagnosis from the defaults, default options. \
          Acceptance: the effect named (or ambiguous among look-alikes), its parameter within \
          10 %, the extended model within 0.5 dB / 6 deg RMS on the held-out band. \
          \"inside / OUTSIDE its interval\": whether the hidden value is in the fitted \
          parameter's widest 95 % interval (with the uncalibrated base parameters' assumed \
-         5 % uncertainty where the diagnosis gives it, for the extended model).\n\n",
+         5 % uncertainty where the diagnosis gives it, for the extended model). \
+         \"information limit\": the half-width of the 95 % interval an ideal estimator would \
+         reach at the truth (posterior of the training points' sensitivities at the noise, \
+         every perturbed base parameter under its 5 % prior; `blind/information.rs`): where \
+         it exceeds 10 %, no diagnosis can meet the 10 % acceptance on these data.\n\n",
         grid.amplitudes_pct.len(),
         grid.amplitudes_pct.iter().map(|a| a.to_string()).collect::<Vec<_>>().join(", "),
         grid.points,
@@ -143,18 +170,19 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
         grid.f_max_Hz,
         PERTURBED.join(", ")
     );
-    s += "| case | truth | signature RMS / max (dB / deg) | verdict | fitted (error) | held-out base (dB / deg) | held-out extended (dB / deg) | time (s) | result |\n";
-    s += "|---|---|---|---|---|---|---|---|---|\n";
+    s += "| case | truth | signature RMS / max (dB / deg) | information limit (95 %) | verdict | fitted (error) | held-out base (dB / deg) | held-out extended (dB / deg) | time (s) | result |\n";
+    s += "|---|---|---|---|---|---|---|---|---|---|\n";
     for o in outcomes {
         let d = &o.diagnosis;
         s += &format!(
-            "| {} | {} | {:.3} / {:.2}, {:.2} / {:.1} | {} | {} | {:.3} / {:.2} | {:.3} / {:.2} | {:.0} + {:.0} | {} |\n",
+            "| {} | {} | {:.3} / {:.2}, {:.2} / {:.1} | {} | {} | {} | {:.3} / {:.2} | {:.3} / {:.2} | {:.0} + {:.0} | {} |\n",
             o.case.name,
             truth_text(&o.case),
             o.signature[0],
             o.signature[1],
             o.signature[2],
             o.signature[3],
+            limits_text(o),
             verdict_text(&d.verdict),
             fitted_text(o),
             d.held_rms_base.0,
@@ -166,14 +194,33 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
             if o.passed() { "pass".to_string() } else { format!("FAIL: {}", o.failures.join("; ")) }
         );
     }
+    let beyond: Vec<&str> = outcomes.iter().filter(|o| beyond_the_data(o)).map(|o| o.case.name).collect();
     s += &format!(
-        "\n{} of {} cases pass.\n\n## Details\n\n",
+        "\n{} of {} cases pass{}.\n\n## Details\n\n",
         outcomes.iter().filter(|o| o.passed()).count(),
-        outcomes.len()
+        outcomes.len(),
+        if beyond.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; {} of the failures ask for a hidden parameter within 10 % that these data do not determine so well ({})",
+                beyond.len(),
+                beyond.join(", ")
+            )
+        }
     );
     for o in outcomes {
         let d = &o.diagnosis;
         s += &format!("### {}\n\n", o.case.name);
+        let g = o.case.grid(grid);
+        s += &format!(
+            "- data: amplitudes {} % x {} frequencies {} Hz to {} Hz, supply {:.0} bar\n",
+            g.amplitudes_pct.iter().map(|a| a.to_string()).collect::<Vec<_>>().join(", "),
+            g.points,
+            g.f_min_Hz,
+            g.f_max_Hz,
+            o.case.supply_Pa / 1e5
+        );
         s += &format!(
             "- ranking (criterion against the base): {}\n",
             ranking_text(d, 9)
@@ -227,6 +274,8 @@ pub fn to_json(outcomes: &[Outcome]) -> Value {
                 "passed": o.passed(),
                 "failures": o.failures,
                 "signature": {"rms_dB": o.signature[0], "rms_deg": o.signature[1], "max_dB": o.signature[2], "max_deg": o.signature[3]},
+                "information_limit": o.limits.iter().map(|l| json!({"parameter": l.parameter, "sd_relative": l.sd, "half_width_95_relative": l.half_width_95()})).collect::<Vec<_>>(),
+                "beyond_the_data": beyond_the_data(o),
                 "data_s": o.data_s,
                 "diagnose_s": o.diagnose_s,
                 "diagnosis": diagnose::to_json(&o.diagnosis),

@@ -87,6 +87,7 @@
 
 mod calibrate;
 mod consider;
+mod design;
 mod fit;
 mod output;
 mod pairs;
@@ -100,8 +101,9 @@ use super::data::{BodePoint, Dataset};
 use super::frf::SineTestConfig;
 use servovalve::params::Parameters;
 use servovalve::variables::by_name;
+pub use design::{TestAdvice, ADVICE_WIDTH};
 use fit::{fit_candidate, simulate, weighted, Coord, Scanned, Setup};
-pub use output::{calibration_text, differing, off_text, summary, to_json, write_parameter_set};
+pub use output::{advice_text, calibration_text, differing, off_text, summary, to_json, write_parameter_set};
 
 /// A fitted parameter of an effect: its typical value (the scan's centre) and bounds (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -468,6 +470,9 @@ pub struct Diagnosis {
     pub calibration: Calibration,
     /// The ranking on each amplitude's training points alone.
     pub per_amplitude: Vec<AmplitudeRanking>,
+    /// A further test and the intervals it would give, when an effect parameter of the
+    /// extended model is loosely determined (`diagnose/design.rs`).
+    pub test_advice: Option<TestAdvice>,
     pub elapsed_s: f64,
 }
 
@@ -795,8 +800,8 @@ pub fn diagnose_with_log(
     // needs them (the extension's RMS there is worse than the base model's).
     let score_of = |id: &str, fits: &[CandidateFit]| fits.iter().find(|f| f.id == id).map(|f| held_score(f, opts.deg_per_db));
     if pick != "base" && score_of(&pick, &fits) > score_of("base", &fits) {
-        for (i, coords) in final_coords {
-            fits[i].held_sd = fit::predictive_sd(&setup, &fits[i], &coords, &held).unwrap_or_default();
+        for (i, coords) in &final_coords {
+            fits[*i].held_sd = fit::predictive_sd(&setup, &fits[*i], coords, &held).unwrap_or_default();
         }
     }
     let (verdict, mut explanation, separating_test) = confirm_on_held_out(decided, &fits, opts);
@@ -818,6 +823,10 @@ pub fn diagnose_with_log(
         if let Some(coords) = coords {
             consider::add_base_uncertainty(&setup, ext, &coords, opts);
         }
+    }
+    let test_advice = advice(&setup, &fits, &chosen, &final_coords, &base_coords, &train, &held);
+    if let Some(a) = &test_advice {
+        log(&format!("{:.1} s: a further test: {}", t0.elapsed().as_secs_f64(), a.test));
     }
     let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
     let ext = fits.iter().find(|f| f.id == chosen).expect("a fit");
@@ -855,6 +864,7 @@ pub fn diagnose_with_log(
     let per_amplitude = rank_per_amplitude(&train, &fits, opts);
     Ok(Diagnosis {
         per_amplitude,
+        test_advice,
         data_name: ds.name.clone(),
         synthetic: ds.synthetic,
         warnings: ds.warnings.clone(),
@@ -879,6 +889,28 @@ pub fn diagnose_with_log(
         candidates: fits,
         elapsed_s: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// The further test for the extended model `chosen` (not the base model): its coordinates
+/// are its final estimate's (`final_coords`, by index into `fits`) or those of its fit with
+/// the calibrated base parameters `base`.
+fn advice(
+    setup: &Setup,
+    fits: &[CandidateFit],
+    chosen: &str,
+    final_coords: &[(usize, Vec<Coord>)],
+    base: &[Coord],
+    train: &[Point],
+    held: &[Point],
+) -> Option<TestAdvice> {
+    let i = fits.iter().position(|f| f.id == chosen && chosen != "base")?;
+    let coords = match final_coords.iter().find(|(k, _)| *k == i) {
+        Some((_, c)) => c.clone(),
+        None => coords_of_fit(&fits[i], base)?.0,
+    };
+    let k_base = coords.len().checked_sub(pairs::coords_of(chosen)?.len())?;
+    let all: Vec<Point> = train.iter().chain(held).copied().collect();
+    design::advise(setup, &fits[i], &coords, k_base, &all)
 }
 
 /// The options checked and the candidates' effects, each once.

@@ -582,6 +582,15 @@ pub(super) fn add_intervals(
     }
 }
 
+/// The forward-difference sensitivities of the weighted residuals at `at`'s points (its
+/// `train`, with its configuration) to fit `f`'s coordinates `coords`, from the residuals
+/// `r0` of `f`'s model there (one sweep of the points per parameter).
+pub(super) fn sensitivities(at: &Setup, f: &CandidateFit, coords: &[Coord], r0: &DVector<f64>) -> DMatrix<f64> {
+    let theta: Vec<f64> = f.parameters.iter().zip(coords).map(|(p, c)| (p.value / c.par.typical).ln()).collect();
+    let (steps, sets) = difference_sets(at, &f.model, coords, &theta);
+    difference_columns(r0, &steps, at.residuals(&sets))
+}
+
 /// The standard deviations (dB, deg) of a fit's prediction at the points `pts` where its
 /// errors `f.held_out` are known: `diag(H C H^T)` with `H` the points' weighted residuals'
 /// forward differences in the fit's coordinates `coords` (one sweep of `pts` per parameter)
@@ -593,11 +602,8 @@ pub(super) fn predictive_sd(setup: &Setup, f: &CandidateFit, coords: &[Coord], p
     if coords.len() != cov.ncols() || f.held_out.len() != pts.len() {
         return None;
     }
-    let theta: Vec<f64> = f.parameters.iter().zip(coords).map(|(p, c)| (p.value / c.par.typical).ln()).collect();
     let held = Setup { cfg: setup.cfg, train: pts, deg_per_db: setup.deg_per_db };
-    let (steps, sets) = difference_sets(&held, &f.model, coords, &theta);
-    let r0 = weighted(&f.held_out, setup.deg_per_db);
-    let h = difference_columns(&r0, &steps, held.residuals(&sets));
+    let h = sensitivities(&held, f, coords, &weighted(&f.held_out, setup.deg_per_db));
     let v = (&h * cov * h.transpose()).diagonal();
     Some((0..pts.len()).map(|i| (v[2 * i].max(0.0).sqrt(), v[2 * i + 1].max(0.0).sqrt() * setup.deg_per_db)).collect())
 }

@@ -93,8 +93,31 @@ pub fn to_json(d: &Diagnosis) -> Value {
         "per_amplitude": d.per_amplitude.iter().map(|r| json!({
             "amplitude_pct": r.amplitude_pct, "best": r.best, "vs_base": f(r.vs_base), "runner_up": r.runner_up,
         })).collect::<Vec<_>>(),
+        "test_advice": d.test_advice.as_ref().map(|a| json!({
+            "test": a.test,
+            "parameters": a.parameters.iter().map(|(n, now, with)| json!({
+                "name": n, "half_width_95_relative_now": f(*now), "half_width_95_relative_with_test": f(*with),
+            })).collect::<Vec<_>>(),
+        })),
         "elapsed_s": d.elapsed_s,
     })
+}
+
+/// The further test in one sentence.
+pub fn advice_text(a: &super::TestAdvice) -> String {
+    let list = |now: bool| {
+        a.parameters
+            .iter()
+            .map(|(n, x, y)| format!("{n} to +-{:.1} %", 100.0 * if now { x } else { y }))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "further test: these data determine only {} (95 %); adding {} would determine {} (predicted at the fitted values, to first order, with the same noise)",
+        list(true),
+        a.test,
+        list(false)
+    )
 }
 
 fn calibration_json(d: &Diagnosis) -> Value {
@@ -261,6 +284,9 @@ pub fn summary(d: &Diagnosis) -> String {
     s += &format!("\nverdict: {}\n", d.explanation);
     if let Some(t) = &d.separating_test {
         s += &format!("to separate them: {t}\n");
+    }
+    if let Some(a) = &d.test_advice {
+        s += &format!("{}\n", advice_text(a));
     }
     s += &format!(
         "\nheld-out errors, base -> extended ({}):\n  RMS gain {:.3} dB -> {:.3} dB, RMS phase {:.2} deg -> {:.2} deg\n",

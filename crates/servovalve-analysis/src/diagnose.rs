@@ -756,13 +756,18 @@ pub fn diagnose_with_log(
                 .collect();
             fits.extend(pair_fits);
             fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-            // The best pair, if it is the best hypothesis, jointly with the base parameters;
-            // and its look-alike (a member swapped for one of its class), which the data
-            // cannot tell from it: both get the same freedom.
-            if let Some(p) = fits.first().filter(|f| is_pair(&f.id)) {
+            // If a pair is the best hypothesis: the best PAIR_POOL pairs jointly with the base
+            // parameters, and the best pair's look-alike (a member swapped for one of its
+            // class), which the data cannot tell from it. On the best single effect's base
+            // a pair can be handicapped (that base was bent to make up for the missing
+            // member: with a 2 kHz band, the sensor filter's K_r at its bound left the
+            // true delay+sensor 80 behind eddy+sensor, and 0.08 against 0.39 in SSR once
+            // refitted with the base).
+            if let Some(p) = fits.first().filter(|f| is_pair(&f.id)).cloned() {
+                let top: Vec<String> = fits.iter().filter(|q| is_pair(&q.id)).take(PAIR_POOL).map(|q| q.id.clone()).collect();
                 let joint: Vec<Scanned> = fits
                     .iter()
-                    .filter(|q| q.id == p.id || pairs::look_alike_pairs(&q.id, &p.id))
+                    .filter(|q| top.contains(&q.id) || pairs::look_alike_pairs(&q.id, &p.id))
                     .filter_map(|q| joint_from(&base_coords, &[q, &best_single, &calibration.fit], &q.id))
                     .collect();
                 refit_jointly(&setup, start, opts, &joint, &mut fits, k_base, &t0, log);

@@ -202,6 +202,12 @@ def report_md(d, meta, rows, figs, agree, params) -> str:
     s.append(f"**Verdict**: {d['explanation']}\n")
     if d.get("separating_test"):
         s.append(f"**To separate the look-alikes**: {d['separating_test']}\n")
+    advice = d.get("test_advice")
+    if advice:
+        now = ", ".join(f"{p['name']} +-{100 * p['half_width_95_relative_now']:.1f} %" for p in advice["parameters"])
+        later = ", ".join(f"{p['name']} +-{100 * p['half_width_95_relative_with_test']:.1f} %" for p in advice["parameters"])
+        s.append(f"**A further test**: these data determine only {now} (95 %); adding {advice['test']} "
+                 f"would determine {later} (predicted at the fitted values, to first order).\n")
     s.append("Ranked candidates (training criterion; held-out RMS of each extended model):\n")
     s.append("| rank | candidate | criterion vs best | train RMS dB / deg | held-out RMS dB / deg | fitted |")
     s.append("|---|---|---|---|---|---|")

@@ -159,10 +159,12 @@ pub const P_T: f64 = 1e5;
 ///   parameter is beyond what the data determine (95 % information limits of w_h +-50 %,
 ///   F_c +-55 % and +-32 %, [`information_limit`]); at 1, 3, 10 % they are determined to
 ///   +-4.5 %, +-6.9 % and +-4.3 %, and the case asks what a user would do on the
-///   diagnosis' advice. (Air is not followed up: its separating test, another supply
+///   diagnosis' advice. The pair delay+sensor (tau_d +-13 % on the grid) is followed
+///   up with the band to 2 kHz (its further test: frequencies up to twice the top one),
+///   where tau_d is determined to +-8.3 %. (Air is not followed up: its separating test, another supply
 ///   pressure, is a second data set, which the diagnosis does not combine; its limit is
 ///   +-40 %, the air fraction trading against the oil's bulk modulus.)
-pub const CASES: [Case; 16] = [
+pub const CASES: [Case; 17] = [
     case_on_grid("none", &[], 101, P_S),
     case_on_grid("delay", &[h("delay", "tau_d", 1.6e-4)], 102, P_S),
     case_on_grid("eddy", &[h("eddy", "tau_m", 3e-4)], 103, P_S),
@@ -179,6 +181,10 @@ pub const CASES: [Case; 16] = [
     low_amplitudes("hysteresis 1 % at low amplitudes", &[h("hysteresis", "w_h", 8e-4)], 106),
     low_amplitudes("friction at low amplitudes", &[h("friction", "F_c", 2.3)], 109),
     low_amplitudes("friction 5 N at low amplitudes", &[h("friction", "F_c", 5.0)], 113),
+    Case {
+        f_max_Hz: Some(2e3),
+        ..case_on_grid("delay+sensor to 2 kHz", &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)], 111, P_S)
+    },
 ];
 
 /// The same valve as the case with `seed` tested at [`LOW_AMPLITUDES`], the separating test

@@ -253,6 +253,9 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
                 .collect::<Vec<_>>()
                 .join(", ")
         );
+        if let Some(a) = &d.test_advice {
+            s += &format!("- {}\n", diagnose::advice_text(a));
+        }
         s += &format!("- explanation: {}\n\n", d.explanation);
     }
     s

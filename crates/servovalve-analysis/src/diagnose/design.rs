@@ -79,7 +79,12 @@ fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, crate::f
         }
         "air" => (
             setup.train.to_vec(),
-            crate::frf::SineTestConfig { p_S: 0.5 * (cfg.p_S + cfg.p_T), ..cfg },
+            {
+                // Half the supply, the load ports at their new mean, as the data's tests.
+                let p_s = 0.5 * (cfg.p_S + cfg.p_T);
+                let p_l = 0.5 * (p_s + cfg.p_T);
+                crate::frf::SineTestConfig { p_S: p_s, p_A: p_l, p_B: p_l, ..cfg }
+            },
             format!(
                 "the training points again at {:.0} bar supply (entrained air softens the oil more at lower pressure)",
                 0.5 * (cfg.p_S + cfg.p_T) / 1e5
@@ -197,5 +202,6 @@ mod tests {
         let (p, cfg, _) = test_for("air", &setup, &all);
         assert_eq!(p.len(), train.len());
         assert_eq!(cfg.p_S, 0.5 * (211e5 + 1e5));
+        assert_eq!((cfg.p_A, cfg.p_B), (0.5 * (cfg.p_S + 1e5), 0.5 * (cfg.p_S + 1e5)));
     }
 }

@@ -47,8 +47,19 @@ def read_fr(folder: Path) -> tuple[dict, list]:
         with open(folder / fr["file"], newline="") as f:
             rows = [r for r in csv.DictReader(f)]
         pts = [(float(r["frequency_Hz"]), float(r["gain_dB"]), float(r["phase_deg"])) for r in rows]
-        out.append((float(fr["amplitude_pct"]), sorted(pts)))
+        supply = float(fr.get("supply_pressure_Pa", meta["supply_pressure_Pa"]))
+        out.append(((float(fr["amplitude_pct"]), supply), sorted(pts)))
     return meta, out
+
+
+def same_point(key, h, several_supplies):
+    """Whether held-out point `h` of the diagnosis' JSON is at response `key` = (amplitude,
+    supply as in the manifest); the JSON's supply is absolute, the manifest's may be gauge
+    (1 bar apart), so supplies match within 2 bar, and only when the set has several."""
+    amp, supply = key
+    if h["amplitude_pct"] != amp:
+        return False
+    return not several_supplies or abs(h.get("supply_pressure_Pa", supply) - supply) < 2e5
 
 
 def simulate(amplitudes, freqs, params, supply, tank, fmu):
@@ -122,26 +133,36 @@ def main(argv=None) -> int:
     d = json.loads(a.diagnosis.read_text())
     pset = json.loads(a.params.read_text())
     params = {p["name"]: p["value"] for p in pset["parameters"]}
-    supply, tank = meta["supply_pressure_Pa"], meta["tank_pressure_Pa"]
-    amps = [amp for amp, _ in frs]
+    tank = meta["tank_pressure_Pa"]
+    supplies = sorted({key[1] for key, _ in frs})
+    several = len(supplies) > 1
     freqs = sorted({f for _, pts in frs for f, _, _ in pts})
-    print(f"diagnosis report: re-simulating {len(amps)} x {len(freqs)} points through the FMU, base and extended",
+    print(f"diagnosis report: re-simulating {len(frs)} x {len(freqs)} points through the FMU, base and extended",
           file=sys.stderr)
-    base = simulate(amps, freqs, {}, supply, tank, a.fmu)
-    ext = simulate(amps, freqs, params, supply, tank, a.fmu)
-    held = {(h["amplitude_pct"], h["frequency_Hz"]) for h in d["held_out_gain"]["points"]}
+    base, ext = {}, {}
+    for supply in supplies:
+        amps = [key[0] for key, _ in frs if key[1] == supply]
+        for sims, p in ((base, {}), (ext, params)):
+            for amp, v in simulate(amps, freqs, p, supply, tank, a.fmu).items():
+                sims[(amp, supply)] = v
+    held_points = d["held_out_gain"]["points"]
     chosen = d["extended_model"]
     a.out.mkdir(parents=True, exist_ok=True)
     rows, figs = [], []
-    for amp, meas in frs:
+
+    def held_at(key, f):
+        return [h for h in held_points if h["frequency_Hz"] == f and same_point(key, h, several)]
+
+    for key, meas in frs:
+        amp, supply = key
         mf = [p[0] for p in meas]
-        b = on_branch(meas, [p for p in base[amp] if p[0] in mf])
-        e = on_branch(meas, [p for p in ext[amp] if p[0] in mf])
+        b = on_branch(meas, [p for p in base[key] if p[0] in mf])
+        e = on_branch(meas, [p for p in ext[key] if p[0] in mf])
         eb, ee = errors(meas, b), errors(meas, e)
-        hb = [x for x in eb if (amp, x[0]) in held]
-        he = [x for x in ee if (amp, x[0]) in held]
+        hb = [x for x in eb if held_at(key, x[0])]
+        he = [x for x in ee if held_at(key, x[0])]
         row = {
-            "amplitude_pct": amp,
+            "amplitude_pct": amp, "supply_pressure_Pa": supply,
             "valid_up_to_Hz_before": validity(eb)[0], "first_violation_Hz_before": validity(eb)[1],
             "valid_up_to_Hz_after": validity(ee)[0], "first_violation_Hz_after": validity(ee)[1],
             "rms_dB_before": rms(x[1] for x in eb), "rms_deg_before": rms(x[2] for x in eb),
@@ -152,18 +173,17 @@ def main(argv=None) -> int:
         rows.append(row)
         held_from = min((x[0] for x in hb), default=None)
         png = bode_png(amp, meas, b, e, held_from, chosen)
-        name = f"bode_{amp:03.0f}.png"
+        name = f"bode_{amp:03.0f}_{supply / 1e5:.1f}bar.png" if several else f"bode_{amp:03.0f}.png"
         (a.out / name).write_bytes(png)
         figs.append((amp, name, png))
     # The FMU against the diagnosis' own prediction of the extended model's held-out errors.
-    native = {(p["amplitude_pct"], p["frequency_Hz"]): (p["after_gain_error_dB"], p["after_phase_error_deg"])
-              for p in d["held_out_gain"]["points"]}
     agree = []
-    for amp, meas in frs:
-        e = on_branch(meas, [p for p in ext[amp] if p[0] in [m[0] for m in meas]])
+    for key, meas in frs:
+        e = on_branch(meas, [p for p in ext[key] if p[0] in [m[0] for m in meas]])
         for (f, g, p) in errors(meas, e):
-            if (amp, f) in native and native[(amp, f)][0] is not None:
-                agree.append((abs(g - native[(amp, f)][0]), abs(p - native[(amp, f)][1])))
+            for h in held_at(key, f):
+                if h["after_gain_error_dB"] is not None:
+                    agree.append((abs(g - h["after_gain_error_dB"]), abs(p - h["after_phase_error_deg"])))
     fmu_vs_native = (max((x[0] for x in agree), default=float("nan")), max((x[1] for x in agree), default=float("nan")))
 
     md = report_md(d, meta, rows, figs, fmu_vs_native, params)

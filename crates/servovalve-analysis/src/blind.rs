@@ -85,6 +85,9 @@ pub struct Case {
     /// (%) and a higher upper frequency (Hz) than the study's grid; None: the grid's.
     pub amplitudes_pct: Option<&'static [f64]>,
     pub f_max_Hz: Option<f64>,
+    /// Supply pressures (Pa, absolute) at which every amplitude is measured again, besides
+    /// `supply_Pa` (entrained air's separating test); empty: none.
+    pub extra_supplies_Pa: &'static [f64],
 }
 
 impl Case {
@@ -108,6 +111,7 @@ const fn case_on_grid(name: &'static str, hidden: &'static [Hidden], seed: u64, 
         supply_Pa,
         amplitudes_pct: None,
         f_max_Hz: None,
+        extra_supplies_Pa: &[],
     }
 }
 
@@ -161,10 +165,10 @@ pub const P_T: f64 = 1e5;
 ///   +-4.5 %, +-6.9 % and +-4.3 %, and the case asks what a user would do on the
 ///   diagnosis' advice. The pair delay+sensor (tau_d +-13 % on the grid) is followed
 ///   up with the band to 2 kHz (its further test: frequencies up to twice the top one),
-///   where tau_d is determined to +-8.3 %. (Air is not followed up: its separating test, another supply
-///   pressure, is a second data set, which the diagnosis does not combine; its limit is
-///   +-40 %, the air fraction trading against the oil's bulk modulus.)
-pub const CASES: [Case; 17] = [
+///   where tau_d is determined to +-8.3 %. Air (+-40 % at 20 bar: the air fraction trades
+///   against the oil's bulk modulus) is followed up with every amplitude measured again at
+///   half the supply (10.5 bar), its further test: +-8.5 % with both.
+pub const CASES: [Case; 18] = [
     case_on_grid("none", &[], 101, P_S),
     case_on_grid("delay", &[h("delay", "tau_d", 1.6e-4)], 102, P_S),
     case_on_grid("eddy", &[h("eddy", "tau_m", 3e-4)], 103, P_S),
@@ -175,7 +179,7 @@ pub const CASES: [Case; 17] = [
     case_on_grid("sensor", &[h("sensor", "f_sensor", 1100.0)], 108, P_S),
     case_on_grid("friction", &[h("friction", "F_c", 2.3)], 109, P_S),
     case_on_grid("friction 5 N", &[h("friction", "F_c", 5.0)], 113, P_S),
-    case_on_grid("air", &[h("air", "air_fraction", 0.05)], 110, 2e6),
+    case_on_grid("air", &[h("air", "air_fraction", 0.05)], 110, AIR_SUPPLY),
     case_on_grid("delay+sensor", &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)], 111, P_S),
     case_on_grid("eddy+flapper_mode", &[h("eddy", "tau_m", 2.5e-4), h("flapper_mode", "m_f", 0.013)], 112, P_S),
     low_amplitudes("hysteresis 1 % at low amplitudes", &[h("hysteresis", "w_h", 8e-4)], 106),
@@ -185,7 +189,16 @@ pub const CASES: [Case; 17] = [
         f_max_Hz: Some(2e3),
         ..case_on_grid("delay+sensor to 2 kHz", &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)], 111, P_S)
     },
+    Case {
+        extra_supplies_Pa: &[AIR_SECOND_SUPPLY],
+        ..case_on_grid("air at two supply pressures", &[h("air", "air_fraction", 0.05)], 110, AIR_SUPPLY)
+    },
 ];
+
+/// The air case's bench supply (Pa, absolute) and the second supply of its follow-up, half
+/// way to the tank (what the diagnosis' further test for air asks for).
+pub const AIR_SUPPLY: f64 = 2e6;
+pub const AIR_SECOND_SUPPLY: f64 = 0.5 * (AIR_SUPPLY + P_T);
 
 /// The same valve as the case with `seed` tested at [`LOW_AMPLITUDES`], the separating test
 /// of an amplitude-dependent effect.
@@ -388,7 +401,8 @@ pub fn config(case: &Case, grid: &Grid) -> Value {
         "frequency_response": {
             "amplitudes_pct": grid.amplitudes_pct,
             "f_min_Hz": grid.f_min_Hz, "f_max_Hz": grid.f_max_Hz, "points": grid.points,
-            "gain_noise_dB": GAIN_NOISE_DB, "phase_noise_deg": PHASE_NOISE_DEG
+            "gain_noise_dB": GAIN_NOISE_DB, "phase_noise_deg": PHASE_NOISE_DEG,
+            "extra_supply_pressures_Pa": case.extra_supplies_Pa
         },
         "leakage": {"dense_half_width_m": 2e-5, "dense_points": 61, "coarse_points": 21,
                     "noise_lpm": 0.005},

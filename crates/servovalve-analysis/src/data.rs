@@ -74,6 +74,19 @@ pub struct FrequencyResponse {
     pub file: PathBuf,
     pub amplitude_pct: f64,
     pub points: Vec<BodePoint>,
+    /// The supply pressure of this response (Pa, absolute) when the manifest entry gives
+    /// its own `supply_pressure_Pa` (in the manifest's pressure reference), a test at
+    /// another supply than the data set's (an extension of `data-formats.md`: entrained air
+    /// shows by how the response changes with pressure); None: the data set's.
+    pub supply_pressure_Pa: Option<f64>,
+}
+
+impl FrequencyResponse {
+    /// This response's supply pressure (Pa, absolute) in data set `ds`.
+    #[allow(non_snake_case)]
+    pub fn supply_Pa(&self, ds: &Dataset) -> f64 {
+        self.supply_pressure_Pa.unwrap_or(ds.supply_pressure_Pa)
+    }
 }
 
 /// What a time series was recorded for.
@@ -409,6 +422,7 @@ pub fn read_frequency_response(
         file: path.to_path_buf(),
         amplitude_pct,
         points,
+        supply_pressure_Pa: None,
     })
 }
 
@@ -795,7 +809,20 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     let mut frequency_response = vec![];
     for (at, path, o) in entries("frequency_response")? {
         let a = amplitude(o, &at, &path)?;
-        frequency_response.push(read_frequency_response(&path, a)?);
+        let mut fr = read_frequency_response(&path, a)?;
+        if let Some(p) = field(o, &at, &path, "supply_pressure_Pa")? {
+            let needle = format!("\"{}\"", path.file_name().unwrap_or_default().to_string_lossy());
+            let key = format!("{at}.supply_pressure_Pa");
+            if p.abs() > p_max {
+                return Err(err(&key, &needle, format!("{} Pa is beyond the model's pressure range (at most {p_max:e} Pa)", format_value(p))));
+            }
+            let p = p + offset;
+            if !(p > p_t) {
+                return Err(err(&key, &needle, format!("supply {p} Pa must exceed tank {p_t} Pa (absolute)")));
+            }
+            fr.supply_pressure_Pa = Some(p);
+        }
+        frequency_response.push(fr);
     }
     let mut time_series = vec![];
     for (at, path, o) in entries("time_series")? {

@@ -336,6 +336,8 @@ impl Default for DiagnoseOptions {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PointError {
     pub amplitude_pct: f64,
+    /// The supply pressure of the point's test (Pa, absolute).
+    pub supply_Pa: f64,
     pub frequency_Hz: f64,
     pub gain_error_dB: f64,
     pub phase_error_deg: f64,
@@ -411,6 +413,7 @@ pub enum Verdict {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HeldOutPoint {
     pub amplitude_pct: f64,
+    pub supply_Pa: f64,
     pub frequency_Hz: f64,
     pub base_gain_dB: f64,
     pub base_phase_deg: f64,
@@ -501,10 +504,12 @@ impl std::fmt::Display for DiagnoseError {
 
 impl std::error::Error for DiagnoseError {}
 
-/// A measured point.
+/// A measured point and the supply pressure it was measured at (Pa, absolute).
+#[allow(non_snake_case)]
 #[derive(Debug, Clone, Copy)]
 struct Point {
     amplitude_pct: f64,
+    supply_Pa: f64,
     meas: BodePoint,
 }
 
@@ -543,6 +548,7 @@ fn split_points(
         .flat_map(|r| {
             r.points.iter().map(|&meas| Point {
                 amplitude_pct: r.amplitude_pct,
+                supply_Pa: r.supply_Pa(ds),
                 meas,
             })
         })
@@ -1351,6 +1357,7 @@ fn before_and_after(base: &CandidateFit, ext: &CandidateFit) -> Vec<HeldOutPoint
         .zip(&ext.held_out)
         .map(|(b, e)| HeldOutPoint {
             amplitude_pct: b.amplitude_pct,
+            supply_Pa: b.supply_Pa,
             frequency_Hz: b.frequency_Hz,
             base_gain_dB: b.gain_error_dB,
             base_phase_deg: b.phase_error_deg,
@@ -1656,7 +1663,7 @@ mod tests {
         f.train_residuals = nalgebra::DVector::zeros(100);
         f.held_out = errs
             .iter()
-            .map(|&(g, p)| PointError { amplitude_pct: 10.0, frequency_Hz: 500.0, gain_error_dB: g, phase_error_deg: p })
+            .map(|&(g, p)| PointError { amplitude_pct: 10.0, supply_Pa: 211e5, frequency_Hz: 500.0, gain_error_dB: g, phase_error_deg: p })
             .collect();
         f.held_rms_dB = rms(errs.iter().map(|e| e.0));
         f.held_rms_deg = rms(errs.iter().map(|e| e.1));

@@ -240,6 +240,18 @@ impl SineTestConfig {
     }
 }
 
+impl SineTestConfig {
+    /// The same test at supply `p_S` (Pa, absolute), the load ports at their new mean.
+    #[allow(non_snake_case)]
+    pub fn at_supply(&self, p_S: f64) -> Self {
+        if p_S == self.p_S {
+            return *self;
+        }
+        let p_L = 0.5 * (p_S + self.p_T);
+        SineTestConfig { p_S, p_A: p_L, p_B: p_L, ..*self }
+    }
+}
+
 impl Default for SineTestConfig {
     /// The reference test at the default supply and tank pressures.
     fn default() -> Self {

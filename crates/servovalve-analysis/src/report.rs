@@ -34,11 +34,30 @@ pub const PHASE_TOL_DEG: f64 = 6.0;
 #[derive(Debug, Clone, PartialEq)]
 pub struct AmplitudeComparison {
     pub amplitude_pct: f64,
+    /// The response's own supply pressure (Pa, absolute), when not the data set's.
+    pub supply_Pa: Option<f64>,
     pub measured: Vec<BodePoint>,
     pub simulated: Vec<BodePoint>,
     /// Highest frequency with every point up to it within the criterion (None: the first is out).
     pub valid_up_to_hz: Option<f64>,
     pub first_violation_hz: Option<f64>,
+}
+
+impl AmplitudeComparison {
+    /// "40 %", or "40 % at 10.5 bar" for a response at its own supply.
+    pub fn label(&self) -> String {
+        match self.supply_Pa {
+            None => format!("{} %", self.amplitude_pct),
+            Some(p) => format!("{} % at {:.1} bar", self.amplitude_pct, p / 1e5),
+        }
+    }
+    /// Its figure's file name: `bode_040.svg`, or `bode_040_10.5bar.svg`.
+    pub fn figure(&self) -> String {
+        match self.supply_Pa {
+            None => format!("bode_{:03.0}.svg", self.amplitude_pct),
+            Some(p) => format!("bode_{:03.0}_{:.1}bar.svg", self.amplitude_pct, p / 1e5),
+        }
+    }
 }
 
 /// Simulated minus measured phase, wrapped to (-180, 180].
@@ -222,7 +241,7 @@ pub fn compare_with_progress(
             fr.points.len()
         ));
         let freqs: Vec<f64> = fr.points.iter().map(|p| p.frequency_Hz).collect();
-        let sim = frf::sweep(&cal, &[fr.amplitude_pct], &freqs, &cfg, &|d, _| {
+        let sim = frf::sweep(&cal, &[fr.amplitude_pct], &freqs, &cfg.at_supply(fr.supply_Pa(ds)), &|d, _| {
             progress(done_before + d, total)
         })
         .map_err(|(pt, e)| {
@@ -241,6 +260,7 @@ pub fn compare_with_progress(
         let (valid_up_to_hz, first_violation_hz) = validity(&fr.points, &simulated);
         amplitudes.push(AmplitudeComparison {
             amplitude_pct: fr.amplitude_pct,
+            supply_Pa: fr.supply_pressure_Pa,
             measured: fr.points.clone(),
             simulated,
             valid_up_to_hz,
@@ -295,7 +315,7 @@ fn bode_plot(a: &AmplitudeComparison, notice: Option<&str>) -> String {
     render(
         &[
             Plot {
-                title: format!("Gain, {} % stroke", a.amplitude_pct),
+                title: format!("Gain, {} stroke", a.label()),
                 x_label: "frequency (Hz)".into(),
                 y_label: "gain (dB)".into(),
                 log_x: true,
@@ -485,7 +505,7 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
         let (s3, s90) = frf::bandwidth(&a.simulated);
         md.push_str(&format!(
             "| {} % | {} | {} | {} | {} | {} | {} |\n",
-            a.amplitude_pct,
+            a.label(),
             opt_hz(a.valid_up_to_hz),
             opt_hz(a.first_violation_hz),
             opt_hz(m3),
@@ -493,13 +513,13 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
             opt_hz(m90),
             opt_hz(s90)
         ));
-        let svg = format!("bode_{:03.0}.svg", a.amplitude_pct);
+        let svg = a.figure();
         wr(&svg, &bode_plot(a, notice))?;
         let pts: Vec<Value> = a.measured.iter().zip(&a.simulated).map(|(m, s)| json!({"frequency_Hz": m.frequency_Hz, "gain_dB_measured": m.gain_dB, "phase_deg_measured": m.phase_deg, "gain_dB_simulated": s.gain_dB, "phase_deg_simulated": s.phase_deg, "gain_error_dB": s.gain_dB - m.gain_dB, "phase_error_deg": phase_error(s.phase_deg, m.phase_deg)})).collect();
-        j_amp.push(json!({"amplitude_pct": a.amplitude_pct, "valid_up_to_Hz": a.valid_up_to_hz, "first_violation_Hz": a.first_violation_hz, "f_3dB_measured_Hz": m3, "f_3dB_simulated_Hz": s3, "f_90_measured_Hz": m90, "f_90_simulated_Hz": s90, "figure": svg, "points": pts}));
+        j_amp.push(json!({"amplitude_pct": a.amplitude_pct, "supply_pressure_Pa": a.supply_Pa, "valid_up_to_Hz": a.valid_up_to_hz, "first_violation_Hz": a.first_violation_hz, "f_3dB_measured_Hz": m3, "f_3dB_simulated_Hz": s3, "f_90_measured_Hz": m90, "f_90_simulated_Hz": s90, "figure": svg, "points": pts}));
     }
     for a in &c.amplitudes {
-        md.push_str(&format!("\n### {} % stroke\n\n![Bode {} %](bode_{:03.0}.svg)\n\n| f (Hz) | gain meas. (dB) | gain sim. (dB) | error (dB) | phase meas. (deg) | phase sim. (deg) | error (deg) |\n|---|---|---|---|---|---|---|\n", a.amplitude_pct, a.amplitude_pct, a.amplitude_pct));
+        md.push_str(&format!("\n### {} stroke\n\n![Bode {}]({})\n\n| f (Hz) | gain meas. (dB) | gain sim. (dB) | error (dB) | phase meas. (deg) | phase sim. (deg) | error (deg) |\n|---|---|---|---|---|---|---|\n", a.label(), a.label(), a.figure()));
         for (m, s) in a.measured.iter().zip(&a.simulated) {
             let (eg, ep) = (s.gain_dB - m.gain_dB, phase_error(s.phase_deg, m.phase_deg));
             let flag = if eg.abs() > GAIN_TOL_DB || ep.abs() > PHASE_TOL_DEG {

@@ -11,7 +11,8 @@
 //! Configuration keys (all SI; see `tools/data/d765-synthetic.json`):
 //! `name`, `supply_pressure_Pa`, `tank_pressure_Pa`, `parameters` {NAME: value},
 //! `frequency_response` {`amplitudes_pct`, `f_min_Hz`, `f_max_Hz`, `points`, `gain_noise_dB`,
-//! `phase_noise_deg`}, `time_series` [{`amplitude_pct`, `frequency_Hz`}] with
+//! `phase_noise_deg`, optionally `extra_supply_pressures_Pa`: every amplitude again at each
+//! of these supply pressures}, `time_series` [{`amplitude_pct`, `frequency_Hz`}] with
 //! `time_series_noise_rel` (noise SD relative to the reference amplitude), `leakage`
 //! {`dense_half_width_m`, `dense_points`, `coarse_points`, `noise_lpm`}, and optionally
 //! `sine_test` {`hold`, `settle_cycles`, `settle_time_s`, `fit_cycles`, `fit_time_s`, `rtol`,
@@ -56,6 +57,10 @@ pub struct SynthConfig {
     pub overrides: Map<String, Value>,
     pub amplitudes_pct: Vec<f64>,
     pub frequencies_hz: Vec<f64>,
+    /// Further supply pressures (Pa, absolute) at which every amplitude is also measured
+    /// (`frequency_response.extra_supply_pressures_Pa`; files `fr_040_10.5bar.csv`, the
+    /// manifest entry with its own `supply_pressure_Pa`).
+    pub extra_supplies_Pa: Vec<f64>,
     pub gain_noise_db: f64,
     pub phase_noise_deg: f64,
     pub time_series: Vec<(f64, f64)>,
@@ -153,6 +158,13 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
             n,
         )
     };
+    let extra_supplies_Pa = match fr.get("extra_supply_pressures_Pa").and_then(Value::as_array) {
+        Some(a) => a
+            .iter()
+            .map(|x| num(x, "frequency_response.extra_supply_pressures_Pa"))
+            .collect::<Result<Vec<_>, _>>()?,
+        None => vec![],
+    };
     let mut time_series = vec![];
     for (i, t) in v
         .get("time_series")
@@ -189,6 +201,13 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
     }
     let p_S = get(&v, "supply_pressure_Pa", "supply_pressure_Pa")?;
     let p_T = get(&v, "tank_pressure_Pa", "tank_pressure_Pa")?;
+    if let Some(p) = extra_supplies_Pa.iter().find(|&&p| !(p > p_T && p <= 1e9)) {
+        return Err(cfg_err(
+            path,
+            "frequency_response.extra_supply_pressures_Pa",
+            &format!("{p} Pa must exceed the tank pressure {p_T} Pa and be at most 1e9 Pa"),
+        ));
+    }
     let mut sine_test = SineTestConfig::new(p_S, p_T);
     let st = v.get("sine_test").cloned().unwrap_or(Value::Null);
     let sine_test_given = !st.is_null();
@@ -272,6 +291,7 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
         overrides,
         amplitudes_pct,
         frequencies_hz,
+        extra_supplies_Pa,
         gain_noise_db: fr
             .get("gain_noise_dB")
             .and_then(Value::as_f64)
@@ -371,8 +391,18 @@ pub fn make_dataset_with_progress(
                 p.amplitude_pct, p.frequency_Hz
             )
         })?;
-        for r in &resp {
-            let file = format!("fr_{:03.0}.csv", r.amplitude_pct);
+        let mut runs: Vec<(Option<f64>, Vec<frf::ModelResponse>)> = vec![(None, resp)];
+        for &p in &cfg.extra_supplies_Pa {
+            log(&format!("frequency responses at {:.1} bar supply", p / 1e5));
+            let r = frf::sweep(&cfg.truth, &cfg.amplitudes_pct, &cfg.frequencies_hz, &test.at_supply(p), progress)
+                .map_err(|(q, e)| format!("model failed at {} % and {} Hz at {p} Pa supply: {e}", q.amplitude_pct, q.frequency_Hz))?;
+            runs.push((Some(p), r));
+        }
+        for (supply, r) in runs.iter().flat_map(|(s, rs)| rs.iter().map(move |r| (*s, r))) {
+            let file = match supply {
+                None => format!("fr_{:03.0}.csv", r.amplitude_pct),
+                Some(p) => format!("fr_{:03.0}_{:.1}bar.csv", r.amplitude_pct, p / 1e5),
+            };
             let rows: Vec<Vec<f64>> = r
                 .points
                 .iter()
@@ -390,7 +420,11 @@ pub fn make_dataset_with_progress(
                 &rows,
             )
             .map_err(io)?;
-            manifest_fr.push(json!({"file": file, "amplitude_pct": r.amplitude_pct}));
+            let mut entry = json!({"file": file, "amplitude_pct": r.amplitude_pct});
+            if let Some(p) = supply {
+                entry["supply_pressure_Pa"] = json!(p);
+            }
+            manifest_fr.push(entry);
         }
     }
     let mut manifest_ts = vec![];

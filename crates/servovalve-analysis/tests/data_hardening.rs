@@ -354,3 +354,37 @@ fn shown_content_is_short_and_has_no_control_characters() {
     assert!(!s.chars().any(|c| c.is_control()), "{s:?}");
     assert!(s.ends_with("..."), "{s}");
 }
+
+/// A frequency response measured at its own supply (an extension of data-formats.md): read
+/// in the manifest's pressure reference, refused below the tank or beyond the range, and
+/// the others keep the data set's supply.
+#[test]
+fn a_response_at_its_own_supply_is_read_in_the_manifests_reference_and_checked() {
+    let set = |tag: &str, tank: &str, own: &str| {
+        let dir = scratch(tag);
+        std::fs::write(
+            dir.join("dataset.json"),
+            format!(
+                r#"{{"supply_pressure_Pa": 2.0e6, "tank_pressure_Pa": {tank},
+  "frequency_response": [{{"file": "a.csv", "amplitude_pct": 40}},
+                         {{"file": "b.csv", "amplitude_pct": 40, "supply_pressure_Pa": {own}}}]}}"#
+            ),
+        )
+        .unwrap();
+        for f in ["a.csv", "b.csv"] {
+            std::fs::write(dir.join(f), "frequency_Hz,gain_dB,phase_deg\n10,0,-1\n100,-1,-20\n").unwrap();
+        }
+        dir
+    };
+    let ds = load(&set("own-abs", "1e5", "1.05e6")).unwrap();
+    assert_eq!(ds.frequency_response[0].supply_pressure_Pa, None);
+    assert_eq!(ds.frequency_response[0].supply_Pa(&ds), 2.0e6);
+    assert_eq!(ds.frequency_response[1].supply_Pa(&ds), 1.05e6);
+    // Gauge (tank 0 and no reference: the atmosphere is added to every pressure).
+    let ds = load(&set("own-gauge", "0", "1.0e6")).unwrap();
+    assert_eq!(ds.frequency_response[1].supply_Pa(&ds), 1.0e6 + defaults::tank_pressure_Pa());
+    for (tag, own, says) in [("own-low", "5e4", "must exceed tank"), ("own-huge", "1e12", "pressure range")] {
+        let e = load(&set(tag, "1e5", own)).unwrap_err().to_string();
+        assert!(e.contains("frequency_response[1].supply_pressure_Pa") && e.contains(says), "{e}");
+    }
+}

@@ -172,3 +172,41 @@ fn a_finer_path_agrees_with_the_reference_within_the_sine_tests_accuracy_and_is_
         "the finer path gave the reference's numbers: the block was not used"
     );
 }
+
+/// Every amplitude again at a second supply (`extra_supply_pressures_Pa`, entrained air's
+/// separating test): the generator writes the responses with their own supply, the reader
+/// keeps it, and `compare` simulates each response at its own supply: with the true valve
+/// (no noise, 5 % air) both agree with the data to the sine tests' accuracy, and the two
+/// supplies' responses differ (air softens the oil more at lower pressure) by far more.
+#[test]
+fn a_second_supply_is_generated_read_and_simulated_at_its_own_pressure() {
+    let text = r#"{"name": "two supplies", "supply_pressure_Pa": 2.0e6, "tank_pressure_Pa": 1e5,
+        "parameters": {"air_fraction": 0.05},
+        "frequency_response": {"amplitudes_pct": [40], "f_min_Hz": 100, "f_max_Hz": 400, "points": 2,
+        "gain_noise_dB": 0, "phase_noise_deg": 0, "extra_supply_pressures_Pa": [1.05e6]}}"#;
+    let dir = scratch("two-supplies");
+    std::fs::write(dir.join("config.json"), text).unwrap();
+    let c = synth::read_config(&dir.join("config.json")).unwrap();
+    synth::make_dataset(&c, "config.json", &dir.join("data"), 3, &|_| {}).unwrap();
+    let ds = data::load(&dir.join("data")).unwrap();
+    assert_eq!(ds.frequency_response.len(), 2);
+    assert_eq!(ds.frequency_response[0].supply_Pa(&ds), 2.0e6);
+    assert_eq!(ds.frequency_response[1].supply_Pa(&ds), 1.05e6);
+    assert!(ds.frequency_response[1].file.ends_with("fr_040_10.5bar.csv"));
+    let mut truth = Parameters::default();
+    truth.air_fraction = 0.05;
+    let cmp = servovalve_analysis::report::compare(&ds, &truth, &|_| {}).unwrap();
+    for a in &cmp.amplitudes {
+        for (m, s) in a.measured.iter().zip(&a.simulated) {
+            assert!(
+                (m.gain_dB - s.gain_dB).abs() < 0.01 && (m.phase_deg - s.phase_deg).abs() < 0.1,
+                "{}: {} Hz measured {} dB {} deg, simulated {} dB {} deg",
+                a.label(), m.frequency_Hz, m.gain_dB, m.phase_deg, s.gain_dB, s.phase_deg
+            );
+        }
+    }
+    assert_eq!(cmp.amplitudes[1].figure(), "bode_040_10.5bar.svg");
+    let (hi, lo) = (&ds.frequency_response[0].points, &ds.frequency_response[1].points);
+    let apart = hi.iter().zip(lo).map(|(a, b)| (a.phase_deg - b.phase_deg).abs()).fold(0.0, f64::max);
+    assert!(apart > 0.5, "the two supplies' responses differ by {apart} deg only");
+}

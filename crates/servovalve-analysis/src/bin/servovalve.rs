@@ -534,8 +534,8 @@ fn cmd_compare(args: &[String]) -> Result<(), Failure> {
                 .unwrap_or_else(|| "-".into())
         };
         println!(
-            "{:5.1} % stroke: model within 0.5 dB / 6 deg up to {} (first violation {})",
-            a.amplitude_pct,
+            "{} stroke: model within 0.5 dB / 6 deg up to {} (first violation {})",
+            a.label(),
             f(a.valid_up_to_hz),
             f(a.first_violation_hz)
         );

@@ -66,17 +66,21 @@ fn training_frequencies(grid: &Grid) -> Vec<f64> {
     }
 }
 
-/// The whitened responses (gain / noise, phase / noise) of `p` at the training points.
+/// The whitened responses (gain / noise, phase / noise) of `p` at the training points, at
+/// each of the case's supply pressures.
 fn responses(p: &Parameters, case: &Case, grid: &Grid, freqs: &[f64]) -> Result<DVector<f64>, String> {
-    let cfg = SineTestConfig::fast(case.supply_Pa, P_T);
-    let r = sweep(p, &grid.amplitudes_pct, freqs, &cfg, &|_, _| {})
-        .map_err(|(pt, e)| format!("{} % {} Hz: {e}", pt.amplitude_pct, pt.frequency_Hz))?;
-    Ok(DVector::from_iterator(
-        2 * grid.amplitudes_pct.len() * freqs.len(),
-        r.iter()
-            .flat_map(|m| m.points.iter())
-            .flat_map(|b| [b.gain_dB / GAIN_NOISE_DB, b.phase_deg / PHASE_NOISE_DEG]),
-    ))
+    let mut v = vec![];
+    for &p_s in std::iter::once(&case.supply_Pa).chain(case.extra_supplies_Pa) {
+        let cfg = SineTestConfig::fast(p_s, P_T);
+        let r = sweep(p, &grid.amplitudes_pct, freqs, &cfg, &|_, _| {})
+            .map_err(|(pt, e)| format!("{} % {} Hz at {p_s} Pa: {e}", pt.amplitude_pct, pt.frequency_Hz))?;
+        v.extend(
+            r.iter()
+                .flat_map(|m| m.points.iter())
+                .flat_map(|b| [b.gain_dB / GAIN_NOISE_DB, b.phase_deg / PHASE_NOISE_DEG]),
+        );
+    }
+    Ok(DVector::from_vec(v))
 }
 
 /// The information limit of each hidden parameter of `case` on `grid` (see the module docs).

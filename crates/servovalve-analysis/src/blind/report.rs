@@ -214,12 +214,16 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
         s += &format!("### {}\n\n", o.case.name);
         let g = o.case.grid(grid);
         s += &format!(
-            "- data: amplitudes {} % x {} frequencies {} Hz to {} Hz, supply {:.0} bar\n",
+            "- data: amplitudes {} % x {} frequencies {} Hz to {} Hz, supply {} bar\n",
             g.amplitudes_pct.iter().map(|a| a.to_string()).collect::<Vec<_>>().join(", "),
             g.points,
             g.f_min_Hz,
             g.f_max_Hz,
-            o.case.supply_Pa / 1e5
+            std::iter::once(&o.case.supply_Pa)
+                .chain(o.case.extra_supplies_Pa)
+                .map(|p| format!("{:.1}", p / 1e5))
+                .collect::<Vec<_>>()
+                .join(" and ")
         );
         s += &format!(
             "- ranking (criterion against the base): {}\n",

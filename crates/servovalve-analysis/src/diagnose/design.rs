@@ -13,8 +13,8 @@
 //! The tests, by the effect's class: amplitude-dependent effects (hysteresis, friction) at
 //! a tenth and three tenths of the smallest measured amplitude over the training
 //! frequencies; the lags and the flapper mode at frequencies up to twice the highest
-//! measured one, at the measured amplitudes; entrained air at half the supply pressure,
-//! the training points again.
+//! measured one, at the measured amplitudes; entrained air at half the lowest supply
+//! pressure, the training points again.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -40,7 +40,7 @@ pub struct TestAdvice {
 
 /// The test for the loosest of `f`'s effects (see the module docs): its points, its sine
 /// tests' configuration and its description.
-fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, crate::frf::SineTestConfig, String) {
+fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, String) {
     let freqs = |pts: &[Point]| {
         let mut f: Vec<f64> = pts.iter().map(|p| p.meas.frequency_Hz).collect();
         f.sort_by(f64::total_cmp);
@@ -53,49 +53,47 @@ fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, crate::f
         a.dedup();
         a
     };
+    let cfg = setup.cfg;
     let grid = |a: &[f64], f: &[f64]| -> Vec<Point> {
         a.iter()
             .flat_map(|&amplitude_pct| {
                 f.iter().map(move |&frequency_Hz| Point {
                     amplitude_pct,
+                    supply_Pa: cfg.p_S,
                     meas: BodePoint { frequency_Hz, gain_dB: 0.0, phase_deg: 0.0 },
                 })
             })
             .collect()
     };
-    let cfg = setup.cfg;
     match effect {
         "hysteresis" | "friction" => {
             let a_min = amps(setup.train)[0];
             let a = [a_min / 10.0, 3.0 * a_min / 10.0];
             (
                 grid(&a, &freqs(setup.train)),
-                cfg,
                 format!(
                     "the training frequencies at {} and {} % of the stroke (an amplitude-dependent effect is largest at small amplitude)",
                     a[0], a[1]
                 ),
             )
         }
-        "air" => (
-            setup.train.to_vec(),
-            {
-                // Half the supply, the load ports at their new mean, as the data's tests.
-                let p_s = 0.5 * (cfg.p_S + cfg.p_T);
-                let p_l = 0.5 * (p_s + cfg.p_T);
-                crate::frf::SineTestConfig { p_S: p_s, p_A: p_l, p_B: p_l, ..cfg }
-            },
-            format!(
-                "the training points again at {:.0} bar supply (entrained air softens the oil more at lower pressure)",
-                0.5 * (cfg.p_S + cfg.p_T) / 1e5
-            ),
-        ),
+        "air" => {
+            // Half the lowest supply of the training points, the same points.
+            let p_s = setup.train.iter().map(|p| p.supply_Pa).fold(f64::INFINITY, f64::min);
+            let half = 0.5 * (p_s + cfg.p_T);
+            (
+                setup.train.iter().map(|p| Point { supply_Pa: half, ..*p }).collect(),
+                format!(
+                    "the training points again at {:.1} bar supply (entrained air softens the oil more at lower pressure)",
+                    half / 1e5
+                ),
+            )
+        }
         _ => {
             let f_top = freqs(all).last().copied().unwrap_or(1.0);
             let f: Vec<f64> = (1..=4).map(|k| f_top * 2f64.powf(k as f64 / 4.0)).collect();
             (
                 grid(&amps(all), &f),
-                cfg,
                 format!(
                     "4 frequencies from {:.0} to {:.0} Hz at the measured amplitudes (the look-alike lags part above the band)",
                     f[0], f[3]
@@ -128,7 +126,8 @@ pub(super) fn advise(setup: &Setup, f: &CandidateFit, coords: &[Coord], k_base: 
     }
     let effect = coords[idx[loosest]].par.name;
     let id = super::EFFECTS.iter().find(|e| e.parameters.iter().any(|p| p.name == effect))?.id;
-    let (mut pts, cfg, test) = test_for(id, setup, all);
+    let (mut pts, test) = test_for(id, setup, all);
+    let cfg = setup.cfg;
     // The fitted model's own responses as the "measurement", so the residuals' phase wraps
     // around the model, not around zero.
     let sim = simulate(&cfg, &[f.model], &pts).remove(0).ok()?;
@@ -160,7 +159,7 @@ mod tests {
     use crate::frf::SineTestConfig;
 
     fn pt(a: f64, f: f64) -> Point {
-        Point { amplitude_pct: a, meas: BodePoint { frequency_Hz: f, gain_dB: 0.0, phase_deg: 0.0 } }
+        Point { amplitude_pct: a, supply_Pa: 211e5, meas: BodePoint { frequency_Hz: f, gain_dB: 0.0, phase_deg: 0.0 } }
     }
 
     /// One coordinate: the half-width is 1.96 s / sqrt(sum h^2), and a test adds its
@@ -185,23 +184,24 @@ mod tests {
         let setup = Setup { cfg: SineTestConfig::fast(211e5, 1e5), train: &train, deg_per_db: 10.0 };
         // Amplitude-dependent: a tenth and three tenths of the smallest amplitude, the
         // training frequencies.
-        let (p, cfg, _) = test_for("friction", &setup, &all);
+        let (p, _) = test_for("friction", &setup, &all);
         let mut amps: Vec<f64> = p.iter().map(|q| q.amplitude_pct).collect();
         amps.dedup();
         assert_eq!(amps, vec![1.0, 3.0]);
         assert_eq!(p.len(), 4);
-        assert_eq!(cfg.p_S, 211e5);
+        assert!(p.iter().all(|q| q.supply_Pa == 211e5));
         // A lag: four frequencies above the highest measured, up to twice it, at the
         // measured amplitudes.
-        let (p, _, _) = test_for("delay", &setup, &all);
+        let (p, _) = test_for("delay", &setup, &all);
         let f: Vec<f64> = p.iter().filter(|q| q.amplitude_pct == 10.0).map(|q| q.meas.frequency_Hz).collect();
         assert_eq!(f.len(), 4);
         assert!(f[0] > 1000.0 && (f[3] - 2000.0).abs() < 1e-9, "{f:?}");
         assert_eq!(p.len(), 8);
         // Air: the training points at the mean of supply and tank pressure.
-        let (p, cfg, _) = test_for("air", &setup, &all);
+        let (p, _) = test_for("air", &setup, &all);
         assert_eq!(p.len(), train.len());
-        assert_eq!(cfg.p_S, 0.5 * (211e5 + 1e5));
-        assert_eq!((cfg.p_A, cfg.p_B), (0.5 * (cfg.p_S + 1e5), 0.5 * (cfg.p_S + 1e5)));
+        assert!(p.iter().all(|q| q.supply_Pa == 0.5 * (211e5 + 1e5)));
+        let c = SineTestConfig::fast(211e5, 1e5).at_supply(0.5 * (211e5 + 1e5));
+        assert_eq!((c.p_A, c.p_B), (0.5 * (c.p_S + 1e5), 0.5 * (c.p_S + 1e5)));
     }
 }

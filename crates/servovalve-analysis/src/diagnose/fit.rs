@@ -42,9 +42,11 @@ pub(super) fn simulate(
         .par_iter()
         .map(|&(s, k)| {
             let p = pts[k];
-            let r = sine_test(&sets[s], p.amplitude_pct, p.meas.frequency_Hz, cfg, false)
+            let at = cfg.at_supply(p.supply_Pa);
+            let r = sine_test(&sets[s], p.amplitude_pct, p.meas.frequency_Hz, &at, false)
                 .map(|(sim, _)| PointError {
                     amplitude_pct: p.amplitude_pct,
+                    supply_Pa: p.supply_Pa,
                     frequency_Hz: p.meas.frequency_Hz,
                     gain_error_dB: sim.gain_dB - p.meas.gain_dB,
                     phase_error_deg: phase_error(sim.phase_deg, p.meas.phase_deg),
@@ -130,19 +132,20 @@ impl Setup<'_> {
             .collect()
     }
     /// The information criterion of weighted residuals `r` over the training points, with
-    /// `k` fitted parameters: each amplitude has a noise variance of its own (a bench's
+    /// `k` fitted parameters: each amplitude (at each supply pressure) has a noise variance of its own (a bench's
     /// relative noise and a model's misfit differ between amplitudes), so the Gaussian
     /// log-likelihood profiled over those variances gives `sum_a n_a ln(SSR_a / n_a)`, plus
     /// the parameters' charge on all `n` residuals. With one amplitude it is
     /// `n ln(SSR / n) + c k`. A gain at one amplitude (where hysteresis or friction shows)
     /// counts by its ratio there, not drowned in the others' misfit.
     pub fn criterion(&self, c: Criterion, r: &DVector<f64>, k: usize) -> f64 {
-        let mut groups: Vec<(f64, f64, usize)> = vec![];
+        let mut groups: Vec<((f64, f64), f64, usize)> = vec![];
         for (i, p) in self.train.iter().enumerate() {
             let ssr = r[2 * i].powi(2) + r[2 * i + 1].powi(2);
-            match groups.iter_mut().find(|g| g.0 == p.amplitude_pct) {
+            let key = (p.amplitude_pct, p.supply_Pa);
+            match groups.iter_mut().find(|g| g.0 == key) {
                 Some(g) => (g.1, g.2) = (g.1 + ssr, g.2 + 2),
-                None => groups.push((p.amplitude_pct, ssr, 2)),
+                None => groups.push((key, ssr, 2)),
             }
         }
         let n = r.len();

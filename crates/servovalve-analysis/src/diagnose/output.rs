@@ -38,7 +38,7 @@ fn f(v: f64) -> Value {
 pub fn to_json(d: &Diagnosis) -> Value {
     let errs = |v: &[PointError]| {
         v.iter()
-            .map(|e| json!({"amplitude_pct": e.amplitude_pct, "frequency_Hz": e.frequency_Hz, "gain_error_dB": f(e.gain_error_dB), "phase_error_deg": f(e.phase_error_deg)}))
+            .map(|e| json!({"amplitude_pct": e.amplitude_pct, "supply_pressure_Pa": e.supply_Pa, "frequency_Hz": e.frequency_Hz, "gain_error_dB": f(e.gain_error_dB), "phase_error_deg": f(e.phase_error_deg)}))
             .collect::<Vec<_>>()
     };
     let verdict = match &d.verdict {
@@ -84,7 +84,7 @@ pub fn to_json(d: &Diagnosis) -> Value {
             "rms_before_dB": f(d.held_rms_base.0), "rms_before_deg": f(d.held_rms_base.1),
             "rms_after_dB": f(d.held_rms_extended.0), "rms_after_deg": f(d.held_rms_extended.1),
             "points": d.held_out.iter().map(|h| json!({
-                "amplitude_pct": h.amplitude_pct, "frequency_Hz": h.frequency_Hz,
+                "amplitude_pct": h.amplitude_pct, "supply_pressure_Pa": h.supply_Pa, "frequency_Hz": h.frequency_Hz,
                 "before_gain_error_dB": f(h.base_gain_dB), "before_phase_error_deg": f(h.base_phase_deg),
                 "after_gain_error_dB": f(h.extended_gain_dB), "after_phase_error_deg": f(h.extended_phase_deg),
             })).collect::<Vec<_>>(),

@@ -370,6 +370,7 @@ mod tests {
             .iter()
             .map(|&f| super::super::Point {
                 amplitude_pct: 10.0,
+                supply_Pa: 211e5,
                 meas: BodePoint { frequency_Hz: f, gain_dB: 0.0, phase_deg: 0.0 },
             })
             .collect();

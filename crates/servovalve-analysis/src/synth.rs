@@ -141,13 +141,14 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
     }
     servovalve::params::check(&truth).map_err(|e| cfg_err(path, "parameters", e.to_string()))?;
     let fr = v.get("frequency_response").cloned().unwrap_or(Value::Null);
-    let amplitudes_pct = match fr.get("amplitudes_pct").and_then(Value::as_array) {
-        Some(a) => a
-            .iter()
-            .map(|x| num(x, "frequency_response.amplitudes_pct"))
-            .collect::<Result<Vec<_>, _>>()?,
-        None => vec![],
+    // A list of numbers under `frequency_response.KEY` (absent: empty).
+    let numbers = |key: &str| -> Result<Vec<f64>, DataError> {
+        match fr.get(key).and_then(Value::as_array) {
+            Some(a) => a.iter().map(|x| num(x, &format!("frequency_response.{key}"))).collect(),
+            None => Ok(vec![]),
+        }
     };
+    let amplitudes_pct = numbers("amplitudes_pct")?;
     let frequencies_hz = if amplitudes_pct.is_empty() {
         vec![]
     } else {
@@ -158,13 +159,7 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
             n,
         )
     };
-    let extra_supplies_Pa = match fr.get("extra_supply_pressures_Pa").and_then(Value::as_array) {
-        Some(a) => a
-            .iter()
-            .map(|x| num(x, "frequency_response.extra_supply_pressures_Pa"))
-            .collect::<Result<Vec<_>, _>>()?,
-        None => vec![],
-    };
+    let extra_supplies_Pa = numbers("extra_supply_pressures_Pa")?;
     let mut time_series = vec![];
     for (i, t) in v
         .get("time_series")

@@ -829,8 +829,15 @@ pub fn diagnose_with_log(
         Verdict::Named(id) => id.clone(),
         Verdict::Ambiguous(ids) => ids[0].clone(),
     };
-    if let Some(ext) = fits.iter_mut().find(|f| f.id == chosen) {
-        let coords = if ext.id == "base" { Some(base_coords.clone()) } else { coords_of_fit(ext, &base_coords).map(|c| c.0) };
+    if let Some(i) = fits.iter().position(|f| f.id == chosen) {
+        let ext = &mut fits[i];
+        // A final estimate's own coordinates (its base set is the sensitive parameters',
+        // not the calibration's).
+        let coords = match final_coords.iter().find(|(k, _)| *k == i) {
+            Some((_, c)) => Some(c.clone()),
+            None if ext.id == "base" => Some(base_coords.clone()),
+            None => coords_of_fit(ext, &base_coords).map(|c| c.0),
+        };
         if let Some(coords) = coords {
             consider::add_base_uncertainty(&setup, ext, &coords, opts);
         }

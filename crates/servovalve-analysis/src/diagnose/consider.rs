@@ -30,7 +30,9 @@ const FD: f64 = 0.03;
 /// `coords`, its Jacobian from its intervals); nothing when it has no Jacobian, no
 /// uncalibrated base parameter is left, or `J^T J` is singular.
 pub(super) fn add_base_uncertainty(setup: &Setup, f: &mut CandidateFit, coords: &[Coord], opts: &DiagnoseOptions) {
-    let Some(j) = f.jacobian.clone().filter(|j| j.nrows() == f.train_residuals.len()) else { return };
+    // A final estimate's Jacobian has its prior's rows below the data's (`fit_with_prior`).
+    let n = f.train_residuals.len();
+    let Some(j) = f.jacobian.clone().filter(|j| j.nrows() >= n) else { return };
     let others: Vec<u32> = BASE_CANDIDATES
         .iter()
         .filter(|n| !f.parameters.iter().any(|p| p.name == **n))
@@ -49,15 +51,12 @@ pub(super) fn add_base_uncertainty(setup: &Setup, f: &mut CandidateFit, coords: 
         })
         .collect();
     let r0 = &f.train_residuals;
-    let ju = DMatrix::from_columns(
-        &setup
-            .residuals(&sets)
-            .into_iter()
-            .map(|r| (r - r0) / FD)
-            .collect::<Vec<_>>(),
-    );
-    let n = r0.len();
-    let Some(total) = covariance_with(&j, &ju, f.ssr, opts.base_uncertainty.ln_1p()) else {
+    let mut ju = DMatrix::zeros(j.nrows(), sets.len());
+    for (k, r) in setup.residuals(&sets).into_iter().enumerate() {
+        // The prior's rows do not depend on the uncalibrated parameters: zero there.
+        ju.view_mut((0, k), (n, 1)).copy_from(&((r - r0) / FD));
+    }
+    let Some(total) = covariance_with(&j, &ju, f.ssr, n, opts.base_uncertainty.ln_1p()) else {
         return;
     };
     let tq = t_quantile(opts.confidence, n.saturating_sub(coords.len()).max(1));
@@ -72,11 +71,12 @@ pub(super) fn add_base_uncertainty(setup: &Setup, f: &mut CandidateFit, coords: 
 }
 
 /// The fitted parameters' covariance `s^2 (J^T J)^-1 + sigma^2 G G^T`, `G = -(J^T J)^-1 J^T
-/// J_u`, for residuals with Jacobian `j` (fitted) and `ju` (held, each of standard deviation
-/// `sigma` in its coordinate) and sum of squares `ssr`; None if `J^T J` is singular.
-fn covariance_with(j: &DMatrix<f64>, ju: &DMatrix<f64>, ssr: f64, sigma: f64) -> Option<DMatrix<f64>> {
+/// J_u`, for residuals with Jacobian `j` (fitted; its first `n` rows the data's, any below
+/// a prior's) and `ju` (held, each of standard deviation `sigma` in its coordinate; zero in
+/// the prior's rows) and the data's sum of squares `ssr`; None if `J^T J` is singular.
+fn covariance_with(j: &DMatrix<f64>, ju: &DMatrix<f64>, ssr: f64, n: usize, sigma: f64) -> Option<DMatrix<f64>> {
     let inv = (j.transpose() * j).try_inverse()?;
-    let cov = lsq::covariance(j, ssr, j.nrows())?;
+    let cov = lsq::covariance(j, ssr, n)?;
     let g = -(&inv * j.transpose() * ju);
     Some(cov + (&g * g.transpose()) * sigma.powi(2))
 }
@@ -95,12 +95,35 @@ mod tests {
         let j = DMatrix::from_row_slice(5, 2, &[1.0, 0.0, 1.0, 1.0, 1.0, 2.0, 1.0, 3.0, 1.0, 4.0]);
         let ju = DMatrix::from_row_slice(5, 2, &[1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 2.0, 1.0, -1.0]);
         let (ssr, sigma) = (0.3, 0.05);
-        let total = covariance_with(&j, &ju, ssr, sigma).unwrap();
+        let total = covariance_with(&j, &ju, ssr, 5, sigma).unwrap();
         let mut added = DMatrix::zeros(2, 2);
         for (s1, s2) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
             let shift = &ju * DVector::from_vec(vec![s1 * sigma, s2 * sigma]);
             let da = j.clone().svd(true, true).solve(&(-shift), 1e-14).unwrap();
             added += &da * da.transpose() / 4.0;
+        }
+        let noise = (j.transpose() * &j).try_inverse().unwrap() * (ssr / 3.0);
+        assert!((total - noise - added).amax() < 1e-15);
+    }
+
+    /// A final estimate: a prior row on the first parameter below the five data rows. The
+    /// held parameters move only the data rows; the refitted solution (of the augmented
+    /// system, by the SVD) moves by the added part, and the noise part takes the data's
+    /// degrees of freedom (5 rows, 2 parameters).
+    #[test]
+    fn with_a_prior_the_held_parameters_move_the_data_rows_only() {
+        let j = DMatrix::from_row_slice(6, 2, &[1.0, 0.0, 1.0, 1.0, 1.0, 2.0, 1.0, 3.0, 1.0, 4.0, 2.0, 0.0]);
+        let mut ju = DMatrix::zeros(6, 1);
+        for (i, v) in [1.0, 0.0, 1.0, 2.0, -1.0].iter().enumerate() {
+            ju[(i, 0)] = *v;
+        }
+        let (ssr, sigma) = (0.3, 0.05);
+        let total = covariance_with(&j, &ju, ssr, 5, sigma).unwrap();
+        let mut added = DMatrix::zeros(2, 2);
+        for s in [1.0, -1.0] {
+            let shift = &ju * DVector::from_vec(vec![s * sigma]);
+            let da = j.clone().svd(true, true).solve(&(-shift), 1e-14).unwrap();
+            added += &da * da.transpose() / 2.0;
         }
         let noise = (j.transpose() * &j).try_inverse().unwrap() * (ssr / 3.0);
         assert!((total - noise - added).amax() < 1e-15);

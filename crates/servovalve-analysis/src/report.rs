@@ -504,7 +504,7 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
         let (m3, m90) = frf::bandwidth(&a.measured);
         let (s3, s90) = frf::bandwidth(&a.simulated);
         md.push_str(&format!(
-            "| {} % | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} |\n",
             a.label(),
             opt_hz(a.valid_up_to_hz),
             opt_hz(a.first_violation_hz),

@@ -38,8 +38,8 @@ pub struct TestAdvice {
     pub parameters: Vec<(String, f64, f64)>,
 }
 
-/// The test for the loosest of `f`'s effects (see the module docs): its points, its sine
-/// tests' configuration and its description.
+/// The test for an effect of class `effect` (see the module docs): its points (each at its
+/// supply pressure) and its description.
 fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, String) {
     let freqs = |pts: &[Point]| {
         let mut f: Vec<f64> = pts.iter().map(|p| p.meas.frequency_Hz).collect();

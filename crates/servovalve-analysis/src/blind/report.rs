@@ -203,7 +203,7 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
             String::new()
         } else {
             format!(
-                "; {} of the failures ask for a hidden parameter within 10 % that these data do not determine so well ({})",
+                "; in {} of the failures a hidden parameter misses 10 % where these data do not determine it so well ({})",
                 beyond.len(),
                 beyond.join(", ")
             )

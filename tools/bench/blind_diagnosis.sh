@@ -4,7 +4,10 @@
 # (seven base parameters 5 % off, seeded signs) whose data set (3 amplitudes x 13
 # frequencies, 10 Hz to 1 kHz, noise 0.05 dB / 0.3 deg, a leakage curve) is made through
 # another path than the fit (fixed settling from rest, step/2, rtol 1e-8, longer windows); the
-# diagnosis from the defaults, default options. Cases and acceptance:
+# diagnosis from the defaults, default options; each case's information limit (what an
+# ideal estimator could reach on its data); five follow-up cases measure the same valves as
+# the diagnosis' further test asks (low amplitudes, a band to 2 kHz, a second supply). About
+# 19 minutes on 2 cores for the 18 cases. Cases and acceptance:
 # crates/servovalve-analysis/src/blind.rs; CI runs a reduced grid (tests/analysis_blind.rs).
 #
 # A measurement: prints one line per case and the table (target/blind-study/blind_study.md,

@@ -480,6 +480,17 @@ pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&st
     why
 }
 
+/// Whether value `v` of hidden parameter `e` is off by more than [`PARAMETER_TOLERANCE`].
+pub fn misses(e: &Hidden, v: f64) -> bool {
+    (v / e.value - 1.0).abs() > PARAMETER_TOLERANCE
+}
+
+/// The information limit of `parameter` in `limits` when it is wider than
+/// [`PARAMETER_TOLERANCE`] (the data cannot determine it that well).
+pub fn beyond_tolerance<'a>(limits: &'a [Limit], parameter: &str) -> Option<&'a Limit> {
+    limits.iter().find(|l| l.parameter == parameter && l.half_width_95() > PARAMETER_TOLERANCE)
+}
+
 /// Why a diagnosis fails the case's acceptance (empty: it passes). A parameter off by more
 /// than the tolerance says so, and also when the data do not determine it that well at all
 /// (its information limit in `limits`, [`information_limit`], wider than the tolerance).
@@ -488,16 +499,13 @@ pub fn accept(case: &Case, d: &Diagnosis, limits: &[Limit]) -> Vec<String> {
     let mut why = verdict_failures(&id, &d.verdict, d.separating_test.as_deref());
     for (e, p) in recovered(case, d) {
         match p.map(|p| p.value) {
-            Some(v) if ((v / e.value) - 1.0).abs() <= PARAMETER_TOLERANCE => {}
+            Some(v) if !misses(&e, v) => {}
             Some(v) => why.push(format!(
                 "{} = {v:.4e}, {:+.1} % off the hidden {:.4e}{}",
                 e.parameter,
                 100.0 * (v / e.value - 1.0),
                 e.value,
-                limits
-                    .iter()
-                    .find(|l| l.parameter == e.parameter && l.half_width_95() > PARAMETER_TOLERANCE)
-                    .map_or(String::new(), |l| format!(
+                beyond_tolerance(limits, e.parameter).map_or(String::new(), |l| format!(
                         " (beyond what the data determine: even an ideal estimator's 95 % interval is +-{:.0} %)",
                         100.0 * l.half_width_95()
                     ))

@@ -259,6 +259,24 @@ pub enum Split {
     HoldOutAmplitude(f64),
 }
 
+impl Split {
+    /// The highest training frequency (Hz) of a band measured from `lo` to `hi` Hz; None
+    /// when the split is by amplitude (every frequency trains).
+    pub fn train_up_to(&self, lo: f64, hi: f64) -> Option<f64> {
+        match *self {
+            Split::BandFraction(fr) => Some(lo * (hi / lo).powf(fr)),
+            Split::TrainUpTo(f) => Some(f),
+            Split::HoldOutAmplitude(_) => None,
+        }
+    }
+
+    /// Whether frequency `f` lies in the training band ending at `up_to` (a relative
+    /// 1e-9 slack: a log-spaced grid's point at the boundary trains).
+    pub fn in_band(f: f64, up_to: f64) -> bool {
+        f <= up_to * (1.0 + 1e-9)
+    }
+}
+
 /// The information criterion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Criterion {
@@ -569,9 +587,9 @@ fn split_points(
             let f = |p: &Point| p.meas.frequency_Hz;
             let lo = all.iter().map(f).fold(f64::INFINITY, f64::min);
             let hi = all.iter().map(f).fold(0.0, f64::max);
-            let up_to = lo * (hi / lo).powf(fr);
+            let up_to = split.train_up_to(lo, hi).expect("a band split");
             (
-                Box::new(move |p: &Point| p.meas.frequency_Hz <= up_to * (1.0 + 1e-9)),
+                Box::new(move |p: &Point| Split::in_band(p.meas.frequency_Hz, up_to)),
                 format!("training on frequencies up to {up_to:.4} Hz ({:.0} % of the measured band {lo} to {hi} Hz in log frequency), holding out the frequencies above", 100.0 * fr),
             )
         }
@@ -582,7 +600,7 @@ fn split_points(
                 ));
             }
             (
-                Box::new(move |p: &Point| p.meas.frequency_Hz <= up_to * (1.0 + 1e-9)),
+                Box::new(move |p: &Point| Split::in_band(p.meas.frequency_Hz, up_to)),
                 format!(
                     "training on frequencies up to {up_to} Hz, holding out the frequencies above"
                 ),
@@ -829,20 +847,15 @@ pub fn diagnose_with_log(
         Verdict::Named(id) => id.clone(),
         Verdict::Ambiguous(ids) => ids[0].clone(),
     };
-    if let Some(i) = fits.iter().position(|f| f.id == chosen) {
-        let ext = &mut fits[i];
-        // A final estimate's own coordinates (its base set is the sensitive parameters',
-        // not the calibration's).
-        let coords = match final_coords.iter().find(|(k, _)| *k == i) {
-            Some((_, c)) => Some(c.clone()),
-            None if ext.id == "base" => Some(base_coords.clone()),
-            None => coords_of_fit(ext, &base_coords).map(|c| c.0),
-        };
-        if let Some(coords) = coords {
-            consider::add_base_uncertainty(&setup, ext, &coords, opts);
-        }
+    let chosen_at = fits.iter().position(|f| f.id == chosen);
+    let chosen_coords = chosen_at.and_then(|i| chosen_coords(&fits[i], i, &final_coords, &base_coords));
+    if let (Some(i), Some(coords)) = (chosen_at, &chosen_coords) {
+        consider::add_base_uncertainty(&setup, &mut fits[i], coords, opts);
     }
-    let test_advice = advice(&setup, &fits, &chosen, &final_coords, &base_coords, &train, &held);
+    let test_advice = match (chosen_at, &chosen_coords) {
+        (Some(i), Some(coords)) if chosen != "base" => advice(&setup, &fits[i], coords, &train, &held),
+        _ => None,
+    };
     if let Some(a) = &test_advice {
         log(&format!("{:.1} s: a further test: {}", t0.elapsed().as_secs_f64(), a.test));
     }
@@ -909,26 +922,24 @@ pub fn diagnose_with_log(
     })
 }
 
-/// The further test for the extended model `chosen` (not the base model): its coordinates
-/// are its final estimate's (`final_coords`, by index into `fits`) or those of its fit with
-/// the calibrated base parameters `base`.
-fn advice(
-    setup: &Setup,
-    fits: &[CandidateFit],
-    chosen: &str,
-    final_coords: &[(usize, Vec<Coord>)],
-    base: &[Coord],
-    train: &[Point],
-    held: &[Point],
-) -> Option<TestAdvice> {
-    let i = fits.iter().position(|f| f.id == chosen && chosen != "base")?;
-    let coords = match final_coords.iter().find(|(k, _)| *k == i) {
-        Some((_, c)) => c.clone(),
-        None => coords_of_fit(&fits[i], base)?.0,
-    };
-    let k_base = coords.len().checked_sub(pairs::coords_of(chosen)?.len())?;
+/// The coordinates of the extended model's fit `f` (at index `i` of the fits): its final
+/// estimate's (`final_coords`, by index; its base set is the sensitive parameters', not the
+/// calibration's), else the calibrated base parameters `base` (for the base model) or its
+/// fit's with them.
+fn chosen_coords(f: &CandidateFit, i: usize, final_coords: &[(usize, Vec<Coord>)], base: &[Coord]) -> Option<Vec<Coord>> {
+    match final_coords.iter().find(|(k, _)| *k == i) {
+        Some((_, c)) => Some(c.clone()),
+        None if f.id == "base" => Some(base.to_vec()),
+        None => coords_of_fit(f, base).map(|c| c.0),
+    }
+}
+
+/// The further test for the extended model's fit `f` (an effect, coordinates `coords`, its
+/// effects' last), from all measured points.
+fn advice(setup: &Setup, f: &CandidateFit, coords: &[Coord], train: &[Point], held: &[Point]) -> Option<TestAdvice> {
+    let k_base = coords.len().checked_sub(pairs::coords_of(&f.id)?.len())?;
     let all: Vec<Point> = train.iter().chain(held).copied().collect();
-    design::advise(setup, &fits[i], &coords, k_base, &all)
+    design::advise(setup, f, coords, k_base, &all)
 }
 
 /// The options checked and the candidates' effects, each once.
@@ -1219,6 +1230,9 @@ fn with_intervals(
     fit::add_intervals(setup, opts, jobs);
 }
 
+/// How a final estimate's termination text starts.
+const FINAL: &str = "final estimate";
+
 /// Least RMS change of the weighted training residuals (weighted dB) for a 10 % change of a
 /// base parameter for it to be fitted in the final estimates (2 % of a bench's noise).
 pub const MIN_SENSITIVITY: f64 = 1e-3;
@@ -1232,9 +1246,6 @@ pub const MIN_SENSITIVITY: f64 = 1e-3;
 /// at the start set biases the effect. The verdict is made on the fits before (the
 /// hypotheses compared with the same freedom, each keeping its criterion); the values, the
 /// extended model and the held-out errors are the final estimate's.
-/// How a final estimate's termination text starts.
-const FINAL: &str = "final estimate";
-
 #[allow(clippy::too_many_arguments)]
 fn final_estimates(
     setup: &Setup,

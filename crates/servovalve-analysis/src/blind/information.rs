@@ -56,13 +56,9 @@ pub fn posterior_sd(j: &DMatrix<f64>, prior: &[f64]) -> Option<Vec<f64>> {
 /// The frequencies of `grid` the diagnosis trains on by default.
 fn training_frequencies(grid: &Grid) -> Vec<f64> {
     let all = log_space(grid.f_min_Hz, grid.f_max_Hz, grid.points);
-    match DiagnoseOptions::default().split {
-        Split::BandFraction(fr) => {
-            let up_to = grid.f_min_Hz * (grid.f_max_Hz / grid.f_min_Hz).powf(fr);
-            all.into_iter().filter(|f| *f <= up_to * (1.0 + 1e-9)).collect()
-        }
-        Split::TrainUpTo(up_to) => all.into_iter().filter(|f| *f <= up_to * (1.0 + 1e-9)).collect(),
-        Split::HoldOutAmplitude(_) => all,
+    match DiagnoseOptions::default().split.train_up_to(grid.f_min_Hz, grid.f_max_Hz) {
+        Some(up_to) => all.into_iter().filter(|f| Split::in_band(*f, up_to)).collect(),
+        None => all,
     }
 }
 

@@ -4,7 +4,7 @@
 
 use serde_json::{json, Map, Value};
 
-use super::{default_of, expected_id, perturbation, recovered, Case, Grid, Outcome, PARAMETER_TOLERANCE, PERTURBED};
+use super::{beyond_tolerance, default_of, expected_id, misses, perturbation, recovered, Case, Grid, Outcome, PERTURBED};
 use crate::diagnose::{self, Diagnosis, Verdict};
 
 /// The verdict in a few words.
@@ -113,10 +113,9 @@ pub fn limits_text(o: &Outcome) -> String {
 /// Whether a hidden parameter misses the tolerance where the data do not determine it so
 /// well (its information limit wider than the tolerance).
 pub fn beyond_the_data(o: &Outcome) -> bool {
-    recovered(&o.case, &o.diagnosis).iter().any(|(h, p)| {
-        let missed = p.as_ref().is_none_or(|p| (p.value / h.value - 1.0).abs() > PARAMETER_TOLERANCE);
-        missed && o.limits.iter().any(|l| l.parameter == h.parameter && l.half_width_95() > PARAMETER_TOLERANCE)
-    })
+    recovered(&o.case, &o.diagnosis)
+        .iter()
+        .any(|(h, p)| p.as_ref().is_none_or(|p| misses(h, p.value)) && beyond_tolerance(&o.limits, h.parameter).is_some())
 }
 
 /// One line per case: truth (and the size of its signature), verdict, fitted values with errors, held-out RMS before and

@@ -269,10 +269,22 @@ fn error_budget() {
             .join(" ")
     );
     let cases = [
-        ("null crossing |x_s| < 10 um by 2 us calls", Refine::NullCrossing(1e-5)),
-        ("null crossing |x_s| < 40 um by 2 us calls", Refine::NullCrossing(4e-5)),
-        ("1 ms after each command crossing by 10 us calls", Refine::AfterCrossing(1e-3)),
-        ("2 ms after each command crossing by 10 us calls", Refine::AfterCrossing(2e-3)),
+        (
+            "null crossing |x_s| < 10 um by 2 us calls",
+            Refine::NullCrossing(1e-5),
+        ),
+        (
+            "null crossing |x_s| < 40 um by 2 us calls",
+            Refine::NullCrossing(4e-5),
+        ),
+        (
+            "1 ms after each command crossing by 10 us calls",
+            Refine::AfterCrossing(1e-3),
+        ),
+        (
+            "2 ms after each command crossing by 10 us calls",
+            Refine::AfterCrossing(2e-3),
+        ),
     ];
     for (name, refine) in cases {
         let (wall, out, s) = run_sampled(Method::Rodas4, 1e-2, true, STEPS, refine);

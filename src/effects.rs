@@ -135,7 +135,11 @@ mod tests {
             let vr = variables::by_name(e.switch).unwrap().vr;
             // A value inside the declared range, positive.
             let def = variables::by_name(e.switch).unwrap();
-            let on = def.max.unwrap_or(1.0).min(1e-3).max(def.min.unwrap_or(0.0) + 1e-9);
+            let on = def
+                .max
+                .unwrap_or(1.0)
+                .min(1e-3)
+                .max(def.min.unwrap_or(0.0) + 1e-9);
             assert!(p.set_real(vr, on));
             assert!(e.is_on(&p));
             assert_eq!(Layout::new(&p, false).n, base + e.states, "{}", e.id);

@@ -5,8 +5,8 @@
 
 /// The row types (shared with the FMI layer through the crate md-types).
 pub use md_types::{
-    Capabilities, Causality, InputValues, OutputValues, ParameterValues, VarDef, VarType, Variability,
-    VariableTable,
+    Capabilities, Causality, InputValues, OutputValues, ParameterValues, VarDef, VarType,
+    Variability, VariableTable,
 };
 
 include!(concat!(env!("OUT_DIR"), "/variables.rs"));

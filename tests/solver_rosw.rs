@@ -201,7 +201,6 @@ fn l_stable_the_stiff_limit_is_damped_to_zero() {
     assert!((stability(z) - z.exp()).abs() < 1e-8);
 }
 
-
 #[test]
 fn stiff_linear_system_is_accurate_with_one_jacobian_per_call() {
     let sys = StiffLinear::new();

@@ -34,8 +34,14 @@ fn tlm_port_pressures_satisfy_the_boundary_relation_with_the_valves_own_flows() 
         v.advance_to(k as f64 * 1e-4).unwrap();
         let y = v.outputs();
         // p = c + Zc q, q positive out of the valve (= q_A), to round-off.
-        assert!((u.c_A + u.Zc_A * y.q_A_tlm - y.p_A_tlm).abs() <= 1e-9 * y.p_A_tlm, "A at step {k}");
-        assert!((u.c_B + u.Zc_B * y.q_B_tlm - y.p_B_tlm).abs() <= 1e-9 * y.p_B_tlm, "B at step {k}");
+        assert!(
+            (u.c_A + u.Zc_A * y.q_A_tlm - y.p_A_tlm).abs() <= 1e-9 * y.p_A_tlm,
+            "A at step {k}"
+        );
+        assert!(
+            (u.c_B + u.Zc_B * y.q_B_tlm - y.p_B_tlm).abs() <= 1e-9 * y.p_B_tlm,
+            "B at step {k}"
+        );
         assert_eq!((y.q_A_tlm, y.q_B_tlm), (y.q_A, y.q_B));
     }
     let y = v.outputs();
@@ -51,8 +57,18 @@ fn tlm_port_pressures_satisfy_the_boundary_relation_with_the_valves_own_flows() 
     let mut w = Servovalve::new(Parameters::default()).unwrap();
     w.restore(&rec).unwrap();
     let z = w.outputs();
-    assert!((z.q_A - y.q_A).abs() <= 1e-12 * y.q_A.abs(), "{} against {}", z.q_A, y.q_A);
-    assert!((z.q_B - y.q_B).abs() <= 1e-12 * y.q_B.abs(), "{} against {}", z.q_B, y.q_B);
+    assert!(
+        (z.q_A - y.q_A).abs() <= 1e-12 * y.q_A.abs(),
+        "{} against {}",
+        z.q_A,
+        y.q_A
+    );
+    assert!(
+        (z.q_B - y.q_B).abs() <= 1e-12 * y.q_B.abs(),
+        "{} against {}",
+        z.q_B,
+        y.q_B
+    );
     assert!((z.F_flow - y.F_flow).abs() <= 1e-9 * y.F_flow.abs());
 }
 
@@ -64,11 +80,25 @@ fn a_small_impedance_makes_the_port_an_ideal_pressure_source_and_a_large_one_blo
         c_B: 120e5,
         ..Inputs::default()
     };
-    let mut stiff = tlm_valve(Inputs { Zc_A: 1e3, Zc_B: 1e3, ..u });
+    let mut stiff = tlm_valve(Inputs {
+        Zc_A: 1e3,
+        Zc_B: 1e3,
+        ..u
+    });
     let mut plain = Servovalve::new(Parameters::default()).unwrap();
-    plain.set_inputs(Inputs { p_A: u.c_A, p_B: u.c_B, ..u }).unwrap();
+    plain
+        .set_inputs(Inputs {
+            p_A: u.c_A,
+            p_B: u.c_B,
+            ..u
+        })
+        .unwrap();
     plain.initialize(0.0);
-    let mut blocked = tlm_valve(Inputs { Zc_A: 1e16, Zc_B: 1e16, ..u });
+    let mut blocked = tlm_valve(Inputs {
+        Zc_A: 1e16,
+        Zc_B: 1e16,
+        ..u
+    });
     for k in 1..=30 {
         let t = k as f64 * 1e-4;
         stiff.advance_to(t).unwrap();
@@ -76,10 +106,20 @@ fn a_small_impedance_makes_the_port_an_ideal_pressure_source_and_a_large_one_blo
         blocked.advance_to(t).unwrap();
     }
     let (s, p, b) = (stiff.outputs(), plain.outputs(), blocked.outputs());
-    assert!((s.q_A / p.q_A - 1.0).abs() < 1e-5, "{} against {}", s.q_A, p.q_A);
+    assert!(
+        (s.q_A / p.q_A - 1.0).abs() < 1e-5,
+        "{} against {}",
+        s.q_A,
+        p.q_A
+    );
     assert!((s.p_A_tlm - u.c_A).abs() < 1.0);
     // A huge impedance: the port carries (almost) no flow, at a pressure between tank and supply.
-    assert!(b.q_A.abs() < 1e-4 * p.q_A.abs() && b.q_B.abs() < 1e-4 * p.q_B.abs(), "{} {}", b.q_A, b.q_B);
+    assert!(
+        b.q_A.abs() < 1e-4 * p.q_A.abs() && b.q_B.abs() < 1e-4 * p.q_B.abs(),
+        "{} {}",
+        b.q_A,
+        b.q_B
+    );
     assert!(b.p_A_tlm > 1e5 && b.p_A_tlm < u.p_S);
 }
 
@@ -153,10 +193,22 @@ fn four_tlm_ports_satisfy_every_boundary_relation_and_the_default_causality_agre
         let y = v.outputs();
         // p = c + Zc q at each port, q positive out of the valve, to round-off.
         let rel = |c: f64, zc: f64, q: f64, p: f64| (c + zc * q - p).abs() / p.abs();
-        assert!(rel(u.c_S, u.Zc_S, y.q_S_tlm, y.p_S_tlm) <= 1e-12, "S at step {k}: {y:?}");
-        assert!(rel(u.c_T, u.Zc_T, y.q_T_tlm, y.p_T_tlm) <= 1e-12, "T at step {k}: {y:?}");
-        assert!(rel(u.c_A, u.Zc_A, y.q_A_tlm, y.p_A_tlm) <= 1e-12, "A at step {k}: {y:?}");
-        assert!(rel(u.c_B, u.Zc_B, y.q_B_tlm, y.p_B_tlm) <= 1e-12, "B at step {k}: {y:?}");
+        assert!(
+            rel(u.c_S, u.Zc_S, y.q_S_tlm, y.p_S_tlm) <= 1e-12,
+            "S at step {k}: {y:?}"
+        );
+        assert!(
+            rel(u.c_T, u.Zc_T, y.q_T_tlm, y.p_T_tlm) <= 1e-12,
+            "T at step {k}: {y:?}"
+        );
+        assert!(
+            rel(u.c_A, u.Zc_A, y.q_A_tlm, y.p_A_tlm) <= 1e-12,
+            "A at step {k}: {y:?}"
+        );
+        assert!(
+            rel(u.c_B, u.Zc_B, y.q_B_tlm, y.p_B_tlm) <= 1e-12,
+            "B at step {k}: {y:?}"
+        );
         assert_eq!((y.q_S_tlm, y.q_T_tlm), (-y.q_S, y.q_T));
     }
     let y = v.outputs();
@@ -210,13 +262,19 @@ fn with_stiff_supply_and_tank_lines_the_four_port_mode_is_the_load_port_mode() {
         a.advance_to(k as f64 * 1e-4).unwrap();
         b.advance_to(k as f64 * 1e-4).unwrap();
         let (ya, yb) = (a.outputs(), b.outputs());
-        assert!((ya.x_s - yb.x_s).abs() <= 1e-6 * yb.x_s.abs() + 1e-12, "x_s at step {k}");
+        assert!(
+            (ya.x_s - yb.x_s).abs() <= 1e-6 * yb.x_s.abs() + 1e-12,
+            "x_s at step {k}"
+        );
         for (name, p, q) in [
             ("q_A", ya.q_A, yb.q_A),
             ("q_B", ya.q_B, yb.q_B),
             ("q_S", ya.q_S, yb.q_S),
         ] {
-            assert!((p - q).abs() <= 1e-5 * q.abs() + 1e-9, "{name} at step {k}: {p} against {q}");
+            assert!(
+                (p - q).abs() <= 1e-5 * q.abs() + 1e-9,
+                "{name} at step {k}: {p} against {q}"
+            );
         }
         assert!((ya.p_S_tlm - u2.c_S).abs() < 10.0 && (ya.p_T_tlm - u2.c_T).abs() < 10.0);
     }
@@ -241,7 +299,11 @@ fn a_supply_line_impedance_costs_the_flow_its_pressure_drop() {
         }
         let y = v.outputs();
         let drop = u.c_S - y.p_S_tlm;
-        assert!((drop - zc_s * y.q_S).abs() <= 1e-9 * drop, "Zc_S {zc_s:e}: drop {drop} against {}", zc_s * y.q_S);
+        assert!(
+            (drop - zc_s * y.q_S).abs() <= 1e-9 * drop,
+            "Zc_S {zc_s:e}: drop {drop} against {}",
+            zc_s * y.q_S
+        );
         assert!(y.p_S_tlm < last.0 && y.q_S < last.1, "Zc_S {zc_s:e}: {y:?}");
         last = (y.p_S_tlm, y.q_S);
     }

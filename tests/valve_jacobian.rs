@@ -256,11 +256,16 @@ fn check_outputs(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
     let asm = *v.assembly();
     let mut g = Lcg(seed);
     let (mut compared, mut skipped) = (0, 0);
-    let names = ["q_A", "q_B", "q_S", "q_T", "p_E", "i_tm", "F_flow", "p_A_tlm", "p_B_tlm", "p_S_tlm", "p_T_tlm"];
+    let names = [
+        "q_A", "q_B", "q_S", "q_T", "p_E", "i_tm", "F_flow", "p_A_tlm", "p_B_tlm", "p_S_tlm",
+        "p_T_tlm",
+    ];
     const M: usize = 11;
     let values = |u: &Inputs, x: &[f64]| {
         let e = asm.evaluate(u, x);
-        [e.q_A, e.q_B, e.q_S, e.q_T, e.p_E, e.i_tm, e.F_flow, e.p_A, e.p_B, e.p_S, e.p_T]
+        [
+            e.q_A, e.q_B, e.q_S, e.q_T, e.p_E, e.i_tm, e.F_flow, e.p_A, e.p_B, e.p_S, e.p_T,
+        ]
     };
     for s in 0..states {
         let x = random_state(&asm, &mut g);
@@ -281,7 +286,10 @@ fn check_outputs(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
             let mut dir = Inputs::ZERO;
             dir.set(name, 1.0);
             let o = asm.output_derivative(&u, &dir, &x);
-            an[k] = [o.q_A, o.q_B, o.q_S, o.q_T, o.p_E, o.i_tm, o.F_flow, o.p_A_tlm, o.p_B_tlm, o.p_S_tlm, o.p_T_tlm];
+            an[k] = [
+                o.q_A, o.q_B, o.q_S, o.q_T, o.p_E, o.i_tm, o.F_flow, o.p_A_tlm, o.p_B_tlm,
+                o.p_S_tlm, o.p_T_tlm,
+            ];
             let u0 = u.get(name).unwrap();
             // 1e-5 of the input: with port_mode = 2 the four-port solve stops at Newton
             // corrections of 8 eps of the largest wave (about 5e-8 Pa), which finer steps
@@ -329,7 +337,10 @@ fn check_outputs(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
 #[test]
 fn output_feedthrough_matches_differences_in_every_port_mode() {
     for (port_mode, seed) in [(0, 21), (1, 22), (2, 23)] {
-        let p = Parameters { port_mode, ..Parameters::default() };
+        let p = Parameters {
+            port_mode,
+            ..Parameters::default()
+        };
         assert_rarely_skipped(check_outputs(p, 120, seed));
         let mut q = all_extensions(1);
         q.port_mode = port_mode;

@@ -9,7 +9,10 @@ use servovalve::valve::Servovalve;
 fn a_structure_change_names_the_parameters_that_switch_states() {
     let mut v = Servovalve::new(Parameters::default()).unwrap();
     for (name, set) in [
-        ("L_c", (|p: &mut Parameters| p.L_c = 5e-3) as fn(&mut Parameters)),
+        (
+            "L_c",
+            (|p: &mut Parameters| p.L_c = 5e-3) as fn(&mut Parameters),
+        ),
         ("tau_m", |p| p.tau_m = 1e-4),
         ("w_h", |p| p.w_h = 1e-3),
         ("tau_d", |p| p.tau_d = 1e-4),
@@ -19,7 +22,10 @@ fn a_structure_change_names_the_parameters_that_switch_states() {
         let mut p = Parameters::default();
         set(&mut p);
         let e = v.set_parameters(p).unwrap_err().to_string();
-        assert!(e.contains(name) && e.contains("new instance"), "{name}: {e}");
+        assert!(
+            e.contains(name) && e.contains("new instance"),
+            "{name}: {e}"
+        );
         if name != "m_f" {
             assert!(!e.contains("m_f"), "{name} blamed on m_f: {e}");
         }

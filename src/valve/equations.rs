@@ -220,7 +220,15 @@ impl Assembly {
     /// changes sign on the bracket `[min(c, p_T, p_S), max(c, p_S, p_T)]`; the root is found
     /// by the Illinois variant of regula falsi to the last bits (a deterministic, smooth
     /// function of the state and the inputs, as the solver's finite-difference Jacobian needs).
-    pub fn tlm_port_pressure(&self, x_in: f64, x_out: f64, p_S: f64, p_T: f64, c: f64, zc: f64) -> f64 {
+    pub fn tlm_port_pressure(
+        &self,
+        x_in: f64,
+        x_out: f64,
+        p_S: f64,
+        p_T: f64,
+        c: f64,
+        zc: f64,
+    ) -> f64 {
         let m = &self.metering;
         let g = |pp: f64| pp - c - zc * (m.flow(x_in, p_S - pp) - m.flow(x_out, pp - p_T));
         let (mut lo, mut hi) = (c.min(p_T).min(p_S), c.max(p_S).max(p_T));
@@ -292,7 +300,12 @@ impl Assembly {
         gap_R: f64,
         x_i: &[f64; 4],
     ) -> [f64; 4] {
-        let z = [u.Zc_S.max(0.0), u.Zc_T.max(0.0), u.Zc_A.max(0.0), u.Zc_B.max(0.0)];
+        let z = [
+            u.Zc_S.max(0.0),
+            u.Zc_T.max(0.0),
+            u.Zc_A.max(0.0),
+            u.Zc_B.max(0.0),
+        ];
         let c = [u.c_S, u.c_T, u.c_A, u.c_B];
         const SIGN: [f64; 4] = TLM_SIGN;
         let residual = |pp: &[f64; 4], q: &[f64; 4]| -> [f64; 4] {
@@ -324,7 +337,10 @@ impl Assembly {
             lu_solve(&jac, 4, &piv, &mut delta);
             // A Newton correction at the rounding level of the pressures: converged (the
             // residual cannot decrease any further, so no line search is tried).
-            if delta[..4].iter().all(|d| d.abs() <= 8.0 * f64::EPSILON * scale) {
+            if delta[..4]
+                .iter()
+                .all(|d| d.abs() <= 8.0 * f64::EPSILON * scale)
+            {
                 return std::array::from_fn(|k| pp[k] + delta[k]);
             }
             // Step halving until the scaled residual decreases (at most 30 halvings).
@@ -385,8 +401,17 @@ impl Assembly {
             * k;
         let g_d = self.drain.conductance(p_e - p_t, rho);
         // q_ET = Q_d(P_E - p_T): dq_ET/dp_T = g_d (dP_E/dp_T - 1) = -g_d g_n / (g_n + g_d).
-        let g_et = if g_n + g_d > 0.0 { -g_d * g_n / (g_n + g_d) } else { 0.0 };
-        let q = [qm[0] + qm[3] + q_in, qm[1] + qm[2] + q_et, qm[0] - qm[1], qm[3] - qm[2]];
+        let g_et = if g_n + g_d > 0.0 {
+            -g_d * g_n / (g_n + g_d)
+        } else {
+            0.0
+        };
+        let q = [
+            qm[0] + qm[3] + q_in,
+            qm[1] + qm[2] + q_et,
+            qm[0] - qm[1],
+            qm[3] - qm[2],
+        ];
         let dq = [
             [g[0] + g[3] + g_in, 0.0, -g[0], -g[3]],
             [0.0, -g[1] - g[2] + g_et, g[1], g[2]],
@@ -691,5 +716,3 @@ pub struct Power {
     /// Created by the modulated chamber law (see [`Assembly::power`]).
     pub modulated_c: f64,
 }
-
-

@@ -143,9 +143,11 @@ impl Assembly {
         let mut jac = [[0.0; N_MAX]; N_MAX];
         let mut f_t = [0.0; N_MAX];
         let g = if self.layout.n < 8 {
-            self.jacobian_in::<8>(&e, u, dir, x, &mut jac, &mut f_t).time()
+            self.jacobian_in::<8>(&e, u, dir, x, &mut jac, &mut f_t)
+                .time()
         } else {
-            self.jacobian_in::<{ N_MAX + 1 }>(&e, u, dir, x, &mut jac, &mut f_t).time()
+            self.jacobian_in::<{ N_MAX + 1 }>(&e, u, dir, x, &mut jac, &mut f_t)
+                .time()
         };
         super::Outputs {
             q_A: g.q_A,
@@ -181,7 +183,11 @@ impl Assembly {
         // An impedance held at zero (extrapolated below it) does not move.
         let dz: [f64; 4] = std::array::from_fn(|i| {
             let raw = [u.Zc_S, u.Zc_T, u.Zc_A, u.Zc_B][i];
-            if raw > 0.0 { [du.Zc_S, du.Zc_T, du.Zc_A, du.Zc_B][i] } else { 0.0 }
+            if raw > 0.0 {
+                [du.Zc_S, du.Zc_T, du.Zc_A, du.Zc_B][i]
+            } else {
+                0.0
+            }
         });
         let mut m = [[0.0; N_MAX]; N_MAX];
         let mut rates = [0.0; N_MAX];
@@ -316,8 +322,12 @@ impl Assembly {
         //  = dc + q dZc + Zc (dQ_in/dx dx_in + dQ_in/ddp dp_S - dQ_out/dx dx_out
         //  + dQ_out/ddp dp_T)).
         let tlm_port = |i_in: usize, i_out: usize, q: f64, zc: f64, dc: f64, dzc: f64| {
-            let [qi_x, qi_dp, _, _] = self.metering.partials(e.x_i[i_in], e.dp_i[i_in], e.Q_i[i_in]);
-            let [qo_x, qo_dp, _, _] = self.metering.partials(e.x_i[i_out], e.dp_i[i_out], e.Q_i[i_out]);
+            let [qi_x, qi_dp, _, _] =
+                self.metering
+                    .partials(e.x_i[i_in], e.dp_i[i_in], e.Q_i[i_in]);
+            let [qo_x, qo_dp, _, _] =
+                self.metering
+                    .partials(e.x_i[i_out], e.dp_i[i_out], e.Q_i[i_out]);
             let dq_rest = st(layout::X_S) * (qi_x * OPEN_SIGN[i_in] - qo_x * OPEN_SIGN[i_out])
                 + g_ps * qi_dp
                 + g_pt * qo_dp;
@@ -334,12 +344,7 @@ impl Assembly {
         } else {
             (ut.p_A, ut.p_B)
         };
-        let g_dp = [
-            g_ps - g_pa,
-            g_pa - g_pt,
-            g_pb - g_pt,
-            g_ps - g_pb,
-        ];
+        let g_dp = [g_ps - g_pa, g_pa - g_pt, g_pb - g_pt, g_ps - g_pb];
         let mut g_fflow = Tangent::<W>::ZERO;
         let mut g_qi = [Tangent::<W>::ZERO; 4];
         for i in 0..4 {

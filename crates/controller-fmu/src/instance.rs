@@ -33,7 +33,11 @@ pub struct ExactStep {
 
 impl std::fmt::Display for ExactStep {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "step to t = {} s: exact (closed-form integral of the error)", self.t)
+        write!(
+            f,
+            "step to t = {} s: exact (closed-form integral of the error)",
+            self.t
+        )
     }
 }
 
@@ -69,7 +73,9 @@ impl Model for ControllerModel {
         Ok(self.model.set_inputs(*inputs)?)
     }
     fn advance_to(&mut self, t_end: f64) -> Result<ExactStep, Stop> {
-        self.model.advance_to(t_end).map_err(|e| Stop::Error(e.into()))?;
+        self.model
+            .advance_to(t_end)
+            .map_err(|e| Stop::Error(e.into()))?;
         Ok(ExactStep { t: t_end })
     }
     fn non_physical(&self) -> Option<String> {

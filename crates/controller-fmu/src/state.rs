@@ -36,7 +36,12 @@ pub fn read_record(r: &mut Reader) -> Result<StateRecord, String> {
     let inputs = read_inputs::<Table>(r)?;
     let parameters = read_params::<Table>(r)?;
     params::check(&parameters).map_err(|e| format!("model parameters: {e}"))?;
-    Ok(StateRecord { t, z, inputs, parameters })
+    Ok(StateRecord {
+        t,
+        z,
+        inputs,
+        parameters,
+    })
 }
 
 /// The serialized form of `s`.
@@ -56,16 +61,34 @@ mod tests {
     use position_controller::{Inputs, Parameters};
 
     fn sample() -> Snapshot {
-        let params = Parameters { K_i: 321.0, ..Parameters::default() };
+        let params = Parameters {
+            K_i: 321.0,
+            ..Parameters::default()
+        };
         Snapshot {
             mode: State::StepComplete,
             dirty: false,
             pending_du: Inputs::ZERO,
             params,
-            inputs: Inputs { x_p: 0.11, x_ref: 0.12 },
-            experiment: Experiment { start: 0.1, stop: Some(2.0), tolerance: None },
+            inputs: Inputs {
+                x_p: 0.11,
+                x_ref: 0.12,
+            },
+            experiment: Experiment {
+                start: 0.1,
+                stop: Some(2.0),
+                tolerance: None,
+            },
             last_successful_time: 0.3,
-            model: StateRecord { t: 0.3, z: -1e-300, inputs: Inputs { x_p: 0.13, x_ref: 0.14 }, parameters: params },
+            model: StateRecord {
+                t: 0.3,
+                z: -1e-300,
+                inputs: Inputs {
+                    x_p: 0.13,
+                    x_ref: 0.14,
+                },
+                parameters: params,
+            },
         }
     }
 
@@ -82,6 +105,8 @@ mod tests {
         assert!(forge(&|s| s.params.K_p = -1.0).contains("K_p"));
         assert!(forge(&|s| s.inputs.x_p = 20.0).contains("x_p"));
         let good = serialize(&sample());
-        assert!(deserialize(&good[..good.len() - 1]).unwrap_err().contains("truncated"));
+        assert!(deserialize(&good[..good.len() - 1])
+            .unwrap_err()
+            .contains("truncated"));
     }
 }

@@ -6,8 +6,8 @@
 #[path = "../../servovalve-fmu/tests/common/importer.rs"]
 mod importer;
 
-use position_controller::variables::{self, vr};
 use importer::*;
+use position_controller::variables::{self, vr};
 
 const H: f64 = 1e-4;
 
@@ -27,11 +27,18 @@ fn the_command_is_k_p_times_the_error_to_the_reference_and_saturates() {
     // At 20 ms the reference is half-way (110 mm): 10 mm at 1 V/mm = 10 V, at the limit.
     let (st, y) = inst.get_real(&[vr::x_set, vr::e, vr::u_cmd]);
     assert_eq!(st, OK);
-    assert!((y[0] - 0.11).abs() < 1e-12 && (y[1] - 0.01).abs() < 1e-12, "{y:?}");
+    assert!(
+        (y[0] - 0.11).abs() < 1e-12 && (y[1] - 0.01).abs() < 1e-12,
+        "{y:?}"
+    );
     assert!((y[2] - 10.0).abs() < 1e-9, "{y:?}");
     // Feed-through: a new measured position changes the command at once.
     assert_eq!(inst.set_real(&[vr::x_p], &[0.108]), OK);
-    assert!((inst.real(vr::u_cmd) - 2.0).abs() < 1e-9, "{}", inst.real(vr::u_cmd));
+    assert!(
+        (inst.real(vr::u_cmd) - 2.0).abs() < 1e-9,
+        "{}",
+        inst.real(vr::u_cmd)
+    );
     let (_, sat) = inst.get_boolean(&[vr::saturated]);
     assert_eq!(sat, vec![0]);
 }
@@ -43,13 +50,20 @@ fn the_integral_is_exact_with_the_position_held() {
     assert_eq!(inst.setup(None, 0.0, None), OK);
     assert_eq!(inst.enter_init(), OK);
     assert_eq!(inst.set_integer(&[vr::ref_mode], &[0]), OK);
-    assert_eq!(inst.set_real(&[vr::K_i, vr::x_ref, vr::x_p], &[100.0, 0.102, 0.1]), OK);
+    assert_eq!(
+        inst.set_real(&[vr::K_i, vr::x_ref, vr::x_p], &[100.0, 0.102, 0.1]),
+        OK
+    );
     assert_eq!(inst.exit_init(), OK);
     for k in 0..50 {
         assert_eq!(inst.do_step(k as f64 * 2e-3, 2e-3), OK);
     }
     // 2 mm for 0.1 s: z = 2e-4 m s; u = 1000 * 0.002 + 100 * 2e-4 = 2.02 V.
-    assert!((inst.real(vr::z) - 2e-4).abs() < 1e-15, "{}", inst.real(vr::z));
+    assert!(
+        (inst.real(vr::z) - 2e-4).abs() < 1e-15,
+        "{}",
+        inst.real(vr::z)
+    );
     assert!((inst.real(vr::u_cmd) - 2.02).abs() < 1e-12);
 }
 
@@ -75,6 +89,10 @@ fn a_serialized_state_continues_bit_for_bit_in_another_instance() {
         assert_eq!(b.set_real(&[vr::x_p], &[x]), OK);
         assert_eq!(a.do_step(k as f64 * H, H), OK);
         assert_eq!(b.do_step(k as f64 * H, H), OK);
-        assert_eq!(a.real(vr::u_cmd).to_bits(), b.real(vr::u_cmd).to_bits(), "step {k}");
+        assert_eq!(
+            a.real(vr::u_cmd).to_bits(),
+            b.real(vr::u_cmd).to_bits(),
+            "step {k}"
+        );
     }
 }

@@ -108,17 +108,29 @@ impl Model for CylinderModel {
         let e = self.model.evaluate();
         let flows = self.model.derived().port_mode == PortMode::Flow;
         let samples = [
-            StepSample { p: e.p_A, q_in: flows.then_some(e.q_in_A), volume: e.V_A },
-            StepSample { p: e.p_B, q_in: flows.then_some(e.q_in_B), volume: e.V_B },
+            StepSample {
+                p: e.p_A,
+                q_in: flows.then_some(e.q_in_A),
+                volume: e.V_A,
+            },
+            StepSample {
+                p: e.p_B,
+                q_in: flows.then_some(e.q_in_B),
+                volume: e.V_B,
+            },
         ];
-        self.monitor.observe(samples, self.model.parameters().beta, h)
+        self.monitor
+            .observe(samples, self.model.parameters().beta, h)
     }
     fn work_summary(&self) -> String {
         let s = self.model.stats();
         format!("{} steps, {} rejected", s.steps, s.rejected)
     }
     fn save(&self) -> Record {
-        Record { model: self.model.save(), monitor: self.monitor }
+        Record {
+            model: self.model.save(),
+            monitor: self.monitor,
+        }
     }
     fn restore(&mut self, record: &Record) -> Result<(), FmiError> {
         self.model.restore(&record.model)?;

@@ -92,7 +92,9 @@ pub fn read_record(r: &mut Reader) -> Result<Record, String> {
     let input_derivatives = read_rates::<Table>(r, "input derivatives")?;
     let t_inputs = r.finite("t_inputs")?;
     if t_inputs > t {
-        return Err(format!("t_inputs = {t_inputs} s is after the state's time t = {t} s"));
+        return Err(format!(
+            "t_inputs = {t_inputs} s is after the state's time t = {t} s"
+        ));
     }
     if input_derivatives == Inputs::ZERO && t_inputs != t {
         return Err(format!(
@@ -118,7 +120,11 @@ pub fn read_record(r: &mut Reader) -> Result<Record, String> {
         w.q_last = r.finite(&format!("monitor q_{name}"))?;
         w.filled = r.u32(&format!("monitor steps {name}"))?;
         if w.filled as usize > 2 * WINDOW {
-            return Err(format!("monitor steps {name} = {} above {}", w.filled, 2 * WINDOW));
+            return Err(format!(
+                "monitor steps {name} = {} above {}",
+                w.filled,
+                2 * WINDOW
+            ));
         }
         for x in w.dp.iter_mut() {
             *x = r.finite(&format!("monitor dp_{name}"))?;
@@ -128,7 +134,16 @@ pub fn read_record(r: &mut Reader) -> Result<Record, String> {
         }
     }
     Ok(Record {
-        model: StateRecord { t, x, inputs, input_derivatives, t_inputs, parameters, h_next, stats },
+        model: StateRecord {
+            t,
+            x,
+            inputs,
+            input_derivatives,
+            t_inputs,
+            parameters,
+            h_next,
+            stats,
+        },
         monitor,
     })
 }
@@ -179,7 +194,11 @@ mod tests {
         Snapshot {
             mode: State::StepComplete,
             dirty: false,
-            pending_du: Inputs { q_B: 0.25, c_A: -1e7, ..Inputs::ZERO },
+            pending_du: Inputs {
+                q_B: 0.25,
+                c_A: -1e7,
+                ..Inputs::ZERO
+            },
             params,
             inputs,
             experiment: Experiment {
@@ -188,48 +207,50 @@ mod tests {
                 tolerance: Some(1e-7),
             },
             last_successful_time: 0.3,
-            model: Record { model: StateRecord {
-                t: 0.3,
-                x: [0.12, -1e-300, 51e5, 49e5],
-                inputs: rec_inputs,
-                input_derivatives: Inputs {
-                    q_A: 1e-3,
-                    q_B: -2e-3,
-                    c_A: 3e8,
-                    Zc_A: -4e9,
-                    c_B: 5e8,
-                    Zc_B: 6e9,
-                    F_L: -7e4,
+            model: Record {
+                model: StateRecord {
+                    t: 0.3,
+                    x: [0.12, -1e-300, 51e5, 49e5],
+                    inputs: rec_inputs,
+                    input_derivatives: Inputs {
+                        q_A: 1e-3,
+                        q_B: -2e-3,
+                        c_A: 3e8,
+                        Zc_A: -4e9,
+                        c_B: 5e8,
+                        Zc_B: 6e9,
+                        F_L: -7e4,
+                    },
+                    t_inputs: 0.25,
+                    parameters: params,
+                    h_next: 1e-5,
+                    stats: SolverStats {
+                        steps: 1,
+                        rejected: 2,
+                        rhs_evals: 3,
+                        jac_evals: 4,
+                        lu_decomps: 5,
+                    },
                 },
-                t_inputs: 0.25,
-                parameters: params,
-                h_next: 1e-5,
-                stats: SolverStats {
-                    steps: 1,
-                    rejected: 2,
-                    rhs_evals: 3,
-                    jac_evals: 4,
-                    lu_decomps: 5,
+                monitor: cylinder::monitor::CouplingMonitor {
+                    ports: [
+                        cylinder::monitor::PortWatch {
+                            p_last: 51e5,
+                            q_last: 1e-5,
+                            filled: 9,
+                            dp: std::array::from_fn(|k| k as f64 * 1e3 - 4e3),
+                            dq: std::array::from_fn(|k| k as f64 * -1e-7),
+                        },
+                        cylinder::monitor::PortWatch {
+                            p_last: 49e5,
+                            q_last: -2e-5,
+                            filled: 16,
+                            dp: std::array::from_fn(|k| (k as f64).sin()),
+                            dq: std::array::from_fn(|k| (k as f64).cos() * 1e-6),
+                        },
+                    ],
                 },
             },
-            monitor: cylinder::monitor::CouplingMonitor {
-                ports: [
-                    cylinder::monitor::PortWatch {
-                        p_last: 51e5,
-                        q_last: 1e-5,
-                        filled: 9,
-                        dp: std::array::from_fn(|k| k as f64 * 1e3 - 4e3),
-                        dq: std::array::from_fn(|k| k as f64 * -1e-7),
-                    },
-                    cylinder::monitor::PortWatch {
-                        p_last: 49e5,
-                        q_last: -2e-5,
-                        filled: 16,
-                        dp: std::array::from_fn(|k| (k as f64).sin()),
-                        dq: std::array::from_fn(|k| (k as f64).cos() * 1e-6),
-                    },
-                ],
-            } },
         }
     }
 
@@ -238,14 +259,23 @@ mod tests {
         let s = sample();
         let back = deserialize(&serialize(&s)).unwrap();
         assert_eq!(back.inputs.named(), s.inputs.named());
-        assert_eq!(back.model.model.inputs.named(), s.model.model.inputs.named());
+        assert_eq!(
+            back.model.model.inputs.named(),
+            s.model.model.inputs.named()
+        );
         assert_eq!(
             back.model.model.input_derivatives.named(),
             s.model.model.input_derivatives.named()
         );
         assert_eq!(back.pending_du.named(), s.pending_du.named());
-        assert_eq!(back.model.model.t_inputs.to_bits(), s.model.model.t_inputs.to_bits());
-        assert_eq!(back.model.model.x.map(f64::to_bits), s.model.model.x.map(f64::to_bits));
+        assert_eq!(
+            back.model.model.t_inputs.to_bits(),
+            s.model.model.t_inputs.to_bits()
+        );
+        assert_eq!(
+            back.model.model.x.map(f64::to_bits),
+            s.model.model.x.map(f64::to_bits)
+        );
         assert_eq!(back, s);
     }
 
@@ -256,14 +286,18 @@ mod tests {
         let last = bad.len() - 1;
         bad[last] ^= 1;
         assert!(deserialize(&bad).unwrap_err().contains("checksum"));
-        assert!(deserialize(&good[..good.len() - 3]).unwrap_err().contains("truncated"));
+        assert!(deserialize(&good[..good.len() - 3])
+            .unwrap_err()
+            .contains("truncated"));
         let mut bad = good.clone();
         bad[8] = 9;
         assert!(deserialize(&bad).unwrap_err().contains("version"));
         let mut bad = good.clone();
         bad[17] ^= 0x20;
         assert!(deserialize(&bad).unwrap_err().contains("GUID"));
-        assert!(deserialize(b"SVFMUST\0 a servovalve state").unwrap_err().contains("magic"));
+        assert!(deserialize(b"SVFMUST\0 a servovalve state")
+            .unwrap_err()
+            .contains("magic"));
     }
 
     /// A forged state with a valid checksum: each bad field is refused by name.

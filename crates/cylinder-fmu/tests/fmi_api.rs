@@ -23,7 +23,10 @@ fn only_the_cylinders_own_guid_is_accepted() {
         .try_instantiate("x", CO_SIMULATION, servovalve::variables::GUID, None, false)
         .err()
         .expect("the servovalve's GUID must be refused");
-    assert!(e.iter().any(|l| l.message.contains("does not match")), "{e:?}");
+    assert!(
+        e.iter().any(|l| l.message.contains("does not match")),
+        "{e:?}"
+    );
     let inst = fmu.instantiate("ok");
     inst.initialize();
     assert_eq!(inst.do_step(0.0, H), OK, "{}", inst.all_messages());
@@ -35,15 +38,26 @@ fn inputs_outside_their_range_are_clamped_with_a_warning_and_nan_is_refused() {
     let inst = fmu.instantiate("clamp");
     inst.initialize();
     assert_eq!(inst.set_real(&[vr::q_A], &[5.0]), WARNING);
-    assert!(inst.logged(&["q_A", "5e0", "declared range", "clamped"]), "{}", inst.all_messages());
-    assert_eq!(inst.real(vr::q_A), variables::by_name("q_A").unwrap().max.unwrap());
+    assert!(
+        inst.logged(&["q_A", "5e0", "declared range", "clamped"]),
+        "{}",
+        inst.all_messages()
+    );
+    assert_eq!(
+        inst.real(vr::q_A),
+        variables::by_name("q_A").unwrap().max.unwrap()
+    );
     // Every output stays finite; the step with the clamped flow is judged on its physics.
     let st = inst.do_step(0.0, H);
     assert!(st == OK || st == DISCARD, "{st}");
     let inst = fmu.instantiate("nan");
     inst.initialize();
     assert_eq!(inst.set_real(&[vr::F_L], &[f64::NAN]), ERROR);
-    assert!(inst.logged(&["F_L", "not finite"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["F_L", "not finite"]),
+        "{}",
+        inst.all_messages()
+    );
 }
 
 /// The plain coupling's failure mode: a held inflow into a 1 cm3 chamber drives the
@@ -62,10 +76,18 @@ fn a_step_that_ends_non_physical_is_discarded_with_a_message() {
     let p_before = inst.real(vr::p_A);
     assert_eq!(inst.set_real(&[vr::q_A, vr::F_L], &[1e-3, 2e5]), OK);
     assert_eq!(inst.do_step(H, H), DISCARD, "{}", inst.all_messages());
-    assert!(inst.logged(&["discarded", "p_A", "p_max"]), "{}", inst.all_messages());
+    assert!(
+        inst.logged(&["discarded", "p_A", "p_max"]),
+        "{}",
+        inst.all_messages()
+    );
     let (s, t) = inst.real_status(LAST_SUCCESSFUL_TIME);
     assert_eq!((s, t), (OK, H));
-    assert_eq!(inst.real(vr::p_A), p_before, "the instance is at the start of the step");
+    assert_eq!(
+        inst.real(vr::p_A),
+        p_before,
+        "the instance is at the start of the step"
+    );
 }
 
 /// TLM ports through the API: after each step the outputs satisfy p = c + Zc q exactly
@@ -76,18 +98,37 @@ fn tlm_ports_satisfy_the_boundary_relation_at_every_communication_point() {
     let inst = fmu.instantiate("tlm");
     assert_eq!(inst.set_integer(&[vr::port_mode], &[1]), OK);
     let (c_a, zc) = (80e5, 5e10);
-    assert_eq!(inst.set_real(&[vr::c_A, vr::Zc_A, vr::Zc_B], &[c_a, zc, zc]), OK);
+    assert_eq!(
+        inst.set_real(&[vr::c_A, vr::Zc_A, vr::Zc_B], &[c_a, zc, zc]),
+        OK
+    );
     inst.initialize();
     let p0 = inst.real(vr::p_A);
     for k in 0..50 {
         assert_eq!(inst.do_step(k as f64 * H, H), OK, "{}", inst.all_messages());
-        let (s, y) = inst.get_real(&[vr::p_A_tlm, vr::q_A_tlm, vr::p_A, vr::p_B_tlm, vr::q_B_tlm, vr::c_B]);
+        let (s, y) = inst.get_real(&[
+            vr::p_A_tlm,
+            vr::q_A_tlm,
+            vr::p_A,
+            vr::p_B_tlm,
+            vr::q_B_tlm,
+            vr::c_B,
+        ]);
         assert_eq!(s, OK);
         assert_eq!(y[0], y[2]);
-        assert!((c_a + zc * y[1] - y[0]).abs() <= 1e-9 * y[0], "port A at step {k}: {y:?}");
-        assert!((y[5] + zc * y[4] - y[3]).abs() <= 1e-9 * y[3], "port B at step {k}: {y:?}");
+        assert!(
+            (c_a + zc * y[1] - y[0]).abs() <= 1e-9 * y[0],
+            "port A at step {k}: {y:?}"
+        );
+        assert!(
+            (y[5] + zc * y[4] - y[3]).abs() <= 1e-9 * y[3],
+            "port B at step {k}: {y:?}"
+        );
     }
-    assert!(inst.real(vr::p_A) > p0 && inst.real(vr::q_A_tlm) < 0.0, "A is being filled");
+    assert!(
+        inst.real(vr::p_A) > p0 && inst.real(vr::q_A_tlm) < 0.0,
+        "A is being filled"
+    );
 }
 
 #[test]
@@ -152,11 +193,17 @@ fn the_declared_output_dependencies_are_the_numerical_ones() {
         assert_eq!(inst.set_integer(&[vr::port_mode], &[mode]), OK);
         // A generic operating point: flows, waves off the chamber pressures, a load.
         let generic = [vr::q_A, vr::q_B, vr::c_A, vr::c_B, vr::F_L];
-        assert_eq!(inst.set_real(&generic, &[1e-5, -2e-5, 70e5, 55e5, 100.0]), OK);
+        assert_eq!(
+            inst.set_real(&generic, &[1e-5, -2e-5, 70e5, 55e5, 100.0]),
+            OK
+        );
         inst.initialize();
         for input in VARIABLES.iter().filter(|v| v.causality == Causality::Input) {
             let x0 = inst.real(input.vr);
-            let before: Vec<f64> = declared.iter().map(|(i, _)| output_value(&inst, *i)).collect();
+            let before: Vec<f64> = declared
+                .iter()
+                .map(|(i, _)| output_value(&inst, *i))
+                .collect();
             let x1 = if x0 == 0.0 { 1e-5 } else { x0 * 1.01 };
             assert_eq!(inst.set_real(&[input.vr], &[x1]), OK);
             for ((i, _), b) in declared.iter().zip(&before) {
@@ -168,7 +215,11 @@ fn the_declared_output_dependencies_are_the_numerical_ones() {
         }
     }
     for (i, deps) in &declared {
-        let mut numerical: Vec<usize> = found.iter().filter(|(o, _)| o == i).map(|(_, k)| *k).collect();
+        let mut numerical: Vec<usize> = found
+            .iter()
+            .filter(|(o, _)| o == i)
+            .map(|(_, k)| *k)
+            .collect();
         numerical.sort();
         numerical.dedup();
         assert_eq!(&numerical, deps, "output {}", VARIABLES[i - 1].name);
@@ -199,7 +250,10 @@ fn an_unstable_explicit_coupling_is_reported_with_warnings_a_stable_one_is_not()
         assert_eq!(inst.enter_init(), OK);
         assert_eq!(inst.set_integer(&[vr::init_mode], &[0]), OK);
         // The piston held on its A-side stop by the load: chamber A stays at 1 cm3.
-        assert_eq!(inst.set_real(&[vr::V_A0, vr::x_0, vr::F_L], &[1e-6, 0.0, 3e4]), OK);
+        assert_eq!(
+            inst.set_real(&[vr::V_A0, vr::x_0, vr::F_L], &[1e-6, 0.0, 3e4]),
+            OK
+        );
         assert_eq!(inst.exit_init(), OK, "{}", inst.all_messages());
         let (v_a, beta) = (inst.real(vr::V_A), inst.real(vr::beta));
         let k = gain * v_a / (beta * H);
@@ -218,12 +272,26 @@ fn an_unstable_explicit_coupling_is_reported_with_warnings_a_stable_one_is_not()
         }
         if unstable {
             assert!(statuses.contains(&WARNING), "{statuses:?}");
-            assert!(inst.logged(&["chamber A", "numerically unstable", "port_mode = 1"]), "{}", inst.all_messages());
+            assert!(
+                inst.logged(&["chamber A", "numerically unstable", "port_mode = 1"]),
+                "{}",
+                inst.all_messages()
+            );
             // The first report comes while the pressures are still physical.
-            assert_eq!(statuses.iter().position(|s| *s != OK), statuses.iter().position(|s| *s == WARNING));
+            assert_eq!(
+                statuses.iter().position(|s| *s != OK),
+                statuses.iter().position(|s| *s == WARNING)
+            );
         } else {
-            assert!(statuses.iter().all(|s| *s == OK), "{statuses:?}\n{}", inst.all_messages());
-            assert!((inst.real(vr::p_A) - p_s).abs() < 1e3, "settled at the source pressure");
+            assert!(
+                statuses.iter().all(|s| *s == OK),
+                "{statuses:?}\n{}",
+                inst.all_messages()
+            );
+            assert!(
+                (inst.real(vr::p_A) - p_s).abs() < 1e3,
+                "settled at the source pressure"
+            );
         }
     }
 }
@@ -236,7 +304,12 @@ fn a_step_beyond_the_work_limit_is_discarded_before_it_starts() {
     let inst = fmu.instantiate("work");
     inst.initialize();
     assert_eq!(inst.do_step(0.0, H), OK);
-    assert_eq!(inst.set_real(&[vr::h_max], &[1e-12]), OK, "{}", inst.all_messages());
+    assert_eq!(
+        inst.set_real(&[vr::h_max], &[1e-12]),
+        OK,
+        "{}",
+        inst.all_messages()
+    );
     assert_eq!(inst.do_step(H, 1e-3), DISCARD);
     assert!(
         inst.logged(&["discarded before it started", "h_max", "internal steps"]),
@@ -259,13 +332,18 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
         .iter()
         .filter(|v| v.causality == Causality::Output && v.ty == VarType::Real)
         .collect();
-    let ins: Vec<&VarDef> = VARIABLES.iter().filter(|v| v.causality == Causality::Input).collect();
+    let ins: Vec<&VarDef> = VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+        .collect();
     let out_vrs: Vec<u32> = outs.iter().map(|v| v.vr).collect();
     let xml = variables::MODEL_DESCRIPTION_XML;
     let block = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
     let mut seed = 5u64;
     let mut uniform = |lo: f64, hi: f64| {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
     };
     for k in 0..16 {
@@ -274,8 +352,24 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
         assert_eq!(inst.set_integer(&[vr::port_mode], &[mode]), OK);
         inst.initialize();
         let (q, c) = (uniform(-2e-5, 2e-5), uniform(30e5, 80e5));
-        let u = [q, -0.5 * q, c, 10f64.powf(uniform(9.0, 11.0)), uniform(30e5, 80e5), 10f64.powf(uniform(9.0, 11.0)), uniform(-500.0, 500.0)];
-        let vrs = [vr::q_A, vr::q_B, vr::c_A, vr::Zc_A, vr::c_B, vr::Zc_B, vr::F_L];
+        let u = [
+            q,
+            -0.5 * q,
+            c,
+            10f64.powf(uniform(9.0, 11.0)),
+            uniform(30e5, 80e5),
+            10f64.powf(uniform(9.0, 11.0)),
+            uniform(-500.0, 500.0),
+        ];
+        let vrs = [
+            vr::q_A,
+            vr::q_B,
+            vr::c_A,
+            vr::Zc_A,
+            vr::c_B,
+            vr::Zc_B,
+            vr::F_L,
+        ];
         assert_eq!(inst.set_real(&vrs, &u), OK);
         for s in 0..10 {
             assert_eq!(inst.do_step(s as f64 * H, H), OK, "{}", inst.all_messages());
@@ -318,10 +412,19 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
                     d[i]
                 );
                 if d[i] != 0.0 {
-                    let line = block.split("<Unknown ").find(|l| l.contains(&format!("index=\"{}\"", o.index))).unwrap();
+                    let line = block
+                        .split("<Unknown ")
+                        .find(|l| l.contains(&format!("index=\"{}\"", o.index)))
+                        .unwrap();
                     let deps = line.split("dependencies=\"").nth(1).unwrap();
                     let deps = &deps[..deps.find('"').unwrap()];
-                    assert!(deps.split_whitespace().any(|n| n == input.index.to_string()), "{} on {} undeclared", o.name, input.name);
+                    assert!(
+                        deps.split_whitespace()
+                            .any(|n| n == input.index.to_string()),
+                        "{} on {} undeclared",
+                        o.name,
+                        input.name
+                    );
                 }
             }
         }

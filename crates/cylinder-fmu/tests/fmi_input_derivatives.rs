@@ -22,7 +22,15 @@ fn fmu() -> Fmu {
 }
 
 fn set_rate(inst: &Instance, r: u32, order: i32, rate: f64) -> Status {
-    unsafe { (inst.api().set_real_input_derivatives)(inst.c, [r].as_ptr(), 1, [order].as_ptr(), [rate].as_ptr()) }
+    unsafe {
+        (inst.api().set_real_input_derivatives)(
+            inst.c,
+            [r].as_ptr(),
+            1,
+            [order].as_ptr(),
+            [rate].as_ptr(),
+        )
+    }
 }
 
 /// An instance in initialization mode with chamber A blocked: no leakage, no friction,
@@ -33,10 +41,25 @@ fn blocked<'a>(fmu: &'a Fmu, name: &str) -> Instance<'a> {
     assert_eq!(inst.enter_init(), OK);
     assert_eq!(inst.set_integer(&[vr::init_mode], &[1]), OK);
     let (names, values) = (
-        [vr::p_A0, vr::m, vr::B_v, vr::F_c, vr::C_int, vr::C_ext, vr::beta, vr::rtol, vr::q_A],
+        [
+            vr::p_A0,
+            vr::m,
+            vr::B_v,
+            vr::F_c,
+            vr::C_int,
+            vr::C_ext,
+            vr::beta,
+            vr::rtol,
+            vr::q_A,
+        ],
         [50e5, 1e9, 0.0, 0.0, 0.0, 0.0, BETA, 1e-9, Q0],
     );
-    assert_eq!(inst.set_real(&names, &values), OK, "{}", inst.all_messages());
+    assert_eq!(
+        inst.set_real(&names, &values),
+        OK,
+        "{}",
+        inst.all_messages()
+    );
     inst
 }
 
@@ -48,7 +71,12 @@ fn ramp(inst: &Instance, per_step: bool) -> (Vec<f64>, f64) {
         let t = k as f64 * H;
         if per_step {
             assert_eq!(inst.set_real(&[vr::q_A], &[Q0 + RAMP * t]), OK);
-            assert_eq!(set_rate(inst, vr::q_A, 1, RAMP), OK, "{}", inst.all_messages());
+            assert_eq!(
+                set_rate(inst, vr::q_A, 1, RAMP),
+                OK,
+                "{}",
+                inst.all_messages()
+            );
         }
         assert_eq!(inst.do_step(t, H), OK, "{}", inst.all_messages());
         rise.push(inst.real(vr::p_A) - p0);
@@ -60,7 +88,10 @@ fn check_exact(rise: &[f64], v: f64, what: &str) {
     for (k, dp) in rise.iter().enumerate() {
         let t = (k + 1) as f64 * H;
         let exact = BETA / v * (Q0 * t + RAMP * t * t / 2.0);
-        assert!((dp - exact).abs() <= 5e-9 * exact, "{what}, t = {t}: {dp} Pa against {exact} Pa");
+        assert!(
+            (dp - exact).abs() <= 5e-9 * exact,
+            "{what}, t = {t}: {dp} Pa against {exact} Pa"
+        );
     }
 }
 
@@ -73,7 +104,12 @@ fn a_flow_ramp_into_a_blocked_chamber_gives_the_exact_pressure_rise() {
     check_exact(&rise, v, "set at every communication point");
     // The derivative set during initialization holds from the start time on.
     let inst = blocked(&fmu, "at-init");
-    assert_eq!(set_rate(&inst, vr::q_A, 1, RAMP), OK, "{}", inst.all_messages());
+    assert_eq!(
+        set_rate(&inst, vr::q_A, 1, RAMP),
+        OK,
+        "{}",
+        inst.all_messages()
+    );
     assert_eq!(inst.exit_init(), OK, "{}", inst.all_messages());
     let (rise, v) = ramp(&inst, false);
     check_exact(&rise, v, "set during initialization");
@@ -88,12 +124,23 @@ fn a_flow_ramp_into_a_blocked_chamber_gives_the_exact_pressure_rise() {
     }
     let t = 10.0 * H;
     let exact = BETA / v * (Q0 * t + RAMP * t * t / 2.0);
-    assert!(exact - (inst.real(vr::p_A) - p0) > 1e-2 * exact, "held inputs would pass too");
+    assert!(
+        exact - (inst.real(vr::p_A) - p0) > 1e-2 * exact,
+        "held inputs would pass too"
+    );
 }
 
 /// Every Real output after 20 steps of 2e-5 m^3/s into A against a load, as bits.
 fn outputs_bits(inst: &Instance) -> Vec<u64> {
-    let outs = [vr::x_p, vr::v_p, vr::p_A, vr::p_B, vr::q_A_tlm, vr::F_p, vr::V_A];
+    let outs = [
+        vr::x_p,
+        vr::v_p,
+        vr::p_A,
+        vr::p_B,
+        vr::q_A_tlm,
+        vr::F_p,
+        vr::V_A,
+    ];
     let mut bits = vec![];
     for k in 0..20 {
         assert_eq!(inst.do_step(k as f64 * H, H), OK, "{}", inst.all_messages());
@@ -117,10 +164,18 @@ fn a_held_input_is_unchanged_bit_for_bit_by_zero_or_reset_derivatives() {
     let reset = start("reset");
     assert_eq!(set_rate(&reset, vr::q_A, 1, 1e-2), OK);
     assert_eq!(set_rate(&reset, vr::F_L, 1, 1e5), OK);
-    assert_eq!(reset.set_real(&[vr::q_A], &[2e-5]), OK, "the same value, set again");
+    assert_eq!(
+        reset.set_real(&[vr::q_A], &[2e-5]),
+        OK,
+        "the same value, set again"
+    );
     let reference = outputs_bits(&held);
     assert_eq!(outputs_bits(&zero), reference, "a zero derivative");
-    assert_eq!(outputs_bits(&reset), reference, "fmi2SetReal resets every derivative");
+    assert_eq!(
+        outputs_bits(&reset),
+        reference,
+        "fmi2SetReal resets every derivative"
+    );
 }
 
 #[test]
@@ -185,11 +240,24 @@ fn a_tlm_impedance_extrapolated_to_zero_discards_the_step() {
         assert_eq!(set_rate(&inst, vr::Zc_A, 1, -1e13), OK); // zero at t = 1 ms
         assert_eq!(inst.do_step(0.0, 5.0 * H), OK, "{}", inst.all_messages());
         let p = inst.real(vr::p_A);
-        assert_eq!(inst.do_step(5.0 * H, h), expected, "{}", inst.all_messages());
+        assert_eq!(
+            inst.do_step(5.0 * H, h),
+            expected,
+            "{}",
+            inst.all_messages()
+        );
         if expected == DISCARD {
-            assert!(inst.logged(&["discarded", "Zc_A", "not positive"]), "{}", inst.all_messages());
+            assert!(
+                inst.logged(&["discarded", "Zc_A", "not positive"]),
+                "{}",
+                inst.all_messages()
+            );
             assert_eq!(inst.real_status(LAST_SUCCESSFUL_TIME), (OK, 5.0 * H));
-            assert_eq!(inst.real(vr::p_A), p, "the instance is at the start of the step");
+            assert_eq!(
+                inst.real(vr::p_A),
+                p,
+                "the instance is at the start of the step"
+            );
         }
     }
 }

@@ -3,8 +3,9 @@
 //! stiff solver (the project's Rodas4, `servovalve::solver`).
 
 use servovalve::elements::chamber;
-use servovalve::solver::{MAX_STEPS_PER_CALL, 
-    Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, N_MAX,
+use servovalve::solver::{
+    Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport,
+    MAX_STEPS_PER_CALL, N_MAX,
 };
 
 use crate::equations::{self, Eval, N, P_A, P_B, V_P, X_P};
@@ -26,7 +27,11 @@ pub enum CylinderError {
     NonFiniteInput { name: &'static str, value: f64 },
     /// Extrapolated with its derivative, a TLM impedance would reach zero or below within
     /// the step asked for.
-    Extrapolation { name: &'static str, value: f64, t: f64 },
+    Extrapolation {
+        name: &'static str,
+        value: f64,
+        t: f64,
+    },
     /// The initial state asked for is not physical (e.g. a balancing pressure below vapour).
     Initial(String),
     /// The integrator failed; the state is the last accepted one.
@@ -340,7 +345,11 @@ impl Cylinder {
         if self.d.port_mode == PortMode::Tlm && self.input_derivatives != Inputs::ZERO {
             let end = inputs_at(&self.inputs, &self.input_derivatives, self.t_inputs, t_end);
             if let Some((name, value)) = non_positive_impedance(&end) {
-                return Err(CylinderError::Extrapolation { name, value, t: t_end });
+                return Err(CylinderError::Extrapolation {
+                    name,
+                    value,
+                    t: t_end,
+                });
             }
         }
         let sys = System {
@@ -517,7 +526,11 @@ impl Cylinder {
         }
         if d.port_mode == PortMode::Tlm {
             if let Some((name, value)) = non_positive_impedance(&now) {
-                return Err(CylinderError::Extrapolation { name, value, t: rec.t });
+                return Err(CylinderError::Extrapolation {
+                    name,
+                    value,
+                    t: rec.t,
+                });
             }
         }
         next.solver.set_h_next(rec.h_next);

@@ -53,7 +53,7 @@ pub mod variables;
 
 pub use cylinder::{Cylinder, CylinderError, StateRecord};
 pub use params::{Derived, ParamError, Parameters, PortMode};
-pub use variables::{Inputs, Outputs};
 /// The solver's types that the cylinder's API returns (the solver is the project's,
 /// `servovalve::solver`).
 pub use servovalve::solver::{SolverError, SolverStats, StepReport, MAX_STEPS_PER_CALL};
+pub use variables::{Inputs, Outputs};

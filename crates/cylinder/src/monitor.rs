@@ -107,7 +107,11 @@ impl CouplingMonitor {
             let (m_last, m_before) = (max_abs(last), max_abs(before));
             // Sign changes between the steps that moved the pressure (a chamber held at the
             // vapour floor for a step does not break the pattern).
-            let moved: Vec<f64> = last.iter().copied().filter(|d| d.abs() > 0.01 * m_last).collect();
+            let moved: Vec<f64> = last
+                .iter()
+                .copied()
+                .filter(|d| d.abs() > 0.01 * m_last)
+                .collect();
             let changes = moved.windows(2).filter(|d| d[0] * d[1] < 0.0).count();
             let unstable = changes >= MIN_SIGN_CHANGES
                 && m_last > DP_FLOOR
@@ -169,12 +173,22 @@ mod tests {
         for period in [2.0, 4.0] {
             let (at, text) = reports(60, |k| {
                 let k = k as f64;
-                100e5 + 1e4 * 1.1_f64.powf(k) * (2.0 * std::f64::consts::PI * k / period + 0.3).sin()
+                100e5
+                    + 1e4 * 1.1_f64.powf(k) * (2.0 * std::f64::consts::PI * k / period + 0.3).sin()
             });
-            assert!(!at.is_empty() && at[0] <= 2 * WINDOW + 2, "period {period}: {at:?}");
+            assert!(
+                !at.is_empty() && at[0] <= 2 * WINDOW + 2,
+                "period {period}: {at:?}"
+            );
             let text = text.unwrap();
-            assert!(text.contains("chamber A") && !text.contains("chamber B"), "{text}");
-            assert!(text.contains("port_mode = 1") && text.contains("loop gain"), "{text}");
+            assert!(
+                text.contains("chamber A") && !text.contains("chamber B"),
+                "{text}"
+            );
+            assert!(
+                text.contains("port_mode = 1") && text.contains("loop gain"),
+                "{text}"
+            );
         }
     }
 
@@ -183,11 +197,14 @@ mod tests {
         // A large 1.5 kHz oscillation sampled at 10 kHz (6.7 samples per period), growing.
         let (at, _) = reports(400, |k| {
             let k = k as f64;
-            100e5 + 50e5 * (1.0 + 0.001 * k) * (2.0 * std::f64::consts::PI * 1500.0 * k * 1e-4).sin()
+            100e5
+                + 50e5 * (1.0 + 0.001 * k) * (2.0 * std::f64::consts::PI * 1500.0 * k * 1e-4).sin()
         });
         assert!(at.is_empty(), "{at:?}");
         // An unresolved oscillation that decays (loop gain below the stability limit).
-        let (at, _) = reports(200, |k| 100e5 + 1e6 * 0.9_f64.powi(k as i32) * if k % 2 == 0 { 1.0 } else { -1.0 });
+        let (at, _) = reports(200, |k| {
+            100e5 + 1e6 * 0.9_f64.powi(k as i32) * if k % 2 == 0 { 1.0 } else { -1.0 }
+        });
         assert!(at.is_empty(), "{at:?}");
         // Round-off chatter at rest.
         let (at, _) = reports(200, |k| 100e5 + if k % 2 == 0 { 1.0 } else { -1.0 });

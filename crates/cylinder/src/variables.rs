@@ -4,8 +4,8 @@
 //! models).
 
 pub use servovalve::variables::{
-    Capabilities, Causality, InputValues, OutputValues, ParameterValues, VarDef, VarType, Variability,
-    VariableTable,
+    Capabilities, Causality, InputValues, OutputValues, ParameterValues, VarDef, VarType,
+    Variability, VariableTable,
 };
 
 include!(concat!(env!("OUT_DIR"), "/variables.rs"));

@@ -49,15 +49,29 @@ const H: f64 = 1e-4;
 /// the importer sets the value and the derivative at every communication point (as a
 /// master does), otherwise the derivative once at t = 0.
 fn flow_ramp(per_step: bool, with_rate: bool) -> (Vec<f64>, f64) {
-    let mut c = started(blocked(0), Inputs { q_A: Q0, ..Inputs::default() });
+    let mut c = started(
+        blocked(0),
+        Inputs {
+            q_A: Q0,
+            ..Inputs::default()
+        },
+    );
     let p0 = c.outputs().p_A;
     let mut rise = vec![];
     for k in 0..10 {
         let t = k as f64 * H;
         if per_step || k == 0 {
-            c.set_inputs(Inputs { q_A: Q0 + RAMP * t, ..Inputs::default() }).unwrap();
+            c.set_inputs(Inputs {
+                q_A: Q0 + RAMP * t,
+                ..Inputs::default()
+            })
+            .unwrap();
             if with_rate {
-                c.set_input_derivatives(&Inputs { q_A: RAMP, ..Inputs::ZERO }).unwrap();
+                c.set_input_derivatives(&Inputs {
+                    q_A: RAMP,
+                    ..Inputs::ZERO
+                })
+                .unwrap();
             }
         }
         c.advance_to(t + H).unwrap();
@@ -87,30 +101,53 @@ fn a_flow_ramp_into_a_blocked_chamber_raises_its_pressure_as_the_integral_of_the
     let exact = beta / v * (Q0 * t + RAMP * t * t / 2.0);
     let lag = exact - held[9];
     let expected_lag = beta / v * RAMP * H * t / 2.0;
-    assert!((lag - expected_lag).abs() <= 1e-6 * expected_lag, "held: {lag} Pa lag, {expected_lag} Pa expected");
-    assert!(lag > 1e6 * 5e-9 * exact, "the lag {lag} Pa is far above the tolerance");
+    assert!(
+        (lag - expected_lag).abs() <= 1e-6 * expected_lag,
+        "held: {lag} Pa lag, {expected_lag} Pa expected"
+    );
+    assert!(
+        lag > 1e6 * 5e-9 * exact,
+        "the lag {lag} Pa is far above the tolerance"
+    );
 }
 
 #[test]
 fn a_wave_variable_ramp_at_a_tlm_port_charges_the_chamber_as_the_closed_form() {
     let zc = 1e12; // Pa s/m^3: tau of a few tenths of a millisecond
     let (c0, rate) = (60.0 * BAR, 2e9); // Pa, Pa/s: 20 bar over 1 ms
-    let u = Inputs { c_A: c0, Zc_A: zc, c_B: 50.0 * BAR, Zc_B: zc, ..Inputs::default() };
+    let u = Inputs {
+        c_A: c0,
+        Zc_A: zc,
+        c_B: 50.0 * BAR,
+        Zc_B: zc,
+        ..Inputs::default()
+    };
     let mut c = started(blocked(1), u);
     let p0 = c.outputs().p_A;
     let tau = v_a(&c) * zc / c.parameters().beta;
-    c.set_input_derivatives(&Inputs { c_A: rate, ..Inputs::ZERO }).unwrap();
+    c.set_input_derivatives(&Inputs {
+        c_A: rate,
+        ..Inputs::ZERO
+    })
+    .unwrap();
     for k in 1..=10 {
         let t = k as f64 * H;
         c.advance_to(t).unwrap();
         // tau p' = c0 + a t - p, p(0) = p0.
         let exact = c0 + rate * (t - tau) + (p0 - c0 + rate * tau) * (-t / tau).exp();
         let y = c.outputs();
-        assert!((y.p_A - exact).abs() <= 1e-6 * (exact - p0), "t = {t}: {} Pa against {exact} Pa", y.p_A);
+        assert!(
+            (y.p_A - exact).abs() <= 1e-6 * (exact - p0),
+            "t = {t}: {} Pa against {exact} Pa",
+            y.p_A
+        );
         // The port flow's feed-through follows the extrapolated wave variable.
         let c_now = c0 + rate * t;
         assert_eq!(c.inputs_now().c_A, c_now);
-        assert!((c_now + zc * y.q_A_tlm - y.p_A).abs() <= 1e-9 * y.p_A, "p = c + Zc q at t = {t}");
+        assert!(
+            (c_now + zc * y.q_A_tlm - y.p_A).abs() <= 1e-9 * y.p_A,
+            "p = c + Zc q at t = {t}"
+        );
     }
 }
 
@@ -128,24 +165,65 @@ fn trajectory(c: &mut Cylinder) -> Vec<u64> {
 #[test]
 fn held_inputs_are_unchanged_bit_for_bit_by_zero_or_reset_derivatives() {
     for port_mode in [0, 1] {
-        let u = Inputs { q_A: 2e-5, q_B: -1e-5, c_A: 80e5, Zc_A: 5e10, Zc_B: 5e10, F_L: 500.0, ..Inputs::default() };
-        let p = Parameters { port_mode, ..Parameters::default() };
+        let u = Inputs {
+            q_A: 2e-5,
+            q_B: -1e-5,
+            c_A: 80e5,
+            Zc_A: 5e10,
+            Zc_B: 5e10,
+            F_L: 500.0,
+            ..Inputs::default()
+        };
+        let p = Parameters {
+            port_mode,
+            ..Parameters::default()
+        };
         let held = trajectory(&mut started(p, u));
         let mut zero = started(p, u);
         zero.set_input_derivatives(&Inputs::ZERO).unwrap();
-        assert_eq!(trajectory(&mut zero), held, "port_mode {port_mode}: zero derivatives");
+        assert_eq!(
+            trajectory(&mut zero),
+            held,
+            "port_mode {port_mode}: zero derivatives"
+        );
         let mut reset = started(p, u);
-        reset.set_input_derivatives(&Inputs { q_A: 1.0, c_A: 1e9, F_L: 1e6, ..Inputs::ZERO }).unwrap();
+        reset
+            .set_input_derivatives(&Inputs {
+                q_A: 1.0,
+                c_A: 1e9,
+                F_L: 1e6,
+                ..Inputs::ZERO
+            })
+            .unwrap();
         reset.set_inputs(u).unwrap();
-        assert_eq!(reset.input_derivatives(), Inputs::ZERO, "set_inputs resets the derivatives");
-        assert_eq!(trajectory(&mut reset), held, "port_mode {port_mode}: derivatives reset");
+        assert_eq!(
+            reset.input_derivatives(),
+            Inputs::ZERO,
+            "set_inputs resets the derivatives"
+        );
+        assert_eq!(
+            trajectory(&mut reset),
+            held,
+            "port_mode {port_mode}: derivatives reset"
+        );
     }
 }
 
 #[test]
 fn a_record_carries_the_derivatives_and_continues_bit_for_bit() {
-    let mut c = started(blocked(0), Inputs { q_A: Q0, ..Inputs::default() });
-    c.set_input_derivatives(&Inputs { q_A: RAMP, F_L: 1e5, ..Inputs::ZERO }).unwrap();
+    let mut c = started(
+        blocked(0),
+        Inputs {
+            q_A: Q0,
+            ..Inputs::default()
+        },
+    );
+    c.set_input_derivatives(&Inputs {
+        q_A: RAMP,
+        F_L: 1e5,
+        ..Inputs::ZERO
+    })
+    .unwrap();
     c.advance_to(3.0 * H).unwrap();
     let rec = c.save();
     assert_eq!((rec.input_derivatives.q_A, rec.t_inputs), (RAMP, 0.0));
@@ -155,31 +233,70 @@ fn a_record_carries_the_derivatives_and_continues_bit_for_bit() {
     assert_eq!(other.inputs_now(), c.inputs_now());
     assert_eq!(trajectory(&mut other), first);
     // A record whose held inputs are dated before its state is not one that save writes.
-    let bad = cylinder::StateRecord { input_derivatives: Inputs::ZERO, ..rec.clone() };
+    let bad = cylinder::StateRecord {
+        input_derivatives: Inputs::ZERO,
+        ..rec.clone()
+    };
     let e = other.restore(&bad).unwrap_err();
     assert!(e.to_string().contains("t_inputs"), "{e}");
-    let bad = cylinder::StateRecord { t_inputs: rec.t + 1.0, ..rec };
-    assert!(other.restore(&bad).unwrap_err().to_string().contains("after"));
+    let bad = cylinder::StateRecord {
+        t_inputs: rec.t + 1.0,
+        ..rec
+    };
+    assert!(other
+        .restore(&bad)
+        .unwrap_err()
+        .to_string()
+        .contains("after"));
 }
 
 #[test]
 fn a_tlm_impedance_extrapolated_to_zero_refuses_the_step_before_it_starts() {
-    let u = Inputs { Zc_A: 1e10, Zc_B: 1e10, ..Inputs::default() };
-    let mut c = started(Parameters { port_mode: 1, ..Parameters::default() }, u);
+    let u = Inputs {
+        Zc_A: 1e10,
+        Zc_B: 1e10,
+        ..Inputs::default()
+    };
+    let mut c = started(
+        Parameters {
+            port_mode: 1,
+            ..Parameters::default()
+        },
+        u,
+    );
     // Zc_A reaches zero at t = 1 ms.
-    c.set_input_derivatives(&Inputs { Zc_A: -1e13, ..Inputs::ZERO }).unwrap();
+    c.set_input_derivatives(&Inputs {
+        Zc_A: -1e13,
+        ..Inputs::ZERO
+    })
+    .unwrap();
     c.advance_to(5.0 * H).unwrap();
     let before = c.save();
     let e = c.advance_to(15.0 * H).unwrap_err();
-    assert!(matches!(e, CylinderError::Extrapolation { name: "Zc_A", .. }), "{e}");
-    assert!(e.to_string().contains("Zc_A") && e.to_string().contains("shorter step"), "{e}");
+    assert!(
+        matches!(e, CylinderError::Extrapolation { name: "Zc_A", .. }),
+        "{e}"
+    );
+    assert!(
+        e.to_string().contains("Zc_A") && e.to_string().contains("shorter step"),
+        "{e}"
+    );
     assert_eq!(c.save(), before, "nothing changed");
     // A shorter step that keeps it positive goes on.
     c.advance_to(9.0 * H).unwrap();
     // Flow ports do not use the impedances: no refusal there.
     let mut f = started(Parameters::default(), u);
-    f.set_input_derivatives(&Inputs { Zc_A: -1e13, ..Inputs::ZERO }).unwrap();
+    f.set_input_derivatives(&Inputs {
+        Zc_A: -1e13,
+        ..Inputs::ZERO
+    })
+    .unwrap();
     f.advance_to(15.0 * H).unwrap();
-    let e = f.set_input_derivatives(&Inputs { q_A: f64::NAN, ..Inputs::ZERO }).unwrap_err();
+    let e = f
+        .set_input_derivatives(&Inputs {
+            q_A: f64::NAN,
+            ..Inputs::ZERO
+        })
+        .unwrap_err();
     assert!(e.to_string().contains("q_A"), "{e}");
 }

@@ -54,16 +54,34 @@ fn closed_chambers_settle_in_static_equilibrium_with_the_load() {
     assert!(y.v_p.abs() < 1e-9, "not at rest: v_p = {}", y.v_p);
     // The force balance of the brief: p_A A_A - p_B A_B = F_L.
     let f = y.p_A * d.A_A - y.p_B * d.A_B;
-    assert!((f - u.F_L).abs() < 1e-6 * u.F_L, "{f} N against F_L = {} N", u.F_L);
+    assert!(
+        (f - u.F_L).abs() < 1e-6 * u.F_L,
+        "{f} N against F_L = {} N",
+        u.F_L
+    );
     // The position from the closed-form chamber law, by bisection.
     let v_a = |x: f64| p.V_A0 + d.A_A * x;
     let v_b = |x: f64| p.V_B0 + d.A_B * (p.L_s - x);
     let pa = |x: f64| p.p_A0 - p.beta * (v_a(x) / v_a(p.x_0)).ln();
     let pb = |x: f64| p.p_B0 - p.beta * (v_b(x) / v_b(p.x_0)).ln();
     let x_eq = bisect(|x| pa(x) * d.A_A - pb(x) * d.A_B - u.F_L, 0.0, p.L_s);
-    assert!((y.x_p - x_eq).abs() < 1e-9, "x_p = {} m, closed form {x_eq} m", y.x_p);
-    assert!((y.p_A - pa(x_eq)).abs() < 1e-6 * y.p_A, "p_A {} against {}", y.p_A, pa(x_eq));
-    assert!((y.p_B - pb(x_eq)).abs() < 1e-6 * y.p_B, "p_B {} against {}", y.p_B, pb(x_eq));
+    assert!(
+        (y.x_p - x_eq).abs() < 1e-9,
+        "x_p = {} m, closed form {x_eq} m",
+        y.x_p
+    );
+    assert!(
+        (y.p_A - pa(x_eq)).abs() < 1e-6 * y.p_A,
+        "p_A {} against {}",
+        y.p_A,
+        pa(x_eq)
+    );
+    assert!(
+        (y.p_B - pb(x_eq)).abs() < 1e-6 * y.p_B,
+        "p_B {} against {}",
+        y.p_B,
+        pb(x_eq)
+    );
     // The piston really moved (the start was far from equilibrium).
     assert!((x_eq - p.x_0).abs() > 1e-4, "x_eq = {x_eq}");
 }
@@ -101,7 +119,8 @@ fn flows_balance_volume_change_and_compression_in_each_chamber() {
         let q_ext = |y: &cylinder::Outputs| p.C_ext * (y.p_B - p.p_amb);
         assert_eq!((y.q_int, y.q_ext), (q_int(&y), q_ext(&y)));
         in_a += u.q_A * h - 0.5 * (q_int(&prev) + q_int(&y)) * h;
-        in_b += u.q_B * h + 0.5 * (q_int(&prev) + q_int(&y)) * h - 0.5 * (q_ext(&prev) + q_ext(&y)) * h;
+        in_b +=
+            u.q_B * h + 0.5 * (q_int(&prev) + q_int(&y)) * h - 0.5 * (q_ext(&prev) + q_ext(&y)) * h;
         comp_a += 0.5 * (prev.V_A + y.V_A) / p.beta * (y.p_A - prev.p_A);
         comp_b += 0.5 * (prev.V_B + y.V_B) / p.beta * (y.p_B - prev.p_B);
         moved = moved.max((y.x_p - y0.x_p).abs());
@@ -112,12 +131,26 @@ fn flows_balance_volume_change_and_compression_in_each_chamber() {
     let bal_b = y.V_B - y0.V_B + comp_b;
     // The swing of the chamber volumes, for the scale of the error.
     let scale = 5e-5 / (2.0 * std::f64::consts::PI * 40.0);
-    assert!((in_a - bal_a).abs() < 1e-4 * scale, "A: in {in_a:e}, balance {bal_a:e}");
-    assert!((in_b - bal_b).abs() < 1e-4 * scale, "B: in {in_b:e}, balance {bal_b:e}");
+    assert!(
+        (in_a - bal_a).abs() < 1e-4 * scale,
+        "A: in {in_a:e}, balance {bal_a:e}"
+    );
+    assert!(
+        (in_b - bal_b).abs() < 1e-4 * scale,
+        "B: in {in_b:e}, balance {bal_b:e}"
+    );
     // Not a trivial balance: the piston moved, the pressures changed, the seals leaked.
     assert!(moved > 5e-5, "moved {moved} m");
-    assert!(comp_a.abs() > 1e-3 * scale && comp_b.abs() > 1e-3 * scale, "{comp_a:e} {comp_b:e}");
-    assert!(y.q_int.abs() > 1e-7 && y.q_ext.abs() > 1e-7, "{} {}", y.q_int, y.q_ext);
+    assert!(
+        comp_a.abs() > 1e-3 * scale && comp_b.abs() > 1e-3 * scale,
+        "{comp_a:e} {comp_b:e}"
+    );
+    assert!(
+        y.q_int.abs() > 1e-7 && y.q_ext.abs() > 1e-7,
+        "{} {}",
+        y.q_int,
+        y.q_ext
+    );
 }
 
 /// Period of the oscillation of v_p, from its zero crossings (linear interpolation).
@@ -176,12 +209,18 @@ fn the_hydraulic_natural_frequency_is_the_analytic_one_for_each_chamber_and_both
             u.Zc_B = if held == 1 { 1e6 } else { 1e16 };
         }
         let mut c = cylinder(p, u);
-        assert!((c.derived().f_h0 / omega(k_a + k_b) - 1.0).abs() < 1e-12, "f_h0");
+        assert!(
+            (c.derived().f_h0 / omega(k_a + k_b) - 1.0).abs() < 1e-12,
+            "f_h0"
+        );
         u.F_L = 50.0;
         c.set_inputs(u).unwrap();
         let f = measured_frequency(&mut c, 12.0 / expected, 1e-5);
         // Measured: 2e-6 with both blocked, 2e-5 with a held port (its impedance's effect).
-        assert!((f / expected - 1.0).abs() < 1e-4, "{what}: {f} Hz, analytic {expected} Hz");
+        assert!(
+            (f / expected - 1.0).abs() < 1e-4,
+            "{what}: {f} Hz, analytic {expected} Hz"
+        );
     }
 }
 
@@ -200,7 +239,11 @@ fn the_piston_rests_on_the_end_stops_and_stays_within_the_impact_energy_bound() 
             B_v: 1e4,
             ..Parameters::default()
         };
-        let (c_a, c_b) = if extend { (100.0 * BAR, 5.0 * BAR) } else { (5.0 * BAR, 100.0 * BAR) };
+        let (c_a, c_b) = if extend {
+            (100.0 * BAR, 5.0 * BAR)
+        } else {
+            (5.0 * BAR, 100.0 * BAR)
+        };
         let u = Inputs {
             c_A: c_a,
             c_B: c_b,
@@ -228,7 +271,11 @@ fn the_piston_rests_on_the_end_stops_and_stays_within_the_impact_energy_bound() 
         // At rest no flow: the chambers are at the wave pressures; the stop carries the net force.
         let f_net = (c_a * d.A_A - c_b * d.A_B).abs();
         let depth = if extend { y.x_p - p.L_s } else { -y.x_p };
-        assert!((depth - f_net / p.K_stop).abs() < 1e-6 * depth, "{depth} against {}", f_net / p.K_stop);
+        assert!(
+            (depth - f_net / p.K_stop).abs() < 1e-6 * depth,
+            "{depth} against {}",
+            f_net / p.K_stop
+        );
         // Energy bound of the impact: 1/2 K d^2 <= 1/2 m v^2 + F d (damping only lowers it).
         let bound = (f_net + (f_net * f_net + p.K_stop * p.m * v_max * v_max).sqrt()) / p.K_stop;
         assert!(depth_max <= bound, "{depth_max} deeper than {bound}");
@@ -272,8 +319,15 @@ fn a_volume_charged_through_a_tlm_impedance_follows_the_exact_exponential() {
         c.advance_to(t).unwrap();
         let y = c.outputs();
         let exact = c_a + (p0 - c_a) * (-t / tau).exp();
-        assert!((y.p_A - exact).abs() < 2e-5 * (c_a - p0), "t = {t}: {} against {exact}", y.p_A);
-        assert!((c_a + zc * y.q_A_tlm - y.p_A).abs() < 1e-9 * y.p_A, "p = c + Zc q at t = {t}");
+        assert!(
+            (y.p_A - exact).abs() < 2e-5 * (c_a - p0),
+            "t = {t}: {} against {exact}",
+            y.p_A
+        );
+        assert!(
+            (c_a + zc * y.q_A_tlm - y.p_A).abs() < 1e-9 * y.p_A,
+            "p = c + Zc q at t = {t}"
+        );
         assert_eq!(y.p_A_tlm, y.p_A);
     }
 }
@@ -302,12 +356,12 @@ fn a_drained_chamber_stops_at_vapour_pressure_and_an_overfilled_one_is_non_physi
         assert!(c.non_physical().is_none(), "{:?}", c.non_physical());
     }
     assert!(c.outputs().cavitation);
-    assert!(p_min >= p.p_vap - 0.01 * BAR && p_min < p.p_vap + 0.2 * BAR, "p_min = {p_min}");
+    assert!(
+        p_min >= p.p_vap - 0.01 * BAR && p_min < p.p_vap + 0.2 * BAR,
+        "p_min = {p_min}"
+    );
 
-    let p = Parameters {
-        init_mode: 0,
-        ..p
-    };
+    let p = Parameters { init_mode: 0, ..p };
     let mut c = cylinder(
         p,
         Inputs {

@@ -24,7 +24,10 @@ const MODES: [(State, u8); 6] = [
 
 /// The byte code of a state-machine state (0 for one a state is never saved in).
 pub fn mode_code(mode: State) -> u8 {
-    MODES.iter().find(|(m, _)| *m == mode).map_or(0, |(_, c)| *c)
+    MODES
+        .iter()
+        .find(|(m, _)| *m == mode)
+        .map_or(0, |(_, c)| *c)
 }
 
 /// The state-machine state of a byte code.
@@ -176,8 +179,12 @@ impl<'a> Reader<'a> {
             let v = self.f64("parameter value")?;
             let def = table
                 .iter()
-                .find(|d| d.vr == vr && d.causality == Causality::Parameter && d.ty != VarType::Boolean)
-                .ok_or(format!("value reference {vr} is not a parameter of this model"))?;
+                .find(|d| {
+                    d.vr == vr && d.causality == Causality::Parameter && d.ty != VarType::Boolean
+                })
+                .ok_or(format!(
+                    "value reference {vr} is not a parameter of this model"
+                ))?;
             match def.ty {
                 VarType::Real => vars::check_real(def, v).map_err(|e| e.0)?,
                 _ => {

@@ -185,5 +185,5 @@ pub use md_types;
 pub use model::{Model, Stop};
 pub use slave::{Done, Experiment, FmiError, Slave};
 pub use snapshot::Snapshot;
-pub use store::Store;
 pub use state_machine::{Call, State};
+pub use store::Store;

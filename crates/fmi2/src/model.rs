@@ -76,7 +76,9 @@ pub trait Model: Sized {
     /// First-order input derivatives from the current time on (called only when the
     /// table declares `canInterpolateInputs = true`).
     fn set_input_derivatives(&mut self, _du: &Inputs<Self>) -> Result<(), FmiError> {
-        Err(FmiError("input derivatives are not supported by this model".into()))
+        Err(FmiError(
+            "input derivatives are not supported by this model".into(),
+        ))
     }
     /// The bound on the solver's internal step in force (s; infinite when unbounded).
     fn step_bound(&self) -> f64 {
@@ -103,7 +105,9 @@ pub trait Model: Sized {
     /// declares `providesDirectionalDerivative = true`; the store picks the requested
     /// outputs and checks the call).
     fn output_derivative(&self, _dir: &Inputs<Self>) -> Result<Outputs<Self>, FmiError> {
-        Err(FmiError("directional derivatives are not provided by this model".into()))
+        Err(FmiError(
+            "directional derivatives are not provided by this model".into(),
+        ))
     }
 
     /// A record from which [`Model::restore`] continues bit for bit.

@@ -43,7 +43,10 @@ pub struct Snapshot<M: Model> {
 // PartialEq; the fields are.
 impl<M: Model> Clone for Snapshot<M> {
     fn clone(&self) -> Self {
-        Snapshot { model: self.model.clone(), ..*self }
+        Snapshot {
+            model: self.model.clone(),
+            ..*self
+        }
     }
 }
 
@@ -107,7 +110,10 @@ pub fn read_rates<T: VariableTable>(r: &mut Reader, what: &str) -> Result<T::Inp
     let mut u = <T::Inputs as InputValues>::ZERO;
     let n = r.u32(what)? as usize;
     if n != T::Inputs::COUNT {
-        return Err(format!("{n} {what} stored, the model has {}", T::Inputs::COUNT));
+        return Err(format!(
+            "{n} {what} stored, the model has {}",
+            T::Inputs::COUNT
+        ));
     }
     for (name, _) in u.named() {
         u.set(name, r.finite(&format!("d{name}/dt"))?);

@@ -32,7 +32,9 @@
 
 use std::path::PathBuf;
 
-use md_types::{Causality, InputValues, OutputValues, ParameterValues, VarDef, VarType, VariableTable};
+use md_types::{
+    Causality, InputValues, OutputValues, ParameterValues, VarDef, VarType, VariableTable,
+};
 
 use crate::model::{Inputs, Model, Params, Stop};
 use crate::slave::{Done, Experiment, FmiError, Slave};
@@ -126,7 +128,10 @@ impl<M: Model> Store<M> {
     fn prepare_read(&mut self, state: State, ty: VarType, vrs: &[u32]) -> Result<(), FmiError> {
         let computed = |r: &u32| {
             Self::lookup(ty, *r).is_ok_and(|d| {
-                matches!(d.causality, Causality::Output | Causality::CalculatedParameter)
+                matches!(
+                    d.causality,
+                    Causality::Output | Causality::CalculatedParameter
+                )
             })
         };
         if state == State::InitializationMode && vrs.iter().any(computed) {
@@ -190,7 +195,13 @@ impl<M: Model> Store<M> {
     }
 
     /// The step's discard for a state that cannot be reported: back to its start.
-    fn discard_back(&mut self, before: &M::Record, t: f64, h: f64, why: String) -> Result<Done, FmiError> {
+    fn discard_back(
+        &mut self,
+        before: &M::Record,
+        t: f64,
+        h: f64,
+        why: String,
+    ) -> Result<Done, FmiError> {
         self.model.restore(before)?;
         self.last_successful_time = t;
         Ok(Done::Discard(format!(
@@ -275,7 +286,10 @@ impl<M: Model> Slave for Store<M> {
                 Causality::Local => None,
             }
             .ok_or_else(|| {
-                FmiError(format!("{} (value reference {r}) has no value in this FMU", def.name))
+                FmiError(format!(
+                    "{} (value reference {r}) has no value in this FMU",
+                    def.name
+                ))
             })?;
             // Never a non-finite value with fmi2OK: the state behind it is non-physical.
             if !slot.is_finite() {
@@ -345,7 +359,10 @@ impl<M: Model> Slave for Store<M> {
         Ok(if clamped.is_empty() {
             Done::Ok
         } else {
-            Done::Warning(format!("input outside its declared range: {}", clamped.join("; ")))
+            Done::Warning(format!(
+                "input outside its declared range: {}",
+                clamped.join("; ")
+            ))
         })
     }
 
@@ -366,7 +383,12 @@ impl<M: Model> Slave for Store<M> {
 
     /// The project's models have no Boolean inputs or parameters: the error names the
     /// variable.
-    fn set_boolean(&mut self, state: State, vrs: &[u32], _values: &[bool]) -> Result<Done, FmiError> {
+    fn set_boolean(
+        &mut self,
+        state: State,
+        vrs: &[u32],
+        _values: &[bool],
+    ) -> Result<Done, FmiError> {
         for r in vrs {
             let def = Self::lookup(VarType::Boolean, *r)?;
             vars::check_settable(def, state)?;
@@ -486,7 +508,11 @@ impl<M: Model> Slave for Store<M> {
                 FmiError(format!("value reference {r} has no derivative in this FMU"))
             })?;
         }
-        if let Some((r, v)) = unknown.iter().zip(dv_unknown.iter()).find(|(_, v)| !v.is_finite()) {
+        if let Some((r, v)) = unknown
+            .iter()
+            .zip(dv_unknown.iter())
+            .find(|(_, v)| !v.is_finite())
+        {
             fail!("the derivative of value reference {r} is {v} at t = {} s: the model's state is non-physical", self.model.time());
         }
         Ok(Done::Ok)
@@ -515,13 +541,19 @@ impl<M: Model> Slave for Store<M> {
         for ((r, order), v) in vrs.iter().zip(orders).zip(values) {
             let def = Self::lookup(VarType::Real, *r)?;
             if def.causality != Causality::Input {
-                fail!("{} (value reference {r}) is not an input: it has no input derivative", def.name);
+                fail!(
+                    "{} (value reference {r}) is not an input: it has no input derivative",
+                    def.name
+                );
             }
             if *order != 1 {
                 fail!("derivative order {order} of {}: this FMU interpolates inputs to first order only (order 1)", def.name);
             }
             if !v.is_finite() {
-                fail!("the derivative of {} = {v} is not finite; nothing was stored", def.name);
+                fail!(
+                    "the derivative of {} = {v} is not finite; nothing was stored",
+                    def.name
+                );
             }
             du.set(def.name, *v);
         }

@@ -11,7 +11,12 @@ use crate::variables::{Causality, VarType, VARIABLES};
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParamError {
     /// A value outside its declared range (or not finite).
-    OutOfRange { name: &'static str, value: f64, min: f64, max: f64 },
+    OutOfRange {
+        name: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
     /// A relation between parameters does not hold.
     Inconsistent { names: &'static str, reason: String },
 }
@@ -19,7 +24,12 @@ pub enum ParamError {
 impl std::fmt::Display for ParamError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ParamError::OutOfRange { name, value, min, max } => write!(
+            ParamError::OutOfRange {
+                name,
+                value,
+                min,
+                max,
+            } => write!(
                 f,
                 "parameter {name} = {value:e} is outside its allowed range [{min:e}, {max:e}]"
             ),
@@ -69,9 +79,17 @@ pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
             .iter()
             .find(|d| d.vr == vr && d.causality == Causality::Parameter && d.ty != VarType::Boolean)
             .expect("every parameter is in the variable table");
-        let (min, max) = (def.min.unwrap_or(f64::NEG_INFINITY), def.max.unwrap_or(f64::INFINITY));
+        let (min, max) = (
+            def.min.unwrap_or(f64::NEG_INFINITY),
+            def.max.unwrap_or(f64::INFINITY),
+        );
         if !value.is_finite() || value < min || value > max {
-            return Err(ParamError::OutOfRange { name: def.name, value, min, max });
+            return Err(ParamError::OutOfRange {
+                name: def.name,
+                value,
+                min,
+                max,
+            });
         }
     }
     if p.p_cr <= p.p_T {
@@ -100,9 +118,18 @@ pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
     let omega = (p.beta / (I_l * V_S)).sqrt();
     // The fastest time scales: the line's oscillation, its R/I decay, the relief valve
     // on the pump volume (V_P / (beta K_rv)).
-    let t_min = (2.0 * PI / omega).min(I_l / R_l.max(1e-300)).min(p.V_P / (p.beta * p.K_rv));
+    let t_min = (2.0 * PI / omega)
+        .min(I_l / R_l.max(1e-300))
+        .min(p.V_P / (p.beta * p.K_rv));
     let h_max = if p.h_max > 0.0 { p.h_max } else { 0.1 * t_min };
-    Ok(Derived { A_l, R_l, I_l, V_S, f_l: omega / (2.0 * PI), h_max })
+    Ok(Derived {
+        A_l,
+        R_l,
+        I_l,
+        V_S,
+        f_l: omega / (2.0 * PI),
+        h_max,
+    })
 }
 
 #[cfg(test)]

@@ -2,7 +2,8 @@
 //! stiff solver (the project's Rodas4, `servovalve::solver`).
 
 use servovalve::solver::{
-    Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, MAX_STEPS_PER_CALL, N_MAX,
+    Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport,
+    MAX_STEPS_PER_CALL, N_MAX,
 };
 
 use crate::equations::{self, Eval, N, P_P, P_S};
@@ -33,7 +34,9 @@ impl std::fmt::Display for SupplyError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             SupplyError::Parameter(e) => e.fmt(f),
-            SupplyError::NonFiniteInput { name, value } => write!(f, "input {name} is not finite ({value})"),
+            SupplyError::NonFiniteInput { name, value } => {
+                write!(f, "input {name} is not finite ({value})")
+            }
             SupplyError::Initial(s) => write!(f, "initial state: {s}"),
             SupplyError::Solver(e) => write!(f, "solver failure: {e}"),
             SupplyError::BadState { reason } => write!(f, "invalid model state: {reason}"),
@@ -215,8 +218,14 @@ impl Supply {
     /// Advances to `t_end` with the input held. On error the state is the last accepted
     /// one and [`Supply::time`] tells its time.
     pub fn advance_to(&mut self, t_end: f64) -> Result<StepReport, SupplyError> {
-        let sys = System { p: &self.p, d: &self.d, u: &self.inputs };
-        self.solver.advance(&sys, &mut self.t, &mut self.x, t_end).map_err(SupplyError::Solver)
+        let sys = System {
+            p: &self.p,
+            d: &self.d,
+            u: &self.inputs,
+        };
+        self.solver
+            .advance(&sys, &mut self.t, &mut self.x, t_end)
+            .map_err(SupplyError::Solver)
     }
 
     /// Every bond quantity now.
@@ -252,7 +261,10 @@ impl Supply {
                 ));
             }
             if p > self.p.p_max {
-                return Some(format!("pressure {name} = {p:e} Pa is above p_max = {:e} Pa (the proof pressure)", self.p.p_max));
+                return Some(format!(
+                    "pressure {name} = {p:e} Pa is above p_max = {:e} Pa (the proof pressure)",
+                    self.p.p_max
+                ));
             }
         }
         None
@@ -278,8 +290,13 @@ impl Supply {
     /// nothing changes.
     pub fn restore(&mut self, rec: &StateRecord) -> Result<(), SupplyError> {
         let d = params::check(&rec.parameters)?;
-        if !rec.t.is_finite() || rec.x.iter().any(|v| !v.is_finite()) || !(rec.h_next >= 0.0 && rec.h_next.is_finite()) {
-            return Err(SupplyError::BadState { reason: "non-finite time, state or step size".into() });
+        if !rec.t.is_finite()
+            || rec.x.iter().any(|v| !v.is_finite())
+            || !(rec.h_next >= 0.0 && rec.h_next.is_finite())
+        {
+            return Err(SupplyError::BadState {
+                reason: "non-finite time, state or step size".into(),
+            });
         }
         let mut next = Supply {
             p: rec.parameters,

@@ -41,7 +41,10 @@ fn a_steady_state_for_a_constant_draw_stays_put() {
     assert!((x0[0] - x0[2] - s.derived().R_l * u.q_S).abs() < 1e-6);
     s.advance_to(0.05).unwrap();
     let x1 = *s.state();
-    assert!((x1[0] - x0[0]).abs() < 1.0 && (x1[2] - x0[2]).abs() < 1.0, "{x0:?} -> {x1:?}");
+    assert!(
+        (x1[0] - x0[0]).abs() < 1.0 && (x1[2] - x0[2]).abs() < 1.0,
+        "{x0:?} -> {x1:?}"
+    );
     assert!((x1[1] - u.q_S).abs() < 1e-9 * u.q_S);
 }
 
@@ -66,8 +69,16 @@ fn the_volumes_store_what_the_pump_delivers_less_what_the_relief_and_the_consume
     // Both volumes' stored oil (their pressures stay far above vapour: the law is exact),
     // the line's oil column is incompressible.
     let stored = (p.V_P * (y1.p_P - y0.p_P) + s.derived().V_S * (y1.p_S - y0.p_S)) / p.beta;
-    assert!(y1.p_S < y0.p_S - 10e5, "the draw must lower the pressure: {} -> {}", y0.p_S, y1.p_S);
-    assert!((stored - net).abs() < 1e-4 * net.abs(), "stored {stored:e} vs net inflow {net:e}");
+    assert!(
+        y1.p_S < y0.p_S - 10e5,
+        "the draw must lower the pressure: {} -> {}",
+        y0.p_S,
+        y1.p_S
+    );
+    assert!(
+        (stored - net).abs() < 1e-4 * net.abs(),
+        "stored {stored:e} vs net inflow {net:e}"
+    );
 }
 
 #[test]
@@ -106,7 +117,10 @@ fn the_line_rings_at_the_closed_form_frequency_of_two_volumes_on_an_oil_column()
     let periods = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
     let f = 1.0 / periods;
     // Light damping shifts the frequency by 1 - zeta^2 / 2 (zeta ~ 0.01 here).
-    assert!((f / f_expected - 1.0).abs() < 2e-3, "{f} Hz vs {f_expected} Hz");
+    assert!(
+        (f / f_expected - 1.0).abs() < 2e-3,
+        "{f} Hz vs {f_expected} Hz"
+    );
 }
 
 #[test]
@@ -120,5 +134,8 @@ fn a_draw_the_pump_cannot_deliver_is_refused_at_the_start_by_name() {
         other => panic!("{other:?}"),
     }
     u.q_S = f64::NAN;
-    assert!(matches!(s.set_inputs(u), Err(SupplyError::NonFiniteInput { name: "q_S", .. })));
+    assert!(matches!(
+        s.set_inputs(u),
+        Err(SupplyError::NonFiniteInput { name: "q_S", .. })
+    ));
 }

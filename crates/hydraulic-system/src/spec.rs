@@ -27,7 +27,10 @@ pub enum SpecError {
     /// A name that is not a parameter or input of that component.
     UnknownVariable { component: String, name: String },
     /// A value its component refuses (range, relation).
-    Value { component: &'static str, reason: String },
+    Value {
+        component: &'static str,
+        reason: String,
+    },
     /// The connections differ from those the monolith assembles.
     Connections(String),
 }
@@ -37,9 +40,14 @@ impl std::fmt::Display for SpecError {
         match self {
             SpecError::Format(s) => write!(f, "system description: {s}"),
             SpecError::UnknownVariable { component, name } => {
-                write!(f, "system description: {component} has no parameter or input named {name}")
+                write!(
+                    f,
+                    "system description: {component} has no parameter or input named {name}"
+                )
             }
-            SpecError::Value { component, reason } => write!(f, "system description, {component}: {reason}"),
+            SpecError::Value { component, reason } => {
+                write!(f, "system description, {component}: {reason}")
+            }
             SpecError::Connections(s) => write!(f, "system description: connections: {s}"),
         }
     }
@@ -80,11 +88,18 @@ fn values(component: &str, v: &Value, table: &'static [VarDef]) -> Result<Values
     for (name, value) in map {
         let def = table
             .iter()
-            .find(|d| d.name == name && matches!(d.causality, Causality::Parameter | Causality::Input))
-            .ok_or_else(|| SpecError::UnknownVariable { component: component.into(), name: name.clone() })?;
+            .find(|d| {
+                d.name == name && matches!(d.causality, Causality::Parameter | Causality::Input)
+            })
+            .ok_or_else(|| SpecError::UnknownVariable {
+                component: component.into(),
+                name: name.clone(),
+            })?;
         let x = number(value, &format!("{component}.{name}"))?;
         if def.ty == VarType::Integer && x.fract() != 0.0 {
-            return Err(SpecError::Format(format!("{component}.{name} is an Integer, not {x}")));
+            return Err(SpecError::Format(format!(
+                "{component}.{name} is an Integer, not {x}"
+            )));
         }
         out.push((def, x));
     }
@@ -94,7 +109,8 @@ fn values(component: &str, v: &Value, table: &'static [VarDef]) -> Result<Values
 impl Spec {
     /// Parses the JSON form.
     pub fn from_json(text: &str) -> Result<Spec, SpecError> {
-        let root: Value = serde_json::from_str(text).map_err(|e| SpecError::Format(e.to_string()))?;
+        let root: Value =
+            serde_json::from_str(text).map_err(|e| SpecError::Format(e.to_string()))?;
         let comps = root
             .get("components")
             .and_then(Value::as_object)
@@ -106,9 +122,17 @@ impl Spec {
                 )));
             }
         }
-        let need = |n: &str| comps.get(n).ok_or_else(|| SpecError::Format(format!("components.{n} is required")));
+        let need = |n: &str| {
+            comps
+                .get(n)
+                .ok_or_else(|| SpecError::Format(format!("components.{n} is required")))
+        };
         let valve = values("valve", need("valve")?, &servovalve::variables::VARIABLES)?;
-        let cylinder = values("cylinder", need("cylinder")?, &cylinder::variables::VARIABLES)?;
+        let cylinder = values(
+            "cylinder",
+            need("cylinder")?,
+            &cylinder::variables::VARIABLES,
+        )?;
         let supply = comps
             .get("supply")
             .map(|v| values("supply", v, &hydraulic_supply::variables::VARIABLES))
@@ -118,17 +142,36 @@ impl Spec {
             .map(|v| values("controller", v, &position_controller::variables::VARIABLES))
             .transpose()?;
         let mut connections = vec![];
-        for c in root.get("connections").and_then(Value::as_array).ok_or_else(|| SpecError::Format("no \"connections\" list".into()))? {
+        for c in root
+            .get("connections")
+            .and_then(Value::as_array)
+            .ok_or_else(|| SpecError::Format("no \"connections\" list".into()))?
+        {
             let parts: Vec<String> = c
                 .as_array()
                 .filter(|a| a.len() == 4)
-                .map(|a| a.iter().filter_map(|s| s.as_str().map(String::from)).collect())
+                .map(|a| {
+                    a.iter()
+                        .filter_map(|s| s.as_str().map(String::from))
+                        .collect()
+                })
                 .filter(|v: &Vec<String>| v.len() == 4)
-                .ok_or_else(|| SpecError::Format(format!("a connection must be [from, variable, to, variable], not {c}")))?;
-            connections.push([parts[0].clone(), parts[1].clone(), parts[2].clone(), parts[3].clone()]);
+                .ok_or_else(|| {
+                    SpecError::Format(format!(
+                        "a connection must be [from, variable, to, variable], not {c}"
+                    ))
+                })?;
+            connections.push([
+                parts[0].clone(),
+                parts[1].clone(),
+                parts[2].clone(),
+                parts[3].clone(),
+            ]);
         }
         let setting = |name: &str, default: f64| -> Result<f64, SpecError> {
-            root.get(name).map(|v| number(v, name)).unwrap_or(Ok(default))
+            root.get(name)
+                .map(|v| number(v, name))
+                .unwrap_or(Ok(default))
         };
         let spec = Spec {
             valve,
@@ -147,7 +190,10 @@ impl Spec {
             )));
         }
         if !(spec.rtol >= 1e-12 && spec.rtol <= 1e-2) {
-            return Err(SpecError::Format(format!("rtol = {} must lie in [1e-12, 1e-2]", spec.rtol)));
+            return Err(SpecError::Format(format!(
+                "rtol = {} must lie in [1e-12, 1e-2]",
+                spec.rtol
+            )));
         }
         spec.check_connections()?;
         Ok(spec)
@@ -174,7 +220,11 @@ impl Spec {
 
     fn check_connections(&self) -> Result<(), SpecError> {
         let wired = self.wired();
-        let given: Vec<[&str; 4]> = self.connections.iter().map(|c| [&*c[0], &*c[1], &*c[2], &*c[3]]).collect();
+        let given: Vec<[&str; 4]> = self
+            .connections
+            .iter()
+            .map(|c| [&*c[0], &*c[1], &*c[2], &*c[3]])
+            .collect();
         for c in &given {
             if !wired.contains(c) {
                 return Err(SpecError::Connections(format!(
@@ -185,7 +235,10 @@ impl Spec {
         }
         for w in &wired {
             if !given.contains(w) {
-                return Err(SpecError::Connections(format!("{}.{} -> {}.{} is missing", w[0], w[1], w[2], w[3])));
+                return Err(SpecError::Connections(format!(
+                    "{}.{} -> {}.{} is missing",
+                    w[0], w[1], w[2], w[3]
+                )));
             }
         }
         Ok(())

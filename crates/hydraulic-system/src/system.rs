@@ -13,7 +13,9 @@
 use cylinder::equations as cyl_eq;
 use hydraulic_supply::equations as sup_eq;
 use position_controller::law;
-use servovalve::solver::{Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, N_MAX};
+use servovalve::solver::{
+    Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, N_MAX,
+};
 use servovalve::valve::equations::Assembly;
 use servovalve::valve::{Inputs as ValveInputs, Servovalve};
 
@@ -25,17 +27,27 @@ use md_types::{Causality, VarType};
 pub enum SystemError {
     Spec(SpecError),
     /// The integrator failed at time `t`.
-    Solver { t: f64, error: SolverError },
+    Solver {
+        t: f64,
+        error: SolverError,
+    },
     /// The state left the physical range at time `t`.
-    NonPhysical { t: f64, reason: String },
+    NonPhysical {
+        t: f64,
+        reason: String,
+    },
 }
 
 impl std::fmt::Display for SystemError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             SystemError::Spec(e) => e.fmt(f),
-            SystemError::Solver { t, error } => write!(f, "monolith: solver failure at t = {t} s: {error}"),
-            SystemError::NonPhysical { t, reason } => write!(f, "monolith: non-physical state at t = {t} s: {reason}"),
+            SystemError::Solver { t, error } => {
+                write!(f, "monolith: solver failure at t = {t} s: {error}")
+            }
+            SystemError::NonPhysical { t, reason } => {
+                write!(f, "monolith: non-physical state at t = {t} s: {reason}")
+            }
         }
     }
 }
@@ -65,7 +77,10 @@ fn apply<P, U>(
             _ => set_real(p, def.vr, *x),
         };
         if !ok {
-            return Err(SpecError::Value { component, reason: format!("{} cannot be set", def.name) });
+            return Err(SpecError::Value {
+                component,
+                reason: format!("{} cannot be set", def.name),
+            });
         }
     }
     Ok(())
@@ -115,12 +130,14 @@ pub struct Sample {
 
 impl Sample {
     /// The column names of [`Sample::row`].
-    pub const COLUMNS: [&'static str; 13] =
-        ["time", "x_p", "v_p", "p_A", "p_B", "q_A", "q_B", "q_S", "p_S", "u_cmd", "x_s", "p_P", "q_rv"];
+    pub const COLUMNS: [&'static str; 13] = [
+        "time", "x_p", "v_p", "p_A", "p_B", "q_A", "q_B", "q_S", "p_S", "u_cmd", "x_s", "p_P",
+        "q_rv",
+    ];
     pub fn row(&self) -> [f64; 13] {
         [
-            self.t, self.x_p, self.v_p, self.p_A, self.p_B, self.q_A, self.q_B, self.q_S, self.p_S, self.u_cmd,
-            self.x_s, self.p_P, self.q_rv,
+            self.t, self.x_p, self.v_p, self.p_A, self.p_B, self.q_A, self.q_B, self.q_S, self.p_S,
+            self.u_cmd, self.x_s, self.p_P, self.q_rv,
         ]
     }
 }
@@ -128,18 +145,47 @@ impl Sample {
 impl Models {
     /// Builds and checks every model from the description.
     pub fn new(spec: &Spec) -> Result<(Models, [f64; N_MAX], Layout), SystemError> {
-        let err = |component: &'static str| move |e: &dyn std::fmt::Display| SpecError::Value { component, reason: e.to_string() };
+        let err = |component: &'static str| {
+            move |e: &dyn std::fmt::Display| SpecError::Value {
+                component,
+                reason: e.to_string(),
+            }
+        };
         let mut vp = servovalve::params::Parameters::default();
         let mut vu = ValveInputs::default();
-        apply("valve", &spec.valve, &mut vp, &mut vu, |p, r, x| p.set_real(r, x), |p, r, x| p.set_integer(r, x), |u, n, x| u.set(n, x))?;
+        apply(
+            "valve",
+            &spec.valve,
+            &mut vp,
+            &mut vu,
+            |p, r, x| p.set_real(r, x),
+            |p, r, x| p.set_integer(r, x),
+            |u, n, x| u.set(n, x),
+        )?;
         if vp.port_mode != 0 {
-            return Err(SpecError::Value { component: "valve", reason: "the monolith couples the valve's pressure ports (port_mode = 0)".into() }.into());
+            return Err(SpecError::Value {
+                component: "valve",
+                reason: "the monolith couples the valve's pressure ports (port_mode = 0)".into(),
+            }
+            .into());
         }
         let mut cp = cylinder::Parameters::default();
         let mut cu = cylinder::Inputs::default();
-        apply("cylinder", &spec.cylinder, &mut cp, &mut cu, |p, r, x| p.set_real(r, x), |p, r, x| p.set_integer(r, x), |u, n, x| u.set(n, x))?;
+        apply(
+            "cylinder",
+            &spec.cylinder,
+            &mut cp,
+            &mut cu,
+            |p, r, x| p.set_real(r, x),
+            |p, r, x| p.set_integer(r, x),
+            |u, n, x| u.set(n, x),
+        )?;
         if cp.port_mode != 0 {
-            return Err(SpecError::Value { component: "cylinder", reason: "the monolith couples the cylinder's flow ports (port_mode = 0)".into() }.into());
+            return Err(SpecError::Value {
+                component: "cylinder",
+                reason: "the monolith couples the cylinder's flow ports (port_mode = 0)".into(),
+            }
+            .into());
         }
         let mut cyl = cylinder::Cylinder::new(cp).map_err(|e| err("cylinder")(&e))?;
         cyl.set_inputs(cu).map_err(|e| err("cylinder")(&e))?;
@@ -151,7 +197,15 @@ impl Models {
             Some(values) => {
                 let mut sp = hydraulic_supply::Parameters::default();
                 let mut su = hydraulic_supply::Inputs::default();
-                apply("supply", values, &mut sp, &mut su, |p, r, x| p.set_real(r, x), |p, r, x| p.set_integer(r, x), |u, n, x| u.set(n, x))?;
+                apply(
+                    "supply",
+                    values,
+                    &mut sp,
+                    &mut su,
+                    |p, r, x| p.set_real(r, x),
+                    |p, r, x| p.set_integer(r, x),
+                    |u, n, x| u.set(n, x),
+                )?;
                 let mut s = hydraulic_supply::Supply::new(sp).map_err(|e| err("supply")(&e))?;
                 s.set_inputs(su).map_err(|e| err("supply")(&e))?;
                 s.initialize(0.0).map_err(|e| err("supply")(&e))?;
@@ -163,8 +217,17 @@ impl Models {
             Some(values) => {
                 let mut kp = position_controller::Parameters::default();
                 let mut ku = position_controller::Inputs::default();
-                apply("controller", values, &mut kp, &mut ku, |p, r, x| p.set_real(r, x), |p, r, x| p.set_integer(r, x), |u, n, x| u.set(n, x))?;
-                position_controller::PositionController::new(kp).map_err(|e| err("controller")(&e))?;
+                apply(
+                    "controller",
+                    values,
+                    &mut kp,
+                    &mut ku,
+                    |p, r, x| p.set_real(r, x),
+                    |p, r, x| p.set_integer(r, x),
+                    |u, n, x| u.set(n, x),
+                )?;
+                position_controller::PositionController::new(kp)
+                    .map_err(|e| err("controller")(&e))?;
                 Some((kp, ku))
             }
         };
@@ -186,7 +249,13 @@ impl Models {
             n - 1
         });
         if n > N_MAX {
-            return Err(SpecError::Value { component: "valve", reason: format!("{n} states: more than the solver's {N_MAX} (switch off valve extensions)") }.into());
+            return Err(SpecError::Value {
+                component: "valve",
+                reason: format!(
+                    "{n} states: more than the solver's {N_MAX} (switch off valve extensions)"
+                ),
+            }
+            .into());
         }
         let mut x = [0.0; N_MAX];
         x[..n_valve].copy_from_slice(valve.state());
@@ -203,7 +272,13 @@ impl Models {
             supply: supply.map(|(s, p)| (p, *s.derived())),
             controller,
         };
-        let layout = Layout { n_valve, cyl: cyl_at, supply: supply_at, controller: controller_at, n };
+        let layout = Layout {
+            n_valve,
+            cyl: cyl_at,
+            supply: supply_at,
+            controller: controller_at,
+            n,
+        };
         Ok((models, x, layout))
     }
 
@@ -351,5 +426,8 @@ pub fn simulate(spec: &Spec) -> Result<Run, SystemError> {
         }
         samples.push(m.evaluate(&l, t, &x, None));
     }
-    Ok(Run { samples, stats: solver.stats() })
+    Ok(Run {
+        samples,
+        stats: solver.stats(),
+    })
 }

@@ -42,7 +42,10 @@ fn cosimulate(stop: f64, h: f64) -> Vec<(f64, f64, f64, f64)> {
     let mut sp = hydraulic_supply::Parameters::default();
     sp.rtol = 1e-8;
     let mut sup = hydraulic_supply::Supply::new(sp).unwrap();
-    sup.set_inputs(hydraulic_supply::Inputs { q_S: 1.7804843681634427e-05 }).unwrap();
+    sup.set_inputs(hydraulic_supply::Inputs {
+        q_S: 1.7804843681634427e-05,
+    })
+    .unwrap();
     sup.initialize(0.0).unwrap();
     let mut kp = position_controller::Parameters::default();
     kp.K_i = 5000.0;
@@ -72,7 +75,8 @@ fn cosimulate(stop: f64, h: f64) -> Vec<(f64, f64, f64, f64)> {
         cu.q_A = yv.q_A;
         cu.q_B = yv.q_B;
         cyl.set_inputs(cu).unwrap();
-        sup.set_inputs(hydraulic_supply::Inputs { q_S: yv.q_S }).unwrap();
+        sup.set_inputs(hydraulic_supply::Inputs { q_S: yv.q_S })
+            .unwrap();
         ctl.set_inputs(ku).unwrap();
         let t = (k + 1) as f64 * h;
         valve.advance_to(t).unwrap();
@@ -86,9 +90,14 @@ fn cosimulate(stop: f64, h: f64) -> Vec<(f64, f64, f64, f64)> {
 #[test]
 fn the_monolith_is_the_limit_of_the_co_simulation_as_the_step_shrinks() {
     let stop = 0.04;
-    let mono = simulate(&Spec::from_json(&spec_json(stop)).unwrap()).unwrap().samples;
+    let mono = simulate(&Spec::from_json(&spec_json(stop)).unwrap())
+        .unwrap()
+        .samples;
     let travel = mono.last().unwrap().x_p - mono[0].x_p;
-    assert!(travel > 0.008, "the piston must follow the reference: {travel} m");
+    assert!(
+        travel > 0.008,
+        "the piston must follow the reference: {travel} m"
+    );
     // Largest deviations (x_p relative to the travel, pressures to their largest value)
     // of a co-simulation at step h.
     let deviations = |h: f64| {
@@ -96,7 +105,10 @@ fn the_monolith_is_the_limit_of_the_co_simulation_as_the_step_shrinks() {
         assert_eq!(run.len(), mono.len());
         let p_scale = mono.iter().map(|s| s.p_A.max(s.p_B)).fold(0.0, f64::max);
         let max = |f: &dyn Fn(&hydraulic_system::Sample, &(f64, f64, f64, f64)) -> f64| {
-            mono.iter().zip(&run).map(|(a, b)| f(a, b).abs()).fold(0.0, f64::max)
+            mono.iter()
+                .zip(&run)
+                .map(|(a, b)| f(a, b).abs())
+                .fold(0.0, f64::max)
         };
         [
             max(&|a, b| a.x_p - b.1) / travel,
@@ -117,12 +129,25 @@ fn the_monolith_is_the_limit_of_the_co_simulation_as_the_step_shrinks() {
 #[test]
 fn a_description_that_does_not_fit_the_monolith_is_refused_by_name() {
     let good = spec_json(0.01);
-    let e = Spec::from_json(&good.replace(r#"["supply","p_S","valve","p_S"],"#, "")).unwrap_err().to_string();
+    let e = Spec::from_json(&good.replace(r#"["supply","p_S","valve","p_S"],"#, ""))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("supply.p_S -> valve.p_S is missing"), "{e}");
-    let e = Spec::from_json(&good.replace(r#""F_L": 3000.0"#, r#""F_X": 3000.0"#)).unwrap_err().to_string();
-    assert!(e.contains("cylinder has no parameter or input named F_X"), "{e}");
-    let e = Spec::from_json(&good.replace(r#""init_mode": 1, "q_S""#, r#""init_mode": 1.5, "q_S""#)).unwrap_err().to_string();
+    let e = Spec::from_json(&good.replace(r#""F_L": 3000.0"#, r#""F_X": 3000.0"#))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("cylinder has no parameter or input named F_X"),
+        "{e}"
+    );
+    let e =
+        Spec::from_json(&good.replace(r#""init_mode": 1, "q_S""#, r#""init_mode": 1.5, "q_S""#))
+            .unwrap_err()
+            .to_string();
     assert!(e.contains("supply.init_mode is an Integer"), "{e}");
-    let e = simulate(&Spec::from_json(&good.replace(r#""K_p": 1000.0"#, r#""K_p": -1.0"#)).unwrap()).unwrap_err().to_string();
+    let e =
+        simulate(&Spec::from_json(&good.replace(r#""K_p": 1000.0"#, r#""K_p": -1.0"#)).unwrap())
+            .unwrap_err()
+            .to_string();
     assert!(e.contains("controller") && e.contains("K_p"), "{e}");
 }

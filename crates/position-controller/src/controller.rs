@@ -23,7 +23,9 @@ impl std::fmt::Display for ControllerError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             ControllerError::Parameter(e) => e.fmt(f),
-            ControllerError::NonFiniteInput { name, value } => write!(f, "input {name} is not finite ({value})"),
+            ControllerError::NonFiniteInput { name, value } => {
+                write!(f, "input {name} is not finite ({value})")
+            }
             ControllerError::BadState { reason } => write!(f, "invalid controller state: {reason}"),
         }
     }
@@ -59,7 +61,12 @@ impl PositionController {
     /// A controller with these parameters (checked), the default inputs, at t = 0, z = 0.
     pub fn new(params: Parameters) -> Result<Self, ControllerError> {
         params::check(&params)?;
-        Ok(PositionController { p: params, inputs: Inputs::default(), t: 0.0, z: 0.0 })
+        Ok(PositionController {
+            p: params,
+            inputs: Inputs::default(),
+            t: 0.0,
+            z: 0.0,
+        })
     }
 
     pub fn parameters(&self) -> &Parameters {
@@ -134,7 +141,13 @@ impl PositionController {
         let x_set = law::setpoint(&self.p, self.t, self.inputs.x_ref);
         let e = x_set - self.inputs.x_p;
         let (u, raw) = law::command(&self.p, e, self.z);
-        Outputs { u_cmd: u, e, x_set, z: self.z, saturated: raw != u }
+        Outputs {
+            u_cmd: u,
+            e,
+            x_set,
+            z: self.z,
+            saturated: raw != u,
+        }
     }
 
     /// Why the state is not usable, if it is not (a non-finite integral).
@@ -144,16 +157,28 @@ impl PositionController {
 
     /// A record from which [`PositionController::restore`] continues bit for bit.
     pub fn save(&self) -> StateRecord {
-        StateRecord { t: self.t, z: self.z, inputs: self.inputs, parameters: self.p }
+        StateRecord {
+            t: self.t,
+            z: self.z,
+            inputs: self.inputs,
+            parameters: self.p,
+        }
     }
 
     /// Restores a saved record (parameters checked, values finite); on error nothing changes.
     pub fn restore(&mut self, rec: &StateRecord) -> Result<(), ControllerError> {
         params::check(&rec.parameters)?;
         if !rec.t.is_finite() || !rec.z.is_finite() {
-            return Err(ControllerError::BadState { reason: "non-finite time or integral".into() });
+            return Err(ControllerError::BadState {
+                reason: "non-finite time or integral".into(),
+            });
         }
-        let mut next = PositionController { p: rec.parameters, inputs: self.inputs, t: rec.t, z: rec.z };
+        let mut next = PositionController {
+            p: rec.parameters,
+            inputs: self.inputs,
+            t: rec.t,
+            z: rec.z,
+        };
         next.set_inputs(rec.inputs)?;
         *self = next;
         Ok(())

@@ -94,9 +94,14 @@ mod tests {
         for (t0, t1) in [(0.0, 0.005), (0.0, 0.05), (0.012, 0.027), (0.029, 0.04)] {
             let n = 200_000;
             let h = (t1 - t0) / n as f64;
-            let quad: f64 = (0..n).map(|k| reference(&p, t0 + (k as f64 + 0.5) * h) * h).sum();
+            let quad: f64 = (0..n)
+                .map(|k| reference(&p, t0 + (k as f64 + 0.5) * h) * h)
+                .sum();
             let exact = reference_integral(&p, t0, t1);
-            assert!((quad - exact).abs() < 1e-12, "{t0}..{t1}: {quad} vs {exact}");
+            assert!(
+                (quad - exact).abs() < 1e-12,
+                "{t0}..{t1}: {quad} vs {exact}"
+            );
         }
         let mut q = p;
         q.T_ref = 0.0;
@@ -108,7 +113,9 @@ mod tests {
         let p = Parameters::default();
         assert_eq!(reference(&p, 0.0), p.x_ref0);
         assert_eq!(reference(&p, p.t_ref + p.T_ref + 1e-9), p.x_ref0 + p.dx_ref);
-        assert!((reference(&p, p.t_ref + 0.5 * p.T_ref) - (p.x_ref0 + 0.5 * p.dx_ref)).abs() < 1e-15);
+        assert!(
+            (reference(&p, p.t_ref + 0.5 * p.T_ref) - (p.x_ref0 + 0.5 * p.dx_ref)).abs() < 1e-15
+        );
     }
 
     #[test]
@@ -117,7 +124,11 @@ mod tests {
         p.K_i = 100.0;
         assert_eq!(command(&p, 0.05, 0.0).0, 10.0, "50 mm at 1 V/mm saturates");
         assert_eq!(rate(&p, 0.05, 0.0), 0.0);
-        assert_eq!(command(&p, -0.05, 1.0).0, 10.0, "wound up: saturated high with a negative error");
+        assert_eq!(
+            command(&p, -0.05, 1.0).0,
+            10.0,
+            "wound up: saturated high with a negative error"
+        );
         assert_eq!(rate(&p, -0.05, 1.0), -0.05, "the error unwinds it");
         assert_eq!(rate(&p, 0.001, 0.0), 0.001, "unsaturated: integrates");
     }

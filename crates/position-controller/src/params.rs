@@ -7,13 +7,23 @@ use crate::variables::{Causality, VarType, VARIABLES};
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParamError {
     /// A value outside its declared range (or not finite).
-    OutOfRange { name: &'static str, value: f64, min: f64, max: f64 },
+    OutOfRange {
+        name: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
 }
 
 impl std::fmt::Display for ParamError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            ParamError::OutOfRange { name, value, min, max } => write!(
+            ParamError::OutOfRange {
+                name,
+                value,
+                min,
+                max,
+            } => write!(
                 f,
                 "parameter {name} = {value:e} is outside its allowed range [{min:e}, {max:e}]"
             ),
@@ -30,9 +40,17 @@ pub fn check(p: &Parameters) -> Result<(), ParamError> {
             .iter()
             .find(|d| d.vr == vr && d.causality == Causality::Parameter && d.ty != VarType::Boolean)
             .expect("every parameter is in the variable table");
-        let (min, max) = (def.min.unwrap_or(f64::NEG_INFINITY), def.max.unwrap_or(f64::INFINITY));
+        let (min, max) = (
+            def.min.unwrap_or(f64::NEG_INFINITY),
+            def.max.unwrap_or(f64::INFINITY),
+        );
         if !value.is_finite() || value < min || value > max {
-            return Err(ParamError::OutOfRange { name: def.name, value, min, max });
+            return Err(ParamError::OutOfRange {
+                name: def.name,
+                value,
+                min,
+                max,
+            });
         }
     }
     Ok(())
@@ -47,7 +65,10 @@ mod tests {
         assert!(check(&Parameters::default()).is_ok());
         let mut p = Parameters::default();
         p.K_p = -1.0;
-        assert!(check(&p).unwrap_err().to_string().contains("parameter K_p = -1e0"));
+        assert!(check(&p)
+            .unwrap_err()
+            .to_string()
+            .contains("parameter K_p = -1e0"));
         p = Parameters::default();
         p.ref_mode = 2;
         assert!(check(&p).unwrap_err().to_string().contains("ref_mode"));

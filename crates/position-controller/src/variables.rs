@@ -3,8 +3,8 @@
 //! descriptions (row types: crate md-types).
 
 pub use md_types::{
-    Capabilities, Causality, InputValues, OutputValues, ParameterValues, VarDef, VarType, Variability,
-    VariableTable,
+    Capabilities, Causality, InputValues, OutputValues, ParameterValues, VarDef, VarType,
+    Variability, VariableTable,
 };
 
 include!(concat!(env!("OUT_DIR"), "/variables.rs"));

@@ -43,7 +43,10 @@ fn a_small_step_settles_as_the_p_loops_exponential() {
     for (t, x) in run(p, 0.1, h, 10_000) {
         let exact = 0.105 - 0.005 * (-k * t).exp();
         // Euler at h: the error stays below k h of the step's size.
-        assert!((x - exact).abs() < 2.0 * k * h * 0.005, "t = {t}: {x} vs {exact}");
+        assert!(
+            (x - exact).abs() < 2.0 * k * h * 0.005,
+            "t = {t}: {x} vs {exact}"
+        );
     }
 }
 
@@ -63,7 +66,11 @@ fn a_large_step_ramps_at_the_saturated_speed_until_the_error_is_u_max_over_k_p()
             assert!((x - (0.1 + v_max * t)).abs() < 1e-12, "t = {t}: {x}");
         } else if t > t_sat + h {
             let e = e_sat * (-k * (t - t_sat)).exp();
-            assert!(((0.15 - x) - e).abs() < 2.0 * k * h * e_sat, "t = {t}: {} vs {e}", 0.15 - x);
+            assert!(
+                ((0.15 - x) - e).abs() < 2.0 * k * h * e_sat,
+                "t = {t}: {} vs {e}",
+                0.15 - x
+            );
         }
     }
 }
@@ -80,7 +87,12 @@ fn with_integral_action_the_error_decays_as_the_second_order_closed_form() {
     let de0 = -a * e0;
     let h = 2e-6;
     for (t, x) in run(p, 0.1, h, 100_000) {
-        let e = (-sigma * t).exp() * (e0 * (omega * t).cos() + (de0 + sigma * e0) / omega * (omega * t).sin());
-        assert!(((0.102 - x) - e).abs() < 2e-3 * e0, "t = {t}: e = {} vs {e}", 0.102 - x);
+        let e = (-sigma * t).exp()
+            * (e0 * (omega * t).cos() + (de0 + sigma * e0) / omega * (omega * t).sin());
+        assert!(
+            ((0.102 - x) - e).abs() < 2e-3 * e0,
+            "t = {t}: e = {} vs {e}",
+            0.102 - x
+        );
     }
 }

@@ -30,20 +30,38 @@ fn main() {
             }
             "--reduced" => grid = Grid::reduced(),
             "--f-max" => {
-                let v = args.next().unwrap_or_else(|| usage("--f-max needs a frequency (Hz)"));
+                let v = args
+                    .next()
+                    .unwrap_or_else(|| usage("--f-max needs a frequency (Hz)"));
                 grid.f_max_Hz = v
                     .parse::<f64>()
                     .ok()
                     .filter(|f| *f > grid.f_min_Hz && f.is_finite())
-                    .unwrap_or_else(|| usage(&format!("--f-max: '{v}' is not a frequency above {} Hz", grid.f_min_Hz)));
+                    .unwrap_or_else(|| {
+                        usage(&format!(
+                            "--f-max: '{v}' is not a frequency above {} Hz",
+                            grid.f_min_Hz
+                        ))
+                    });
             }
             "--amplitudes" => {
-                let v = args.next().unwrap_or_else(|| usage("--amplitudes needs a list of % values"));
+                let v = args
+                    .next()
+                    .unwrap_or_else(|| usage("--amplitudes needs a list of % values"));
                 grid.amplitudes_pct = v
                     .split(',')
-                    .map(|s| s.trim().parse::<f64>().ok().filter(|a| *a > 0.0 && *a <= 100.0))
+                    .map(|s| {
+                        s.trim()
+                            .parse::<f64>()
+                            .ok()
+                            .filter(|a| *a > 0.0 && *a <= 100.0)
+                    })
                     .collect::<Option<Vec<_>>>()
-                    .unwrap_or_else(|| usage(&format!("--amplitudes: '{v}' is not a list of values in (0, 100] %")));
+                    .unwrap_or_else(|| {
+                        usage(&format!(
+                            "--amplitudes: '{v}' is not a list of values in (0, 100] %"
+                        ))
+                    });
             }
             other => usage(&format!("unknown argument '{other}'")),
         }

@@ -56,15 +56,34 @@ fn main() {
             if bad { "  OUT OF TOLERANCE" } else { "" }
         );
     }
-    println!("  time: fast {t_fast:.1} s, converged reference {t_ref:.1} s (ratio {:.1})", t_ref / t_fast);
+    println!(
+        "  time: fast {t_fast:.1} s, converged reference {t_ref:.1} s (ratio {:.1})",
+        t_ref / t_fast
+    );
     println!("linear hold against the midpoint hold at a 10x finer step");
-    let fine = SineTestConfig { step_division: 10, ..SineTestConfig { hold: Hold::Midpoint, ..reference } };
+    let fine = SineTestConfig {
+        step_division: 10,
+        ..SineTestConfig {
+            hold: Hold::Midpoint,
+            ..reference
+        }
+    };
     let p = Parameters::default();
     let d = compare(&p, &amps, &freqs, &reference, &fine).expect("the model runs");
     let bad = d.gain_dB > 1e-3 || d.phase_deg > 1e-2;
     failed |= bad;
-    println!("  max {:.1e} dB, {:.1e} deg (worst at {} %, {} Hz){}", d.gain_dB, d.phase_deg, d.worst.0, d.worst.1, if bad { "  OUT OF TOLERANCE" } else { "" });
-    let mid = SineTestConfig { hold: Hold::Midpoint, ..reference };
+    println!(
+        "  max {:.1e} dB, {:.1e} deg (worst at {} %, {} Hz){}",
+        d.gain_dB,
+        d.phase_deg,
+        d.worst.0,
+        d.worst.1,
+        if bad { "  OUT OF TOLERANCE" } else { "" }
+    );
+    let mid = SineTestConfig {
+        hold: Hold::Midpoint,
+        ..reference
+    };
     let d = compare(&p, &amps, &freqs, &mid, &fine).expect("the model runs");
     println!("  (the midpoint hold at the normal step, for comparison: max {:.1e} dB, {:.1e} deg at {} %, {} Hz)", d.gain_dB, d.phase_deg, d.worst.0, d.worst.1);
     std::process::exit(if failed { 1 } else { 0 });

@@ -54,7 +54,10 @@ use serde_json::{json, Map, Value};
 mod information;
 mod report;
 pub use information::{information_limit, posterior_sd, Limit};
-pub use report::{base_recovery, beyond_the_data, limits_text, line, markdown, ranking_text, to_json, truth_text, verdict_text};
+pub use report::{
+    base_recovery, beyond_the_data, limits_text, line, markdown, ranking_text, to_json, truth_text,
+    verdict_text,
+};
 
 use crate::data::{self, Dataset};
 use crate::diagnose::{self, diagnose, DiagnoseOptions, Diagnosis, Verdict};
@@ -95,7 +98,9 @@ impl Case {
     /// frequency where it has them.
     pub fn grid(&self, study: &Grid) -> Grid {
         Grid {
-            amplitudes_pct: self.amplitudes_pct.map_or(study.amplitudes_pct.clone(), |a| a.to_vec()),
+            amplitudes_pct: self
+                .amplitudes_pct
+                .map_or(study.amplitudes_pct.clone(), |a| a.to_vec()),
             f_max_Hz: self.f_max_Hz.unwrap_or(study.f_max_Hz),
             ..study.clone()
         }
@@ -103,7 +108,12 @@ impl Case {
 }
 
 /// A case on the study's grid.
-const fn case_on_grid(name: &'static str, hidden: &'static [Hidden], seed: u64, supply_Pa: f64) -> Case {
+const fn case_on_grid(
+    name: &'static str,
+    hidden: &'static [Hidden],
+    seed: u64,
+    supply_Pa: f64,
+) -> Case {
     Case {
         name,
         hidden,
@@ -173,25 +183,62 @@ pub const CASES: [Case; 18] = [
     case_on_grid("delay", &[h("delay", "tau_d", 1.6e-4)], 102, P_S),
     case_on_grid("eddy", &[h("eddy", "tau_m", 3e-4)], 103, P_S),
     case_on_grid("coil", &[h("coil", "L_c", 0.08)], 104, P_S),
-    case_on_grid("hysteresis 3 %", &[h("hysteresis", "w_h", 2.4e-3)], 105, P_S),
+    case_on_grid(
+        "hysteresis 3 %",
+        &[h("hysteresis", "w_h", 2.4e-3)],
+        105,
+        P_S,
+    ),
     case_on_grid("hysteresis 1 %", &[h("hysteresis", "w_h", 8e-4)], 106, P_S),
     case_on_grid("flapper_mode", &[h("flapper_mode", "m_f", 0.015)], 107, P_S),
     case_on_grid("sensor", &[h("sensor", "f_sensor", 1100.0)], 108, P_S),
     case_on_grid("friction", &[h("friction", "F_c", 2.3)], 109, P_S),
     case_on_grid("friction 5 N", &[h("friction", "F_c", 5.0)], 113, P_S),
     case_on_grid("air", &[h("air", "air_fraction", 0.05)], 110, AIR_SUPPLY),
-    case_on_grid("delay+sensor", &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)], 111, P_S),
-    case_on_grid("eddy+flapper_mode", &[h("eddy", "tau_m", 2.5e-4), h("flapper_mode", "m_f", 0.013)], 112, P_S),
-    low_amplitudes("hysteresis 1 % at low amplitudes", &[h("hysteresis", "w_h", 8e-4)], 106),
-    low_amplitudes("friction at low amplitudes", &[h("friction", "F_c", 2.3)], 109),
-    low_amplitudes("friction 5 N at low amplitudes", &[h("friction", "F_c", 5.0)], 113),
+    case_on_grid(
+        "delay+sensor",
+        &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)],
+        111,
+        P_S,
+    ),
+    case_on_grid(
+        "eddy+flapper_mode",
+        &[h("eddy", "tau_m", 2.5e-4), h("flapper_mode", "m_f", 0.013)],
+        112,
+        P_S,
+    ),
+    low_amplitudes(
+        "hysteresis 1 % at low amplitudes",
+        &[h("hysteresis", "w_h", 8e-4)],
+        106,
+    ),
+    low_amplitudes(
+        "friction at low amplitudes",
+        &[h("friction", "F_c", 2.3)],
+        109,
+    ),
+    low_amplitudes(
+        "friction 5 N at low amplitudes",
+        &[h("friction", "F_c", 5.0)],
+        113,
+    ),
     Case {
         f_max_Hz: Some(2e3),
-        ..case_on_grid("delay+sensor to 2 kHz", &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)], 111, P_S)
+        ..case_on_grid(
+            "delay+sensor to 2 kHz",
+            &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)],
+            111,
+            P_S,
+        )
     },
     Case {
         extra_supplies_Pa: &[AIR_SECOND_SUPPLY],
-        ..case_on_grid("air at two supply pressures", &[h("air", "air_fraction", 0.05)], 110, AIR_SUPPLY)
+        ..case_on_grid(
+            "air at two supply pressures",
+            &[h("air", "air_fraction", 0.05)],
+            110,
+            AIR_SUPPLY,
+        )
     },
 ];
 
@@ -429,7 +476,11 @@ pub fn expected_id(case: &Case) -> String {
         [] => "none".into(),
         [e] => e.id.into(),
         [a, b] => diagnose::pair_id(a.id, b.id),
-        more => panic!("{}: a case hides at most two effects, not {}", case.name, more.len()),
+        more => panic!(
+            "{}: a case hides at most two effects, not {}",
+            case.name,
+            more.len()
+        ),
     }
 }
 
@@ -488,7 +539,9 @@ pub fn misses(e: &Hidden, v: f64) -> bool {
 /// The information limit of `parameter` in `limits` when it is wider than
 /// [`PARAMETER_TOLERANCE`] (the data cannot determine it that well).
 pub fn beyond_tolerance<'a>(limits: &'a [Limit], parameter: &str) -> Option<&'a Limit> {
-    limits.iter().find(|l| l.parameter == parameter && l.half_width_95() > PARAMETER_TOLERANCE)
+    limits
+        .iter()
+        .find(|l| l.parameter == parameter && l.half_width_95() > PARAMETER_TOLERANCE)
 }
 
 /// Why a diagnosis fails the case's acceptance (empty: it passes). A parameter off by more
@@ -566,4 +619,3 @@ pub fn run(case: &Case, grid: &Grid, dir: &Path) -> Result<Outcome, String> {
         diagnose_s: t1.elapsed().as_secs_f64(),
     })
 }
-

@@ -811,14 +811,28 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
         let a = amplitude(o, &at, &path)?;
         let mut fr = read_frequency_response(&path, a)?;
         if let Some(p) = field(o, &at, &path, "supply_pressure_Pa")? {
-            let needle = format!("\"{}\"", path.file_name().unwrap_or_default().to_string_lossy());
+            let needle = format!(
+                "\"{}\"",
+                path.file_name().unwrap_or_default().to_string_lossy()
+            );
             let key = format!("{at}.supply_pressure_Pa");
             if p.abs() > p_max {
-                return Err(err(&key, &needle, format!("{} Pa is beyond the model's pressure range (at most {p_max:e} Pa)", format_value(p))));
+                return Err(err(
+                    &key,
+                    &needle,
+                    format!(
+                        "{} Pa is beyond the model's pressure range (at most {p_max:e} Pa)",
+                        format_value(p)
+                    ),
+                ));
             }
             let p = p + offset;
             if !(p > p_t) {
-                return Err(err(&key, &needle, format!("supply {p} Pa must exceed tank {p_t} Pa (absolute)")));
+                return Err(err(
+                    &key,
+                    &needle,
+                    format!("supply {p} Pa must exceed tank {p_t} Pa (absolute)"),
+                ));
             }
             fr.supply_pressure_Pa = Some(p);
         }

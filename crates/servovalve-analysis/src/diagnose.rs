@@ -99,11 +99,13 @@ use rayon::prelude::*;
 
 use super::data::{BodePoint, Dataset};
 use super::frf::SineTestConfig;
-use servovalve::params::Parameters;
-use servovalve::variables::by_name;
 pub use design::{TestAdvice, ADVICE_WIDTH};
 use fit::{fit_candidate, simulate, weighted, Coord, Scanned, Setup};
-pub use output::{advice_text, calibration_text, differing, off_text, summary, to_json, write_parameter_set};
+pub use output::{
+    advice_text, calibration_text, differing, off_text, summary, to_json, write_parameter_set,
+};
+use servovalve::params::Parameters;
+use servovalve::variables::by_name;
 
 /// A fitted parameter of an effect: its typical value (the scan's centre) and bounds (SI).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -225,7 +227,10 @@ const SEPARATING_TESTS: &[(&str, &str, &str)] = &[
 pub fn separating_test(a: &str, b: &str) -> String {
     if is_pair(a) || is_pair(b) {
         let only = |x: &str, y: &str| -> Vec<String> {
-            x.split('+').filter(|m| !y.split('+').any(|n| n == *m)).map(String::from).collect()
+            x.split('+')
+                .filter(|m| !y.split('+').any(|n| n == *m))
+                .map(String::from)
+                .collect()
         };
         let (ma, mb) = (only(a, b), only(b, a));
         return match (ma.first(), mb.first()) {
@@ -679,8 +684,8 @@ pub fn diagnose_with_log(
     ));
     // The metering parameters from the leakage curve first, as `compare` does.
     let (start, leakage_calibrated) = if opts.use_leakage {
-        let (p, changed, _) = crate::report::leakage_calibrated(ds, start, log)
-            .map_err(DiagnoseError::BadInput)?;
+        let (p, changed, _) =
+            crate::report::leakage_calibrated(ds, start, log).map_err(DiagnoseError::BadInput)?;
         (p, changed)
     } else {
         (*start, vec![])
@@ -717,8 +722,12 @@ pub fn diagnose_with_log(
     ));
     // Progress of the fits, with an ETA from the candidates done so far (their work is
     // not known ahead, only bounded by the patience).
-    let fitting = crate::progress::Progress::with_terminal("fits", "candidates", scanned.len(), false);
-    let (t_fit, done) = (std::time::Instant::now(), std::sync::atomic::AtomicUsize::new(0));
+    let fitting =
+        crate::progress::Progress::with_terminal("fits", "candidates", scanned.len(), false);
+    let (t_fit, done) = (
+        std::time::Instant::now(),
+        std::sync::atomic::AtomicUsize::new(0),
+    );
     // Each effect jointly with the calibrated base parameters, from the scan's start and
     // the calibration: the calibrated base may have absorbed part of an effect (on the
     // lower band a lag looks like a lower pilot gain), and each effect needs base values
@@ -728,7 +737,12 @@ pub fn diagnose_with_log(
         .into_iter()
         .map(|s| with_base(&base_coords, &calibration.fit, s))
         .collect();
-    fit::seed_jacobians(&setup, start, &mut scanned, calibration.fit.jacobian.as_ref());
+    fit::seed_jacobians(
+        &setup,
+        start,
+        &mut scanned,
+        calibration.fit.jacobian.as_ref(),
+    );
     let mut fits: Vec<CandidateFit> = scanned
         .par_iter()
         .map(|s| {
@@ -748,18 +762,27 @@ pub fn diagnose_with_log(
         // The best single effect's intervals now: its Jacobian screens its pairs.
         if let Some(best) = fits.first_mut() {
             let coords = coords_of_fit(best, &base_coords);
-            fit::add_intervals(&setup, opts, coords.map(|c| (best, c.0, c.1)).into_iter().collect());
+            fit::add_intervals(
+                &setup,
+                opts,
+                coords.map(|c| (best, c.0, c.1)).into_iter().collect(),
+            );
         }
     }
     if let Some(best_single) = fits.first().cloned().filter(|_| opts.pairs > 0) {
         let pair_base = base_of(&best_single, &calibrated);
-        let (pair_runs, skipped) = pairs::pair_starts(&setup, &pair_base, &fits, calibration.fit.criterion, opts);
+        let (pair_runs, skipped) =
+            pairs::pair_starts(&setup, &pair_base, &fits, calibration.fit.criterion, opts);
         if !skipped.is_empty() {
             log(&format!(
                 "{:.1} s: pairs not fitted, predicted to gain nothing over {}: {}",
                 t0.elapsed().as_secs_f64(),
                 best_single.id,
-                skipped.iter().map(|(id, g)| format!("{id} ({g:+.1})")).collect::<Vec<_>>().join(", ")
+                skipped
+                    .iter()
+                    .map(|(id, g)| format!("{id} ({g:+.1})"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ));
         }
         pairs_skipped = skipped;
@@ -768,7 +791,11 @@ pub fn diagnose_with_log(
                 "{:.1} s: fitting {} pairs ({})",
                 t0.elapsed().as_secs_f64(),
                 pair_runs.len(),
-                pair_runs.iter().map(|s| s.id.as_str()).collect::<Vec<_>>().join(", ")
+                pair_runs
+                    .iter()
+                    .map(|s| s.id.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ));
             let pair_fits: Vec<CandidateFit> = pair_runs
                 .par_iter()
@@ -788,11 +815,18 @@ pub fn diagnose_with_log(
             // true delay+sensor 80 behind eddy+sensor, and 0.08 against 0.39 in SSR once
             // refitted with the base).
             if let Some(p) = fits.first().filter(|f| is_pair(&f.id)).cloned() {
-                let top: Vec<String> = fits.iter().filter(|q| is_pair(&q.id)).take(PAIR_POOL).map(|q| q.id.clone()).collect();
+                let top: Vec<String> = fits
+                    .iter()
+                    .filter(|q| is_pair(&q.id))
+                    .take(PAIR_POOL)
+                    .map(|q| q.id.clone())
+                    .collect();
                 let joint: Vec<Scanned> = fits
                     .iter()
                     .filter(|q| top.contains(&q.id) || pairs::look_alike_pairs(&q.id, &p.id))
-                    .filter_map(|q| joint_from(&base_coords, &[q, &best_single, &calibration.fit], &q.id))
+                    .filter_map(|q| {
+                        joint_from(&base_coords, &[q, &best_single, &calibration.fit], &q.id)
+                    })
                     .collect();
                 refit_jointly(&setup, start, opts, &joint, &mut fits, k_base, &t0, log);
             }
@@ -814,7 +848,16 @@ pub fn diagnose_with_log(
         Verdict::Ambiguous(ids) => ids[0].clone(),
         _ => "base".to_string(),
     };
-    let finals = final_estimates(&setup, start, &fits, &[pick.as_str(), "base"], &calibration.sensitivities, opts, &t0, log);
+    let finals = final_estimates(
+        &setup,
+        start,
+        &fits,
+        &[pick.as_str(), "base"],
+        &calibration.sensitivities,
+        opts,
+        &t0,
+        log,
+    );
     let models: Vec<Parameters> = finals.iter().map(|f| f.0.model).collect();
     let mut final_coords = vec![];
     for ((mut g, coords), r) in finals.into_iter().zip(simulate(&setup.cfg, &models, &held)) {
@@ -827,14 +870,22 @@ pub fn diagnose_with_log(
     }
     // The predictive uncertainties on the held-out points, only when the held-out test
     // needs them (the extension's RMS there is worse than the base model's).
-    let score_of = |id: &str, fits: &[CandidateFit]| fits.iter().find(|f| f.id == id).map(|f| held_score(f, opts.deg_per_db));
+    let score_of = |id: &str, fits: &[CandidateFit]| {
+        fits.iter()
+            .find(|f| f.id == id)
+            .map(|f| held_score(f, opts.deg_per_db))
+    };
     if pick != "base" && score_of(&pick, &fits) > score_of("base", &fits) {
         for (i, coords) in &final_coords {
-            fits[*i].held_sd = fit::predictive_sd(&setup, &fits[*i], coords, &held).unwrap_or_default();
+            fits[*i].held_sd =
+                fit::predictive_sd(&setup, &fits[*i], coords, &held).unwrap_or_default();
         }
     }
     let (verdict, mut explanation, separating_test) = confirm_on_held_out(decided, &fits, opts);
-    if let Some(f) = fits.iter().find(|f| f.id == pick && f.termination.starts_with(FINAL)) {
+    if let Some(f) = fits
+        .iter()
+        .find(|f| f.id == pick && f.termination.starts_with(FINAL))
+    {
         explanation += &format!(
             "; {FINAL} of {} with every base parameter that matters under a {:.0} % prior about the start set: {}",
             f.id,
@@ -848,22 +899,32 @@ pub fn diagnose_with_log(
         Verdict::Ambiguous(ids) => ids[0].clone(),
     };
     let chosen_at = fits.iter().position(|f| f.id == chosen);
-    let chosen_coords = chosen_at.and_then(|i| chosen_coords(&fits[i], i, &final_coords, &base_coords));
+    let chosen_coords =
+        chosen_at.and_then(|i| chosen_coords(&fits[i], i, &final_coords, &base_coords));
     if let (Some(i), Some(coords)) = (chosen_at, &chosen_coords) {
         consider::add_base_uncertainty(&setup, &mut fits[i], coords, opts);
     }
     let test_advice = match (chosen_at, &chosen_coords) {
-        (Some(i), Some(coords)) if chosen != "base" => advice(&setup, &fits[i], coords, &train, &held),
+        (Some(i), Some(coords)) if chosen != "base" => {
+            advice(&setup, &fits[i], coords, &train, &held)
+        }
         _ => None,
     };
     if let Some(a) = &test_advice {
-        log(&format!("{:.1} s: a further test: {}", t0.elapsed().as_secs_f64(), a.test));
+        log(&format!(
+            "{:.1} s: a further test: {}",
+            t0.elapsed().as_secs_f64(),
+            a.test
+        ));
     }
     let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
     let ext = fits.iter().find(|f| f.id == chosen).expect("a fit");
     // What of the start set is off: in the chosen model's own fit of the base parameters
     // (a joint fit), else in the calibrated base it was fitted on.
-    let joint = ext.parameters.iter().any(|p| BASE_CANDIDATES.contains(&p.name.as_str()));
+    let joint = ext
+        .parameters
+        .iter()
+        .any(|p| BASE_CANDIDATES.contains(&p.name.as_str()));
     let own = if joint { ext } else { &calibration.fit };
     calibration.off = calibrate::off_in(own, start, true);
     calibration.off_if_others_nominal = calibrate::off_in(own, start, false)
@@ -873,7 +934,12 @@ pub fn diagnose_with_log(
     if !calibration.off.is_empty() {
         explanation += &format!(
             "; the start set is off in {} (calibrated; {}: {})",
-            calibration.off.iter().map(|o| o.0.as_str()).collect::<Vec<_>>().join(", "),
+            calibration
+                .off
+                .iter()
+                .map(|o| o.0.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
             if opts.base_uncertainty > 0.0 {
                 format!("{:.0} % intervals that include a {:.0} % uncertainty of each uncalibrated base parameter", 100.0 * opts.confidence, 100.0 * opts.base_uncertainty)
             } else {
@@ -926,7 +992,12 @@ pub fn diagnose_with_log(
 /// estimate's (`final_coords`, by index; its base set is the sensitive parameters', not the
 /// calibration's), else the calibrated base parameters `base` (for the base model) or its
 /// fit's with them.
-fn chosen_coords(f: &CandidateFit, i: usize, final_coords: &[(usize, Vec<Coord>)], base: &[Coord]) -> Option<Vec<Coord>> {
+fn chosen_coords(
+    f: &CandidateFit,
+    i: usize,
+    final_coords: &[(usize, Vec<Coord>)],
+    base: &[Coord],
+) -> Option<Vec<Coord>> {
     match final_coords.iter().find(|(k, _)| *k == i) {
         Some((_, c)) => Some(c.clone()),
         None if f.id == "base" => Some(base.to_vec()),
@@ -936,7 +1007,13 @@ fn chosen_coords(f: &CandidateFit, i: usize, final_coords: &[(usize, Vec<Coord>)
 
 /// The further test for the extended model's fit `f` (an effect, coordinates `coords`, its
 /// effects' last), from all measured points.
-fn advice(setup: &Setup, f: &CandidateFit, coords: &[Coord], train: &[Point], held: &[Point]) -> Option<TestAdvice> {
+fn advice(
+    setup: &Setup,
+    f: &CandidateFit,
+    coords: &[Coord],
+    train: &[Point],
+    held: &[Point],
+) -> Option<TestAdvice> {
     let k_base = coords.len().checked_sub(pairs::coords_of(&f.id)?.len())?;
     let all: Vec<Point> = train.iter().chain(held).copied().collect();
     design::advise(setup, f, coords, k_base, &all)
@@ -1069,7 +1146,9 @@ fn rank_per_amplitude(
     amps.dedup();
     amps.iter()
         .map(|&a| {
-            let idx: Vec<usize> = (0..train.len()).filter(|&i| train[i].amplitude_pct == a).collect();
+            let idx: Vec<usize> = (0..train.len())
+                .filter(|&i| train[i].amplitude_pct == a)
+                .collect();
             let n = 2 * idx.len();
             let mut scored: Vec<(String, f64)> = fits
                 .iter()
@@ -1077,7 +1156,9 @@ fn rank_per_amplitude(
                 .map(|f| {
                     let ssr: f64 = idx
                         .iter()
-                        .map(|&i| f.train_residuals[2 * i].powi(2) + f.train_residuals[2 * i + 1].powi(2))
+                        .map(|&i| {
+                            f.train_residuals[2 * i].powi(2) + f.train_residuals[2 * i + 1].powi(2)
+                        })
                         .sum();
                     let k = f
                         .parameters
@@ -1088,7 +1169,10 @@ fn rank_per_amplitude(
                 })
                 .collect();
             scored.sort_by(|x, y| x.1.total_cmp(&y.1));
-            let base = scored.iter().find(|s| s.0 == "base").map_or(f64::NAN, |s| s.1);
+            let base = scored
+                .iter()
+                .find(|s| s.0 == "base")
+                .map_or(f64::NAN, |s| s.1);
             AmplitudeRanking {
                 amplitude_pct: a,
                 best: scored.first().map_or("base".into(), |s| s.0.clone()),
@@ -1176,7 +1260,11 @@ fn refit_jointly(
     log(&format!(
         "{:.1} s: joint fits of {} with the {} base parameters",
         t0.elapsed().as_secs_f64(),
-        joint.iter().map(|s| s.id.as_str()).collect::<Vec<_>>().join(", "),
+        joint
+            .iter()
+            .map(|s| s.id.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
         k_base
     ));
     let refits: Vec<CandidateFit> = joint
@@ -1211,7 +1299,9 @@ fn with_intervals(
     t0: &std::time::Instant,
     log: &(dyn Fn(&str) + Sync),
 ) {
-    let Some(best) = fits.first().map(|f| f.criterion) else { return };
+    let Some(best) = fits.first().map(|f| f.criterion) else {
+        return;
+    };
     let limit = best + INTERVAL_MARGINS * opts.margin;
     let jobs: Vec<(&mut CandidateFit, Vec<Coord>, usize)> = fits
         .iter_mut()
@@ -1266,20 +1356,34 @@ fn final_estimates(
         .iter()
         .filter(|b| b.effect_10pct >= MIN_SENSITIVITY)
         .filter_map(|b| BASE_CANDIDATES.iter().find(|n| **n == b.name))
-        .filter(|n| by_name(n).and_then(|d| start.get_real(d.vr)).is_some_and(|v| v > 0.0))
+        .filter(|n| {
+            by_name(n)
+                .and_then(|d| start.get_real(d.vr))
+                .is_some_and(|v| v > 0.0)
+        })
         .map(|n| calibrate::base_coord(n, start))
         .collect();
     let mut targets: Vec<&CandidateFit> = vec![];
     for id in ids {
-        if let Some(f) = fits.iter().find(|f| f.id == *id && !targets.iter().any(|t| t.id == f.id)) {
+        if let Some(f) = fits
+            .iter()
+            .find(|f| f.id == *id && !targets.iter().any(|t| t.id == f.id))
+        {
             targets.push(f);
         }
     }
     log(&format!(
         "{:.1} s: final estimates of {} with {} under a {:.0} % prior",
         t0.elapsed().as_secs_f64(),
-        targets.iter().map(|f| f.id.as_str()).collect::<Vec<_>>().join(" and "),
-        base.iter().map(|c| c.par.name).collect::<Vec<_>>().join(", "),
+        targets
+            .iter()
+            .map(|f| f.id.as_str())
+            .collect::<Vec<_>>()
+            .join(" and "),
+        base.iter()
+            .map(|c| c.par.name)
+            .collect::<Vec<_>>()
+            .join(", "),
         100.0 * opts.base_uncertainty
     ));
     targets
@@ -1307,7 +1411,10 @@ fn final_estimates(
 /// holds: the calibrated base parameters `base` when fitted jointly (none held), then its
 /// effects' (a pair on a fixed base holds the base's). None for the base model.
 fn coords_of_fit(f: &CandidateFit, base: &[Coord]) -> Option<(Vec<Coord>, usize)> {
-    let joint = f.parameters.iter().any(|p| BASE_CANDIDATES.contains(&p.name.as_str()));
+    let joint = f
+        .parameters
+        .iter()
+        .any(|p| BASE_CANDIDATES.contains(&p.name.as_str()));
     let mut coords = if joint { base.to_vec() } else { vec![] };
     coords.extend(pairs::coords_of(&f.id)?);
     (coords.len() == f.parameters.len()).then_some((coords, if joint { 0 } else { base.len() }))
@@ -1422,7 +1529,10 @@ fn log_score(f: &CandidateFit, opts: &DiagnoseOptions) -> Option<f64> {
         f.held_out
             .iter()
             .zip(&f.held_sd)
-            .map(|(e, (sg, sp))| term(e.gain_error_dB, *sg) + term(e.phase_error_deg / opts.deg_per_db, sp / opts.deg_per_db))
+            .map(|(e, (sg, sp))| {
+                term(e.gain_error_dB, *sg)
+                    + term(e.phase_error_deg / opts.deg_per_db, sp / opts.deg_per_db)
+            })
             .sum(),
     )
 }
@@ -1481,7 +1591,10 @@ fn confirm_on_held_out(
     let Some(ext) = fits.iter().find(|f| f.id == id) else {
         return decided;
     };
-    let (b, e) = (held_score(base, opts.deg_per_db), held_score(ext, opts.deg_per_db));
+    let (b, e) = (
+        held_score(base, opts.deg_per_db),
+        held_score(ext, opts.deg_per_db),
+    );
     if !(e > b) {
         return decided;
     }
@@ -1621,7 +1734,12 @@ mod tests {
         for e in EFFECTS {
             let model = servovalve::effects::effect(e.id).unwrap();
             for p in e.parameters {
-                assert!(model.parameters.contains(&p.name), "{}: {} is not its parameter", e.id, p.name);
+                assert!(
+                    model.parameters.contains(&p.name),
+                    "{}: {} is not its parameter",
+                    e.id,
+                    p.name
+                );
             }
             assert!(!e.description().is_empty());
         }
@@ -1681,7 +1799,13 @@ mod tests {
         f.train_residuals = nalgebra::DVector::zeros(100);
         f.held_out = errs
             .iter()
-            .map(|&(g, p)| PointError { amplitude_pct: 10.0, supply_Pa: 211e5, frequency_Hz: 500.0, gain_error_dB: g, phase_error_deg: p })
+            .map(|&(g, p)| PointError {
+                amplitude_pct: 10.0,
+                supply_Pa: 211e5,
+                frequency_Hz: 500.0,
+                gain_error_dB: g,
+                phase_error_deg: p,
+            })
             .collect();
         f.held_rms_dB = rms(errs.iter().map(|e| e.0));
         f.held_rms_deg = rms(errs.iter().map(|e| e.1));
@@ -1714,7 +1838,10 @@ mod tests {
         assert!(held_score(&ext, opts.deg_per_db) > held_score(&base, opts.deg_per_db));
         let (v, why, _) = confirm_on_held_out(named.clone(), &[ext.clone(), base.clone()], &opts);
         assert_eq!(v, Verdict::Named("delay".into()));
-        assert!(why.contains("only where its own prediction is uncertain"), "{why}");
+        assert!(
+            why.contains("only where its own prediction is uncertain"),
+            "{why}"
+        );
         // Certain of it there: refused.
         let sure = held("delay", &errs, &[(0.01, 0.1); 9]);
         let (v, _, _) = confirm_on_held_out(named.clone(), &[sure, base.clone()], &opts);
@@ -1755,7 +1882,10 @@ mod tests {
         f.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
         let (v, why, _) = decide(&f, &DiagnoseOptions::default());
         assert_eq!(v, Verdict::Named("friction".into()), "{why}");
-        assert!(why.contains("eddy improves the fit only at a token value"), "{why}");
+        assert!(
+            why.contains("eddy improves the fit only at a token value"),
+            "{why}"
+        );
     }
 
     #[test]

@@ -91,7 +91,9 @@ impl From<ModelError> for SineTestError {
 /// huge number, not an overflow); for [`Settling::Periodic`] the most it may take.
 pub fn test_steps(f: f64, cfg: &SineTestConfig) -> f64 {
     let period = 1.0 / f;
-    let n_per = (period / (period / 200.0).clamp(1e-5, 1e-3)).ceil().max(4.0)
+    let n_per = (period / (period / 200.0).clamp(1e-5, 1e-3))
+        .ceil()
+        .max(4.0)
         * cfg.step_division.max(1) as f64;
     let cycles = |c: usize, t: f64| (c as f64).max((t * f).ceil());
     let fixed =
@@ -149,7 +151,9 @@ impl Hold {
     }
     /// The hold of that name.
     pub fn from_name(name: &str) -> Option<Hold> {
-        [Hold::Midpoint, Hold::Linear].into_iter().find(|h| h.name() == name)
+        [Hold::Midpoint, Hold::Linear]
+            .into_iter()
+            .find(|h| h.name() == name)
     }
 }
 
@@ -248,7 +252,12 @@ impl SineTestConfig {
             return *self;
         }
         let p_L = 0.5 * (p_S + self.p_T);
-        SineTestConfig { p_S, p_A: p_L, p_B: p_L, ..*self }
+        SineTestConfig {
+            p_S,
+            p_A: p_L,
+            p_B: p_L,
+            ..*self
+        }
     }
 }
 
@@ -463,7 +472,11 @@ impl<'a> Run<'a> {
         let modes = lin.slowest_time_constant();
         // A linearised loop that is unstable (a limit cycle, no coherent response): no
         // longer than the fixed test.
-        let max_steps = if modes.is_some() { max_steps } else { max_steps / PERIODIC_MAX_FACTOR };
+        let max_steps = if modes.is_some() {
+            max_steps
+        } else {
+            max_steps / PERIODIC_MAX_FACTOR
+        };
         let orbit = lin
             .periodic_orbit(self.u_applied, self.w)
             .filter(|o| periodic::orbit_is_usable(&self.valve, o, self.u_applied));

@@ -53,16 +53,16 @@ mod profile;
 use nalgebra::DMatrix;
 use rayon::prelude::*;
 
+pub use crate::lsq::t_quantile;
+use coords::{Limits, PAIRS};
+pub use noise::noise_sd;
+pub use problem::termination_text;
+use problem::{curve, minimize, params_at, ssr_of, Coord, Minimum, Problem, Scale, LPM};
+use profile::ProfileSetup;
 use servovalve::params::Parameters;
 use servovalve::valve::equations::Assembly;
 use servovalve::valve::layout::Layout;
 use servovalve::valve::{blocked_port_leakage, steady, ModelError};
-use coords::{Limits, PAIRS};
-pub use noise::noise_sd;
-use problem::{curve, minimize, params_at, ssr_of, Coord, Minimum, Problem, Scale, LPM};
-use profile::ProfileSetup;
-pub use problem::termination_text;
-pub use crate::lsq::t_quantile;
 
 /// Parameters fitted by default, most important first (a later one is held before an
 /// earlier one when the curve cannot separate them).
@@ -304,7 +304,11 @@ pub fn fit_leakage(
         )));
     }
     let q_start = model(start, x_s).map_err(FitError::Model)?;
-    if let Some(i) = (0..n).find(|&i| !(q_start.get(i).is_some_and(|v| ((v - q[i]) * LPM).is_finite()))) {
+    if let Some(i) = (0..n).find(|&i| {
+        !(q_start
+            .get(i)
+            .is_some_and(|v| ((v - q[i]) * LPM).is_finite()))
+    }) {
         return Err(FitError::BadInput(format!(
             "the leakage model gives no finite residual at the start parameters (point {}, x_s = {:e} m): nothing to fit from",
             i + 1,

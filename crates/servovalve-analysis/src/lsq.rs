@@ -61,7 +61,10 @@ pub fn covariance(j: &DMatrix<f64>, ssr: f64, n: usize) -> Option<DMatrix<f64>> 
 /// The Wald interval `theta +- t sd` mapped through `scale` (a log coordinate gives an
 /// interval that is not symmetric about the value).
 pub fn wald_interval(scale: Scale, start: f64, theta: f64, sd: f64, t: f64) -> (f64, f64) {
-    let (a, b) = (scale.value(start, theta - t * sd), scale.value(start, theta + t * sd));
+    let (a, b) = (
+        scale.value(start, theta - t * sd),
+        scale.value(start, theta + t * sd),
+    );
     (a.min(b), a.max(b))
 }
 
@@ -69,7 +72,8 @@ pub fn wald_interval(scale: Scale, start: f64, theta: f64, sd: f64, t: f64) -> (
 pub fn termination_text(t: &TerminationReason) -> String {
     match t {
         TerminationReason::User("jacobian") => {
-            "the model could not be evaluated next to a trial parameter set (for the Jacobian)".into()
+            "the model could not be evaluated next to a trial parameter set (for the Jacobian)"
+                .into()
         }
         TerminationReason::User(_) => {
             "the model could not be evaluated at a trial parameter set".into()
@@ -105,9 +109,14 @@ mod tests {
     #[test]
     fn a_log_coordinate_gives_a_positive_asymmetric_interval() {
         let (lo, hi) = wald_interval(Scale::Log, 2.0, 0.0, 0.5, 2.0);
-        assert!((lo - 2.0 * (-1.0f64).exp()).abs() < 1e-12 && (hi - 2.0 * 1.0f64.exp()).abs() < 1e-12);
+        assert!(
+            (lo - 2.0 * (-1.0f64).exp()).abs() < 1e-12 && (hi - 2.0 * 1.0f64.exp()).abs() < 1e-12
+        );
         let (lo, hi) = wald_interval(Scale::Linear(-1e-6), 1e-6, 0.0, 1.0, 2.0);
-        assert!((lo + 1e-6).abs() < 1e-18 && (hi - 3e-6).abs() < 1e-18, "{lo} {hi}");
+        assert!(
+            (lo + 1e-6).abs() < 1e-18 && (hi - 3e-6).abs() < 1e-18,
+            "{lo} {hi}"
+        );
     }
 
     #[test]

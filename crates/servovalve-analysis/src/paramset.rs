@@ -60,7 +60,11 @@ pub fn render(set: &ParameterSet, ext: &str) -> Result<String, String> {
                 set.values
                     .iter()
                     .map(|(n, v)| {
-                        let value = if is_integer(n) { json!(*v as i64) } else { json!(v) };
+                        let value = if is_integer(n) {
+                            json!(*v as i64)
+                        } else {
+                            json!(v)
+                        };
                         json!({"name": n, "value": value, "unit": unit_of(n)})
                     })
                     .collect(),
@@ -70,7 +74,11 @@ pub fn render(set: &ParameterSet, ext: &str) -> Result<String, String> {
         "csv" => {
             let mut t = String::from("name,value,unit\n");
             for (n, v) in &set.values {
-                let value = if is_integer(n) { format!("{}", *v as i64) } else { format!("{v:e}") };
+                let value = if is_integer(n) {
+                    format!("{}", *v as i64)
+                } else {
+                    format!("{v:e}")
+                };
                 t += &format!("{n},{value},{}\n", unit_of(n));
             }
             t
@@ -97,7 +105,11 @@ pub fn render(set: &ParameterSet, ext: &str) -> Result<String, String> {
             t += "  </ssv:Parameters>\n</ssv:ParameterSet>\n";
             t
         }
-        _ => return Err(format!("the extension must be .json, .csv or .ssv, not '{ext}'")),
+        _ => {
+            return Err(format!(
+                "the extension must be .json, .csv or .ssv, not '{ext}'"
+            ))
+        }
     })
 }
 
@@ -135,16 +147,25 @@ pub fn read_assignments(path: &Path) -> Result<Vec<String>, String> {
                     let value = q.get("value").filter(|v| v.is_number());
                     match (name, value) {
                         (Some(n), Some(v)) => Ok((n.to_string(), v.to_string())),
-                        _ => Err(at(format!("parameters[{k}] needs a \"name\" and a numeric \"value\""))),
+                        _ => Err(at(format!(
+                            "parameters[{k}] needs a \"name\" and a numeric \"value\""
+                        ))),
                     }
                 })
                 .collect::<Result<_, _>>()?
         }
         "csv" => {
-            let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+            let mut lines = text
+                .lines()
+                .enumerate()
+                .filter(|(_, l)| !l.trim().is_empty());
             match lines.next() {
                 Some((_, h)) if h.split(',').map(str::trim).take(2).eq(["name", "value"]) => {}
-                _ => return Err(at("the first line must be the header name,value[,unit]".into())),
+                _ => {
+                    return Err(at(
+                        "the first line must be the header name,value[,unit]".into()
+                    ))
+                }
             }
             lines
                 .map(|(k, l)| {
@@ -173,7 +194,10 @@ pub fn read_assignments(path: &Path) -> Result<Vec<String>, String> {
         Ok(x) if is_integer(n) && x.fract() == 0.0 && x.abs() < 2e9 => format!("{}", x as i64),
         _ => v,
     };
-    Ok(pairs.into_iter().map(|(n, v)| format!("{n}={}", integral(&n, v))).collect())
+    Ok(pairs
+        .into_iter()
+        .map(|(n, v)| format!("{n}={}", integral(&n, v)))
+        .collect())
 }
 
 #[cfg(test)]
@@ -188,7 +212,11 @@ mod tests {
         let set = ParameterSet {
             name: "t".into(),
             description: "d".into(),
-            values: vec![("w".into(), 0.0123456789012345), ("drive_mode".into(), 1.0), ("x_10".into(), -1.5e-6)],
+            values: vec![
+                ("w".into(), 0.0123456789012345),
+                ("drive_mode".into(), 1.0),
+                ("x_10".into(), -1.5e-6),
+            ],
             extra: Map::new(),
         };
         for ext in ["json", "csv"] {
@@ -196,13 +224,23 @@ mod tests {
             write(&path, &set).unwrap();
             let mut p = Parameters::default();
             crate::simulate::apply_assignments(&mut p, &read_assignments(&path).unwrap()).unwrap();
-            assert_eq!((p.w, p.drive_mode, p.x_10), (0.0123456789012345, 1, -1.5e-6), "{ext}");
+            assert_eq!(
+                (p.w, p.drive_mode, p.x_10),
+                (0.0123456789012345, 1, -1.5e-6),
+                "{ext}"
+            );
         }
         let ssv = render(&set, "ssv").unwrap();
         assert!(ssv.contains("<ssv:Parameter name=\"drive_mode\"><ssv:Integer value=\"1\"/>"));
         assert!(ssv.contains("<ssv:Real value=\"-1.5e-6\"/>"));
-        std::fs::write(dir.join("bad.json"), r#"{"parameters": [{"name": "u_cmd", "value": 1}]}"#).unwrap();
-        assert!(read_assignments(&dir.join("bad.json")).unwrap_err().contains("'u_cmd' is not a parameter"));
+        std::fs::write(
+            dir.join("bad.json"),
+            r#"{"parameters": [{"name": "u_cmd", "value": 1}]}"#,
+        )
+        .unwrap();
+        assert!(read_assignments(&dir.join("bad.json"))
+            .unwrap_err()
+            .contains("'u_cmd' is not a parameter"));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

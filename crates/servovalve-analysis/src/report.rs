@@ -107,7 +107,11 @@ pub fn check_series(ts: &TimeSeries, x_s_max: f64) -> Option<SeriesCheck> {
     let dt = (ts.time_s[ts.time_s.len() - 1] - ts.time_s[0]) / (ts.time_s.len() - 1) as f64;
     let per = 1.0 / (f * dt);
     let n = ((ts.time_s.len() as f64 / per).floor() * per).round() as usize;
-    let x_ref: Vec<f64> = ts.u_cmd_V.iter().map(|u| x_s_max * u / U_FULL_SCALE).collect();
+    let x_ref: Vec<f64> = ts
+        .u_cmd_V
+        .iter()
+        .map(|u| x_s_max * u / U_FULL_SCALE)
+        .collect();
     let sf = if n >= 3 {
         sine_response(&ts.time_s[..n], &x_ref[..n], &ts.x_s_m[..n], f)
     } else {
@@ -183,7 +187,14 @@ pub fn leakage_calibrated(
     ds: &Dataset,
     p: &Parameters,
     log: &(dyn Fn(&str) + Sync),
-) -> Result<(Parameters, Vec<(String, f64)>, Vec<Result<LeakageFit, String>>), String> {
+) -> Result<
+    (
+        Parameters,
+        Vec<(String, f64)>,
+        Vec<Result<LeakageFit, String>>,
+    ),
+    String,
+> {
     let mut leak = vec![];
     for lc in &ds.leakage {
         log(&format!(
@@ -241,9 +252,13 @@ pub fn compare_with_progress(
             fr.points.len()
         ));
         let freqs: Vec<f64> = fr.points.iter().map(|p| p.frequency_Hz).collect();
-        let sim = frf::sweep(&cal, &[fr.amplitude_pct], &freqs, &cfg.at_supply(fr.supply_Pa(ds)), &|d, _| {
-            progress(done_before + d, total)
-        })
+        let sim = frf::sweep(
+            &cal,
+            &[fr.amplitude_pct],
+            &freqs,
+            &cfg.at_supply(fr.supply_Pa(ds)),
+            &|d, _| progress(done_before + d, total),
+        )
         .map_err(|(pt, e)| {
             format!(
                 "model failed at {} % and {} Hz: {e}",

@@ -66,7 +66,10 @@ pub enum SizeError {
     /// The datasheet is incomplete, out of range or inconsistent in itself.
     Datasheet(DatasheetError),
     /// A figure this valve cannot be sized for: its key and why.
-    Unreachable { figure: &'static str, reason: String },
+    Unreachable {
+        figure: &'static str,
+        reason: String,
+    },
     /// The base set is not usable, or the model failed on a trial set.
     Model(String),
 }
@@ -75,7 +78,9 @@ impl std::fmt::Display for SizeError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             SizeError::Datasheet(e) => write!(f, "datasheet: {e}"),
-            SizeError::Unreachable { figure, reason } => write!(f, "{figure} cannot be met: {reason}"),
+            SizeError::Unreachable { figure, reason } => {
+                write!(f, "{figure} cannot be met: {reason}")
+            }
             SizeError::Model(m) => write!(f, "model: {m}"),
         }
     }
@@ -148,7 +153,11 @@ pub fn size(ds: &Datasheet, base: &Parameters, log: &dyn Fn(&str)) -> Result<Siz
     // The stroke may have grown: keep the loop gain per stroke.
     solve::torque_motor(&mut p, &c, i_rated, log)?;
     p.K_p = base.K_p * (i_rated / i_base) * (base.x_s_max / p.x_s_max);
-    p.K_I = if base.K_p > 0.0 { base.K_I / base.K_p * p.K_p } else { base.K_I };
+    p.K_I = if base.K_p > 0.0 {
+        base.K_I / base.K_p * p.K_p
+    } else {
+        base.K_I
+    };
     log("size: spool loop and armature damping (-90 deg frequency, damping)");
     let fit_stop = solve::dynamics(&mut p, &c, ds, base, log)?;
     log("size: measuring every figure of the sized set");
@@ -172,7 +181,13 @@ pub fn size(ds: &Datasheet, base: &Parameters, log: &dyn Fn(&str)) -> Result<Siz
 }
 
 fn unreachable_reason(s: &Sizing, bad: &Check) -> String {
-    let with_unit = |v: f64| format!("{v:.4}{}{}", if bad.unit.is_empty() { "" } else { " " }, bad.unit);
+    let with_unit = |v: f64| {
+        format!(
+            "{v:.4}{}{}",
+            if bad.unit.is_empty() { "" } else { " " },
+            bad.unit
+        )
+    };
     let got = bad
         .achieved
         .map(with_unit)
@@ -266,7 +281,10 @@ impl Sizing {
     /// figures).
     pub fn parameter_set(&self) -> ParameterSet {
         let mut extra = Map::new();
-        extra.insert("generated_by".into(), json!(format!("servovalve size {}", env!("CARGO_PKG_VERSION"))));
+        extra.insert(
+            "generated_by".into(),
+            json!(format!("servovalve size {}", env!("CARGO_PKG_VERSION"))),
+        );
         extra.insert("datasheet".into(), self.datasheet.to_json());
         extra.insert(
             "operating_point".into(),
@@ -295,10 +313,16 @@ impl Sizing {
 
     /// A table for a reader: figure, target, achieved, error, tolerance.
     pub fn summary(&self) -> String {
-        let mut s = format!("{:<18} {:>12} {:>12} {:>9} {:>10}\n", "figure", "target", "sized set", "error", "tolerance");
+        let mut s = format!(
+            "{:<18} {:>12} {:>12} {:>9} {:>10}\n",
+            "figure", "target", "sized set", "error", "tolerance"
+        );
         for c in &self.checks {
             let (a, e) = match c.achieved {
-                Some(v) => (format!("{v:.4}"), format!("{:+.2} %", 100.0 * (v / c.target - 1.0))),
+                Some(v) => (
+                    format!("{v:.4}"),
+                    format!("{:+.2} %", 100.0 * (v / c.target - 1.0)),
+                ),
                 None => ("-".into(), "-".into()),
             };
             s += &format!(

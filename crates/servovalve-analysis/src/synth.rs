@@ -144,7 +144,10 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
     // A list of numbers under `frequency_response.KEY` (absent: empty).
     let numbers = |key: &str| -> Result<Vec<f64>, DataError> {
         match fr.get(key).and_then(Value::as_array) {
-            Some(a) => a.iter().map(|x| num(x, &format!("frequency_response.{key}"))).collect(),
+            Some(a) => a
+                .iter()
+                .map(|x| num(x, &format!("frequency_response.{key}")))
+                .collect(),
             None => Ok(vec![]),
         }
     };
@@ -246,7 +249,11 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
             sine_test.fit_time = seconds("fit_time_s")?;
         }
         if has("hold") {
-            sine_test.hold = match st.get("hold").and_then(Value::as_str).and_then(frf::Hold::from_name) {
+            sine_test.hold = match st
+                .get("hold")
+                .and_then(Value::as_str)
+                .and_then(frf::Hold::from_name)
+            {
                 Some(h) => h,
                 None => {
                     return Err(cfg_err(
@@ -389,11 +396,25 @@ pub fn make_dataset_with_progress(
         let mut runs: Vec<(Option<f64>, Vec<frf::ModelResponse>)> = vec![(None, resp)];
         for &p in &cfg.extra_supplies_Pa {
             log(&format!("frequency responses at {:.1} bar supply", p / 1e5));
-            let r = frf::sweep(&cfg.truth, &cfg.amplitudes_pct, &cfg.frequencies_hz, &test.at_supply(p), progress)
-                .map_err(|(q, e)| format!("model failed at {} % and {} Hz at {p} Pa supply: {e}", q.amplitude_pct, q.frequency_Hz))?;
+            let r = frf::sweep(
+                &cfg.truth,
+                &cfg.amplitudes_pct,
+                &cfg.frequencies_hz,
+                &test.at_supply(p),
+                progress,
+            )
+            .map_err(|(q, e)| {
+                format!(
+                    "model failed at {} % and {} Hz at {p} Pa supply: {e}",
+                    q.amplitude_pct, q.frequency_Hz
+                )
+            })?;
             runs.push((Some(p), r));
         }
-        for (supply, r) in runs.iter().flat_map(|(s, rs)| rs.iter().map(move |r| (*s, r))) {
+        for (supply, r) in runs
+            .iter()
+            .flat_map(|(s, rs)| rs.iter().map(move |r| (*s, r)))
+        {
             let file = match supply {
                 None => format!("fr_{:03.0}.csv", r.amplitude_pct),
                 Some(p) => format!("fr_{:03.0}_{:.1}bar.csv", r.amplitude_pct, p / 1e5),

@@ -3,11 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
+use servovalve::valve::Outputs;
+use servovalve::variables::{Causality, VARIABLES};
 use servovalve_analysis::data::{load, LeakageAbscissa};
 use servovalve_analysis::simulate::{output_names, output_value, read_inputs};
 use servovalve_analysis::DataError;
-use servovalve::valve::Outputs;
-use servovalve::variables::{Causality, VARIABLES};
 
 /// A fresh folder with a manifest listing one file of each kind, and the given contents.
 fn dataset(tag: &str, manifest: Option<&str>, files: &[(&str, &str)]) -> PathBuf {

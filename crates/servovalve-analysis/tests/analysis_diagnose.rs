@@ -21,12 +21,12 @@ use std::path::PathBuf;
 use std::process::Command;
 use std::sync::OnceLock;
 
+use servovalve::params::Parameters;
 use servovalve_analysis::data::{self, Dataset};
 use servovalve_analysis::diagnose::{
     self, diagnose, separating_test, DiagnoseOptions, Diagnosis, Split, Verdict,
 };
 use servovalve_analysis::synth;
-use servovalve::params::Parameters;
 
 /// A fresh scratch directory for this test process.
 fn scratch(tag: &str) -> PathBuf {
@@ -107,7 +107,11 @@ fn a_hidden_electronics_delay_is_named_recovered_and_predicts_the_held_out_band(
         Verdict::Named(id) => assert_eq!(id, "delay", "{}", d.explanation),
         Verdict::Ambiguous(ids) => {
             assert_eq!(ids, &["delay", "sensor"], "{}", d.explanation);
-            assert!(d.separating_test.as_deref().unwrap_or("").contains("gain peak"));
+            assert!(d
+                .separating_test
+                .as_deref()
+                .unwrap_or("")
+                .contains("gain peak"));
         }
         other => panic!("{other:?}: {}", d.explanation),
     }
@@ -133,7 +137,10 @@ fn a_hidden_electronics_delay_is_named_recovered_and_predicts_the_held_out_band(
     assert_eq!(d.chosen, "delay");
     assert!(d.parameter_set.contains(&("tau_d".to_string(), tau_d)));
     for (name, _) in &d.parameter_set {
-        assert!(name == "tau_d" || diagnose::BASE_CANDIDATES.contains(&name.as_str()), "{name}");
+        assert!(
+            name == "tau_d" || diagnose::BASE_CANDIDATES.contains(&name.as_str()),
+            "{name}"
+        );
     }
     assert_eq!(d.candidates[0].id, "delay", "ranked first");
 }
@@ -326,9 +333,18 @@ fn the_separating_tests_name_what_tells_look_alikes_apart() {
     assert!(separating_test("delay", "hysteresis").contains("smaller amplitude"));
     assert!(separating_test("eddy", "flapper_mode").contains("resonance"));
     // Pairs: the test between the members they do not share.
-    assert_eq!(separating_test("delay+sensor", "delay+eddy"), separating_test("sensor", "eddy"));
-    assert_eq!(separating_test("delay+sensor", "eddy+sensor"), separating_test("delay", "eddy"));
-    assert_eq!(separating_test("eddy+flapper_mode", "eddy"), separating_test("flapper_mode", "*"));
+    assert_eq!(
+        separating_test("delay+sensor", "delay+eddy"),
+        separating_test("sensor", "eddy")
+    );
+    assert_eq!(
+        separating_test("delay+sensor", "eddy+sensor"),
+        separating_test("delay", "eddy")
+    );
+    assert_eq!(
+        separating_test("eddy+flapper_mode", "eddy"),
+        separating_test("flapper_mode", "*")
+    );
     assert!(separating_test("eddy+flapper_mode", "eddy").contains("resonance"));
 }
 
@@ -424,7 +440,10 @@ fn the_cli_diagnoses_a_data_set_and_writes_json_and_the_parameter_set() {
     assert_eq!(c, 0, "{err}");
     // Progress: the fits carry the elapsed time and an ETA, and end with "done".
     assert!(
-        err.contains("fits: 1/2 candidates") && err.contains("ETA") && err.contains("fits: 2/2 candidates") && err.contains("done"),
+        err.contains("fits: 1/2 candidates")
+            && err.contains("ETA")
+            && err.contains("fits: 2/2 candidates")
+            && err.contains("done"),
         "{err}"
     );
     assert!(!err.contains('\r'), "no carriage return into a pipe");
@@ -448,7 +467,10 @@ fn the_cli_diagnoses_a_data_set_and_writes_json_and_the_parameter_set() {
     let skipped = v["pairs_not_fitted"].as_array().unwrap();
     assert_eq!(skipped.len(), 1, "{skipped:?}");
     assert_eq!(skipped[0]["id"], "delay+eddy");
-    assert!(skipped[0]["predicted_gain"].as_f64().unwrap() < diagnose::PAIR_SCREEN, "{skipped:?}");
+    assert!(
+        skipped[0]["predicted_gain"].as_f64().unwrap() < diagnose::PAIR_SCREEN,
+        "{skipped:?}"
+    );
     assert!(out.contains("pairs not fitted"), "{out}");
     // The SSP file holds the fitted delay as a Real value near the hidden 1.5e-4 s, and
     // besides it only the calibrated base parameters.
@@ -459,7 +481,10 @@ fn the_cli_diagnoses_a_data_set_and_writes_json_and_the_parameter_set() {
         .and_then(|r| r.split('"').next())
         .and_then(|v| v.parse().ok())
         .unwrap_or_else(|| panic!("no Real value of tau_d in {ssv}"));
-    assert!((value / 1.5e-4 - 1.0).abs() < 0.10, "tau_d = {value:e} in {ssv}");
+    assert!(
+        (value / 1.5e-4 - 1.0).abs() < 0.10,
+        "tau_d = {value:e} in {ssv}"
+    );
     assert_eq!(
         ssv.matches("<ssv:Parameter ").count(),
         v["parameter_set"].as_array().unwrap().len(),
@@ -467,7 +492,10 @@ fn the_cli_diagnoses_a_data_set_and_writes_json_and_the_parameter_set() {
     );
     for e in v["parameter_set"].as_array().unwrap() {
         let name = e["name"].as_str().unwrap();
-        assert!(name == "tau_d" || diagnose::BASE_CANDIDATES.contains(&name), "{name}");
+        assert!(
+            name == "tau_d" || diagnose::BASE_CANDIDATES.contains(&name),
+            "{name}"
+        );
     }
     assert!(ssv.trim_end().ends_with("</ssv:ParameterSet>"), "{ssv}");
 }

@@ -241,7 +241,12 @@ fn the_sine_test_records_the_position_through_the_sensor_as_a_bench_does() {
         let (wn, w, z) = (2.0 * PI * p.f_sensor, 2.0 * PI * f, p.zeta_sensor);
         let den = Complex::new(wn * wn - w * w, 2.0 * z * wn * w);
         let filter = Complex::new(wn * wn, 0.0).div(den);
-        assert!((meas.db() - filter.db()).abs() < 0.05, "{f} Hz: {} dB vs {} dB", meas.db(), filter.db());
+        assert!(
+            (meas.db() - filter.db()).abs() < 0.05,
+            "{f} Hz: {} dB vs {} dB",
+            meas.db(),
+            filter.db()
+        );
         assert!(
             (meas.arg() - filter.arg()).to_degrees().abs() < 0.5,
             "{f} Hz: {} deg vs {} deg",
@@ -251,14 +256,17 @@ fn the_sine_test_records_the_position_through_the_sensor_as_a_bench_does() {
         // The reported point is the recorded (measured) position over the reference.
         let x_ref: Vec<f64> = rec.u_cmd.iter().map(|u| p.x_s_max * u / 10.0).collect();
         let rep = sine_response(t, &x_ref[start..], &rec.x_s_meas[start..], f).unwrap();
-        assert!((rep.db() - pt.gain_dB).abs() < 0.05 && (rep.arg().to_degrees() - pt.phase_deg).abs() < 0.5);
+        assert!(
+            (rep.db() - pt.gain_dB).abs() < 0.05
+                && (rep.arg().to_degrees() - pt.phase_deg).abs() < 0.5
+        );
     }
 }
 
 #[test]
 fn model_sine_test_is_consistent_with_its_own_recording_and_tracks_at_low_frequency() {
-    use servovalve_analysis::frf::{sine_test, step_for, sweep, SineTestConfig};
     use servovalve::params::Parameters;
+    use servovalve_analysis::frf::{sine_test, step_for, sweep, SineTestConfig};
     let p = Parameters::default();
     let cfg = SineTestConfig::default();
     let (pt, rec) = sine_test(&p, 40.0, 200.0, &cfg, true).unwrap();

@@ -19,10 +19,10 @@
 //! its intervals, flag the exchange of ports A and B, and flag a lack of fit when the model
 //! cannot follow the curve.
 
-use servovalve_analysis::leakage::{fit_leakage, model_leakage, FitOptions, LeakageFit};
-use servovalve_analysis::rng::Rng;
 use servovalve::params::Parameters;
 use servovalve::valve::{blocked_port_leakage, ModelError};
+use servovalve_analysis::leakage::{fit_leakage, model_leakage, FitOptions, LeakageFit};
+use servovalve_analysis::rng::Rng;
 
 const P_S: f64 = 211e5;
 const P_T: f64 = 1e5;

@@ -5,11 +5,11 @@
 
 use std::fs;
 
+use servovalve::params::Parameters;
+use servovalve::valve::blocked_port_leakage;
 use servovalve_analysis::data::{self, BodePoint};
 use servovalve_analysis::frf::{sweep, SineTestConfig};
 use servovalve_analysis::report::{compare, phase_error, validity, write_report};
-use servovalve::params::Parameters;
-use servovalve::valve::blocked_port_leakage;
 
 fn bp(f: f64, g: f64, p: f64) -> BodePoint {
     BodePoint {

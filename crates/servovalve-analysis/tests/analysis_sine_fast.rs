@@ -68,7 +68,12 @@ fn the_linear_hold_is_the_limit_of_a_finer_step_and_the_midpoint_hold_is_not() {
         ..reference
     };
     let d = compare(&p, &[40.0], &freqs, &mid, &fine).unwrap();
-    assert!(d.gain_dB > 1e-3 || d.phase_deg > 1e-2, "{} dB {} deg", d.gain_dB, d.phase_deg);
+    assert!(
+        d.gain_dB > 1e-3 || d.phase_deg > 1e-2,
+        "{} dB {} deg",
+        d.gain_dB,
+        d.phase_deg
+    );
 }
 
 #[test]

@@ -6,9 +6,9 @@
 mod runs;
 
 use runs::*;
-use servovalve_analysis::frf::{sweep, SineTestConfig};
 use servovalve::params::Parameters;
 use servovalve::valve::{Inputs, Servovalve};
+use servovalve_analysis::frf::{sweep, SineTestConfig};
 
 #[test]
 fn full_step_with_ports_blocked_meets_t90_and_overshoot() {

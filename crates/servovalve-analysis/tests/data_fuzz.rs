@@ -41,7 +41,9 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
             let line = &lines[k];
             let fields: Vec<&str> = line.split(',').collect();
             let f = rng.below(fields.len());
-            let v = ["1e308", "-1e308", "NaN", "inf", "1e-320", "abc", "", "1e12", "-0"][rng.below(9)];
+            let v = [
+                "1e308", "-1e308", "NaN", "inf", "1e-320", "abc", "", "1e12", "-0",
+            ][rng.below(9)];
             let mut out: Vec<String> = fields.iter().map(|s| s.to_string()).collect();
             out[f] = v.to_string();
             lines[k] = out.join(",");
@@ -102,12 +104,21 @@ fn mutated_data_sets_are_read_or_refused_with_the_file_and_never_panic() {
         }
         fs::write(&victim, &text).unwrap();
         let result = std::panic::catch_unwind(|| load(&dir));
-        let outcome = result.unwrap_or_else(|_| panic!("round {round}: the reader panicked on {}", victim.display()));
+        let outcome = result.unwrap_or_else(|_| {
+            panic!("round {round}: the reader panicked on {}", victim.display())
+        });
         match outcome {
             Err(e) => {
                 refused += 1;
-                assert!(e.file.starts_with(&dir), "round {round}: the error names {}", e.file.display());
-                assert!(!e.message.trim().is_empty(), "round {round}: an empty message");
+                assert!(
+                    e.file.starts_with(&dir),
+                    "round {round}: the error names {}",
+                    e.file.display()
+                );
+                assert!(
+                    !e.message.trim().is_empty(),
+                    "round {round}: an empty message"
+                );
             }
             Ok(ds) => {
                 accepted += 1;
@@ -123,5 +134,8 @@ fn mutated_data_sets_are_read_or_refused_with_the_file_and_never_panic() {
     let _ = fs::remove_dir_all(&dir);
     // Both outcomes happen: some mutations are harmless (a duplicated comment line, a
     // reordered value), most are not.
-    assert!(refused > 100 && accepted > 5, "refused {refused}, accepted {accepted}");
+    assert!(
+        refused > 100 && accepted > 5,
+        "refused {refused}, accepted {accepted}"
+    );
 }

@@ -217,7 +217,9 @@ fn the_leakage_fit_ends_with_a_readable_error_on_a_model_with_absurd_values() {
     let q: Vec<f64> = x.iter().map(|x| 1e-5 + 1e-2 * x.abs()).collect();
     let r = ends("fit_leakage", move || {
         let model = |p: &Parameters, x: &[f64]| {
-            let q = x.iter().map(|&x| if x > 1e-4 { 1e308 } else { 1e-5 * (1.0 + p.e) });
+            let q = x
+                .iter()
+                .map(|&x| if x > 1e-4 { 1e308 } else { 1e-5 * (1.0 + p.e) });
             Ok::<Vec<f64>, servovalve::valve::ModelError>(q.collect())
         };
         fit_leakage(
@@ -372,7 +374,11 @@ fn a_response_at_its_own_supply_is_read_in_the_manifests_reference_and_checked()
         )
         .unwrap();
         for f in ["a.csv", "b.csv"] {
-            std::fs::write(dir.join(f), "frequency_Hz,gain_dB,phase_deg\n10,0,-1\n100,-1,-20\n").unwrap();
+            std::fs::write(
+                dir.join(f),
+                "frequency_Hz,gain_dB,phase_deg\n10,0,-1\n100,-1,-20\n",
+            )
+            .unwrap();
         }
         dir
     };
@@ -382,9 +388,18 @@ fn a_response_at_its_own_supply_is_read_in_the_manifests_reference_and_checked()
     assert_eq!(ds.frequency_response[1].supply_Pa(&ds), 1.05e6);
     // Gauge (tank 0 and no reference: the atmosphere is added to every pressure).
     let ds = load(&set("own-gauge", "0", "1.0e6")).unwrap();
-    assert_eq!(ds.frequency_response[1].supply_Pa(&ds), 1.0e6 + defaults::tank_pressure_Pa());
-    for (tag, own, says) in [("own-low", "5e4", "must exceed tank"), ("own-huge", "1e12", "pressure range")] {
+    assert_eq!(
+        ds.frequency_response[1].supply_Pa(&ds),
+        1.0e6 + defaults::tank_pressure_Pa()
+    );
+    for (tag, own, says) in [
+        ("own-low", "5e4", "must exceed tank"),
+        ("own-huge", "1e12", "pressure range"),
+    ] {
         let e = load(&set(tag, "1e5", own)).unwrap_err().to_string();
-        assert!(e.contains("frequency_response[1].supply_pressure_Pa") && e.contains(says), "{e}");
+        assert!(
+            e.contains("frequency_response[1].supply_pressure_Pa") && e.contains(says),
+            "{e}"
+        );
     }
 }

@@ -8,11 +8,11 @@ mod runs;
 use std::f64::consts::PI;
 
 use runs::*;
-use servovalve_analysis::signal::sine_response;
 use servovalve::elements::chamber::effective_bulk_modulus;
 use servovalve::params::Parameters;
 use servovalve::valve::layout::{Layout, N_BASE};
 use servovalve::valve::Servovalve;
+use servovalve_analysis::signal::sine_response;
 
 #[test]
 fn by_default_every_extension_is_off_and_the_model_has_the_papers_seven_states() {

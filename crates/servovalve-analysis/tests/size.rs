@@ -28,7 +28,9 @@ use servovalve_analysis::size::{self, datasheet::Entries, Datasheet, SizeError};
 const LPM: f64 = 60_000.0;
 
 fn datasheet(name: &str) -> Datasheet {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tools/datasheets").join(name);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tools/datasheets")
+        .join(name);
     Entries::from_file(&path).unwrap().datasheet().unwrap()
 }
 
@@ -54,10 +56,25 @@ fn rated_flow(p: &Parameters, p_T: f64, drop: f64) -> f64 {
 
 /// Runs with the ports re-blocked before every 1 ms step; returns the valve at the end.
 #[allow(non_snake_case)]
-fn blocked_run(p: &Parameters, u_cmd: f64, i_in: f64, p_S: f64, p_T: f64, t_end: f64) -> Servovalve {
+fn blocked_run(
+    p: &Parameters,
+    u_cmd: f64,
+    i_in: f64,
+    p_S: f64,
+    p_T: f64,
+    t_end: f64,
+) -> Servovalve {
     let mut v = Servovalve::new(*p).unwrap();
     let mid = 0.5 * (p_S + p_T);
-    let mut u = Inputs { u_cmd, i_in, p_S, p_T, p_A: mid, p_B: mid, ..Inputs::default() };
+    let mut u = Inputs {
+        u_cmd,
+        i_in,
+        p_S,
+        p_T,
+        p_A: mid,
+        p_B: mid,
+        ..Inputs::default()
+    };
     v.set_inputs(u).unwrap();
     v.initialize(0.0);
     let n = (t_end / 1e-3).round() as usize;
@@ -82,19 +99,32 @@ fn small_signal(p: &Parameters, cfg: &SineTestConfig) -> (f64, f64) {
 
 fn within(name: &str, got: f64, fig: size::Figure) {
     let err = 100.0 * (got / fig.value - 1.0);
-    eprintln!("  {name}: {got:.4} for {} ({err:+.2} %, tolerance {} %)", fig.value, fig.tolerance_pct);
-    assert!(err.abs() <= fig.tolerance_pct, "{name}: {got} is {err:+.2} % from {}, tolerance {} %", fig.value, fig.tolerance_pct);
+    eprintln!(
+        "  {name}: {got:.4} for {} ({err:+.2} %, tolerance {} %)",
+        fig.value, fig.tolerance_pct
+    );
+    assert!(
+        err.abs() <= fig.tolerance_pct,
+        "{name}: {got} is {err:+.2} % from {}, tolerance {} %",
+        fig.value,
+        fig.tolerance_pct
+    );
 }
 
 #[allow(non_snake_case)]
 fn sized_set_reproduces(name: &str) {
     let ds = datasheet(name);
-    let s = size::size(&ds, &Parameters::default(), &|_| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let s =
+        size::size(&ds, &Parameters::default(), &|_| {}).unwrap_or_else(|e| panic!("{name}: {e}"));
     let p = s.params;
     let p_T = servovalve_analysis::defaults::tank_pressure_Pa();
     let p_S = p_T + ds.supply_pressure_bar * 1e5;
     eprintln!("{name} ({}):", ds.name);
-    within("rated flow (l/min)", LPM * rated_flow(&p, p_T, ds.valve_drop_bar * 1e5), ds.rated_flow_lpm);
+    within(
+        "rated flow (l/min)",
+        LPM * rated_flow(&p, p_T, ds.valve_drop_bar * 1e5),
+        ds.rated_flow_lpm,
+    );
     let i = ds.rated_current_mA.value * 1e-3;
     let mut pc = p;
     pc.drive_mode = 1;
@@ -110,7 +140,10 @@ fn sized_set_reproduces(name: &str) {
     servovalve::params::check(&p).unwrap();
     let listed = s.parameter_values();
     for n in size::SIZED {
-        assert!(listed.iter().any(|(k, _)| k == n), "{n} missing from the written set");
+        assert!(
+            listed.iter().any(|(k, _)| k == n),
+            "{n} missing from the written set"
+        );
     }
 }
 
@@ -147,7 +180,10 @@ fn datasheets_that_cannot_be_met_fail_naming_the_figure() {
     let base = datasheet("d765.json");
     // Below the pilot stage's own flow at null.
     let mut d = base.clone();
-    d.null_leakage_lpm = size::Figure { value: 0.3, tolerance_pct: 10.0 };
+    d.null_leakage_lpm = size::Figure {
+        value: 0.3,
+        tolerance_pct: 10.0,
+    };
     fails_naming(&d, "null_leakage_lpm", "pilot stage");
     // Twice the flow with the stroke fixed: wider than the spool's circumference.
     let mut d = base.clone();
@@ -172,32 +208,76 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn cli(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_servovalve")).args(args).output().unwrap()
+    std::process::Command::new(env!("CARGO_BIN_EXE_servovalve"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 #[test]
 fn the_cli_writes_a_set_that_its_other_commands_read() {
     let dir = scratch("cli");
     let help = cli(&["size", "--help"]);
-    assert!(help.status.success() && String::from_utf8_lossy(&help.stdout).contains("servovalve size"));
+    assert!(
+        help.status.success() && String::from_utf8_lossy(&help.stdout).contains("servovalve size")
+    );
     let ds = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tools/datasheets/large-140bar.json");
     let (json, ssv) = (dir.join("sized.json"), dir.join("sized.ssv"));
-    let out = cli(&["size", "--datasheet", ds.to_str().unwrap(), "--out", json.to_str().unwrap(), "--ssv", ssv.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = cli(&[
+        "size",
+        "--datasheet",
+        ds.to_str().unwrap(),
+        "--out",
+        json.to_str().unwrap(),
+        "--ssv",
+        ssv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("f_90_Hz") && !text.contains("NOT MET"), "{text}");
+    assert!(
+        text.contains("f_90_Hz") && !text.contains("NOT MET"),
+        "{text}"
+    );
     let ssv_text = std::fs::read_to_string(&ssv).unwrap();
-    assert!(ssv_text.contains("<ssv:Parameter name=\"K_p\">"), "{ssv_text}");
+    assert!(
+        ssv_text.contains("<ssv:Parameter name=\"K_p\">"),
+        "{ssv_text}"
+    );
     // bode with --params at the datasheet's f_90 and supply: the phase is -90 deg there;
     // the default set's is not.
     let csv = dir.join("bode.csv");
     let phase = |extra: &[&str]| {
-        let mut a = vec!["bode", "--output", csv.to_str().unwrap(), "--amplitudes", "5", "--f-min", "400", "--f-max", "400", "--points", "1", "--supply", "14.1e6"];
+        let mut a = vec![
+            "bode",
+            "--output",
+            csv.to_str().unwrap(),
+            "--amplitudes",
+            "5",
+            "--f-min",
+            "400",
+            "--f-max",
+            "400",
+            "--points",
+            "1",
+            "--supply",
+            "14.1e6",
+        ];
         a.extend_from_slice(extra);
         let o = cli(&a);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let t = std::fs::read_to_string(&csv).unwrap();
-        t.lines().nth(1).unwrap().split(',').nth(3).unwrap().parse::<f64>().unwrap()
+        t.lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .nth(3)
+            .unwrap()
+            .parse::<f64>()
+            .unwrap()
     };
     let sized = phase(&["--params", json.to_str().unwrap()]);
     let default = phase(&[]);
@@ -205,13 +285,33 @@ fn the_cli_writes_a_set_that_its_other_commands_read() {
     assert!((sized + 90.0).abs() < 1.0, "{sized}");
     assert!((default + 90.0).abs() > 10.0, "{default}");
     // A sized parameter in the base set, and a datasheet key mistyped: one line each.
-    let o = cli(&["size", "--datasheet", ds.to_str().unwrap(), "--param", "K_p=900", "--out", json.to_str().unwrap()]);
+    let o = cli(&[
+        "size",
+        "--datasheet",
+        ds.to_str().unwrap(),
+        "--param",
+        "K_p=900",
+        "--out",
+        json.to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.code() == Some(2) && err.contains("K_p=900") && err.lines().count() == 1, "{err}");
+    assert!(
+        o.status.code() == Some(2) && err.contains("K_p=900") && err.lines().count() == 1,
+        "{err}"
+    );
     let bad = dir.join("bad.json");
     std::fs::write(&bad, r#"{"rated_flow": 19}"#).unwrap();
-    let o = cli(&["size", "--datasheet", bad.to_str().unwrap(), "--out", json.to_str().unwrap()]);
+    let o = cli(&[
+        "size",
+        "--datasheet",
+        bad.to_str().unwrap(),
+        "--out",
+        json.to_str().unwrap(),
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.code() == Some(1) && err.contains("unknown datasheet key \"rated_flow\""), "{err}");
+    assert!(
+        o.status.code() == Some(1) && err.contains("unknown datasheet key \"rated_flow\""),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

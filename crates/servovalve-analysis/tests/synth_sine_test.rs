@@ -192,7 +192,9 @@ fn a_second_supply_is_generated_read_and_simulated_at_its_own_pressure() {
     assert_eq!(ds.frequency_response.len(), 2);
     assert_eq!(ds.frequency_response[0].supply_Pa(&ds), 2.0e6);
     assert_eq!(ds.frequency_response[1].supply_Pa(&ds), 1.05e6);
-    assert!(ds.frequency_response[1].file.ends_with("fr_040_10.5bar.csv"));
+    assert!(ds.frequency_response[1]
+        .file
+        .ends_with("fr_040_10.5bar.csv"));
     let mut truth = Parameters::default();
     truth.air_fraction = 0.05;
     let cmp = servovalve_analysis::report::compare(&ds, &truth, &|_| {}).unwrap();
@@ -201,12 +203,27 @@ fn a_second_supply_is_generated_read_and_simulated_at_its_own_pressure() {
             assert!(
                 (m.gain_dB - s.gain_dB).abs() < 0.01 && (m.phase_deg - s.phase_deg).abs() < 0.1,
                 "{}: {} Hz measured {} dB {} deg, simulated {} dB {} deg",
-                a.label(), m.frequency_Hz, m.gain_dB, m.phase_deg, s.gain_dB, s.phase_deg
+                a.label(),
+                m.frequency_Hz,
+                m.gain_dB,
+                m.phase_deg,
+                s.gain_dB,
+                s.phase_deg
             );
         }
     }
     assert_eq!(cmp.amplitudes[1].figure(), "bode_040_10.5bar.svg");
-    let (hi, lo) = (&ds.frequency_response[0].points, &ds.frequency_response[1].points);
-    let apart = hi.iter().zip(lo).map(|(a, b)| (a.phase_deg - b.phase_deg).abs()).fold(0.0, f64::max);
-    assert!(apart > 0.5, "the two supplies' responses differ by {apart} deg only");
+    let (hi, lo) = (
+        &ds.frequency_response[0].points,
+        &ds.frequency_response[1].points,
+    );
+    let apart = hi
+        .iter()
+        .zip(lo)
+        .map(|(a, b)| (a.phase_deg - b.phase_deg).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        apart > 0.5,
+        "the two supplies' responses differ by {apart} deg only"
+    );
 }

@@ -74,7 +74,9 @@ pub fn read_record(r: &mut Reader) -> Result<StateRecord, String> {
     let input_derivatives = read_rates::<Table>(r, "input derivatives")?;
     let t_inputs = r.finite("t_inputs")?;
     if t_inputs > t {
-        return Err(format!("t_inputs = {t_inputs} s is after the model's time {t} s"));
+        return Err(format!(
+            "t_inputs = {t_inputs} s is after the model's time {t} s"
+        ));
     }
     let parameters = read_params::<Table>(r)?;
     params::check(&parameters).map_err(|e| format!("model parameters: {e}"))?;

@@ -231,6 +231,10 @@ fn after_a_discarded_step_the_master_can_roll_back_and_retry() {
     // mode (step complete): the retry runs.
     assert_eq!(inst.do_step(H, H), OK, "{}", inst.all_messages());
     for r in [vr::x_s, vr::q_A, vr::p_L, vr::theta_f] {
-        assert_eq!(inst.real(r).to_bits(), reference.real(r).to_bits(), "vr {r}");
+        assert_eq!(
+            inst.real(r).to_bits(),
+            reference.real(r).to_bits(),
+            "vr {r}"
+        );
     }
 }

@@ -113,7 +113,13 @@ fn random_call_sequences_follow_the_standards_table() {
                 Op::SetDebugLogging => inst.set_debug_logging(rng.below(2) == 1, &[]),
             };
             calls += 1;
-            assert_ne!(status, FATAL, "{name} in {}: {}", state.name(), inst.all_messages());
+            assert_ne!(
+                status,
+                FATAL,
+                "{name} in {}: {}",
+                state.name(),
+                inst.all_messages()
+            );
             if !legal {
                 assert_eq!(status, ERROR, "{name} in {} must be refused", state.name());
                 state = State::Error;
@@ -173,7 +179,9 @@ fn random_bad_inputs_and_parameters_never_give_non_finite_outputs_with_ok() {
     ];
     let reals: Vec<u32> = VARIABLES
         .iter()
-        .filter(|v| v.ty == VarType::Real && matches!(v.causality, Causality::Input | Causality::Parameter))
+        .filter(|v| {
+            v.ty == VarType::Real && matches!(v.causality, Causality::Input | Causality::Parameter)
+        })
         .map(|v| v.vr)
         .collect();
     let inst = fmu.instantiate("bad-inputs");
@@ -189,14 +197,21 @@ fn random_bad_inputs_and_parameters_never_give_non_finite_outputs_with_ok() {
         let s = inst.set_real(&[r], &[v]);
         assert!(matches!(s, OK | WARNING | ERROR), "set {r} = {v}: {s}");
         if s == ERROR {
-            assert!(!inst.all_messages().is_empty(), "an error without a message");
+            assert!(
+                !inst.all_messages().is_empty(),
+                "an error without a message"
+            );
             // Recover as an importer would: from scratch.
             assert_eq!(inst.reset(), OK);
             inst.initialize();
             t = 0.0;
             continue;
         }
-        assert!(real_outputs_finite(&inst), "after {r} = {v}: {}", inst.all_messages());
+        assert!(
+            real_outputs_finite(&inst),
+            "after {r} = {v}: {}",
+            inst.all_messages()
+        );
         if k % 5 == 0 {
             let s = inst.do_step(t, H);
             assert_ne!(s, FATAL);
@@ -258,7 +273,11 @@ fn forged_states_with_valid_checksums_are_refused_or_harmless() {
         let (s, mut forged) = b.deserialize(&bytes);
         assert_ne!(s, FATAL);
         if s != OK {
-            assert!(b.logged(&["serialized FMU state refused"]), "{}", b.all_messages());
+            assert!(
+                b.logged(&["serialized FMU state refused"]),
+                "{}",
+                b.all_messages()
+            );
             refused += 1;
             continue;
         }
@@ -266,7 +285,10 @@ fn forged_states_with_valid_checksums_are_refused_or_harmless() {
         assert_ne!(s, FATAL, "{}", b.all_messages());
         if s == OK {
             accepted += 1;
-            assert!(real_outputs_finite(&b), "a forged state gives non-finite outputs with OK");
+            assert!(
+                real_outputs_finite(&b),
+                "a forged state gives non-finite outputs with OK"
+            );
             // And it can go on: a step completes or is discarded with a reason.
             let (_, t) = b.real_status(LAST_SUCCESSFUL_TIME);
             let st = b.do_step(t, H);
@@ -275,7 +297,10 @@ fn forged_states_with_valid_checksums_are_refused_or_harmless() {
         b.free_state(&mut forged);
     }
     // Both outcomes occur: the check is neither "refuse everything" nor "accept everything".
-    assert!(refused > 100 && accepted > 10, "refused {refused}, accepted {accepted}");
+    assert!(
+        refused > 100 && accepted > 10,
+        "refused {refused}, accepted {accepted}"
+    );
 }
 
 /// One seeded run of a sine through the C API: the q_A trace, bit for bit.
@@ -300,10 +325,12 @@ fn instances_on_several_threads_give_the_results_of_one_thread() {
     let fmu = Fmu::load();
     let alone: Vec<Vec<u64>> = (1..=4).map(|s| trace(&fmu, s)).collect();
     let together: Vec<Vec<u64>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = (1..=4).map(|s| {
-            let fmu = &fmu;
-            scope.spawn(move || trace(fmu, s))
-        }).collect();
+        let handles: Vec<_> = (1..=4)
+            .map(|s| {
+                let fmu = &fmu;
+                scope.spawn(move || trace(fmu, s))
+            })
+            .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
     assert_eq!(alone, together);

@@ -13,7 +13,15 @@ const H: f64 = 1e-4;
 const RATE: f64 = 2000.0; // V/s: 0 to 2 V in 1 ms
 
 fn set_rate(inst: &Instance, r: u32, order: i32, rate: f64) -> Status {
-    unsafe { (inst.api().set_real_input_derivatives)(inst.c, [r].as_ptr(), 1, [order].as_ptr(), [rate].as_ptr()) }
+    unsafe {
+        (inst.api().set_real_input_derivatives)(
+            inst.c,
+            [r].as_ptr(),
+            1,
+            [order].as_ptr(),
+            [rate].as_ptr(),
+        )
+    }
 }
 
 /// x_s after each of ten 1e-4 s steps of the ramp given by its derivative.
@@ -24,7 +32,12 @@ fn by_derivative(fmu: &Fmu) -> Vec<f64> {
     for k in 0..10 {
         let t = k as f64 * H;
         assert_eq!(inst.set_real(&[vr::u_cmd], &[RATE * t]), OK);
-        assert_eq!(set_rate(&inst, vr::u_cmd, 1, RATE), OK, "{}", inst.all_messages());
+        assert_eq!(
+            set_rate(&inst, vr::u_cmd, 1, RATE),
+            OK,
+            "{}",
+            inst.all_messages()
+        );
         assert_eq!(inst.do_step(t, H), OK, "{}", inst.all_messages());
         xs.push(inst.real(vr::x_s));
     }
@@ -55,7 +68,10 @@ fn a_ramp_given_by_its_derivative_is_the_limit_of_fine_held_steps() {
     let scale = s.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     assert!(scale > 1e-6, "the spool moved: {scale}");
     for (k, (a, b)) in d.iter().zip(&s).enumerate() {
-        assert!((a - b).abs() <= 2e-3 * scale, "step {k}: {a} vs {b} (scale {scale})");
+        assert!(
+            (a - b).abs() <= 2e-3 * scale,
+            "step {k}: {a} vs {b} (scale {scale})"
+        );
     }
     // Held over each 1e-4 s step instead, the response lags visibly: the check can fail.
     let inst = fmu.instantiate("held");
@@ -80,7 +96,11 @@ fn setting_an_input_resets_its_derivative() {
         assert_eq!(inst.set_real(&[vr::u_cmd], &[1.0]), OK);
     }
     assert_eq!(set_rate(&a, vr::u_cmd, 1, RATE), OK);
-    assert_eq!(a.set_real(&[vr::u_cmd], &[1.0]), OK, "the same value, set again");
+    assert_eq!(
+        a.set_real(&[vr::u_cmd], &[1.0]),
+        OK,
+        "the same value, set again"
+    );
     for inst in [&a, &b] {
         assert_eq!(inst.do_step(0.0, H), OK);
     }

@@ -28,8 +28,11 @@ mod tests {
         let xml = hydraulic_supply::variables::MODEL_DESCRIPTION_XML;
         let start = xml.find("<LogCategories>").expect("<LogCategories>");
         let end = xml.find("</LogCategories>").unwrap();
-        let declared: Vec<&str> =
-            xml[start..end].split("<Category name=\"").skip(1).map(|s| &s[..s.find('"').unwrap()]).collect();
+        let declared: Vec<&str> = xml[start..end]
+            .split("<Category name=\"")
+            .skip(1)
+            .map(|s| &s[..s.find('"').unwrap()])
+            .collect();
         assert_eq!(declared, fmi2::log::CATEGORIES);
     }
 }

@@ -34,7 +34,13 @@ pub fn write_record(r: &StateRecord, w: &mut Writer) {
     write_inputs(w, &r.inputs);
     write_params(w, &r.parameters);
     w.f64(r.h_next);
-    for c in [r.stats.steps, r.stats.rejected, r.stats.rhs_evals, r.stats.jac_evals, r.stats.lu_decomps] {
+    for c in [
+        r.stats.steps,
+        r.stats.rejected,
+        r.stats.rhs_evals,
+        r.stats.jac_evals,
+        r.stats.lu_decomps,
+    ] {
         w.u64(c);
     }
 }
@@ -64,7 +70,14 @@ pub fn read_record(r: &mut Reader) -> Result<StateRecord, String> {
         jac_evals: r.u64("jac_evals")?,
         lu_decomps: r.u64("lu_decomps")?,
     };
-    Ok(StateRecord { t, x, inputs, parameters, h_next, stats })
+    Ok(StateRecord {
+        t,
+        x,
+        inputs,
+        parameters,
+        h_next,
+        stats,
+    })
 }
 
 /// The serialized form of `s`.
@@ -85,14 +98,21 @@ mod tests {
     use hydraulic_supply::{Inputs, Parameters};
 
     fn sample() -> Snapshot {
-        let params = Parameters { R_f: 3e8, ..Parameters::default() };
+        let params = Parameters {
+            R_f: 3e8,
+            ..Parameters::default()
+        };
         Snapshot {
             mode: State::StepComplete,
             dirty: false,
             pending_du: Inputs::ZERO,
             params,
             inputs: Inputs { q_S: 1e-4 },
-            experiment: Experiment { start: 0.1, stop: Some(2.0), tolerance: Some(1e-7) },
+            experiment: Experiment {
+                start: 0.1,
+                stop: Some(2.0),
+                tolerance: Some(1e-7),
+            },
             last_successful_time: 0.3,
             model: StateRecord {
                 t: 0.3,
@@ -100,7 +120,13 @@ mod tests {
                 inputs: Inputs { q_S: -3e-5 },
                 parameters: params,
                 h_next: 1e-5,
-                stats: SolverStats { steps: 1, rejected: 2, rhs_evals: 3, jac_evals: 4, lu_decomps: 5 },
+                stats: SolverStats {
+                    steps: 1,
+                    rejected: 2,
+                    rhs_evals: 3,
+                    jac_evals: 4,
+                    lu_decomps: 5,
+                },
             },
         }
     }
@@ -120,8 +146,12 @@ mod tests {
         let last = bad.len() - 1;
         bad[last] ^= 1;
         assert!(deserialize(&bad).unwrap_err().contains("checksum"));
-        assert!(deserialize(&good[..good.len() - 3]).unwrap_err().contains("truncated"));
-        assert!(deserialize(b"CYFMUST\0 a cylinder state").unwrap_err().contains("magic"));
+        assert!(deserialize(&good[..good.len() - 3])
+            .unwrap_err()
+            .contains("truncated"));
+        assert!(deserialize(b"CYFMUST\0 a cylinder state")
+            .unwrap_err()
+            .contains("magic"));
     }
 
     #[test]
@@ -142,6 +172,9 @@ mod tests {
         let e = forge(&|s| s.model.h_next = -1.0);
         assert!(e.contains("h_next"), "{e}");
         let e = forge(&|s| s.last_successful_time = 5.0);
-        assert!(e.contains("out of order") || e.contains("last successful"), "{e}");
+        assert!(
+            e.contains("out of order") || e.contains("last successful"),
+            "{e}"
+        );
     }
 }

@@ -201,7 +201,10 @@ mod tests {
     #[test]
     fn a_step_is_two_rows_and_sampling_takes_the_value_after_it() {
         let m = &SERVOVALVE;
-        assert_eq!((m.step, m.stop, m.jumps), (STEP, STOP, &[T_STEP, T_SINE][..]));
+        assert_eq!(
+            (m.step, m.stop, m.jumps),
+            (STEP, STOP, &[T_STEP, T_SINE][..])
+        );
         let table = input_table(m);
         let col = inputs(m).iter().position(|v| v.name == "u_cmd").unwrap();
         let at_step: Vec<f64> = table
@@ -258,10 +261,17 @@ mod tests {
         let names: Vec<&str> = inputs(m).iter().map(|v| v.name).collect();
         let col = |n: &str| names.iter().position(|x| *x == n).unwrap();
         let text = input_csv(m, &table);
-        assert!(text.starts_with("\"time\",\"q_A\",\"q_B\",\"c_A\""), "{}", &text[..60]);
+        assert!(
+            text.starts_with("\"time\",\"q_A\",\"q_B\",\"c_A\""),
+            "{}",
+            &text[..60]
+        );
         for (t, v) in &table {
             // Flows in the ratio of the areas: the chambers are fed as the piston moves.
-            assert!((v[col("q_B")] + 0.75 * v[col("q_A")]).abs() < 1e-18, "t = {t}");
+            assert!(
+                (v[col("q_B")] + 0.75 * v[col("q_A")]).abs() < 1e-18,
+                "t = {t}"
+            );
         }
         assert!(table.iter().any(|(_, v)| v[col("q_A")] > 8e-5));
         assert!(table.iter().any(|(_, v)| v[col("F_L")] == 2000.0));

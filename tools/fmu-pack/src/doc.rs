@@ -137,7 +137,12 @@ pub fn index_html() -> String {
     o.push_str(
         "<h1>Servovalve: two-stage electro-hydraulic servovalve (FMI 2.0 co-simulation)</h1>\n",
     );
-    writeln!(o, "<p>{}.</p>", esc(&model_description(MODEL_DESCRIPTION_XML))).unwrap();
+    writeln!(
+        o,
+        "<p>{}.</p>",
+        esc(&model_description(MODEL_DESCRIPTION_XML))
+    )
+    .unwrap();
     o.push_str(concat!(
         "<p>The valve receives pressures at its four hydraulic ports (supply S, tank T, loads A and B, ",
         "all absolute, in Pa) and returns the flows through them (bond-graph causality), so it plugs into a ",

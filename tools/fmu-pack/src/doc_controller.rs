@@ -21,11 +21,14 @@ const PORTS: &str = r#"<pre>
 /// The whole page.
 pub fn index_html() -> String {
     let xml = MODEL_DESCRIPTION_XML;
-    let by = |c: Causality| -> Vec<&VarDef> { VARIABLES.iter().filter(|v| v.causality == c).collect() };
+    let by =
+        |c: Causality| -> Vec<&VarDef> { VARIABLES.iter().filter(|v| v.causality == c).collect() };
     let mut o = String::new();
     o.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>Position controller FMU</title>\n");
     o.push_str("<style>body{font-family:sans-serif;max-width:80em;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px;font-size:90%}</style></head>\n<body>\n");
-    o.push_str("<h1>Position controller for a valve-controlled cylinder (FMI 2.0 co-simulation)</h1>\n");
+    o.push_str(
+        "<h1>Position controller for a valve-controlled cylinder (FMI 2.0 co-simulation)</h1>\n",
+    );
     writeln!(o, "<p>{}.</p>", esc(&model_description(xml))).unwrap();
     o.push_str("<h2>Signals</h2>\n");
     o.push_str(PORTS);
@@ -45,8 +48,20 @@ pub fn index_html() -> String {
         "design. No sensor dynamics, no velocity or pressure feedback, no feed-forward.</p>\n",
     ));
     table(&mut o, xml, "Inputs", "Set by the importer before every communication step; held during the step. Outside the declared range: clamped, with fmi2Warning.", &by(Causality::Input));
-    table(&mut o, xml, "Outputs", "Values at the current communication point.", &by(Causality::Output));
-    table(&mut o, xml, "Parameters", "Fixed ones are set before initialisation; tunable ones may also change between steps.", &by(Causality::Parameter));
+    table(
+        &mut o,
+        xml,
+        "Outputs",
+        "Values at the current communication point.",
+        &by(Causality::Output),
+    );
+    table(
+        &mut o,
+        xml,
+        "Parameters",
+        "Fixed ones are set before initialisation; tunable ones may also change between steps.",
+        &by(Causality::Parameter),
+    );
     o.push_str(concat!(
         "<h2>Cross-check files</h2>\n<p><code>documentation/crosscheck/</code> holds an input signal ",
         "(<code>controller_in.csv</code>: the measured position following the reference with a lag), this binary's ",
@@ -63,9 +78,22 @@ mod tests {
     fn every_variable_and_the_loop_sign_appear() {
         let html = index_html();
         for v in VARIABLES {
-            assert!(html.contains(&format!("<code>{}</code></td><td>{}</td>", esc(v.name), v.vr)), "{}", v.name);
+            assert!(
+                html.contains(&format!(
+                    "<code>{}</code></td><td>{}</td>",
+                    esc(v.name),
+                    v.vr
+                )),
+                "{}",
+                v.name
+            );
         }
-        for s in ["negative feedback", "anti-windup", "ModelStructure", "<pre>"] {
+        for s in [
+            "negative feedback",
+            "anti-windup",
+            "ModelStructure",
+            "<pre>",
+        ] {
             assert!(html.contains(s), "{s}");
         }
     }

@@ -21,7 +21,8 @@ const PORTS: &str = r#"<pre>
 /// The whole page.
 pub fn index_html() -> String {
     let xml = MODEL_DESCRIPTION_XML;
-    let by = |c: Causality| -> Vec<&VarDef> { VARIABLES.iter().filter(|v| v.causality == c).collect() };
+    let by =
+        |c: Causality| -> Vec<&VarDef> { VARIABLES.iter().filter(|v| v.causality == c).collect() };
     let mut o = String::new();
     o.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><title>Cylinder FMU</title>\n");
     o.push_str("<style>body{font-family:sans-serif;max-width:80em;margin:auto}table{border-collapse:collapse}td,th{border:1px solid #999;padding:2px 6px;font-size:90%}</style></head>\n<body>\n");
@@ -75,9 +76,27 @@ pub fn index_html() -> String {
         "gets it from fmi2GetFMUstate / fmi2SetFMUstate and a repeated step.</p>\n",
     ));
     table(&mut o, xml, "Inputs", "Set by the importer before every communication step; held during the step, or extrapolated linearly with the derivatives given by fmi2SetRealInputDerivatives. Outside the declared range: clamped, with fmi2Warning.", &by(Causality::Input));
-    table(&mut o, xml, "Outputs", "Values at the end of each communication step.", &by(Causality::Output));
-    table(&mut o, xml, "Parameters", "Fixed ones are set before initialisation; tunable ones may also change between steps.", &by(Causality::Parameter));
-    table(&mut o, xml, "Calculated parameters", "Derived once from the parameters at initialisation.", &by(Causality::CalculatedParameter));
+    table(
+        &mut o,
+        xml,
+        "Outputs",
+        "Values at the end of each communication step.",
+        &by(Causality::Output),
+    );
+    table(
+        &mut o,
+        xml,
+        "Parameters",
+        "Fixed ones are set before initialisation; tunable ones may also change between steps.",
+        &by(Causality::Parameter),
+    );
+    table(
+        &mut o,
+        xml,
+        "Calculated parameters",
+        "Derived once from the parameters at initialisation.",
+        &by(Causality::CalculatedParameter),
+    );
     o.push_str(concat!(
         "<h2>Cross-check files</h2>\n<p><code>documentation/crosscheck/</code> holds an input signal ",
         "(<code>cylinder_in.csv</code>: 5 l/min into A and 3.75 l/min out of B from 10 ms, a 25 Hz cosine of that ",
@@ -95,9 +114,23 @@ mod tests {
     fn every_variable_and_the_sign_conventions_appear() {
         let html = index_html();
         for v in VARIABLES {
-            assert!(html.contains(&format!("<code>{}</code></td><td>{}</td>", esc(v.name), v.vr)), "{}", v.name);
+            assert!(
+                html.contains(&format!(
+                    "<code>{}</code></td><td>{}</td>",
+                    esc(v.name),
+                    v.vr
+                )),
+                "{}",
+                v.name
+            );
         }
-        for s in ["p = c + Zc q", "Modelica", "Hopsan", "fmi2Discard", "port_mode = 1"] {
+        for s in [
+            "p = c + Zc q",
+            "Modelica",
+            "Hopsan",
+            "fmi2Discard",
+            "port_mode = 1",
+        ] {
             assert!(html.contains(s), "{s}");
         }
         // Display units come from the cylinder's own XML: its supply-free defaults in bar.

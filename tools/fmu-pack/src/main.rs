@@ -52,10 +52,12 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
             "-h" | "--help" => return Err(String::new()),
             other => return Err(format!("unknown argument '{other}'")),
         };
-        let value = it
-            .next()
-            .filter(|v| !v.starts_with("--"))
-            .ok_or_else(|| format!("{a} needs a {}", if a == "--model" { "name" } else { "path" }))?;
+        let value = it.next().filter(|v| !v.starts_with("--")).ok_or_else(|| {
+            format!(
+                "{a} needs a {}",
+                if a == "--model" { "name" } else { "path" }
+            )
+        })?;
         if slot.replace(PathBuf::from(value)).is_some() {
             return Err(format!("{a} given twice"));
         }
@@ -64,7 +66,9 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
         None => &model::SERVOVALVE,
         Some(m) => {
             let m = m.to_string_lossy().into_owned();
-            model::by_name(&m).ok_or(format!("--model {m}: not one of servovalve, cylinder, supply, controller"))?
+            model::by_name(&m).ok_or(format!(
+                "--model {m}: not one of servovalve, cylinder, supply, controller"
+            ))?
         }
     };
     let lib = lib.ok_or("missing --lib")?;
@@ -235,14 +239,31 @@ mod tests {
         let lib = built("libcylinder_fmu.so");
         let m = &model::CYLINDER;
         let e = entries(m, &lib).unwrap();
-        let get = |name: &str| &e.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("{name}")).1;
-        assert_eq!(get("modelDescription.xml"), cylinder::variables::MODEL_DESCRIPTION_XML.as_bytes());
-        assert_eq!(get("binaries/linux64/cylinder.so"), &std::fs::read(&lib).unwrap());
+        let get = |name: &str| {
+            &e.iter()
+                .find(|(n, _)| n == name)
+                .unwrap_or_else(|| panic!("{name}"))
+                .1
+        };
+        assert_eq!(
+            get("modelDescription.xml"),
+            cylinder::variables::MODEL_DESCRIPTION_XML.as_bytes()
+        );
+        assert_eq!(
+            get("binaries/linux64/cylinder.so"),
+            &std::fs::read(&lib).unwrap()
+        );
         let html = String::from_utf8(get("documentation/index.html").clone()).unwrap();
         assert!(html.contains("Cylinder") && html.contains("p = c + Zc q"));
-        let reference = String::from_utf8(get("documentation/crosscheck/cylinder_ref.csv").clone()).unwrap();
+        let reference =
+            String::from_utf8(get("documentation/crosscheck/cylinder_ref.csv").clone()).unwrap();
         let header: Vec<&str> = reference.lines().next().unwrap().split(',').collect();
-        let col = |n: &str| header.iter().position(|h| *h == format!("\"{n}\"")).unwrap();
+        let col = |n: &str| {
+            header
+                .iter()
+                .position(|h| *h == format!("\"{n}\""))
+                .unwrap()
+        };
         let rows: Vec<Vec<f64>> = reference
             .lines()
             .skip(1)
@@ -252,13 +273,23 @@ mod tests {
         // At rest until the flow starts at 10 ms; then the piston displaces the volume fed
         // into A (compression of the chambers and the lightly damped 168 Hz mode: < 1 %).
         let (x, v) = (col("x_p"), col("v_p"));
-        assert!(rows[100][v].abs() < 1e-9 && (rows[100][x] - 0.1).abs() < 1e-12, "{:?}", rows[100]);
+        assert!(
+            rows[100][v].abs() < 1e-9 && (rows[100][x] - 0.1).abs() < 1e-12,
+            "{:?}",
+            rows[100]
+        );
         let dx_expected = 5.0 / 60000.0 * 0.04 / (std::f64::consts::PI * 0.04 * 0.04 / 4.0);
         let dx = rows[500][x] - rows[100][x];
-        assert!((dx / dx_expected - 1.0).abs() < 0.02, "{dx} m from 10 to 50 ms, {dx_expected} m fed");
+        assert!(
+            (dx / dx_expected - 1.0).abs() < 0.02,
+            "{dx} m from 10 to 50 ms, {dx_expected} m fed"
+        );
         // The same library refused as the other model: its GUID is not the servovalve's.
         let wrong = entries(&model::SERVOVALVE, &lib).err().unwrap();
-        assert!(wrong.contains("GUID") && wrong.contains("libservovalve_fmu.so"), "{wrong}");
+        assert!(
+            wrong.contains("GUID") && wrong.contains("libservovalve_fmu.so"),
+            "{wrong}"
+        );
     }
 
     #[test]

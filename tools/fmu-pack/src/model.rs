@@ -150,5 +150,7 @@ fn controller_signal(name: &str, t: f64) -> Option<f64> {
 
 /// The model called `name`.
 pub fn by_name(name: &str) -> Option<&'static Model> {
-    [&SERVOVALVE, &CYLINDER, &SUPPLY, &CONTROLLER].into_iter().find(|m| m.name == name)
+    [&SERVOVALVE, &CYLINDER, &SUPPLY, &CONTROLLER]
+        .into_iter()
+        .find(|m| m.name == name)
 }

@@ -21,7 +21,9 @@ fn run(args: &[String]) -> Result<String, String> {
         csv.push('\n');
     }
     let tmp = format!("{out_path}.partial");
-    std::fs::write(&tmp, csv).and_then(|_| std::fs::rename(&tmp, out_path)).map_err(|e| format!("{out_path}: {e}"))?;
+    std::fs::write(&tmp, csv)
+        .and_then(|_| std::fs::rename(&tmp, out_path))
+        .map_err(|e| format!("{out_path}: {e}"))?;
     let s = run.stats;
     Ok(format!(
         "system-reference: {} samples to t = {} s in {:.2} s ({} steps, {} rejected, {} rhs) -> {out_path}",

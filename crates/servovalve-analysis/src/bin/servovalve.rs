@@ -15,8 +15,7 @@ use serde_json::json;
 use servovalve::params::Parameters;
 use servovalve_analysis::progress::Progress;
 use servovalve_analysis::{
-    data, defaults, diagnose, files, frf, leakage, paramset, report, simulate, size, synth,
-    table,
+    data, defaults, diagnose, files, frf, leakage, paramset, report, simulate, size, synth, table,
 };
 
 const USAGE: &str = "\
@@ -60,7 +59,8 @@ only when the run succeeded.
 
 /// The help of `bode`, with the defaults of the variable table (modelDescription.xml).
 fn bode_help() -> String {
-    format!("\
+    format!(
+        "\
 servovalve bode --output resp.csv [--amplitudes 5,40,100] [--f-min 1] [--f-max 1000] [--points 25]
                 [--supply {:e}] [--tank {:e}] [--param NAME=VALUE ...] [--json resp.json]
 
@@ -239,7 +239,11 @@ fn replaced(path: &std::path::Path, was: bool) {
 }
 
 fn cmd_simulate(args: &[String]) -> Result<(), Failure> {
-    let o = Options::parse(args, &["input", "output", "param", "params", "step", "stop"], &[])?;
+    let o = Options::parse(
+        args,
+        &["input", "output", "param", "params", "step", "stop"],
+        &[],
+    )?;
     let (input, output) = (o.path("input")?, o.path("output")?);
     let (step, stop) = (o.number("step")?, o.number("stop")?);
     let mut bar: Option<Progress> = None;
@@ -302,7 +306,8 @@ fn number_list(o: &Options, key: &str, default: &[f64]) -> Result<Vec<f64>, Fail
 
 fn write_json(path: &std::path::Path, v: &serde_json::Value) -> Result<(), Failure> {
     let text = serde_json::to_string_pretty(v).expect("serialisable") + "\n";
-    let was = files::write_atomic(path, text.as_bytes()).map_err(|e| Failure::Job(e.to_string()))?;
+    let was =
+        files::write_atomic(path, text.as_bytes()).map_err(|e| Failure::Job(e.to_string()))?;
     replaced(path, was);
     Ok(())
 }
@@ -352,7 +357,8 @@ fn cmd_bode(args: &[String]) -> Result<(), Failure> {
         ));
     }
     let cfg = frf::SineTestConfig::new(
-        o.number("supply")?.unwrap_or_else(defaults::supply_pressure_Pa),
+        o.number("supply")?
+            .unwrap_or_else(defaults::supply_pressure_Pa),
         o.number("tank")?.unwrap_or_else(defaults::tank_pressure_Pa),
     );
     for f in [f_min, f_max] {
@@ -519,10 +525,11 @@ fn cmd_compare(args: &[String]) -> Result<(), Failure> {
     announce(&ds);
     let total: usize = ds.frequency_response.iter().map(|f| f.points.len()).sum();
     let bar = Progress::new("compare", "sine tests", total);
-    let c = report::compare_with_progress(&ds, &p, &|m| bar.line(&format!("compare: {m}")), &|d, _| {
-        bar.update(d)
-    })
-    .map_err(Failure::Job)?;
+    let c =
+        report::compare_with_progress(&ds, &p, &|m| bar.line(&format!("compare: {m}")), &|d, _| {
+            bar.update(d)
+        })
+        .map_err(Failure::Job)?;
     bar.finish(total);
     let was = report::write_report(&ds, &c, &out).map_err(Failure::Job)?;
     if was > 0 {
@@ -685,34 +692,54 @@ fn cmd_size(args: &[String]) -> Result<(), Failure> {
     with_value.extend(flags.iter().map(String::as_str));
     let o = Options::parse(args, &with_value, &[])?;
     let out = o.path("out")?;
-    let outputs: Vec<(PathBuf, &str)> = [Some((out, "json")), o.get("ssv").map(|s| (PathBuf::from(s), "ssv")), o.get("csv").map(|s| (PathBuf::from(s), "csv"))]
-        .into_iter()
-        .flatten()
-        .collect();
+    let outputs: Vec<(PathBuf, &str)> = [
+        Some((out, "json")),
+        o.get("ssv").map(|s| (PathBuf::from(s), "ssv")),
+        o.get("csv").map(|s| (PathBuf::from(s), "csv")),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
     for (path, ext) in &outputs {
         if paramset::extension(path) != *ext {
-            return Err(Failure::Usage(format!("'{}' must end in .{ext}", path.display())));
+            return Err(Failure::Usage(format!(
+                "'{}' must end in .{ext}",
+                path.display()
+            )));
         }
     }
     let mut entries = match o.get("datasheet") {
-        Some(f) => size::datasheet::Entries::from_file(std::path::Path::new(f)).map_err(|e| Failure::Job(e.to_string()))?,
+        Some(f) => size::datasheet::Entries::from_file(std::path::Path::new(f))
+            .map_err(|e| Failure::Job(e.to_string()))?,
         None => size::datasheet::Entries::default(),
     };
     for (k, flag) in keys.iter().zip(&flags) {
         if let Some(v) = o.get(flag) {
-            entries.set_text(k, v).map_err(|e| Failure::Usage(e.to_string()))?;
+            entries
+                .set_text(k, v)
+                .map_err(|e| Failure::Usage(e.to_string()))?;
         }
     }
-    let ds = entries.datasheet().map_err(|e| Failure::Usage(format!("datasheet: {e}")))?;
+    let ds = entries
+        .datasheet()
+        .map_err(|e| Failure::Usage(format!("datasheet: {e}")))?;
     let assignments = assignments(&o)?;
-    if let Some(a) = assignments.iter().find(|a| size::SIZED.iter().any(|n| a.split('=').next().map(str::trim) == Some(n))) {
+    if let Some(a) = assignments.iter().find(|a| {
+        size::SIZED
+            .iter()
+            .any(|n| a.split('=').next().map(str::trim) == Some(n))
+    }) {
         return Err(Failure::Usage(format!("'{a}': this parameter is what the sizing sets from the datasheet; leave it out of the base set")));
     }
     let mut base = Parameters::default();
-    simulate::apply_assignments(&mut base, &assignments).map_err(|e| Failure::Usage(e.to_string()))?;
+    simulate::apply_assignments(&mut base, &assignments)
+        .map_err(|e| Failure::Usage(e.to_string()))?;
     let t0 = std::time::Instant::now();
     let sized = size::size(&ds, &base, &|m| {
-        eprintln!("[{} elapsed] {m}", servovalve_analysis::progress::human(t0.elapsed()))
+        eprintln!(
+            "[{} elapsed] {m}",
+            servovalve_analysis::progress::human(t0.elapsed())
+        )
     })
     .map_err(|e| Failure::Job(e.to_string()))?;
     print!("{}", sized.summary());

@@ -56,20 +56,35 @@ pub fn posterior_sd(j: &DMatrix<f64>, prior: &[f64]) -> Option<Vec<f64>> {
 /// The frequencies of `grid` the diagnosis trains on by default.
 fn training_frequencies(grid: &Grid) -> Vec<f64> {
     let all = log_space(grid.f_min_Hz, grid.f_max_Hz, grid.points);
-    match DiagnoseOptions::default().split.train_up_to(grid.f_min_Hz, grid.f_max_Hz) {
-        Some(up_to) => all.into_iter().filter(|f| Split::in_band(*f, up_to)).collect(),
+    match DiagnoseOptions::default()
+        .split
+        .train_up_to(grid.f_min_Hz, grid.f_max_Hz)
+    {
+        Some(up_to) => all
+            .into_iter()
+            .filter(|f| Split::in_band(*f, up_to))
+            .collect(),
         None => all,
     }
 }
 
 /// The whitened responses (gain / noise, phase / noise) of `p` at the training points, at
 /// each of the case's supply pressures.
-fn responses(p: &Parameters, case: &Case, grid: &Grid, freqs: &[f64]) -> Result<DVector<f64>, String> {
+fn responses(
+    p: &Parameters,
+    case: &Case,
+    grid: &Grid,
+    freqs: &[f64],
+) -> Result<DVector<f64>, String> {
     let mut v = vec![];
     for &p_s in std::iter::once(&case.supply_Pa).chain(case.extra_supplies_Pa) {
         let cfg = SineTestConfig::fast(p_s, P_T);
-        let r = sweep(p, &grid.amplitudes_pct, freqs, &cfg, &|_, _| {})
-            .map_err(|(pt, e)| format!("{} % {} Hz at {p_s} Pa: {e}", pt.amplitude_pct, pt.frequency_Hz))?;
+        let r = sweep(p, &grid.amplitudes_pct, freqs, &cfg, &|_, _| {}).map_err(|(pt, e)| {
+            format!(
+                "{} % {} Hz at {p_s} Pa: {e}",
+                pt.amplitude_pct, pt.frequency_Hz
+            )
+        })?;
         v.extend(
             r.iter()
                 .flat_map(|m| m.points.iter())
@@ -92,12 +107,22 @@ pub fn information_limit(case: &Case, grid: &Grid) -> Result<Vec<Limit>, String>
         .collect();
     let prior_precision = 1.0 / PERTURBATION.ln_1p().powi(2);
     let prior: Vec<f64> = (0..names.len())
-        .map(|i| if i < case.hidden.len() { 0.0 } else { prior_precision })
+        .map(|i| {
+            if i < case.hidden.len() {
+                0.0
+            } else {
+                prior_precision
+            }
+        })
         .collect();
     let mut columns = vec![];
     for n in &names {
-        let vr = by_name(n).ok_or_else(|| format!("{n}: not a model parameter"))?.vr;
-        let v = p0.get_real(vr).ok_or_else(|| format!("{n}: not a real parameter"))?;
+        let vr = by_name(n)
+            .ok_or_else(|| format!("{n}: not a model parameter"))?
+            .vr;
+        let v = p0
+            .get_real(vr)
+            .ok_or_else(|| format!("{n}: not a real parameter"))?;
         let at = |s: f64| {
             let mut p = p0;
             p.set_real(vr, v * s.exp());
@@ -107,13 +132,20 @@ pub fn information_limit(case: &Case, grid: &Grid) -> Result<Vec<Limit>, String>
         columns.push((up - down) / (2.0 * STEP));
     }
     let j = DMatrix::from_columns(&columns);
-    let sd = posterior_sd(&j, &prior)
-        .ok_or_else(|| format!("{}: the hidden parameters are not determined at all", case.name))?;
+    let sd = posterior_sd(&j, &prior).ok_or_else(|| {
+        format!(
+            "{}: the hidden parameters are not determined at all",
+            case.name
+        )
+    })?;
     Ok(case
         .hidden
         .iter()
         .zip(sd)
-        .map(|(h, sd)| Limit { parameter: h.parameter, sd })
+        .map(|(h, sd)| Limit {
+            parameter: h.parameter,
+            sd,
+        })
         .collect())
 }
 

@@ -4,7 +4,10 @@
 
 use serde_json::{json, Map, Value};
 
-use super::{beyond_tolerance, default_of, expected_id, misses, perturbation, recovered, Case, Grid, Outcome, PERTURBED};
+use super::{
+    beyond_tolerance, default_of, expected_id, misses, perturbation, recovered, Case, Grid,
+    Outcome, PERTURBED,
+};
 use crate::diagnose::{self, Diagnosis, Verdict};
 
 /// The verdict in a few words.
@@ -44,7 +47,12 @@ fn fitted_text(o: &Outcome) -> String {
                     Some(_) => ", OUTSIDE its interval",
                     None => "",
                 };
-                format!("{}={:.4e} ({:+.1} %{covered})", e.parameter, p.value, 100.0 * (p.value / e.value - 1.0))
+                format!(
+                    "{}={:.4e} ({:+.1} %{covered})",
+                    e.parameter,
+                    p.value,
+                    100.0 * (p.value / e.value - 1.0)
+                )
             }
             None => format!("{}: not fitted", e.parameter),
         })
@@ -113,9 +121,10 @@ pub fn limits_text(o: &Outcome) -> String {
 /// Whether a hidden parameter misses the tolerance where the data do not determine it so
 /// well (its information limit wider than the tolerance).
 pub fn beyond_the_data(o: &Outcome) -> bool {
-    recovered(&o.case, &o.diagnosis)
-        .iter()
-        .any(|(h, p)| p.as_ref().is_none_or(|p| misses(h, p.value)) && beyond_tolerance(&o.limits, h.parameter).is_some())
+    recovered(&o.case, &o.diagnosis).iter().any(|(h, p)| {
+        p.as_ref().is_none_or(|p| misses(h, p.value))
+            && beyond_tolerance(&o.limits, h.parameter).is_some()
+    })
 }
 
 /// One line per case: truth (and the size of its signature), verdict, fitted values with errors, held-out RMS before and
@@ -193,7 +202,11 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
             if o.passed() { "pass".to_string() } else { format!("FAIL: {}", o.failures.join("; ")) }
         );
     }
-    let beyond: Vec<&str> = outcomes.iter().filter(|o| beyond_the_data(o)).map(|o| o.case.name).collect();
+    let beyond: Vec<&str> = outcomes
+        .iter()
+        .filter(|o| beyond_the_data(o))
+        .map(|o| o.case.name)
+        .collect();
     s += &format!(
         "\n{} of {} cases pass{}.\n\n## Details\n\n",
         outcomes.iter().filter(|o| o.passed()).count(),
@@ -214,7 +227,11 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
         let g = o.case.grid(grid);
         s += &format!(
             "- data: amplitudes {} % x {} frequencies {} Hz to {} Hz, supply {} bar\n",
-            g.amplitudes_pct.iter().map(|a| a.to_string()).collect::<Vec<_>>().join(", "),
+            g.amplitudes_pct
+                .iter()
+                .map(|a| a.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
             g.points,
             g.f_min_Hz,
             g.f_max_Hz,

@@ -120,7 +120,11 @@ pub(super) fn calibrate(
 ) -> Result<(Calibration, Vec<Coord>), DiagnoseError> {
     let all: Vec<Coord> = BASE_CANDIDATES
         .iter()
-        .filter(|n| start.get_real(by_name(n).unwrap().vr).is_some_and(|v| v > 0.0))
+        .filter(|n| {
+            start
+                .get_real(by_name(n).unwrap().vr)
+                .is_some_and(|v| v > 0.0)
+        })
         .map(|n| base_coord(n, start))
         .collect();
     let mut sets = vec![*start];
@@ -193,7 +197,10 @@ pub(super) fn calibrate(
                 j0: None,
             };
             let mut f = fit_candidate(full, start, &s, opts, 0, true);
-            f.termination = format!("base calibrated on the lower band, then on all: {}", f.termination);
+            f.termination = format!(
+                "base calibrated on the lower band, then on all: {}",
+                f.termination
+            );
             f.evaluations += fit.evaluations;
             f
         }
@@ -219,12 +226,20 @@ pub(super) fn calibrate(
 /// with the uncalibrated base parameters' uncertainty where the fit has it (a parameter
 /// that may only stand in for an uncalibrated one is not called off); else the noise-only
 /// one (off if the uncalibrated ones are at their start values).
-pub(super) fn off_in(fit: &CandidateFit, start: &Parameters, with_base: bool) -> Vec<(String, f64, (f64, f64))> {
+pub(super) fn off_in(
+    fit: &CandidateFit,
+    start: &Parameters,
+    with_base: bool,
+) -> Vec<(String, f64, (f64, f64))> {
     fit.parameters
         .iter()
         .filter(|p| BASE_CANDIDATES.contains(&p.name.as_str()))
         .filter_map(|p| {
-            let (lo, hi) = if with_base { p.ci_with_base.or(p.ci) } else { p.ci }?;
+            let (lo, hi) = if with_base {
+                p.ci_with_base.or(p.ci)
+            } else {
+                p.ci
+            }?;
             let s = start.get_real(by_name(&p.name)?.vr)?;
             let pct = |v: f64| 100.0 * (v / s - 1.0);
             (lo > s || hi < s).then(|| (p.name.clone(), pct(p.value), (pct(lo), pct(hi))))
@@ -293,7 +308,8 @@ fn identifiable(j: &DMatrix<f64>, coords: &[Coord]) -> (Vec<usize>, Vec<BaseSens
         let Some(k) = best else { break };
         let indep = rest[k].norm() / norms[k].max(f64::MIN_POSITIVE);
         if chosen.len() >= MAX_CALIBRATED {
-            stop_reason[k] = format!("not calibrated: at most {MAX_CALIBRATED} base parameters at once");
+            stop_reason[k] =
+                format!("not calibrated: at most {MAX_CALIBRATED} base parameters at once");
             break;
         }
         if sd(&rest[k]) > MAX_REL_SD {
@@ -381,18 +397,25 @@ fn normalised_singular_values(j: &DMatrix<f64>) -> Vec<f64> {
         return vec![];
     }
     let m = DMatrix::from_columns(&cols);
-    let mut sv: Vec<f64> = m.svd(false, false).singular_values.iter().copied().collect();
+    let mut sv: Vec<f64> = m
+        .svd(false, false)
+        .singular_values
+        .iter()
+        .copied()
+        .collect();
     sv.sort_by(|a, b| b.total_cmp(a));
     sv
 }
-
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn coords(names: &[&'static str]) -> Vec<Coord> {
-        names.iter().map(|n| base_coord(n, &Parameters::default())).collect()
+        names
+            .iter()
+            .map(|n| base_coord(n, &Parameters::default()))
+            .collect()
     }
 
     #[test]
@@ -409,9 +432,17 @@ mod tests {
         let (chosen, sens) = identifiable(&j, &coords(&["K_m", "K_t", "B_f"]));
         assert_eq!(chosen, vec![0]);
         assert!(sens[0].chosen && sens[0].reason == "calibrated");
-        assert!(sens[1].reason.contains("collinear") && sens[1].reason.contains("K_m"), "{}", sens[1].reason);
+        assert!(
+            sens[1].reason.contains("collinear") && sens[1].reason.contains("K_m"),
+            "{}",
+            sens[1].reason
+        );
         assert!(sens[1].independence < MIN_INDEPENDENCE);
-        assert!(sens[2].reason.contains("not determined"), "{}", sens[2].reason);
+        assert!(
+            sens[2].reason.contains("not determined"),
+            "{}",
+            sens[2].reason
+        );
         // Two independent, well-determined parameters are both calibrated, and the
         // normalised singular values of orthogonal columns are all 1.
         let mut j = DMatrix::zeros(n, 2);

@@ -29,10 +29,17 @@ const FD: f64 = 0.03;
 /// Sets the intervals with the base parameters' uncertainty of fit `f` (its coordinates
 /// `coords`, its Jacobian from its intervals); nothing when it has no Jacobian, no
 /// uncalibrated base parameter is left, or `J^T J` is singular.
-pub(super) fn add_base_uncertainty(setup: &Setup, f: &mut CandidateFit, coords: &[Coord], opts: &DiagnoseOptions) {
+pub(super) fn add_base_uncertainty(
+    setup: &Setup,
+    f: &mut CandidateFit,
+    coords: &[Coord],
+    opts: &DiagnoseOptions,
+) {
     // A final estimate's Jacobian has its prior's rows below the data's (`fit_with_prior`).
     let n = f.train_residuals.len();
-    let Some(j) = f.jacobian.clone().filter(|j| j.nrows() >= n) else { return };
+    let Some(j) = f.jacobian.clone().filter(|j| j.nrows() >= n) else {
+        return;
+    };
     let others: Vec<u32> = BASE_CANDIDATES
         .iter()
         .filter(|n| !f.parameters.iter().any(|p| p.name == **n))
@@ -66,7 +73,13 @@ pub(super) fn add_base_uncertainty(setup: &Setup, f: &mut CandidateFit, coords: 
             continue;
         }
         let theta = (p.value / c.par.typical).ln();
-        p.ci_with_base = Some(lsq::wald_interval(Scale::Log, c.par.typical, theta, v.sqrt(), tq));
+        p.ci_with_base = Some(lsq::wald_interval(
+            Scale::Log,
+            c.par.typical,
+            theta,
+            v.sqrt(),
+            tq,
+        ));
     }
 }
 
@@ -74,7 +87,13 @@ pub(super) fn add_base_uncertainty(setup: &Setup, f: &mut CandidateFit, coords: 
 /// J_u`, for residuals with Jacobian `j` (fitted; its first `n` rows the data's, any below
 /// a prior's) and `ju` (held, each of standard deviation `sigma` in its coordinate; zero in
 /// the prior's rows) and the data's sum of squares `ssr`; None if `J^T J` is singular.
-fn covariance_with(j: &DMatrix<f64>, ju: &DMatrix<f64>, ssr: f64, n: usize, sigma: f64) -> Option<DMatrix<f64>> {
+fn covariance_with(
+    j: &DMatrix<f64>,
+    ju: &DMatrix<f64>,
+    ssr: f64,
+    n: usize,
+    sigma: f64,
+) -> Option<DMatrix<f64>> {
     let inv = (j.transpose() * j).try_inverse()?;
     let cov = lsq::covariance(j, ssr, n)?;
     let g = -(&inv * j.transpose() * ju);
@@ -93,7 +112,8 @@ mod tests {
     #[test]
     fn the_held_parameters_add_the_covariance_of_the_refitted_solution() {
         let j = DMatrix::from_row_slice(5, 2, &[1.0, 0.0, 1.0, 1.0, 1.0, 2.0, 1.0, 3.0, 1.0, 4.0]);
-        let ju = DMatrix::from_row_slice(5, 2, &[1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 2.0, 1.0, -1.0]);
+        let ju =
+            DMatrix::from_row_slice(5, 2, &[1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 2.0, 1.0, -1.0]);
         let (ssr, sigma) = (0.3, 0.05);
         let total = covariance_with(&j, &ju, ssr, 5, sigma).unwrap();
         let mut added = DMatrix::zeros(2, 2);
@@ -112,7 +132,11 @@ mod tests {
     /// degrees of freedom (5 rows, 2 parameters).
     #[test]
     fn with_a_prior_the_held_parameters_move_the_data_rows_only() {
-        let j = DMatrix::from_row_slice(6, 2, &[1.0, 0.0, 1.0, 1.0, 1.0, 2.0, 1.0, 3.0, 1.0, 4.0, 2.0, 0.0]);
+        let j = DMatrix::from_row_slice(
+            6,
+            2,
+            &[1.0, 0.0, 1.0, 1.0, 1.0, 2.0, 1.0, 3.0, 1.0, 4.0, 2.0, 0.0],
+        );
         let mut ju = DMatrix::zeros(6, 1);
         for (i, v) in [1.0, 0.0, 1.0, 2.0, -1.0].iter().enumerate() {
             ju[(i, 0)] = *v;

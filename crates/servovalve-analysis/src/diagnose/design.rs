@@ -60,7 +60,11 @@ fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, String) 
                 f.iter().map(move |&frequency_Hz| Point {
                     amplitude_pct,
                     supply_Pa: cfg.p_S,
-                    meas: BodePoint { frequency_Hz, gain_dB: 0.0, phase_deg: 0.0 },
+                    meas: BodePoint {
+                        frequency_Hz,
+                        gain_dB: 0.0,
+                        phase_deg: 0.0,
+                    },
                 })
             })
             .collect()
@@ -79,7 +83,11 @@ fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, String) 
         }
         "air" => {
             // Half the lowest supply of the training points, the same points.
-            let p_s = setup.train.iter().map(|p| p.supply_Pa).fold(f64::INFINITY, f64::min);
+            let p_s = setup
+                .train
+                .iter()
+                .map(|p| p.supply_Pa)
+                .fold(f64::INFINITY, f64::min);
             let half = 0.5 * (p_s + cfg.p_T);
             (
                 setup.train.iter().map(|p| Point { supply_Pa: half, ..*p }).collect(),
@@ -107,14 +115,27 @@ fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, String) 
 /// `A` is singular.
 fn half_widths(a: &DMatrix<f64>, s2: f64, idx: &[usize]) -> Option<Vec<f64>> {
     let c = a.clone().cholesky()?.inverse();
-    Some(idx.iter().map(|&i| 1.96 * (s2 * c[(i, i)]).max(0.0).sqrt()).collect())
+    Some(
+        idx.iter()
+            .map(|&i| 1.96 * (s2 * c[(i, i)]).max(0.0).sqrt())
+            .collect(),
+    )
 }
 
 /// The advice for fit `f` (coordinates `coords`, the effect parameters after the first
 /// `k_base`; Jacobian from its intervals), given all measured points `all`; None when every
 /// effect parameter is determined to [`ADVICE_WIDTH`] or the fit has no usable Jacobian.
-pub(super) fn advise(setup: &Setup, f: &CandidateFit, coords: &[Coord], k_base: usize, all: &[Point]) -> Option<TestAdvice> {
-    let j = f.jacobian.as_ref().filter(|j| j.ncols() == coords.len() && coords.len() == f.parameters.len())?;
+pub(super) fn advise(
+    setup: &Setup,
+    f: &CandidateFit,
+    coords: &[Coord],
+    k_base: usize,
+    all: &[Point],
+) -> Option<TestAdvice> {
+    let j = f
+        .jacobian
+        .as_ref()
+        .filter(|j| j.ncols() == coords.len() && coords.len() == f.parameters.len())?;
     let n = f.train_residuals.len();
     let s2 = f.ssr / n.saturating_sub(coords.len()).max(1) as f64;
     let idx: Vec<usize> = (k_base..coords.len()).collect();
@@ -125,7 +146,10 @@ pub(super) fn advise(setup: &Setup, f: &CandidateFit, coords: &[Coord], k_base: 
         return None;
     }
     let effect = coords[idx[loosest]].par.name;
-    let id = super::EFFECTS.iter().find(|e| e.parameters.iter().any(|p| p.name == effect))?.id;
+    let id = super::EFFECTS
+        .iter()
+        .find(|e| e.parameters.iter().any(|p| p.name == effect))?
+        .id;
     let (mut pts, test) = test_for(id, setup, all);
     let cfg = setup.cfg;
     // The fitted model's own responses as the "measurement", so the residuals' phase wraps
@@ -135,11 +159,18 @@ pub(super) fn advise(setup: &Setup, f: &CandidateFit, coords: &[Coord], k_base: 
         p.meas.gain_dB = e.gain_error_dB;
         p.meas.phase_deg = e.phase_error_deg;
     }
-    let at = Setup { cfg, train: &pts, deg_per_db: setup.deg_per_db };
+    let at = Setup {
+        cfg,
+        train: &pts,
+        deg_per_db: setup.deg_per_db,
+    };
     let r0 = DVector::zeros(2 * pts.len());
     let h = sensitivities(&at, f, coords, &r0);
     // A failed simulation shows as the barrier residual's huge difference: no advice then.
-    if !h.iter().all(|x| x.is_finite() && x.abs() < FAILED_SENSITIVITY) {
+    if !h
+        .iter()
+        .all(|x| x.is_finite() && x.abs() < FAILED_SENSITIVITY)
+    {
         return None;
     }
     let with = half_widths(&(a + h.transpose() * &h), s2, &idx)?;
@@ -159,7 +190,15 @@ mod tests {
     use crate::frf::SineTestConfig;
 
     fn pt(a: f64, f: f64) -> Point {
-        Point { amplitude_pct: a, supply_Pa: 211e5, meas: BodePoint { frequency_Hz: f, gain_dB: 0.0, phase_deg: 0.0 } }
+        Point {
+            amplitude_pct: a,
+            supply_Pa: 211e5,
+            meas: BodePoint {
+                frequency_Hz: f,
+                gain_dB: 0.0,
+                phase_deg: 0.0,
+            },
+        }
     }
 
     /// One coordinate: the half-width is 1.96 s / sqrt(sum h^2), and a test adds its
@@ -178,10 +217,17 @@ mod tests {
 
     #[test]
     fn each_effect_class_gets_the_test_its_separating_test_names() {
-        let train: Vec<Point> = [10.0, 40.0].iter().flat_map(|&a| [10.0, 100.0].map(|f| pt(a, f))).collect();
+        let train: Vec<Point> = [10.0, 40.0]
+            .iter()
+            .flat_map(|&a| [10.0, 100.0].map(|f| pt(a, f)))
+            .collect();
         let mut all = train.clone();
         all.push(pt(10.0, 1000.0));
-        let setup = Setup { cfg: SineTestConfig::fast(211e5, 1e5), train: &train, deg_per_db: 10.0 };
+        let setup = Setup {
+            cfg: SineTestConfig::fast(211e5, 1e5),
+            train: &train,
+            deg_per_db: 10.0,
+        };
         // Amplitude-dependent: a tenth and three tenths of the smallest amplitude, the
         // training frequencies.
         let (p, _) = test_for("friction", &setup, &all);
@@ -193,7 +239,11 @@ mod tests {
         // A lag: four frequencies above the highest measured, up to twice it, at the
         // measured amplitudes.
         let (p, _) = test_for("delay", &setup, &all);
-        let f: Vec<f64> = p.iter().filter(|q| q.amplitude_pct == 10.0).map(|q| q.meas.frequency_Hz).collect();
+        let f: Vec<f64> = p
+            .iter()
+            .filter(|q| q.amplitude_pct == 10.0)
+            .map(|q| q.meas.frequency_Hz)
+            .collect();
         assert_eq!(f.len(), 4);
         assert!(f[0] > 1000.0 && (f[3] - 2000.0).abs() < 1e-9, "{f:?}");
         assert_eq!(p.len(), 8);

@@ -13,8 +13,8 @@ use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
 use rayon::prelude::*;
 
 use super::{
-    criterion_of, rms, unit_of, CandidateFit, Criterion, DiagnoseOptions, EffectParameter, FittedParameter,
-    Point, PointError,
+    criterion_of, rms, unit_of, CandidateFit, Criterion, DiagnoseOptions, EffectParameter,
+    FittedParameter, Point, PointError,
 };
 use crate::frf::{sine_test, SineTestConfig};
 use crate::lsq::{self, t_quantile, Scale};
@@ -274,7 +274,13 @@ impl Fit<'_> {
 
     /// The data's residuals `r` at `theta` with the prior residuals appended (if any).
     fn with_prior(&self, theta: &[f64], r: DVector<f64>) -> DVector<f64> {
-        let extra: Vec<f64> = self.prior.iter().zip(theta).filter(|(w, _)| **w > 0.0).map(|(w, t)| w * t).collect();
+        let extra: Vec<f64> = self
+            .prior
+            .iter()
+            .zip(theta)
+            .filter(|(w, _)| **w > 0.0)
+            .map(|(w, t)| w * t)
+            .collect();
         if extra.is_empty() {
             return r;
         }
@@ -292,7 +298,12 @@ impl Fit<'_> {
 /// The forward-difference steps at `theta` in coordinates `coords` about `start` (per
 /// column: None beyond a bound, else a step towards the inside) and the parameter sets they
 /// need.
-fn difference_sets(setup: &Setup, start: &Parameters, coords: &[Coord], theta: &[f64]) -> (Vec<Option<f64>>, Vec<Parameters>) {
+fn difference_sets(
+    setup: &Setup,
+    start: &Parameters,
+    coords: &[Coord],
+    theta: &[f64],
+) -> (Vec<Option<f64>>, Vec<Parameters>) {
     let key: Vec<f64> = coords.iter().zip(theta).map(|(c, &t)| c.clamp(t)).collect();
     let steps: Vec<Option<f64>> = coords
         .iter()
@@ -324,7 +335,11 @@ fn difference_sets(setup: &Setup, start: &Parameters, coords: &[Coord], theta: &
 
 /// The Jacobian's columns from the residuals `r0` at the point and those of the sets of
 /// [`Fit::difference_sets`] (zero where a column has no step).
-fn difference_columns(r0: &DVector<f64>, steps: &[Option<f64>], runs: Vec<DVector<f64>>) -> DMatrix<f64> {
+fn difference_columns(
+    r0: &DVector<f64>,
+    steps: &[Option<f64>],
+    runs: Vec<DVector<f64>>,
+) -> DMatrix<f64> {
     let mut rs = runs.into_iter();
     let mut j = DMatrix::zeros(r0.len(), steps.len());
     for (k, s) in steps.iter().enumerate() {
@@ -368,7 +383,12 @@ pub(super) struct Scanned {
 /// `known`, the calibration's Jacobian at the calibrated base (an effect changes them
 /// little, and the secant updates mend the rest), the others (the effect's) by new forward
 /// differences at each start.
-pub(super) fn seed_jacobians(setup: &Setup, start: &Parameters, starts: &mut [Scanned], known: Option<&DMatrix<f64>>) {
+pub(super) fn seed_jacobians(
+    setup: &Setup,
+    start: &Parameters,
+    starts: &mut [Scanned],
+    known: Option<&DMatrix<f64>>,
+) {
     let k_known = known.map_or(0, |j| j.ncols());
     let mut plans = vec![];
     let mut sets = vec![];
@@ -406,7 +426,15 @@ pub(super) fn fit_candidate(
     k_held: usize,
     intervals: bool,
 ) -> CandidateFit {
-    fit_impl(setup, start, s, opts, k_held, intervals, vec![0.0; s.coords.len()])
+    fit_impl(
+        setup,
+        start,
+        s,
+        opts,
+        k_held,
+        intervals,
+        vec![0.0; s.coords.len()],
+    )
 }
 
 /// The final estimate of a fit `f` (its model, its training residuals): every base
@@ -437,7 +465,11 @@ pub(super) fn fit_with_prior(
     let n = f.train_residuals.len();
     let s_noise = (f.ssr / n.saturating_sub(f.parameters.len()).max(1) as f64).sqrt();
     let w = s_noise / sigma.ln_1p();
-    let prior = coords.iter().enumerate().map(|(i, _)| if i < base.len() { w } else { 0.0 }).collect();
+    let prior = coords
+        .iter()
+        .enumerate()
+        .map(|(i, _)| if i < base.len() { w } else { 0.0 })
+        .collect();
     let s = Scanned {
         id: f.id.clone(),
         coords,
@@ -541,7 +573,10 @@ fn set_intervals(
 ) {
     let n = out.train_residuals.len();
     let cov = lsq::covariance(&j, out.ssr, n);
-    let tq = t_quantile(opts.confidence, n.saturating_sub(coords.len() + k_held).max(1));
+    let tq = t_quantile(
+        opts.confidence,
+        n.saturating_sub(coords.len() + k_held).max(1),
+    );
     for (i, (p, c)) in out.parameters.iter_mut().zip(coords).enumerate() {
         let sd_theta = cov
             .as_ref()
@@ -588,8 +623,18 @@ pub(super) fn add_intervals(
 /// The forward-difference sensitivities of the weighted residuals at `at`'s points (its
 /// `train`, with its configuration) to fit `f`'s coordinates `coords`, from the residuals
 /// `r0` of `f`'s model there (one sweep of the points per parameter).
-pub(super) fn sensitivities(at: &Setup, f: &CandidateFit, coords: &[Coord], r0: &DVector<f64>) -> DMatrix<f64> {
-    let theta: Vec<f64> = f.parameters.iter().zip(coords).map(|(p, c)| (p.value / c.par.typical).ln()).collect();
+pub(super) fn sensitivities(
+    at: &Setup,
+    f: &CandidateFit,
+    coords: &[Coord],
+    r0: &DVector<f64>,
+) -> DMatrix<f64> {
+    let theta: Vec<f64> = f
+        .parameters
+        .iter()
+        .zip(coords)
+        .map(|(p, c)| (p.value / c.par.typical).ln())
+        .collect();
     let (steps, sets) = difference_sets(at, &f.model, coords, &theta);
     difference_columns(r0, &steps, at.residuals(&sets))
 }
@@ -599,14 +644,32 @@ pub(super) fn sensitivities(at: &Setup, f: &CandidateFit, coords: &[Coord], r0: 
 /// forward differences in the fit's coordinates `coords` (one sweep of `pts` per parameter)
 /// and `C` the parameters' covariance from the fit's Jacobian. None without a Jacobian or
 /// when `J^T J` is singular.
-pub(super) fn predictive_sd(setup: &Setup, f: &CandidateFit, coords: &[Coord], pts: &[Point]) -> Option<Vec<(f64, f64)>> {
+pub(super) fn predictive_sd(
+    setup: &Setup,
+    f: &CandidateFit,
+    coords: &[Coord],
+    pts: &[Point],
+) -> Option<Vec<(f64, f64)>> {
     let j = f.jacobian.as_ref()?;
     let cov = lsq::covariance(j, f.ssr, f.train_residuals.len())?;
     if coords.len() != cov.ncols() || f.held_out.len() != pts.len() {
         return None;
     }
-    let held = Setup { cfg: setup.cfg, train: pts, deg_per_db: setup.deg_per_db };
+    let held = Setup {
+        cfg: setup.cfg,
+        train: pts,
+        deg_per_db: setup.deg_per_db,
+    };
     let h = sensitivities(&held, f, coords, &weighted(&f.held_out, setup.deg_per_db));
     let v = (&h * cov * h.transpose()).diagonal();
-    Some((0..pts.len()).map(|i| (v[2 * i].max(0.0).sqrt(), v[2 * i + 1].max(0.0).sqrt() * setup.deg_per_db)).collect())
+    Some(
+        (0..pts.len())
+            .map(|i| {
+                (
+                    v[2 * i].max(0.0).sqrt(),
+                    v[2 * i + 1].max(0.0).sqrt() * setup.deg_per_db,
+                )
+            })
+            .collect(),
+    )
 }

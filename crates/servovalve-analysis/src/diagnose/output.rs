@@ -187,8 +187,11 @@ pub fn calibration_text(d: &Diagnosis) -> String {
         s += "calibrated base model: nothing calibrated (the start set)
 ";
     } else {
-        s += &format!("calibrated base model: {}
-", describe_values(&c.fit));
+        s += &format!(
+            "calibrated base model: {}
+",
+            describe_values(&c.fit)
+        );
     }
     s += &off_text(d);
     s
@@ -276,7 +279,12 @@ pub fn summary(d: &Diagnosis) -> String {
         s += &d
             .per_amplitude
             .iter()
-            .map(|r| format!("{} %: {} ({:+.1} against the base)", r.amplitude_pct, r.best, r.vs_base))
+            .map(|r| {
+                format!(
+                    "{} %: {} ({:+.1} against the base)",
+                    r.amplitude_pct, r.best, r.vs_base
+                )
+            })
             .collect::<Vec<_>>()
             .join("; ");
         s += "\n";

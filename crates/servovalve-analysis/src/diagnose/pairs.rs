@@ -34,7 +34,12 @@ pub(super) const SAME_CLASS: &[(&str, &str)] = &[("eddy", "coil")];
 
 /// The id of the pair of `a` and `b`, in the order of [`EFFECTS`].
 pub fn pair_id(a: &str, b: &str) -> String {
-    let pos = |id: &str| EFFECTS.iter().position(|e| e.id == id).unwrap_or(usize::MAX);
+    let pos = |id: &str| {
+        EFFECTS
+            .iter()
+            .position(|e| e.id == id)
+            .unwrap_or(usize::MAX)
+    };
     if pos(a) <= pos(b) {
         format!("{a}+{b}")
     } else {
@@ -117,8 +122,16 @@ pub(super) fn look_alike_pairs(a: &str, b: &str) -> bool {
     if !(is_pair(a) && is_pair(b)) || a == b {
         return false;
     }
-    let only_a: Vec<&str> = ma.iter().map(|e| e.id).filter(|x| !mb.iter().any(|y| y.id == *x)).collect();
-    let only_b: Vec<&str> = mb.iter().map(|e| e.id).filter(|x| !ma.iter().any(|y| y.id == *x)).collect();
+    let only_a: Vec<&str> = ma
+        .iter()
+        .map(|e| e.id)
+        .filter(|x| !mb.iter().any(|y| y.id == *x))
+        .collect();
+    let only_b: Vec<&str> = mb
+        .iter()
+        .map(|e| e.id)
+        .filter(|x| !ma.iter().any(|y| y.id == *x))
+        .collect();
     matches!((only_a.as_slice(), only_b.as_slice()), ([x], [y]) if same_class(x, y))
 }
 
@@ -157,8 +170,12 @@ fn pairs_to_try(
             }
             let id = pair_id(&a.id, &b.id);
             let screen = (i == 0).then(|| id.clone());
-            let siblings = good.iter().filter(|s| i == 0 && same_class(&s.id, &a.id) && s.id != b.id);
-            for (x, screen) in std::iter::once((a, screen.clone())).chain(siblings.map(|s| (s, screen.clone()))) {
+            let siblings = good
+                .iter()
+                .filter(|s| i == 0 && same_class(&s.id, &a.id) && s.id != b.id);
+            for (x, screen) in
+                std::iter::once((a, screen.clone())).chain(siblings.map(|s| (s, screen.clone())))
+            {
                 let id = pair_id(&x.id, &b.id);
                 if out.iter().any(|t: &PairTry| t.0 == id) {
                     continue;
@@ -183,7 +200,13 @@ fn starts_of(id: &str, a: &CandidateFit, b: &CandidateFit) -> Option<Vec<Vec<f64
         let t = coords
             .iter()
             .zip(&both)
-            .map(|(c, &v)| if own.iter().any(|o| o.par.name == c.par.name) { v } else { weak(c) })
+            .map(|(c, &v)| {
+                if own.iter().any(|o| o.par.name == c.par.name) {
+                    v
+                } else {
+                    weak(c)
+                }
+            })
             .collect();
         starts.push(t);
     }
@@ -208,13 +231,19 @@ pub(super) fn pair_starts(
         .iter()
         .flat_map(|(id, starts, _)| {
             let c = coords_of(id).expect("known pair");
-            starts.iter().map(move |t| setup.params_at(base, &c, t)).collect::<Vec<_>>()
+            starts
+                .iter()
+                .map(move |t| setup.params_at(base, &c, t))
+                .collect::<Vec<_>>()
         })
         .collect();
     let mut runs = setup.try_residuals(&sets).into_iter();
     let (mut out, mut skipped): (Vec<Scanned>, Vec<(String, f64)>) = (vec![], vec![]);
     for (id, starts, screen) in tries {
-        let runs: Vec<Option<DVector<f64>>> = starts.iter().map(|_| runs.next().expect("one run per start").ok()).collect();
+        let runs: Vec<Option<DVector<f64>>> = starts
+            .iter()
+            .map(|_| runs.next().expect("one run per start").ok())
+            .collect();
         // The best single effect with the other one weak (its second start): what the
         // other one adds to it; a look-alike's pair goes with the best effect's.
         if let Some(s) = screen {
@@ -228,7 +257,10 @@ pub(super) fn pair_starts(
                     _ => f64::INFINITY,
                 }
             } else {
-                skipped.iter().find(|k| k.0 == s).map_or(f64::INFINITY, |k| k.1)
+                skipped
+                    .iter()
+                    .find(|k| k.0 == s)
+                    .map_or(f64::INFINITY, |k| k.1)
             };
             if gain < PAIR_SCREEN {
                 skipped.push((id, gain));
@@ -260,7 +292,12 @@ pub(super) fn pair_starts(
 /// the pair can remove from the residuals `r`. The criterion of those predicted residuals,
 /// charged for one more parameter, against `best`'s. Infinite (always worth fitting) when
 /// `best` has no Jacobian.
-fn predicted_gain(setup: &Setup, best: &CandidateFit, r_weak: &DVector<f64>, opts: &DiagnoseOptions) -> f64 {
+fn predicted_gain(
+    setup: &Setup,
+    best: &CandidateFit,
+    r_weak: &DVector<f64>,
+    opts: &DiagnoseOptions,
+) -> f64 {
     let Some(j) = best.jacobian.as_ref().filter(|j| j.nrows() == r_weak.len()) else {
         return f64::INFINITY;
     };
@@ -300,17 +337,23 @@ pub(super) fn eligible(f: &CandidateFit, fits: &[CandidateFit], margin: f64) -> 
     if !is_pair(&f.id) {
         return all_strong;
     }
-    all_strong && f.id.split('+').all(|m| {
-        fits.iter()
-            .find(|g| g.id == m)
-            .is_some_and(|g| f.criterion <= g.criterion - margin)
-    })
+    all_strong
+        && f.id.split('+').all(|m| {
+            fits.iter()
+                .find(|g| g.id == m)
+                .is_some_and(|g| f.criterion <= g.criterion - margin)
+        })
 }
 
 /// What a hypothesis is: its members' descriptions joined.
 pub(super) fn description(id: &str) -> String {
     members(id)
-        .map(|ms| ms.iter().map(|e| e.description()).collect::<Vec<_>>().join("; with "))
+        .map(|ms| {
+            ms.iter()
+                .map(|e| e.description())
+                .collect::<Vec<_>>()
+                .join("; with ")
+        })
         .unwrap_or_default()
 }
 
@@ -324,7 +367,10 @@ mod tests {
         assert_eq!(pair_id("delay", "sensor"), "delay+sensor");
         assert_eq!(pair_id("flapper_mode", "eddy"), "eddy+flapper_mode");
         let m = members("eddy+flapper_mode").unwrap();
-        assert_eq!(m.iter().map(|e| e.id).collect::<Vec<_>>(), ["eddy", "flapper_mode"]);
+        assert_eq!(
+            m.iter().map(|e| e.id).collect::<Vec<_>>(),
+            ["eddy", "flapper_mode"]
+        );
         assert!(members("base").is_none());
         assert!(members("delay+nothing").is_none());
         assert_eq!(
@@ -371,16 +417,30 @@ mod tests {
             .map(|&f| super::super::Point {
                 amplitude_pct: 10.0,
                 supply_Pa: 211e5,
-                meas: BodePoint { frequency_Hz: f, gain_dB: 0.0, phase_deg: 0.0 },
+                meas: BodePoint {
+                    frequency_Hz: f,
+                    gain_dB: 0.0,
+                    phase_deg: 0.0,
+                },
             })
             .collect();
-        let setup = Setup { cfg: SineTestConfig::fast(211e5, 1e5), train: &pts, deg_per_db: 10.0 };
+        let setup = Setup {
+            cfg: SineTestConfig::fast(211e5, 1e5),
+            train: &pts,
+            deg_per_db: 10.0,
+        };
         let opts = DiagnoseOptions::default();
         let mut best = pair("delay", 0.0, &[("tau_d", 1e-4)]);
         best.train_residuals = DVector::from_vec(vec![0.0, 1.0, 0.0, 1.0, 0.0, 1.0]);
-        best.jacobian = Some(DMatrix::from_fn(6, 1, |i, _| if i == 0 { 1.0 } else { 0.0 }));
+        best.jacobian = Some(DMatrix::from_fn(
+            6,
+            1,
+            |i, _| if i == 0 { 1.0 } else { 0.0 },
+        ));
         let r = best.train_residuals.clone();
-        let gain = |d: [f64; 6]| predicted_gain(&setup, &best, &(&r + DVector::from_vec(d.to_vec())), &opts);
+        let gain = |d: [f64; 6]| {
+            predicted_gain(&setup, &best, &(&r + DVector::from_vec(d.to_vec())), &opts)
+        };
         let bic = (6f64).ln();
         // Outside the Jacobian, d is -r: the pair could remove the whole residual.
         assert!(gain([3.0, -1.0, 0.0, -1.0, 0.0, -1.0]) > 1e3);
@@ -397,19 +457,44 @@ mod tests {
 
     #[test]
     fn a_pair_is_eligible_only_when_it_beats_each_member_by_the_margin() {
-        let fits = vec![fit("delay", -100.0), fit("sensor", -80.0), fit("eddy", -90.0)];
+        let fits = vec![
+            fit("delay", -100.0),
+            fit("sensor", -80.0),
+            fit("eddy", -90.0),
+        ];
         let ds = |c: f64| pair("delay+sensor", c, &[("tau_d", 1e-4), ("f_sensor", 900.0)]);
-        assert!(eligible(&pair("delay", -100.0, &[("tau_d", 1e-4)]), &fits, 10.0));
-        assert!(!eligible(&pair("delay", -100.0, &[("tau_d", 1e-5)]), &fits, 10.0), "a token delay");
+        assert!(eligible(
+            &pair("delay", -100.0, &[("tau_d", 1e-4)]),
+            &fits,
+            10.0
+        ));
+        assert!(
+            !eligible(&pair("delay", -100.0, &[("tau_d", 1e-5)]), &fits, 10.0),
+            "a token delay"
+        );
         assert!(eligible(&ds(-110.0), &fits, 10.0));
-        assert!(!eligible(&ds(-109.0), &fits, 10.0), "not by the margin over delay");
-        let de = pair("delay+flapper_mode", -200.0, &[("tau_d", 1e-4), ("m_f", 0.01)]);
-        assert!(!eligible(&de, &fits, 10.0), "flapper_mode was not fitted alone");
+        assert!(
+            !eligible(&ds(-109.0), &fits, 10.0),
+            "not by the margin over delay"
+        );
+        let de = pair(
+            "delay+flapper_mode",
+            -200.0,
+            &[("tau_d", 1e-4), ("m_f", 0.01)],
+        );
+        assert!(
+            !eligible(&de, &fits, 10.0),
+            "flapper_mode was not fitted alone"
+        );
         // A member at a token value (beyond its weak value: tau_m below sqrt(2e-4 * 5e-6) =
         // 3.2e-5 s, f_sensor above sqrt(1500 * 5e4) = 8.7 kHz) does not make a pair.
         let token = pair("delay+eddy", -200.0, &[("tau_d", 1e-4), ("tau_m", 9e-6)]);
         assert!(!eligible(&token, &fits, 10.0));
-        let token = pair("delay+sensor", -200.0, &[("tau_d", 1e-4), ("f_sensor", 2e4)]);
+        let token = pair(
+            "delay+sensor",
+            -200.0,
+            &[("tau_d", 1e-4), ("f_sensor", 2e4)],
+        );
         assert!(!eligible(&token, &fits, 10.0));
         let real = pair("delay+eddy", -200.0, &[("tau_d", 1e-4), ("tau_m", 5e-5)]);
         assert!(eligible(&real, &fits, 10.0));
@@ -426,7 +511,11 @@ mod tests {
         assert_eq!(tries.len(), 1);
         let (id, starts, screen) = &tries[0];
         assert_eq!(id, "delay+sensor");
-        assert_eq!(screen.as_deref(), Some("delay+sensor"), "the best effect's pair is screened");
+        assert_eq!(
+            screen.as_deref(),
+            Some("delay+sensor"),
+            "the best effect's pair is screened"
+        );
         let c = coords_of(id).unwrap();
         let v = |t: &[f64]| -> Vec<f64> { c.iter().zip(t).map(|(c, &t)| c.value(t)).collect() };
         let close = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(a, b)| (a / b - 1.0).abs() < 1e-9);
@@ -440,7 +529,10 @@ mod tests {
         let (mut e, mut k) = (e, k);
         e.parameters = vec![fp("tau_m", 1e-4)];
         k.parameters = vec![fp("L_c", 0.05)];
-        let ids: Vec<String> = pairs_to_try(&[&e, &k], 0.0, 4, 10.0).into_iter().map(|t| t.0).collect();
+        let ids: Vec<String> = pairs_to_try(&[&e, &k], 0.0, 4, 10.0)
+            .into_iter()
+            .map(|t| t.0)
+            .collect();
         assert!(ids.is_empty(), "{ids:?}");
         assert!(look_alike_pairs("coil+flapper_mode", "eddy+flapper_mode"));
         assert!(!look_alike_pairs("coil+flapper_mode", "delay+flapper_mode"));
@@ -451,10 +543,16 @@ mod tests {
         let mut m = fit("flapper_mode", -30.0);
         m.parameters = vec![fp("m_f", 0.01)];
         let tries = pairs_to_try(&[&e, &k, &m], 0.0, 1, 10.0);
-        let got: Vec<(&str, Option<&str>)> = tries.iter().map(|t| (t.0.as_str(), t.2.as_deref())).collect();
+        let got: Vec<(&str, Option<&str>)> = tries
+            .iter()
+            .map(|t| (t.0.as_str(), t.2.as_deref()))
+            .collect();
         assert_eq!(
             got,
-            [("eddy+flapper_mode", Some("eddy+flapper_mode")), ("coil+flapper_mode", Some("eddy+flapper_mode"))]
+            [
+                ("eddy+flapper_mode", Some("eddy+flapper_mode")),
+                ("coil+flapper_mode", Some("eddy+flapper_mode"))
+            ]
         );
     }
 }

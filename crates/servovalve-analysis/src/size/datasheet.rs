@@ -74,9 +74,19 @@ impl std::error::Error for DatasheetError {}
 /// The figures: key, required, default tolerance (%), accepted range and why.
 const FIGURES: [(&str, f64, (f64, f64), &str); 5] = [
     ("rated_flow_lpm", 10.0, (0.05, 2000.0), "l/min"),
-    ("rated_current_mA", 5.0, (1.0, 1000.0), "mA (the FMU's i_in is at most 1 A)"),
+    (
+        "rated_current_mA",
+        5.0,
+        (1.0, 1000.0),
+        "mA (the FMU's i_in is at most 1 A)",
+    ),
     ("null_leakage_lpm", 10.0, (1e-3, 100.0), "l/min"),
-    ("f_90_Hz", 10.0, (10.0, 5000.0), "Hz (the sizing's search range)"),
+    (
+        "f_90_Hz",
+        10.0,
+        (10.0, 5000.0),
+        "Hz (the sizing's search range)",
+    ),
     ("damping", 10.0, (0.1, 3.0), "(damping ratio)"),
 ];
 
@@ -152,7 +162,10 @@ impl Entries {
         }
         check_key(key)?;
         let x: f64 = text.trim().parse().map_err(|_| {
-            DatasheetError(format!("--{}: '{text}' is not a number", key.replace('_', "-")))
+            DatasheetError(format!(
+                "--{}: '{text}' is not a number",
+                key.replace('_', "-")
+            ))
         })?;
         self.values.retain(|(k, _)| k != key);
         self.values.push((key.to_string(), x));
@@ -160,7 +173,11 @@ impl Entries {
     }
 
     fn get(&self, key: &str) -> Option<f64> {
-        self.values.iter().rev().find(|(k, _)| k == key).map(|(_, v)| *v)
+        self.values
+            .iter()
+            .rev()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| *v)
     }
 
     /// The datasheet, every figure present and in range, the figures consistent.
@@ -177,7 +194,9 @@ impl Entries {
             if v.is_finite() {
                 Ok(v)
             } else {
-                Err(DatasheetError(format!("{key} = {v} is not a finite number")))
+                Err(DatasheetError(format!(
+                    "{key} = {v} is not a finite number"
+                )))
             }
         };
         let mut figs = Vec::new();
@@ -259,7 +278,10 @@ impl Datasheet {
     pub fn to_json(&self) -> Value {
         let mut m = serde_json::Map::new();
         m.insert("name".into(), Value::from(self.name.clone()));
-        m.insert("supply_pressure_bar".into(), self.supply_pressure_bar.into());
+        m.insert(
+            "supply_pressure_bar".into(),
+            self.supply_pressure_bar.into(),
+        );
         m.insert("valve_drop_bar".into(), self.valve_drop_bar.into());
         if let Some(s) = self.stroke_mm {
             m.insert("stroke_mm".into(), s.into());
@@ -306,7 +328,13 @@ mod tests {
     #[test]
     fn a_complete_datasheet_reads_with_the_default_tolerances() {
         let d = d765().datasheet().unwrap();
-        assert_eq!(d.rated_flow_lpm, Figure { value: 19.0, tolerance_pct: 10.0 });
+        assert_eq!(
+            d.rated_flow_lpm,
+            Figure {
+                value: 19.0,
+                tolerance_pct: 10.0
+            }
+        );
         assert_eq!(d.rated_current_mA.tolerance_pct, 5.0);
         assert!(d.rated_flow_lpm.holds(20.8) && !d.rated_flow_lpm.holds(21.0));
     }
@@ -322,11 +350,23 @@ mod tests {
         assert!(m.contains("valve_drop_bar") && m.contains("exceeds"), "{m}");
         let mut e = d765();
         e.set_text("rated_current_mA", "5000").unwrap();
-        assert!(e.datasheet().unwrap_err().0.contains("rated_current_mA = 5000"));
+        assert!(e
+            .datasheet()
+            .unwrap_err()
+            .0
+            .contains("rated_current_mA = 5000"));
         let mut e = d765();
         e.set_text("f_90_tolerance_pct", "0").unwrap();
         assert!(e.datasheet().unwrap_err().0.contains("f_90_tolerance_pct"));
-        assert!(d765().set_text("rated_flow", "19").unwrap_err().0.contains("unknown datasheet key"));
-        assert!(d765().set_text("damping", "x").unwrap_err().0.contains("--damping"));
+        assert!(d765()
+            .set_text("rated_flow", "19")
+            .unwrap_err()
+            .0
+            .contains("unknown datasheet key"));
+        assert!(d765()
+            .set_text("damping", "x")
+            .unwrap_err()
+            .0
+            .contains("--damping"));
     }
 }

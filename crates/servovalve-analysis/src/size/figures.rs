@@ -57,7 +57,9 @@ fn settle(
     before: &mut dyn FnMut(&mut Servovalve) -> Result<(), ModelError>,
     value: &dyn Fn(&Servovalve) -> f64,
 ) -> Result<f64, ModelError> {
-    let run = |valve: &mut Servovalve, until: f64, before: &mut dyn FnMut(&mut Servovalve) -> Result<(), ModelError>| {
+    let run = |valve: &mut Servovalve,
+               until: f64,
+               before: &mut dyn FnMut(&mut Servovalve) -> Result<(), ModelError>| {
         while valve.time() < until - 0.5 * h {
             before(valve)?;
             let t = valve.time() + h;
@@ -95,7 +97,9 @@ pub fn rated_flow(p: &Parameters, c: &Conditions) -> Result<(f64, f64), ModelErr
         ..Inputs::default()
     })?;
     v.initialize(0.0);
-    let q_A = settle(&mut v, 1e-4, 0.03, 1e-5, &mut |_| Ok(()), &|v| v.outputs().q_A)?;
+    let q_A = settle(&mut v, 1e-4, 0.03, 1e-5, &mut |_| Ok(()), &|v| {
+        v.outputs().q_A
+    })?;
     Ok((q_A, 1.0 - v.outputs().x_s_rel))
 }
 
@@ -124,7 +128,9 @@ pub fn stroke_at_current(p: &Parameters, c: &Conditions, i: f64) -> Result<f64, 
         u.p_B = p_B;
         v.set_inputs(u)
     };
-    settle(&mut v, 1e-3, 0.06, 1e-5, &mut block, &|v| v.outputs().x_s_rel)
+    settle(&mut v, 1e-3, 0.06, 1e-5, &mut block, &|v| {
+        v.outputs().x_s_rel
+    })
 }
 
 /// Null leakage with the ports blocked: (total, pilot), m^3/s.
@@ -134,7 +140,11 @@ pub fn null_leakage(p: &Parameters, c: &Conditions) -> Result<(f64, f64), ModelE
 }
 
 /// Gain (dB) and phase (deg, in (-270, 90]) of the 5 % sine test at `f`.
-pub fn response_at(p: &Parameters, c: &Conditions, f: f64) -> Result<(f64, f64), frf::SineTestError> {
+pub fn response_at(
+    p: &Parameters,
+    c: &Conditions,
+    f: f64,
+) -> Result<(f64, f64), frf::SineTestError> {
     let (pt, _) = sine_test(p, SMALL_SIGNAL_PCT, f, &c.sine_test(), false)?;
     let mut ph = pt.phase_deg;
     while ph > 90.0 {
@@ -179,7 +189,11 @@ pub fn small_signal(
         return Ok(None);
     }
     // Secant on ln f between the grid points that bracket the crossing.
-    let k = f.iter().position(|&x| x >= f0).unwrap_or(f.len() - 1).max(1);
+    let k = f
+        .iter()
+        .position(|&x| x >= f0)
+        .unwrap_or(f.len() - 1)
+        .max(1);
     let (mut a, mut pa) = (f[k - 1].ln(), ph[k - 1] + 90.0);
     let (mut b, mut pb) = (f[k].ln(), ph[k] + 90.0);
     let mut x = f0.ln();
@@ -217,7 +231,12 @@ pub struct Figures {
 }
 
 /// Measures every figure (the rated current `i_rated` in A).
-pub fn measure(p: &Parameters, c: &Conditions, i_rated: f64, f_guess: f64) -> Result<Figures, String> {
+pub fn measure(
+    p: &Parameters,
+    c: &Conditions,
+    i_rated: f64,
+    f_guess: f64,
+) -> Result<Figures, String> {
     let (q, err) = rated_flow(p, c).map_err(|e| format!("rated flow run: {e}"))?;
     let s = stroke_at_current(p, c, i_rated).map_err(|e| format!("rated current run: {e}"))?;
     let (leak, pilot) = null_leakage(p, c).map_err(|e| format!("null leakage: {e}"))?;
@@ -243,7 +262,10 @@ mod tests {
         for z in [0.2, 0.5, 0.707, 1.3] {
             assert!((damping_of(gain_of(z)) - z).abs() < 1e-12);
         }
-        assert!(gain_of(0.5).abs() < 1e-12, "zeta 0.5: amplitude ratio 1 at -90 deg");
+        assert!(
+            gain_of(0.5).abs() < 1e-12,
+            "zeta 0.5: amplitude ratio 1 at -90 deg"
+        );
     }
 
     #[test]
@@ -251,7 +273,11 @@ mod tests {
         // parameters.md: the feedback spring's tip stiffness 3 K_r = 5e3 N/m lets 40 mA hold
         // full stroke (first order: x_s = K_m i / (3 K_r l_re)).
         let p = Parameters::default();
-        let c = Conditions { p_S: 211e5, p_T: 1e5, drop: 70e5 };
+        let c = Conditions {
+            p_S: 211e5,
+            p_T: 1e5,
+            drop: 70e5,
+        };
         let s = stroke_at_current(&p, &c, 0.040).unwrap();
         let l_re = p.l_r + p.l_f - p.l_t / 2.0;
         let first_order = p.K_m * 0.040 / (3.0 * p.K_r * l_re) / p.x_s_max;

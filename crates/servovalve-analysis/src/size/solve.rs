@@ -1,8 +1,8 @@
 //! The sizing steps, each a closed-form first guess from the steady-state equations and a
 //! refinement by re-simulation (see the parent module for which parameter each figure sets).
 
-use std::sync::Mutex;
 use std::f64::consts::PI;
+use std::sync::Mutex;
 
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
@@ -39,7 +39,12 @@ pub fn first_order_current(p: &Parameters) -> f64 {
 /// scaled until the simulated stroke at the rated current is the rated stroke. The driver's
 /// limit follows the rated current, the back-EMF constant `K_b` the torque constant (one
 /// coil: `K_b = K_m` in SI units).
-pub fn torque_motor(p: &mut Parameters, c: &Conditions, i_rated: f64, log: &dyn Fn(&str)) -> Result<(), SizeError> {
+pub fn torque_motor(
+    p: &mut Parameters,
+    c: &Conditions,
+    i_rated: f64,
+    log: &dyn Fn(&str),
+) -> Result<(), SizeError> {
     p.K_m = 3.0 * p.K_r * (p.l_r + p.l_f - p.l_t / 2.0) * p.x_s_max / i_rated;
     p.i_max = I_MAX_PER_RATED * i_rated;
     for _ in 0..8 {
@@ -58,7 +63,10 @@ pub fn torque_motor(p: &mut Parameters, c: &Conditions, i_rated: f64, log: &dyn 
         if !(s > 0.0) {
             return Err(SizeError::Unreachable {
                 figure: "rated_current_mA",
-                reason: format!("the spool does not move at the rated current (stroke {:.2} %)", 100.0 * s),
+                reason: format!(
+                    "the spool does not move at the rated current (stroke {:.2} %)",
+                    100.0 * s
+                ),
             });
         }
         p.K_m /= s;
@@ -85,15 +93,23 @@ fn set_laps(p: &mut Parameters, x: f64) {
 }
 
 fn check(p: &Parameters, figure: &'static str) -> Result<(), SizeError> {
-    params::check(p).map(|_| ()).map_err(|e| SizeError::Unreachable {
-        figure,
-        reason: format!("the parameter set it needs is not valid: {e}"),
-    })
+    params::check(p)
+        .map(|_| ())
+        .map_err(|e| SizeError::Unreachable {
+            figure,
+            reason: format!("the parameter set it needs is not valid: {e}"),
+        })
 }
 
 /// The metering width (and, if the flow needs it and the datasheet leaves the stroke free,
 /// a longer stroke) for the rated flow at full stroke, the steady law alone.
-fn width_closed_form(p: &mut Parameters, c: &Conditions, ds: &Datasheet, q_t: f64, stroke_ratio: f64) -> Result<(), SizeError> {
+fn width_closed_form(
+    p: &mut Parameters,
+    c: &Conditions,
+    ds: &Datasheet,
+    q_t: f64,
+    stroke_ratio: f64,
+) -> Result<(), SizeError> {
     for _ in 0..20 {
         let w = q_t / flow_per_width(p, c)?;
         let w_max = PI * p.d_s;
@@ -180,7 +196,12 @@ fn laps(p: &mut Parameters, c: &Conditions, target: f64) -> Result<(), SizeError
 /// Metering width and laps for the rated flow and the null leakage: closed forms and the
 /// steady leakage, then the width scaled by the simulated rated flow (the spool's static
 /// error and the flow forces included) until it is within [`REL_TOL`].
-pub fn metering(p: &mut Parameters, c: &Conditions, ds: &Datasheet, log: &dyn Fn(&str)) -> Result<(), SizeError> {
+pub fn metering(
+    p: &mut Parameters,
+    c: &Conditions,
+    ds: &Datasheet,
+    log: &dyn Fn(&str),
+) -> Result<(), SizeError> {
     let q_t = ds.rated_flow_lpm.value / LPM;
     let leak_t = ds.null_leakage_lpm.value / LPM;
     let stroke_ratio = p.x_s_stop / p.x_s_max;
@@ -233,10 +254,20 @@ pub fn metering(p: &mut Parameters, c: &Conditions, ds: &Datasheet, log: &dyn Fn
 /// feedback-spring pole) and the armature damping `B_f` for the -90 deg frequency and the
 /// damping: a coarse grid around the start, then Levenberg-Marquardt on the 5 % sine test
 /// at the target frequency (phase -90 deg, amplitude ratio 1 / (2 zeta) there).
-pub fn dynamics(p: &mut Parameters, c: &Conditions, ds: &Datasheet, base: &Parameters, log: &dyn Fn(&str)) -> Result<String, SizeError> {
+pub fn dynamics(
+    p: &mut Parameters,
+    c: &Conditions,
+    ds: &Datasheet,
+    base: &Parameters,
+    log: &dyn Fn(&str),
+) -> Result<String, SizeError> {
     let f_t = ds.f_90_Hz.value;
     let g_t = figures::gain_of(ds.damping.value);
-    let ki_per_kp = if base.K_p > 0.0 { base.K_I / base.K_p } else { 0.0 };
+    let ki_per_kp = if base.K_p > 0.0 {
+        base.K_I / base.K_p
+    } else {
+        0.0
+    };
     let fit = Fit {
         p: *p,
         c: *c,
@@ -256,7 +287,11 @@ pub fn dynamics(p: &mut Parameters, c: &Conditions, ds: &Datasheet, base: &Param
         .collect();
     let costs: Vec<f64> = grid
         .par_iter()
-        .map(|t| fit.eval(t).map(|r| r.norm_squared()).unwrap_or(f64::INFINITY))
+        .map(|t| {
+            fit.eval(t)
+                .map(|r| r.norm_squared())
+                .unwrap_or(f64::INFINITY)
+        })
         .collect();
     let (best, cost) = costs
         .iter()
@@ -310,7 +345,10 @@ struct Fit {
 impl Fit {
     const BOUND: f64 = 3.401_197_381_662_155; // ln 30
     fn clamp(t: &[f64; 2]) -> [f64; 2] {
-        [t[0].clamp(-Self::BOUND, Self::BOUND), t[1].clamp(-Self::BOUND, Self::BOUND)]
+        [
+            t[0].clamp(-Self::BOUND, Self::BOUND),
+            t[1].clamp(-Self::BOUND, Self::BOUND),
+        ]
     }
     fn value(&self, k: usize) -> f64 {
         Scale::Log.value(self.start[k], self.theta[k])
@@ -326,7 +364,10 @@ impl Fit {
         let mut p = self.p;
         self.apply(&mut p, theta);
         let (g, ph) = figures::response_at(&p, &self.c, self.f_t).ok()?;
-        Some(DVector::from_vec(vec![(ph + 90.0) / DEG_PER_DB, g - self.g_t]))
+        Some(DVector::from_vec(vec![
+            (ph + 90.0) / DEG_PER_DB,
+            g - self.g_t,
+        ]))
     }
     fn cached(&self, theta: &[f64; 2]) -> Option<DVector<f64>> {
         let mut cache = self.cache.lock().expect("the cache is never poisoned");

@@ -12,7 +12,7 @@
 //!
 //! The FMI 2.0 interface is the crate `servovalve-fmu`, the analysis and the command line
 //! the crate `servovalve-analysis`; this crate has no unsafe code, and
-//! its one dependency is md-types, the variable table's row types.
+//! its dependencies are md-types (the variable table's row types) and ode (the solver).
 //!
 //! ```
 //! use servovalve::params::Parameters;
@@ -37,6 +37,7 @@
 pub mod effects;
 pub mod elements;
 pub mod params;
-pub mod solver;
+/// The stiff integrator, the crate `ode` (re-exported: the model is solved with it).
+pub use ode as solver;
 pub mod valve;
 pub mod variables;

@@ -1,4 +1,4 @@
-//! The stiff integrators: Rosenbrock methods on fixed-size stack arrays, with their own
+//! ode: the stiff integrators: Rosenbrock methods on fixed-size stack arrays, with their own
 //! partially pivoted LU. See ARCHITECTURE.md for why they are hand-written.
 //!
 //! An integrator advances a system `dx/dt = f(t, x)` exactly to a requested time (one
@@ -41,6 +41,8 @@
 //! `f` inside a call (contacts, saturations) are handled only by step rejection, not
 //! located; a right-hand side that is not Lipschitz costs small steps near the kink.
 //! `h_min` and `max_steps` bound the work of one call.
+#![forbid(unsafe_code)]
+#![allow(clippy::needless_range_loop)]
 
 mod lu;
 mod rodas4;

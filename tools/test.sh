@@ -11,6 +11,9 @@ bash tools/setup.sh
 bash tools/build.sh
 
 failed=()
+# The tree is rustfmt-clean; a change that is not formatted fails here (run `cargo fmt --all`).
+echo "== cargo fmt --all --check"
+cargo fmt --all --check || failed+=("cargo fmt --check")
 echo "== cargo test --release --workspace"
 cargo test --release --workspace --no-fail-fast || failed+=("cargo test")
 echo "== pytest tests/python (fmpy, fmutool, libcosim, ecos on target/fmu/servovalve.fmu and cylinder.fmu)"

@@ -6,7 +6,9 @@
 //! its `df/dt` for moving inputs against differences along the extrapolated inputs; and the
 //! outputs' input feed-through (`Assembly::output_derivative`, fmi2GetDirectionalDerivative)
 //! against differences in each input, in every port mode (with port_mode = 2 through the
-//! four-port solve's implicit-function-theorem rates).
+//! four-port solve's implicit-function-theorem rates); and with every port a TLM port
+//! (`port_mode = 2`) the state Jacobian through the four-port solve, also at the inlet
+//! orifice's largest declared diameter.
 //!
 //! An entry whose left and right differences disagree has a kink of the model inside the
 //! stencil (a contact starting, a saturation, a closing land): there the derivative is
@@ -108,6 +110,19 @@ fn random_tlm(g: &mut Lcg, u: &mut Inputs, du: &mut Inputs) {
     du.Zc_B = g.uniform(-1e12, 1e12);
 }
 
+/// TLM supply and tank lines (`port_mode = 2`): the supply wave from 100 to 300 bar, the
+/// tank wave from 1 to 5 bar, impedances as in [`random_tlm`], and their rates.
+fn random_tlm_supply(g: &mut Lcg, u: &mut Inputs, du: &mut Inputs) {
+    u.c_S = g.uniform(100e5, 300e5);
+    u.c_T = g.uniform(1e5, 5e5);
+    u.Zc_S = 10f64.powf(g.uniform(9.0, 11.0));
+    u.Zc_T = 10f64.powf(g.uniform(9.0, 11.0));
+    du.c_S = g.uniform(-1e9, 1e9);
+    du.c_T = g.uniform(-1e8, 1e8);
+    du.Zc_S = g.uniform(-1e12, 1e12);
+    du.Zc_T = g.uniform(-1e12, 1e12);
+}
+
 /// Compares the analytic Jacobian with central differences at `states` random points;
 /// returns (entries compared, entries skipped at kinks).
 fn check(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
@@ -122,6 +137,10 @@ fn check(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
         let (mut u, mut du) = random_inputs(&mut g);
         if p.port_mode == 1 {
             random_tlm(&mut g, &mut u, &mut du);
+        }
+        if p.port_mode == 2 {
+            random_tlm(&mut g, &mut u, &mut du);
+            random_tlm_supply(&mut g, &mut u, &mut du);
         }
         let mut jac: Matrix = [[0.0; N_MAX]; N_MAX];
         let mut f_t = [0.0; N_MAX];
@@ -179,7 +198,7 @@ fn check(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
                 let diff = (analytic(j) - fd[i][j]).abs() * col_scale(j);
                 assert!(
                     diff <= 2e-5 * row_size + 1e-300,
-                    "state {s}: d f_{i} / d {} analytic {:e}, differences {:e} (row size {row_size:e})\nx = {x:?}\nu = {u:?}",
+                    "state {s}: d f_{i} / d {} analytic {:e}, differences {:e} (row size {row_size:e})\nx = {x:?}\nu = {u:?}\ndu = {du:?}",
                     if j < n { format!("x_{j}") } else { "t".into() },
                     analytic(j),
                     fd[i][j]
@@ -245,6 +264,35 @@ fn jacobian_with_tlm_load_ports_matches_differences() {
     let mut q = all_extensions(1);
     q.port_mode = 1;
     assert_rarely_skipped(check(q, 50, 7));
+}
+
+/// With every port a TLM port (`port_mode = 2`) the port pressures are the four-port
+/// solve's root, a function of the state: its Jacobian comes from the implicit function
+/// theorem through that solve. The differences go through the solve itself, whose Newton
+/// iteration stops at corrections of 8 eps of the largest wave (about 5e-8 Pa); the
+/// state steps of 1e-6 of each state's scale move the port pressures by far more than that
+/// (a pilot-pressure step is 5 Pa or more), so the 2e-5 tolerance of the other modes holds.
+/// The inlet orifice at the default diameter, at 3.8 mm and at its declared maximum of
+/// 5 mm (the inlets then dominate the pilot stage: the case of audit finding F2).
+#[test]
+fn jacobian_with_all_ports_tlm_matches_differences() {
+    for (d_in, seed) in [(None, 8), (Some(3.8e-3), 9), (Some(5e-3), 10)] {
+        let mut p = Parameters {
+            port_mode: 2,
+            ..Parameters::default()
+        };
+        if let Some(d) = d_in {
+            p.d_in = d;
+        }
+        assert_rarely_skipped(check(p, 120, seed));
+    }
+    let mut q = all_extensions(1);
+    q.port_mode = 2;
+    q.d_in = 5e-3;
+    assert_rarely_skipped(check(q, 60, 11));
+    let mut r = all_extensions(0);
+    r.port_mode = 2;
+    assert_rarely_skipped(check(r, 60, 12));
 }
 
 /// The outputs' input feed-through (`Assembly::output_derivative`, the same tangent pass

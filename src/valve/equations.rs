@@ -343,23 +343,33 @@ impl Assembly {
             {
                 return std::array::from_fn(|k| pp[k] + delta[k]);
             }
-            // Step halving until the scaled residual decreases (at most 30 halvings).
+            // Step halving until the scaled residual decreases by at least half the step's
+            // share, |r(p + l d)| <= (1 - l/2) |r(p)| (at most 30 halvings). Along a Newton
+            // direction a smooth residual falls as (1 - l) |r|, so the test is met by a
+            // short enough step; a mere decrease would not do: an orifice near zero drop
+            // behaves like sign(dp) sqrt|dp|, whose full Newton step jumps to the mirror
+            // point with the residual almost unchanged, and the iteration would oscillate
+            // there (a few percent of decrease per step) instead of converging. If no step
+            // decreases the residual that much, the one that decreases it most is taken.
             let mut lambda = 1.0;
-            let mut accepted = false;
+            let mut best: Option<([f64; 4], [[f64; 4]; 4], [f64; 4], f64)> = None;
             for _ in 0..30 {
                 let trial: [f64; 4] = std::array::from_fn(|k| pp[k] + lambda * delta[k]);
                 let (q_t, dq_t) = self.port_network(p_L, p_R, gap_L, gap_R, x_i, &trial);
                 let r_t = residual(&trial, &q_t);
-                if norm(&r_t) < r_norm {
-                    (pp, dq, r) = (trial, dq_t, r_t);
-                    accepted = true;
+                let n_t = norm(&r_t);
+                if n_t < best.map_or(r_norm, |b| b.3) {
+                    best = Some((trial, dq_t, r_t, n_t));
+                }
+                if n_t <= (1.0 - 0.5 * lambda) * r_norm {
                     break;
                 }
                 lambda *= 0.5;
             }
-            if !accepted {
+            match best {
+                Some((trial, dq_t, r_t, _)) => (pp, dq, r) = (trial, dq_t, r_t),
                 // No decrease along the Newton direction: the residual is at rounding level.
-                break;
+                None => break,
             }
         }
         pp

@@ -7,7 +7,13 @@
 //! order input extrapolation), so the same pass gives `df/dx` and `df/dt`. The drain
 //! pressure P_E is algebraic (eq. 5, the root of `Q_LE + Q_RE - Q_ET = 0`); its sensitivities
 //! come from the implicit function theorem: `dP_E = -(dG/dy) dy / (dG/dP_E)`. So do those
-//! of the TLM load-port pressures (`port_mode = 1`), the roots of `p = c + Zc q(p)`.
+//! of the TLM load-port pressures (`port_mode = 1`), the roots of `p = c + Zc q(p)`, and of
+//! the four port pressures with every port a TLM port (`port_mode = 2`), the root of
+//! `r = p - c - sign Z q(p, x) = 0` ([`Assembly::tlm_all_ports`]): with the orifice
+//! network's conductances `G = dq/dp` ([`Assembly::port_network`]),
+//! `(I - sign Z G) dp = sign Z (dq/dx)|_p dx + dc + sign q dZ`, one 4 x 4 solve for all
+//! the tangent's slots; the flows at held port pressures, `(dq/dx)|_p`, come from the same
+//! element partials as the rest of the pass.
 //!
 //! Where a law has a kink (a gap closing, a contact starting, a saturation, the jet angle
 //! at a closed land) the one-sided derivative of the branch that [`Assembly::evaluate`]
@@ -111,9 +117,7 @@ impl Assembly {
     /// Writes `df/dx` of [`Assembly::derivatives`] at state `x`, inputs `u`, into the leading
     /// `n x n` block of `jac`, and `df/dt` for inputs moving at rates `du` into `f_t`
     /// (zero rates: zero). Returns the evaluation at `(u, x)`. The rows of the energy
-    /// audit's quadratures, if any, are left zero. With every port a TLM port
-    /// (`port_mode = 2`) only `f_t` is exact: the four-port solve's dependence on the state
-    /// is not differentiated (the valve then lets the solver form `df/dx` by differences).
+    /// audit's quadratures, if any, are left zero.
     pub fn jacobian(
         &self,
         u: &Inputs,
@@ -169,41 +173,59 @@ impl Assembly {
         }
     }
 
-    /// With every port a TLM port (`port_mode = 2`): the four port pressures' rates
-    /// `[p_S, p_T, p_A, p_B]` along the input direction `du` at a fixed state, by the
-    /// implicit function theorem on the residual `r = p - c - sign Z q(p)` of
-    /// [`Assembly::tlm_all_ports`]: `(I - sign Z G) dp = dc + sign q dZ`, with the
-    /// orifice network's conductances `G = dq/dp` at the solution
-    /// ([`Assembly::port_network`], each element's own slope).
-    fn four_port_rates(&self, e: &Eval, u: &Inputs, du: &Inputs) -> [f64; 4] {
+    /// With every port a TLM port (`port_mode = 2`): the tangents of the four port
+    /// pressures `[p_S, p_T, p_A, p_B]`, by the implicit function theorem on the residual
+    /// `r = p - c - sign Z q(p, x)` of [`Assembly::tlm_all_ports`]:
+    /// `(I - sign Z G) dp = sign Z dq_x + dc + sign q dZ`, with the orifice network's
+    /// conductances `G = dq/dp` at the solution ([`Assembly::port_network`], each element's
+    /// own slope), `dq_x` the port flows' tangents at held port pressures, and the inputs'
+    /// rates `du` in the time slot.
+    fn four_port_tangents<const W: usize>(
+        &self,
+        e: &Eval,
+        u: &Inputs,
+        du: &Inputs,
+        dq_x: &[Tangent<W>; 4],
+    ) -> [Tangent<W>; 4] {
         let pp = [e.p_S, e.p_T, e.p_A, e.p_B];
         let (q, g) = self.port_network(e.p_L, e.p_R, e.gap_L, e.gap_R, &e.x_i, &pp);
-        let z = [u.Zc_S, u.Zc_T, u.Zc_A, u.Zc_B].map(|z| z.max(0.0));
+        let z_raw = [u.Zc_S, u.Zc_T, u.Zc_A, u.Zc_B];
+        let z = z_raw.map(|z| z.max(0.0));
         let dc = [du.c_S, du.c_T, du.c_A, du.c_B];
         // An impedance held at zero (extrapolated below it) does not move.
         let dz: [f64; 4] = std::array::from_fn(|i| {
-            let raw = [u.Zc_S, u.Zc_T, u.Zc_A, u.Zc_B][i];
-            if raw > 0.0 {
+            if z_raw[i] > 0.0 {
                 [du.Zc_S, du.Zc_T, du.Zc_A, du.Zc_B][i]
             } else {
                 0.0
             }
         });
         let mut m = [[0.0; N_MAX]; N_MAX];
-        let mut rates = [0.0; N_MAX];
+        let mut rhs = [Tangent::<W>::ZERO; 4];
         for i in 0..4 {
             for j in 0..4 {
                 m[i][j] = if i == j { 1.0 } else { 0.0 } - TLM_SIGN[i] * z[i] * g[i][j];
             }
-            rates[i] = dc[i] + TLM_SIGN[i] * q[i] * dz[i];
+            rhs[i] = dq_x[i] * (TLM_SIGN[i] * z[i])
+                + Tangent::<W>::input(dc[i] + TLM_SIGN[i] * q[i] * dz[i]);
         }
         let mut piv = [0usize; N_MAX];
         // I + Z G' with G' positive semi-definite is non-singular (see tlm_all_ports).
         if lu_factor(&mut m, 4, &mut piv).is_err() {
-            return [f64::NAN; 4];
+            return [Tangent([f64::NAN; W]); 4];
         }
-        lu_solve(&m, 4, &piv, &mut rates);
-        [rates[0], rates[1], rates[2], rates[3]]
+        let mut dp = [Tangent::<W>::ZERO; 4];
+        for slot in 0..W {
+            let mut b = [0.0; N_MAX];
+            for i in 0..4 {
+                b[i] = rhs[i].0[slot];
+            }
+            lu_solve(&m, 4, &piv, &mut b);
+            for i in 0..4 {
+                dp[i].0[slot] = b[i];
+            }
+        }
+        dp
     }
 
     /// [`Assembly::jacobian`] with tangents of width `W > n`; returns the tangents of the
@@ -232,14 +254,6 @@ impl Assembly {
             p_B: Tangent::<W>::input(du.p_B),
         };
         let mut rows = [Tangent::<W>::ZERO; N_MAX];
-        // The supply and tank pressures: inputs, or (port_mode = 2) TLM roots, whose
-        // input-direction slot follows from the four-port solve (see `four_port_rates`;
-        // their state columns are not formed: with port_mode = 2 the solver differences).
-        let ports = d.tlm_supply.then(|| self.four_port_rates(e, u, du));
-        let (g_ps, g_pt) = match ports {
-            Some(r) => (Tangent::<W>::input(r[0]), Tangent::<W>::input(r[1])),
-            None => (ut.p_S, ut.p_T),
-        };
 
         // Kinematics.
         let (g_xf, g_vf, g_xr) = match l.x_fg {
@@ -257,7 +271,8 @@ impl Assembly {
         let g_pl = st(layout::P_L);
         let g_pr = st(layout::P_R);
 
-        // Pilot stage: curtains, P_E by the implicit function theorem, flows.
+        // Pilot stage: curtains, P_E by the implicit function theorem (first with the port
+        // pressures held, g_pe_x; p_T's share dP_E/dp_T is added once p_T's tangent is known).
         let k = (2.0 / p.rho).sqrt();
         let g_gap_l = g_xf * if p.x_f0 + e.x_f > 0.0 { 1.0 } else { 0.0 };
         let g_gap_r = -g_xf * if p.x_f0 - e.x_f > 0.0 { 1.0 } else { 0.0 };
@@ -271,18 +286,69 @@ impl Assembly {
         let (_, c_d) = sqrt_pm_with_slope(e.p_E - e.p_T);
         // G(P_E, y) = a_l s(p_L - P_E) + a_r s(p_R - P_E) - a_d s(P_E - p_T); dG/dP_E = -den.
         let den = a_l * c_l + a_r * c_r + a_d * c_d;
-        let g_dG = g_pl * (a_l * c_l)
-            + g_pr * (a_r * c_r)
-            + g_gap_l * (da_l * s_l)
-            + g_gap_r * (da_r * s_r)
-            + g_pt * (a_d * c_d);
-        let g_pe = if den > 0.0 {
-            g_dG * (1.0 / den)
+        let (g_pe_x, pe_pt) = if den > 0.0 {
+            (
+                (g_pl * (a_l * c_l)
+                    + g_pr * (a_r * c_r)
+                    + g_gap_l * (da_l * s_l)
+                    + g_gap_r * (da_r * s_r))
+                    * (1.0 / den),
+                a_d * c_d / den,
+            )
         } else {
-            Tangent::<W>::ZERO
+            (Tangent::<W>::ZERO, 0.0)
         };
-        let g_qsl = (g_ps - g_pl) * self.inlet.conductance(e.p_S - e.p_L, p.rho);
-        let g_qsr = (g_ps - g_pr) * self.inlet.conductance(e.p_S - e.p_R, p.rho);
+        let cond_sl = self.inlet.conductance(e.p_S - e.p_L, p.rho);
+        let cond_sr = self.inlet.conductance(e.p_S - e.p_R, p.rho);
+
+        // Spool metering: x_i = x_i0 +- x_s; each flow's partials, and its tangent with the
+        // port pressures held.
+        const EDGE_SIGN: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
+        const OPEN_SIGN: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
+        let part: [[f64; 4]; 4] =
+            std::array::from_fn(|i| self.metering.partials(e.x_i[i], e.dp_i[i], e.Q_i[i]));
+        let g_xi: [Tangent<W>; 4] = std::array::from_fn(|i| st(layout::X_S) * OPEN_SIGN[i]);
+        let g_qi_x: [Tangent<W>; 4] = std::array::from_fn(|i| g_xi[i] * part[i][0]);
+
+        // The port pressures. Inputs; or (port_mode = 1) the load ports' TLM roots of
+        // p = c + Zc (Q_in - Q_out) (implicit function theorem:
+        // (1 + Zc (dQ_in/ddp + dQ_out/ddp)) dp = dc + q dZc + Zc (dQ_in/dx dx_in
+        //  + dQ_in/ddp dp_S - dQ_out/dx dx_out + dQ_out/ddp dp_T)); or (port_mode = 2) the
+        // four-port root (see `four_port_tangents`), from the port flows' tangents at held
+        // port pressures (equations.rs: q_S = Q_1 + Q_4 + Q_SL + Q_SR, q_T = Q_2 + Q_3 +
+        // Q_ET, q_A = Q_1 - Q_2, q_B = Q_4 - Q_3).
+        let tlm_port = |i_in: usize, i_out: usize, q: f64, zc: f64, dc: f64, dzc: f64| {
+            let [qi_x, qi_dp, _, _] = part[i_in];
+            let [qo_x, qo_dp, _, _] = part[i_out];
+            let dq_rest = st(layout::X_S) * (qi_x * OPEN_SIGN[i_in] - qo_x * OPEN_SIGN[i_out])
+                + ut.p_S * qi_dp
+                + ut.p_T * qo_dp;
+            let num = Tangent::<W>::input(dc + q * dzc) + dq_rest * zc;
+            num * (1.0 / (1.0 + zc * (qi_dp + qo_dp)))
+        };
+        let [g_ps, g_pt, g_pa, g_pb] = if d.tlm_supply {
+            let dq_x = [
+                g_qi_x[0] + g_qi_x[3] - g_pl * cond_sl - g_pr * cond_sr,
+                g_qi_x[1] + g_qi_x[2] + g_pe_x * (a_d * c_d),
+                g_qi_x[0] - g_qi_x[1],
+                g_qi_x[3] - g_qi_x[2],
+            ];
+            self.four_port_tangents(e, u, du, &dq_x)
+        } else if d.tlm {
+            [
+                ut.p_S,
+                ut.p_T,
+                tlm_port(0, 1, e.q_A, u.Zc_A.max(0.0), du.c_A, du.Zc_A),
+                tlm_port(3, 2, e.q_B, u.Zc_B.max(0.0), du.c_B, du.Zc_B),
+            ]
+        } else {
+            [ut.p_S, ut.p_T, ut.p_A, ut.p_B]
+        };
+
+        // Pilot stage flows.
+        let g_pe = g_pe_x + g_pt * pe_pt;
+        let g_qsl = (g_ps - g_pl) * cond_sl;
+        let g_qsr = (g_ps - g_pr) * cond_sr;
         let g_qle = g_gap_l * (da_l * s_l) + (g_pl - g_pe) * (a_l * c_l);
         let g_qre = g_gap_r * (da_r * s_r) + (g_pr - g_pe) * (a_r * c_r);
 
@@ -314,45 +380,15 @@ impl Assembly {
             Tangent::<W>::ZERO
         };
 
-        // Spool metering and flow forces: x_i = x_i0 +- x_s; the drops are inputs.
-        const EDGE_SIGN: [f64; 4] = [-1.0, 1.0, -1.0, 1.0];
-        const OPEN_SIGN: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
-        // The load-port pressures: inputs, or the TLM roots of p = c + Zc (Q_in - Q_out)
-        // (implicit function theorem: (1 + Zc (dQ_in/ddp + dQ_out/ddp)) dp
-        //  = dc + q dZc + Zc (dQ_in/dx dx_in + dQ_in/ddp dp_S - dQ_out/dx dx_out
-        //  + dQ_out/ddp dp_T)).
-        let tlm_port = |i_in: usize, i_out: usize, q: f64, zc: f64, dc: f64, dzc: f64| {
-            let [qi_x, qi_dp, _, _] =
-                self.metering
-                    .partials(e.x_i[i_in], e.dp_i[i_in], e.Q_i[i_in]);
-            let [qo_x, qo_dp, _, _] =
-                self.metering
-                    .partials(e.x_i[i_out], e.dp_i[i_out], e.Q_i[i_out]);
-            let dq_rest = st(layout::X_S) * (qi_x * OPEN_SIGN[i_in] - qo_x * OPEN_SIGN[i_out])
-                + g_ps * qi_dp
-                + g_pt * qo_dp;
-            let num = Tangent::<W>::input(dc + q * dzc) + dq_rest * zc;
-            num * (1.0 / (1.0 + zc * (qi_dp + qo_dp)))
-        };
-        let (g_pa, g_pb) = if let Some(r) = ports {
-            (Tangent::<W>::input(r[2]), Tangent::<W>::input(r[3]))
-        } else if d.tlm {
-            (
-                tlm_port(0, 1, e.q_A, u.Zc_A.max(0.0), du.c_A, du.Zc_A),
-                tlm_port(3, 2, e.q_B, u.Zc_B.max(0.0), du.c_B, du.Zc_B),
-            )
-        } else {
-            (ut.p_A, ut.p_B)
-        };
+        // Metering flows and flow forces at the port pressures' tangents.
         let g_dp = [g_ps - g_pa, g_pa - g_pt, g_pb - g_pt, g_ps - g_pb];
         let mut g_fflow = Tangent::<W>::ZERO;
         let mut g_qi = [Tangent::<W>::ZERO; 4];
         for i in 0..4 {
-            let [q_x, q_dp, f_x, f_q] = self.metering.partials(e.x_i[i], e.dp_i[i], e.Q_i[i]);
-            let g_xi = st(layout::X_S) * OPEN_SIGN[i];
-            let g_q = g_xi * q_x + g_dp[i] * q_dp;
+            let [_, q_dp, f_x, f_q] = part[i];
+            let g_q = g_qi_x[i] + g_dp[i] * q_dp;
             g_qi[i] = g_q;
-            g_fflow = g_fflow + (g_xi * f_x + g_q * f_q) * EDGE_SIGN[i];
+            g_fflow = g_fflow + (g_xi[i] * f_x + g_q * f_q) * EDGE_SIGN[i];
         }
         let (lo_d, lo_r) = contact_partials(-p.x_s_stop - e.x_s, -e.v_s, p.K_stop, p.B_stop);
         let (hi_d, hi_r) = contact_partials(e.x_s - p.x_s_stop, e.v_s, p.K_stop, p.B_stop);

@@ -102,9 +102,8 @@ struct System<'a> {
     u: &'a Inputs,
     du: &'a Inputs,
     t0: f64,
-    /// Offer the analytic Jacobian (not with the energy audit, whose rows it lacks, nor
-    /// with every port a TLM port, `port_mode = 2`, whose four-port solve it does not
-    /// differentiate: the solver then forms the Jacobian by differences).
+    /// Offer the analytic Jacobian (not with the energy audit, whose rows it lacks: the
+    /// solver then forms the Jacobian by differences).
     analytic: bool,
 }
 
@@ -440,7 +439,7 @@ impl Servovalve {
             u: &self.inputs,
             du: &self.input_derivatives,
             t0: self.t_inputs,
-            analytic: self.asm.layout.audit.is_none() && !self.asm.d.tlm_supply,
+            analytic: self.asm.layout.audit.is_none(),
         };
         let n = self.asm.layout.n;
         self.solver

@@ -327,3 +327,120 @@ fn a_negative_line_impedance_is_refused_by_name_and_nothing_changes() {
         assert_eq!(v.inputs(), before, "{name}: the inputs changed");
     }
 }
+
+/// Audit finding F2 at the model level: with every port a TLM port and the inlet orifices
+/// at their declared maximum diameter (5 mm), one 1e-4 s step from the rest state (what
+/// `fmi2DoStep(0, 1e-4)` does after initialisation at the default inputs) took the solver
+/// 200,000 internal steps and failed at t = 4.7e-6 s: the four-port solve oscillated
+/// around a metering edge at zero drop instead of converging, so the right-hand side was
+/// noisy and the differenced Jacobian with it. It now takes 17 (13 accepted, 4 rejected)
+/// at rest and 18 at full command; the bound pinned here is 60.
+///
+/// Why a few tens is the physical count: the same valve with ideal sources at the waves
+/// (`port_mode = 0`, p_S = c_S, p_T = c_T) takes 1 step at rest and 9 at full command
+/// (checked below). What mode 2 adds is one transient: the pilot chambers start at rest for
+/// p_S = c_S, but the valve draws flow from the line, so the supply port falls by
+/// Zc_S q_S, and with 5 mm inlets the chambers follow it with the time constant of their
+/// capacitance against the line, about 2 (V_0 / beta) Zc_S = 2e-6 s. Resolving one such
+/// decay to rtol = 1e-6 with steps that grow from 1e-6 s costs a dozen or two steps, not
+/// hundreds.
+#[test]
+fn f2_a_large_inlet_with_four_tlm_ports_takes_a_physical_number_of_steps() {
+    let d_in = 5e-3;
+    for (u_cmd, ideal_bound) in [(0.0, 2), (10.0, 15)] {
+        // The ideal-source reference (port_mode = 0) at the same conditions.
+        let u0 = Inputs::default();
+        let ideal = Inputs {
+            u_cmd,
+            p_S: u0.c_S,
+            p_T: u0.c_T,
+            ..u0
+        };
+        let mut v0 = Servovalve::new(Parameters {
+            d_in,
+            ..Parameters::default()
+        })
+        .unwrap();
+        v0.set_inputs(ideal).unwrap();
+        v0.initialize(0.0);
+        v0.advance_to(1e-4).unwrap();
+        let s0 = v0.stats();
+        assert!(
+            s0.steps + s0.rejected <= ideal_bound,
+            "port_mode 0, u_cmd {u_cmd}: {s0:?}"
+        );
+
+        let u = Inputs { u_cmd, ..u0 };
+        let mut v = Servovalve::new(Parameters {
+            port_mode: 2,
+            d_in,
+            ..Parameters::default()
+        })
+        .unwrap();
+        v.set_inputs(u).unwrap();
+        v.initialize(0.0);
+        let r = v.advance_to(1e-4);
+        let s = v.stats();
+        assert!(r.is_ok(), "u_cmd {u_cmd}: {r:?} after {s:?}");
+        assert!(s.steps + s.rejected <= 60, "u_cmd {u_cmd}: {s:?}");
+        // And it arrived where the physics says: the supply port one line drop below its
+        // wave, the pilot chambers (fed through 5 mm inlets) within 1 bar of it.
+        let y = v.outputs();
+        assert!((u.c_S + u.Zc_S * y.q_S_tlm - y.p_S_tlm).abs() <= 1e-9 * y.p_S_tlm);
+        assert!(y.q_S_tlm < 0.0 && y.p_S_tlm < u.c_S, "{y:?}");
+        let x = v.state();
+        assert!(
+            (x[0] - y.p_S_tlm).abs() < 1e5 && (x[1] - y.p_S_tlm).abs() < 1e5,
+            "{x:?}"
+        );
+    }
+}
+
+/// The four-port solve converges where a metering edge sits near zero drop and the edge's
+/// law behaves like sign(dp) sqrt|dp| (its full Newton step jumps to the mirror point):
+/// at this state (flapper on the left nozzle, edge 1 at about 1e4 Pa, 3.8 mm inlets) it
+/// used to stop after 60 oscillating iterations with the supply residual at 8e4 Pa and the
+/// A residual at 7e5 Pa. The oracle: the boundary relations p = c + Zc q themselves, with
+/// the valve's own flows.
+#[test]
+fn the_four_port_solve_converges_at_an_edge_near_zero_drop() {
+    let v = Servovalve::new(Parameters {
+        port_mode: 2,
+        d_in: 3.8e-3,
+        ..Parameters::default()
+    })
+    .unwrap();
+    let asm = *v.assembly();
+    let x = [
+        1875911.72562412,
+        6510324.954063578,
+        -0.006412718227736862,
+        -1.835632894693576,
+        0.00028158541983193885,
+        -0.07170634533832018,
+        -1.2466841900274613e-7,
+    ];
+    let u = Inputs {
+        c_A: 13649885.911696455,
+        Zc_A: 51443851459.33199,
+        c_B: 17153342.169171285,
+        Zc_B: 10382348748.231295,
+        c_S: 29040979.584874965,
+        Zc_S: 5731537036.346602,
+        c_T: 439327.0820273654,
+        Zc_T: 2069331212.3391485,
+        ..Inputs::default()
+    };
+    let e = asm.evaluate(&u, &x);
+    // The edge is in the regime the test is about.
+    assert!(e.dp_i[0].abs() < 1e5, "{:?}", e.dp_i);
+    let scale = u.c_S;
+    for (name, r) in [
+        ("S", e.p_S - u.c_S + u.Zc_S * e.q_S),
+        ("T", e.p_T - u.c_T - u.Zc_T * e.q_T),
+        ("A", e.p_A - u.c_A - u.Zc_A * e.q_A),
+        ("B", e.p_B - u.c_B - u.Zc_B * e.q_B),
+    ] {
+        assert!(r.abs() <= 1e-12 * scale, "{name}: residual {r:e} Pa");
+    }
+}

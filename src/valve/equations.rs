@@ -286,10 +286,11 @@ impl Assembly {
     /// fixed state is a passive network of orifices whose linearization `G` (port flows into
     /// the valve against port pressures) is a positive semi-definite conductance matrix, so
     /// the residual's Jacobian `I + Z G` is non-singular: Newton's method, started from the
-    /// waves (`p = c`, no flow through the lines), with step halving on the scaled residual,
-    /// converges to the last bits (a deterministic, smooth function of the state
-    /// and the inputs, as the solver's finite-difference Jacobian needs). An impedance
-    /// extrapolated below zero (input derivatives) is taken as zero.
+    /// waves (`p = c`, no flow through the lines), with step halving until the scaled
+    /// residual decreases sufficiently, converges to the last bits (a deterministic, smooth
+    /// function of the state and the inputs, which the analytic Jacobian differentiates by
+    /// the implicit function theorem, `super::jacobian`). An impedance extrapolated below
+    /// zero (input derivatives) is taken as zero.
     #[allow(clippy::too_many_arguments)]
     pub fn tlm_all_ports(
         &self,

@@ -353,7 +353,9 @@ impl Assembly {
             // there (a few percent of decrease per step) instead of converging. If no step
             // decreases the residual that much, the one that decreases it most is taken.
             let mut lambda = 1.0;
-            let mut best: Option<([f64; 4], [[f64; 4]; 4], [f64; 4], f64)> = None;
+            // The best trial so far: pressures, conductances, residual, its scaled norm.
+            type Trial = ([f64; 4], [[f64; 4]; 4], [f64; 4], f64);
+            let mut best: Option<Trial> = None;
             for _ in 0..30 {
                 let trial: [f64; 4] = std::array::from_fn(|k| pp[k] + lambda * delta[k]);
                 let (q_t, dq_t) = self.port_network(p_L, p_R, gap_L, gap_R, x_i, &trial);

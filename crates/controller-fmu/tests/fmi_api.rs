@@ -1,12 +1,10 @@
-//! The controller FMU through its C API (the servovalve FMU's test importer, shared): the
+//! The controller FMU through its C API (the project's importer,
+//! `crates/fmi-import`): the
 //! command follows the built-in reference and the measured position with the declared
 //! feed-through, saturates at u_max, the integral runs exactly, and an FMU state continues
 //! bit for bit from bytes in another instance.
 
-#[path = "../../servovalve-fmu/tests/common/importer.rs"]
-mod importer;
-
-use importer::*;
+use fmi_import::*;
 use position_controller::variables::{self, vr};
 
 const H: f64 = 1e-4;

@@ -1,14 +1,11 @@
-//! The cylinder FMU through its C API, loaded as an importer loads it (the servovalve FMU's
-//! test importer, `crates/servovalve-fmu/tests/common/importer.rs`, shared): its own GUID,
+//! The cylinder FMU through its C API, loaded as an importer loads it (the project's
+//! importer, `crates/fmi-import`): its own GUID,
 //! the input policy (clamped with fmi2Warning, non-finite refused), a non-physical step
 //! discarded with a message, TLM ports, FMU states that continue bit for bit, the
 //! output dependencies of ModelStructure checked numerically, and directional derivatives.
 
-#[path = "../../servovalve-fmu/tests/common/importer.rs"]
-mod importer;
-
 use cylinder::variables::{self, vr, Causality, VarDef, VarType, VARIABLES};
-use importer::*;
+use fmi_import::*;
 
 const H: f64 = 1e-4;
 

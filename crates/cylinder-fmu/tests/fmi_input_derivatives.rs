@@ -6,11 +6,8 @@
 //! set at every communication point or once during initialization; held inputs unchanged
 //! bit for bit; the refusals; FMU states mid-ramp; a TLM impedance extrapolated to zero.
 
-#[path = "../../servovalve-fmu/tests/common/importer.rs"]
-mod importer;
-
 use cylinder::variables::{self, vr};
-use importer::*;
+use fmi_import::*;
 
 const H: f64 = 1e-4;
 const Q0: f64 = 5e-6; // m^3/s

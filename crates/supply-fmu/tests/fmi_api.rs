@@ -1,13 +1,10 @@
-//! The supply FMU through its C API, loaded as an importer loads it (the servovalve FMU's
-//! test importer, shared): its own GUID, the steady start for the start draw, clamping
+//! The supply FMU through its C API, loaded as an importer loads it (the project's
+//! importer, `crates/fmi-import`): its own GUID, the steady start for the start draw, clamping
 //! with a warning, a step that ends above p_max discarded with a message, and FMU states
 //! that continue bit for bit from bytes in another instance.
 
-#[path = "../../servovalve-fmu/tests/common/importer.rs"]
-mod importer;
-
+use fmi_import::*;
 use hydraulic_supply::variables::{self, vr};
-use importer::*;
 
 const H: f64 = 1e-4;
 

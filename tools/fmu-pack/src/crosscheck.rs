@@ -7,15 +7,23 @@
 //!
 //! Inputs follow the cross-check convention an importer applies: linear interpolation
 //! between rows, and at a repeated time (a step) the value after the step. The result is
-//! produced by running the just-built library through its C API (see `run.rs`), sampled
-//! after initialisation and after every communication step, as an importer records it.
+//! produced by running the just-built library through its C API with the project's
+//! importer (crate fmi-import: its `crosscheck::run` is the procedure, shared with the
+//! win64 check under wine), sampled after initialisation and after every communication
+//! step, as an importer records it.
 
 use std::fmt::Write as _;
 
 use servovalve::variables::{Causality, VarDef, VarType};
 
+use fmi_import::crosscheck::{self as run, Experiment};
+use fmi_import::Fmu;
+
 use crate::model::Model;
-use crate::run::Instance;
+
+// The tests sample the table as the run does.
+#[cfg(test)]
+use fmi_import::crosscheck::sample;
 
 /// The input names, in the order of the input CSV's columns.
 pub fn inputs(m: &Model) -> Vec<&'static VarDef> {
@@ -58,25 +66,6 @@ pub fn input_table(m: &Model) -> Vec<(f64, Vec<f64>)> {
         rows.push(row(t));
     }
     rows
-}
-
-/// The inputs at time t, as an importer takes them from the table: linear interpolation,
-/// the value after the step at a repeated time, the last row held after the end.
-pub fn sample(table: &[(f64, Vec<f64>)], step: f64, t: f64) -> Vec<f64> {
-    let eps = 1e-9 * step;
-    let i = table
-        .iter()
-        .rposition(|(ti, _)| *ti <= t + eps)
-        .unwrap_or(0);
-    let (t0, v0) = &table[i];
-    match table.get(i + 1) {
-        Some((t1, v1)) if *t1 > *t0 && t > *t0 => v0
-            .iter()
-            .zip(v1)
-            .map(|(a, b)| a + (b - a) * (t - t0) / (t1 - t0))
-            .collect(),
-        _ => v0.clone(),
-    }
 }
 
 fn csv_header(names: &[&str]) -> String {
@@ -150,37 +139,42 @@ pub fn reference_csv(
     );
     let mut csv = csv_header(&names);
 
-    let mut fmu = Instance::load(lib, m.guid)?;
-    let record = |fmu: &mut Instance, t: f64, csv: &mut String| -> Result<(), String> {
-        let reals = fmu.get_real(&real_vrs)?;
-        let bools = fmu.get_boolean(&bool_vrs)?;
-        if let Some((k, v)) = reals.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(format!("output {} is {v} at t = {t}", names[k + 1]));
-        }
-        write!(csv, "{t:e}").unwrap();
-        for v in reals {
+    let fmu = Fmu::open(lib, m.guid).map_err(|e| e.to_string())?;
+    let resources = lib.parent().and_then(|d| d.canonicalize().ok());
+    let uri = resources.map(|d| fmi_import::uri::file_uri(&d));
+    let instance = fmu
+        .try_instantiate_cs("fmu-pack", uri.as_deref(), false)
+        .map_err(|e| e.to_string())?;
+    let experiment = Experiment {
+        start: m.start,
+        stop: m.stop,
+        step: m.step,
+        tolerance: rel_tol(m),
+    };
+    let samples = run::run(&instance, &experiment, &in_vrs, table, &real_vrs, &bool_vrs).map_err(
+        |e| match e {
+            fmi_import::Error::NotFinite {
+                value_reference,
+                value,
+                time,
+            } => {
+                let k = real_vrs.iter().position(|&v| v == value_reference);
+                let name = k.map_or("?", |k| names[k + 1]);
+                format!("output {name} is {value} at t = {time}")
+            }
+            e => e.to_string(),
+        },
+    )?;
+    for s in &samples {
+        write!(csv, "{:e}", s.time).unwrap();
+        for v in &s.reals {
             write!(csv, ",{v:e}").unwrap();
         }
-        for b in bools {
-            write!(csv, ",{}", b as u8).unwrap();
+        for b in &s.booleans {
+            write!(csv, ",{}", *b as u8).unwrap();
         }
         csv.push('\n');
-        Ok(())
-    };
-
-    let (start, stop, step) = (m.start, m.stop, m.step);
-    fmu.setup(rel_tol(m), start, stop)?;
-    fmu.set_real(&in_vrs, &sample(table, step, start))?;
-    fmu.exit_initialization()?;
-    record(&mut fmu, start, &mut csv)?;
-    let n = ((stop - start) / step).round() as usize;
-    for k in 0..n {
-        let t = start + k as f64 * step;
-        fmu.set_real(&in_vrs, &sample(table, step, t))?;
-        fmu.do_step(t, step)?;
-        record(&mut fmu, start + (k + 1) as f64 * step, &mut csv)?;
     }
-    fmu.terminate()?;
     Ok(csv)
 }
 

@@ -3,12 +3,15 @@
 //!     cargo run -p fmu-pack --release -- --lib target/release/libservovalve_fmu.so \
 //!         --out target/fmu/servovalve.fmu
 //!     cargo run -p fmu-pack --release -- --model cylinder \
-//!         --lib target/release/libcylinder_fmu.so --out target/fmu/cylinder.fmu
+//!         --lib target/release/libcylinder_fmu.so --out target/fmu/cylinder.fmu \
+//!         --win64-lib target/x86_64-pc-windows-gnu/release/cylinder_fmu.dll
 //!
 //! `--model` names the FMU (`servovalve`, the default, `cylinder`, `supply` or
 //! `controller`: see `model.rs`).
 //! The archive holds `modelDescription.xml` (verbatim, the crate's single source of truth),
-//! the library as `binaries/linux64/<modelIdentifier>.so`, `documentation/index.html`
+//! the library as `binaries/linux64/<modelIdentifier>.so` (and, with `--win64-lib`, the
+//! same crate built for Windows as `binaries/win64/<modelIdentifier>.dll`: checked to be a
+//! PE32+ x86-64 DLL; tools/win64_check.sh loads it under wine), `documentation/index.html`
 //! (generated from the variable table) and `documentation/crosscheck/` (input, settings and
 //! the library's own result, produced by driving the library through its C API before it is
 //! packed). The archive is written to a temporary file and renamed, so a failed run never
@@ -17,13 +20,14 @@
 //! Bad arguments, a library that does not load or an FMU that fails its run give one error
 //! line on stderr and exit status 1 (2 for usage errors).
 
+#![forbid(unsafe_code)]
+
 mod crosscheck;
 mod doc;
 mod doc_controller;
 mod doc_cylinder;
 mod doc_supply;
 mod model;
-mod run;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -33,22 +37,24 @@ use model::Model;
 use zip::write::SimpleFileOptions;
 
 const USAGE: &str =
-    "usage: fmu-pack [--model servovalve|cylinder|supply|controller] --lib <path to the FMU's cdylib, e.g. libservovalve_fmu.so> --out <path of the .fmu to write>";
+    "usage: fmu-pack [--model servovalve|cylinder|supply|controller] --lib <path to the FMU's cdylib, e.g. libservovalve_fmu.so> [--win64-lib <the same built for x86_64-pc-windows-gnu, e.g. servovalve_fmu.dll>] --out <path of the .fmu to write>";
 
 struct Args {
     model: &'static Model,
     lib: PathBuf,
+    win64: Option<PathBuf>,
     out: PathBuf,
 }
 
 fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
-    let (mut lib, mut out, mut model) = (None, None, None);
+    let (mut lib, mut out, mut model, mut win64) = (None, None, None, None);
     let mut it = args.into_iter();
     while let Some(a) = it.next() {
         let slot = match a.as_str() {
             "--lib" => &mut lib,
             "--out" => &mut out,
             "--model" => &mut model,
+            "--win64-lib" => &mut win64,
             "-h" | "--help" => return Err(String::new()),
             other => return Err(format!("unknown argument '{other}'")),
         };
@@ -82,12 +88,56 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
             out.display()
         ));
     }
-    Ok(Args { model, lib, out })
+    if let Some(w) = &win64 {
+        if !w.is_file() {
+            return Err(format!("--win64-lib {}: no such file", w.display()));
+        }
+    }
+    Ok(Args {
+        model,
+        lib,
+        win64,
+        out,
+    })
+}
+
+/// Ok if `bytes` are a PE32+ image for x86-64 that is a DLL (the PE headers: "MZ", the
+/// offset of "PE\0\0" at 0x3c, then the COFF header's Machine 0x8664 and the
+/// Characteristics bit IMAGE_FILE_DLL 0x2000), else what it is not.
+fn check_win64_dll(bytes: &[u8]) -> Result<(), String> {
+    let u16_at = |i: usize| {
+        bytes
+            .get(i..i + 2)
+            .map(|b| u16::from_le_bytes([b[0], b[1]]))
+    };
+    if bytes.get(..2) != Some(b"MZ") {
+        return Err("not a Windows binary (no MZ header)".into());
+    }
+    let pe = bytes
+        .get(0x3c..0x40)
+        .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+        .filter(|&pe| bytes.get(pe..pe + 4) == Some(b"PE\0\0"))
+        .ok_or("no PE header")?;
+    match (u16_at(pe + 4), u16_at(pe + 22)) {
+        (Some(0x8664), Some(c)) if c & 0x2000 != 0 => Ok(()),
+        (Some(0x8664), Some(_)) => Err("an x86-64 Windows executable, not a DLL".into()),
+        (Some(m), Some(_)) => Err(format!("a Windows binary for machine {m:#06x}, not x86-64")),
+        _ => Err("a truncated PE header".into()),
+    }
 }
 
 /// The archive's entries, in order: (path in the archive, content).
-fn entries(m: &Model, lib: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
+fn entries(m: &Model, lib: &Path, win64: Option<&Path>) -> Result<Vec<(String, Vec<u8>)>, String> {
     let binary = std::fs::read(lib).map_err(|e| format!("cannot read {}: {e}", lib.display()))?;
+    let dll = match win64 {
+        None => None,
+        Some(w) => {
+            let bytes =
+                std::fs::read(w).map_err(|e| format!("cannot read {}: {e}", w.display()))?;
+            check_win64_dll(&bytes).map_err(|e| format!("--win64-lib {}: {e}", w.display()))?;
+            Some(bytes)
+        }
+    };
     let table = crosscheck::input_table(m);
     let reference = crosscheck::reference_csv(m, lib, &table).map_err(|e| {
         format!(
@@ -98,9 +148,13 @@ fn entries(m: &Model, lib: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
         )
     })?;
     let id = m.identifier;
-    Ok(vec![
-        ("modelDescription.xml".into(), m.xml.as_bytes().to_vec()),
-        (format!("binaries/linux64/{id}.so"), binary),
+    let mut binaries = vec![(format!("binaries/linux64/{id}.so"), binary)];
+    if let Some(dll) = dll {
+        binaries.push((format!("binaries/win64/{id}.dll"), dll));
+    }
+    let mut entries = vec![("modelDescription.xml".into(), m.xml.as_bytes().to_vec())];
+    entries.extend(binaries);
+    entries.extend([
         ("documentation/index.html".into(), (m.html)().into_bytes()),
         (
             format!("documentation/crosscheck/{id}_in.csv"),
@@ -114,7 +168,8 @@ fn entries(m: &Model, lib: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
             format!("documentation/crosscheck/{id}_ref.opt"),
             crosscheck::opt_text(m).into_bytes(),
         ),
-    ])
+    ]);
+    Ok(entries)
 }
 
 fn write_archive(out: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
@@ -149,7 +204,9 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match entries(args.model, &args.lib).and_then(|e| write_archive(&args.out, &e)) {
+    match entries(args.model, &args.lib, args.win64.as_deref())
+        .and_then(|e| write_archive(&args.out, &e))
+    {
         Ok(()) => {
             println!("fmu-pack: wrote {}", args.out.display());
             ExitCode::SUCCESS
@@ -214,7 +271,7 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let fake = dir.join("libfake.so");
         std::fs::write(&fake, b"not an ELF file").unwrap();
-        let e = entries(&model::SERVOVALVE, &fake).err().unwrap();
+        let e = entries(&model::SERVOVALVE, &fake, None).err().unwrap();
         assert!(e.contains("cannot load"), "{e}");
         assert!(!dir.join("x.fmu").exists());
         std::fs::remove_dir_all(&dir).unwrap();
@@ -238,7 +295,7 @@ mod tests {
     fn the_cylinder_archive_holds_its_own_xml_binary_page_and_reference_run() {
         let lib = built("libcylinder_fmu.so");
         let m = &model::CYLINDER;
-        let e = entries(m, &lib).unwrap();
+        let e = entries(m, &lib, None).unwrap();
         let get = |name: &str| {
             &e.iter()
                 .find(|(n, _)| n == name)
@@ -285,7 +342,7 @@ mod tests {
             "{dx} m from 10 to 50 ms, {dx_expected} m fed"
         );
         // The same library refused as the other model: its GUID is not the servovalve's.
-        let wrong = entries(&model::SERVOVALVE, &lib).err().unwrap();
+        let wrong = entries(&model::SERVOVALVE, &lib, None).err().unwrap();
         assert!(
             wrong.contains("GUID") && wrong.contains("libservovalve_fmu.so"),
             "{wrong}"
@@ -297,7 +354,7 @@ mod tests {
         let lib = built_library();
         let dir = std::env::temp_dir().join(format!("fmu-pack-e2e-{}", std::process::id()));
         let out = dir.join("sub").join("servovalve.fmu");
-        write_archive(&out, &entries(&model::SERVOVALVE, &lib).unwrap()).unwrap();
+        write_archive(&out, &entries(&model::SERVOVALVE, &lib, None).unwrap()).unwrap();
         assert!(!out.with_extension("fmu.partial").exists());
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
         let mut read = |name: &str| {
@@ -345,11 +402,77 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    /// The smallest file the PE check reads: "MZ", the PE offset 0x40 at 0x3c, "PE\0\0",
+    /// the COFF header's Machine and Characteristics (the PE/COFF specification, 3.2/3.3).
+    fn pe_header(machine: u16, characteristics: u16) -> Vec<u8> {
+        let mut b = vec![0u8; 0x40 + 24];
+        b[..2].copy_from_slice(b"MZ");
+        b[0x3c..0x40].copy_from_slice(&0x40u32.to_le_bytes());
+        b[0x40..0x44].copy_from_slice(b"PE\0\0");
+        b[0x44..0x46].copy_from_slice(&machine.to_le_bytes());
+        b[0x56..0x58].copy_from_slice(&characteristics.to_le_bytes());
+        b
+    }
+
+    #[test]
+    fn the_win64_check_takes_an_x86_64_dll_and_names_what_else_it_is() {
+        assert_eq!(check_win64_dll(&pe_header(0x8664, 0x2022)), Ok(()));
+        let e = |b: &[u8]| check_win64_dll(b).unwrap_err();
+        assert!(e(&pe_header(0x8664, 0x0022)).contains("not a DLL"));
+        assert!(e(&pe_header(0x014c, 0x2102)).contains("0x014c, not x86-64"));
+        assert!(e(b"\x7fELF....").contains("no MZ header"));
+        let mut no_pe = pe_header(0x8664, 0x2022);
+        no_pe[0x40] = b'X';
+        assert!(e(&no_pe).contains("no PE header"));
+        assert!(e(&pe_header(0x8664, 0x2022)[..0x46]).contains("truncated"));
+    }
+
+    #[test]
+    fn a_win64_dll_is_packed_beside_the_linux_binary_and_a_non_dll_refused() {
+        let lib = built("libcylinder_fmu.so");
+        let dir = std::env::temp_dir().join(format!("fmu-pack-win64-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let dll = dir.join("cylinder_fmu.dll");
+        std::fs::write(&dll, pe_header(0x8664, 0x2022)).unwrap();
+        let e = entries(&model::CYLINDER, &lib, Some(&dll)).unwrap();
+        let names: Vec<&str> = e.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(
+            names[..3],
+            [
+                "modelDescription.xml",
+                "binaries/linux64/cylinder.so",
+                "binaries/win64/cylinder.dll"
+            ]
+        );
+        assert_eq!(e[2].1, std::fs::read(&dll).unwrap());
+        std::fs::write(&dll, b"MZ but nothing else").unwrap();
+        let wrong = entries(&model::CYLINDER, &lib, Some(&dll)).unwrap_err();
+        assert!(
+            wrong.contains("--win64-lib") && wrong.contains("no PE header"),
+            "{wrong}"
+        );
+        let this = std::env::current_exe().unwrap();
+        let this = this.to_str().unwrap();
+        let dll_s = dll.to_str().unwrap();
+        let a = parse(&["--lib", this, "--win64-lib", dll_s, "--out", "c.fmu"]).unwrap();
+        assert_eq!(a.win64.as_deref(), Some(dll.as_path()));
+        assert!(
+            parse(&["--lib", this, "--win64-lib", "/no/x.dll", "--out", "c.fmu"])
+                .err()
+                .unwrap()
+                .contains("--win64-lib /no/x.dll: no such file")
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[test]
     fn a_wrong_guid_is_refused_with_the_fmus_own_message() {
-        let e = run::Instance::load(&built_library(), "{not-the-guid}")
+        let fmu = fmi_import::Fmu::open(&built_library(), "{not-the-guid}").unwrap();
+        let e = fmu
+            .try_instantiate_cs("fmu-pack", None, false)
             .err()
-            .unwrap();
+            .unwrap()
+            .to_string();
         assert!(
             e.starts_with("fmi2Instantiate returned NULL; FMU log: "),
             "{e}"
@@ -369,7 +492,11 @@ mod tests {
         .map(Path::new)
         .find(|p| p.exists())
         .expect("libm.so.6 not found");
-        let e = entries(&model::SERVOVALVE, libm).err().unwrap();
-        assert!(e.contains("does not export fmi2Instantiate"), "{e}");
+        let e = entries(&model::SERVOVALVE, libm, None).err().unwrap();
+        assert!(e.contains("does not export fmi2"), "{e}");
+        assert!(
+            e.contains("fmi2Instantiate") && e.contains("34 of the 34"),
+            "{e}"
+        );
     }
 }

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds everything the two README commands need, the same way for both:
 # the workspace in release mode (models, FMU cdylibs, CLI, packager, the systems' monolithic
-# reference), the FMUs' binaries once more against glibc 2.17, then the .fmu archives with
-# fmu-pack at target/fmu/{servovalve,cylinder,supply,controller}.fmu. tools/main.sh and tools/test.sh
+# reference), the FMUs' binaries once more against glibc 2.17 and for Windows (x86-64,
+# mingw-w64), then the .fmu archives with fmu-pack at
+# target/fmu/{servovalve,cylinder,supply,controller}.fmu (binaries/linux64 and win64). tools/main.sh and tools/test.sh
 # both call this, so the FMUs that the tests check are the ones the main command ships.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,9 +15,12 @@ cargo build --release --workspace
 # Linux distributions too (tests/python/test_package.py checks the symbol versions).
 echo "== cargo zigbuild: the FMUs' binaries for glibc 2.17"
 PATH="$PWD/.venv/bin:$PATH" cargo zigbuild --release -q --target x86_64-unknown-linux-gnu.2.17 -p servovalve-fmu -p cylinder-fmu -p supply-fmu -p controller-fmu
-echo "== fmu-pack: target/fmu/servovalve.fmu"
-cargo run --release -q -p fmu-pack -- --lib target/x86_64-unknown-linux-gnu/release/libservovalve_fmu.so --out target/fmu/servovalve.fmu
-for model in cylinder supply controller; do
+# The Windows DLLs (binaries/win64): the same crates cross-compiled with Debian's mingw-w64,
+# libgcc and winpthreads linked statically (.cargo/config.toml), so that each DLL imports
+# only Windows' own DLLs (tools/win64_check.sh checks that, and runs them under wine).
+echo "== cargo build --target x86_64-pc-windows-gnu: the FMUs' Windows DLLs"
+cargo build --release -q --target x86_64-pc-windows-gnu -p servovalve-fmu -p cylinder-fmu -p supply-fmu -p controller-fmu
+for model in servovalve cylinder supply controller; do
   echo "== fmu-pack: target/fmu/$model.fmu"
-  cargo run --release -q -p fmu-pack -- --model $model --lib target/x86_64-unknown-linux-gnu/release/lib${model}_fmu.so --out target/fmu/$model.fmu
+  cargo run --release -q -p fmu-pack -- --model $model --lib target/x86_64-unknown-linux-gnu/release/lib${model}_fmu.so --win64-lib target/x86_64-pc-windows-gnu/release/${model}_fmu.dll --out target/fmu/$model.fmu
 done

@@ -6,9 +6,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # Debian packages: libclang for bindgen (build.rs), libtbb12 for ecospy,
-# a C compiler for the header-compatibility test, binutils (nm) for the symbol test.
+# a C compiler for the header-compatibility test, binutils (nm) for the symbol test,
+# mingw-w64 (the linker of the FMUs' win64 DLLs, objdump for their exports) and wine64
+# (tools/win64_check.sh runs the Windows build of the project's importer under it).
 need=()
-for p in libclang1-14 libclang-common-14-dev libtbb12 gcc binutils; do
+for p in libclang1-14 libclang-common-14-dev libtbb12 gcc binutils gcc-mingw-w64-x86-64 wine64; do
   dpkg -s "$p" >/dev/null 2>&1 || need+=("$p")
 done
 if [ ${#need[@]} -gt 0 ]; then
@@ -16,6 +18,9 @@ if [ ${#need[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}"
 fi
+
+# The Rust standard library for the FMUs' Windows binaries (linker: .cargo/config.toml).
+rustup target list --installed | grep -qx x86_64-pc-windows-gnu || rustup target add x86_64-pc-windows-gnu
 
 # Python environment, pinned in tools/requirements.txt.
 stamp=.venv/.requirements.sha

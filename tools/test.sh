@@ -13,6 +13,8 @@ bash tools/build.sh
 failed=()
 echo "== cargo test --release --workspace"
 cargo test --release --workspace --no-fail-fast || failed+=("cargo test")
+echo "== tools/win64_check.sh (each .fmu's win64 DLL under wine, by the project's importer built for Windows)"
+bash tools/win64_check.sh || failed+=("win64 check")
 echo "== pytest tests/python (fmpy, fmutool, libcosim, ecos on target/fmu/servovalve.fmu and cylinder.fmu)"
 .venv/bin/pytest -q tests/python || failed+=("pytest")
 # Last, so that nothing above uses it: the release build with the FMI layer's panic test

@@ -251,3 +251,40 @@ fn main() -> ExitCode {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(a: &[&str]) -> Result<Args, String> {
+        parse_args(a.iter().map(|s| s.to_string()))
+    }
+
+    #[test]
+    fn the_arguments_are_read_and_bad_ones_named() {
+        let a = parse(&["x", "--platform", "win64", "--tolerance", "1e-9"]).unwrap();
+        assert_eq!(
+            (a.dir, a.platform.as_str(), a.tolerance),
+            (PathBuf::from("x"), "win64", 1e-9)
+        );
+        let d = parse(&["x"]).unwrap();
+        let here = if cfg!(windows) { "win64" } else { "linux64" };
+        assert_eq!((d.platform.as_str(), d.tolerance), (here, 0.0));
+        let e = |a: &[&str]| parse(a).err().unwrap();
+        assert_eq!(e(&[]), "missing the unzipped FMU folder");
+        assert_eq!(
+            e(&["x", "--platform", "mac"]),
+            "--platform mac: not linux64 or win64"
+        );
+        assert_eq!(
+            e(&["x", "--tolerance", "-1"]),
+            "--tolerance -1: not a finite number >= 0"
+        );
+        assert_eq!(
+            e(&["x", "--tolerance", "NaN"]),
+            "--tolerance NaN: not a finite number >= 0"
+        );
+        assert_eq!(e(&["x", "y"]), "a second folder 'y'");
+        assert_eq!(e(&["x", "--tol"]), "unknown argument '--tol'");
+    }
+}

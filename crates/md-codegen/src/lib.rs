@@ -450,6 +450,16 @@ fn generate_io(md: &ModelDescription, o: &mut String) {
         writeln!(o, "            {0}: self.{0} + rate.{0} * dt,", v.name).unwrap();
     }
     writeln!(o, "        }}\n    }}").unwrap();
+    writeln!(o, "    /// Each input clamped into `[lo, hi]` (the same input of each).\n    pub fn clamped(&self, lo: &Inputs, hi: &Inputs) -> Inputs {{\n        Inputs {{").unwrap();
+    for v in &inputs {
+        writeln!(
+            o,
+            "            {0}: self.{0}.max(lo.{0}).min(hi.{0}),",
+            v.name
+        )
+        .unwrap();
+    }
+    writeln!(o, "        }}\n    }}").unwrap();
     writeln!(o, "    /// The inputs with their XML names, in XML order.\n    pub fn named(&self) -> [(&'static str, f64); {}] {{\n        [", inputs.len()).unwrap();
     for v in &inputs {
         writeln!(o, "            ({:?}, self.{}),", v.name, v.name).unwrap();
@@ -512,6 +522,8 @@ impl InputValues for Inputs {{
     fn get(&self, name: &str) -> Option<f64> {{ Inputs::get(self, name) }}
     fn set(&mut self, name: &str, value: f64) -> bool {{ Inputs::set(self, name, value) }}
     fn named(&self) -> Vec<(&'static str, f64)> {{ Inputs::named(self).to_vec() }}
+    fn extrapolated(&self, rate: &Inputs, dt: f64) -> Inputs {{ Inputs::extrapolated(self, rate, dt) }}
+    fn clamped(&self, lo: &Inputs, hi: &Inputs) -> Inputs {{ Inputs::clamped(self, lo, hi) }}
 }}
 
 impl OutputValues for Outputs {{

@@ -92,6 +92,26 @@ pub trait InputValues: Copy + PartialEq + Default + std::fmt::Debug {
     fn set(&mut self, name: &str, value: f64) -> bool;
     /// The inputs with their XML names, in XML order.
     fn named(&self) -> Vec<(&'static str, f64)>;
+    /// `self + rate * dt`, input by input: first-order extrapolation (md-codegen generates
+    /// it without allocation; the default goes through [`InputValues::named`]).
+    fn extrapolated(&self, rate: &Self, dt: f64) -> Self {
+        let mut u = *self;
+        for ((name, v), (_, r)) in self.named().into_iter().zip(rate.named()) {
+            u.set(name, v + r * dt);
+        }
+        u
+    }
+    /// Each input clamped into `[lo, hi]` (the same input of each; md-codegen generates it
+    /// without allocation).
+    fn clamped(&self, lo: &Self, hi: &Self) -> Self {
+        let mut u = *self;
+        for (((name, v), (_, l)), (_, h)) in
+            self.named().into_iter().zip(lo.named()).zip(hi.named())
+        {
+            u.set(name, v.max(l).min(h));
+        }
+        u
+    }
 }
 
 /// A model's outputs, by value reference (md-codegen implements it for the generated

@@ -52,8 +52,8 @@ fn tlm_port_pressures_satisfy_the_boundary_relation_with_the_valves_own_flows() 
     // the same flows: the TLM ports use the valve's own metering laws.
     let mut rec = v.save();
     rec.parameters.port_mode = 0;
-    rec.inputs.p_A = y.p_A_tlm;
-    rec.inputs.p_B = y.p_B_tlm;
+    rec.inputs.values.p_A = y.p_A_tlm;
+    rec.inputs.values.p_B = y.p_B_tlm;
     let mut w = Servovalve::new(Parameters::default()).unwrap();
     w.restore(&rec).unwrap();
     let z = w.outputs();
@@ -220,10 +220,10 @@ fn four_tlm_ports_satisfy_every_boundary_relation_and_the_default_causality_agre
     // gives the same flows and forces: the solve uses the valve's own laws.
     let mut rec = v.save();
     rec.parameters.port_mode = 0;
-    rec.inputs.p_S = y.p_S_tlm;
-    rec.inputs.p_T = y.p_T_tlm;
-    rec.inputs.p_A = y.p_A_tlm;
-    rec.inputs.p_B = y.p_B_tlm;
+    rec.inputs.values.p_S = y.p_S_tlm;
+    rec.inputs.values.p_T = y.p_T_tlm;
+    rec.inputs.values.p_A = y.p_A_tlm;
+    rec.inputs.values.p_B = y.p_B_tlm;
     let mut w = Servovalve::new(Parameters::default()).unwrap();
     w.restore(&rec).unwrap();
     let z = w.outputs();

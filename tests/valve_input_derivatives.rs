@@ -113,7 +113,7 @@ fn save_and_restore_keep_the_derivatives() {
     a.set_input_derivatives(&du).unwrap();
     a.advance_to(0.01 + 0.4 * H).unwrap();
     let rec = a.save();
-    assert_eq!(rec.input_derivatives, du);
+    assert_eq!(rec.inputs.rates, du);
     a.advance_to(0.01 + H).unwrap();
     let mut b = Servovalve::new(Parameters::default()).unwrap();
     b.restore(&rec).unwrap();

@@ -26,10 +26,13 @@ pub mod jacobian;
 pub mod layout;
 pub mod steady;
 
+use cosim::Stepper;
+/// The co-simulation core's records of the inputs and of the integrator (crate cosim).
+pub use cosim::{HeldInputs, HeldRecord, SolverRecord};
+
 use crate::params::{self, ParamError, Parameters};
-use crate::solver::{
-    Matrix, Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport, N_MAX,
-};
+use crate::solver::{Matrix, Method, OdeSystem, SolverOptions, SolverStats, StepReport, N_MAX};
+use crate::variables::VARIABLES;
 
 use equations::{Assembly, Eval};
 use layout::Layout;
@@ -38,42 +41,9 @@ use layout::Layout;
 /// [`crate::variables`]), one field per variable, so no list of them is written by hand.
 pub use crate::variables::{Inputs, Outputs};
 
-/// Why the model cannot go on.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ModelError {
-    /// The parameter set failed its checks.
-    Parameter(ParamError),
-    /// An input is NaN or infinite.
-    NonFiniteInput { name: &'static str, value: f64 },
-    /// An input outside what the equations accept (a negative TLM impedance).
-    BadInput { name: &'static str, reason: String },
-    /// The integrator failed; the state is the last accepted one.
-    Solver(SolverError),
-    /// A state record that does not fit this model (wrong length or non-finite values).
-    BadState { reason: String },
-}
-
-impl std::fmt::Display for ModelError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ModelError::Parameter(e) => e.fmt(f),
-            ModelError::NonFiniteInput { name, value } => {
-                write!(f, "input {name} is not finite ({value})")
-            }
-            ModelError::BadInput { name, reason } => write!(f, "input {name}: {reason}"),
-            ModelError::Solver(e) => write!(f, "solver failure: {e}"),
-            ModelError::BadState { reason } => write!(f, "invalid model state: {reason}"),
-        }
-    }
-}
-
-impl std::error::Error for ModelError {}
-
-impl From<ParamError> for ModelError {
-    fn from(e: ParamError) -> Self {
-        ModelError::Parameter(e)
-    }
-}
+/// Why the model cannot go on: the co-simulation core's error, shared by the project's
+/// models.
+pub use cosim::ModelError;
 
 /// Everything needed to continue a run bit for bit (for fmi2Get/SetFMUstate). The solver
 /// method is a setting of the instance, not part of its state: [`Servovalve::restore`]
@@ -82,40 +52,25 @@ impl From<ParamError> for ModelError {
 pub struct StateRecord {
     pub t: f64,
     pub x: [f64; N_MAX],
-    /// The inputs as set at `t_inputs`.
-    pub inputs: Inputs,
-    /// Their time derivatives (see [`Servovalve::set_input_derivatives`]).
-    pub input_derivatives: Inputs,
-    /// The time at which `inputs` hold exactly (the communication point of the last
-    /// [`Servovalve::set_inputs`] or [`Servovalve::set_input_derivatives`]).
-    pub t_inputs: f64,
+    /// The inputs as set, their time derivatives (see
+    /// [`Servovalve::set_input_derivatives`]) and the time at which they hold exactly
+    /// (the model's time when held, so that equal states give equal records).
+    pub inputs: HeldRecord<Inputs>,
     pub parameters: Parameters,
     pub energy_audit: bool,
-    pub h_next: f64,
-    pub stats: SolverStats,
+    /// The integrator's proposed next step and counters.
+    pub solver: SolverRecord,
 }
 
-/// The equations with the inputs held, or extrapolated to first order from `t0` at rates
-/// `du`: what the integrator sees.
+/// The equations with the inputs held, or extrapolated to first order (clamped into their
+/// declared ranges): what the integrator sees.
 struct System<'a> {
     asm: &'a Assembly,
-    u: &'a Inputs,
-    du: &'a Inputs,
-    t0: f64,
+    held: &'a HeldInputs<Inputs>,
     /// Offer the analytic Jacobian (not with the energy audit, whose rows it lacks, nor
     /// with every port a TLM port, `port_mode = 2`, whose four-port solve it does not
     /// differentiate: the solver then forms the Jacobian by differences).
     analytic: bool,
-}
-
-impl System<'_> {
-    fn inputs_at(&self, t: f64) -> Inputs {
-        if self.is_autonomous() {
-            *self.u
-        } else {
-            self.u.extrapolated(self.du, t - self.t0)
-        }
-    }
 }
 
 impl OdeSystem for System<'_> {
@@ -123,14 +78,16 @@ impl OdeSystem for System<'_> {
         self.asm.layout.n
     }
     fn rhs(&self, t: f64, x: &[f64], dxdt: &mut [f64]) {
-        let u = self.inputs_at(t);
+        let u = self.held.at(t);
         let e = self.asm.evaluate(&u, x);
         self.asm.derivatives(&e, dxdt);
     }
     /// With the inputs held the equations do not depend on time.
     fn is_autonomous(&self) -> bool {
-        *self.du == Inputs::ZERO
+        self.held.is_held()
     }
+    /// Not where an extrapolated input is clamped (its rate does not act there; the
+    /// solver then takes `df/dt` by differences).
     fn linearization(
         &self,
         t: f64,
@@ -139,11 +96,11 @@ impl OdeSystem for System<'_> {
         jac: &mut Matrix,
         f_t: &mut [f64],
     ) -> bool {
-        if !self.analytic {
+        if !self.analytic || self.held.is_clamped(t) {
             return false;
         }
-        let u = self.inputs_at(t);
-        let e = self.asm.jacobian(&u, self.du, x, jac, f_t);
+        let u = self.held.at(t);
+        let e = self.asm.jacobian(&u, &self.held.rates(), x, jac, f_t);
         self.asm.derivatives(&e, dxdt);
         true
     }
@@ -153,12 +110,10 @@ impl OdeSystem for System<'_> {
 #[derive(Debug, Clone)]
 pub struct Servovalve {
     asm: Assembly,
-    inputs: Inputs,
-    input_derivatives: Inputs,
-    t_inputs: f64,
+    held: HeldInputs<Inputs>,
     t: f64,
     x: [f64; N_MAX],
-    solver: Rodas4,
+    solver: Stepper,
     method: Method,
     energy_audit: bool,
 }
@@ -168,24 +123,11 @@ pub struct Servovalve {
 /// the automatic bound of [`params::Derived::h_max`] (a tenth of the fastest mechanical
 /// mode's period).
 fn solver_options(asm: &Assembly, method: Method) -> SolverOptions {
-    let scales = asm.layout.scales();
-    let rtol = asm.p.rtol;
-    let mut atol = [0.0; N_MAX];
-    for k in 0..N_MAX {
-        atol[k] = rtol * scales[k];
-    }
     let h_max = match method {
         Method::Rodas4 | Method::Ros34Pw2 if asm.p.h_max <= 0.0 => f64::INFINITY,
         _ => asm.d.h_max,
     };
-    SolverOptions {
-        rtol,
-        atol,
-        h_max,
-        h_min: 1e-14,
-        max_steps: MAX_STEPS_PER_CALL,
-        method,
-    }
+    cosim::stepper::options(asm.p.rtol, &asm.layout.scales(), h_max, method)
 }
 
 /// The most internal steps one [`Servovalve::advance_to`] may take before it fails.
@@ -195,24 +137,14 @@ impl Servovalve {
     /// The bound on the solver's internal step in force (s; infinite when unbounded), the
     /// `h_max` that [`Self::min_steps_for`] divides by.
     pub fn step_bound(&self) -> f64 {
-        let h_max = self.solver.options().h_max;
-        if h_max.is_finite() && h_max > 0.0 {
-            h_max
-        } else {
-            f64::INFINITY
-        }
+        self.solver.step_bound()
     }
 
     /// The fewest internal steps an advance by `dt` needs under the step bound `h_max`
     /// (0 when the step is unbounded): more than [`MAX_STEPS_PER_CALL`] means the call
     /// would fail after all that work, which a caller can tell beforehand.
     pub fn min_steps_for(&self, dt: f64) -> f64 {
-        let h_max = self.solver.options().h_max;
-        if h_max.is_finite() && h_max > 0.0 {
-            (dt / h_max).ceil()
-        } else {
-            0.0
-        }
+        self.solver.min_steps_for(dt)
     }
 
     /// A valve with these parameters (checked), the default inputs, and the null
@@ -233,12 +165,10 @@ impl Servovalve {
         let layout = Layout::new(&params, energy_audit);
         let asm = Assembly::new(params, d, layout);
         let method = Method::default();
-        let solver = Rodas4::new(solver_options(&asm, method));
+        let solver = Stepper::new(solver_options(&asm, method));
         let mut v = Servovalve {
             asm,
-            inputs: Inputs::default(),
-            input_derivatives: Inputs::ZERO,
-            t_inputs: 0.0,
+            held: HeldInputs::new(&VARIABLES, Inputs::default(), 0.0)?,
             t: 0.0,
             x: [0.0; N_MAX],
             solver,
@@ -285,7 +215,6 @@ impl Servovalve {
         self.asm = Assembly::new(params, d, layout);
         self.solver
             .set_options(solver_options(&self.asm, self.method));
-        self.solver.restart();
         Ok(())
     }
 
@@ -300,38 +229,35 @@ impl Servovalve {
     pub fn set_solver_method(&mut self, method: Method) {
         self.method = method;
         self.solver.set_options(solver_options(&self.asm, method));
-        self.solver.restart();
     }
 
     /// The inputs as last set (at time [`Servovalve::inputs_time`]; see
     /// [`Servovalve::inputs_now`] for their extrapolation to the current time).
     pub fn inputs(&self) -> Inputs {
-        self.inputs
+        self.held.values()
     }
 
     /// The inputs at the current time: the values set, extrapolated with their
-    /// derivatives (if any) from the time they were set.
+    /// derivatives (if any) from the time they were set, clamped into their declared
+    /// ranges.
     pub fn inputs_now(&self) -> Inputs {
-        self.inputs_at(self.t)
+        self.held.at(self.t)
     }
 
     /// The communication point at which the inputs were last set.
     pub fn inputs_time(&self) -> f64 {
-        self.t_inputs
+        self.held.time()
     }
 
     /// The input derivatives in use (zero unless set since the last `set_inputs`).
     pub fn input_derivatives(&self) -> Inputs {
-        self.input_derivatives
+        self.held.rates()
     }
 
-    fn inputs_at(&self, t: f64) -> Inputs {
-        if self.input_derivatives == Inputs::ZERO {
-            self.inputs
-        } else {
-            self.inputs
-                .extrapolated(&self.input_derivatives, t - self.t_inputs)
-        }
+    /// The inputs held or extrapolated (for the FMI layer's warning when an extrapolation
+    /// leaves its declared range).
+    pub fn held_inputs(&self) -> &HeldInputs<Inputs> {
+        &self.held
     }
 
     /// Sets the inputs at the current time, held until the next call; a non-finite input,
@@ -339,11 +265,6 @@ impl Servovalve {
     /// inputs resets their derivatives to zero (call
     /// [`Servovalve::set_input_derivatives`] after this to extrapolate again).
     pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), ModelError> {
-        for (name, value) in inputs.named() {
-            if !value.is_finite() {
-                return Err(ModelError::NonFiniteInput { name, value });
-            }
-        }
         for (name, value) in [
             ("Zc_A", inputs.Zc_A),
             ("Zc_B", inputs.Zc_B),
@@ -357,11 +278,7 @@ impl Servovalve {
                 });
             }
         }
-        let changed = inputs != self.inputs_now() || self.input_derivatives != Inputs::ZERO;
-        self.inputs = inputs;
-        self.input_derivatives = Inputs::ZERO;
-        self.t_inputs = self.t;
-        if changed {
+        if self.held.set(inputs, self.t)? {
             self.solver.restart();
         }
         Ok(())
@@ -372,18 +289,11 @@ impl Servovalve {
     /// `set_input_derivatives`, every input is `u(t) = u(t_c) + du * (t - t_c)`, where
     /// `t_c` is the current time and `u(t_c)` the inputs now (as set, extrapolated to
     /// `t_c` if derivatives were already in use). The outputs' direct feed-through follows
-    /// the extrapolated inputs. A non-finite rate is refused by name and nothing changes.
+    /// the extrapolated inputs. An extrapolated input is clamped into its declared range
+    /// (as the FMI layer clamps a value set outside it). A non-finite rate is refused by
+    /// name and nothing changes.
     pub fn set_input_derivatives(&mut self, du: &Inputs) -> Result<(), ModelError> {
-        for (name, value) in du.named() {
-            if !value.is_finite() {
-                return Err(ModelError::NonFiniteInput { name, value });
-            }
-        }
-        let now = self.inputs_now();
-        if *du != self.input_derivatives || now != self.inputs {
-            self.inputs = now;
-            self.t_inputs = self.t;
-            self.input_derivatives = *du;
+        if self.held.set_rates(du, self.t)? {
             self.solver.restart();
         }
         Ok(())
@@ -396,10 +306,11 @@ impl Servovalve {
     /// With every port a TLM port (`port_mode = 2`) the supply and tank pressures at rest
     /// are taken as the lines' wave variables `c_S` and `c_T` (the pressures at zero flow).
     pub fn initialize(&mut self, t0: f64) {
+        let u = self.held.values();
         let (p_s, p_t) = if self.asm.d.tlm_supply {
-            (self.inputs.c_S, self.inputs.c_T)
+            (u.c_S, u.c_T)
         } else {
-            (self.inputs.p_S, self.inputs.p_T)
+            (u.p_S, u.p_T)
         };
         let (p_l, p_r, _) = steady::pilot_at_rest(&self.asm, 0.0, p_s, p_t);
         self.x = [0.0; N_MAX];
@@ -408,7 +319,7 @@ impl Servovalve {
         // The electronics and the torque motor's extensions start at their steady state for
         // the initial current demand (the valve was powered before t0).
         let l = self.asm.layout;
-        let i0 = self.asm.evaluate(&self.inputs, &self.x).i_dem;
+        let i0 = self.asm.evaluate(&u, &self.x).i_dem;
         if let Some(k) = l.delay {
             self.x[k] = i0;
         }
@@ -419,8 +330,8 @@ impl Servovalve {
             self.x[k] = crate::elements::mechanics::motor_torque(self.asm.p.K_m, i0);
         }
         self.t = t0;
-        self.t_inputs = t0;
-        self.solver = Rodas4::new(solver_options(&self.asm, self.method));
+        self.held.restart_at(t0);
+        self.solver = Stepper::new(solver_options(&self.asm, self.method));
     }
 
     pub fn time(&self) -> f64 {
@@ -437,15 +348,12 @@ impl Servovalve {
     pub fn advance_to(&mut self, t_end: f64) -> Result<StepReport, ModelError> {
         let sys = System {
             asm: &self.asm,
-            u: &self.inputs,
-            du: &self.input_derivatives,
-            t0: self.t_inputs,
+            held: &self.held,
             analytic: self.asm.layout.audit.is_none() && !self.asm.d.tlm_supply,
         };
         let n = self.asm.layout.n;
         self.solver
             .advance(&sys, &mut self.t, &mut self.x[..n], t_end)
-            .map_err(ModelError::Solver)
     }
 
     /// Every bond quantity at the current time and inputs.
@@ -517,54 +425,30 @@ impl Servovalve {
         StateRecord {
             t: self.t,
             x: self.x,
-            inputs: self.inputs,
-            input_derivatives: self.input_derivatives,
-            // Without derivatives the time the inputs were set does not matter: record the
-            // current time, so that equal states give equal records.
-            t_inputs: if self.input_derivatives == Inputs::ZERO {
-                self.t
-            } else {
-                self.t_inputs
-            },
+            inputs: self.held.save(self.t),
             parameters: self.asm.p,
             energy_audit: self.energy_audit,
-            h_next: self.solver.h_next(),
-            stats: self.solver.stats(),
+            solver: self.solver.save(),
         }
     }
 
-    /// Restores a saved record; on error nothing changes.
+    /// Restores a saved record, validated (parameters checked, finite time and states,
+    /// the inputs' time consistent with the state's, a non-negative step size); on error
+    /// nothing changes.
     pub fn restore(&mut self, rec: &StateRecord) -> Result<(), ModelError> {
         let d = params::check(&rec.parameters)?;
-        for (name, value) in rec
-            .inputs
-            .named()
-            .into_iter()
-            .chain(rec.input_derivatives.named())
-        {
-            if !value.is_finite() {
-                return Err(ModelError::NonFiniteInput { name, value });
-            }
-        }
         let layout = Layout::new(&rec.parameters, rec.energy_audit);
-        if !rec.t.is_finite()
-            || !rec.t_inputs.is_finite()
-            || rec.x[..layout.n].iter().any(|v| !v.is_finite())
-            || !(rec.h_next >= 0.0 && rec.h_next.is_finite())
-        {
+        if !rec.t.is_finite() || rec.x[..layout.n].iter().any(|v| !v.is_finite()) {
             return Err(ModelError::BadState {
-                reason: "non-finite time, state or step size".into(),
+                reason: "non-finite time or state".into(),
             });
         }
+        let held = HeldInputs::restore(&VARIABLES, &rec.inputs, rec.t)?;
         let asm = Assembly::new(rec.parameters, d, layout);
-        let mut solver = Rodas4::new(solver_options(&asm, self.method));
-        solver.set_h_next(rec.h_next);
-        solver.set_stats(rec.stats);
+        let solver = Stepper::restored(solver_options(&asm, self.method), &rec.solver)?;
         *self = Servovalve {
             asm,
-            inputs: rec.inputs,
-            input_derivatives: rec.input_derivatives,
-            t_inputs: rec.t_inputs,
+            held,
             t: rec.t,
             x: rec.x,
             solver,

@@ -33,7 +33,12 @@ pub struct HeldInputs<U> {
     rates: U,
     t: f64,
     table: &'static [VarDef],
-    /// The declared ranges, widened to include `values` (what [`HeldInputs::at`] clamps
+    /// The declared ranges (unbounded sides infinite) and every input infinite.
+    declared_lo: U,
+    declared_hi: U,
+    all_neg_inf: U,
+    all_pos_inf: U,
+    /// The declared ranges widened to include `values` (what [`HeldInputs::at`] clamps
     /// into).
     lo: U,
     hi: U,
@@ -43,7 +48,13 @@ fn bad(reason: String) -> ModelError {
     ModelError::BadState { reason }
 }
 
+/// Every value of `u` finite, else the first that is not, by name. Without allocating
+/// while all are finite (a co-simulation step allocates nothing): `x - x` is zero exactly
+/// for every finite `x` and NaN for NaN and the infinities.
 fn finite<U: InputValues>(u: &U) -> Result<(), ModelError> {
+    if u.extrapolated(u, -1.0) == U::ZERO {
+        return Ok(());
+    }
     match u.named().into_iter().find(|(_, v)| !v.is_finite()) {
         Some((name, value)) => Err(ModelError::NonFiniteInput { name, value }),
         None => Ok(()),
@@ -55,32 +66,52 @@ impl<U: InputValues> HeldInputs<U> {
     /// variable table, which declares each input's range.
     pub fn new(table: &'static [VarDef], values: U, t: f64) -> Result<Self, ModelError> {
         finite(&values)?;
+        let (mut lo, mut hi) = (U::ZERO, U::ZERO);
+        let (mut all_neg_inf, mut all_pos_inf) = (U::ZERO, U::ZERO);
+        for (name, _) in values.named() {
+            let (min, max) = table
+                .iter()
+                .find(|d| d.name == name)
+                .map(bounds)
+                .unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+            lo.set(name, min);
+            hi.set(name, max);
+            all_neg_inf.set(name, f64::NEG_INFINITY);
+            all_pos_inf.set(name, f64::INFINITY);
+        }
         let mut held = HeldInputs {
             values,
             rates: U::ZERO,
             t,
             table,
-            lo: U::ZERO,
-            hi: U::ZERO,
+            declared_lo: lo,
+            declared_hi: hi,
+            all_neg_inf,
+            all_pos_inf,
+            lo,
+            hi,
         };
         held.rebase(values, t);
         Ok(held)
     }
 
-    /// `values` at `t`, and the ranges widened to include them.
+    /// `values` at `t`, and the ranges widened to include them (without allocating).
     fn rebase(&mut self, values: U, t: f64) {
-        for (name, v) in values.named() {
-            let (min, max) = self
-                .table
-                .iter()
-                .find(|d| d.name == name)
-                .map(bounds)
-                .unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
-            self.lo.set(name, min.min(v));
-            self.hi.set(name, max.max(v));
-        }
+        // min(lo, v) and max(hi, v), input by input.
+        self.lo = self.declared_lo.clamped(&self.all_neg_inf, &values);
+        self.hi = self.declared_hi.clamped(&values, &self.all_pos_inf);
         self.values = values;
         self.t = t;
+    }
+
+    /// Whether some input's extrapolation is clamped at `t` (its rate then does not act:
+    /// an analytic `df/dt` from the rates does not hold there).
+    pub fn is_clamped(&self, t: f64) -> bool {
+        if self.is_held() {
+            return false;
+        }
+        let u = self.values.extrapolated(&self.rates, t - self.t);
+        u.clamped(&self.lo, &self.hi) != u
     }
 
     /// The values as set (at [`HeldInputs::time`]).
@@ -310,6 +341,7 @@ mod tests {
         // Once outside, the later steps say nothing more; before it leaves, nothing.
         assert_eq!(h.leaving_range(3.0, 4.0), None);
         assert_eq!(h.leaving_range(0.0, 1.5), None);
+        assert!(!h.is_clamped(1.5) && h.is_clamped(2.5));
         // Downwards to the min 0.
         h.set_rates(&Two { a: -100.0, b: 0.0 }, 1.0).unwrap();
         assert_eq!(h.at(2.0).a, 0.0);

@@ -12,7 +12,10 @@
 //! Parameters are a u32 count of (value reference u32, value f64) pairs in XML order;
 //! inputs and rates a u32 count of values in the XML order of the generated `Inputs`.
 //! The helpers below ([`write_params`], [`read_params`], ...) are the ones a model's
-//! record uses for its own copies, so every FMU writes them one way.
+//! record uses for its own copies, so every FMU writes them one way; so are the codecs of
+//! the co-simulation core's records: [`write_held`] / [`read_held`] (inputs, rates, the
+//! inputs' time t_inputs) and [`write_solver`] / [`read_solver`] (h_next, the five
+//! counters as u64), each read validated as the model's own restore validates it.
 //!
 //! Reading is as strict as setting through the API: a legal mode, finite times in order
 //! (start, last successful time, the record's time), every parameter finite and in its
@@ -119,6 +122,46 @@ pub fn read_rates<T: VariableTable>(r: &mut Reader, what: &str) -> Result<T::Inp
         u.set(name, r.finite(&format!("d{name}/dt"))?);
     }
     Ok(u)
+}
+
+/// The held inputs of a model record: values, rates, their time.
+pub fn write_held<U: InputValues>(w: &mut Writer, h: &cosim::HeldRecord<U>) {
+    write_inputs(w, &h.values);
+    write_inputs(w, &h.rates);
+    w.f64(h.t);
+}
+
+/// The held inputs of a record whose model time is `t_model`: values finite and in their
+/// declared ranges, rates finite, and the inputs' time consistent with `t_model`
+/// ([`cosim::HeldInputs::restore`], the check the model's restore makes).
+pub fn read_held<T: VariableTable>(
+    r: &mut Reader,
+    t_model: f64,
+) -> Result<cosim::HeldRecord<T::Inputs>, String> {
+    let values = read_inputs::<T>(r)?;
+    let rates = read_rates::<T>(r, "input derivatives")?;
+    let t = r.finite("t_inputs")?;
+    let rec = cosim::HeldRecord { values, rates, t };
+    cosim::HeldInputs::restore(T::variables(), &rec, t_model).map_err(|e| e.to_string())?;
+    Ok(rec)
+}
+
+/// The solver record: h_next, then the counters in [`cosim::SolverRecord::COUNTERS`] order.
+pub fn write_solver(w: &mut Writer, s: &cosim::SolverRecord) {
+    w.f64(s.h_next);
+    for c in s.counters() {
+        w.u64(c);
+    }
+}
+
+/// The solver record, validated (h_next finite and not negative).
+pub fn read_solver(r: &mut Reader) -> Result<cosim::SolverRecord, String> {
+    let h_next = r.finite("h_next")?;
+    let mut c = [0; 5];
+    for (v, name) in c.iter_mut().zip(cosim::SolverRecord::COUNTERS) {
+        *v = r.u64(name)?;
+    }
+    cosim::SolverRecord::from_fields(h_next, c).map_err(|e| e.to_string())
 }
 
 fn interpolates<M: Model>() -> bool {

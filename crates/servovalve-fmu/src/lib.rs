@@ -8,7 +8,8 @@
 //!   which applies the per-variable rules, the input clamping policy, the time checks and
 //!   the FMU-state format to the model's own table;
 //! - [`state`]: the model record's part of a saved FMU state (versioned, checksummed,
-//!   every field validated).
+//!   every field validated); [`Snapshot`], [`serialize`] and [`deserialize`] are the whole
+//!   state's (`instance` uses `state`, never the other way).
 //!
 //! The exports themselves are one line: `fmi2::export_fmi2!(instance::Instance)`.
 //!
@@ -21,6 +22,20 @@ pub mod instance;
 pub mod state;
 
 fmi2::export_fmi2!(instance::Instance);
+
+/// A saved instance state of the valve FMU.
+pub type Snapshot = fmi2::Snapshot<instance::Valve>;
+
+/// The serialized form of `s`.
+pub fn serialize(s: &Snapshot) -> Vec<u8> {
+    fmi2::snapshot::serialize(s)
+}
+
+/// Reads a serialized state; the error says what is wrong with the bytes or which field
+/// is not acceptable.
+pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
+    fmi2::snapshot::deserialize(bytes)
+}
 
 #[cfg(test)]
 mod tests {

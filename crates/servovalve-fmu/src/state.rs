@@ -1,5 +1,5 @@
-//! The valve's part of a saved FMU state: the model's [`StateRecord`] and its byte form.
-//! The store's common fields (mode, experiment, the importer's parameters, inputs and
+//! The valve's part of a saved FMU state: the model's [`StateRecord`] and its byte form
+//! (the whole state, [`crate::Snapshot`], is the store's over it). The store's common fields (mode, experiment, the importer's parameters, inputs and
 //! pending input derivatives) and the header are [`fmi2::snapshot`]'s.
 //!
 //! Byte format: the header of [`fmi2::codec`] (magic `SVFMUST\0`, version 5, GUID, payload
@@ -17,13 +17,11 @@
 #![forbid(unsafe_code)]
 
 use fmi2::codec::{Reader, Writer};
-use fmi2::snapshot::{read_inputs, read_params, read_rates, write_inputs, write_params};
+use fmi2::snapshot::{read_held, read_params, read_solver, write_held, write_params, write_solver};
 use servovalve::params;
-use servovalve::solver::{SolverStats, N_MAX};
+use servovalve::solver::N_MAX;
 use servovalve::valve::StateRecord;
 use servovalve::variables::Table;
-
-use crate::instance::Valve;
 
 pub const MAGIC: &[u8; 8] = b"SVFMUST\0";
 /// Version 5: fourteen inputs (the supply and tank TLM ports' c and Zc added). Version 4:
@@ -32,9 +30,6 @@ pub const MAGIC: &[u8; 8] = b"SVFMUST\0";
 /// their count (version 1 read them in a hand-written order).
 pub const FORMAT_VERSION: u32 = 5;
 
-/// A saved instance state of the valve FMU.
-pub type Snapshot = fmi2::Snapshot<Valve>;
-
 /// The model record's payload.
 pub fn write_record(r: &StateRecord, w: &mut Writer) {
     w.f64(r.t);
@@ -42,21 +37,10 @@ pub fn write_record(r: &StateRecord, w: &mut Writer) {
     for v in r.x {
         w.f64(v);
     }
-    write_inputs(w, &r.inputs);
-    write_inputs(w, &r.input_derivatives);
-    w.f64(r.t_inputs);
+    write_held(w, &r.inputs);
     write_params(w, &r.parameters);
     w.bool(r.energy_audit);
-    w.f64(r.h_next);
-    for c in [
-        r.stats.steps,
-        r.stats.rejected,
-        r.stats.rhs_evals,
-        r.stats.jac_evals,
-        r.stats.lu_decomps,
-    ] {
-        w.u64(c);
-    }
+    write_solver(w, &r.solver);
 }
 
 /// The model record, every field validated.
@@ -70,58 +54,29 @@ pub fn read_record(r: &mut Reader) -> Result<StateRecord, String> {
     for v in x.iter_mut() {
         *v = r.finite("state")?;
     }
-    let inputs = read_inputs::<Table>(r)?;
-    let input_derivatives = read_rates::<Table>(r, "input derivatives")?;
-    let t_inputs = r.finite("t_inputs")?;
-    if t_inputs > t {
-        return Err(format!(
-            "t_inputs = {t_inputs} s is after the model's time {t} s"
-        ));
-    }
+    let inputs = read_held::<Table>(r, t)?;
     let parameters = read_params::<Table>(r)?;
     params::check(&parameters).map_err(|e| format!("model parameters: {e}"))?;
     let energy_audit = r.bool("energy_audit")?;
-    let h_next = r.finite("h_next")?;
-    if h_next < 0.0 {
-        return Err(format!("h_next = {h_next:e} is negative"));
-    }
-    let stats = SolverStats {
-        steps: r.u64("steps")?,
-        rejected: r.u64("rejected")?,
-        rhs_evals: r.u64("rhs_evals")?,
-        jac_evals: r.u64("jac_evals")?,
-        lu_decomps: r.u64("lu_decomps")?,
-    };
+    let solver = read_solver(r)?;
     Ok(StateRecord {
         t,
         x,
         inputs,
-        input_derivatives,
-        t_inputs,
         parameters,
         energy_audit,
-        h_next,
-        stats,
+        solver,
     })
-}
-
-/// The serialized form of `s`.
-pub fn serialize(s: &Snapshot) -> Vec<u8> {
-    fmi2::snapshot::serialize(s)
-}
-
-/// Reads a serialized state; the error says what is wrong with the bytes or which field
-/// is not acceptable.
-pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
-    fmi2::snapshot::deserialize(bytes)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{deserialize, serialize, Snapshot};
     use fmi2::{Experiment, State};
     use servovalve::params::Parameters;
-    use servovalve::valve::Inputs;
+    use servovalve::solver::SolverStats;
+    use servovalve::valve::{HeldRecord, Inputs, SolverRecord};
 
     fn sample() -> Snapshot {
         let params = Parameters {
@@ -183,22 +138,26 @@ mod tests {
             model: StateRecord {
                 t: 0.3,
                 x,
-                inputs: rec_inputs,
-                input_derivatives: Inputs {
-                    u_cmd: 100.0,
-                    p_A: -3e7,
-                    ..Inputs::ZERO
+                inputs: HeldRecord {
+                    values: rec_inputs,
+                    rates: Inputs {
+                        u_cmd: 100.0,
+                        p_A: -3e7,
+                        ..Inputs::ZERO
+                    },
+                    t: 0.25,
                 },
-                t_inputs: 0.25,
                 parameters: params,
                 energy_audit: true,
-                h_next: 1e-7,
-                stats: SolverStats {
-                    steps: 1,
-                    rejected: 2,
-                    rhs_evals: 3,
-                    jac_evals: 4,
-                    lu_decomps: 5,
+                solver: SolverRecord {
+                    h_next: 1e-7,
+                    stats: SolverStats {
+                        steps: 1,
+                        rejected: 2,
+                        rhs_evals: 3,
+                        jac_evals: 4,
+                        lu_decomps: 5,
+                    },
                 },
             },
         }
@@ -209,7 +168,10 @@ mod tests {
         let s = sample();
         let back = deserialize(&serialize(&s)).unwrap();
         assert_eq!(back.inputs.named(), s.inputs.named());
-        assert_eq!(back.model.inputs.named(), s.model.inputs.named());
+        assert_eq!(
+            back.model.inputs.values.named(),
+            s.model.inputs.values.named()
+        );
         assert_eq!(back, s);
     }
 
@@ -255,7 +217,7 @@ mod tests {
         assert!(e.contains("p_A") && e.contains("declared range"), "{e}");
         let e = forge(&|s| s.model.x[0] = f64::NAN);
         assert!(e.contains("state"), "{e}");
-        let e = forge(&|s| s.model.h_next = -1.0);
+        let e = forge(&|s| s.model.solver.h_next = -1.0);
         assert!(e.contains("h_next"), "{e}");
         let e = forge(&|s| s.last_successful_time = 5.0);
         assert!(e.contains("out of order"), "{e}");

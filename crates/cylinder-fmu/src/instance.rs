@@ -21,9 +21,8 @@
 //!   fmi2SetRealInputDerivatives with order 1): `u(t) = u + du (t - t_c)` from the
 //!   communication point `t_c` at which the derivative was set, in the right-hand side
 //!   and in the port flows' feed-through, until the input is set again
-//!   (`Cylinder::set_input_derivatives`). With TLM ports a step over which an
-//!   extrapolated impedance `Zc_A`, `Zc_B` would not stay positive is discarded before it
-//!   starts, with a message naming it.
+//!   (`Cylinder::set_input_derivatives`); an extrapolated input is clamped into its
+//!   declared range (so a TLM impedance stays at or above its minimum).
 //! - Directional derivatives (`providesDirectionalDerivative = true`): the outputs'
 //!   partial derivatives with respect to the inputs at the current point, the state held.
 //!   The chamber pressures are states, so their derivatives are zero; the port flows
@@ -86,6 +85,11 @@ impl Model for CylinderModel {
     fn set_input_derivatives(&mut self, du: &Inputs) -> Result<(), FmiError> {
         Ok(self.model.set_input_derivatives(du)?)
     }
+    fn inputs_leaving_range(&self, t_end: f64) -> Option<String> {
+        self.model
+            .held_inputs()
+            .leaving_range(self.model.time(), t_end)
+    }
     fn step_bound(&self) -> f64 {
         self.model.step_bound()
     }
@@ -95,7 +99,6 @@ impl Model for CylinderModel {
     fn advance_to(&mut self, t_end: f64) -> Result<StepReport, Stop> {
         self.model.advance_to(t_end).map_err(|e| match e {
             CylinderError::Solver(e) => Stop::Failed(e.to_string()),
-            e @ CylinderError::Extrapolation { .. } => Stop::Failed(e.to_string()),
             e => Stop::Error(e.into()),
         })
     }

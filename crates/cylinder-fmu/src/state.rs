@@ -26,17 +26,12 @@ use cylinder::equations::N;
 use cylinder::monitor::{CouplingMonitor, WINDOW};
 use cylinder::params;
 use cylinder::variables::Table;
-use cylinder::{Inputs, SolverStats, StateRecord};
+use cylinder::StateRecord;
 use fmi2::codec::{Reader, Writer};
-use fmi2::snapshot::{read_inputs, read_params, read_rates, write_inputs, write_params};
-
-use crate::instance::CylinderModel;
+use fmi2::snapshot::{read_held, read_params, read_solver, write_held, write_params, write_solver};
 
 pub const MAGIC: &[u8; 8] = b"CYFMUST\0";
 pub const FORMAT_VERSION: u32 = 2;
-
-/// A saved instance state of the cylinder FMU.
-pub type Snapshot = fmi2::Snapshot<CylinderModel>;
 
 /// What the cylinder FMU saves besides the store's fields.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,20 +48,9 @@ pub fn write_record(rec: &Record, w: &mut Writer) {
     for v in r.x {
         w.f64(v);
     }
-    write_inputs(w, &r.inputs);
-    write_inputs(w, &r.input_derivatives);
-    w.f64(r.t_inputs);
+    write_held(w, &r.inputs);
     write_params(w, &r.parameters);
-    w.f64(r.h_next);
-    for c in [
-        r.stats.steps,
-        r.stats.rejected,
-        r.stats.rhs_evals,
-        r.stats.jac_evals,
-        r.stats.lu_decomps,
-    ] {
-        w.u64(c);
-    }
+    write_solver(w, &r.solver);
     for p in &rec.monitor.ports {
         w.f64(p.p_last);
         w.f64(p.q_last);
@@ -88,32 +72,10 @@ pub fn read_record(r: &mut Reader) -> Result<Record, String> {
     for (v, name) in x.iter_mut().zip(["x_p", "v_p", "p_A", "p_B"]) {
         *v = r.finite(name)?;
     }
-    let inputs = read_inputs::<Table>(r)?;
-    let input_derivatives = read_rates::<Table>(r, "input derivatives")?;
-    let t_inputs = r.finite("t_inputs")?;
-    if t_inputs > t {
-        return Err(format!(
-            "t_inputs = {t_inputs} s is after the state's time t = {t} s"
-        ));
-    }
-    if input_derivatives == Inputs::ZERO && t_inputs != t {
-        return Err(format!(
-            "t_inputs = {t_inputs} s with the inputs held: a saved state records the state's time t = {t} s"
-        ));
-    }
+    let inputs = read_held::<Table>(r, t)?;
     let parameters = read_params::<Table>(r)?;
     params::check(&parameters).map_err(|e| format!("model parameters: {e}"))?;
-    let h_next = r.finite("h_next")?;
-    if h_next < 0.0 {
-        return Err(format!("h_next = {h_next:e} is negative"));
-    }
-    let stats = SolverStats {
-        steps: r.u64("steps")?,
-        rejected: r.u64("rejected")?,
-        rhs_evals: r.u64("rhs_evals")?,
-        jac_evals: r.u64("jac_evals")?,
-        lu_decomps: r.u64("lu_decomps")?,
-    };
+    let solver = read_solver(r)?;
     let mut monitor = CouplingMonitor::default();
     for (w, name) in monitor.ports.iter_mut().zip(["A", "B"]) {
         w.p_last = r.finite(&format!("monitor p_{name}"))?;
@@ -138,32 +100,19 @@ pub fn read_record(r: &mut Reader) -> Result<Record, String> {
             t,
             x,
             inputs,
-            input_derivatives,
-            t_inputs,
             parameters,
-            h_next,
-            stats,
+            solver,
         },
         monitor,
     })
 }
 
-/// The serialized form of `s`.
-pub fn serialize(s: &Snapshot) -> Vec<u8> {
-    fmi2::snapshot::serialize(s)
-}
-
-/// Reads a serialized state; the error says what is wrong with the bytes or which field
-/// is not acceptable.
-pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
-    fmi2::snapshot::deserialize(bytes)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{deserialize, serialize, Snapshot};
     use cylinder::params::Parameters;
-    use cylinder::Inputs;
+    use cylinder::{HeldRecord, Inputs, SolverRecord, SolverStats};
     use fmi2::{Experiment, State};
 
     fn sample() -> Snapshot {
@@ -211,25 +160,29 @@ mod tests {
                 model: StateRecord {
                     t: 0.3,
                     x: [0.12, -1e-300, 51e5, 49e5],
-                    inputs: rec_inputs,
-                    input_derivatives: Inputs {
-                        q_A: 1e-3,
-                        q_B: -2e-3,
-                        c_A: 3e8,
-                        Zc_A: -4e9,
-                        c_B: 5e8,
-                        Zc_B: 6e9,
-                        F_L: -7e4,
+                    inputs: HeldRecord {
+                        values: rec_inputs,
+                        rates: Inputs {
+                            q_A: 1e-3,
+                            q_B: -2e-3,
+                            c_A: 3e8,
+                            Zc_A: -4e9,
+                            c_B: 5e8,
+                            Zc_B: 6e9,
+                            F_L: -7e4,
+                        },
+                        t: 0.25,
                     },
-                    t_inputs: 0.25,
                     parameters: params,
-                    h_next: 1e-5,
-                    stats: SolverStats {
-                        steps: 1,
-                        rejected: 2,
-                        rhs_evals: 3,
-                        jac_evals: 4,
-                        lu_decomps: 5,
+                    solver: SolverRecord {
+                        h_next: 1e-5,
+                        stats: SolverStats {
+                            steps: 1,
+                            rejected: 2,
+                            rhs_evals: 3,
+                            jac_evals: 4,
+                            lu_decomps: 5,
+                        },
                     },
                 },
                 monitor: cylinder::monitor::CouplingMonitor {
@@ -260,17 +213,17 @@ mod tests {
         let back = deserialize(&serialize(&s)).unwrap();
         assert_eq!(back.inputs.named(), s.inputs.named());
         assert_eq!(
-            back.model.model.inputs.named(),
-            s.model.model.inputs.named()
+            back.model.model.inputs.values.named(),
+            s.model.model.inputs.values.named()
         );
         assert_eq!(
-            back.model.model.input_derivatives.named(),
-            s.model.model.input_derivatives.named()
+            back.model.model.inputs.rates.named(),
+            s.model.model.inputs.rates.named()
         );
         assert_eq!(back.pending_du.named(), s.pending_du.named());
         assert_eq!(
-            back.model.model.t_inputs.to_bits(),
-            s.model.model.t_inputs.to_bits()
+            back.model.model.inputs.t.to_bits(),
+            s.model.model.inputs.t.to_bits()
         );
         assert_eq!(
             back.model.model.x.map(f64::to_bits),
@@ -320,19 +273,19 @@ mod tests {
         assert!(e.contains("p_A = inf"), "{e}");
         let e = forge(&|s| s.inputs.Zc_A = 0.0);
         assert!(e.contains("Zc_A") && e.contains("declared range"), "{e}");
-        let e = forge(&|s| s.model.model.inputs.q_B = 1e9);
+        let e = forge(&|s| s.model.model.inputs.values.q_B = 1e9);
         assert!(e.contains("q_B"), "{e}");
-        let e = forge(&|s| s.model.model.input_derivatives.Zc_B = f64::NAN);
+        let e = forge(&|s| s.model.model.inputs.rates.Zc_B = f64::NAN);
         assert!(e.contains("dZc_B/dt") && e.contains("not finite"), "{e}");
         let e = forge(&|s| s.pending_du.F_L = f64::INFINITY);
         assert!(e.contains("dF_L/dt") && e.contains("not finite"), "{e}");
-        let e = forge(&|s| s.model.model.t_inputs = f64::NAN);
+        let e = forge(&|s| s.model.model.inputs.t = f64::NAN);
         assert!(e.contains("t_inputs = NaN"), "{e}");
-        let e = forge(&|s| s.model.model.t_inputs = 0.31);
+        let e = forge(&|s| s.model.model.inputs.t = 0.31);
         assert!(e.contains("t_inputs") && e.contains("after"), "{e}");
-        let e = forge(&|s| s.model.model.input_derivatives = Inputs::ZERO);
+        let e = forge(&|s| s.model.model.inputs.rates = Inputs::ZERO);
         assert!(e.contains("t_inputs") && e.contains("held"), "{e}");
-        let e = forge(&|s| s.model.model.h_next = -1.0);
+        let e = forge(&|s| s.model.model.solver.h_next = -1.0);
         assert!(e.contains("h_next"), "{e}");
         let e = forge(&|s| s.last_successful_time = 5.0);
         assert!(e.contains("out of order"), "{e}");

@@ -226,38 +226,35 @@ fn an_fmu_state_saved_mid_ramp_continues_bit_for_bit() {
     inst.free_state(&mut st);
 }
 
-/// With TLM ports a step over which Zc_A would reach zero is discarded before it starts,
-/// naming it; a shorter one goes on (in a second instance: after fmi2Discard the state
-/// machine allows only the status calls, getters, fmi2Terminate and fmi2Reset).
+/// Issue 18, F3: with TLM ports an impedance extrapolated towards zero is clamped at its
+/// declared minimum (1e3 Pa s/m3, the XML's), as fmi2SetReal clamps a value set out of
+/// range: the step in which it leaves the range returns fmi2Warning naming it, the next
+/// one fmi2OK, and every output stays finite.
 #[test]
-fn a_tlm_impedance_extrapolated_to_zero_discards_the_step() {
+fn a_tlm_impedance_extrapolated_out_of_its_range_is_clamped_with_a_warning() {
     let fmu = fmu();
-    for (h, expected) in [(10.0 * H, DISCARD), (4.0 * H, OK)] {
-        let inst = fmu.instantiate("tlm");
-        assert_eq!(inst.set_integer(&[vr::port_mode], &[1]), OK);
-        assert_eq!(inst.set_real(&[vr::Zc_A, vr::Zc_B], &[1e10, 1e10]), OK);
-        inst.initialize();
-        assert_eq!(set_rate(&inst, vr::Zc_A, 1, -1e13), OK); // zero at t = 1 ms
-        assert_eq!(inst.do_step(0.0, 5.0 * H), OK, "{}", inst.all_messages());
-        let p = inst.real(vr::p_A);
-        assert_eq!(
-            inst.do_step(5.0 * H, h),
-            expected,
-            "{}",
-            inst.all_messages()
-        );
-        if expected == DISCARD {
-            assert!(
-                inst.logged(&["discarded", "Zc_A", "not positive"]),
-                "{}",
-                inst.all_messages()
-            );
-            assert_eq!(inst.real_status(LAST_SUCCESSFUL_TIME), (OK, 5.0 * H));
-            assert_eq!(
-                inst.real(vr::p_A),
-                p,
-                "the instance is at the start of the step"
-            );
-        }
-    }
+    let inst = fmu.instantiate("tlm");
+    assert_eq!(inst.set_integer(&[vr::port_mode], &[1]), OK);
+    assert_eq!(inst.set_real(&[vr::Zc_A, vr::Zc_B], &[1e10, 1e10]), OK);
+    inst.initialize();
+    assert_eq!(set_rate(&inst, vr::Zc_A, 1, -1e13), OK); // zero at t = 1 ms
+    assert_eq!(inst.do_step(0.0, 5.0 * H), OK, "{}", inst.all_messages());
+    assert_eq!(
+        inst.do_step(5.0 * H, 10.0 * H),
+        WARNING,
+        "{}",
+        inst.all_messages()
+    );
+    assert!(
+        inst.logged(&["Zc_A", "declared range", "clamped to 1e3"]),
+        "{}",
+        inst.all_messages()
+    );
+    assert_eq!(
+        inst.do_step(15.0 * H, 10.0 * H),
+        OK,
+        "{}",
+        inst.all_messages()
+    );
+    assert!(inst.real(vr::p_A).is_finite() && inst.real(vr::q_A_tlm).is_finite());
 }

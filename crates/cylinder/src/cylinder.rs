@@ -2,101 +2,45 @@
 //! first order from the communication point at which they were set), the state and the
 //! stiff solver (the project's Rodas4, `servovalve::solver`).
 
+use cosim::{HeldInputs, HeldRecord, SolverRecord, Stepper};
 use servovalve::elements::chamber;
-use servovalve::solver::{
-    Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport,
-    MAX_STEPS_PER_CALL, N_MAX,
-};
+use servovalve::solver::{Method, OdeSystem, SolverOptions, SolverStats, StepReport};
 
-use crate::equations::{self, Eval, N, P_A, P_B, V_P, X_P};
+use crate::equations::{self, Eval, N, P_A, P_B, X_P};
 use crate::params::{self, Derived, ParamError, Parameters, PortMode};
 use crate::ports;
-use crate::variables::{Inputs, Outputs};
+use crate::variables::{Inputs, Outputs, VARIABLES};
 
 /// A chamber pressure this far below the vapour pressure is non-physical (the chamber law
 /// cannot cross `p_vap` in exact arithmetic; a solver overshoot of this size, or a state
 /// set from outside, is refused).
 pub const VAPOUR_MARGIN: f64 = 1e5;
 
-/// Why the model cannot go on.
-#[derive(Debug, Clone, PartialEq)]
-pub enum CylinderError {
-    /// The parameter set failed its checks.
-    Parameter(ParamError),
-    /// An input (or an input derivative) is NaN or infinite.
-    NonFiniteInput { name: &'static str, value: f64 },
-    /// Extrapolated with its derivative, a TLM impedance would reach zero or below within
-    /// the step asked for.
-    Extrapolation {
-        name: &'static str,
-        value: f64,
-        t: f64,
-    },
-    /// The initial state asked for is not physical (e.g. a balancing pressure below vapour).
-    Initial(String),
-    /// The integrator failed; the state is the last accepted one.
-    Solver(SolverError),
-    /// A state record that does not fit this model.
-    BadState { reason: String },
-}
-
-impl std::fmt::Display for CylinderError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            CylinderError::Parameter(e) => e.fmt(f),
-            CylinderError::NonFiniteInput { name, value } => {
-                write!(f, "input {name} is not finite ({value})")
-            }
-            CylinderError::Extrapolation { name, value, t } => write!(
-                f,
-                "the input {name} extrapolated with its derivative is {value:e} at t = {t} s, not positive: take a shorter step or set the input again"
-            ),
-            CylinderError::Initial(s) => write!(f, "initial state: {s}"),
-            CylinderError::Solver(e) => write!(f, "solver failure: {e}"),
-            CylinderError::BadState { reason } => write!(f, "invalid model state: {reason}"),
-        }
-    }
-}
-
-impl std::error::Error for CylinderError {}
-
-impl From<ParamError> for CylinderError {
-    fn from(e: ParamError) -> Self {
-        CylinderError::Parameter(e)
-    }
-}
+/// Why the model cannot go on: the co-simulation core's error, shared by the project's
+/// models (the name kept for the cylinder's callers).
+pub use cosim::ModelError as CylinderError;
 
 /// Everything needed to continue a run bit for bit (for fmi2Get/SetFMUstate).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateRecord {
     pub t: f64,
     pub x: [f64; N],
-    /// The inputs as set at `t_inputs`.
-    pub inputs: Inputs,
-    /// Their time derivatives (see [`Cylinder::set_input_derivatives`]; zero: held).
-    pub input_derivatives: Inputs,
-    /// The communication point at which `inputs` hold exactly (equal to `t` when the
-    /// derivatives are zero, so that equal states give equal records).
-    pub t_inputs: f64,
+    /// The inputs as set, their time derivatives (see
+    /// [`Cylinder::set_input_derivatives`]; zero: held) and the communication point at
+    /// which they hold exactly (equal to `t` when held, so that equal states give equal
+    /// records).
+    pub inputs: HeldRecord<Inputs>,
     pub parameters: Parameters,
-    pub h_next: f64,
-    pub stats: SolverStats,
+    /// The integrator's proposed next step and counters.
+    pub solver: SolverRecord,
 }
 
-/// The equations with the inputs held, or extrapolated to first order from `t0` at rates
-/// `du`: what the integrator sees.
+/// The equations with the inputs held, or extrapolated to first order (clamped into their
+/// declared ranges): what the integrator sees.
 struct System<'a> {
     p: &'a Parameters,
     d: &'a Derived,
-    u: &'a Inputs,
-    du: &'a Inputs,
-    t0: f64,
-}
-
-impl System<'_> {
-    fn inputs_at(&self, t: f64) -> Inputs {
-        inputs_at(self.u, self.du, self.t0, t)
-    }
+    held: &'a HeldInputs<Inputs>,
 }
 
 impl OdeSystem for System<'_> {
@@ -104,22 +48,13 @@ impl OdeSystem for System<'_> {
         N
     }
     fn rhs(&self, t: f64, x: &[f64], dxdt: &mut [f64]) {
-        let u = self.inputs_at(t);
+        let u = self.held.at(t);
         let e = equations::evaluate(self.p, self.d, &u, x);
         equations::derivatives(self.p, &e, &u, dxdt);
     }
     /// With the inputs held the equations do not depend on time.
     fn is_autonomous(&self) -> bool {
-        *self.du == Inputs::ZERO
-    }
-}
-
-/// The inputs `u` set at `t0`, extrapolated at rates `du` to `t` (exactly `u` when held).
-fn inputs_at(u: &Inputs, du: &Inputs, t0: f64, t: f64) -> Inputs {
-    if *du == Inputs::ZERO {
-        *u
-    } else {
-        u.extrapolated(du, t - t0)
+        self.held.is_held()
     }
 }
 
@@ -130,22 +65,10 @@ fn non_positive_impedance(u: &Inputs) -> Option<(&'static str, f64)> {
         .find(|(_, v)| !(*v > 0.0))
 }
 
+/// Scales: the stroke, 1 m/s, 10 bar; Rodas4 with its Jacobian by differences (the
+/// cylinder's four states are cheap).
 fn solver_options(p: &Parameters, d: &Derived) -> SolverOptions {
-    let mut atol = [0.0; N_MAX];
-    // Scales: the stroke, 1 m/s, 10 bar.
-    atol[X_P] = p.rtol * p.L_s;
-    atol[V_P] = p.rtol;
-    atol[P_A] = p.rtol * 1e6;
-    atol[P_B] = p.rtol * 1e6;
-    SolverOptions {
-        rtol: p.rtol,
-        atol,
-        h_max: d.h_max,
-        h_min: 1e-14,
-        max_steps: MAX_STEPS_PER_CALL,
-        // Rodas4 with its Jacobian by differences (the cylinder's four states are cheap).
-        method: Method::Rodas4,
-    }
+    cosim::stepper::options(p.rtol, &[p.L_s, 1.0, 1e6, 1e6], d.h_max, Method::Rodas4)
 }
 
 /// The cylinder: parameters, inputs, state and solver.
@@ -153,13 +76,11 @@ fn solver_options(p: &Parameters, d: &Derived) -> SolverOptions {
 pub struct Cylinder {
     p: Parameters,
     d: Derived,
-    /// The inputs as set at `t_inputs`, and their derivatives (zero: held).
-    inputs: Inputs,
-    input_derivatives: Inputs,
-    t_inputs: f64,
+    /// The inputs as set, and their derivatives (zero: held).
+    held: HeldInputs<Inputs>,
     t: f64,
     x: [f64; N],
-    solver: Rodas4,
+    solver: Stepper,
 }
 
 impl Cylinder {
@@ -169,12 +90,10 @@ impl Cylinder {
         let mut c = Cylinder {
             p: params,
             d,
-            inputs: Inputs::default(),
-            input_derivatives: Inputs::ZERO,
-            t_inputs: 0.0,
+            held: HeldInputs::new(&VARIABLES, Inputs::default(), 0.0)?,
             t: 0.0,
             x: [0.0; N],
-            solver: Rodas4::new(solver_options(&params, &d)),
+            solver: Stepper::new(solver_options(&params, &d)),
         };
         c.initialize(0.0)?;
         Ok(c)
@@ -201,30 +120,36 @@ impl Cylinder {
         self.p = params;
         self.d = d;
         self.solver.set_options(solver_options(&self.p, &self.d));
-        self.solver.restart();
         Ok(())
     }
 
     /// The inputs as last set (at time [`Cylinder::inputs_time`]; see
     /// [`Cylinder::inputs_now`] for their extrapolation to the current time).
     pub fn inputs(&self) -> Inputs {
-        self.inputs
+        self.held.values()
     }
 
     /// The inputs at the current time: the values set, extrapolated with their
-    /// derivatives (if any) from the time they were set.
+    /// derivatives (if any) from the time they were set, clamped into their declared
+    /// ranges.
     pub fn inputs_now(&self) -> Inputs {
-        inputs_at(&self.inputs, &self.input_derivatives, self.t_inputs, self.t)
+        self.held.at(self.t)
     }
 
     /// The communication point at which the inputs were last set.
     pub fn inputs_time(&self) -> f64 {
-        self.t_inputs
+        self.held.time()
     }
 
     /// The input derivatives in use (zero unless set since the last `set_inputs`).
     pub fn input_derivatives(&self) -> Inputs {
-        self.input_derivatives
+        self.held.rates()
+    }
+
+    /// The inputs held or extrapolated (for the FMI layer's warning when an extrapolation
+    /// leaves its declared range).
+    pub fn held_inputs(&self) -> &HeldInputs<Inputs> {
+        &self.held
     }
 
     /// Sets the inputs at the current time, held until the next call; a non-finite input,
@@ -232,21 +157,16 @@ impl Cylinder {
     /// As `fmi2SetReal` does in FMI 2.0, setting the inputs resets their derivatives to
     /// zero (call [`Cylinder::set_input_derivatives`] after this to extrapolate again).
     pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), CylinderError> {
-        for (name, value) in inputs.named() {
-            if !value.is_finite() {
-                return Err(CylinderError::NonFiniteInput { name, value });
-            }
+        if inputs.named().iter().any(|(_, v)| !v.is_finite()) {
+            // Refused by name, before the impedance check.
+            return self.held.set(inputs, self.t).map(|_| ());
         }
         if let Some((name, value)) = non_positive_impedance(&inputs) {
             return Err(CylinderError::Initial(format!(
                 "the characteristic impedance {name} = {value:e} must be positive"
             )));
         }
-        let changed = inputs != self.inputs_now() || self.input_derivatives != Inputs::ZERO;
-        self.inputs = inputs;
-        self.input_derivatives = Inputs::ZERO;
-        self.t_inputs = self.t;
-        if changed {
+        if self.held.set(inputs, self.t)? {
             self.solver.restart();
         }
         Ok(())
@@ -257,20 +177,12 @@ impl Cylinder {
     /// `set_input_derivatives`, every input is `u(t) = u(t_c) + du (t - t_c)`, where `t_c`
     /// is the current time and `u(t_c)` the inputs now (as set, extrapolated to `t_c` if
     /// derivatives were already in use). The outputs' direct feed-through (the port flows)
-    /// follows the extrapolated inputs. A non-finite rate is refused by name and nothing
-    /// changes; a step over which an extrapolated TLM impedance would not stay positive is
-    /// refused by [`Cylinder::advance_to`] before it starts.
+    /// follows the extrapolated inputs. An extrapolated input is clamped into its declared
+    /// range (as the FMI layer clamps a value set outside it; so a TLM impedance stays at
+    /// or above its declared minimum). A non-finite rate is refused by name and nothing
+    /// changes.
     pub fn set_input_derivatives(&mut self, du: &Inputs) -> Result<(), CylinderError> {
-        for (name, value) in du.named() {
-            if !value.is_finite() {
-                return Err(CylinderError::NonFiniteInput { name, value });
-            }
-        }
-        let now = self.inputs_now();
-        if *du != self.input_derivatives || now != self.inputs {
-            self.inputs = now;
-            self.t_inputs = self.t;
-            self.input_derivatives = *du;
+        if self.held.set_rates(du, self.t)? {
             self.solver.restart();
         }
         Ok(())
@@ -283,11 +195,12 @@ impl Cylinder {
         if p.init_mode == 0 {
             return Ok((p.p_A0, p.p_B0));
         }
-        let p_b = (p.p_A0 * self.d.A_A - self.inputs.F_L) / self.d.A_B;
+        let f_l = self.held.values().F_L;
+        let p_b = (p.p_A0 * self.d.A_A - f_l) / self.d.A_B;
         if !(p_b >= p.p_vap && p_b <= p.p_max) {
             return Err(CylinderError::Initial(format!(
                 "init_mode = 1: balancing p_A0 = {:e} Pa against F_L = {:e} N needs p_B = {p_b:e} Pa, outside [p_vap, p_max] = [{:e}, {:e}] Pa; raise p_A0 or set init_mode = 0",
-                p.p_A0, self.inputs.F_L, p.p_vap, p.p_max
+                p.p_A0, f_l, p.p_vap, p.p_max
             )));
         }
         Ok((p.p_A0, p_b))
@@ -299,8 +212,8 @@ impl Cylinder {
         let (p_a, p_b) = self.initial_pressures()?;
         self.x = [self.p.x_0, 0.0, p_a, p_b];
         self.t = t0;
-        self.t_inputs = t0;
-        self.solver = Rodas4::new(solver_options(&self.p, &self.d));
+        self.held.restart_at(t0);
+        self.solver = Stepper::new(solver_options(&self.p, &self.d));
         Ok(())
     }
 
@@ -316,52 +229,26 @@ impl Cylinder {
     /// The bound on the solver's internal step in force (s; infinite when unbounded), the
     /// `h_max` that [`Self::min_steps_for`] divides by.
     pub fn step_bound(&self) -> f64 {
-        let h_max = self.solver.options().h_max;
-        if h_max.is_finite() && h_max > 0.0 {
-            h_max
-        } else {
-            f64::INFINITY
-        }
+        self.solver.step_bound()
     }
 
     /// The fewest internal steps an advance by `dt` needs under the step bound `h_max`
-    /// (0 when unbounded); above [`MAX_STEPS_PER_CALL`] the advance would fail after all
-    /// that work.
+    /// (0 when unbounded); above [`crate::MAX_STEPS_PER_CALL`] the advance would fail
+    /// after all that work.
     pub fn min_steps_for(&self, dt: f64) -> f64 {
-        let h_max = self.solver.options().h_max;
-        if h_max.is_finite() && h_max > 0.0 {
-            (dt / h_max).ceil()
-        } else {
-            0.0
-        }
+        self.solver.min_steps_for(dt)
     }
 
-    /// Advances to `t_end` with the inputs held, or extrapolated with their derivatives.
-    /// On error the state is the last accepted one and [`Cylinder::time`] tells its time;
-    /// with TLM ports, a step at whose end an extrapolated impedance is not positive is
-    /// refused before it starts ([`CylinderError::Extrapolation`]; the extrapolation is
-    /// linear, so positive at both ends means positive throughout).
+    /// Advances to `t_end` with the inputs held, or extrapolated with their derivatives
+    /// (clamped into their declared ranges). On error the state is the last accepted one
+    /// and [`Cylinder::time`] tells its time.
     pub fn advance_to(&mut self, t_end: f64) -> Result<StepReport, CylinderError> {
-        if self.d.port_mode == PortMode::Tlm && self.input_derivatives != Inputs::ZERO {
-            let end = inputs_at(&self.inputs, &self.input_derivatives, self.t_inputs, t_end);
-            if let Some((name, value)) = non_positive_impedance(&end) {
-                return Err(CylinderError::Extrapolation {
-                    name,
-                    value,
-                    t: t_end,
-                });
-            }
-        }
         let sys = System {
             p: &self.p,
             d: &self.d,
-            u: &self.inputs,
-            du: &self.input_derivatives,
-            t0: self.t_inputs,
+            held: &self.held,
         };
-        self.solver
-            .advance(&sys, &mut self.t, &mut self.x, t_end)
-            .map_err(CylinderError::Solver)
+        self.solver.advance(&sys, &mut self.t, &mut self.x, t_end)
     }
 
     /// Every bond quantity now (with the inputs now, [`Cylinder::inputs_now`]).
@@ -459,83 +346,36 @@ impl Cylinder {
         StateRecord {
             t: self.t,
             x: self.x,
-            inputs: self.inputs,
-            input_derivatives: self.input_derivatives,
-            t_inputs: if self.input_derivatives == Inputs::ZERO {
-                self.t
-            } else {
-                self.t_inputs
-            },
+            inputs: self.held.save(self.t),
             parameters: self.p,
-            h_next: self.solver.h_next(),
-            stats: self.solver.stats(),
+            solver: self.solver.save(),
         }
     }
 
-    /// Restores a saved record (parameters checked; inputs, their derivatives and the
+    /// Restores a saved record (parameters checked; the inputs, their derivatives and the
     /// state finite; the inputs' time not after the state's, and equal to it when the
-    /// inputs are held; the TLM impedances positive when set and now); on error nothing
-    /// changes.
+    /// inputs are held; the TLM impedances set positive); on error nothing changes.
     pub fn restore(&mut self, rec: &StateRecord) -> Result<(), CylinderError> {
         let d = params::check(&rec.parameters)?;
-        if !rec.t.is_finite()
-            || rec.x.iter().any(|v| !v.is_finite())
-            || !(rec.h_next >= 0.0 && rec.h_next.is_finite())
-        {
+        if !rec.t.is_finite() || rec.x.iter().any(|v| !v.is_finite()) {
             return Err(CylinderError::BadState {
-                reason: "non-finite time, state or step size".into(),
+                reason: "non-finite time or state".into(),
             });
         }
-        if !rec.t_inputs.is_finite() || rec.t_inputs > rec.t {
-            return Err(CylinderError::BadState {
-                reason: format!(
-                    "the inputs' time t_inputs = {} s is not finite or after the state's time t = {} s",
-                    rec.t_inputs, rec.t
-                ),
-            });
+        let held = HeldInputs::restore(&VARIABLES, &rec.inputs, rec.t)?;
+        if let Some((name, value)) = non_positive_impedance(&held.values()) {
+            return Err(CylinderError::Initial(format!(
+                "the characteristic impedance {name} = {value:e} must be positive"
+            )));
         }
-        if rec.input_derivatives == Inputs::ZERO && rec.t_inputs != rec.t {
-            return Err(CylinderError::BadState {
-                reason: format!(
-                    "held inputs (no derivatives) are recorded at their state's time, not at t_inputs = {} s against t = {} s",
-                    rec.t_inputs, rec.t
-                ),
-            });
-        }
-        let mut next = Cylinder {
+        *self = Cylinder {
             p: rec.parameters,
             d,
-            inputs: self.inputs,
-            input_derivatives: Inputs::ZERO,
-            t_inputs: rec.t,
+            held,
             t: rec.t,
             x: rec.x,
-            solver: Rodas4::new(solver_options(&rec.parameters, &d)),
+            solver: Stepper::restored(solver_options(&rec.parameters, &d), &rec.solver)?,
         };
-        next.set_inputs(rec.inputs)?;
-        for (name, value) in rec.input_derivatives.named() {
-            if !value.is_finite() {
-                return Err(CylinderError::NonFiniteInput { name, value });
-            }
-        }
-        next.input_derivatives = rec.input_derivatives;
-        next.t_inputs = rec.t_inputs;
-        let now = next.inputs_now();
-        if let Some((name, value)) = now.named().into_iter().find(|(_, v)| !v.is_finite()) {
-            return Err(CylinderError::NonFiniteInput { name, value });
-        }
-        if d.port_mode == PortMode::Tlm {
-            if let Some((name, value)) = non_positive_impedance(&now) {
-                return Err(CylinderError::Extrapolation {
-                    name,
-                    value,
-                    t: rec.t,
-                });
-            }
-        }
-        next.solver.set_h_next(rec.h_next);
-        next.solver.set_stats(rec.stats);
-        *self = next;
         Ok(())
     }
 }

@@ -51,6 +51,8 @@ pub mod params;
 pub mod ports;
 pub mod variables;
 
+/// The co-simulation core's records of the inputs and of the integrator (crate cosim).
+pub use cosim::{HeldRecord, SolverRecord};
 pub use cylinder::{Cylinder, CylinderError, StateRecord};
 pub use params::{Derived, ParamError, Parameters, PortMode};
 /// The solver's types that the cylinder's API returns (the solver is the project's,

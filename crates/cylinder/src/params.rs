@@ -5,40 +5,11 @@
 use std::f64::consts::PI;
 
 pub use crate::variables::Parameters;
-use crate::variables::{Causality, VarType, VARIABLES};
+use crate::variables::VARIABLES;
 
-/// Why a parameter set is refused.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ParamError {
-    /// A value outside its declared range (or not finite).
-    OutOfRange {
-        name: &'static str,
-        value: f64,
-        min: f64,
-        max: f64,
-    },
-    /// A relation between parameters does not hold.
-    Inconsistent { names: &'static str, reason: String },
-}
-
-impl std::fmt::Display for ParamError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ParamError::OutOfRange {
-                name,
-                value,
-                min,
-                max,
-            } => write!(
-                f,
-                "parameter {name} = {value:e} is outside its allowed range [{min:e}, {max:e}]"
-            ),
-            ParamError::Inconsistent { names, reason } => write!(f, "parameters {names}: {reason}"),
-        }
-    }
-}
-
-impl std::error::Error for ParamError {}
+/// A parameter set that the model cannot run with (the co-simulation core's, shared by
+/// the project's models).
+pub use cosim::ParamError;
 
 /// How the hydraulic ports are coupled to the outside (parameter `port_mode`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -88,24 +59,7 @@ pub fn hydraulic_stiffness(beta: f64, a_a: f64, a_b: f64, v_a: f64, v_b: f64) ->
 
 /// Checks `p` (ranges, then relations) and derives the areas, f_h0 and the step bound.
 pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
-    for (vr, value) in p.values() {
-        let def = VARIABLES
-            .iter()
-            .find(|d| d.vr == vr && d.causality == Causality::Parameter && d.ty != VarType::Boolean)
-            .expect("every parameter is in the variable table");
-        let (min, max) = (
-            def.min.unwrap_or(f64::NEG_INFINITY),
-            def.max.unwrap_or(f64::INFINITY),
-        );
-        if !value.is_finite() || value < min || value > max {
-            return Err(ParamError::OutOfRange {
-                name: def.name,
-                value,
-                min,
-                max,
-            });
-        }
-    }
+    cosim::ranges::check_parameters(p, &VARIABLES)?;
     if p.d_r >= p.d_p {
         return Err(ParamError::Inconsistent {
             names: "d_r, d_p",

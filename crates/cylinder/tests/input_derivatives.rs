@@ -8,7 +8,7 @@
 //! or set to zero (bit for bit), setting the inputs resets the derivatives, records carry
 //! them, a TLM impedance extrapolated to zero is refused before the step starts.
 
-use cylinder::{Cylinder, CylinderError, Inputs, Parameters};
+use cylinder::{Cylinder, Inputs, Parameters};
 
 const BAR: f64 = 1e5;
 
@@ -226,23 +226,19 @@ fn a_record_carries_the_derivatives_and_continues_bit_for_bit() {
     .unwrap();
     c.advance_to(3.0 * H).unwrap();
     let rec = c.save();
-    assert_eq!((rec.input_derivatives.q_A, rec.t_inputs), (RAMP, 0.0));
+    assert_eq!((rec.inputs.rates.q_A, rec.inputs.t), (RAMP, 0.0));
     let first = trajectory(&mut c.clone());
     let mut other = started(Parameters::default(), Inputs::default());
     other.restore(&rec).unwrap();
     assert_eq!(other.inputs_now(), c.inputs_now());
     assert_eq!(trajectory(&mut other), first);
     // A record whose held inputs are dated before its state is not one that save writes.
-    let bad = cylinder::StateRecord {
-        input_derivatives: Inputs::ZERO,
-        ..rec.clone()
-    };
+    let mut bad = rec.clone();
+    bad.inputs.rates = Inputs::ZERO;
     let e = other.restore(&bad).unwrap_err();
     assert!(e.to_string().contains("t_inputs"), "{e}");
-    let bad = cylinder::StateRecord {
-        t_inputs: rec.t + 1.0,
-        ..rec
-    };
+    let mut bad = rec.clone();
+    bad.inputs.t = rec.t + 1.0;
     assert!(other
         .restore(&bad)
         .unwrap_err()
@@ -250,8 +246,17 @@ fn a_record_carries_the_derivatives_and_continues_bit_for_bit() {
         .contains("after"));
 }
 
+/// Issue 18, F3: an input extrapolated with its derivative is clamped into its declared
+/// range, as a value set outside it is; a TLM impedance heading for zero stops at its
+/// declared minimum (1e3 Pa s/m3 in the XML) and the step goes on.
 #[test]
-fn a_tlm_impedance_extrapolated_to_zero_refuses_the_step_before_it_starts() {
+fn a_tlm_impedance_extrapolated_below_its_range_is_clamped_to_its_declared_minimum() {
+    let zc_min = cylinder::variables::VARIABLES
+        .iter()
+        .find(|d| d.name == "Zc_A")
+        .and_then(|d| d.min)
+        .unwrap();
+    assert_eq!(zc_min, 1e3, "the declared minimum of Zc_A");
     let u = Inputs {
         Zc_A: 1e10,
         Zc_B: 1e10,
@@ -264,26 +269,20 @@ fn a_tlm_impedance_extrapolated_to_zero_refuses_the_step_before_it_starts() {
         },
         u,
     );
-    // Zc_A reaches zero at t = 1 ms.
+    // Zc_A would reach zero at t = 1 ms.
     c.set_input_derivatives(&Inputs {
         Zc_A: -1e13,
         ..Inputs::ZERO
     })
     .unwrap();
     c.advance_to(5.0 * H).unwrap();
-    let before = c.save();
-    let e = c.advance_to(15.0 * H).unwrap_err();
-    assert!(
-        matches!(e, CylinderError::Extrapolation { name: "Zc_A", .. }),
-        "{e}"
-    );
-    assert!(
-        e.to_string().contains("Zc_A") && e.to_string().contains("shorter step"),
-        "{e}"
-    );
-    assert_eq!(c.save(), before, "nothing changed");
-    // A shorter step that keeps it positive goes on.
-    c.advance_to(9.0 * H).unwrap();
+    // By hand: 1e10 - 1e13 * 5e-4 = 5e9.
+    assert_eq!(c.inputs_now().Zc_A, 1e10 - 1e13 * 5.0 * H);
+    let w = c.held_inputs().leaving_range(5.0 * H, 15.0 * H).unwrap();
+    assert!(w.contains("Zc_A") && w.contains("clamped to 1e3"), "{w}");
+    c.advance_to(15.0 * H).unwrap();
+    assert_eq!(c.inputs_now().Zc_A, zc_min);
+    assert!(c.non_physical().is_none(), "{:?}", c.non_physical());
     // Flow ports do not use the impedances: no refusal there.
     let mut f = started(Parameters::default(), u);
     f.set_input_derivatives(&Inputs {

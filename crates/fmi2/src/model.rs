@@ -80,6 +80,13 @@ pub trait Model: Sized {
             "input derivatives are not supported by this model".into(),
         ))
     }
+    /// With input derivatives in use: the warning for each input whose extrapolation leaves
+    /// its declared range within the step from the model's time to `t_end` (the model
+    /// clamps it there, as the store clamps a value set outside its range), if any; the
+    /// step then returns fmi2Warning with it (once: a later step starts outside).
+    fn inputs_leaving_range(&self, _t_end: f64) -> Option<String> {
+        None
+    }
     /// The bound on the solver's internal step in force (s; infinite when unbounded).
     fn step_bound(&self) -> f64 {
         f64::INFINITY

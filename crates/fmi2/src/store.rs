@@ -28,7 +28,10 @@
 //! - **No Real is ever returned non-finite with fmi2OK**, and an FMU state whose outputs
 //!   are not finite, or that is non-physical, is refused.
 //! - **Input derivatives** (order 1) and **directional derivatives** are accepted only if
-//!   the XML declares them; otherwise the call is an error naming the capability.
+//!   the XML declares them; otherwise the call is an error naming the capability. An
+//!   input extrapolated with its derivative is clamped into its declared range by the
+//!   model; the step in which it leaves the range returns fmi2Warning naming it
+//!   ([`Model::inputs_leaving_range`]), as fmi2SetReal of an out-of-range value does.
 
 use std::path::PathBuf;
 
@@ -432,6 +435,7 @@ impl<M: Model> Slave for Store<M> {
                 M::MAX_STEPS_PER_CALL
             )));
         }
+        let leaving = self.model.inputs_leaving_range(t_end);
         let before = self.model.save();
         match self.model.advance_to(t_end) {
             Ok(report) => {
@@ -440,9 +444,14 @@ impl<M: Model> Slave for Store<M> {
                 }
                 self.last_successful_time = t_end;
                 self.last_step = Some(report);
-                Ok(match self.model.after_step(h) {
-                    Some(why) => Done::Warning(format!("step to t = {t_end:?} s: {why}")),
-                    None => Done::Ok,
+                let said: Vec<String> = leaving
+                    .into_iter()
+                    .chain(self.model.after_step(h))
+                    .collect();
+                Ok(if said.is_empty() {
+                    Done::Ok
+                } else {
+                    Done::Warning(format!("step to t = {t_end:?} s: {}", said.join("; ")))
                 })
             }
             Err(Stop::Failed(e)) => {

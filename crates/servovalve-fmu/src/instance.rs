@@ -70,6 +70,9 @@ impl Model for Valve {
     fn set_input_derivatives(&mut self, du: &Inputs) -> Result<(), FmiError> {
         Ok(self.0.set_input_derivatives(du)?)
     }
+    fn inputs_leaving_range(&self, t_end: f64) -> Option<String> {
+        self.0.held_inputs().leaving_range(self.0.time(), t_end)
+    }
     fn step_bound(&self) -> f64 {
         self.0.step_bound()
     }

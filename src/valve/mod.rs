@@ -130,6 +130,23 @@ fn solver_options(asm: &Assembly, method: Method) -> SolverOptions {
     cosim::stepper::options(asm.p.rtol, &asm.layout.scales(), h_max, method)
 }
 
+/// A pilot chamber pressure this far below the vapour pressure is non-physical (Pa; the
+/// cylinder's margin).
+pub const VAPOUR_MARGIN: f64 = 1e5;
+
+/// The spool beyond its end caps by more than this fraction of `x_s_stop` is non-physical.
+pub const STOP_MARGIN: f64 = 0.5;
+
+/// The highest pressure any port can bring to the valve: the declared maximum of the
+/// supply pressure `p_S` (Pa); a pilot chamber above it is non-physical.
+pub fn p_max() -> f64 {
+    VARIABLES
+        .iter()
+        .find(|d| d.name == "p_S")
+        .and_then(|d| d.max)
+        .unwrap_or(f64::INFINITY)
+}
+
 /// The most internal steps one [`Servovalve::advance_to`] may take before it fails.
 pub use crate::solver::MAX_STEPS_PER_CALL;
 
@@ -413,6 +430,37 @@ impl Servovalve {
             modulated_c: self.x[k + 2],
             stored: self.asm.stored_energy(&self.evaluate()),
         })
+    }
+
+    /// Why the current state is not physical, if it is not: a non-finite state, a pilot
+    /// chamber pressure below the vapour pressure by more than [`VAPOUR_MARGIN`] (the
+    /// chamber law cannot cross `p_vap` in exact arithmetic) or above [`p_max`], the
+    /// spool beyond its end caps `x_s_stop` by more than [`STOP_MARGIN`] of them (the stops
+    /// are stiff contacts: a legal run penetrates them by far less).
+    pub fn non_physical(&self) -> Option<String> {
+        let n = self.asm.layout.n;
+        if let Some(k) = self.x[..n].iter().position(|v| !v.is_finite()) {
+            return Some(format!("state {k} = {} is not finite", self.x[k]));
+        }
+        let p = &self.asm.p;
+        let p_max = p_max();
+        for (name, v) in [("p_L", self.x[layout::P_L]), ("p_R", self.x[layout::P_R])] {
+            if v < p.p_vap - VAPOUR_MARGIN || v > p_max {
+                return Some(format!(
+                    "pilot chamber pressure {name} = {v:e} Pa is outside [p_vap - {VAPOUR_MARGIN:e}, p_max] = [{:e}, {p_max:e}] Pa",
+                    p.p_vap - VAPOUR_MARGIN
+                ));
+            }
+        }
+        let x_s = self.x[layout::X_S];
+        let limit = p.x_s_stop * (1.0 + STOP_MARGIN);
+        if x_s.abs() > limit {
+            return Some(format!(
+                "spool position x_s = {x_s:e} m is beyond its end caps x_s_stop = {:e} m by more than {STOP_MARGIN} of them (|x_s| <= {limit:e} m)",
+                p.x_s_stop
+            ));
+        }
+        None
     }
 
     /// The solver's cumulative counters.

@@ -143,6 +143,9 @@ impl Model for CylinderModel {
     fn record_time(record: &Record) -> f64 {
         record.model.t
     }
+    fn record_parameters(record: &Record) -> Option<Parameters> {
+        Some(record.model.parameters)
+    }
     fn write_record(record: &Record, w: &mut Writer) {
         state::write_record(record, w)
     }

@@ -162,7 +162,7 @@ impl<'a> Reader<'a> {
         Ok(flag.then_some(x))
     }
     /// Parameters as [`Writer::parameters`] wrote them, `count` of them: each must be a Real
-    /// or Integer parameter of `table`, finite, within its declared range (an Integer one a
+    /// or Integer parameter of `table` (each value reference once), finite, within its declared range (an Integer one a
     /// whole number), and `store` must take it.
     pub fn parameters(
         &mut self,
@@ -174,9 +174,17 @@ impl<'a> Reader<'a> {
         if n != count {
             return Err(format!("{n} parameters stored, the model has {count}"));
         }
+        let mut seen: Vec<u32> = Vec::with_capacity(n);
         for _ in 0..n {
             let vr = self.u32("parameter value reference")?;
             let v = self.f64("parameter value")?;
+            // Each parameter once (n equals the model's count, so none is then missing).
+            if seen.contains(&vr) {
+                return Err(format!(
+                    "value reference {vr} is stored twice in the parameter list"
+                ));
+            }
+            seen.push(vr);
             let def = table
                 .iter()
                 .find(|d| {
@@ -297,6 +305,43 @@ pub fn open<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue 18, F4: a parameter list naming one value reference twice (and so missing
+    /// another) is refused, naming it.
+    #[test]
+    fn a_parameter_list_with_a_duplicated_value_reference_is_refused() {
+        use md_types::Variability;
+        let def = |name: &'static str, vr: u32| VarDef {
+            index: vr as usize,
+            name,
+            vr,
+            ty: VarType::Real,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: None,
+            unit: None,
+            display_unit: None,
+            start: None,
+            min: Some(0.0),
+            max: Some(10.0),
+            description: "",
+        };
+        let table = [def("a", 1), def("b", 2)];
+        let read = |pairs: &[(u32, f64)]| {
+            let mut w = Writer(vec![]);
+            w.parameters(pairs);
+            let mut got = vec![];
+            Reader::new(&w.0)
+                .parameters(&table, 2, |d, v| {
+                    got.push((d.vr, v));
+                    true
+                })
+                .map(|_| got)
+        };
+        assert_eq!(read(&[(1, 1.0), (2, 2.0)]).unwrap(), [(1, 1.0), (2, 2.0)]);
+        let e = read(&[(1, 1.0), (1, 2.0)]).unwrap_err();
+        assert!(e.contains("value reference 1 is stored twice"), "{e}");
+    }
 
     #[test]
     fn fnv1a64_matches_the_published_test_vectors() {

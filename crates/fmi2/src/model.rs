@@ -123,6 +123,12 @@ pub trait Model: Sized {
     fn restore(&mut self, record: &Self::Record) -> Result<(), FmiError>;
     /// The model time of a record.
     fn record_time(record: &Self::Record) -> f64;
+    /// The parameters a record runs with, if it carries its own copy: a saved state whose
+    /// model is built has them equal to the store's, and a state where they differ (a
+    /// forged one) is refused.
+    fn record_parameters(_record: &Self::Record) -> Option<Params<Self>> {
+        None
+    }
     /// Writes a record's payload (after the store's common fields).
     fn write_record(record: &Self::Record, w: &mut Writer);
     /// Reads a record's payload, every field validated as strictly as a value set

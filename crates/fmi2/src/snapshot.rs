@@ -214,13 +214,7 @@ pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
     };
     let model = M::read_record(&mut r)?;
     r.finish()?;
-    let t = M::record_time(&model);
-    if t < experiment.start || last_successful_time < experiment.start || last_successful_time > t {
-        return Err(format!(
-            "times out of order: start {start} s, last successful {last_successful_time} s, model {t} s"
-        ));
-    }
-    Ok(Snapshot {
+    let s = Snapshot {
         mode,
         dirty,
         pending_du,
@@ -229,5 +223,78 @@ pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
         experiment,
         last_successful_time,
         model,
-    })
+    };
+    check(&s)?;
+    Ok(s)
+}
+
+/// The modes a state can be saved in: fmi2GetFMUstate is refused in Error, Fatal and
+/// StartAndEnd, and this FMI layer never enters StepInProgress or StepCanceled (DoStep
+/// never returns fmi2Pending).
+pub const SAVED_MODES: [State; 5] = [
+    State::Instantiated,
+    State::InitializationMode,
+    State::StepComplete,
+    State::StepFailed,
+    State::Terminated,
+];
+
+/// What every state the store saves satisfies, checked alike by fmi2DeSerializeFMUstate
+/// and fmi2SetFMUstate (so that the two agree): a mode a state can be saved in; while the
+/// model is to be rebuilt (`dirty`, before the end of initialization) the last successful
+/// time is the start time and the record's time does not matter (the model is built anew
+/// at the start time before it is used); otherwise the record's time is the last
+/// successful time, not before the start, and the record's own parameters (if it carries
+/// them) are the store's.
+pub fn check<M: Model>(s: &Snapshot<M>) -> Result<(), String> {
+    if !SAVED_MODES.contains(&s.mode) {
+        return Err(format!(
+            "mode {:?} is not one a state can be saved in (one of {SAVED_MODES:?})",
+            s.mode
+        ));
+    }
+    let (start, last) = (s.experiment.start, s.last_successful_time);
+    let t = M::record_time(&s.model);
+    if s.dirty {
+        if !matches!(s.mode, State::Instantiated | State::InitializationMode) {
+            return Err(format!(
+                "a model still to be built (dirty) in mode {:?}: only before the end of initialization",
+                s.mode
+            ));
+        }
+        if last != start || !t.is_finite() {
+            return Err(format!(
+                "times out of order: start {start} s, last successful {last} s, model {t} s (before initialization the last successful time is the start time)"
+            ));
+        }
+        return Ok(());
+    }
+    if t < start || last != t {
+        return Err(format!(
+            "times out of order: start {start} s, last successful {last} s, model {t} s (the model is at the last successful time, not before the start)"
+        ));
+    }
+    if let Some(p) = M::record_parameters(&s.model) {
+        if p != s.params {
+            let differ: Vec<String> = s
+                .params
+                .values()
+                .into_iter()
+                .zip(p.values())
+                .filter(|(a, b)| a.1.to_bits() != b.1.to_bits())
+                .map(|((vr, a), (_, b))| {
+                    let name = M::Table::variables()
+                        .iter()
+                        .find(|d| d.vr == vr && d.causality == md_types::Causality::Parameter)
+                        .map_or("?", |d| d.name);
+                    format!("{name} (value reference {vr}): {a} in the store, {b} in the model")
+                })
+                .collect();
+            return Err(format!(
+                "the store's and the model's copies of the parameters differ: {}",
+                differ.join("; ")
+            ));
+        }
+    }
+    Ok(())
 }

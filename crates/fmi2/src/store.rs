@@ -594,6 +594,8 @@ impl<M: Model> Slave for Store<M> {
     /// (a forged one: its values each in range, their combination non-physical) is
     /// refused.
     fn restore(&mut self, s: &Snapshot<M>) -> Result<State, FmiError> {
+        // The check fmi2DeSerializeFMUstate makes, so that the two paths agree.
+        snapshot::check(s).map_err(|e| FmiError(format!("the FMU state is refused: {e}")))?;
         let before = self.model.save();
         self.model.restore(&s.model)?;
         if let Some(why) = self.model.non_physical() {

@@ -85,6 +85,9 @@ impl Model for Valve {
             e => Stop::Error(e.into()),
         })
     }
+    fn non_physical(&self) -> Option<String> {
+        self.0.non_physical()
+    }
     fn work_summary(&self) -> String {
         let s = self.0.stats();
         format!("{} steps, {} rejected", s.steps, s.rejected)
@@ -97,6 +100,9 @@ impl Model for Valve {
     }
     fn record_time(record: &StateRecord) -> f64 {
         record.t
+    }
+    fn record_parameters(record: &StateRecord) -> Option<Parameters> {
+        Some(record.parameters)
     }
     fn write_record(record: &StateRecord, w: &mut Writer) {
         state::write_record(record, w)

@@ -224,4 +224,88 @@ mod tests {
         let e = forge(&|s| s.mode = State::Error);
         assert!(e.contains("mode"), "{e}");
     }
+
+    /// Issue 18, F4: forged states that no call sequence produces, each with a valid
+    /// checksum, are refused by name.
+    #[test]
+    fn a_forged_state_no_call_sequence_produces_is_refused() {
+        let forge = |f: &dyn Fn(&mut Snapshot)| {
+            let mut s = sample();
+            f(&mut s);
+            deserialize(&serialize(&s)).unwrap_err()
+        };
+        // The store's and the record's copies of a fixed parameter differ.
+        let e = forge(&|s| s.params.drive_mode = 0);
+        assert!(
+            e.contains("copies of the parameters differ") && e.contains("drive_mode"),
+            "{e}"
+        );
+        // StepCanceled is never entered (DoStep never returns fmi2Pending).
+        let e = forge(&|s| s.mode = State::StepCanceled);
+        assert!(e.contains("StepCanceled"), "{e}");
+        // The record's time far from the last successful time.
+        let e = forge(&|s| s.model.t = 1e300);
+        assert!(e.contains("out of order"), "{e}");
+        // A model still to be built, after initialization.
+        let e = forge(&|s| s.dirty = true);
+        assert!(e.contains("dirty"), "{e}");
+        // Held inputs timed before the state.
+        let e = forge(&|s| s.model.inputs.rates = Inputs::ZERO);
+        assert!(e.contains("t_inputs") && e.contains("held"), "{e}");
+    }
+
+    /// Issue 18, F3/F4: a state whose values are each finite but whose valve is not
+    /// physical (the spool 1 m out, a pilot pressure of -1e9 Pa) is refused by
+    /// fmi2SetFMUstate, naming it, and nothing changes.
+    #[test]
+    fn a_non_physical_valve_state_is_refused() {
+        use fmi2::Slave;
+        use servovalve::valve::layout::{P_L, X_S};
+        let mut store = crate::instance::Instance::new(None).unwrap();
+        store.exit_initialization().unwrap();
+        let good = store.snapshot(State::StepComplete);
+        assert!(store.restore(&good).is_ok());
+        for (k, v, what) in [(X_S, 1.0, "x_s = 1e0 m"), (P_L, -1e9, "p_L = -1e9 Pa")] {
+            let mut s = good.clone();
+            s.model.x[k] = v;
+            let s = deserialize(&serialize(&s)).unwrap();
+            let e = store.restore(&s).unwrap_err().0;
+            assert!(e.contains("non-physical") && e.contains(what), "{e}");
+            assert_eq!(store.snapshot(State::StepComplete), good, "nothing changed");
+        }
+    }
+
+    /// Issue 18, F1: before initialization, after fmi2SetupExperiment(startTime = 0.5), the
+    /// model is still the one built at t = 0 (to be rebuilt at the start time): such a
+    /// state round-trips, and the store accepts it as fmi2SetFMUstate does.
+    #[test]
+    fn a_state_saved_after_setup_experiment_and_before_initialization_round_trips() {
+        use fmi2::Slave;
+        let mut store = crate::instance::Instance::new(None).unwrap();
+        store
+            .setup_experiment(Experiment {
+                start: 0.5,
+                stop: None,
+                tolerance: None,
+            })
+            .unwrap();
+        for mode in [State::Instantiated, State::InitializationMode] {
+            let s = store.snapshot(mode);
+            assert_eq!(
+                (s.model.t, s.last_successful_time, s.dirty),
+                (0.0, 0.5, true)
+            );
+            let back = deserialize(&serialize(&s)).unwrap();
+            assert_eq!(back, s);
+            let mut other = crate::instance::Instance::new(None).unwrap();
+            assert_eq!(other.restore(&back).unwrap(), mode);
+        }
+        // The same state with the model built and not at the start: refused both ways.
+        let mut s = store.snapshot(State::InitializationMode);
+        s.dirty = false;
+        let e = deserialize(&serialize(&s)).unwrap_err();
+        assert!(e.contains("out of order"), "{e}");
+        let e = store.restore(&s).unwrap_err().0;
+        assert!(e.contains("out of order"), "{e}");
+    }
 }

@@ -96,3 +96,27 @@ fn a_serialized_state_continues_bit_for_bit_in_another_instance() {
         );
     }
 }
+
+/// Issue 18, F1: a state saved after fmi2SetupExperiment(startTime = 0.5) and before
+/// initialization deserializes (fmi2SetFMUstate and fmi2DeSerializeFMUstate agree), and
+/// continues from the start time.
+#[test]
+fn a_state_saved_after_setup_experiment_before_initialization_deserializes() {
+    let fmu = fmu();
+    let inst = fmu.instantiate("f1");
+    assert_eq!(inst.setup(None, 0.5, None), OK);
+    let (st, mut state) = inst.get_state();
+    assert_eq!(st, OK, "{}", inst.all_messages());
+    assert_eq!(inst.set_state(&state), OK, "{}", inst.all_messages());
+    let (st, bytes) = inst.serialize(&state);
+    assert_eq!(st, OK, "{}", inst.all_messages());
+    let (st, mut back) = inst.deserialize(&bytes);
+    assert_eq!(st, OK, "{}", inst.all_messages());
+    let other = fmu.instantiate("f1 other");
+    assert_eq!(other.set_state(&back), OK, "{}", other.all_messages());
+    assert_eq!(other.enter_init(), OK);
+    assert_eq!(other.exit_init(), OK, "{}", other.all_messages());
+    assert_eq!(other.do_step(0.5, H), OK, "{}", other.all_messages());
+    inst.free_state(&mut state);
+    inst.free_state(&mut back);
+}

@@ -83,6 +83,9 @@ impl Model for SupplyModel {
     fn record_time(record: &StateRecord) -> f64 {
         record.t
     }
+    fn record_parameters(record: &StateRecord) -> Option<Parameters> {
+        Some(record.parameters)
+    }
     fn write_record(record: &StateRecord, w: &mut Writer) {
         state::write_record(record, w)
     }

@@ -134,7 +134,8 @@ fn solver_options(asm: &Assembly, method: Method) -> SolverOptions {
 /// cylinder's margin).
 pub const VAPOUR_MARGIN: f64 = 1e5;
 
-/// The spool beyond its end caps by more than this fraction of `x_s_stop` is non-physical.
+/// The spool beyond its end caps by more than this fraction of `x_s_stop` (and the
+/// deflection of the stop under twice the largest pressure force) is non-physical.
 pub const STOP_MARGIN: f64 = 0.5;
 
 /// The highest pressure any port can bring to the valve: the declared maximum of the
@@ -435,8 +436,9 @@ impl Servovalve {
     /// Why the current state is not physical, if it is not: a non-finite state, a pilot
     /// chamber pressure below the vapour pressure by more than [`VAPOUR_MARGIN`] (the
     /// chamber law cannot cross `p_vap` in exact arithmetic) or above [`p_max`], the
-    /// spool beyond its end caps `x_s_stop` by more than [`STOP_MARGIN`] of them (the stops
-    /// are stiff contacts: a legal run penetrates them by far less).
+    /// spool beyond its end caps `x_s_stop` by more than [`STOP_MARGIN`] of them plus the
+    /// penetration at which the stop's spring `K_stop` holds twice the largest pressure
+    /// force on the spool, `2 p_max A_s / K_stop` (no legal run pushes it further).
     pub fn non_physical(&self) -> Option<String> {
         let n = self.asm.layout.n;
         if let Some(k) = self.x[..n].iter().position(|v| !v.is_finite()) {
@@ -453,10 +455,10 @@ impl Servovalve {
             }
         }
         let x_s = self.x[layout::X_S];
-        let limit = p.x_s_stop * (1.0 + STOP_MARGIN);
+        let limit = p.x_s_stop * (1.0 + STOP_MARGIN) + 2.0 * p_max * self.asm.d.A_s / p.K_stop;
         if x_s.abs() > limit {
             return Some(format!(
-                "spool position x_s = {x_s:e} m is beyond its end caps x_s_stop = {:e} m by more than {STOP_MARGIN} of them (|x_s| <= {limit:e} m)",
+                "spool position x_s = {x_s:e} m is beyond its end caps x_s_stop = {:e} m by more than their margin (|x_s| <= {limit:e} m)",
                 p.x_s_stop
             ));
         }

@@ -5,40 +5,11 @@
 use std::f64::consts::PI;
 
 pub use crate::variables::Parameters;
-use crate::variables::{Causality, VarType, VARIABLES};
+use crate::variables::VARIABLES;
 
-/// Why a parameter set is refused.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ParamError {
-    /// A value outside its declared range (or not finite).
-    OutOfRange {
-        name: &'static str,
-        value: f64,
-        min: f64,
-        max: f64,
-    },
-    /// A relation between parameters does not hold.
-    Inconsistent { names: &'static str, reason: String },
-}
-
-impl std::fmt::Display for ParamError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ParamError::OutOfRange {
-                name,
-                value,
-                min,
-                max,
-            } => write!(
-                f,
-                "parameter {name} = {value:e} is outside its allowed range [{min:e}, {max:e}]"
-            ),
-            ParamError::Inconsistent { names, reason } => write!(f, "parameters {names}: {reason}"),
-        }
-    }
-}
-
-impl std::error::Error for ParamError {}
+/// A parameter set that the model cannot run with (the co-simulation core's, shared by
+/// the project's models).
+pub use cosim::ParamError;
 
 /// Quantities derived once from the parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -74,24 +45,7 @@ impl Derived {
 
 /// Checks `p` (ranges, then relations) and derives the line's quantities.
 pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
-    for (vr, value) in p.values() {
-        let def = VARIABLES
-            .iter()
-            .find(|d| d.vr == vr && d.causality == Causality::Parameter && d.ty != VarType::Boolean)
-            .expect("every parameter is in the variable table");
-        let (min, max) = (
-            def.min.unwrap_or(f64::NEG_INFINITY),
-            def.max.unwrap_or(f64::INFINITY),
-        );
-        if !value.is_finite() || value < min || value > max {
-            return Err(ParamError::OutOfRange {
-                name: def.name,
-                value,
-                min,
-                max,
-            });
-        }
-    }
+    cosim::ranges::check_parameters(p, &VARIABLES)?;
     if p.p_cr <= p.p_T {
         return Err(ParamError::Inconsistent {
             names: "p_cr, p_T",

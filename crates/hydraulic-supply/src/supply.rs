@@ -1,13 +1,11 @@
 //! The supply assembled: parameters, the input held between calls, the state and the
-//! stiff solver (the project's Rodas4, `servovalve::solver`).
+//! stiff solver (the project's Rodas4 through `cosim::Stepper`).
 
-use servovalve::solver::{
-    Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport,
-    MAX_STEPS_PER_CALL, N_MAX,
-};
+use cosim::{SolverRecord, Stepper};
+use servovalve::solver::{Method, OdeSystem, SolverOptions, SolverStats, StepReport};
 
 use crate::equations::{self, Eval, N, P_P, P_S};
-use crate::params::{self, Derived, ParamError, Parameters};
+use crate::params::{self, Derived, Parameters};
 use crate::variables::{Inputs, Outputs};
 
 /// A pressure this far below the vapour pressure is non-physical (the chamber law cannot
@@ -15,42 +13,9 @@ use crate::variables::{Inputs, Outputs};
 /// refused).
 pub const VAPOUR_MARGIN: f64 = 1e5;
 
-/// Why the model cannot go on.
-#[derive(Debug, Clone, PartialEq)]
-pub enum SupplyError {
-    /// The parameter set failed its checks.
-    Parameter(ParamError),
-    /// The input is NaN or infinite.
-    NonFiniteInput { name: &'static str, value: f64 },
-    /// The initial state asked for does not exist (the pump cannot deliver the start flow).
-    Initial(String),
-    /// The integrator failed; the state is the last accepted one.
-    Solver(SolverError),
-    /// A state record that does not fit this model.
-    BadState { reason: String },
-}
-
-impl std::fmt::Display for SupplyError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            SupplyError::Parameter(e) => e.fmt(f),
-            SupplyError::NonFiniteInput { name, value } => {
-                write!(f, "input {name} is not finite ({value})")
-            }
-            SupplyError::Initial(s) => write!(f, "initial state: {s}"),
-            SupplyError::Solver(e) => write!(f, "solver failure: {e}"),
-            SupplyError::BadState { reason } => write!(f, "invalid model state: {reason}"),
-        }
-    }
-}
-
-impl std::error::Error for SupplyError {}
-
-impl From<ParamError> for SupplyError {
-    fn from(e: ParamError) -> Self {
-        SupplyError::Parameter(e)
-    }
-}
+/// Why the model cannot go on: the co-simulation core's error, shared by the project's
+/// models (the name kept for the supply's callers).
+pub use cosim::ModelError as SupplyError;
 
 /// Everything needed to continue a run bit for bit (for fmi2Get/SetFMUstate).
 #[derive(Debug, Clone, PartialEq)]
@@ -89,18 +54,7 @@ pub fn scales(p: &Parameters) -> [f64; N] {
 }
 
 fn solver_options(p: &Parameters, d: &Derived) -> SolverOptions {
-    let mut atol = [0.0; N_MAX];
-    for (a, s) in atol.iter_mut().zip(scales(p)) {
-        *a = p.rtol * s;
-    }
-    SolverOptions {
-        rtol: p.rtol,
-        atol,
-        h_max: d.h_max,
-        h_min: 1e-14,
-        max_steps: MAX_STEPS_PER_CALL,
-        method: Method::Rodas4,
-    }
+    cosim::stepper::options(p.rtol, &scales(p), d.h_max, Method::Rodas4)
 }
 
 /// The supply: parameters, input, state and solver.
@@ -111,7 +65,7 @@ pub struct Supply {
     inputs: Inputs,
     t: f64,
     x: [f64; N],
-    solver: Rodas4,
+    solver: Stepper,
 }
 
 impl Supply {
@@ -124,7 +78,7 @@ impl Supply {
             inputs: Inputs::default(),
             t: 0.0,
             x: [0.0; N],
-            solver: Rodas4::new(solver_options(&params, &d)),
+            solver: Stepper::new(solver_options(&params, &d)),
         };
         s.initialize(0.0)?;
         Ok(s)
@@ -144,7 +98,6 @@ impl Supply {
         self.p = params;
         self.d = d;
         self.solver.set_options(solver_options(&self.p, &self.d));
-        self.solver.restart();
         Ok(())
     }
 
@@ -186,7 +139,7 @@ impl Supply {
     pub fn initialize(&mut self, t0: f64) -> Result<(), SupplyError> {
         self.x = self.initial_state()?;
         self.t = t0;
-        self.solver = Rodas4::new(solver_options(&self.p, &self.d));
+        self.solver = Stepper::new(solver_options(&self.p, &self.d));
         Ok(())
     }
 
@@ -201,18 +154,13 @@ impl Supply {
 
     /// The bound on the solver's internal step in force (s).
     pub fn step_bound(&self) -> f64 {
-        self.solver.options().h_max
+        self.solver.step_bound()
     }
 
     /// The fewest internal steps an advance by `dt` needs under the step bound `h_max`;
-    /// above [`MAX_STEPS_PER_CALL`] the advance would fail after all that work.
+    /// above [`crate::MAX_STEPS_PER_CALL`] the advance would fail after all that work.
     pub fn min_steps_for(&self, dt: f64) -> f64 {
-        let h_max = self.solver.options().h_max;
-        if h_max.is_finite() && h_max > 0.0 {
-            (dt / h_max).ceil()
-        } else {
-            0.0
-        }
+        self.solver.min_steps_for(dt)
     }
 
     /// Advances to `t_end` with the input held. On error the state is the last accepted
@@ -223,9 +171,7 @@ impl Supply {
             d: &self.d,
             u: &self.inputs,
         };
-        self.solver
-            .advance(&sys, &mut self.t, &mut self.x, t_end)
-            .map_err(SupplyError::Solver)
+        self.solver.advance(&sys, &mut self.t, &mut self.x, t_end)
     }
 
     /// Every bond quantity now.
@@ -281,7 +227,7 @@ impl Supply {
             x: self.x,
             inputs: self.inputs,
             parameters: self.p,
-            h_next: self.solver.h_next(),
+            h_next: self.solver.save().h_next,
             stats: self.solver.stats(),
         }
     }
@@ -290,25 +236,25 @@ impl Supply {
     /// nothing changes.
     pub fn restore(&mut self, rec: &StateRecord) -> Result<(), SupplyError> {
         let d = params::check(&rec.parameters)?;
-        if !rec.t.is_finite()
-            || rec.x.iter().any(|v| !v.is_finite())
-            || !(rec.h_next >= 0.0 && rec.h_next.is_finite())
-        {
+        if !rec.t.is_finite() || rec.x.iter().any(|v| !v.is_finite()) {
             return Err(SupplyError::BadState {
-                reason: "non-finite time, state or step size".into(),
+                reason: "non-finite time or state".into(),
             });
         }
+        let solver = SolverRecord {
+            h_next: rec.h_next,
+            stats: rec.stats,
+        };
+        let solver = Stepper::restored(solver_options(&rec.parameters, &d), &solver)?;
         let mut next = Supply {
             p: rec.parameters,
             d,
             inputs: self.inputs,
             t: rec.t,
             x: rec.x,
-            solver: Rodas4::new(solver_options(&rec.parameters, &d)),
+            solver,
         };
         next.set_inputs(rec.inputs)?;
-        next.solver.set_h_next(rec.h_next);
-        next.solver.set_stats(rec.stats);
         *self = next;
         Ok(())
     }

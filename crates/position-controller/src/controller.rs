@@ -5,39 +5,12 @@
 //! or not at all (a difference of one step's integral against continuous time).
 
 use crate::law;
-use crate::params::{self, ParamError, Parameters};
+use crate::params::{self, Parameters};
 use crate::variables::{Inputs, Outputs};
 
-/// Why the controller cannot go on.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ControllerError {
-    /// The parameter set failed its checks.
-    Parameter(ParamError),
-    /// An input is NaN or infinite.
-    NonFiniteInput { name: &'static str, value: f64 },
-    /// A time or state that does not fit (non-finite, or a step back in time).
-    BadState { reason: String },
-}
-
-impl std::fmt::Display for ControllerError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ControllerError::Parameter(e) => e.fmt(f),
-            ControllerError::NonFiniteInput { name, value } => {
-                write!(f, "input {name} is not finite ({value})")
-            }
-            ControllerError::BadState { reason } => write!(f, "invalid controller state: {reason}"),
-        }
-    }
-}
-
-impl std::error::Error for ControllerError {}
-
-impl From<ParamError> for ControllerError {
-    fn from(e: ParamError) -> Self {
-        ControllerError::Parameter(e)
-    }
-}
+/// Why the controller cannot go on: the co-simulation core's error, shared by the
+/// project's models (the name kept for the controller's callers).
+pub use cosim::ModelError as ControllerError;
 
 /// Everything needed to continue a run bit for bit.
 #[derive(Debug, Clone, Copy, PartialEq)]

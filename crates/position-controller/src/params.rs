@@ -1,59 +1,15 @@
 //! The controller's parameters: [`check`] tests every value against its declared range.
 
 pub use crate::variables::Parameters;
-use crate::variables::{Causality, VarType, VARIABLES};
+use crate::variables::VARIABLES;
 
-/// Why a parameter set is refused.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ParamError {
-    /// A value outside its declared range (or not finite).
-    OutOfRange {
-        name: &'static str,
-        value: f64,
-        min: f64,
-        max: f64,
-    },
-}
-
-impl std::fmt::Display for ParamError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ParamError::OutOfRange {
-                name,
-                value,
-                min,
-                max,
-            } => write!(
-                f,
-                "parameter {name} = {value:e} is outside its allowed range [{min:e}, {max:e}]"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for ParamError {}
+/// Why a parameter set is refused (the co-simulation core's, shared by the project's
+/// models).
+pub use cosim::ParamError;
 
 /// Checks every parameter against its declared range.
 pub fn check(p: &Parameters) -> Result<(), ParamError> {
-    for (vr, value) in p.values() {
-        let def = VARIABLES
-            .iter()
-            .find(|d| d.vr == vr && d.causality == Causality::Parameter && d.ty != VarType::Boolean)
-            .expect("every parameter is in the variable table");
-        let (min, max) = (
-            def.min.unwrap_or(f64::NEG_INFINITY),
-            def.max.unwrap_or(f64::INFINITY),
-        );
-        if !value.is_finite() || value < min || value > max {
-            return Err(ParamError::OutOfRange {
-                name: def.name,
-                value,
-                min,
-                max,
-            });
-        }
-    }
-    Ok(())
+    cosim::ranges::check_parameters(p, &VARIABLES)
 }
 
 #[cfg(test)]

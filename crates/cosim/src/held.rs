@@ -4,8 +4,7 @@
 //! (zero: held). Between calls every input is `u(t) = u(t_c) + du (t - t_c)`, clamped into
 //! its declared range (the variable table's `min`/`max`), as the FMI layer clamps a value
 //! set out of range (a value set outside its range by a direct caller of the model is kept
-//! as given, and its extrapolation clamped into the range widened to include it, so the
-//! input stays continuous at `t_c`); [`HeldInputs::leaving_range`] is the one warning for
+//! as given and extrapolated unclamped, as before the core existed); [`HeldInputs::leaving_range`] is the one warning for
 //! an extrapolation that leaves its range within a step. Setting the values resets the
 //! rates (as fmi2SetReal does in FMI 2.0); setting the rates re-bases the values on the
 //! inputs now. A saved [`HeldRecord`] is canonical (held inputs are timed at the model's
@@ -33,13 +32,11 @@ pub struct HeldInputs<U> {
     rates: U,
     t: f64,
     table: &'static [VarDef],
-    /// The declared ranges (unbounded sides infinite) and every input infinite.
+    /// The declared ranges (unbounded sides infinite).
     declared_lo: U,
     declared_hi: U,
-    all_neg_inf: U,
-    all_pos_inf: U,
-    /// The declared ranges widened to include `values` (what [`HeldInputs::at`] clamps
-    /// into).
+    /// What [`HeldInputs::at`] clamps into: the declared ranges, none for an input set
+    /// outside its own.
     lo: U,
     hi: U,
 }
@@ -67,7 +64,6 @@ impl<U: InputValues> HeldInputs<U> {
     pub fn new(table: &'static [VarDef], values: U, t: f64) -> Result<Self, ModelError> {
         finite(&values)?;
         let (mut lo, mut hi) = (U::ZERO, U::ZERO);
-        let (mut all_neg_inf, mut all_pos_inf) = (U::ZERO, U::ZERO);
         for (name, _) in values.named() {
             let (min, max) = table
                 .iter()
@@ -76,8 +72,6 @@ impl<U: InputValues> HeldInputs<U> {
                 .unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
             lo.set(name, min);
             hi.set(name, max);
-            all_neg_inf.set(name, f64::NEG_INFINITY);
-            all_pos_inf.set(name, f64::INFINITY);
         }
         let mut held = HeldInputs {
             values,
@@ -86,8 +80,6 @@ impl<U: InputValues> HeldInputs<U> {
             table,
             declared_lo: lo,
             declared_hi: hi,
-            all_neg_inf,
-            all_pos_inf,
             lo,
             hi,
         };
@@ -95,11 +87,22 @@ impl<U: InputValues> HeldInputs<U> {
         Ok(held)
     }
 
-    /// `values` at `t`, and the ranges widened to include them (without allocating).
+    /// `values` at `t`, and the ranges their extrapolation is clamped into: the declared
+    /// ones, none for an input set outside its declared range (only a direct caller of
+    /// the model does that; the FMI layer clamps first). Without allocating when every
+    /// value is within its range.
     fn rebase(&mut self, values: U, t: f64) {
-        // min(lo, v) and max(hi, v), input by input.
-        self.lo = self.declared_lo.clamped(&self.all_neg_inf, &values);
-        self.hi = self.declared_hi.clamped(&values, &self.all_pos_inf);
+        self.lo = self.declared_lo;
+        self.hi = self.declared_hi;
+        if values.clamped(&self.declared_lo, &self.declared_hi) != values {
+            for (name, v) in values.named() {
+                let (lo, hi) = (self.declared_lo.get(name), self.declared_hi.get(name));
+                if lo.is_some_and(|lo| v < lo) || hi.is_some_and(|hi| v > hi) {
+                    self.lo.set(name, f64::NEG_INFINITY);
+                    self.hi.set(name, f64::INFINITY);
+                }
+            }
+        }
         self.values = values;
         self.t = t;
     }
@@ -135,8 +138,8 @@ impl<U: InputValues> HeldInputs<U> {
     }
 
     /// The inputs at time `t`: the values (exactly, when held), else extrapolated with
-    /// their rates and clamped into their declared ranges (widened to include the value
-    /// set, if a direct caller set one outside).
+    /// their rates and clamped into their declared ranges (not an input a direct caller
+    /// set outside its range: that one is extrapolated as it is).
     pub fn at(&self, t: f64) -> U {
         if self.is_held() {
             self.values
@@ -348,14 +351,18 @@ mod tests {
     }
 
     #[test]
-    fn a_value_set_outside_its_range_is_kept_and_extrapolated_continuously() {
-        // A direct caller's 12 (above the max 10): held exactly, and falling from it.
+    fn a_value_set_outside_its_range_is_kept_and_extrapolated_unclamped() {
+        // A direct caller's 12 (above the max 10): held exactly, extrapolated as given.
         let mut h = held(12.0, 0.0, 0.0);
         assert_eq!(h.at(1.0).a, 12.0);
         h.set_rates(&Two { a: 1.0, b: 0.0 }, 0.0).unwrap();
-        assert_eq!(h.at(1.0).a, 12.0);
-        h.set_rates(&Two { a: -1.0, b: 0.0 }, 0.0).unwrap();
-        assert_eq!(h.at(1.0).a, 11.0);
+        assert_eq!(h.at(1.0).a, 13.0);
+        h.set_rates(&Two { a: -5.0, b: 0.0 }, 0.0).unwrap();
+        assert_eq!(h.at(2.0).a, 2.0);
+        // Set back inside its range, it is clamped again.
+        h.set(Two { a: 9.0, b: 0.0 }, 2.0).unwrap();
+        h.set_rates(&Two { a: 1.0, b: 0.0 }, 2.0).unwrap();
+        assert_eq!(h.at(4.0).a, 10.0);
     }
 
     #[test]

@@ -80,6 +80,13 @@ pub trait Model: Sized {
             "input derivatives are not supported by this model".into(),
         ))
     }
+    /// With input derivatives in use: the warning for each input whose extrapolation leaves
+    /// its declared range within the step from the model's time to `t_end` (the model
+    /// clamps it there, as the store clamps a value set outside its range), if any; the
+    /// step then returns fmi2Warning with it (once: a later step starts outside).
+    fn inputs_leaving_range(&self, _t_end: f64) -> Option<String> {
+        None
+    }
     /// The bound on the solver's internal step in force (s; infinite when unbounded).
     fn step_bound(&self) -> f64 {
         f64::INFINITY
@@ -116,6 +123,12 @@ pub trait Model: Sized {
     fn restore(&mut self, record: &Self::Record) -> Result<(), FmiError>;
     /// The model time of a record.
     fn record_time(record: &Self::Record) -> f64;
+    /// The parameters a record runs with, if it carries its own copy: a saved state whose
+    /// model is built has them equal to the store's, and a state where they differ (a
+    /// forged one) is refused.
+    fn record_parameters(_record: &Self::Record) -> Option<Params<Self>> {
+        None
+    }
     /// Writes a record's payload (after the store's common fields).
     fn write_record(record: &Self::Record, w: &mut Writer);
     /// Reads a record's payload, every field validated as strictly as a value set

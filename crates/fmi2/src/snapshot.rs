@@ -12,7 +12,10 @@
 //! Parameters are a u32 count of (value reference u32, value f64) pairs in XML order;
 //! inputs and rates a u32 count of values in the XML order of the generated `Inputs`.
 //! The helpers below ([`write_params`], [`read_params`], ...) are the ones a model's
-//! record uses for its own copies, so every FMU writes them one way.
+//! record uses for its own copies, so every FMU writes them one way; so are the codecs of
+//! the co-simulation core's records: [`write_held`] / [`read_held`] (inputs, rates, the
+//! inputs' time t_inputs) and [`write_solver`] / [`read_solver`] (h_next, the five
+//! counters as u64), each read validated as the model's own restore validates it.
 //!
 //! Reading is as strict as setting through the API: a legal mode, finite times in order
 //! (start, last successful time, the record's time), every parameter finite and in its
@@ -121,6 +124,46 @@ pub fn read_rates<T: VariableTable>(r: &mut Reader, what: &str) -> Result<T::Inp
     Ok(u)
 }
 
+/// The held inputs of a model record: values, rates, their time.
+pub fn write_held<U: InputValues>(w: &mut Writer, h: &cosim::HeldRecord<U>) {
+    write_inputs(w, &h.values);
+    write_inputs(w, &h.rates);
+    w.f64(h.t);
+}
+
+/// The held inputs of a record whose model time is `t_model`: values finite and in their
+/// declared ranges, rates finite, and the inputs' time consistent with `t_model`
+/// ([`cosim::HeldInputs::restore`], the check the model's restore makes).
+pub fn read_held<T: VariableTable>(
+    r: &mut Reader,
+    t_model: f64,
+) -> Result<cosim::HeldRecord<T::Inputs>, String> {
+    let values = read_inputs::<T>(r)?;
+    let rates = read_rates::<T>(r, "input derivatives")?;
+    let t = r.finite("t_inputs")?;
+    let rec = cosim::HeldRecord { values, rates, t };
+    cosim::HeldInputs::restore(T::variables(), &rec, t_model).map_err(|e| e.to_string())?;
+    Ok(rec)
+}
+
+/// The solver record: h_next, then the counters in [`cosim::SolverRecord::COUNTERS`] order.
+pub fn write_solver(w: &mut Writer, s: &cosim::SolverRecord) {
+    w.f64(s.h_next);
+    for c in s.counters() {
+        w.u64(c);
+    }
+}
+
+/// The solver record, validated (h_next finite and not negative).
+pub fn read_solver(r: &mut Reader) -> Result<cosim::SolverRecord, String> {
+    let h_next = r.finite("h_next")?;
+    let mut c = [0; 5];
+    for (v, name) in c.iter_mut().zip(cosim::SolverRecord::COUNTERS) {
+        *v = r.u64(name)?;
+    }
+    cosim::SolverRecord::from_fields(h_next, c).map_err(|e| e.to_string())
+}
+
 fn interpolates<M: Model>() -> bool {
     M::Table::CAPABILITIES.can_interpolate_inputs
 }
@@ -171,13 +214,7 @@ pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
     };
     let model = M::read_record(&mut r)?;
     r.finish()?;
-    let t = M::record_time(&model);
-    if t < experiment.start || last_successful_time < experiment.start || last_successful_time > t {
-        return Err(format!(
-            "times out of order: start {start} s, last successful {last_successful_time} s, model {t} s"
-        ));
-    }
-    Ok(Snapshot {
+    let s = Snapshot {
         mode,
         dirty,
         pending_du,
@@ -186,5 +223,78 @@ pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
         experiment,
         last_successful_time,
         model,
-    })
+    };
+    check(&s)?;
+    Ok(s)
+}
+
+/// The modes a state can be saved in: fmi2GetFMUstate is refused in Error, Fatal and
+/// StartAndEnd, and this FMI layer never enters StepInProgress or StepCanceled (DoStep
+/// never returns fmi2Pending).
+pub const SAVED_MODES: [State; 5] = [
+    State::Instantiated,
+    State::InitializationMode,
+    State::StepComplete,
+    State::StepFailed,
+    State::Terminated,
+];
+
+/// What every state the store saves satisfies, checked alike by fmi2DeSerializeFMUstate
+/// and fmi2SetFMUstate (so that the two agree): a mode a state can be saved in; while the
+/// model is to be rebuilt (`dirty`, before the end of initialization) the last successful
+/// time is the start time and the record's time does not matter (the model is built anew
+/// at the start time before it is used); otherwise the record's time is the last
+/// successful time, not before the start, and the record's own parameters (if it carries
+/// them) are the store's.
+pub fn check<M: Model>(s: &Snapshot<M>) -> Result<(), String> {
+    if !SAVED_MODES.contains(&s.mode) {
+        return Err(format!(
+            "mode {:?} is not one a state can be saved in (one of {SAVED_MODES:?})",
+            s.mode
+        ));
+    }
+    let (start, last) = (s.experiment.start, s.last_successful_time);
+    let t = M::record_time(&s.model);
+    if s.dirty {
+        if !matches!(s.mode, State::Instantiated | State::InitializationMode) {
+            return Err(format!(
+                "a model still to be built (dirty) in mode {:?}: only before the end of initialization",
+                s.mode
+            ));
+        }
+        if last != start || !t.is_finite() {
+            return Err(format!(
+                "times out of order: start {start} s, last successful {last} s, model {t} s (before initialization the last successful time is the start time)"
+            ));
+        }
+        return Ok(());
+    }
+    if t < start || last != t {
+        return Err(format!(
+            "times out of order: start {start} s, last successful {last} s, model {t} s (the model is at the last successful time, not before the start)"
+        ));
+    }
+    if let Some(p) = M::record_parameters(&s.model) {
+        if p != s.params {
+            let differ: Vec<String> = s
+                .params
+                .values()
+                .into_iter()
+                .zip(p.values())
+                .filter(|(a, b)| a.1.to_bits() != b.1.to_bits())
+                .map(|((vr, a), (_, b))| {
+                    let name = M::Table::variables()
+                        .iter()
+                        .find(|d| d.vr == vr && d.causality == md_types::Causality::Parameter)
+                        .map_or("?", |d| d.name);
+                    format!("{name} (value reference {vr}): {a} in the store, {b} in the model")
+                })
+                .collect();
+            return Err(format!(
+                "the store's and the model's copies of the parameters differ: {}",
+                differ.join("; ")
+            ));
+        }
+    }
+    Ok(())
 }

@@ -70,6 +70,9 @@ impl Model for Valve {
     fn set_input_derivatives(&mut self, du: &Inputs) -> Result<(), FmiError> {
         Ok(self.0.set_input_derivatives(du)?)
     }
+    fn inputs_leaving_range(&self, t_end: f64) -> Option<String> {
+        self.0.held_inputs().leaving_range(self.0.time(), t_end)
+    }
     fn step_bound(&self) -> f64 {
         self.0.step_bound()
     }
@@ -81,6 +84,9 @@ impl Model for Valve {
             ModelError::Solver(e) => Stop::Failed(e.to_string()),
             e => Stop::Error(e.into()),
         })
+    }
+    fn non_physical(&self) -> Option<String> {
+        self.0.non_physical()
     }
     fn work_summary(&self) -> String {
         let s = self.0.stats();
@@ -94,6 +100,9 @@ impl Model for Valve {
     }
     fn record_time(record: &StateRecord) -> f64 {
         record.t
+    }
+    fn record_parameters(record: &StateRecord) -> Option<Parameters> {
+        Some(record.parameters)
     }
     fn write_record(record: &StateRecord, w: &mut Writer) {
         state::write_record(record, w)

@@ -5,7 +5,7 @@
 //! allocate nothing. Doolittle form: after [`lu_factor`], the strict lower triangle holds the
 //! multipliers of L (unit diagonal implied) and the upper triangle holds U; `piv[k]` is the
 //! row swapped with row `k` at elimination step `k`.
-use super::{Matrix, Vector, N_MAX};
+use crate::system::{Matrix, Vector, N_MAX};
 
 /// The matrix is singular to working precision (a zero or non-finite pivot).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -1,10 +1,10 @@
 //! Cost of one co-simulation step with the Rodas4 integrator on a stiff 7-state system of
 //! the valve's size and time scales: 10,000 `advance` calls of 1e-4 s (one simulated second)
 //! with an input step and restart every 100 calls, then the same span in 100 calls of 1e-2 s.
-//! Prints wall time per call and the work counters. Run: `cargo bench --bench solver_bench`.
+//! Prints wall time per call and the work counters. Run: `cargo bench -p ode --bench solver_bench`.
 //! The `|x_2|` term is a deliberate kink (like an orifice's `sqrt`): it and the lightly
 //! damped 2000 rad/s mode cause most of the rejections the counters show.
-use servovalve::solver::{OdeSystem, Rodas4, SolverOptions, N_MAX};
+use ode::{OdeSystem, Rodas4, SolverOptions, N_MAX};
 use std::time::Instant;
 
 struct Stiff7 {

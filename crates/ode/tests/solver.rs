@@ -1,7 +1,7 @@
 //! Tests of the Rodas4 integrator against problems with exact solutions: accuracy at a given
 //! tolerance, order of convergence (fixed steps), exact landing on the target time across
 //! co-simulation step sizes, determinism and save/restore, and clean failures.
-use servovalve::solver::{Matrix, OdeSystem, Rodas4, SolverError, SolverOptions, N_MAX};
+use ode::{Matrix, OdeSystem, Rodas4, SolverError, SolverOptions, N_MAX};
 
 #[path = "common/problems.rs"]
 mod problems;

@@ -3,8 +3,8 @@
 //! an arbitrary matrix W, Steihaug & Wolfbrandt 1979), observed orders 3 and 2 with the exact
 //! Jacobian, with W = 0 and with a wrong W, L-stability from its stability function, and
 //! exact solutions with error control while one Jacobian serves many steps.
-use servovalve::solver::rosw::{ALPHA, B, B_HAT, GAMMA, GAMMA_IJ, STAGES};
-use servovalve::solver::{Matrix, Method, OdeSystem, Rodas4, SolverOptions, N_MAX};
+use ode::rosw::{ALPHA, B, B_HAT, GAMMA, GAMMA_IJ, STAGES};
+use ode::{Matrix, Method, OdeSystem, Rodas4, SolverOptions, N_MAX};
 
 #[path = "common/problems.rs"]
 mod problems;

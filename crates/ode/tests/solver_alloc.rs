@@ -1,7 +1,7 @@
 //! `Rodas4::advance` must not touch the heap: a co-simulation calls it thousands of times per
 //! simulated second from `fmi2DoStep`. A counting global allocator around `System` counts
 //! the allocations made on this thread while many calls run, after a warm-up.
-use servovalve::solver::{OdeSystem, Rodas4, SolverOptions, N_MAX};
+use ode::{OdeSystem, Rodas4, SolverOptions, N_MAX};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 

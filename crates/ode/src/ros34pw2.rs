@@ -16,11 +16,18 @@
 //! ```
 //!
 //! The conversion ([`transformed`], a few dozen operations) runs once per `advance` call;
-//! `tests/solver_rosw.rs` checks the W-method order conditions on the published table and
-//! the observed orders.
-use super::lu::lu_solve;
-use super::rodas4::{all_finite, factor_iteration_matrix, Attempt, Linearization};
-use super::{OdeSystem, SolverStats, Vector, N_MAX};
+//! `crates/ode/tests/solver_rosw.rs` checks the W-method order conditions on the published
+//! table and the observed orders.
+//!
+//! The method's policies: one Jacobian ([`OdeSystem::jacobian`] or differences) kept over a
+//! call, renewed only after a rejection from an older point; equal steps to the end of a
+//! call, the first step's proposal handed on. This module is public as `ode::rosw` for its
+//! published coefficients.
+use crate::linearize::{all_finite, JacobianPolicy, Linearization, Source};
+use crate::lu::lu_solve;
+use crate::report::SolverStats;
+use crate::scheme::{factor_iteration_matrix, Attempt, Handover, Landing, Policy, Scheme};
+use crate::system::{OdeSystem, Vector, N_MAX};
 
 /// Number of stages.
 pub const STAGES: usize = 4;
@@ -143,10 +150,37 @@ pub fn transformed() -> Transformed {
     t
 }
 
+/// ROS34PW2 run as [`crate::Method::Ros34Pw2`], with its transformed coefficients.
+pub(crate) struct Ros34Pw2Method(pub(crate) Transformed);
+
+impl Scheme for Ros34Pw2Method {
+    const POLICY: Policy = Policy {
+        jacobian: JacobianPolicy::KeepOverCall,
+        source: Source::JacobianOrDifferences,
+        landing: Landing::EvenSplit,
+        handover: Handover::CappedByFirstStep,
+    };
+    const EXPONENT: f64 = 1.0 / 3.0;
+    fn attempt<S: OdeSystem>(
+        &self,
+        sys: &S,
+        n: usize,
+        t: f64,
+        y: &Vector,
+        h: f64,
+        lin: &Linearization,
+        ynew: &mut Vector,
+        yemb: &mut Vector,
+        work: &mut SolverStats,
+    ) -> Result<(), Attempt> {
+        step(&self.0, sys, n, t, y, h, lin, ynew, yemb, work)
+    }
+}
+
 /// One ROS34PW2 step of size `h` from `(t, y)` with the matrix `lin.jac` (any W) and
 /// `f(t, y) = lin.f0`: the order-3 solution in `ynew`, the embedded one in `yemb`.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn attempt<S: OdeSystem>(
+fn step<S: OdeSystem>(
     tr: &Transformed,
     sys: &S,
     n: usize,

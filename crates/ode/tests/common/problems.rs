@@ -1,8 +1,8 @@
-//! Test problems with exact solutions shared by the solver tests (tests/solver.rs for
-//! Rodas4, tests/solver_rosw.rs for ROS34PW2).
+//! Test problems with exact solutions shared by the solver tests (crates/ode/tests/solver.rs for
+//! Rodas4, solver_rosw.rs for ROS34PW2).
 #![allow(dead_code)]
 
-use servovalve::solver::OdeSystem;
+use ode::OdeSystem;
 
 /// x' = A x with A = H diag(lambda) H, H the Householder reflection of v (H = H^-1), so
 /// x(t) = H diag(exp(lambda t)) H x0 exactly.

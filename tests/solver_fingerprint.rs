@@ -1,0 +1,126 @@
+//! Bit fingerprint of the valve's integration for every solver method and port mode (the
+//! analytic one-pass linearization of the default mode, the differenced Jacobian through
+//! the four-port solve of `port_mode = 2`): every bit of the spool position, the state and
+//! the counters after each co-simulation step folded into one hash per run.
+//!
+//! The expected values were recorded by running this file against the solver as it was
+//! before its layering (commit 36da819), not against the code it checks; the solver-only
+//! fingerprint is `crates/ode/tests/fingerprint.rs`. Deterministic: no timing, no threads.
+
+use servovalve::params::Parameters;
+use servovalve::solver::Method;
+use servovalve::valve::{Inputs, Servovalve};
+
+fn fnv(h: &mut u64, w: u64) {
+    for b in w.to_le_bytes() {
+        *h ^= b as u64;
+        *h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+}
+
+/// 200 steps of 1e-4 s of a 100 Hz sine command at 40 % stroke; returns the hash and the
+/// counters (steps, rejected, rhs, Jacobians, LUs).
+fn run(method: Method, port_mode: i32) -> (u64, [u64; 5]) {
+    let p = Parameters {
+        port_mode,
+        ..Parameters::default()
+    };
+    let mut v = Servovalve::new(p).unwrap();
+    v.set_solver_method(method);
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for k in 0..200 {
+        let t = k as f64 * 1e-4;
+        let u = Inputs {
+            u_cmd: 4.0 * (2.0 * std::f64::consts::PI * 100.0 * t).sin(),
+            i_in: 0.0,
+            p_S: 211e5,
+            p_T: 1e5,
+            p_A: 106e5,
+            p_B: 106e5,
+            c_A: 100e5,
+            Zc_A: 3e10,
+            c_B: 110e5,
+            Zc_B: 4e10,
+            c_S: 212e5,
+            Zc_S: 2e10,
+            c_T: 1e5,
+            Zc_T: 1e10,
+        };
+        v.set_inputs(u).unwrap();
+        let r = v.advance_to(t + 1e-4).unwrap();
+        fnv(&mut h, r.h_min_used.to_bits());
+        fnv(&mut h, r.h_max_used.to_bits());
+        fnv(&mut h, v.outputs().x_s.to_bits());
+        for x in v.state() {
+            fnv(&mut h, x.to_bits());
+        }
+    }
+    let s = v.stats();
+    (
+        h,
+        [s.steps, s.rejected, s.rhs_evals, s.jac_evals, s.lu_decomps],
+    )
+}
+
+/// Recorded from commit 36da819: method, port mode, hash, counters.
+const RECORDED: &[(Method, i32, u64, [u64; 5])] = &[
+    (
+        Method::Rodas4,
+        0,
+        0x06594e40ea2a9fc5,
+        [2013, 206, 13109, 2013, 2219],
+    ),
+    (
+        Method::Rodas4,
+        2,
+        0xce6f880af064870e,
+        [1991, 184, 26804, 1991, 2175],
+    ),
+    (
+        Method::Ros34Pw2,
+        0,
+        0x05e554b9a35d1a02,
+        [5012, 81, 22260, 271, 5093],
+    ),
+    (
+        Method::Ros34Pw2,
+        2,
+        0x6091d1eb69807a42,
+        [4980, 85, 22176, 275, 5065],
+    ),
+    (
+        Method::Rodas4Classic,
+        0,
+        0x6ee982d389772790,
+        [1863, 455, 26495, 1863, 2318],
+    ),
+    (
+        Method::Rodas4Classic,
+        2,
+        0xc3a6c7106b8ba590,
+        [1826, 449, 25984, 1826, 2275],
+    ),
+];
+
+#[test]
+fn valve_integration_reproduces_the_recorded_results_bit_for_bit() {
+    let mut table = String::new();
+    let mut got = Vec::new();
+    for method in [Method::Rodas4, Method::Ros34Pw2, Method::Rodas4Classic] {
+        for port_mode in [0, 2] {
+            let (hash, c) = run(method, port_mode);
+            table += &format!("    (Method::{method:?}, {port_mode}, {hash:#018x}, {c:?}),\n");
+            got.push((method, port_mode, hash, c));
+        }
+    }
+    if let Ok(path) = std::env::var("VALVE_FINGERPRINT_OUT") {
+        std::fs::write(path, &table).unwrap();
+    }
+    eprintln!("{table}");
+    assert_eq!(got.len(), RECORDED.len(), "number of runs");
+    for (g, w) in got.iter().zip(RECORDED) {
+        assert_eq!((g.0, g.1), (w.0, w.1));
+        assert_eq!(g.3, w.3, "{:?} port_mode {}: counters", g.0, g.1);
+        assert_eq!(g.2, w.2, "{:?} port_mode {}: hash of every step", g.0, g.1);
+    }
+}

@@ -11,7 +11,7 @@
 use crate::classic::ClassicMethod;
 use crate::control::{error_norm, initial_step, FAC_MAX, FAC_MIN, SAFETY};
 use crate::linearize::linearize;
-use crate::options::{Method, SolverOptions};
+use crate::options::{Method, SolverOptions, WorkBound};
 use crate::report::{SolverError, SolverStats, StepReport};
 use crate::rodas4::Rodas4Method;
 use crate::ros34pw2::{transformed, Ros34Pw2Method};
@@ -20,12 +20,18 @@ use crate::system::{OdeSystem, N_MAX};
 
 /// Consecutive singular iteration matrices tolerated (halving h each time) before failing.
 const MAX_SINGULAR: u32 = 5;
+/// A window of attempts (`WorkBound::stagnation_window`) makes no progress if it advances
+/// `t` by less than this fraction of what the steps left need on average (and the step size
+/// did not grow over it): at that pace the call would need ten thousand times its
+/// `max_steps`.
+const NO_PROGRESS: f64 = 1e-4;
 
 /// The integrator: its options, the step size it proposes for the next call, and its work
 /// counters. It runs the method of [`SolverOptions::method`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rosenbrock {
     opts: SolverOptions,
+    bound: WorkBound,
     h_next: f64,
     stats: SolverStats,
 }
@@ -37,6 +43,7 @@ impl Rosenbrock {
     pub fn new(opts: SolverOptions) -> Self {
         Rosenbrock {
             opts,
+            bound: WorkBound::default(),
             h_next: 0.0,
             stats: SolverStats::default(),
         }
@@ -46,6 +53,13 @@ impl Rosenbrock {
     }
     pub fn set_options(&mut self, opts: SolverOptions) {
         self.opts = opts
+    }
+    /// The bounds on a call's work besides `max_steps` ([`WorkBound::default`] unless set).
+    pub fn work_bound(&self) -> &WorkBound {
+        &self.bound
+    }
+    pub fn set_work_bound(&mut self, bound: WorkBound) {
+        self.bound = bound
     }
 
     /// Advances `x` (length `sys.dim()`) from `*t` to exactly `t_end`.
@@ -213,6 +227,19 @@ impl Rosenbrock {
         if o.max_steps == 0 {
             return bad("max_steps must be at least 1");
         }
+        let b = &self.bound;
+        if !(b.h_min_rel >= 0.0 && b.h_min_rel < 1.0) {
+            return bad("h_min_rel must be in [0, 1)");
+        }
+        if b.max_rejected_in_row == 0 {
+            return bad("max_rejected_in_row must be at least 1");
+        }
+        if b.stagnation_window < 2 {
+            return bad("stagnation_window must be at least 2");
+        }
+        if b.max_differenced_jacobians == 0 {
+            return bad("max_differenced_jacobians must be at least 1");
+        }
         if !(self.h_next >= 0.0 && self.h_next.is_finite()) {
             return bad("h_next must be non-negative and finite");
         }
@@ -240,10 +267,17 @@ impl Rosenbrock {
             return Ok((0.0, 0.0));
         }
         let o = self.opts;
+        let b = self.bound;
         let policy = M::POLICY;
         let mut y = [0.0; N_MAX];
         y[..n].copy_from_slice(&x[..n]);
         let mut lin = linearize(policy.source, &o, sys, n, *t, &y, work)?;
+        // The work bound's counters (WorkBound): Jacobians by differences in this call,
+        // rejections since the last acceptance, attempts and rejections in this window.
+        let mut differenced = lin.differenced as u64;
+        let mut rejected_in_row = 0u64;
+        let (mut window_attempts, mut window_rejected) = (0u64, 0u64);
+        let (mut window_t0, mut window_h0) = (*t, f64::NAN);
         // Whether `lin.jac` belongs to the current point (a kept one may be older).
         let mut jac_fresh = true;
         let mut h = if self.h_next > 0.0 {
@@ -274,6 +308,50 @@ impl Rosenbrock {
                     h,
                 );
             }
+            if differenced > b.max_differenced_jacobians {
+                return fail(
+                    self,
+                    SolverError::TooManyDifferencedSteps {
+                        t: *t,
+                        limit: b.max_differenced_jacobians,
+                    },
+                    h,
+                );
+            }
+            if window_attempts == b.stagnation_window {
+                if 2 * window_rejected >= window_attempts {
+                    return fail(
+                        self,
+                        SolverError::Stagnated {
+                            t: *t,
+                            rejected: window_rejected,
+                            attempts: window_attempts,
+                        },
+                        h,
+                    );
+                }
+                // No progress: the window advanced t by less than NO_PROGRESS of what the
+                // steps left need on average to reach t_end, and the step size did not grow
+                // over it (a transient being resolved grows it).
+                let left = o.max_steps - (work.steps + work.rejected);
+                let advanced = *t - window_t0;
+                let pace_needed = (t_end - *t) / left as f64;
+                if advanced < NO_PROGRESS * pace_needed * window_attempts as f64 && h <= window_h0 {
+                    return fail(
+                        self,
+                        SolverError::NoProgress {
+                            t: *t,
+                            advanced,
+                            attempts: window_attempts,
+                        },
+                        h,
+                    );
+                }
+                (window_attempts, window_rejected) = (0, 0);
+            }
+            if window_attempts == 0 {
+                (window_t0, window_h0) = (*t, h);
+            }
             // Land on t_end exactly; a step within 0.01 % of the remaining span is stretched
             // to it rather than leaving a sliver.
             let h_opt = h;
@@ -292,8 +370,13 @@ impl Rosenbrock {
                 if h < o.h_min || *t + h == *t {
                     return fail(self, SolverError::StepTooSmall { t: *t, h }, h);
                 }
+                let floor = b.h_min_rel * t.abs();
+                if h < floor {
+                    return fail(self, SolverError::StepCollapsed { t: *t, h, floor }, h);
+                }
                 h = (*t + h) - *t;
             }
+            window_attempts += 1;
             let outcome = method.attempt(sys, n, *t, &y, h, &lin, &mut ynew, &mut yemb, work);
             let err = match outcome {
                 Ok(()) => {
@@ -304,8 +387,18 @@ impl Rosenbrock {
                 Err(Attempt::Singular) => {
                     singular_count += 1;
                     work.rejected += 1;
+                    window_rejected += 1;
+                    rejected_in_row += 1;
                     if singular_count > MAX_SINGULAR {
                         return fail(self, SolverError::Singular { t: *t }, h);
+                    }
+                    if rejected_in_row >= b.max_rejected_in_row {
+                        let e = SolverError::Stagnated {
+                            t: *t,
+                            rejected: rejected_in_row,
+                            attempts: rejected_in_row,
+                        };
+                        return fail(self, e, h);
                     }
                     h *= 0.5;
                     rejected_since_accept = true;
@@ -336,7 +429,10 @@ impl Rosenbrock {
                     work,
                 );
                 match next {
-                    Ok(l) => next_lin = Some(l),
+                    Ok(l) => {
+                        differenced += l.differenced as u64;
+                        next_lin = Some(l)
+                    }
                     Err(_) => h_new = h * FAC_MIN,
                 }
             }
@@ -347,6 +443,7 @@ impl Rosenbrock {
                     h_new = h_new.min(h);
                 }
                 rejected_since_accept = false;
+                rejected_in_row = 0;
                 work.steps += 1;
                 h_lo = h_lo.min(h);
                 h_hi = h_hi.max(h);
@@ -381,16 +478,31 @@ impl Rosenbrock {
                 }
             } else {
                 work.rejected += 1;
+                window_rejected += 1;
+                rejected_in_row += 1;
                 rejected_since_accept = true;
                 h = h_new;
                 if !jac_fresh {
                     // The kept Jacobian is from an earlier point: renew it before the retry,
                     // in case it is what failed (a contact closing, a saturation).
                     lin = linearize(policy.source, &o, sys, n, *t, &y, work)?;
+                    differenced += lin.differenced as u64;
                     jac_fresh = true;
                 }
                 if h < o.h_min {
                     return fail(self, SolverError::StepTooSmall { t: *t, h }, h);
+                }
+                let floor = b.h_min_rel * t.abs();
+                if h < floor {
+                    return fail(self, SolverError::StepCollapsed { t: *t, h, floor }, h);
+                }
+                if rejected_in_row >= b.max_rejected_in_row {
+                    let e = SolverError::Stagnated {
+                        t: *t,
+                        rejected: rejected_in_row,
+                        attempts: rejected_in_row,
+                    };
+                    return fail(self, e, h);
                 }
             }
         }

@@ -40,7 +40,11 @@
 //! [`OdeSystem::jacobian`] for tight tolerances (the order tests do). Discontinuities of
 //! `f` inside a call (contacts, saturations) are handled only by step rejection, not
 //! located; a right-hand side that is not Lipschitz costs small steps near the kink.
-//! `h_min` and `max_steps` bound the work of one call.
+//! `h_min` and `max_steps` bound the work of one call, and so does a [`WorkBound`] checked
+//! as the steps go (a comparison per step): a step collapsing below a floor relative to
+//! `t`, attempts rejected many times in a row or half of a window of them (stagnation), and
+//! a lower limit on the Jacobians formed by differences; each fails with its own
+//! [`SolverError`] variant at the last accepted point.
 //!
 //! **Layout** (each layer uses only the ones above it; no module imports the core back):
 //!
@@ -74,7 +78,7 @@ mod system;
 
 pub use integrator::{Rodas4, Rosenbrock};
 pub use lu::{lu_factor, lu_solve, LuError};
-pub use options::{Method, SolverOptions};
+pub use options::{Method, SolverOptions, WorkBound};
 pub use report::{SolverError, SolverStats, StepReport};
 /// The ROS34PW2 coefficients under their former module name.
 pub use ros34pw2 as rosw;
@@ -83,3 +87,8 @@ pub use system::{Matrix, OdeSystem, Vector, N_MAX};
 /// The models' bound on the internal steps of one `advance` (their `max_steps`): a call that
 /// needs more fails, and a co-simulation step can check it before it starts.
 pub const MAX_STEPS_PER_CALL: u64 = 200_000;
+
+/// The default of [`WorkBound::max_differenced_jacobians`]: a tenth of
+/// [`MAX_STEPS_PER_CALL`], since a step whose Jacobian is by differences costs `dim()` extra
+/// evaluations of `f` (the valve's 7 when its four-port solve is not differentiated).
+pub const MAX_DIFFERENCED_STEPS_PER_CALL: u64 = MAX_STEPS_PER_CALL / 10;

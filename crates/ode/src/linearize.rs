@@ -11,6 +11,8 @@ pub(crate) struct Linearization {
     pub(crate) jac: Matrix,
     /// `df/dt`, zero for an autonomous system.
     pub(crate) f_t: Vector,
+    /// Whether `jac` was formed here by differences (what the work bound counts).
+    pub(crate) differenced: bool,
 }
 
 /// Where a method takes its linearization from.
@@ -78,6 +80,7 @@ pub(crate) fn linearize<S: OdeSystem>(
         f0: [0.0; N_MAX],
         jac: [[0.0; N_MAX]; N_MAX],
         f_t: [0.0; N_MAX],
+        differenced: false,
     };
     if source == Source::System
         && sys.linearization(
@@ -107,6 +110,7 @@ pub(crate) fn linearize<S: OdeSystem>(
     work.jac_evals += 1;
     let mut f1 = [0.0; N_MAX];
     if !sys.jacobian(t, &y[..n], &mut lin.jac) {
+        lin.differenced = true;
         let sqrt_eps = f64::EPSILON.sqrt();
         let mut yp = *y;
         for j in 0..n {
@@ -154,6 +158,7 @@ fn refresh_f<S: OdeSystem>(
         f0: [0.0; N_MAX],
         jac: old.jac,
         f_t: old.f_t,
+        differenced: false,
     };
     sys.rhs(t, &y[..n], &mut lin.f0[..n]);
     work.rhs_evals += 1;

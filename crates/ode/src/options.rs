@@ -59,3 +59,52 @@ impl Default for SolverOptions {
         }
     }
 }
+
+/// The bounds on the work of one `advance` call besides [`SolverOptions::max_steps`], each
+/// checked as the steps go, at the cost of a comparison per step, so that no legal input
+/// makes a call run long before it fails: a step size that collapses relative to the time,
+/// step attempts that keep failing, and a lower limit on the steps whose Jacobian is formed
+/// by differences (each costs `dim()` extra evaluations of `f`). Set with
+/// [`Rosenbrock::set_work_bound`](crate::Rosenbrock::set_work_bound); every integrator
+/// starts with [`WorkBound::default`]. None of them changes a call that stays within it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorkBound {
+    /// Step-size collapse: a step (other than the one landing on the end of the call)
+    /// shorter than `h_min_rel * |t|` fails with
+    /// [`SolverError::StepCollapsed`](crate::SolverError::StepCollapsed). Default
+    /// `1024 * f64::EPSILON` (about 2.3e-13): below it the stage times `t + c_i h` are
+    /// rounded by more than a thousandth of the step. `0` turns the check off (the absolute
+    /// [`SolverOptions::h_min`] and `t + h == t` still hold).
+    pub h_min_rel: f64,
+    /// Stagnation: this many step attempts rejected in a row (error test, non-finite stage,
+    /// singular matrix) fail with [`SolverError::Stagnated`](crate::SolverError::Stagnated).
+    /// Default 32: each rejection shrinks the step by at least a tenth, and a transient that
+    /// meets a too-long step needs a handful.
+    pub max_rejected_in_row: u64,
+    /// Stagnation over a window: in each run of this many consecutive attempts (counted from
+    /// the start of the call), half or more rejected fails with
+    /// [`SolverError::Stagnated`](crate::SolverError::Stagnated): the step size then cycles
+    /// (a discontinuous right-hand side chattering) instead of making progress. At the end
+    /// of each window, one that advanced `t` by less than 1e-4 of the pace the remaining
+    /// steps need to reach the end, with the step size not growing, fails with
+    /// [`SolverError::NoProgress`](crate::SolverError::NoProgress). Default 256.
+    pub stagnation_window: u64,
+    /// The lower step limit when the Jacobian is by differences: a call that forms more
+    /// than this many Jacobians by differences (one per step for the methods that renew it
+    /// at every step, one per call and rejection for the W-method) fails with
+    /// [`SolverError::TooManyDifferencedSteps`](crate::SolverError::TooManyDifferencedSteps).
+    /// Default [`MAX_DIFFERENCED_STEPS_PER_CALL`](crate::MAX_DIFFERENCED_STEPS_PER_CALL), a
+    /// tenth of the models' step limit.
+    pub max_differenced_jacobians: u64,
+}
+
+impl Default for WorkBound {
+    fn default() -> Self {
+        WorkBound {
+            h_min_rel: 1024.0 * f64::EPSILON,
+            max_rejected_in_row: 32,
+            stagnation_window: 256,
+            max_differenced_jacobians: crate::MAX_DIFFERENCED_STEPS_PER_CALL,
+        }
+    }
+}

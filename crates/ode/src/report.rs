@@ -65,6 +65,47 @@ pub enum SolverError {
     Singular { t: f64 },
     /// Invalid arguments (target time before the current time, NaN, bad options).
     InvalidArgument { what: &'static str },
+    /// Step-size collapse: the step `h` fell below `floor = h_min_rel * |t|`
+    /// ([`WorkBound::h_min_rel`](crate::WorkBound::h_min_rel)).
+    StepCollapsed { t: f64, h: f64, floor: f64 },
+    /// Stagnation: `rejected` of the last `attempts` step attempts were rejected (all of
+    /// them: [`WorkBound::max_rejected_in_row`](crate::WorkBound::max_rejected_in_row);
+    /// half or more of a window: [`WorkBound::stagnation_window`](crate::WorkBound::stagnation_window)).
+    Stagnated {
+        t: f64,
+        rejected: u64,
+        attempts: u64,
+    },
+    /// No progress: a window of `attempts` step attempts
+    /// ([`WorkBound::stagnation_window`](crate::WorkBound::stagnation_window)) advanced `t`
+    /// by only `advanced` seconds, less than 1e-4 of the pace the steps left need, with the
+    /// step size not growing.
+    NoProgress {
+        t: f64,
+        advanced: f64,
+        attempts: u64,
+    },
+    /// More than `limit` Jacobians formed by differences in one call
+    /// ([`WorkBound::max_differenced_jacobians`](crate::WorkBound::max_differenced_jacobians)).
+    TooManyDifferencedSteps { t: f64, limit: u64 },
+}
+
+impl SolverError {
+    /// The time of the last accepted point, which the state passed in holds (`None` for
+    /// [`SolverError::InvalidArgument`], which leaves both untouched).
+    pub fn time(&self) -> Option<f64> {
+        match *self {
+            SolverError::StepTooSmall { t, .. }
+            | SolverError::TooManySteps { t, .. }
+            | SolverError::NonFinite { t }
+            | SolverError::Singular { t }
+            | SolverError::StepCollapsed { t, .. }
+            | SolverError::Stagnated { t, .. }
+            | SolverError::NoProgress { t, .. }
+            | SolverError::TooManyDifferencedSteps { t, .. } => Some(t),
+            SolverError::InvalidArgument { .. } => None,
+        }
+    }
 }
 
 impl std::fmt::Display for SolverError {
@@ -79,6 +120,30 @@ impl std::fmt::Display for SolverError {
             SolverError::NonFinite { t } => write!(f, "non-finite derivative at t = {t} s"),
             SolverError::Singular { t } => write!(f, "singular iteration matrix at t = {t} s"),
             SolverError::InvalidArgument { what } => write!(f, "invalid solver argument: {what}"),
+            SolverError::StepCollapsed { t, h, floor } => write!(
+                f,
+                "step size collapsed to {h:e} s, below {floor:e} s (the floor relative to the time) at t = {t} s"
+            ),
+            SolverError::Stagnated {
+                t,
+                rejected,
+                attempts,
+            } => write!(
+                f,
+                "no progress: {rejected} of the last {attempts} step attempts rejected at t = {t} s"
+            ),
+            SolverError::NoProgress {
+                t,
+                advanced,
+                attempts,
+            } => write!(
+                f,
+                "no progress: {attempts} step attempts advanced only {advanced:e} s at t = {t} s"
+            ),
+            SolverError::TooManyDifferencedSteps { t, limit } => write!(
+                f,
+                "more than {limit} Jacobians by differences in one call, stopped at t = {t} s"
+            ),
         }
     }
 }

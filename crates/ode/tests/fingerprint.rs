@@ -145,18 +145,14 @@ fn fold_err(h: &mut Fnv, e: &SolverError) {
             h.f(t)
         }
         SolverError::InvalidArgument { .. } => h.push(5),
+        // The work bounds added after the recording: none of these runs reaches them.
+        other => panic!("{other}"),
     }
 }
 
 /// `calls` co-simulation steps of `dt` from `x0`, a restart with a tighter `h_max` half-way,
 /// then one fixed step; returns the hash and the final state, time and counters.
-fn run<S: OdeSystem>(
-    sys: &S,
-    o: SolverOptions,
-    x0: &[f64],
-    dt: f64,
-    calls: usize,
-) -> (u64, Vec<f64>, f64, [u64; 5]) {
+fn run<S: OdeSystem>(sys: &S, o: SolverOptions, x0: &[f64], dt: f64, calls: usize) -> Outcome {
     let n = sys.dim();
     let mut s = Rodas4::new(o);
     let mut x = [0.0; N_MAX];
@@ -222,7 +218,12 @@ fn run<S: OdeSystem>(
 }
 
 /// Every run of the fingerprint: a name and its result.
-fn all_runs() -> Vec<(String, (u64, Vec<f64>, f64, [u64; 5]))> {
+/// What a run leaves: the hash of every call, the final state, time and counters.
+type Outcome = (u64, Vec<f64>, f64, [u64; 5]);
+/// A recorded run: name, hash, final state bits, final time bits, counters.
+type Recorded = (&'static str, u64, &'static [u64], u64, [u64; 5]);
+
+fn all_runs() -> Vec<(String, Outcome)> {
     let mut out = Vec::new();
     let methods = [Method::Rodas4, Method::Ros34Pw2, Method::Rodas4Classic];
     for m in methods {
@@ -280,7 +281,7 @@ fn all_runs() -> Vec<(String, (u64, Vec<f64>, f64, [u64; 5]))> {
 
 /// Recorded from commit 36da819 (see the module doc): name, hash, final state bits, final
 /// time bits, counters (steps, rejected, rhs, Jacobians, LUs).
-const RECORDED: &[(&str, u64, &[u64], u64, [u64; 5])] = &[
+const RECORDED: &[Recorded] = &[
     (
         "stiff-linear Rodas4",
         0x0e5b7dd190c9c0b7,

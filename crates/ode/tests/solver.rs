@@ -1,6 +1,7 @@
 //! Tests of the Rodas4 integrator against problems with exact solutions: accuracy at a given
 //! tolerance, order of convergence (fixed steps), exact landing on the target time across
 //! co-simulation step sizes, determinism and save/restore, and clean failures.
+#![allow(clippy::needless_range_loop)]
 use ode::{Matrix, OdeSystem, Rodas4, SolverError, SolverOptions, N_MAX};
 
 #[path = "common/problems.rs"]
@@ -495,6 +496,7 @@ fn blow_up_past_the_pole_fails_at_the_last_good_point() {
     let err = s.advance(&sys, &mut t, &mut x, 2.0).unwrap_err();
     let t_err = match err {
         SolverError::StepTooSmall { t, .. }
+        | SolverError::StepCollapsed { t, .. }
         | SolverError::TooManySteps { t, .. }
         | SolverError::NonFinite { t } => t,
         other => panic!("unexpected error {other:?}"),
@@ -521,7 +523,9 @@ fn nan_right_hand_side_is_an_error_not_a_result() {
     assert!(
         matches!(
             err,
-            SolverError::StepTooSmall { .. } | SolverError::NonFinite { .. }
+            SolverError::StepTooSmall { .. }
+                | SolverError::StepCollapsed { .. }
+                | SolverError::NonFinite { .. }
         ),
         "{err:?}"
     );
@@ -556,7 +560,7 @@ fn leaving_the_domain_of_f_stops_inside_it() {
     let (mut t, mut x) = (0.0, [1.0]);
     let err = s.advance(&Drain, &mut t, &mut x, 2.0).unwrap_err();
     assert!(
-        matches!(err, SolverError::StepTooSmall { t: te, .. } | SolverError::NonFinite { t: te } if te == t),
+        matches!(err, SolverError::StepTooSmall { t: te, .. } | SolverError::StepCollapsed { t: te, .. } | SolverError::NonFinite { t: te } if te == t),
         "{err:?}"
     );
     assert!(x[0] >= 0.0 && x[0] < 1e-6, "last state {}", x[0]);

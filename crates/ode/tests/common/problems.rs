@@ -1,6 +1,6 @@
 //! Test problems with exact solutions shared by the solver tests (crates/ode/tests/solver.rs for
 //! Rodas4, solver_rosw.rs for ROS34PW2).
-#![allow(dead_code)]
+#![allow(dead_code, clippy::needless_range_loop)]
 
 use ode::OdeSystem;
 

@@ -9,14 +9,15 @@
 //! - [`orifice`]: R elements of the hydraulics: the fixed inlet and drain orifices, the
 //!   nozzle/flapper curtain (a modulated 2-port R with its jet force) and the spool's
 //!   metering orifices (rounded edges, laminar/turbulent law, overlap leakage, flow force).
-//! - [`chamber`]: the pilot chambers, a 2-port C element (compressibility, volume changed by
+//! - [`chamber`] (crate `hydraulics`): the pilot chambers, a 2-port C element (compressibility, volume changed by
 //!   the spool through the TF of area A_s), with the vapour-pressure limit.
-//! - [`mechanics`]: I, C and R elements of the mechanical side, the contact of hard stops,
+//! - [`mechanics`] (crate `hydraulics`): I, C and R elements of the mechanical side, the contact of hard stops,
 //!   the spool's Coulomb friction, and the torque motor's gyrator.
 //! - [`torque_motor`]: the extensions of the torque motor: coil and driver, magnetic
 //!   hysteresis, eddy-current lag.
 
-pub mod chamber;
-pub mod mechanics;
+/// The chamber and mechanics laws live in the crate `hydraulics`, shared with the cylinder
+/// and the supply; these paths stay.
+pub use hydraulics::{chamber, mechanics};
 pub mod orifice;
 pub mod torque_motor;

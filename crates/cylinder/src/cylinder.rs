@@ -1,9 +1,9 @@
 //! The cylinder assembled: parameters, inputs (held between calls, or extrapolated to
 //! first order from the communication point at which they were set), the state and the
-//! stiff solver (the project's Rodas4, `servovalve::solver`).
+//! stiff solver (the project's Rodas4, crate `ode`).
 
-use servovalve::elements::chamber;
-use servovalve::solver::{
+use hydraulics::chamber;
+use ode::{
     Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport,
     MAX_STEPS_PER_CALL, N_MAX,
 };

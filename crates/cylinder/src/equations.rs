@@ -2,15 +2,15 @@
 //!
 //! - two **chambers** (C elements), `q_net = (V / beta) dp/dt` with `V_A = V_A0 + A_A x_p`,
 //!   `V_B = V_B0 + A_B (L_s - x_p)`, and the vapour-pressure floor of the servovalve's
-//!   chamber law (`servovalve::elements::chamber::pressure_rate`: a draining chamber's
+//!   chamber law (`hydraulics::chamber::pressure_rate`: a draining chamber's
 //!   stiffness vanishes at `p_vap`, exact 5 bar above it);
 //! - the **piston** (TF of areas `A_A`, `A_B`): chamber A's volume grows at `A_A v_p`,
 //!   chamber B's shrinks at `A_B v_p`; hydraulic force `F_p = p_A A_A - p_B A_B`;
 //! - the **moving mass** (I): `m dv_p/dt = F_p - F_L - B_v v_p + F_coulomb + F_stops`;
 //! - **friction** (R): viscous `B_v v_p`, Coulomb `F_c tanh(v_p / v_c)`
-//!   (`servovalve::elements::mechanics::coulomb_friction`);
+//!   (`hydraulics::mechanics::coulomb_friction`);
 //! - **end stops** at `x_p = 0` and `x_p = L_s` (stiff damped contacts, push only:
-//!   `servovalve::elements::mechanics::contact`);
+//!   `hydraulics::mechanics::contact`);
 //! - **leakage** (R): internal across the piston seal `q_int = C_int (p_A - p_B)`, external
 //!   at the rod seal `q_ext = C_ext (p_B - p_amb)`;
 //! - the **ports** ([`crate::ports`]): flow sources or TLM boundaries.
@@ -18,7 +18,7 @@
 //! State vector: `[x_p, v_p, p_A, p_B]`. [`evaluate`] computes every quantity once; the
 //! right-hand side and the outputs read that one evaluation.
 
-use servovalve::elements::{chamber, mechanics};
+use hydraulics::{chamber, mechanics};
 
 use crate::params::{Derived, Parameters, PortMode};
 use crate::ports;

@@ -37,8 +37,8 @@
 //! [`monitor`] watches the chamber pressures from one communication step to the next and
 //! names an unstable explicit coupling (the FMU reports it with fmi2Warning).
 //!
-//! The solver is the project's Rodas4 (`servovalve::solver`), the element laws the
-//! servovalve's (`servovalve::elements`); the variable table is generated from
+//! The solver is the project's Rodas4 (the crate `ode`), the element laws the ones the
+//! servovalve uses too (the crate `hydraulics`); the variable table is generated from
 //! `modelDescription/modelDescription.xml` by the shared `md-codegen`.
 #![forbid(unsafe_code)]
 // The spec's names (p_A, A_B, F_L, ...) are kept, case included.
@@ -52,8 +52,8 @@ pub mod ports;
 pub mod variables;
 
 pub use cylinder::{Cylinder, CylinderError, StateRecord};
+/// The solver's types that the cylinder's API returns (the solver is the project's, the
+/// crate `ode`).
+pub use ode::{SolverError, SolverStats, StepReport, MAX_STEPS_PER_CALL};
 pub use params::{Derived, ParamError, Parameters, PortMode};
-/// The solver's types that the cylinder's API returns (the solver is the project's,
-/// `servovalve::solver`).
-pub use servovalve::solver::{SolverError, SolverStats, StepReport, MAX_STEPS_PER_CALL};
 pub use variables::{Inputs, Outputs};

@@ -3,7 +3,7 @@
 //! descriptions. The row types are the servovalve's (one table format for the project's
 //! models).
 
-pub use servovalve::variables::{
+pub use md_types::{
     Capabilities, Causality, InputValues, OutputValues, ParameterValues, VarDef, VarType,
     Variability, VariableTable,
 };

@@ -4,7 +4,7 @@
 //! - the **pump** (flow source with an R to tank): `q_pump = Q_p - C_pl (p_P - p_T)`;
 //! - the **pump volume** (C, `V_P`): `(V_P / beta) dp_P/dt = q_pump - q_rv - q_l`, with the
 //!   servovalve's chamber law and its vapour-pressure floor
-//!   (`servovalve::elements::chamber::pressure_rate`);
+//!   (`hydraulics::chamber::pressure_rate`);
 //! - the **relief valve** (R to tank): `q_rv = K_rv s(p_P - p_cr)`, `s(x) = (x + sqrt(x^2 +
 //!   dp_rv^2)) / 2`, a linear pressure-override characteristic rounded over `dp_rv` (the
 //!   flow at cracking is `K_rv dp_rv / 2`, far below it it tends to `K_rv dp_rv^2 / (4 |x|)`);
@@ -15,7 +15,7 @@
 //!
 //! State vector: `[p_P, q_l, p_S]`. [`evaluate`] computes every quantity once.
 
-use servovalve::elements::chamber;
+use hydraulics::chamber;
 
 use crate::params::{Derived, Parameters};
 use crate::variables::Inputs;

@@ -31,7 +31,7 @@
 //! What is **estimated**: every default (a generic 30 l/min power unit with a 1 m, 10 mm
 //! hose); the line is one lumped R-I-C segment, so wave propagation (the quarter-wave
 //! resonance of a long line) is not modelled. The solver is the project's Rodas4
-//! (`servovalve::solver`), the chamber law the servovalve's.
+//! (the crate `ode`), the chamber law the servovalve's.
 #![forbid(unsafe_code)]
 // The spec's names (p_S, Q_p, ...) are kept, case included.
 #![allow(non_snake_case)]
@@ -41,7 +41,7 @@ pub mod params;
 pub mod supply;
 pub mod variables;
 
+pub use ode::{SolverError, SolverStats, StepReport, MAX_STEPS_PER_CALL};
 pub use params::{Derived, ParamError, Parameters};
-pub use servovalve::solver::{SolverError, SolverStats, StepReport, MAX_STEPS_PER_CALL};
 pub use supply::{StateRecord, Supply, SupplyError};
 pub use variables::{Inputs, Outputs};

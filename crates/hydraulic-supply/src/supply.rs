@@ -1,7 +1,7 @@
 //! The supply assembled: parameters, the input held between calls, the state and the
-//! stiff solver (the project's Rodas4, `servovalve::solver`).
+//! stiff solver (the project's Rodas4, crate `ode`).
 
-use servovalve::solver::{
+use ode::{
     Method, OdeSystem, Rodas4, SolverError, SolverOptions, SolverStats, StepReport,
     MAX_STEPS_PER_CALL, N_MAX,
 };

@@ -7,7 +7,8 @@
 //! per method.
 //!
 //! Everything lives on the stack in arrays of [`N_MAX`]; loops run over `sys.dim()` only.
-//! The integrator's whole state is `(options, h_next, stats)`; a clone continues bit for bit.
+//! The integrator's whole state is `(options, work bound, h_next, stats)`; a clone continues
+//! bit for bit.
 use crate::classic::ClassicMethod;
 use crate::control::{error_norm, initial_step, FAC_MAX, FAC_MIN, SAFETY};
 use crate::linearize::linearize;

@@ -130,7 +130,7 @@ impl std::fmt::Display for SolverError {
                 attempts,
             } => write!(
                 f,
-                "no progress: {rejected} of the last {attempts} step attempts rejected at t = {t} s"
+                "stagnation: {rejected} of the last {attempts} step attempts rejected at t = {t} s"
             ),
             SolverError::NoProgress {
                 t,

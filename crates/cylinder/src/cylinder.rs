@@ -1,10 +1,10 @@
 //! The cylinder assembled: parameters, inputs (held between calls, or extrapolated to
 //! first order from the communication point at which they were set), the state and the
-//! stiff solver (the project's Rodas4, `servovalve::solver`).
+//! stiff solver (the project's Rodas4, crate `ode`).
 
 use cosim::{HeldInputs, HeldRecord, SolverRecord, Stepper};
-use servovalve::elements::chamber;
-use servovalve::solver::{Method, OdeSystem, SolverOptions, SolverStats, StepReport};
+use hydraulics::chamber;
+use ode::{Method, OdeSystem, SolverOptions, SolverStats, StepReport};
 
 use crate::equations::{self, Eval, N, P_A, P_B, X_P};
 use crate::params::{self, Derived, ParamError, Parameters, PortMode};

@@ -1,8 +1,8 @@
 //! The supply assembled: parameters, the input held between calls, the state and the
-//! stiff solver (the project's Rodas4 through `cosim::Stepper`).
+//! stiff solver (the project's Rodas4, crate `ode`, through `cosim::Stepper`).
 
 use cosim::{SolverRecord, Stepper};
-use servovalve::solver::{Method, OdeSystem, SolverOptions, SolverStats, StepReport};
+use ode::{Method, OdeSystem, SolverOptions, SolverStats, StepReport};
 
 use crate::equations::{self, Eval, N, P_P, P_S};
 use crate::params::{self, Derived, Parameters};

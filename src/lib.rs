@@ -10,8 +10,9 @@
 //! - [`effects`]: the catalogue of the extensions of `effects.md` (all off by default);
 //! - [`solver`]: the stiff integrator.
 //!
-//! The FMI 2.0 interface is the crate `servovalve-fmu`, the analysis and the command line
-//! the crate `servovalve-analysis`; this crate has no unsafe code, and
+//! The FMI 2.0 interface is the crate `servovalve-fmu`, the analysis the crates
+//! `servovalve-data`, `-bench`, `-ident`, `-size` and `-study`, the command line
+//! `servovalve-cli`; this crate has no unsafe code, and
 //! its dependencies are md-types (the variable table's row types) and ode (the solver).
 //!
 //! ```

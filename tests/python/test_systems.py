@@ -116,10 +116,10 @@ def test_no_fmu_warns_or_discards_in_the_shipped_system(runs):
 
 def test_a_parameter_set_in_the_form_servovalve_diagnose_writes_can_be_bound_to_the_valve(system, staged, tmp_path):
     """The diagnosis writes the fitted extension as an SSP parameter set
-    (crates/servovalve-analysis/src/diagnose/output.rs); bound after valve.ssv it turns
+    (crates/servovalve-ident/src/diagnose/output.rs); bound after valve.ssv it turns
     the valve in the system into the extended model. The set here has that writer's form
     (checked against its source), with an eddy-current lag that changes the response."""
-    src = (ROOT / "crates" / "servovalve-analysis" / "src" / "diagnose" / "output.rs").read_text()
+    src = (ROOT / "crates" / "servovalve-ident" / "src" / "diagnose" / "output.rs").read_text()
     assert 'version=\\"1.0\\" name=\\"{}\\">\\n  <ssv:Parameters>' in src and '<ssv:Real value=\\"{v:e}\\"/>' in src, \
         "the diagnosis' .ssv writer changed: update this test's copy of its form"
     d = tmp_path / "servo_position"

@@ -8,7 +8,7 @@
 # ideal estimator could reach on its data); five follow-up cases measure the same valves as
 # the diagnosis' further test asks (low amplitudes, a band to 2 kHz, a second supply). About
 # 19 minutes on 2 cores for the 18 cases. Cases and acceptance:
-# crates/servovalve-analysis/src/blind.rs; CI runs a reduced grid (tests/analysis_blind.rs).
+# crates/servovalve-study/src/blind.rs; CI runs a reduced grid (crates/servovalve-study/tests/analysis_blind.rs).
 #
 # A measurement: prints one line per case and the table (target/blind-study/blind_study.md,
 # .json, each case's configuration and data set). Exits non-zero only if a case fails its
@@ -18,7 +18,7 @@
 # Usage: bash tools/bench/blind_diagnosis.sh [--out DIR] [--cases NAME,NAME] [--reduced]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-cargo build --release -q -p servovalve-analysis --example blind_study
+cargo build --release -q -p servovalve-study --example blind_study
 out=target/blind-study
 args=("$@")
 for ((i = 0; i < ${#args[@]}; i++)); do

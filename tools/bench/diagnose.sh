@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cli=target/release/servovalve
-[ -x "$cli" ] || cargo build --release -p servovalve-analysis
+[ -x "$cli" ] || cargo build --release -p servovalve-cli --bin servovalve
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cat > "$work/config.json" <<'JSON'

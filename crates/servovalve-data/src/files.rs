@@ -8,6 +8,7 @@
 //! content: at most [`SHOWN_CHARS`] characters, control characters escaped.
 //!
 //! Writing ([`AtomicFile`], [`write_atomic`]): into a temporary file beside the target,
+//! created anew under a random name (never an existing file or a link followed),
 //! renamed over it only when everything was written, so a failed or interrupted write never
 //! leaves a truncated file and an existing file is either the old one or the new one.
 //! [`refuse_same_file`] keeps a command from writing over its own input.
@@ -223,6 +224,23 @@ pub fn refuse_same_file(input: &Path, output: &Path) -> Result<(), FileError> {
     Ok(())
 }
 
+/// The name of a temporary file or folder beside the target `name`:
+/// `.<name>.tmp-<pid>-<16 hex digits>`, the digits from the standard library's per-process
+/// random hash keys, a counter and the clock, so that another user cannot guess it (and
+/// plant a link there) and two writes of one target never share it.
+fn temp_name(name: &str) -> String {
+    use std::collections::hash_map::RandomState;
+    use std::hash::{BuildHasher, Hasher};
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let mut h = RandomState::new().build_hasher();
+    h.write_u64(COUNTER.fetch_add(1, Ordering::Relaxed));
+    if let Ok(d) = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH) {
+        h.write_u128(d.as_nanos());
+    }
+    format!(".{name}.tmp-{}-{:016x}", std::process::id(), h.finish())
+}
+
 /// A file being written: a temporary file beside the target, renamed over it by
 /// [`AtomicFile::commit`]; dropped without a commit, it is removed and the target is left
 /// as it was.
@@ -247,13 +265,24 @@ impl AtomicFile {
         let name = target
             .file_name()
             .ok_or_else(|| FileError::new(target, "cannot write: not a file name"))?;
-        let temp = target.with_file_name(format!(
-            ".{}.tmp-{}",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        let f = File::create(&temp)
-            .map_err(|e| FileError::new(target, format!("cannot write: {e}")))?;
+        let name = name.to_string_lossy();
+        // A fresh name each attempt, and create_new: whatever is already there (a file, a
+        // symbolic link planted by someone else) is never opened, followed or truncated.
+        let mut attempt = 0;
+        let (temp, f) = loop {
+            let temp = target.with_file_name(temp_name(&name));
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&temp)
+            {
+                Ok(f) => break (temp, f),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 16 => {
+                    attempt += 1;
+                }
+                Err(e) => return Err(FileError::new(target, format!("cannot write: {e}"))),
+            }
+        };
         Ok(AtomicFile {
             target: target.to_path_buf(),
             temp,
@@ -410,10 +439,18 @@ impl StagedDir {
         };
         std::fs::create_dir_all(&parent)
             .map_err(|e| FileError::new(&parent, format!("cannot create: {e}")))?;
-        let stage = parent.join(format!(".{name}.tmp-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&stage);
-        std::fs::create_dir(&stage)
-            .map_err(|e| FileError::new(&stage, format!("cannot create: {e}")))?;
+        // A fresh name each attempt; create_dir never follows or reuses what is there.
+        let mut attempt = 0;
+        let stage = loop {
+            let stage = parent.join(temp_name(&name));
+            match std::fs::create_dir(&stage) {
+                Ok(()) => break stage,
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && attempt < 16 => {
+                    attempt += 1;
+                }
+                Err(e) => return Err(FileError::new(&stage, format!("cannot create: {e}"))),
+            }
+        };
         Ok(StagedDir {
             target: target.to_path_buf(),
             stage,

@@ -56,7 +56,8 @@ pub const MAX_TEST_STEPS: usize = 5_000_000;
 /// Why a sine test could not be done.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SineTestError {
-    /// The test frequency or amplitude is not a positive finite number in range.
+    /// The test frequency or amplitude is not a positive finite number in range, or the
+    /// pressures are outside their declared ranges or the supply is not above the tank.
     BadPoint(String),
     /// The test would take more than [`MAX_TEST_STEPS`] communication steps.
     TooLong { frequency_Hz: f64, steps: f64 },
@@ -103,9 +104,45 @@ pub fn test_steps(f: f64, cfg: &SineTestConfig) -> f64 {
     }
 }
 
+/// Checks the test's pressures: supply, tank and load ports each within the range
+/// modelDescription.xml declares for its input (p_S, p_T, p_A, p_B), and the supply above
+/// the tank (with no pressure difference there is no flow, and a "response" of -300 dB).
+pub fn check_pressures(cfg: &SineTestConfig) -> Result<(), SineTestError> {
+    use servovalve_data::table::format_value as v;
+    for (name, what, p) in [
+        ("p_S", "supply", cfg.p_S),
+        ("p_T", "tank", cfg.p_T),
+        ("p_A", "load port A", cfg.p_A),
+        ("p_B", "load port B", cfg.p_B),
+    ] {
+        let def = servovalve::variables::by_name(name).expect("a declared input");
+        let (lo, hi) = (
+            def.min.unwrap_or(f64::NEG_INFINITY),
+            def.max.unwrap_or(f64::INFINITY),
+        );
+        if !(p.is_finite() && p >= lo && p <= hi) {
+            return Err(SineTestError::BadPoint(format!(
+                "the {what} pressure {} Pa is outside the declared range of {name}, [{}, {}] Pa (absolute)",
+                v(p),
+                v(lo),
+                v(hi)
+            )));
+        }
+    }
+    if cfg.p_S <= cfg.p_T {
+        return Err(SineTestError::BadPoint(format!(
+            "the supply pressure {} Pa must exceed the tank pressure {} Pa (absolute)",
+            v(cfg.p_S),
+            v(cfg.p_T)
+        )));
+    }
+    Ok(())
+}
+
 /// Checks a test point before it runs: amplitude in (0, 100] %, frequency positive and
-/// finite, at most [`MAX_TEST_STEPS`] steps.
+/// finite, at most [`MAX_TEST_STEPS`] steps, the pressures as [`check_pressures`].
 pub fn check_point(amplitude_pct: f64, f: f64, cfg: &SineTestConfig) -> Result<(), SineTestError> {
+    check_pressures(cfg)?;
     if !(amplitude_pct > 0.0 && amplitude_pct <= 100.0) {
         return Err(SineTestError::BadPoint(format!(
             "amplitude {amplitude_pct} % is not in (0, 100] %"

@@ -283,6 +283,8 @@ fn params_from(o: &Options) -> Result<Parameters, Failure> {
     let mut p = Parameters::default();
     simulate::apply_assignments(&mut p, &assignments(o)?)
         .map_err(|e| Failure::Usage(e.to_string()))?;
+    // Every range and relation before any work: a usage error, not a model failure later.
+    servovalve::params::check(&p).map_err(|e| Failure::Usage(e.to_string()))?;
     Ok(p)
 }
 

@@ -189,6 +189,14 @@ pub fn limit(quantity_name: &str) -> Option<f64> {
 
 const FREQUENCY_LIMIT_HZ: f64 = 1e5;
 
+/// Most entries of one manifest list (`frequency_response`, `time_series`, `leakage`): a
+/// bench data set has a few amplitudes and supplies; every entry is measured again on the
+/// model by `compare` and `diagnose`, so 10,000 of them would be days of computing.
+pub const MAX_ENTRIES: usize = 100;
+/// Most frequency-response points of one data set, over all its responses: each point is a
+/// sine test of the model for every candidate of the diagnosis (as `bode --points`' limit).
+pub const MAX_RESPONSE_POINTS: usize = 10_000;
+
 fn pressure_limit() -> f64 {
     defaults::declared_max("p_S")
 }
@@ -739,10 +747,22 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     }
 
     // The entries of one list, each an object with a "file" that exists.
-    let entries =
-        |key: &str| -> Result<Vec<(String, PathBuf, &serde_json::Map<String, Value>)>, DataError> {
-            let list = match obj.get(key) {
+    let entries = |key: &str| -> Result<
+        Vec<(String, PathBuf, &serde_json::Map<String, Value>)>,
+        DataError,
+    > {
+        let list = match obj.get(key) {
                 None | Some(Value::Null) => return Ok(vec![]),
+                Some(Value::Array(a)) if a.len() > MAX_ENTRIES => {
+                    return Err(err(
+                        key,
+                        &format!("\"{key}\""),
+                        format!(
+                            "{} entries, more than the limit of {MAX_ENTRIES} (each is simulated again by compare and diagnose)",
+                            a.len()
+                        ),
+                    ))
+                }
                 Some(Value::Array(a)) => a,
                 Some(v) => {
                     return Err(err(
@@ -752,25 +772,25 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
                     ))
                 }
             };
-            let mut out = vec![];
-            for (i, e) in list.iter().enumerate() {
-                let at = format!("{key}[{i}]");
-                let o = e
-                    .as_object()
-                    .ok_or_else(|| err(&at, &format!("\"{key}\""), "must be an object".into()))?;
-                let file = o.get("file").and_then(Value::as_str).ok_or_else(|| {
-                    err(
-                        &format!("{at}.file"),
-                        &format!("\"{key}\""),
-                        "missing file name".into(),
-                    )
-                })?;
-                let path = files::inside(&dir, file)
-                    .map_err(|why| err(&format!("{at}.file"), &format!("\"{file}\""), why))?;
-                out.push((at, path, o));
-            }
-            Ok(out)
-        };
+        let mut out = vec![];
+        for (i, e) in list.iter().enumerate() {
+            let at = format!("{key}[{i}]");
+            let o = e
+                .as_object()
+                .ok_or_else(|| err(&at, &format!("\"{key}\""), "must be an object".into()))?;
+            let file = o.get("file").and_then(Value::as_str).ok_or_else(|| {
+                err(
+                    &format!("{at}.file"),
+                    &format!("\"{key}\""),
+                    "missing file name".into(),
+                )
+            })?;
+            let path = files::inside(&dir, file)
+                .map_err(|why| err(&format!("{at}.file"), &format!("\"{file}\""), why))?;
+            out.push((at, path, o));
+        }
+        Ok(out)
+    };
     let field = |o: &serde_json::Map<String, Value>,
                  at: &str,
                  path: &Path,
@@ -807,9 +827,20 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     };
 
     let mut frequency_response = vec![];
+    let mut response_points = 0;
     for (at, path, o) in entries("frequency_response")? {
         let a = amplitude(o, &at, &path)?;
         let mut fr = read_frequency_response(&path, a)?;
+        response_points += fr.points.len();
+        if response_points > MAX_RESPONSE_POINTS {
+            return Err(err(
+                &format!("{at}.file"),
+                &format!("\"{}\"", path.file_name().unwrap_or_default().to_string_lossy()),
+                format!(
+                    "the frequency responses up to this one have {response_points} points, more than the limit of {MAX_RESPONSE_POINTS} (each point is a sine test of the model)"
+                ),
+            ));
+        }
         if let Some(p) = field(o, &at, &path, "supply_pressure_Pa")? {
             let needle = format!(
                 "\"{}\"",

@@ -438,7 +438,24 @@ fn cmd_fit_leakage(args: &[String]) -> Result<(), Failure> {
         opts.names.join(","),
         curve.q_leak_m3s.len()
     );
-    let model = leakage::model_leakage(ds.supply_pressure_Pa, ds.tank_pressure_Pa);
+    let curve_model = leakage::model_leakage(ds.supply_pressure_Pa, ds.tank_pressure_Pa);
+    // Progress: the fit's length is not known in advance (Levenberg-Marquardt, holds,
+    // profiles), so the model's curve evaluations are counted, with the time, on a line at
+    // the 1st, 2nd, 4th, 8th ... evaluation (a long curve is minutes of work).
+    let evaluations = std::sync::atomic::AtomicUsize::new(0);
+    let t0 = std::time::Instant::now();
+    let model = move |q: &Parameters, x_s: &[f64]| {
+        let r = curve_model(q, x_s);
+        let n = 1 + evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        if n.is_power_of_two() {
+            eprintln!(
+                "fit-leakage: evaluation {n} of the {}-point curve, {} elapsed",
+                x_s.len(),
+                servovalve_bench::progress::human(t0.elapsed())
+            );
+        }
+        r
+    };
     let fit = leakage::fit_leakage(
         &model,
         &p,

@@ -145,12 +145,14 @@ pub fn check_point(amplitude_pct: f64, f: f64, cfg: &SineTestConfig) -> Result<(
     check_pressures(cfg)?;
     if !(amplitude_pct > 0.0 && amplitude_pct <= 100.0) {
         return Err(SineTestError::BadPoint(format!(
-            "amplitude {amplitude_pct} % is not in (0, 100] %"
+            "amplitude {} % is not in (0, 100] %",
+            servovalve_data::table::format_value(amplitude_pct)
         )));
     }
     if !(f.is_finite() && f > 0.0) {
         return Err(SineTestError::BadPoint(format!(
-            "frequency {f} Hz is not a positive number"
+            "frequency {} Hz is not a positive number",
+            servovalve_data::table::format_value(f)
         )));
     }
     let steps = test_steps(f, cfg);

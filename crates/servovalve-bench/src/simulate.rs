@@ -78,8 +78,14 @@ pub fn set_parameter(p: &mut Parameters, name: &str, value: &str) -> Result<(), 
         .ok_or_else(|| RunError::BadParameter(format!("unknown parameter '{name}'")))?;
     if def.causality != Causality::Parameter {
         return Err(RunError::BadParameter(format!(
-            "'{name}' is not a settable parameter (it is {:?})",
-            def.causality
+            "'{name}' is not a settable parameter (it is {})",
+            match def.causality {
+                Causality::Input => "an input",
+                Causality::Output => "an output",
+                Causality::Parameter => "a parameter",
+                Causality::CalculatedParameter => "a calculated parameter",
+                Causality::Local => "a local variable",
+            }
         )));
     }
     let ok = match def.ty {

@@ -369,7 +369,11 @@ pub fn make_dataset_with_progress(
             .file_name()
             .map(|n| out.join(n))
             .unwrap_or_else(|| out.to_path_buf());
-        format!("{}: {}", name.display(), e.message)
+        format!(
+            "{}: {}",
+            servovalve_data::files::shown_path(&name),
+            e.message
+        )
     };
     let mut rng = Rng::new(seed);
     let test = cfg.sine_test;

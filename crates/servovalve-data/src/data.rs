@@ -718,8 +718,9 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
         // Absolute pressures below 0.5 bar would be a vacuum in the tank line.
         (None, Some(tank)) if tank < 0.5e5 => {
             warnings.push(format!(
-                "tank_pressure_Pa = {tank} Pa and no pressure_reference: taken as gauge (an absolute tank below 0.5e5 Pa would be a vacuum), \
-                 so {atmosphere:e} Pa is added to the supply and tank pressures; say \"pressure_reference\": \"gauge\" or \"absolute\" in the manifest"
+                "tank_pressure_Pa = {} Pa and no pressure_reference: taken as gauge (an absolute tank below 0.5e5 Pa would be a vacuum), \
+                 so {atmosphere:e} Pa is added to the supply and tank pressures; say \"pressure_reference\": \"gauge\" or \"absolute\" in the manifest",
+                format_value(tank)
             ));
             atmosphere
         }
@@ -731,7 +732,11 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
         return Err(err(
             "supply_pressure_Pa",
             "\"supply_pressure_Pa\"",
-            format!("supply {p_s} Pa must exceed tank {p_t} Pa (absolute)"),
+            format!(
+                "supply {} Pa must exceed tank {} Pa (absolute)",
+                format_value(p_s),
+                format_value(p_t)
+            ),
         ));
     }
     let oil = top_num("oil_temperature_C", false)?;
@@ -816,7 +821,7 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
             Some(a) => Err(err(
                 &format!("{at}.amplitude_pct"),
                 &needle,
-                format!("{a} is not in (0, 100]"),
+                format!("{} is not in (0, 100]", format_value(a)),
             )),
             None => Err(err(
                 &format!("{at}.amplitude_pct"),
@@ -862,7 +867,11 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
                 return Err(err(
                     &key,
                     &needle,
-                    format!("supply {p} Pa must exceed tank {p_t} Pa (absolute)"),
+                    format!(
+                        "supply {} Pa must exceed tank {} Pa (absolute)",
+                        format_value(p),
+                        format_value(p_t)
+                    ),
                 ));
             }
             fr.supply_pressure_Pa = Some(p);
@@ -875,18 +884,20 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
             "\"{}\"",
             path.file_name().unwrap_or_default().to_string_lossy()
         );
-        let kind = match o.get("kind").and_then(Value::as_str) {
-            Some("sine") => SeriesKind::Sine,
-            Some("sweep" | "chirp" | "multisine" | "noise" | "broadband") => SeriesKind::Broadband,
+        let kind = match o.get("kind") {
+            Some(Value::String(k)) if k == "sine" => SeriesKind::Sine,
+            Some(Value::String(k))
+                if ["sweep", "chirp", "multisine", "noise", "broadband"].contains(&k.as_str()) =>
+            {
+                SeriesKind::Broadband
+            }
             other => {
-                return Err(err(
-                    &format!("{at}.kind"),
-                    &needle,
-                    format!(
-                        "{} is not one of sine, sweep, chirp, multisine, noise, broadband",
-                        shown(&format!("{other:?}"))
-                    ),
-                ))
+                const KINDS: &str = "sine, sweep, chirp, multisine, noise, broadband";
+                let msg = match other {
+                    None => format!("missing (one of {KINDS})"),
+                    Some(v) => format!("{} is not one of {KINDS}", shown(&v.to_string())),
+                };
+                return Err(err(&format!("{at}.kind"), &needle, msg));
             }
         };
         let a = amplitude(o, &at, &path)?;

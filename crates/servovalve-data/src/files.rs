@@ -49,17 +49,23 @@ impl FileError {
 
 impl fmt::Display for FileError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.path.display(), self.message)
+        write!(f, "{}: {}", shown_path(&self.path), self.message)
     }
 }
 
 impl std::error::Error for FileError {}
 
-/// What kind of file `m` is, for messages.
+/// What kind of file `m` is, for messages ("it is a directory", "it is a regular file").
 fn kind(m: &std::fs::Metadata) -> &'static str {
     let t = m.file_type();
+    if t.is_file() {
+        return "a regular file";
+    }
     if t.is_dir() {
         return "a directory";
+    }
+    if t.is_symlink() {
+        return "a symbolic link";
     }
     #[cfg(unix)]
     {
@@ -153,23 +159,23 @@ pub fn inside(dir: &Path, name: &str) -> Result<PathBuf, String> {
     .map_err(|e| {
         format!(
             "the data-set folder {} cannot be resolved: {e}",
-            dir.display()
+            shown_path(&dir)
         )
     })?;
     let real = std::fs::canonicalize(&path)
-        .map_err(|e| format!("file {} does not exist ({e})", path.display()))?;
+        .map_err(|e| format!("file {} does not exist ({e})", shown_path(&path)))?;
     if !real.starts_with(&base) {
         return Err(format!(
             "{} leads out of the data-set folder (a symbolic link to {}); files must lie inside it",
-            path.display(),
-            real.display()
+            shown_path(&path),
+            shown_path(&real)
         ));
     }
-    let m = std::fs::metadata(&real).map_err(|e| format!("{}: {e}", path.display()))?;
+    let m = std::fs::metadata(&real).map_err(|e| format!("{}: {e}", shown_path(&path)))?;
     if !m.is_file() {
         return Err(format!(
             "{} is {}, not a data file",
-            path.display(),
+            shown_path(&path),
             kind(&m)
         ));
     }
@@ -185,6 +191,25 @@ pub fn shown(s: &str) -> String {
             out.push_str("...");
             break;
         }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A path for a message or a log line: control characters escaped (`\n`, `\u{1b}`), so
+/// that a file name cannot break a message into lines or drive the terminal; not shortened.
+pub fn shown_path(p: impl AsRef<Path>) -> String {
+    escape_controls(&p.as_ref().to_string_lossy())
+}
+
+/// `s` with its control characters escaped (as [`shown`], without the length limit).
+pub fn escape_controls(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
         if c.is_control() {
             out.extend(c.escape_default());
         } else {
@@ -217,7 +242,7 @@ pub fn refuse_same_file(input: &Path, output: &Path) -> Result<(), FileError> {
             output,
             format!(
                 "refusing to write over the input {} (choose another output file)",
-                input.display()
+                shown_path(&input)
             ),
         ));
     }
@@ -526,9 +551,10 @@ impl Drop for StagedDir {
     }
 }
 
-/// The last component of a path, for messages (empty when it has none).
+/// The last component of a path, for messages (empty when it has none; control
+/// characters escaped as [`shown_path`]).
 pub fn file_name(p: &Path) -> String {
     p.file_name()
-        .map(|s| s.to_string_lossy().into_owned())
+        .map(|s| escape_controls(&s.to_string_lossy()))
         .unwrap_or_default()
 }

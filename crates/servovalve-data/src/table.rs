@@ -54,7 +54,7 @@ impl DataError {
 
 impl fmt::Display for DataError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file.display())?;
+        write!(f, "{}", crate::files::shown_path(&self.file))?;
         if let Some(l) = self.line {
             write!(f, ":{l}")?;
         }

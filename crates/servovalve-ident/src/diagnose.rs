@@ -579,7 +579,7 @@ fn split_points(
     if all.is_empty() {
         return bad(format!(
             "{}: the data set has no frequency response to diagnose",
-            ds.dir.display()
+            servovalve_data::files::shown_path(&ds.dir)
         ));
     }
     let (is_train, text): (TrainRule, String) = match split {

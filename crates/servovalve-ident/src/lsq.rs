@@ -86,7 +86,11 @@ pub fn termination_text(t: &TerminationReason) -> String {
             format!("no further improvement possible ({what} at machine precision)")
         }
         TerminationReason::LostPatience => "the evaluation budget ran out".into(),
-        other => format!("{other:?}"),
+        TerminationReason::NoParameters => "there is no parameter to fit".into(),
+        TerminationReason::NoResiduals => "there are no residuals to fit".into(),
+        TerminationReason::WrongDimensions(what) => {
+            format!("the problem's dimensions do not agree ({what})")
+        }
     }
 }
 

@@ -236,7 +236,7 @@ impl Options {
 /// Says on stderr that an existing output file was replaced.
 fn replaced(path: &std::path::Path, was: bool) {
     if was {
-        eprintln!("note: replaced the existing {}", path.display());
+        eprintln!("note: replaced the existing {}", files::shown_path(&path));
     }
 }
 
@@ -264,7 +264,7 @@ fn cmd_simulate(args: &[String]) -> Result<(), Failure> {
     if let Some(b) = &bar {
         b.finish(n);
     }
-    eprintln!("simulate: wrote {n} rows to {}", output.display());
+    eprintln!("simulate: wrote {n} rows to {}", files::shown_path(&output));
     replaced(&output, was);
     Ok(())
 }
@@ -338,7 +338,8 @@ fn cmd_bode(args: &[String]) -> Result<(), Failure> {
     let amps = number_list(&o, "amplitudes", &[5.0, 40.0, 100.0])?;
     if let Some(a) = amps.iter().find(|a| **a > 100.0) {
         return Err(Failure::Usage(format!(
-            "--amplitudes: {a} % is beyond the rated stroke"
+            "--amplitudes: {} % is beyond the rated stroke",
+            table::format_value(*a)
         )));
     }
     if let Some((_, a)) = amps
@@ -347,7 +348,8 @@ fn cmd_bode(args: &[String]) -> Result<(), Failure> {
         .find(|(i, a)| amps[..*i].contains(a))
     {
         return Err(Failure::Usage(format!(
-            "--amplitudes: {a} % is given twice"
+            "--amplitudes: {} % is given twice",
+            table::format_value(*a)
         )));
     }
     let (f_min, f_max) = (
@@ -373,7 +375,8 @@ fn cmd_bode(args: &[String]) -> Result<(), Failure> {
     let resp = frf::sweep(&p, &amps, &freqs, &cfg, &|d, _| bar.update(d)).map_err(|(pt, e)| {
         Failure::Job(format!(
             "model failed at {} % and {} Hz: {e}",
-            pt.amplitude_pct, pt.frequency_Hz
+            table::format_value(pt.amplitude_pct),
+            table::format_value(pt.frequency_Hz)
         ))
     })?;
     bar.finish(amps.len() * freqs.len());
@@ -429,7 +432,7 @@ fn cmd_fit_leakage(args: &[String]) -> Result<(), Failure> {
     let curve = ds.leakage.first().ok_or_else(|| {
         Failure::Job(format!(
             "{}: the data set has no leakage curve",
-            ds.dir.display()
+            files::shown_path(&ds.dir)
         ))
     })?;
     announce(&ds);
@@ -463,7 +466,12 @@ fn cmd_fit_leakage(args: &[String]) -> Result<(), Failure> {
         &curve.q_leak_m3s,
         &opts,
     )
-    .map_err(|e| Failure::Job(format!("{}: leakage fit: {e}", curve.file.display())))?;
+    .map_err(|e| {
+        Failure::Job(format!(
+            "{}: leakage fit: {e}",
+            files::shown_path(&curve.file)
+        ))
+    })?;
     print!("{}", leakage_text(&fit));
     if let Some(j) = o.get("json") {
         let mut v = leakage_json(&fit);
@@ -554,7 +562,10 @@ fn cmd_compare(args: &[String]) -> Result<(), Failure> {
     bar.finish(total);
     let was = report::write_report(&ds, &c, &out).map_err(Failure::Job)?;
     if was > 0 {
-        eprintln!("note: replaced the earlier report in {}", out.display());
+        eprintln!(
+            "note: replaced the earlier report in {}",
+            files::shown_path(&out)
+        );
     }
     for a in &c.amplitudes {
         let f = |v: Option<f64>| {
@@ -568,11 +579,11 @@ fn cmd_compare(args: &[String]) -> Result<(), Failure> {
             f(a.first_violation_hz)
         );
     }
-    println!("report: {}", out.join("report.md").display());
+    println!("report: {}", files::shown_path(&out.join("report.md")));
     if let Some(Err(e)) = c.leakage.iter().find(|l| l.is_err()) {
         return Err(Failure::Job(format!(
             "{e} (the report in {} says so and simulates with the start parameters)",
-            out.display()
+            files::shown_path(&out)
         )));
     }
     Ok(())
@@ -679,7 +690,7 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
         if !["json", "csv", "ssv"].contains(&ext.as_str()) {
             return Err(Failure::Usage(format!(
                 "--params-out: '{}' must end in .json, .csv or .ssv",
-                path.display()
+                files::shown_path(&path)
             )));
         }
     }
@@ -701,7 +712,7 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
     }
     if let Some(path) = &params_out {
         diagnose::write_parameter_set(path, &d).map_err(Failure::Job)?;
-        println!("parameter set ({}): {}", d.chosen, path.display());
+        println!("parameter set ({}): {}", d.chosen, files::shown_path(&path));
     }
     Ok(())
 }
@@ -725,7 +736,7 @@ fn cmd_size(args: &[String]) -> Result<(), Failure> {
         if paramset::extension(path) != *ext {
             return Err(Failure::Usage(format!(
                 "'{}' must end in .{ext}",
-                path.display()
+                files::shown_path(&path)
             )));
         }
     }
@@ -768,7 +779,7 @@ fn cmd_size(args: &[String]) -> Result<(), Failure> {
     for (path, _) in &outputs {
         let was = paramset::write(path, &set).map_err(Failure::Job)?;
         replaced(path, was);
-        println!("wrote {}", path.display());
+        println!("wrote {}", files::shown_path(&path));
     }
     Ok(())
 }
@@ -797,7 +808,7 @@ fn cmd_make_dataset(args: &[String]) -> Result<(), Failure> {
     .map_err(Failure::Job)?;
     println!(
         "wrote {} (synthetic, seed {seed})",
-        out.join("dataset.json").display()
+        files::shown_path(&out.join("dataset.json"))
     );
     Ok(())
 }

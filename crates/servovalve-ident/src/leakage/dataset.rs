@@ -38,7 +38,12 @@ pub fn leakage_calibrated(
                 &lc.q_leak_m3s,
                 &FitOptions::default(),
             )
-            .map_err(|e| format!("{}: leakage fit: {e}", lc.file.display())),
+            .map_err(|e| {
+                format!(
+                    "{}: leakage fit: {e}",
+                    servovalve_data::files::shown_path(&lc.file)
+                )
+            }),
         );
     }
     let mut cal = *p;

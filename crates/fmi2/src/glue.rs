@@ -263,7 +263,10 @@ unsafe fn resources(location: fmi2String, logger: &Logger) -> Option<std::path::
     match parsed {
         Ok(p) => Some(p),
         Err(why) => {
-            let shown = raw.to_string_lossy();
+            // The importer's text, and the reason that quotes it: control characters escaped
+            // (a newline would forge a log line, ESC drive a terminal).
+            let shown = uri::escape_controls(&raw.to_string_lossy());
+            let why = uri::escape_controls(&why);
             let msg = format!("fmi2Instantiate: fmuResourceLocation \"{shown}\" ignored ({why}); this FMU needs no resources");
             logger.log(fmi2Warning, Category::StatusWarning, &msg);
             None
@@ -324,7 +327,10 @@ pub unsafe fn instantiate<S: Slave>(
             }
         };
         let shown = match slave.resources() {
-            Some(p) => format!("resources at {}", p.display()),
+            Some(p) => format!(
+                "resources at {}",
+                uri::escape_controls(&p.to_string_lossy())
+            ),
             None => "no resource location".into(),
         };
         let text = format!(

@@ -7,6 +7,20 @@
 
 use std::path::PathBuf;
 
+/// `s` with its control characters escaped (`\n`, `\u{1b}`), for the log: a location or
+/// a decoded path (`%0A`) must not break a log line or drive a terminal.
+pub fn escape_controls(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// The local path of a `file:` URI, percent-decoded.
 pub fn resource_path(uri: &str) -> Result<PathBuf, String> {
     let scheme_end = uri

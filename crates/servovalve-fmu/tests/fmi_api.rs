@@ -110,6 +110,38 @@ fn a_resource_location_that_cannot_be_read_is_ignored_with_a_warning() {
 }
 
 #[test]
+fn control_characters_of_a_resource_location_are_escaped_in_the_log() {
+    // Issue 18, F8: the location (or its decoded path) was echoed raw into the log.
+    let fmu = Fmu::load();
+    for (loc, says) in [
+        (
+            "file:///tmp/a%0Ab%1B[31m/resources",
+            "resources at /tmp/a\\nb\\u{1b}[31m/resources",
+        ),
+        (
+            "http://example.com/a\nfmi2Instantiate: forged\u{1b}[2J",
+            "fmuResourceLocation \"http://example.com/a\\nfmi2Instantiate: forged\\u{1b}[2J\" ignored",
+        ),
+    ] {
+        let inst = fmu
+            .try_instantiate("ctl", CO_SIMULATION, GUID, Some(loc), true)
+            .unwrap_or_else(|l| panic!("{loc:?}: {l:?}"));
+        let logs = inst.logs();
+        assert!(
+            logs.iter().any(|e| e.message.contains(says)),
+            "{loc:?}: {}",
+            inst.all_messages()
+        );
+        assert!(
+            logs.iter()
+                .all(|e| !e.message.contains('\n') && !e.message.contains('\u{1b}')),
+            "{loc:?}: {:?}",
+            inst.all_messages()
+        );
+    }
+}
+
+#[test]
 fn every_resource_uri_form_is_decoded_to_the_same_path() {
     let fmu = Fmu::load();
     for uri in [

@@ -7,4 +7,4 @@
 # step and <= 1e-4 of the amplitude in the standard case). Takes a few minutes.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-cargo run --release -q -p servovalve-analysis --example fidelity_budget -- "$@"
+cargo run --release -q -p servovalve-size --example fidelity_budget -- "$@"

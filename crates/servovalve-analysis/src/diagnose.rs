@@ -85,6 +85,7 @@
 //! `diagnose/fit.rs` holds the least-squares problem, `diagnose/output.rs` the JSON, the
 //! summary and the parameter-set files.
 
+mod adequacy;
 mod calibrate;
 mod consider;
 mod design;
@@ -92,6 +93,7 @@ mod fit;
 mod output;
 mod pairs;
 
+pub use adequacy::{Closest, Remainder, FIT_RATIO, NOISE};
 pub use calibrate::{BaseSensitivity, Calibration, BASE_CANDIDATES};
 pub use pairs::{is_pair, members, pair_id, PAIR_SCREEN};
 
@@ -429,6 +431,25 @@ pub enum Verdict {
     /// held-out part worse than the base model: it is not named as the cause (the training
     /// improvement is the effect absorbing something else), and the base model is kept.
     WorseOnHeldOut(String),
+    /// The model the ranking picked (the named effect's, or the base model's for "no effect
+    /// needed" or "worse on held-out") does not fit to the noise on the training band or
+    /// does not predict the held-out band within its predictive uncertainty
+    /// (`diagnose/adequacy.rs`): no cause is named; what remains, where, at which
+    /// amplitude, and the candidates that came closest.
+    PartlyExplained(Box<Remainder>),
+}
+
+impl Verdict {
+    /// The verdict's kind as in the JSON ("no_effect", "named", ...).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Verdict::NoEffect => "no_effect",
+            Verdict::Named(_) => "named",
+            Verdict::Ambiguous(_) => "ambiguous",
+            Verdict::WorseOnHeldOut(_) => "worse_on_held_out",
+            Verdict::PartlyExplained(_) => "partly_explained",
+        }
+    }
 }
 
 /// The held-out errors of base and extended model at one point.
@@ -868,20 +889,41 @@ pub fn diagnose_with_log(
             fits[i] = g;
         }
     }
-    // The predictive uncertainties on the held-out points, only when the held-out test
-    // needs them (the extension's RMS there is worse than the base model's).
-    let score_of = |id: &str, fits: &[CandidateFit]| {
-        fits.iter()
-            .find(|f| f.id == id)
-            .map(|f| held_score(f, opts.deg_per_db))
-    };
-    if pick != "base" && score_of(&pick, &fits) > score_of("base", &fits) {
-        for (i, coords) in &final_coords {
-            fits[*i].held_sd =
-                fit::predictive_sd(&setup, &fits[*i], coords, &held).unwrap_or_default();
-        }
+    // The predictive uncertainties on the held-out points of the pick and the base model:
+    // the held-out test below weighs errors by them where the extension is worse in RMS,
+    // and the verdict's model is judged against them (`diagnose/adequacy.rs`).
+    for (i, coords) in &final_coords {
+        fits[*i].held_sd = fit::predictive_sd(&setup, &fits[*i], coords, &held).unwrap_or_default();
     }
-    let (verdict, mut explanation, separating_test) = confirm_on_held_out(decided, &fits, opts);
+    let (verdict, explanation, separating_test) = confirm_on_held_out(decided, &fits, opts);
+    // The model the verdict rests on must fit (the noise on the training band, its
+    // predictive uncertainty on the held-out band); else the verdict is "partly explained".
+    let judged = match &verdict {
+        Verdict::Named(id) => id.clone(),
+        Verdict::Ambiguous(ids) => ids[0].clone(),
+        _ => "base".to_string(),
+    };
+    let (verdict, mut explanation) = match fits.iter().find(|f| f.id == judged) {
+        Some(f) => match adequacy::remainder(f, &train, &fits, opts.deg_per_db, verdict.kind()) {
+            Some(r) => {
+                let e = format!(
+                    "{}; the ranking alone said: {explanation}",
+                    adequacy::text(&r)
+                );
+                (Verdict::PartlyExplained(Box::new(r)), e)
+            }
+            None => {
+                let e = format!(
+                    "{explanation}; {} fits to the noise (training scatter {:.2} x the noise, held-out errors {:.2} x their predictive uncertainty; at most {FIT_RATIO} each)",
+                    if judged == "base" { "the calibrated base model" } else { "its extended model" },
+                    adequacy::train_ratio(f),
+                    adequacy::held_ratio(f, opts.deg_per_db)
+                );
+                (verdict, e)
+            }
+        },
+        None => (verdict, explanation),
+    };
     if let Some(f) = fits
         .iter()
         .find(|f| f.id == pick && f.termination.starts_with(FINAL))
@@ -897,6 +939,7 @@ pub fn diagnose_with_log(
         Verdict::NoEffect | Verdict::WorseOnHeldOut(_) => "base".to_string(),
         Verdict::Named(id) => id.clone(),
         Verdict::Ambiguous(ids) => ids[0].clone(),
+        Verdict::PartlyExplained(r) => r.model.clone(),
     };
     let chosen_at = fits.iter().position(|f| f.id == chosen);
     let chosen_coords =

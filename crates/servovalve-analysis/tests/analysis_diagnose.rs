@@ -198,6 +198,67 @@ fn data_from_the_base_model_with_noise_only_need_no_effect() {
     assert!(d.held_rms_base.1 < 1.0 && d.held_rms_base.0 < 0.15);
 }
 
+/// The data set of `measured` (the model's response through the synthetic generator, with
+/// its seeded noise) multiplied, in this test, by an analytic transfer function the
+/// catalogue has no effect for: a notch at `f0` Hz, `H(s) = (s^2 + 2 z_z w0 s + w0^2) /
+/// (s^2 + 2 z_p w0 s + w0^2)` (a lightly damped antiresonance: at `f0` the gain drops by
+/// `20 log10(z_z / z_p)` and the phase swings up and back). Another code path than the fit's.
+fn with_notch(mut ds: Dataset, f0: f64, z_z: f64, z_p: f64) -> Dataset {
+    for r in &mut ds.frequency_response {
+        for p in &mut r.points {
+            let x = p.frequency_Hz / f0;
+            let (re, im_n, im_d) = (1.0 - x * x, 2.0 * z_z * x, 2.0 * z_p * x);
+            p.gain_dB += 10.0 * ((re * re + im_n * im_n) / (re * re + im_d * im_d)).log10();
+            p.phase_deg += (im_n.atan2(re) - im_d.atan2(re)).to_degrees();
+        }
+    }
+    ds
+}
+
+#[test]
+fn an_effect_outside_the_catalogue_is_partly_explained_never_named() {
+    // A notch at 400 Hz (12 dB deep), in the training band's top (the split trains up to
+    // 457 Hz on 20 Hz to 1 kHz): no catalogue effect has an antiresonance.
+    let (f0, z_z, z_p) = (400.0, 0.1, 0.4);
+    let ds = with_notch(measured("notch", &perturbed_b_f(), 14), f0, z_z, z_p);
+    let d = diagnose(&ds, &Parameters::default(), &DiagnoseOptions::default()).unwrap();
+    println!("{}", diagnose::summary(&d));
+    let Verdict::PartlyExplained(r) = &d.verdict else {
+        panic!("{:?}, not partly explained: {}", d.verdict, d.explanation)
+    };
+    // The criterion: the remaining misfit exceeds the noise on one band at least.
+    assert!(
+        r.train_ratio > diagnose::FIT_RATIO || r.held_ratio > diagnose::FIT_RATIO,
+        "{r:?}"
+    );
+    // Where: the points beyond 3 sd lie around the notch (the notch moves the response by
+    // more than 3 x 0.05 dB from about f0 / 1.6 to f0 * 1.6).
+    let (lo, hi) = r.band_Hz.expect("points beyond 3 sd");
+    assert!(lo <= f0 * 1.6 && hi >= f0 / 1.6, "band {lo} to {hi} Hz");
+    assert!(!r.closest.is_empty());
+    assert!(
+        d.explanation.starts_with("partly explained"),
+        "{}",
+        d.explanation
+    );
+    // The JSON: a kind and structured fields, not a phrase.
+    let v = diagnose::to_json(&d);
+    let j = &v["verdict"];
+    assert_eq!(j["kind"], "partly_explained");
+    for key in [
+        "train_rms_dB",
+        "train_rms_deg",
+        "held_out_rms_dB",
+        "held_out_rms_deg",
+    ] {
+        assert!(j[key].as_f64().unwrap() > 0.0, "{key}: {j}");
+    }
+    assert!(j["band_Hz"]["low"].as_f64().unwrap() <= j["band_Hz"]["high"].as_f64().unwrap());
+    assert!(j["worst_amplitude"]["amplitude_pct"].as_f64().is_some());
+    assert!(!j["closest"].as_array().unwrap().is_empty());
+    assert!(j["closest"][0]["id"].as_str().is_some());
+}
+
 #[test]
 fn the_parameter_set_is_written_as_json_csv_and_ssv_start_values() {
     let (_, d) = delay_case();

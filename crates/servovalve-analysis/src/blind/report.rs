@@ -17,6 +17,10 @@ pub fn verdict_text(v: &Verdict) -> String {
         Verdict::Named(id) => id.clone(),
         Verdict::Ambiguous(ids) => format!("ambiguous: {}", ids.join(", ")),
         Verdict::WorseOnHeldOut(id) => format!("worse on held-out: {id}"),
+        Verdict::PartlyExplained(r) => format!(
+            "partly explained (closest: {})",
+            r.closest.first().map_or("none", |c| c.id.as_str())
+        ),
     }
 }
 

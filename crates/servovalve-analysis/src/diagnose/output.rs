@@ -46,6 +46,7 @@ pub fn to_json(d: &Diagnosis) -> Value {
         Verdict::Named(id) => json!({"kind": "named", "effect": id}),
         Verdict::Ambiguous(ids) => json!({"kind": "ambiguous", "effects": ids}),
         Verdict::WorseOnHeldOut(id) => json!({"kind": "worse_on_held_out", "effect": id}),
+        Verdict::PartlyExplained(r) => remainder_json(r),
     };
     json!({
         "data_set": d.data_name,
@@ -100,6 +101,35 @@ pub fn to_json(d: &Diagnosis) -> Value {
             })).collect::<Vec<_>>(),
         })),
         "elapsed_s": d.elapsed_s,
+    })
+}
+
+/// A "partly explained" verdict's structured fields (`diagnose/adequacy.rs`).
+fn remainder_json(r: &super::Remainder) -> Value {
+    let w = &r.worst_point;
+    json!({
+        "kind": "partly_explained",
+        "model": r.model,
+        "ranking_verdict": r.ranking_verdict,
+        "fit_ratio_limit": super::FIT_RATIO,
+        "noise_per_weighted_residual": super::NOISE,
+        "train_rms_dB": f(r.train_rms_dB), "train_rms_deg": f(r.train_rms_deg),
+        "held_out_rms_dB": f(r.held_rms_dB), "held_out_rms_deg": f(r.held_rms_deg),
+        "train_ratio": f(r.train_ratio), "held_out_ratio": f(r.held_ratio),
+        "band_Hz": r.band_Hz.map(|(lo, hi)| json!({"low": lo, "high": hi})),
+        "worst_amplitude": {
+            "amplitude_pct": f(r.worst_amplitude_pct),
+            "rms_dB": f(r.worst_amplitude_rms_dB), "rms_deg": f(r.worst_amplitude_rms_deg),
+        },
+        "worst_point": {
+            "amplitude_pct": w.amplitude_pct, "supply_pressure_Pa": w.supply_Pa, "frequency_Hz": w.frequency_Hz,
+            "gain_error_dB": f(w.gain_error_dB), "phase_error_deg": f(w.phase_error_deg),
+        },
+        "closest": r.closest.iter().map(|c| json!({
+            "id": c.id, "vs_base": f(c.vs_base),
+            "train_rms_dB": f(c.train_rms_dB), "train_rms_deg": f(c.train_rms_deg),
+            "held_out_rms_dB": f(c.held_rms_dB), "held_out_rms_deg": f(c.held_rms_deg),
+        })).collect::<Vec<_>>(),
     })
 }
 

@@ -90,18 +90,20 @@ mod calibrate;
 mod consider;
 mod design;
 mod fit;
+mod limits;
 mod output;
 mod pairs;
 
 pub use adequacy::{Closest, Remainder, FIT_RATIO, NOISE};
 pub use calibrate::{BaseSensitivity, Calibration, BASE_CANDIDATES};
+pub use limits::DetectionLimit;
 pub use pairs::{is_pair, members, pair_id, PAIR_SCREEN};
 
 use rayon::prelude::*;
 
 use super::data::{BodePoint, Dataset};
 use super::frf::SineTestConfig;
-pub use design::{TestAdvice, ADVICE_WIDTH};
+pub use design::{DetectionGain, TestAdvice, ADVICE_WIDTH};
 use fit::{fit_candidate, simulate, weighted, Coord, Scanned, Setup};
 pub use output::{
     advice_text, calibration_text, differing, off_text, summary, to_json, write_parameter_set,
@@ -520,6 +522,9 @@ pub struct Diagnosis {
     /// A further test and the intervals it would give, when an effect parameter of the
     /// extended model is loosely determined (`diagnose/design.rs`).
     pub test_advice: Option<TestAdvice>,
+    /// For every candidate effect, the smallest magnitude these data would have shown at
+    /// the calibrated base (`diagnose/limits.rs`).
+    pub detection_limits: Vec<DetectionLimit>,
     pub elapsed_s: f64,
 }
 
@@ -735,7 +740,9 @@ pub fn diagnose_with_log(
         t0.elapsed().as_secs_f64(),
         SCAN.len() * effects.len()
     ));
-    let (scanned, mut failed) = scan(&setup, &calibrated, &effects, opts);
+    let (scanned, mut failed, scan_runs) = scan(&setup, &calibrated, &effects, opts);
+    let detection_limits =
+        limits::detection_limits(&scan_runs, &calibration.fit, opts.criterion, opts.margin);
     log(&format!(
         "{:.1} s: fitting {} candidates",
         t0.elapsed().as_secs_f64(),
@@ -953,6 +960,37 @@ pub fn diagnose_with_log(
         }
         _ => None,
     };
+    // Every verdict that names no effect gets advice too (issue 17, item 4): look-alikes,
+    // the test that tells them apart; else the test that lowers the loosest detection limit.
+    let all_points: Vec<Point> = train.iter().chain(&held).copied().collect();
+    let test_advice = match (&verdict, test_advice) {
+        (_, Some(a)) => Some(a),
+        (Verdict::Named(_), None) => None,
+        (Verdict::Ambiguous(ids), None) => {
+            let fit_of = |id: &String| fits.iter().find(|f| &f.id == id);
+            match (fit_of(&ids[0]), ids.get(1).and_then(fit_of)) {
+                (Some(a), Some(b)) => design::advise_look_alikes(
+                    &setup,
+                    a,
+                    b,
+                    &all_points,
+                    opts.criterion,
+                    opts.margin,
+                ),
+                _ => None,
+            }
+        }
+        (_, None) => chosen_at.and_then(|i| {
+            design::advise_detection(
+                &setup,
+                &fits[i],
+                &detection_limits,
+                &all_points,
+                opts.criterion,
+                opts.margin,
+            )
+        }),
+    };
     if let Some(a) = &test_advice {
         log(&format!(
             "{:.1} s: a further test: {}",
@@ -1002,7 +1040,11 @@ pub fn diagnose_with_log(
     }
 
     let per_amplitude = rank_per_amplitude(&train, &fits, opts);
+    if !matches!(verdict, Verdict::Named(_)) && !detection_limits.is_empty() {
+        explanation += &format!("; {}", limits::text(&detection_limits));
+    }
     Ok(Diagnosis {
+        detection_limits,
         per_amplitude,
         test_advice,
         data_name: ds.name.clone(),
@@ -1124,7 +1166,7 @@ fn scan(
     start: &Parameters,
     effects: &[&'static Effect],
     opts: &DiagnoseOptions,
-) -> (Vec<Scanned>, Failed) {
+) -> (Vec<Scanned>, Failed, Vec<limits::ScanRuns>) {
     let mut sets = vec![];
     for e in effects {
         let c = effect_coords(e);
@@ -1134,14 +1176,18 @@ fn scan(
         );
     }
     let mut runs = simulate(&setup.cfg, &sets, setup.train).into_iter();
-    let (mut scanned, mut failed) = (vec![], vec![]);
+    let (mut scanned, mut failed, mut all) = (vec![], vec![], vec![]);
     for e in effects {
-        let best = SCAN
+        let vals: Vec<(f64, Option<nalgebra::DVector<f64>>)> = SCAN
             .iter()
-            .filter_map(|&t| {
+            .map(|&t| {
                 let run = runs.next().expect("one run per scanned value");
-                run.ok().map(|errs| (t, weighted(&errs, opts.deg_per_db)))
+                (t, run.ok().map(|errs| weighted(&errs, opts.deg_per_db)))
             })
+            .collect();
+        let best = vals
+            .iter()
+            .filter_map(|(t, r)| r.clone().map(|r| (*t, r)))
             .min_by(|a, b| a.1.norm_squared().total_cmp(&b.1.norm_squared()));
         match best {
             Some((t, r0)) => {
@@ -1159,8 +1205,9 @@ fn scan(
                 "the model failed at every scanned value".to_string(),
             )),
         }
+        all.push((*e, vals));
     }
-    (scanned, failed)
+    (scanned, failed, all)
 }
 
 /// An effect's parameters as fitted coordinates.

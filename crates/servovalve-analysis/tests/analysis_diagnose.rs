@@ -40,6 +40,17 @@ fn scratch(tag: &str) -> PathBuf {
 /// Generates a data set with the given parameter overrides (the "true" valve) through the
 /// synthetic generator and loads it.
 fn measured(tag: &str, overrides: &str, seed: u64) -> Dataset {
+    measured_with_noise(tag, overrides, seed, 0.05, 0.3)
+}
+
+/// [`measured`] with the given gain and phase noise (dB, deg).
+fn measured_with_noise(
+    tag: &str,
+    overrides: &str,
+    seed: u64,
+    gain_db: f64,
+    phase_deg: f64,
+) -> Dataset {
     let dir = scratch(tag);
     let cfg = dir.join("config.json");
     std::fs::write(
@@ -48,7 +59,7 @@ fn measured(tag: &str, overrides: &str, seed: u64) -> Dataset {
             r#"{{"name": "hidden effect test {tag}", "supply_pressure_Pa": 21100000.0,
                 "tank_pressure_Pa": 100000.0, "parameters": {{ {overrides} }},
                 "frequency_response": {{"amplitudes_pct": [10, 40], "f_min_Hz": 20,
-                "f_max_Hz": 1000, "points": 9, "gain_noise_dB": 0.05, "phase_noise_deg": 0.3}}}}"#
+                "f_max_Hz": 1000, "points": 9, "gain_noise_dB": {gain_db}, "phase_noise_deg": {phase_deg}}}}}"#
         ),
     )
     .unwrap();
@@ -107,6 +118,10 @@ fn a_hidden_electronics_delay_is_named_recovered_and_predicts_the_held_out_band(
         Verdict::Named(id) => assert_eq!(id, "delay", "{}", d.explanation),
         Verdict::Ambiguous(ids) => {
             assert_eq!(ids, &["delay", "sensor"], "{}", d.explanation);
+            assert!(
+                d.test_advice.is_some(),
+                "an ambiguous verdict without advice"
+            );
             assert!(d
                 .separating_test
                 .as_deref()
@@ -257,6 +272,71 @@ fn an_effect_outside_the_catalogue_is_partly_explained_never_named() {
     assert!(j["worst_amplitude"]["amplitude_pct"].as_f64().is_some());
     assert!(!j["closest"].as_array().unwrap().is_empty());
     assert!(j["closest"][0]["id"].as_str().is_some());
+    // No cause named, so advice and detection limits.
+    assert!(d.test_advice.is_some() && !v["test_advice"].is_null());
+    assert_eq!(d.detection_limits.len(), diagnose::DEFAULT_CANDIDATES.len());
+}
+
+/// Detection limits and advice on a no-effect verdict (issue 17, item 4): every effect's
+/// limit finite and positive, the advice not null, and the physics of a limit: the same
+/// valve measured with 1.8 times the noise (the same seed, so the same noise pattern
+/// scaled) must have every limit larger (a smaller corner frequency for the sensor).
+#[test]
+fn a_no_effect_verdict_gives_advice_and_detection_limits_that_grow_with_the_noise() {
+    let run = |k: f64| {
+        let ds = measured_with_noise(&format!("limits{k}"), "", 13, 0.05 * k, 0.3 * k);
+        let d = diagnose(&ds, &Parameters::default(), &DiagnoseOptions::default()).unwrap();
+        println!("{}", diagnose::summary(&d));
+        assert_eq!(d.verdict, Verdict::NoEffect, "{}", d.explanation);
+        assert!(d.test_advice.is_some(), "no advice: {}", d.explanation);
+        let v = diagnose::to_json(&d);
+        assert!(!v["test_advice"].is_null());
+        assert!(v["test_advice"]["resolves"].as_str().is_some());
+        assert_eq!(d.detection_limits.len(), diagnose::DEFAULT_CANDIDATES.len());
+        for l in &d.detection_limits {
+            match l.limit {
+                Some(x) => assert!(x.is_finite() && x > 0.0, "{l:?}"),
+                // Entrained air barely changes this valve's response at its supply: its
+                // signature stays far below the threshold even at four times typical.
+                None => assert!(l.effect == "air" && l.signature_at_typical < 1.0, "{l:?}"),
+            }
+        }
+        // The advice lowers a limit (the loosest the test helps).
+        let g = d
+            .test_advice
+            .as_ref()
+            .unwrap()
+            .detection
+            .clone()
+            .expect("a detection gain");
+        let with = g.with_test.expect("a limit with the test");
+        match (g.now, g.off_at_max) {
+            (Some(now), false) => assert!(with < now, "{g:?}"),
+            (Some(now), true) => assert!(with > now, "{g:?}"),
+            (None, _) => {}
+        }
+        assert!(
+            d.explanation.contains("would have shown"),
+            "{}",
+            d.explanation
+        );
+        assert_eq!(
+            v["detection_limits"].as_array().unwrap().len(),
+            d.detection_limits.len()
+        );
+        d
+    };
+    let (quiet, noisy) = (run(1.0), run(1.8));
+    for (a, b) in quiet.detection_limits.iter().zip(&noisy.detection_limits) {
+        assert_eq!(a.effect, b.effect);
+        let (Some(x), Some(y)) = (a.limit, b.limit) else {
+            // Not detectable stays not detectable with more noise.
+            assert!(b.limit.is_none() || a.limit.is_some(), "{a:?} {b:?}");
+            continue;
+        };
+        let grew = if a.off_at_max { x / y } else { y / x };
+        assert!(grew > 1.15, "{}: {x:e} -> {y:e} {}", a.effect, a.unit);
+    }
 }
 
 #[test]

@@ -19,7 +19,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::fit::{sensitivities, Coord, Setup};
-use super::{simulate, CandidateFit, Point};
+use super::{simulate, CandidateFit, DetectionLimit, Point};
 use crate::data::BodePoint;
 
 /// An effect parameter known to worse than this (relative 95 % half-width) gets advice.
@@ -34,8 +34,27 @@ const FAILED_SENSITIVITY: f64 = 1e4;
 pub struct TestAdvice {
     /// The test in words.
     pub test: String,
-    /// Per effect parameter: its name, the relative 95 % half-width now and with the test.
+    /// Per effect parameter: its name, the relative 95 % half-width now and with the test
+    /// (empty for advice on a verdict that names no effect).
     pub parameters: Vec<(String, f64, f64)>,
+    /// What the test would resolve, in words (advice on a verdict that names no effect:
+    /// the detection limit it would lower, or the look-alikes it would tell apart).
+    pub resolves: Option<String>,
+    /// For advice on a verdict without a named effect: the effect whose detection limit is
+    /// the loosest, and that limit now and with the test.
+    pub detection: Option<DetectionGain>,
+}
+
+/// A detection limit now and with a further test (in the parameter's unit; None: not
+/// detectable within its range).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DetectionGain {
+    pub effect: String,
+    pub parameter: String,
+    pub unit: String,
+    pub now: Option<f64>,
+    pub with_test: Option<f64>,
+    pub off_at_max: bool,
 }
 
 /// The test for an effect of class `effect` (see the module docs): its points (each at its
@@ -175,12 +194,173 @@ pub(super) fn advise(
     }
     let with = half_widths(&(a + h.transpose() * &h), s2, &idx)?;
     Some(TestAdvice {
+        resolves: None,
+        detection: None,
         test,
         parameters: idx
             .iter()
             .zip(now.iter().zip(with))
             .map(|(&i, (&a, b))| (coords[i].par.name.to_string(), a, b))
             .collect(),
+    })
+}
+
+/// How loose a detection limit is: the limit over the effect's typical value (inverted
+/// for an effect that vanishes towards its upper bound); infinite when not detectable.
+fn looseness(l: &DetectionLimit) -> f64 {
+    let typ = super::effect(&l.effect).map_or(f64::NAN, |e| e.parameters[0].typical);
+    match l.limit {
+        Some(v) if l.off_at_max => typ / v,
+        Some(v) => v / typ,
+        None => f64::INFINITY,
+    }
+}
+
+/// How many of the loosest detection limits are tried for a test that lowers one.
+const DETECTION_TRIES: usize = 3;
+
+/// Advice for a verdict that names no effect (no effect needed, partly explained), at the
+/// verdict's model `f` (its training residual scatter `s`): the test of the effect whose
+/// detection limit is loosest (relative to its typical value) among those the test would
+/// lower (the [`DETECTION_TRIES`] loosest are tried; if none, the loosest, said so), and
+/// that limit with the test. The test's points are simulated with `f` and with the effect
+/// at its scanned values on top; each scanned value's signature there (base held at `f`,
+/// first order) adds to its training signature in quadrature, and the limit is found as
+/// for the training data (`diagnose/limits.rs`).
+pub(super) fn advise_detection(
+    setup: &Setup,
+    f: &CandidateFit,
+    limits: &[DetectionLimit],
+    all: &[Point],
+    criterion: super::Criterion,
+    margin: f64,
+) -> Option<TestAdvice> {
+    let mut order: Vec<&DetectionLimit> = limits.iter().filter(|l| l.samples.len() >= 2).collect();
+    order.sort_by(|a, b| looseness(b).total_cmp(&looseness(a)));
+    let tried: Vec<TestAdvice> = order
+        .iter()
+        .take(DETECTION_TRIES)
+        .filter_map(|l| detection_with_test(setup, f, l, all, criterion, margin))
+        .collect();
+    let lowers = |a: &TestAdvice| {
+        a.detection
+            .as_ref()
+            .is_some_and(|g| match (g.now, g.with_test) {
+                (None, Some(_)) => true,
+                (Some(x), Some(y)) if g.off_at_max => y > x,
+                (Some(x), Some(y)) => y < x,
+                _ => false,
+            })
+    };
+    let pick = tried.iter().position(lowers).unwrap_or(0);
+    tried.into_iter().nth(pick)
+}
+
+/// The detection limit of `l` with its effect's test added (see [`advise_detection`]).
+fn detection_with_test(
+    setup: &Setup,
+    f: &CandidateFit,
+    l: &DetectionLimit,
+    all: &[Point],
+    criterion: super::Criterion,
+    margin: f64,
+) -> Option<TestAdvice> {
+    let e = super::effect(&l.effect)?;
+    let par = e.parameters[0];
+    let vr = servovalve::variables::by_name(par.name)?.vr;
+    let (pts, test) = test_for(e.id, setup, all);
+    let mut sets = vec![f.model];
+    for (theta, _, _) in &l.samples {
+        let mut p = f.model;
+        p.set_real(vr, par.typical * theta.exp());
+        sets.push(p);
+    }
+    let runs: Vec<DVector<f64>> = simulate(&setup.cfg, &sets, &pts)
+        .into_iter()
+        .map(|r| r.map(|e| super::fit::weighted(&e, setup.deg_per_db)))
+        .collect::<Result<_, _>>()
+        .ok()?;
+    let n = f.train_residuals.len();
+    let s = (f.ssr / n.saturating_sub(f.parameters.len()).max(1) as f64).sqrt();
+    let samples: Vec<(f64, f64)> = l
+        .samples
+        .iter()
+        .zip(&runs[1..])
+        .map(|((_, m, sig), r)| (*m, (sig * sig + ((r - &runs[0]).norm() / s).powi(2)).sqrt()))
+        .collect();
+    let t = super::limits::threshold(criterion, margin, n, e.parameters.len());
+    let m_max = if par.off_at_max {
+        1.0 / par.min
+    } else {
+        par.max
+    };
+    let with =
+        super::limits::crossing(&samples, t, m_max)
+            .map(|m| if par.off_at_max { 1.0 / m } else { m });
+    let word = if l.off_at_max { "below" } else { "above" };
+    let show = |v: Option<f64>| {
+        v.map_or("not within its range".to_string(), |v| {
+            format!("{word} {v:.3e} {}", l.unit)
+        })
+    };
+    Some(TestAdvice {
+        resolves: Some(format!(
+            "for {} ({}), among the effects these data see least: detected now {}, with the test {} (first order, the same noise)",
+            l.effect,
+            l.parameter,
+            show(l.limit),
+            show(with)
+        )),
+        detection: Some(DetectionGain {
+            effect: l.effect.clone(),
+            parameter: l.parameter.clone(),
+            unit: l.unit.clone(),
+            now: l.limit,
+            with_test: with,
+            off_at_max: l.off_at_max,
+        }),
+        test,
+        parameters: vec![],
+    })
+}
+
+/// Advice for an ambiguous verdict whose extended model needs none of its own: the test of
+/// the best look-alike's class, and how far the look-alikes `a` and `b` (their extended
+/// models) differ there, in units of `a`'s residual scatter (whether it tells them apart:
+/// by the same threshold as a detection). None when a model fails on the test's points.
+pub(super) fn advise_look_alikes(
+    setup: &Setup,
+    a: &CandidateFit,
+    b: &CandidateFit,
+    all: &[Point],
+    criterion: super::Criterion,
+    margin: f64,
+) -> Option<TestAdvice> {
+    let class = super::pairs::members(&a.id)
+        .and_then(|m| m.first().map(|e| e.id))
+        .unwrap_or("delay");
+    let (pts, test) = test_for(class, setup, all);
+    let runs: Vec<DVector<f64>> = simulate(&setup.cfg, &[a.model, b.model], &pts)
+        .into_iter()
+        .map(|r| r.map(|e| super::fit::weighted(&e, setup.deg_per_db)))
+        .collect::<Result<_, _>>()
+        .ok()?;
+    let n = a.train_residuals.len();
+    let s = (a.ssr / n.saturating_sub(a.parameters.len()).max(1) as f64).sqrt();
+    let d = (&runs[0] - &runs[1]).norm() / s;
+    let t = super::limits::threshold(criterion, margin, n, 1);
+    Some(TestAdvice {
+        resolves: Some(format!(
+            "on these points the extended models of {} and {} differ by {:.1} times the residual scatter (in quadrature over the points; {:.1} would beat the margin): the test {} them apart",
+            a.id,
+            b.id,
+            d,
+            t,
+            if d >= t { "would tell" } else { "would NOT tell" }
+        )),
+        detection: None,
+        test,
+        parameters: vec![],
     })
 }
 

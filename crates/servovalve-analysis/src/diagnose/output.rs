@@ -96,10 +96,22 @@ pub fn to_json(d: &Diagnosis) -> Value {
         })).collect::<Vec<_>>(),
         "test_advice": d.test_advice.as_ref().map(|a| json!({
             "test": a.test,
+            "resolves": a.resolves,
+            "detection": a.detection.as_ref().map(|g| json!({
+                "effect": g.effect, "parameter": g.parameter, "unit": g.unit,
+                "direction": if g.off_at_max { "below" } else { "above" },
+                "limit_now": g.now.and_then(|v| v.is_finite().then_some(v)),
+                "limit_with_test": g.with_test.and_then(|v| v.is_finite().then_some(v)),
+            })),
             "parameters": a.parameters.iter().map(|(n, now, with)| json!({
                 "name": n, "half_width_95_relative_now": f(*now), "half_width_95_relative_with_test": f(*with),
             })).collect::<Vec<_>>(),
         })),
+        "detection_limits": d.detection_limits.iter().map(|l| json!({
+            "effect": l.effect, "parameter": l.parameter, "unit": l.unit, "limit": l.limit.and_then(|v| v.is_finite().then_some(v)),
+            "direction": if l.off_at_max { "below" } else { "above" },
+            "signature_at_typical_sd": f(l.signature_at_typical),
+        })).collect::<Vec<_>>(),
         "elapsed_s": d.elapsed_s,
     })
 }
@@ -135,6 +147,9 @@ fn remainder_json(r: &super::Remainder) -> Value {
 
 /// The further test in one sentence.
 pub fn advice_text(a: &super::TestAdvice) -> String {
+    if let Some(r) = &a.resolves {
+        return format!("further test: {}: {r}", a.test);
+    }
     let list = |now: bool| {
         a.parameters
             .iter()
@@ -325,6 +340,9 @@ pub fn summary(d: &Diagnosis) -> String {
     }
     if let Some(a) = &d.test_advice {
         s += &format!("{}\n", advice_text(a));
+    }
+    if !d.detection_limits.is_empty() {
+        s += &format!("{}\n", super::limits::text(&d.detection_limits));
     }
     s += &format!(
         "\nheld-out errors, base -> extended ({}):\n  RMS gain {:.3} dB -> {:.3} dB, RMS phase {:.2} deg -> {:.2} deg\n",

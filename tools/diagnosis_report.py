@@ -222,12 +222,31 @@ def report_md(d, meta, rows, figs, agree, params) -> str:
     s.append(f"**Verdict**: {d['explanation']}\n")
     if d.get("separating_test"):
         s.append(f"**To separate the look-alikes**: {d['separating_test']}\n")
+    v = d.get("verdict", {})
+    if v.get("kind") == "partly_explained":
+        s.append(f"**Partly explained** (no cause named; the ranking alone said {v.get('ranking_verdict')}): "
+                 f"{v.get('model')} leaves {fmt(v.get('train_rms_dB'))} dB / {fmt(v.get('train_rms_deg'), '.2f')} deg on the training band "
+                 f"({fmt(v.get('train_ratio'), '.1f')} x the noise) and {fmt(v.get('held_out_rms_dB'))} dB / {fmt(v.get('held_out_rms_deg'), '.2f')} deg "
+                 f"held out ({fmt(v.get('held_out_ratio'), '.1f')} x its predictive uncertainty; at most {v.get('fit_ratio_limit')} each).\n")
+        s.append("| closest candidate | criterion vs base | train RMS dB / deg | held-out RMS dB / deg |")
+        s.append("|---|---|---|---|")
+        for c in v.get("closest", []):
+            s.append(f"| {c['id']} | {fmt(c['vs_base'], '+.1f')} | {fmt(c['train_rms_dB'])} / {fmt(c['train_rms_deg'], '.2f')} "
+                     f"| {fmt(c['held_out_rms_dB'])} / {fmt(c['held_out_rms_deg'], '.2f')} |")
+        s.append("")
     advice = d.get("test_advice")
-    if advice:
+    if advice and advice.get("resolves"):
+        s.append(f"**A further test**: {advice['test']}: {advice['resolves']}.\n")
+    elif advice:
         now = ", ".join(f"{p['name']} +-{100 * p['half_width_95_relative_now']:.1f} %" for p in advice["parameters"])
         later = ", ".join(f"{p['name']} +-{100 * p['half_width_95_relative_with_test']:.1f} %" for p in advice["parameters"])
         s.append(f"**A further test**: these data determine only {now} (95 %); adding {advice['test']} "
                  f"would determine {later} (predicted at the fitted values, to first order).\n")
+    limits = d.get("detection_limits", [])
+    if limits:
+        items = [f"{l['effect']} ({l['parameter']}) {l['direction']} {l['limit']:.3g} {l['unit']}" if l.get("limit") is not None
+                 else f"{l['effect']} ({l['parameter']}): not within its range" for l in limits]
+        s.append("**Detection limits** (at the calibrated base): these data would have shown " + ", ".join(items) + ".\n")
     s.append("Ranked candidates (training criterion; held-out RMS of each extended model):\n")
     s.append("| rank | candidate | criterion vs best | train RMS dB / deg | held-out RMS dB / deg | fitted |")
     s.append("|---|---|---|---|---|---|")

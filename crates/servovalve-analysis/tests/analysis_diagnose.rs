@@ -250,6 +250,9 @@ fn an_effect_outside_the_catalogue_is_partly_explained_never_named() {
     // more than 3 x 0.05 dB from about f0 / 1.6 to f0 * 1.6).
     let (lo, hi) = r.band_Hz.expect("points beyond 3 sd");
     assert!(lo <= f0 * 1.6 && hi >= f0 / 1.6, "band {lo} to {hi} Hz");
+    // And the worst point is at the notch (the calibrated base spreads the rest).
+    let w = r.worst_point.frequency_Hz;
+    assert!(w >= f0 / 1.6 && w <= f0 * 1.6, "worst point at {w} Hz");
     assert!(!r.closest.is_empty());
     assert!(
         d.explanation.starts_with("partly explained"),

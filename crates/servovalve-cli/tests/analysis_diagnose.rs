@@ -40,6 +40,17 @@ fn scratch(tag: &str) -> PathBuf {
 /// Generates a data set with the given parameter overrides (the "true" valve) through the
 /// synthetic generator and loads it.
 fn measured(tag: &str, overrides: &str, seed: u64) -> Dataset {
+    measured_with_noise(tag, overrides, seed, 0.05, 0.3)
+}
+
+/// [`measured`] with the given gain and phase noise (dB, deg).
+fn measured_with_noise(
+    tag: &str,
+    overrides: &str,
+    seed: u64,
+    gain_db: f64,
+    phase_deg: f64,
+) -> Dataset {
     let dir = scratch(tag);
     let cfg = dir.join("config.json");
     std::fs::write(
@@ -48,7 +59,7 @@ fn measured(tag: &str, overrides: &str, seed: u64) -> Dataset {
             r#"{{"name": "hidden effect test {tag}", "supply_pressure_Pa": 21100000.0,
                 "tank_pressure_Pa": 100000.0, "parameters": {{ {overrides} }},
                 "frequency_response": {{"amplitudes_pct": [10, 40], "f_min_Hz": 20,
-                "f_max_Hz": 1000, "points": 9, "gain_noise_dB": 0.05, "phase_noise_deg": 0.3}}}}"#
+                "f_max_Hz": 1000, "points": 9, "gain_noise_dB": {gain_db}, "phase_noise_deg": {phase_deg}}}}}"#
         ),
     )
     .unwrap();
@@ -107,6 +118,10 @@ fn a_hidden_electronics_delay_is_named_recovered_and_predicts_the_held_out_band(
         Verdict::Named(id) => assert_eq!(id, "delay", "{}", d.explanation),
         Verdict::Ambiguous(ids) => {
             assert_eq!(ids, &["delay", "sensor"], "{}", d.explanation);
+            assert!(
+                d.test_advice.is_some(),
+                "an ambiguous verdict without advice"
+            );
             assert!(d
                 .separating_test
                 .as_deref()
@@ -196,6 +211,135 @@ fn data_from_the_base_model_with_noise_only_need_no_effect() {
     }
     assert!(d.calibration.off.is_empty(), "{:?}", d.calibration.off);
     assert!(d.held_rms_base.1 < 1.0 && d.held_rms_base.0 < 0.15);
+}
+
+/// The data set of `measured` (the model's response through the synthetic generator, with
+/// its seeded noise) multiplied, in this test, by an analytic transfer function the
+/// catalogue has no effect for: a notch at `f0` Hz, `H(s) = (s^2 + 2 z_z w0 s + w0^2) /
+/// (s^2 + 2 z_p w0 s + w0^2)` (a lightly damped antiresonance: at `f0` the gain drops by
+/// `20 log10(z_z / z_p)` and the phase swings up and back). Another code path than the fit's.
+fn with_notch(mut ds: Dataset, f0: f64, z_z: f64, z_p: f64) -> Dataset {
+    for r in &mut ds.frequency_response {
+        for p in &mut r.points {
+            let x = p.frequency_Hz / f0;
+            let (re, im_n, im_d) = (1.0 - x * x, 2.0 * z_z * x, 2.0 * z_p * x);
+            p.gain_dB += 10.0 * ((re * re + im_n * im_n) / (re * re + im_d * im_d)).log10();
+            p.phase_deg += (im_n.atan2(re) - im_d.atan2(re)).to_degrees();
+        }
+    }
+    ds
+}
+
+#[test]
+fn an_effect_outside_the_catalogue_is_partly_explained_never_named() {
+    // A notch at 400 Hz (12 dB deep), in the training band's top (the split trains up to
+    // 457 Hz on 20 Hz to 1 kHz): no catalogue effect has an antiresonance.
+    let (f0, z_z, z_p) = (400.0, 0.1, 0.4);
+    let ds = with_notch(measured("notch", &perturbed_b_f(), 14), f0, z_z, z_p);
+    let d = diagnose(&ds, &Parameters::default(), &DiagnoseOptions::default()).unwrap();
+    println!("{}", diagnose::summary(&d));
+    let Verdict::PartlyExplained(r) = &d.verdict else {
+        panic!("{:?}, not partly explained: {}", d.verdict, d.explanation)
+    };
+    // The criterion: the remaining misfit exceeds the noise on one band at least.
+    assert!(
+        r.train_ratio > diagnose::FIT_RATIO || r.held_ratio > diagnose::FIT_RATIO,
+        "{r:?}"
+    );
+    // Where: the points beyond 3 sd lie around the notch (the notch moves the response by
+    // more than 3 x 0.05 dB from about f0 / 1.6 to f0 * 1.6).
+    let (lo, hi) = r.band_Hz.expect("points beyond 3 sd");
+    assert!(lo <= f0 * 1.6 && hi >= f0 / 1.6, "band {lo} to {hi} Hz");
+    // And the worst point is at the notch (the calibrated base spreads the rest).
+    let w = r.worst_point.frequency_Hz;
+    assert!(w >= f0 / 1.6 && w <= f0 * 1.6, "worst point at {w} Hz");
+    assert!(!r.closest.is_empty());
+    assert!(
+        d.explanation.starts_with("partly explained"),
+        "{}",
+        d.explanation
+    );
+    // The JSON: a kind and structured fields, not a phrase.
+    let v = diagnose::to_json(&d);
+    let j = &v["verdict"];
+    assert_eq!(j["kind"], "partly_explained");
+    for key in [
+        "train_rms_dB",
+        "train_rms_deg",
+        "held_out_rms_dB",
+        "held_out_rms_deg",
+    ] {
+        assert!(j[key].as_f64().unwrap() > 0.0, "{key}: {j}");
+    }
+    assert!(j["band_Hz"]["low"].as_f64().unwrap() <= j["band_Hz"]["high"].as_f64().unwrap());
+    assert!(j["worst_amplitude"]["amplitude_pct"].as_f64().is_some());
+    assert!(!j["closest"].as_array().unwrap().is_empty());
+    assert!(j["closest"][0]["id"].as_str().is_some());
+    // No cause named, so advice and detection limits.
+    assert!(d.test_advice.is_some() && !v["test_advice"].is_null());
+    assert_eq!(d.detection_limits.len(), diagnose::DEFAULT_CANDIDATES.len());
+}
+
+/// Detection limits and advice on a no-effect verdict (issue 17, item 4): every effect's
+/// limit finite and positive, the advice not null, and the physics of a limit: the same
+/// valve measured with 1.8 times the noise (the same seed, so the same noise pattern
+/// scaled) must have every limit larger (a smaller corner frequency for the sensor).
+#[test]
+fn a_no_effect_verdict_gives_advice_and_detection_limits_that_grow_with_the_noise() {
+    let run = |k: f64| {
+        let ds = measured_with_noise(&format!("limits{k}"), "", 13, 0.05 * k, 0.3 * k);
+        let d = diagnose(&ds, &Parameters::default(), &DiagnoseOptions::default()).unwrap();
+        println!("{}", diagnose::summary(&d));
+        assert_eq!(d.verdict, Verdict::NoEffect, "{}", d.explanation);
+        assert!(d.test_advice.is_some(), "no advice: {}", d.explanation);
+        let v = diagnose::to_json(&d);
+        assert!(!v["test_advice"].is_null());
+        assert!(v["test_advice"]["resolves"].as_str().is_some());
+        assert_eq!(d.detection_limits.len(), diagnose::DEFAULT_CANDIDATES.len());
+        for l in &d.detection_limits {
+            match l.limit {
+                Some(x) => assert!(x.is_finite() && x > 0.0, "{l:?}"),
+                // Entrained air barely changes this valve's response at its supply: its
+                // signature stays far below the threshold even at four times typical.
+                None => assert!(l.effect == "air" && l.signature_at_typical < 1.0, "{l:?}"),
+            }
+        }
+        // The advice lowers a limit (the loosest the test helps).
+        let g = d
+            .test_advice
+            .as_ref()
+            .unwrap()
+            .detection
+            .clone()
+            .expect("a detection gain");
+        let with = g.with_test.expect("a limit with the test");
+        match (g.now, g.off_at_max) {
+            (Some(now), false) => assert!(with < now, "{g:?}"),
+            (Some(now), true) => assert!(with > now, "{g:?}"),
+            (None, _) => {}
+        }
+        assert!(
+            d.explanation.contains("would have shown"),
+            "{}",
+            d.explanation
+        );
+        assert_eq!(
+            v["detection_limits"].as_array().unwrap().len(),
+            d.detection_limits.len()
+        );
+        d
+    };
+    let (quiet, noisy) = (run(1.0), run(1.8));
+    for (a, b) in quiet.detection_limits.iter().zip(&noisy.detection_limits) {
+        assert_eq!(a.effect, b.effect);
+        let (Some(x), Some(y)) = (a.limit, b.limit) else {
+            // Not detectable stays not detectable with more noise.
+            assert!(b.limit.is_none() || a.limit.is_some(), "{a:?} {b:?}");
+            continue;
+        };
+        let grew = if a.off_at_max { x / y } else { y / x };
+        assert!(grew > 1.15, "{}: {x:e} -> {y:e} {}", a.effect, a.unit);
+    }
 }
 
 #[test]

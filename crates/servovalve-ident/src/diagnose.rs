@@ -85,19 +85,23 @@
 //! `diagnose/fit.rs` holds the least-squares problem, `diagnose/output.rs` the JSON, the
 //! summary and the parameter-set files.
 
+mod adequacy;
 mod calibrate;
 mod consider;
 mod design;
 mod fit;
+mod limits;
 mod output;
 mod pairs;
 
+pub use adequacy::{Closest, Remainder, FIT_RATIO, NOISE};
 pub use calibrate::{BaseSensitivity, Calibration, BASE_CANDIDATES};
+pub use limits::DetectionLimit;
 pub use pairs::{is_pair, members, pair_id, PAIR_SCREEN};
 
 use rayon::prelude::*;
 
-pub use design::{TestAdvice, ADVICE_WIDTH};
+pub use design::{DetectionGain, TestAdvice, ADVICE_WIDTH};
 use fit::{fit_candidate, simulate, weighted, Coord, Scanned, Setup};
 pub use output::{
     advice_text, calibration_text, differing, off_text, summary, to_json, write_parameter_set,
@@ -429,6 +433,25 @@ pub enum Verdict {
     /// held-out part worse than the base model: it is not named as the cause (the training
     /// improvement is the effect absorbing something else), and the base model is kept.
     WorseOnHeldOut(String),
+    /// The model the ranking picked (the named effect's, or the base model's for "no effect
+    /// needed" or "worse on held-out") does not fit to the noise on the training band or
+    /// does not predict the held-out band within its predictive uncertainty
+    /// (`diagnose/adequacy.rs`): no cause is named; what remains, where, at which
+    /// amplitude, and the candidates that came closest.
+    PartlyExplained(Box<Remainder>),
+}
+
+impl Verdict {
+    /// The verdict's kind as in the JSON ("no_effect", "named", ...).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Verdict::NoEffect => "no_effect",
+            Verdict::Named(_) => "named",
+            Verdict::Ambiguous(_) => "ambiguous",
+            Verdict::WorseOnHeldOut(_) => "worse_on_held_out",
+            Verdict::PartlyExplained(_) => "partly_explained",
+        }
+    }
 }
 
 /// The held-out errors of base and extended model at one point.
@@ -499,6 +522,9 @@ pub struct Diagnosis {
     /// A further test and the intervals it would give, when an effect parameter of the
     /// extended model is loosely determined (`diagnose/design.rs`).
     pub test_advice: Option<TestAdvice>,
+    /// For every candidate effect, the smallest magnitude these data would have shown at
+    /// the calibrated base (`diagnose/limits.rs`).
+    pub detection_limits: Vec<DetectionLimit>,
     pub elapsed_s: f64,
 }
 
@@ -714,7 +740,9 @@ pub fn diagnose_with_log(
         t0.elapsed().as_secs_f64(),
         SCAN.len() * effects.len()
     ));
-    let (scanned, mut failed) = scan(&setup, &calibrated, &effects, opts);
+    let (scanned, mut failed, scan_runs) = scan(&setup, &calibrated, &effects, opts);
+    let detection_limits =
+        limits::detection_limits(&scan_runs, &calibration.fit, opts.criterion, opts.margin);
     log(&format!(
         "{:.1} s: fitting {} candidates",
         t0.elapsed().as_secs_f64(),
@@ -872,20 +900,41 @@ pub fn diagnose_with_log(
             fits[i] = g;
         }
     }
-    // The predictive uncertainties on the held-out points, only when the held-out test
-    // needs them (the extension's RMS there is worse than the base model's).
-    let score_of = |id: &str, fits: &[CandidateFit]| {
-        fits.iter()
-            .find(|f| f.id == id)
-            .map(|f| held_score(f, opts.deg_per_db))
-    };
-    if pick != "base" && score_of(&pick, &fits) > score_of("base", &fits) {
-        for (i, coords) in &final_coords {
-            fits[*i].held_sd =
-                fit::predictive_sd(&setup, &fits[*i], coords, &held).unwrap_or_default();
-        }
+    // The predictive uncertainties on the held-out points of the pick and the base model:
+    // the held-out test below weighs errors by them where the extension is worse in RMS,
+    // and the verdict's model is judged against them (`diagnose/adequacy.rs`).
+    for (i, coords) in &final_coords {
+        fits[*i].held_sd = fit::predictive_sd(&setup, &fits[*i], coords, &held).unwrap_or_default();
     }
-    let (verdict, mut explanation, separating_test) = confirm_on_held_out(decided, &fits, opts);
+    let (verdict, explanation, separating_test) = confirm_on_held_out(decided, &fits, opts);
+    // The model the verdict rests on must fit (the noise on the training band, its
+    // predictive uncertainty on the held-out band); else the verdict is "partly explained".
+    let judged = match &verdict {
+        Verdict::Named(id) => id.clone(),
+        Verdict::Ambiguous(ids) => ids[0].clone(),
+        _ => "base".to_string(),
+    };
+    let (verdict, mut explanation) = match fits.iter().find(|f| f.id == judged) {
+        Some(f) => match adequacy::remainder(f, &train, &fits, opts.deg_per_db, verdict.kind()) {
+            Some(r) => {
+                let e = format!(
+                    "{}; the ranking alone said: {explanation}",
+                    adequacy::text(&r)
+                );
+                (Verdict::PartlyExplained(Box::new(r)), e)
+            }
+            None => {
+                let e = format!(
+                    "{explanation}; {} fits to the noise (training scatter {:.2} x the noise, held-out errors {:.2} x their predictive uncertainty; at most {FIT_RATIO} each)",
+                    if judged == "base" { "the calibrated base model" } else { "its extended model" },
+                    adequacy::train_ratio(f),
+                    adequacy::held_ratio(f, opts.deg_per_db)
+                );
+                (verdict, e)
+            }
+        },
+        None => (verdict, explanation),
+    };
     if let Some(f) = fits
         .iter()
         .find(|f| f.id == pick && f.termination.starts_with(FINAL))
@@ -901,6 +950,7 @@ pub fn diagnose_with_log(
         Verdict::NoEffect | Verdict::WorseOnHeldOut(_) => "base".to_string(),
         Verdict::Named(id) => id.clone(),
         Verdict::Ambiguous(ids) => ids[0].clone(),
+        Verdict::PartlyExplained(r) => r.model.clone(),
     };
     let chosen_at = fits.iter().position(|f| f.id == chosen);
     let chosen_coords =
@@ -913,6 +963,37 @@ pub fn diagnose_with_log(
             advice(&setup, &fits[i], coords, &train, &held)
         }
         _ => None,
+    };
+    // Every verdict that names no effect gets advice too (issue 17, item 4): look-alikes,
+    // the test that tells them apart; else the test that lowers the loosest detection limit.
+    let all_points: Vec<Point> = train.iter().chain(&held).copied().collect();
+    let test_advice = match (&verdict, test_advice) {
+        (_, Some(a)) => Some(a),
+        (Verdict::Named(_), None) => None,
+        (Verdict::Ambiguous(ids), None) => {
+            let fit_of = |id: &String| fits.iter().find(|f| &f.id == id);
+            match (fit_of(&ids[0]), ids.get(1).and_then(fit_of)) {
+                (Some(a), Some(b)) => design::advise_look_alikes(
+                    &setup,
+                    a,
+                    b,
+                    &all_points,
+                    opts.criterion,
+                    opts.margin,
+                ),
+                _ => None,
+            }
+        }
+        (_, None) => chosen_at.and_then(|i| {
+            design::advise_detection(
+                &setup,
+                &fits[i],
+                &detection_limits,
+                &all_points,
+                opts.criterion,
+                opts.margin,
+            )
+        }),
     };
     if let Some(a) = &test_advice {
         log(&format!(
@@ -963,7 +1044,11 @@ pub fn diagnose_with_log(
     }
 
     let per_amplitude = rank_per_amplitude(&train, &fits, opts);
+    if !matches!(verdict, Verdict::Named(_)) && !detection_limits.is_empty() {
+        explanation += &format!("; {}", limits::text(&detection_limits));
+    }
     Ok(Diagnosis {
+        detection_limits,
         per_amplitude,
         test_advice,
         data_name: ds.name.clone(),
@@ -1085,7 +1170,7 @@ fn scan(
     start: &Parameters,
     effects: &[&'static Effect],
     opts: &DiagnoseOptions,
-) -> (Vec<Scanned>, Failed) {
+) -> (Vec<Scanned>, Failed, Vec<limits::ScanRuns>) {
     let mut sets = vec![];
     for e in effects {
         let c = effect_coords(e);
@@ -1095,14 +1180,18 @@ fn scan(
         );
     }
     let mut runs = simulate(&setup.cfg, &sets, setup.train).into_iter();
-    let (mut scanned, mut failed) = (vec![], vec![]);
+    let (mut scanned, mut failed, mut all) = (vec![], vec![], vec![]);
     for e in effects {
-        let best = SCAN
+        let vals: Vec<(f64, Option<nalgebra::DVector<f64>>)> = SCAN
             .iter()
-            .filter_map(|&t| {
+            .map(|&t| {
                 let run = runs.next().expect("one run per scanned value");
-                run.ok().map(|errs| (t, weighted(&errs, opts.deg_per_db)))
+                (t, run.ok().map(|errs| weighted(&errs, opts.deg_per_db)))
             })
+            .collect();
+        let best = vals
+            .iter()
+            .filter_map(|(t, r)| r.clone().map(|r| (*t, r)))
             .min_by(|a, b| a.1.norm_squared().total_cmp(&b.1.norm_squared()));
         match best {
             Some((t, r0)) => {
@@ -1120,8 +1209,9 @@ fn scan(
                 "the model failed at every scanned value".to_string(),
             )),
         }
+        all.push((*e, vals));
     }
-    (scanned, failed)
+    (scanned, failed, all)
 }
 
 /// An effect's parameters as fitted coordinates.

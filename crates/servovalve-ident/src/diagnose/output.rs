@@ -46,6 +46,7 @@ pub fn to_json(d: &Diagnosis) -> Value {
         Verdict::Named(id) => json!({"kind": "named", "effect": id}),
         Verdict::Ambiguous(ids) => json!({"kind": "ambiguous", "effects": ids}),
         Verdict::WorseOnHeldOut(id) => json!({"kind": "worse_on_held_out", "effect": id}),
+        Verdict::PartlyExplained(r) => remainder_json(r),
     };
     json!({
         "data_set": d.data_name,
@@ -95,16 +96,60 @@ pub fn to_json(d: &Diagnosis) -> Value {
         })).collect::<Vec<_>>(),
         "test_advice": d.test_advice.as_ref().map(|a| json!({
             "test": a.test,
+            "resolves": a.resolves,
+            "detection": a.detection.as_ref().map(|g| json!({
+                "effect": g.effect, "parameter": g.parameter, "unit": g.unit,
+                "direction": if g.off_at_max { "below" } else { "above" },
+                "limit_now": g.now.and_then(|v| v.is_finite().then_some(v)),
+                "limit_with_test": g.with_test.and_then(|v| v.is_finite().then_some(v)),
+            })),
             "parameters": a.parameters.iter().map(|(n, now, with)| json!({
                 "name": n, "half_width_95_relative_now": f(*now), "half_width_95_relative_with_test": f(*with),
             })).collect::<Vec<_>>(),
         })),
+        "detection_limits": d.detection_limits.iter().map(|l| json!({
+            "effect": l.effect, "parameter": l.parameter, "unit": l.unit, "limit": l.limit.and_then(|v| v.is_finite().then_some(v)),
+            "direction": if l.off_at_max { "below" } else { "above" },
+            "signature_at_typical_sd": f(l.signature_at_typical),
+        })).collect::<Vec<_>>(),
         "elapsed_s": d.elapsed_s,
+    })
+}
+
+/// A "partly explained" verdict's structured fields (`diagnose/adequacy.rs`).
+fn remainder_json(r: &super::Remainder) -> Value {
+    let w = &r.worst_point;
+    json!({
+        "kind": "partly_explained",
+        "model": r.model,
+        "ranking_verdict": r.ranking_verdict,
+        "fit_ratio_limit": super::FIT_RATIO,
+        "noise_per_weighted_residual": super::NOISE,
+        "train_rms_dB": f(r.train_rms_dB), "train_rms_deg": f(r.train_rms_deg),
+        "held_out_rms_dB": f(r.held_rms_dB), "held_out_rms_deg": f(r.held_rms_deg),
+        "train_ratio": f(r.train_ratio), "held_out_ratio": f(r.held_ratio),
+        "band_Hz": r.band_Hz.map(|(lo, hi)| json!({"low": lo, "high": hi})),
+        "worst_amplitude": {
+            "amplitude_pct": f(r.worst_amplitude_pct),
+            "rms_dB": f(r.worst_amplitude_rms_dB), "rms_deg": f(r.worst_amplitude_rms_deg),
+        },
+        "worst_point": {
+            "amplitude_pct": w.amplitude_pct, "supply_pressure_Pa": w.supply_Pa, "frequency_Hz": w.frequency_Hz,
+            "gain_error_dB": f(w.gain_error_dB), "phase_error_deg": f(w.phase_error_deg),
+        },
+        "closest": r.closest.iter().map(|c| json!({
+            "id": c.id, "vs_base": f(c.vs_base),
+            "train_rms_dB": f(c.train_rms_dB), "train_rms_deg": f(c.train_rms_deg),
+            "held_out_rms_dB": f(c.held_rms_dB), "held_out_rms_deg": f(c.held_rms_deg),
+        })).collect::<Vec<_>>(),
     })
 }
 
 /// The further test in one sentence.
 pub fn advice_text(a: &super::TestAdvice) -> String {
+    if let Some(r) = &a.resolves {
+        return format!("further test: {}: {r}", a.test);
+    }
     let list = |now: bool| {
         a.parameters
             .iter()
@@ -295,6 +340,9 @@ pub fn summary(d: &Diagnosis) -> String {
     }
     if let Some(a) = &d.test_advice {
         s += &format!("{}\n", advice_text(a));
+    }
+    if !d.detection_limits.is_empty() {
+        s += &format!("{}\n", super::limits::text(&d.detection_limits));
     }
     s += &format!(
         "\nheld-out errors, base -> extended ({}):\n  RMS gain {:.3} dB -> {:.3} dB, RMS phase {:.2} deg -> {:.2} deg\n",

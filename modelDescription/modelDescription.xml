@@ -46,7 +46,7 @@
     <Category name="logStatusError" description="Messages with status fmi2Error (always passed to the logger)"/>
     <Category name="logStatusFatal" description="Messages with status fmi2Fatal (always passed to the logger)"/>
   </LogCategories>
-  <DefaultExperiment startTime="0.0" stopTime="0.02" stepSize="1e-4" tolerance="1e-6"/>
+  <DefaultExperiment startTime="0.0" stopTime="0.02" stepSize="1e-4" tolerance="1e-3"/>
   <ModelVariables>
     <!-- 1 --><ScalarVariable name="u_cmd" valueReference="1" causality="input" variability="continuous" description="Spool position command, +-10 V = +-100 % of rated stroke (command drive)">
       <Real unit="V" min="-10.0" max="10.0" start="0.0"/></ScalarVariable>
@@ -179,7 +179,7 @@
     <!-- 65 --><ScalarVariable name="B_stop" valueReference="1041" causality="parameter" variability="fixed" description="Contact damping of the hard stops">
       <Real unit="N.s/m" min="0.0" max="100000000.0" start="1000.0"/></ScalarVariable>
     <!-- 66 --><ScalarVariable name="rtol" valueReference="1042" causality="parameter" variability="tunable" description="Relative tolerance of the stiff solver">
-      <Real unit="1" min="1e-12" max="0.01" start="1e-06"/></ScalarVariable>
+      <Real unit="1" min="1e-12" max="0.01" start="0.001"/></ScalarVariable>
     <!-- 67 --><ScalarVariable name="h_max" valueReference="1043" causality="parameter" variability="tunable" description="Largest internal solver step; 0 = none, the error estimate sets the step (the old solver method, kept for comparison, then takes a tenth of the fastest mechanical mode's period)">
       <Real unit="s" min="0.0" max="1.0" start="0.0"/></ScalarVariable>
     <!-- 68 --><ScalarVariable name="d_0" valueReference="1100" causality="calculatedParameter" variability="fixed" initial="calculated" description="Initial opening of a metering orifice at x_i = 0, eq. (13)">

@@ -1,7 +1,10 @@
 //! A snapshot of the solver's work on the standard servovalve run, so that an efficiency
 //! regression fails: 0.1 s of a 100 Hz sine at 40 % stroke, 210 bar, load ports at their
-//! mean, 1e-4 s communication steps, default tolerance (rtol 1e-6), for the default method
-//! and for the method before issue 8 (`Method::Rodas4Classic`, kept for comparison).
+//! mean, 1e-4 s communication steps, at rtol 1e-6 (the default before the fidelity budget)
+//! for the default method and for the method before issue 8 (`Method::Rodas4Classic`, kept
+//! for comparison), and at the default tolerance (rtol 1e-3, chosen by the fidelity budget,
+//! `tools/bench/fidelity_budget.sh`) for the default method, where the budget's target of at
+//! most 1.5 internal steps per communication step is checked as well.
 //!
 //! The counts are deterministic (bit-identical reruns), so the snapshot is exact for this
 //! code; the bounds allow a modest drift (+10 %) so that an unrelated harmless change does
@@ -13,17 +16,28 @@ use servovalve::params::Parameters;
 use servovalve::solver::{Method, SolverStats};
 use servovalve::valve::{Inputs, Servovalve};
 
-/// Work recorded for this run (steps, rejected, rhs evaluations, Jacobians, LUs).
-const SNAPSHOT: [(Method, [u64; 5]); 2] = [
-    (Method::Rodas4, [10_063, 1_072, 65_739, 10_063, 11_135]),
+/// Work recorded for this run at a tolerance (None: the parameter set's default): steps,
+/// rejected, rhs evaluations, Jacobians, LUs.
+const SNAPSHOT: [(Method, Option<f64>, [u64; 5]); 3] = [
+    (
+        Method::Rodas4,
+        Some(1e-6),
+        [10_063, 1_072, 65_739, 10_063, 11_135],
+    ),
     (
         Method::Rodas4Classic,
+        Some(1e-6),
         [9_303, 2_297, 132_425, 9_303, 11_600],
     ),
+    (Method::Rodas4, None, [1_119, 20, 6_815, 1_119, 1_139]),
 ];
 
-fn standard_run(method: Method) -> SolverStats {
-    let mut v = Servovalve::new(Parameters::default()).unwrap();
+fn standard_run(method: Method, rtol: Option<f64>) -> SolverStats {
+    let mut p = Parameters::default();
+    if let Some(rtol) = rtol {
+        p.rtol = rtol;
+    }
+    let mut v = Servovalve::new(p).unwrap();
     v.set_solver_method(method);
     for k in 0..1000 {
         let t = k as f64 * 1e-4;
@@ -44,9 +58,17 @@ fn standard_run(method: Method) -> SolverStats {
 
 #[test]
 fn standard_run_work_matches_the_snapshot() {
-    for (method, want) in SNAPSHOT {
-        let s = standard_run(method);
-        eprintln!("standard run, {method:?}: {s:?}");
+    for (method, rtol, want) in SNAPSHOT {
+        let s = standard_run(method, rtol);
+        eprintln!("standard run, {method:?} at rtol {rtol:?}: {s:?}");
+        if rtol.is_none() {
+            // The fidelity budget's target at the default tolerance (issue 20).
+            assert!(
+                s.steps as f64 <= 1.5 * 1000.0,
+                "{} internal steps for 1000 communication steps at the default tolerance",
+                s.steps
+            );
+        }
         let got = [s.steps, s.rejected, s.rhs_evals, s.jac_evals, s.lu_decomps];
         let names = [
             "steps",
@@ -65,7 +87,7 @@ fn standard_run_work_matches_the_snapshot() {
             };
             assert!(
                 ok,
-                "{method:?}: {} {} vs snapshot {}",
+                "{method:?} at rtol {rtol:?}: {} {} vs snapshot {}",
                 names[k], got[k], want[k]
             );
         }

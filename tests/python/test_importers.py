@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fmpy import read_model_description
+
 import fmu_run
 
 HERE = Path(__file__).resolve().parent
@@ -51,6 +53,8 @@ def run_engine(tool, fmu, tmp_path):
 @pytest.mark.parametrize("tool", ["libcosim", "ecos"])
 def test_two_instances_in_one_simulation_agree_with_fmpy(tool, fmu, fmpy_runs, tmp_path):
     res = run_engine(tool, fmu, tmp_path)
+    # The valve's default relative tolerance: every engine here runs it at its default.
+    rtol = float(read_model_description(fmu).defaultExperiment.tolerance)
     assert set(res) == {i["name"] for i in INSTANCES}
     for name, ref in fmpy_runs.items():
         got = res[name]
@@ -63,5 +67,5 @@ def test_two_instances_in_one_simulation_agree_with_fmpy(tool, fmu, fmpy_runs, t
             err = np.max(np.abs(x - y))
             # Same binary, same inputs, same steps; communication times computed by each
             # engine may differ in the last bits (libcosim counts in nanoseconds), so: within
-            # the solver tolerance, relative to the output's magnitude.
-            assert err <= 1e-6 * scale, f"{tool}/{name}/{o}: differs from fmpy by {err:.3e} (scale {scale:.3e})"
+            # the solver tolerance (the FMU's default rtol), relative to the output's magnitude.
+            assert err <= rtol * scale, f"{tool}/{name}/{o}: differs from fmpy by {err:.3e} (scale {scale:.3e})"

@@ -100,8 +100,9 @@ def test_the_shipped_cross_check_result_is_reproduced_by_fmpy(fmu, tmp_path):
     assert len(res) == len(ref)
     # Same binary, same inputs at the same points. fmpy computes the communication times
     # its own way, so step sizes differ in the last bits and the adaptive solver may take
-    # other internal steps: agreement within the solver tolerance, not bit for bit.
-    assert_close(res, ref, [n for n in ref.dtype.names[1:]], rel=1e-6, what="fmpy against servovalve_ref.csv")
+    # other internal steps: agreement within the solver tolerance (the experiment's RelTol,
+    # the FMU's default), not bit for bit.
+    assert_close(res, ref, [n for n in ref.dtype.names[1:]], rel=opt["RelTol"], what="fmpy against servovalve_ref.csv")
     # And the result is not trivial: the spool went to full stroke and back to the sine.
     xs = ref["x_s_rel"]
     assert xs.max() > 0.9 and abs(xs[-1]) < 0.9

@@ -23,6 +23,8 @@ fn fnv(h: &mut u64, w: u64) {
 fn run(method: Method, port_mode: i32) -> (u64, [u64; 5]) {
     let p = Parameters {
         port_mode,
+        // The tolerance the values were recorded at (the default then; now 1e-3).
+        rtol: 1e-6,
         ..Parameters::default()
     };
     let mut v = Servovalve::new(p).unwrap();

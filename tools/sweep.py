@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Sine-test sweeps of the servovalve FMU with fmpy, serially, on a process pool or on Dask.
 
-The test is that of the native `servovalve bode` (src/analysis/frf.rs), reproduced step for
+The test is that of the native `servovalve bode` (crates/servovalve-bench/src/frf.rs), reproduced step for
 step through the FMU's C API (see sweeplib/sinetest.py): command drive, load ports at
 (p_S + p_T) / 2, the command sampled at the middle of each communication step and held over
 it, the native communication step, settle and fit lengths, and least-squares fit. The FMU

@@ -7,7 +7,7 @@ and of `tools/demo.py`.
 - `model`: the FMU's variables from fmpy.read_model_description, the checks of parameter
   assignments and perturbations, the seeded Monte Carlo sampling.
 - `sinetest`: the sine test itself, the same definition as the Rust `servovalve bode`
-  (src/analysis/frf.rs), run on one fmpy FMU2Slave instance per partition of points.
+  (crates/servovalve-bench/src/frf.rs), run on one fmpy FMU2Slave instance per partition of points.
 - `execute`: runs partitions of points serially, on a process pool or on dask.distributed,
   with a progress counter on stderr.
 """

@@ -1,4 +1,4 @@
-"""The sine test of `servovalve bode` (src/analysis/frf.rs), run on the FMU through fmpy.
+"""The sine test of `servovalve bode` (crates/servovalve-bench/src/frf.rs), run on the FMU through fmpy.
 
 The definition is the native one, step for step, so that the two agree to round-off:
 

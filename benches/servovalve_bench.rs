@@ -77,8 +77,10 @@ fn run_sampled(
     steps: usize,
     refine: Refine,
 ) -> (f64, Vec<[f64; 2]>, SolverStats) {
-    let mut p = Parameters::default();
-    p.rtol = rtol;
+    let p = Parameters {
+        rtol,
+        ..Default::default()
+    };
     let mut v = Servovalve::new(p).unwrap();
     v.set_solver_method(method);
     let mut xs = Vec::with_capacity(steps);
@@ -167,8 +169,10 @@ fn standard_case(ramped: bool, rtols: &[f64]) {
 
 /// The spool-mode check: a 1 V command step from null, communication steps `dt` up to 5 ms.
 fn step_response(method: Method, rtol: f64, dt: f64) -> (Vec<[f64; 3]>, f64) {
-    let mut p = Parameters::default();
-    p.rtol = rtol;
+    let p = Parameters {
+        rtol,
+        ..Default::default()
+    };
     let mut v = Servovalve::new(p).unwrap();
     v.set_solver_method(method);
     let mut u = inputs(0.0);

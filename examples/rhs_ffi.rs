@@ -32,8 +32,10 @@ fn inputs_from(u: &[f64]) -> Inputs {
 #[no_mangle]
 pub extern "C" fn sv_new(rtol: f64) -> *mut Model {
     catch_unwind(|| {
-        let mut p = Parameters::default();
-        p.rtol = rtol;
+        let p = Parameters {
+            rtol,
+            ..Default::default()
+        };
         match Servovalve::new(p) {
             Ok(valve) => Box::into_raw(Box::new(Model {
                 valve,
@@ -167,8 +169,10 @@ pub unsafe extern "C" fn sv_run_sine(
     let out = unsafe { std::slice::from_raw_parts_mut(x_s, steps) };
     let work = unsafe { std::slice::from_raw_parts_mut(work, 5) };
     catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let mut p = Parameters::default();
-        p.rtol = rtol;
+        let p = Parameters {
+            rtol,
+            ..Default::default()
+        };
         let Ok(mut v) = Servovalve::new(p) else {
             return -1;
         };

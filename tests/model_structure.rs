@@ -140,9 +140,11 @@ fn output_dependencies_are_exact() {
     let (declared_outputs, _) = declared();
     let mut found = Deps::new();
     for (drive, port_mode) in [(0, 0), (1, 0), (0, 1), (0, 2)] {
-        let mut p = Parameters::default();
-        p.drive_mode = drive;
-        p.port_mode = port_mode;
+        let p = Parameters {
+            drive_mode: drive,
+            port_mode,
+            ..Default::default()
+        };
         let mut v = Servovalve::new(p).unwrap();
         v.set_inputs(operating_point()).unwrap();
         v.initialize(0.0);
@@ -242,9 +244,11 @@ fn initial_unknown_dependencies_on_inputs_and_parameters_are_exact() {
         (0, 2, 0.5, false, low_supply_all_tlm),
     ];
     for (drive, port_mode, u_cmd, overlapped, inputs) in cases {
-        let mut p = Parameters::default();
-        p.drive_mode = drive;
-        p.port_mode = port_mode;
+        let mut p = Parameters {
+            drive_mode: drive,
+            port_mode,
+            ..Default::default()
+        };
         if overlapped {
             (p.x_10, p.x_20, p.x_30, p.x_40) = (-2e-6, -1.5e-6, -2.5e-6, -1e-6);
         }

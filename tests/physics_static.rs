@@ -264,8 +264,10 @@ fn every_metering_flow_is_monotonic_in_its_opening() {
 
 #[test]
 fn out_of_range_parameters_are_named() {
-    let mut p = Parameters::default();
-    p.beta = -1.0;
+    let p = Parameters {
+        beta: -1.0,
+        ..Default::default()
+    };
     match check(&p) {
         Err(ParamError::OutOfRange { name, min, .. }) => {
             assert_eq!(name, "beta");
@@ -273,8 +275,10 @@ fn out_of_range_parameters_are_named() {
         }
         other => panic!("expected beta out of range, got {other:?}"),
     }
-    let mut p = Parameters::default();
-    p.rho = f64::NAN;
+    let p = Parameters {
+        rho: f64::NAN,
+        ..Default::default()
+    };
     let msg = check(&p).unwrap_err().to_string();
     assert!(msg.contains("rho"), "{msg}");
     let mut p = Parameters::default();

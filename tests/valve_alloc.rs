@@ -81,8 +81,10 @@ fn co_simulation_steps_allocate_nothing() {
         (0.0, methods[1], true),
         (0.0, methods[2], false),
     ] {
-        let mut p = Parameters::default();
-        p.m_f = m_f;
+        let p = Parameters {
+            m_f,
+            ..Default::default()
+        };
         let mut v = Servovalve::new(p).unwrap();
         v.set_solver_method(method);
         let mut sum = 0.0;

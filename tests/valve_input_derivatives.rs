@@ -28,8 +28,10 @@ fn ramp() -> (Inputs, Inputs) {
 }
 
 fn settled(method: Method) -> Servovalve {
-    let mut p = Parameters::default();
-    p.rtol = 1e-9;
+    let p = Parameters {
+        rtol: 1e-9,
+        ..Default::default()
+    };
     let mut v = Servovalve::new(p).unwrap();
     v.set_solver_method(method);
     run_held(&mut v, mid_load(2.0, 0.0), 0.01, H, |_| {});

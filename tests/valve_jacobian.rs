@@ -210,17 +210,18 @@ fn check(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
 }
 
 fn all_extensions(drive_mode: i32) -> Parameters {
-    let mut p = Parameters::default();
-    p.drive_mode = drive_mode;
-    p.m_f = 1e-4;
-    p.L_c = 0.05;
-    p.tau_m = 2e-4;
-    p.w_h = 4e-3;
-    p.tau_d = 1e-4;
-    p.f_sensor = 1500.0;
-    p.F_c = 2.0;
-    p.air_fraction = 0.01;
-    p
+    Parameters {
+        drive_mode,
+        m_f: 1e-4,
+        L_c: 0.05,
+        tau_m: 2e-4,
+        w_h: 4e-3,
+        tau_d: 1e-4,
+        f_sensor: 1500.0,
+        F_c: 2.0,
+        air_fraction: 0.01,
+        ..Default::default()
+    }
 }
 
 fn assert_rarely_skipped((compared, skipped): (usize, usize)) {
@@ -236,15 +237,19 @@ fn assert_rarely_skipped((compared, skipped): (usize, usize)) {
 #[test]
 fn base_model_jacobian_matches_differences() {
     assert_rarely_skipped(check(Parameters::default(), 150, 1));
-    let mut p = Parameters::default();
-    p.drive_mode = 1;
+    let p = Parameters {
+        drive_mode: 1,
+        ..Default::default()
+    };
     assert_rarely_skipped(check(p, 50, 2));
 }
 
 #[test]
 fn full_flapper_model_jacobian_matches_differences() {
-    let mut p = Parameters::default();
-    p.m_f = 1e-4;
+    let p = Parameters {
+        m_f: 1e-4,
+        ..Default::default()
+    };
     assert_rarely_skipped(check(p, 100, 3));
 }
 

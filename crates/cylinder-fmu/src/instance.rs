@@ -54,7 +54,7 @@ impl Model for CylinderModel {
     const TEST_PANIC_ENV: &'static str = "CYLINDER_FMI_TEST_PANIC";
     const STATE_MAGIC: &'static [u8; 8] = state::MAGIC;
     const STATE_VERSION: u32 = state::FORMAT_VERSION;
-    const MAX_STEPS_PER_CALL: u64 = cylinder::MAX_STEPS_PER_CALL as u64;
+    const MAX_STEPS_PER_CALL: u64 = cylinder::MAX_STEPS_PER_CALL;
 
     fn build(params: &Parameters, inputs: &Inputs, t0: f64) -> Result<Self, FmiError> {
         let mut model = Cylinder::new(*params)?;

@@ -59,6 +59,8 @@ impl OdeSystem for System<'_> {
 }
 
 /// The first TLM impedance (`Zc_A`, `Zc_B`) that is not positive in `u`, if any.
+// NaN must count as not positive, which `*v <= 0.0` would let through.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 fn non_positive_impedance(u: &Inputs) -> Option<(&'static str, f64)> {
     [("Zc_A", u.Zc_A), ("Zc_B", u.Zc_B)]
         .into_iter()

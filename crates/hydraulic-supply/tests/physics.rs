@@ -83,15 +83,17 @@ fn the_volumes_store_what_the_pump_delivers_less_what_the_relief_and_the_consume
 
 #[test]
 fn the_line_rings_at_the_closed_form_frequency_of_two_volumes_on_an_oil_column() {
-    let mut p = Parameters::default();
-    // Relief far above, no leakage, no filter: the pump volume and the outlet volume
-    // joined by the inertance, lightly damped by the hose's laminar friction only.
-    p.p_cr = 500e5;
-    p.C_pl = 0.0;
-    p.R_f = 0.0;
-    p.Q_p = 0.0;
-    p.init_mode = 0;
-    p.p_P0 = 100e5;
+    let p = Parameters {
+        // Relief far above, no leakage, no filter: the pump volume and the outlet volume
+        // joined by the inertance, lightly damped by the hose's laminar friction only.
+        p_cr: 500e5,
+        C_pl: 0.0,
+        R_f: 0.0,
+        Q_p: 0.0,
+        init_mode: 0,
+        p_P0: 100e5,
+        ..Default::default()
+    };
     let mut s = Supply::new(p).unwrap();
     let mut u = s.inputs();
     u.q_S = 5.0 * LPM;

@@ -19,11 +19,15 @@ fn spec_json(stop: f64) -> String {
     )
 }
 
-/// The model crates coupled by held values at step `h` (Jacobi), sampled every 1e-4 s:
-/// (t, x_p, p_A, p_B).
-fn cosimulate(stop: f64, h: f64) -> Vec<(f64, f64, f64, f64)> {
-    let mut vp = servovalve::params::Parameters::default();
-    vp.rtol = 1e-8;
+/// One sample of a co-simulation: (t, x_p, p_A, p_B).
+type CosimSample = (f64, f64, f64, f64);
+
+/// The model crates coupled by held values at step `h` (Jacobi), sampled every 1e-4 s.
+fn cosimulate(stop: f64, h: f64) -> Vec<CosimSample> {
+    let vp = servovalve::params::Parameters {
+        rtol: 1e-8,
+        ..Default::default()
+    };
     let mut valve = servovalve::valve::Servovalve::new(vp).unwrap();
     let mut vu = valve.inputs();
     vu.p_S = 21054638.0975;
@@ -31,24 +35,30 @@ fn cosimulate(stop: f64, h: f64) -> Vec<(f64, f64, f64, f64)> {
     vu.p_B = 10950234.471495427;
     valve.set_inputs(vu).unwrap();
     valve.initialize(0.0);
-    let mut cp = cylinder::Parameters::default();
-    cp.p_A0 = 106e5;
-    cp.rtol = 1e-8;
+    let cp = cylinder::Parameters {
+        p_A0: 106e5,
+        rtol: 1e-8,
+        ..Default::default()
+    };
     let mut cyl = cylinder::Cylinder::new(cp).unwrap();
     let mut cu = cyl.inputs();
     cu.F_L = 3000.0;
     cyl.set_inputs(cu).unwrap();
     cyl.initialize(0.0).unwrap();
-    let mut sp = hydraulic_supply::Parameters::default();
-    sp.rtol = 1e-8;
+    let sp = hydraulic_supply::Parameters {
+        rtol: 1e-8,
+        ..Default::default()
+    };
     let mut sup = hydraulic_supply::Supply::new(sp).unwrap();
     sup.set_inputs(hydraulic_supply::Inputs {
         q_S: 1.7804843681634427e-05,
     })
     .unwrap();
     sup.initialize(0.0).unwrap();
-    let mut kp = position_controller::Parameters::default();
-    kp.K_i = 5000.0;
+    let kp = position_controller::Parameters {
+        K_i: 5000.0,
+        ..Default::default()
+    };
     let mut ctl = position_controller::PositionController::new(kp).unwrap();
     ctl.initialize(0.0);
     let n = (stop / h).round() as usize;
@@ -104,7 +114,7 @@ fn the_monolith_is_the_limit_of_the_co_simulation_as_the_step_shrinks() {
         let run = cosimulate(stop, h);
         assert_eq!(run.len(), mono.len());
         let p_scale = mono.iter().map(|s| s.p_A.max(s.p_B)).fold(0.0, f64::max);
-        let max = |f: &dyn Fn(&hydraulic_system::Sample, &(f64, f64, f64, f64)) -> f64| {
+        let max = |f: &dyn Fn(&hydraulic_system::Sample, &CosimSample) -> f64| {
             mono.iter()
                 .zip(&run)
                 .map(|(a, b)| f(a, b).abs())

@@ -120,8 +120,10 @@ mod tests {
 
     #[test]
     fn saturation_holds_the_integral_only_while_it_would_wind_up() {
-        let mut p = Parameters::default();
-        p.K_i = 100.0;
+        let p = Parameters {
+            K_i: 100.0,
+            ..Default::default()
+        };
         assert_eq!(command(&p, 0.05, 0.0).0, 10.0, "50 mm at 1 V/mm saturates");
         assert_eq!(rate(&p, 0.05, 0.0), 0.0);
         assert_eq!(

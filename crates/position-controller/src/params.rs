@@ -19,8 +19,10 @@ mod tests {
     #[test]
     fn the_defaults_pass_and_ranges_are_refused_by_name() {
         assert!(check(&Parameters::default()).is_ok());
-        let mut p = Parameters::default();
-        p.K_p = -1.0;
+        let mut p = Parameters {
+            K_p: -1.0,
+            ..Default::default()
+        };
         assert!(check(&p)
             .unwrap_err()
             .to_string()

@@ -27,12 +27,13 @@ fn run(p: Parameters, x0: f64, h: f64, n: usize) -> Vec<(f64, f64)> {
 }
 
 fn step(dx: f64) -> Parameters {
-    let mut p = Parameters::default();
-    p.x_ref0 = 0.1;
-    p.dx_ref = dx;
-    p.t_ref = 0.0;
-    p.T_ref = 0.0;
-    p
+    Parameters {
+        x_ref0: 0.1,
+        dx_ref: dx,
+        t_ref: 0.0,
+        T_ref: 0.0,
+        ..Default::default()
+    }
 }
 
 #[test]

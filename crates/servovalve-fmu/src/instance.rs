@@ -40,7 +40,7 @@ impl Model for Valve {
     const TEST_PANIC_ENV: &'static str = "SERVOVALVE_FMI_TEST_PANIC";
     const STATE_MAGIC: &'static [u8; 8] = state::MAGIC;
     const STATE_VERSION: u32 = state::FORMAT_VERSION;
-    const MAX_STEPS_PER_CALL: u64 = servovalve::valve::MAX_STEPS_PER_CALL as u64;
+    const MAX_STEPS_PER_CALL: u64 = servovalve::valve::MAX_STEPS_PER_CALL;
     const KEEP_PARTIAL_STEP: bool = true;
 
     fn build(params: &Parameters, inputs: &Inputs, t0: f64) -> Result<Self, FmiError> {

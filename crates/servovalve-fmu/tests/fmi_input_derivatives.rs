@@ -77,11 +77,11 @@ fn a_ramp_given_by_its_derivative_is_the_limit_of_fine_held_steps() {
     let inst = fmu.instantiate("held");
     inst.initialize();
     let mut worst = 0.0f64;
-    for k in 0..10 {
+    for (k, s_k) in s[..10].iter().enumerate() {
         let t = k as f64 * H;
         assert_eq!(inst.set_real(&[vr::u_cmd], &[RATE * t]), OK);
         assert_eq!(inst.do_step(t, H), OK);
-        worst = worst.max((inst.real(vr::x_s) - s[k]).abs());
+        worst = worst.max((inst.real(vr::x_s) - s_k).abs());
     }
     assert!(worst > 2e-2 * scale, "held inputs would pass too: {worst}");
 }

@@ -23,6 +23,8 @@ const HOOKED: bool = cfg!(any(debug_assertions, feature = "fmi-test-hooks"));
     not(any(debug_assertions, feature = "fmi-test-hooks")),
     ignore = "needs the panic test hook: a debug build, or --features fmi-test-hooks (tools/test.sh runs it so)"
 )]
+// HOOKED is constant per build: run without the hook (--ignored), the test must fail.
+#[allow(clippy::assertions_on_constants)]
 fn a_panic_becomes_fmi2_fatal_and_only_free_is_accepted_after_it() {
     assert!(HOOKED);
     let fmu = Fmu::load();

@@ -370,7 +370,7 @@ pub fn sine_test(
             run.steps(n_fit * n_per, true)?
         }
         Settling::Periodic { tol } => {
-            run.to_periodic(n_per, PERIODIC_MAX_FACTOR * (n_settle + n_fit) * n_per, tol)?
+            run.steps_periodic(n_per, PERIODIC_MAX_FACTOR * (n_settle + n_fit) * n_per, tol)?
         }
     };
     let fit =
@@ -500,7 +500,7 @@ impl<'a> Run<'a> {
     /// [`Settling::Periodic`]: the periodic start (where usable), a short settling, then
     /// periods until converged (at most `max_steps` steps in all); the last period's
     /// samples.
-    fn to_periodic(
+    fn steps_periodic(
         &mut self,
         n_per: usize,
         max_steps: usize,

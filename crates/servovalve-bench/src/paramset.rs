@@ -123,7 +123,7 @@ pub fn extension(path: &Path) -> String {
 /// Writes the set by the file's extension, atomically; returns whether a file was replaced.
 pub fn write(path: &Path, set: &ParameterSet) -> Result<bool, String> {
     let text = render(set, &extension(path))
-        .map_err(|e| format!("{}: {e}", servovalve_data::files::shown_path(&path)))?;
+        .map_err(|e| format!("{}: {e}", servovalve_data::files::shown_path(path)))?;
     files::write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
 }
 
@@ -133,7 +133,7 @@ pub fn write(path: &Path, set: &ParameterSet) -> Result<bool, String> {
 pub fn read_assignments(path: &Path) -> Result<Vec<String>, String> {
     let text = files::read_text(path, 4 << 20).map_err(|e| e.to_string())?;
     let text = text.trim_start_matches('\u{feff}');
-    let at = |m: String| format!("{}: {m}", servovalve_data::files::shown_path(&path));
+    let at = |m: String| format!("{}: {m}", servovalve_data::files::shown_path(path));
     let pairs: Vec<(String, String)> = match extension(path).as_str() {
         "json" => {
             let v = files::parse_json(text).map_err(|e| at(format!("not valid JSON: {e}")))?;

@@ -203,7 +203,7 @@ pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
         return Err(cfg_err(
             path,
             "frequency_response.extra_supply_pressures_Pa",
-            &format!("{p} Pa must exceed the tank pressure {p_T} Pa and be at most 1e9 Pa"),
+            format!("{p} Pa must exceed the tank pressure {p_T} Pa and be at most 1e9 Pa"),
         ));
     }
     let mut sine_test = SineTestConfig::new(p_S, p_T);

@@ -228,8 +228,10 @@ fn the_sine_test_records_the_position_through_the_sensor_as_a_bench_does() {
     // the loop does to x_s itself.
     use servovalve::params::Parameters;
     use servovalve_bench::frf::{sine_test, step_for, SineTestConfig};
-    let mut p = Parameters::default();
-    p.f_sensor = 800.0;
+    let p = Parameters {
+        f_sensor: 800.0,
+        ..Default::default()
+    };
     let cfg = SineTestConfig::default();
     for f in [100.0, 400.0] {
         let (pt, rec) = sine_test(&p, 10.0, f, &cfg, true).unwrap();

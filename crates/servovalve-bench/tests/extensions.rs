@@ -44,9 +44,10 @@ fn current_step(p: Parameters, i: f64, t_end: f64, h: f64) -> (Servovalve, Vec<(
 }
 
 fn coil() -> Parameters {
-    let mut p = Parameters::default();
-    p.L_c = 0.05;
-    p
+    Parameters {
+        L_c: 0.05,
+        ..Default::default()
+    }
 }
 
 #[test]
@@ -102,8 +103,10 @@ fn the_drivers_voltage_limit_slews_a_large_step() {
 
 #[test]
 fn eddy_currents_lag_the_torque_by_their_time_constant() {
-    let mut p = Parameters::default();
-    p.tau_m = 2e-4;
+    let p = Parameters {
+        tau_m: 2e-4,
+        ..Default::default()
+    };
     let mut v = current_driven(p);
     let mut trace = vec![];
     run_held(&mut v, mid_load(0.0, 5e-3), 1e-3, 2e-6, |v| {
@@ -124,8 +127,10 @@ fn eddy_currents_lag_the_torque_by_their_time_constant() {
 
 #[test]
 fn hysteresis_opens_a_loop_of_its_width_between_rising_and_falling_current() {
-    let mut p = Parameters::default();
-    p.w_h = 2e-3;
+    let p = Parameters {
+        w_h: 2e-3,
+        ..Default::default()
+    };
     let mut v = current_driven(p);
     let h = 1e-4;
     let (mut up, mut down) = (None, None);
@@ -161,8 +166,10 @@ fn the_electronics_delay_lags_the_phase_linearly_in_frequency_without_gain_chang
     for (tau, f) in [(1e-4, 200.0), (2e-4, 300.0)] {
         let mut responses = vec![];
         for delay in [0.0, tau] {
-            let mut p = Parameters::default();
-            p.tau_d = delay;
+            let p = Parameters {
+                tau_d: delay,
+                ..Default::default()
+            };
             let mut v = current_driven(p);
             // 1000 steps per period: the held input's staircase, read at the end of each step
             // through the delay's direct feed-through, then lags by at most 0.2 deg.
@@ -196,8 +203,10 @@ fn the_electronics_delay_lags_the_phase_linearly_in_frequency_without_gain_chang
 
 #[test]
 fn the_position_sensor_filters_what_the_controller_and_the_output_see() {
-    let mut p = Parameters::default();
-    p.f_sensor = 1500.0;
+    let p = Parameters {
+        f_sensor: 1500.0,
+        ..Default::default()
+    };
     let mut v = Servovalve::new(p).unwrap();
     // Steady: the measurement equals the position.
     run_held(&mut v, mid_load(4.0, 0.0), 0.03, 1e-4, |_| {});
@@ -239,9 +248,11 @@ fn the_position_sensor_filters_what_the_controller_and_the_output_see() {
 
 #[test]
 fn coil_and_friction_keep_the_energy_balance_and_friction_dissipates() {
-    let mut p = Parameters::default();
-    p.L_c = 0.05;
-    p.F_c = 5.0;
+    let p = Parameters {
+        L_c: 0.05,
+        F_c: 5.0,
+        ..Default::default()
+    };
     let mut v = Servovalve::with_energy_audit(p).unwrap();
     v.set_inputs(mid_load(0.0, 0.0)).unwrap();
     v.initialize(0.0);
@@ -281,8 +292,10 @@ fn entrained_air_softens_the_oil_at_low_pressure_only() {
     // separates it from the other effects (effects.md). At 11 bar the small-signal response
     // at 1 kHz lags clearly more with 5 % air; at 211 bar hardly at all.
     let phase_at = |air: f64, p_s: f64| {
-        let mut p = Parameters::default();
-        p.air_fraction = air;
+        let p = Parameters {
+            air_fraction: air,
+            ..Default::default()
+        };
         let cfg = servovalve_bench::frf::SineTestConfig::new(p_s, 1e5);
         servovalve_bench::frf::sine_test(&p, 5.0, 1000.0, &cfg, false)
             .unwrap()

@@ -414,7 +414,7 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
     let wr = |name: &str, text: &str| {
         files::write_atomic(&stage.join(name), text.as_bytes())
             .map(|_| ())
-            .map_err(|e| format!("{}: {}", files::shown_path(&out.join(name)), e.message))
+            .map_err(|e| format!("{}: {}", files::shown_path(out.join(name)), e.message))
     };
     let notice = ds
         .synthetic

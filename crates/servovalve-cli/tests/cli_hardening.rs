@@ -89,8 +89,7 @@ fn failure_line(out: &Output, code: i32) -> String {
     );
     let last = err
         .lines()
-        .filter(|l| !l.trim().is_empty())
-        .next_back()
+        .rfind(|l| !l.trim().is_empty())
         .unwrap_or("")
         .to_string();
     assert!(

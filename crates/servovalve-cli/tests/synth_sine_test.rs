@@ -195,8 +195,10 @@ fn a_second_supply_is_generated_read_and_simulated_at_its_own_pressure() {
     assert!(ds.frequency_response[1]
         .file
         .ends_with("fr_040_10.5bar.csv"));
-    let mut truth = Parameters::default();
-    truth.air_fraction = 0.05;
+    let truth = Parameters {
+        air_fraction: 0.05,
+        ..Default::default()
+    };
     let cmp = servovalve_cli::report::compare(&ds, &truth, &|_| {}).unwrap();
     for a in &cmp.amplitudes {
         for (m, s) in a.measured.iter().zip(&a.simulated) {

@@ -600,6 +600,9 @@ fn manifest_error(
     DataError::new(path, line, Some(key), message)
 }
 
+/// One entry of a manifest list: where it is (`list[i]`), its file, its object.
+type Entry<'a> = (String, PathBuf, &'a serde_json::Map<String, Value>);
+
 /// Loads and checks a data set from its folder (or its `dataset.json`).
 pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     let manifest = if dir_or_manifest.is_dir() {
@@ -752,10 +755,7 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
     }
 
     // The entries of one list, each an object with a "file" that exists.
-    let entries = |key: &str| -> Result<
-        Vec<(String, PathBuf, &serde_json::Map<String, Value>)>,
-        DataError,
-    > {
+    let entries = |key: &str| -> Result<Vec<Entry<'_>>, DataError> {
         let list = match obj.get(key) {
                 None | Some(Value::Null) => return Ok(vec![]),
                 Some(Value::Array(a)) if a.len() > MAX_ENTRIES => {
@@ -863,6 +863,8 @@ pub fn load(dir_or_manifest: &Path) -> Result<Dataset, DataError> {
                 ));
             }
             let p = p + offset;
+            // NaN must fail the check (a NaN pressure is no pressure above the tank's).
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
             if !(p > p_t) {
                 return Err(err(
                     &key,

@@ -159,7 +159,7 @@ pub fn inside(dir: &Path, name: &str) -> Result<PathBuf, String> {
     .map_err(|e| {
         format!(
             "the data-set folder {} cannot be resolved: {e}",
-            shown_path(&dir)
+            shown_path(dir)
         )
     })?;
     let real = std::fs::canonicalize(&path)
@@ -242,7 +242,7 @@ pub fn refuse_same_file(input: &Path, output: &Path) -> Result<(), FileError> {
             output,
             format!(
                 "refusing to write over the input {} (choose another output file)",
-                shown_path(&input)
+                shown_path(input)
             ),
         ));
     }

@@ -1343,7 +1343,7 @@ fn refit_jointly(
     start: &Parameters,
     opts: &DiagnoseOptions,
     joint: &[Scanned],
-    fits: &mut Vec<CandidateFit>,
+    fits: &mut [CandidateFit],
     k_base: usize,
     t0: &std::time::Instant,
     log: &(dyn Fn(&str) + Sync),
@@ -1689,6 +1689,8 @@ fn confirm_on_held_out(
         held_score(base, opts.deg_per_db),
         held_score(ext, opts.deg_per_db),
     );
+    // A NaN score must not count as worse (the decision stays), which `e <= b` would not do.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(e > b) {
         return decided;
     }

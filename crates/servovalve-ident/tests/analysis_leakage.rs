@@ -155,9 +155,11 @@ fn noisy(clean: &[f64], seed: u64) -> Vec<f64> {
 }
 
 fn truth(e: f64, d_r: f64, laps: [f64; 4]) -> Parameters {
-    let mut p = Parameters::default();
-    p.e = e;
-    p.d_r = d_r;
+    let mut p = Parameters {
+        e,
+        d_r,
+        ..Default::default()
+    };
     (p.x_10, p.x_20, p.x_30, p.x_40) = (laps[0], laps[1], laps[2], laps[3]);
     p
 }

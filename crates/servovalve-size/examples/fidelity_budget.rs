@@ -34,8 +34,10 @@ const STANDARD_ERROR_TARGET: f64 = 1e-4;
 /// The standard case at `rtol`: x_s at every communication point, internal steps.
 fn standard_case(rtol: f64) -> (Vec<f64>, u64) {
     const H: f64 = 1e-4;
-    let mut p = Parameters::default();
-    p.rtol = rtol;
+    let p = Parameters {
+        rtol,
+        ..Default::default()
+    };
     let mut v = Servovalve::new(p).expect("the default set is valid");
     let mut xs = Vec::with_capacity(10_000);
     for k in 0..10_000 {
@@ -72,8 +74,10 @@ fn responses(rtol: f64) -> Vec<ModelResponse> {
 }
 
 fn figures(rtol: f64) -> Figures {
-    let mut p = Parameters::default();
-    p.rtol = rtol;
+    let p = Parameters {
+        rtol,
+        ..Default::default()
+    };
     let c = Conditions {
         p_S: 211e5,
         p_T: 1e5,

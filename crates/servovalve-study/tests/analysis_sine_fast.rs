@@ -80,8 +80,10 @@ fn the_linear_hold_is_the_limit_of_a_finer_step_and_the_midpoint_hold_is_not() {
 fn a_test_whose_linearised_loop_is_unstable_is_told_apart() {
     // A 2 ms electronics delay destabilises the position loop: no periodic response to
     // compare (the full check skips such sets and says so).
-    let mut p = Parameters::default();
-    p.tau_d = 2e-3;
+    let p = Parameters {
+        tau_d: 2e-3,
+        ..Default::default()
+    };
     assert!(!loop_is_stable(&p));
     assert!(loop_is_stable(&Parameters::default()));
 }

@@ -236,7 +236,7 @@ impl Options {
 /// Says on stderr that an existing output file was replaced.
 fn replaced(path: &std::path::Path, was: bool) {
     if was {
-        eprintln!("note: replaced the existing {}", files::shown_path(&path));
+        eprintln!("note: replaced the existing {}", files::shown_path(path));
     }
 }
 
@@ -579,7 +579,7 @@ fn cmd_compare(args: &[String]) -> Result<(), Failure> {
             f(a.first_violation_hz)
         );
     }
-    println!("report: {}", files::shown_path(&out.join("report.md")));
+    println!("report: {}", files::shown_path(out.join("report.md")));
     if let Some(Err(e)) = c.leakage.iter().find(|l| l.is_err()) {
         return Err(Failure::Job(format!(
             "{e} (the report in {} says so and simulates with the start parameters)",
@@ -690,7 +690,7 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
         if !["json", "csv", "ssv"].contains(&ext.as_str()) {
             return Err(Failure::Usage(format!(
                 "--params-out: '{}' must end in .json, .csv or .ssv",
-                files::shown_path(&path)
+                files::shown_path(path)
             )));
         }
     }
@@ -712,7 +712,7 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
     }
     if let Some(path) = &params_out {
         diagnose::write_parameter_set(path, &d).map_err(Failure::Job)?;
-        println!("parameter set ({}): {}", d.chosen, files::shown_path(&path));
+        println!("parameter set ({}): {}", d.chosen, files::shown_path(path));
     }
     Ok(())
 }
@@ -736,7 +736,7 @@ fn cmd_size(args: &[String]) -> Result<(), Failure> {
         if paramset::extension(path) != *ext {
             return Err(Failure::Usage(format!(
                 "'{}' must end in .{ext}",
-                files::shown_path(&path)
+                files::shown_path(path)
             )));
         }
     }
@@ -779,7 +779,7 @@ fn cmd_size(args: &[String]) -> Result<(), Failure> {
     for (path, _) in &outputs {
         let was = paramset::write(path, &set).map_err(Failure::Job)?;
         replaced(path, was);
-        println!("wrote {}", files::shown_path(&path));
+        println!("wrote {}", files::shown_path(path));
     }
     Ok(())
 }
@@ -808,7 +808,7 @@ fn cmd_make_dataset(args: &[String]) -> Result<(), Failure> {
     .map_err(Failure::Job)?;
     println!(
         "wrote {} (synthetic, seed {seed})",
-        files::shown_path(&out.join("dataset.json"))
+        files::shown_path(out.join("dataset.json"))
     );
     Ok(())
 }
@@ -827,6 +827,9 @@ fn announce(ds: &data::Dataset) {
     }
 }
 
+/// A subcommand: its arguments after the command's name.
+type Command = fn(&[String]) -> Result<(), Failure>;
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(command) = args.first() else {
@@ -835,7 +838,7 @@ fn main() -> ExitCode {
     };
     let rest = &args[1..];
     let bode = bode_help();
-    let (help, run): (&str, fn(&[String]) -> Result<(), Failure>) = match command.as_str() {
+    let (help, run): (&str, Command) = match command.as_str() {
         "simulate" => (SIMULATE_HELP, cmd_simulate),
         "bode" => (&bode, cmd_bode),
         "fit-leakage" => (FIT_HELP, cmd_fit_leakage),

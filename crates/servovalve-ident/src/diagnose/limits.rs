@@ -92,6 +92,8 @@ pub(super) fn crossing(samples: &[(f64, f64)], t: f64, m_max: f64) -> Option<f64
         return None;
     }
     let a = slope(s[s.len() - 2], last);
+    // A NaN slope must fail the check (no limit), which `a <= 0.0` would let through.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(a > 0.0) {
         return None;
     }

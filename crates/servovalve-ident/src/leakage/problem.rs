@@ -173,6 +173,7 @@ pub(super) struct Minimum {
 
 /// Levenberg-Marquardt from `start` (every coordinate; the fixed ones are taken from
 /// `fixed`) with at most `patience (free + 1)` evaluations.
+#[allow(clippy::too_many_arguments)] // the problem's data, each a separate input of the fit
 pub(super) fn minimize(
     model: &LeakageModel,
     base: &Parameters,

@@ -110,6 +110,8 @@ impl ProfileSetup<'_> {
                 tau
             };
             let wald = (self.tq * sd).min(SEARCH_LIMIT);
+            // A NaN step must end the profile, which `wald <= 0.0` would let through.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
             if !(wald > 0.0) {
                 return End {
                     theta: self.theta[k],

@@ -226,6 +226,8 @@ impl Entries {
             )));
         }
         let drop = finite("valve_drop_bar", need("valve_drop_bar")?)?;
+        // NaN must fail the check, which `drop <= 0.0` would let through.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(drop > 0.0) {
             return Err(DatasheetError(format!(
                 "valve_drop_bar = {drop} must be positive"

@@ -60,6 +60,8 @@ pub fn torque_motor(
         if (s - 1.0).abs() < REL_TOL {
             return Ok(());
         }
+        // A NaN stroke must fail the check, which `s <= 0.0` would let through.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(s > 0.0) {
             return Err(SizeError::Unreachable {
                 figure: "rated_current_mA",
@@ -330,6 +332,9 @@ pub fn dynamics(
     Ok(stop)
 }
 
+/// The last residual the fit evaluated, by its coordinates.
+type ResidualCache = Mutex<Option<([f64; 2], Option<DVector<f64>>)>>;
+
 /// The dynamic fit: coordinates ln(K_p / start), ln(B_f / start) within a factor 30.
 struct Fit {
     p: Parameters,
@@ -339,7 +344,7 @@ struct Fit {
     ki_per_kp: f64,
     start: [f64; 2],
     theta: [f64; 2],
-    cache: Mutex<Option<([f64; 2], Option<DVector<f64>>)>>,
+    cache: ResidualCache,
 }
 
 impl Fit {

@@ -126,7 +126,7 @@ pub fn limits_text(o: &Outcome) -> String {
 /// well (its information limit wider than the tolerance).
 pub fn beyond_the_data(o: &Outcome) -> bool {
     recovered(&o.case, &o.diagnosis).iter().any(|(h, p)| {
-        p.as_ref().is_none_or(|p| misses(h, p.value))
+        p.as_ref().map_or(true, |p| misses(h, p.value))
             && beyond_tolerance(&o.limits, h.parameter).is_some()
     })
 }

@@ -14,6 +14,10 @@ failed=()
 # The tree is rustfmt-clean; a change that is not formatted fails here (run `cargo fmt --all`).
 echo "== cargo fmt --all --check"
 cargo fmt --all --check || failed+=("cargo fmt --check")
+# Clippy-clean too: a warning fails here; where a lint is wrong for the code, a targeted
+# #[allow(clippy::...)] at that item says why (no crate-wide allows).
+echo "== cargo clippy --workspace --all-targets -- -D warnings"
+cargo clippy --workspace --all-targets -- -D warnings || failed+=("cargo clippy")
 echo "== cargo test --release --workspace"
 cargo test --release --workspace --no-fail-fast || failed+=("cargo test")
 echo "== tools/win64_check.sh (each .fmu's win64 DLL under wine, by the project's importer built for Windows)"

@@ -35,6 +35,8 @@
 //! order, no unescaped `<` in an attribute. A failed check stops the build with a message
 //! naming the variable (a build script reports by panicking).
 
+#![forbid(unsafe_code)]
+
 use std::collections::BTreeMap;
 use std::env;
 use std::fmt::Write as _;

@@ -184,6 +184,81 @@ fn a_hidden_flapper_mode_is_named_recovered_and_predicts_the_held_out_band() {
     assert_held_out_gain(&d);
 }
 
+/// The flapper mode's damping ratio B_fG / (2 sqrt(k m_f)), k = 12 K_t + 3 K_r the
+/// translational stiffness of eq. (8) in `model.md`.
+fn flapper_zeta(m_f: f64, b_fg: f64) -> f64 {
+    let p = Parameters::default();
+    b_fg / (2.0 * ((12.0 * p.K_t + 3.0 * p.K_r) * m_f).sqrt())
+}
+
+#[test]
+fn a_heavier_better_damped_flapper_mode_is_named_with_its_mass_and_damping() {
+    // Issue 17: a mode heavier than typical AND with three times the default damping ratio
+    // (B_fG = 4 N s/m at m_f = 0.01 kg); with the mass fitted alone it was named with the
+    // wrong mass and missed the held-out band.
+    let zeta0 = flapper_zeta(0.01, Parameters::default().B_fG);
+    let b_fg = 3.0 * zeta0 / flapper_zeta(0.02, 1.0);
+    let ds = measured(
+        "flapper-damped",
+        &format!("\"m_f\": 0.02, \"B_fG\": {b_fg}, {}", perturbed_b_f()),
+        21,
+    );
+    let d = diagnose(&ds, &Parameters::default(), &DiagnoseOptions::default()).unwrap();
+    println!("{}", diagnose::summary(&d));
+    assert_eq!(
+        d.verdict,
+        Verdict::Named("flapper_mode".into()),
+        "{}",
+        d.explanation
+    );
+    let m_f = value_of(&d, "flapper_mode", "m_f");
+    let b = value_of(&d, "flapper_mode", "B_fG");
+    assert!(
+        (m_f / 0.02 - 1.0).abs() < 0.10,
+        "m_f = {m_f} kg, hidden 0.02 kg"
+    );
+    assert!(
+        (flapper_zeta(m_f, b) / (3.0 * zeta0) - 1.0).abs() < 0.15,
+        "B_fG = {b} N s/m (ratio {:.4}), hidden {b_fg} (ratio {:.4})",
+        flapper_zeta(m_f, b),
+        3.0 * zeta0
+    );
+    assert_held_out_gain(&d);
+}
+
+#[test]
+fn a_sensor_filter_with_a_gain_peak_is_named_with_its_frequency_and_damping() {
+    // Issue 17: zeta_sensor 0.5 (a 1.2 dB peak near 850 Hz, in the held-out band) came out
+    // wrong when only f_sensor was fitted.
+    let ds = measured(
+        "sensor-peak",
+        &format!(
+            "\"f_sensor\": 1200.0, \"zeta_sensor\": 0.5, {}",
+            perturbed_b_f()
+        ),
+        22,
+    );
+    let d = diagnose(&ds, &Parameters::default(), &DiagnoseOptions::default()).unwrap();
+    println!("{}", diagnose::summary(&d));
+    assert_eq!(
+        d.verdict,
+        Verdict::Named("sensor".into()),
+        "{}",
+        d.explanation
+    );
+    let f = value_of(&d, "sensor", "f_sensor");
+    let z = value_of(&d, "sensor", "zeta_sensor");
+    assert!(
+        (f / 1200.0 - 1.0).abs() < 0.10,
+        "f_sensor = {f} Hz, hidden 1200"
+    );
+    assert!(
+        (z / 0.5 - 1.0).abs() < 0.15,
+        "zeta_sensor = {z}, hidden 0.5"
+    );
+    assert_held_out_gain(&d);
+}
+
 #[test]
 fn data_from_the_base_model_with_noise_only_need_no_effect() {
     let ds = measured("base", "", 13);

@@ -128,6 +128,8 @@ pub struct EffectParameter {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Effect {
     pub id: &'static str,
+    /// The first is the effect's magnitude (scanned, the detection limit's measure, "strong"
+    /// when named); any further ones shape its signature (a damping) and start at typical.
     pub parameters: &'static [EffectParameter],
 }
 
@@ -175,14 +177,24 @@ pub const EFFECTS: [Effect; 8] = [
     },
     Effect {
         id: "flapper_mode",
-        parameters: &[par("m_f", 0.01, 1e-4, 0.1)],
+        // The mode's damping ratio is B_fG / (2 sqrt(k m_f)) with k = 12 K_t + 3 K_r (eq. 8,
+        // model.md) = 1.88e6 N/m at the defaults: a ratio of 0.02 at m_f = 1e-4 kg is
+        // B_fG = 0.55, of 1 at m_f = 0.1 kg B_fG = 870; hence 0.5 to 1e3 N s/m, inside the
+        // declared 0 to 1e6 (which is far wider than any real valve). The default 4 N s/m is a
+        // ratio of 0.015 at m_f = 0.01 kg.
+        parameters: &[par("m_f", 0.01, 1e-4, 0.1), par("B_fG", 4.0, 0.5, 1e3)],
     },
     Effect {
         id: "sensor",
-        parameters: &[EffectParameter {
-            off_at_max: true,
-            ..par("f_sensor", 1500.0, 100.0, 5e4)
-        }],
+        // zeta_sensor: the declared minimum 0.05 (a strong peak) to 2 (over-damped), inside
+        // the declared 0.05 to 5; typical the declared start 0.7.
+        parameters: &[
+            EffectParameter {
+                off_at_max: true,
+                ..par("f_sensor", 1500.0, 100.0, 5e4)
+            },
+            par("zeta_sensor", 0.7, 0.05, 2.0),
+        ],
     },
     Effect {
         id: "friction",
@@ -1155,12 +1167,18 @@ fn checked_effects(
 /// Candidates the model could not run, with why.
 type Failed = Vec<(String, String)>;
 
-/// The scan's values of every parameter, in theta: a quarter, once and four times typical.
+/// The scan's values of each effect's magnitude (its first parameter), in theta: a quarter,
+/// once and four times typical; shape parameters stay at typical.
 const SCAN: [f64; 3] = [
     -std::f64::consts::LN_2 * 2.0,
     0.0,
     std::f64::consts::LN_2 * 2.0,
 ];
+
+/// A scanned point: the magnitude at `t`, the `k - 1` shape parameters at typical.
+fn scan_theta(t: f64, k: usize) -> Vec<f64> {
+    (0..k).map(|i| if i == 0 { t } else { 0.0 }).collect()
+}
 
 /// Runs the scan of every candidate in one parallel batch, on top of the (calibrated)
 /// base set `start`; returns each candidate's start (its best scanned value) and the
@@ -1176,7 +1194,7 @@ fn scan(
         let c = effect_coords(e);
         sets.extend(
             SCAN.iter()
-                .map(|&t| setup.params_at(start, &c, &vec![t; c.len()])),
+                .map(|&t| setup.params_at(start, &c, &scan_theta(t, c.len()))),
         );
     }
     let mut runs = simulate(&setup.cfg, &sets, setup.train).into_iter();
@@ -1198,7 +1216,7 @@ fn scan(
                 let coords = effect_coords(e);
                 scanned.push(Scanned {
                     id: e.id.to_string(),
-                    theta0: vec![t; coords.len()],
+                    theta0: scan_theta(t, coords.len()),
                     coords,
                     r0,
                     j0: None,

@@ -88,6 +88,12 @@ pub(super) fn strong(c: &Coord, value: f64) -> bool {
     }
 }
 
+/// Whether a coordinate is its effect's magnitude (the first of its parameters), not one
+/// that shapes its signature (a damping).
+pub(super) fn is_magnitude(c: &Coord) -> bool {
+    EFFECTS.iter().any(|e| e.parameters[0].name == c.par.name)
+}
+
 /// A weak value of an effect parameter, in theta: halfway (in log) from the typical value to
 /// the bound where the effect vanishes.
 fn weak(c: &Coord) -> f64 {
@@ -201,7 +207,7 @@ fn starts_of(id: &str, a: &CandidateFit, b: &CandidateFit) -> Option<Vec<Vec<f64
             .iter()
             .zip(&both)
             .map(|(c, &v)| {
-                if own.iter().any(|o| o.par.name == c.par.name) {
+                if !is_magnitude(c) || own.iter().any(|o| o.par.name == c.par.name) {
                     v
                 } else {
                     weak(c)
@@ -328,7 +334,9 @@ pub(super) fn eligible(f: &CandidateFit, fits: &[CandidateFit], margin: f64) -> 
     let Some(coords) = coords_of(&f.id) else {
         return false;
     };
-    let all_strong = coords.iter().all(|c| {
+    // Only each member's magnitude must be strong: a shape parameter (a damping) has no
+    // "off" side.
+    let all_strong = coords.iter().filter(|c| is_magnitude(c)).all(|c| {
         f.parameters
             .iter()
             .find(|p| p.name == c.par.name)
@@ -379,7 +387,7 @@ mod tests {
                 .iter()
                 .map(|c| c.par.name)
                 .collect::<Vec<_>>(),
-            ["tau_d", "f_sensor"]
+            ["tau_d", "f_sensor", "zeta_sensor"]
         );
     }
 
@@ -505,7 +513,7 @@ mod tests {
         let mut a = fit("delay", -100.0);
         let mut b = fit("sensor", -80.0);
         a.parameters = vec![fp("tau_d", 2e-4)];
-        b.parameters = vec![fp("f_sensor", 800.0)];
+        b.parameters = vec![fp("f_sensor", 800.0), fp("zeta_sensor", 0.5)];
         let air = fit("air", 5.0); // does not beat the base (criterion 0): not in a pair
         let tries = pairs_to_try(&[&a, &b, &air], 0.0, 4, 10.0);
         assert_eq!(tries.len(), 1);
@@ -519,11 +527,17 @@ mod tests {
         let c = coords_of(id).unwrap();
         let v = |t: &[f64]| -> Vec<f64> { c.iter().zip(t).map(|(c, &t)| c.value(t)).collect() };
         let close = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(a, b)| (a / b - 1.0).abs() < 1e-9);
-        assert!(close(&v(&starts[0]), &[2e-4, 800.0]));
+        assert!(close(&v(&starts[0]), &[2e-4, 800.0, 0.5]));
         // Weak: halfway in log from typical to the "off" bound (5 us for tau_d, 50 kHz for
-        // f_sensor, whose effect vanishes upwards).
-        assert!(close(&v(&starts[1]), &[2e-4, (1500.0f64 * 5e4).sqrt()]));
-        assert!(close(&v(&starts[2]), &[(1e-4f64 * 5e-6).sqrt(), 800.0]));
+        // f_sensor, whose effect vanishes upwards); the damping keeps its fitted value.
+        assert!(close(
+            &v(&starts[1]),
+            &[2e-4, (1500.0f64 * 5e4).sqrt(), 0.5]
+        ));
+        assert!(close(
+            &v(&starts[2]),
+            &[(1e-4f64 * 5e-6).sqrt(), 800.0, 0.5]
+        ));
         // One class: eddy and coil are never a pair.
         let (e, k) = (fit("eddy", -50.0), fit("coil", -40.0));
         let (mut e, mut k) = (e, k);
@@ -541,7 +555,7 @@ mod tests {
         // The best effect's look-alike of its class pairs with the best one's partners, and
         // goes with the best one's screen.
         let mut m = fit("flapper_mode", -30.0);
-        m.parameters = vec![fp("m_f", 0.01)];
+        m.parameters = vec![fp("m_f", 0.01), fp("B_fG", 4.0)];
         let tries = pairs_to_try(&[&e, &k, &m], 0.0, 1, 10.0);
         let got: Vec<(&str, Option<&str>)> = tries
             .iter()

@@ -3,37 +3,9 @@
 //! nothing until it ended.
 
 use std::fs;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-
-fn cli(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_servovalve"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("the CLI runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("servovalve-f7-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// The one line of a failed run, after checking the exit code.
-fn one_line(out: &Output, code: i32) -> String {
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert_eq!(out.status.code(), Some(code), "exit status; stderr: {err}");
-    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "one line expected, got: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-    lines[0].to_string()
-}
+use std::path::Path;
+mod common;
+use common::{cli, one_line, s, scratch};
 
 /// The model's own leakage curve at `n` positions (x_s_m,q_leak_m3s).
 fn leakage_curve(n: usize) -> String {

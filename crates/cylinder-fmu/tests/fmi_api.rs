@@ -433,21 +433,5 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
 /// continues from the start time.
 #[test]
 fn a_state_saved_after_setup_experiment_before_initialization_deserializes() {
-    let fmu = fmu();
-    let inst = fmu.instantiate("f1");
-    assert_eq!(inst.setup(None, 0.5, None), OK);
-    let (st, mut state) = inst.get_state();
-    assert_eq!(st, OK, "{}", inst.all_messages());
-    assert_eq!(inst.set_state(&state), OK, "{}", inst.all_messages());
-    let (st, bytes) = inst.serialize(&state);
-    assert_eq!(st, OK, "{}", inst.all_messages());
-    let (st, mut back) = inst.deserialize(&bytes);
-    assert_eq!(st, OK, "{}", inst.all_messages());
-    let other = fmu.instantiate("f1 other");
-    assert_eq!(other.set_state(&back), OK, "{}", other.all_messages());
-    assert_eq!(other.enter_init(), OK);
-    assert_eq!(other.exit_init(), OK, "{}", other.all_messages());
-    assert_eq!(other.do_step(0.5, H), OK, "{}", other.all_messages());
-    inst.free_state(&mut state);
-    inst.free_state(&mut back);
+    fmi_import::conformance::state_saved_before_initialization_round_trips(&fmu(), H);
 }

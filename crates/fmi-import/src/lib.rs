@@ -23,6 +23,7 @@
 
 pub mod api;
 mod checked;
+pub mod conformance;
 pub mod crosscheck;
 pub mod description;
 mod fmu;

@@ -30,31 +30,7 @@ fn declared(name: &str) -> (f64, f64) {
 
 #[test]
 fn f1_a_state_saved_after_setup_experiment_before_initialization_deserializes() {
-    let fmu = Fmu::load();
-    for enter in [false, true] {
-        let inst = fmu.instantiate("f1");
-        assert_eq!(inst.setup(None, 0.5, None), OK);
-        if enter {
-            assert_eq!(inst.enter_init(), OK);
-        }
-        let (st, mut state) = inst.get_state();
-        assert_eq!(st, OK, "{}", inst.all_messages());
-        assert_eq!(inst.set_state(&state), OK, "{}", inst.all_messages());
-        let (st, bytes) = inst.serialize(&state);
-        assert_eq!(st, OK, "{}", inst.all_messages());
-        let (st, mut back) = inst.deserialize(&bytes);
-        assert_eq!(st, OK, "{}", inst.all_messages());
-        // The deserialized state continues: initialization at the start time 0.5 s.
-        let other = fmu.instantiate("f1 other");
-        assert_eq!(other.set_state(&back), OK, "{}", other.all_messages());
-        if !enter {
-            assert_eq!(other.enter_init(), OK);
-        }
-        assert_eq!(other.exit_init(), OK, "{}", other.all_messages());
-        assert_eq!(other.do_step(0.5, H), OK, "{}", other.all_messages());
-        inst.free_state(&mut state);
-        inst.free_state(&mut back);
-    }
+    fmi_import::conformance::state_saved_before_initialization_round_trips(&Fmu::load(), H);
 }
 
 #[test]

@@ -29,7 +29,7 @@ from fmu_run import BAR, LPM
 from sweeplib.sinetest import log_space
 
 DATASHEETS = fmu_run.ROOT / "tools" / "datasheets"
-NAMES = ["d765", "small-4lpm", "large-140bar"]
+NAMES = ["d765", "small-4lpm", "large-140bar", "large-100lpm"]
 
 
 def crossing(f, y, level):

@@ -9,7 +9,7 @@
 //! |---|---|---|---|
 //! | supply pressure | the operating point `p_S` (an input; written beside the set) | - | - |
 //! | rated flow at the valve drop | metering width `w`; the stroke `x_s_max` (and the end caps `x_s_stop`) only if `w` would exceed the spool's circumference and the datasheet gives no stroke | the steady metering law at full stroke, half the drop per land (exact for the law, which is proportional to `w`) | `w` scaled by the simulated rated flow (static error and flow forces included) |
-//! | rated current | torque-motor constant `K_m` (the coil: `K_b = K_m`), driver limit `i_max` = 2 x rated | feedback-spring balance `K_m i = 3 K_r l_re x_s_max` | `K_m` scaled by the simulated stroke at the rated current, ports blocked |
+//! | rated current | torque-motor constant `K_m` (the coil: `K_b = K_m`), driver limit `i_max` = the datasheet's `current_limit_mA`, else 2 x rated | feedback-spring balance `K_m i = 3 K_r l_re x_s_max` | `K_m` scaled by the simulated stroke at the rated current, ports blocked |
 //! | null leakage | the four laps `x_10..x_40`, equal (within +-5 % of stroke) | - | bracketed root of the steady blocked-port leakage (spool + pilot) |
 //! | -90 deg frequency and damping at 5 % stroke | spool-loop gain `K_p` (`K_I` in the base set's ratio: the PI zero stays on the feedback-spring pole) and armature damping `B_f` | `K_p` scaled with rated current / stroke, so the loop gain stays the base set's; then a 7 x 5 grid of factors | Levenberg-Marquardt on the 5 % sine test at the target frequency: phase -90 deg, amplitude ratio `1 / (2 zeta)` |
 //!
@@ -147,6 +147,7 @@ pub fn size(ds: &Datasheet, base: &Parameters, log: &dyn Fn(&str)) -> Result<Siz
     // The loop gain K_p x (stroke / rated current) of the base set, before K_m changes.
     let i_base = solve::first_order_current(base);
     p.K_p = base.K_p * (i_rated / i_base) * (base.x_s_max / p.x_s_max);
+    p.i_max = solve::current_limit(ds);
     log("size: metering (rated flow, null leakage)");
     solve::metering(&mut p, &c, ds, log)?;
     log("size: torque motor (rated current)");

@@ -164,6 +164,35 @@ fn a_larger_valve_on_140_bar_is_reproduced() {
     sized_set_reproduces("large-140bar.json");
 }
 
+#[test]
+fn a_100_lpm_valve_at_50_milliamps_is_reproduced() {
+    // The stroke grows to 1.5 mm; the torque motor must be sized for it before the rated
+    // flow is checked (it was checked with the base set's 80 mA limit and motor, issue 19).
+    sized_set_reproduces("large-100lpm.json");
+}
+
+#[test]
+fn the_current_limit_follows_the_rated_current_or_the_datasheet() {
+    let mut d = datasheet("large-100lpm.json");
+    d.rated_flow_lpm.value = 63.0;
+    let s = size::size(&d, &Parameters::default(), &|_| {}).unwrap();
+    assert_eq!(s.params.i_max, 0.1, "2 x 50 mA");
+    d.current_limit_mA = Some(120.0);
+    let s = size::size(&d, &Parameters::default(), &|_| {}).unwrap();
+    assert_eq!(s.params.i_max, 0.12, "the datasheet's limit");
+    // A limit below the rated current is refused before any sizing.
+    let mut e = Entries::from_file(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tools/datasheets/large-100lpm.json"),
+    )
+    .unwrap();
+    e.set_text("current_limit_mA", "40").unwrap();
+    let err = e.datasheet().unwrap_err().to_string();
+    assert!(
+        err.contains("current_limit_mA = 40 must exceed rated_current_mA = 50"),
+        "{err}"
+    );
+}
+
 fn fails_naming(ds: &Datasheet, figure: &str, words: &str) {
     match size::size(ds, &Parameters::default(), &|_| {}) {
         Err(SizeError::Unreachable { figure: f, reason }) => {
@@ -190,10 +219,15 @@ fn datasheets_that_cannot_be_met_fail_naming_the_figure() {
     d.rated_flow_lpm.value = 40.0;
     d.stroke_mm = Some(0.4);
     fails_naming(&d, "rated_flow_lpm", "circumference");
-    // Ten times the flow: the flow forces hold the spool short of full stroke.
+    // Three times the flow with a driver that gives only 41 mA for the rated 40 mA: the
+    // flow forces hold the spool short of full stroke.
     let mut d = base.clone();
-    d.rated_flow_lpm.value = 200.0;
+    d.rated_flow_lpm.value = 60.0;
+    d.current_limit_mA = Some(41.0);
     fails_naming(&d, "rated_flow_lpm", "short");
+    // The message names what to change.
+    fails_naming(&d, "rated_flow_lpm", "current_limit_mA");
+    fails_naming(&d, "rated_flow_lpm", "d_s");
     // Far beyond what this pilot stage can move the spool at.
     let mut d = base.clone();
     d.f_90_Hz.value = 3000.0;

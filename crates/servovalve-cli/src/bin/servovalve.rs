@@ -134,7 +134,8 @@ test list in the config, with seeded measurement noise (default seed 1).
 const SIZE_HELP: &str = "\
 servovalve size [--datasheet ds.json] [--supply-pressure-bar P] [--rated-flow-lpm Q]
                 [--valve-drop-bar DP] [--rated-current-mA I] [--null-leakage-lpm QL]
-                [--f-90-Hz F] [--damping Z] [--stroke-mm S] [--rated-flow-tolerance-pct T ...]
+                [--f-90-Hz F] [--damping Z] [--stroke-mm S] [--current-limit-mA L]
+                [--rated-flow-tolerance-pct T ...]
                 [--name NAME] [--param NAME=VALUE ...] [--params base.json]
                 --out sized.json [--ssv sized.ssv] [--csv sized.csv]
 

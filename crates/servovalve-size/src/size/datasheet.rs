@@ -15,6 +15,7 @@
 //! | `f_90_Hz` | Hz | first -90 deg frequency at 5 % stroke | 10 % |
 //! | `damping` | - | 1 / (2 amplitude ratio at `f_90_Hz`), 5 % stroke | 10 % |
 //! | `stroke_mm` | mm | rated stroke (optional: else the base set's, grown if the flow needs it) | - |
+//! | `current_limit_mA` | mA | the driver's current limit `i_max` (optional: else 2 x the rated current) | - |
 //!
 //! The catalogue states a tolerance only for the rated flow (+-10 %); the others are the
 //! project's defaults and can be set per figure.
@@ -57,6 +58,9 @@ pub struct Datasheet {
     pub f_90_Hz: Figure,
     pub damping: Figure,
     pub stroke_mm: Option<f64>,
+    /// The driver's current limit (mA), if the datasheet gives one; else the sizing takes
+    /// [`crate::size::I_MAX_PER_RATED`] x the rated current.
+    pub current_limit_mA: Option<f64>,
 }
 
 /// A datasheet that cannot be read or that is inconsistent in itself: the key and why.
@@ -107,6 +111,7 @@ pub fn keys() -> Vec<String> {
         "supply_pressure_bar".into(),
         "valve_drop_bar".into(),
         "stroke_mm".into(),
+        "current_limit_mA".into(),
     ];
     for (f, ..) in FIGURES {
         k.push(f.into());
@@ -250,6 +255,19 @@ impl Entries {
                 Some(s)
             }
         };
+        let limit = match self.get("current_limit_mA") {
+            None => None,
+            Some(l) => {
+                let l = finite("current_limit_mA", l)?;
+                let rated = figs[1].value;
+                if !(l > rated && l <= 10_000.0) {
+                    return Err(DatasheetError(format!(
+                        "current_limit_mA = {l} must exceed rated_current_mA = {rated} (the driver must be able to give the current that holds full stroke) and be at most 10000 mA (the model's bound on i_max)"
+                    )));
+                }
+                Some(l)
+            }
+        };
         Ok(Datasheet {
             name: self.name.clone().unwrap_or_else(|| "datasheet".into()),
             supply_pressure_bar: supply,
@@ -260,6 +278,7 @@ impl Entries {
             f_90_Hz: figs[3],
             damping: figs[4],
             stroke_mm: stroke,
+            current_limit_mA: limit,
         })
     }
 }
@@ -287,6 +306,9 @@ impl Datasheet {
         m.insert("valve_drop_bar".into(), self.valve_drop_bar.into());
         if let Some(s) = self.stroke_mm {
             m.insert("stroke_mm".into(), s.into());
+        }
+        if let Some(l) = self.current_limit_mA {
+            m.insert("current_limit_mA".into(), l.into());
         }
         for (key, f) in self.figures() {
             m.insert(key.into(), f.value.into());

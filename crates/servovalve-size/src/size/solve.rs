@@ -35,18 +35,33 @@ pub fn first_order_current(p: &Parameters) -> f64 {
     3.0 * p.K_r * (p.l_r + p.l_f - p.l_t / 2.0) * p.x_s_max / p.K_m
 }
 
+/// The driver's current limit for the datasheet: its `current_limit_mA` if it gives one,
+/// else [`I_MAX_PER_RATED`] x the rated current.
+pub fn current_limit(ds: &Datasheet) -> f64 {
+    ds.current_limit_mA
+        .map(|l| l * 1e-3)
+        .unwrap_or(I_MAX_PER_RATED * ds.rated_current_mA.value * 1e-3)
+}
+
+/// The torque motor to first order for the rated current at the present stroke:
+/// `K_m i = 3 K_r l_re x_s_max`, `K_b = K_m`. The metering step runs with it, so the
+/// rated-flow run sees a torque motor that can hold the (possibly lengthened) stroke.
+fn first_order_motor(p: &mut Parameters, i_rated: f64) {
+    p.K_m = 3.0 * p.K_r * (p.l_r + p.l_f - p.l_t / 2.0) * p.x_s_max / i_rated;
+    p.K_b = p.K_m;
+}
+
 /// The torque motor for the rated current: `K_m` from the first-order steady state, then
-/// scaled until the simulated stroke at the rated current is the rated stroke. The driver's
-/// limit follows the rated current, the back-EMF constant `K_b` the torque constant (one
-/// coil: `K_b = K_m` in SI units).
+/// scaled until the simulated stroke at the rated current is the rated stroke. The
+/// back-EMF constant `K_b` follows the torque constant (one coil: `K_b = K_m` in SI units);
+/// the driver's limit `i_max` is set by the caller ([`current_limit`]).
 pub fn torque_motor(
     p: &mut Parameters,
     c: &Conditions,
     i_rated: f64,
     log: &dyn Fn(&str),
 ) -> Result<(), SizeError> {
-    p.K_m = 3.0 * p.K_r * (p.l_r + p.l_f - p.l_t / 2.0) * p.x_s_max / i_rated;
-    p.i_max = I_MAX_PER_RATED * i_rated;
+    first_order_motor(p, i_rated);
     for _ in 0..8 {
         p.K_b = p.K_m;
         check(p, "rated_current_mA")?;
@@ -206,11 +221,13 @@ pub fn metering(
 ) -> Result<(), SizeError> {
     let q_t = ds.rated_flow_lpm.value / LPM;
     let leak_t = ds.null_leakage_lpm.value / LPM;
+    let i_rated = ds.rated_current_mA.value * 1e-3;
     let stroke_ratio = p.x_s_stop / p.x_s_max;
     for _ in 0..3 {
         width_closed_form(p, c, ds, q_t, stroke_ratio)?;
         laps(p, c, leak_t)?;
     }
+    first_order_motor(p, i_rated);
     log(&format!(
         "  closed form: w = {:.3} mm, stroke {:.3} mm, laps {:+.3} um",
         1e3 * p.w,
@@ -227,11 +244,18 @@ pub fn metering(
             100.0 * err
         ));
         if err.abs() > 0.01 {
+            let limit = match ds.current_limit_mA {
+                Some(_) => "the datasheet's current_limit_mA".to_string(),
+                None => format!(
+                    "{I_MAX_PER_RATED} x the rated current {} mA; a datasheet may give current_limit_mA",
+                    ds.rated_current_mA.value
+                ),
+            };
             return Err(SizeError::Unreachable {
                 figure: "rated_flow_lpm",
                 reason: format!(
-                    "at full command and {} bar the spool stays {:.1} % of stroke short (more than 1 %): the flow forces of {:.1} l/min need more than the current limit i_max = {:.0} mA ({} x the rated current)",
-                    ds.valve_drop_bar, 100.0 * err, q * LPM, 1e3 * p.i_max, I_MAX_PER_RATED
+                    "at full command and {} bar the spool stays {:.1} % of stroke short (more than 1 %): the flow forces of {:.1} l/min need more than the current limit i_max = {:.0} mA ({limit}). Give a higher current limit or a larger spool (--param d_s=..., now {:.2} mm: more end area against the flow forces)",
+                    ds.valve_drop_bar, 100.0 * err, q * LPM, 1e3 * p.i_max, 1e3 * p.d_s
                 ),
             });
         }
@@ -247,6 +271,7 @@ pub fn metering(
         } else {
             p.w = w;
         }
+        first_order_motor(p, i_rated);
         laps(p, c, leak_t)?;
     }
     Ok(())

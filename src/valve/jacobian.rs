@@ -173,6 +173,87 @@ impl Assembly {
         }
     }
 
+    /// The linear state-space model `dx = A dx + B du`, `dy = C dx + D du` at state `x` and
+    /// inputs `u` (see [`Linearization`]): `A` is the analytic state Jacobian, `B` and `D`
+    /// the same tangent pass with one input's unit rate in the time slot per column, `C`
+    /// the state slots of the outputs' tangents. The inputs are the drive's command
+    /// (`u_cmd`, or `i_in` in direct-current drive) and the four port pressures; plain
+    /// pressure ports only (`port_mode = 0`): the caller refuses the TLM modes.
+    pub fn linearization(&self, u: &Inputs, x: &[f64]) -> Linearization {
+        if self.layout.n < 8 {
+            self.linearization_in::<8>(u, x)
+        } else {
+            self.linearization_in::<{ N_MAX + 1 }>(u, x)
+        }
+    }
+
+    fn linearization_in<const W: usize>(&self, u: &Inputs, x: &[f64]) -> Linearization {
+        let n = self.layout.n;
+        let e = self.evaluate(u, x);
+        let command = matches!(self.d.drive, crate::params::DriveMode::Command);
+        let inputs: [(&'static str, &'static str); 5] = [
+            if command {
+                ("u_cmd", "V")
+            } else {
+                ("i_in", "A")
+            },
+            ("p_S", "Pa"),
+            ("p_T", "Pa"),
+            ("p_A", "Pa"),
+            ("p_B", "Pa"),
+        ];
+        let unit = |j: usize| {
+            let mut du = Inputs::ZERO;
+            match j {
+                0 if command => du.u_cmd = 1.0,
+                0 => du.i_in = 1.0,
+                1 => du.p_S = 1.0,
+                2 => du.p_T = 1.0,
+                3 => du.p_A = 1.0,
+                _ => du.p_B = 1.0,
+            }
+            du
+        };
+        let m = inputs.len();
+        let mut a = vec![vec![0.0; n]; n];
+        let mut b = vec![vec![0.0; m]; n];
+        let mut c = vec![vec![0.0; n]; LINEAR_OUTPUTS.len()];
+        let mut d = vec![vec![0.0; m]; LINEAR_OUTPUTS.len()];
+        for j in 0..m {
+            let mut jac = [[0.0; N_MAX]; N_MAX];
+            let mut f_t = [0.0; N_MAX];
+            let g = self.jacobian_in::<W>(&e, u, &unit(j), x, &mut jac, &mut f_t);
+            let rows = g.linear_rows();
+            for i in 0..n {
+                b[i][j] = f_t[i];
+                if j == 0 {
+                    a[i].copy_from_slice(&jac[i][..n]);
+                }
+            }
+            for (r, t) in rows.iter().enumerate() {
+                d[r][j] = t.0[Tangent::<W>::TIME];
+                if j == 0 {
+                    c[r].copy_from_slice(&t.0[..n]);
+                }
+            }
+        }
+        // x_s is a state: its row is the unit vector, no feed-through.
+        let xs = LINEAR_OUTPUTS.iter().position(|o| o.0 == "x_s").unwrap();
+        c[xs] = (0..n)
+            .map(|k| if k == layout::X_S { 1.0 } else { 0.0 })
+            .collect();
+        d[xs] = vec![0.0; m];
+        Linearization {
+            states: self.layout.state_names()[..n].to_vec(),
+            inputs: inputs.to_vec(),
+            outputs: LINEAR_OUTPUTS.to_vec(),
+            a,
+            b,
+            c,
+            d,
+        }
+    }
+
     /// With every port a TLM port (`port_mode = 2`): the tangents of the four port
     /// pressures `[p_S, p_T, p_A, p_B]`, by the implicit function theorem on the residual
     /// `r = p - c - sign Z q(p, x)` of [`Assembly::tlm_all_ports`]:
@@ -491,6 +572,32 @@ impl Assembly {
     }
 }
 
+/// The outputs of [`Assembly::linearization`], with their SI units: the four port flows
+/// (positive out of the valve at A and B, drawn from S, returned to T), the spool position
+/// and the torque-motor current.
+pub const LINEAR_OUTPUTS: [(&str, &str); 6] = [
+    ("q_A", "m3/s"),
+    ("q_B", "m3/s"),
+    ("q_S", "m3/s"),
+    ("q_T", "m3/s"),
+    ("x_s", "m"),
+    ("i_tm", "A"),
+];
+
+/// A linear state-space model `dx' = A dx + B du`, `dy = C dx + D du` of the valve about
+/// an operating point: matrices row-major, rows and columns named with SI units (states in
+/// the solver's order, [`super::layout::Layout::state_names`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Linearization {
+    pub states: Vec<(&'static str, &'static str)>,
+    pub inputs: Vec<(&'static str, &'static str)>,
+    pub outputs: Vec<(&'static str, &'static str)>,
+    pub a: Vec<Vec<f64>>,
+    pub b: Vec<Vec<f64>>,
+    pub c: Vec<Vec<f64>>,
+    pub d: Vec<Vec<f64>>,
+}
+
 /// The tangents of the outputs with direct feed-through of the inputs (`p_A`, `p_B`: the
 /// load-port pressures, inputs or TLM roots).
 #[allow(non_snake_case)]
@@ -525,6 +632,18 @@ struct OutputRates {
 }
 
 impl<const W: usize> OutputTangents<W> {
+    /// The tangents of [`LINEAR_OUTPUTS`], in its order (x_s's row is filled by the caller).
+    fn linear_rows(&self) -> [Tangent<W>; 6] {
+        [
+            self.q_A,
+            self.q_B,
+            self.q_S,
+            self.q_T,
+            Tangent::<W>::ZERO,
+            self.i_tm,
+        ]
+    }
+
     fn time(&self) -> OutputRates {
         let t = |g: &Tangent<W>| g.0[Tangent::<W>::TIME];
         OutputRates {

@@ -75,6 +75,36 @@ impl Layout {
         }
     }
 
+    /// Each state's name and SI unit, in the state vector's order (the spec's symbols).
+    pub fn state_names(&self) -> Vec<(&'static str, &'static str)> {
+        let mut v = vec![
+            ("p_L", "Pa"),
+            ("p_R", "Pa"),
+            ("theta_f", "rad"),
+            ("omega_f", "rad/s"),
+            ("x_s", "m"),
+            ("v_s", "m/s"),
+            ("z_I", "m.s"),
+        ];
+        let mut add = |k: Option<usize>, names: &[(&'static str, &'static str)]| {
+            if let Some(k) = k {
+                debug_assert_eq!(k, v.len());
+                v.extend_from_slice(names);
+            }
+        };
+        add(self.x_fg, &[("x_fG", "m"), ("v_fG", "m/s")]);
+        add(self.coil, &[("i_c", "A")]);
+        add(self.eddy, &[("T_m_lag", "N.m")]);
+        add(self.hysteresis, &[("i_h", "A")]);
+        add(self.delay, &[("z_d1", "A"), ("z_d2", "A")]);
+        add(self.sensor, &[("x_m", "m"), ("v_m", "m/s")]);
+        add(
+            self.audit,
+            &[("E_in", "J"), ("E_diss", "J"), ("E_modC", "J")],
+        );
+        v
+    }
+
     /// A typical magnitude of each state, for the absolute tolerance `rtol * scale`.
     pub fn scales(&self) -> [f64; N_MAX] {
         let mut s = [1.0; N_MAX];

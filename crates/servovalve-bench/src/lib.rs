@@ -7,6 +7,7 @@
 //! - [`frf`]: sine tests on the model, parallel over test points (rayon), f_-3dB and f_-90;
 //!   [`frf::periodic`], the linearised model's periodic orbit the fast test starts on.
 //! - [`synth`] and [`rng`]: the synthetic data-set generator and its seeded noise.
+//! - [`linear`]: the linear state-space model at a steady operating point (`linearize`).
 //! - [`paramset`]: parameter-set files (.json, .csv, SSP .ssv) written and read back
 //!   (`--params FILE` of the CLI).
 //! - [`progress`]: progress lines with elapsed time and ETA (`\r` only on a terminal).
@@ -16,6 +17,7 @@
 #![allow(non_snake_case)]
 
 pub mod frf;
+pub mod linear;
 pub mod paramset;
 pub mod progress;
 pub mod rng;

@@ -85,7 +85,7 @@ fn static_gains_obey_tracking_and_continuity() {
         "x_s/u_cmd = {k}, exact {exact}"
     );
     for (input, _) in ss.lin.inputs.clone() {
-        let g = |o: &str| static_gain(&ss, &input, o);
+        let g = |o: &str| static_gain(&ss, input, o);
         let (s, a, b, t) = (g("q_S"), g("q_A"), g("q_B"), g("q_T"));
         let scale = s.abs().max(a.abs()).max(b.abs()).max(t.abs());
         assert!(scale > 0.0, "{input}: no flow responds");

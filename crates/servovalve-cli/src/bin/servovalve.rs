@@ -34,6 +34,7 @@ commands:
   diagnose      name the effect the base model leaves out of a data set's frequency responses
   make-dataset  generate the synthetic bench data set from a configuration
   size          a parameter set (.json / .ssv) from a datasheet's catalogue figures
+  linearize     the linear state-space model (A, B, C, D) at a steady operating point
 
 Every command that takes --param also takes --params FILE (a .json or .csv parameter set, as
 written by size or diagnose --params-out); --param given as well overrides it.
@@ -129,6 +130,33 @@ servovalve make-dataset --config tools/data/d765-synthetic.json --out tools/data
 
 Generates a synthetic bench data set (marked synthetic) from the model configuration and
 test list in the config, with seeded measurement noise (default seed 1).
+";
+
+const LINEARIZE_HELP: &str = "\
+servovalve linearize [--u-cmd V | --i-in A] [--supply P] [--tank P] [--p-A P] [--p-B P]
+                     [--param NAME=VALUE ...] [--params FILE] [--json ss.json] [--csv ss.csv]
+                     [--bode bode.csv [--f-min 1] [--f-max 1000] [--points 25]]
+
+The valve as a linear state-space model dx/dt = A dx + B du, dy = C dx + D du about the
+steady state it settles to at the given inputs (simulated 0.2 s, then Newton's method on
+dx/dt = 0 with the analytic Jacobian). A, B, C, D are the model's analytic partial
+derivatives there (not differences). States in the solver's order (p_L, p_R, theta_f,
+omega_f, x_s, v_s, z_I, then those of any extension switched on); inputs u_cmd (or i_in
+with drive_mode = 1), p_S, p_T, p_A, p_B; outputs q_A, q_B, q_S, q_T, x_s, i_tm; SI units,
+absolute pressures. Plain pressure ports only (port_mode = 0).
+
+  --u-cmd V / --i-in A   the command (default 0: null)
+  --supply, --tank       absolute supply and tank pressure (Pa; default the FMU's start values)
+  --p-A, --p-B           load-port pressures (Pa; default their mean)
+  --json FILE            names and units, operating point, A, B, C, D, poles
+  --csv FILE             matrix,row,column,value (one line per element)
+  --bode FILE            the linear model's spool-position response to the command,
+                         frequency_Hz,gain_dB,phase_deg, normalised as `bode` does (x_s
+                         against x_s_max u_cmd / 10 V), so the two can be overlaid
+
+A linear model is a small-signal model: at null the metering edges' laps (a few um) bend
+the laws, so it holds for amplitudes inside them (0.25 % stroke: within 0.002 dB of the
+sine test; at 1 %, 0.06 dB).
 ";
 
 const SIZE_HELP: &str = "\
@@ -828,6 +856,158 @@ fn announce(ds: &data::Dataset) {
     }
 }
 
+#[allow(non_snake_case)]
+fn cmd_linearize(args: &[String]) -> Result<(), Failure> {
+    use servovalve::valve::Inputs;
+    use servovalve_bench::linear;
+    let o = Options::parse(
+        args,
+        &[
+            "u-cmd", "i-in", "supply", "tank", "p-A", "p-B", "param", "params", "json", "csv",
+            "bode", "f-min", "f-max", "points",
+        ],
+        &[],
+    )?;
+    let p = params_from(&o)?;
+    let p_S = o
+        .number("supply")?
+        .unwrap_or_else(defaults::supply_pressure_Pa);
+    let p_T = o.number("tank")?.unwrap_or_else(defaults::tank_pressure_Pa);
+    let mid = 0.5 * (p_S + p_T);
+    let u = Inputs {
+        u_cmd: o.number("u-cmd")?.unwrap_or(0.0),
+        i_in: o.number("i-in")?.unwrap_or(0.0),
+        p_S,
+        p_T,
+        p_A: o.number("p-A")?.unwrap_or(mid),
+        p_B: o.number("p-B")?.unwrap_or(mid),
+        ..Inputs::default()
+    };
+    // Every input inside its declared range (an FMU would clamp it; a linear model about a
+    // clamped point would not be the one asked for), the supply above the tank.
+    for (name, v) in [
+        ("u-cmd", u.u_cmd),
+        ("i-in", u.i_in),
+        ("supply", u.p_S),
+        ("tank", u.p_T),
+        ("p-A", u.p_A),
+        ("p-B", u.p_B),
+    ] {
+        let var = match name {
+            "u-cmd" => "u_cmd",
+            "i-in" => "i_in",
+            "supply" => "p_S",
+            "tank" => "p_T",
+            "p-A" => "p_A",
+            _ => "p_B",
+        };
+        let row = servovalve::variables::VARIABLES
+            .iter()
+            .find(|r| r.name == var)
+            .expect("an input of the variable table");
+        if let (Some(lo), Some(hi)) = (row.min, row.max) {
+            if !(lo..=hi).contains(&v) {
+                return Err(Failure::Usage(format!(
+                    "--{name}: {} is outside the declared range of {var}, {} to {} {}",
+                    table::format_value(v),
+                    table::format_value(lo),
+                    table::format_value(hi),
+                    row.unit.unwrap_or("")
+                )));
+            }
+        }
+    }
+    if u.p_S <= u.p_T {
+        return Err(Failure::Usage(format!(
+            "--supply {} Pa must be above --tank {} Pa",
+            table::format_value(u.p_S),
+            table::format_value(u.p_T)
+        )));
+    }
+    let ss = linear::linearize(&p, &u).map_err(|e| match e {
+        linear::LinearError::Unsupported(m) => Failure::Usage(m),
+        e => Failure::Job(e.to_string()),
+    })?;
+    let l = &ss.lin;
+    println!(
+        "linearize: {} states, {} inputs, {} outputs at the steady state (scaled residual {:.1e})",
+        l.states.len(),
+        l.inputs.len(),
+        l.outputs.len(),
+        ss.residual
+    );
+    for ((name, unit), y) in l.outputs.iter().zip(&ss.y0) {
+        println!("  {name} = {y:.6e} {unit}");
+    }
+    println!("poles (natural frequency, damping ratio):");
+    for pole in ss.poles().iter().filter(|p| p.im >= 0.0) {
+        let w = pole.norm();
+        let zeta = if w > 0.0 { -pole.re / w } else { 1.0 };
+        if pole.im == 0.0 {
+            println!(
+                "  real {:.4e} 1/s ({:.1} Hz)",
+                pole.re,
+                w / (2.0 * std::f64::consts::PI)
+            );
+        } else {
+            println!(
+                "  pair {:.4e} +- {:.4e}j 1/s: {:.1} Hz, damping {:.3}",
+                pole.re,
+                pole.im,
+                w / (2.0 * std::f64::consts::PI),
+                zeta
+            );
+        }
+    }
+    if let Some(j) = o.get("json") {
+        write_json(std::path::Path::new(j), &ss.to_json())?;
+    }
+    if let Some(c) = o.get("csv") {
+        let path = std::path::Path::new(c);
+        let was = files::write_atomic(path, ss.to_csv().as_bytes())
+            .map_err(|e| Failure::Job(e.to_string()))?;
+        replaced(path, was);
+    }
+    if let Some(b) = o.get("bode") {
+        let (f_min, f_max) = (
+            o.number("f-min")?.unwrap_or(1.0),
+            o.number("f-max")?.unwrap_or(1000.0),
+        );
+        let n = o.number("points")?.unwrap_or(25.0);
+        if !(f_min > 0.0 && f_max >= f_min && (1.0..=10000.0).contains(&n)) {
+            return Err(Failure::Usage(
+                "need 0 < --f-min <= --f-max and 1 <= --points <= 10000".into(),
+            ));
+        }
+        let input = l.inputs[0].0;
+        let scale = if input == "u_cmd" {
+            defaults::U_FULL_SCALE / p.x_s_max
+        } else {
+            1.0 / p.x_s_max
+        };
+        let mut rows = Vec::new();
+        let mut last: Option<f64> = None;
+        for f in frf::log_space(f_min, f_max, n as usize) {
+            let g = ss
+                .frequency_response(f, input, "x_s")
+                .map_err(Failure::Job)?
+                * scale;
+            // Phase unwrapped along frequency, as the sine tests' is.
+            let mut ph = g.arg().to_degrees();
+            if let Some(prev) = last {
+                ph -= 360.0 * ((ph - prev) / 360.0).round();
+            }
+            last = Some(ph);
+            rows.push(vec![f, 20.0 * g.norm().log10(), ph]);
+        }
+        let path = std::path::Path::new(b);
+        let was = table::write_csv(path, &["frequency_Hz", "gain_dB", "phase_deg"], &rows)
+            .map_err(|e| Failure::Job(e.to_string()))?;
+        replaced(path, was);
+    }
+    Ok(())
+}
+
 /// A subcommand: its arguments after the command's name.
 type Command = fn(&[String]) -> Result<(), Failure>;
 
@@ -847,6 +1027,7 @@ fn main() -> ExitCode {
         "diagnose" => (DIAGNOSE_HELP, cmd_diagnose),
         "make-dataset" => (MAKE_HELP, cmd_make_dataset),
         "size" => (SIZE_HELP, cmd_size),
+        "linearize" => (LINEARIZE_HELP, cmd_linearize),
         "-h" | "--help" | "help" => {
             print!("{USAGE}");
             return ExitCode::SUCCESS;
@@ -861,7 +1042,7 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         other => {
-            eprintln!("servovalve: unknown command '{other}' (commands: simulate, bode, fit-leakage, compare, diagnose, make-dataset, size; see --help)");
+            eprintln!("servovalve: unknown command '{other}' (commands: simulate, bode, fit-leakage, compare, diagnose, make-dataset, size, linearize; see --help)");
             return ExitCode::from(2);
         }
     };

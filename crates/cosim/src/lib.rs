@@ -10,6 +10,8 @@
 //!   [`SolverRecord`].
 //! - [`ModelError`] and [`ParamError`] ([`error`]): why a model cannot go on, one enum for
 //!   all four; [`ranges`]: every parameter against its declared range.
+//! - [`monitor`]: the signature of an unstable explicit coupling in a port's pressure
+//!   (the cylinder's and the valve's coupling monitors word their reports from it).
 //!
 //! A model holds a `HeldInputs<Inputs>` and a `Stepper`, gives the stepper an
 //! [`ode::OdeSystem`] that reads its inputs through [`HeldInputs::at`], and saves both in
@@ -20,6 +22,7 @@
 
 pub mod error;
 pub mod held;
+pub mod monitor;
 pub mod ranges;
 pub mod stepper;
 

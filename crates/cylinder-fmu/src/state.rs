@@ -23,12 +23,15 @@
 #![forbid(unsafe_code)]
 
 use cylinder::equations::N;
-use cylinder::monitor::{CouplingMonitor, WINDOW};
+use cylinder::monitor::CouplingMonitor;
 use cylinder::params;
 use cylinder::variables::Table;
 use cylinder::StateRecord;
 use fmi2::codec::{Reader, Writer};
-use fmi2::snapshot::{read_held, read_params, read_solver, write_held, write_params, write_solver};
+use fmi2::snapshot::{
+    read_held, read_params, read_solver, read_watch, write_held, write_params, write_solver,
+    write_watch,
+};
 
 pub const MAGIC: &[u8; 8] = b"CYFMUST\0";
 pub const FORMAT_VERSION: u32 = 2;
@@ -52,12 +55,7 @@ pub fn write_record(rec: &Record, w: &mut Writer) {
     write_params(w, &r.parameters);
     write_solver(w, &r.solver);
     for p in &rec.monitor.ports {
-        w.f64(p.p_last);
-        w.f64(p.q_last);
-        w.u32(p.filled);
-        for x in p.dp.iter().chain(&p.dq) {
-            w.f64(*x);
-        }
+        write_watch(w, p);
     }
 }
 
@@ -78,22 +76,7 @@ pub fn read_record(r: &mut Reader) -> Result<Record, String> {
     let solver = read_solver(r)?;
     let mut monitor = CouplingMonitor::default();
     for (w, name) in monitor.ports.iter_mut().zip(["A", "B"]) {
-        w.p_last = r.finite(&format!("monitor p_{name}"))?;
-        w.q_last = r.finite(&format!("monitor q_{name}"))?;
-        w.filled = r.u32(&format!("monitor steps {name}"))?;
-        if w.filled as usize > 2 * WINDOW {
-            return Err(format!(
-                "monitor steps {name} = {} above {}",
-                w.filled,
-                2 * WINDOW
-            ));
-        }
-        for x in w.dp.iter_mut() {
-            *x = r.finite(&format!("monitor dp_{name}"))?;
-        }
-        for x in w.dq.iter_mut() {
-            *x = r.finite(&format!("monitor dq_{name}"))?;
-        }
+        *w = read_watch(r, name)?;
     }
     Ok(Record {
         model: StateRecord {

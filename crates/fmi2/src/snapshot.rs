@@ -164,6 +164,37 @@ pub fn read_solver(r: &mut Reader) -> Result<cosim::SolverRecord, String> {
     cosim::SolverRecord::from_fields(h_next, c).map_err(|e| e.to_string())
 }
 
+/// A coupling monitor's watch of one port ([`cosim::monitor::PortWatch`]): the last
+/// pressure and flow (f64), the steps seen (u32), the last pressure and flow changes
+/// (2 x 2 WINDOW f64).
+pub fn write_watch(w: &mut Writer, p: &cosim::monitor::PortWatch) {
+    w.f64(p.p_last);
+    w.f64(p.q_last);
+    w.u32(p.filled);
+    for x in p.dp.iter().chain(&p.dq) {
+        w.f64(*x);
+    }
+}
+
+/// A port's watch, validated ([`cosim::monitor::PortWatch::validate`]); `name` names the
+/// port in the message.
+pub fn read_watch(r: &mut Reader, name: &str) -> Result<cosim::monitor::PortWatch, String> {
+    let mut w = cosim::monitor::PortWatch {
+        p_last: r.finite(&format!("monitor p_{name}"))?,
+        q_last: r.finite(&format!("monitor q_{name}"))?,
+        filled: r.u32(&format!("monitor steps {name}"))?,
+        ..Default::default()
+    };
+    for x in w.dp.iter_mut() {
+        *x = r.finite(&format!("monitor dp_{name}"))?;
+    }
+    for x in w.dq.iter_mut() {
+        *x = r.finite(&format!("monitor dq_{name}"))?;
+    }
+    w.validate(name)?;
+    Ok(w)
+}
+
 fn interpolates<M: Model>() -> bool {
     M::Table::CAPABILITIES.can_interpolate_inputs
 }

@@ -24,6 +24,7 @@ pub mod electronics;
 pub mod equations;
 pub mod jacobian;
 pub mod layout;
+pub mod monitor;
 pub mod steady;
 
 use cosim::Stepper;
@@ -60,6 +61,8 @@ pub struct StateRecord {
     pub energy_audit: bool,
     /// The integrator's proposed next step and counters.
     pub solver: SolverRecord,
+    /// The coupling monitor ([`monitor`]).
+    pub monitor: monitor::ValveMonitor,
 }
 
 /// The equations with the inputs held, or extrapolated to first order (clamped into their
@@ -115,6 +118,7 @@ pub struct Servovalve {
     solver: Stepper,
     method: Method,
     energy_audit: bool,
+    monitor: monitor::ValveMonitor,
 }
 
 /// The solver settings for these equations. The new methods take their steps from the
@@ -191,6 +195,7 @@ impl Servovalve {
             solver,
             method,
             energy_audit,
+            monitor: monitor::ValveMonitor::default(),
         };
         v.initialize(0.0);
         Ok(v)
@@ -349,6 +354,44 @@ impl Servovalve {
         self.t = t0;
         self.held.restart_at(t0);
         self.solver = Stepper::new(solver_options(&self.asm, self.method));
+        let e = self.asm.evaluate(&u, &self.x);
+        self.monitor =
+            monitor::ValveMonitor::new([e.p_S, e.p_T, e.p_A, e.p_B], [e.q_S, e.q_T, e.q_A, e.q_B]);
+    }
+
+    /// After a completed communication step of length `h`: the coupling monitor's warning,
+    /// if a port pressure input oscillates as an unstable explicit coupling makes it, or
+    /// has just gone outside `[p_vap / 2, p_max]` ([`monitor`]). Only the ports whose
+    /// pressures are plain inputs are watched.
+    pub fn after_step(&mut self, h: f64) -> Option<String> {
+        let u = self.inputs_now();
+        let e = self.asm.evaluate(&u, &self.x);
+        let plain = [
+            !self.asm.d.tlm_supply,
+            !self.asm.d.tlm_supply,
+            !self.asm.d.tlm,
+            !self.asm.d.tlm,
+        ];
+        let p = [e.p_S, e.p_T, e.p_A, e.p_B];
+        let q = [e.q_S, e.q_T, e.q_A, e.q_B];
+        let samples: [Option<monitor::PortSample>; 4] =
+            std::array::from_fn(|k| plain[k].then_some(monitor::PortSample { p: p[k], q: q[k] }));
+        let conductance = |k: usize| {
+            let mut dir = Inputs::ZERO;
+            match k {
+                0 => dir.p_S = 1.0,
+                1 => dir.p_T = 1.0,
+                2 => dir.p_A = 1.0,
+                _ => dir.p_B = 1.0,
+            }
+            let d = self.asm.output_derivative(&u, &dir, &self.x);
+            [d.q_S, d.q_T, d.q_A, d.q_B][k].abs()
+        };
+        let pa = &self.asm.p;
+        let mut m = self.monitor;
+        let text = m.observe(samples, (pa.p_vap, p_max(), pa.beta), h, &conductance);
+        self.monitor = m;
+        text
     }
 
     pub fn time(&self) -> f64 {
@@ -478,6 +521,7 @@ impl Servovalve {
             parameters: self.asm.p,
             energy_audit: self.energy_audit,
             solver: self.solver.save(),
+            monitor: self.monitor,
         }
     }
 
@@ -495,6 +539,9 @@ impl Servovalve {
         let held = HeldInputs::restore(&VARIABLES, &rec.inputs, rec.t)?;
         let asm = Assembly::new(rec.parameters, d, layout);
         let solver = Stepper::restored(solver_options(&asm, self.method), &rec.solver)?;
+        rec.monitor
+            .validate()
+            .map_err(|reason| ModelError::BadState { reason })?;
         *self = Servovalve {
             asm,
             held,
@@ -503,6 +550,7 @@ impl Servovalve {
             solver,
             method: self.method,
             energy_audit: rec.energy_audit,
+            monitor: rec.monitor,
         };
         Ok(())
     }

@@ -15,7 +15,8 @@
 //! of `valve::jacobian` (`providesDirectionalDerivative = true`: the outputs' partial
 //! derivatives with respect to the inputs at the current point, the state held); after a
 //! solver failure inside a step the valve stays at its last accepted internal time
-//! (`KEEP_PARTIAL_STEP`).
+//! (`KEEP_PARTIAL_STEP`); after each step the coupling monitor (`valve::monitor`) watches
+//! the port pressure inputs and warns of an unstable explicit coupling.
 #![forbid(unsafe_code)]
 
 use fmi2::codec::{Reader, Writer};
@@ -87,6 +88,9 @@ impl Model for Valve {
     }
     fn non_physical(&self) -> Option<String> {
         self.0.non_physical()
+    }
+    fn after_step(&mut self, h: f64) -> Option<String> {
+        self.0.after_step(h)
     }
     fn work_summary(&self) -> String {
         let s = self.0.stats();

@@ -7,8 +7,9 @@
 //! start, stop, tolerance, last successful time, parameters, inputs, pending input
 //! derivatives), then the model record: t, x (u32 count and values), inputs, input
 //! derivatives, the time the inputs hold at, parameters, energy_audit (u8), h_next, the
-//! five solver counters (u64). Parameters and inputs are written by fmi2's helpers, in the
-//! generated XML order.
+//! five solver counters (u64), then the coupling monitor: per port S, T, A, B its watch
+//! ([`fmi2::snapshot::write_watch`]) and whether its pressure is out of range (u8).
+//! Parameters and inputs are written by fmi2's helpers, in the generated XML order.
 //!
 //! Reading is as strict as setting through the API: every field of a (possibly forged)
 //! record is validated: finite times in order, every parameter finite and in its declared
@@ -17,18 +18,22 @@
 #![forbid(unsafe_code)]
 
 use fmi2::codec::{Reader, Writer};
-use fmi2::snapshot::{read_held, read_params, read_solver, write_held, write_params, write_solver};
+use fmi2::snapshot::{
+    read_held, read_params, read_solver, read_watch, write_held, write_params, write_solver,
+    write_watch,
+};
 use servovalve::params;
 use servovalve::solver::N_MAX;
+use servovalve::valve::monitor::{ValveMonitor, PORTS};
 use servovalve::valve::StateRecord;
 use servovalve::variables::Table;
 
 pub const MAGIC: &[u8; 8] = b"SVFMUST\0";
-/// Version 5: fourteen inputs (the supply and tank TLM ports' c and Zc added). Version 4:
+/// Version 6: the coupling monitor's four port watches. Version 5: fourteen inputs (the supply and tank TLM ports' c and Zc added). Version 4:
 /// ten inputs (the TLM load ports' c and Zc added). Version 3: the input
 /// derivatives (pending ones, and the model's with their time). Version 2: inputs carry
 /// their count (version 1 read them in a hand-written order).
-pub const FORMAT_VERSION: u32 = 5;
+pub const FORMAT_VERSION: u32 = 6;
 
 /// The model record's payload.
 pub fn write_record(r: &StateRecord, w: &mut Writer) {
@@ -41,6 +46,10 @@ pub fn write_record(r: &StateRecord, w: &mut Writer) {
     write_params(w, &r.parameters);
     w.bool(r.energy_audit);
     write_solver(w, &r.solver);
+    for (p, out) in r.monitor.ports.iter().zip(r.monitor.out_of_range) {
+        write_watch(w, p);
+        w.bool(out);
+    }
 }
 
 /// The model record, every field validated.
@@ -59,6 +68,11 @@ pub fn read_record(r: &mut Reader) -> Result<StateRecord, String> {
     params::check(&parameters).map_err(|e| format!("model parameters: {e}"))?;
     let energy_audit = r.bool("energy_audit")?;
     let solver = read_solver(r)?;
+    let mut monitor = ValveMonitor::default();
+    for (k, name) in PORTS.iter().enumerate() {
+        monitor.ports[k] = read_watch(r, name)?;
+        monitor.out_of_range[k] = r.bool(&format!("monitor p_{name} out of range"))?;
+    }
     Ok(StateRecord {
         t,
         x,
@@ -66,6 +80,7 @@ pub fn read_record(r: &mut Reader) -> Result<StateRecord, String> {
         parameters,
         energy_audit,
         solver,
+        monitor,
     })
 }
 
@@ -158,6 +173,16 @@ mod tests {
                         jac_evals: 4,
                         lu_decomps: 5,
                     },
+                },
+                monitor: ValveMonitor {
+                    ports: std::array::from_fn(|k| servovalve::valve::monitor::PortWatch {
+                        p_last: 1e5 * (k + 1) as f64,
+                        q_last: -1e-5 * k as f64,
+                        filled: 3 + k as u32,
+                        dp: std::array::from_fn(|j| (j + 10 * k) as f64 * 1e3 - 4e3),
+                        dq: std::array::from_fn(|j| (j + k) as f64 * -1e-7),
+                    }),
+                    out_of_range: [false, true, false, true],
                 },
             },
         }

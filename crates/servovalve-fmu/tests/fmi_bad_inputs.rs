@@ -51,7 +51,19 @@ fn absurd_finite_inputs_are_clamped_with_a_warning_and_the_outputs_stay_finite()
     assert_eq!(inst.real(vr::p_A), p_min);
     outputs_finite(&inst).unwrap();
     let st = inst.do_step(0.0, H);
-    assert!(st == OK || st == DISCARD, "{st}: {}", inst.all_messages());
+    // p_A clamped to 0 Pa is below the oil's vapour pressure: the coupling monitor warns.
+    assert!(
+        st == WARNING || st == DISCARD,
+        "{st}: {}",
+        inst.all_messages()
+    );
+    if st == WARNING {
+        assert!(
+            inst.logged(&["p_A = 0", "p_vap"]),
+            "the warning names the port pressure\n{}",
+            inst.all_messages()
+        );
+    }
     outputs_finite(&inst).unwrap();
 
     // Before initialization: ExitInitializationMode then works on the clamped values.

@@ -5,8 +5,12 @@ Two couplings (the FMUs' parameter `port_mode`):
 
 - ``plain`` (port_mode = 0 on both): the cylinder's chamber pressures p_A, p_B go to the
   valve's pressure inputs, the valve's flows q_A, q_B (positive out of the valve) to the
-  cylinder's flow inputs (positive into the chambers). Explicit (Jacobi): every input is
-  an output of the previous communication point.
+  cylinder's flow inputs (positive into the chambers). Explicit, in one of two call
+  orders (``order``): ``jacobi`` reads every output first, then sets every input, so each
+  input is an output of the previous communication point; ``gauss-seidel`` sets the
+  cylinder's new pressures into the valve before reading the valve's flows, which the
+  valve computes at once from them (direct feed-through), so the cylinder integrates a
+  flow that already answers its present pressure.
 - ``tlm`` (port_mode = 1 on both): each load line is a lossless TLM line of impedance Zc
   and delay h (one communication step): the master sets
   ``c_valve = p_cyl + Zc q_cyl`` and ``c_cyl = p_valve + Zc q_valve`` from the previous
@@ -91,11 +95,14 @@ class _Slave:
 
 
 def run(coupling: str, stop: float, h: float = 1e-4, u_cmd: float = 10.0, cylinder: dict | None = None,
-        zc: float = 2e10, valve_fmu=None, cylinder_fmu=None) -> Run:
+        zc: float = 2e10, valve_fmu=None, cylinder_fmu=None, order: str = "jacobi") -> Run:
     """Valve + cylinder from rest at the cylinder's start (its parameters `cylinder`), the
-    valve commanded to `u_cmd` from t = 0, for `stop` seconds in steps of `h`."""
+    valve commanded to `u_cmd` from t = 0, for `stop` seconds in steps of `h`; the plain
+    coupling's call `order` is ``jacobi`` or ``gauss-seidel`` (see the module docs)."""
     if coupling not in ("plain", "tlm"):
         raise ValueError(f"coupling {coupling!r}: plain or tlm")
+    if order not in ("jacobi", "gauss-seidel"):
+        raise ValueError(f"order {order!r}: jacobi or gauss-seidel")
     out = Run()
     valve = _Slave(valve_fmu or fmu_run.FMU, "valve", out.log)
     cyl = _Slave(cylinder_fmu or CYLINDER_FMU, "cylinder", out.log)
@@ -127,10 +134,16 @@ def run(coupling: str, stop: float, h: float = 1e-4, u_cmd: float = 10.0, cylind
                 valve.set(c_A=cp_a + zc * cq_a, c_B=cp_b + zc * cq_b, u_cmd=u_cmd)
                 cyl.set(c_A=vp_a + zc * vq_a, c_B=vp_b + zc * vq_b)
                 sample = (cp_a, cp_b, x, vq_a)
-            else:
+            elif order == "jacobi":
                 q_a, q_b = valve.get("q_A", "q_B")
                 p_a, p_b, x = cyl.get("p_A", "p_B", "x_p")
                 valve.set(p_A=p_a, p_B=p_b, u_cmd=u_cmd)
+                cyl.set(q_A=q_a, q_B=q_b)
+                sample = (p_a, p_b, x, q_a)
+            else:
+                p_a, p_b, x = cyl.get("p_A", "p_B", "x_p")
+                valve.set(p_A=p_a, p_B=p_b, u_cmd=u_cmd)
+                q_a, q_b = valve.get("q_A", "q_B")
                 cyl.set(q_A=q_a, q_B=q_b)
                 sample = (p_a, p_b, x, q_a)
             for name, v in zip(("p_A", "p_B", "x_p", "q_A"), sample):

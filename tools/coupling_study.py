@@ -2,7 +2,10 @@
 its stop) behind the servovalve, at a 1e-4 s communication step, coupled three ways:
 
 - ``plain``: pressure/flow coupling (port_mode = 0) through a master that only passes
-  variables (tools/cosim.py, Jacobi);
+  variables (tools/cosim.py), in both call orders: Jacobi (every input an output of the
+  previous communication point: unstable at 1 cm3) and Gauss-Seidel (the cylinder's new
+  pressures set into the valve before its flows are read: stable at 1 cm3); and a
+  smaller chamber (0.2 cm3) on which both orders fail;
 - ``tlm``: TLM ports on both FMUs (port_mode = 1) joined by lossless lines of impedance Zc
   and delay h, the same master;
 - ``monolith``: the same valve and cylinder as one ODE in one stiff solver
@@ -12,9 +15,9 @@ its stop) behind the servovalve, at a 1e-4 s communication step, coupled three w
 
     python tools/coupling_study.py [--out out] [--stop 0.03]
 
-writes out/coupling_study.png (chamber pressure p_A and piston position of the four runs)
-and out/coupling_study.json (the measured figures: the pressure swing and warnings of the
-plain coupling, the TLM run's deviation from its monolith).
+writes out/coupling_study.png (chamber pressure p_A and piston position of the runs)
+and out/coupling_study.json (the measured figures: the pressure swing and each FMU's
+warnings of the plain couplings, the TLM run's deviation from its monolith).
 """
 from __future__ import annotations
 
@@ -34,6 +37,8 @@ ZC = 2e10
 U_CMD = 10.0
 # Piston on its A-side stop, 1 cm3 left in chamber A, a 10 kN load; the valve opens fully.
 SMALL_CHAMBER = dict(V_A0=1e-6, x_0=0.0, p_A0=106e5, F_L=1e4)
+# A fifth of it: too stiff for either call order at this step.
+TINY_CHAMBER = dict(SMALL_CHAMBER, V_A0=2e-7)
 BETA = 1.2e9  # the cylinder's default bulk modulus
 PLAIN_CONNECTIONS = [["valve", "q_A", "cylinder", "q_A"], ["valve", "q_B", "cylinder", "q_B"],
                      ["cylinder", "p_A", "valve", "p_A"], ["cylinder", "p_B", "valve", "p_B"]]
@@ -58,10 +63,14 @@ def monolith(cylinder: dict, stop: float, h: float = H) -> dict:
 def study(stop: float = 0.03, h: float = H, zc: float = ZC) -> dict:
     """The four runs and the figures that compare them."""
     v_line = cosim.line_volume(BETA, h, zc)
-    plain = cosim.run("plain", stop, h, U_CMD, dict(SMALL_CHAMBER), zc=zc)
+    plain = cosim.run("plain", stop, h, U_CMD, dict(SMALL_CHAMBER), zc=zc, order="jacobi")
+    plain_gs = cosim.run("plain", stop, h, U_CMD, dict(SMALL_CHAMBER), zc=zc, order="gauss-seidel")
+    tiny = {o: cosim.run("plain", stop, h, U_CMD, dict(TINY_CHAMBER), zc=zc, order=o)
+            for o in ("jacobi", "gauss-seidel")}
     tlm = cosim.run("tlm", stop, h, U_CMD, dict(SMALL_CHAMBER), zc=zc)
     lumped = dict(SMALL_CHAMBER, V_A0=SMALL_CHAMBER["V_A0"] + v_line, V_B0=2e-5 + v_line)
     mono_small = monolith(dict(SMALL_CHAMBER), stop, h)
+    mono_tiny = monolith(dict(TINY_CHAMBER), stop, h)
     mono_lumped = monolith(lumped, stop, h)
     p, t = plain.arrays(), tlm.arrays()
 
@@ -69,16 +78,25 @@ def study(stop: float = 0.03, h: float = H, zc: float = ZC) -> dict:
         n = min(len(run[key]), len(ref[key]))
         return float(np.max(np.abs(run[key][:n] - ref[key][:n])))
 
+    def plain_figures(r, ref):
+        a = r.arrays()
+        return {
+            "p_A_min_bar": float(a["p_A"].min() / 1e5), "p_A_max_bar": float(a["p_A"].max() / 1e5),
+            "warnings": len(r.messages(cosim.WARNING, "cylinder")),
+            "valve_warnings": len(r.messages(cosim.WARNING, "valve")),
+            "discards": len(r.messages(cosim.DISCARD)),
+            "stopped": r.stopped,
+            "p_A_deviation_from_monolith_bar": dev(a, ref, "p_A") / 1e5,
+        }
+
     travel = float(np.ptp(mono_lumped["x_p"]))
     figures = {
         "step_s": h, "Zc": zc, "line_volume_m3": v_line, "stop_s": stop,
-        "plain": {
-            "p_A_min_bar": float(p["p_A"].min() / 1e5), "p_A_max_bar": float(p["p_A"].max() / 1e5),
-            "warnings": len(plain.messages(cosim.WARNING, "cylinder")),
-            "discards": len(plain.messages(cosim.DISCARD)),
-            "stopped": plain.stopped,
-            "p_A_deviation_from_monolith_bar": dev(p, mono_small, "p_A") / 1e5,
-        },
+        "plain": plain_figures(plain, mono_small),
+        "plain_gauss_seidel": plain_figures(plain_gs, mono_small),
+        "tiny_chamber_m3": TINY_CHAMBER["V_A0"],
+        "tiny_jacobi": plain_figures(tiny["jacobi"], mono_tiny),
+        "tiny_gauss_seidel": plain_figures(tiny["gauss-seidel"], mono_tiny),
         "tlm": {
             "p_A_min_bar": float(t["p_A"].min() / 1e5), "p_A_max_bar": float(t["p_A"].max() / 1e5),
             "warnings": len(tlm.messages(cosim.WARNING)),
@@ -89,9 +107,13 @@ def study(stop: float = 0.03, h: float = H, zc: float = ZC) -> dict:
         },
         "monolith_1cm3": {"p_A_min_bar": float(mono_small["p_A"].min() / 1e5),
                           "p_A_max_bar": float(mono_small["p_A"].max() / 1e5)},
+        "monolith_tiny": {"p_A_min_bar": float(mono_tiny["p_A"].min() / 1e5),
+                          "p_A_max_bar": float(mono_tiny["p_A"].max() / 1e5)},
         "monolith_lumped_travel_m": travel,
     }
-    return {"figures": figures, "plain": p, "tlm": t, "plain_log": plain.log, "tlm_log": tlm.log,
+    return {"figures": figures, "plain": p, "plain_gauss_seidel": plain_gs.arrays(), "tlm": t,
+            "plain_log": plain.log, "plain_gauss_seidel_log": plain_gs.log, "tlm_log": tlm.log,
+            "tiny_logs": {o: r.log for o, r in tiny.items()},
             "monolith_1cm3": mono_small, "monolith_lumped": mono_lumped}
 
 
@@ -102,7 +124,8 @@ def plot(res: dict, path: Path):
 
     f = res["figures"]
     fig, ax = plt.subplots(2, 1, figsize=(9, 7.5), sharex=True)
-    runs = [("plain", "plain p/q coupling (1 cm3)", dict(lw=0.8, color="tab:red")),
+    runs = [("plain", "plain p/q coupling (1 cm3), Jacobi", dict(lw=0.8, color="tab:red")),
+            ("plain_gauss_seidel", "plain p/q coupling (1 cm3), Gauss-Seidel", dict(lw=0.8, color="tab:green")),
             ("monolith_1cm3", "monolith, 1 cm3", dict(lw=2.5, alpha=0.5, color="tab:red")),
             ("tlm", "TLM lines (Zc = %.0e)" % f["Zc"], dict(lw=1.0, color="tab:blue")),
             ("monolith_lumped", "monolith, line volume lumped", dict(lw=2.5, alpha=0.5, color="tab:blue"))]
@@ -113,8 +136,10 @@ def plot(res: dict, path: Path):
     ax[0].set_ylabel("chamber A pressure p_A (bar)")
     ax[1].set_ylabel("piston position x_p (mm)")
     ax[1].set_xlabel("time (ms)")
-    ax[0].set_title(f"1 cm3 chamber at h = {f['step_s']:g} s: plain coupling {f['plain']['warnings']} warnings, "
-                    f"TLM {f['tlm']['warnings']}")
+    ax[0].set_title(f"1 cm3 chamber at h = {f['step_s']:g} s: plain Jacobi {f['plain']['valve_warnings']} valve and "
+                    f"{f['plain']['warnings']} cylinder warnings, Gauss-Seidel "
+                    f"{f['plain_gauss_seidel']['valve_warnings'] + f['plain_gauss_seidel']['warnings']}, "
+                    f"TLM {f['tlm']['warnings']}", fontsize=9)
     for a in ax:
         a.grid(True, alpha=0.3)
         a.legend(fontsize=8)

@@ -90,7 +90,7 @@ impl ValveMonitor {
             if k_v > 0.0 && k_v.is_finite() {
                 let v_min = k_v * beta * h;
                 text += &format!(
-                    "; the valve's flow there changes by {k_v:.3e} m3/s per Pa (|dq_{name}/dp_{name}|), so a master that passes each output one communication point late (Jacobi) needs well over K beta h = {v_min:.3e} m3 ({:.3} cm3 at beta = {beta:.3e} Pa) of oil between the valve and the next stiff element at this step, or for a volume V a step well below V / (K beta); one that sets the new pressures before it reads the valve's flows (Gauss-Seidel) tolerates less oil, but not much less",
+                    "; the valve's flow there changes by {k_v:.3e} m3/s per Pa (|dq_{name}/dp_{name}|), so a master that passes each output one communication point late (Jacobi) needs well over K beta h = {v_min:.3e} m3 ({:.3} cm3 at beta = {beta:.3e} Pa) of oil between the valve and the next stiff element at this step, or for a volume V a step well below V / (K beta); one that sets the new pressures before it reads the valve's flows (Gauss-Seidel) tolerates several times less",
                     v_min * 1e6
                 );
             }

@@ -6,8 +6,10 @@
 //!
 //! The controller's own choices: the step is exact (the integral of the error in closed
 //! form with the measured position held), so a tolerance is not used and the step has no
-//! internal step bound; a step ending with a non-finite integral is fmi2Discard with a
-//! message, the instance back at the start of the step.
+//! internal step bound; a step ending in a **non-physical state** (an error integral that
+//! is not finite, or whose integral action `K_i z` is not: `PositionController::
+//! non_physical`) is fmi2Discard with a message naming `z`, the instance back at the start
+//! of the step, and an FMU state giving one is refused.
 #![forbid(unsafe_code)]
 
 use fmi2::codec::{Reader, Writer};

@@ -8,7 +8,8 @@
 //!   variable store, with the project's input policy (outside the declared range: clamped,
 //!   fmi2Warning; non-finite: refused);
 //! - [`state`]: the model record's part of a saved FMU state, its byte form through
-//!   `fmi2::snapshot` and `fmi2::codec`.
+//!   `fmi2::snapshot` and `fmi2::codec`; [`Snapshot`], [`serialize`] and [`deserialize`]
+//!   are the whole state's (`instance` uses `state`, never the other way).
 //!
 //! The exports are one line: `fmi2::export_fmi2!(instance::Instance)`.
 
@@ -18,6 +19,19 @@ pub mod instance;
 pub mod state;
 
 fmi2::export_fmi2!(instance::Instance);
+
+/// A saved instance state of the controller FMU.
+pub type Snapshot = fmi2::Snapshot<instance::ControllerModel>;
+
+/// The serialized form of `s`.
+pub fn serialize(s: &Snapshot) -> Vec<u8> {
+    fmi2::snapshot::serialize(s)
+}
+
+/// Reads a serialized state; the error says what is wrong.
+pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
+    fmi2::snapshot::deserialize(bytes)
+}
 
 #[cfg(test)]
 mod tests {

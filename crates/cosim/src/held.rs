@@ -244,6 +244,25 @@ impl<U: InputValues> HeldInputs<U> {
         held.rates = rec.rates;
         Ok(held)
     }
+
+    /// The inputs of a record of a model that holds its inputs (it declares no input
+    /// interpolation, `canInterpolateInputs = false`): validated as
+    /// [`HeldInputs::restore`] does, and every rate zero (no call sequence of such a model
+    /// sets one; a rate in its record is refused by name).
+    pub fn restore_held(
+        table: &'static [VarDef],
+        rec: &HeldRecord<U>,
+        t_model: f64,
+    ) -> Result<Self, ModelError> {
+        if rec.rates != U::ZERO {
+            if let Some((name, v)) = rec.rates.named().into_iter().find(|(_, v)| *v != 0.0) {
+                return Err(bad(format!(
+                    "d{name}/dt = {v:e}: this model holds its inputs over a step (no input derivatives), a saved state has every rate zero"
+                )));
+            }
+        }
+        Self::restore(table, rec, t_model)
+    }
 }
 
 #[cfg(test)]
@@ -441,5 +460,28 @@ mod tests {
         .contains("input a is not finite"));
         assert!(HeldInputs::restore(&TABLE, &rec(1.0, 0.0), 1.0).is_ok());
         assert!(HeldInputs::restore(&TABLE, &rec(0.5, 2.0), 1.0).is_ok());
+    }
+
+    #[test]
+    fn a_model_that_holds_its_inputs_refuses_a_record_with_a_rate_by_name() {
+        let rec = |rate: f64, t: f64| HeldRecord {
+            values: Two { a: 1.0, b: 2.0 },
+            rates: Two { a: 0.0, b: rate },
+            t,
+        };
+        let e = HeldInputs::restore_held(&TABLE, &rec(0.5, 0.5), 1.0)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("db/dt = 5e-1") && e.contains("holds its inputs"),
+            "{e}"
+        );
+        // Held records pass as restore passes them; the time check still applies.
+        let back = HeldInputs::restore_held(&TABLE, &rec(0.0, 1.0), 1.0).unwrap();
+        assert_eq!(
+            (back.at(7.0), back.is_held()),
+            (Two { a: 1.0, b: 2.0 }, true)
+        );
+        assert!(HeldInputs::restore_held(&TABLE, &rec(0.0, 0.5), 1.0).is_err());
     }
 }

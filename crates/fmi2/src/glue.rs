@@ -333,9 +333,11 @@ pub unsafe fn instantiate<S: Slave>(
             ),
             None => "no resource location".into(),
         };
+        // The importer's name, control characters escaped as the resource location's are
+        // (a newline would forge a log line, ESC drive a terminal).
         let text = format!(
             "fmi2Instantiate: instance \"{}\" created, {shown}",
-            logger.instance_name()
+            uri::escape_controls(logger.instance_name())
         );
         logger.log(fmi2OK, Category::Events, &text);
         Some(Component {

@@ -133,7 +133,9 @@ pub fn write_held<U: InputValues>(w: &mut Writer, h: &cosim::HeldRecord<U>) {
 
 /// The held inputs of a record whose model time is `t_model`: values finite and in their
 /// declared ranges, rates finite, and the inputs' time consistent with `t_model`
-/// ([`cosim::HeldInputs::restore`], the check the model's restore makes).
+/// ([`cosim::HeldInputs::restore`], the check the model's restore makes); for a model
+/// that does not interpolate its inputs (`canInterpolateInputs = false`) every rate zero
+/// ([`cosim::HeldInputs::restore_held`]).
 pub fn read_held<T: VariableTable>(
     r: &mut Reader,
     t_model: f64,
@@ -142,7 +144,12 @@ pub fn read_held<T: VariableTable>(
     let rates = read_rates::<T>(r, "input derivatives")?;
     let t = r.finite("t_inputs")?;
     let rec = cosim::HeldRecord { values, rates, t };
-    cosim::HeldInputs::restore(T::variables(), &rec, t_model).map_err(|e| e.to_string())?;
+    if T::CAPABILITIES.can_interpolate_inputs {
+        cosim::HeldInputs::restore(T::variables(), &rec, t_model)
+    } else {
+        cosim::HeldInputs::restore_held(T::variables(), &rec, t_model)
+    }
+    .map_err(|e| e.to_string())?;
     Ok(rec)
 }
 

@@ -41,6 +41,8 @@ pub mod params;
 pub mod supply;
 pub mod variables;
 
+/// The co-simulation core's records of the input and of the integrator (crate cosim).
+pub use cosim::{HeldRecord, SolverRecord};
 pub use ode::{SolverError, SolverStats, StepReport, MAX_STEPS_PER_CALL};
 pub use params::{Derived, ParamError, Parameters};
 pub use supply::{StateRecord, Supply, SupplyError};

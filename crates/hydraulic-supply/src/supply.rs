@@ -1,12 +1,13 @@
-//! The supply assembled: parameters, the input held between calls, the state and the
+//! The supply assembled: parameters, the input held between calls (`cosim::HeldInputs`,
+//! never extrapolated: the supply declares no input interpolation), the state and the
 //! stiff solver (the project's Rodas4, crate `ode`, through `cosim::Stepper`).
 
-use cosim::{SolverRecord, Stepper};
+use cosim::{HeldInputs, HeldRecord, SolverRecord, Stepper};
 use ode::{Method, OdeSystem, SolverOptions, SolverStats, StepReport};
 
 use crate::equations::{self, Eval, N, P_P, P_S};
 use crate::params::{self, Derived, Parameters};
-use crate::variables::{Inputs, Outputs};
+use crate::variables::{Inputs, Outputs, VARIABLES};
 
 /// A pressure this far below the vapour pressure is non-physical (the chamber law cannot
 /// cross `p_vap` in exact arithmetic; an overshoot of this size, or a forged state, is
@@ -22,29 +23,30 @@ pub use cosim::ModelError as SupplyError;
 pub struct StateRecord {
     pub t: f64,
     pub x: [f64; N],
-    pub inputs: Inputs,
+    /// The input as set, held (its rate always zero) and timed at `t`.
+    pub inputs: HeldRecord<Inputs>,
     pub parameters: Parameters,
-    pub h_next: f64,
-    pub stats: SolverStats,
+    /// The integrator's proposed next step and counters.
+    pub solver: SolverRecord,
 }
 
 struct System<'a> {
     p: &'a Parameters,
     d: &'a Derived,
-    u: &'a Inputs,
+    held: &'a HeldInputs<Inputs>,
 }
 
 impl OdeSystem for System<'_> {
     fn dim(&self) -> usize {
         N
     }
-    fn rhs(&self, _t: f64, x: &[f64], dxdt: &mut [f64]) {
-        let e = equations::evaluate(self.p, self.d, self.u, x);
+    fn rhs(&self, t: f64, x: &[f64], dxdt: &mut [f64]) {
+        let e = equations::evaluate(self.p, self.d, &self.held.at(t), x);
         equations::derivatives(self.p, self.d, &e, dxdt);
     }
     /// The input is held within a call.
     fn is_autonomous(&self) -> bool {
-        true
+        self.held.is_held()
     }
 }
 
@@ -62,7 +64,8 @@ fn solver_options(p: &Parameters, d: &Derived) -> SolverOptions {
 pub struct Supply {
     p: Parameters,
     d: Derived,
-    inputs: Inputs,
+    /// The input as set, held over each step.
+    held: HeldInputs<Inputs>,
     t: f64,
     x: [f64; N],
     solver: Stepper,
@@ -75,7 +78,7 @@ impl Supply {
         let mut s = Supply {
             p: params,
             d,
-            inputs: Inputs::default(),
+            held: HeldInputs::new(&VARIABLES, Inputs::default(), 0.0)?,
             t: 0.0,
             x: [0.0; N],
             solver: Stepper::new(solver_options(&params, &d)),
@@ -102,19 +105,13 @@ impl Supply {
     }
 
     pub fn inputs(&self) -> Inputs {
-        self.inputs
+        self.held.values()
     }
 
     /// Sets the input, held until the next call; a non-finite value is refused by name and
     /// nothing changes.
     pub fn set_inputs(&mut self, inputs: Inputs) -> Result<(), SupplyError> {
-        for (name, value) in inputs.named() {
-            if !value.is_finite() {
-                return Err(SupplyError::NonFiniteInput { name, value });
-            }
-        }
-        if inputs != self.inputs {
-            self.inputs = inputs;
+        if self.held.set(inputs, self.t)? {
             self.solver.restart();
         }
         Ok(())
@@ -126,10 +123,10 @@ impl Supply {
         if self.p.init_mode == 0 {
             return Ok([self.p.p_P0, 0.0, self.p.p_P0]);
         }
-        equations::steady_state(&self.p, &self.d, self.inputs.q_S).ok_or_else(|| {
+        equations::steady_state(&self.p, &self.d, self.held.values().q_S).ok_or_else(|| {
             SupplyError::Initial(format!(
                 "init_mode = 1: the pump (Q_p = {:e} m3/s) cannot deliver q_S = {:e} m3/s above the vapour pressure; lower q_S or set init_mode = 0",
-                self.p.Q_p, self.inputs.q_S
+                self.p.Q_p, self.held.values().q_S
             ))
         })
     }
@@ -139,6 +136,7 @@ impl Supply {
     pub fn initialize(&mut self, t0: f64) -> Result<(), SupplyError> {
         self.x = self.initial_state()?;
         self.t = t0;
+        self.held.restart_at(t0);
         self.solver = Stepper::new(solver_options(&self.p, &self.d));
         Ok(())
     }
@@ -169,14 +167,14 @@ impl Supply {
         let sys = System {
             p: &self.p,
             d: &self.d,
-            u: &self.inputs,
+            held: &self.held,
         };
         self.solver.advance(&sys, &mut self.t, &mut self.x, t_end)
     }
 
     /// Every bond quantity now.
     pub fn evaluate(&self) -> Eval {
-        equations::evaluate(&self.p, &self.d, &self.inputs, &self.x)
+        equations::evaluate(&self.p, &self.d, &self.held.at(self.t), &self.x)
     }
 
     /// The outputs now.
@@ -225,15 +223,14 @@ impl Supply {
         StateRecord {
             t: self.t,
             x: self.x,
-            inputs: self.inputs,
+            inputs: self.held.save(self.t),
             parameters: self.p,
-            h_next: self.solver.save().h_next,
-            stats: self.solver.stats(),
+            solver: self.solver.save(),
         }
     }
 
-    /// Restores a saved record (parameters checked, input and state finite); on error
-    /// nothing changes.
+    /// Restores a saved record (parameters checked; input and state finite; the input
+    /// held, its rate zero, timed at the state's time); on error nothing changes.
     pub fn restore(&mut self, rec: &StateRecord) -> Result<(), SupplyError> {
         let d = params::check(&rec.parameters)?;
         if !rec.t.is_finite() || rec.x.iter().any(|v| !v.is_finite()) {
@@ -241,21 +238,15 @@ impl Supply {
                 reason: "non-finite time or state".into(),
             });
         }
-        let solver = SolverRecord {
-            h_next: rec.h_next,
-            stats: rec.stats,
-        };
-        let solver = Stepper::restored(solver_options(&rec.parameters, &d), &solver)?;
-        let mut next = Supply {
+        let held = HeldInputs::restore_held(&VARIABLES, &rec.inputs, rec.t)?;
+        *self = Supply {
             p: rec.parameters,
             d,
-            inputs: self.inputs,
+            held,
             t: rec.t,
             x: rec.x,
-            solver,
+            solver: Stepper::restored(solver_options(&rec.parameters, &d), &rec.solver)?,
         };
-        next.set_inputs(rec.inputs)?;
-        *self = next;
         Ok(())
     }
 }

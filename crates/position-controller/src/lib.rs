@@ -32,5 +32,7 @@ pub mod params;
 pub mod variables;
 
 pub use controller::{ControllerError, PositionController, StateRecord};
+/// The co-simulation core's record of the held inputs (crate cosim).
+pub use cosim::HeldRecord;
 pub use params::{ParamError, Parameters};
 pub use variables::{Inputs, Outputs};

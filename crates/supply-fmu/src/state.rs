@@ -1,28 +1,31 @@
 //! The supply's part of a saved FMU state: the model's [`StateRecord`] and its byte form.
 //! The store's common fields (mode, experiment, the importer's parameters and inputs) and
-//! the header are [`fmi2::snapshot`]'s.
+//! the header are [`fmi2::snapshot`]'s, and so are the codecs of the co-simulation core's
+//! records in it (the held input, the solver record), the same as every FMU's.
 //!
-//! Byte format: the codec's header (magic `SPFMUST\0`, version 1, GUID, payload length,
+//! Byte format: the codec's header (magic `SPFMUST\0`, version 2, GUID, payload length,
 //! FNV-1a checksum), the store's fields, then the model record: t, x (u32 count and the
-//! values p_P, q_l, p_S), inputs, parameters, h_next, the five solver counters (u64).
+//! values p_P, q_l, p_S), the held input (`fmi2::snapshot::write_held`: the input, its
+//! rate, always zero, and the input's time t_inputs, equal to t), parameters, h_next and
+//! the five solver counters (u64; `fmi2::snapshot::write_solver`). Version 1 (before the
+//! shared core) had neither the rate nor t_inputs; its states are refused by version, not
+//! misread.
+//!
 //! Every field of a (possibly forged) record is validated as strictly as a value set
-//! through the API (the store then refuses a state that is non-physical as a whole).
+//! through the API: a rate that is not zero (the supply holds its input) or a t_inputs
+//! other than t is refused by name (the store then refuses a state that is non-physical as
+//! a whole).
 #![forbid(unsafe_code)]
 
 use fmi2::codec::{Reader, Writer};
-use fmi2::snapshot::{read_inputs, read_params, write_inputs, write_params};
+use fmi2::snapshot::{read_held, read_params, read_solver, write_held, write_params, write_solver};
 use hydraulic_supply::equations::N;
 use hydraulic_supply::params;
 use hydraulic_supply::variables::Table;
-use hydraulic_supply::{SolverStats, StateRecord};
-
-use crate::instance::SupplyModel;
+use hydraulic_supply::StateRecord;
 
 pub const MAGIC: &[u8; 8] = b"SPFMUST\0";
-pub const FORMAT_VERSION: u32 = 1;
-
-/// A saved instance state of the supply FMU.
-pub type Snapshot = fmi2::Snapshot<SupplyModel>;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// The record's payload.
 pub fn write_record(r: &StateRecord, w: &mut Writer) {
@@ -31,18 +34,9 @@ pub fn write_record(r: &StateRecord, w: &mut Writer) {
     for v in r.x {
         w.f64(v);
     }
-    write_inputs(w, &r.inputs);
+    write_held(w, &r.inputs);
     write_params(w, &r.parameters);
-    w.f64(r.h_next);
-    for c in [
-        r.stats.steps,
-        r.stats.rejected,
-        r.stats.rhs_evals,
-        r.stats.jac_evals,
-        r.stats.lu_decomps,
-    ] {
-        w.u64(c);
-    }
+    write_solver(w, &r.solver);
 }
 
 /// The record, every field validated.
@@ -56,46 +50,25 @@ pub fn read_record(r: &mut Reader) -> Result<StateRecord, String> {
     for (v, name) in x.iter_mut().zip(["p_P", "q_l", "p_S"]) {
         *v = r.finite(name)?;
     }
-    let inputs = read_inputs::<Table>(r)?;
+    let inputs = read_held::<Table>(r, t)?;
     let parameters = read_params::<Table>(r)?;
     params::check(&parameters).map_err(|e| format!("model parameters: {e}"))?;
-    let h_next = r.finite("h_next")?;
-    if h_next < 0.0 {
-        return Err(format!("h_next = {h_next:e} is negative"));
-    }
-    let stats = SolverStats {
-        steps: r.u64("steps")?,
-        rejected: r.u64("rejected")?,
-        rhs_evals: r.u64("rhs_evals")?,
-        jac_evals: r.u64("jac_evals")?,
-        lu_decomps: r.u64("lu_decomps")?,
-    };
+    let solver = read_solver(r)?;
     Ok(StateRecord {
         t,
         x,
         inputs,
         parameters,
-        h_next,
-        stats,
+        solver,
     })
-}
-
-/// The serialized form of `s`.
-pub fn serialize(s: &Snapshot) -> Vec<u8> {
-    fmi2::snapshot::serialize(s)
-}
-
-/// Reads a serialized state; the error says what is wrong with the bytes or which field
-/// is not acceptable.
-pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
-    fmi2::snapshot::deserialize(bytes)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{deserialize, serialize, Snapshot};
     use fmi2::{Experiment, State};
-    use hydraulic_supply::{Inputs, Parameters};
+    use hydraulic_supply::{HeldRecord, Inputs, Parameters, SolverRecord, SolverStats};
 
     fn sample() -> Snapshot {
         let params = Parameters {
@@ -117,15 +90,21 @@ mod tests {
             model: StateRecord {
                 t: 0.3,
                 x: [205e5, 2e-4, -1e-300],
-                inputs: Inputs { q_S: -3e-5 },
+                inputs: HeldRecord {
+                    values: Inputs { q_S: -3e-5 },
+                    rates: Inputs::ZERO,
+                    t: 0.3,
+                },
                 parameters: params,
-                h_next: 1e-5,
-                stats: SolverStats {
-                    steps: 1,
-                    rejected: 2,
-                    rhs_evals: 3,
-                    jac_evals: 4,
-                    lu_decomps: 5,
+                solver: SolverRecord {
+                    h_next: 1e-5,
+                    stats: SolverStats {
+                        steps: 1,
+                        rejected: 2,
+                        rhs_evals: 3,
+                        jac_evals: 4,
+                        lu_decomps: 5,
+                    },
                 },
             },
         }
@@ -152,6 +131,12 @@ mod tests {
         assert!(deserialize(b"CYFMUST\0 a cylinder state")
             .unwrap_err()
             .contains("magic"));
+        // A state of the format before the shared core (version 1) is refused by its
+        // version, not misread.
+        let mut old = good.clone();
+        old[8..12].copy_from_slice(&1u32.to_le_bytes());
+        let e = deserialize(&old).unwrap_err();
+        assert!(e.contains("version 1") && e.contains("2"), "{e}");
     }
 
     #[test]
@@ -169,7 +154,18 @@ mod tests {
         assert!(e.contains("p_S = inf"), "{e}");
         let e = forge(&|s| s.inputs.q_S = 5.0);
         assert!(e.contains("q_S") && e.contains("declared range"), "{e}");
-        let e = forge(&|s| s.model.h_next = -1.0);
+        let e = forge(&|s| s.model.inputs.values.q_S = 2.0);
+        assert!(e.contains("q_S") && e.contains("declared range"), "{e}");
+        // The supply holds its input: a rate, or an input time other than the state's, is
+        // one no call sequence writes.
+        let e = forge(&|s| s.model.inputs.rates.q_S = 1e-3);
+        assert!(
+            e.contains("dq_S/dt") && e.contains("holds its inputs"),
+            "{e}"
+        );
+        let e = forge(&|s| s.model.inputs.t = 0.2);
+        assert!(e.contains("t_inputs") && e.contains("held"), "{e}");
+        let e = forge(&|s| s.model.solver.h_next = -1.0);
         assert!(e.contains("h_next"), "{e}");
         let e = forge(&|s| s.last_successful_time = 5.0);
         assert!(

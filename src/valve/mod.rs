@@ -26,9 +26,9 @@ pub mod jacobian;
 pub mod layout;
 pub mod steady;
 
-use cosim::Stepper;
 /// The co-simulation core's records of the inputs and of the integrator (crate cosim).
 pub use cosim::{HeldInputs, HeldRecord, SolverRecord};
+use cosim::{StepLimit, Stepper};
 
 use crate::params::{self, ParamError, Parameters};
 use crate::solver::{Matrix, Method, OdeSystem, SolverOptions, SolverStats, StepReport, N_MAX};
@@ -162,6 +162,17 @@ impl Servovalve {
     /// would fail after all that work, which a caller can tell beforehand.
     pub fn min_steps_for(&self, dt: f64) -> f64 {
         self.solver.min_steps_for(dt)
+    }
+
+    /// The most internal steps one advance can take before the solver stops it
+    /// (`cosim::Stepper::step_limit`): [`MAX_STEPS_PER_CALL`] with the analytic
+    /// linearization, the lower `ode::MAX_DIFFERENCED_STEPS_PER_CALL` where every step
+    /// forms its Jacobian by differences (the energy audit, `Method::Rodas4Classic`). (Where
+    /// an extrapolated input is clamped the linearization falls back to differences for
+    /// those steps; the solver's own work bound stops such a run as it goes.)
+    pub fn step_limit(&self) -> StepLimit {
+        self.solver
+            .step_limit(self.asm.layout.audit.is_none(), false)
     }
 
     /// A valve with these parameters (checked), the default inputs, and the null

@@ -50,8 +50,6 @@ impl Model for ControllerModel {
     const TEST_PANIC_ENV: &'static str = "CONTROLLER_FMI_TEST_PANIC";
     const STATE_MAGIC: &'static [u8; 8] = state::MAGIC;
     const STATE_VERSION: u32 = state::FORMAT_VERSION;
-    /// One exact step per communication step.
-    const MAX_STEPS_PER_CALL: u64 = 1;
 
     fn build(params: &Parameters, inputs: &Inputs, t0: f64) -> Result<Self, FmiError> {
         let mut model = PositionController::new(*params)?;
@@ -73,6 +71,14 @@ impl Model for ControllerModel {
     }
     fn set_inputs(&mut self, inputs: &Inputs) -> Result<(), FmiError> {
         Ok(self.model.set_inputs(*inputs)?)
+    }
+    /// One exact step per communication step (and no internal step bound, so no step
+    /// is refused for its length).
+    fn step_limit(&self) -> fmi2::StepLimit {
+        fmi2::StepLimit {
+            steps: 1,
+            name: "exact step per communication step",
+        }
     }
     fn advance_to(&mut self, t_end: f64) -> Result<ExactStep, Stop> {
         self.model

@@ -25,4 +25,6 @@ pub mod stepper;
 
 pub use error::{ModelError, ParamError};
 pub use held::{HeldInputs, HeldRecord};
+/// The up-front work bound's limit (crate ode), what [`Stepper::step_limit`] returns.
+pub use ode::StepLimit;
 pub use stepper::{SolverRecord, Stepper};

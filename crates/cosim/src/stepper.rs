@@ -3,7 +3,8 @@
 //! work bound of a call) and [`SolverRecord`], what a saved state keeps of it.
 
 use ode::{
-    Method, OdeSystem, Rodas4, SolverOptions, SolverStats, StepReport, MAX_STEPS_PER_CALL, N_MAX,
+    Method, OdeSystem, Rodas4, SolverOptions, SolverStats, StepLimit, StepReport,
+    MAX_STEPS_PER_CALL, N_MAX,
 };
 
 use crate::error::ModelError;
@@ -117,8 +118,18 @@ impl Stepper {
         }
     }
 
+    /// The most internal steps one advance can take, for a system that offers its
+    /// linearization / its Jacobian or not ([`Rodas4::step_limit`]: [`MAX_STEPS_PER_CALL`],
+    /// or [`ode::MAX_DIFFERENCED_STEPS_PER_CALL`] when every step forms its Jacobian by
+    /// differences). With [`Stepper::min_steps_for`] the up-front work bound of a
+    /// co-simulation step: one rule with the limits the integrator stops a run at.
+    pub fn step_limit(&self, offers_linearization: bool, offers_jacobian: bool) -> StepLimit {
+        self.solver
+            .step_limit(offers_linearization, offers_jacobian)
+    }
+
     /// The fewest internal steps an advance by `dt` needs under the step bound (0 when
-    /// unbounded): above [`MAX_STEPS_PER_CALL`] the call would fail after all that work,
+    /// unbounded): above [`Stepper::step_limit`] the call would fail after all that work,
     /// which a caller can tell beforehand.
     pub fn min_steps_for(&self, dt: f64) -> f64 {
         let h_max = self.step_bound();
@@ -214,6 +225,87 @@ mod tests {
         r.advance(&Decay, &mut t2, &mut x2, 1.0).unwrap();
         assert_eq!((t, x[0].to_bits()), (t2, x2[0].to_bits()));
         assert_eq!(s.stats(), r.stats());
+    }
+
+    /// dx/dt = -x with its exact Jacobian: the integrator forms none by differences.
+    struct DecayWithJacobian;
+    impl OdeSystem for DecayWithJacobian {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, x: &[f64], dxdt: &mut [f64]) {
+            dxdt[0] = -x[0];
+        }
+        fn is_autonomous(&self) -> bool {
+            true
+        }
+        fn jacobian(&self, _t: f64, _x: &[f64], jac: &mut ode::Matrix) -> bool {
+            jac[0][0] = -1.0;
+            true
+        }
+    }
+
+    #[test]
+    fn the_up_front_step_limit_is_the_one_the_integrator_stops_a_run_at() {
+        // h_max = 2^-10 s, so that k h_max is exact and a run of k steps at h_max takes
+        // exactly k (the decay's error at h_max is far below rtol).
+        let h_max = 1.0 / 1024.0;
+        let opts = options(1e-6, &[1.0], h_max, Method::Rodas4);
+        let s = Stepper::new(opts);
+        // With the Jacobian by differences at every step the lower limit applies; with
+        // the system's own, the step limit; the W-method forms one per call, so only the
+        // step limit bounds it.
+        let differenced = s.step_limit(false, false);
+        assert_eq!(
+            differenced,
+            StepLimit {
+                steps: ode::MAX_DIFFERENCED_STEPS_PER_CALL,
+                name: StepLimit::DIFFERENCED
+            }
+        );
+        assert_eq!(s.step_limit(false, true).steps, MAX_STEPS_PER_CALL);
+        assert_eq!(s.step_limit(true, false).steps, MAX_STEPS_PER_CALL);
+        let classic = Stepper::new(options(1e-6, &[1.0], h_max, Method::Rodas4Classic));
+        // Rodas4Classic ignores a linearization: only a Jacobian spares the differences.
+        assert_eq!(classic.step_limit(true, false), differenced);
+        let w = Stepper::new(options(1e-6, &[1.0], h_max, Method::Ros34Pw2));
+        assert_eq!(w.step_limit(false, false).steps, MAX_STEPS_PER_CALL);
+        assert!(differenced.to_string().contains("20000 internal steps"));
+
+        // The oracle is the run itself: a call needing exactly the limit completes, one
+        // more step fails with the differenced-Jacobian limit, as the up-front check says.
+        let n = differenced.steps;
+        for (k, completes) in [(n, true), (n + 1, false)] {
+            let dt = k as f64 * h_max;
+            let mut s = Stepper::new(opts);
+            assert_eq!(s.min_steps_for(dt), k as f64);
+            assert_eq!(s.min_steps_for(dt) <= differenced.steps as f64, completes);
+            let (mut t, mut x) = (0.0, [1.0]);
+            let r = s.advance(&Decay, &mut t, &mut x, dt);
+            match r {
+                Ok(rep) => {
+                    assert!(completes, "{k} steps completed");
+                    assert_eq!(rep.work.steps, k);
+                }
+                Err(e) => {
+                    assert!(!completes, "{k} steps: {e}");
+                    assert!(
+                        matches!(
+                            e,
+                            ModelError::Solver(ode::SolverError::TooManyDifferencedSteps { limit, .. })
+                                if limit == n
+                        ),
+                        "{e:?}"
+                    );
+                }
+            }
+        }
+        // With the exact Jacobian the same n + 1 steps complete.
+        let mut s = Stepper::new(opts);
+        let (mut t, mut x) = (0.0, [1.0]);
+        let dt = (n + 1) as f64 * h_max;
+        let rep = s.advance(&DecayWithJacobian, &mut t, &mut x, dt).unwrap();
+        assert_eq!(rep.work.steps, n + 1);
     }
 
     #[test]

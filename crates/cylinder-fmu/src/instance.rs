@@ -54,7 +54,6 @@ impl Model for CylinderModel {
     const TEST_PANIC_ENV: &'static str = "CYLINDER_FMI_TEST_PANIC";
     const STATE_MAGIC: &'static [u8; 8] = state::MAGIC;
     const STATE_VERSION: u32 = state::FORMAT_VERSION;
-    const MAX_STEPS_PER_CALL: u64 = cylinder::MAX_STEPS_PER_CALL;
 
     fn build(params: &Parameters, inputs: &Inputs, t0: f64) -> Result<Self, FmiError> {
         let mut model = Cylinder::new(*params)?;
@@ -92,6 +91,9 @@ impl Model for CylinderModel {
     }
     fn step_bound(&self) -> f64 {
         self.model.step_bound()
+    }
+    fn step_limit(&self) -> fmi2::StepLimit {
+        self.model.step_limit()
     }
     fn output_derivative(&self, dir: &Inputs) -> Result<Outputs, FmiError> {
         Ok(self.model.output_derivative(dir))

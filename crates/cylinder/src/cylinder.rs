@@ -2,7 +2,7 @@
 //! first order from the communication point at which they were set), the state and the
 //! stiff solver (the project's Rodas4, crate `ode`).
 
-use cosim::{HeldInputs, HeldRecord, SolverRecord, Stepper};
+use cosim::{HeldInputs, HeldRecord, SolverRecord, StepLimit, Stepper};
 use hydraulics::chamber;
 use ode::{Method, OdeSystem, SolverOptions, SolverStats, StepReport};
 
@@ -235,10 +235,17 @@ impl Cylinder {
     }
 
     /// The fewest internal steps an advance by `dt` needs under the step bound `h_max`
-    /// (0 when unbounded); above [`crate::MAX_STEPS_PER_CALL`] the advance would fail
-    /// after all that work.
+    /// (0 when unbounded); above [`Cylinder::step_limit`] the advance would fail after all
+    /// that work.
     pub fn min_steps_for(&self, dt: f64) -> f64 {
         self.solver.min_steps_for(dt)
+    }
+
+    /// The most internal steps one advance can take before the solver stops it: the
+    /// cylinder's Jacobian is by differences at every step, so the differenced-Jacobian
+    /// limit (`ode::MAX_DIFFERENCED_STEPS_PER_CALL`).
+    pub fn step_limit(&self) -> StepLimit {
+        self.solver.step_limit(false, false)
     }
 
     /// Advances to `t_end` with the inputs held, or extrapolated with their derivatives

@@ -84,7 +84,6 @@
 //!     const TEST_PANIC_ENV: &'static str = "INTEGRATOR_FMI_TEST_PANIC";
 //!     const STATE_MAGIC: &'static [u8; 8] = b"INTGST\0\0";
 //!     const STATE_VERSION: u32 = 1;
-//!     const MAX_STEPS_PER_CALL: u64 = 1;
 //!
 //!     fn build(p: &P, u: &U, t0: f64) -> Result<Self, FmiError> {
 //!         Ok(Integrator { p: *p, u: *u, t: t0, y: 0.0 })
@@ -98,6 +97,10 @@
 //!         self.y += self.p.k * self.u.u * (t_end - self.t); // exact for a held input
 //!         self.t = t_end;
 //!         Ok(format!("step to t = {t_end} s"))
+//!     }
+//!     /// One exact step per communication step (no internal step bound).
+//!     fn step_limit(&self) -> fmi2::StepLimit {
+//!         fmi2::StepLimit { steps: 1, name: "exact step per communication step" }
 //!     }
 //!     fn work_summary(&self) -> String { "exact steps".into() }
 //!     fn save(&self) -> Self::Record { (self.t, self.y, self.p, self.u) }
@@ -181,6 +184,8 @@ pub mod store;
 pub mod uri;
 pub mod vars;
 
+/// The up-front work bound's limit ([`Model::step_limit`]; crate ode's, through cosim).
+pub use cosim::StepLimit;
 pub use md_types;
 pub use model::{Model, Stop};
 pub use slave::{Done, Experiment, FmiError, Slave};

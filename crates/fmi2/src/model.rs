@@ -47,9 +47,6 @@ pub trait Model: Sized {
     /// The FMU-state byte format's magic (8 bytes, the FMU's own) and version.
     const STATE_MAGIC: &'static [u8; 8];
     const STATE_VERSION: u32;
-    /// The most internal steps one [`Model::advance_to`] may take; a step that needs more
-    /// at [`Model::step_bound`] is discarded before it starts.
-    const MAX_STEPS_PER_CALL: u64;
     /// After a solver failure inside a step: `true` leaves the model at its last accepted
     /// internal time (fmi2LastSuccessfulTime says which) if that point is physical;
     /// `false` (and always when it is not physical) puts it back at the start of the step.
@@ -91,6 +88,13 @@ pub trait Model: Sized {
     fn step_bound(&self) -> f64 {
         f64::INFINITY
     }
+    /// The most internal steps one [`Model::advance_to`] can take before its solver stops
+    /// it (the integrator's [`cosim::Stepper::step_limit`], so the one rule with the limits
+    /// a run is stopped at: `ode::MAX_STEPS_PER_CALL`, or the lower
+    /// `ode::MAX_DIFFERENCED_STEPS_PER_CALL` when every step forms its Jacobian by
+    /// differences); a step that needs more at [`Model::step_bound`] is discarded before it
+    /// starts, with a message naming the limit.
+    fn step_limit(&self) -> cosim::StepLimit;
     /// Advances to `t_end` with the inputs as set.
     fn advance_to(&mut self, t_end: f64) -> Result<Self::Report, Stop>;
     /// Why the current state is not physical, if it is not (a step ending there is

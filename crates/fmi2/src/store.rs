@@ -21,7 +21,8 @@
 //! - **DoStep**: the current communication point must be the instance's time (relative
 //!   to the larger of the two times, never to the step size); the step positive, finite,
 //!   not past the stop time. A step that needs more internal steps than the model's limit
-//!   at its internal step bound is discarded before it starts. A step that ends with a
+//!   at its internal step bound ([`Model::step_limit`], the limit its solver stops a run
+//!   at) is discarded before it starts, the message naming the limit. A step that ends with a
 //!   non-finite output or a non-physical state ([`Model::non_physical`]) is discarded and
 //!   the instance put back at its start; a solver failure is discarded (see
 //!   [`Model::KEEP_PARTIAL_STEP`]). fmi2LastSuccessfulTime tells where the instance is.
@@ -428,11 +429,11 @@ impl<M: Model> Slave for Store<M> {
         // after seconds of computing.
         let bound = self.model.step_bound();
         let need = ((t_end - now) / bound).ceil();
-        if need > M::MAX_STEPS_PER_CALL as f64 {
+        let limit = self.model.step_limit();
+        if need > limit.steps as f64 {
             self.last_successful_time = now;
             return Ok(Done::Discard(format!(
-                "step from t = {t} s by {h:e} s discarded before it started: at the internal step bound h_max = {bound:e} s it needs at least {need:e} internal steps, more than the limit {} per step; raise h_max or shorten the communication step; last successful time {now} s",
-                M::MAX_STEPS_PER_CALL
+                "step from t = {t} s by {h:e} s discarded before it started: at the internal step bound h_max = {bound:e} s it needs at least {need:e} internal steps, more than the limit of {limit}; raise h_max or shorten the communication step; last successful time {now} s"
             )));
         }
         let leaving = self.model.inputs_leaving_range(t_end);

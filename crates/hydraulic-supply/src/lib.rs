@@ -43,7 +43,10 @@ pub mod variables;
 
 /// The co-simulation core's records of the input and of the integrator (crate cosim).
 pub use cosim::{HeldRecord, SolverRecord};
-pub use ode::{SolverError, SolverStats, StepReport, MAX_STEPS_PER_CALL};
+pub use ode::{
+    SolverError, SolverStats, StepLimit, StepReport, MAX_DIFFERENCED_STEPS_PER_CALL,
+    MAX_STEPS_PER_CALL,
+};
 pub use params::{Derived, ParamError, Parameters};
 pub use supply::{StateRecord, Supply, SupplyError};
 pub use variables::{Inputs, Outputs};

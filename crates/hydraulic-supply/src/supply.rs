@@ -2,7 +2,7 @@
 //! never extrapolated: the supply declares no input interpolation), the state and the
 //! stiff solver (the project's Rodas4, crate `ode`, through `cosim::Stepper`).
 
-use cosim::{HeldInputs, HeldRecord, SolverRecord, Stepper};
+use cosim::{HeldInputs, HeldRecord, SolverRecord, StepLimit, Stepper};
 use ode::{Method, OdeSystem, SolverOptions, SolverStats, StepReport};
 
 use crate::equations::{self, Eval, N, P_P, P_S};
@@ -156,9 +156,16 @@ impl Supply {
     }
 
     /// The fewest internal steps an advance by `dt` needs under the step bound `h_max`;
-    /// above [`crate::MAX_STEPS_PER_CALL`] the advance would fail after all that work.
+    /// above [`Supply::step_limit`] the advance would fail after all that work.
     pub fn min_steps_for(&self, dt: f64) -> f64 {
         self.solver.min_steps_for(dt)
+    }
+
+    /// The most internal steps one advance can take before the solver stops it: the
+    /// supply's Jacobian is by differences at every step, so the differenced-Jacobian
+    /// limit (`ode::MAX_DIFFERENCED_STEPS_PER_CALL`).
+    pub fn step_limit(&self) -> StepLimit {
+        self.solver.step_limit(false, false)
     }
 
     /// Advances to `t_end` with the input held. On error the state is the last accepted

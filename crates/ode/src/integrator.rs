@@ -11,8 +11,8 @@
 //! bit for bit.
 use crate::classic::ClassicMethod;
 use crate::control::{error_norm, initial_step, FAC_MAX, FAC_MIN, SAFETY};
-use crate::linearize::linearize;
-use crate::options::{Method, SolverOptions, WorkBound};
+use crate::linearize::{linearize, JacobianPolicy, Source};
+use crate::options::{Method, SolverOptions, StepLimit, WorkBound};
 use crate::report::{SolverError, SolverStats, StepReport};
 use crate::rodas4::Rodas4Method;
 use crate::ros34pw2::{transformed, Ros34Pw2Method};
@@ -61,6 +61,44 @@ impl Rosenbrock {
     }
     pub fn set_work_bound(&mut self, bound: WorkBound) {
         self.bound = bound
+    }
+
+    /// The most accepted steps one [`Rosenbrock::advance`] can take before a limit stops
+    /// it, for a system that offers [`OdeSystem::linearization`] (`offers_linearization`)
+    /// and [`OdeSystem::jacobian`] (`offers_jacobian`) or not: [`SolverOptions::max_steps`]
+    /// (it counts rejected attempts too, so it bounds the accepted steps), and, for a method
+    /// that forms a fresh Jacobian at every accepted point (Rodas4, Rodas4Classic) when that
+    /// Jacobian comes from differences, the work bound's
+    /// [`WorkBound::max_differenced_jacobians`] (one per accepted step: the one at the start
+    /// of the call and one at each point reached before the end), whichever is lower. A
+    /// W-method (ROS34PW2) forms one per call and per rejection, which does not bound its
+    /// steps. The one rule for a co-simulation step's up-front check: a call that needs
+    /// more steps than this under its step bound `h_max` fails after doing that much work.
+    pub fn step_limit(&self, offers_linearization: bool, offers_jacobian: bool) -> StepLimit {
+        let policy = match self.opts.method {
+            Method::Rodas4 => Rodas4Method::POLICY,
+            Method::Ros34Pw2 => Ros34Pw2Method::POLICY,
+            Method::Rodas4Classic => ClassicMethod::POLICY,
+        };
+        let differenced = match policy.source {
+            Source::System => !(offers_linearization || offers_jacobian),
+            Source::JacobianOrDifferences => !offers_jacobian,
+        };
+        let steps = StepLimit {
+            steps: self.opts.max_steps,
+            name: StepLimit::MAX_STEPS,
+        };
+        if differenced
+            && policy.jacobian == JacobianPolicy::FreshPerStep
+            && self.bound.max_differenced_jacobians < steps.steps
+        {
+            StepLimit {
+                steps: self.bound.max_differenced_jacobians,
+                name: StepLimit::DIFFERENCED,
+            }
+        } else {
+            steps
+        }
     }
 
     /// Advances `x` (length `sys.dim()`) from `*t` to exactly `t_end`.

@@ -78,14 +78,15 @@ mod system;
 
 pub use integrator::{Rodas4, Rosenbrock};
 pub use lu::{lu_factor, lu_solve, LuError};
-pub use options::{Method, SolverOptions, WorkBound};
+pub use options::{Method, SolverOptions, StepLimit, WorkBound};
 pub use report::{SolverError, SolverStats, StepReport};
 /// The ROS34PW2 coefficients under their former module name.
 pub use ros34pw2 as rosw;
 pub use system::{Matrix, OdeSystem, Vector, N_MAX};
 
 /// The models' bound on the internal steps of one `advance` (their `max_steps`): a call that
-/// needs more fails, and a co-simulation step can check it before it starts.
+/// needs more fails, and a co-simulation step can check it before it starts (with the
+/// differenced-Jacobian limit below: [`Rosenbrock::step_limit`] says which applies).
 pub const MAX_STEPS_PER_CALL: u64 = 200_000;
 
 /// The default of [`WorkBound::max_differenced_jacobians`]: a tenth of

@@ -108,3 +108,30 @@ impl Default for WorkBound {
         }
     }
 }
+
+/// What stops a call that needs many internal steps, and after how many accepted steps:
+/// the one rule for a co-simulation step's up-front work bound
+/// ([`Rosenbrock::step_limit`](crate::Rosenbrock::step_limit)). A step that needs more
+/// internal steps than `steps` at its step bound `h_max` fails after doing that much work,
+/// so it can be refused before it starts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StepLimit {
+    /// The most accepted internal steps one call can take.
+    pub steps: u64,
+    /// Which limit it is, for a message (the option or bound that sets it).
+    pub name: &'static str,
+}
+
+impl StepLimit {
+    /// The name of the limit [`SolverOptions::max_steps`] sets.
+    pub const MAX_STEPS: &'static str = "internal steps per call (SolverOptions::max_steps)";
+    /// The name of the limit [`WorkBound::max_differenced_jacobians`] sets.
+    pub const DIFFERENCED: &'static str =
+        "internal steps per call with the Jacobian by differences (WorkBound::max_differenced_jacobians)";
+}
+
+impl std::fmt::Display for StepLimit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {}", self.steps, self.name)
+    }
+}

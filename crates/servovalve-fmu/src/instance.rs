@@ -40,7 +40,6 @@ impl Model for Valve {
     const TEST_PANIC_ENV: &'static str = "SERVOVALVE_FMI_TEST_PANIC";
     const STATE_MAGIC: &'static [u8; 8] = state::MAGIC;
     const STATE_VERSION: u32 = state::FORMAT_VERSION;
-    const MAX_STEPS_PER_CALL: u64 = servovalve::valve::MAX_STEPS_PER_CALL;
     const KEEP_PARTIAL_STEP: bool = true;
 
     fn build(params: &Parameters, inputs: &Inputs, t0: f64) -> Result<Self, FmiError> {
@@ -75,6 +74,9 @@ impl Model for Valve {
     }
     fn step_bound(&self) -> f64 {
         self.0.step_bound()
+    }
+    fn step_limit(&self) -> fmi2::StepLimit {
+        self.0.step_limit()
     }
     fn output_derivative(&self, dir: &Inputs) -> Result<Outputs, FmiError> {
         Ok(self.0.output_derivative(dir))

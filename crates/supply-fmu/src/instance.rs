@@ -35,7 +35,6 @@ impl Model for SupplyModel {
     const TEST_PANIC_ENV: &'static str = "SUPPLY_FMI_TEST_PANIC";
     const STATE_MAGIC: &'static [u8; 8] = state::MAGIC;
     const STATE_VERSION: u32 = state::FORMAT_VERSION;
-    const MAX_STEPS_PER_CALL: u64 = hydraulic_supply::MAX_STEPS_PER_CALL;
 
     fn build(params: &Parameters, inputs: &Inputs, t0: f64) -> Result<Self, FmiError> {
         let mut model = Supply::new(*params)?;
@@ -60,6 +59,9 @@ impl Model for SupplyModel {
     }
     fn step_bound(&self) -> f64 {
         self.model.step_bound()
+    }
+    fn step_limit(&self) -> fmi2::StepLimit {
+        self.model.step_limit()
     }
     fn advance_to(&mut self, t_end: f64) -> Result<StepReport, Stop> {
         self.model.advance_to(t_end).map_err(|e| match e {

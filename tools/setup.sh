@@ -19,6 +19,11 @@ if [ ${#need[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need[@]}"
 fi
 
+# rustfmt and clippy: tools/test.sh checks the format and the lints with them.
+for c in rustfmt clippy; do
+  rustup component list --installed | grep -q "^$c-" || rustup component add "$c"
+done
+
 # The Rust standard library for the FMUs' Windows binaries (linker: .cargo/config.toml).
 rustup target list --installed | grep -qx x86_64-pc-windows-gnu || rustup target add x86_64-pc-windows-gnu
 

@@ -18,6 +18,16 @@ cargo fmt --all --check || failed+=("cargo fmt --check")
 # #[allow(clippy::...)] at that item says why (no crate-wide allows).
 echo "== cargo clippy --workspace --all-targets -- -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings || failed+=("cargo clippy")
+# The FMI layer's panic test hook is code too: lint every crate that has the feature
+# (found in the Cargo.toml files, so a new FMU is included) with it on.
+hooks=()
+for toml in crates/*/Cargo.toml; do
+  if grep -q '^fmi-test-hooks *=' "$toml"; then
+    hooks+=(-p "$(sed -n 's/^name = "\(.*\)"/\1/p' "$toml" | head -n1)")
+  fi
+done
+echo "== cargo clippy ${hooks[*]} --all-targets --features fmi-test-hooks -- -D warnings"
+cargo clippy "${hooks[@]}" --all-targets --features fmi-test-hooks -- -D warnings || failed+=("cargo clippy --features fmi-test-hooks")
 echo "== cargo test --release --workspace"
 cargo test --release --workspace --no-fail-fast || failed+=("cargo test")
 echo "== tools/win64_check.sh (each .fmu's win64 DLL under wine, by the project's importer built for Windows)"

@@ -6,7 +6,8 @@
 //!   (the variable table's `min`/`max`), with the sentence for an extrapolation that
 //!   leaves its range, a canonical save and a validated restore.
 //! - [`Stepper`] ([`stepper`]): the stiff integrator with its options (tolerances from
-//!   state scales, the step bound), the up-front work bound of a call, and its
+//!   state scales, the step bound), the up-front work bound of a call
+//!   ([`Stepper::step_limit`]: the limit the integrator stops a run at), and its
 //!   [`SolverRecord`].
 //! - [`ModelError`] and [`ParamError`] ([`error`]): why a model cannot go on, one enum for
 //!   all four; [`ranges`]: every parameter against its declared range.

@@ -6,8 +6,10 @@
 //!
 //! The controller's own choices: the step is exact (the integral of the error in closed
 //! form with the measured position held), so a tolerance is not used and the step has no
-//! internal step bound; a step ending with a non-finite integral is fmi2Discard with a
-//! message, the instance back at the start of the step.
+//! internal step bound; a step ending in a **non-physical state** (an error integral that
+//! is not finite, or whose integral action `K_i z` is not: `PositionController::
+//! non_physical`) is fmi2Discard with a message naming `z`, the instance back at the start
+//! of the step, and an FMU state giving one is refused.
 #![forbid(unsafe_code)]
 
 use fmi2::codec::{Reader, Writer};
@@ -48,8 +50,6 @@ impl Model for ControllerModel {
     const TEST_PANIC_ENV: &'static str = "CONTROLLER_FMI_TEST_PANIC";
     const STATE_MAGIC: &'static [u8; 8] = state::MAGIC;
     const STATE_VERSION: u32 = state::FORMAT_VERSION;
-    /// One exact step per communication step.
-    const MAX_STEPS_PER_CALL: u64 = 1;
 
     fn build(params: &Parameters, inputs: &Inputs, t0: f64) -> Result<Self, FmiError> {
         let mut model = PositionController::new(*params)?;
@@ -71,6 +71,14 @@ impl Model for ControllerModel {
     }
     fn set_inputs(&mut self, inputs: &Inputs) -> Result<(), FmiError> {
         Ok(self.model.set_inputs(*inputs)?)
+    }
+    /// One exact step per communication step (and no internal step bound, so no step
+    /// is refused for its length).
+    fn step_limit(&self) -> fmi2::StepLimit {
+        fmi2::StepLimit {
+            steps: 1,
+            name: "exact step per communication step",
+        }
     }
     fn advance_to(&mut self, t_end: f64) -> Result<ExactStep, Stop> {
         self.model

@@ -45,7 +45,7 @@ pub struct Component<S: Slave> {
 type Outcome = Result<Done, FmiError>;
 
 /// The text of a panic payload.
-fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
+pub fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
         s.to_string()
     } else if let Some(s) = p.downcast_ref::<String>() {
@@ -142,7 +142,7 @@ pub unsafe fn run<S: Slave>(
 ///
 /// # Safety
 /// If `n > 0` and `p` is non-null, `p` points to `n` valid elements.
-unsafe fn slice_in<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], FmiError> {
+pub unsafe fn slice_in<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], FmiError> {
     if n == 0 {
         return Ok(&[]);
     }
@@ -162,7 +162,7 @@ unsafe fn slice_in<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], 
 ///
 /// # Safety
 /// As [`slice_in`], and nothing else refers to the elements during the call.
-unsafe fn slice_out<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], FmiError> {
+pub unsafe fn slice_out<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], FmiError> {
     if n == 0 {
         return Ok(&mut []);
     }
@@ -182,7 +182,7 @@ unsafe fn slice_out<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T
 ///
 /// # Safety
 /// `p` is null or a NUL-terminated string.
-unsafe fn str_arg<'a>(p: fmi2String, what: &str) -> Result<&'a str, FmiError> {
+pub unsafe fn str_arg<'a>(p: fmi2String, what: &str) -> Result<&'a str, FmiError> {
     if p.is_null() {
         return Err(FmiError(format!("{what} is NULL")));
     }
@@ -196,7 +196,7 @@ unsafe fn str_arg<'a>(p: fmi2String, what: &str) -> Result<&'a str, FmiError> {
 ///
 /// # Safety
 /// `p` is null or valid for writes.
-unsafe fn out_arg<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, FmiError> {
+pub unsafe fn out_arg<'a, T>(p: *mut T, what: &str) -> Result<&'a mut T, FmiError> {
     // SAFETY: the caller's contract.
     unsafe { p.as_mut() }.ok_or_else(|| FmiError(format!("{what} is NULL")))
 }
@@ -597,7 +597,7 @@ pub unsafe fn set_string<S: Slave>(
 ///
 /// # Safety
 /// `*slot` is NULL or an FMU state of this FMU not freed yet.
-unsafe fn store_state<T>(slot: &mut fmi2FMUstate, snap: T) {
+pub unsafe fn store_state<T>(slot: &mut fmi2FMUstate, snap: T) {
     if slot.is_null() {
         *slot = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
     } else {
@@ -608,7 +608,7 @@ unsafe fn store_state<T>(slot: &mut fmi2FMUstate, snap: T) {
 
 /// # Safety
 /// An FMU state of this FMU, not freed, or null.
-unsafe fn state_arg<'a, T>(s: fmi2FMUstate) -> Result<&'a T, FmiError> {
+pub unsafe fn state_arg<'a, T>(s: fmi2FMUstate) -> Result<&'a T, FmiError> {
     // SAFETY: the caller's contract.
     unsafe { (s as *const T).as_ref() }.ok_or_else(|| FmiError("the FMU state is NULL".into()))
 }

@@ -51,38 +51,26 @@ impl Category {
     }
 }
 
-/// The importer's callbacks and the instance's logging switches.
-pub struct Logger {
-    logger: ffi::fmi2CallbackLogger,
-    environment: ffi::fmi2ComponentEnvironment,
-    instance_name: CString,
+/// Which categories are enabled: the rule of `fmi2SetDebugLogging` (and of FMI 3.0's
+/// `fmi3SetDebugLogging`, which is the same), shared by the FMI 2.0 [`Logger`] and the FMI
+/// 3.0 layer's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Switches {
     enabled: [bool; CATEGORIES.len()],
 }
 
-impl Logger {
-    /// A logger for `instance_name` (any NUL in it is replaced). `logger` must be non-null.
-    pub fn new(
-        logger: ffi::fmi2CallbackLogger,
-        environment: ffi::fmi2ComponentEnvironment,
-        instance_name: &str,
-        logging_on: bool,
-    ) -> Logger {
-        Logger {
-            logger,
-            environment,
-            instance_name: c_string(instance_name),
+impl Switches {
+    /// Every category on (`logging_on`) or off.
+    pub fn new(logging_on: bool) -> Switches {
+        Switches {
             enabled: [logging_on; CATEGORIES.len()],
         }
     }
 
-    pub fn instance_name(&self) -> &str {
-        self.instance_name.to_str().unwrap_or("?")
-    }
-
-    /// `fmi2SetDebugLogging`: with no categories, `on` applies to all of them; with
-    /// categories and `on`, exactly the named ones are enabled (the standard: only messages
-    /// of those categories are then shown); with categories and not `on`, the named ones are
-    /// disabled. Unknown names are ignored and returned, for a warning.
+    /// With no categories, `on` applies to all of them; with categories and `on`, exactly
+    /// the named ones are enabled (the standard: only messages of those categories are
+    /// then shown); with categories and not `on`, the named ones are disabled. Unknown
+    /// names are ignored and returned, for a warning.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Vec<String> {
         if categories.is_empty() {
             self.enabled = [on; CATEGORIES.len()];
@@ -108,6 +96,44 @@ impl Logger {
 
     pub fn is_enabled(&self, category: Category) -> bool {
         self.enabled[category as usize]
+    }
+}
+
+/// The importer's callbacks and the instance's logging switches.
+pub struct Logger {
+    logger: ffi::fmi2CallbackLogger,
+    environment: ffi::fmi2ComponentEnvironment,
+    instance_name: CString,
+    switches: Switches,
+}
+
+impl Logger {
+    /// A logger for `instance_name` (any NUL in it is replaced). `logger` must be non-null.
+    pub fn new(
+        logger: ffi::fmi2CallbackLogger,
+        environment: ffi::fmi2ComponentEnvironment,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Logger {
+        Logger {
+            logger,
+            environment,
+            instance_name: c_string(instance_name),
+            switches: Switches::new(logging_on),
+        }
+    }
+
+    pub fn instance_name(&self) -> &str {
+        self.instance_name.to_str().unwrap_or("?")
+    }
+
+    /// `fmi2SetDebugLogging` (see [`Switches::set_debug_logging`]).
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Vec<String> {
+        self.switches.set_debug_logging(on, categories)
+    }
+
+    pub fn is_enabled(&self, category: Category) -> bool {
+        self.switches.is_enabled(category)
     }
 
     /// Passes `message` to the importer, if `status` is an error or its category is enabled.
@@ -138,7 +164,7 @@ impl Logger {
 }
 
 /// A C string from `s`, with any interior NUL replaced by U+FFFD.
-fn c_string(s: &str) -> CString {
+pub fn c_string(s: &str) -> CString {
     CString::new(s.replace('\0', "\u{FFFD}")).expect("no NUL left")
 }
 
@@ -159,7 +185,7 @@ mod tests {
         assert!(l.set_debug_logging(false, &["logSolver"]).is_empty());
         assert!(!l.is_enabled(Category::Solver));
         l.set_debug_logging(true, &[]);
-        assert!(CATEGORIES.iter().enumerate().all(|(i, _)| l.enabled[i]));
+        assert!(l.switches.enabled.iter().all(|e| *e));
         l.set_debug_logging(false, &[]);
         assert!(!l.is_enabled(Category::Solver));
     }

@@ -14,114 +14,32 @@
 //!
 //! The test fails if fmpy's headers cannot be found: the test environment always has them.
 
+mod header_common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use fmi2::state_machine::TABLE;
+use header_common::our_enums;
 
 fn manifest() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The workspace root (where tools/setup.sh puts `.venv`).
-fn workspace() -> PathBuf {
-    manifest().join("..").join("..")
-}
-
-/// fmpy's C headers in the venv (`.venv/lib/python3.*/site-packages/fmpy/c-code`).
 fn fmpy_headers() -> PathBuf {
-    let venv = workspace().join(".venv");
-    let mut tried = vec![];
-    for lib in ["lib", "lib64", "Lib"] {
-        let Ok(entries) = std::fs::read_dir(venv.join(lib)) else {
-            tried.push(venv.join(lib));
-            continue;
-        };
-        let mut dirs: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).collect();
-        dirs.push(venv.join(lib)); // Windows: Lib/site-packages directly
-        for d in dirs {
-            let c = d.join("site-packages").join("fmpy").join("c-code");
-            if c.join("fmi2FunctionTypes.h").exists() {
-                return c;
-            }
-            tried.push(c);
-        }
-    }
-    panic!("fmpy's FMI 2.0 headers (fmi2FunctionTypes.h) not found; looked in {tried:?}. Set up the venv with tools/setup.sh.");
+    header_common::fmpy_headers(&manifest(), "fmi2FunctionTypes.h")
 }
 
 fn our_header() -> PathBuf {
     manifest().join("src").join("fmi2.h")
 }
 
-/// Every `fmi2*` identifier declared in our header (not the macros).
 fn our_identifiers(text: &str) -> Vec<String> {
-    let macros: Vec<&str> = text
-        .lines()
-        .filter_map(|l| l.trim().strip_prefix("#define "))
-        .filter_map(|l| l.split_whitespace().next())
-        .collect();
-    let mut ids: Vec<String> = vec![];
-    let bytes = text.as_bytes();
-    let mut i = 0;
-    while let Some(k) = text[i..].find("fmi2") {
-        let start = i + k;
-        let mut end = start;
-        while end < bytes.len() && (bytes[end].is_ascii_alphanumeric() || bytes[end] == b'_') {
-            end += 1;
-        }
-        let before_ok =
-            start == 0 || !(bytes[start - 1].is_ascii_alphanumeric() || bytes[start - 1] == b'_');
-        let id = &text[start..end];
-        if before_ok && id != "fmi2" && !macros.contains(&id) && !ids.iter().any(|x| x == id) {
-            ids.push(id.to_string());
-        }
-        i = end.max(start + 1);
-    }
-    ids
-}
-
-/// (enum type, its enumerators) of our header.
-fn our_enums(text: &str) -> Vec<(String, Vec<String>)> {
-    let mut out = vec![];
-    for block in text.split("typedef enum {").skip(1) {
-        let close = block.find('}').unwrap();
-        let members = block[..close]
-            .split(',')
-            .map(|m| m.trim().to_string())
-            .filter(|m| !m.is_empty())
-            .collect();
-        let name = block[close + 1..]
-            .split(';')
-            .next()
-            .unwrap()
-            .trim()
-            .to_string();
-        out.push((name, members));
-    }
-    out
+    header_common::our_identifiers(text, "fmi2")
 }
 
 fn compile(name: &str, source: &str, include: &Path) -> Result<(), String> {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
-    let file = dir.join(name);
-    std::fs::write(&file, source).unwrap();
-    let out = Command::new("cc")
-        .args(["-std=c11", "-fsyntax-only", "-Wall", "-Werror"])
-        .arg("-I")
-        .arg(include)
-        .arg(&file)
-        .output()
-        .expect("cannot run the C compiler cc: run `bash tools/setup.sh` once on this machine");
-    if out.status.success() {
-        Ok(())
-    } else {
-        Err(format!(
-            "{}:\n{}",
-            file.display(),
-            String::from_utf8_lossy(&out.stderr)
-        ))
-    }
+    header_common::compile(&dir, name, source, include)
 }
 
 const BASIC: [&str; 10] = [

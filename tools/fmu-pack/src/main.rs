@@ -27,6 +27,7 @@ mod doc;
 mod doc_controller;
 mod doc_cylinder;
 mod doc_supply;
+mod fmi3;
 mod model;
 
 use std::io::Write;
@@ -37,20 +38,27 @@ use model::Model;
 use zip::write::SimpleFileOptions;
 
 const USAGE: &str =
-    "usage: fmu-pack [--model servovalve|cylinder|supply|controller] --lib <path to the FMU's cdylib, e.g. libservovalve_fmu.so> [--win64-lib <the same built for x86_64-pc-windows-gnu, e.g. servovalve_fmu.dll>] --out <path of the .fmu to write>";
+    "usage: fmu-pack [--model servovalve|cylinder|supply|controller] [--fmi3 (the FMI 3.0 archive; servovalve only, from libservovalve_fmu3.so)] --lib <path to the FMU's cdylib, e.g. libservovalve_fmu.so> [--win64-lib <the same built for x86_64-pc-windows-gnu, e.g. servovalve_fmu.dll>] --out <path of the .fmu to write>";
 
 struct Args {
     model: &'static Model,
     lib: PathBuf,
     win64: Option<PathBuf>,
     out: PathBuf,
+    /// `--fmi3`: the FMI 3.0 archive (see `fmi3.rs`).
+    fmi3: bool,
 }
 
 fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
     let (mut lib, mut out, mut model, mut win64) = (None, None, None, None);
+    let mut fmi3 = false;
     let mut it = args.into_iter();
     while let Some(a) = it.next() {
         let slot = match a.as_str() {
+            "--fmi3" => {
+                fmi3 = true;
+                continue;
+            }
             "--lib" => &mut lib,
             "--out" => &mut out,
             "--model" => &mut model,
@@ -98,13 +106,14 @@ fn parse_args(args: impl IntoIterator<Item = String>) -> Result<Args, String> {
         lib,
         win64,
         out,
+        fmi3,
     })
 }
 
 /// Ok if `bytes` are a PE32+ image for x86-64 that is a DLL (the PE headers: "MZ", the
 /// offset of "PE\0\0" at 0x3c, then the COFF header's Machine 0x8664 and the
 /// Characteristics bit IMAGE_FILE_DLL 0x2000), else what it is not.
-fn check_win64_dll(bytes: &[u8]) -> Result<(), String> {
+pub(crate) fn check_win64_dll(bytes: &[u8]) -> Result<(), String> {
     let u16_at = |i: usize| {
         bytes
             .get(i..i + 2)
@@ -204,9 +213,12 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match entries(args.model, &args.lib, args.win64.as_deref())
-        .and_then(|e| write_archive(&args.out, &e))
-    {
+    let made = if args.fmi3 {
+        fmi3::entries(args.model, &args.lib, args.win64.as_deref())
+    } else {
+        entries(args.model, &args.lib, args.win64.as_deref())
+    };
+    match made.and_then(|e| write_archive(&args.out, &e)) {
         Ok(()) => {
             println!("fmu-pack: wrote {}", args.out.display());
             ExitCode::SUCCESS

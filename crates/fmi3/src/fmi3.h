@@ -24,7 +24,9 @@
 #ifndef SERVOVALVE_FMI3_H
 #define SERVOVALVE_FMI3_H
 
-#include <stdbool.h>
+/* No <stdbool.h>: the Windows cross build's bindgen finds mingw-w64's headers, which lack
+ * it; fmi3Boolean is _Bool, which is what the standard's "bool" means. The standard's
+ * fmi3True/fmi3False macros are not needed by the Rust side and not repeated here. */
 #include <stddef.h>
 #include <stdint.h>
 
@@ -43,17 +45,12 @@ typedef int32_t fmi3Int32;
 typedef uint32_t fmi3UInt32;
 typedef int64_t fmi3Int64;
 typedef uint64_t fmi3UInt64;
-typedef bool fmi3Boolean;
+typedef _Bool fmi3Boolean;
 typedef char fmi3Char;
 typedef const fmi3Char *fmi3String;
 typedef uint8_t fmi3Byte;
 typedef const fmi3Byte *fmi3Binary;
-typedef bool fmi3Clock;
-
-#ifndef fmi3True
-#define fmi3True true
-#define fmi3False false
-#endif
+typedef _Bool fmi3Clock;
 
 /*
  * The enumerations. The guard lets a translation unit that already holds the standard's

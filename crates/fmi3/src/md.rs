@@ -216,9 +216,9 @@ pub fn model_description(src: &Sources) -> Result<String, MdError> {
             let _ = write!(s, " {name}=\"{v}\"");
         }
     }
-    let _ = write!(
+    let _ = writeln!(
         s,
-        " instantiationToken=\"{guid}\" generationTool=\"fmi3::md (servovalve-fmu)\" variableNamingConvention=\"{}\">\n",
+        " instantiationToken=\"{guid}\" generationTool=\"fmi3::md (servovalve-fmu)\" variableNamingConvention=\"{}\">",
         attr(root, "variableNamingConvention").unwrap_or("flat")
     );
     let _ = writeln!(

@@ -28,6 +28,8 @@ echo "== pytest tests/python (fmpy, fmutool, libcosim, ecos on target/fmu/servov
 # hook (a separate build of the library; the packaged .fmu never has the hook).
 echo "== cargo test --release -p servovalve-fmu --features fmi-test-hooks --test fmi_panic"
 cargo test --release -p servovalve-fmu --features fmi-test-hooks --test fmi_panic || failed+=("fmi_panic with test hooks")
+echo "== cargo test --release -p servovalve-fmu3 --features fmi-test-hooks --test fmi3_panic"
+cargo test --release -p servovalve-fmu3 --features fmi-test-hooks --test fmi3_panic || failed+=("fmi3_panic with test hooks")
 
 took=$(( $(date +%s) - start ))
 if [ ${#failed[@]} -gt 0 ]; then

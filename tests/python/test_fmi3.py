@@ -8,8 +8,12 @@ state machine does not allow, or one the FMU does not support, is refused with f
 and a log line, never a crash."""
 import ctypes
 import math
+import re
+import subprocess
+import zipfile
 from pathlib import Path
 
+import fmpy
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
@@ -19,8 +23,11 @@ from fmpy.fmi3 import FMU3Slave, fmi3LogMessageCallback
 from fmpy.validation import validate_fmu
 
 import fmu_run
+from test_package import glibc_versions
 
 FMU3 = fmu_run.ROOT / "target" / "fmu" / "servovalve-fmi3.fmu"
+PORTABLE3 = fmu_run.ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "libservovalve_fmu3.so"
+STANDARD_TYPES = Path(fmpy.__file__).parent / "c-code" / "fmi3FunctionTypes.h"
 FMI3_ERROR = 3
 TIME_VR = 0
 
@@ -35,6 +42,28 @@ def fmu3() -> str:
 def test_fmpy_validation_reports_no_problem(fmu3):
     problems = validate_fmu(fmu3)
     assert problems == [], "\n".join(problems)
+
+
+def test_the_archive_holds_the_shipped_binaries_which_export_every_fmi3_function(fmu3, tmp_path):
+    with zipfile.ZipFile(fmu3) as z:
+        assert sorted(z.namelist()) == sorted([
+            "modelDescription.xml", "binaries/x86_64-linux/servovalve_fmi3.so",
+            "binaries/x86_64-windows/servovalve_fmi3.dll", "documentation/index.html"])
+        so = tmp_path / "servovalve_fmi3.so"
+        so.write_bytes(z.read("binaries/x86_64-linux/servovalve_fmi3.so"))
+        assert z.read("binaries/x86_64-windows/servovalve_fmi3.dll")[:2] == b"MZ"
+        html = z.read("documentation/index.html").decode()
+    assert so.read_bytes() == PORTABLE3.read_bytes(), \
+        "the packaged binary is not the one tools/build.sh made for glibc 2.17"
+    assert max(glibc_versions(so)) <= (2, 17)
+    # The exports are exactly the standard's functions (its header's fmi3XxxTYPE names).
+    standard = set(re.findall(r"\b(fmi3\w+)TYPE\b", STANDARD_TYPES.read_text()))
+    assert len(standard) > 70
+    out = subprocess.run(["nm", "-D", "--defined-only", str(so)], capture_output=True, text=True, check=True).stdout
+    exported = {line.split()[-1] for line in out.splitlines() if line.strip()}
+    assert exported == standard, (sorted(standard - exported), sorted(exported - standard))
+    for v in read_model_description(fmu3).modelVariables:
+        assert f"<td>{v.name}</td>" in html or v.name == "time", v.name
 
 
 def test_the_fmi3_description_has_the_fmi2_variables_and_model_structure(fmu, fmu3):
@@ -75,47 +104,65 @@ def command(t: float) -> float:
     return 5.0 + 2.5 * math.sin(2 * math.pi * 250.0 * (t - 8e-3))
 
 
+class Instance:
+    """One FMU of either version, initialized the same way: tolerance, start 0."""
+
+    def __init__(self, fmu_path: str, version: int, tolerance=1e-6):
+        self.md = md = read_model_description(fmu_path)
+        self.version = version
+        outs = [v for v in md.modelVariables if v.causality == "output"]
+        self.real = [v.valueReference for v in outs if v.type in ("Real", "Float64")]
+        self.real_names = [v.name for v in outs if v.type in ("Real", "Float64")]
+        self.boolean = [v.valueReference for v in outs if v.type == "Boolean"]
+        self.inputs = [v.valueReference for v in md.modelVariables if v.causality == "input"]
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        cls = FMU2Slave if version == 2 else FMU3Slave
+        self.f = f = cls(guid=md.guid, unzipDirectory=extract(fmu_path),
+                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=f"v{version}")
+        f.instantiate()
+        if version == 2:
+            f.setupExperiment(tolerance=tolerance, startTime=0.0)
+            f.enterInitializationMode()
+            self.get_r, self.set_r = f.getReal, f.setReal
+        else:
+            f.enterInitializationMode(tolerance=tolerance, startTime=0.0)
+            self.get_r, self.set_r = f.getFloat64, f.setFloat64
+        f.exitInitializationMode()
+
+    def outputs(self):
+        return self.get_r(self.real), self.f.getBoolean(self.boolean)
+
+    def step(self, t, h):
+        self.f.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+
+    def derivative(self, unknowns, known):
+        """d(unknowns)/d(known), the state held (FMI 2.0 and 3.0 directional derivatives)."""
+        return self.f.getDirectionalDerivative(unknowns, [known], [1.0])
+
+    def close(self):
+        self.f.terminate()
+        self.f.freeInstance()
+
+
 def run(fmu_path: str, version: int, stop=0.02, step=1e-4, tolerance=1e-6):
-    """The standard case driven by hand, the same calls for both versions: tolerance,
-    start 0, the command set at every communication point (held over the step: no input
-    derivatives), every output read after initialization and after each step."""
-    md = read_model_description(fmu_path)
-    outs = [v for v in md.modelVariables if v.causality == "output"]
-    real = [v.valueReference for v in outs if v.type in ("Real", "Float64")]
-    boolean = [v.valueReference for v in outs if v.type == "Boolean"]
-    u_cmd = next(v.valueReference for v in md.modelVariables if v.name == "u_cmd")
-    unzip = extract(fmu_path)
-    if version == 2:
-        f = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="v2")
-        f.instantiate()
-        f.setupExperiment(tolerance=tolerance, startTime=0.0)
-        f.enterInitializationMode()
-        f.exitInitializationMode()
-        get_r, get_b, set_r = f.getReal, f.getBoolean, f.setReal
-    else:
-        f = FMU3Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
-                      instanceName="v3")
-        f.instantiate()
-        f.enterInitializationMode(tolerance=tolerance, startTime=0.0)
-        f.exitInitializationMode()
-        get_r, get_b, set_r = f.getFloat64, f.getBoolean, f.setFloat64
-    rows, flags = [get_r(real)], [get_b(boolean)]
+    """The standard case driven by hand, the same calls for both versions: the command
+    set at every communication point (held over the step: no input derivatives), every
+    output read after initialization and after each step."""
+    fmu = Instance(fmu_path, version, tolerance)
+    first = fmu.outputs()
+    rows, flags = [first[0]], [first[1]]
     n = round(stop / step)
     for k in range(n):
         t = k * step
-        set_r([u_cmd], [command(t)])
-        if version == 2:
-            f.doStep(currentCommunicationPoint=t, communicationStepSize=step)
-        else:
-            f.doStep(currentCommunicationPoint=t, communicationStepSize=step)
-        rows.append(get_r(real))
-        flags.append(get_b(boolean))
+        fmu.set_r([fmu.vr["u_cmd"]], [command(t)])
+        fmu.step(t, step)
+        r, b = fmu.outputs()
+        rows.append(r)
+        flags.append(b)
     if version == 3:
-        assert f.getFloat64([TIME_VR])[0] == pytest.approx(n * step, rel=1e-12)
-    f.terminate()
-    f.freeInstance()
-    return np.array(rows), np.array(flags), [v.name for v in outs if v.type in ("Real", "Float64")]
+        assert fmu.get_r([TIME_VR])[0] == pytest.approx(n * step, rel=1e-12)
+    fmu.close()
+    return np.array(rows), np.array(flags), fmu.real_names
 
 
 def test_outputs_agree_with_the_fmi2_fmu_bit_for_bit(fmu, fmu3):
@@ -131,6 +178,24 @@ def test_outputs_agree_with_the_fmi2_fmu_bit_for_bit(fmu, fmu3):
         i, j = np.argwhere(~same)[0]
         pytest.fail(f"{names[j]} differs at sample {i}: {r2[i, j]!r} (FMI 2.0) against {r3[i, j]!r} (FMI 3.0)")
     assert (b2 == b3).all()
+
+
+def test_directional_derivatives_agree_with_the_fmi2_fmu(fmu, fmu3):
+    # After a command step, the state moving: every output by every input, both versions.
+    a, b = Instance(fmu, 2), Instance(fmu3, 3)
+    for x in (a, b):
+        x.set_r([x.vr["u_cmd"]], [6.0])
+        for k in range(30):
+            x.step(k * 1e-4, 1e-4)
+    assert a.real == b.real and a.inputs == b.inputs
+    total = 0.0
+    for known in a.inputs:
+        da, db = a.derivative(a.real, known), b.derivative(b.real, known)
+        assert da == db, known
+        total += sum(abs(d) for d in da)
+    assert total > 0, "no output depends on any input: the comparison would be empty"
+    a.close()
+    b.close()
 
 
 def test_fmpy_simulate_fmu_gives_the_fmi2_result(fmu, fmu3):

@@ -3,8 +3,8 @@
 # the workspace in release mode (models, FMU cdylibs, CLI, packager, the systems' monolithic
 # reference), the FMUs' binaries once more against glibc 2.17 and for Windows (x86-64,
 # mingw-w64), then the .fmu archives with fmu-pack at
-# target/fmu/{servovalve,cylinder,supply,controller}.fmu (binaries/linux64 and win64), and the
-# valve's FMI 3.0 archive target/fmu/servovalve-fmi3.fmu (crates/servovalve-fmu3, fmu-pack --fmi3;
+# target/fmu/{servovalve,cylinder,supply,controller}.fmu (binaries/linux64 and win64), and their
+# FMI 3.0 archives target/fmu/<model>-fmi3.fmu (crates/<model>-fmu3, fmu-pack --fmi3;
 # binaries/x86_64-linux and x86_64-windows). tools/main.sh and tools/test.sh
 # both call this, so the FMUs that the tests check are the ones the main command ships.
 set -euo pipefail
@@ -16,15 +16,15 @@ cargo build --release --workspace
 # cargo-zigbuild and zig from the pinned Python environment, so that they load on older
 # Linux distributions too (tests/python/test_package.py checks the symbol versions).
 echo "== cargo zigbuild: the FMUs' binaries for glibc 2.17"
-PATH="$PWD/.venv/bin:$PATH" cargo zigbuild --release -q --target x86_64-unknown-linux-gnu.2.17 -p servovalve-fmu -p cylinder-fmu -p supply-fmu -p controller-fmu -p servovalve-fmu3
+PATH="$PWD/.venv/bin:$PATH" cargo zigbuild --release -q --target x86_64-unknown-linux-gnu.2.17 -p servovalve-fmu -p cylinder-fmu -p supply-fmu -p controller-fmu -p servovalve-fmu3 -p cylinder-fmu3 -p supply-fmu3 -p controller-fmu3
 # The Windows DLLs (binaries/win64): the same crates cross-compiled with Debian's mingw-w64,
 # libgcc and winpthreads linked statically (.cargo/config.toml), so that each DLL imports
 # only Windows' own DLLs (tools/win64_check.sh checks that, and runs them under wine).
 echo "== cargo build --target x86_64-pc-windows-gnu: the FMUs' Windows DLLs"
-cargo build --release -q --target x86_64-pc-windows-gnu -p servovalve-fmu -p cylinder-fmu -p supply-fmu -p controller-fmu -p servovalve-fmu3
+cargo build --release -q --target x86_64-pc-windows-gnu -p servovalve-fmu -p cylinder-fmu -p supply-fmu -p controller-fmu -p servovalve-fmu3 -p cylinder-fmu3 -p supply-fmu3 -p controller-fmu3
 for model in servovalve cylinder supply controller; do
   echo "== fmu-pack: target/fmu/$model.fmu"
   cargo run --release -q -p fmu-pack -- --model $model --lib target/x86_64-unknown-linux-gnu/release/lib${model}_fmu.so --win64-lib target/x86_64-pc-windows-gnu/release/${model}_fmu.dll --out target/fmu/$model.fmu
+  echo "== fmu-pack --fmi3: target/fmu/$model-fmi3.fmu"
+  cargo run --release -q -p fmu-pack -- --model $model --fmi3 --lib target/x86_64-unknown-linux-gnu/release/lib${model}_fmu3.so --win64-lib target/x86_64-pc-windows-gnu/release/${model}_fmu3.dll --out target/fmu/$model-fmi3.fmu
 done
-echo "== fmu-pack --fmi3: target/fmu/servovalve-fmi3.fmu"
-cargo run --release -q -p fmu-pack -- --fmi3 --lib target/x86_64-unknown-linux-gnu/release/libservovalve_fmu3.so --win64-lib target/x86_64-pc-windows-gnu/release/servovalve_fmu3.dll --out target/fmu/servovalve-fmi3.fmu

@@ -78,35 +78,36 @@ for m in servovalve cylinder supply controller; do
   target/release/fmu-check "$dir" --platform linux64 || fail=1
   "$WINE" "$work/fmu-check.exe" "$dir" --platform win64 --tolerance 1e-9 || fail=1
 done
-# The valve's FMI 3.0 archive: its DLL statically (the project's importer speaks FMI 2.0
-# only, so it is not run under wine): the export table is exactly the linux binary's
-# dynamic symbols, the 75 functions of FMI 3.0, and it imports Windows' own DLLs only.
-fmu3=target/fmu/servovalve-fmi3.fmu
-dir=$work/servovalve-fmi3
-python3 -m zipfile -e "$fmu3" "$dir"
-dll=$dir/binaries/x86_64-windows/servovalve_fmi3.dll
-so=$dir/binaries/x86_64-linux/servovalve_fmi3.so
-if [ ! -f "$dll" ]; then
-  echo "win64_check servovalve-fmi3: $fmu3 has no binaries/x86_64-windows/servovalve_fmi3.dll" >&2; fail=1
-else
+# The FMI 3.0 archives: each DLL statically (the project's importer speaks FMI 2.0 only,
+# so they are not run under wine): the export table is exactly the linux binary's dynamic
+# symbols, the 75 functions of FMI 3.0, and it imports Windows' own DLLs only.
+for m in servovalve cylinder supply controller; do
+  fmu3=target/fmu/$m-fmi3.fmu
+  dir=$work/$m-fmi3
+  python3 -m zipfile -e "$fmu3" "$dir"
+  dll=$dir/binaries/x86_64-windows/${m}_fmi3.dll
+  so=$dir/binaries/x86_64-linux/${m}_fmi3.so
+  if [ ! -f "$dll" ]; then
+    echo "win64_check $m-fmi3: $fmu3 has no binaries/x86_64-windows/${m}_fmi3.dll" >&2; fail=1; continue
+  fi
   want=$(nm -D --defined-only "$so" | awk '{print $NF}' | sort)
   got=$(exports "$dll")
   if [ "$got" != "$want" ] || [ "$(echo "$got" | grep -c '^fmi3')" -ne 75 ]; then
-    echo "win64_check servovalve-fmi3: the DLL's exports differ from the 75 FMI 3.0 functions of the linux binary:" >&2
+    echo "win64_check $m-fmi3: the DLL's exports differ from the 75 FMI 3.0 functions of the linux binary:" >&2
     diff <(echo "$want") <(echo "$got") >&2 || true
     fail=1
   else
-    echo "win64_check servovalve-fmi3: the DLL exports the 75 FMI 3.0 functions, plain names, nothing else (not run: no FMI 3.0 importer for Windows here)"
+    echo "win64_check $m-fmi3: the DLL exports the 75 FMI 3.0 functions, plain names, nothing else (not run: no FMI 3.0 importer for Windows here)"
   fi
   bad=$(imports "$dll" | grep -Ev "$system_dll" || true)
   if [ -n "$bad" ]; then
-    echo "win64_check servovalve-fmi3: the DLL needs DLLs that are not Windows' own: $bad" >&2; fail=1
+    echo "win64_check $m-fmi3: the DLL needs DLLs that are not Windows' own: $bad" >&2; fail=1
   fi
-fi
+done
 # Let the wine server go (it would linger a few seconds otherwise).
 "$(dirname "$WINE")/wineserver" -k 2>/dev/null || wineserver -k 2>/dev/null || true
 if [ $fail -ne 0 ]; then
   echo "win64_check: FAILED" >&2
   exit 1
 fi
-echo "win64_check: the four win64 DLLs load under wine and reproduce the Linux cross-check results; the FMI 3.0 DLL exports and imports what it should"
+echo "win64_check: the four win64 DLLs load under wine and reproduce the Linux cross-check results; the FMI 3.0 DLLs export and import what they should"

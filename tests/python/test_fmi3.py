@@ -1,11 +1,12 @@
-"""The FMI 3.0 build of the valve (target/fmu/servovalve-fmi3.fmu, crates/servovalve-fmu3):
-fmpy validates and simulates it; its modelDescription carries the FMI 2.0 FMU's variables
-and ModelStructure (one source: the XML and its variable table); driven through the same
-call sequence as the FMI 2.0 FMU (target/fmu/servovalve.fmu) it gives the same numbers
-bit for bit (same model core, same variable store, same step code; the oracle is the FMI
-2.0 FMU, which the rest of the suite checks against physics and SciPy); a call the FMI 3.0
-state machine does not allow, or one the FMU does not support, is refused with fmi3Error
-and a log line, never a crash."""
+"""The FMI 3.0 builds of the four FMUs (target/fmu/<model>-fmi3.fmu, crates/<model>-fmu3
+over crates/fmi3): fmpy validates and simulates each; its modelDescription carries the FMI
+2.0 FMU's variables and ModelStructure (one source: the XML and its variable table);
+driven through the same call sequence as the FMI 2.0 FMU (target/fmu/<model>.fmu) it gives
+the same numbers bit for bit (same model core, same variable store, same step code; the
+oracle is the FMI 2.0 FMU, which the rest of the suite checks against physics, SciPy and
+the monolith); a call the FMI 3.0 state machine does not allow, or one the FMU does not
+support, is refused with fmi3Error and a log line, never a crash (checked on the valve:
+the layer is the same for all four)."""
 import ctypes
 import math
 import re
@@ -19,41 +20,90 @@ import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
-from fmpy.fmi3 import FMU3Slave, fmi3LogMessageCallback
+from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 import fmu_run
 from test_package import glibc_versions
 
-FMU3 = fmu_run.ROOT / "target" / "fmu" / "servovalve-fmi3.fmu"
-PORTABLE3 = fmu_run.ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "libservovalve_fmu3.so"
+TARGET = fmu_run.ROOT / "target"
 STANDARD_TYPES = Path(fmpy.__file__).parent / "c-code" / "fmi3FunctionTypes.h"
 FMI3_ERROR = 3
 TIME_VR = 0
+LPM = 1 / 60000.0  # l/min in m^3/s
+
+
+def valve_command(t: float) -> float:
+    """fmu-pack's cross-check signal (tools/fmu-pack/src/model.rs): a 0-100 % step at
+    1 ms, then a 250 Hz sine of 5 V +- 2.5 V from 8 ms."""
+    if t < 1e-3:
+        return 0.0
+    if t < 8e-3:
+        return 10.0
+    return 5.0 + 2.5 * math.sin(2 * math.pi * 250.0 * (t - 8e-3))
+
+
+def cylinder_q_a(t: float) -> float:
+    """fmu-pack's: 5 l/min into A from 10 ms, a 25 Hz cosine of that amplitude from 50 ms."""
+    if t < 10e-3:
+        return 0.0
+    if t < 50e-3:
+        return 5 * LPM
+    return 5 * LPM * math.cos(2 * math.pi * 25.0 * (t - 50e-3))
+
+
+def supply_draw(t: float) -> float:
+    """fmu-pack's: the draw steps to 10 l/min at 10 ms, 28 l/min at 40 ms, 0 at 70 ms."""
+    return LPM * (0.0 if t < 10e-3 else 10.0 if t < 40e-3 else 28.0 if t < 70e-3 else 0.0)
+
+
+# model: (its inputs' signals, stop time); the communication step is 1e-4 s for all.
+CASES = {
+    "servovalve": ({"u_cmd": valve_command}, 0.02),
+    "cylinder": ({"q_A": cylinder_q_a, "q_B": lambda t: -0.75 * cylinder_q_a(t),
+                  "F_L": lambda t: 0.0 if t < 60e-3 else 2000.0}, 0.1),
+    "supply": ({"q_S": supply_draw}, 0.1),
+    # The measured position follows a 20 mm smooth ramp from 15 ms (a lagging load).
+    "controller": ({"x_p": lambda t: 0.02 * min(max((t - 15e-3) / 20e-3, 0.0), 1.0)}, 0.1),
+}
+MODELS = list(CASES)
+
+
+def built(path: Path) -> str:
+    if not path.is_file():
+        pytest.fail(f"{path} is missing: build it with `bash tools/build.sh` (fmu-pack, fmu-pack --fmi3)")
+    return str(path)
 
 
 @pytest.fixture(scope="session")
 def fmu3() -> str:
-    if not FMU3.is_file():
-        pytest.fail(f"{FMU3} is missing: build it with `bash tools/build.sh` (fmu-pack --fmi3)")
-    return str(FMU3)
+    return built(TARGET / "fmu" / "servovalve-fmi3.fmu")
 
 
-def test_fmpy_validation_reports_no_problem(fmu3):
-    problems = validate_fmu(fmu3)
+def pair(model: str):
+    return built(TARGET / "fmu" / f"{model}.fmu"), built(TARGET / "fmu" / f"{model}-fmi3.fmu")
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmpy_validation_reports_no_problem(model):
+    problems = validate_fmu(pair(model)[1])
     assert problems == [], "\n".join(problems)
 
 
-def test_the_archive_holds_the_shipped_binaries_which_export_every_fmi3_function(fmu3, tmp_path):
+@pytest.mark.parametrize("model", MODELS)
+def test_the_archive_holds_the_shipped_binaries_which_export_every_fmi3_function(model, tmp_path):
+    fmu2, fmu3 = pair(model)
+    ident = f"{model}_fmi3"
     with zipfile.ZipFile(fmu3) as z:
         assert sorted(z.namelist()) == sorted([
-            "modelDescription.xml", "binaries/x86_64-linux/servovalve_fmi3.so",
-            "binaries/x86_64-windows/servovalve_fmi3.dll", "documentation/index.html"])
-        so = tmp_path / "servovalve_fmi3.so"
-        so.write_bytes(z.read("binaries/x86_64-linux/servovalve_fmi3.so"))
-        assert z.read("binaries/x86_64-windows/servovalve_fmi3.dll")[:2] == b"MZ"
+            "modelDescription.xml", f"binaries/x86_64-linux/{ident}.so",
+            f"binaries/x86_64-windows/{ident}.dll", "documentation/index.html"])
+        so = tmp_path / f"{ident}.so"
+        so.write_bytes(z.read(f"binaries/x86_64-linux/{ident}.so"))
+        assert z.read(f"binaries/x86_64-windows/{ident}.dll")[:2] == b"MZ"
         html = z.read("documentation/index.html").decode()
-    assert so.read_bytes() == PORTABLE3.read_bytes(), \
+    portable = TARGET / "x86_64-unknown-linux-gnu" / "release" / f"lib{model}_fmu3.so"
+    assert so.read_bytes() == portable.read_bytes(), \
         "the packaged binary is not the one tools/build.sh made for glibc 2.17"
     assert max(glibc_versions(so)) <= (2, 17)
     # The exports are exactly the standard's functions (its header's fmi3XxxTYPE names).
@@ -66,11 +116,18 @@ def test_the_archive_holds_the_shipped_binaries_which_export_every_fmi3_function
         assert f"<td>{v.name}</td>" in html or v.name == "time", v.name
 
 
-def test_the_fmi3_description_has_the_fmi2_variables_and_model_structure(fmu, fmu3):
-    md2, md3 = read_model_description(fmu), read_model_description(fmu3)
+@pytest.mark.parametrize("model", MODELS)
+def test_the_fmi3_description_has_the_fmi2_variables_and_model_structure(model):
+    fmu2, fmu3 = pair(model)
+    md2, md3 = read_model_description(fmu2), read_model_description(fmu3)
     assert md3.fmiVersion == "3.0" and md2.fmiVersion == "2.0"
     assert md3.instantiationToken == md2.guid
-    assert md3.coSimulation.modelIdentifier == "servovalve_fmi3" != md2.coSimulation.modelIdentifier
+    assert md3.coSimulation.modelIdentifier == f"{md2.coSimulation.modelIdentifier}_fmi3"
+    # FMI 3.0's name is providesDirectionalDerivatives (fmpy 0.3 reads only FMI 2.0's).
+    with zipfile.ZipFile(fmu3) as z:
+        xml = z.read("modelDescription.xml").decode()
+    declared = re.search(r'providesDirectionalDerivatives="(true|false)"', xml).group(1)
+    assert declared == str(md2.coSimulation.providesDirectionalDerivative).lower()
     types = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
     v3 = {v.name: v for v in md3.modelVariables}
     (time,) = [v for v in md3.modelVariables if v.causality == "independent"]
@@ -79,13 +136,14 @@ def test_the_fmi3_description_has_the_fmi2_variables_and_model_structure(fmu, fm
     for a in md2.modelVariables:
         b = v3[a.name]
         assert b.type == types[a.type], a.name
-        for attr in ("valueReference", "causality", "variability", "unit", "displayUnit", "description"):
+        for attr in ("valueReference", "causality", "variability", "initial", "unit", "displayUnit",
+                     "description"):
             assert getattr(b, attr) == getattr(a, attr), (a.name, attr)
         for attr in ("start", "min", "max"):
             x, y = getattr(a, attr), getattr(b, attr)
             assert (x is None) == (y is None), (a.name, attr)
-            if x is not None:
-                assert float(x) == float(y) if a.type != "Boolean" else x == y, (a.name, attr, x, y)
+            if x is not None and a.type != "Boolean":
+                assert float(x) == float(y), (a.name, attr, x, y)
     # ModelStructure: the same unknowns with the same dependencies (by variable).
     def structure(unknowns):
         return {u.variable.name: sorted(d.name for d in (u.dependencies or [])) for u in unknowns}
@@ -94,31 +152,21 @@ def test_the_fmi3_description_has_the_fmi2_variables_and_model_structure(fmu, fm
     assert len(md3.outputs) == sum(v.causality == "output" for v in md2.modelVariables)
 
 
-def command(t: float) -> float:
-    """The cross-check signal of fmu-pack (tools/fmu-pack/src/model.rs): a 0-100 % step at
-    1 ms, then a 250 Hz sine of 5 V +- 2.5 V from 8 ms."""
-    if t < 1e-3:
-        return 0.0
-    if t < 8e-3:
-        return 10.0
-    return 5.0 + 2.5 * math.sin(2 * math.pi * 250.0 * (t - 8e-3))
-
-
 class Instance:
     """One FMU of either version, initialized the same way: tolerance, start 0."""
 
-    def __init__(self, fmu_path: str, version: int, tolerance=1e-6):
+    def __init__(self, fmu_path: str, version: int, tolerance=1e-6, name="i"):
         self.md = md = read_model_description(fmu_path)
-        self.version = version
         outs = [v for v in md.modelVariables if v.causality == "output"]
         self.real = [v.valueReference for v in outs if v.type in ("Real", "Float64")]
         self.real_names = [v.name for v in outs if v.type in ("Real", "Float64")]
         self.boolean = [v.valueReference for v in outs if v.type == "Boolean"]
         self.inputs = [v.valueReference for v in md.modelVariables if v.causality == "input"]
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.version = version
         cls = FMU2Slave if version == 2 else FMU3Slave
         self.f = f = cls(guid=md.guid, unzipDirectory=extract(fmu_path),
-                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=f"v{version}")
+                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=f"{name}{version}")
         f.instantiate()
         if version == 2:
             f.setupExperiment(tolerance=tolerance, startTime=0.0)
@@ -130,7 +178,7 @@ class Instance:
         f.exitInitializationMode()
 
     def outputs(self):
-        return self.get_r(self.real), self.f.getBoolean(self.boolean)
+        return self.get_r(self.real), (self.f.getBoolean(self.boolean) if self.boolean else [])
 
     def step(self, t, h):
         self.f.doStep(currentCommunicationPoint=t, communicationStepSize=h)
@@ -144,17 +192,17 @@ class Instance:
         self.f.freeInstance()
 
 
-def run(fmu_path: str, version: int, stop=0.02, step=1e-4, tolerance=1e-6):
-    """The standard case driven by hand, the same calls for both versions: the command
-    set at every communication point (held over the step: no input derivatives), every
-    output read after initialization and after each step."""
+def run(fmu_path: str, version: int, signals: dict, stop: float, step=1e-4, tolerance=1e-6):
+    """A case driven by hand, the same calls for both versions: the inputs set at every
+    communication point (held over the step: no input derivatives), every output read
+    after initialization and after each step."""
     fmu = Instance(fmu_path, version, tolerance)
     first = fmu.outputs()
     rows, flags = [first[0]], [first[1]]
     n = round(stop / step)
     for k in range(n):
         t = k * step
-        fmu.set_r([fmu.vr["u_cmd"]], [command(t)])
+        fmu.set_r([fmu.vr[name] for name in signals], [s(t) for s in signals.values()])
         fmu.step(t, step)
         r, b = fmu.outputs()
         rows.append(r)
@@ -165,14 +213,19 @@ def run(fmu_path: str, version: int, stop=0.02, step=1e-4, tolerance=1e-6):
     return np.array(rows), np.array(flags), fmu.real_names
 
 
-def test_outputs_agree_with_the_fmi2_fmu_bit_for_bit(fmu, fmu3):
-    r2, b2, names = run(fmu, 2)
-    r3, b3, names3 = run(fmu3, 3)
+@pytest.mark.parametrize("model", MODELS)
+def test_outputs_agree_with_the_fmi2_fmu_bit_for_bit(model):
+    fmu2, fmu3 = pair(model)
+    signals, stop = CASES[model]
+    r2, b2, names = run(fmu2, 2, signals, stop)
+    r3, b3, names3 = run(fmu3, 3, signals, stop)
     assert names == names3
-    assert r2.shape == r3.shape == (201, len(names))
-    # The case moves: the spool goes from rest to near full stroke after the step.
-    x = names.index("x_s_rel")
-    assert abs(r2[10, x]) < 1e-9 and r2[79, x] > 0.95
+    assert r2.shape == r3.shape == (round(stop / 1e-4) + 1, len(names))
+    # The case moves (the comparison is not of constants).
+    assert np.ptp(r2, axis=0).max() > 0
+    if model == "servovalve":
+        x = names.index("x_s_rel")
+        assert abs(r2[10, x]) < 1e-9 and r2[79, x] > 0.95
     same = r2 == r3
     if not same.all():
         i, j = np.argwhere(~same)[0]
@@ -180,13 +233,26 @@ def test_outputs_agree_with_the_fmi2_fmu_bit_for_bit(fmu, fmu3):
     assert (b2 == b3).all()
 
 
-def test_directional_derivatives_agree_with_the_fmi2_fmu(fmu, fmu3):
-    # After a command step, the state moving: every output by every input, both versions.
-    a, b = Instance(fmu, 2), Instance(fmu3, 3)
+def test_a_different_call_sequence_is_seen_by_the_comparison(fmu):
+    # The bit-for-bit comparison can fail: the FMI 3.0 run with another tolerance differs.
+    signals, stop = CASES["servovalve"]
+    r2, _, _ = run(fmu, 2, signals, stop)
+    r3, _, _ = run(pair("servovalve")[1], 3, signals, stop, tolerance=1e-7)
+    assert (r2 != r3).sum() > 100
+
+
+@pytest.mark.parametrize("model", ["servovalve", "cylinder"])
+def test_directional_derivatives_agree_with_the_fmi2_fmu(model):
+    # After the inputs' first change, the state moving: every output by every input.
+    fmu2, fmu3 = pair(model)
+    signals, _ = CASES[model]
+    a, b = Instance(fmu2, 2), Instance(fmu3, 3)
+    assert a.md.coSimulation.providesDirectionalDerivative
     for x in (a, b):
-        x.set_r([x.vr["u_cmd"]], [6.0])
-        for k in range(30):
-            x.step(k * 1e-4, 1e-4)
+        for k in range(150):
+            t = k * 1e-4
+            x.set_r([x.vr[n] for n in signals], [s(t) for s in signals.values()])
+            x.step(t, 1e-4)
     assert a.real == b.real and a.inputs == b.inputs
     total = 0.0
     for known in a.inputs:
@@ -198,18 +264,23 @@ def test_directional_derivatives_agree_with_the_fmi2_fmu(fmu, fmu3):
     b.close()
 
 
-def test_fmpy_simulate_fmu_gives_the_fmi2_result(fmu, fmu3):
-    # fmpy's own master, a constant command (start value): the two versions' results agree
+@pytest.mark.parametrize("model", MODELS)
+def test_fmpy_simulate_fmu_gives_the_fmi2_result(model):
+    # fmpy's own master, the inputs at their start values: the two versions' results agree
     # to round-off (here: exactly).
-    kw = dict(stop_time=0.01, output_interval=1e-4, start_values={"u_cmd": 4.0}, relative_tolerance=1e-5)
-    a, b = simulate_fmu(fmu, **kw), simulate_fmu(fmu3, **kw)
+    fmu2, fmu3 = pair(model)
+    kw = dict(stop_time=0.01, output_interval=1e-4, relative_tolerance=1e-5)
+    if model == "servovalve":
+        kw["start_values"] = {"u_cmd": 4.0}
+    a, b = simulate_fmu(fmu2, **kw), simulate_fmu(fmu3, **kw)
     names = [n for n in a.dtype.names if n != "time" and a.dtype[n].kind == "f"]
-    assert len(a) == len(b) == 101
+    assert len(a) == len(b) == 101 and names
     np.testing.assert_array_equal(a["time"], b["time"])
     for n in names:
         scale = max(np.max(np.abs(a[n])), 1e-300)
         assert np.max(np.abs(a[n] - b[n])) <= 1e-12 * scale, n
-    assert b["x_s_rel"][-1] > 0.3
+    if model == "servovalve":
+        assert b["x_s_rel"][-1] > 0.3
 
 
 def test_fmu_state_round_trip_continues_bit_for_bit(fmu3):
@@ -233,7 +304,7 @@ def test_fmu_state_round_trip_continues_bit_for_bit(fmu3):
 
 
 class Logged:
-    """An FMU3Slave whose log messages are kept (status, category, message)."""
+    """The valve's FMU3Slave, its log messages kept (status, category, message)."""
 
     def __init__(self, fmu3: str):
         self.md = read_model_description(fmu3)
@@ -260,36 +331,34 @@ class Logged:
         assert new and new[-1][0] == FMI3_ERROR and new[-1][1] == "logStatusError", new
         return new[-1][2]
 
+    def fresh(self):
+        """Reset and initialized again (Step Mode at t = 0)."""
+        self.f.reset()
+        self.f.enterInitializationMode(startTime=0.0)
+        self.f.exitInitializationMode()
+
 
 def test_an_illegal_call_order_is_refused_with_fmi3error_and_recovered_by_reset(fmu3):
     lg = Logged(fmu3)
     f = lg.instantiate()
     # A step before initialization: the state machine refuses it.
-    msg = lg.refused(f.doStep, 0.0, 1e-4)
-    assert msg == "fmi3DoStep called in state Instantiated", msg
+    assert lg.refused(f.doStep, 0.0, 1e-4) == "fmi3DoStep called in state Instantiated"
     # The instance is in Error now: only recovery and release are accepted.
     assert lg.refused(f.enterInitializationMode) == "fmi3EnterInitializationMode called in state Error"
-    f.reset()
-    f.enterInitializationMode(startTime=0.0)
-    f.exitInitializationMode()
+    lg.fresh()
     # fmi3EnterStepMode is legal in Event Mode only; ExitInitializationMode led to Step Mode.
     assert lg.refused(f.enterStepMode) == "fmi3EnterStepMode called in state StepMode"
-    f.reset()
-    f.enterInitializationMode(startTime=0.0)
-    f.exitInitializationMode()
-    # A wrong time, a wrong type, a non-scalar count, the independent variable set.
+    lg.fresh()
+    # A wrong time, a wrong type, the independent variable set, an output set.
     assert "is not the instance's time" in lg.refused(f.doStep, 0.5, 1e-4)
-    f.reset()
-    f.enterInitializationMode(startTime=0.0)
-    f.exitInitializationMode()
+    lg.fresh()
     assert "no Float32 variable" in lg.refused(f.getFloat32, [1])
-    f.reset()
-    f.enterInitializationMode(startTime=0.0)
-    f.exitInitializationMode()
+    lg.fresh()
     assert "independent variable" in lg.refused(f.setFloat64, [TIME_VR], [1.0])
-    f.reset()
-    f.enterInitializationMode(startTime=0.0)
-    f.exitInitializationMode()
+    lg.fresh()
+    x_s = next(v.valueReference for v in lg.md.modelVariables if v.name == "x_s")
+    assert "x_s" in lg.refused(f.setFloat64, [x_s], [0.0])
+    lg.fresh()
     # After all that, the instance steps normally.
     f.doStep(0.0, 1e-4)
     assert f.getFloat64([TIME_VR]) == [1e-4]

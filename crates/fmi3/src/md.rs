@@ -24,6 +24,12 @@ use md_types::{Causality, VarDef, VarType, Variability};
 /// [`model_description`] refuses a table that uses it).
 pub const TIME_VR: u32 = 0;
 
+/// The FMI 3.0 FMU's model identifier (its binary's name) for the FMI 2.0 FMU's: the
+/// FMI 2.0 one with `_fmi3` appended, so the two binaries never clash.
+pub fn model_identifier(fmi2_identifier: &str) -> String {
+    format!("{fmi2_identifier}_fmi3")
+}
+
 /// What is wrong with the inputs of [`model_description`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct MdError(pub String);

@@ -17,10 +17,6 @@ pub mod state;
 
 fmi3::export_fmi3!(instance::Instance);
 
-/// The model identifier of the FMI 3.0 FMU (its binary's name; the FMI 2.0 FMU's is
-/// `servovalve`).
-pub const MODEL_IDENTIFIER: &str = "servovalve_fmi3";
-
 /// A saved instance state of the valve FMU (the FMI 2.0 FMU's format).
 pub type Snapshot = fmi2::Snapshot<instance::Valve>;
 
@@ -32,13 +28,4 @@ pub fn serialize(s: &Snapshot) -> Vec<u8> {
 /// Reads a serialized state; the error says what is wrong.
 pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
     fmi2::snapshot::deserialize(bytes)
-}
-
-/// The FMI 3.0 modelDescription.xml of the valve, from its XML and variable table.
-pub fn model_description() -> Result<String, fmi3::md::MdError> {
-    fmi3::md::model_description(&fmi3::md::Sources {
-        fmi2_xml: servovalve::variables::MODEL_DESCRIPTION_XML,
-        variables: &servovalve::variables::VARIABLES,
-        model_identifier: MODEL_IDENTIFIER,
-    })
 }

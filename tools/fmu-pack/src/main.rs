@@ -38,7 +38,7 @@ use model::Model;
 use zip::write::SimpleFileOptions;
 
 const USAGE: &str =
-    "usage: fmu-pack [--model servovalve|cylinder|supply|controller] [--fmi3 (the FMI 3.0 archive; servovalve only, from libservovalve_fmu3.so)] --lib <path to the FMU's cdylib, e.g. libservovalve_fmu.so> [--win64-lib <the same built for x86_64-pc-windows-gnu, e.g. servovalve_fmu.dll>] --out <path of the .fmu to write>";
+    "usage: fmu-pack [--model servovalve|cylinder|supply|controller] [--fmi3 (the FMI 3.0 archive, from the model's -fmu3 crate, e.g. libservovalve_fmu3.so)] --lib <path to the FMU's cdylib, e.g. libservovalve_fmu.so> [--win64-lib <the same built for x86_64-pc-windows-gnu, e.g. servovalve_fmu.dll>] --out <path of the .fmu to write>";
 
 struct Args {
     model: &'static Model,

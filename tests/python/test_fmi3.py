@@ -303,6 +303,52 @@ def test_fmu_state_round_trip_continues_bit_for_bit(fmu3):
     f.freeInstance()
 
 
+def test_int32_and_boolean_access_and_the_time_in_initialization_mode(fmu3):
+    md = read_model_description(fmu3)
+    vr = {v.name: v for v in md.modelVariables}
+    f = FMU3Slave(guid=md.guid, unzipDirectory=extract(fmu3), modelIdentifier="servovalve_fmi3", instanceName="t")
+    f.instantiate()
+    f.enterInitializationMode(startTime=0.25)
+    assert f.getFloat64([TIME_VR]) == [0.25]
+    ints = [v for v in md.modelVariables if v.type == "Int32"]
+    assert ints and f.getInt32([v.valueReference for v in ints]) == [int(v.start) for v in ints]
+    f.setInt32([vr["drive_mode"].valueReference], [1])
+    assert f.getInt32([vr["drive_mode"].valueReference]) == [1]
+    f.exitInitializationMode()
+    bools = [v.valueReference for v in md.modelVariables if v.type == "Boolean"]
+    assert len(f.getBoolean(bools)) == len(bools) > 0
+    f.doStep(0.25, 1e-4)
+    assert f.getFloat64([TIME_VR]) == [0.25 + 1e-4]
+    f.terminate()
+    f.freeInstance()
+
+
+def test_a_discarded_step_leaves_step_mode_and_reports_the_last_successful_time(fmu3):
+    # A step that needs more internal steps than the limit (h_max = 1e-12 s) is discarded
+    # before it starts: fmi3Discard, lastSuccessfulTime = the start, still in Step Mode, so
+    # the importer can go on (here with h_max back at 0).
+    md = read_model_description(fmu3)
+    h_max = next(v.valueReference for v in md.modelVariables if v.name == "h_max")
+    f = FMU3Slave(guid=md.guid, unzipDirectory=extract(fmu3), modelIdentifier="servovalve_fmi3", instanceName="d")
+    f.instantiate()
+    f.enterInitializationMode(startTime=0.0)
+    f.exitInitializationMode()
+    f.doStep(0.0, 1e-4)
+    f.setFloat64([h_max], [1e-12])
+    b = [ctypes.c_bool(True) for _ in range(3)]
+    last = ctypes.c_double(-1.0)
+    f.dll.fmi3DoStep.restype = ctypes.c_int
+    status = f.dll.fmi3DoStep(ctypes.c_void_p(f.component), ctypes.c_double(1e-4), ctypes.c_double(1e-3),
+                              ctypes.c_bool(False), *(ctypes.byref(x) for x in b), ctypes.byref(last))
+    assert status == 2, status  # fmi3Discard
+    assert last.value == 1e-4 and not any(x.value for x in b)
+    f.setFloat64([h_max], [0.0])
+    f.doStep(1e-4, 1e-4)
+    assert f.getFloat64([TIME_VR]) == [2e-4]
+    f.terminate()
+    f.freeInstance()
+
+
 class Logged:
     """The valve's FMU3Slave, its log messages kept (status, category, message)."""
 

@@ -45,6 +45,9 @@ pub struct Instance<S: Slave> {
     logger: Logger,
     logging_on_at_instantiation: bool,
     slave: S,
+    /// The start time of fmi3EnterInitializationMode: the value of `time` in
+    /// Initialization Mode (the model is built at it only when initialization needs it).
+    start_time: f64,
     /// Test builds only: the function that must panic.
     #[cfg(any(debug_assertions, feature = "fmi-test-hooks"))]
     panic_in: Option<String>,
@@ -277,6 +280,7 @@ pub unsafe fn instantiate_co_simulation<S: Slave>(
             logger,
             logging_on_at_instantiation: logging_on,
             slave,
+            start_time: 0.0,
             #[cfg(any(debug_assertions, feature = "fmi-test-hooks"))]
             panic_in: std::env::var(S::TEST_PANIC_ENV).ok(),
         })
@@ -340,6 +344,7 @@ pub unsafe fn enter_initialization_mode<S: Slave>(
                 .slave
                 .setup_experiment(Experiment::checked(tol, start_time, stop)?)?;
             let entered = inst.slave.enter_initialization()?;
+            inst.start_time = start_time;
             Ok(if matches!(set_up, Done::Warning(_)) {
                 set_up
             } else {
@@ -383,6 +388,7 @@ pub unsafe fn reset<S: Slave>(c: fmi3Instance) -> fmi3Status {
     unsafe {
         run::<S>(c, Call::Reset, |inst| {
             inst.slave = S::instantiate(inst.slave.resources())?;
+            inst.start_time = 0.0;
             let on = inst.logging_on_at_instantiation;
             inst.logger.set_debug_logging(on, &[]);
             inst.logger.log(fmi3OK, Category::Events, "reset");
@@ -413,9 +419,15 @@ pub unsafe fn get_float64<S: Slave>(
                 inst.slave.get_real(state, vrs, out)?;
                 return Ok(Done::Ok);
             }
+            // In Initialization Mode the time is the start time, afterwards the instance's.
+            let now = if inst.state == State::InitializationMode {
+                inst.start_time
+            } else {
+                inst.slave.time()
+            };
             for (r, o) in vrs.iter().zip(out.iter_mut()) {
                 if *r == TIME_VR {
-                    *o = inst.slave.time();
+                    *o = now;
                 } else {
                     inst.slave
                         .get_real(state, std::slice::from_ref(r), std::slice::from_mut(o))?;

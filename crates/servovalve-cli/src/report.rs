@@ -525,7 +525,7 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
                 for w in &f.warnings {
                     md.push_str(&format!("**Warning: {w}.**\n\n"));
                 }
-                md.push_str(&format!("![leakage]({svg})\n\nResiduals: mean {:.4} l/min, max {:.4} l/min (start: mean {:.4}, max {:.4}); residual SD {:.4} l/min against the curve's own noise {} (from its point-to-point scatter): lack of fit {}; {} evaluations, {}.\n\n| parameter | start | fitted | 95 % interval | method |\n|---|---|---|---|---|\n", f.mean_error_lpm, f.max_error_lpm, f.start_mean_error_lpm, f.start_max_error_lpm, f.residual_sd_lpm, f.noise_lpm.map(|n| format!("{n:.4} l/min")).unwrap_or_else(|| "unknown".into()), if f.lack_of_fit { "YES" } else { "no" }, f.evaluations, f.termination));
+                md.push_str(&format!("![leakage]({svg})\n\nResiduals: mean {:.4} l/min, max {:.4} l/min (start: mean {:.4}, max {:.4}); residual SD {:.4} l/min against the curve's own noise {} (from its repeats or, without them, its point-to-point scatter); lack of fit (residual structure or size) {}; {} evaluations, {}.\n\n| parameter | start | fitted | 95 % interval | method |\n|---|---|---|---|---|\n", f.mean_error_lpm, f.max_error_lpm, f.start_mean_error_lpm, f.start_max_error_lpm, f.residual_sd_lpm, f.noise_lpm.map(|n| format!("{n:.4} l/min")).unwrap_or_else(|| "unknown".into()), if f.lack_of_fit { "YES" } else { "no" }, f.evaluations, f.termination));
                 for p in &f.fitted {
                     let note = if p.assignment_open {
                         ", one assignment"
@@ -577,13 +577,24 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
     staged.commit(&is_report_file).map_err(|e| e.to_string())
 }
 
+/// The structure tests of a leakage fit's residuals as JSON.
+pub fn structure_json(s: &servovalve_ident::leakage::Structure) -> serde_json::Value {
+    json!({
+        "alpha": s.alpha,
+        "runs_test": s.runs.map(|t| json!({"runs": t.runs, "expected": t.expected, "sd": t.sd, "positive": t.positive, "negative": t.negative, "z": t.z, "p_value": t.p_value, "fails": s.runs_fail()})),
+        "lag1_test": s.lag1.map(|t| json!({"autocorrelation": t.autocorrelation, "z": t.z, "p_value": t.p_value, "fails": s.lag1_fail()})),
+    })
+}
+
 /// A leakage fit as JSON: values, intervals and how they were obtained, the combinations
 /// the curve determines, what is held, the lack-of-fit test and the ambiguities.
 pub fn leakage_json(f: &LeakageFit) -> serde_json::Value {
     json!({
         "mean_error_lpm": f.mean_error_lpm, "max_error_lpm": f.max_error_lpm, "rms_error_lpm": f.rms_error_lpm,
         "residual_sd_lpm": f.residual_sd_lpm, "noise_lpm": f.noise_lpm,
+        "noise_source": f.noise_source.map(|n| n.name()),
         "residual_to_noise_ratio": f.noise_ratio, "lack_of_fit": f.lack_of_fit,
+        "structure": structure_json(&f.structure),
         "intervals_trustworthy": f.intervals_trustworthy, "converged": f.converged,
         "termination": f.termination, "evaluations": f.evaluations,
         "warnings": f.warnings,

@@ -13,8 +13,11 @@
 //!    together (x_10 and x_30, x_20 and x_40) as its mean and half-difference (1 um per unit).
 //!    Residuals in l/min, Jacobian by central differences (one-sided where the model refuses
 //!    a side).
-//! 2. **Noise** (`leakage/noise.rs`): the curve's own noise SD from its point-to-point
-//!    scatter, before any fit.
+//! 2. **Noise** (`leakage/structure.rs`): the curve's own noise SD before any fit, from the
+//!    raw scatter of its repeat measurements (equal spool positions) where they give 10
+//!    degrees of freedom, else from differences of neighbouring points ([`noise_sd`], each
+//!    point against the quadratic through its four neighbours; said so: those may be
+//!    inflated by the curve's bends).
 //! 3. **Multi-start**: the fit is run from every sign pattern of the pairs' half-differences
 //!    (a symmetric start would leave them undetermined), in parallel; the best minimum is
 //!    kept and the others are compared with it (step 6).
@@ -35,21 +38,31 @@
 //!    relative sign undetermined too. Both are reported as ambiguities, and the
 //!    combinations that do not depend on the assignment (each pair's mean and half-spread)
 //!    are reported with intervals covering every equivalent minimum.
-//! 7. **Lack of fit**: the residual SD over the noise SD. Above `lack_of_fit_ratio` (default
-//!    1.5: with about 80 points the two SDs are each known to about 10 %, so 1.5 is about 3
-//!    SD of their log ratio) the model cannot follow the curve: `lack_of_fit` is set, a
-//!    warning says where the misfit is largest, and the intervals are marked untrustworthy
-//!    (they describe the model curve nearest to the data, not the valve). A mismatch that the
-//!    fitted parameters can mimic (a smooth Cd(Re) transition, an eccentric spool's overlap
-//!    flow: tried in `tests/analysis_leakage.rs`) leaves residuals at the noise and biased
-//!    values: no test on one curve can see it, and every interval is conditional on the
-//!    model's laws and on the parameters not fitted.
+//! 7. **Lack of fit** (`leakage/structure.rs`): from the residual's structure, ordered by
+//!    spool position: a runs test on the signs (too few runs) and the lag-1 autocovariance
+//!    against the noise of step 2, each at `structure_alpha` (default 0.01: a fit that
+//!    follows the curve is flagged with probability at most about 2 %); and the residual SD
+//!    over the noise SD above `lack_of_fit_ratio` (default 1.5). Any of them sets
+//!    `lack_of_fit`: a warning says which test failed, where the misfit is largest, and the
+//!    intervals are marked untrustworthy (they describe the model curve nearest to the data,
+//!    not the valve). A misfit spread over the curve at the noise level (a model-form
+//!    difference the parameters half absorb) fails the structure tests long before the
+//!    ratio; a mismatch that the parameters mimic fully leaves residuals at the noise and
+//!    biased values, and no test on one law can see it.
+//! 8. **The law** (`leakage/laws.rs`, [`compare_laws`]): the overlap law is itself a
+//!    model-form candidate. model.md's constant cap, the model's scaled cap and a smooth
+//!    laminar/turbulent transition are each fitted and compared by BIC; the comparison says
+//!    which law the curve prefers, widens each interval over the laws that fit equally well
+//!    (and the model's own), and says when the law is in doubt. Every interval of a single
+//!    fit is conditional on the model's laws and on the parameters not fitted.
 
 mod coords;
 mod dataset;
+pub mod laws;
 mod noise;
 mod problem;
 mod profile;
+pub mod structure;
 
 use nalgebra::DMatrix;
 use rayon::prelude::*;
@@ -57,6 +70,7 @@ use rayon::prelude::*;
 pub use crate::lsq::t_quantile;
 use coords::{Limits, PAIRS};
 pub use dataset::leakage_calibrated;
+pub use laws::{compare_laws, compare_laws_with, model_leakage_law, LawComparison, OverlapLaw};
 pub use noise::noise_sd;
 pub use problem::termination_text;
 use problem::{curve, minimize, params_at, ssr_of, Coord, Minimum, Problem, Scale, LPM};
@@ -65,6 +79,7 @@ use servovalve::params::Parameters;
 use servovalve::valve::equations::Assembly;
 use servovalve::valve::layout::Layout;
 use servovalve::valve::{blocked_port_leakage, steady, ModelError};
+pub use structure::{NoiseEstimate, NoiseSource, Structure};
 
 /// Parameters fitted by default, most important first (a later one is held before an
 /// earlier one when the curve cannot separate them).
@@ -116,6 +131,10 @@ pub struct FitOptions {
     pub confidence: f64,
     /// Residual SD over the curve's noise SD above which the model does not follow it.
     pub lack_of_fit_ratio: f64,
+    /// Significance of each structure test of the residuals (runs, lag-1; see
+    /// `leakage/structure.rs`): a fit that follows the curve fails either with probability
+    /// at most about `2 alpha`.
+    pub structure_alpha: f64,
     /// Check the Wald intervals against the profile likelihood (and use the profile's).
     pub profile: bool,
 }
@@ -129,6 +148,7 @@ impl Default for FitOptions {
             max_theta_sd: 1.0,
             confidence: 0.95,
             lack_of_fit_ratio: 1.5,
+            structure_alpha: 0.01,
             profile: true,
         }
     }
@@ -208,12 +228,20 @@ pub struct LeakageFit {
     /// Same before the fit (start parameters).
     pub start_mean_error_lpm: f64,
     pub start_max_error_lpm: f64,
-    /// The curve's noise SD from its point-to-point scatter (l/min), when it has enough
-    /// points; the residual SD `sqrt(SSR / (n - p))`; their ratio.
+    /// The curve's noise SD (l/min) from its repeats or, without enough, differences of
+    /// neighbouring points (see `noise_source`), when it has enough points; the residual SD
+    /// `sqrt(SSR / (n - p))`; their ratio.
     pub noise_lpm: Option<f64>,
+    /// Where `noise_lpm` comes from (a difference-based noise may be inflated by the
+    /// curve's bends).
+    pub noise_source: Option<NoiseSource>,
     pub residual_sd_lpm: f64,
     pub noise_ratio: Option<f64>,
-    /// The model cannot follow the curve: residual SD above `lack_of_fit_ratio` noise SDs.
+    /// The structure tests of the residuals ordered by spool position (runs test, lag-1
+    /// autocovariance against `noise_lpm`), at `structure_alpha` each.
+    pub structure: Structure,
+    /// The model cannot follow the curve: a structure test fails, or the residual SD is
+    /// above `lack_of_fit_ratio` noise SDs.
     pub lack_of_fit: bool,
     /// The intervals mean what they say: no lack of fit and a converged minimizer.
     pub intervals_trustworthy: bool,
@@ -445,24 +473,58 @@ pub fn fit_leakage(
     };
     let (m, mx, rms) = errs(&q_fitted);
     let (m0, mx0, _) = errs(&q_start);
-    let noise_lpm = noise_sd(x_s, q).map(|s| s * LPM);
+    let noise = structure::curve_noise(x_s, q);
+    let noise_lpm = noise.map(|n| n.sd * LPM);
+    let noise_source = noise.map(|n| n.source);
     let residual_sd_lpm = lin.s2.sqrt();
     let noise_ratio = noise_lpm.filter(|&s| s > 0.0).map(|s| residual_sd_lpm / s);
-    let lack_of_fit = noise_ratio.is_some_and(|r| r > opts.lack_of_fit_ratio);
+    let residuals: Vec<f64> = q_fitted.iter().zip(q).map(|(a, b)| (a - b) * LPM).collect();
+    let structure = Structure::of(
+        x_s,
+        &residuals,
+        noise_lpm.filter(|&s| s > 0.0),
+        opts.structure_alpha,
+    );
+    let ratio_fails = noise_ratio.is_some_and(|r| r > opts.lack_of_fit_ratio);
+    let lack_of_fit = ratio_fails || structure.fails();
+    let noise_words = match noise_source {
+        Some(NoiseSource::Repeats) => "from the raw scatter of its repeat measurements",
+        _ => "from differences of neighbouring points, no repeats: may be inflated by the curve's bends, which makes the tests against it conservative",
+    };
     let mut warnings = vec![];
     if lack_of_fit {
         let worst = (0..n)
-            .max_by(|&a, &b| {
-                (q_fitted[a] - q[a])
-                    .abs()
-                    .total_cmp(&(q_fitted[b] - q[b]).abs())
-            })
+            .max_by(|&a, &b| residuals[a].abs().total_cmp(&residuals[b].abs()))
             .expect("points");
+        let mut why = vec![];
+        if ratio_fails {
+            why.push(format!(
+                "the residual SD {residual_sd_lpm:.4} l/min is {:.1} times the curve's own noise",
+                noise_ratio.unwrap_or(f64::NAN)
+            ));
+        }
+        if let Some(t) = structure.runs.filter(|_| structure.runs_fail()) {
+            why.push(format!(
+                "the residuals ordered by spool position change sign {} times where {:.1} +- {:.1} are expected of noise (runs test p = {:.1e} < {})",
+                t.runs - 1,
+                t.expected - 1.0,
+                t.sd,
+                t.p_value,
+                opts.structure_alpha
+            ));
+        }
+        if let Some(t) = structure.lag1.filter(|_| structure.lag1_fail()) {
+            why.push(format!(
+                "neighbouring residuals correlate (lag-1 autocorrelation {:.2}; autocovariance {:.1} SDs above zero against the noise, p = {:.1e} < {})",
+                t.autocorrelation, t.z, t.p_value, opts.structure_alpha
+            ));
+        }
         warnings.push(format!(
-            "lack of fit: the residual SD {residual_sd_lpm:.4} l/min is {:.1} times the curve's own noise ({:.4} l/min, from its point-to-point scatter); the model cannot follow this curve (largest misfit {:+.4} l/min at x_s = {:.3e} m), so the values describe the nearest curve the model can make and their intervals are not trustworthy",
-            noise_ratio.unwrap_or(f64::NAN),
+            "lack of fit: {}; the curve's noise is {:.4} l/min ({noise_words}); the model cannot follow this curve (largest misfit {:+.4} l/min = {:.1} noise SDs at x_s = {:.3e} m), so the values describe the nearest curve the model can make and their intervals are not trustworthy",
+            why.join("; "),
             noise_lpm.unwrap_or(f64::NAN),
-            (q_fitted[worst] - q[worst]) * LPM,
+            residuals[worst],
+            residuals[worst].abs() / noise_lpm.unwrap_or(f64::NAN),
             x_s[worst]
         ));
     }
@@ -474,7 +536,7 @@ pub fn fit_leakage(
     }
     if noise_lpm.is_none() {
         warnings.push(
-            "the curve has too few distinct points to estimate its noise: no lack-of-fit test"
+            "the curve has too few distinct points to estimate its noise: of the lack-of-fit tests only the runs test is made"
                 .into(),
         );
     }
@@ -492,8 +554,10 @@ pub fn fit_leakage(
         start_mean_error_lpm: m0,
         start_max_error_lpm: mx0,
         noise_lpm,
+        noise_source,
         residual_sd_lpm,
         noise_ratio,
+        structure,
         lack_of_fit,
         intervals_trustworthy: !lack_of_fit && best.converged,
         converged: best.converged,

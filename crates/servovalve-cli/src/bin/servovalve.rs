@@ -497,6 +497,46 @@ fn leakage_text(fit: &leakage::LeakageFit) -> String {
         fit.noise_lpm.map(|n| format!("{n:.4} l/min")).unwrap_or_else(|| "unknown".into()),
         fit.noise_ratio.map(|r| format!("{r:.2}")).unwrap_or_else(|| "-".into()),
     );
+    s += &format!(
+        "noise from {}; residual structure by spool position: {}, {} (each at p < {})\n",
+        match fit.noise_source {
+            Some(leakage::NoiseSource::Repeats) => "the repeat measurements' scatter",
+            Some(leakage::NoiseSource::Differences) => {
+                "differences of neighbouring points (no repeats: may be inflated by the curve's bends)"
+            }
+            None => "nothing (too few points)",
+        },
+        fit.structure
+            .runs
+            .map(|t| format!(
+                "runs test {} runs, {:.1} +- {:.1} expected, p = {:.2e}{}",
+                t.runs,
+                t.expected,
+                t.sd,
+                t.p_value,
+                if fit.structure.runs_fail() {
+                    " FAILS"
+                } else {
+                    ""
+                }
+            ))
+            .unwrap_or_else(|| "no runs test (one sign)".into()),
+        fit.structure
+            .lag1
+            .map(|t| format!(
+                "lag-1 autocorrelation {:.2}, z = {:.1} against the noise, p = {:.2e}{}",
+                t.autocorrelation,
+                t.z,
+                t.p_value,
+                if fit.structure.lag1_fail() {
+                    " FAILS"
+                } else {
+                    ""
+                }
+            ))
+            .unwrap_or_else(|| "no lag-1 test (no noise estimate)".into()),
+        fit.structure.alpha
+    );
     let trust = if fit.intervals_trustworthy {
         ""
     } else {

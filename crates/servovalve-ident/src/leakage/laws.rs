@@ -19,8 +19,10 @@
 //!   the flow of a laminar and a turbulent resistance blended over a decade of the flow
 //!   ratio instead of switched at 1.
 //!
-//! Each is fitted to the curve with the same parameters and options ([`super::fit_leakage`])
-//! and the fits are compared by the Bayesian information criterion
+//! Each is fitted to the curve with the same parameters and options ([`super::fit_leakage`]),
+//! from the given start and again from each other law's optimum (the better kept: the
+//! kinks of model.md's `min()` can stop a fit in a local minimum that another law's
+//! optimum leads out of; nine fits in all), and the fits are compared by the Bayesian information criterion
 //! `BIC = n ln(SSR / n) + (p + 1) ln n` (`p` free coordinates, one more for the noise
 //! variance): BIC rather than AICc because the laws have the same parameters (then both
 //! rank by the sum of squares) and BIC charges more for a coordinate one law frees and
@@ -32,6 +34,7 @@
 //! equally well give values outside each other's intervals, or when no law follows the
 //! curve (every fit lacks fit).
 
+use rayon::prelude::*;
 use servovalve::elements::orifice::Metering;
 use servovalve::params::Parameters;
 use servovalve::valve::equations::Assembly;
@@ -164,6 +167,9 @@ pub struct LawFit {
     pub delta_bic: f64,
     /// Within [`BIC_MARGIN`] of the best.
     pub equally_good: bool,
+    /// The fit was restarted from this law's optimum and reached a lower sum of squares
+    /// there than from the given start (held values are then that law's, not the start's).
+    pub started_from: Option<OverlapLaw>,
 }
 
 /// A parameter (or lap combination) over the laws.
@@ -254,34 +260,82 @@ pub fn compare_laws_with(
         )));
     }
     let n = x_s.len();
+    let ssr_of = |fit: &LeakageFit| -> f64 {
+        fit.q_fitted
+            .iter()
+            .zip(q)
+            .map(|(a, b)| ((a - b) * LPM).powi(2))
+            .sum()
+    };
+    // Round 1: every law from the given start.
+    let first: Vec<Result<LeakageFit, FitError>> = models
+        .par_iter()
+        .map(|&(_, model)| fit_leakage(model, start, x_s, q, opts))
+        .collect();
     let mut fits = vec![];
     let mut failed = vec![];
-    for &(law, model) in models {
-        match fit_leakage(model, start, x_s, q, opts) {
-            Ok(fit) => {
-                let ssr: f64 = fit
-                    .q_fitted
-                    .iter()
-                    .zip(q)
-                    .map(|(a, b)| ((a - b) * LPM).powi(2))
-                    .sum();
-                let free = fit.coordinates.len();
-                let nf = n as f64;
-                let bic =
-                    nf * (ssr.max(f64::MIN_POSITIVE) / nf).ln() + (free as f64 + 1.0) * nf.ln();
-                fits.push(LawFit {
-                    law,
-                    fit,
-                    ssr,
-                    free,
-                    bic,
-                    delta_bic: 0.0,
-                    equally_good: false,
-                });
-            }
+    let mut done: Vec<(OverlapLaw, &LeakageModel, LeakageFit)> = vec![];
+    for (&(law, model), r) in models.iter().zip(first) {
+        match r {
+            Ok(fit) => done.push((law, model, fit)),
             Err(e) if law == model_law => return Err(e),
             Err(e) => failed.push((law, e.to_string())),
         }
+    }
+    // Round 2: every law again from every other law's optimum; the better fit is kept (a
+    // law with kinks, model.md's min(), can stop in a local minimum another law's optimum
+    // leads out of).
+    let optima: Vec<(OverlapLaw, Parameters)> =
+        done.iter().map(|(l, _, f)| (*l, f.parameters)).collect();
+    let cross: Vec<(usize, OverlapLaw, LeakageFit)> = done
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(k, (law, model, _))| {
+            optima
+                .iter()
+                .filter(move |(m, _)| m != law)
+                .filter_map(move |(m, p)| {
+                    fit_leakage(*model, p, x_s, q, opts)
+                        .ok()
+                        .map(|f| (k, *m, f))
+                })
+        })
+        .collect();
+    let mut from: Vec<Option<OverlapLaw>> = vec![None; done.len()];
+    for (k, m, f) in cross {
+        // Better by more than a tenth of a noise variance (not a tie of the same minimum).
+        let s2 = done[k].2.residual_sd_lpm.powi(2);
+        if ssr_of(&f) < ssr_of(&done[k].2) - 0.1 * s2 {
+            let mut f = f;
+            let first = &done[k].2;
+            // The start the user gave stays the reported start.
+            f.q_start = first.q_start.clone();
+            f.start_mean_error_lpm = first.start_mean_error_lpm;
+            f.start_max_error_lpm = first.start_max_error_lpm;
+            for p in &mut f.fitted {
+                if let Some(o) = first.fitted.iter().find(|o| o.name == p.name) {
+                    p.start = o.start;
+                }
+            }
+            done[k].2 = f;
+            from[k] = Some(m);
+        }
+    }
+    for ((law, _, fit), started_from) in done.into_iter().zip(from) {
+        let ssr = ssr_of(&fit);
+        let free = fit.coordinates.len();
+        let nf = n as f64;
+        let bic = nf * (ssr.max(f64::MIN_POSITIVE) / nf).ln() + (free as f64 + 1.0) * nf.ln();
+        fits.push(LawFit {
+            law,
+            fit,
+            ssr,
+            free,
+            bic,
+            delta_bic: 0.0,
+            equally_good: false,
+            started_from,
+        });
     }
     let best = fits.iter().map(|f| f.bic).fold(f64::INFINITY, f64::min);
     for f in &mut fits {

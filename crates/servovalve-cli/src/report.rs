@@ -577,6 +577,32 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
     staged.commit(&is_report_file).map_err(|e| e.to_string())
 }
 
+/// A comparison of the overlap laws as JSON: the criterion and its margin, each law's fit
+/// summary, the preferred law, the widened intervals and whether the law is in doubt.
+pub fn law_comparison_json(c: &servovalve_ident::leakage::LawComparison) -> serde_json::Value {
+    json!({
+        "criterion": c.criterion, "margin": c.margin,
+        "model_law": c.model_law.name(), "preferred": c.preferred.name(),
+        "law_in_doubt": c.law_in_doubt, "findings": c.findings,
+        "fits": c.fits.iter().map(|f| json!({
+            "law": f.law.name(), "description": f.law.description(),
+            "criterion": f.bic, "delta": f.delta_bic, "equally_good": f.equally_good,
+            "ssr_lpm2": f.ssr, "free": f.free,
+            "started_from": f.started_from.map(|l| l.name()),
+            "residual_sd_lpm": f.fit.residual_sd_lpm, "lack_of_fit": f.fit.lack_of_fit,
+            "structure": structure_json(&f.fit.structure),
+            "fitted": f.fit.fitted.iter().map(|p| json!({"name": p.name, "value": p.value, "ci_low": p.ci_low, "ci_high": p.ci_high})).collect::<Vec<_>>(),
+            "combinations": f.fit.combinations.iter().map(|p| json!({"name": p.label, "value": p.value, "ci_low": p.ci_low, "ci_high": p.ci_high})).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+        "failed": c.failed.iter().map(|(l, e)| json!({"law": l.name(), "error": e})).collect::<Vec<_>>(),
+        "widened": c.widened.iter().map(|w| json!({
+            "name": w.name, "value": w.value, "ci_low": w.ci_low, "ci_high": w.ci_high,
+            "widened_low": w.widened_low, "widened_high": w.widened_high, "disagree": w.disagree,
+            "by_law": w.by_law.iter().map(|(l, v)| json!({"law": l.name(), "value": v})).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    })
+}
+
 /// The structure tests of a leakage fit's residuals as JSON.
 pub fn structure_json(s: &servovalve_ident::leakage::Structure) -> serde_json::Value {
     json!({

@@ -81,12 +81,18 @@ may take at most {:e} communication steps (frequencies from about 1e-3 Hz to 2e7
 }
 
 const FIT_HELP: &str = "\
-servovalve fit-leakage --data DIR [--fit e,d_r,x_10,...] [--param NAME=VALUE ...] [--json fit.json]
+servovalve fit-leakage --data DIR [--fit e,d_r,x_10,...] [--param NAME=VALUE ...] [--laws all|model] [--json fit.json]
 
 Fits spool metering parameters (default e,d_r,x_10,x_20,x_30,x_40: those of eqs. 11-12, as in the paper) to the data set's
 blocked-port leakage curve by Levenberg-Marquardt from the defaults (plus --param). Parameters
 the curve cannot separate are held at their start value and reported as such. Prints the
-fitted values with 95 % intervals and the residuals in l/min.
+fitted values with 95 % intervals, the residuals in l/min and the lack-of-fit tests (runs
+and lag-1 tests of the residuals by spool position, the residual SD against the noise).
+With --laws all (the default) the overlap law is a candidate too: model.md's constant cap,
+the model's scaled cap and a smooth laminar/turbulent transition are each fitted (nine fits)
+and compared by BIC; the output says which law the curve prefers, the intervals widened
+over the laws that fit equally well, and whether the law is in doubt. --laws model fits the
+model's law only.
 ";
 
 const COMPARE_HELP: &str = "\
@@ -418,7 +424,20 @@ fn cmd_bode(args: &[String]) -> Result<(), Failure> {
 }
 
 fn cmd_fit_leakage(args: &[String]) -> Result<(), Failure> {
-    let o = Options::parse(args, &["data", "fit", "param", "params", "json"], &[])?;
+    let o = Options::parse(
+        args,
+        &["data", "fit", "param", "params", "laws", "json"],
+        &[],
+    )?;
+    let all_laws = match o.get("laws").unwrap_or("all") {
+        "all" => true,
+        "model" => false,
+        other => {
+            return Err(Failure::Usage(format!(
+                "--laws must be 'all' or 'model', not '{other}'"
+            )))
+        }
+    };
     let ds = data::load(&o.path("data")?).map_err(|e| Failure::Job(e.to_string()))?;
     let p = params_from(&o)?;
     let mut opts = leakage::FitOptions::default();
@@ -441,44 +460,133 @@ fn cmd_fit_leakage(args: &[String]) -> Result<(), Failure> {
         opts.names.join(","),
         curve.q_leak_m3s.len()
     );
-    let curve_model = leakage::model_leakage(ds.supply_pressure_Pa, ds.tank_pressure_Pa);
     // Progress: the fit's length is not known in advance (Levenberg-Marquardt, holds,
-    // profiles), so the model's curve evaluations are counted, with the time, on a line at
-    // the 1st, 2nd, 4th, 8th ... evaluation (a long curve is minutes of work).
-    let evaluations = std::sync::atomic::AtomicUsize::new(0);
+    // profiles, the laws), so the model's curve evaluations are counted, with the time, on a
+    // line at the 1st, 2nd, 4th, 8th ... evaluation (a long curve is minutes of work).
+    let evaluations = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
     let t0 = std::time::Instant::now();
-    let model = move |q: &Parameters, x_s: &[f64]| {
-        let r = curve_model(q, x_s);
-        let n = 1 + evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        if n.is_power_of_two() {
-            eprintln!(
-                "fit-leakage: evaluation {n} of the {}-point curve, {} elapsed",
-                x_s.len(),
-                servovalve_bench::progress::human(t0.elapsed())
-            );
-        }
-        r
+    let (p_s, p_t) = (ds.supply_pressure_Pa, ds.tank_pressure_Pa);
+    let counted = |law: leakage::OverlapLaw| -> Box<leakage::LeakageModel> {
+        let curve_model = leakage::model_leakage_law(law, p_s, p_t);
+        let evaluations = evaluations.clone();
+        Box::new(move |q: &Parameters, x_s: &[f64]| {
+            let r = curve_model(q, x_s);
+            let n = 1 + evaluations.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            if n.is_power_of_two() {
+                eprintln!(
+                    "fit-leakage: evaluation {n} of the {}-point curve, {} elapsed",
+                    x_s.len(),
+                    servovalve_bench::progress::human(t0.elapsed())
+                );
+            }
+            r
+        })
     };
-    let fit = leakage::fit_leakage(
-        &model,
-        &p,
-        &curve.positions(p.x_s_max),
-        &curve.q_leak_m3s,
-        &opts,
-    )
-    .map_err(|e| {
+    let x_s = curve.positions(p.x_s_max);
+    let failed = |e: leakage::FitError| {
         Failure::Job(format!(
             "{}: leakage fit: {e}",
             files::shown_path(&curve.file)
         ))
-    })?;
+    };
+    let (fit, laws) = if all_laws {
+        let models: Vec<(leakage::OverlapLaw, Box<leakage::LeakageModel>)> =
+            leakage::OverlapLaw::ALL
+                .iter()
+                .map(|&l| (l, counted(l)))
+                .collect();
+        let refs: Vec<(leakage::OverlapLaw, &leakage::LeakageModel)> =
+            models.iter().map(|(l, m)| (*l, m.as_ref())).collect();
+        let c = leakage::compare_laws_with(&refs, &p, &x_s, &curve.q_leak_m3s, &opts)
+            .map_err(failed)?;
+        (c.model_fit().clone(), Some(c))
+    } else {
+        let model = counted(leakage::OverlapLaw::MODEL);
+        let fit = leakage::fit_leakage(model.as_ref(), &p, &x_s, &curve.q_leak_m3s, &opts)
+            .map_err(failed)?;
+        (fit, None)
+    };
     print!("{}", leakage_text(&fit));
+    if let Some(c) = &laws {
+        print!("{}", laws_text(c));
+    }
     if let Some(j) = o.get("json") {
         let mut v = leakage_json(&fit);
         v["synthetic"] = json!(ds.synthetic);
+        v["laws"] = laws
+            .as_ref()
+            .map(report::law_comparison_json)
+            .unwrap_or(serde_json::Value::Null);
         write_json(std::path::Path::new(j), &v)?;
     }
     Ok(())
+}
+
+/// The law comparison for a reader: each law's criterion, the preference, the findings and
+/// the widened intervals.
+fn laws_text(c: &leakage::LawComparison) -> String {
+    let mut s = format!(
+        "overlap law: the curve prefers {} ({}); the law is {}\n",
+        c.preferred.name(),
+        c.preferred.description(),
+        if c.law_in_doubt {
+            "IN DOUBT"
+        } else {
+            "not in doubt"
+        }
+    );
+    for f in &c.findings {
+        s += &format!("  {f}\n");
+    }
+    for f in &c.fits {
+        s += &format!(
+            "  {:18} {} {:+8.1}{} (residual SD {:.4} l/min, {} free){}{}\n",
+            f.law.name(),
+            c.criterion,
+            f.delta_bic,
+            if f.equally_good {
+                ", fits equally well"
+            } else {
+                ""
+            },
+            f.fit.residual_sd_lpm,
+            f.free,
+            if f.fit.lack_of_fit {
+                ", LACK OF FIT"
+            } else {
+                ""
+            },
+            if f.law == c.model_law {
+                ", the model's law"
+            } else {
+                ""
+            }
+        );
+    }
+    for (l, e) in &c.failed {
+        s += &format!("  {:18} failed: {e}\n", l.name());
+    }
+    s += &format!(
+        "  intervals widened over the laws within {} of {} of the best and the model's law:\n",
+        c.margin, c.criterion
+    );
+    for w in &c.widened {
+        s += &format!(
+            "  {:16} {:12.5e}, model's law [{:.4e}, {:.4e}], widened [{:.4e}, {:.4e}]{}\n",
+            w.name,
+            w.value,
+            w.ci_low,
+            w.ci_high,
+            w.widened_low,
+            w.widened_high,
+            if w.disagree {
+                " (the laws disagree)"
+            } else {
+                ""
+            }
+        );
+    }
+    s
 }
 
 /// The leakage fit for a reader: residuals against the noise, warnings first, the values.

@@ -360,3 +360,46 @@ fn each_laws_model_is_the_independent_transcription() {
         }
     }
 }
+
+#[test]
+fn with_repeat_measurements_the_noise_is_their_scatter_and_judges_the_residual() {
+    use servovalve_ident::leakage::{fit_leakage, model_leakage, NoiseSource};
+    // Each position measured twice (independent noise): the noise from the repeats, 82
+    // degrees of freedom (its SD known to about 8 %).
+    let x1 = positions();
+    let x: Vec<f64> = x1.iter().flat_map(|&x| [x, x]).collect();
+    let model = model_leakage(P_S, P_T);
+    let t = truth(MIXED.0, MIXED.1, MIXED.2);
+    for (law, seed) in [(Law::Scaled, 31), (Law::Constant, 32)] {
+        let q = noisy(&curve(&t, &x, law), seed);
+        let fit = fit_leakage(
+            &model,
+            &Parameters::default(),
+            &x,
+            &q,
+            &FitOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(fit.noise_source, Some(NoiseSource::Repeats), "{law:?}");
+        let noise = fit.noise_lpm.unwrap();
+        assert!((noise / NOISE_LPM - 1.0).abs() < 0.25, "{law:?}: {noise}");
+        // The model's own law follows its curve; model.md's constant cap leaves a residual
+        // with structure, flagged.
+        assert_eq!(
+            fit.lack_of_fit,
+            law == Law::Constant,
+            "{law:?}: {:?} {:?}",
+            fit.structure,
+            fit.warnings
+        );
+        if law == Law::Constant {
+            assert!(
+                fit.warnings
+                    .iter()
+                    .any(|w| w.contains("repeat measurements")),
+                "{:?}",
+                fit.warnings
+            );
+        }
+    }
+}

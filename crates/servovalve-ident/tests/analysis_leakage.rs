@@ -343,7 +343,8 @@ fn a_curve_the_model_cannot_follow_is_flagged_and_its_intervals_are_not_trusted(
                     .any(|w| w.contains("lack of fit") && w.contains("not trustworthy")),
                 "{name}: {text}"
             );
-            assert!(fit.noise_ratio.unwrap() > 1.5);
+            // Flagged by the residual's size or by its structure.
+            assert!(fit.noise_ratio.unwrap() > 1.5 || fit.structure.fails());
         } else {
             // Not flagged: then the model followed the curve and what it reports holds.
             let bad = check_recovered(&fit, &t);

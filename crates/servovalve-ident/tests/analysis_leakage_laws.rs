@@ -403,3 +403,35 @@ fn with_repeat_measurements_the_noise_is_their_scatter_and_judges_the_residual()
         }
     }
 }
+
+#[test]
+fn a_curve_no_law_follows_puts_the_law_in_doubt() {
+    // A clearance path from supply to tank that no law has (0.03 l/min, 7.5 noise SDs, at
+    // every position) on the model's own law.
+    let x = positions();
+    let t = truth(UNDERLAPPED.0, UNDERLAPPED.1, UNDERLAPPED.2);
+    let clean: Vec<f64> = curve(&t, &x, Law::Scaled)
+        .iter()
+        .map(|q| q + 0.03 / LPM)
+        .collect();
+    let q = noisy(&clean, 41);
+    let c = compare_laws(
+        P_S,
+        P_T,
+        &Parameters::default(),
+        &x,
+        &q,
+        &FitOptions::default(),
+    )
+    .unwrap();
+    let text = describe(&c);
+    assert!(c.fits.iter().all(|f| f.fit.lack_of_fit), "{text}");
+    assert!(c.law_in_doubt, "{text}");
+    assert!(
+        c.findings
+            .iter()
+            .any(|f| f.contains("no candidate law follows")),
+        "{text}"
+    );
+    assert!(!c.model_fit().intervals_trustworthy, "{text}");
+}

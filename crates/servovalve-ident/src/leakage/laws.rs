@@ -390,11 +390,11 @@ pub fn compare_laws_with(
                 }
             }
         }
-        w.disagree = members.iter().any(|a| {
-            members
-                .iter()
-                .any(|b| !(b.2 <= a.1 && a.1 <= b.3) || !(a.2 <= b.1 && b.1 <= a.3))
-        });
+        // One law's value outside another's interval (a NaN end counts as outside).
+        let inside = |v: f64, e: &Entry| e.2 <= v && v <= e.3;
+        w.disagree = members
+            .iter()
+            .any(|a| members.iter().any(|b| !inside(a.1, b) || !inside(b.1, a)));
         widened.push(w);
     }
     let mut findings = vec![];
@@ -455,4 +455,61 @@ pub fn compare_laws_with(
         law_in_doubt,
         findings,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn metering() -> Metering {
+        let p = Parameters::default();
+        let d = servovalve::params::check(&p).unwrap();
+        Assembly::new(p, d, Layout::new(&p, false)).metering
+    }
+
+    #[test]
+    fn every_law_is_continuous_at_null_and_falls_with_the_overlap() {
+        // model.md: the flow continuous at x_i = 0 at every pressure drop; each law's
+        // metering flow monotonic in the opening. Laminar (1 bar) and far turbulent (210 bar).
+        let m = metering();
+        for law in OverlapLaw::ALL {
+            for dp in [1e5, 210e5] {
+                let (below, above) = (law.flow(&m, -1e-12, dp), law.flow(&m, 1e-12, dp));
+                assert!(
+                    (below / above - 1.0).abs() < 1e-5,
+                    "{law:?} at {dp} Pa: {below} vs {above}"
+                );
+                let mut last = f64::INFINITY;
+                for k in 0..200 {
+                    let q = law.flow(&m, -(k as f64) * 0.05e-6, dp);
+                    assert!(q <= last * (1.0 + 1e-12) && q > 0.0, "{law:?} {dp} {k}");
+                    last = q;
+                }
+                // Odd in the drop.
+                assert_eq!(law.flow(&m, -1e-6, -dp), -law.flow(&m, -1e-6, dp));
+            }
+        }
+    }
+
+    #[test]
+    fn the_laws_differ_where_the_overlap_is_turbulent_and_agree_where_it_is_laminar() {
+        let m = metering();
+        let q = |law: OverlapLaw, x: f64, dp: f64| law.flow(&m, x, dp);
+        // Laminar (1 bar, deep overlap): all three within 1 %.
+        let base = q(OverlapLaw::ConstantCap, -5e-6, 1e5);
+        for law in OverlapLaw::ALL {
+            assert!((q(law, -5e-6, 1e5) / base - 1.0).abs() < 0.01, "{law:?}");
+        }
+        // Turbulent (210 bar, just overlapped): the constant cap holds the initial
+        // opening's turbulent flow, the scaled one less, the smooth one less again than
+        // min(laminar, turbulent) (by 1/sqrt(1 + 1/r^2)).
+        let (c, sc, sm) = (
+            q(OverlapLaw::ConstantCap, -0.2e-6, 210e5),
+            q(OverlapLaw::ScaledCap, -0.2e-6, 210e5),
+            q(OverlapLaw::SmoothTransition, -0.2e-6, 210e5),
+        );
+        let turb = m.C_d_inf * m.w * m.d_0 * (2.0 * 210e5 / m.rho).sqrt();
+        assert!((c / turb - 1.0).abs() < 1e-12, "{c} vs {turb}");
+        assert!(sc < 0.99 * c && sm < 0.95 * c, "{c} {sc} {sm}");
+    }
 }

@@ -325,6 +325,12 @@ pub fn fit_leakage(
             opts.confidence
         )));
     }
+    if !(opts.structure_alpha > 0.0 && opts.structure_alpha < 1.0) {
+        return Err(FitError::BadInput(format!(
+            "the significance of the structure tests (structure_alpha) must be in (0, 1), not {}",
+            opts.structure_alpha
+        )));
+    }
     let coords = coords::build(&opts.names, start)?;
     let n = x_s.len();
     if n <= coords.len() {

@@ -457,6 +457,16 @@ fn bad_fit_requests_are_refused() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("point 5"), "{e}");
+    for alpha in [0.0, 1.0, f64::NAN] {
+        let opts = FitOptions {
+            structure_alpha: alpha,
+            ..FitOptions::default()
+        };
+        let e = fit_leakage(&model, &Parameters::default(), &x, &q, &opts)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("structure_alpha"), "{e}");
+    }
 }
 
 #[test]

@@ -525,7 +525,7 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
                 for w in &f.warnings {
                     md.push_str(&format!("**Warning: {w}.**\n\n"));
                 }
-                md.push_str(&format!("![leakage]({svg})\n\nResiduals: mean {:.4} l/min, max {:.4} l/min (start: mean {:.4}, max {:.4}); residual SD {:.4} l/min against the curve's own noise {} (from its point-to-point scatter): lack of fit {}; {} evaluations, {}.\n\n| parameter | start | fitted | 95 % interval | method |\n|---|---|---|---|---|\n", f.mean_error_lpm, f.max_error_lpm, f.start_mean_error_lpm, f.start_max_error_lpm, f.residual_sd_lpm, f.noise_lpm.map(|n| format!("{n:.4} l/min")).unwrap_or_else(|| "unknown".into()), if f.lack_of_fit { "YES" } else { "no" }, f.evaluations, f.termination));
+                md.push_str(&format!("![leakage]({svg})\n\nResiduals: mean {:.4} l/min, max {:.4} l/min (start: mean {:.4}, max {:.4}); residual SD {:.4} l/min against the curve's own noise {} (from its repeats or, without them, its point-to-point scatter); lack of fit (residual structure or size) {}; {} evaluations, {}.\n\n| parameter | start | fitted | 95 % interval | method |\n|---|---|---|---|---|\n", f.mean_error_lpm, f.max_error_lpm, f.start_mean_error_lpm, f.start_max_error_lpm, f.residual_sd_lpm, f.noise_lpm.map(|n| format!("{n:.4} l/min")).unwrap_or_else(|| "unknown".into()), if f.lack_of_fit { "YES" } else { "no" }, f.evaluations, f.termination));
                 for p in &f.fitted {
                     let note = if p.assignment_open {
                         ", one assignment"
@@ -577,13 +577,50 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
     staged.commit(&is_report_file).map_err(|e| e.to_string())
 }
 
+/// A comparison of the overlap laws as JSON: the criterion and its margin, each law's fit
+/// summary, the preferred law, the widened intervals and whether the law is in doubt.
+pub fn law_comparison_json(c: &servovalve_ident::leakage::LawComparison) -> serde_json::Value {
+    json!({
+        "criterion": c.criterion, "margin": c.margin,
+        "model_law": c.model_law.name(), "preferred": c.preferred.name(),
+        "law_in_doubt": c.law_in_doubt, "findings": c.findings,
+        "fits": c.fits.iter().map(|f| json!({
+            "law": f.law.name(), "description": f.law.description(),
+            "criterion": f.bic, "delta": f.delta_bic, "equally_good": f.equally_good,
+            "ssr_lpm2": f.ssr, "free": f.free,
+            "started_from": f.started_from.map(|l| l.name()),
+            "residual_sd_lpm": f.fit.residual_sd_lpm, "lack_of_fit": f.fit.lack_of_fit,
+            "structure": structure_json(&f.fit.structure),
+            "fitted": f.fit.fitted.iter().map(|p| json!({"name": p.name, "value": p.value, "ci_low": p.ci_low, "ci_high": p.ci_high})).collect::<Vec<_>>(),
+            "combinations": f.fit.combinations.iter().map(|p| json!({"name": p.label, "value": p.value, "ci_low": p.ci_low, "ci_high": p.ci_high})).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+        "failed": c.failed.iter().map(|(l, e)| json!({"law": l.name(), "error": e})).collect::<Vec<_>>(),
+        "widened": c.widened.iter().map(|w| json!({
+            "name": w.name, "value": w.value, "ci_low": w.ci_low, "ci_high": w.ci_high,
+            "widened_low": w.widened_low, "widened_high": w.widened_high, "disagree": w.disagree,
+            "by_law": w.by_law.iter().map(|(l, v)| json!({"law": l.name(), "value": v})).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    })
+}
+
+/// The structure tests of a leakage fit's residuals as JSON.
+pub fn structure_json(s: &servovalve_ident::leakage::Structure) -> serde_json::Value {
+    json!({
+        "alpha": s.alpha,
+        "runs_test": s.runs.map(|t| json!({"runs": t.runs, "expected": t.expected, "sd": t.sd, "positive": t.positive, "negative": t.negative, "z": t.z, "p_value": t.p_value, "fails": s.runs_fail()})),
+        "lag1_test": s.lag1.map(|t| json!({"autocorrelation": t.autocorrelation, "z": t.z, "p_value": t.p_value, "fails": s.lag1_fail()})),
+    })
+}
+
 /// A leakage fit as JSON: values, intervals and how they were obtained, the combinations
 /// the curve determines, what is held, the lack-of-fit test and the ambiguities.
 pub fn leakage_json(f: &LeakageFit) -> serde_json::Value {
     json!({
         "mean_error_lpm": f.mean_error_lpm, "max_error_lpm": f.max_error_lpm, "rms_error_lpm": f.rms_error_lpm,
         "residual_sd_lpm": f.residual_sd_lpm, "noise_lpm": f.noise_lpm,
+        "noise_source": f.noise_source.map(|n| n.name()),
         "residual_to_noise_ratio": f.noise_ratio, "lack_of_fit": f.lack_of_fit,
+        "structure": structure_json(&f.structure),
         "intervals_trustworthy": f.intervals_trustworthy, "converged": f.converged,
         "termination": f.termination, "evaluations": f.evaluations,
         "warnings": f.warnings,

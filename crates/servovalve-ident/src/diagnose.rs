@@ -93,15 +93,21 @@ mod fit;
 mod limits;
 mod output;
 mod pairs;
+pub mod tuning;
 
-pub use adequacy::{Closest, Remainder, FIT_RATIO, NOISE};
+pub use adequacy::{Closest, Remainder};
 pub use calibrate::{BaseSensitivity, Calibration, BASE_CANDIDATES};
 pub use limits::DetectionLimit;
-pub use pairs::{is_pair, members, pair_id, PAIR_SCREEN};
+pub use pairs::{is_pair, members, pair_id};
+use tuning::SCAN;
+pub use tuning::{
+    ADVICE_WIDTH, BASE_UNCERTAINTY, CALIBRATION_BAND, FIT_RATIO, INTERVAL_MARGINS, MIN_SENSITIVITY,
+    NOISE, PAIR_POOL, PAIR_SCREEN,
+};
 
 use rayon::prelude::*;
 
-pub use design::{DetectionGain, TestAdvice, ADVICE_WIDTH};
+pub use design::{DetectionGain, TestAdvice};
 use fit::{fit_candidate, simulate, weighted, Coord, Scanned, Setup};
 pub use output::{
     advice_text, calibration_text, differing, off_text, summary, to_json, write_parameter_set,
@@ -354,13 +360,13 @@ pub struct DiagnoseOptions {
 impl Default for DiagnoseOptions {
     fn default() -> Self {
         DiagnoseOptions {
-            split: Split::BandFraction(0.8),
+            split: Split::BandFraction(tuning::TRAIN_FRACTION),
             candidates: DEFAULT_CANDIDATES.iter().map(|s| s.to_string()).collect(),
-            deg_per_db: 10.0,
+            deg_per_db: tuning::DEG_PER_DB,
             criterion: Criterion::Bic,
-            margin: 10.0,
-            patience: 6,
-            confidence: 0.95,
+            margin: tuning::MARGIN,
+            patience: tuning::PATIENCE,
+            confidence: tuning::CONFIDENCE,
             settle_cycles: 1,
             fit_cycles: 1,
             use_leakage: true,
@@ -1167,14 +1173,6 @@ fn checked_effects(
 /// Candidates the model could not run, with why.
 type Failed = Vec<(String, String)>;
 
-/// The scan's values of each effect's magnitude (its first parameter), in theta: a quarter,
-/// once and four times typical; shape parameters stay at typical.
-const SCAN: [f64; 3] = [
-    -std::f64::consts::LN_2 * 2.0,
-    0.0,
-    std::f64::consts::LN_2 * 2.0,
-];
-
 /// A scanned point: the magnitude at `t`, the `k - 1` shape parameters at typical.
 fn scan_theta(t: f64, k: usize) -> Vec<f64> {
     (0..k).map(|i| if i == 0 { t } else { 0.0 }).collect()
@@ -1295,32 +1293,20 @@ fn rank_per_amplitude(
         .collect()
 }
 
-/// The share of the training band (in log frequency, from its lowest frequency) on which
-/// the base parameters are calibrated.
-pub const CALIBRATION_BAND: f64 = 0.6;
-
 /// The training points in the lower [`CALIBRATION_BAND`] of the training band (all of
-/// them if that leaves fewer than 6).
+/// them if that leaves fewer than [`tuning::MIN_CALIBRATION_POINTS`]).
 fn calibration_points(train: &[Point]) -> Vec<Point> {
     let f = |p: &Point| p.meas.frequency_Hz;
     let lo = train.iter().map(f).fold(f64::INFINITY, f64::min);
     let hi = train.iter().map(f).fold(0.0, f64::max);
     let up_to = lo * (hi / lo).powf(CALIBRATION_BAND) * (1.0 + 1e-9);
     let pts: Vec<Point> = train.iter().copied().filter(|p| f(p) <= up_to).collect();
-    if pts.len() < 6 {
+    if pts.len() < tuning::MIN_CALIBRATION_POINTS {
         train.to_vec()
     } else {
         pts
     }
 }
-
-/// The default relative uncertainty of the base parameters that are not calibrated: 5 %,
-/// how far a real valve's parameters may differ from a nominal set (an assumption).
-pub const BASE_UNCERTAINTY: f64 = 0.05;
-
-/// Among how many best single effects every pair is tried by default (3: three pairs, on
-/// top of the best one's pairs with every effect that beats the base by the margin).
-pub const PAIR_POOL: usize = 3;
 
 /// A fit's model without its effects: its base values, the effects' parameters as in
 /// `calibrated` (off).
@@ -1394,11 +1380,6 @@ fn refit_jointly(
     fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
 }
 
-/// Standard errors and intervals are computed for the hypotheses within this many margins
-/// of the best one (they cost a sweep per parameter each; a hypothesis farther off is
-/// rejected by far, and its fitted values are reported without them).
-pub const INTERVAL_MARGINS: f64 = 5.0;
-
 /// The intervals of the fits within [`INTERVAL_MARGINS`] margins of the best (`fits` sorted
 /// best first), in one batch of sweeps. A fit's coordinates follow from its parameters: the
 /// calibrated base parameters `base` (jointly fitted; none held) and its effects' (a pair
@@ -1434,10 +1415,6 @@ fn with_intervals(
 
 /// How a final estimate's termination text starts.
 const FINAL: &str = "final estimate";
-
-/// Least RMS change of the weighted training residuals (weighted dB) for a 10 % change of a
-/// base parameter for it to be fitted in the final estimates (2 % of a bench's noise).
-pub const MIN_SENSITIVITY: f64 = 1e-3;
 
 /// The final estimates of the hypotheses `ids` (the verdict's pick and the base model):
 /// every base parameter that matters ([`MIN_SENSITIVITY`]) fitted with the hypothesis's

@@ -25,19 +25,8 @@
 //! [`POINT_SIGMAS`] standard deviations), at which amplitude (the worst one), and which
 //! candidates came closest.
 
-pub use super::calibrate::NOISE;
+pub use super::tuning::{CLOSEST, FIT_RATIO, NOISE, POINT_SIGMAS};
 use super::{rms, CandidateFit, Point, PointError};
-
-/// Largest ratio of a model's residual scatter to the noise (training band) or to its
-/// predictive uncertainty (held-out band) that counts as fitting (see the module docs).
-pub const FIT_RATIO: f64 = 2.0;
-
-/// A point whose gain or phase error (standardised) exceeds this many standard deviations
-/// marks where the misfit is (a point of pure noise does so with a probability of 0.3 %).
-pub const POINT_SIGMAS: f64 = 3.0;
-
-/// How many candidates closest to explaining the data are listed.
-pub const CLOSEST: usize = 3;
 
 /// A candidate that came close, with what it leaves.
 #[allow(non_snake_case)]

@@ -35,22 +35,14 @@ use super::{CandidateFit, DiagnoseError, DiagnoseOptions, EffectParameter};
 use servovalve::params::Parameters;
 use servovalve::variables::by_name;
 
+use super::tuning::FD_STEP as FD;
+pub use super::tuning::{BASE_RANGE, MAX_CALIBRATED, MAX_REL_SD, MIN_INDEPENDENCE, NOISE};
+
 /// The base parameters the calibration may fit: the torque motor's gain, the flexure
 /// tube's stiffness, the armature's damping and inertia, the spool's mass and friction, the
 /// feedback spring and the oil's bulk modulus (the dynamics of `spec/model.md`; the
 /// metering parameters come from the leakage curve).
 pub const BASE_CANDIDATES: [&str; 8] = ["K_m", "K_t", "B_f", "J_f", "m_s", "B_s", "K_r", "beta"];
-
-/// A bench's noise per weighted residual (0.05 dB, or 0.5 deg at 10 deg per dB): the
-/// noise the identifiability analysis assumes before anything is fitted.
-pub const NOISE: f64 = 0.05;
-/// Largest predicted relative standard error of a calibrated base parameter.
-pub const MAX_REL_SD: f64 = 0.05;
-/// Least fraction of a parameter's sensitivity not explained by the parameters chosen
-/// before it.
-pub const MIN_INDEPENDENCE: f64 = 0.1;
-/// Most base parameters calibrated at once.
-pub const MAX_CALIBRATED: usize = 5;
 
 /// What the identifiability analysis found for one base parameter.
 #[derive(Debug, Clone, PartialEq)]
@@ -101,13 +93,6 @@ pub(super) fn base_coord(name: &'static str, start: &Parameters) -> Coord {
         },
     }
 }
-
-const FD: f64 = 0.03;
-
-/// A calibrated base parameter stays within this factor of its start value (a real valve
-/// differs from its nominal set by a few per cent; 30 % leaves room without letting a base
-/// parameter stand in for an effect).
-pub const BASE_RANGE: f64 = 1.3;
 
 /// Sensitivities, identifiability, and the fit of the identifiable base parameters.
 /// Returns the calibration and the calibrated coordinates (for the joint fits).

@@ -23,8 +23,7 @@ use super::{CandidateFit, DiagnoseOptions};
 use crate::lsq::{self, t_quantile, Scale};
 use servovalve::variables::by_name;
 
-/// Forward-difference step of the uncalibrated parameters' sensitivities (in `ln p`).
-const FD: f64 = 0.03;
+use super::tuning::FD_STEP as FD;
 
 /// Sets the intervals with the base parameters' uncertainty of fit `f` (its coordinates
 /// `coords`, its Jacobian from its intervals); nothing when it has no Jacobian, no

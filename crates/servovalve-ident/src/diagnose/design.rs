@@ -22,12 +22,8 @@ use super::fit::{sensitivities, Coord, Setup};
 use super::{simulate, CandidateFit, DetectionLimit, Point};
 use servovalve_data::data::BodePoint;
 
-/// An effect parameter known to worse than this (relative 95 % half-width) gets advice.
-pub const ADVICE_WIDTH: f64 = 0.10;
-
-/// A sensitivity (weighted dB per unit of a log coordinate) no test point reaches; the
-/// difference of a failed simulation's barrier residual does.
-const FAILED_SENSITIVITY: f64 = 1e4;
+pub use super::tuning::ADVICE_WIDTH;
+use super::tuning::{DETECTION_TRIES, FAILED_SENSITIVITY};
 
 /// A further test and what it would determine.
 #[derive(Debug, Clone, PartialEq)]
@@ -215,9 +211,6 @@ fn looseness(l: &DetectionLimit) -> f64 {
         None => f64::INFINITY,
     }
 }
-
-/// How many of the loosest detection limits are tried for a test that lowers one.
-const DETECTION_TRIES: usize = 3;
 
 /// Advice for a verdict that names no effect (no effect needed, partly explained), at the
 /// verdict's model `f` (its training residual scatter `s`): the test of the effect whose

@@ -12,6 +12,7 @@ use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
 use rayon::prelude::*;
 
+use super::tuning::{FAILED_RESIDUAL, FD_STEP, SECANT_MIN_STEP};
 use super::{
     criterion_of, rms, unit_of, CandidateFit, Criterion, DiagnoseOptions, EffectParameter,
     FittedParameter, Point, PointError,
@@ -82,9 +83,6 @@ pub(super) fn weighted(errs: &[PointError], deg_per_db: f64) -> DVector<f64> {
             .flat_map(|e| [e.gain_error_dB, e.phase_error_deg / deg_per_db]),
     )
 }
-
-/// Weighted residual of a failed simulation: a barrier, not an abort.
-const FAILED_RESIDUAL: f64 = 1e3;
 
 /// A fitted effect parameter in the fit's coordinates.
 #[derive(Debug, Clone, Copy)]
@@ -187,11 +185,6 @@ struct Fit<'a> {
 
 /// Where the last Jacobian was made: theta, residuals, Jacobian.
 type Anchor = (Vec<f64>, DVector<f64>, DMatrix<f64>);
-
-/// Forward-difference step in theta, and the least step (max norm) between two Jacobians
-/// for which the secant (Broyden) update replaces new differences.
-const FD_STEP: f64 = 0.03;
-const SECANT_MIN_STEP: f64 = 0.01;
 
 impl Fit<'_> {
     fn clamped(&self, theta: &[f64]) -> Vec<f64> {

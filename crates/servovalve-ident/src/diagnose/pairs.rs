@@ -28,6 +28,9 @@ use super::fit::{Coord, Scanned, Setup};
 use super::{effect, effect_coords, CandidateFit, DiagnoseOptions, Effect, EFFECTS};
 use servovalve::params::Parameters;
 
+pub use super::tuning::PAIR_SCREEN;
+use super::tuning::WEAK_SHARE;
+
 /// Pairs that are one class in frequency responses (effects.md: the eddy lag and the
 /// coil's lag are not separable without amplitude dependence): not tried together.
 pub(super) const SAME_CLASS: &[(&str, &str)] = &[("eddy", "coil")];
@@ -98,7 +101,7 @@ pub(super) fn is_magnitude(c: &Coord) -> bool {
 /// the bound where the effect vanishes.
 fn weak(c: &Coord) -> f64 {
     let (lo, hi) = c.bounds();
-    0.5 * if c.par.off_at_max { hi } else { lo }
+    WEAK_SHARE * if c.par.off_at_max { hi } else { lo }
 }
 
 /// A pair to try: its id, its starts, and the forward-step pair whose screen decides it
@@ -112,12 +115,6 @@ fn same_class(a: &str, b: &str) -> bool {
         .iter()
         .any(|(x, y)| (a == *x && b == *y) || (a == *y && b == *x))
 }
-
-/// A pair of the best single effect is fitted when the screen predicts it to improve the
-/// criterion by more than this over the best single effect. Zero, not a share of the
-/// margin: the linear prediction falls far short for look-alikes (blind delay+sensor: +2
-/// predicted, +52 fitted), so only pairs that cannot improve at all are left out.
-pub const PAIR_SCREEN: f64 = 0.0;
 
 /// Whether two pairs differ only by one member swapped for one of its class (coil+flapper_mode
 /// and eddy+flapper_mode).

@@ -87,6 +87,7 @@
 
 mod adequacy;
 mod calibrate;
+mod catalogue;
 mod consider;
 mod design;
 mod fit;
@@ -97,6 +98,10 @@ pub mod tuning;
 
 pub use adequacy::{Closest, Remainder};
 pub use calibrate::{BaseSensitivity, Calibration, BASE_CANDIDATES};
+pub use catalogue::{
+    effect, Effect, EffectId, EffectParameter, Hypothesis, LookAlike, TestKind, DEFAULT_CANDIDATES,
+    EFFECTS,
+};
 pub use limits::DetectionLimit;
 pub use pairs::{is_pair, members, pair_id};
 use tuning::SCAN;
@@ -117,162 +122,13 @@ use servovalve::variables::by_name;
 use servovalve_bench::frf::SineTestConfig;
 use servovalve_data::data::{BodePoint, Dataset};
 
-/// A fitted parameter of an effect: its typical value (the scan's centre) and bounds (SI).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EffectParameter {
-    pub name: &'static str,
-    pub typical: f64,
-    pub min: f64,
-    pub max: f64,
-    /// The effect vanishes towards `max` (the sensor's corner frequency), else towards `min`.
-    pub off_at_max: bool,
-}
-
-/// A candidate effect of `effects.md`: an effect of the model's catalogue
-/// ([`servovalve::effects::EFFECTS`], which says what it is) with the parameters the
-/// diagnosis fits and their search ranges.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Effect {
-    pub id: &'static str,
-    /// The first is the effect's magnitude (scanned, the detection limit's measure, "strong"
-    /// when named); any further ones shape its signature (a damping) and start at typical.
-    pub parameters: &'static [EffectParameter],
-}
-
-impl Effect {
-    /// What the effect is, from the model's catalogue.
-    pub fn description(&self) -> &'static str {
-        servovalve::effects::effect(self.id).map_or("", |e| e.description)
-    }
-}
-
-const fn par(name: &'static str, typical: f64, min: f64, max: f64) -> EffectParameter {
-    EffectParameter {
-        name,
-        typical,
-        min,
-        max,
-        off_at_max: false,
-    }
-}
-
-/// The effects the diagnosis knows. Typical values from `effects.md` and the parameters'
-/// descriptions. The bound towards "off" (lower, upper for `f_sensor`) puts the effect near
-/// the noise of a bench (about 0.3 deg below 500 Hz for tau_d, tau_m = 5 us and f_sensor =
-/// 50 kHz) without the cost of ever faster dynamics. Three candidates never quite reduce to
-/// the base model, whatever their parameter: the coil's proportional driver leaves a static
-/// current error, the hysteresis operator has a fixed 20 us catch-up lag, and the full
-/// flapper model (8)-(9) with a small mass still differs from the reduced model (10); the
-/// criterion compares them with the base model all the same.
-pub const EFFECTS: [Effect; 8] = [
-    Effect {
-        id: "delay",
-        parameters: &[par("tau_d", 1e-4, 5e-6, 2e-3)],
-    },
-    Effect {
-        id: "eddy",
-        parameters: &[par("tau_m", 2e-4, 5e-6, 5e-3)],
-    },
-    Effect {
-        id: "coil",
-        parameters: &[par("L_c", 0.05, 1e-3, 1.0)],
-    },
-    Effect {
-        id: "hysteresis",
-        parameters: &[par("w_h", 4e-4, 1e-6, 1e-2)],
-    },
-    Effect {
-        id: "flapper_mode",
-        // The mode's damping ratio is B_fG / (2 sqrt(k m_f)) with k = 12 K_t + 3 K_r (eq. 8,
-        // model.md) = 1.88e6 N/m at the defaults: a ratio of 0.02 at m_f = 1e-4 kg is
-        // B_fG = 0.55, of 1 at m_f = 0.1 kg B_fG = 870; hence 0.5 to 1e3 N s/m, inside the
-        // declared 0 to 1e6 (which is far wider than any real valve). The default 4 N s/m is a
-        // ratio of 0.015 at m_f = 0.01 kg.
-        parameters: &[par("m_f", 0.01, 1e-4, 0.1), par("B_fG", 4.0, 0.5, 1e3)],
-    },
-    Effect {
-        id: "sensor",
-        // zeta_sensor: the declared minimum 0.05 (a strong peak) to 2 (over-damped), inside
-        // the declared 0.05 to 5; typical the declared start 0.7.
-        parameters: &[
-            EffectParameter {
-                off_at_max: true,
-                ..par("f_sensor", 1500.0, 100.0, 5e4)
-            },
-            par("zeta_sensor", 0.7, 0.05, 2.0),
-        ],
-    },
-    Effect {
-        id: "friction",
-        parameters: &[par("F_c", 2.0, 1e-3, 200.0)],
-    },
-    Effect {
-        id: "air",
-        parameters: &[par("air_fraction", 0.01, 1e-6, 0.2)],
-    },
-];
-
-/// The candidates tried by default: every effect of `effects.md` (a default diagnosis must be
-/// able to find any of them; friction is told from hysteresis by a time series, air by
-/// another supply pressure, which the separating tests say).
-pub const DEFAULT_CANDIDATES: [&str; 8] = [
-    "delay",
-    "eddy",
-    "coil",
-    "hysteresis",
-    "flapper_mode",
-    "sensor",
-    "friction",
-    "air",
-];
-
-/// The effect with this id.
-pub fn effect(id: &str) -> Option<&'static Effect> {
-    EFFECTS.iter().find(|e| e.id == id)
-}
-
-/// Which test separates two effects that explain the data equally well: the specific pair
-/// first, then a rule for either member (`*`), else a generic advice.
-const SEPARATING_TESTS: &[(&str, &str, &str)] = &[
-    ("coil", "eddy", "another (larger) amplitude at high frequency: the driver's voltage limit makes the coil's lag grow with amplitude, the eddy lag does not (without that data they are one class)"),
-    ("delay", "sensor", "the closed-loop gain peak and the low-frequency phase: the sensor filter in the loop raises a gain peak and leads the phase, a delay changes no gain in open loop"),
-    ("delay", "eddy", "frequencies above the fitted band: a delay's lag grows linearly in frequency without gain loss, a first-order lag tends to -90 deg with falling gain"),
-    ("delay", "coil", "frequencies above the fitted band: a delay's lag grows linearly in frequency without gain loss, the coil's first-order lag tends to -90 deg with falling gain"),
-    ("hysteresis", "*", "a smaller amplitude, or a time series: hysteresis is largest at small amplitude, does not depend on frequency and makes odd harmonics"),
-    ("friction", "*", "a time series at small amplitude: friction has a threshold (no motion below a minimal command change)"),
-    ("air", "*", "another supply pressure: entrained air softens the oil at low pressure only"),
-    ("flapper_mode", "*", "frequencies around the mode: a resonance raises the gain, then the phase drops fast, at every amplitude alike"),
-];
-
-/// The test that would separate effects `a` and `b` (single effects or pairs: for pairs,
-/// the test between the members they do not share).
+/// The test that would separate hypotheses `a` and `b` (spelled as in the JSON: an
+/// effect, a pair `x+y`, or `*` for any other; for pairs, the test between the members they
+/// do not share). The typed form is [`Hypothesis::separating_test`].
 pub fn separating_test(a: &str, b: &str) -> String {
-    if is_pair(a) || is_pair(b) {
-        let only = |x: &str, y: &str| -> Vec<String> {
-            x.split('+')
-                .filter(|m| !y.split('+').any(|n| n == *m))
-                .map(String::from)
-                .collect()
-        };
-        let (ma, mb) = (only(a, b), only(b, a));
-        return match (ma.first(), mb.first()) {
-            (Some(x), Some(y)) => separating_test(x, y),
-            (Some(x), None) | (None, Some(x)) => separating_test(x, "*"),
-            (None, None) => "another amplitude and frequencies above the fitted band".to_string(),
-        };
-    }
-    let exact = SEPARATING_TESTS
-        .iter()
-        .find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a));
-    let either = || {
-        SEPARATING_TESTS
-            .iter()
-            .find(|(x, y, _)| *y == "*" && (*x == a || *x == b))
-    };
-    match exact.or_else(either) {
-        Some((_, _, t)) => t.to_string(),
-        None => "another amplitude and frequencies above the fitted band".to_string(),
-    }
+    let h = |s: &str| Hypothesis::parse(s).unwrap_or(Hypothesis::Base);
+    let other = (b != "*").then(|| h(b));
+    h(a).separating_test(other).to_string()
 }
 
 /// How the points are split into training and held-out parts.
@@ -410,8 +266,8 @@ pub struct FittedParameter {
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct CandidateFit {
-    /// Effect id, or "base".
-    pub id: String,
+    /// The hypothesis (displayed as its effect's id, `a+b` for a pair, or "base").
+    pub id: Hypothesis,
     pub parameters: Vec<FittedParameter>,
     /// Weighted sum of squares on the training part and the criterion.
     pub ssr: f64,
@@ -517,10 +373,10 @@ pub struct Diagnosis {
     /// Every candidate and the base model, best criterion first.
     pub candidates: Vec<CandidateFit>,
     /// Candidates the model could not run, with why.
-    pub failed: Vec<(String, String)>,
+    pub failed: Vec<(Hypothesis, String)>,
     /// Pairs of the best single effect not fitted because, to first order, the second
     /// effect is predicted not to improve the criterion at all (id, that predicted gain).
-    pub pairs_not_fitted: Vec<(String, f64)>,
+    pub pairs_not_fitted: Vec<(Hypothesis, f64)>,
     pub verdict: Verdict,
     /// The conclusion in one or two sentences.
     pub explanation: String,
@@ -547,9 +403,10 @@ pub struct Diagnosis {
 }
 
 impl Diagnosis {
-    /// The candidate with this id.
+    /// The candidate with this id (as in the JSON: "delay", "delay+sensor", "base").
     pub fn candidate(&self, id: &str) -> Option<&CandidateFit> {
-        self.candidates.iter().find(|c| c.id == id)
+        let h = Hypothesis::parse(id)?;
+        self.candidates.iter().find(|c| c.id == h)
     }
 }
 
@@ -843,7 +700,7 @@ pub fn diagnose_with_log(
                 pair_runs.len(),
                 pair_runs
                     .iter()
-                    .map(|s| s.id.as_str())
+                    .map(|s| s.id.to_string())
                     .collect::<Vec<_>>()
                     .join(", ")
             ));
@@ -864,18 +721,18 @@ pub fn diagnose_with_log(
             // member: with a 2 kHz band, the sensor filter's K_r at its bound left the
             // true delay+sensor 80 behind eddy+sensor, and 0.08 against 0.39 in SSR once
             // refitted with the base).
-            if let Some(p) = fits.first().filter(|f| is_pair(&f.id)).cloned() {
-                let top: Vec<String> = fits
+            if let Some(p) = fits.first().filter(|f| f.id.is_pair()).map(|f| f.id) {
+                let top: Vec<Hypothesis> = fits
                     .iter()
-                    .filter(|q| is_pair(&q.id))
+                    .filter(|q| q.id.is_pair())
                     .take(PAIR_POOL)
-                    .map(|q| q.id.clone())
+                    .map(|q| q.id)
                     .collect();
                 let joint: Vec<Scanned> = fits
                     .iter()
-                    .filter(|q| top.contains(&q.id) || pairs::look_alike_pairs(&q.id, &p.id))
+                    .filter(|q| top.contains(&q.id) || q.id.look_alike_pair(p))
                     .filter_map(|q| {
-                        joint_from(&base_coords, &[q, &best_single, &calibration.fit], &q.id)
+                        joint_from(&base_coords, &[q, &best_single, &calibration.fit], q.id)
                     })
                     .collect();
                 refit_jointly(&setup, start, opts, &joint, &mut fits, k_base, &t0, log);
@@ -893,16 +750,12 @@ pub fn diagnose_with_log(
     let decided = order_by_held_out(decide(&fits, opts), &fits, opts);
     // The final estimates of the hypothesis the verdict picks and of the base model, and
     // their held-out errors (the held-out test below compares those).
-    let pick = match &decided.0 {
-        Verdict::Named(id) => id.clone(),
-        Verdict::Ambiguous(ids) => ids[0].clone(),
-        _ => "base".to_string(),
-    };
+    let pick = decided.ruling.pick();
     let finals = final_estimates(
         &setup,
         start,
         &fits,
-        &[pick.as_str(), "base"],
+        &[pick, Hypothesis::Base],
         &calibration.sensitivities,
         opts,
         &t0,
@@ -924,38 +777,39 @@ pub fn diagnose_with_log(
     for (i, coords) in &final_coords {
         fits[*i].held_sd = fit::predictive_sd(&setup, &fits[*i], coords, &held).unwrap_or_default();
     }
-    let (verdict, explanation, separating_test) = confirm_on_held_out(decided, &fits, opts);
+    let Decision {
+        ruling,
+        explanation,
+        separating_test,
+    } = confirm_on_held_out(decided, &fits, opts);
     // The model the verdict rests on must fit (the noise on the training band, its
     // predictive uncertainty on the held-out band); else the verdict is "partly explained".
-    let judged = match &verdict {
-        Verdict::Named(id) => id.clone(),
-        Verdict::Ambiguous(ids) => ids[0].clone(),
-        _ => "base".to_string(),
-    };
-    let (verdict, mut explanation) = match fits.iter().find(|f| f.id == judged) {
-        Some(f) => match adequacy::remainder(f, &train, &fits, opts.deg_per_db, verdict.kind()) {
+    let judged = ruling.pick();
+    let (ruling, mut explanation) = match fit_of(&fits, judged) {
+        Some(f) => match adequacy::remainder(f, &train, &fits, opts.deg_per_db, ruling.kind()) {
             Some(r) => {
                 let e = format!(
                     "{}; the ranking alone said: {explanation}",
                     adequacy::text(&r)
                 );
-                (Verdict::PartlyExplained(Box::new(r)), e)
+                (Ruling::PartlyExplained(Box::new(r)), e)
             }
             None => {
                 let e = format!(
                     "{explanation}; {} fits to the noise (training scatter {:.2} x the noise, held-out errors {:.2} x their predictive uncertainty; at most {FIT_RATIO} each)",
-                    if judged == "base" { "the calibrated base model" } else { "its extended model" },
+                    if judged.is_base() { "the calibrated base model" } else { "its extended model" },
                     adequacy::train_ratio(f),
                     adequacy::held_ratio(f, opts.deg_per_db)
                 );
-                (verdict, e)
+                (ruling, e)
             }
         },
-        None => (verdict, explanation),
+        None => (ruling, explanation),
     };
-    if let Some(f) = fits
+    if let Some(f) = final_coords
         .iter()
-        .find(|f| f.id == pick && f.termination.starts_with(FINAL))
+        .map(|(i, _)| &fits[*i])
+        .find(|f| f.id == pick)
     {
         explanation += &format!(
             "; {FINAL} of {} with every base parameter that matters under a {:.0} % prior about the start set: {}",
@@ -964,12 +818,7 @@ pub fn diagnose_with_log(
             describe_values(f)
         );
     }
-    let chosen = match &verdict {
-        Verdict::NoEffect | Verdict::WorseOnHeldOut(_) => "base".to_string(),
-        Verdict::Named(id) => id.clone(),
-        Verdict::Ambiguous(ids) => ids[0].clone(),
-        Verdict::PartlyExplained(r) => r.model.clone(),
-    };
+    let chosen = ruling.extended();
     let chosen_at = fits.iter().position(|f| f.id == chosen);
     let chosen_coords =
         chosen_at.and_then(|i| chosen_coords(&fits[i], i, &final_coords, &base_coords));
@@ -977,7 +826,7 @@ pub fn diagnose_with_log(
         consider::add_base_uncertainty(&setup, &mut fits[i], coords, opts);
     }
     let test_advice = match (chosen_at, &chosen_coords) {
-        (Some(i), Some(coords)) if chosen != "base" => {
+        (Some(i), Some(coords)) if !chosen.is_base() => {
             advice(&setup, &fits[i], coords, &train, &held)
         }
         _ => None,
@@ -985,11 +834,11 @@ pub fn diagnose_with_log(
     // Every verdict that names no effect gets advice too (issue 17, item 4): look-alikes,
     // the test that tells them apart; else the test that lowers the loosest detection limit.
     let all_points: Vec<Point> = train.iter().chain(&held).copied().collect();
-    let test_advice = match (&verdict, test_advice) {
+    let test_advice = match (&ruling, test_advice) {
         (_, Some(a)) => Some(a),
-        (Verdict::Named(_), None) => None,
-        (Verdict::Ambiguous(ids), None) => {
-            let fit_of = |id: &String| fits.iter().find(|f| &f.id == id);
+        (Ruling::Named(_), None) => None,
+        (Ruling::Ambiguous(ids), None) => {
+            let fit_of = |id: &Hypothesis| fit_of(&fits, *id);
             match (fit_of(&ids[0]), ids.get(1).and_then(fit_of)) {
                 (Some(a), Some(b)) => design::advise_look_alikes(
                     &setup,
@@ -1020,8 +869,8 @@ pub fn diagnose_with_log(
             a.test
         ));
     }
-    let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
-    let ext = fits.iter().find(|f| f.id == chosen).expect("a fit");
+    let base = base_fit(&fits);
+    let ext = fit_of(&fits, chosen).expect("a fit");
     // What of the start set is off: in the chosen model's own fit of the base parameters
     // (a joint fit), else in the calibrated base it was fitted on.
     let joint = ext
@@ -1062,7 +911,7 @@ pub fn diagnose_with_log(
     }
 
     let per_amplitude = rank_per_amplitude(&train, &fits, opts);
-    if !matches!(verdict, Verdict::Named(_)) && !detection_limits.is_empty() {
+    if !matches!(ruling, Ruling::Named(_)) && !detection_limits.is_empty() {
         explanation += &format!("; {}", limits::text(&detection_limits));
     }
     Ok(Diagnosis {
@@ -1084,8 +933,8 @@ pub fn diagnose_with_log(
         parameter_set: differing(&ext.model),
         held_out: before_and_after(base, ext),
         calibration,
-        chosen,
-        verdict,
+        chosen: chosen.to_string(),
+        verdict: ruling.verdict(),
         explanation,
         separating_test,
         failed,
@@ -1107,7 +956,7 @@ fn chosen_coords(
 ) -> Option<Vec<Coord>> {
     match final_coords.iter().find(|(k, _)| *k == i) {
         Some((_, c)) => Some(c.clone()),
-        None if f.id == "base" => Some(base.to_vec()),
+        None if f.id.is_base() => Some(base.to_vec()),
         None => coords_of_fit(f, base).map(|c| c.0),
     }
 }
@@ -1121,7 +970,7 @@ fn advice(
     train: &[Point],
     held: &[Point],
 ) -> Option<TestAdvice> {
-    let k_base = coords.len().checked_sub(pairs::coords_of(&f.id)?.len())?;
+    let k_base = coords.len().checked_sub(f.id.coords().len())?;
     let all: Vec<Point> = train.iter().chain(held).copied().collect();
     design::advise(setup, f, coords, k_base, &all)
 }
@@ -1158,7 +1007,11 @@ fn checked_effects(
         let e = effect(id).ok_or_else(|| {
             DiagnoseError::BadInput(format!(
                 "unknown effect '{id}' (known: {})",
-                EFFECTS.iter().map(|e| e.id).collect::<Vec<_>>().join(", ")
+                EFFECTS
+                    .iter()
+                    .map(|e| e.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ))
         })?;
         if !effects.contains(&e) {
@@ -1171,7 +1024,7 @@ fn checked_effects(
 }
 
 /// Candidates the model could not run, with why.
-type Failed = Vec<(String, String)>;
+type Failed = Vec<(Hypothesis, String)>;
 
 /// A scanned point: the magnitude at `t`, the `k - 1` shape parameters at typical.
 fn scan_theta(t: f64, k: usize) -> Vec<f64> {
@@ -1189,7 +1042,7 @@ fn scan(
 ) -> (Vec<Scanned>, Failed, Vec<limits::ScanRuns>) {
     let mut sets = vec![];
     for e in effects {
-        let c = effect_coords(e);
+        let c = e.coords();
         sets.extend(
             SCAN.iter()
                 .map(|&t| setup.params_at(start, &c, &scan_theta(t, c.len()))),
@@ -1211,9 +1064,9 @@ fn scan(
             .min_by(|a, b| a.1.norm_squared().total_cmp(&b.1.norm_squared()));
         match best {
             Some((t, r0)) => {
-                let coords = effect_coords(e);
+                let coords = e.coords();
                 scanned.push(Scanned {
-                    id: e.id.to_string(),
+                    id: Hypothesis::Single(e.id),
                     theta0: scan_theta(t, coords.len()),
                     coords,
                     r0,
@@ -1221,26 +1074,13 @@ fn scan(
                 })
             }
             None => failed.push((
-                e.id.to_string(),
+                Hypothesis::Single(e.id),
                 "the model failed at every scanned value".to_string(),
             )),
         }
         all.push((*e, vals));
     }
     (scanned, failed, all)
-}
-
-/// An effect's parameters as fitted coordinates.
-fn effect_coords(e: &Effect) -> Vec<Coord> {
-    e.parameters
-        .iter()
-        .map(|&par| Coord {
-            vr: by_name(par.name)
-                .expect("effect parameters are model parameters")
-                .vr,
-            par,
-        })
-        .collect()
 }
 
 /// Each candidate's criterion on each amplitude's training points alone, from its training
@@ -1260,7 +1100,7 @@ fn rank_per_amplitude(
                 .filter(|&i| train[i].amplitude_pct == a)
                 .collect();
             let n = 2 * idx.len();
-            let mut scored: Vec<(String, f64)> = fits
+            let mut scored: Vec<(Hypothesis, f64)> = fits
                 .iter()
                 .filter(|f| f.train_residuals.len() == 2 * train.len())
                 .map(|f| {
@@ -1275,19 +1115,21 @@ fn rank_per_amplitude(
                         .iter()
                         .filter(|p| !BASE_CANDIDATES.contains(&p.name.as_str()))
                         .count();
-                    (f.id.clone(), criterion_of(opts.criterion, ssr, n, k))
+                    (f.id, criterion_of(opts.criterion, ssr, n, k))
                 })
                 .collect();
             scored.sort_by(|x, y| x.1.total_cmp(&y.1));
             let base = scored
                 .iter()
-                .find(|s| s.0 == "base")
+                .find(|s| s.0.is_base())
                 .map_or(f64::NAN, |s| s.1);
             AmplitudeRanking {
                 amplitude_pct: a,
-                best: scored.first().map_or("base".into(), |s| s.0.clone()),
+                best: scored
+                    .first()
+                    .map_or(Hypothesis::Base.to_string(), |s| s.0.to_string()),
                 vs_base: scored.first().map_or(0.0, |s| s.1 - base),
-                runner_up: scored.get(1).map(|s| s.0.clone()),
+                runner_up: scored.get(1).map(|s| s.0.to_string()),
             }
         })
         .collect()
@@ -1312,7 +1154,7 @@ fn calibration_points(train: &[Point]) -> Vec<Point> {
 /// `calibrated` (off).
 fn base_of(fit: &CandidateFit, calibrated: &Parameters) -> Parameters {
     let mut base = fit.model;
-    for c in pairs::coords_of(&fit.id).unwrap_or_default() {
+    for c in fit.id.coords() {
         if let Some(v) = calibrated.get_real(c.vr) {
             base.set_real(c.vr, v);
         }
@@ -1360,7 +1202,7 @@ fn refit_jointly(
         t0.elapsed().as_secs_f64(),
         joint
             .iter()
-            .map(|s| s.id.as_str())
+            .map(|s| s.id.to_string())
             .collect::<Vec<_>>()
             .join(", "),
         k_base
@@ -1430,7 +1272,7 @@ fn final_estimates(
     setup: &Setup,
     start: &Parameters,
     fits: &[CandidateFit],
-    ids: &[&str],
+    ids: &[Hypothesis],
     sensitivities: &[BaseSensitivity],
     opts: &DiagnoseOptions,
     t0: &std::time::Instant,
@@ -1466,7 +1308,7 @@ fn final_estimates(
         t0.elapsed().as_secs_f64(),
         targets
             .iter()
-            .map(|f| f.id.as_str())
+            .map(|f| f.id.to_string())
             .collect::<Vec<_>>()
             .join(" and "),
         base.iter()
@@ -1478,7 +1320,7 @@ fn final_estimates(
     targets
         .par_iter()
         .filter_map(|f| {
-            let effect = if f.id == "base" { vec![] } else { pairs::coords_of(&f.id)? };
+            let effect = f.id.coords();
             let mut g = fit::fit_with_prior(setup, f, &base, &effect, opts.base_uncertainty, opts);
             calibrate::set_start_values(&mut g, start);
             g.criterion = f.criterion;
@@ -1505,7 +1347,10 @@ fn coords_of_fit(f: &CandidateFit, base: &[Coord]) -> Option<(Vec<Coord>, usize)
         .iter()
         .any(|p| BASE_CANDIDATES.contains(&p.name.as_str()));
     let mut coords = if joint { base.to_vec() } else { vec![] };
-    coords.extend(pairs::coords_of(&f.id)?);
+    if f.id.is_base() {
+        return None;
+    }
+    coords.extend(f.id.coords());
     (coords.len() == f.parameters.len()).then_some((coords, if joint { 0 } else { base.len() }))
 }
 
@@ -1513,19 +1358,19 @@ fn coords_of_fit(f: &CandidateFit, base: &[Coord]) -> Option<(Vec<Coord>, usize)
 /// `sources` found (the first that has a parameter gives it; a base parameter none has
 /// stays at its start); no Jacobian to start with, and the first source's residuals as the
 /// start's (right when that fit ran on the same base values).
-fn joint_from(base: &[Coord], sources: &[&CandidateFit], id: &str) -> Option<Scanned> {
-    if base.is_empty() {
+fn joint_from(base: &[Coord], sources: &[&CandidateFit], id: Hypothesis) -> Option<Scanned> {
+    if base.is_empty() || id.is_base() {
         return None;
     }
     let mut coords = base.to_vec();
-    coords.extend(pairs::coords_of(id)?);
+    coords.extend(id.coords());
     let theta0: Vec<f64> = coords
         .iter()
         .map(|c| pairs::found_theta(c, sources).unwrap_or(0.0))
         .collect();
     let r0 = sources.first()?.train_residuals.clone();
     Some(Scanned {
-        id: id.to_string(),
+        id,
         coords,
         theta0,
         r0,
@@ -1545,12 +1390,12 @@ fn score_held_out(
     for (f, r) in fits.iter_mut().zip(simulate(cfg, &models, held)) {
         match r {
             Ok(errs) => set_held_out(f, errs),
-            Err(e) if f.id == "base" => {
+            Err(e) if f.id.is_base() => {
                 return Err(DiagnoseError::Model(format!(
                     "the base model on the held-out points: {e}"
                 )))
             }
-            Err(e) => failed.push((f.id.clone(), format!("held-out points: {e}"))),
+            Err(e) => failed.push((f.id, format!("held-out points: {e}"))),
         }
     }
     fits.retain(|f| !f.held_out.is_empty());
@@ -1631,53 +1476,130 @@ fn held_score(f: &CandidateFit, deg_per_db: f64) -> f64 {
     (f.held_rms_dB.powi(2) + (f.held_rms_deg / deg_per_db).powi(2)).sqrt()
 }
 
+/// What the ranking, the held-out check and the adequacy test conclude, typed: the
+/// boundary's [`Verdict`] spells its hypotheses as strings ([`Ruling::verdict`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum Ruling {
+    NoEffect,
+    Named(Hypothesis),
+    /// Best first.
+    Ambiguous(Vec<Hypothesis>),
+    WorseOnHeldOut(Hypothesis),
+    /// The model judged (the extended model) and what it leaves.
+    PartlyExplained(Box<Remainder>),
+}
+
+impl Ruling {
+    /// The hypothesis the ruling rests on: the named one, the best of the look-alikes, else
+    /// the base model.
+    pub(super) fn pick(&self) -> Hypothesis {
+        match self {
+            Ruling::Named(h) => *h,
+            Ruling::Ambiguous(hs) => hs[0],
+            _ => Hypothesis::Base,
+        }
+    }
+
+    /// The extended model: the pick, the judged model of "partly explained", the base model
+    /// for "no effect" and "worse on held-out".
+    pub(super) fn extended(&self) -> Hypothesis {
+        match self {
+            Ruling::PartlyExplained(r) => r.model,
+            r => r.pick(),
+        }
+    }
+
+    /// The verdict as the boundary spells it.
+    pub(super) fn verdict(self) -> Verdict {
+        match self {
+            Ruling::NoEffect => Verdict::NoEffect,
+            Ruling::Named(h) => Verdict::Named(h.to_string()),
+            Ruling::Ambiguous(hs) => Verdict::Ambiguous(hs.iter().map(|h| h.to_string()).collect()),
+            Ruling::WorseOnHeldOut(h) => Verdict::WorseOnHeldOut(h.to_string()),
+            Ruling::PartlyExplained(r) => Verdict::PartlyExplained(r),
+        }
+    }
+
+    /// The verdict's kind as in the JSON.
+    pub(super) fn kind(&self) -> &'static str {
+        match self {
+            Ruling::NoEffect => "no_effect",
+            Ruling::Named(_) => "named",
+            Ruling::Ambiguous(_) => "ambiguous",
+            Ruling::WorseOnHeldOut(_) => "worse_on_held_out",
+            Ruling::PartlyExplained(_) => "partly_explained",
+        }
+    }
+}
+
+/// A decision: the ruling, its explanation, the test that would separate look-alikes.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Decision {
+    pub ruling: Ruling,
+    pub explanation: String,
+    pub separating_test: Option<String>,
+}
+
+impl Decision {
+    fn new(ruling: Ruling, explanation: String, separating_test: Option<String>) -> Self {
+        Decision {
+            ruling,
+            explanation,
+            separating_test,
+        }
+    }
+}
+
+/// The fit of hypothesis `h` among `fits`.
+fn fit_of(fits: &[CandidateFit], h: Hypothesis) -> Option<&CandidateFit> {
+    fits.iter().find(|f| f.id == h)
+}
+
+/// The base model's fit among `fits` (always kept).
+fn base_fit(fits: &[CandidateFit]) -> &CandidateFit {
+    fit_of(fits, Hypothesis::Base).expect("base is kept")
+}
+
 /// Look-alikes the training part cannot tell apart (an ambiguous verdict) are ordered by how
 /// well they predict the held-out part, which is what their separating test looks at when the
 /// held-out part is the band above the training band (or another amplitude); the extended
 /// model is the best of them there, and the explanation says that this choice was made on
 /// the held-out part (so that part no longer measures the chosen model independently).
-fn order_by_held_out(
-    decided: (Verdict, String, Option<String>),
-    fits: &[CandidateFit],
-    opts: &DiagnoseOptions,
-) -> (Verdict, String, Option<String>) {
-    let (Verdict::Ambiguous(ids), why, test) = decided else {
+fn order_by_held_out(decided: Decision, fits: &[CandidateFit], opts: &DiagnoseOptions) -> Decision {
+    let Ruling::Ambiguous(ids) = &decided.ruling else {
         return decided;
     };
-    let score = |id: &str| {
-        fits.iter()
-            .find(|f| f.id == id)
-            .map_or(f64::INFINITY, |f| held_score(f, opts.deg_per_db))
-    };
+    let score =
+        |id: Hypothesis| fit_of(fits, id).map_or(f64::INFINITY, |f| held_score(f, opts.deg_per_db));
     let mut ordered = ids.clone();
-    ordered.sort_by(|a, b| score(a).total_cmp(&score(b)));
-    let rms = |id: &str| {
-        fits.iter().find(|f| f.id == id).map_or(String::new(), |f| {
+    ordered.sort_by(|a, b| score(*a).total_cmp(&score(*b)));
+    let rms = |id: Hypothesis| {
+        fit_of(fits, id).map_or(String::new(), |f| {
             format!("{id} {:.3} dB / {:.2} deg", f.held_rms_dB, f.held_rms_deg)
         })
     };
     let why = format!(
-        "{why}; on the held-out part they predict RMS {}: the extended model uses {}, chosen on the held-out part among the look-alikes (its held-out errors below are therefore not an independent check)",
-        ordered.iter().map(|i| rms(i)).collect::<Vec<_>>().join(", "),
+        "{}; on the held-out part they predict RMS {}: the extended model uses {}, chosen on the held-out part among the look-alikes (its held-out errors below are therefore not an independent check)",
+        decided.explanation,
+        ordered.iter().map(|i| rms(*i)).collect::<Vec<_>>().join(", "),
         ordered[0]
     );
-    (Verdict::Ambiguous(ordered), why, test)
+    Decision::new(Ruling::Ambiguous(ordered), why, decided.separating_test)
 }
 
 /// A named (or ambiguous-best) effect whose extended model predicts the held-out part worse
 /// than the base model is not the cause: the verdict says so and keeps the base model.
 fn confirm_on_held_out(
-    decided: (Verdict, String, Option<String>),
+    decided: Decision,
     fits: &[CandidateFit],
     opts: &DiagnoseOptions,
-) -> (Verdict, String, Option<String>) {
-    let id = match &decided.0 {
-        Verdict::Named(id) => id.clone(),
-        Verdict::Ambiguous(ids) => ids[0].clone(),
+) -> Decision {
+    let id = match &decided.ruling {
+        Ruling::Named(_) | Ruling::Ambiguous(_) => decided.ruling.pick(),
         _ => return decided,
     };
-    let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
-    let Some(ext) = fits.iter().find(|f| f.id == id) else {
+    let base = base_fit(fits);
+    let Some(ext) = fit_of(fits, id) else {
         return decided;
     };
     let (b, e) = (
@@ -1695,42 +1617,42 @@ fn confirm_on_held_out(
     if let (Some(lb), Some(le)) = (log_score(base, opts), log_score(ext, opts)) {
         if le < lb {
             let mut d = decided;
-            d.1 += &format!(
+            d.explanation += &format!(
                 "; its held-out RMS is worse than the base model's ({:.3} dB / {:.2} deg against {:.3} dB / {:.2} deg), but only where its own prediction is uncertain: with each model's predictive uncertainty it predicts the held-out part better (log score {le:.1} against {lb:.1})",
                 ext.held_rms_dB, ext.held_rms_deg, base.held_rms_dB, base.held_rms_deg
             );
             return d;
         }
     }
-    (
-        Verdict::WorseOnHeldOut(id.clone()),
+    Decision::new(
+        Ruling::WorseOnHeldOut(id),
         format!(
             "{id} fits the training part best ({}), but the extended model predicts the held-out part WORSE than the base model (RMS {:.3} dB / {:.2} deg against {:.3} dB / {:.2} deg): it is not named as the cause and the base model is kept; the training gain came from the effect absorbing something the candidates do not describe (a base parameter off, or another effect)",
-            decided.1, ext.held_rms_dB, ext.held_rms_deg, base.held_rms_dB, base.held_rms_deg
+            decided.explanation, ext.held_rms_dB, ext.held_rms_deg, base.held_rms_dB, base.held_rms_deg
         ),
-        decided.2,
+        decided.separating_test,
     )
 }
 
-/// The verdict from the ranked fits (best first): verdict, explanation, separating test.
-fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Option<String>) {
+/// The decision from the ranked fits (best first): the ruling, its explanation and the
+/// separating test.
+fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> Decision {
     let name = opts.criterion.name();
-    let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
+    let base = base_fit(fits);
     // An effect at a token value does not count, nor a pair that does not beat each of its
     // members by the margin (`pairs::eligible`).
     let effects: Vec<&CandidateFit> = fits
         .iter()
-        .filter(|f| f.id != "base" && pairs::eligible(f, fits, opts.margin))
+        .filter(|f| !f.id.is_base() && pairs::eligible(f, fits, opts.margin))
         .collect();
-    let token: Vec<&str> = fits
+    let token: Vec<String> = fits
         .iter()
         .filter(|f| {
-            f.id != "base"
-                && !is_pair(&f.id)
+            pairs::single(f).is_some()
                 && f.criterion <= base.criterion - opts.margin
                 && !pairs::eligible(f, fits, opts.margin)
         })
-        .map(|f| f.id.as_str())
+        .map(|f| f.id.to_string())
         .collect();
     let token = if token.is_empty() {
         String::new()
@@ -1755,8 +1677,8 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
                 )
             })
             .unwrap_or_default();
-        return (
-            Verdict::NoEffect,
+        return Decision::new(
+            Ruling::NoEffect,
             format!("no effect needed: no candidate improves the {name} of the base model by the margin {}{by}{token}", opts.margin),
             None,
         );
@@ -1779,9 +1701,9 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
                 )
             })
             .unwrap_or_default();
-        let d = pairs::description(&best.id);
-        return (
-            Verdict::Named(best.id.clone()),
+        let d = best.id.description();
+        return Decision::new(
+            Ruling::Named(best.id),
             format!(
                 "the cause is {} ({d}): {}; it beats the base model by {:.1} in {name}{runner}{token}",
                 best.id,
@@ -1791,14 +1713,17 @@ fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Op
             None,
         );
     }
-    let mut ids = vec![best.id.clone()];
-    ids.extend(close.iter().map(|f| f.id.clone()));
-    let test = separating_test(&best.id, &close[0].id);
-    (
-        Verdict::Ambiguous(ids.clone()),
+    let mut ids = vec![best.id];
+    ids.extend(close.iter().map(|f| f.id));
+    let test = best.id.separating_test(Some(close[0].id)).to_string();
+    Decision::new(
+        Ruling::Ambiguous(ids.clone()),
         format!(
             "{} explain the data equally well (within {} in {name}; best {}: {}){token}",
-            ids.join(" and "),
+            ids.iter()
+                .map(|h| h.to_string())
+                .collect::<Vec<_>>()
+                .join(" and "),
             opts.margin,
             best.id,
             describe_values(best),
@@ -1813,7 +1738,7 @@ mod tests {
 
     #[test]
     fn the_candidates_are_the_models_effect_catalogue_and_fit_its_parameters() {
-        let ids: Vec<&str> = EFFECTS.iter().map(|e| e.id).collect();
+        let ids: Vec<&str> = EFFECTS.iter().map(|e| e.name()).collect();
         let catalogue: Vec<&str> = servovalve::effects::EFFECTS.iter().map(|e| e.id).collect();
         let (mut a, mut b) = (ids.clone(), catalogue.clone());
         a.sort();
@@ -1823,7 +1748,7 @@ mod tests {
         d.sort();
         assert_eq!(d, b, "every effect is a default candidate");
         for e in EFFECTS {
-            let model = servovalve::effects::effect(e.id).unwrap();
+            let model = servovalve::effects::effect(e.name()).unwrap();
             for p in e.parameters {
                 assert!(
                     model.parameters.contains(&p.name),
@@ -1840,8 +1765,9 @@ mod tests {
     /// A fit of `id` with its parameters at their typical values (strong, see
     /// `pairs::strong`); shared with the pairs' tests.
     pub(super) fn fit(id: &str, criterion: f64) -> CandidateFit {
-        let parameters = pairs::coords_of(id)
-            .unwrap_or_default()
+        let parameters = Hypothesis::parse(id)
+            .unwrap()
+            .coords()
             .iter()
             .map(|c| FittedParameter {
                 name: c.par.name.into(),
@@ -1855,7 +1781,7 @@ mod tests {
             })
             .collect();
         CandidateFit {
-            id: id.into(),
+            id: Hypothesis::parse(id).unwrap(),
             parameters,
             ssr: 1.0,
             criterion,
@@ -1874,10 +1800,15 @@ mod tests {
         }
     }
 
+    /// A decision as the boundary spells it: verdict, explanation, separating test.
+    fn split(d: Decision) -> (Verdict, String, Option<String>) {
+        (d.ruling.verdict(), d.explanation, d.separating_test)
+    }
+
     fn verdict(fits: &[(&str, f64)]) -> (Verdict, Option<String>) {
         let mut f: Vec<CandidateFit> = fits.iter().map(|(i, c)| fit(i, *c)).collect();
         f.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-        let (v, _, t) = decide(&f, &DiagnoseOptions::default());
+        let (v, _, t) = split(decide(&f, &DiagnoseOptions::default()));
         (v, t)
     }
 
@@ -1917,7 +1848,11 @@ mod tests {
     #[test]
     fn an_extension_worse_only_where_its_prediction_is_uncertain_is_kept() {
         let opts = DiagnoseOptions::default();
-        let named = (Verdict::Named("delay".into()), String::new(), None);
+        let named = Decision::new(
+            Ruling::Named(Hypothesis::Single(EffectId::Delay)),
+            String::new(),
+            None,
+        );
         // The base is off by 2 deg everywhere; the extension is right but at one point, 10 deg
         // off where its own prediction has a 30 deg sd: worse by RMS, better by the log score.
         let base = held("base", &[(0.0, 2.0); 9], &[(0.01, 0.1); 9]);
@@ -1927,7 +1862,11 @@ mod tests {
         sd[8] = (0.01, 30.0);
         let ext = held("delay", &errs, &sd);
         assert!(held_score(&ext, opts.deg_per_db) > held_score(&base, opts.deg_per_db));
-        let (v, why, _) = confirm_on_held_out(named.clone(), &[ext.clone(), base.clone()], &opts);
+        let (v, why, _) = split(confirm_on_held_out(
+            named.clone(),
+            &[ext.clone(), base.clone()],
+            &opts,
+        ));
         assert_eq!(v, Verdict::Named("delay".into()));
         assert!(
             why.contains("only where its own prediction is uncertain"),
@@ -1935,11 +1874,15 @@ mod tests {
         );
         // Certain of it there: refused.
         let sure = held("delay", &errs, &[(0.01, 0.1); 9]);
-        let (v, _, _) = confirm_on_held_out(named.clone(), &[sure, base.clone()], &opts);
+        let (v, _, _) = split(confirm_on_held_out(
+            named.clone(),
+            &[sure, base.clone()],
+            &opts,
+        ));
         assert_eq!(v, Verdict::WorseOnHeldOut("delay".into()));
         // Without predictive variances, the RMS decides.
         let plain = held("delay", &errs, &[]);
-        let (v, _, _) = confirm_on_held_out(named, &[plain, base], &opts);
+        let (v, _, _) = split(confirm_on_held_out(named, &[plain, base], &opts));
         assert_eq!(v, Verdict::WorseOnHeldOut("delay".into()));
     }
 
@@ -1971,7 +1914,7 @@ mod tests {
         token.parameters[0].value = 1e-5; // below the weak value 3.2e-5 s
         let mut f = vec![fit("base", 0.0), token, fit("friction", -15.0)];
         f.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-        let (v, why, _) = decide(&f, &DiagnoseOptions::default());
+        let (v, why, _) = split(decide(&f, &DiagnoseOptions::default()));
         assert_eq!(v, Verdict::Named("friction".into()), "{why}");
         assert!(
             why.contains("eddy improves the fit only at a token value"),
@@ -1989,13 +1932,13 @@ mod tests {
         (hyst.held_rms_dB, hyst.held_rms_deg) = (0.55, 7.8);
         let fits = vec![hyst.clone(), base.clone()];
         let opts = DiagnoseOptions::default();
-        let (v, why, _) = confirm_on_held_out(decide(&fits, &opts), &fits, &opts);
+        let (v, why, _) = split(confirm_on_held_out(decide(&fits, &opts), &fits, &opts));
         assert_eq!(v, Verdict::WorseOnHeldOut("hysteresis".into()));
         assert!(why.contains("WORSE") && why.contains("7.80"), "{why}");
         // Better on the held-out part: the named effect stands.
         (hyst.held_rms_dB, hyst.held_rms_deg) = (0.1, 1.0);
         let fits = vec![hyst, base];
-        let (v, _, _) = confirm_on_held_out(decide(&fits, &opts), &fits, &opts);
+        let (v, _, _) = split(confirm_on_held_out(decide(&fits, &opts), &fits, &opts));
         assert_eq!(v, Verdict::Named("hysteresis".into()));
     }
 

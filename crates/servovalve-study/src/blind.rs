@@ -64,12 +64,15 @@ use servovalve::variables::by_name;
 use servovalve_bench::rng::Rng;
 use servovalve_bench::synth;
 use servovalve_data::data::{self, Dataset};
-use servovalve_ident::diagnose::{self, diagnose, DiagnoseOptions, Diagnosis, Verdict};
+use servovalve_ident::diagnose::{
+    self, diagnose, DiagnoseOptions, Diagnosis, EffectId, Hypothesis, LookAlike, Verdict,
+};
+use EffectId::{Air, Coil, Delay, Eddy, FlapperMode, Friction, Hysteresis, Sensor};
 
 /// A hidden effect: its id (of [`diagnose::EFFECTS`]), the parameter and the true value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hidden {
-    pub id: &'static str,
+    pub id: EffectId,
     pub parameter: &'static str,
     pub value: f64,
 }
@@ -129,7 +132,7 @@ const fn case_on_grid(
 /// amplitude-dependent effect (hysteresis, friction: largest at small amplitude).
 pub const LOW_AMPLITUDES: [f64; 3] = [1.0, 3.0, 10.0];
 
-const fn h(id: &'static str, parameter: &'static str, value: f64) -> Hidden {
+const fn h(id: EffectId, parameter: &'static str, value: f64) -> Hidden {
     Hidden {
         id,
         parameter,
@@ -180,53 +183,48 @@ pub const P_T: f64 = 1e5;
 ///   half the supply (10.5 bar), its further test: +-8.5 % with both.
 pub const CASES: [Case; 18] = [
     case_on_grid("none", &[], 101, P_S),
-    case_on_grid("delay", &[h("delay", "tau_d", 1.6e-4)], 102, P_S),
-    case_on_grid("eddy", &[h("eddy", "tau_m", 3e-4)], 103, P_S),
-    case_on_grid("coil", &[h("coil", "L_c", 0.08)], 104, P_S),
-    case_on_grid(
-        "hysteresis 3 %",
-        &[h("hysteresis", "w_h", 2.4e-3)],
-        105,
-        P_S,
-    ),
-    case_on_grid("hysteresis 1 %", &[h("hysteresis", "w_h", 8e-4)], 106, P_S),
-    case_on_grid("flapper_mode", &[h("flapper_mode", "m_f", 0.015)], 107, P_S),
-    case_on_grid("sensor", &[h("sensor", "f_sensor", 1100.0)], 108, P_S),
-    case_on_grid("friction", &[h("friction", "F_c", 2.3)], 109, P_S),
-    case_on_grid("friction 5 N", &[h("friction", "F_c", 5.0)], 113, P_S),
-    case_on_grid("air", &[h("air", "air_fraction", 0.05)], 110, AIR_SUPPLY),
+    case_on_grid("delay", &[h(Delay, "tau_d", 1.6e-4)], 102, P_S),
+    case_on_grid("eddy", &[h(Eddy, "tau_m", 3e-4)], 103, P_S),
+    case_on_grid("coil", &[h(Coil, "L_c", 0.08)], 104, P_S),
+    case_on_grid("hysteresis 3 %", &[h(Hysteresis, "w_h", 2.4e-3)], 105, P_S),
+    case_on_grid("hysteresis 1 %", &[h(Hysteresis, "w_h", 8e-4)], 106, P_S),
+    case_on_grid("flapper_mode", &[h(FlapperMode, "m_f", 0.015)], 107, P_S),
+    case_on_grid("sensor", &[h(Sensor, "f_sensor", 1100.0)], 108, P_S),
+    case_on_grid("friction", &[h(Friction, "F_c", 2.3)], 109, P_S),
+    case_on_grid("friction 5 N", &[h(Friction, "F_c", 5.0)], 113, P_S),
+    case_on_grid("air", &[h(Air, "air_fraction", 0.05)], 110, AIR_SUPPLY),
     case_on_grid(
         "delay+sensor",
-        &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)],
+        &[h(Delay, "tau_d", 1.2e-4), h(Sensor, "f_sensor", 900.0)],
         111,
         P_S,
     ),
     case_on_grid(
         "eddy+flapper_mode",
-        &[h("eddy", "tau_m", 2.5e-4), h("flapper_mode", "m_f", 0.013)],
+        &[h(Eddy, "tau_m", 2.5e-4), h(FlapperMode, "m_f", 0.013)],
         112,
         P_S,
     ),
     low_amplitudes(
         "hysteresis 1 % at low amplitudes",
-        &[h("hysteresis", "w_h", 8e-4)],
+        &[h(Hysteresis, "w_h", 8e-4)],
         106,
     ),
     low_amplitudes(
         "friction at low amplitudes",
-        &[h("friction", "F_c", 2.3)],
+        &[h(Friction, "F_c", 2.3)],
         109,
     ),
     low_amplitudes(
         "friction 5 N at low amplitudes",
-        &[h("friction", "F_c", 5.0)],
+        &[h(Friction, "F_c", 5.0)],
         113,
     ),
     Case {
         f_max_Hz: Some(2e3),
         ..case_on_grid(
             "delay+sensor to 2 kHz",
-            &[h("delay", "tau_d", 1.2e-4), h("sensor", "f_sensor", 900.0)],
+            &[h(Delay, "tau_d", 1.2e-4), h(Sensor, "f_sensor", 900.0)],
             111,
             P_S,
         )
@@ -235,7 +233,7 @@ pub const CASES: [Case; 18] = [
         extra_supplies_Pa: &[AIR_SECOND_SUPPLY],
         ..case_on_grid(
             "air at two supply pressures",
-            &[h("air", "air_fraction", 0.05)],
+            &[h(Air, "air_fraction", 0.05)],
             110,
             AIR_SUPPLY,
         )
@@ -294,23 +292,32 @@ pub const PERTURBATION: f64 = 0.05;
 /// (a first-order lag loses gain in the training band already), and everything with the
 /// flapper mode (a resonance) or air (which softens the pilot stage). A pair is ambiguous
 /// only with pairs of the same classes, member by member.
-pub const LOOK_ALIKES: [&[&str]; 3] = [
-    &["eddy", "coil"],
-    &["hysteresis", "friction"],
-    &["delay", "sensor"],
-];
+/// They are the diagnosis' catalogue's classes ([`LookAlike`], one column of
+/// [`diagnose::EFFECTS`]).
+pub const LOOK_ALIKES: [LookAlike; 3] = LookAlike::SHARED;
 
-/// An effect's look-alike class: the first member of its [`LOOK_ALIKES`] class, or itself.
+/// An effect's look-alike class: the first member of its [`LOOK_ALIKES`] class, or itself
+/// (an id that names no effect: itself).
 pub fn class_of(id: &str) -> &str {
-    LOOK_ALIKES
-        .iter()
-        .find(|c| c.contains(&id))
-        .map_or(id, |c| c[0])
+    match EffectId::parse(id) {
+        Some(e) if e.effect().look_alike != LookAlike::Alone => {
+            e.effect().look_alike.members()[0].name()
+        }
+        Some(e) => e.name(),
+        None => id,
+    }
 }
 
 /// A candidate id's classes, member by member (a pair `"a+b"` gives both, sorted).
 fn classes(id: &str) -> Vec<&str> {
-    let mut v: Vec<&str> = id.split('+').map(class_of).collect();
+    let mut v: Vec<&str> = match Hypothesis::parse(id) {
+        Some(h) if !h.is_base() => h
+            .members()
+            .into_iter()
+            .map(|e| class_of(e.name()))
+            .collect(),
+        _ => vec![id],
+    };
     v.sort();
     v
 }
@@ -474,8 +481,8 @@ pub fn make_data(case: &Case, grid: &Grid, dir: &Path) -> Result<Dataset, String
 pub fn expected_id(case: &Case) -> String {
     match case.hidden {
         [] => "none".into(),
-        [e] => e.id.into(),
-        [a, b] => diagnose::pair_id(a.id, b.id),
+        [e] => e.id.to_string(),
+        [a, b] => Hypothesis::pair(a.id, b.id).to_string(),
         more => panic!(
             "{}: a case hides at most two effects, not {}",
             case.name,

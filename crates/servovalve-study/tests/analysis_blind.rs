@@ -157,7 +157,7 @@ fn the_acceptance_refuses_a_wrong_name_and_a_look_alike_outside_its_class() {
     }
     for c in CASES {
         for h in c.hidden {
-            let e = servovalve_ident::diagnose::effect(h.id).unwrap();
+            let e = h.id.effect();
             let p = e.parameters.iter().find(|p| p.name == h.parameter).unwrap();
             for s in [0.25, 1.0, 4.0] {
                 assert!(

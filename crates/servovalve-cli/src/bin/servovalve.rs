@@ -646,7 +646,7 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
                 "--candidates: unknown effect '{bad}' (known: {})",
                 diagnose::EFFECTS
                     .iter()
-                    .map(|e| e.id)
+                    .map(|e| e.name())
                     .collect::<Vec<_>>()
                     .join(", ")
             )));

@@ -26,13 +26,13 @@
 //! candidates came closest.
 
 pub use super::tuning::{CLOSEST, FIT_RATIO, NOISE, POINT_SIGMAS};
-use super::{rms, CandidateFit, Point, PointError};
+use super::{rms, CandidateFit, Hypothesis, Point, PointError};
 
 /// A candidate that came close, with what it leaves.
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Closest {
-    pub id: String,
+    pub id: Hypothesis,
     /// Its criterion against the calibrated base model (negative: better).
     pub vs_base: f64,
     pub train_rms_dB: f64,
@@ -46,7 +46,7 @@ pub struct Closest {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Remainder {
     /// The model judged ("base", an effect or a pair): the extended model.
-    pub model: String,
+    pub model: Hypothesis,
     /// The verdict the ranking alone gave ("no_effect", "named", "ambiguous",
     /// "worse_on_held_out").
     pub ranking_verdict: String,
@@ -181,13 +181,13 @@ pub fn remainder(
         .iter()
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(e, _)| *e)?;
-    let base = all.iter().find(|c| c.id == "base").map(|b| b.criterion);
+    let base = all.iter().find(|c| c.id.is_base()).map(|b| b.criterion);
     let closest = all
         .iter()
-        .filter(|c| c.id != "base")
+        .filter(|c| !c.id.is_base())
         .take(CLOSEST)
         .map(|c| Closest {
-            id: c.id.clone(),
+            id: c.id,
             vs_base: base.map_or(f64::NAN, |b| c.criterion - b),
             train_rms_dB: c.train_rms_dB,
             train_rms_deg: c.train_rms_deg,
@@ -196,7 +196,7 @@ pub fn remainder(
         })
         .collect();
     Some(Remainder {
-        model: f.id.clone(),
+        model: f.id,
         ranking_verdict: ranking_verdict.to_string(),
         train_rms_dB: f.train_rms_dB,
         train_rms_deg: f.train_rms_deg,
@@ -215,7 +215,7 @@ pub fn remainder(
 
 /// The remainder in words (one sentence, no trailing period).
 pub fn text(r: &Remainder) -> String {
-    let model = if r.model == "base" {
+    let model = if r.model.is_base() {
         "the calibrated base model".to_string()
     } else {
         format!("the best catalogue model ({})", r.model)

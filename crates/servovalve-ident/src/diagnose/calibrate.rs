@@ -31,7 +31,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::fit::{fit_candidate, Coord, Scanned, Setup};
-use super::{CandidateFit, DiagnoseError, DiagnoseOptions, EffectParameter};
+use super::{CandidateFit, DiagnoseError, DiagnoseOptions, EffectParameter, Hypothesis};
 use servovalve::params::Parameters;
 use servovalve::variables::by_name;
 
@@ -147,7 +147,7 @@ pub(super) fn calibrate(
         base_only(setup, start, opts, &r0)
     } else {
         let s = Scanned {
-            id: "base".into(),
+            id: Hypothesis::Base,
             theta0: vec![0.0; coords.len()],
             coords: coords.clone(),
             r0: r0.clone(),
@@ -170,7 +170,7 @@ pub(super) fn calibrate(
             base_only(full, &fit.model, opts, &r)
         } else {
             let s = Scanned {
-                id: "base".into(),
+                id: Hypothesis::Base,
                 theta0: fit
                     .parameters
                     .iter()
@@ -256,7 +256,7 @@ fn base_only(
     let g = (0..n / 2).map(|i| r0[2 * i]);
     let ph = (0..n / 2).map(|i| r0[2 * i + 1] * setup.deg_per_db);
     CandidateFit {
-        id: "base".into(),
+        id: Hypothesis::Base,
         parameters: vec![],
         ssr,
         criterion: setup.criterion(opts.criterion, r0, 0),

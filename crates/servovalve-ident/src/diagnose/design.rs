@@ -18,8 +18,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::catalogue::TestKind;
 use super::fit::{sensitivities, Coord, Setup};
-use super::{simulate, CandidateFit, DetectionLimit, Point};
+use super::{simulate, CandidateFit, DetectionLimit, EffectId, Point};
 use servovalve_data::data::BodePoint;
 
 pub use super::tuning::ADVICE_WIDTH;
@@ -45,7 +46,7 @@ pub struct TestAdvice {
 /// detectable within its range).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DetectionGain {
-    pub effect: String,
+    pub effect: EffectId,
     pub parameter: String,
     pub unit: String,
     pub now: Option<f64>,
@@ -55,7 +56,7 @@ pub struct DetectionGain {
 
 /// The test for an effect of class `effect` (see the module docs): its points (each at its
 /// supply pressure) and its description.
-fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, String) {
+fn test_for(effect: EffectId, setup: &Setup, all: &[Point]) -> (Vec<Point>, String) {
     let freqs = |pts: &[Point]| {
         let mut f: Vec<f64> = pts.iter().map(|p| p.meas.frequency_Hz).collect();
         f.sort_by(f64::total_cmp);
@@ -84,8 +85,8 @@ fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, String) 
             })
             .collect()
     };
-    match effect {
-        "hysteresis" | "friction" => {
+    match effect.effect().test {
+        TestKind::SmallAmplitude => {
             let a_min = amps(setup.train)[0];
             let a = [a_min / 10.0, 3.0 * a_min / 10.0];
             (
@@ -96,7 +97,7 @@ fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, String) 
                 ),
             )
         }
-        "air" => {
+        TestKind::LowerSupply => {
             // Half the lowest supply of the training points, the same points.
             let p_s = setup
                 .train
@@ -112,7 +113,7 @@ fn test_for(effect: &str, setup: &Setup, all: &[Point]) -> (Vec<Point>, String) 
                 ),
             )
         }
-        _ => {
+        TestKind::AboveBand => {
             let f_top = freqs(all).last().copied().unwrap_or(1.0);
             let f: Vec<f64> = (1..=4).map(|k| f_top * 2f64.powf(k as f64 / 4.0)).collect();
             (
@@ -204,7 +205,7 @@ pub(super) fn advise(
 /// How loose a detection limit is: the limit over the effect's typical value (inverted
 /// for an effect that vanishes towards its upper bound); infinite when not detectable.
 fn looseness(l: &DetectionLimit) -> f64 {
-    let typ = super::effect(&l.effect).map_or(f64::NAN, |e| e.parameters[0].typical);
+    let typ = l.effect.effect().parameters[0].typical;
     match l.limit {
         Some(v) if l.off_at_max => typ / v,
         Some(v) => v / typ,
@@ -258,7 +259,7 @@ fn detection_with_test(
     criterion: super::Criterion,
     margin: f64,
 ) -> Option<TestAdvice> {
-    let e = super::effect(&l.effect)?;
+    let e = l.effect.effect();
     let par = e.parameters[0];
     let vr = servovalve::variables::by_name(par.name)?.vr;
     let (pts, test) = test_for(e.id, setup, all);
@@ -305,7 +306,7 @@ fn detection_with_test(
             show(with)
         )),
         detection: Some(DetectionGain {
-            effect: l.effect.clone(),
+            effect: l.effect,
             parameter: l.parameter.clone(),
             unit: l.unit.clone(),
             now: l.limit,
@@ -329,9 +330,7 @@ pub(super) fn advise_look_alikes(
     criterion: super::Criterion,
     margin: f64,
 ) -> Option<TestAdvice> {
-    let class = super::pairs::members(&a.id)
-        .and_then(|m| m.first().map(|e| e.id))
-        .unwrap_or("delay");
+    let class = a.id.members().first().copied().unwrap_or(EffectId::Delay);
     let (pts, test) = test_for(class, setup, all);
     let runs: Vec<DVector<f64>> = simulate(&setup.cfg, &[a.model, b.model], &pts)
         .into_iter()
@@ -403,7 +402,7 @@ mod tests {
         };
         // Amplitude-dependent: a tenth and three tenths of the smallest amplitude, the
         // training frequencies.
-        let (p, _) = test_for("friction", &setup, &all);
+        let (p, _) = test_for(EffectId::Friction, &setup, &all);
         let mut amps: Vec<f64> = p.iter().map(|q| q.amplitude_pct).collect();
         amps.dedup();
         assert_eq!(amps, vec![1.0, 3.0]);
@@ -411,7 +410,7 @@ mod tests {
         assert!(p.iter().all(|q| q.supply_Pa == 211e5));
         // A lag: four frequencies above the highest measured, up to twice it, at the
         // measured amplitudes.
-        let (p, _) = test_for("delay", &setup, &all);
+        let (p, _) = test_for(EffectId::Delay, &setup, &all);
         let f: Vec<f64> = p
             .iter()
             .filter(|q| q.amplitude_pct == 10.0)
@@ -421,7 +420,7 @@ mod tests {
         assert!(f[0] > 1000.0 && (f[3] - 2000.0).abs() < 1e-9, "{f:?}");
         assert_eq!(p.len(), 8);
         // Air: the training points at the mean of supply and tank pressure.
-        let (p, _) = test_for("air", &setup, &all);
+        let (p, _) = test_for(EffectId::Air, &setup, &all);
         assert_eq!(p.len(), train.len());
         assert!(p.iter().all(|q| q.supply_Pa == 0.5 * (211e5 + 1e5)));
         let c = SineTestConfig::fast(211e5, 1e5).at_supply(0.5 * (211e5 + 1e5));

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use super::tuning::{FAILED_RESIDUAL, FD_STEP, SECANT_MIN_STEP};
 use super::{
     criterion_of, rms, unit_of, CandidateFit, Criterion, DiagnoseOptions, EffectParameter,
-    FittedParameter, Point, PointError,
+    FittedParameter, Hypothesis, Point, PointError,
 };
 use crate::lsq::{self, t_quantile, Scale};
 use servovalve::params::Parameters;
@@ -364,7 +364,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Fit<'_> {
 
 /// A candidate after the scan: where its fit starts, and (if known) the Jacobian there.
 pub(super) struct Scanned {
-    pub id: String,
+    pub id: Hypothesis,
     pub coords: Vec<Coord>,
     pub theta0: Vec<f64>,
     pub r0: DVector<f64>,
@@ -464,7 +464,7 @@ pub(super) fn fit_with_prior(
         .map(|(i, _)| if i < base.len() { w } else { 0.0 })
         .collect();
     let s = Scanned {
-        id: f.id.clone(),
+        id: f.id,
         coords,
         theta0,
         r0: f.train_residuals.clone(),
@@ -510,7 +510,7 @@ fn fit_impl(
     let g = (0..r.len() / 2).map(|i| r[2 * i]);
     let ph = (0..r.len() / 2).map(|i| r[2 * i + 1] * opts.deg_per_db);
     let mut out = CandidateFit {
-        id: s.id.clone(),
+        id: s.id,
         parameters: s
             .coords
             .iter()

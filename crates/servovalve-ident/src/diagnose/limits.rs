@@ -20,12 +20,12 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{CandidateFit, Criterion, Effect};
+use super::{CandidateFit, Criterion, Effect, EffectId};
 
 /// One effect's detection limit.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DetectionLimit {
-    pub effect: String,
+    pub effect: EffectId,
     /// The effect's (first) parameter and its unit.
     pub parameter: String,
     pub unit: String,
@@ -139,7 +139,7 @@ pub(super) fn detection_limits(
                 None
             };
             DetectionLimit {
-                effect: e.id.to_string(),
+                effect: e.id,
                 parameter: par.name.to_string(),
                 unit: super::unit_of(par.name),
                 limit,

@@ -65,7 +65,7 @@ pub fn to_json(d: &Diagnosis) -> Value {
         "extended_model": d.chosen,
         "parameter_set": d.parameter_set.iter().map(|(n, v)| json!({"name": n, "value": v, "unit": unit_of(n)})).collect::<Vec<_>>(),
         "candidates": d.candidates.iter().map(|c| json!({
-            "id": c.id,
+            "id": c.id.to_string(),
             "criterion": f(c.criterion),
             "ssr": f(c.ssr),
             "parameters": c.parameters.iter().map(|p| json!({
@@ -79,8 +79,8 @@ pub fn to_json(d: &Diagnosis) -> Value {
             "held_out_prediction_sd": c.held_sd.iter().map(|(g, p)| json!({"gain_dB": f(*g), "phase_deg": f(*p)})).collect::<Vec<_>>(),
             "sweeps": c.evaluations, "termination": c.termination, "intervals": c.intervals,
         })).collect::<Vec<_>>(),
-        "failed": d.failed.iter().map(|(id, why)| json!({"id": id, "reason": why})).collect::<Vec<_>>(),
-        "pairs_not_fitted": d.pairs_not_fitted.iter().map(|(id, g)| json!({"id": id, "predicted_gain": f(*g)})).collect::<Vec<_>>(),
+        "failed": d.failed.iter().map(|(id, why)| json!({"id": id.to_string(), "reason": why})).collect::<Vec<_>>(),
+        "pairs_not_fitted": d.pairs_not_fitted.iter().map(|(id, g)| json!({"id": id.to_string(), "predicted_gain": f(*g)})).collect::<Vec<_>>(),
         "held_out_gain": {
             "rms_before_dB": f(d.held_rms_base.0), "rms_before_deg": f(d.held_rms_base.1),
             "rms_after_dB": f(d.held_rms_extended.0), "rms_after_deg": f(d.held_rms_extended.1),
@@ -98,7 +98,7 @@ pub fn to_json(d: &Diagnosis) -> Value {
             "test": a.test,
             "resolves": a.resolves,
             "detection": a.detection.as_ref().map(|g| json!({
-                "effect": g.effect, "parameter": g.parameter, "unit": g.unit,
+                "effect": g.effect.to_string(), "parameter": g.parameter, "unit": g.unit,
                 "direction": if g.off_at_max { "below" } else { "above" },
                 "limit_now": g.now.and_then(|v| v.is_finite().then_some(v)),
                 "limit_with_test": g.with_test.and_then(|v| v.is_finite().then_some(v)),
@@ -108,7 +108,7 @@ pub fn to_json(d: &Diagnosis) -> Value {
             })).collect::<Vec<_>>(),
         })),
         "detection_limits": d.detection_limits.iter().map(|l| json!({
-            "effect": l.effect, "parameter": l.parameter, "unit": l.unit, "limit": l.limit.and_then(|v| v.is_finite().then_some(v)),
+            "effect": l.effect.to_string(), "parameter": l.parameter, "unit": l.unit, "limit": l.limit.and_then(|v| v.is_finite().then_some(v)),
             "direction": if l.off_at_max { "below" } else { "above" },
             "signature_at_typical_sd": f(l.signature_at_typical),
         })).collect::<Vec<_>>(),
@@ -121,7 +121,7 @@ fn remainder_json(r: &super::Remainder) -> Value {
     let w = &r.worst_point;
     json!({
         "kind": "partly_explained",
-        "model": r.model,
+        "model": r.model.to_string(),
         "ranking_verdict": r.ranking_verdict,
         "fit_ratio_limit": super::FIT_RATIO,
         "noise_per_weighted_residual": super::NOISE,
@@ -138,7 +138,7 @@ fn remainder_json(r: &super::Remainder) -> Value {
             "gain_error_dB": f(w.gain_error_dB), "phase_error_deg": f(w.phase_error_deg),
         },
         "closest": r.closest.iter().map(|c| json!({
-            "id": c.id, "vs_base": f(c.vs_base),
+            "id": c.id.to_string(), "vs_base": f(c.vs_base),
             "train_rms_dB": f(c.train_rms_dB), "train_rms_deg": f(c.train_rms_deg),
             "held_out_rms_dB": f(c.held_rms_dB), "held_out_rms_deg": f(c.held_rms_deg),
         })).collect::<Vec<_>>(),

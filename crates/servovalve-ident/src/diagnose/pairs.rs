@@ -1,12 +1,12 @@
 //! Pairs of effects (`effects.md`, workflow step 4: "and pairs, where one does not explain
 //! it all").
 //!
-//! A hypothesis is one effect or two; a pair's id is its members' ids joined by `+`, in the
-//! order of [`EFFECTS`] (`delay+sensor`, `eddy+flapper_mode`). Among the single effects that
+//! A hypothesis is one effect or two ([`Hypothesis`]); a pair's members are in the order of
+//! [`EFFECTS`], spelled joined by `+` at the boundary (`delay+sensor`, `eddy+flapper_mode`). Among the single effects that
 //! beat the base model by the margin, the pairs tried are the best one with each of the others (a forward
 //! step: a second effect may show little alone, as a flapper mode above the training band)
 //! and every pair of the [`DiagnoseOptions::pairs`] best ones, except pairs that are one class
-//! in the data ([`SAME_CLASS`]); each pair's fit starts from its members' single fits, so it
+//! in the data (the catalogue's [`super::LookAlike::Lag`], `catalogue::one_class`); each pair's fit starts from its members' single fits, so it
 //! costs a few sweeps. The forward step's pairs are screened before they are fitted: each
 //! of the pair's starts (already run: the second effect weak, both at their single fits,
 //! the best one weak) changes the best single fit's residuals; the part of that change
@@ -24,45 +24,36 @@
 
 use nalgebra::DVector;
 
+use super::catalogue::one_class;
 use super::fit::{Coord, Scanned, Setup};
-use super::{effect, effect_coords, CandidateFit, DiagnoseOptions, Effect, EFFECTS};
+use super::{CandidateFit, DiagnoseOptions, Effect, EffectId, Hypothesis, EFFECTS};
 use servovalve::params::Parameters;
 
 pub use super::tuning::PAIR_SCREEN;
 use super::tuning::WEAK_SHARE;
 
-/// Pairs that are one class in frequency responses (effects.md: the eddy lag and the
-/// coil's lag are not separable without amplitude dependence): not tried together.
-pub(super) const SAME_CLASS: &[(&str, &str)] = &[("eddy", "coil")];
-
-/// The id of the pair of `a` and `b`, in the order of [`EFFECTS`].
+/// The id of the pair of `a` and `b` (effect names), its members in the order of
+/// [`EFFECTS`] (the boundary's spelling of [`Hypothesis::pair`]).
 pub fn pair_id(a: &str, b: &str) -> String {
-    let pos = |id: &str| {
-        EFFECTS
-            .iter()
-            .position(|e| e.id == id)
-            .unwrap_or(usize::MAX)
-    };
-    if pos(a) <= pos(b) {
-        format!("{a}+{b}")
-    } else {
-        format!("{b}+{a}")
+    match (EffectId::parse(a), EffectId::parse(b)) {
+        (Some(x), Some(y)) => Hypothesis::pair(x, y).to_string(),
+        (None, _) => format!("{b}+{a}"),
+        (Some(_), None) => format!("{a}+{b}"),
     }
 }
 
-/// The effects of a hypothesis id (one, or two for a pair); None for "base" or an unknown id.
+/// The effects of a hypothesis id (one, or two for a pair); None for "base" or an unknown id
+/// (the boundary's form of [`Hypothesis::members`]).
 pub fn members(id: &str) -> Option<Vec<&'static Effect>> {
-    id.split('+').map(effect).collect()
+    match Hypothesis::parse(id)? {
+        Hypothesis::Base => None,
+        h => Some(h.members().into_iter().map(EffectId::effect).collect()),
+    }
 }
 
-/// Whether `id` names a pair.
+/// Whether `id` names a pair (the boundary's form of [`Hypothesis::is_pair`]).
 pub fn is_pair(id: &str) -> bool {
     id.contains('+')
-}
-
-/// The fitted coordinates of a hypothesis: its members' parameters in turn.
-pub(super) fn coords_of(id: &str) -> Option<Vec<Coord>> {
-    Some(members(id)?.into_iter().flat_map(effect_coords).collect())
 }
 
 /// The value the first of `fits` that has coordinate `c`'s parameter found for it, in the
@@ -107,36 +98,7 @@ fn weak(c: &Coord) -> f64 {
 /// A pair to try: its id, its starts, and the forward-step pair whose screen decides it
 /// (its own id for the best effect's pairs, that pair's for a look-alike's; None: always
 /// fitted).
-type PairTry = (String, Vec<Vec<f64>>, Option<String>);
-
-/// Whether two effects are one class in the data ([`SAME_CLASS`]).
-fn same_class(a: &str, b: &str) -> bool {
-    SAME_CLASS
-        .iter()
-        .any(|(x, y)| (a == *x && b == *y) || (a == *y && b == *x))
-}
-
-/// Whether two pairs differ only by one member swapped for one of its class (coil+flapper_mode
-/// and eddy+flapper_mode).
-pub(super) fn look_alike_pairs(a: &str, b: &str) -> bool {
-    let (Some(ma), Some(mb)) = (members(a), members(b)) else {
-        return false;
-    };
-    if !(is_pair(a) && is_pair(b)) || a == b {
-        return false;
-    }
-    let only_a: Vec<&str> = ma
-        .iter()
-        .map(|e| e.id)
-        .filter(|x| !mb.iter().any(|y| y.id == *x))
-        .collect();
-    let only_b: Vec<&str> = mb
-        .iter()
-        .map(|e| e.id)
-        .filter(|x| !ma.iter().any(|y| y.id == *x))
-        .collect();
-    matches!((only_a.as_slice(), only_b.as_slice()), ([x], [y]) if same_class(x, y))
-}
+type PairTry = (Hypothesis, Vec<Vec<f64>>, Option<Hypothesis>);
 
 /// The pairs to try, from the single effects' fits `singles` (best first) and the base
 /// model's criterion; per pair, its starts: both members at their single fits, and each
@@ -153,7 +115,7 @@ fn pairs_to_try(
     let good: Vec<&CandidateFit> = singles
         .iter()
         .copied()
-        .filter(|f| !is_pair(&f.id) && f.criterion <= base_criterion - margin)
+        .filter(|f| single(f).is_some() && f.criterion <= base_criterion - margin)
         .collect();
     if pool == 0 {
         return vec![];
@@ -167,23 +129,22 @@ fn pairs_to_try(
             i if i < pool => &good[i + 1..pool.min(good.len())],
             _ => &[][..],
         };
+        let ea = single(a).expect("a single effect");
         for b in partners {
-            if same_class(&a.id, &b.id) {
+            let eb = single(b).expect("a single effect");
+            if one_class(ea, eb) {
                 continue;
             }
-            let id = pair_id(&a.id, &b.id);
-            let screen = (i == 0).then(|| id.clone());
-            let siblings = good
-                .iter()
-                .filter(|s| i == 0 && same_class(&s.id, &a.id) && s.id != b.id);
-            for (x, screen) in
-                std::iter::once((a, screen.clone())).chain(siblings.map(|s| (s, screen.clone())))
-            {
-                let id = pair_id(&x.id, &b.id);
+            let screen = (i == 0).then(|| Hypothesis::pair(ea, eb));
+            let siblings = good.iter().filter(|s| {
+                i == 0 && single(s).is_some_and(|es| one_class(es, ea)) && s.id != b.id
+            });
+            for x in std::iter::once(a).chain(siblings) {
+                let id = Hypothesis::pair(single(x).expect("a single effect"), eb);
                 if out.iter().any(|t: &PairTry| t.0 == id) {
                     continue;
                 }
-                if let Some(starts) = starts_of(&id, x, b) {
+                if let Some(starts) = starts_of(id, x, b) {
                     out.push((id, starts, screen));
                 }
             }
@@ -194,12 +155,12 @@ fn pairs_to_try(
 
 /// A pair's starts from its members' single fits `a` (first) and `b`: both at their fits,
 /// `a` at its fit with `b` weak, `b` at its fit with `a` weak.
-fn starts_of(id: &str, a: &CandidateFit, b: &CandidateFit) -> Option<Vec<Vec<f64>>> {
-    let coords = coords_of(id)?;
+fn starts_of(id: Hypothesis, a: &CandidateFit, b: &CandidateFit) -> Option<Vec<Vec<f64>>> {
+    let coords = id.coords();
     let both = theta_from(&coords, &[a, b])?;
     let mut starts = vec![both.clone()];
-    for keep in [&a.id, &b.id] {
-        let own = coords_of(keep).unwrap_or_default();
+    for keep in [a.id, b.id] {
+        let own = keep.coords();
         let t = coords
             .iter()
             .zip(&both)
@@ -227,13 +188,13 @@ pub(super) fn pair_starts(
     singles: &[CandidateFit],
     base_criterion: f64,
     opts: &DiagnoseOptions,
-) -> (Vec<Scanned>, Vec<(String, f64)>) {
+) -> (Vec<Scanned>, Vec<(Hypothesis, f64)>) {
     let singles: Vec<&CandidateFit> = singles.iter().collect();
     let tries = pairs_to_try(&singles, base_criterion, opts.pairs, opts.margin);
     let sets: Vec<Parameters> = tries
         .iter()
         .flat_map(|(id, starts, _)| {
-            let c = coords_of(id).expect("known pair");
+            let c = id.coords();
             starts
                 .iter()
                 .map(move |t| setup.params_at(base, &c, t))
@@ -241,7 +202,7 @@ pub(super) fn pair_starts(
         })
         .collect();
     let mut runs = setup.try_residuals(&sets).into_iter();
-    let (mut out, mut skipped): (Vec<Scanned>, Vec<(String, f64)>) = (vec![], vec![]);
+    let (mut out, mut skipped): (Vec<Scanned>, Vec<(Hypothesis, f64)>) = (vec![], vec![]);
     for (id, starts, screen) in tries {
         let runs: Vec<Option<DVector<f64>>> = starts
             .iter()
@@ -275,10 +236,10 @@ pub(super) fn pair_starts(
             .zip(runs)
             .filter_map(|(t, r)| r.map(|r| (t, r)))
             .min_by(|x, y| x.1.norm_squared().total_cmp(&y.1.norm_squared()));
-        if let (Some((theta0, r0)), Some(coords)) = (best_start, coords_of(&id)) {
+        if let Some((theta0, r0)) = best_start {
             out.push(Scanned {
                 id,
-                coords,
+                coords: id.coords(),
                 theta0,
                 r0,
                 j0: None,
@@ -328,38 +289,34 @@ fn predicted_gain(
 /// misfit of another effect's form, not a cause of its own), and a pair beats each of its
 /// members' own fits by the margin (a member that was not fitted counts as not beaten).
 pub(super) fn eligible(f: &CandidateFit, fits: &[CandidateFit], margin: f64) -> bool {
-    let Some(coords) = coords_of(&f.id) else {
+    if f.id.is_base() {
         return false;
-    };
+    }
     // Only each member's magnitude must be strong: a shape parameter (a damping) has no
     // "off" side.
-    let all_strong = coords.iter().filter(|c| is_magnitude(c)).all(|c| {
+    let all_strong = f.id.coords().iter().filter(|c| is_magnitude(c)).all(|c| {
         f.parameters
             .iter()
             .find(|p| p.name == c.par.name)
             .is_some_and(|p| strong(c, p.value))
     });
-    if !is_pair(&f.id) {
+    if !f.id.is_pair() {
         return all_strong;
     }
     all_strong
-        && f.id.split('+').all(|m| {
+        && f.id.members().into_iter().all(|m| {
             fits.iter()
-                .find(|g| g.id == m)
+                .find(|g| g.id == Hypothesis::Single(m))
                 .is_some_and(|g| f.criterion <= g.criterion - margin)
         })
 }
 
-/// What a hypothesis is: its members' descriptions joined.
-pub(super) fn description(id: &str) -> String {
-    members(id)
-        .map(|ms| {
-            ms.iter()
-                .map(|e| e.description())
-                .collect::<Vec<_>>()
-                .join("; with ")
-        })
-        .unwrap_or_default()
+/// The single effect of a fit (None for the base model or a pair).
+pub(super) fn single(f: &CandidateFit) -> Option<EffectId> {
+    match f.id {
+        Hypothesis::Single(e) => Some(e),
+        _ => None,
+    }
 }
 
 #[cfg(test)]
@@ -373,14 +330,15 @@ mod tests {
         assert_eq!(pair_id("flapper_mode", "eddy"), "eddy+flapper_mode");
         let m = members("eddy+flapper_mode").unwrap();
         assert_eq!(
-            m.iter().map(|e| e.id).collect::<Vec<_>>(),
+            m.iter().map(|e| e.name()).collect::<Vec<_>>(),
             ["eddy", "flapper_mode"]
         );
         assert!(members("base").is_none());
         assert!(members("delay+nothing").is_none());
         assert_eq!(
-            coords_of("delay+sensor")
+            Hypothesis::parse("delay+sensor")
                 .unwrap()
+                .coords()
                 .iter()
                 .map(|c| c.par.name)
                 .collect::<Vec<_>>(),
@@ -515,13 +473,13 @@ mod tests {
         let tries = pairs_to_try(&[&a, &b, &air], 0.0, 4, 10.0);
         assert_eq!(tries.len(), 1);
         let (id, starts, screen) = &tries[0];
-        assert_eq!(id, "delay+sensor");
+        assert_eq!(id.to_string(), "delay+sensor");
         assert_eq!(
-            screen.as_deref(),
+            screen.map(|h| h.to_string()).as_deref(),
             Some("delay+sensor"),
             "the best effect's pair is screened"
         );
-        let c = coords_of(id).unwrap();
+        let c = id.coords();
         let v = |t: &[f64]| -> Vec<f64> { c.iter().zip(t).map(|(c, &t)| c.value(t)).collect() };
         let close = |x: &[f64], y: &[f64]| x.iter().zip(y).all(|(a, b)| (a / b - 1.0).abs() < 1e-9);
         assert!(close(&v(&starts[0]), &[2e-4, 800.0, 0.5]));
@@ -540,11 +498,16 @@ mod tests {
         let (mut e, mut k) = (e, k);
         e.parameters = vec![fp("tau_m", 1e-4)];
         k.parameters = vec![fp("L_c", 0.05)];
-        let ids: Vec<String> = pairs_to_try(&[&e, &k], 0.0, 4, 10.0)
+        let ids: Vec<Hypothesis> = pairs_to_try(&[&e, &k], 0.0, 4, 10.0)
             .into_iter()
             .map(|t| t.0)
             .collect();
         assert!(ids.is_empty(), "{ids:?}");
+        let look_alike_pairs = |a: &str, b: &str| {
+            Hypothesis::parse(a)
+                .unwrap()
+                .look_alike_pair(Hypothesis::parse(b).unwrap())
+        };
         assert!(look_alike_pairs("coil+flapper_mode", "eddy+flapper_mode"));
         assert!(!look_alike_pairs("coil+flapper_mode", "delay+flapper_mode"));
         assert!(!look_alike_pairs("coil+flapper_mode", "coil+flapper_mode"));
@@ -554,15 +517,21 @@ mod tests {
         let mut m = fit("flapper_mode", -30.0);
         m.parameters = vec![fp("m_f", 0.01), fp("B_fG", 4.0)];
         let tries = pairs_to_try(&[&e, &k, &m], 0.0, 1, 10.0);
-        let got: Vec<(&str, Option<&str>)> = tries
+        let got: Vec<(String, Option<String>)> = tries
             .iter()
-            .map(|t| (t.0.as_str(), t.2.as_deref()))
+            .map(|t| (t.0.to_string(), t.2.map(|h| h.to_string())))
             .collect();
         assert_eq!(
             got,
             [
-                ("eddy+flapper_mode", Some("eddy+flapper_mode")),
-                ("coil+flapper_mode", Some("eddy+flapper_mode"))
+                (
+                    "eddy+flapper_mode".to_string(),
+                    Some("eddy+flapper_mode".to_string())
+                ),
+                (
+                    "coil+flapper_mode".to_string(),
+                    Some("eddy+flapper_mode".to_string())
+                )
             ]
         );
     }

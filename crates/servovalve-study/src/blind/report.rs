@@ -19,7 +19,9 @@ pub fn verdict_text(v: &Verdict) -> String {
         Verdict::WorseOnHeldOut(id) => format!("worse on held-out: {id}"),
         Verdict::PartlyExplained(r) => format!(
             "partly explained (closest: {})",
-            r.closest.first().map_or("none", |c| c.id.as_str())
+            r.closest
+                .first()
+                .map_or("none".to_string(), |c| c.id.to_string())
         ),
     }
 }
@@ -294,7 +296,7 @@ pub fn to_json(outcomes: &[Outcome]) -> Value {
             json!({
                 "case": o.case.name,
                 "seed": o.case.seed,
-                "hidden": o.case.hidden.iter().map(|e| json!({"effect": e.id, "parameter": e.parameter, "value": e.value})).collect::<Vec<_>>(),
+                "hidden": o.case.hidden.iter().map(|e| json!({"effect": e.id.to_string(), "parameter": e.parameter, "value": e.value})).collect::<Vec<_>>(),
                 "perturbation": perturbation(&o.case).iter().map(|(n, v)| (n.to_string(), json!(v))).collect::<Map<_, _>>(),
                 "expected": expected_id(&o.case),
                 "verdict": verdict_text(&o.diagnosis.verdict),

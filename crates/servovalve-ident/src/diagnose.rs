@@ -82,18 +82,24 @@
 //! run side by side. `tools/bench/diagnose.sh` measures a 3-amplitude x 13-frequency
 //! diagnosis and the shipped data set.
 //!
-//! `diagnose/fit.rs` holds the least-squares problem, `diagnose/output.rs` the JSON, the
-//! summary and the parameter-set files.
+//! [`diagnose_with_log`] runs these steps as the stages of `diagnose/stages.rs`, one call
+//! each; `diagnose/catalogue.rs` is the effect catalogue ([`EFFECTS`], keyed by
+//! [`EffectId`]) and the typed [`Hypothesis`]; `diagnose/decide.rs` the decision;
+//! `diagnose/tuning.rs` every tuning constant with its reason; `diagnose/fit.rs` the
+//! least-squares problem, `diagnose/output.rs` the JSON, the summary and the parameter-set
+//! files.
 
 mod adequacy;
 mod calibrate;
 mod catalogue;
 mod consider;
+mod decide;
 mod design;
 mod fit;
 mod limits;
 mod output;
 mod pairs;
+mod stages;
 pub mod tuning;
 
 pub use adequacy::{Closest, Remainder};
@@ -110,17 +116,15 @@ pub use tuning::{
     NOISE, PAIR_POOL, PAIR_SCREEN,
 };
 
-use rayon::prelude::*;
-
 pub use design::{DetectionGain, TestAdvice};
-use fit::{fit_candidate, simulate, weighted, Coord, Scanned, Setup};
+use fit::{simulate, weighted, Coord, Scanned, Setup};
 pub use output::{
     advice_text, calibration_text, differing, off_text, summary, to_json, write_parameter_set,
 };
 use servovalve::params::Parameters;
 use servovalve::variables::by_name;
-use servovalve_bench::frf::SineTestConfig;
 use servovalve_data::data::{BodePoint, Dataset};
+use stages::{Report, Run};
 
 /// The test that would separate hypotheses `a` and `b` (spelled as in the JSON: an
 /// effect, a pair `x+y`, or `*` for any other; for pairs, the test between the members they
@@ -559,7 +563,7 @@ pub fn diagnose(
     diagnose_with_log(ds, start, opts, &|_| {})
 }
 
-/// [`diagnose`] with progress lines.
+/// [`diagnose`] with progress lines: the pipeline, stage by stage (`diagnose/stages.rs`).
 pub fn diagnose_with_log(
     ds: &Dataset,
     start: &Parameters,
@@ -568,411 +572,41 @@ pub fn diagnose_with_log(
 ) -> Result<Diagnosis, DiagnoseError> {
     let t0 = std::time::Instant::now();
     let effects = checked_effects(start, opts)?;
-    let (train, held, split_text) = split_points(ds, opts.split)?;
-    let setup = Setup {
-        cfg: SineTestConfig {
-            settle_cycles: opts.settle_cycles.max(1),
-            fit_cycles: opts.fit_cycles.max(1),
-            ..SineTestConfig::fast(ds.supply_pressure_Pa, ds.tank_pressure_Pa)
-        },
-        train: &train,
-        deg_per_db: opts.deg_per_db,
-    };
+    let (train, held, split) = split_points(ds, opts.split)?;
     log(&format!(
-        "{split_text}: {} training, {} held-out points",
+        "{split}: {} training, {} held-out points",
         train.len(),
         held.len()
     ));
-    // The metering parameters from the leakage curve first, as `compare` does.
-    let (start, leakage_calibrated) = if opts.use_leakage {
-        let (p, changed, _) =
-            crate::leakage::leakage_calibrated(ds, start, log).map_err(DiagnoseError::BadInput)?;
-        (p, changed)
-    } else {
-        (*start, vec![])
-    };
-    let start = &start;
-    log(&format!(
-        "base calibration: {} sweeps of the training points for the sensitivities",
-        1 + BASE_CANDIDATES.len()
-    ));
-    // The base parameters are calibrated on the lower part of the training band, where
-    // the effects of effects.md (which grow with frequency) matter least, so that the
-    // base does not absorb an effect; the effects are then fitted on the whole band.
-    let cal_points = calibration_points(&train);
-    let cal_setup = Setup {
-        cfg: setup.cfg,
-        train: &cal_points,
-        deg_per_db: setup.deg_per_db,
-    };
-    let (mut calibration, base_coords) =
-        calibrate::calibrate(&cal_setup, &setup, start, opts, log)?;
-    calibration.leakage = leakage_calibrated;
-    let calibrated = calibration.fit.model;
-    let k_base = base_coords.len();
-    log(&format!(
-        "{:.1} s: scan, {} sweeps of the training points",
-        t0.elapsed().as_secs_f64(),
-        SCAN.len() * effects.len()
-    ));
-    let (scanned, mut failed, scan_runs) = scan(&setup, &calibrated, &effects, opts);
-    let detection_limits =
-        limits::detection_limits(&scan_runs, &calibration.fit, opts.criterion, opts.margin);
-    log(&format!(
-        "{:.1} s: fitting {} candidates",
-        t0.elapsed().as_secs_f64(),
-        scanned.len()
-    ));
-    // Progress of the fits, with an ETA from the candidates done so far (their work is
-    // not known ahead, only bounded by the patience).
-    let fitting = servovalve_bench::progress::Progress::with_terminal(
-        "fits",
-        "candidates",
-        scanned.len(),
-        false,
-    );
-    let (t_fit, done) = (
-        std::time::Instant::now(),
-        std::sync::atomic::AtomicUsize::new(0),
-    );
-    // Each effect jointly with the calibrated base parameters, from the scan's start and
-    // the calibration: the calibrated base may have absorbed part of an effect (on the
-    // lower band a lag looks like a lower pilot gain), and each effect needs base values
-    // of its own (a delay and a sensor filter that look alike in phase want different
-    // pilot gains).
-    let mut scanned: Vec<Scanned> = scanned
-        .into_iter()
-        .map(|s| with_base(&base_coords, &calibration.fit, s))
-        .collect();
-    fit::seed_jacobians(
-        &setup,
-        start,
-        &mut scanned,
-        calibration.fit.jacobian.as_ref(),
-    );
-    let mut fits: Vec<CandidateFit> = scanned
-        .par_iter()
-        .map(|s| {
-            let mut f = fit_candidate(&setup, start, s, opts, 0, false);
-            calibrate::set_start_values(&mut f, start);
-            let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
-            log(&fitting.text(k, t_fit.elapsed()));
-            f
-        })
-        .collect();
-    fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    // Pairs, on the base parameters of the best single effect's (joint) fit: the
-    // calibrated base may have absorbed part of an effect.
-    // (No single effect could be fitted at all when every scan failed: then no pairs.)
-    let mut pairs_skipped = vec![];
-    if opts.pairs > 0 {
-        // The best single effect's intervals now: its Jacobian screens its pairs.
-        if let Some(best) = fits.first_mut() {
-            let coords = coords_of_fit(best, &base_coords);
-            fit::add_intervals(
-                &setup,
-                opts,
-                coords.map(|c| (best, c.0, c.1)).into_iter().collect(),
-            );
-        }
-    }
-    if let Some(best_single) = fits.first().cloned().filter(|_| opts.pairs > 0) {
-        let pair_base = base_of(&best_single, &calibrated);
-        let (pair_runs, skipped) =
-            pairs::pair_starts(&setup, &pair_base, &fits, calibration.fit.criterion, opts);
-        if !skipped.is_empty() {
-            log(&format!(
-                "{:.1} s: pairs not fitted, predicted to gain nothing over {}: {}",
-                t0.elapsed().as_secs_f64(),
-                best_single.id,
-                skipped
-                    .iter()
-                    .map(|(id, g)| format!("{id} ({g:+.1})"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-        }
-        pairs_skipped = skipped;
-        if !pair_runs.is_empty() {
-            log(&format!(
-                "{:.1} s: fitting {} pairs ({})",
-                t0.elapsed().as_secs_f64(),
-                pair_runs.len(),
-                pair_runs
-                    .iter()
-                    .map(|s| s.id.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-            let pair_fits: Vec<CandidateFit> = pair_runs
-                .par_iter()
-                .map(|s| {
-                    let mut f = fit_candidate(&setup, &pair_base, s, opts, k_base, false);
-                    calibrate::set_start_values(&mut f, start);
-                    f
-                })
-                .collect();
-            fits.extend(pair_fits);
-            fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-            // If a pair is the best hypothesis: the best PAIR_POOL pairs jointly with the base
-            // parameters, and the best pair's look-alike (a member swapped for one of its
-            // class), which the data cannot tell from it. On the best single effect's base
-            // a pair can be handicapped (that base was bent to make up for the missing
-            // member: with a 2 kHz band, the sensor filter's K_r at its bound left the
-            // true delay+sensor 80 behind eddy+sensor, and 0.08 against 0.39 in SSR once
-            // refitted with the base).
-            if let Some(p) = fits.first().filter(|f| f.id.is_pair()).map(|f| f.id) {
-                let top: Vec<Hypothesis> = fits
-                    .iter()
-                    .filter(|q| q.id.is_pair())
-                    .take(PAIR_POOL)
-                    .map(|q| q.id)
-                    .collect();
-                let joint: Vec<Scanned> = fits
-                    .iter()
-                    .filter(|q| top.contains(&q.id) || q.id.look_alike_pair(p))
-                    .filter_map(|q| {
-                        joint_from(&base_coords, &[q, &best_single, &calibration.fit], q.id)
-                    })
-                    .collect();
-                refit_jointly(&setup, start, opts, &joint, &mut fits, k_base, &t0, log);
-            }
-        }
-    }
-    with_intervals(&setup, &base_coords, &mut fits, opts, &t0, log);
-    fits.push(calibration.fit.clone());
-    log(&format!(
-        "{:.1} s: simulating the held-out points",
-        t0.elapsed().as_secs_f64()
-    ));
-    score_held_out(&setup.cfg, &held, &mut fits, &mut failed)?;
-    fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    let decided = order_by_held_out(decide(&fits, opts), &fits, opts);
-    // The final estimates of the hypothesis the verdict picks and of the base model, and
-    // their held-out errors (the held-out test below compares those).
-    let pick = decided.ruling.pick();
-    let finals = final_estimates(
-        &setup,
-        start,
-        &fits,
-        &[pick, Hypothesis::Base],
-        &calibration.sensitivities,
+    let run = Run {
+        setup: stages::setup(ds, opts, &train),
+        held: &held,
         opts,
-        &t0,
         log,
-    );
-    let models: Vec<Parameters> = finals.iter().map(|f| f.0.model).collect();
-    let mut final_coords = vec![];
-    for ((mut g, coords), r) in finals.into_iter().zip(simulate(&setup.cfg, &models, &held)) {
-        // A final estimate the model cannot run on the held-out points is not used.
-        if let (Ok(errs), Some(i)) = (r, fits.iter().position(|f| f.id == g.id)) {
-            set_held_out(&mut g, errs);
-            final_coords.push((i, coords));
-            fits[i] = g;
-        }
-    }
-    // The predictive uncertainties on the held-out points of the pick and the base model:
-    // the held-out test below weighs errors by them where the extension is worse in RMS,
-    // and the verdict's model is judged against them (`diagnose/adequacy.rs`).
-    for (i, coords) in &final_coords {
-        fits[*i].held_sd = fit::predictive_sd(&setup, &fits[*i], coords, &held).unwrap_or_default();
-    }
-    let Decision {
-        ruling,
-        explanation,
-        separating_test,
-    } = confirm_on_held_out(decided, &fits, opts);
-    // The model the verdict rests on must fit (the noise on the training band, its
-    // predictive uncertainty on the held-out band); else the verdict is "partly explained".
-    let judged = ruling.pick();
-    let (ruling, mut explanation) = match fit_of(&fits, judged) {
-        Some(f) => match adequacy::remainder(f, &train, &fits, opts.deg_per_db, ruling.kind()) {
-            Some(r) => {
-                let e = format!(
-                    "{}; the ranking alone said: {explanation}",
-                    adequacy::text(&r)
-                );
-                (Ruling::PartlyExplained(Box::new(r)), e)
-            }
-            None => {
-                let e = format!(
-                    "{explanation}; {} fits to the noise (training scatter {:.2} x the noise, held-out errors {:.2} x their predictive uncertainty; at most {FIT_RATIO} each)",
-                    if judged.is_base() { "the calibrated base model" } else { "its extended model" },
-                    adequacy::train_ratio(f),
-                    adequacy::held_ratio(f, opts.deg_per_db)
-                );
-                (ruling, e)
-            }
-        },
-        None => (ruling, explanation),
+        t0,
     };
-    if let Some(f) = final_coords
-        .iter()
-        .map(|(i, _)| &fits[*i])
-        .find(|f| f.id == pick)
-    {
-        explanation += &format!(
-            "; {FINAL} of {} with every base parameter that matters under a {:.0} % prior about the start set: {}",
-            f.id,
-            100.0 * opts.base_uncertainty,
-            describe_values(f)
-        );
-    }
-    let chosen = ruling.extended();
-    let chosen_at = fits.iter().position(|f| f.id == chosen);
-    let chosen_coords =
-        chosen_at.and_then(|i| chosen_coords(&fits[i], i, &final_coords, &base_coords));
-    if let (Some(i), Some(coords)) = (chosen_at, &chosen_coords) {
-        consider::add_base_uncertainty(&setup, &mut fits[i], coords, opts);
-    }
-    let test_advice = match (chosen_at, &chosen_coords) {
-        (Some(i), Some(coords)) if !chosen.is_base() => {
-            advice(&setup, &fits[i], coords, &train, &held)
-        }
-        _ => None,
-    };
-    // Every verdict that names no effect gets advice too (issue 17, item 4): look-alikes,
-    // the test that tells them apart; else the test that lowers the loosest detection limit.
-    let all_points: Vec<Point> = train.iter().chain(&held).copied().collect();
-    let test_advice = match (&ruling, test_advice) {
-        (_, Some(a)) => Some(a),
-        (Ruling::Named(_), None) => None,
-        (Ruling::Ambiguous(ids), None) => {
-            let fit_of = |id: &Hypothesis| fit_of(&fits, *id);
-            match (fit_of(&ids[0]), ids.get(1).and_then(fit_of)) {
-                (Some(a), Some(b)) => design::advise_look_alikes(
-                    &setup,
-                    a,
-                    b,
-                    &all_points,
-                    opts.criterion,
-                    opts.margin,
-                ),
-                _ => None,
-            }
-        }
-        (_, None) => chosen_at.and_then(|i| {
-            design::advise_detection(
-                &setup,
-                &fits[i],
-                &detection_limits,
-                &all_points,
-                opts.criterion,
-                opts.margin,
-            )
-        }),
-    };
-    if let Some(a) = &test_advice {
-        log(&format!(
-            "{:.1} s: a further test: {}",
-            t0.elapsed().as_secs_f64(),
-            a.test
-        ));
-    }
-    let base = base_fit(&fits);
-    let ext = fit_of(&fits, chosen).expect("a fit");
-    // What of the start set is off: in the chosen model's own fit of the base parameters
-    // (a joint fit), else in the calibrated base it was fitted on.
-    let joint = ext
-        .parameters
-        .iter()
-        .any(|p| BASE_CANDIDATES.contains(&p.name.as_str()));
-    let own = if joint { ext } else { &calibration.fit };
-    calibration.off = calibrate::off_in(own, start, true);
-    calibration.off_if_others_nominal = calibrate::off_in(own, start, false)
-        .into_iter()
-        .filter(|o| !calibration.off.iter().any(|p| p.0 == o.0))
-        .collect();
-    if !calibration.off.is_empty() {
-        explanation += &format!(
-            "; the start set is off in {} (calibrated; {}: {})",
-            calibration
-                .off
-                .iter()
-                .map(|o| o.0.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-            if opts.base_uncertainty > 0.0 {
-                format!("{:.0} % intervals that include a {:.0} % uncertainty of each uncalibrated base parameter", 100.0 * opts.confidence, 100.0 * opts.base_uncertainty)
-            } else {
-                format!("{:.0} % intervals", 100.0 * opts.confidence)
-            },
-            output::off_list(&calibration.off)
-        );
-    }
-
-    if !calibration.off_if_others_nominal.is_empty() {
-        explanation += &format!(
-            "; {} would be off if the uncalibrated base parameters were at their start values ({}), but with their assumed {:.0} % uncertainty it may stand in for one of them",
-            calibration.off_if_others_nominal.iter().map(|o| o.0.as_str()).collect::<Vec<_>>().join(", "),
-            output::off_list(&calibration.off_if_others_nominal),
-            100.0 * opts.base_uncertainty
-        );
-    }
-
-    let per_amplitude = rank_per_amplitude(&train, &fits, opts);
-    if !matches!(ruling, Ruling::Named(_)) && !detection_limits.is_empty() {
-        explanation += &format!("; {}", limits::text(&detection_limits));
-    }
-    Ok(Diagnosis {
-        detection_limits,
-        per_amplitude,
-        test_advice,
-        data_name: ds.name.clone(),
-        synthetic: ds.synthetic,
-        warnings: ds.warnings.clone(),
-        split: split_text,
-        n_train: train.len(),
-        n_held: held.len(),
-        criterion: opts.criterion,
-        margin: opts.margin,
-        deg_per_db: opts.deg_per_db,
-        base_uncertainty: opts.base_uncertainty,
-        held_rms_base: (base.held_rms_dB, base.held_rms_deg),
-        held_rms_extended: (ext.held_rms_dB, ext.held_rms_deg),
-        parameter_set: differing(&ext.model),
-        held_out: before_and_after(base, ext),
-        calibration,
-        chosen: chosen.to_string(),
-        verdict: ruling.verdict(),
-        explanation,
-        separating_test,
+    let base = run.calibrate(ds, start)?;
+    let (scanned, mut failed, detection_limits) = run.scan(&base, &effects);
+    let mut fits = run.singles(&base, scanned);
+    let pairs_not_fitted = run.pairs(&base, &mut fits);
+    run.intervals(&base, &mut fits);
+    run.held_out(&base, &mut fits, &mut failed)?;
+    let ranked = decide::rank(&fits, opts);
+    let finals = run.final_estimates(&base, &mut fits, ranked.ruling.pick());
+    let decision = run.confirm(ranked, &fits, &finals);
+    let chosen = decision.ruling.extended();
+    let extended = run.base_uncertainty(&base, &mut fits, chosen, &finals);
+    let test_advice = run.advice(&decision.ruling, &fits, extended, &detection_limits);
+    let report = Report {
+        split,
         failed,
-        pairs_not_fitted: pairs_skipped,
-        candidates: fits,
-        elapsed_s: t0.elapsed().as_secs_f64(),
-    })
-}
-
-/// The coordinates of the extended model's fit `f` (at index `i` of the fits): its final
-/// estimate's (`final_coords`, by index; its base set is the sensitive parameters', not the
-/// calibration's), else the calibrated base parameters `base` (for the base model) or its
-/// fit's with them.
-fn chosen_coords(
-    f: &CandidateFit,
-    i: usize,
-    final_coords: &[(usize, Vec<Coord>)],
-    base: &[Coord],
-) -> Option<Vec<Coord>> {
-    match final_coords.iter().find(|(k, _)| *k == i) {
-        Some((_, c)) => Some(c.clone()),
-        None if f.id.is_base() => Some(base.to_vec()),
-        None => coords_of_fit(f, base).map(|c| c.0),
-    }
-}
-
-/// The further test for the extended model's fit `f` (an effect, coordinates `coords`, its
-/// effects' last), from all measured points.
-fn advice(
-    setup: &Setup,
-    f: &CandidateFit,
-    coords: &[Coord],
-    train: &[Point],
-    held: &[Point],
-) -> Option<TestAdvice> {
-    let k_base = coords.len().checked_sub(f.id.coords().len())?;
-    let all: Vec<Point> = train.iter().chain(held).copied().collect();
-    design::advise(setup, f, coords, k_base, &all)
+        pairs_not_fitted,
+        detection_limits,
+        decision,
+        chosen,
+        test_advice,
+    };
+    Ok(run.report(ds, base, fits, report))
 }
 
 /// The options checked and the candidates' effects, each once.
@@ -1181,163 +815,6 @@ fn with_base(base: &[Coord], cal: &CandidateFit, s: Scanned) -> Scanned {
     }
 }
 
-/// Fits the starts `joint` jointly with the base parameters (their coordinates include
-/// them) from the start set, and keeps each refit that improves its candidate's criterion.
-#[allow(clippy::too_many_arguments)]
-fn refit_jointly(
-    setup: &Setup,
-    start: &Parameters,
-    opts: &DiagnoseOptions,
-    joint: &[Scanned],
-    fits: &mut [CandidateFit],
-    k_base: usize,
-    t0: &std::time::Instant,
-    log: &(dyn Fn(&str) + Sync),
-) {
-    if joint.is_empty() {
-        return;
-    }
-    log(&format!(
-        "{:.1} s: joint fits of {} with the {} base parameters",
-        t0.elapsed().as_secs_f64(),
-        joint
-            .iter()
-            .map(|s| s.id.to_string())
-            .collect::<Vec<_>>()
-            .join(", "),
-        k_base
-    ));
-    let refits: Vec<CandidateFit> = joint
-        .par_iter()
-        .map(|s| fit_candidate(setup, start, s, opts, 0, false))
-        .collect();
-    for mut r in refits {
-        calibrate::set_start_values(&mut r, start);
-        if let Some(f) = fits.iter_mut().find(|f| f.id == r.id) {
-            if r.criterion <= f.criterion {
-                *f = r;
-            }
-        }
-    }
-    fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-}
-
-/// The intervals of the fits within [`INTERVAL_MARGINS`] margins of the best (`fits` sorted
-/// best first), in one batch of sweeps. A fit's coordinates follow from its parameters: the
-/// calibrated base parameters `base` (jointly fitted; none held) and its effects' (a pair
-/// on a fixed base holds the base's).
-fn with_intervals(
-    setup: &Setup,
-    base: &[Coord],
-    fits: &mut [CandidateFit],
-    opts: &DiagnoseOptions,
-    t0: &std::time::Instant,
-    log: &(dyn Fn(&str) + Sync),
-) {
-    let Some(best) = fits.first().map(|f| f.criterion) else {
-        return;
-    };
-    let limit = best + INTERVAL_MARGINS * opts.margin;
-    let jobs: Vec<(&mut CandidateFit, Vec<Coord>, usize)> = fits
-        .iter_mut()
-        .filter(|f| f.criterion <= limit && !f.intervals)
-        .filter_map(|f| {
-            let (coords, k_held) = coords_of_fit(f, base)?;
-            Some((f, coords, k_held))
-        })
-        .collect();
-    log(&format!(
-        "{:.1} s: intervals of the {} hypotheses within {} of the best",
-        t0.elapsed().as_secs_f64(),
-        jobs.len(),
-        INTERVAL_MARGINS * opts.margin
-    ));
-    fit::add_intervals(setup, opts, jobs);
-}
-
-/// How a final estimate's termination text starts.
-const FINAL: &str = "final estimate";
-
-/// The final estimates of the hypotheses `ids` (the verdict's pick and the base model):
-/// every base parameter that matters ([`MIN_SENSITIVITY`]) fitted with the hypothesis's
-/// effect parameters, each under a prior of [`DiagnoseOptions::base_uncertainty`] about its
-/// start-set value (`fit::fit_with_prior`). The data determine some base parameters only
-/// together with an effect (the hysteresis' width trades against the feedback spring,
-/// which the base model alone cannot tell from the torque motor's gain), so holding them
-/// at the start set biases the effect. The verdict is made on the fits before (the
-/// hypotheses compared with the same freedom, each keeping its criterion); the values, the
-/// extended model and the held-out errors are the final estimate's.
-#[allow(clippy::too_many_arguments)]
-fn final_estimates(
-    setup: &Setup,
-    start: &Parameters,
-    fits: &[CandidateFit],
-    ids: &[Hypothesis],
-    sensitivities: &[BaseSensitivity],
-    opts: &DiagnoseOptions,
-    t0: &std::time::Instant,
-    log: &(dyn Fn(&str) + Sync),
-) -> Vec<(CandidateFit, Vec<Coord>)> {
-    if opts.base_uncertainty <= 0.0 {
-        return vec![];
-    }
-    // The base parameters that matter at all: a 10 % change moves the training residuals
-    // by at least MIN_SENSITIVITY RMS (the others stay at their start values).
-    let base: Vec<Coord> = sensitivities
-        .iter()
-        .filter(|b| b.effect_10pct >= MIN_SENSITIVITY)
-        .filter_map(|b| BASE_CANDIDATES.iter().find(|n| **n == b.name))
-        .filter(|n| {
-            by_name(n)
-                .and_then(|d| start.get_real(d.vr))
-                .is_some_and(|v| v > 0.0)
-        })
-        .map(|n| calibrate::base_coord(n, start))
-        .collect();
-    let mut targets: Vec<&CandidateFit> = vec![];
-    for id in ids {
-        if let Some(f) = fits
-            .iter()
-            .find(|f| f.id == *id && !targets.iter().any(|t| t.id == f.id))
-        {
-            targets.push(f);
-        }
-    }
-    log(&format!(
-        "{:.1} s: final estimates of {} with {} under a {:.0} % prior",
-        t0.elapsed().as_secs_f64(),
-        targets
-            .iter()
-            .map(|f| f.id.to_string())
-            .collect::<Vec<_>>()
-            .join(" and "),
-        base.iter()
-            .map(|c| c.par.name)
-            .collect::<Vec<_>>()
-            .join(", "),
-        100.0 * opts.base_uncertainty
-    ));
-    targets
-        .par_iter()
-        .filter_map(|f| {
-            let effect = f.id.coords();
-            let mut g = fit::fit_with_prior(setup, f, &base, &effect, opts.base_uncertainty, opts);
-            calibrate::set_start_values(&mut g, start);
-            g.criterion = f.criterion;
-            g.termination = format!(
-                "{FINAL}, every base parameter that matters under a {:.0} % prior (ranked by the fit before: {}): {}",
-                100.0 * opts.base_uncertainty,
-                f.termination,
-                g.termination
-            );
-            g.evaluations += f.evaluations;
-            let mut coords = base.clone();
-            coords.extend(effect);
-            Some((g, coords))
-        })
-        .collect()
-}
-
 /// A fit's coordinates, from its parameters, and how many parameters fitted before it
 /// holds: the calibrated base parameters `base` when fitted jointly (none held), then its
 /// effects' (a pair on a fixed base holds the base's). None for the base model.
@@ -1378,54 +855,6 @@ fn joint_from(base: &[Coord], sources: &[&CandidateFit], id: Hypothesis) -> Opti
     })
 }
 
-/// Simulates every fitted model on the held-out points (one batch) and fills in their
-/// held-out errors; a candidate that fails there is dropped and listed as failed.
-fn score_held_out(
-    cfg: &SineTestConfig,
-    held: &[Point],
-    fits: &mut Vec<CandidateFit>,
-    failed: &mut Failed,
-) -> Result<(), DiagnoseError> {
-    let models: Vec<Parameters> = fits.iter().map(|f| f.model).collect();
-    for (f, r) in fits.iter_mut().zip(simulate(cfg, &models, held)) {
-        match r {
-            Ok(errs) => set_held_out(f, errs),
-            Err(e) if f.id.is_base() => {
-                return Err(DiagnoseError::Model(format!(
-                    "the base model on the held-out points: {e}"
-                )))
-            }
-            Err(e) => failed.push((f.id, format!("held-out points: {e}"))),
-        }
-    }
-    fits.retain(|f| !f.held_out.is_empty());
-    Ok(())
-}
-
-/// A fit's held-out errors and their RMS.
-fn set_held_out(f: &mut CandidateFit, errs: Vec<PointError>) {
-    f.held_rms_dB = rms(errs.iter().map(|e| e.gain_error_dB));
-    f.held_rms_deg = rms(errs.iter().map(|e| e.phase_error_deg));
-    f.held_out = errs;
-}
-
-/// Base and extended model's errors side by side at each held-out point.
-fn before_and_after(base: &CandidateFit, ext: &CandidateFit) -> Vec<HeldOutPoint> {
-    base.held_out
-        .iter()
-        .zip(&ext.held_out)
-        .map(|(b, e)| HeldOutPoint {
-            amplitude_pct: b.amplitude_pct,
-            supply_Pa: b.supply_Pa,
-            frequency_Hz: b.frequency_Hz,
-            base_gain_dB: b.gain_error_dB,
-            base_phase_deg: b.phase_error_deg,
-            extended_gain_dB: e.gain_error_dB,
-            extended_phase_deg: e.phase_error_deg,
-        })
-        .collect()
-}
-
 pub(super) fn describe_values(f: &CandidateFit) -> String {
     f.parameters
         .iter()
@@ -1445,295 +874,9 @@ pub(super) fn describe_values(f: &CandidateFit) -> String {
         .join(", ")
 }
 
-/// The held-out log score of a fit (lower is better): `sum (e^2 / (s^2 + v) + ln(s^2 + v))`
-/// over its weighted held-out errors `e`, with `v` its predictive variance there
-/// ([`CandidateFit::held_sd`]) and `s^2` its training residuals' variance (the noise it
-/// implies); None without predictive variances.
-fn log_score(f: &CandidateFit, opts: &DiagnoseOptions) -> Option<f64> {
-    if f.held_sd.is_empty() || f.held_sd.len() != f.held_out.len() {
-        return None;
-    }
-    let n = f.train_residuals.len();
-    let s2 = f.ssr / n.saturating_sub(f.parameters.len()).max(1) as f64;
-    let term = |e: f64, sd: f64| {
-        let v = s2 + sd * sd;
-        e * e / v + v.ln()
-    };
-    Some(
-        f.held_out
-            .iter()
-            .zip(&f.held_sd)
-            .map(|(e, (sg, sp))| {
-                term(e.gain_error_dB, *sg)
-                    + term(e.phase_error_deg / opts.deg_per_db, sp / opts.deg_per_db)
-            })
-            .sum(),
-    )
-}
-
-/// Weighted held-out RMS of a fit (dB, with the phase in units of `deg_per_db`).
-fn held_score(f: &CandidateFit, deg_per_db: f64) -> f64 {
-    (f.held_rms_dB.powi(2) + (f.held_rms_deg / deg_per_db).powi(2)).sqrt()
-}
-
-/// What the ranking, the held-out check and the adequacy test conclude, typed: the
-/// boundary's [`Verdict`] spells its hypotheses as strings ([`Ruling::verdict`]).
-#[derive(Debug, Clone, PartialEq)]
-pub(super) enum Ruling {
-    NoEffect,
-    Named(Hypothesis),
-    /// Best first.
-    Ambiguous(Vec<Hypothesis>),
-    WorseOnHeldOut(Hypothesis),
-    /// The model judged (the extended model) and what it leaves.
-    PartlyExplained(Box<Remainder>),
-}
-
-impl Ruling {
-    /// The hypothesis the ruling rests on: the named one, the best of the look-alikes, else
-    /// the base model.
-    pub(super) fn pick(&self) -> Hypothesis {
-        match self {
-            Ruling::Named(h) => *h,
-            Ruling::Ambiguous(hs) => hs[0],
-            _ => Hypothesis::Base,
-        }
-    }
-
-    /// The extended model: the pick, the judged model of "partly explained", the base model
-    /// for "no effect" and "worse on held-out".
-    pub(super) fn extended(&self) -> Hypothesis {
-        match self {
-            Ruling::PartlyExplained(r) => r.model,
-            r => r.pick(),
-        }
-    }
-
-    /// The verdict as the boundary spells it.
-    pub(super) fn verdict(self) -> Verdict {
-        match self {
-            Ruling::NoEffect => Verdict::NoEffect,
-            Ruling::Named(h) => Verdict::Named(h.to_string()),
-            Ruling::Ambiguous(hs) => Verdict::Ambiguous(hs.iter().map(|h| h.to_string()).collect()),
-            Ruling::WorseOnHeldOut(h) => Verdict::WorseOnHeldOut(h.to_string()),
-            Ruling::PartlyExplained(r) => Verdict::PartlyExplained(r),
-        }
-    }
-
-    /// The verdict's kind as in the JSON.
-    pub(super) fn kind(&self) -> &'static str {
-        match self {
-            Ruling::NoEffect => "no_effect",
-            Ruling::Named(_) => "named",
-            Ruling::Ambiguous(_) => "ambiguous",
-            Ruling::WorseOnHeldOut(_) => "worse_on_held_out",
-            Ruling::PartlyExplained(_) => "partly_explained",
-        }
-    }
-}
-
-/// A decision: the ruling, its explanation, the test that would separate look-alikes.
-#[derive(Debug, Clone, PartialEq)]
-pub(super) struct Decision {
-    pub ruling: Ruling,
-    pub explanation: String,
-    pub separating_test: Option<String>,
-}
-
-impl Decision {
-    fn new(ruling: Ruling, explanation: String, separating_test: Option<String>) -> Self {
-        Decision {
-            ruling,
-            explanation,
-            separating_test,
-        }
-    }
-}
-
-/// The fit of hypothesis `h` among `fits`.
-fn fit_of(fits: &[CandidateFit], h: Hypothesis) -> Option<&CandidateFit> {
-    fits.iter().find(|f| f.id == h)
-}
-
-/// The base model's fit among `fits` (always kept).
-fn base_fit(fits: &[CandidateFit]) -> &CandidateFit {
-    fit_of(fits, Hypothesis::Base).expect("base is kept")
-}
-
-/// Look-alikes the training part cannot tell apart (an ambiguous verdict) are ordered by how
-/// well they predict the held-out part, which is what their separating test looks at when the
-/// held-out part is the band above the training band (or another amplitude); the extended
-/// model is the best of them there, and the explanation says that this choice was made on
-/// the held-out part (so that part no longer measures the chosen model independently).
-fn order_by_held_out(decided: Decision, fits: &[CandidateFit], opts: &DiagnoseOptions) -> Decision {
-    let Ruling::Ambiguous(ids) = &decided.ruling else {
-        return decided;
-    };
-    let score =
-        |id: Hypothesis| fit_of(fits, id).map_or(f64::INFINITY, |f| held_score(f, opts.deg_per_db));
-    let mut ordered = ids.clone();
-    ordered.sort_by(|a, b| score(*a).total_cmp(&score(*b)));
-    let rms = |id: Hypothesis| {
-        fit_of(fits, id).map_or(String::new(), |f| {
-            format!("{id} {:.3} dB / {:.2} deg", f.held_rms_dB, f.held_rms_deg)
-        })
-    };
-    let why = format!(
-        "{}; on the held-out part they predict RMS {}: the extended model uses {}, chosen on the held-out part among the look-alikes (its held-out errors below are therefore not an independent check)",
-        decided.explanation,
-        ordered.iter().map(|i| rms(*i)).collect::<Vec<_>>().join(", "),
-        ordered[0]
-    );
-    Decision::new(Ruling::Ambiguous(ordered), why, decided.separating_test)
-}
-
-/// A named (or ambiguous-best) effect whose extended model predicts the held-out part worse
-/// than the base model is not the cause: the verdict says so and keeps the base model.
-fn confirm_on_held_out(
-    decided: Decision,
-    fits: &[CandidateFit],
-    opts: &DiagnoseOptions,
-) -> Decision {
-    let id = match &decided.ruling {
-        Ruling::Named(_) | Ruling::Ambiguous(_) => decided.ruling.pick(),
-        _ => return decided,
-    };
-    let base = base_fit(fits);
-    let Some(ext) = fit_of(fits, id) else {
-        return decided;
-    };
-    let (b, e) = (
-        held_score(base, opts.deg_per_db),
-        held_score(ext, opts.deg_per_db),
-    );
-    // A NaN score must not count as worse (the decision stays), which `e <= b` would not do.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    if !(e > b) {
-        return decided;
-    }
-    // Worse by RMS; but where the extension's own prediction is uncertain (a point that
-    // hangs on a parameter the training part determines loosely) its errors count less:
-    // the log score with each model's predictive variance decides.
-    if let (Some(lb), Some(le)) = (log_score(base, opts), log_score(ext, opts)) {
-        if le < lb {
-            let mut d = decided;
-            d.explanation += &format!(
-                "; its held-out RMS is worse than the base model's ({:.3} dB / {:.2} deg against {:.3} dB / {:.2} deg), but only where its own prediction is uncertain: with each model's predictive uncertainty it predicts the held-out part better (log score {le:.1} against {lb:.1})",
-                ext.held_rms_dB, ext.held_rms_deg, base.held_rms_dB, base.held_rms_deg
-            );
-            return d;
-        }
-    }
-    Decision::new(
-        Ruling::WorseOnHeldOut(id),
-        format!(
-            "{id} fits the training part best ({}), but the extended model predicts the held-out part WORSE than the base model (RMS {:.3} dB / {:.2} deg against {:.3} dB / {:.2} deg): it is not named as the cause and the base model is kept; the training gain came from the effect absorbing something the candidates do not describe (a base parameter off, or another effect)",
-            decided.explanation, ext.held_rms_dB, ext.held_rms_deg, base.held_rms_dB, base.held_rms_deg
-        ),
-        decided.separating_test,
-    )
-}
-
-/// The decision from the ranked fits (best first): the ruling, its explanation and the
-/// separating test.
-fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> Decision {
-    let name = opts.criterion.name();
-    let base = base_fit(fits);
-    // An effect at a token value does not count, nor a pair that does not beat each of its
-    // members by the margin (`pairs::eligible`).
-    let effects: Vec<&CandidateFit> = fits
-        .iter()
-        .filter(|f| !f.id.is_base() && pairs::eligible(f, fits, opts.margin))
-        .collect();
-    let token: Vec<String> = fits
-        .iter()
-        .filter(|f| {
-            pairs::single(f).is_some()
-                && f.criterion <= base.criterion - opts.margin
-                && !pairs::eligible(f, fits, opts.margin)
-        })
-        .map(|f| f.id.to_string())
-        .collect();
-    let token = if token.is_empty() {
-        String::new()
-    } else {
-        format!(
-            "; {} {} the fit only at a token value (beyond the weak value: absorbing what the calibrated base leaves, not a cause; not counted)",
-            token.join(", "),
-            if token.len() == 1 { "improves" } else { "improve" }
-        )
-    };
-    let Some(best) = effects
-        .first()
-        .filter(|b| b.criterion <= base.criterion - opts.margin)
-    else {
-        let by = effects
-            .first()
-            .map(|b| {
-                format!(
-                    " (best candidate {}: {name} {:+.1} against the base)",
-                    b.id,
-                    b.criterion - base.criterion
-                )
-            })
-            .unwrap_or_default();
-        return Decision::new(
-            Ruling::NoEffect,
-            format!("no effect needed: no candidate improves the {name} of the base model by the margin {}{by}{token}", opts.margin),
-            None,
-        );
-    };
-    let close: Vec<&&CandidateFit> = effects[1..]
-        .iter()
-        .filter(|f| {
-            f.criterion < best.criterion + opts.margin
-                && f.criterion <= base.criterion - opts.margin
-        })
-        .collect();
-    if close.is_empty() {
-        let runner = effects
-            .get(1)
-            .map(|r| {
-                format!(
-                    " and the runner-up {} by {:.1}",
-                    r.id,
-                    r.criterion - best.criterion
-                )
-            })
-            .unwrap_or_default();
-        let d = best.id.description();
-        return Decision::new(
-            Ruling::Named(best.id),
-            format!(
-                "the cause is {} ({d}): {}; it beats the base model by {:.1} in {name}{runner}{token}",
-                best.id,
-                describe_values(best),
-                base.criterion - best.criterion
-            ),
-            None,
-        );
-    }
-    let mut ids = vec![best.id];
-    ids.extend(close.iter().map(|f| f.id));
-    let test = best.id.separating_test(Some(close[0].id)).to_string();
-    Decision::new(
-        Ruling::Ambiguous(ids.clone()),
-        format!(
-            "{} explain the data equally well (within {} in {name}; best {}: {}){token}",
-            ids.iter()
-                .map(|h| h.to_string())
-                .collect::<Vec<_>>()
-                .join(" and "),
-            opts.margin,
-            best.id,
-            describe_values(best),
-        ),
-        Some(test),
-    )
-}
-
 #[cfg(test)]
 mod tests {
+    use super::decide::{confirm_on_held_out, decide, held_score, log_score, Decision, Ruling};
     use super::*;
 
     #[test]

@@ -522,4 +522,39 @@ mod tests {
         assert!(s(Air, Some(FlapperMode)).contains("supply pressure"));
         assert_eq!(s(Delay, None), GENERIC_TEST);
     }
+
+    /// The rule before the catalogue was a table searched in this order: the four specific
+    /// pairs, then the rules of hysteresis, friction, air and the flapper mode for either
+    /// member. Every pair of effects (and each against any) gets the same test.
+    #[test]
+    fn the_separating_test_of_every_pair_is_the_old_tables() {
+        use EffectId::*;
+        let specific = [(Coil, Eddy), (Delay, Sensor), (Delay, Eddy), (Delay, Coil)];
+        let either = [Hysteresis, Friction, Air, FlapperMode];
+        let rule = |e: EffectId| e.effect().separating.unwrap();
+        let old = |a: EffectId, b: Option<EffectId>| -> &'static str {
+            if let Some(b) = b {
+                if let Some(&(x, y)) = specific
+                    .iter()
+                    .find(|(x, y)| (*x == a && *y == b) || (*x == b && *y == a))
+                {
+                    return between(Some(x), Some(y));
+                }
+            }
+            either
+                .iter()
+                .find(|e| **e == a || Some(**e) == b)
+                .map_or(GENERIC_TEST, |e| rule(*e))
+        };
+        // The specific ones are where the table had them.
+        assert!(between(Some(Coil), Some(Eddy)).contains("voltage limit"));
+        assert!(between(Some(Delay), Some(Coil)).contains("the coil's first-order lag"));
+        assert!(between(Some(Eddy), Some(Delay)).contains("a first-order lag tends"));
+        for a in EffectId::ALL {
+            assert_eq!(between(Some(a), None), old(a, None), "{a}");
+            for b in EffectId::ALL {
+                assert_eq!(between(Some(a), Some(b)), old(a, Some(b)), "{a} {b}");
+            }
+        }
+    }
 }

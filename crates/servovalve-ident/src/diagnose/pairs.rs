@@ -37,8 +37,9 @@ use super::tuning::WEAK_SHARE;
 pub fn pair_id(a: &str, b: &str) -> String {
     match (EffectId::parse(a), EffectId::parse(b)) {
         (Some(x), Some(y)) => Hypothesis::pair(x, y).to_string(),
-        (None, _) => format!("{b}+{a}"),
-        (Some(_), None) => format!("{a}+{b}"),
+        // A name the catalogue does not have goes last, as before.
+        (None, Some(_)) => format!("{b}+{a}"),
+        _ => format!("{a}+{b}"),
     }
 }
 
@@ -328,6 +329,8 @@ mod tests {
         assert_eq!(pair_id("sensor", "delay"), "delay+sensor");
         assert_eq!(pair_id("delay", "sensor"), "delay+sensor");
         assert_eq!(pair_id("flapper_mode", "eddy"), "eddy+flapper_mode");
+        assert_eq!(pair_id("gremlins", "eddy"), "eddy+gremlins");
+        assert_eq!(pair_id("gremlins", "imps"), "gremlins+imps");
         let m = members("eddy+flapper_mode").unwrap();
         assert_eq!(
             m.iter().map(|e| e.name()).collect::<Vec<_>>(),

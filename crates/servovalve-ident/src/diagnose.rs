@@ -82,191 +82,57 @@
 //! run side by side. `tools/bench/diagnose.sh` measures a 3-amplitude x 13-frequency
 //! diagnosis and the shipped data set.
 //!
-//! `diagnose/fit.rs` holds the least-squares problem, `diagnose/output.rs` the JSON, the
-//! summary and the parameter-set files.
+//! [`diagnose_with_log`] runs these steps as the stages of `diagnose/stages.rs`, one call
+//! each; `diagnose/catalogue.rs` is the effect catalogue ([`EFFECTS`], keyed by
+//! [`EffectId`]) and the typed [`Hypothesis`]; `diagnose/decide.rs` the decision;
+//! `diagnose/tuning.rs` every tuning constant with its reason; `diagnose/fit.rs` the
+//! least-squares problem, `diagnose/output.rs` the JSON, the summary and the parameter-set
+//! files.
 
 mod adequacy;
 mod calibrate;
+mod catalogue;
 mod consider;
+mod decide;
 mod design;
 mod fit;
 mod limits;
 mod output;
 mod pairs;
+mod stages;
+pub mod tuning;
 
-pub use adequacy::{Closest, Remainder, FIT_RATIO, NOISE};
+pub use adequacy::{Closest, Remainder};
 pub use calibrate::{BaseSensitivity, Calibration, BASE_CANDIDATES};
+pub use catalogue::{
+    effect, Effect, EffectId, EffectParameter, Hypothesis, LookAlike, TestKind, DEFAULT_CANDIDATES,
+    EFFECTS,
+};
 pub use limits::DetectionLimit;
-pub use pairs::{is_pair, members, pair_id, PAIR_SCREEN};
+pub use pairs::{is_pair, members, pair_id};
+use tuning::SCAN;
+pub use tuning::{
+    ADVICE_WIDTH, BASE_UNCERTAINTY, CALIBRATION_BAND, FIT_RATIO, INTERVAL_MARGINS, MIN_SENSITIVITY,
+    NOISE, PAIR_POOL, PAIR_SCREEN,
+};
 
-use rayon::prelude::*;
-
-pub use design::{DetectionGain, TestAdvice, ADVICE_WIDTH};
-use fit::{fit_candidate, simulate, weighted, Coord, Scanned, Setup};
+pub use design::{DetectionGain, TestAdvice};
+use fit::{simulate, weighted, Coord, Scanned, Setup};
 pub use output::{
     advice_text, calibration_text, differing, off_text, summary, to_json, write_parameter_set,
 };
 use servovalve::params::Parameters;
 use servovalve::variables::by_name;
-use servovalve_bench::frf::SineTestConfig;
 use servovalve_data::data::{BodePoint, Dataset};
+use stages::{Report, Run};
 
-/// A fitted parameter of an effect: its typical value (the scan's centre) and bounds (SI).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EffectParameter {
-    pub name: &'static str,
-    pub typical: f64,
-    pub min: f64,
-    pub max: f64,
-    /// The effect vanishes towards `max` (the sensor's corner frequency), else towards `min`.
-    pub off_at_max: bool,
-}
-
-/// A candidate effect of `effects.md`: an effect of the model's catalogue
-/// ([`servovalve::effects::EFFECTS`], which says what it is) with the parameters the
-/// diagnosis fits and their search ranges.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Effect {
-    pub id: &'static str,
-    /// The first is the effect's magnitude (scanned, the detection limit's measure, "strong"
-    /// when named); any further ones shape its signature (a damping) and start at typical.
-    pub parameters: &'static [EffectParameter],
-}
-
-impl Effect {
-    /// What the effect is, from the model's catalogue.
-    pub fn description(&self) -> &'static str {
-        servovalve::effects::effect(self.id).map_or("", |e| e.description)
-    }
-}
-
-const fn par(name: &'static str, typical: f64, min: f64, max: f64) -> EffectParameter {
-    EffectParameter {
-        name,
-        typical,
-        min,
-        max,
-        off_at_max: false,
-    }
-}
-
-/// The effects the diagnosis knows. Typical values from `effects.md` and the parameters'
-/// descriptions. The bound towards "off" (lower, upper for `f_sensor`) puts the effect near
-/// the noise of a bench (about 0.3 deg below 500 Hz for tau_d, tau_m = 5 us and f_sensor =
-/// 50 kHz) without the cost of ever faster dynamics. Three candidates never quite reduce to
-/// the base model, whatever their parameter: the coil's proportional driver leaves a static
-/// current error, the hysteresis operator has a fixed 20 us catch-up lag, and the full
-/// flapper model (8)-(9) with a small mass still differs from the reduced model (10); the
-/// criterion compares them with the base model all the same.
-pub const EFFECTS: [Effect; 8] = [
-    Effect {
-        id: "delay",
-        parameters: &[par("tau_d", 1e-4, 5e-6, 2e-3)],
-    },
-    Effect {
-        id: "eddy",
-        parameters: &[par("tau_m", 2e-4, 5e-6, 5e-3)],
-    },
-    Effect {
-        id: "coil",
-        parameters: &[par("L_c", 0.05, 1e-3, 1.0)],
-    },
-    Effect {
-        id: "hysteresis",
-        parameters: &[par("w_h", 4e-4, 1e-6, 1e-2)],
-    },
-    Effect {
-        id: "flapper_mode",
-        // The mode's damping ratio is B_fG / (2 sqrt(k m_f)) with k = 12 K_t + 3 K_r (eq. 8,
-        // model.md) = 1.88e6 N/m at the defaults: a ratio of 0.02 at m_f = 1e-4 kg is
-        // B_fG = 0.55, of 1 at m_f = 0.1 kg B_fG = 870; hence 0.5 to 1e3 N s/m, inside the
-        // declared 0 to 1e6 (which is far wider than any real valve). The default 4 N s/m is a
-        // ratio of 0.015 at m_f = 0.01 kg.
-        parameters: &[par("m_f", 0.01, 1e-4, 0.1), par("B_fG", 4.0, 0.5, 1e3)],
-    },
-    Effect {
-        id: "sensor",
-        // zeta_sensor: the declared minimum 0.05 (a strong peak) to 2 (over-damped), inside
-        // the declared 0.05 to 5; typical the declared start 0.7.
-        parameters: &[
-            EffectParameter {
-                off_at_max: true,
-                ..par("f_sensor", 1500.0, 100.0, 5e4)
-            },
-            par("zeta_sensor", 0.7, 0.05, 2.0),
-        ],
-    },
-    Effect {
-        id: "friction",
-        parameters: &[par("F_c", 2.0, 1e-3, 200.0)],
-    },
-    Effect {
-        id: "air",
-        parameters: &[par("air_fraction", 0.01, 1e-6, 0.2)],
-    },
-];
-
-/// The candidates tried by default: every effect of `effects.md` (a default diagnosis must be
-/// able to find any of them; friction is told from hysteresis by a time series, air by
-/// another supply pressure, which the separating tests say).
-pub const DEFAULT_CANDIDATES: [&str; 8] = [
-    "delay",
-    "eddy",
-    "coil",
-    "hysteresis",
-    "flapper_mode",
-    "sensor",
-    "friction",
-    "air",
-];
-
-/// The effect with this id.
-pub fn effect(id: &str) -> Option<&'static Effect> {
-    EFFECTS.iter().find(|e| e.id == id)
-}
-
-/// Which test separates two effects that explain the data equally well: the specific pair
-/// first, then a rule for either member (`*`), else a generic advice.
-const SEPARATING_TESTS: &[(&str, &str, &str)] = &[
-    ("coil", "eddy", "another (larger) amplitude at high frequency: the driver's voltage limit makes the coil's lag grow with amplitude, the eddy lag does not (without that data they are one class)"),
-    ("delay", "sensor", "the closed-loop gain peak and the low-frequency phase: the sensor filter in the loop raises a gain peak and leads the phase, a delay changes no gain in open loop"),
-    ("delay", "eddy", "frequencies above the fitted band: a delay's lag grows linearly in frequency without gain loss, a first-order lag tends to -90 deg with falling gain"),
-    ("delay", "coil", "frequencies above the fitted band: a delay's lag grows linearly in frequency without gain loss, the coil's first-order lag tends to -90 deg with falling gain"),
-    ("hysteresis", "*", "a smaller amplitude, or a time series: hysteresis is largest at small amplitude, does not depend on frequency and makes odd harmonics"),
-    ("friction", "*", "a time series at small amplitude: friction has a threshold (no motion below a minimal command change)"),
-    ("air", "*", "another supply pressure: entrained air softens the oil at low pressure only"),
-    ("flapper_mode", "*", "frequencies around the mode: a resonance raises the gain, then the phase drops fast, at every amplitude alike"),
-];
-
-/// The test that would separate effects `a` and `b` (single effects or pairs: for pairs,
-/// the test between the members they do not share).
+/// The test that would separate hypotheses `a` and `b` (spelled as in the JSON: an
+/// effect, a pair `x+y`, or `*` for any other; for pairs, the test between the members they
+/// do not share). The typed form is [`Hypothesis::separating_test`].
 pub fn separating_test(a: &str, b: &str) -> String {
-    if is_pair(a) || is_pair(b) {
-        let only = |x: &str, y: &str| -> Vec<String> {
-            x.split('+')
-                .filter(|m| !y.split('+').any(|n| n == *m))
-                .map(String::from)
-                .collect()
-        };
-        let (ma, mb) = (only(a, b), only(b, a));
-        return match (ma.first(), mb.first()) {
-            (Some(x), Some(y)) => separating_test(x, y),
-            (Some(x), None) | (None, Some(x)) => separating_test(x, "*"),
-            (None, None) => "another amplitude and frequencies above the fitted band".to_string(),
-        };
-    }
-    let exact = SEPARATING_TESTS
-        .iter()
-        .find(|(x, y, _)| (*x == a && *y == b) || (*x == b && *y == a));
-    let either = || {
-        SEPARATING_TESTS
-            .iter()
-            .find(|(x, y, _)| *y == "*" && (*x == a || *x == b))
-    };
-    match exact.or_else(either) {
-        Some((_, _, t)) => t.to_string(),
-        None => "another amplitude and frequencies above the fitted band".to_string(),
-    }
+    let h = |s: &str| Hypothesis::parse(s).unwrap_or(Hypothesis::Base);
+    let other = (b != "*").then(|| h(b));
+    h(a).separating_test(other).to_string()
 }
 
 /// How the points are split into training and held-out parts.
@@ -354,13 +220,13 @@ pub struct DiagnoseOptions {
 impl Default for DiagnoseOptions {
     fn default() -> Self {
         DiagnoseOptions {
-            split: Split::BandFraction(0.8),
+            split: Split::BandFraction(tuning::TRAIN_FRACTION),
             candidates: DEFAULT_CANDIDATES.iter().map(|s| s.to_string()).collect(),
-            deg_per_db: 10.0,
+            deg_per_db: tuning::DEG_PER_DB,
             criterion: Criterion::Bic,
-            margin: 10.0,
-            patience: 6,
-            confidence: 0.95,
+            margin: tuning::MARGIN,
+            patience: tuning::PATIENCE,
+            confidence: tuning::CONFIDENCE,
             settle_cycles: 1,
             fit_cycles: 1,
             use_leakage: true,
@@ -404,8 +270,8 @@ pub struct FittedParameter {
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct CandidateFit {
-    /// Effect id, or "base".
-    pub id: String,
+    /// The hypothesis (displayed as its effect's id, `a+b` for a pair, or "base").
+    pub id: Hypothesis,
     pub parameters: Vec<FittedParameter>,
     /// Weighted sum of squares on the training part and the criterion.
     pub ssr: f64,
@@ -511,10 +377,10 @@ pub struct Diagnosis {
     /// Every candidate and the base model, best criterion first.
     pub candidates: Vec<CandidateFit>,
     /// Candidates the model could not run, with why.
-    pub failed: Vec<(String, String)>,
+    pub failed: Vec<(Hypothesis, String)>,
     /// Pairs of the best single effect not fitted because, to first order, the second
     /// effect is predicted not to improve the criterion at all (id, that predicted gain).
-    pub pairs_not_fitted: Vec<(String, f64)>,
+    pub pairs_not_fitted: Vec<(Hypothesis, f64)>,
     pub verdict: Verdict,
     /// The conclusion in one or two sentences.
     pub explanation: String,
@@ -541,9 +407,10 @@ pub struct Diagnosis {
 }
 
 impl Diagnosis {
-    /// The candidate with this id.
+    /// The candidate with this id (as in the JSON: "delay", "delay+sensor", "base").
     pub fn candidate(&self, id: &str) -> Option<&CandidateFit> {
-        self.candidates.iter().find(|c| c.id == id)
+        let h = Hypothesis::parse(id)?;
+        self.candidates.iter().find(|c| c.id == h)
     }
 }
 
@@ -696,7 +563,7 @@ pub fn diagnose(
     diagnose_with_log(ds, start, opts, &|_| {})
 }
 
-/// [`diagnose`] with progress lines.
+/// [`diagnose`] with progress lines: the pipeline, stage by stage (`diagnose/stages.rs`).
 pub fn diagnose_with_log(
     ds: &Dataset,
     start: &Parameters,
@@ -705,419 +572,41 @@ pub fn diagnose_with_log(
 ) -> Result<Diagnosis, DiagnoseError> {
     let t0 = std::time::Instant::now();
     let effects = checked_effects(start, opts)?;
-    let (train, held, split_text) = split_points(ds, opts.split)?;
-    let setup = Setup {
-        cfg: SineTestConfig {
-            settle_cycles: opts.settle_cycles.max(1),
-            fit_cycles: opts.fit_cycles.max(1),
-            ..SineTestConfig::fast(ds.supply_pressure_Pa, ds.tank_pressure_Pa)
-        },
-        train: &train,
-        deg_per_db: opts.deg_per_db,
-    };
+    let (train, held, split) = split_points(ds, opts.split)?;
     log(&format!(
-        "{split_text}: {} training, {} held-out points",
+        "{split}: {} training, {} held-out points",
         train.len(),
         held.len()
     ));
-    // The metering parameters from the leakage curve first, as `compare` does.
-    let (start, leakage_calibrated) = if opts.use_leakage {
-        let (p, changed, _) =
-            crate::leakage::leakage_calibrated(ds, start, log).map_err(DiagnoseError::BadInput)?;
-        (p, changed)
-    } else {
-        (*start, vec![])
-    };
-    let start = &start;
-    log(&format!(
-        "base calibration: {} sweeps of the training points for the sensitivities",
-        1 + BASE_CANDIDATES.len()
-    ));
-    // The base parameters are calibrated on the lower part of the training band, where
-    // the effects of effects.md (which grow with frequency) matter least, so that the
-    // base does not absorb an effect; the effects are then fitted on the whole band.
-    let cal_points = calibration_points(&train);
-    let cal_setup = Setup {
-        cfg: setup.cfg,
-        train: &cal_points,
-        deg_per_db: setup.deg_per_db,
-    };
-    let (mut calibration, base_coords) =
-        calibrate::calibrate(&cal_setup, &setup, start, opts, log)?;
-    calibration.leakage = leakage_calibrated;
-    let calibrated = calibration.fit.model;
-    let k_base = base_coords.len();
-    log(&format!(
-        "{:.1} s: scan, {} sweeps of the training points",
-        t0.elapsed().as_secs_f64(),
-        SCAN.len() * effects.len()
-    ));
-    let (scanned, mut failed, scan_runs) = scan(&setup, &calibrated, &effects, opts);
-    let detection_limits =
-        limits::detection_limits(&scan_runs, &calibration.fit, opts.criterion, opts.margin);
-    log(&format!(
-        "{:.1} s: fitting {} candidates",
-        t0.elapsed().as_secs_f64(),
-        scanned.len()
-    ));
-    // Progress of the fits, with an ETA from the candidates done so far (their work is
-    // not known ahead, only bounded by the patience).
-    let fitting = servovalve_bench::progress::Progress::with_terminal(
-        "fits",
-        "candidates",
-        scanned.len(),
-        false,
-    );
-    let (t_fit, done) = (
-        std::time::Instant::now(),
-        std::sync::atomic::AtomicUsize::new(0),
-    );
-    // Each effect jointly with the calibrated base parameters, from the scan's start and
-    // the calibration: the calibrated base may have absorbed part of an effect (on the
-    // lower band a lag looks like a lower pilot gain), and each effect needs base values
-    // of its own (a delay and a sensor filter that look alike in phase want different
-    // pilot gains).
-    let mut scanned: Vec<Scanned> = scanned
-        .into_iter()
-        .map(|s| with_base(&base_coords, &calibration.fit, s))
-        .collect();
-    fit::seed_jacobians(
-        &setup,
-        start,
-        &mut scanned,
-        calibration.fit.jacobian.as_ref(),
-    );
-    let mut fits: Vec<CandidateFit> = scanned
-        .par_iter()
-        .map(|s| {
-            let mut f = fit_candidate(&setup, start, s, opts, 0, false);
-            calibrate::set_start_values(&mut f, start);
-            let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
-            log(&fitting.text(k, t_fit.elapsed()));
-            f
-        })
-        .collect();
-    fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    // Pairs, on the base parameters of the best single effect's (joint) fit: the
-    // calibrated base may have absorbed part of an effect.
-    // (No single effect could be fitted at all when every scan failed: then no pairs.)
-    let mut pairs_skipped = vec![];
-    if opts.pairs > 0 {
-        // The best single effect's intervals now: its Jacobian screens its pairs.
-        if let Some(best) = fits.first_mut() {
-            let coords = coords_of_fit(best, &base_coords);
-            fit::add_intervals(
-                &setup,
-                opts,
-                coords.map(|c| (best, c.0, c.1)).into_iter().collect(),
-            );
-        }
-    }
-    if let Some(best_single) = fits.first().cloned().filter(|_| opts.pairs > 0) {
-        let pair_base = base_of(&best_single, &calibrated);
-        let (pair_runs, skipped) =
-            pairs::pair_starts(&setup, &pair_base, &fits, calibration.fit.criterion, opts);
-        if !skipped.is_empty() {
-            log(&format!(
-                "{:.1} s: pairs not fitted, predicted to gain nothing over {}: {}",
-                t0.elapsed().as_secs_f64(),
-                best_single.id,
-                skipped
-                    .iter()
-                    .map(|(id, g)| format!("{id} ({g:+.1})"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-        }
-        pairs_skipped = skipped;
-        if !pair_runs.is_empty() {
-            log(&format!(
-                "{:.1} s: fitting {} pairs ({})",
-                t0.elapsed().as_secs_f64(),
-                pair_runs.len(),
-                pair_runs
-                    .iter()
-                    .map(|s| s.id.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-            let pair_fits: Vec<CandidateFit> = pair_runs
-                .par_iter()
-                .map(|s| {
-                    let mut f = fit_candidate(&setup, &pair_base, s, opts, k_base, false);
-                    calibrate::set_start_values(&mut f, start);
-                    f
-                })
-                .collect();
-            fits.extend(pair_fits);
-            fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-            // If a pair is the best hypothesis: the best PAIR_POOL pairs jointly with the base
-            // parameters, and the best pair's look-alike (a member swapped for one of its
-            // class), which the data cannot tell from it. On the best single effect's base
-            // a pair can be handicapped (that base was bent to make up for the missing
-            // member: with a 2 kHz band, the sensor filter's K_r at its bound left the
-            // true delay+sensor 80 behind eddy+sensor, and 0.08 against 0.39 in SSR once
-            // refitted with the base).
-            if let Some(p) = fits.first().filter(|f| is_pair(&f.id)).cloned() {
-                let top: Vec<String> = fits
-                    .iter()
-                    .filter(|q| is_pair(&q.id))
-                    .take(PAIR_POOL)
-                    .map(|q| q.id.clone())
-                    .collect();
-                let joint: Vec<Scanned> = fits
-                    .iter()
-                    .filter(|q| top.contains(&q.id) || pairs::look_alike_pairs(&q.id, &p.id))
-                    .filter_map(|q| {
-                        joint_from(&base_coords, &[q, &best_single, &calibration.fit], &q.id)
-                    })
-                    .collect();
-                refit_jointly(&setup, start, opts, &joint, &mut fits, k_base, &t0, log);
-            }
-        }
-    }
-    with_intervals(&setup, &base_coords, &mut fits, opts, &t0, log);
-    fits.push(calibration.fit.clone());
-    log(&format!(
-        "{:.1} s: simulating the held-out points",
-        t0.elapsed().as_secs_f64()
-    ));
-    score_held_out(&setup.cfg, &held, &mut fits, &mut failed)?;
-    fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-    let decided = order_by_held_out(decide(&fits, opts), &fits, opts);
-    // The final estimates of the hypothesis the verdict picks and of the base model, and
-    // their held-out errors (the held-out test below compares those).
-    let pick = match &decided.0 {
-        Verdict::Named(id) => id.clone(),
-        Verdict::Ambiguous(ids) => ids[0].clone(),
-        _ => "base".to_string(),
-    };
-    let finals = final_estimates(
-        &setup,
-        start,
-        &fits,
-        &[pick.as_str(), "base"],
-        &calibration.sensitivities,
+    let run = Run {
+        setup: stages::setup(ds, opts, &train),
+        held: &held,
         opts,
-        &t0,
         log,
-    );
-    let models: Vec<Parameters> = finals.iter().map(|f| f.0.model).collect();
-    let mut final_coords = vec![];
-    for ((mut g, coords), r) in finals.into_iter().zip(simulate(&setup.cfg, &models, &held)) {
-        // A final estimate the model cannot run on the held-out points is not used.
-        if let (Ok(errs), Some(i)) = (r, fits.iter().position(|f| f.id == g.id)) {
-            set_held_out(&mut g, errs);
-            final_coords.push((i, coords));
-            fits[i] = g;
-        }
-    }
-    // The predictive uncertainties on the held-out points of the pick and the base model:
-    // the held-out test below weighs errors by them where the extension is worse in RMS,
-    // and the verdict's model is judged against them (`diagnose/adequacy.rs`).
-    for (i, coords) in &final_coords {
-        fits[*i].held_sd = fit::predictive_sd(&setup, &fits[*i], coords, &held).unwrap_or_default();
-    }
-    let (verdict, explanation, separating_test) = confirm_on_held_out(decided, &fits, opts);
-    // The model the verdict rests on must fit (the noise on the training band, its
-    // predictive uncertainty on the held-out band); else the verdict is "partly explained".
-    let judged = match &verdict {
-        Verdict::Named(id) => id.clone(),
-        Verdict::Ambiguous(ids) => ids[0].clone(),
-        _ => "base".to_string(),
+        t0,
     };
-    let (verdict, mut explanation) = match fits.iter().find(|f| f.id == judged) {
-        Some(f) => match adequacy::remainder(f, &train, &fits, opts.deg_per_db, verdict.kind()) {
-            Some(r) => {
-                let e = format!(
-                    "{}; the ranking alone said: {explanation}",
-                    adequacy::text(&r)
-                );
-                (Verdict::PartlyExplained(Box::new(r)), e)
-            }
-            None => {
-                let e = format!(
-                    "{explanation}; {} fits to the noise (training scatter {:.2} x the noise, held-out errors {:.2} x their predictive uncertainty; at most {FIT_RATIO} each)",
-                    if judged == "base" { "the calibrated base model" } else { "its extended model" },
-                    adequacy::train_ratio(f),
-                    adequacy::held_ratio(f, opts.deg_per_db)
-                );
-                (verdict, e)
-            }
-        },
-        None => (verdict, explanation),
-    };
-    if let Some(f) = fits
-        .iter()
-        .find(|f| f.id == pick && f.termination.starts_with(FINAL))
-    {
-        explanation += &format!(
-            "; {FINAL} of {} with every base parameter that matters under a {:.0} % prior about the start set: {}",
-            f.id,
-            100.0 * opts.base_uncertainty,
-            describe_values(f)
-        );
-    }
-    let chosen = match &verdict {
-        Verdict::NoEffect | Verdict::WorseOnHeldOut(_) => "base".to_string(),
-        Verdict::Named(id) => id.clone(),
-        Verdict::Ambiguous(ids) => ids[0].clone(),
-        Verdict::PartlyExplained(r) => r.model.clone(),
-    };
-    let chosen_at = fits.iter().position(|f| f.id == chosen);
-    let chosen_coords =
-        chosen_at.and_then(|i| chosen_coords(&fits[i], i, &final_coords, &base_coords));
-    if let (Some(i), Some(coords)) = (chosen_at, &chosen_coords) {
-        consider::add_base_uncertainty(&setup, &mut fits[i], coords, opts);
-    }
-    let test_advice = match (chosen_at, &chosen_coords) {
-        (Some(i), Some(coords)) if chosen != "base" => {
-            advice(&setup, &fits[i], coords, &train, &held)
-        }
-        _ => None,
-    };
-    // Every verdict that names no effect gets advice too (issue 17, item 4): look-alikes,
-    // the test that tells them apart; else the test that lowers the loosest detection limit.
-    let all_points: Vec<Point> = train.iter().chain(&held).copied().collect();
-    let test_advice = match (&verdict, test_advice) {
-        (_, Some(a)) => Some(a),
-        (Verdict::Named(_), None) => None,
-        (Verdict::Ambiguous(ids), None) => {
-            let fit_of = |id: &String| fits.iter().find(|f| &f.id == id);
-            match (fit_of(&ids[0]), ids.get(1).and_then(fit_of)) {
-                (Some(a), Some(b)) => design::advise_look_alikes(
-                    &setup,
-                    a,
-                    b,
-                    &all_points,
-                    opts.criterion,
-                    opts.margin,
-                ),
-                _ => None,
-            }
-        }
-        (_, None) => chosen_at.and_then(|i| {
-            design::advise_detection(
-                &setup,
-                &fits[i],
-                &detection_limits,
-                &all_points,
-                opts.criterion,
-                opts.margin,
-            )
-        }),
-    };
-    if let Some(a) = &test_advice {
-        log(&format!(
-            "{:.1} s: a further test: {}",
-            t0.elapsed().as_secs_f64(),
-            a.test
-        ));
-    }
-    let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
-    let ext = fits.iter().find(|f| f.id == chosen).expect("a fit");
-    // What of the start set is off: in the chosen model's own fit of the base parameters
-    // (a joint fit), else in the calibrated base it was fitted on.
-    let joint = ext
-        .parameters
-        .iter()
-        .any(|p| BASE_CANDIDATES.contains(&p.name.as_str()));
-    let own = if joint { ext } else { &calibration.fit };
-    calibration.off = calibrate::off_in(own, start, true);
-    calibration.off_if_others_nominal = calibrate::off_in(own, start, false)
-        .into_iter()
-        .filter(|o| !calibration.off.iter().any(|p| p.0 == o.0))
-        .collect();
-    if !calibration.off.is_empty() {
-        explanation += &format!(
-            "; the start set is off in {} (calibrated; {}: {})",
-            calibration
-                .off
-                .iter()
-                .map(|o| o.0.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
-            if opts.base_uncertainty > 0.0 {
-                format!("{:.0} % intervals that include a {:.0} % uncertainty of each uncalibrated base parameter", 100.0 * opts.confidence, 100.0 * opts.base_uncertainty)
-            } else {
-                format!("{:.0} % intervals", 100.0 * opts.confidence)
-            },
-            output::off_list(&calibration.off)
-        );
-    }
-
-    if !calibration.off_if_others_nominal.is_empty() {
-        explanation += &format!(
-            "; {} would be off if the uncalibrated base parameters were at their start values ({}), but with their assumed {:.0} % uncertainty it may stand in for one of them",
-            calibration.off_if_others_nominal.iter().map(|o| o.0.as_str()).collect::<Vec<_>>().join(", "),
-            output::off_list(&calibration.off_if_others_nominal),
-            100.0 * opts.base_uncertainty
-        );
-    }
-
-    let per_amplitude = rank_per_amplitude(&train, &fits, opts);
-    if !matches!(verdict, Verdict::Named(_)) && !detection_limits.is_empty() {
-        explanation += &format!("; {}", limits::text(&detection_limits));
-    }
-    Ok(Diagnosis {
-        detection_limits,
-        per_amplitude,
-        test_advice,
-        data_name: ds.name.clone(),
-        synthetic: ds.synthetic,
-        warnings: ds.warnings.clone(),
-        split: split_text,
-        n_train: train.len(),
-        n_held: held.len(),
-        criterion: opts.criterion,
-        margin: opts.margin,
-        deg_per_db: opts.deg_per_db,
-        base_uncertainty: opts.base_uncertainty,
-        held_rms_base: (base.held_rms_dB, base.held_rms_deg),
-        held_rms_extended: (ext.held_rms_dB, ext.held_rms_deg),
-        parameter_set: differing(&ext.model),
-        held_out: before_and_after(base, ext),
-        calibration,
-        chosen,
-        verdict,
-        explanation,
-        separating_test,
+    let base = run.calibrate(ds, start)?;
+    let (scanned, mut failed, detection_limits) = run.scan(&base, &effects);
+    let mut fits = run.singles(&base, scanned);
+    let pairs_not_fitted = run.pairs(&base, &mut fits);
+    run.intervals(&base, &mut fits);
+    run.held_out(&base, &mut fits, &mut failed)?;
+    let ranked = decide::rank(&fits, opts);
+    let finals = run.final_estimates(&base, &mut fits, ranked.ruling.pick());
+    let decision = run.confirm(ranked, &fits, &finals);
+    let chosen = decision.ruling.extended();
+    let extended = run.base_uncertainty(&base, &mut fits, chosen, &finals);
+    let test_advice = run.advice(&decision.ruling, &fits, extended, &detection_limits);
+    let report = Report {
+        split,
         failed,
-        pairs_not_fitted: pairs_skipped,
-        candidates: fits,
-        elapsed_s: t0.elapsed().as_secs_f64(),
-    })
-}
-
-/// The coordinates of the extended model's fit `f` (at index `i` of the fits): its final
-/// estimate's (`final_coords`, by index; its base set is the sensitive parameters', not the
-/// calibration's), else the calibrated base parameters `base` (for the base model) or its
-/// fit's with them.
-fn chosen_coords(
-    f: &CandidateFit,
-    i: usize,
-    final_coords: &[(usize, Vec<Coord>)],
-    base: &[Coord],
-) -> Option<Vec<Coord>> {
-    match final_coords.iter().find(|(k, _)| *k == i) {
-        Some((_, c)) => Some(c.clone()),
-        None if f.id == "base" => Some(base.to_vec()),
-        None => coords_of_fit(f, base).map(|c| c.0),
-    }
-}
-
-/// The further test for the extended model's fit `f` (an effect, coordinates `coords`, its
-/// effects' last), from all measured points.
-fn advice(
-    setup: &Setup,
-    f: &CandidateFit,
-    coords: &[Coord],
-    train: &[Point],
-    held: &[Point],
-) -> Option<TestAdvice> {
-    let k_base = coords.len().checked_sub(pairs::coords_of(&f.id)?.len())?;
-    let all: Vec<Point> = train.iter().chain(held).copied().collect();
-    design::advise(setup, f, coords, k_base, &all)
+        pairs_not_fitted,
+        detection_limits,
+        decision,
+        chosen,
+        test_advice,
+    };
+    Ok(run.report(ds, base, fits, report))
 }
 
 /// The options checked and the candidates' effects, each once.
@@ -1152,7 +641,11 @@ fn checked_effects(
         let e = effect(id).ok_or_else(|| {
             DiagnoseError::BadInput(format!(
                 "unknown effect '{id}' (known: {})",
-                EFFECTS.iter().map(|e| e.id).collect::<Vec<_>>().join(", ")
+                EFFECTS
+                    .iter()
+                    .map(|e| e.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ))
         })?;
         if !effects.contains(&e) {
@@ -1165,15 +658,7 @@ fn checked_effects(
 }
 
 /// Candidates the model could not run, with why.
-type Failed = Vec<(String, String)>;
-
-/// The scan's values of each effect's magnitude (its first parameter), in theta: a quarter,
-/// once and four times typical; shape parameters stay at typical.
-const SCAN: [f64; 3] = [
-    -std::f64::consts::LN_2 * 2.0,
-    0.0,
-    std::f64::consts::LN_2 * 2.0,
-];
+type Failed = Vec<(Hypothesis, String)>;
 
 /// A scanned point: the magnitude at `t`, the `k - 1` shape parameters at typical.
 fn scan_theta(t: f64, k: usize) -> Vec<f64> {
@@ -1191,7 +676,7 @@ fn scan(
 ) -> (Vec<Scanned>, Failed, Vec<limits::ScanRuns>) {
     let mut sets = vec![];
     for e in effects {
-        let c = effect_coords(e);
+        let c = e.coords();
         sets.extend(
             SCAN.iter()
                 .map(|&t| setup.params_at(start, &c, &scan_theta(t, c.len()))),
@@ -1213,9 +698,9 @@ fn scan(
             .min_by(|a, b| a.1.norm_squared().total_cmp(&b.1.norm_squared()));
         match best {
             Some((t, r0)) => {
-                let coords = effect_coords(e);
+                let coords = e.coords();
                 scanned.push(Scanned {
-                    id: e.id.to_string(),
+                    id: Hypothesis::Single(e.id),
                     theta0: scan_theta(t, coords.len()),
                     coords,
                     r0,
@@ -1223,26 +708,13 @@ fn scan(
                 })
             }
             None => failed.push((
-                e.id.to_string(),
+                Hypothesis::Single(e.id),
                 "the model failed at every scanned value".to_string(),
             )),
         }
         all.push((*e, vals));
     }
     (scanned, failed, all)
-}
-
-/// An effect's parameters as fitted coordinates.
-fn effect_coords(e: &Effect) -> Vec<Coord> {
-    e.parameters
-        .iter()
-        .map(|&par| Coord {
-            vr: by_name(par.name)
-                .expect("effect parameters are model parameters")
-                .vr,
-            par,
-        })
-        .collect()
 }
 
 /// Each candidate's criterion on each amplitude's training points alone, from its training
@@ -1262,7 +734,7 @@ fn rank_per_amplitude(
                 .filter(|&i| train[i].amplitude_pct == a)
                 .collect();
             let n = 2 * idx.len();
-            let mut scored: Vec<(String, f64)> = fits
+            let mut scored: Vec<(Hypothesis, f64)> = fits
                 .iter()
                 .filter(|f| f.train_residuals.len() == 2 * train.len())
                 .map(|f| {
@@ -1277,56 +749,46 @@ fn rank_per_amplitude(
                         .iter()
                         .filter(|p| !BASE_CANDIDATES.contains(&p.name.as_str()))
                         .count();
-                    (f.id.clone(), criterion_of(opts.criterion, ssr, n, k))
+                    (f.id, criterion_of(opts.criterion, ssr, n, k))
                 })
                 .collect();
             scored.sort_by(|x, y| x.1.total_cmp(&y.1));
             let base = scored
                 .iter()
-                .find(|s| s.0 == "base")
+                .find(|s| s.0.is_base())
                 .map_or(f64::NAN, |s| s.1);
             AmplitudeRanking {
                 amplitude_pct: a,
-                best: scored.first().map_or("base".into(), |s| s.0.clone()),
+                best: scored
+                    .first()
+                    .map_or(Hypothesis::Base.to_string(), |s| s.0.to_string()),
                 vs_base: scored.first().map_or(0.0, |s| s.1 - base),
-                runner_up: scored.get(1).map(|s| s.0.clone()),
+                runner_up: scored.get(1).map(|s| s.0.to_string()),
             }
         })
         .collect()
 }
 
-/// The share of the training band (in log frequency, from its lowest frequency) on which
-/// the base parameters are calibrated.
-pub const CALIBRATION_BAND: f64 = 0.6;
-
 /// The training points in the lower [`CALIBRATION_BAND`] of the training band (all of
-/// them if that leaves fewer than 6).
+/// them if that leaves fewer than [`tuning::MIN_CALIBRATION_POINTS`]).
 fn calibration_points(train: &[Point]) -> Vec<Point> {
     let f = |p: &Point| p.meas.frequency_Hz;
     let lo = train.iter().map(f).fold(f64::INFINITY, f64::min);
     let hi = train.iter().map(f).fold(0.0, f64::max);
     let up_to = lo * (hi / lo).powf(CALIBRATION_BAND) * (1.0 + 1e-9);
     let pts: Vec<Point> = train.iter().copied().filter(|p| f(p) <= up_to).collect();
-    if pts.len() < 6 {
+    if pts.len() < tuning::MIN_CALIBRATION_POINTS {
         train.to_vec()
     } else {
         pts
     }
 }
 
-/// The default relative uncertainty of the base parameters that are not calibrated: 5 %,
-/// how far a real valve's parameters may differ from a nominal set (an assumption).
-pub const BASE_UNCERTAINTY: f64 = 0.05;
-
-/// Among how many best single effects every pair is tried by default (3: three pairs, on
-/// top of the best one's pairs with every effect that beats the base by the margin).
-pub const PAIR_POOL: usize = 3;
-
 /// A fit's model without its effects: its base values, the effects' parameters as in
 /// `calibrated` (off).
 fn base_of(fit: &CandidateFit, calibrated: &Parameters) -> Parameters {
     let mut base = fit.model;
-    for c in pairs::coords_of(&fit.id).unwrap_or_default() {
+    for c in fit.id.coords() {
         if let Some(v) = calibrated.get_real(c.vr) {
             base.set_real(c.vr, v);
         }
@@ -1353,172 +815,6 @@ fn with_base(base: &[Coord], cal: &CandidateFit, s: Scanned) -> Scanned {
     }
 }
 
-/// Fits the starts `joint` jointly with the base parameters (their coordinates include
-/// them) from the start set, and keeps each refit that improves its candidate's criterion.
-#[allow(clippy::too_many_arguments)]
-fn refit_jointly(
-    setup: &Setup,
-    start: &Parameters,
-    opts: &DiagnoseOptions,
-    joint: &[Scanned],
-    fits: &mut [CandidateFit],
-    k_base: usize,
-    t0: &std::time::Instant,
-    log: &(dyn Fn(&str) + Sync),
-) {
-    if joint.is_empty() {
-        return;
-    }
-    log(&format!(
-        "{:.1} s: joint fits of {} with the {} base parameters",
-        t0.elapsed().as_secs_f64(),
-        joint
-            .iter()
-            .map(|s| s.id.as_str())
-            .collect::<Vec<_>>()
-            .join(", "),
-        k_base
-    ));
-    let refits: Vec<CandidateFit> = joint
-        .par_iter()
-        .map(|s| fit_candidate(setup, start, s, opts, 0, false))
-        .collect();
-    for mut r in refits {
-        calibrate::set_start_values(&mut r, start);
-        if let Some(f) = fits.iter_mut().find(|f| f.id == r.id) {
-            if r.criterion <= f.criterion {
-                *f = r;
-            }
-        }
-    }
-    fits.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-}
-
-/// Standard errors and intervals are computed for the hypotheses within this many margins
-/// of the best one (they cost a sweep per parameter each; a hypothesis farther off is
-/// rejected by far, and its fitted values are reported without them).
-pub const INTERVAL_MARGINS: f64 = 5.0;
-
-/// The intervals of the fits within [`INTERVAL_MARGINS`] margins of the best (`fits` sorted
-/// best first), in one batch of sweeps. A fit's coordinates follow from its parameters: the
-/// calibrated base parameters `base` (jointly fitted; none held) and its effects' (a pair
-/// on a fixed base holds the base's).
-fn with_intervals(
-    setup: &Setup,
-    base: &[Coord],
-    fits: &mut [CandidateFit],
-    opts: &DiagnoseOptions,
-    t0: &std::time::Instant,
-    log: &(dyn Fn(&str) + Sync),
-) {
-    let Some(best) = fits.first().map(|f| f.criterion) else {
-        return;
-    };
-    let limit = best + INTERVAL_MARGINS * opts.margin;
-    let jobs: Vec<(&mut CandidateFit, Vec<Coord>, usize)> = fits
-        .iter_mut()
-        .filter(|f| f.criterion <= limit && !f.intervals)
-        .filter_map(|f| {
-            let (coords, k_held) = coords_of_fit(f, base)?;
-            Some((f, coords, k_held))
-        })
-        .collect();
-    log(&format!(
-        "{:.1} s: intervals of the {} hypotheses within {} of the best",
-        t0.elapsed().as_secs_f64(),
-        jobs.len(),
-        INTERVAL_MARGINS * opts.margin
-    ));
-    fit::add_intervals(setup, opts, jobs);
-}
-
-/// How a final estimate's termination text starts.
-const FINAL: &str = "final estimate";
-
-/// Least RMS change of the weighted training residuals (weighted dB) for a 10 % change of a
-/// base parameter for it to be fitted in the final estimates (2 % of a bench's noise).
-pub const MIN_SENSITIVITY: f64 = 1e-3;
-
-/// The final estimates of the hypotheses `ids` (the verdict's pick and the base model):
-/// every base parameter that matters ([`MIN_SENSITIVITY`]) fitted with the hypothesis's
-/// effect parameters, each under a prior of [`DiagnoseOptions::base_uncertainty`] about its
-/// start-set value (`fit::fit_with_prior`). The data determine some base parameters only
-/// together with an effect (the hysteresis' width trades against the feedback spring,
-/// which the base model alone cannot tell from the torque motor's gain), so holding them
-/// at the start set biases the effect. The verdict is made on the fits before (the
-/// hypotheses compared with the same freedom, each keeping its criterion); the values, the
-/// extended model and the held-out errors are the final estimate's.
-#[allow(clippy::too_many_arguments)]
-fn final_estimates(
-    setup: &Setup,
-    start: &Parameters,
-    fits: &[CandidateFit],
-    ids: &[&str],
-    sensitivities: &[BaseSensitivity],
-    opts: &DiagnoseOptions,
-    t0: &std::time::Instant,
-    log: &(dyn Fn(&str) + Sync),
-) -> Vec<(CandidateFit, Vec<Coord>)> {
-    if opts.base_uncertainty <= 0.0 {
-        return vec![];
-    }
-    // The base parameters that matter at all: a 10 % change moves the training residuals
-    // by at least MIN_SENSITIVITY RMS (the others stay at their start values).
-    let base: Vec<Coord> = sensitivities
-        .iter()
-        .filter(|b| b.effect_10pct >= MIN_SENSITIVITY)
-        .filter_map(|b| BASE_CANDIDATES.iter().find(|n| **n == b.name))
-        .filter(|n| {
-            by_name(n)
-                .and_then(|d| start.get_real(d.vr))
-                .is_some_and(|v| v > 0.0)
-        })
-        .map(|n| calibrate::base_coord(n, start))
-        .collect();
-    let mut targets: Vec<&CandidateFit> = vec![];
-    for id in ids {
-        if let Some(f) = fits
-            .iter()
-            .find(|f| f.id == *id && !targets.iter().any(|t| t.id == f.id))
-        {
-            targets.push(f);
-        }
-    }
-    log(&format!(
-        "{:.1} s: final estimates of {} with {} under a {:.0} % prior",
-        t0.elapsed().as_secs_f64(),
-        targets
-            .iter()
-            .map(|f| f.id.as_str())
-            .collect::<Vec<_>>()
-            .join(" and "),
-        base.iter()
-            .map(|c| c.par.name)
-            .collect::<Vec<_>>()
-            .join(", "),
-        100.0 * opts.base_uncertainty
-    ));
-    targets
-        .par_iter()
-        .filter_map(|f| {
-            let effect = if f.id == "base" { vec![] } else { pairs::coords_of(&f.id)? };
-            let mut g = fit::fit_with_prior(setup, f, &base, &effect, opts.base_uncertainty, opts);
-            calibrate::set_start_values(&mut g, start);
-            g.criterion = f.criterion;
-            g.termination = format!(
-                "{FINAL}, every base parameter that matters under a {:.0} % prior (ranked by the fit before: {}): {}",
-                100.0 * opts.base_uncertainty,
-                f.termination,
-                g.termination
-            );
-            g.evaluations += f.evaluations;
-            let mut coords = base.clone();
-            coords.extend(effect);
-            Some((g, coords))
-        })
-        .collect()
-}
-
 /// A fit's coordinates, from its parameters, and how many parameters fitted before it
 /// holds: the calibrated base parameters `base` when fitted jointly (none held), then its
 /// effects' (a pair on a fixed base holds the base's). None for the base model.
@@ -1528,7 +824,10 @@ fn coords_of_fit(f: &CandidateFit, base: &[Coord]) -> Option<(Vec<Coord>, usize)
         .iter()
         .any(|p| BASE_CANDIDATES.contains(&p.name.as_str()));
     let mut coords = if joint { base.to_vec() } else { vec![] };
-    coords.extend(pairs::coords_of(&f.id)?);
+    if f.id.is_base() {
+        return None;
+    }
+    coords.extend(f.id.coords());
     (coords.len() == f.parameters.len()).then_some((coords, if joint { 0 } else { base.len() }))
 }
 
@@ -1536,72 +835,24 @@ fn coords_of_fit(f: &CandidateFit, base: &[Coord]) -> Option<(Vec<Coord>, usize)
 /// `sources` found (the first that has a parameter gives it; a base parameter none has
 /// stays at its start); no Jacobian to start with, and the first source's residuals as the
 /// start's (right when that fit ran on the same base values).
-fn joint_from(base: &[Coord], sources: &[&CandidateFit], id: &str) -> Option<Scanned> {
-    if base.is_empty() {
+fn joint_from(base: &[Coord], sources: &[&CandidateFit], id: Hypothesis) -> Option<Scanned> {
+    if base.is_empty() || id.is_base() {
         return None;
     }
     let mut coords = base.to_vec();
-    coords.extend(pairs::coords_of(id)?);
+    coords.extend(id.coords());
     let theta0: Vec<f64> = coords
         .iter()
         .map(|c| pairs::found_theta(c, sources).unwrap_or(0.0))
         .collect();
     let r0 = sources.first()?.train_residuals.clone();
     Some(Scanned {
-        id: id.to_string(),
+        id,
         coords,
         theta0,
         r0,
         j0: None,
     })
-}
-
-/// Simulates every fitted model on the held-out points (one batch) and fills in their
-/// held-out errors; a candidate that fails there is dropped and listed as failed.
-fn score_held_out(
-    cfg: &SineTestConfig,
-    held: &[Point],
-    fits: &mut Vec<CandidateFit>,
-    failed: &mut Failed,
-) -> Result<(), DiagnoseError> {
-    let models: Vec<Parameters> = fits.iter().map(|f| f.model).collect();
-    for (f, r) in fits.iter_mut().zip(simulate(cfg, &models, held)) {
-        match r {
-            Ok(errs) => set_held_out(f, errs),
-            Err(e) if f.id == "base" => {
-                return Err(DiagnoseError::Model(format!(
-                    "the base model on the held-out points: {e}"
-                )))
-            }
-            Err(e) => failed.push((f.id.clone(), format!("held-out points: {e}"))),
-        }
-    }
-    fits.retain(|f| !f.held_out.is_empty());
-    Ok(())
-}
-
-/// A fit's held-out errors and their RMS.
-fn set_held_out(f: &mut CandidateFit, errs: Vec<PointError>) {
-    f.held_rms_dB = rms(errs.iter().map(|e| e.gain_error_dB));
-    f.held_rms_deg = rms(errs.iter().map(|e| e.phase_error_deg));
-    f.held_out = errs;
-}
-
-/// Base and extended model's errors side by side at each held-out point.
-fn before_and_after(base: &CandidateFit, ext: &CandidateFit) -> Vec<HeldOutPoint> {
-    base.held_out
-        .iter()
-        .zip(&ext.held_out)
-        .map(|(b, e)| HeldOutPoint {
-            amplitude_pct: b.amplitude_pct,
-            supply_Pa: b.supply_Pa,
-            frequency_Hz: b.frequency_Hz,
-            base_gain_dB: b.gain_error_dB,
-            base_phase_deg: b.phase_error_deg,
-            extended_gain_dB: e.gain_error_dB,
-            extended_phase_deg: e.phase_error_deg,
-        })
-        .collect()
 }
 
 pub(super) fn describe_values(f: &CandidateFit) -> String {
@@ -1623,220 +874,14 @@ pub(super) fn describe_values(f: &CandidateFit) -> String {
         .join(", ")
 }
 
-/// The held-out log score of a fit (lower is better): `sum (e^2 / (s^2 + v) + ln(s^2 + v))`
-/// over its weighted held-out errors `e`, with `v` its predictive variance there
-/// ([`CandidateFit::held_sd`]) and `s^2` its training residuals' variance (the noise it
-/// implies); None without predictive variances.
-fn log_score(f: &CandidateFit, opts: &DiagnoseOptions) -> Option<f64> {
-    if f.held_sd.is_empty() || f.held_sd.len() != f.held_out.len() {
-        return None;
-    }
-    let n = f.train_residuals.len();
-    let s2 = f.ssr / n.saturating_sub(f.parameters.len()).max(1) as f64;
-    let term = |e: f64, sd: f64| {
-        let v = s2 + sd * sd;
-        e * e / v + v.ln()
-    };
-    Some(
-        f.held_out
-            .iter()
-            .zip(&f.held_sd)
-            .map(|(e, (sg, sp))| {
-                term(e.gain_error_dB, *sg)
-                    + term(e.phase_error_deg / opts.deg_per_db, sp / opts.deg_per_db)
-            })
-            .sum(),
-    )
-}
-
-/// Weighted held-out RMS of a fit (dB, with the phase in units of `deg_per_db`).
-fn held_score(f: &CandidateFit, deg_per_db: f64) -> f64 {
-    (f.held_rms_dB.powi(2) + (f.held_rms_deg / deg_per_db).powi(2)).sqrt()
-}
-
-/// Look-alikes the training part cannot tell apart (an ambiguous verdict) are ordered by how
-/// well they predict the held-out part, which is what their separating test looks at when the
-/// held-out part is the band above the training band (or another amplitude); the extended
-/// model is the best of them there, and the explanation says that this choice was made on
-/// the held-out part (so that part no longer measures the chosen model independently).
-fn order_by_held_out(
-    decided: (Verdict, String, Option<String>),
-    fits: &[CandidateFit],
-    opts: &DiagnoseOptions,
-) -> (Verdict, String, Option<String>) {
-    let (Verdict::Ambiguous(ids), why, test) = decided else {
-        return decided;
-    };
-    let score = |id: &str| {
-        fits.iter()
-            .find(|f| f.id == id)
-            .map_or(f64::INFINITY, |f| held_score(f, opts.deg_per_db))
-    };
-    let mut ordered = ids.clone();
-    ordered.sort_by(|a, b| score(a).total_cmp(&score(b)));
-    let rms = |id: &str| {
-        fits.iter().find(|f| f.id == id).map_or(String::new(), |f| {
-            format!("{id} {:.3} dB / {:.2} deg", f.held_rms_dB, f.held_rms_deg)
-        })
-    };
-    let why = format!(
-        "{why}; on the held-out part they predict RMS {}: the extended model uses {}, chosen on the held-out part among the look-alikes (its held-out errors below are therefore not an independent check)",
-        ordered.iter().map(|i| rms(i)).collect::<Vec<_>>().join(", "),
-        ordered[0]
-    );
-    (Verdict::Ambiguous(ordered), why, test)
-}
-
-/// A named (or ambiguous-best) effect whose extended model predicts the held-out part worse
-/// than the base model is not the cause: the verdict says so and keeps the base model.
-fn confirm_on_held_out(
-    decided: (Verdict, String, Option<String>),
-    fits: &[CandidateFit],
-    opts: &DiagnoseOptions,
-) -> (Verdict, String, Option<String>) {
-    let id = match &decided.0 {
-        Verdict::Named(id) => id.clone(),
-        Verdict::Ambiguous(ids) => ids[0].clone(),
-        _ => return decided,
-    };
-    let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
-    let Some(ext) = fits.iter().find(|f| f.id == id) else {
-        return decided;
-    };
-    let (b, e) = (
-        held_score(base, opts.deg_per_db),
-        held_score(ext, opts.deg_per_db),
-    );
-    // A NaN score must not count as worse (the decision stays), which `e <= b` would not do.
-    #[allow(clippy::neg_cmp_op_on_partial_ord)]
-    if !(e > b) {
-        return decided;
-    }
-    // Worse by RMS; but where the extension's own prediction is uncertain (a point that
-    // hangs on a parameter the training part determines loosely) its errors count less:
-    // the log score with each model's predictive variance decides.
-    if let (Some(lb), Some(le)) = (log_score(base, opts), log_score(ext, opts)) {
-        if le < lb {
-            let mut d = decided;
-            d.1 += &format!(
-                "; its held-out RMS is worse than the base model's ({:.3} dB / {:.2} deg against {:.3} dB / {:.2} deg), but only where its own prediction is uncertain: with each model's predictive uncertainty it predicts the held-out part better (log score {le:.1} against {lb:.1})",
-                ext.held_rms_dB, ext.held_rms_deg, base.held_rms_dB, base.held_rms_deg
-            );
-            return d;
-        }
-    }
-    (
-        Verdict::WorseOnHeldOut(id.clone()),
-        format!(
-            "{id} fits the training part best ({}), but the extended model predicts the held-out part WORSE than the base model (RMS {:.3} dB / {:.2} deg against {:.3} dB / {:.2} deg): it is not named as the cause and the base model is kept; the training gain came from the effect absorbing something the candidates do not describe (a base parameter off, or another effect)",
-            decided.1, ext.held_rms_dB, ext.held_rms_deg, base.held_rms_dB, base.held_rms_deg
-        ),
-        decided.2,
-    )
-}
-
-/// The verdict from the ranked fits (best first): verdict, explanation, separating test.
-fn decide(fits: &[CandidateFit], opts: &DiagnoseOptions) -> (Verdict, String, Option<String>) {
-    let name = opts.criterion.name();
-    let base = fits.iter().find(|f| f.id == "base").expect("base is kept");
-    // An effect at a token value does not count, nor a pair that does not beat each of its
-    // members by the margin (`pairs::eligible`).
-    let effects: Vec<&CandidateFit> = fits
-        .iter()
-        .filter(|f| f.id != "base" && pairs::eligible(f, fits, opts.margin))
-        .collect();
-    let token: Vec<&str> = fits
-        .iter()
-        .filter(|f| {
-            f.id != "base"
-                && !is_pair(&f.id)
-                && f.criterion <= base.criterion - opts.margin
-                && !pairs::eligible(f, fits, opts.margin)
-        })
-        .map(|f| f.id.as_str())
-        .collect();
-    let token = if token.is_empty() {
-        String::new()
-    } else {
-        format!(
-            "; {} {} the fit only at a token value (beyond the weak value: absorbing what the calibrated base leaves, not a cause; not counted)",
-            token.join(", "),
-            if token.len() == 1 { "improves" } else { "improve" }
-        )
-    };
-    let Some(best) = effects
-        .first()
-        .filter(|b| b.criterion <= base.criterion - opts.margin)
-    else {
-        let by = effects
-            .first()
-            .map(|b| {
-                format!(
-                    " (best candidate {}: {name} {:+.1} against the base)",
-                    b.id,
-                    b.criterion - base.criterion
-                )
-            })
-            .unwrap_or_default();
-        return (
-            Verdict::NoEffect,
-            format!("no effect needed: no candidate improves the {name} of the base model by the margin {}{by}{token}", opts.margin),
-            None,
-        );
-    };
-    let close: Vec<&&CandidateFit> = effects[1..]
-        .iter()
-        .filter(|f| {
-            f.criterion < best.criterion + opts.margin
-                && f.criterion <= base.criterion - opts.margin
-        })
-        .collect();
-    if close.is_empty() {
-        let runner = effects
-            .get(1)
-            .map(|r| {
-                format!(
-                    " and the runner-up {} by {:.1}",
-                    r.id,
-                    r.criterion - best.criterion
-                )
-            })
-            .unwrap_or_default();
-        let d = pairs::description(&best.id);
-        return (
-            Verdict::Named(best.id.clone()),
-            format!(
-                "the cause is {} ({d}): {}; it beats the base model by {:.1} in {name}{runner}{token}",
-                best.id,
-                describe_values(best),
-                base.criterion - best.criterion
-            ),
-            None,
-        );
-    }
-    let mut ids = vec![best.id.clone()];
-    ids.extend(close.iter().map(|f| f.id.clone()));
-    let test = separating_test(&best.id, &close[0].id);
-    (
-        Verdict::Ambiguous(ids.clone()),
-        format!(
-            "{} explain the data equally well (within {} in {name}; best {}: {}){token}",
-            ids.join(" and "),
-            opts.margin,
-            best.id,
-            describe_values(best),
-        ),
-        Some(test),
-    )
-}
-
 #[cfg(test)]
 mod tests {
+    use super::decide::{confirm_on_held_out, decide, held_score, log_score, Decision, Ruling};
     use super::*;
 
     #[test]
     fn the_candidates_are_the_models_effect_catalogue_and_fit_its_parameters() {
-        let ids: Vec<&str> = EFFECTS.iter().map(|e| e.id).collect();
+        let ids: Vec<&str> = EFFECTS.iter().map(|e| e.name()).collect();
         let catalogue: Vec<&str> = servovalve::effects::EFFECTS.iter().map(|e| e.id).collect();
         let (mut a, mut b) = (ids.clone(), catalogue.clone());
         a.sort();
@@ -1846,7 +891,7 @@ mod tests {
         d.sort();
         assert_eq!(d, b, "every effect is a default candidate");
         for e in EFFECTS {
-            let model = servovalve::effects::effect(e.id).unwrap();
+            let model = servovalve::effects::effect(e.name()).unwrap();
             for p in e.parameters {
                 assert!(
                     model.parameters.contains(&p.name),
@@ -1863,8 +908,9 @@ mod tests {
     /// A fit of `id` with its parameters at their typical values (strong, see
     /// `pairs::strong`); shared with the pairs' tests.
     pub(super) fn fit(id: &str, criterion: f64) -> CandidateFit {
-        let parameters = pairs::coords_of(id)
-            .unwrap_or_default()
+        let parameters = Hypothesis::parse(id)
+            .unwrap()
+            .coords()
             .iter()
             .map(|c| FittedParameter {
                 name: c.par.name.into(),
@@ -1878,7 +924,7 @@ mod tests {
             })
             .collect();
         CandidateFit {
-            id: id.into(),
+            id: Hypothesis::parse(id).unwrap(),
             parameters,
             ssr: 1.0,
             criterion,
@@ -1897,10 +943,15 @@ mod tests {
         }
     }
 
+    /// A decision as the boundary spells it: verdict, explanation, separating test.
+    fn split(d: Decision) -> (Verdict, String, Option<String>) {
+        (d.ruling.verdict(), d.explanation, d.separating_test)
+    }
+
     fn verdict(fits: &[(&str, f64)]) -> (Verdict, Option<String>) {
         let mut f: Vec<CandidateFit> = fits.iter().map(|(i, c)| fit(i, *c)).collect();
         f.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-        let (v, _, t) = decide(&f, &DiagnoseOptions::default());
+        let (v, _, t) = split(decide(&f, &DiagnoseOptions::default()));
         (v, t)
     }
 
@@ -1940,7 +991,11 @@ mod tests {
     #[test]
     fn an_extension_worse_only_where_its_prediction_is_uncertain_is_kept() {
         let opts = DiagnoseOptions::default();
-        let named = (Verdict::Named("delay".into()), String::new(), None);
+        let named = Decision::new(
+            Ruling::Named(Hypothesis::Single(EffectId::Delay)),
+            String::new(),
+            None,
+        );
         // The base is off by 2 deg everywhere; the extension is right but at one point, 10 deg
         // off where its own prediction has a 30 deg sd: worse by RMS, better by the log score.
         let base = held("base", &[(0.0, 2.0); 9], &[(0.01, 0.1); 9]);
@@ -1950,7 +1005,11 @@ mod tests {
         sd[8] = (0.01, 30.0);
         let ext = held("delay", &errs, &sd);
         assert!(held_score(&ext, opts.deg_per_db) > held_score(&base, opts.deg_per_db));
-        let (v, why, _) = confirm_on_held_out(named.clone(), &[ext.clone(), base.clone()], &opts);
+        let (v, why, _) = split(confirm_on_held_out(
+            named.clone(),
+            &[ext.clone(), base.clone()],
+            &opts,
+        ));
         assert_eq!(v, Verdict::Named("delay".into()));
         assert!(
             why.contains("only where its own prediction is uncertain"),
@@ -1958,11 +1017,15 @@ mod tests {
         );
         // Certain of it there: refused.
         let sure = held("delay", &errs, &[(0.01, 0.1); 9]);
-        let (v, _, _) = confirm_on_held_out(named.clone(), &[sure, base.clone()], &opts);
+        let (v, _, _) = split(confirm_on_held_out(
+            named.clone(),
+            &[sure, base.clone()],
+            &opts,
+        ));
         assert_eq!(v, Verdict::WorseOnHeldOut("delay".into()));
         // Without predictive variances, the RMS decides.
         let plain = held("delay", &errs, &[]);
-        let (v, _, _) = confirm_on_held_out(named, &[plain, base], &opts);
+        let (v, _, _) = split(confirm_on_held_out(named, &[plain, base], &opts));
         assert_eq!(v, Verdict::WorseOnHeldOut("delay".into()));
     }
 
@@ -1994,7 +1057,7 @@ mod tests {
         token.parameters[0].value = 1e-5; // below the weak value 3.2e-5 s
         let mut f = vec![fit("base", 0.0), token, fit("friction", -15.0)];
         f.sort_by(|a, b| a.criterion.total_cmp(&b.criterion));
-        let (v, why, _) = decide(&f, &DiagnoseOptions::default());
+        let (v, why, _) = split(decide(&f, &DiagnoseOptions::default()));
         assert_eq!(v, Verdict::Named("friction".into()), "{why}");
         assert!(
             why.contains("eddy improves the fit only at a token value"),
@@ -2012,13 +1075,13 @@ mod tests {
         (hyst.held_rms_dB, hyst.held_rms_deg) = (0.55, 7.8);
         let fits = vec![hyst.clone(), base.clone()];
         let opts = DiagnoseOptions::default();
-        let (v, why, _) = confirm_on_held_out(decide(&fits, &opts), &fits, &opts);
+        let (v, why, _) = split(confirm_on_held_out(decide(&fits, &opts), &fits, &opts));
         assert_eq!(v, Verdict::WorseOnHeldOut("hysteresis".into()));
         assert!(why.contains("WORSE") && why.contains("7.80"), "{why}");
         // Better on the held-out part: the named effect stands.
         (hyst.held_rms_dB, hyst.held_rms_deg) = (0.1, 1.0);
         let fits = vec![hyst, base];
-        let (v, _, _) = confirm_on_held_out(decide(&fits, &opts), &fits, &opts);
+        let (v, _, _) = split(confirm_on_held_out(decide(&fits, &opts), &fits, &opts));
         assert_eq!(v, Verdict::Named("hysteresis".into()));
     }
 

@@ -25,25 +25,14 @@
 //! [`POINT_SIGMAS`] standard deviations), at which amplitude (the worst one), and which
 //! candidates came closest.
 
-pub use super::calibrate::NOISE;
-use super::{rms, CandidateFit, Point, PointError};
-
-/// Largest ratio of a model's residual scatter to the noise (training band) or to its
-/// predictive uncertainty (held-out band) that counts as fitting (see the module docs).
-pub const FIT_RATIO: f64 = 2.0;
-
-/// A point whose gain or phase error (standardised) exceeds this many standard deviations
-/// marks where the misfit is (a point of pure noise does so with a probability of 0.3 %).
-pub const POINT_SIGMAS: f64 = 3.0;
-
-/// How many candidates closest to explaining the data are listed.
-pub const CLOSEST: usize = 3;
+pub use super::tuning::{CLOSEST, FIT_RATIO, NOISE, POINT_SIGMAS};
+use super::{rms, CandidateFit, Hypothesis, Point, PointError};
 
 /// A candidate that came close, with what it leaves.
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Closest {
-    pub id: String,
+    pub id: Hypothesis,
     /// Its criterion against the calibrated base model (negative: better).
     pub vs_base: f64,
     pub train_rms_dB: f64,
@@ -57,7 +46,7 @@ pub struct Closest {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Remainder {
     /// The model judged ("base", an effect or a pair): the extended model.
-    pub model: String,
+    pub model: Hypothesis,
     /// The verdict the ranking alone gave ("no_effect", "named", "ambiguous",
     /// "worse_on_held_out").
     pub ranking_verdict: String,
@@ -192,13 +181,13 @@ pub fn remainder(
         .iter()
         .max_by(|a, b| a.1.total_cmp(&b.1))
         .map(|(e, _)| *e)?;
-    let base = all.iter().find(|c| c.id == "base").map(|b| b.criterion);
+    let base = all.iter().find(|c| c.id.is_base()).map(|b| b.criterion);
     let closest = all
         .iter()
-        .filter(|c| c.id != "base")
+        .filter(|c| !c.id.is_base())
         .take(CLOSEST)
         .map(|c| Closest {
-            id: c.id.clone(),
+            id: c.id,
             vs_base: base.map_or(f64::NAN, |b| c.criterion - b),
             train_rms_dB: c.train_rms_dB,
             train_rms_deg: c.train_rms_deg,
@@ -207,7 +196,7 @@ pub fn remainder(
         })
         .collect();
     Some(Remainder {
-        model: f.id.clone(),
+        model: f.id,
         ranking_verdict: ranking_verdict.to_string(),
         train_rms_dB: f.train_rms_dB,
         train_rms_deg: f.train_rms_deg,
@@ -226,7 +215,7 @@ pub fn remainder(
 
 /// The remainder in words (one sentence, no trailing period).
 pub fn text(r: &Remainder) -> String {
-    let model = if r.model == "base" {
+    let model = if r.model.is_base() {
         "the calibrated base model".to_string()
     } else {
         format!("the best catalogue model ({})", r.model)

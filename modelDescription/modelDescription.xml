@@ -19,7 +19,7 @@
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
     <Unit name="kg/m3"><BaseUnit kg="1" m="-3"/></Unit>
     <Unit name="Pa.s"><BaseUnit kg="1" m="-1" s="-1"/></Unit>
-    <Unit name="m3"><BaseUnit m="3"/></Unit>
+    <Unit name="m3"><BaseUnit m="3"/><DisplayUnit name="cm3" factor="1e6"/><DisplayUnit name="l" factor="1e3"/></Unit>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
     <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
     <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
@@ -35,7 +35,7 @@
     <Unit name="V.s/rad"><BaseUnit kg="1" m="2" s="-2" A="-1" rad="-1"/></Unit>
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
-    <Unit name="Pa.s/m3"><BaseUnit kg="1" m="-4" s="-1"/></Unit>
+    <Unit name="Pa.s/m3"><BaseUnit kg="1" m="-4" s="-1"/><DisplayUnit name="bar/(l/min)" factor="1.6666666666666667e-10"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life-cycle events: instantiation, initialization, reset, termination, FMU states"/>
@@ -117,7 +117,7 @@
     <!-- 34 --><ScalarVariable name="C_dd" valueReference="1010" causality="parameter" variability="fixed" description="Discharge coefficient of the drain orifice. Estimate.">
       <Real unit="1" min="0.1" max="1.0" start="0.7"/></ScalarVariable>
     <!-- 35 --><ScalarVariable name="V_0" valueReference="1011" causality="parameter" variability="fixed" description="Volume of each pilot chamber at null. Estimate.">
-      <Real unit="m3" min="1e-10" max="0.0001" start="1.5e-07"/></ScalarVariable>
+      <Real unit="m3" displayUnit="cm3" min="1e-10" max="0.0001" start="1.5e-07"/></ScalarVariable>
     <!-- 36 --><ScalarVariable name="d_s" valueReference="1012" causality="parameter" variability="fixed" description="Spool diameter. Estimate.">
       <Real unit="m" displayUnit="mm" min="0.001" max="0.05" start="0.00635"/></ScalarVariable>
     <!-- 37 --><ScalarVariable name="w" valueReference="1013" causality="parameter" variability="fixed" description="Metering width of each spool orifice. Estimate, sized for 19 l/min at 70 bar at full stroke with C_d 0.61 (the paper takes the full circumference pi d_s).">
@@ -223,11 +223,11 @@
     <!-- 87 --><ScalarVariable name="c_A" valueReference="7" causality="input" variability="continuous" description="TLM wave variable at port A (Hopsan convention: p_A_tlm = c_A + Zc_A q_A_tlm, q positive out of the valve), used when port_mode = 1">
       <Real unit="Pa" displayUnit="bar" min="-10000000000.0" max="10000000000.0" start="10600000.0"/></ScalarVariable>
     <!-- 88 --><ScalarVariable name="Zc_A" valueReference="8" causality="input" variability="continuous" description="TLM characteristic impedance at port A, used when port_mode = 1">
-      <Real unit="Pa.s/m3" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
+      <Real unit="Pa.s/m3" displayUnit="bar/(l/min)" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
     <!-- 89 --><ScalarVariable name="c_B" valueReference="9" causality="input" variability="continuous" description="TLM wave variable at port B (p_B_tlm = c_B + Zc_B q_B_tlm), used when port_mode = 1">
       <Real unit="Pa" displayUnit="bar" min="-10000000000.0" max="10000000000.0" start="10600000.0"/></ScalarVariable>
     <!-- 90 --><ScalarVariable name="Zc_B" valueReference="10" causality="input" variability="continuous" description="TLM characteristic impedance at port B, used when port_mode = 1">
-      <Real unit="Pa.s/m3" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
+      <Real unit="Pa.s/m3" displayUnit="bar/(l/min)" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
     <!-- 91 --><ScalarVariable name="port_mode" valueReference="2001" causality="parameter" variability="fixed" description="Hydraulic ports: 0 (default) pressures p_S, p_T, p_A, p_B in, flows out; 1 the load ports A and B as TLM ports (c, Zc in; p_X_tlm, q_X_tlm out, Hopsan convention), their pressures solved from p = c + Zc q inside the stiff solver (p_A, p_B then unused); 2 all four ports S, T, A, B as TLM ports (p_S, p_T, p_A, p_B then unused)">
       <Integer min="0" max="2" start="0"/></ScalarVariable>
     <!-- 92 --><ScalarVariable name="p_A_tlm" valueReference="131" causality="output" variability="continuous" description="Pressure at port A: the input p_A when port_mode = 0, solved from p_A_tlm = c_A + Zc_A q_A when port_mode = 1">
@@ -241,11 +241,11 @@
     <!-- 96 --><ScalarVariable name="c_S" valueReference="11" causality="input" variability="continuous" description="TLM wave variable at the supply port S (p_S_tlm = c_S + Zc_S q_S_tlm, q positive out of the valve), used when port_mode = 2">
       <Real unit="Pa" displayUnit="bar" min="-10000000000.0" max="10000000000.0" start="21100000.0"/></ScalarVariable>
     <!-- 97 --><ScalarVariable name="Zc_S" valueReference="12" causality="input" variability="continuous" description="TLM characteristic impedance at the supply port S, used when port_mode = 2">
-      <Real unit="Pa.s/m3" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
+      <Real unit="Pa.s/m3" displayUnit="bar/(l/min)" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
     <!-- 98 --><ScalarVariable name="c_T" valueReference="13" causality="input" variability="continuous" description="TLM wave variable at the tank port T (p_T_tlm = c_T + Zc_T q_T_tlm), used when port_mode = 2">
       <Real unit="Pa" displayUnit="bar" min="-10000000000.0" max="10000000000.0" start="100000.0"/></ScalarVariable>
     <!-- 99 --><ScalarVariable name="Zc_T" valueReference="14" causality="input" variability="continuous" description="TLM characteristic impedance at the tank port T, used when port_mode = 2">
-      <Real unit="Pa.s/m3" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
+      <Real unit="Pa.s/m3" displayUnit="bar/(l/min)" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
     <!-- 100 --><ScalarVariable name="p_S_tlm" valueReference="135" causality="output" variability="continuous" description="Pressure at the supply port S: the input p_S when port_mode is 0 or 1, solved from p_S_tlm = c_S + Zc_S q_S_tlm when port_mode = 2">
       <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
     <!-- 101 --><ScalarVariable name="q_S_tlm" valueReference="136" causality="output" variability="continuous" description="Supply port flow, positive out of the valve (Hopsan convention; equal to -q_S, so negative while the valve draws from supply)">

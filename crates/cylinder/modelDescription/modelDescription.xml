@@ -11,12 +11,12 @@
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
     <Unit name="m3/s"><BaseUnit m="3" s="-1"/><DisplayUnit name="l/min" factor="60000"/></Unit>
-    <Unit name="Pa.s/m3"><BaseUnit kg="1" m="-4" s="-1"/></Unit>
-    <Unit name="m3/(s.Pa)"><BaseUnit kg="-1" m="4" s="1"/></Unit>
+    <Unit name="Pa.s/m3"><BaseUnit kg="1" m="-4" s="-1"/><DisplayUnit name="bar/(l/min)" factor="1.6666666666666667e-10"/></Unit>
+    <Unit name="m3/(s.Pa)"><BaseUnit kg="-1" m="4" s="1"/><DisplayUnit name="(l/min)/bar" factor="6e9"/></Unit>
     <Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="m2"><BaseUnit m="2"/></Unit>
-    <Unit name="m3"><BaseUnit m="3"/></Unit>
+    <Unit name="m3"><BaseUnit m="3"/><DisplayUnit name="cm3" factor="1e6"/><DisplayUnit name="l" factor="1e3"/></Unit>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
     <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
     <Unit name="N/m"><BaseUnit kg="1" s="-2"/></Unit>
@@ -43,11 +43,11 @@
     <!-- 3 --><ScalarVariable name="c_A" valueReference="3" causality="input" variability="continuous" description="TLM wave variable at port A (Hopsan convention: p_A_tlm = c_A + Zc_A q_A_tlm), used when port_mode = 1">
       <Real unit="Pa" displayUnit="bar" min="-10000000000.0" max="10000000000.0" start="5000000.0"/></ScalarVariable>
     <!-- 4 --><ScalarVariable name="Zc_A" valueReference="4" causality="input" variability="continuous" description="TLM characteristic impedance at port A, used when port_mode = 1">
-      <Real unit="Pa.s/m3" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
+      <Real unit="Pa.s/m3" displayUnit="bar/(l/min)" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
     <!-- 5 --><ScalarVariable name="c_B" valueReference="5" causality="input" variability="continuous" description="TLM wave variable at port B (p_B_tlm = c_B + Zc_B q_B_tlm), used when port_mode = 1">
       <Real unit="Pa" displayUnit="bar" min="-10000000000.0" max="10000000000.0" start="6666666.666666667"/></ScalarVariable>
     <!-- 6 --><ScalarVariable name="Zc_B" valueReference="6" causality="input" variability="continuous" description="TLM characteristic impedance at port B, used when port_mode = 1">
-      <Real unit="Pa.s/m3" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
+      <Real unit="Pa.s/m3" displayUnit="bar/(l/min)" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
     <!-- 7 --><ScalarVariable name="F_L" valueReference="7" causality="input" variability="continuous" description="External load force on the rod, positive against extension (static equilibrium: p_A A_A - p_B A_B = F_L)">
       <Real unit="N" min="-100000000.0" max="100000000.0" start="0.0"/></ScalarVariable>
     <!-- 8 --><ScalarVariable name="x_p" valueReference="100" causality="output" variability="continuous" description="Piston position, 0 at the A-side end of the stroke (chamber A at its dead volume), L_s at the B side">
@@ -69,9 +69,9 @@
     <!-- 16 --><ScalarVariable name="F_p" valueReference="108" causality="output" variability="continuous" description="Hydraulic force on the piston, p_A A_A - p_B A_B, positive extending">
       <Real unit="N"/></ScalarVariable>
     <!-- 17 --><ScalarVariable name="V_A" valueReference="109" causality="output" variability="continuous" description="Volume of chamber A, V_A0 + A_A x_p">
-      <Real unit="m3"/></ScalarVariable>
+      <Real unit="m3" displayUnit="cm3"/></ScalarVariable>
     <!-- 18 --><ScalarVariable name="V_B" valueReference="110" causality="output" variability="continuous" description="Volume of chamber B, V_B0 + A_B (L_s - x_p)">
-      <Real unit="m3"/></ScalarVariable>
+      <Real unit="m3" displayUnit="cm3"/></ScalarVariable>
     <!-- 19 --><ScalarVariable name="q_int" valueReference="111" causality="output" variability="continuous" description="Internal leakage across the piston seal, from A to B">
       <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
     <!-- 20 --><ScalarVariable name="q_ext" valueReference="112" causality="output" variability="continuous" description="External leakage from both chambers to p_amb">
@@ -91,9 +91,9 @@
     <!-- 27 --><ScalarVariable name="L_s" valueReference="1002" causality="parameter" variability="fixed" description="Stroke">
       <Real unit="m" displayUnit="mm" min="0.001" max="10.0" start="0.2"/></ScalarVariable>
     <!-- 28 --><ScalarVariable name="V_A0" valueReference="1003" causality="parameter" variability="fixed" description="Dead volume of chamber A (ports, lines inside the cylinder) at x_p = 0. Estimate.">
-      <Real unit="m3" min="1e-09" max="1.0" start="2e-05"/></ScalarVariable>
+      <Real unit="m3" displayUnit="cm3" min="1e-09" max="1.0" start="2e-05"/></ScalarVariable>
     <!-- 29 --><ScalarVariable name="V_B0" valueReference="1004" causality="parameter" variability="fixed" description="Dead volume of chamber B at x_p = L_s. Estimate.">
-      <Real unit="m3" min="1e-09" max="1.0" start="2e-05"/></ScalarVariable>
+      <Real unit="m3" displayUnit="cm3" min="1e-09" max="1.0" start="2e-05"/></ScalarVariable>
     <!-- 30 --><ScalarVariable name="beta" valueReference="1005" causality="parameter" variability="fixed" description="Effective bulk modulus of the oil in the chambers. Estimate (mineral oil, some air, steel tube).">
       <Real unit="Pa" displayUnit="bar" min="10000000.0" max="10000000000.0" start="1200000000.0"/></ScalarVariable>
     <!-- 31 --><ScalarVariable name="p_vap" valueReference="1006" causality="parameter" variability="tunable" description="Absolute vapour pressure of the oil: a draining chamber stops there (cavitation). Estimate.">
@@ -111,9 +111,9 @@
     <!-- 37 --><ScalarVariable name="B_stop" valueReference="1012" causality="parameter" variability="fixed" description="Contact damping of the end stops">
       <Real unit="N.s/m" min="0.0" max="1000000000.0" start="100000.0"/></ScalarVariable>
     <!-- 38 --><ScalarVariable name="C_int" valueReference="1013" causality="parameter" variability="tunable" description="Internal (piston-seal) leakage conductance, q_int = C_int (p_A - p_B). 0: tight seal. Typical 1e-13.">
-      <Real unit="m3/(s.Pa)" min="0.0" max="1e-08" start="0.0"/></ScalarVariable>
+      <Real unit="m3/(s.Pa)" displayUnit="(l/min)/bar" min="0.0" max="1e-08" start="0.0"/></ScalarVariable>
     <!-- 39 --><ScalarVariable name="C_ext" valueReference="1014" causality="parameter" variability="tunable" description="External (rod-seal) leakage conductance of chamber B, C_ext (p_B - p_amb). 0: tight seal. Typical 1e-14.">
-      <Real unit="m3/(s.Pa)" min="0.0" max="1e-08" start="0.0"/></ScalarVariable>
+      <Real unit="m3/(s.Pa)" displayUnit="(l/min)/bar" min="0.0" max="1e-08" start="0.0"/></ScalarVariable>
     <!-- 40 --><ScalarVariable name="p_amb" valueReference="1015" causality="parameter" variability="tunable" description="Ambient (drain) pressure of the external leakage, absolute">
       <Real unit="Pa" displayUnit="bar" min="0.0" max="10000000.0" start="100000.0"/></ScalarVariable>
     <!-- 41 --><ScalarVariable name="x_0" valueReference="1016" causality="parameter" variability="fixed" description="Initial piston position (at rest)">

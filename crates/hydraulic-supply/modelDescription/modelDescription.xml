@@ -11,12 +11,12 @@
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
     <Unit name="m3/s"><BaseUnit m="3" s="-1"/><DisplayUnit name="l/min" factor="60000"/></Unit>
-    <Unit name="m3/(s.Pa)"><BaseUnit kg="-1" m="4" s="1"/></Unit>
-    <Unit name="Pa.s/m3"><BaseUnit kg="1" m="-4" s="-1"/></Unit>
+    <Unit name="m3/(s.Pa)"><BaseUnit kg="-1" m="4" s="1"/><DisplayUnit name="(l/min)/bar" factor="6e9"/></Unit>
+    <Unit name="Pa.s/m3"><BaseUnit kg="1" m="-4" s="-1"/><DisplayUnit name="bar/(l/min)" factor="1.6666666666666667e-10"/></Unit>
     <Unit name="kg/m4"><BaseUnit kg="1" m="-4"/></Unit>
     <Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/></Unit>
     <Unit name="m2/s"><BaseUnit m="2" s="-1"/></Unit>
-    <Unit name="m3"><BaseUnit m="3"/></Unit>
+    <Unit name="m3"><BaseUnit m="3"/><DisplayUnit name="cm3" factor="1e6"/><DisplayUnit name="l" factor="1e3"/></Unit>
     <Unit name="kg/m3"><BaseUnit kg="1" m="-3"/></Unit>
     <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
@@ -52,13 +52,13 @@
     <!-- 9 --><ScalarVariable name="Q_p" valueReference="1000" causality="parameter" variability="tunable" description="Pump displacement flow (displacement times speed). Estimate.">
       <Real unit="m3/s" displayUnit="l/min" min="0.0" max="1.0" start="0.0005"/></ScalarVariable>
     <!-- 10 --><ScalarVariable name="C_pl" valueReference="1001" causality="parameter" variability="tunable" description="Pump internal leakage conductance, C_pl (p_P - p_T). Estimate.">
-      <Real unit="m3/(s.Pa)" min="0.0" max="1e-08" start="1e-13"/></ScalarVariable>
+      <Real unit="m3/(s.Pa)" displayUnit="(l/min)/bar" min="0.0" max="1e-08" start="1e-13"/></ScalarVariable>
     <!-- 11 --><ScalarVariable name="V_P" valueReference="1002" causality="parameter" variability="fixed" description="Oil volume at the pump outlet (pump, relief block). Estimate.">
-      <Real unit="m3" min="1e-09" max="1.0" start="0.0001"/></ScalarVariable>
+      <Real unit="m3" displayUnit="cm3" min="1e-09" max="1.0" start="0.0001"/></ScalarVariable>
     <!-- 12 --><ScalarVariable name="p_cr" valueReference="1003" causality="parameter" variability="tunable" description="Relief valve cracking pressure, absolute (200 bar gauge)">
       <Real unit="Pa" displayUnit="bar" min="100000.0" max="1000000000.0" start="20100000.0"/></ScalarVariable>
     <!-- 13 --><ScalarVariable name="K_rv" valueReference="1004" causality="parameter" variability="tunable" description="Relief valve flow gradient above cracking (pressure override: 10 bar for 30 l/min). Estimate.">
-      <Real unit="m3/(s.Pa)" min="1e-14" max="1e-06" start="5e-10"/></ScalarVariable>
+      <Real unit="m3/(s.Pa)" displayUnit="(l/min)/bar" min="1e-14" max="1e-06" start="5e-10"/></ScalarVariable>
     <!-- 14 --><ScalarVariable name="dp_rv" valueReference="1005" causality="parameter" variability="fixed" description="Pressure width over which the relief valve's opening is rounded (its flow at cracking is K_rv dp_rv / 2)">
       <Real unit="Pa" displayUnit="bar" min="1.0" max="10000000.0" start="10000.0"/></ScalarVariable>
     <!-- 15 --><ScalarVariable name="L_l" valueReference="1006" causality="parameter" variability="fixed" description="Length of the pressure line (hose) from the pump to the consumer">
@@ -66,9 +66,9 @@
     <!-- 16 --><ScalarVariable name="d_l" valueReference="1007" causality="parameter" variability="fixed" description="Inner diameter of the pressure line">
       <Real unit="m" displayUnit="mm" min="0.0005" max="1.0" start="0.01"/></ScalarVariable>
     <!-- 17 --><ScalarVariable name="R_f" valueReference="1008" causality="parameter" variability="tunable" description="Further linear resistance in the line (pressure filter, fittings): 1 bar at 30 l/min. Estimate.">
-      <Real unit="Pa.s/m3" min="0.0" max="1e+14" start="200000000.0"/></ScalarVariable>
+      <Real unit="Pa.s/m3" displayUnit="bar/(l/min)" min="0.0" max="1e+14" start="200000000.0"/></ScalarVariable>
     <!-- 18 --><ScalarVariable name="V_S0" valueReference="1009" causality="parameter" variability="fixed" description="Oil volume at the outlet besides the line's own (manifold, valve P port). Estimate.">
-      <Real unit="m3" min="0.0" max="1.0" start="2e-05"/></ScalarVariable>
+      <Real unit="m3" displayUnit="cm3" min="0.0" max="1.0" start="2e-05"/></ScalarVariable>
     <!-- 19 --><ScalarVariable name="rho" valueReference="1010" causality="parameter" variability="fixed" description="Oil density">
       <Real unit="kg/m3" min="100.0" max="2000.0" start="850.0"/></ScalarVariable>
     <!-- 20 --><ScalarVariable name="nu" valueReference="1011" causality="parameter" variability="fixed" description="Kinematic viscosity of the oil (ISO VG 32 at 40 degC)">
@@ -88,11 +88,11 @@
     <!-- 27 --><ScalarVariable name="h_max" valueReference="1018" causality="parameter" variability="tunable" description="Largest internal solver step; 0 = automatic (a tenth of the period of the line's oscillation)">
       <Real unit="s" min="0.0" max="1.0" start="0.0"/></ScalarVariable>
     <!-- 28 --><ScalarVariable name="R_l" valueReference="1100" causality="calculatedParameter" variability="fixed" initial="calculated" description="Linear resistance of the line: laminar hose friction 128 rho nu L_l / (pi d_l^4) plus R_f">
-      <Real unit="Pa.s/m3"/></ScalarVariable>
+      <Real unit="Pa.s/m3" displayUnit="bar/(l/min)"/></ScalarVariable>
     <!-- 29 --><ScalarVariable name="I_l" valueReference="1101" causality="calculatedParameter" variability="fixed" initial="calculated" description="Inertance of the line's oil column, rho L_l / A_l">
       <Real unit="kg/m4"/></ScalarVariable>
     <!-- 30 --><ScalarVariable name="V_S" valueReference="1102" causality="calculatedParameter" variability="fixed" initial="calculated" description="Oil volume at the outlet: the line's A_l L_l plus V_S0">
-      <Real unit="m3"/></ScalarVariable>
+      <Real unit="m3" displayUnit="cm3"/></ScalarVariable>
     <!-- 31 --><ScalarVariable name="f_l" valueReference="1103" causality="calculatedParameter" variability="fixed" initial="calculated" description="Natural frequency of the line's oil column on the outlet volume, 1 / (2 pi sqrt(I_l V_S / beta))">
       <Real unit="Hz"/></ScalarVariable>
   </ModelVariables>

@@ -20,7 +20,8 @@ from conftest import assert_close
 from test_package import glibc_versions
 
 ROOT = Path(__file__).resolve().parents[2]
-PORTABLE = ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "libcylinder_fmu.so"
+# The glibc 2.17 build, stripped by tools/build.sh.
+PORTABLE = ROOT / "target" / "ship" / "libcylinder_fmu.so"
 BAR = 1e5
 H = 1e-4
 # Piston on its A-side stop, 1 cm3 left in chamber A, a 10 kN load; the valve opens fully.

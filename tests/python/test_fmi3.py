@@ -102,7 +102,7 @@ def test_the_archive_holds_the_shipped_binaries_which_export_every_fmi3_function
         so.write_bytes(z.read(f"binaries/x86_64-linux/{ident}.so"))
         assert z.read(f"binaries/x86_64-windows/{ident}.dll")[:2] == b"MZ"
         html = z.read("documentation/index.html").decode()
-    portable = TARGET / "x86_64-unknown-linux-gnu" / "release" / f"lib{model}_fmu3.so"
+    portable = TARGET / "ship" / f"lib{model}_fmu3.so"  # the glibc 2.17 build, stripped
     assert so.read_bytes() == portable.read_bytes(), \
         "the packaged binary is not the one tools/build.sh made for glibc 2.17"
     assert max(glibc_versions(so)) <= (2, 17)

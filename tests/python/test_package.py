@@ -7,6 +7,8 @@ import sys
 import zipfile
 from pathlib import Path
 
+import pytest
+
 import numpy as np
 from fmpy import read_model_description, simulate_fmu
 from fmpy.util import read_csv
@@ -16,7 +18,8 @@ import fmu_run
 from conftest import assert_close
 
 ROOT = Path(__file__).resolve().parents[2]
-PORTABLE = ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "libservovalve_fmu.so"
+# The glibc 2.17 build, stripped by tools/build.sh.
+PORTABLE = ROOT / "target" / "ship" / "libservovalve_fmu.so"
 
 
 def glibc_versions(so: Path) -> list:
@@ -36,6 +39,29 @@ def test_the_shipped_binary_needs_no_glibc_newer_than_2_17(fmu, tmp_path):
     # The check can fail: the host build of the same crate needs a newer glibc.
     host = ROOT / "target" / "release" / "libservovalve_fmu.so"
     assert max(glibc_versions(host)) > (2, 17), "the host build is no counter-example here"
+
+
+def sections(binary: Path) -> set:
+    """The section names of an ELF or PE binary (objdump -h, binutils for both)."""
+    tool = "x86_64-w64-mingw32-objdump" if binary.suffix == ".dll" else "objdump"
+    out = subprocess.run([tool, "-h", str(binary)], capture_output=True, text=True, check=True).stdout
+    return set(re.findall(r"^\s*\d+\s+(\S+)", out, re.M))
+
+
+@pytest.mark.parametrize("name", ["servovalve", "cylinder", "supply", "controller"])
+def test_the_shipped_binaries_carry_no_debug_information(name, tmp_path):
+    """tools/build.sh strips the packed binaries (target/ship); the exports stay."""
+    path = ROOT / "target" / "fmu" / f"{name}.fmu"
+    with zipfile.ZipFile(path) as z:
+        for member in (f"binaries/linux64/{name}.so", f"binaries/win64/{name}.dll"):
+            b = tmp_path / Path(member).name
+            b.write_bytes(z.read(member))
+            found = sections(b)
+            assert ".text" in found, f"{member}: {sorted(found)}"
+            debug = sorted(x for x in found if x.startswith((".debug", ".zdebug")))
+            assert not debug, f"{member} carries {debug}"
+    # The check can fail: the release build it was made from has its debug information.
+    assert any(x.startswith(".debug") for x in sections(ROOT / "target" / "release" / f"lib{name}_fmu.so"))
 
 
 def test_fmpy_validation_reports_no_problem(fmu):

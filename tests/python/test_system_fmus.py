@@ -39,7 +39,7 @@ def test_the_archive_holds_its_xml_its_portable_binary_and_a_page_documenting_ev
     with zipfile.ZipFile(fmu) as z:
         xml = ROOT / "crates" / MODELS[name] / "modelDescription" / "modelDescription.xml"
         assert z.read("modelDescription.xml") == xml.read_bytes()
-        lib = ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / f"lib{name}_fmu.so"
+        lib = ROOT / "target" / "ship" / f"lib{name}_fmu.so"  # glibc 2.17 build, stripped
         so = z.read(f"binaries/linux64/{name}.so")
         assert so == lib.read_bytes(), "not the glibc 2.17 build of tools/build.sh"
         html = z.read("documentation/index.html").decode()

@@ -1,12 +1,9 @@
 //! Dynamic physics of the model core: gains and signs, balances of mass and energy, the
 //! full flapper model's limit, the physical limits, and the solver's determinism.
 
-#[path = "common/valve_runs.rs"]
-mod runs;
-
-use runs::*;
 use servovalve::params::Parameters;
 use servovalve::valve::{Inputs, Servovalve};
+use test_support::valve_runs::*;
 
 #[test]
 fn positive_current_gives_positive_spool_position_and_flow_out_of_a() {

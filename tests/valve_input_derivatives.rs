@@ -5,13 +5,10 @@
 //! feed-through follows the extrapolated inputs; save/restore continues bit for bit; bad
 //! rates are refused by name.
 
-#[path = "common/valve_runs.rs"]
-mod runs;
-
-use runs::*;
 use servovalve::params::Parameters;
 use servovalve::solver::Method;
 use servovalve::valve::{Inputs, ModelError, Servovalve};
+use test_support::valve_runs::*;
 
 const H: f64 = 1e-4;
 

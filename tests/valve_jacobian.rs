@@ -19,17 +19,9 @@ use servovalve::solver::{Matrix, N_MAX};
 use servovalve::valve::equations::Assembly;
 use servovalve::valve::{Inputs, Servovalve};
 
-/// A small deterministic generator (no dependency, same draws on every run).
-struct Lcg(u64);
-impl Lcg {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
+use test_support::diff::central_all;
+/// A small deterministic generator (same draws on every run).
+use test_support::rng::Lcg;
 
 fn rhs(asm: &Assembly, u: &Inputs, x: &[f64]) -> Vec<f64> {
     let mut d = vec![0.0; asm.layout.n];
@@ -169,12 +161,12 @@ fn check(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
                 )
             };
             let f0 = rhs(&asm, &u, &x);
-            for i in 0..n {
-                let right = (plus[i] - f0[i]) / step;
-                let left = (f0[i] - minus[i]) / step;
-                fd[i][j] = (plus[i] - minus[i]) / (2.0 * step);
-                kink[i][j] = (right - left).abs() > 1e-4 * (right.abs() + left.abs()) + 1e-300
-                    && (right - left).abs() > 1e-3 * fd[i][j].abs().max(1e-300);
+            for (i, c) in central_all(&plus, &f0, &minus, step)
+                .into_iter()
+                .enumerate()
+            {
+                fd[i][j] = c.derivative;
+                kink[i][j] = c.kink;
             }
         }
         for i in 0..n {
@@ -355,11 +347,9 @@ fn check_outputs(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
                 values(&w, &x)
             };
             let (yp, ym) = (at(h), at(-h));
-            for i in 0..M {
-                let (right, left) = ((yp[i] - y0[i]) / h, (y0[i] - ym[i]) / h);
-                fd[k][i] = (yp[i] - ym[i]) / (2.0 * h);
-                kink[k][i] = (right - left).abs() > 1e-4 * (right.abs() + left.abs()) + 1e-300
-                    && (right - left).abs() > 1e-3 * fd[k][i].abs().max(1e-300);
+            for (i, c) in central_all(&yp, &y0, &ym, h).into_iter().enumerate() {
+                fd[k][i] = c.derivative;
+                kink[k][i] = c.kink;
             }
         }
         for i in 0..M {

@@ -6,6 +6,7 @@
 
 use cylinder::variables::{self, vr, Causality, VarDef, VarType, VARIABLES};
 use fmi_import::*;
+use test_support::diff::central;
 
 const H: f64 = 1e-4;
 
@@ -336,13 +337,8 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
     let out_vrs: Vec<u32> = outs.iter().map(|v| v.vr).collect();
     let xml = variables::MODEL_DESCRIPTION_XML;
     let block = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
-    let mut seed = 5u64;
-    let mut uniform = |lo: f64, hi: f64| {
-        seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((seed >> 11) as f64 / (1u64 << 53) as f64)
-    };
+    let mut g = test_support::rng::Lcg(5);
+    let mut uniform = |lo: f64, hi: f64| g.uniform(lo, hi);
     for k in 0..16 {
         let mode = k % 2;
         let inst = fmu.instantiate("dd");
@@ -384,7 +380,7 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
             let (yp, ym) = (at(x0 + h), at(x0 - h));
             assert_eq!(inst.set_real(&[input.vr], &[x0]), OK);
             for (i, o) in outs.iter().enumerate() {
-                let fd = (yp[i] - ym[i]) / (2.0 * h);
+                let fd = central(yp[i], y0[i], ym[i], h).derivative;
                 assert!(
                     (d[i] - fd).abs() <= 1e-6 * d[i].abs().max(fd.abs()) + 1e-14 * y0[i].abs() / h,
                     "mode {mode}: d{}/d{} = {:e}, differences {fd:e}",

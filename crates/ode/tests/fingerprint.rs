@@ -13,9 +13,8 @@
 
 use ode::{Matrix, Method, OdeSystem, Rodas4, SolverError, SolverOptions, N_MAX};
 
-#[path = "common/problems.rs"]
-mod problems;
-use problems::{ProtheroRobinson, StiffLinear};
+mod common;
+use common::{ProtheroRobinson, StiffLinear};
 
 /// FNV-1a over 64-bit words.
 #[derive(Default)]

@@ -4,9 +4,8 @@
 #![allow(clippy::needless_range_loop)]
 use ode::{Matrix, OdeSystem, Rodas4, SolverError, SolverOptions, N_MAX};
 
-#[path = "common/problems.rs"]
-mod problems;
-use problems::{ProtheroRobinson, StiffLinear};
+mod common;
+use common::{ProtheroRobinson, StiffLinear};
 
 fn opts(rtol: f64, atol: f64) -> SolverOptions {
     SolverOptions {

@@ -6,9 +6,8 @@
 use ode::rosw::{ALPHA, B, B_HAT, GAMMA, GAMMA_IJ, STAGES};
 use ode::{Matrix, Method, OdeSystem, Rodas4, SolverOptions, N_MAX};
 
-#[path = "common/problems.rs"]
-mod problems;
-use problems::{ProtheroRobinson, StiffLinear};
+mod common;
+use common::{ProtheroRobinson, StiffLinear};
 
 fn w_opts(rtol: f64, atol: f64) -> SolverOptions {
     SolverOptions {

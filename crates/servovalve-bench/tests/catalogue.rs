@@ -2,13 +2,10 @@
 //! parameters: 0-100 % step, small-signal bandwidth, static error at rated flow. (Rated flow,
 //! null leakage and pilot null pressures are in `physics_static.rs`.)
 
-#[path = "../../../tests/common/valve_runs.rs"]
-mod runs;
-
-use runs::*;
 use servovalve::params::Parameters;
 use servovalve::valve::{Inputs, Servovalve};
 use servovalve_bench::frf::{sweep, SineTestConfig};
+use test_support::valve_runs::*;
 
 #[test]
 fn full_step_with_ports_blocked_meets_t90_and_overshoot() {

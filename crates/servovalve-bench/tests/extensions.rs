@@ -2,17 +2,14 @@
 //! off, the base model is exactly the paper's (no extra state); on, each shows the
 //! signature that `effects.md` says identifies it in measured data.
 
-#[path = "../../../tests/common/valve_runs.rs"]
-mod runs;
-
 use std::f64::consts::PI;
 
-use runs::*;
 use servovalve::elements::chamber::effective_bulk_modulus;
 use servovalve::params::Parameters;
 use servovalve::valve::layout::{Layout, N_BASE};
 use servovalve::valve::Servovalve;
 use servovalve_bench::signal::sine_response;
+use test_support::valve_runs::*;
 
 #[test]
 fn by_default_every_extension_is_off_and_the_model_has_the_papers_seven_states() {

@@ -19,16 +19,8 @@ use servovalve::variables::{vr, Causality, VarDef, VarType, MODEL_DESCRIPTION_XM
 
 const H: f64 = 1e-4;
 
-struct Lcg(u64);
-impl Lcg {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
+use test_support::diff::central_all;
+use test_support::rng::Lcg;
 
 fn real_with(c: Causality) -> Vec<&'static VarDef> {
     VARIABLES
@@ -137,11 +129,9 @@ fn differences(
         };
         let (yp, ym) = (at(u0 + h), at(u0 - h));
         assert_eq!(inst.set_real(&[def.vr], &[u0]), OK);
-        for i in 0..outs.len() {
-            let (right, left) = ((yp[i] - y0[i]) / h, (y0[i] - ym[i]) / h);
-            fd[i][k] = (yp[i] - ym[i]) / (2.0 * h);
-            kink[i][k] = (right - left).abs() > 1e-4 * (right.abs() + left.abs())
-                && (right - left).abs() > 1e-3 * fd[i][k].abs();
+        for (i, c) in central_all(&yp, &y0, &ym, h).into_iter().enumerate() {
+            fd[i][k] = c.derivative;
+            kink[i][k] = c.kink;
         }
     }
     (fd, kink, steps)

@@ -15,23 +15,8 @@ use servovalve::variables::{vr, Causality, VarType, VARIABLES};
 
 const H: f64 = 1e-4;
 
-/// xorshift64*: a small seeded generator (deterministic, no dependency).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+/// xorshift64*: a small seeded generator (deterministic).
+use test_support::rng::XorShift64Star as Rng;
 
 fn real_outputs_finite(inst: &Instance) -> bool {
     VARIABLES

@@ -1,5 +1,5 @@
-//! Test problems with exact solutions shared by the solver tests (crates/ode/tests/solver.rs for
-//! Rodas4, solver_rosw.rs for ROS34PW2).
+//! Test problems with exact solutions shared by the solver tests (`mod common;` in solver.rs
+//! for Rodas4, solver_rosw.rs for ROS34PW2, fingerprint.rs).
 #![allow(dead_code, clippy::needless_range_loop)]
 
 use ode::OdeSystem;

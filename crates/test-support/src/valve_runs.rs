@@ -1,5 +1,6 @@
-//! Shared simulation helpers for the model-core tests.
-#![allow(dead_code)]
+//! The servovalve runs shared by the model crate's tests and servovalve-bench's (feature
+//! `valve`): the standard pressures, a symmetric load at rest, blocked ports, held inputs,
+//! and a valve in direct-current drive at its null equilibrium.
 
 use servovalve::params::Parameters;
 use servovalve::valve::{blocked_port_leakage, Inputs, Servovalve};

@@ -423,11 +423,3 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
         }
     }
 }
-
-/// Issue 18, F1: a state saved after fmi2SetupExperiment(startTime = 0.5) and before
-/// initialization deserializes (fmi2SetFMUstate and fmi2DeSerializeFMUstate agree), and
-/// continues from the start time.
-#[test]
-fn a_state_saved_after_setup_experiment_before_initialization_deserializes() {
-    fmi_import::conformance::state_saved_before_initialization_round_trips(&fmu(), H);
-}

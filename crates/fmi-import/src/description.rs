@@ -1,6 +1,7 @@
 //! What an importer reads from an FMU's `modelDescription.xml`: the GUID, the
-//! co-simulation model identifier (the binary's file name) and each scalar variable's
-//! name, value reference, causality and type.
+//! co-simulation model identifier (the binary's file name), the declared log categories,
+//! whether a model-exchange interface is declared, and each scalar variable's name, value
+//! reference, causality, type and declared range.
 
 use std::path::Path;
 
@@ -26,6 +27,9 @@ pub struct Variable {
     /// The `causality` attribute (`local` when absent, as the standard says).
     pub causality: String,
     pub ty: Type,
+    /// The type element's `min` and `max` attributes, where declared.
+    pub min: Option<f64>,
+    pub max: Option<f64>,
 }
 
 /// The parts of a model description an importer of a co-simulation FMU needs.
@@ -33,6 +37,10 @@ pub struct Variable {
 pub struct ModelDescription {
     pub guid: String,
     pub model_identifier: String,
+    /// The names of `LogCategories/Category`, in order.
+    pub log_categories: Vec<String>,
+    /// Whether a `ModelExchange` element is present.
+    pub model_exchange: bool,
     pub variables: Vec<Variable>,
 }
 
@@ -52,6 +60,8 @@ impl ModelDescription {
         let mut reader = quick_xml::Reader::from_str(xml);
         let (mut guid, mut id) = (None, None);
         let mut variables = Vec::new();
+        let mut log_categories = Vec::new();
+        let mut model_exchange = false;
         // The variable whose type element is awaited: (name, vr, causality).
         let mut open: Option<(String, u32, String)> = None;
         loop {
@@ -66,6 +76,8 @@ impl ModelDescription {
             match e.name().as_ref() {
                 b"fmiModelDescription" => guid = Some(attr(e, "guid")?),
                 b"CoSimulation" => id = Some(attr(e, "modelIdentifier")?),
+                b"ModelExchange" => model_exchange = true,
+                b"Category" => log_categories.push(attr(e, "name")?),
                 b"ScalarVariable" => {
                     let name = attr(e, "name")?;
                     let vr = attr(e, "valueReference")?
@@ -84,11 +96,23 @@ impl ModelDescription {
                         _ => continue,
                     };
                     if let Some((name, value_reference, causality)) = open.take() {
+                        let bound = |key: &str| -> Result<Option<f64>, String> {
+                            opt_attr(e, key)?
+                                .map(|v| {
+                                    v.trim().parse::<f64>().map_err(|_| {
+                                        format!("variable {name}: {key} = {v:?} is not a number")
+                                    })
+                                })
+                                .transpose()
+                        };
+                        let (min, max) = (bound("min")?, bound("max")?);
                         variables.push(Variable {
                             name,
                             value_reference,
                             causality,
                             ty,
+                            min,
+                            max,
                         });
                     }
                 }
@@ -97,6 +121,8 @@ impl ModelDescription {
         Ok(ModelDescription {
             guid: guid.ok_or("no fmiModelDescription element")?,
             model_identifier: id.ok_or("no CoSimulation element: not a co-simulation FMU")?,
+            log_categories,
+            model_exchange,
             variables,
         })
     }
@@ -133,8 +159,9 @@ mod tests {
         let xml = r#"<?xml version="1.0"?>
 <fmiModelDescription fmiVersion="2.0" modelName="m" guid="{1-2}">
   <CoSimulation modelIdentifier="m_id"/>
+  <LogCategories><Category name="logA"/><Category name="logB" description="b"/></LogCategories>
   <ModelVariables>
-    <ScalarVariable name="u" valueReference="3" causality="input"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="u" valueReference="3" causality="input"><Real start="0" min="-1.5" max="2e3"/></ScalarVariable>
     <ScalarVariable name="b" valueReference="7" causality="output"><Boolean/></ScalarVariable>
     <ScalarVariable name="k" valueReference="1"><Integer start="2"/></ScalarVariable>
   </ModelVariables>
@@ -152,11 +179,21 @@ mod tests {
         assert_eq!(md.variable("b").unwrap().ty, Type::Boolean);
         assert_eq!(md.variable("k").unwrap().causality, "local");
         assert_eq!(md.variables.len(), 3);
+        assert_eq!((u.min, u.max), (Some(-1.5), Some(2e3)));
+        assert_eq!(md.variable("k").unwrap().min, None);
+        assert_eq!(md.log_categories, ["logA", "logB"]);
+        assert!(!md.model_exchange);
+        let bad = xml.replace("max=\"2e3\"", "max=\"lots\"");
+        assert!(ModelDescription::parse(&bad)
+            .unwrap_err()
+            .contains("variable u: max"));
     }
 
     #[test]
     fn a_model_exchange_only_description_is_refused() {
         let xml = r#"<fmiModelDescription guid="g"><ModelExchange modelIdentifier="m"/></fmiModelDescription>"#;
+        let both = xml.replace("</fmi", "<CoSimulation modelIdentifier=\"m\"/></fmi");
+        assert!(ModelDescription::parse(&both).unwrap().model_exchange);
         assert!(ModelDescription::parse(xml)
             .unwrap_err()
             .contains("CoSimulation"));

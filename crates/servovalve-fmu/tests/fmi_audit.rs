@@ -1,6 +1,6 @@
-//! Reproducers of the second fuzz audit's findings (issue 18) through the C API: F1 (a
-//! state saved after fmi2SetupExperiment and before initialization deserializes, and
-//! fmi2SetFMUstate and fmi2DeSerializeFMUstate agree) and F3 (an input extrapolated
+//! Reproducers of the second fuzz audit's findings (issue 18) through the C API (F1, a
+//! state saved after fmi2SetupExperiment and before initialization, is in the conformance
+//! suite, `tests/conformance.rs`): F3 (an input extrapolated
 //! with its derivative is clamped into its declared range with fmi2Warning, as fmi2SetReal
 //! clamps a value; a non-physical state never comes with fmi2OK).
 
@@ -26,11 +26,6 @@ fn set_rate(inst: &Instance, r: u32, rate: f64) -> Status {
 fn declared(name: &str) -> (f64, f64) {
     let d = VARIABLES.iter().find(|d| d.name == name).unwrap();
     (d.min.unwrap(), d.max.unwrap())
-}
-
-#[test]
-fn f1_a_state_saved_after_setup_experiment_before_initialization_deserializes() {
-    fmi_import::conformance::state_saved_before_initialization_round_trips(&Fmu::load(), H);
 }
 
 #[test]

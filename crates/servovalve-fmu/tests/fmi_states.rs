@@ -14,8 +14,9 @@ mod common;
 use std::ffi::{c_char, c_int, c_void};
 
 use common::importer::*;
-use common::standard::{allowed, STANDARD};
+use common::standard::allowed;
 use fmi2::state_machine::State;
+use fmi_import::conformance::table::STANDARD;
 use servovalve::variables::vr;
 
 const H: f64 = 1e-4;

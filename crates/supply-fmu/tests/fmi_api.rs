@@ -101,11 +101,3 @@ fn a_serialized_state_continues_bit_for_bit_in_another_instance() {
         );
     }
 }
-
-/// Issue 18, F1: a state saved after fmi2SetupExperiment(startTime = 0.5) and before
-/// initialization deserializes (fmi2SetFMUstate and fmi2DeSerializeFMUstate agree), and
-/// continues from the start time.
-#[test]
-fn a_state_saved_after_setup_experiment_before_initialization_deserializes() {
-    fmi_import::conformance::state_saved_before_initialization_round_trips(&fmu(), H);
-}

@@ -19,15 +19,7 @@ fn fmu() -> Fmu {
 }
 
 fn set_rate(inst: &Instance, r: u32, order: i32, rate: f64) -> Status {
-    unsafe {
-        (inst.api().set_real_input_derivatives)(
-            inst.c,
-            [r].as_ptr(),
-            1,
-            [order].as_ptr(),
-            [rate].as_ptr(),
-        )
-    }
+    inst.set_real_input_derivatives(&[r], &[order], &[rate])
 }
 
 /// An instance in initialization mode with chamber A blocked: no leakage, no friction,

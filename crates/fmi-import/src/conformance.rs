@@ -17,7 +17,9 @@
 //!   of status fmi2OK appear only in the categories enabled (2.1.5);
 //! - a state serialized in one instance continues bit for bit in another (2.1.8);
 //! - seeded random *legal* call sequences (only calls the table allows in the state the
-//!   sequence is in, with legal arguments), in which every state saved is serialized,
+//!   sequence is in, with legal arguments: set-up, initialization, runs of steps, inputs
+//!   and, where declared, their derivatives, logging, saves and restores, terminate,
+//!   reset), in which every state saved is serialized,
 //!   deserialized in a twin instance, re-serialized to the same bytes and set there, and
 //!   the twin then follows the same calls with the same statuses and the same values, bit
 //!   for bit (the check that found issue 18's F1);
@@ -223,7 +225,8 @@ pub fn inputs_outside_their_range_are_clamped_with_a_warning(s: &Subject) {
 
 /// NaN, +inf and -inf into every Real input are refused with fmi2Error and a message, the
 /// input keeps its value, and a state saved before restores the instance; restored after
-/// a refused drive, it steps exactly as an instance that never saw the value.
+/// a refused drive, it steps exactly as an instance that never saw the value. Where the XML
+/// declares `canInterpolateInputs`, a non-finite input derivative is refused too.
 pub fn non_finite_inputs_are_refused_and_change_nothing(s: &Subject) {
     let l = s.load();
     let bad = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
@@ -257,6 +260,18 @@ pub fn non_finite_inputs_are_refused_and_change_nothing(s: &Subject) {
                 "fmi2SetFMUstate after the error",
             );
             inst.free_state(&mut saved);
+        }
+    }
+    if l.md.can_interpolate_inputs {
+        for x in bad {
+            let inst = started(&l, s, "non-finite rate");
+            let what = format!("{}: d{}/dt = {x}", s.library, s.drive.0);
+            let st = inst.set_real_input_derivatives(&[l.drive], &[1], &[x]);
+            expect(&inst, st, ERROR, &what);
+            assert!(
+                inst.logs().iter().any(|e| e.status == ERROR),
+                "{what}: the refusal is not logged"
+            );
         }
     }
     for x in bad {
@@ -459,6 +474,7 @@ enum Op {
     Exit,
     Step,
     SetInput,
+    SetRate,
     GetReals,
     Save,
     Restore,
@@ -467,12 +483,13 @@ enum Op {
     Logging,
 }
 
-const OPS: [(Op, &str, u32); 11] = [
+const OPS: [(Op, &str, u32); 12] = [
     (Op::Setup, "fmi2SetupExperiment", 4),
     (Op::Enter, "fmi2EnterInitializationMode", 4),
     (Op::Exit, "fmi2ExitInitializationMode", 4),
     (Op::Step, "fmi2DoStep", 12),
     (Op::SetInput, "fmi2SetReal", 4),
+    (Op::SetRate, "fmi2SetRealInputDerivatives", 2),
     (Op::GetReals, "fmi2GetReal", 2),
     (Op::Save, "fmi2GetFMUstate", 4),
     (Op::Restore, "fmi2SetFMUstate", 2),
@@ -498,14 +515,16 @@ impl Where {
         t: 0.0,
     };
 
-    /// Whether `op` is legal here: the table, and the text's order of the set-up calls.
-    fn legal(&self, op: Op, saved: usize) -> bool {
+    /// Whether `op` is legal here: the table, the text's order of the set-up calls, and
+    /// input derivatives only where the XML declares `canInterpolateInputs`.
+    fn legal(&self, op: Op, saved: usize, md: &ModelDescription) -> bool {
         let name = OPS.iter().find(|(o, _, _)| *o == op).unwrap().1;
         table::allowed(name, self.state)
             && match op {
                 Op::Setup => self.start.is_none(),
                 Op::Enter => self.start.is_some(),
                 Op::Restore => saved > 0,
+                Op::SetRate => md.can_interpolate_inputs,
                 _ => true,
             }
     }
@@ -611,7 +630,7 @@ impl<'a> Sequence<'a> {
     fn random_call(&mut self, g: &mut XorShift64Star, saved_in: &mut [usize; 6]) {
         let legal: Vec<(Op, u32)> = OPS
             .iter()
-            .filter(|(op, _, _)| self.at.legal(*op, self.saved.len()))
+            .filter(|(op, _, _)| self.at.legal(*op, self.saved.len(), &self.l.md))
             .map(|(op, _, w)| (*op, *w))
             .collect();
         let total: u32 = legal.iter().map(|(_, w)| w).sum();
@@ -683,6 +702,15 @@ impl<'a> Sequence<'a> {
                 self.calls.push(format!("set({u})"));
                 let st = self.both(|i| i.set_real(&[self.l.drive], &[u]));
                 self.ok(st, "fmi2SetReal of a value in range");
+            }
+            Op::SetRate => {
+                // A first derivative that moves the drive by up to its magnitude in 20
+                // steps (an extrapolation leaving the range is clamped with a warning).
+                let rate = g.uniform(-1.0, 1.0) * self.s.drive.1 / (20.0 * self.s.step);
+                self.calls.push(format!("rate({rate})"));
+                let st =
+                    self.both(|i| i.set_real_input_derivatives(&[self.l.drive], &[1], &[rate]));
+                self.ok(st, "fmi2SetRealInputDerivatives of order 1");
             }
             Op::GetReals => self.calls.push("get".into()),
             Op::Save => {

@@ -41,6 +41,8 @@ pub struct ModelDescription {
     pub log_categories: Vec<String>,
     /// Whether a `ModelExchange` element is present.
     pub model_exchange: bool,
+    /// The co-simulation capability `canInterpolateInputs` (false when absent).
+    pub can_interpolate_inputs: bool,
     pub variables: Vec<Variable>,
 }
 
@@ -62,6 +64,7 @@ impl ModelDescription {
         let mut variables = Vec::new();
         let mut log_categories = Vec::new();
         let mut model_exchange = false;
+        let mut can_interpolate_inputs = false;
         // The variable whose type element is awaited: (name, vr, causality).
         let mut open: Option<(String, u32, String)> = None;
         loop {
@@ -75,7 +78,11 @@ impl ModelDescription {
             };
             match e.name().as_ref() {
                 b"fmiModelDescription" => guid = Some(attr(e, "guid")?),
-                b"CoSimulation" => id = Some(attr(e, "modelIdentifier")?),
+                b"CoSimulation" => {
+                    id = Some(attr(e, "modelIdentifier")?);
+                    can_interpolate_inputs =
+                        opt_attr(e, "canInterpolateInputs")?.is_some_and(|v| v == "true");
+                }
                 b"ModelExchange" => model_exchange = true,
                 b"Category" => log_categories.push(attr(e, "name")?),
                 b"ScalarVariable" => {
@@ -123,6 +130,7 @@ impl ModelDescription {
             model_identifier: id.ok_or("no CoSimulation element: not a co-simulation FMU")?,
             log_categories,
             model_exchange,
+            can_interpolate_inputs,
             variables,
         })
     }
@@ -158,7 +166,7 @@ mod tests {
     fn the_identifier_guid_and_typed_variables_are_read() {
         let xml = r#"<?xml version="1.0"?>
 <fmiModelDescription fmiVersion="2.0" modelName="m" guid="{1-2}">
-  <CoSimulation modelIdentifier="m_id"/>
+  <CoSimulation modelIdentifier="m_id" canInterpolateInputs="true"/>
   <LogCategories><Category name="logA"/><Category name="logB" description="b"/></LogCategories>
   <ModelVariables>
     <ScalarVariable name="u" valueReference="3" causality="input"><Real start="0" min="-1.5" max="2e3"/></ScalarVariable>
@@ -182,7 +190,7 @@ mod tests {
         assert_eq!((u.min, u.max), (Some(-1.5), Some(2e3)));
         assert_eq!(md.variable("k").unwrap().min, None);
         assert_eq!(md.log_categories, ["logA", "logB"]);
-        assert!(!md.model_exchange);
+        assert!(!md.model_exchange && md.can_interpolate_inputs);
         let bad = xml.replace("max=\"2e3\"", "max=\"lots\"");
         assert!(ModelDescription::parse(&bad)
             .unwrap_err()
@@ -193,7 +201,8 @@ mod tests {
     fn a_model_exchange_only_description_is_refused() {
         let xml = r#"<fmiModelDescription guid="g"><ModelExchange modelIdentifier="m"/></fmiModelDescription>"#;
         let both = xml.replace("</fmi", "<CoSimulation modelIdentifier=\"m\"/></fmi");
-        assert!(ModelDescription::parse(&both).unwrap().model_exchange);
+        let md = ModelDescription::parse(&both).unwrap();
+        assert!(md.model_exchange && !md.can_interpolate_inputs);
         assert!(ModelDescription::parse(xml)
             .unwrap_err()
             .contains("CoSimulation"));

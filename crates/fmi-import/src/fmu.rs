@@ -322,6 +322,25 @@ impl Instance<'_> {
         unsafe { (self.api().set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
 
+    /// fmi2SetRealInputDerivatives: the derivatives of `orders` of the inputs `vrs`.
+    pub fn set_real_input_derivatives(
+        &self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Status {
+        assert!(vrs.len() == orders.len() && orders.len() == values.len());
+        unsafe {
+            (self.api().set_real_input_derivatives)(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                values.as_ptr(),
+            )
+        }
+    }
+
     pub fn get_integer(&self, vrs: &[u32]) -> (Status, Vec<i32>) {
         let mut v = vec![i32::MIN; vrs.len()];
         let s =

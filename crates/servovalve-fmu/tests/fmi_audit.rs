@@ -12,15 +12,7 @@ use servovalve::variables::{vr, VARIABLES};
 const H: f64 = 1e-4;
 
 fn set_rate(inst: &Instance, r: u32, rate: f64) -> Status {
-    unsafe {
-        (inst.api().set_real_input_derivatives)(
-            inst.c,
-            [r].as_ptr(),
-            1,
-            [1].as_ptr(),
-            [rate].as_ptr(),
-        )
-    }
+    inst.set_real_input_derivatives(&[r], &[1], &[rate])
 }
 
 fn declared(name: &str) -> (f64, f64) {

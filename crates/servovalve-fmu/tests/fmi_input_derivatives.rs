@@ -13,15 +13,7 @@ const H: f64 = 1e-4;
 const RATE: f64 = 2000.0; // V/s: 0 to 2 V in 1 ms
 
 fn set_rate(inst: &Instance, r: u32, order: i32, rate: f64) -> Status {
-    unsafe {
-        (inst.api().set_real_input_derivatives)(
-            inst.c,
-            [r].as_ptr(),
-            1,
-            [order].as_ptr(),
-            [rate].as_ptr(),
-        )
-    }
+    inst.set_real_input_derivatives(&[r], &[order], &[rate])
 }
 
 /// x_s after each of ten 1e-4 s steps of the ramp given by its derivative.

@@ -11,12 +11,7 @@ use servovalve::params::Parameters;
 use servovalve::solver::Method;
 use servovalve::valve::{Inputs, Servovalve};
 
-fn fnv(h: &mut u64, w: u64) {
-    for b in w.to_le_bytes() {
-        *h ^= b as u64;
-        *h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-}
+use test_support::fingerprint::Fnv;
 
 /// 200 steps of 1e-4 s of a 100 Hz sine command at 40 % stroke; returns the hash and the
 /// counters (steps, rejected, rhs, Jacobians, LUs).
@@ -29,7 +24,7 @@ fn run(method: Method, port_mode: i32) -> (u64, [u64; 5]) {
     };
     let mut v = Servovalve::new(p).unwrap();
     v.set_solver_method(method);
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let mut h = Fnv::default();
     for k in 0..200 {
         let t = k as f64 * 1e-4;
         let u = Inputs {
@@ -50,16 +45,16 @@ fn run(method: Method, port_mode: i32) -> (u64, [u64; 5]) {
         };
         v.set_inputs(u).unwrap();
         let r = v.advance_to(t + 1e-4).unwrap();
-        fnv(&mut h, r.h_min_used.to_bits());
-        fnv(&mut h, r.h_max_used.to_bits());
-        fnv(&mut h, v.outputs().x_s.to_bits());
+        h.f(r.h_min_used);
+        h.f(r.h_max_used);
+        h.f(v.outputs().x_s);
         for x in v.state() {
-            fnv(&mut h, x.to_bits());
+            h.f(*x);
         }
     }
     let s = v.stats();
     (
-        h,
+        h.0,
         [s.steps, s.rejected, s.rhs_evals, s.jac_evals, s.lu_decomps],
     )
 }

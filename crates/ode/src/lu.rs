@@ -129,13 +129,10 @@ mod tests {
         // A deterministic pseudo-random 9 x 9 matrix; check the residual of the solve.
         let n = 9;
         let mut a0 = [[0.0; N_MAX]; N_MAX];
-        let mut s: u64 = 12345;
+        let mut g = test_support::rng::Lcg(12345);
         for row in a0.iter_mut().take(n) {
             for v in row.iter_mut().take(n) {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                *v = ((s >> 11) as f64 / (1u64 << 53) as f64) - 0.5;
+                *v = g.uniform(-0.5, 0.5);
             }
         }
         let mut b0 = [0.0; N_MAX];

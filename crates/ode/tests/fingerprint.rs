@@ -17,22 +17,7 @@ mod common;
 use common::{ProtheroRobinson, StiffLinear};
 
 /// FNV-1a over 64-bit words.
-#[derive(Default)]
-struct Fnv(u64);
-impl Fnv {
-    fn push(&mut self, w: u64) {
-        if self.0 == 0 {
-            self.0 = 0xcbf2_9ce4_8422_2325;
-        }
-        for b in w.to_le_bytes() {
-            self.0 ^= b as u64;
-            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    fn f(&mut self, v: f64) {
-        self.push(v.to_bits())
-    }
-}
+use test_support::fingerprint::Fnv;
 
 /// Van der Pol, stiff (`mu = 1e3`), with its exact linearization in one pass and its
 /// Jacobian: the valve's way of offering both.

@@ -6,6 +6,7 @@
 //! - [`alloc`]: the counting global allocator of the no-allocation tests;
 //! - [`diff`]: central differences with the one-sided pair, which flags a kink of the
 //!   model inside the stencil;
+//! - [`fingerprint`]: FNV-1a over 64-bit words, the solver tests' bit fingerprints;
 //! - [`valve_runs`] (feature `valve`): the servovalve runs of the model's and the bench's
 //!   tests (blocked ports, held inputs, direct-current drive at its null).
 //!
@@ -17,6 +18,7 @@
 #[allow(unsafe_code)]
 pub mod alloc;
 pub mod diff;
+pub mod fingerprint;
 pub mod rng;
 #[cfg(feature = "valve")]
 pub mod valve_runs;

@@ -24,11 +24,12 @@ pub mod electronics;
 pub mod equations;
 pub mod jacobian;
 pub mod layout;
+pub mod monitor;
 pub mod steady;
 
-use cosim::Stepper;
 /// The co-simulation core's records of the inputs and of the integrator (crate cosim).
 pub use cosim::{HeldInputs, HeldRecord, SolverRecord};
+use cosim::{StepLimit, Stepper};
 
 use crate::params::{self, ParamError, Parameters};
 use crate::solver::{Matrix, Method, OdeSystem, SolverOptions, SolverStats, StepReport, N_MAX};
@@ -60,6 +61,8 @@ pub struct StateRecord {
     pub energy_audit: bool,
     /// The integrator's proposed next step and counters.
     pub solver: SolverRecord,
+    /// The coupling monitor ([`monitor`]).
+    pub monitor: monitor::ValveMonitor,
 }
 
 /// The equations with the inputs held, or extrapolated to first order (clamped into their
@@ -115,6 +118,7 @@ pub struct Servovalve {
     solver: Stepper,
     method: Method,
     energy_audit: bool,
+    monitor: monitor::ValveMonitor,
 }
 
 /// The solver settings for these equations. The new methods take their steps from the
@@ -164,6 +168,17 @@ impl Servovalve {
         self.solver.min_steps_for(dt)
     }
 
+    /// The most internal steps one advance can take before the solver stops it
+    /// (`cosim::Stepper::step_limit`): [`MAX_STEPS_PER_CALL`] with the analytic
+    /// linearization, the lower `ode::MAX_DIFFERENCED_STEPS_PER_CALL` where every step
+    /// forms its Jacobian by differences (the energy audit, `Method::Rodas4Classic`). (Where
+    /// an extrapolated input is clamped the linearization falls back to differences for
+    /// those steps; the solver's own work bound stops such a run as it goes.)
+    pub fn step_limit(&self) -> StepLimit {
+        self.solver
+            .step_limit(self.asm.layout.audit.is_none(), false)
+    }
+
     /// A valve with these parameters (checked), the default inputs, and the null
     /// equilibrium state at t = 0.
     pub fn new(params: Parameters) -> Result<Self, ModelError> {
@@ -191,6 +206,7 @@ impl Servovalve {
             solver,
             method,
             energy_audit,
+            monitor: monitor::ValveMonitor::default(),
         };
         v.initialize(0.0);
         Ok(v)
@@ -349,6 +365,44 @@ impl Servovalve {
         self.t = t0;
         self.held.restart_at(t0);
         self.solver = Stepper::new(solver_options(&self.asm, self.method));
+        let e = self.asm.evaluate(&u, &self.x);
+        self.monitor =
+            monitor::ValveMonitor::new([e.p_S, e.p_T, e.p_A, e.p_B], [e.q_S, e.q_T, e.q_A, e.q_B]);
+    }
+
+    /// After a completed communication step of length `h`: the coupling monitor's warning,
+    /// if a port pressure input oscillates as an unstable explicit coupling makes it, or
+    /// has just gone outside `[p_vap / 2, p_max]` ([`monitor`]). Only the ports whose
+    /// pressures are plain inputs are watched.
+    pub fn after_step(&mut self, h: f64) -> Option<String> {
+        let u = self.inputs_now();
+        let e = self.asm.evaluate(&u, &self.x);
+        let plain = [
+            !self.asm.d.tlm_supply,
+            !self.asm.d.tlm_supply,
+            !self.asm.d.tlm,
+            !self.asm.d.tlm,
+        ];
+        let p = [e.p_S, e.p_T, e.p_A, e.p_B];
+        let q = [e.q_S, e.q_T, e.q_A, e.q_B];
+        let samples: [Option<monitor::PortSample>; 4] =
+            std::array::from_fn(|k| plain[k].then_some(monitor::PortSample { p: p[k], q: q[k] }));
+        let conductance = |k: usize| {
+            let mut dir = Inputs::ZERO;
+            match k {
+                0 => dir.p_S = 1.0,
+                1 => dir.p_T = 1.0,
+                2 => dir.p_A = 1.0,
+                _ => dir.p_B = 1.0,
+            }
+            let d = self.asm.output_derivative(&u, &dir, &self.x);
+            [d.q_S, d.q_T, d.q_A, d.q_B][k].abs()
+        };
+        let pa = &self.asm.p;
+        let mut m = self.monitor;
+        let text = m.observe(samples, (pa.p_vap, p_max(), pa.beta), h, &conductance);
+        self.monitor = m;
+        text
     }
 
     pub fn time(&self) -> f64 {
@@ -478,6 +532,7 @@ impl Servovalve {
             parameters: self.asm.p,
             energy_audit: self.energy_audit,
             solver: self.solver.save(),
+            monitor: self.monitor,
         }
     }
 
@@ -495,6 +550,9 @@ impl Servovalve {
         let held = HeldInputs::restore(&VARIABLES, &rec.inputs, rec.t)?;
         let asm = Assembly::new(rec.parameters, d, layout);
         let solver = Stepper::restored(solver_options(&asm, self.method), &rec.solver)?;
+        rec.monitor
+            .validate()
+            .map_err(|reason| ModelError::BadState { reason })?;
         *self = Servovalve {
             asm,
             held,
@@ -503,6 +561,7 @@ impl Servovalve {
             solver,
             method: self.method,
             energy_audit: rec.energy_audit,
+            monitor: rec.monitor,
         };
         Ok(())
     }

@@ -15,7 +15,8 @@
 //! of `valve::jacobian` (`providesDirectionalDerivative = true`: the outputs' partial
 //! derivatives with respect to the inputs at the current point, the state held); after a
 //! solver failure inside a step the valve stays at its last accepted internal time
-//! (`KEEP_PARTIAL_STEP`).
+//! (`KEEP_PARTIAL_STEP`); after each step the coupling monitor (`valve::monitor`) watches
+//! the port pressure inputs and warns of an unstable explicit coupling.
 #![forbid(unsafe_code)]
 
 use fmi2::codec::{Reader, Writer};
@@ -40,7 +41,6 @@ impl Model for Valve {
     const TEST_PANIC_ENV: &'static str = "SERVOVALVE_FMI_TEST_PANIC";
     const STATE_MAGIC: &'static [u8; 8] = state::MAGIC;
     const STATE_VERSION: u32 = state::FORMAT_VERSION;
-    const MAX_STEPS_PER_CALL: u64 = servovalve::valve::MAX_STEPS_PER_CALL;
     const KEEP_PARTIAL_STEP: bool = true;
 
     fn build(params: &Parameters, inputs: &Inputs, t0: f64) -> Result<Self, FmiError> {
@@ -76,6 +76,9 @@ impl Model for Valve {
     fn step_bound(&self) -> f64 {
         self.0.step_bound()
     }
+    fn step_limit(&self) -> fmi2::StepLimit {
+        self.0.step_limit()
+    }
     fn output_derivative(&self, dir: &Inputs) -> Result<Outputs, FmiError> {
         Ok(self.0.output_derivative(dir))
     }
@@ -87,6 +90,9 @@ impl Model for Valve {
     }
     fn non_physical(&self) -> Option<String> {
         self.0.non_physical()
+    }
+    fn after_step(&mut self, h: f64) -> Option<String> {
+        self.0.after_step(h)
     }
     fn work_summary(&self) -> String {
         let s = self.0.stats();

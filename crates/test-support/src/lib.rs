@@ -1,5 +1,6 @@
 //! test-support: the helpers the project's tests share, written once (dev-only, never
-//! shipped; a `[dev-dependencies]` entry only).
+//! shipped: a `[dev-dependencies]` entry, and a dependency of the dev-only importer
+//! `crates/fmi-import`, whose conformance suite draws from [`rng`]).
 //!
 //! - [`rng`]: the two small seeded generators the tests draw from (xorshift64* and the
 //!   MMIX linear congruential generator), so that every run checks the same cases;

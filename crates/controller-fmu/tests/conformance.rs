@@ -10,6 +10,9 @@ const SUBJECT: Subject = Subject {
     model_description: position_controller::variables::MODEL_DESCRIPTION_XML,
     drive: ("x_p", 0.1),
     step: 1e-4,
+    // Its step is exact (no solver, no work bound): no legal call sequence of ordinary
+    // lengths is discarded.
+    discard: None,
 };
 
 fmi_import::conformance_tests!(SUBJECT);

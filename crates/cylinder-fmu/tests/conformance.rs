@@ -10,6 +10,9 @@ const SUBJECT: Subject = Subject {
     model_description: cylinder::variables::MODEL_DESCRIPTION_XML,
     drive: ("q_A", 2e-5),
     step: 1e-4,
+    // A largest internal step of 1e-12 s: a 1 ms step needs 1e9 internal steps, more than
+    // the work bound allows, so it is discarded before it starts.
+    discard: Some((&[("h_max", 1e-12)], 1e-3)),
 };
 
 fmi_import::conformance_tests!(SUBJECT);

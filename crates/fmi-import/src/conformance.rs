@@ -17,7 +17,8 @@
 //!   of status fmi2OK appear only in the categories enabled (2.1.5);
 //! - a state serialized in one instance continues bit for bit in another (2.1.8);
 //! - seeded random *legal* call sequences (only calls the table allows in the state the
-//!   sequence is in, with legal arguments: set-up, initialization, runs of steps, inputs
+//!   sequence is in, with legal arguments: set-up, initialization, runs of steps (and a
+//!   discarded one, where the subject names a way to it), inputs
 //!   and, where declared, their derivatives, logging, saves and restores, terminate,
 //!   reset), in which every state saved is serialized,
 //!   deserialized in a twin instance, re-serialized to the same bytes and set there, and
@@ -48,6 +49,10 @@ pub struct Subject {
     pub drive: (&'static str, f64),
     /// The communication step size, s.
     pub step: f64,
+    /// A legal way to a discarded step, if the FMU has one: tunable parameters set (by
+    /// name) in step-complete mode, after which a step of the given size is discarded
+    /// (fmi2Discard: the sequences then save and restore states in StepFailed too).
+    pub discard: Option<(&'static [(&'static str, f64)], f64)>,
 }
 
 /// A loaded subject: the binary, its description and what the checks read of it.
@@ -58,6 +63,8 @@ struct Loaded {
     drive_range: (f64, f64),
     /// The Real inputs and outputs, compared between twin instances.
     compared: Vec<u32>,
+    /// The discard recipe's parameters by value reference, and its step size.
+    discard: Option<(Vec<(u32, f64)>, f64)>,
     outputs: Vec<u32>,
 }
 
@@ -95,6 +102,21 @@ impl Subject {
         };
         let outputs = reals("output");
         let compared = [reals("input"), outputs.clone()].concat();
+        let discard = self.discard.map(|(set, h)| {
+            let set = set
+                .iter()
+                .map(|(name, value)| {
+                    let v = md.variable(name).unwrap_or_else(|| {
+                        panic!(
+                            "{}: the discard recipe's {name} is not declared",
+                            self.library
+                        )
+                    });
+                    (v.value_reference, *value)
+                })
+                .collect();
+            (set, h)
+        });
         assert!(!outputs.is_empty(), "{}: no Real output", self.library);
         Loaded {
             drive: d.value_reference,
@@ -102,6 +124,7 @@ impl Subject {
             fmu,
             md,
             compared,
+            discard,
             outputs,
         }
     }
@@ -473,6 +496,7 @@ enum Op {
     Enter,
     Exit,
     Step,
+    Discard,
     SetInput,
     SetRate,
     GetReals,
@@ -483,11 +507,12 @@ enum Op {
     Logging,
 }
 
-const OPS: [(Op, &str, u32); 12] = [
+const OPS: [(Op, &str, u32); 13] = [
     (Op::Setup, "fmi2SetupExperiment", 4),
     (Op::Enter, "fmi2EnterInitializationMode", 4),
     (Op::Exit, "fmi2ExitInitializationMode", 4),
     (Op::Step, "fmi2DoStep", 12),
+    (Op::Discard, "fmi2DoStep", 1),
     (Op::SetInput, "fmi2SetReal", 4),
     (Op::SetRate, "fmi2SetRealInputDerivatives", 2),
     (Op::GetReals, "fmi2GetReal", 2),
@@ -515,16 +540,18 @@ impl Where {
         t: 0.0,
     };
 
-    /// Whether `op` is legal here: the table, the text's order of the set-up calls, and
-    /// input derivatives only where the XML declares `canInterpolateInputs`.
-    fn legal(&self, op: Op, saved: usize, md: &ModelDescription) -> bool {
+    /// Whether `op` is legal here: the table, the text's order of the set-up calls,
+    /// input derivatives only where the XML declares `canInterpolateInputs`, and a
+    /// discarded step only where the subject knows one.
+    fn legal(&self, op: Op, saved: usize, l: &Loaded) -> bool {
         let name = OPS.iter().find(|(o, _, _)| *o == op).unwrap().1;
         table::allowed(name, self.state)
             && match op {
                 Op::Setup => self.start.is_none(),
                 Op::Enter => self.start.is_some(),
                 Op::Restore => saved > 0,
-                Op::SetRate => md.can_interpolate_inputs,
+                Op::SetRate => l.md.can_interpolate_inputs,
+                Op::Discard => l.discard.is_some(),
                 _ => true,
             }
     }
@@ -630,7 +657,7 @@ impl<'a> Sequence<'a> {
     fn random_call(&mut self, g: &mut XorShift64Star, saved_in: &mut [usize; 6]) {
         let legal: Vec<(Op, u32)> = OPS
             .iter()
-            .filter(|(op, _, _)| self.at.legal(*op, self.saved.len(), &self.l.md))
+            .filter(|(op, _, _)| self.at.legal(*op, self.saved.len(), self.l))
             .map(|(op, _, w)| (*op, *w))
             .collect();
         let total: u32 = legal.iter().map(|(_, w)| w).sum();
@@ -702,6 +729,20 @@ impl<'a> Sequence<'a> {
                 self.calls.push(format!("set({u})"));
                 let st = self.both(|i| i.set_real(&[self.l.drive], &[u]));
                 self.ok(st, "fmi2SetReal of a value in range");
+            }
+            Op::Discard => {
+                let (set, h) = self.l.discard.as_ref().expect("legal only with a recipe");
+                let (vrs, values): (Vec<u32>, Vec<f64>) = set.iter().copied().unzip();
+                self.calls.push(format!("discard-recipe{set:?}"));
+                let st = self.both(|i| i.set_real(&vrs, &values));
+                self.ok(st, "fmi2SetReal of the discard recipe's tunable parameters");
+                let t = self.at.t;
+                self.calls.push(format!("step({t}, {h})"));
+                let st = self.both(|i| i.do_step(t, *h));
+                if st != DISCARD {
+                    self.fail(&format!("the discard recipe's step gave status {st}"));
+                }
+                self.at.state = State::StepFailed;
             }
             Op::SetRate => {
                 // A first derivative that moves the drive by up to its magnitude in 20
@@ -819,8 +860,8 @@ impl<'a> Sequence<'a> {
     }
 }
 
-/// `sequences` seeded random legal call sequences of 80 draws each (a draw of fmi2DoStep is
-/// a run of 1 to 20 steps): every state saved
+/// `sequences` seeded random legal call sequences of 120 draws each (a draw of fmi2DoStep is
+/// a run of 1 to 20 steps; with a discard recipe, a draw may discard a step): every state saved
 /// round-trips through its bytes into a twin instance, which then follows the same calls
 /// with the same statuses and values; states are saved in each phase (instantiated, set
 /// up, initialization mode, step complete, terminated) at least three times in all.
@@ -839,7 +880,7 @@ pub fn random_legal_sequences_round_trip_every_saved_state(s: &Subject, sequence
             saved: Vec::new(),
             calls: Vec::new(),
         };
-        for _ in 0..80 {
+        for _ in 0..120 {
             seq.random_call(&mut g, &mut saved_in);
         }
         steps += seq.calls.iter().filter(|c| c.starts_with("step")).count();
@@ -852,7 +893,7 @@ pub fn random_legal_sequences_round_trip_every_saved_state(s: &Subject, sequence
     );
     for (phase, n) in PHASES.iter().zip(saved_in) {
         assert!(
-            n >= 3 || *phase == "step failed",
+            n >= 3 || (*phase == "step failed" && s.discard.is_none()),
             "{}: states saved per phase {:?}: too few in {phase}",
             s.library,
             PHASES.iter().zip(saved_in).collect::<Vec<_>>()

@@ -8,6 +8,7 @@
 //! - [`diff`]: central differences with the one-sided pair, which flags a kink of the
 //!   model inside the stencil;
 //! - [`fingerprint`]: FNV-1a over 64-bit words, the solver tests' bit fingerprints;
+//! - [`headers`]: the FMI layers' C-header checks against fmpy's standard headers;
 //! - [`valve_runs`] (feature `valve`): the servovalve runs of the model's and the bench's
 //!   tests (blocked ports, held inputs, direct-current drive at its null).
 //!
@@ -20,6 +21,7 @@
 pub mod alloc;
 pub mod diff;
 pub mod fingerprint;
+pub mod headers;
 pub mod rng;
 #[cfg(feature = "valve")]
 pub mod valve_runs;

@@ -14,9 +14,9 @@
 //!
 //! The test fails if fmpy's headers cannot be found: the test environment always has them.
 
-mod header_common;
-
 use std::path::{Path, PathBuf};
+
+use test_support::headers as header_common;
 
 use fmi2::state_machine::TABLE;
 use header_common::our_enums;

@@ -1,7 +1,7 @@
 //! The project's own FMI 3.0 declarations (`crates/fmi3/src/fmi3.h`) against the
 //! standard's headers as shipped with fmpy (in the project's venv), checked by the C
 //! compiler (`cc -std=c11 -fsyntax-only -Werror`), with the machinery of the FMI 2.0
-//! layer's check (crates/fmi2/tests/header_common). Two translation units:
+//! layer's check (`test_support::headers`). Two translation units:
 //!
 //! 1. everything of ours renamed `ours_*`, then the standard's header: the basic types
 //!    must be compatible, the enumerations have the same size and values;
@@ -14,10 +14,9 @@
 //! And the list: every function typedef of the standard's header is in the call table
 //! (and so exported by `export_fmi3!`, whose adapters are checked against our typedefs).
 
-#[path = "../../fmi2/tests/header_common/mod.rs"]
-mod header_common;
-
 use std::path::{Path, PathBuf};
+
+use test_support::headers as header_common;
 
 use fmi3::state_machine::TABLE;
 use header_common::our_enums;

@@ -1,8 +1,7 @@
-//! The C-header check's machinery, shared by the FMI 2.0 layer's test (`fmi_header.rs`)
-//! and the FMI 3.0 layer's (`crates/fmi3/tests/fmi3_header.rs` includes this file with
-//! `#[path]`): where fmpy's standard headers are, which identifiers and enumerations a
-//! header of ours declares, and the C compiler run.
-#![allow(dead_code)]
+//! The C-header check's machinery, shared by the FMI 2.0 layer's test
+//! (`crates/fmi2/tests/fmi_header.rs`) and the FMI 3.0 layer's
+//! (`crates/fmi3/tests/fmi3_header.rs`): where fmpy's standard headers are, which
+//! identifiers and enumerations a header of ours declares, and the C compiler run.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -64,6 +64,16 @@ def test_the_shipped_binaries_carry_no_debug_information(name, tmp_path):
     assert any(x.startswith(".debug") for x in sections(ROOT / "target" / "release" / f"lib{name}_fmu.so"))
 
 
+@pytest.mark.parametrize("name", ["servovalve", "cylinder", "supply", "controller"])
+def test_each_fmu_carries_its_icon(name):
+    """FMI 2.0's `model.png` at the archive's root: a 128 x 128 PNG, the committed drawing."""
+    with zipfile.ZipFile(ROOT / "target" / "fmu" / f"{name}.fmu") as z:
+        png = z.read("model.png")
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and png[12:16] == b"IHDR", "not a PNG"
+    assert (int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")) == (128, 128)
+    assert png == (ROOT / "tools" / "fmu-pack" / "icons" / f"{name}.png").read_bytes()
+
+
 def test_fmpy_validation_reports_no_problem(fmu):
     problems = validate_fmu(fmu)
     assert problems == [], "\n".join(problems)

@@ -9,6 +9,7 @@
 //! `--model` names the FMU (`servovalve`, the default, `cylinder`, `supply` or
 //! `controller`: see `model.rs`).
 //! The archive holds `modelDescription.xml` (verbatim, the crate's single source of truth),
+//! the icon `model.png` (FMI 2.0's block icon, `icons/<model>.png`, drawn by tools/icon.py),
 //! the library as `binaries/linux64/<modelIdentifier>.so` (and, with `--win64-lib`, the
 //! same crate built for Windows as `binaries/win64/<modelIdentifier>.dll`: checked to be a
 //! PE32+ x86-64 DLL; tools/win64_check.sh loads it under wine), `documentation/index.html`
@@ -163,6 +164,7 @@ fn entries(m: &Model, lib: &Path, win64: Option<&Path>) -> Result<Vec<(String, V
     }
     let mut entries = vec![("modelDescription.xml".into(), m.xml.as_bytes().to_vec())];
     entries.extend(binaries);
+    entries.push(("model.png".into(), m.icon.to_vec()));
     entries.extend([
         ("documentation/index.html".into(), (m.html)().into_bytes()),
         (

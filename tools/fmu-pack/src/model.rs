@@ -24,6 +24,8 @@ pub struct Model {
     pub html: fn() -> String,
     /// The name of the cargo-built library, for the error message of a wrong one.
     pub library: &'static str,
+    /// The FMI 2.0 icon `model.png` (128 x 128 px, drawn by tools/icon.py).
+    pub icon: &'static [u8],
 }
 
 /// The servovalve: a 0-100 % command step at 1 ms, then a 250 Hz sine of 5 V +- 2.5 V from
@@ -41,6 +43,7 @@ pub const SERVOVALVE: Model = Model {
     jumps: &[1e-3, 8e-3],
     html: crate::doc::index_html,
     library: "libservovalve_fmu.so",
+    icon: include_bytes!("../icons/servovalve.png"),
 };
 
 fn servovalve_signal(name: &str, t: f64) -> Option<f64> {
@@ -71,6 +74,7 @@ pub const CYLINDER: Model = Model {
     jumps: &[10e-3, 50e-3, 60e-3],
     html: crate::doc_cylinder::index_html,
     library: "libcylinder_fmu.so",
+    icon: include_bytes!("../icons/cylinder.png"),
 };
 
 fn cylinder_signal(name: &str, t: f64) -> Option<f64> {
@@ -108,6 +112,7 @@ pub const SUPPLY: Model = Model {
     jumps: &[10e-3, 40e-3, 70e-3],
     html: crate::doc_supply::index_html,
     library: "libsupply_fmu.so",
+    icon: include_bytes!("../icons/supply.png"),
 };
 
 fn supply_signal(name: &str, t: f64) -> Option<f64> {
@@ -141,6 +146,7 @@ pub const CONTROLLER: Model = Model {
     jumps: &[],
     html: crate::doc_controller::index_html,
     library: "libcontroller_fmu.so",
+    icon: include_bytes!("../icons/controller.png"),
 };
 
 fn controller_signal(name: &str, t: f64) -> Option<f64> {

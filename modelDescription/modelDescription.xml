@@ -36,6 +36,7 @@
     <Unit name="Hz"><BaseUnit s="-1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="Pa.s/m3"><BaseUnit kg="1" m="-4" s="-1"/></Unit>
+    <Unit name="K"><BaseUnit K="1"/><DisplayUnit name="degC" factor="1" offset="-273.15"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life-cycle events: instantiation, initialization, reset, termination, FMU states"/>
@@ -96,9 +97,9 @@
       <Integer min="0" max="1" start="0"/></ScalarVariable>
     <!-- 24 --><ScalarVariable name="p_vap" valueReference="1000" causality="parameter" variability="tunable" description="Absolute vapour pressure of the oil (cavitation limit). Estimate.">
       <Real unit="Pa" displayUnit="bar" min="0.0" max="100000.0" start="3000.0"/></ScalarVariable>
-    <!-- 25 --><ScalarVariable name="rho" valueReference="1001" causality="parameter" variability="fixed" description="Oil density, ISO VG 32 mineral oil at 40 C">
+    <!-- 25 --><ScalarVariable name="rho" valueReference="1001" causality="parameter" variability="fixed" description="Oil density, ISO VG 32 mineral oil at 40 C. Used when oil_grade = 0 (default); with oil_grade 32 or 46 the density follows T_oil instead.">
       <Real unit="kg/m3" min="500.0" max="1500.0" start="850.0"/></ScalarVariable>
-    <!-- 26 --><ScalarVariable name="mu" valueReference="1002" causality="parameter" variability="fixed" description="Dynamic viscosity, 32 mm2/s x 850 kg/m3">
+    <!-- 26 --><ScalarVariable name="mu" valueReference="1002" causality="parameter" variability="fixed" description="Dynamic viscosity, 32 mm2/s x 850 kg/m3. Used when oil_grade = 0 (default); with oil_grade 32 or 46 the viscosity follows T_oil instead.">
       <Real unit="Pa.s" min="0.0001" max="1.0" start="0.0272"/></ScalarVariable>
     <!-- 27 --><ScalarVariable name="beta" valueReference="1003" causality="parameter" variability="fixed" description="Effective bulk modulus in the pilot chambers. Estimate (mineral oil with little air).">
       <Real unit="Pa" displayUnit="bar" min="10000000.0" max="10000000000.0" start="1500000000.0"/></ScalarVariable>
@@ -254,6 +255,10 @@
       <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
     <!-- 103 --><ScalarVariable name="q_T_tlm" valueReference="138" causality="output" variability="continuous" description="Tank port flow, positive out of the valve (Hopsan convention; equal to q_T)">
       <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
+    <!-- 104 --><ScalarVariable name="oil_grade" valueReference="2002" causality="parameter" variability="fixed" description="Oil: 0 (default) the parameters rho and mu as given; 32 or 46 an ISO VG 32 or 46 mineral hydraulic oil (HM/HLP, viscosity index about 100) at T_oil: viscosity by Walther's equation (ASTM D341) through 32 and 5.4 mm2/s (VG 32) or 46 and 6.8 mm2/s (VG 46) at 40 and 100 C, density rho_40 (1 - 6.5e-4/K (T_oil - 40 C)) with rho_40 850 or 860 kg/m3. Figures are typical data-sheet values (estimates). Only 0, 32 and 46 are accepted.">
+      <Integer min="0" max="46" start="0"/></ScalarVariable>
+    <!-- 105 --><ScalarVariable name="T_oil" valueReference="1213" causality="parameter" variability="fixed" description="Oil temperature, used when oil_grade is 32 or 46 (then rho and mu follow it; GetReal of rho and mu still returns the parameters as given)">
+      <Real unit="K" displayUnit="degC" min="253.15" max="393.15" start="313.15"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -286,20 +291,20 @@
     <InitialUnknowns>
       <!-- Knowns in Initialization Mode: the inputs and every parameter (initial = exact).
            tests/model_structure.rs checks each list numerically. -->
-      <Unknown index="7" dependencies="3 4 5 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
-      <Unknown index="8" dependencies="3 4 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
-      <Unknown index="9" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
-      <Unknown index="10" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
+      <Unknown index="7" dependencies="3 4 5 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="8" dependencies="3 4 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="9" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="10" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
       <Unknown index="11" dependencies=""/>
       <Unknown index="12" dependencies=""/>
       <Unknown index="13" dependencies=""/>
       <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies="3 4 25 28 29 30 31 32 33 34 96 98"/>
-      <Unknown index="16" dependencies="3 4 25 28 29 30 31 32 33 34 96 98"/>
-      <Unknown index="17" dependencies="3 4 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 96 97 98 99"/>
+      <Unknown index="15" dependencies="3 4 25 28 29 30 31 32 33 34 96 98 104 105"/>
+      <Unknown index="16" dependencies="3 4 25 28 29 30 31 32 33 34 96 98 104 105"/>
+      <Unknown index="17" dependencies="3 4 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 96 97 98 99 104 105"/>
       <Unknown index="18" dependencies="1 2 23 38 58 61"/>
-      <Unknown index="19" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
-      <Unknown index="20" dependencies="3 4 24 25 28 29 30 31 32 33 34 96 98"/>
+      <Unknown index="19" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="20" dependencies="3 4 24 25 28 29 30 31 32 33 34 96 98 104 105"/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
       <Unknown index="68" dependencies="41 42"/>
@@ -308,14 +313,14 @@
       <Unknown index="71" dependencies="41 42 49"/>
       <Unknown index="72" dependencies="36"/>
       <Unknown index="86" dependencies=""/>
-      <Unknown index="92" dependencies="3 4 5 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
-      <Unknown index="93" dependencies="3 4 5 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
-      <Unknown index="94" dependencies="3 4 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
-      <Unknown index="95" dependencies="3 4 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
-      <Unknown index="100" dependencies="3 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 96 97 98 99"/>
-      <Unknown index="101" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
-      <Unknown index="102" dependencies="4 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 96 97 98 99"/>
-      <Unknown index="103" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99"/>
+      <Unknown index="92" dependencies="3 4 5 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="93" dependencies="3 4 5 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="94" dependencies="3 4 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="95" dependencies="3 4 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="100" dependencies="3 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 96 97 98 99 104 105"/>
+      <Unknown index="101" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="102" dependencies="4 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 96 97 98 99 104 105"/>
+      <Unknown index="103" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

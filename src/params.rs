@@ -4,7 +4,9 @@
 //! [`crate::variables`]): one field per parameter, SI units, the XML's start values as
 //! defaults. This module checks a parameter set (each value against its declared range,
 //! then the relations between values that a range cannot express) and computes, once, the
-//! quantities the equations derive from it: d_0, x_0, k_I, L_t and the areas.
+//! quantities the equations derive from it: d_0, x_0, k_I, L_t, the areas, and the oil's
+//! effective density and viscosity (the parameters `rho`, `mu` as given when
+//! `oil_grade = 0`, else the law of [`crate::elements::oil`] at `T_oil`).
 
 use std::f64::consts::PI;
 
@@ -35,6 +37,11 @@ pub struct Derived {
     /// The supply and tank ports S and T as TLM ports too (`port_mode = 2`): the four port
     /// pressures are solved together (see `valve::equations::Assembly::tlm_all_ports`).
     pub tlm_supply: bool,
+    /// The oil's density in force (kg/m^3): the parameter `rho` when `oil_grade = 0`, else
+    /// the grade's density at `T_oil` ([`crate::elements::oil`]).
+    pub rho: f64,
+    /// The oil's dynamic viscosity in force (Pa s): `mu`, or the grade's at `T_oil`.
+    pub mu: f64,
     /// Spool end area pi d_s^2 / 4.
     pub A_s: f64,
     /// Inlet orifice area pi d_in^2 / 4.
@@ -80,6 +87,7 @@ impl Derived {
 /// relations between them, and computes the derived quantities.
 pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
     cosim::ranges::check_parameters(p, &VARIABLES)?;
+    let (rho, mu) = oil(p)?;
     let drive = match p.drive_mode {
         0 => DriveMode::Command,
         _ => DriveMode::Current,
@@ -130,6 +138,8 @@ pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
         drive,
         tlm: p.port_mode >= 1,
         tlm_supply: p.port_mode == 2,
+        rho,
+        mu,
         A_s: PI * p.d_s * p.d_s / 4.0,
         A_in: PI * p.d_in * p.d_in / 4.0,
         A_d: PI * p.d_d * p.d_d / 4.0,
@@ -142,6 +152,22 @@ pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
         l_fe,
         h_max,
     })
+}
+
+/// The oil's density and dynamic viscosity in force: `rho` and `mu` as given with
+/// `oil_grade = 0`, else the ISO VG grade's at `T_oil` (the ranges are checked before).
+pub fn oil(p: &Parameters) -> Result<(f64, f64), ParamError> {
+    if p.oil_grade == 0 {
+        return Ok((p.rho, p.mu));
+    }
+    let g = crate::elements::oil::grade(p.oil_grade).ok_or_else(|| ParamError::Inconsistent {
+        names: "oil_grade",
+        reason: format!(
+            "oil_grade = {} is no known oil: 0 (rho and mu as given), 32 (ISO VG 32) or 46 (ISO VG 46)",
+            p.oil_grade
+        ),
+    })?;
+    Ok((g.rho(p.T_oil), g.mu(p.T_oil)))
 }
 
 /// A tenth of the period of the fastest lightly damped mechanical mode: the armature

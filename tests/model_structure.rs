@@ -184,7 +184,13 @@ fn initial_values(p: Parameters, u: Inputs) -> BTreeMap<String, f64> {
 fn moved(p: Parameters, name: &str) -> Parameters {
     let def = servovalve::variables::by_name(name).unwrap();
     let mut q = p;
-    if def.ty == VarType::Integer {
+    if name == "oil_grade" {
+        // The accepted grades only: 0 -> 32 -> 46 -> 32.
+        q.oil_grade = if p.oil_grade == 32 { 46 } else { 32 };
+    } else if name == "T_oil" {
+        // 40 K colder: the viscosity more than doubles.
+        q.T_oil = p.T_oil - 40.0;
+    } else if def.ty == VarType::Integer {
         q.set_integer(def.vr, 1 - p.get_integer(def.vr).unwrap());
     } else {
         let x = p.get_real(def.vr).unwrap();
@@ -243,16 +249,37 @@ fn initial_unknown_dependencies_on_inputs_and_parameters_are_exact() {
         (0, 2, 0.5, true, operating_point()),
         (0, 2, 0.5, false, low_supply_all_tlm),
     ];
-    for (drive, port_mode, u_cmd, overlapped, inputs) in cases {
-        let mut p = Parameters {
-            drive_mode: drive,
+    let mut sets: Vec<(Parameters, Inputs)> = cases
+        .iter()
+        .map(|&(drive, port_mode, u_cmd, overlapped, inputs)| {
+            let mut p = Parameters {
+                drive_mode: drive,
+                port_mode,
+                ..Default::default()
+            };
+            if overlapped {
+                (p.x_10, p.x_20, p.x_30, p.x_40) = (-2e-6, -1.5e-6, -2.5e-6, -1e-6);
+            }
+            (p, Inputs { u_cmd, ..inputs })
+        })
+        .collect();
+    // The oil law (oil_grade set, T_oil away from 40 C): at the operating point and with
+    // the low supply (laminar metering, where mu matters).
+    for (port_mode, u) in [
+        (0, operating_point()),
+        (0, low_supply),
+        (1, operating_point()),
+        (2, operating_point()),
+    ] {
+        let p = Parameters {
+            oil_grade: 32,
+            T_oil: 333.15,
             port_mode,
             ..Default::default()
         };
-        if overlapped {
-            (p.x_10, p.x_20, p.x_30, p.x_40) = (-2e-6, -1.5e-6, -2.5e-6, -1e-6);
-        }
-        let u = Inputs { u_cmd, ..inputs };
+        sets.push((p, Inputs { u_cmd: 0.5, ..u }));
+    }
+    for (p, u) in sets {
         let base = initial_values(p, u);
         for input in INPUTS {
             add(

@@ -13,11 +13,14 @@
 //!   the spool through the TF of area A_s), with the vapour-pressure limit.
 //! - [`mechanics`] (crate `hydraulics`): I, C and R elements of the mechanical side, the contact of hard stops,
 //!   the spool's Coulomb friction, and the torque motor's gyrator.
+//! - [`oil`]: the oil's density and viscosity against temperature (ISO VG 32 and 46,
+//!   Walther's equation), used when the parameter `oil_grade` is set.
 //! - [`torque_motor`]: the extensions of the torque motor: coil and driver, magnetic
 //!   hysteresis, eddy-current lag.
 
 /// The chamber and mechanics laws live in the crate `hydraulics`, shared with the cylinder
 /// and the supply; these paths stay.
 pub use hydraulics::{chamber, mechanics};
+pub mod oil;
 pub mod orifice;
 pub mod torque_motor;

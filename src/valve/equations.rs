@@ -25,7 +25,13 @@ pub(crate) const TLM_SIGN: [f64; 4] = [-1.0, 1.0, 1.0, 1.0];
 /// The parameters in the form the equations use, computed once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Assembly {
+    /// The parameters the equations use: the parameter set with `rho` and `mu` replaced by
+    /// the oil in force ([`Derived::rho`], [`Derived::mu`]: the same values unless
+    /// `oil_grade` is set), so that every law reads the one effective oil.
     pub p: Parameters,
+    /// The parameter set as given (what `Servovalve::parameters`, a saved state and
+    /// `GetReal` of `rho`, `mu` return).
+    pub given: Parameters,
     pub d: Derived,
     pub layout: Layout,
     pub inlet: Orifice,
@@ -118,7 +124,13 @@ pub struct Eval {
 }
 
 impl Assembly {
-    pub fn new(p: Parameters, d: Derived, layout: Layout) -> Self {
+    /// `d` must be `params::check(&given)`'s.
+    pub fn new(given: Parameters, d: Derived, layout: Layout) -> Self {
+        let p = Parameters {
+            rho: d.rho,
+            mu: d.mu,
+            ..given
+        };
         let metering = Metering {
             w: p.w,
             e: p.e,
@@ -134,6 +146,7 @@ impl Assembly {
         };
         Assembly {
             p,
+            given,
             d,
             layout,
             inlet: Orifice::round(p.C_d0, p.d_in),

@@ -212,8 +212,11 @@ impl Servovalve {
         Ok(v)
     }
 
+    /// The parameters as set. With `oil_grade` 32 or 46, `rho` and `mu` here are the
+    /// parameters as given, not the oil in force: that is [`Self::derived`]'s `rho`, `mu`
+    /// (and the assembly's `p`).
     pub fn parameters(&self) -> &Parameters {
-        &self.asm.p
+        &self.asm.given
     }
 
     pub fn derived(&self) -> &params::Derived {
@@ -234,7 +237,7 @@ impl Servovalve {
             // The effects whose switch changed between zero and non-zero.
             let changed: Vec<&'static str> = crate::effects::EFFECTS
                 .iter()
-                .filter(|e| e.states > 0 && e.is_on(&self.asm.p) != e.is_on(&params))
+                .filter(|e| e.states > 0 && e.is_on(&self.asm.given) != e.is_on(&params))
                 .map(|e| e.switch)
                 .collect();
             return Err(ModelError::Parameter(ParamError::Inconsistent {
@@ -529,7 +532,7 @@ impl Servovalve {
             t: self.t,
             x: self.x,
             inputs: self.held.save(self.t),
-            parameters: self.asm.p,
+            parameters: self.asm.given,
             energy_audit: self.energy_audit,
             solver: self.solver.save(),
             monitor: self.monitor,

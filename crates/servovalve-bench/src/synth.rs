@@ -78,6 +78,17 @@ fn cfg_err(path: &Path, key: &str, msg: impl Into<String>) -> DataError {
 }
 
 /// Reads a generator configuration.
+/// The oil temperature the manifest states (C): the truth's `T_oil` when it names an oil
+/// grade (`oil_grade` 32 or 46), else 40 C, the temperature of the default constants rho
+/// and mu (ISO VG 32 at 40 C; written `40`, as data sets made before the oil law have it).
+fn oil_temperature_C(truth: &Parameters) -> Value {
+    if truth.oil_grade == 0 {
+        json!(40)
+    } else {
+        json!(round(truth.T_oil - 273.15, 9))
+    }
+}
+
 pub fn read_config(path: &Path) -> Result<SynthConfig, DataError> {
     let text = files::read_text(path, files::MAX_JSON_BYTES)
         .map_err(|e| DataError::new(path, None, None, e.message))?;
@@ -507,7 +518,7 @@ pub fn make_dataset_with_progress(
         "synthetic": true,
         "supply_pressure_Pa": cfg.p_S,
         "tank_pressure_Pa": cfg.p_T,
-        "oil_temperature_C": 40,
+        "oil_temperature_C": oil_temperature_C(&cfg.truth),
         "generator": generator,
         "frequency_response": manifest_fr,
         "time_series": manifest_ts,

@@ -8,6 +8,8 @@
 //! - [`table`]: numeric CSV reading/writing with file/line/column errors ([`DataError`]).
 //! - [`data`]: bench data sets (`dataset.json` + CSV files, `spec/data-formats.md`), checked
 //!   completely on reading.
+//! - [`oil`]: the data set's oil temperature as the parameter `T_oil` (with an oil grade
+//!   set), or a warning that the model's oil is the constants.
 #![forbid(unsafe_code)]
 #![allow(clippy::needless_range_loop)]
 // The spec's names (p_S, Q_LE, K_I, ...) are kept everywhere, case included.
@@ -16,6 +18,7 @@
 pub mod data;
 pub mod defaults;
 pub mod files;
+pub mod oil;
 pub mod table;
 
 pub use table::DataError;

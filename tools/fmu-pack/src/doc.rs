@@ -19,12 +19,24 @@ fn display_factor(name: &str) -> Option<f64> {
 
 /// The display-unit factors declared in a modelDescription.xml (`<DisplayUnit name factor>`).
 pub(crate) fn display_factor_in(xml: &str, name: &str) -> Option<f64> {
+    display_attr_in(xml, name, "factor")
+}
+
+/// The display unit's `offset` (FMI 2.0: display value = factor x value + offset; 0 when
+/// not declared), e.g. degC of K.
+pub(crate) fn display_offset_in(xml: &str, name: &str) -> f64 {
+    display_attr_in(xml, name, "offset").unwrap_or(0.0)
+}
+
+/// An attribute of `<DisplayUnit name="NAME" ...>` as a number.
+fn display_attr_in(xml: &str, name: &str, attr_name: &str) -> Option<f64> {
     let key = format!("<DisplayUnit name=\"{name}\"");
     let at = xml.find(&key)? + key.len();
     let rest = &xml[at..];
     let end = rest.find("/>")?;
     let attr = &rest[..end];
-    let f = attr.find("factor=\"")? + "factor=\"".len();
+    let key = format!(" {attr_name}=\"");
+    let f = attr.find(&key)? + key.len();
     let len = attr[f..].find('"')?;
     attr[f..f + len].parse().ok()
 }
@@ -59,7 +71,9 @@ fn with_display(xml: &str, v: &VarDef, x: Option<f64>) -> String {
         v.display_unit
             .and_then(|d| display_factor_in(xml, d).map(|f| (d, f))),
     ) {
-        (Some(x), Some((d, f))) => format!("{x} ({} {d})", trim(x * f)),
+        (Some(x), Some((d, f))) => {
+            format!("{x} ({} {d})", trim(x * f + display_offset_in(xml, d)))
+        }
         _ => num(x),
     }
 }
@@ -329,6 +343,12 @@ mod tests {
         assert_eq!(display_factor("bar"), Some(1e-5));
         assert_eq!(display_factor("l/min"), Some(60000.0));
         assert_eq!(display_factor("no-such-unit"), None);
+        // degC of K: factor 1, offset -273.15 (FMI 2.0 DisplayUnit).
+        assert_eq!(display_factor("degC"), Some(1.0));
+        assert_eq!(display_offset_in(MODEL_DESCRIPTION_XML, "degC"), -273.15);
+        assert_eq!(display_offset_in(MODEL_DESCRIPTION_XML, "bar"), 0.0);
+        let html = index_html();
+        assert!(html.contains("313.15 (40 degC)"), "T_oil's start in degC");
         // The supply start value is shown in bar as well.
         assert!(index_html().contains("21100000 (211 bar)"));
     }

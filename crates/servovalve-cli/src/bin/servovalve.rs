@@ -449,7 +449,7 @@ fn cmd_bode(args: &[String]) -> Result<(), Failure> {
 fn cmd_fit_leakage(args: &[String]) -> Result<(), Failure> {
     let o = Options::parse(args, &["data", "fit", "param", "params", "json"], &[])?;
     let ds = data::load(&o.path("data")?).map_err(|e| Failure::Job(e.to_string()))?;
-    let p = params_from(&o)?;
+    let mut p = params_from(&o)?;
     let mut opts = leakage::FitOptions::default();
     if let Some(names) = o.get("fit") {
         opts.names = names
@@ -465,6 +465,7 @@ fn cmd_fit_leakage(args: &[String]) -> Result<(), Failure> {
         ))
     })?;
     announce(&ds);
+    apply_oil(&mut p, &ds)?;
     eprintln!(
         "fit-leakage: fitting {} to {} points",
         opts.names.join(","),
@@ -579,8 +580,9 @@ fn cmd_compare(args: &[String]) -> Result<(), Failure> {
     let o = Options::parse(args, &["data", "out", "param", "params"], &[])?;
     let ds = data::load(&o.path("data")?).map_err(|e| Failure::Job(e.to_string()))?;
     let out = o.path("out")?;
-    let p = params_from(&o)?;
+    let mut p = params_from(&o)?;
     announce(&ds);
+    apply_oil(&mut p, &ds)?;
     let total: usize = ds.frequency_response.iter().map(|f| f.points.len()).sum();
     let bar = Progress::new("compare", "sine tests", total);
     let c =
@@ -639,7 +641,7 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
         &[],
     )?;
     let data_dir = o.path("data")?;
-    let p = params_from(&o)?;
+    let mut p = params_from(&o)?;
     let mut opts = diagnose::DiagnoseOptions::default();
     let splits: Vec<diagnose::Split> = [
         o.number("train-up-to")?.map(diagnose::Split::TrainUpTo),
@@ -725,6 +727,7 @@ fn cmd_diagnose(args: &[String]) -> Result<(), Failure> {
     }
     let ds = data::load(&data_dir).map_err(|e| Failure::Job(e.to_string()))?;
     announce(&ds);
+    apply_oil(&mut p, &ds)?;
     // The diagnosis's own lines, with the elapsed time; while the candidates are fitted
     // each line carries an ETA from the candidates done so far.
     let t0 = std::time::Instant::now();
@@ -844,6 +847,20 @@ fn cmd_make_dataset(args: &[String]) -> Result<(), Failure> {
 
 /// What every command that reads a data set says first: that it is synthetic, if it is,
 /// and the reader's warnings.
+/// The data set's oil temperature into the parameter set (`T_oil`, when `oil_grade` is
+/// set), with a line saying what it did; a warning when the model keeps its constant oil
+/// although the data set's is not at 40 C.
+fn apply_oil(p: &mut Parameters, ds: &data::Dataset) -> Result<(), Failure> {
+    match servovalve_data::oil::apply_manifest_oil(p, ds)
+        .map_err(|e| Failure::Job(e.to_string()))?
+    {
+        None => {}
+        Some(servovalve_data::oil::OilNote::Law(s)) => eprintln!("{s}"),
+        Some(servovalve_data::oil::OilNote::Warning(s)) => eprintln!("warning: {s}"),
+    }
+    Ok(())
+}
+
 fn announce(ds: &data::Dataset) {
     if ds.synthetic {
         println!(

@@ -150,6 +150,9 @@ pub struct Comparison {
     pub leakage: Vec<Result<LeakageFit, String>>,
     /// The parameters calibrated on the leakage curve and used for the simulations.
     pub calibrated: Vec<(String, f64)>,
+    /// The oil the model simulated with, one sentence (the constants, or the grade at its
+    /// temperature).
+    pub oil: String,
 }
 
 /// Runs every test of `ds` on the model, as the paper does: first the spool metering
@@ -230,7 +233,23 @@ pub fn compare_with_progress(
         series,
         leakage: leak,
         calibrated,
+        oil: oil_sentence(p),
     })
+}
+
+/// The oil of `p` in force, as the report states it.
+fn oil_sentence(p: &Parameters) -> String {
+    match servovalve::params::oil(p) {
+        Ok((rho, mu)) if p.oil_grade != 0 => format!(
+            "Oil: ISO VG {} at {:.1} C (T_oil): rho = {rho:.1} kg/m3, mu = {mu:.4e} Pa s (Walther's equation, ASTM D341; linear density).",
+            p.oil_grade,
+            p.T_oil - 273.15
+        ),
+        _ => format!(
+            "Oil: the constants rho = {} kg/m3, mu = {} Pa s (oil_grade = 0).",
+            p.rho, p.mu
+        ),
+    }
 }
 
 const COLORS: [&str; 4] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
@@ -432,6 +451,11 @@ pub fn write_report(ds: &Dataset, c: &Comparison, out: &Path) -> Result<usize, S
     for w in &ds.warnings {
         md.push_str(&format!("> **Warning** (reading the data set): {w}\n\n"));
     }
+    md.push_str(&c.oil);
+    if let Some(t) = ds.oil_temperature_C {
+        md.push_str(&format!(" The data set's oil: {t} C (oil_temperature_C)."));
+    }
+    md.push_str("\n\n");
     if c.calibrated.is_empty() {
         md.push_str("Simulated with the start parameters (no leakage calibration).\n\n");
     } else {

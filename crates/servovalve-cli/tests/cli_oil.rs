@@ -78,6 +78,12 @@ fn compare_warns_when_the_constant_oil_meets_a_60_c_data_set() {
             && w.contains("--param oil_grade=32"),
         "{w}"
     );
+    let report = fs::read_to_string(dir.join("r").join("report.md")).unwrap();
+    assert!(
+        report.contains("Oil: the constants rho = 850 kg/m3, mu = 0.0272 Pa s")
+            && report.contains("The data set's oil: 60 C"),
+        "{report}"
+    );
     // fit-leakage reads the same manifest the same way.
     let out = cli(&["fit-leakage", "--data", s(&d), "--fit", "e"]);
     let lines = oil_lines(&out);
@@ -105,6 +111,11 @@ fn compare_with_a_grade_takes_the_manifest_temperature() {
         lines[0].starts_with("oil: ISO VG 32 at 60 C") && lines[0].contains("Walther"),
         "{lines:?}"
     );
+    let report = fs::read_to_string(dir.join("r").join("report.md")).unwrap();
+    assert!(
+        report.contains("Oil: ISO VG 32 at 60.0 C (T_oil)"),
+        "{report}"
+    );
     // A temperature T_oil cannot take is refused, naming both.
     set_temperature_again(&d, "60", "150");
     let out = cli(&[
@@ -120,6 +131,14 @@ fn compare_with_a_grade_takes_the_manifest_temperature() {
     assert!(!out.status.success());
     assert!(
         err.contains("T_oil") && err.contains("oil_temperature_C") && !err.contains("panicked"),
+        "{err}"
+    );
+    // diagnose configures its model from the manifest the same way (refused before any fit).
+    let out = cli(&["diagnose", "--data", s(&d), "--param", "oil_grade=32"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("T_oil") && err.contains("oil_temperature_C") && err.contains("150"),
         "{err}"
     );
 }

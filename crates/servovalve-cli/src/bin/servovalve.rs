@@ -38,6 +38,10 @@ commands:
 
 Every command that takes --param also takes --params FILE (a .json or .csv parameter set, as
 written by size or diagnose --params-out); --param given as well overrides it.
+
+The oil: with --param oil_grade=32 (or 46, ISO VG grades) fit-leakage, compare and diagnose
+take the data set's oil_temperature_C as T_oil; with the default constant oil (rho, mu)
+they warn when it is more than 2 C from 40 C.
 ";
 
 const SIMULATE_HELP: &str = "\

@@ -257,8 +257,12 @@
       <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
     <!-- 104 --><ScalarVariable name="oil_grade" valueReference="2002" causality="parameter" variability="fixed" description="Oil: 0 (default) the parameters rho and mu as given; 32 or 46 an ISO VG 32 or 46 mineral hydraulic oil (HM/HLP, viscosity index about 100) at T_oil: viscosity by Walther's equation (ASTM D341) through 32 and 5.4 mm2/s (VG 32) or 46 and 6.8 mm2/s (VG 46) at 40 and 100 C, density rho_40 (1 - 6.5e-4/K (T_oil - 40 C)) with rho_40 850 or 860 kg/m3. Figures are typical data-sheet values (estimates). Only 0, 32 and 46 are accepted.">
       <Integer min="0" max="46" start="0"/></ScalarVariable>
-    <!-- 105 --><ScalarVariable name="T_oil" valueReference="1213" causality="parameter" variability="fixed" description="Oil temperature, used when oil_grade is 32 or 46 (then rho and mu follow it; GetReal of rho and mu still returns the parameters as given)">
+    <!-- 105 --><ScalarVariable name="T_oil" valueReference="1213" causality="parameter" variability="fixed" description="Oil temperature, used when oil_grade is 32 or 46 (then the density and viscosity follow it, as the calculated parameters rho_oil and mu_oil give; GetReal of rho and mu still returns the parameters as given)">
       <Real unit="K" displayUnit="degC" min="253.15" max="393.15" start="313.15"/></ScalarVariable>
+    <!-- 106 --><ScalarVariable name="rho_oil" valueReference="1105" causality="calculatedParameter" variability="fixed" initial="calculated" description="Oil density in force: rho when oil_grade = 0, else the ISO VG grade's density at T_oil">
+      <Real unit="kg/m3"/></ScalarVariable>
+    <!-- 107 --><ScalarVariable name="mu_oil" valueReference="1106" causality="calculatedParameter" variability="fixed" initial="calculated" description="Dynamic viscosity of the oil in force: mu when oil_grade = 0, else the ISO VG grade's at T_oil (Walther's equation)">
+      <Real unit="Pa.s"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -321,6 +325,8 @@
       <Unknown index="101" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
       <Unknown index="102" dependencies="4 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 96 97 98 99 104 105"/>
       <Unknown index="103" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="106" dependencies="25 104 105"/>
+      <Unknown index="107" dependencies="26 104 105"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -78,6 +78,8 @@ impl Derived {
             v::k_I => Some(self.k_I),
             v::L_t => Some(self.L_t),
             v::A_s => Some(self.A_s),
+            v::rho_oil => Some(self.rho),
+            v::mu_oil => Some(self.mu),
             _ => None,
         }
     }

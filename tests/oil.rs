@@ -173,6 +173,10 @@ fn the_parameters_as_given_stay_readable() {
     assert_eq!(v.assembly().p.mu, VG32.mu(333.15));
     assert_eq!(v.assembly().metering.mu, VG32.mu(333.15));
     assert!(v.derived().rho < 850.0 && v.derived().mu < 0.0272);
+    // The calculated parameters rho_oil, mu_oil are the oil in force.
+    use servovalve::variables::vr;
+    assert_eq!(v.derived().calculated(vr::rho_oil), Some(VG32.rho(333.15)));
+    assert_eq!(v.derived().calculated(vr::mu_oil), Some(VG32.mu(333.15)));
 }
 
 #[test]

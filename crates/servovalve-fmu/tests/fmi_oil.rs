@@ -1,7 +1,8 @@
 //! The oil parameters through the FMI 2.0 API: `oil_grade` and `T_oil` are set before
 //! initialization like any fixed parameter; `GetReal` of `rho`, `mu` keeps the values as
 //! given; a colder ISO VG 32 changes the outputs; an unknown grade is refused at
-//! initialization with a message naming it; VG 32 at 40 C steps exactly as the default.
+//! initialization with a message naming it; VG 32 at 40 C steps exactly as the default;
+//! the calculated parameters `rho_oil`, `mu_oil` give the oil in force.
 
 mod common;
 
@@ -25,7 +26,15 @@ fn run(fmu: &Fmu, oil: Option<(i32, f64)>) -> Vec<f64> {
     for k in 0..20 {
         assert_eq!(inst.do_step(k as f64 * H, H), OK, "{}", inst.all_messages());
     }
-    let (s, y) = inst.get_real(&[vr::q_A, vr::q_T, vr::x_s, vr::rho, vr::mu]);
+    let (s, y) = inst.get_real(&[
+        vr::q_A,
+        vr::q_T,
+        vr::x_s,
+        vr::rho,
+        vr::mu,
+        vr::rho_oil,
+        vr::mu_oil,
+    ]);
     assert_eq!(s, OK);
     y
 }
@@ -43,6 +52,9 @@ fn the_oil_parameters_work_through_the_api() {
     // At 20 C: GetReal keeps the parameters as given, the flows change.
     let cold = run(&fmu, Some((32, 293.15)));
     assert_eq!((cold[3], cold[4]), (850.0, 0.0272));
+    // The oil in force, as calculated parameters: denser and more viscous at 20 C.
+    assert_eq!((default[5], default[6]), (850.0, 0.0272));
+    assert!(cold[5] > 850.0 && cold[6] > 2.0 * 0.0272, "{cold:?}");
     assert_ne!(cold[1], default[1], "q_T unchanged by a colder oil");
     // T_oil is declared with a range; outside it SetReal refuses and names it.
     let inst = fmu.instantiate("range");

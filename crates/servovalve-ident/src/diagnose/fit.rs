@@ -12,9 +12,10 @@ use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
 use rayon::prelude::*;
 
+use super::tuning::{FAILED_RESIDUAL, FD_STEP, SECANT_MIN_STEP};
 use super::{
     criterion_of, rms, unit_of, CandidateFit, Criterion, DiagnoseOptions, EffectParameter,
-    FittedParameter, Point, PointError,
+    FittedParameter, Hypothesis, Point, PointError,
 };
 use crate::lsq::{self, t_quantile, Scale};
 use servovalve::params::Parameters;
@@ -82,9 +83,6 @@ pub(super) fn weighted(errs: &[PointError], deg_per_db: f64) -> DVector<f64> {
             .flat_map(|e| [e.gain_error_dB, e.phase_error_deg / deg_per_db]),
     )
 }
-
-/// Weighted residual of a failed simulation: a barrier, not an abort.
-const FAILED_RESIDUAL: f64 = 1e3;
 
 /// A fitted effect parameter in the fit's coordinates.
 #[derive(Debug, Clone, Copy)]
@@ -187,11 +185,6 @@ struct Fit<'a> {
 
 /// Where the last Jacobian was made: theta, residuals, Jacobian.
 type Anchor = (Vec<f64>, DVector<f64>, DMatrix<f64>);
-
-/// Forward-difference step in theta, and the least step (max norm) between two Jacobians
-/// for which the secant (Broyden) update replaces new differences.
-const FD_STEP: f64 = 0.03;
-const SECANT_MIN_STEP: f64 = 0.01;
 
 impl Fit<'_> {
     fn clamped(&self, theta: &[f64]) -> Vec<f64> {
@@ -371,7 +364,7 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Fit<'_> {
 
 /// A candidate after the scan: where its fit starts, and (if known) the Jacobian there.
 pub(super) struct Scanned {
-    pub id: String,
+    pub id: Hypothesis,
     pub coords: Vec<Coord>,
     pub theta0: Vec<f64>,
     pub r0: DVector<f64>,
@@ -471,7 +464,7 @@ pub(super) fn fit_with_prior(
         .map(|(i, _)| if i < base.len() { w } else { 0.0 })
         .collect();
     let s = Scanned {
-        id: f.id.clone(),
+        id: f.id,
         coords,
         theta0,
         r0: f.train_residuals.clone(),
@@ -517,7 +510,7 @@ fn fit_impl(
     let g = (0..r.len() / 2).map(|i| r[2 * i]);
     let ph = (0..r.len() / 2).map(|i| r[2 * i + 1] * opts.deg_per_db);
     let mut out = CandidateFit {
-        id: s.id.clone(),
+        id: s.id,
         parameters: s
             .coords
             .iter()

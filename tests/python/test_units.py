@@ -22,7 +22,10 @@ EXPECTED = {
     "m3/(s.Pa)": ("(l/min)/bar", (MINUTE / LITRE) / (1 / BAR)),
 }
 # Further display units a unit may offer, with their factors.
-ALSO = {("m3", "l"): 1 / LITRE, ("m", "mm"): 1e3, ("1", "%"): 100.0, ("rad", "deg"): 57.29577951308232}
+ALSO = {("m3", "l"): 1 / LITRE, ("m", "mm"): 1e3, ("1", "%"): 100.0, ("rad", "deg"): 57.29577951308232,
+        ("K", "degC"): 1.0}
+# Display offsets (FMI: display = factor * SI + offset): only degC of K, 0 C = 273.15 K.
+OFFSETS = {("K", "degC"): -273.15}
 
 
 def fmu_path(name):
@@ -52,4 +55,4 @@ def test_every_volume_flow_pressure_current_and_impedance_shows_its_engineering_
                 assert u.name in EXPECTED and EXPECTED[u.name][0] == d.name, f"{name}: unexpected {u.name} -> {d.name}"
                 factor = EXPECTED[u.name][1]
             assert d.factor == pytest.approx(factor, rel=1e-15), f"{name}: {d.name} factor {d.factor}, not {factor}"
-            assert d.offset == 0.0
+            assert d.offset == OFFSETS.get((u.name, d.name), 0.0), f"{name}: {d.name} offset {d.offset}"

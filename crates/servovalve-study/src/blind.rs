@@ -517,23 +517,25 @@ pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&st
     let mut why = vec![];
     match (v, expected) {
         (Verdict::NoEffect, "none") => {}
-        (v, "none") => why.push(format!("verdict {v:?}, not NoEffect")),
+        (v, "none") => why.push(format!("verdict {}, not no effect", verdict_text(v))),
         (Verdict::Named(n), _) if n == expected => {}
         (Verdict::Ambiguous(ids), _) if ids.iter().any(|x| x == expected) => {
-            let foreign: Vec<&String> = ids
+            let foreign: Vec<&str> = ids
                 .iter()
                 .filter(|x| classes(x) != classes(expected))
+                .map(String::as_str)
                 .collect();
             if !foreign.is_empty() {
                 why.push(format!(
-                    "ambiguous with {foreign:?}, not genuine look-alikes of {expected}"
+                    "ambiguous with {}, not genuine look-alikes of {expected}",
+                    foreign.join(", ")
                 ));
             }
             if separating_test.unwrap_or("").is_empty() {
                 why.push("ambiguous without a separating test".into());
             }
         }
-        (v, _) => why.push(format!("verdict {v:?}, not {expected}")),
+        (v, _) => why.push(format!("verdict {}, not {expected}", verdict_text(v))),
     }
     why
 }

@@ -123,6 +123,15 @@ fn the_acceptance_refuses_a_wrong_name_and_a_look_alike_outside_its_class() {
     );
     assert!(!verdict_failures("none", &named("delay"), None).is_empty());
     assert!(!verdict_failures("delay", &Verdict::NoEffect, None).is_empty());
+    // The reasons are words, not Rust's Debug syntax (audit F8's rule).
+    assert_eq!(
+        verdict_failures("none", &named("delay"), None),
+        ["verdict delay, not no effect"]
+    );
+    assert_eq!(
+        verdict_failures("sensor", &amb(&["sensor", "friction"]), sep),
+        ["ambiguous with friction, not genuine look-alikes of sensor"]
+    );
     assert!(!verdict_failures(
         "hysteresis",
         &Verdict::WorseOnHeldOut("hysteresis".into()),

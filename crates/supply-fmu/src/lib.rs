@@ -1,7 +1,7 @@
 //! supply-fmu: the hydraulic supply model (crate `hydraulic-supply`) as an FMI 2.0
 //! co-simulation FMU; this cdylib is `supply.fmu`'s binary (`binaries/linux64/supply.so`).
 //!
-//! The FMI layer is the shared crate `fmi2`; this crate adds what is the supply's, in the
+//! The FMI layer is the shared crate `fmi2`; this crate exports, from its `-fmu-core` crate (shared with the FMI 3.0 FMU), what is the supply's, in the
 //! shape of the cylinder FMU's (`crates/cylinder-fmu`):
 //! - [`instance`]: [`hydraulic_supply::Supply`] as an [`fmi2::Model`] (the model's calls
 //!   only); the instance is `fmi2::Store<SupplyModel>`, the FMI layer's variable store,
@@ -14,40 +14,8 @@
 //!   are the whole state's (`instance` uses `state`, never the other way).
 //!
 //! The exports are one line: `fmi2::export_fmi2!(instance::Instance)`.
-
 #![allow(non_snake_case)]
 
-pub mod instance;
-pub mod state;
+pub use supply_fmu_core::{deserialize, instance, serialize, state, Snapshot};
 
 fmi2::export_fmi2!(instance::Instance);
-
-/// A saved instance state of the supply FMU.
-pub type Snapshot = fmi2::Snapshot<instance::SupplyModel>;
-
-/// The serialized form of `s`.
-pub fn serialize(s: &Snapshot) -> Vec<u8> {
-    fmi2::snapshot::serialize(s)
-}
-
-/// Reads a serialized state; the error says what is wrong with the bytes or which field
-/// is not acceptable.
-pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
-    fmi2::snapshot::deserialize(bytes)
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn the_fmi_layers_log_categories_are_those_of_the_model_description() {
-        let xml = hydraulic_supply::variables::MODEL_DESCRIPTION_XML;
-        let start = xml.find("<LogCategories>").expect("<LogCategories>");
-        let end = xml.find("</LogCategories>").unwrap();
-        let declared: Vec<&str> = xml[start..end]
-            .split("<Category name=\"")
-            .skip(1)
-            .map(|s| &s[..s.find('"').unwrap()])
-            .collect();
-        assert_eq!(declared, fmi2::log::CATEGORIES);
-    }
-}

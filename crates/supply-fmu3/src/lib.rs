@@ -1,26 +1,12 @@
-//! supply-fmu3: the hydraulic supply (crate `hydraulic-supply`) as an FMI 3.0 co-simulation FMU, as
-//! crates/servovalve-fmu3 is the valve's: the model side is the FMI 2.0 FMU's own source
-//! (`instance.rs`, `state.rs` of crates/supply-fmu, compiled in with `#[path]`: linking that
-//! crate would export its FMI 2.0 functions too), the C API one line.
-
+//! supply-fmu3: the supply model as an FMI 3.0 co-simulation FMU; this cdylib is the binary
+//! of `supply-fmi3.fmu`.
+//!
+//! The model's side is `supply-fmu-core` (the model as an `fmi2::Model` and its saved state),
+//! the same crate the FMI 2.0 FMU `supply-fmu` exports; the FMI 3.0 C API is one line,
+//! `fmi3::export_fmi3!(instance::Instance)`. Same model core, same variable store, same
+//! step code: the two FMUs give the same numbers for the same call sequence.
 #![allow(non_snake_case)]
 
-#[path = "../../supply-fmu/src/instance.rs"]
-pub mod instance;
-#[path = "../../supply-fmu/src/state.rs"]
-pub mod state;
+pub use supply_fmu_core::{deserialize, instance, serialize, state, Snapshot};
 
 fmi3::export_fmi3!(instance::Instance);
-
-/// A saved instance state (the FMI 2.0 FMU's format).
-pub type Snapshot = fmi2::Snapshot<instance::SupplyModel>;
-
-/// The serialized form of `s`.
-pub fn serialize(s: &Snapshot) -> Vec<u8> {
-    fmi2::snapshot::serialize(s)
-}
-
-/// Reads a serialized state; the error says what is wrong.
-pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, String> {
-    fmi2::snapshot::deserialize(bytes)
-}

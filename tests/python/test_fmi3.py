@@ -97,7 +97,13 @@ def test_the_archive_holds_the_shipped_binaries_which_export_every_fmi3_function
     with zipfile.ZipFile(fmu3) as z:
         assert sorted(z.namelist()) == sorted([
             "modelDescription.xml", f"binaries/x86_64-linux/{ident}.so",
-            f"binaries/x86_64-windows/{ident}.dll", "documentation/index.html"])
+            f"binaries/x86_64-windows/{ident}.dll", "terminalsAndIcons/icon.png",
+            "documentation/index.html"])
+        # FMI 3.0's icon place: the committed 128 x 128 drawing, as in the FMI 2.0 archive.
+        png = z.read("terminalsAndIcons/icon.png")
+        assert png[:8] == b"\x89PNG\r\n\x1a\n" and png[12:16] == b"IHDR", "not a PNG"
+        assert (int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")) == (128, 128)
+        assert png == (fmu_run.ROOT / "tools" / "fmu-pack" / "icons" / f"{model}.png").read_bytes()
         so = tmp_path / f"{ident}.so"
         so.write_bytes(z.read(f"binaries/x86_64-linux/{ident}.so"))
         assert z.read(f"binaries/x86_64-windows/{ident}.dll")[:2] == b"MZ"

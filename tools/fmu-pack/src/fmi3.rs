@@ -105,6 +105,11 @@ pub fn entries(
         check_token(&dll, &format!("--win64-lib {}", w.display()), m)?;
         entries.push((format!("binaries/x86_64-windows/{id}.dll"), dll));
     }
+    // FMI 3.0's place for the FMU's icon (its 2.0 place, `model.png` at the root, is not
+    // part of 3.0's archive layout): the same 128 x 128 drawing as the FMI 2.0 archive's.
+    // No terminalsAndIcons.xml: the FMUs declare no terminals, and the standard makes the
+    // file optional.
+    entries.push(("terminalsAndIcons/icon.png".into(), m.icon.to_vec()));
     entries.push((
         "documentation/index.html".into(),
         index_html(m).into_bytes(),
@@ -138,6 +143,7 @@ mod tests {
             [
                 "modelDescription.xml",
                 "binaries/x86_64-linux/servovalve_fmi3.so",
+                "terminalsAndIcons/icon.png",
                 "documentation/index.html"
             ]
         );

@@ -169,7 +169,60 @@ pub fn oil(p: &Parameters) -> Result<(f64, f64), ParamError> {
             p.oil_grade
         ),
     })?;
-    Ok((g.rho(p.T_oil), g.mu(p.T_oil)))
+    let (rho, mu) = (g.rho(p.T_oil), g.mu(p.T_oil));
+    // The law's values must lie where the given `rho` and `mu` may: the model's equations
+    // are stated for those ranges, and a calculated value outside them would be a silent
+    // extrapolation (Walther's law gives ~2 Pa s for VG 32 and ~4 Pa s for VG 46 at -20 C,
+    // above mu's 1 Pa s).
+    for (name, value) in [("rho", rho), ("mu", mu)] {
+        let def = VARIABLES
+            .iter()
+            .find(|d| d.name == name)
+            .expect("rho and mu are in the variable table");
+        let (lo, hi) = cosim::ranges::bounds(def);
+        if !(lo..=hi).contains(&value) {
+            let coldest = coldest_temperature(&g, hi_of("mu"));
+            return Err(ParamError::Inconsistent {
+                names: "T_oil, oil_grade",
+                reason: format!(
+                    "ISO VG {} at T_oil = {:.2} K ({:.1} C) has {name} = {value:.4e}, outside the \
+                     range [{lo:e}, {hi:e}] the model accepts for {name}; the coldest T_oil \
+                     accepted for this grade is {:.2} K ({:.1} C)",
+                    p.oil_grade,
+                    p.T_oil,
+                    p.T_oil - 273.15,
+                    coldest,
+                    coldest - 273.15
+                ),
+            });
+        }
+    }
+    Ok((rho, mu))
+}
+
+/// The declared maximum of the parameter `name`.
+fn hi_of(name: &str) -> f64 {
+    VARIABLES
+        .iter()
+        .find(|d| d.name == name)
+        .map_or(f64::INFINITY, |d| cosim::ranges::bounds(d).1)
+}
+
+/// The lowest temperature (K) at which grade `g`'s viscosity is at most `mu_max`: by
+/// bisection between 200 K and 40 C (the law's viscosity falls with temperature; its
+/// density stays within rho's range over T_oil's whole declared range, so the viscosity
+/// is the bound that matters at the cold end).
+fn coldest_temperature(g: &crate::elements::oil::Grade, mu_max: f64) -> f64 {
+    let (mut cold, mut warm) = (200.0, 313.15);
+    for _ in 0..60 {
+        let mid = 0.5 * (cold + warm);
+        if g.mu(mid) > mu_max {
+            cold = mid;
+        } else {
+            warm = mid;
+        }
+    }
+    warm
 }
 
 /// A tenth of the period of the fastest lightly damped mechanical mode: the armature

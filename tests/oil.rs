@@ -221,3 +221,37 @@ fn refused_oil_parameters_are_named() {
     }
     assert_eq!(oil::grade(33), None);
 }
+
+/// Below the temperature where the grade's viscosity reaches mu's declared 1 Pa s, the law
+/// would extrapolate past the range the model accepts for a given viscosity: refused, with
+/// the coldest accepted temperature named. The oracle is a separate evaluation of Walther's
+/// equation in its textbook form `log10(log10(nu + 0.7)) = A - B log10(T)` through the
+/// grades' data-sheet points (40 and 100 C): mu = 1 Pa s at -13.51 C (VG 32, 850 kg/m3
+/// at 40 C) and -7.32 C (VG 46, 860 kg/m3), computed outside this crate.
+#[test]
+fn a_temperature_whose_viscosity_exceeds_the_models_range_is_refused_naming_the_coldest_accepted() {
+    for (grade, coldest_c) in [(32, -13.505), (46, -7.319)] {
+        let at = |t_c: f64| {
+            Servovalve::new(Parameters {
+                oil_grade: grade,
+                T_oil: t_c + C,
+                ..Default::default()
+            })
+        };
+        assert!(
+            at(coldest_c + 0.05).is_ok(),
+            "VG {grade} just above its limit"
+        );
+        let e = at(coldest_c - 0.05).unwrap_err().to_string();
+        assert!(
+            e.contains("T_oil") && e.contains("mu = "),
+            "VG {grade}: {e}"
+        );
+        assert!(
+            e.contains(&format!("({coldest_c:.1} C)")),
+            "VG {grade}: {e}"
+        );
+        // -20 C, T_oil's declared minimum: refused for both grades.
+        assert!(at(-20.0).is_err());
+    }
+}

@@ -79,3 +79,22 @@ fn an_unknown_grade_is_refused_at_initialization_by_name() {
     assert!(refused, "oil_grade = 33 accepted");
     assert!(inst.logged(&["oil_grade", "33"]), "{}", inst.all_messages());
 }
+
+#[test]
+fn a_grade_too_viscous_at_its_temperature_is_refused_at_initialization_naming_the_limit() {
+    // VG 46 at -15 C: T_oil lies in its declared range (from -20 C), so SetReal takes it;
+    // the law's viscosity there (about 2 Pa s) is above mu's declared 1 Pa s, so the whole
+    // set's check at initialization refuses it and names the coldest accepted temperature.
+    let fmu = Fmu::load();
+    let inst = fmu.instantiate("cold");
+    assert_eq!(inst.setup(None, 0.0, None), OK);
+    assert_eq!(inst.set_integer(&[vr::oil_grade], &[46]), OK);
+    assert_eq!(inst.set_real(&[vr::T_oil], &[258.15]), OK);
+    let refused = inst.enter_init() != OK || inst.exit_init() != OK;
+    assert!(refused, "VG 46 at -15 C accepted");
+    assert!(
+        inst.logged(&["T_oil", "coldest"]),
+        "{}",
+        inst.all_messages()
+    );
+}

@@ -34,7 +34,7 @@
     <Category name="logStatusError" description="Messages with status fmi2Error (always passed to the logger)"/>
     <Category name="logStatusFatal" description="Messages with status fmi2Fatal (always passed to the logger)"/>
   </LogCategories>
-  <DefaultExperiment startTime="0.0" stopTime="0.1" stepSize="1e-4" tolerance="1e-6"/>
+  <DefaultExperiment startTime="0.0" stopTime="0.1" stepSize="1e-4" tolerance="1e-3"/>
   <ModelVariables>
     <!-- 1 --><ScalarVariable name="q_A" valueReference="1" causality="input" variability="continuous" description="Flow into chamber A through port A, used when port_mode = 0 (connect the valve output q_A here)">
       <Real unit="m3/s" displayUnit="l/min" min="-1.0" max="1.0" start="0.0"/></ScalarVariable>
@@ -125,7 +125,7 @@
     <!-- 44 --><ScalarVariable name="p_max" valueReference="1019" causality="parameter" variability="tunable" description="Largest credible chamber pressure (proof pressure): a step ending above it is discarded as non-physical. Estimate.">
       <Real unit="Pa" displayUnit="bar" min="1000000.0" max="10000000000.0" start="100000000.0"/></ScalarVariable>
     <!-- 45 --><ScalarVariable name="rtol" valueReference="1020" causality="parameter" variability="tunable" description="Relative tolerance of the stiff solver">
-      <Real unit="1" min="1e-12" max="0.01" start="1e-06"/></ScalarVariable>
+      <Real unit="1" min="1e-12" max="0.01" start="0.001"/></ScalarVariable>
     <!-- 46 --><ScalarVariable name="h_max" valueReference="1021" causality="parameter" variability="tunable" description="Largest internal solver step; 0 = automatic (a tenth of the period of the fastest hydraulic or end-stop mode)">
       <Real unit="s" min="0.0" max="1.0" start="0.0"/></ScalarVariable>
     <!-- 47 --><ScalarVariable name="A_A" valueReference="1100" causality="calculatedParameter" variability="fixed" initial="calculated" description="Piston area on side A, pi d_p^2 / 4">

@@ -31,7 +31,7 @@
     <Category name="logStatusError" description="Messages with status fmi2Error (always passed to the logger)"/>
     <Category name="logStatusFatal" description="Messages with status fmi2Fatal (always passed to the logger)"/>
   </LogCategories>
-  <DefaultExperiment startTime="0.0" stopTime="0.1" stepSize="1e-4" tolerance="1e-6"/>
+  <DefaultExperiment startTime="0.0" stopTime="0.1" stepSize="1e-4" tolerance="1e-3"/>
   <ModelVariables>
     <!-- 1 --><ScalarVariable name="q_S" valueReference="1" causality="input" variability="continuous" description="Flow drawn by the consumer at the outlet (connect the servovalve's output q_S here), positive out of the supply">
       <Real unit="m3/s" displayUnit="l/min" min="-1.0" max="1.0" start="0.0"/></ScalarVariable>
@@ -84,7 +84,7 @@
     <!-- 25 --><ScalarVariable name="p_P0" valueReference="1016" causality="parameter" variability="fixed" description="Initial pressure of both volumes, absolute, used when init_mode = 0">
       <Real unit="Pa" displayUnit="bar" min="0.0" max="1000000000.0" start="20100000.0"/></ScalarVariable>
     <!-- 26 --><ScalarVariable name="rtol" valueReference="1017" causality="parameter" variability="tunable" description="Relative tolerance of the stiff solver">
-      <Real unit="1" min="1e-12" max="0.01" start="1e-06"/></ScalarVariable>
+      <Real unit="1" min="1e-12" max="0.01" start="0.001"/></ScalarVariable>
     <!-- 27 --><ScalarVariable name="h_max" valueReference="1018" causality="parameter" variability="tunable" description="Largest internal solver step; 0 = automatic (a tenth of the period of the line's oscillation)">
       <Real unit="s" min="0.0" max="1.0" start="0.0"/></ScalarVariable>
     <!-- 28 --><ScalarVariable name="R_l" valueReference="1100" causality="calculatedParameter" variability="fixed" initial="calculated" description="Linear resistance of the line: laminar hose friction 128 rho nu L_l / (pi d_l^4) plus R_f">

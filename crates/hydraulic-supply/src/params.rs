@@ -70,12 +70,18 @@ pub fn check(p: &Parameters) -> Result<Derived, ParamError> {
     let I_l = p.rho * p.L_l / A_l;
     let V_S = A_l * p.L_l + p.V_S0;
     let omega = (p.beta / (I_l * V_S)).sqrt();
-    // The fastest time scales: the line's oscillation, its R/I decay, the relief valve
-    // on the pump volume (V_P / (beta K_rv)).
-    let t_min = (2.0 * PI / omega)
-        .min(I_l / R_l.max(1e-300))
-        .min(p.V_P / (p.beta * p.K_rv));
-    let h_max = if p.h_max > 0.0 { p.h_max } else { 0.1 * t_min };
+    // A tenth of the line's oscillation period, as the XML says: an L-stable method would
+    // step over a lightly damped oscillation and damp it without its error estimate seeing
+    // it. The real time scales (the line's I/R decay, the relief valve on the pump volume,
+    // V_P / (beta K_rv) = 0.17 ms by default) need no such bound: stepping over a decay is
+    // what an L-stable method does right, and the error test resolves their transients.
+    // (Until issue 20 they were in the bound too: 6.7 internal steps per 1e-4 s call at
+    // the defaults for nothing the budget can see, tools/bench/system_budget.sh.)
+    let h_max = if p.h_max > 0.0 {
+        p.h_max
+    } else {
+        0.2 * PI / omega
+    };
     Ok(Derived {
         A_l,
         R_l,

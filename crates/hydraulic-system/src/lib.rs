@@ -19,6 +19,7 @@
 #![forbid(unsafe_code)]
 #![allow(non_snake_case)]
 
+pub mod jacobi;
 pub mod spec;
 pub mod system;
 

@@ -1,100 +1,24 @@
 //! The monolith against an independent path to the same system: the four model crates
-//! stepped as a co-simulation (Jacobi, inputs held) at a communication step ten times
-//! shorter than the shipped one, whose coupling error vanishes with the step; and the
-//! description's refusals by name.
+//! stepped as a co-simulation (`hydraulic_system::jacobi`: Jacobi, inputs held) at a
+//! communication step ten times shorter than the shipped one, whose coupling error
+//! vanishes with the step; and the description's refusals by name.
 
+use hydraulic_system::jacobi::{cosimulate, shipped, Point, Tolerances};
 use hydraulic_system::{simulate, Spec};
 
 fn spec_json(stop: f64) -> String {
+    use shipped::*;
     format!(
         r#"{{"components": {{
-  "valve": {{"p_T": 1e5, "u_cmd": 0.0, "p_S": 21054638.0975, "p_A": 10600000.0, "p_B": 10950234.471495427}},
-  "cylinder": {{"x_0": 0.1, "p_A0": 10600000.0, "init_mode": 1, "F_L": 3000.0}},
-  "supply": {{"init_mode": 1, "q_S": 1.7804843681634427e-05}},
-  "controller": {{"K_p": 1000.0, "K_i": 5000.0, "x_p": 0.1}}}},
+  "valve": {{"p_T": 1e5, "u_cmd": 0.0, "p_S": {P_S:?}, "p_A": {P_A:?}, "p_B": {P_B:?}}},
+  "cylinder": {{"x_0": {X_0:?}, "p_A0": {P_A:?}, "init_mode": 1, "F_L": {F_L:?}}},
+  "supply": {{"init_mode": 1, "q_S": {Q_S:?}}},
+  "controller": {{"K_p": 1000.0, "K_i": {K_I:?}, "x_p": {X_0:?}}}}},
  "connections": [["valve","q_A","cylinder","q_A"],["valve","q_B","cylinder","q_B"],["cylinder","p_A","valve","p_A"],
    ["cylinder","p_B","valve","p_B"],["valve","q_S","supply","q_S"],["supply","p_S","valve","p_S"],
    ["cylinder","x_p","controller","x_p"],["controller","u_cmd","valve","u_cmd"]],
  "stop": {stop}, "dt_out": 1e-4, "rtol": 1e-8}}"#
     )
-}
-
-/// One sample of a co-simulation: (t, x_p, p_A, p_B).
-type CosimSample = (f64, f64, f64, f64);
-
-/// The model crates coupled by held values at step `h` (Jacobi), sampled every 1e-4 s.
-fn cosimulate(stop: f64, h: f64) -> Vec<CosimSample> {
-    let vp = servovalve::params::Parameters {
-        rtol: 1e-8,
-        ..Default::default()
-    };
-    let mut valve = servovalve::valve::Servovalve::new(vp).unwrap();
-    let mut vu = valve.inputs();
-    vu.p_S = 21054638.0975;
-    vu.p_A = 10600000.0;
-    vu.p_B = 10950234.471495427;
-    valve.set_inputs(vu).unwrap();
-    valve.initialize(0.0);
-    let cp = cylinder::Parameters {
-        p_A0: 106e5,
-        rtol: 1e-8,
-        ..Default::default()
-    };
-    let mut cyl = cylinder::Cylinder::new(cp).unwrap();
-    let mut cu = cyl.inputs();
-    cu.F_L = 3000.0;
-    cyl.set_inputs(cu).unwrap();
-    cyl.initialize(0.0).unwrap();
-    let sp = hydraulic_supply::Parameters {
-        rtol: 1e-8,
-        ..Default::default()
-    };
-    let mut sup = hydraulic_supply::Supply::new(sp).unwrap();
-    sup.set_inputs(hydraulic_supply::Inputs {
-        q_S: 1.7804843681634427e-05,
-    })
-    .unwrap();
-    sup.initialize(0.0).unwrap();
-    let kp = position_controller::Parameters {
-        K_i: 5000.0,
-        ..Default::default()
-    };
-    let mut ctl = position_controller::PositionController::new(kp).unwrap();
-    ctl.initialize(0.0);
-    let n = (stop / h).round() as usize;
-    let every = (1e-4 / h).round() as usize;
-    let mut out = vec![];
-    for k in 0..=n {
-        let (yv, yc, ys) = (valve.outputs(), cyl.outputs(), sup.outputs());
-        let mut ku = ctl.inputs();
-        ku.x_p = yc.x_p;
-        let u_cmd = ctl.outputs().u_cmd;
-        if k % every == 0 {
-            out.push((k as f64 * h, yc.x_p, yc.p_A, yc.p_B));
-        }
-        if k == n {
-            break;
-        }
-        let mut vu = valve.inputs();
-        vu.u_cmd = u_cmd;
-        vu.p_S = ys.p_S;
-        vu.p_A = yc.p_A;
-        vu.p_B = yc.p_B;
-        valve.set_inputs(vu).unwrap();
-        let mut cu = cyl.inputs();
-        cu.q_A = yv.q_A;
-        cu.q_B = yv.q_B;
-        cyl.set_inputs(cu).unwrap();
-        sup.set_inputs(hydraulic_supply::Inputs { q_S: yv.q_S })
-            .unwrap();
-        ctl.set_inputs(ku).unwrap();
-        let t = (k + 1) as f64 * h;
-        valve.advance_to(t).unwrap();
-        cyl.advance_to(t).unwrap();
-        sup.advance_to(t).unwrap();
-        ctl.advance_to(t).unwrap();
-    }
-    out
 }
 
 #[test]
@@ -111,19 +35,19 @@ fn the_monolith_is_the_limit_of_the_co_simulation_as_the_step_shrinks() {
     // Largest deviations (x_p relative to the travel, pressures to their largest value)
     // of a co-simulation at step h.
     let deviations = |h: f64| {
-        let run = cosimulate(stop, h);
+        let run = cosimulate(stop, h, Tolerances::all(1e-8)).points;
         assert_eq!(run.len(), mono.len());
         let p_scale = mono.iter().map(|s| s.p_A.max(s.p_B)).fold(0.0, f64::max);
-        let max = |f: &dyn Fn(&hydraulic_system::Sample, &CosimSample) -> f64| {
+        let max = |f: &dyn Fn(&hydraulic_system::Sample, &Point) -> f64| {
             mono.iter()
                 .zip(&run)
                 .map(|(a, b)| f(a, b).abs())
                 .fold(0.0, f64::max)
         };
         [
-            max(&|a, b| a.x_p - b.1) / travel,
-            max(&|a, b| a.p_A - b.2) / p_scale,
-            max(&|a, b| a.p_B - b.3) / p_scale,
+            max(&|a, b| a.x_p - b[1]) / travel,
+            max(&|a, b| a.p_A - b[2]) / p_scale,
+            max(&|a, b| a.p_B - b[3]) / p_scale,
         ]
     };
     let coarse = deviations(1e-4);

@@ -314,16 +314,28 @@ def run_fmpy(s: System, stop: float, h: float, staged: Path | None = None) -> Ru
     n = int(round(stop / h))
     rec = {f"{c}.{v}": np.empty(n + 1) for c, v in RECORD}
     time = np.arange(n + 1) * h
+    # One fmi2GetReal per component for everything read of it (its connected outputs and
+    # its recorded ones), one fmi2SetReal per component for all its connected inputs: the
+    # same values as one call per variable, in a fixed order, with 2 calls per component
+    # and step instead of one per variable.
+    reads = {c: sorted({v for a, v, _, _ in s.connections if a == c} | {v for a, v in RECORD if a == c})
+             for c in s.components}
+    read_vr = {c: [vrs[c][v] for v in names] for c, names in reads.items()}
+    writes = {c: [(a, av, bv) for a, av, b, bv in s.connections if b == c] for c in s.components}
+    write_vr = {c: [vrs[c][bv] for _, _, bv in w] for c, w in writes.items()}
     try:
         for k in range(n + 1):
-            outs = {(c, v): slaves[c].getReal([vrs[c][v]])[0] for c, v in
-                    {(a, av) for a, av, _, _ in s.connections} | set(RECORD)}
+            outs = {}
+            for c, names in reads.items():
+                if names:
+                    outs.update(zip(((c, v) for v in names), slaves[c].getReal(read_vr[c])))
             for c, v in RECORD:
                 rec[f"{c}.{v}"][k] = outs[(c, v)]
             if k == n:
                 break
-            for a, av, b, bv in s.connections:
-                slaves[b].setReal([vrs[b][bv]], [outs[(a, av)]])
+            for c, w in writes.items():
+                if w:
+                    slaves[c].setReal(write_vr[c], [outs[(a, av)] for a, av, _ in w])
             for c in s.components:
                 slaves[c].doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
     finally:

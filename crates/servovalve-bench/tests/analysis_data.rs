@@ -704,6 +704,7 @@ fn a_non_monotonic_leakage_curve_is_rejected_at_its_line() {
         (Some(5), Some("u_cmd_V")),
         "{e}"
     );
+    // A held value is a repeat, but two distinct values are no sweep: refused at the end.
     let e = fails(
         "repeat",
         None,
@@ -714,7 +715,72 @@ fn a_non_monotonic_leakage_curve_is_rejected_at_its_line() {
     );
     assert_eq!(
         (e.line, e.column.as_deref()),
-        (Some(3), Some("x_s_m")),
+        (Some(4), Some("x_s_m")),
         "{e}"
     );
+    assert!(e.to_string().contains("at least 3 distinct values"), "{e}");
+}
+
+#[test]
+fn repeats_and_repeated_sweeps_are_read_ascending_with_the_repeats_kept() {
+    // Two sweeps up, the second with a setting held over two rows: 7 points, each abscissa
+    // value 2 or 3 times, sorted ascending with the repeats in file order.
+    let ds = loads(
+        "repeats",
+        None,
+        &[(
+            "lk.csv",
+            "u_cmd_V,q_leak_m3s\n-1,1.0e-5\n0,1.8e-5\n1,1.1e-5\n-1,1.2e-5\n0,1.9e-5\n0,2.0e-5\n1,1.3e-5\n",
+        )],
+    );
+    match &ds.leakage[0].abscissa {
+        LeakageAbscissa::Command(u) => {
+            assert_eq!(u, &vec![-1.0, -1.0, 0.0, 0.0, 0.0, 1.0, 1.0])
+        }
+        a => panic!("{a:?}"),
+    }
+    assert_eq!(
+        ds.leakage[0].q_leak_m3s,
+        vec![1.0e-5, 1.2e-5, 1.8e-5, 1.9e-5, 2.0e-5, 1.1e-5, 1.3e-5]
+    );
+    // Descending sweeps too.
+    let ds = loads(
+        "repeats-down",
+        None,
+        &[(
+            "lk.csv",
+            "u_cmd_V,q_leak_m3s\n1,1e-5\n0,2e-5\n-1,3e-5\n1,4e-5\n0,5e-5\n-1,6e-5\n",
+        )],
+    );
+    assert_eq!(
+        ds.leakage[0].q_leak_m3s,
+        vec![3e-5, 6e-5, 2e-5, 5e-5, 1e-5, 4e-5]
+    );
+}
+
+#[test]
+fn a_sweep_up_and_back_down_or_a_constant_column_is_refused_saying_why() {
+    // Up, then down: the way back is a sweep against the first's direction, one distinct
+    // value at a time, so it is refused where it turns (line 6: 1 after 2), naming the
+    // hysteresis that its branches would carry into the noise.
+    let e = fails(
+        "updown",
+        None,
+        &[(
+            "lk.csv",
+            "u_cmd_V,q_leak_m3s\n-1,1e-5\n0,1.8e-5\n1,1e-5\n0,1.9e-5\n-1,1.1e-5\n",
+        )],
+    );
+    assert_eq!(
+        (e.line, e.column.as_deref()),
+        (Some(6), Some("u_cmd_V")),
+        "{e}"
+    );
+    assert!(e.to_string().contains("hysteresis"), "{e}");
+    let e = fails(
+        "constant",
+        None,
+        &[("lk.csv", "u_cmd_V,q_leak_m3s\n0,1e-5\n0,1.8e-5\n0,1e-5\n")],
+    );
+    assert!(e.to_string().contains("same value"), "{e}");
 }

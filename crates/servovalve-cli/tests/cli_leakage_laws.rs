@@ -112,3 +112,52 @@ fn the_models_law_alone_and_a_bad_laws_option() {
     );
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A bench that repeats its sweep writes the sweeps one after the other in one file: read
+/// as one curve with repeats at equal spool positions, and the fit's noise is their raw
+/// scatter (data-formats.md's leakage file, extended: see docs/diagnosis.md). The oracle
+/// is the noise put in: 0.004 l/min, read from 3 x 21 points (42 degrees of freedom) within
+/// +-30 % (the 99.9 % range of a chi-square with 42 degrees of freedom is about +-35 % in
+/// variance, +-17 % in SD).
+#[test]
+fn a_curve_recorded_as_repeated_sweeps_takes_its_noise_from_the_repeats() {
+    let dir = scratch("repeated-sweeps");
+    let x: Vec<f64> = (0..21).map(|k| -20e-6 + 2e-6 * k as f64).collect();
+    let mut p = Parameters::default();
+    (p.e, p.d_r) = (1.6e-6, 4.4e-6);
+    let q = model_leakage_law(OverlapLaw::ScaledCap, 2.11e7, 1e5)(&p, &x).unwrap();
+    let mut rng = Rng::new(7);
+    let mut t = String::from("x_s_m,q_leak_m3s\n");
+    for _sweep in 0..3 {
+        for (x, q) in x.iter().zip(&q) {
+            t += &format!("{x:e},{:e}\n", q + 0.004 / 60000.0 * rng.normal());
+        }
+    }
+    fs::write(dir.join("leak.csv"), t).unwrap();
+    fs::write(
+        dir.join("dataset.json"),
+        r#"{"name": "t", "synthetic": true, "supply_pressure_Pa": 2.11e7, "tank_pressure_Pa": 1e5,
+  "leakage": [{"file": "leak.csv", "ports": "blocked"}]}
+"#,
+    )
+    .unwrap();
+    let json = dir.join("fit.json");
+    let out = cli(&[
+        "fit-leakage",
+        "--data",
+        s(&dir),
+        "--laws",
+        "model",
+        "--json",
+        s(&json),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j = json_of(&json);
+    assert_eq!(j["noise_source"], "repeats", "{j}");
+    let noise = j["noise_lpm"].as_f64().unwrap();
+    assert!((0.7 * 0.004..1.3 * 0.004).contains(&noise), "{noise} l/min");
+}

@@ -544,8 +544,85 @@ pub fn read_time_series(
     })
 }
 
-/// Reads a leakage curve `u_cmd_V,q_leak_m3s` or `x_s_m,q_leak_m3s`, abscissa strictly
-/// ascending or strictly descending; the curve returned is ascending.
+/// Fewest distinct abscissa values of one sweep of a leakage curve.
+const MIN_SWEEP_POINTS: usize = 3;
+
+/// The order of a leakage curve's rows: one quasi-static sweep, or several in the same
+/// direction one after the other (a bench repeating its sweep), each monotonic in the
+/// direction of the first change, with a value held over consecutive rows allowed (a
+/// setting sampled several times). Rows with equal abscissa are the curve's repeats, from
+/// which the fit takes its noise. A step against the direction starts the next sweep; each
+/// sweep needs [`MIN_SWEEP_POINTS`] distinct values, so a scrambled column, or a sweep up
+/// and back down (whose two branches differ by the valve's hysteresis, which must not pass
+/// for noise), is refused at the row where the short sweep turns. Returns whether the
+/// sweeps descend and their number.
+fn leakage_sweeps(t: &Table, col: usize) -> Result<(bool, usize), DataError> {
+    let x: Vec<f64> = t.rows.iter().map(|r| r[col]).collect();
+    let Some(first_change) = x.windows(2).position(|w| w[1] != w[0]) else {
+        return Err(t.error_at(
+            0,
+            col,
+            "a leakage curve needs a sweep over the stroke; every row has the same value",
+        ));
+    };
+    let descending = x[first_change + 1] < x[first_change];
+    let forward = |a: f64, b: f64| if descending { b < a } else { b > a };
+    let (mut sweeps, mut distinct, mut start) = (1usize, 1usize, 0usize);
+    for k in 1..x.len() {
+        let (a, b) = (x[k - 1], x[k]);
+        if b == a {
+            continue;
+        }
+        if forward(a, b) {
+            distinct += 1;
+            continue;
+        }
+        if distinct < MIN_SWEEP_POINTS {
+            return Err(short_sweep(t, col, k, start, distinct, descending));
+        }
+        sweeps += 1;
+        distinct = 1;
+        start = k;
+    }
+    if distinct < MIN_SWEEP_POINTS {
+        return Err(short_sweep(
+            t,
+            col,
+            x.len() - 1,
+            start,
+            distinct,
+            descending,
+        ));
+    }
+    Ok((descending, sweeps))
+}
+
+fn short_sweep(
+    t: &Table,
+    col: usize,
+    row: usize,
+    start: usize,
+    distinct: usize,
+    descending: bool,
+) -> DataError {
+    let dir = if descending { "decrease" } else { "increase" };
+    t.error_at(
+        row,
+        col,
+        format!(
+            "the values must {dir} over each sweep (the direction of the first change), with at least \
+             {MIN_SWEEP_POINTS} distinct values per sweep; the sweep from line {} has {distinct}. \
+             Several sweeps in the same direction may follow each other (their equal values are repeats); \
+             a sweep up and back down is refused: its branches differ by the valve's hysteresis, which \
+             would pass for noise (give each direction as a leakage file of its own)",
+            t.lines.get(start).copied().unwrap_or(0)
+        ),
+    )
+}
+
+/// Reads a leakage curve `u_cmd_V,q_leak_m3s` or `x_s_m,q_leak_m3s`: one sweep, or several
+/// in the same direction (see [`leakage_sweeps`]); the curve returned is sorted ascending,
+/// repeats (equal abscissa) in file order.
 pub fn read_leakage(path: &Path) -> Result<LeakageCurve, DataError> {
     let t = read_csv(path)?;
     let (jq, mut q) = required_column(&t, "q_leak")?;
@@ -565,19 +642,24 @@ pub fn read_leakage(path: &Path) -> Result<LeakageCurve, DataError> {
         }
     };
     need_rows(&t, 3)?;
-    let descending = t.check_monotonic(j)?;
+    let (descending, sweeps) = leakage_sweeps(&t, j)?;
     for (k, &qk) in q.iter().enumerate() {
         if qk < 0.0 {
             return Err(t.error_at(k, jq, format!("leakage {qk} must not be negative")));
         }
     }
     let mut abscissa = abscissa;
-    if descending {
-        // Strictly descending, so reversing sorts it ascending, pairs kept.
-        q.reverse();
-        match &mut abscissa {
-            LeakageAbscissa::Command(v) | LeakageAbscissa::Position(v) => v.reverse(),
-        }
+    let v = match &mut abscissa {
+        LeakageAbscissa::Command(v) | LeakageAbscissa::Position(v) => v,
+    };
+    if sweeps == 1 && !descending && v.windows(2).all(|w| w[1] > w[0]) {
+        // One strictly ascending sweep: as given.
+    } else {
+        // Ascending, ties (repeats) in file order: a stable sort of the pairs.
+        let mut idx: Vec<usize> = (0..v.len()).collect();
+        idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+        *v = idx.iter().map(|&k| v[k]).collect();
+        q = idx.iter().map(|&k| q[k]).collect();
     }
     Ok(LeakageCurve {
         file: path.to_path_buf(),

@@ -94,6 +94,9 @@ pub struct Case {
     /// Supply pressures (Pa, absolute) at which every amplitude is measured again, besides
     /// `supply_Pa` (entrained air's separating test); empty: none.
     pub extra_supplies_Pa: &'static [f64],
+    /// The relative perturbation of each of [`PERTURBED`] ([`PERTURBATION`] but in the
+    /// cases of a valve farther from its nominal set, issue 17's failures).
+    pub perturbation: f64,
 }
 
 impl Case {
@@ -125,6 +128,7 @@ const fn case_on_grid(
         amplitudes_pct: None,
         f_max_Hz: None,
         extra_supplies_Pa: &[],
+        perturbation: PERTURBATION,
     }
 }
 
@@ -181,7 +185,7 @@ pub const P_T: f64 = 1e5;
 ///   where tau_d is determined to +-8.3 %. Air (+-40 % at 20 bar: the air fraction trades
 ///   against the oil's bulk modulus) is followed up with every amplitude measured again at
 ///   half the supply (10.5 bar), its further test: +-8.5 % with both.
-pub const CASES: [Case; 18] = [
+pub const CASES: [Case; 21] = [
     case_on_grid("none", &[], 101, P_S),
     case_on_grid("delay", &[h(Delay, "tau_d", 1.6e-4)], 102, P_S),
     case_on_grid("eddy", &[h(Eddy, "tau_m", 3e-4)], 103, P_S),
@@ -238,7 +242,39 @@ pub const CASES: [Case; 18] = [
             AIR_SUPPLY,
         )
     },
+    // Issue 17's failures (item 8), made by this path: a single delay of 0.25 ms on a valve
+    // 12 % off its nominal set (the joint fit stopped with K_m and K_t at 15 and 23 % and
+    // lost to pairs), and a delay with a flapper mode (named "eddy+flapper_mode" before:
+    // a pair's members were not expanded over their look-alikes).
+    Case {
+        perturbation: FAR_PERTURBATION,
+        ..case_on_grid(
+            "delay 0.25 ms on a base 12 % off",
+            &[h(Delay, "tau_d", 2.5e-4)],
+            114,
+            P_S,
+        )
+    },
+    case_on_grid(
+        "delay+flapper_mode",
+        &[h(Delay, "tau_d", 1.8e-4), h(FlapperMode, "m_f", 0.014)],
+        115,
+        P_S,
+    ),
+    Case {
+        perturbation: FAR_PERTURBATION,
+        ..case_on_grid(
+            "eddy+flapper_mode on a base 12 % off",
+            &[h(Eddy, "tau_m", 2.5e-4), h(FlapperMode, "m_f", 0.013)],
+            116,
+            P_S,
+        )
+    },
 ];
+
+/// The perturbation of the cases of a valve far from its nominal set (issue 17: 10 to
+/// 15 %).
+pub const FAR_PERTURBATION: f64 = 0.12;
 
 /// The air case's bench supply (Pa, absolute) and the second supply of its follow-up, half
 /// way to the tank (what the diagnosis' further test for air asks for).
@@ -384,7 +420,7 @@ pub fn perturbation(case: &Case) -> Vec<(&'static str, f64)> {
         .iter()
         .map(|&n| {
             let s = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-            (n, default_of(n) * (1.0 + s * PERTURBATION))
+            (n, default_of(n) * (1.0 + s * case.perturbation))
         })
         .collect()
 }

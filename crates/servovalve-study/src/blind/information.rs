@@ -7,7 +7,7 @@
 //! (the diagnosis' default split) to the hidden parameters and to every perturbed base
 //! parameter, by central differences of the fast sine test at the true valve, whitened by
 //! the data's noise (0.05 dB, 0.3 deg); each base parameter under a prior of the study's
-//! perturbation (5 %, the same as the diagnosis assumes); the hidden parameters free:
+//! perturbation (its size, 5 % in most cases, the same as the diagnosis assumes); the hidden parameters free:
 //!
 //! `C = (J^T J + diag(1 / ln(1.05)^2 for the base, 0 for the effects))^-1`.
 //!
@@ -17,7 +17,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::{perturbation, truth, Case, Grid, GAIN_NOISE_DB, PERTURBATION, PHASE_NOISE_DEG, P_T};
+use super::{perturbation, truth, Case, Grid, GAIN_NOISE_DB, PHASE_NOISE_DEG, P_T};
 use servovalve::params::Parameters;
 use servovalve::variables::by_name;
 use servovalve_bench::frf::{log_space, sweep, SineTestConfig};
@@ -105,7 +105,7 @@ pub fn information_limit(case: &Case, grid: &Grid) -> Result<Vec<Limit>, String>
         .map(|h| h.parameter)
         .chain(perturbation(case).into_iter().map(|(n, _)| n))
         .collect();
-    let prior_precision = 1.0 / PERTURBATION.ln_1p().powi(2);
+    let prior_precision = 1.0 / case.perturbation.ln_1p().powi(2);
     let prior: Vec<f64> = (0..names.len())
         .map(|i| {
             if i < case.hidden.len() {

@@ -571,6 +571,7 @@ pub fn diagnose_with_log(
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<Diagnosis, DiagnoseError> {
     let t0 = std::time::Instant::now();
+    let tests0 = fit::SINE_TESTS.load(std::sync::atomic::Ordering::Relaxed);
     let effects = checked_effects(start, opts)?;
     let (train, held, split) = split_points(ds, opts.split)?;
     log(&format!(
@@ -606,7 +607,13 @@ pub fn diagnose_with_log(
         chosen,
         test_advice,
     };
-    Ok(run.report(ds, base, fits, report))
+    let d = run.report(ds, base, fits, report);
+    log(&format!(
+        "{:.1} s: done, {} sine tests",
+        t0.elapsed().as_secs_f64(),
+        fit::SINE_TESTS.load(std::sync::atomic::Ordering::Relaxed) - tests0
+    ));
+    Ok(d)
 }
 
 /// The options checked and the candidates' effects, each once.

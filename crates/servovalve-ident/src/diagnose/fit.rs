@@ -22,6 +22,12 @@ use servovalve::params::Parameters;
 use servovalve_bench::frf::{sine_test, SineTestConfig};
 use servovalve_bench::signal::phase_error;
 
+/// How many sine tests the diagnosis has run in this process (every one goes through
+/// [`simulate`]); `diagnose` reports its own as the difference (exact when one diagnosis
+/// runs at a time).
+pub(super) static SINE_TESTS: std::sync::atomic::AtomicUsize =
+    std::sync::atomic::AtomicUsize::new(0);
+
 /// Sine tests of every set at every point, in parallel; per set, the errors at each point
 /// or the first failure.
 pub(super) fn simulate(
@@ -29,6 +35,7 @@ pub(super) fn simulate(
     sets: &[Parameters],
     pts: &[Point],
 ) -> Vec<Result<Vec<PointError>, String>> {
+    SINE_TESTS.fetch_add(sets.len() * pts.len(), std::sync::atomic::Ordering::Relaxed);
     let mut jobs: Vec<(usize, usize)> = (0..sets.len())
         .flat_map(|s| (0..pts.len()).map(move |k| (s, k)))
         .collect();

@@ -99,6 +99,7 @@ mod fit;
 mod limits;
 mod output;
 mod pairs;
+mod restart;
 mod stages;
 pub mod tuning;
 

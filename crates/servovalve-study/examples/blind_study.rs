@@ -109,6 +109,10 @@ fn main() {
         // The report so far, so an interrupted study leaves its results.
         write(&out, &outcomes, &grid);
     }
+    println!(
+        "verdicts against the truth:\n{}",
+        blind::confusion_table(&outcomes)
+    );
     let passed = outcomes.iter().filter(|o| o.passed()).count();
     println!(
         "{passed} of {} cases pass; {:.0} s in all; {}",

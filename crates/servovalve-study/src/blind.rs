@@ -55,8 +55,8 @@ mod information;
 mod report;
 pub use information::{information_limit, posterior_sd, Limit};
 pub use report::{
-    base_recovery, beyond_the_data, limits_text, line, markdown, ranking_text, to_json, truth_text,
-    verdict_text,
+    base_recovery, beyond_the_data, confusion_table, limits_text, line, markdown, ranking_text,
+    to_json, truth_text, verdict_text,
 };
 
 use servovalve::params::Parameters;
@@ -547,6 +547,20 @@ pub fn recovered(case: &Case, d: &Diagnosis) -> Vec<(Hidden, Option<diagnose::Fi
         .collect()
 }
 
+/// Whether the ambiguous verdict's hypothesis `x` is a genuine look-alike of the expected
+/// `expected`: of the same classes member by member, or (a pair) a pair that differs from
+/// it by a member's stand-in (`EffectId::stand_ins`: inside a pair the lags delay, eddy,
+/// coil and sensor stand in for each other, issue 17).
+fn look_alike_of(x: &str, expected: &str) -> bool {
+    if classes(x) == classes(expected) {
+        return true;
+    }
+    match (Hypothesis::parse(x), Hypothesis::parse(expected)) {
+        (Some(a), Some(b)) => a.look_alike_pair(b),
+        _ => false,
+    }
+}
+
 /// Why a verdict is not the expected one (`expected_id`; empty: it is, or it is
 /// ambiguous only among look-alikes of it with a separating test).
 pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&str>) -> Vec<String> {
@@ -558,7 +572,7 @@ pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&st
         (Verdict::Ambiguous(ids), _) if ids.iter().any(|x| x == expected) => {
             let foreign: Vec<&str> = ids
                 .iter()
-                .filter(|x| classes(x) != classes(expected))
+                .filter(|x| !look_alike_of(x, expected))
                 .map(String::as_str)
                 .collect();
             if !foreign.is_empty() {
@@ -574,6 +588,82 @@ pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&st
         (v, _) => why.push(format!("verdict {}, not {expected}", verdict_text(v))),
     }
     why
+}
+
+/// How a case's verdict stands against its truth (issue 17, item 8: the blind study's
+/// confusion table), whatever its parameter errors:
+///
+/// - **right**: the truth named (or "no effect needed" for none);
+/// - **honest**: ambiguous among genuine look-alikes of the truth with a separating test
+///   ([`verdict_failures`] empty), or "no effect needed" on a hidden effect below the
+///   detection limit the diagnosis states for these data (`Diagnosis::detection_limits`);
+/// - **partly explained**: no cause named because the best model does not fit
+///   (`Verdict::PartlyExplained`), or the effect predicts the held-out band worse than the
+///   base (`Verdict::WorseOnHeldOut`);
+/// - **confidently wrong**: a cause named that is not the truth, "no effect needed" on an
+///   effect the data would show by the diagnosis' own detection limit, or an ambiguity that
+///   leaves the truth out or puts it with effects that are not its look-alikes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Standing {
+    Right,
+    Honest,
+    PartlyExplained,
+    ConfidentlyWrong,
+}
+
+impl Standing {
+    pub const ALL: [Standing; 4] = [
+        Standing::Right,
+        Standing::Honest,
+        Standing::PartlyExplained,
+        Standing::ConfidentlyWrong,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Standing::Right => "right",
+            Standing::Honest => "honest",
+            Standing::PartlyExplained => "partly explained",
+            Standing::ConfidentlyWrong => "confidently wrong",
+        }
+    }
+}
+
+/// The standing of diagnosis `d` of `case` (see [`Standing`]).
+pub fn standing(case: &Case, d: &Diagnosis) -> Standing {
+    let expected = expected_id(case);
+    match &d.verdict {
+        Verdict::NoEffect if case.hidden.is_empty() => Standing::Right,
+        Verdict::NoEffect => {
+            // Below the stated limit: the hidden value on the "off" side of it, or the
+            // effect not detectable within its range at all.
+            let below = case.hidden.iter().all(|h| {
+                match d.detection_limits.iter().find(|l| l.effect == h.id) {
+                    Some(l) => match l.limit {
+                        None => true,
+                        Some(lim) if l.off_at_max => h.value >= lim,
+                        Some(lim) => h.value <= lim,
+                    },
+                    None => false,
+                }
+            });
+            if below {
+                Standing::Honest
+            } else {
+                Standing::ConfidentlyWrong
+            }
+        }
+        Verdict::Named(n) if *n == expected => Standing::Right,
+        Verdict::Named(_) => Standing::ConfidentlyWrong,
+        Verdict::Ambiguous(_) => {
+            if verdict_failures(&expected, &d.verdict, d.separating_test.as_deref()).is_empty() {
+                Standing::Honest
+            } else {
+                Standing::ConfidentlyWrong
+            }
+        }
+        Verdict::PartlyExplained(_) | Verdict::WorseOnHeldOut(_) => Standing::PartlyExplained,
+    }
 }
 
 /// Whether value `v` of hidden parameter `e` is off by more than [`PARAMETER_TOLERANCE`].

@@ -149,6 +149,27 @@ fn the_acceptance_refuses_a_wrong_name_and_a_look_alike_outside_its_class() {
     )
     .is_empty());
     assert!(!verdict_failures("delay+sensor", &amb(&["delay+sensor", "delay"]), sep).is_empty());
+    // Inside a pair the lags stand in for each other (issue 17): delay+flapper_mode may be
+    // ambiguous with eddy+flapper_mode (with a separating test), never named so.
+    assert!(verdict_failures(
+        "delay+flapper_mode",
+        &amb(&["eddy+flapper_mode", "delay+flapper_mode"]),
+        sep
+    )
+    .is_empty());
+    assert!(!verdict_failures("delay+flapper_mode", &named("eddy+flapper_mode"), None).is_empty());
+    assert!(!verdict_failures(
+        "delay+flapper_mode",
+        &amb(&["eddy+flapper_mode", "delay+flapper_mode"]),
+        None
+    )
+    .is_empty());
+    assert!(!verdict_failures(
+        "delay+flapper_mode",
+        &amb(&["delay+flapper_mode", "delay+air"]),
+        sep
+    )
+    .is_empty());
     assert!(!verdict_failures(
         "eddy+flapper_mode",
         &amb(&["eddy+flapper_mode", "eddy"]),

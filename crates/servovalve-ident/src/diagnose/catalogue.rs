@@ -62,6 +62,24 @@ impl EffectId {
     pub fn effect(self) -> &'static Effect {
         &EFFECTS[self as usize]
     }
+
+    /// The effects that may stand in for it as a member of a pair, in catalogue order (not
+    /// itself): the members of its look-alike class and, for a lag, of the other lag class
+    /// ([`LookAlike::is_lag`]: delay, eddy, coil and sensor stand in for each other); none
+    /// for an effect alone in its class. A pair is searched with each member's stand-ins
+    /// (`pairs.rs`), and pairs that differ by a stand-in are look-alike pairs
+    /// ([`Hypothesis::look_alike_pair`]).
+    pub fn stand_ins(self) -> Vec<EffectId> {
+        let c = self.effect().look_alike;
+        EffectId::ALL
+            .into_iter()
+            .filter(|&e| e != self && c != LookAlike::Alone)
+            .filter(|e| {
+                let d = e.effect().look_alike;
+                d == c || (c.is_lag() && d.is_lag())
+            })
+            .collect()
+    }
 }
 
 /// An effect compares with its name.
@@ -114,6 +132,16 @@ impl LookAlike {
     /// pair; a pair with one member swapped for the other is the same pair in the data).
     pub fn one_in_frequency_response(self) -> bool {
         self == LookAlike::Lag
+    }
+
+    /// Whether the class is a lag (the first-order lags, or the phase lags delay and
+    /// sensor). Inside a pair the two lag classes stand in for each other (issue 17: a delay
+    /// with a flapper mode came out as "eddy+flapper_mode", an eddy lag with one as
+    /// "delay+flapper_mode"): what tells a delay from a first-order lag alone (the gain a
+    /// first-order lag loses in the band) the other member's parameters take up, a
+    /// resonance's gain and phase near its frequency, a filter's peak.
+    pub fn is_lag(self) -> bool {
+        matches!(self, LookAlike::Lag | LookAlike::Phase)
     }
 
     /// The class's members, in catalogue order.
@@ -194,6 +222,10 @@ const fn par(name: &'static str, typical: f64, min: f64, max: f64) -> EffectPara
     }
 }
 
+/// The test between the sensor filter and a first-order lag (eddy, coil): they stand in for
+/// each other inside a pair.
+const SENSOR_FROM_LAG: &str = "frequencies above the fitted band: the sensor filter's phase falls on towards -180 deg (with a gain peak when it is lightly damped), a first-order lag's tends to -90 deg with falling gain";
+
 /// The generic further test, when no row names one.
 const GENERIC_TEST: &str = "another amplitude and frequencies above the fitted band";
 
@@ -224,7 +256,7 @@ pub const EFFECTS: [Effect; 8] = [
         look_alike: LookAlike::Lag,
         test: TestKind::AboveBand,
         separating: None,
-        separating_from: &[],
+        separating_from: &[(EffectId::Sensor, SENSOR_FROM_LAG)],
     },
     Effect {
         id: EffectId::Coil,
@@ -232,7 +264,10 @@ pub const EFFECTS: [Effect; 8] = [
         look_alike: LookAlike::Lag,
         test: TestKind::AboveBand,
         separating: None,
-        separating_from: &[(EffectId::Eddy, "another (larger) amplitude at high frequency: the driver's voltage limit makes the coil's lag grow with amplitude, the eddy lag does not (without that data they are one class)")],
+        separating_from: &[
+            (EffectId::Eddy, "another (larger) amplitude at high frequency: the driver's voltage limit makes the coil's lag grow with amplitude, the eddy lag does not (without that data they are one class)"),
+            (EffectId::Sensor, SENSOR_FROM_LAG),
+        ],
     },
     Effect {
         id: EffectId::Hysteresis,
@@ -404,8 +439,9 @@ impl Hypothesis {
             .join("; with ")
     }
 
-    /// Whether two pairs differ only by one member swapped for one of its class in
-    /// frequency responses ([`one_class`]: coil+flapper_mode and eddy+flapper_mode).
+    /// Whether two pairs differ only by one member swapped for one of its stand-ins
+    /// ([`EffectId::stand_ins`]: coil+flapper_mode, eddy+flapper_mode, delay+flapper_mode
+    /// and sensor+flapper_mode; hysteresis+delay and friction+delay).
     pub fn look_alike_pair(self, other: Hypothesis) -> bool {
         if !(self.is_pair() && other.is_pair()) || self == other {
             return false;
@@ -413,7 +449,7 @@ impl Hypothesis {
         let (ma, mb) = (self.members(), other.members());
         let only_a: Vec<EffectId> = ma.iter().copied().filter(|x| !mb.contains(x)).collect();
         let only_b: Vec<EffectId> = mb.iter().copied().filter(|x| !ma.contains(x)).collect();
-        matches!((only_a.as_slice(), only_b.as_slice()), ([x], [y]) if one_class(*x, *y))
+        matches!((only_a.as_slice(), only_b.as_slice()), ([x], [y]) if x.stand_ins().contains(y))
     }
 
     /// The test that would separate this hypothesis from `other` (None: from any other): for
@@ -505,7 +541,19 @@ mod tests {
         assert!(one_class(Coil, Eddy) && !one_class(Delay, Sensor));
         let p = |a, b| Hypothesis::pair(a, b);
         assert!(p(Coil, FlapperMode).look_alike_pair(p(Eddy, FlapperMode)));
-        assert!(!p(Delay, FlapperMode).look_alike_pair(p(Eddy, FlapperMode)));
+        // Inside a pair the lags stand in for each other (issue 17's exchanged pairs).
+        assert!(p(Delay, FlapperMode).look_alike_pair(p(Eddy, FlapperMode)));
+        assert!(p(Sensor, FlapperMode).look_alike_pair(p(Coil, FlapperMode)));
+        assert!(p(Hysteresis, Delay).look_alike_pair(p(Friction, Delay)));
+        assert!(!p(Delay, FlapperMode).look_alike_pair(p(Delay, Air)));
+        assert!(
+            !p(Delay, FlapperMode).look_alike_pair(p(Eddy, Air)),
+            "two members swapped"
+        );
+        assert_eq!(Delay.stand_ins(), [Eddy, Coil, Sensor]);
+        assert_eq!(Coil.stand_ins(), [Delay, Eddy, Sensor]);
+        assert_eq!(Friction.stand_ins(), [Hysteresis]);
+        assert!(FlapperMode.stand_ins().is_empty() && Air.stand_ins().is_empty());
     }
 
     #[test]
@@ -529,6 +577,11 @@ mod tests {
     #[test]
     fn the_separating_test_of_every_pair_is_the_old_tables() {
         use EffectId::*;
+        // Two specific tests are new (issue 17: the sensor filter and a first-order lag
+        // stand in for each other inside a pair); the rest as before.
+        assert!(between(Some(Sensor), Some(Eddy)).contains("-180 deg"));
+        assert!(between(Some(Coil), Some(Sensor)).contains("-180 deg"));
+        let new = [(Eddy, Sensor), (Coil, Sensor)];
         let specific = [(Coil, Eddy), (Delay, Sensor), (Delay, Eddy), (Delay, Coil)];
         let either = [Hysteresis, Friction, Air, FlapperMode];
         let rule = |e: EffectId| e.effect().separating.unwrap();
@@ -553,6 +606,9 @@ mod tests {
         for a in EffectId::ALL {
             assert_eq!(between(Some(a), None), old(a, None), "{a}");
             for b in EffectId::ALL {
+                if new.contains(&(a, b)) || new.contains(&(b, a)) {
+                    continue;
+                }
                 assert_eq!(between(Some(a), Some(b)), old(a, Some(b)), "{a} {b}");
             }
         }

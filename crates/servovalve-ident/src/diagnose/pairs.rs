@@ -104,9 +104,11 @@ type PairTry = (Hypothesis, Vec<Vec<f64>>, Option<Hypothesis>);
 /// The pairs to try, from the single effects' fits `singles` (best first) and the base
 /// model's criterion; per pair, its starts: both members at their single fits, and each
 /// member at its single fit with the other weak (a single fit has absorbed all it could, so
-/// two of them together may overshoot). The best effect's look-alike of its own class (the
-/// eddy lag for the coil) pairs with each of the best effect's partners too: the data
-/// cannot tell which of the two is meant, so each of their pairs is fitted.
+/// two of them together may overshoot). Each of the best effect's pairs is searched with
+/// each member's stand-ins too ([`EffectId::stand_ins`]: its look-alike class, and for a
+/// lag the other lag class; issue 17: with a flapper mode a delay came out as an eddy lag
+/// and the true pair was never fitted): the pair of a stand-in that improves on the base
+/// model alone with the other member; it goes with the best effect's pair's screen.
 fn pairs_to_try(
     singles: &[&CandidateFit],
     base_criterion: f64,
@@ -121,7 +123,22 @@ fn pairs_to_try(
     if pool == 0 {
         return vec![];
     }
-    let mut out = vec![];
+    let mut out: Vec<PairTry> = vec![];
+    let mut push = |id: Hypothesis, x: &CandidateFit, y: &CandidateFit, screen| {
+        if out.iter().any(|t: &PairTry| t.0 == id) {
+            return;
+        }
+        if let Some(starts) = starts_of(id, x, y) {
+            out.push((id, starts, screen));
+        }
+    };
+    // A stand-in's single fit, if it improves on the base model at all.
+    let fit_of = |e: EffectId| {
+        singles
+            .iter()
+            .copied()
+            .find(|s| single(s) == Some(e) && s.criterion < base_criterion)
+    };
     for (i, a) in good.iter().enumerate() {
         // The best single effect with every other one that beats the base (a forward
         // step: the second member may show little alone), the others among the pool.
@@ -136,17 +153,20 @@ fn pairs_to_try(
             if one_class(ea, eb) {
                 continue;
             }
-            let screen = (i == 0).then(|| Hypothesis::pair(ea, eb));
-            let siblings = good.iter().filter(|s| {
-                i == 0 && single(s).is_some_and(|es| one_class(es, ea)) && s.id != b.id
-            });
-            for x in std::iter::once(a).chain(siblings) {
-                let id = Hypothesis::pair(single(x).expect("a single effect"), eb);
-                if out.iter().any(|t: &PairTry| t.0 == id) {
-                    continue;
-                }
-                if let Some(starts) = starts_of(id, x, b) {
-                    out.push((id, starts, screen));
+            let parent = Hypothesis::pair(ea, eb);
+            let screen = (i == 0).then_some(parent);
+            push(parent, a, b, screen);
+            if i != 0 {
+                continue;
+            }
+            for (swapped, kept, kept_fit) in [(ea, eb, *b), (eb, ea, *a)] {
+                for x in swapped.stand_ins() {
+                    if x == kept || one_class(x, kept) {
+                        continue;
+                    }
+                    if let Some(fx) = fit_of(x) {
+                        push(Hypothesis::pair(x, kept), fx, kept_fit, screen);
+                    }
                 }
             }
         }
@@ -512,7 +532,9 @@ mod tests {
                 .look_alike_pair(Hypothesis::parse(b).unwrap())
         };
         assert!(look_alike_pairs("coil+flapper_mode", "eddy+flapper_mode"));
-        assert!(!look_alike_pairs("coil+flapper_mode", "delay+flapper_mode"));
+        // Inside a pair every lag stands in for another (issue 17).
+        assert!(look_alike_pairs("coil+flapper_mode", "delay+flapper_mode"));
+        assert!(!look_alike_pairs("coil+flapper_mode", "coil+air"));
         assert!(!look_alike_pairs("coil+flapper_mode", "coil+flapper_mode"));
         assert!(!look_alike_pairs("eddy+coil", "coil"));
         // The best effect's look-alike of its class pairs with the best one's partners, and
@@ -537,5 +559,35 @@ mod tests {
                 )
             ]
         );
+        // Issue 17: with a flapper mode, a delay's pair is searched with its stand-ins (the
+        // eddy lag that improves on the base, if not by the margin), not with one that does
+        // not improve on the base at all (the sensor); the flapper mode has none.
+        let mut d = fit("delay", -60.0);
+        d.parameters = vec![fp("tau_d", 2e-4)];
+        let mut e = fit("eddy", -5.0);
+        e.parameters = vec![fp("tau_m", 2e-4)];
+        let mut s = fit("sensor", 3.0);
+        s.parameters = vec![fp("f_sensor", 1e3), fp("zeta_sensor", 0.7)];
+        let tries = pairs_to_try(&[&d, &m, &e, &s], 0.0, 3, 10.0);
+        let got: Vec<(String, Option<String>)> = tries
+            .iter()
+            .map(|t| (t.0.to_string(), t.2.map(|h| h.to_string())))
+            .collect();
+        let screen = Some("delay+flapper_mode".to_string());
+        assert_eq!(
+            got,
+            [
+                ("delay+flapper_mode".to_string(), screen.clone()),
+                ("eddy+flapper_mode".to_string(), screen)
+            ]
+        );
+        // The stand-in's start is its own single fit with the other member's.
+        let c = tries[1].0.coords();
+        let v: Vec<f64> = c
+            .iter()
+            .zip(&tries[1].1[0])
+            .map(|(c, &t)| c.value(t))
+            .collect();
+        assert!(close(&v, &[2e-4, 0.01, 4.0]), "{v:?}");
     }
 }

@@ -12,9 +12,9 @@ use super::fit::{self, fit_candidate, simulate, Coord, Scanned, Setup};
 use super::tuning::{FIT_RATIO, INTERVAL_MARGINS, MIN_SENSITIVITY, PAIR_POOL, SCAN};
 use super::{
     adequacy, calibrate, consider, describe_values, design, differing, limits, output, pairs,
-    rank_per_amplitude, BaseSensitivity, Calibration, CandidateFit, DetectionLimit, DiagnoseError,
-    DiagnoseOptions, Diagnosis, Effect, Failed, Hypothesis, Point, PointError, TestAdvice,
-    BASE_CANDIDATES,
+    rank_per_amplitude, restart, BaseSensitivity, Calibration, CandidateFit, DetectionLimit,
+    DiagnoseError, DiagnoseOptions, Diagnosis, Effect, Failed, Hypothesis, Point, PointError,
+    TestAdvice, BASE_CANDIDATES,
 };
 use servovalve::params::Parameters;
 use servovalve::variables::by_name;
@@ -142,7 +142,109 @@ impl Run<'_> {
             })
             .collect();
         sort(&mut fits);
+        self.restart(base, &mut fits);
         fits
+    }
+
+    /// Global fits (`diagnose/restart.rs`, issue 17 item 3): the single effects' fits that
+    /// matter and look stuck (a base parameter on its bound, or far from the noise) fitted
+    /// again from the calibrated base and from the start set, each with the effect at its
+    /// fitted value (one batch of start sweeps, then the fits side by side); the best of
+    /// the three kept. Sorted again.
+    fn restart(&self, base: &Base, fits: &mut [CandidateFit]) {
+        let cal = &base.calibration.fit;
+        let Some(best) = fits.iter().find(|f| !f.id.is_pair()).map(|f| f.criterion) else {
+            return;
+        };
+        let calibrated: Vec<f64> = base
+            .coords
+            .iter()
+            .map(|c| pairs::found_theta(c, &[cal]).unwrap_or(0.0))
+            .collect();
+        let chosen: Vec<(usize, String, [Vec<f64>; 2])> = fits
+            .iter()
+            .enumerate()
+            .filter_map(|(i, f)| {
+                let why =
+                    restart::needs_restart(f, &base.coords, cal.criterion, best, self.opts.margin)?;
+                Some((
+                    i,
+                    why,
+                    restart::restart_thetas(f, &base.coords, &calibrated),
+                ))
+            })
+            .collect();
+        if chosen.is_empty() {
+            return;
+        }
+        self.say(&format!(
+            "global fits: restarting {}",
+            chosen
+                .iter()
+                .map(|(i, why, _)| format!("{} ({why})", fits[*i].id))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        let mut coords_of = vec![];
+        let mut sets = vec![];
+        for (i, _, thetas) in &chosen {
+            let mut coords = base.coords.clone();
+            coords.extend(fits[*i].id.coords());
+            for t in thetas {
+                sets.push(self.setup.params_at(&base.start, &coords, t));
+            }
+            coords_of.push(coords);
+        }
+        let mut runs = self.setup.try_residuals(&sets).into_iter();
+        let mut starts: Vec<(usize, Scanned)> = vec![];
+        for ((i, _, thetas), coords) in chosen.into_iter().zip(&coords_of) {
+            let r: Vec<Option<nalgebra::DVector<f64>>> = thetas
+                .iter()
+                .map(|_| runs.next().and_then(|r| r.ok()))
+                .collect();
+            for s in restart::starts(&fits[i], coords, thetas.to_vec(), r) {
+                starts.push((i, s));
+            }
+        }
+        let (idx, mut scanned): (Vec<usize>, Vec<Scanned>) = starts.into_iter().unzip();
+        fit::seed_jacobians(
+            &self.setup,
+            &base.start,
+            &mut scanned,
+            cal.jacobian.as_ref(),
+        );
+        let refits: Vec<CandidateFit> = scanned
+            .par_iter()
+            .map(|s| {
+                let mut f = fit_candidate(&self.setup, &base.start, s, self.opts, 0, false);
+                calibrate::set_start_values(&mut f, &base.start);
+                f
+            })
+            .collect();
+        let mut better = vec![];
+        for (i, mut r) in idx.into_iter().zip(refits) {
+            let f = &mut fits[i];
+            let evaluations = r.evaluations + f.evaluations;
+            f.evaluations = evaluations;
+            if r.criterion < f.criterion {
+                r.evaluations = evaluations;
+                better.push(format!("{} by {:.1}", f.id, f.criterion - r.criterion));
+                r.termination = format!(
+                    "restarted (global fit; the first fit: {}, criterion {:.1}): {}",
+                    f.termination, f.criterion, r.termination
+                );
+                *f = r;
+            }
+        }
+        self.say(&format!(
+            "global fits: {}",
+            if better.is_empty() {
+                "no restart improved its fit".to_string()
+            } else {
+                format!("improved {}", better.join(", "))
+            }
+        ));
+        sort(fits);
     }
 
     /// Pairs (`diagnose/pairs.rs`), on the base parameters of the best single effect's

@@ -138,6 +138,12 @@ pub const PAIR_POOL: usize = 3;
 /// predicted, +52 fitted), so only pairs that cannot improve at all are left out.
 pub const PAIR_SCREEN: f64 = 0.0;
 
+/// A single effect's joint fit is fitted again from more starts (`restart.rs`, issue 17's
+/// global fits) only within this many margins of the best single effect: one farther
+/// behind would need a gain of that much to matter at all, and each restart costs a fit.
+/// 5, as [`INTERVAL_MARGINS`]: the hypotheses that get intervals are the ones in play.
+pub const RESTART_MARGINS: f64 = 5.0;
+
 /// Standard errors and intervals are computed for the hypotheses within this many margins
 /// of the best one (they cost a sweep per parameter each; a hypothesis farther off is
 /// rejected by far, and its fitted values are reported without them).

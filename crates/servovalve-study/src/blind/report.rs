@@ -5,8 +5,8 @@
 use serde_json::{json, Map, Value};
 
 use super::{
-    beyond_tolerance, default_of, expected_id, misses, perturbation, recovered, Case, Grid,
-    Outcome, PERTURBED,
+    beyond_tolerance, default_of, expected_id, misses, perturbation, recovered, standing, Case,
+    Grid, Outcome, Standing, PERTURBED,
 };
 use servovalve_ident::diagnose::{self, Diagnosis, Verdict};
 
@@ -158,6 +158,34 @@ pub fn line(o: &Outcome) -> String {
     )
 }
 
+/// The confusion table of the verdicts (issue 17, item 8; [`super::Standing`]): per
+/// standing, how many cases and which, as Markdown.
+pub fn confusion_table(outcomes: &[Outcome]) -> String {
+    let mut s = String::from(
+        "| right | honest | partly explained | confidently wrong |\n|---|---|---|---|\n",
+    );
+    let of = |w: Standing| -> Vec<&str> {
+        outcomes
+            .iter()
+            .filter(|o| standing(&o.case, &o.diagnosis) == w)
+            .map(|o| o.case.name)
+            .collect()
+    };
+    let cells: Vec<String> = Standing::ALL
+        .iter()
+        .map(|w| {
+            let names = of(*w);
+            if names.is_empty() {
+                "0".to_string()
+            } else {
+                format!("{} ({})", names.len(), names.join(", "))
+            }
+        })
+        .collect();
+    s += &format!("| {} |\n", cells.join(" | "));
+    s
+}
+
 /// The study as a Markdown table, with the ranking and the base calibration per case.
 pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
     let mut s = String::from("# Blind study of the diagnosis\n\n");
@@ -167,7 +195,7 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
          fit 3 cycles / 0.03 s, rtol 1e-8, step division 2, interpolated command), {} amplitudes ({} %) x {} \
          frequencies {} Hz to {} Hz (the follow-up cases \"at low amplitudes\": the same valves at \
          1, 3, 10 %, the separating test of an amplitude-dependent effect), noise 0.05 dB / 0.3 deg, leakage curve, base parameters \
-         {} each 5 % off (seeded signs). Diagnosis from the defaults, default options. \
+         {} each 5 % off (12 % in the cases \"on a base 12 % off\"; seeded signs). Diagnosis from the defaults, default options. \
          Acceptance: the effect named (or ambiguous among look-alikes), its parameter within \
          10 %, the extended model within 0.5 dB / 6 deg RMS on the held-out band. \
          \"inside / OUTSIDE its interval\": whether the hidden value is in the fitted \
@@ -213,6 +241,10 @@ pub fn markdown(outcomes: &[Outcome], grid: &Grid) -> String {
         .filter(|o| beyond_the_data(o))
         .map(|o| o.case.name)
         .collect();
+    s += &format!(
+        "\nVerdicts against the truth (right / honest: look-alikes with their separating test, or no effect below the stated detection limit / partly explained: no cause named / confidently wrong):\n\n{}",
+        confusion_table(outcomes)
+    );
     s += &format!(
         "\n{} of {} cases pass{}.\n\n## Details\n\n",
         outcomes.iter().filter(|o| o.passed()).count(),
@@ -300,6 +332,7 @@ pub fn to_json(outcomes: &[Outcome]) -> Value {
                 "perturbation": perturbation(&o.case).iter().map(|(n, v)| (n.to_string(), json!(v))).collect::<Map<_, _>>(),
                 "expected": expected_id(&o.case),
                 "verdict": verdict_text(&o.diagnosis.verdict),
+                "standing": standing(&o.case, &o.diagnosis).name(),
                 "passed": o.passed(),
                 "failures": o.failures,
                 "signature": {"rms_dB": o.signature[0], "rms_deg": o.signature[1], "max_dB": o.signature[2], "max_deg": o.signature[3]},

@@ -27,9 +27,10 @@
 //!    coil's driver at its defaults). The criterion counts the calibrated parameters in
 //!    every hypothesis.
 //! 3. **Pairs** (`diagnose/pairs.rs`). On the base parameters of the best single effect's
-//!    joint fit, pairs of effects: the best single effect with each other one that beats the
-//!    base model by the margin (a forward step), and every pair among the [`PAIR_POOL`] best; the best
-//!    pair again jointly with the base parameters. The forward step's pairs are screened
+//!    joint fit, pairs of effects: the best single effect with each other one that improves
+//!    on the base model (a forward step), each member also swapped for its stand-ins (the
+//!    lags stand in for each other inside a pair), and every pair among the [`PAIR_POOL`]
+//!    best; the best pair and its look-alike pairs again jointly with the base parameters. The forward step's pairs are screened
 //!    first by a score test (what the second effect, at the pair's starts, changes in the
 //!    residuals outside the best fit's Jacobian): a pair predicted to gain nothing is not
 //!    fitted, and listed as such ([`Diagnosis::pairs_not_fitted`]). A pair is named only

@@ -2,10 +2,11 @@
 //! it all").
 //!
 //! A hypothesis is one effect or two ([`Hypothesis`]); a pair's members are in the order of
-//! [`EFFECTS`], spelled joined by `+` at the boundary (`delay+sensor`, `eddy+flapper_mode`). Among the single effects that
-//! beat the base model by the margin, the pairs tried are the best one with each of the others (a forward
-//! step: a second effect may show little alone, as a flapper mode above the training band)
-//! and every pair of the [`DiagnoseOptions::pairs`] best ones, except pairs that are one class
+//! [`EFFECTS`], spelled joined by `+` at the boundary (`delay+sensor`, `eddy+flapper_mode`). When a single effect
+//! beats the base model by the margin, the pairs tried are the best one with each other one that improves on the base at all (a forward
+//! step: a second effect may show little alone, as a flapper mode above the training band),
+//! each with its members' stand-ins ([`EffectId::stand_ins`]), and every pair of the
+//! [`DiagnoseOptions::pairs`] best ones among those that beat the base by the margin, except pairs that are one class
 //! in the data (the catalogue's [`super::LookAlike::Lag`], `catalogue::one_class`); each pair's fit starts from its members' single fits, so it
 //! costs a few sweeps. The forward step's pairs are screened before they are fitted: each
 //! of the pair's starts (already run: the second effect weak, both at their single fits,
@@ -120,6 +121,16 @@ fn pairs_to_try(
         .copied()
         .filter(|f| single(f).is_some() && f.criterion <= base_criterion - margin)
         .collect();
+    // The best effect's partners: every other single effect that improves on the base at
+    // all (a second member may show little alone: a flapper mode above a short training
+    // band, 3 x 8 points, improved on the base by 8 with a delay hidden beside it); the
+    // screen leaves out those predicted to gain nothing.
+    let improving: Vec<&CandidateFit> = singles
+        .iter()
+        .copied()
+        .filter(|f| single(f).is_some() && f.criterion < base_criterion)
+        .filter(|f| good.first().is_some_and(|g| g.id != f.id))
+        .collect();
     if pool == 0 {
         return vec![];
     }
@@ -140,10 +151,11 @@ fn pairs_to_try(
             .find(|s| single(s) == Some(e) && s.criterion < base_criterion)
     };
     for (i, a) in good.iter().enumerate() {
-        // The best single effect with every other one that beats the base (a forward
-        // step: the second member may show little alone), the others among the pool.
+        // The best single effect with every other one that improves on the base (a
+        // forward step: the second member may show little alone), the others among the
+        // pool.
         let partners = match i {
-            0 => &good[1..],
+            0 => &improving[..],
             i if i < pool => &good[i + 1..pool.min(good.len())],
             _ => &[][..],
         };
@@ -578,7 +590,9 @@ mod tests {
             got,
             [
                 ("delay+flapper_mode".to_string(), screen.clone()),
-                ("eddy+flapper_mode".to_string(), screen)
+                ("eddy+flapper_mode".to_string(), screen),
+                // The eddy lag improves on the base, if not by the margin: a partner too.
+                ("delay+eddy".to_string(), Some("delay+eddy".to_string()))
             ]
         );
         // The stand-in's start is its own single fit with the other member's.

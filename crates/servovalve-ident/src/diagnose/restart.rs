@@ -15,9 +15,10 @@
 //!
 //! To stay economical (each restart is a fit: up to `patience (k + 1)` sweeps of the
 //! training points), only fits that matter and look stuck are restarted ([`needs_restart`]):
-//! those that beat the base model by the margin and are within [`RESTART_MARGINS`] margins of
-//! the best single effect, and that end with a base parameter on its bound or with a
-//! training scatter above [`FIT_RATIO`] times the noise.
+//! those that beat the base model by the margin and end with a base parameter on its bound
+//! within [`RESTART_MARGINS`] margins of the best single effect, or with a training scatter
+//! above [`FIT_RATIO`] times the noise within one margin of it (when a pair is the truth,
+//! every single effect is far from the noise).
 
 use nalgebra::DVector;
 
@@ -43,6 +44,10 @@ pub(super) fn needs_restart(
     if !(f.criterion <= base_criterion - margin && f.criterion <= best + RESTART_MARGINS * margin) {
         return None;
     }
+    // Far from the noise only counts for the fits that compete for the verdict among the
+    // single effects (within one margin of the best): when a pair is the truth every single
+    // effect is far from the noise, and restarting each would buy nothing.
+    let competing = f.criterion <= best + margin;
     let at_bound: Vec<&str> = f.parameters[..base.len()]
         .iter()
         .filter(|p| p.at_bound)
@@ -52,7 +57,7 @@ pub(super) fn needs_restart(
         return Some(format!("{} on its bound", at_bound.join(", ")));
     }
     let ratio = train_ratio(f);
-    (ratio > FIT_RATIO).then(|| format!("training scatter {ratio:.1} x the noise"))
+    (competing && ratio > FIT_RATIO).then(|| format!("training scatter {ratio:.1} x the noise"))
 }
 
 /// The restarts of fit `f` (coordinates: the base's `base`, then its effect's): the
@@ -143,8 +148,13 @@ mod tests {
         f.parameters[1].at_bound = false;
         assert!(needs_restart(&f, &base, 0.0, -300.0, 10.0).is_none());
         f.ssr *= 9.0;
-        let why = needs_restart(&f, &base, 0.0, -300.0, 10.0).unwrap();
+        let why = needs_restart(&f, &base, 0.0, -305.0, 10.0).unwrap();
         assert!(why.contains("3.0 x the noise"), "{why}");
+        // Far from the noise but more than a margin behind the best single effect: not.
+        assert!(needs_restart(&f, &base, 0.0, -311.0, 10.0).is_none());
+        f.parameters[1].at_bound = true;
+        assert!(needs_restart(&f, &base, 0.0, -311.0, 10.0).is_some());
+        f.parameters[1].at_bound = false;
         // The starts: the calibrated base, then the start set, each with the fitted delay.
         let [a, b] = restart_thetas(&f, &base, &[0.1, -0.2]);
         let d = (2e-4f64 / 1e-4).ln();

@@ -43,6 +43,43 @@ fn check(name: &str) {
     );
 }
 
+/// Issue 17, item 8: a case whose verdict must be right or honest (look-alikes with their
+/// separating test), never confidently wrong (`blind::standing`); partly explained is
+/// allowed where `partly` says so (no cause named: the data do not let the catalogue's
+/// models fit to the noise).
+fn check_standing(name: &str, partly: bool) {
+    use servovalve_study::blind::Standing;
+    let case = blind::case(name).expect("a case of the study");
+    let dir: PathBuf = std::env::temp_dir().join(format!(
+        "servovalve-blind-{}-{}",
+        name.replace([' ', '%', '+'], "_"),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = blind::run(case, &Grid::reduced(), &dir).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = blind::standing(case, &o.diagnosis);
+    println!("{}\nstanding: {}", blind::line(&o), s.name());
+    println!("ranking: {}", blind::ranking_text(&o.diagnosis, 9));
+    let allowed = match s {
+        Standing::Right | Standing::Honest => true,
+        Standing::PartlyExplained => partly,
+        Standing::ConfidentlyWrong => false,
+    };
+    assert!(
+        allowed,
+        "{name}: {} ({})\n{}",
+        s.name(),
+        o.failures.join("; "),
+        o.diagnosis.explanation
+    );
+}
+
+#[test]
+fn blind_delay_with_a_flapper_mode_is_never_named_as_another_lag_with_it() {
+    check_standing("delay+flapper_mode", false);
+}
+
 #[test]
 fn blind_no_effect_needs_none_and_the_calibrated_base_predicts_the_held_out_band() {
     check("none");

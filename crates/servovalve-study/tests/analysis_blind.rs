@@ -14,6 +14,10 @@
 //! hidden parameters these 3 x 8 points do not determine within 10 % (their information
 //! limit, `blind::information_limit`, says so).
 //!
+//! And one of issue 17's failures, a delay beside a flapper mode (named "eddy+flapper_mode"
+//! before; on these points no pair was tried at all), whose verdict must be right or honest
+//! (`blind::standing`: look-alike pairs with their separating test), never confidently wrong.
+//!
 //! Acceptance (`blind::accept`): the verdict names the effect (or is ambiguous only among
 //! genuine look-alikes, with a separating test), every hidden parameter within 10 %, the
 //! extended model within 0.5 dB / 6 deg RMS on the held-out band; no effect: `NoEffect`

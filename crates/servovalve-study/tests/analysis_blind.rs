@@ -15,7 +15,7 @@
 //! limit, `blind::information_limit`, says so).
 //!
 //! And one of issue 17's failures, a delay beside a flapper mode (named "eddy+flapper_mode"
-//! before; on these points no pair was tried at all), whose verdict must be right or honest
+//! before; on these points no pair with the mode was tried), whose verdict must be right or honest
 //! (`blind::standing`: look-alike pairs with their separating test), never confidently wrong.
 //!
 //! Acceptance (`blind::accept`): the verdict names the effect (or is ambiguous only among

@@ -38,7 +38,12 @@ pub(super) fn needs_restart(
     best: f64,
     margin: f64,
 ) -> Option<String> {
-    if f.id.is_base() || f.id.is_pair() || f.parameters.len() != base.len() + f.id.coords().len() {
+    // Without calibrated base parameters both restarts would start where the fit ended.
+    if base.is_empty()
+        || f.id.is_base()
+        || f.id.is_pair()
+        || f.parameters.len() != base.len() + f.id.coords().len()
+    {
         return None;
     }
     if !(f.criterion <= base_criterion - margin && f.criterion <= best + RESTART_MARGINS * margin) {
@@ -155,6 +160,10 @@ mod tests {
         f.parameters[1].at_bound = true;
         assert!(needs_restart(&f, &base, 0.0, -311.0, 10.0).is_some());
         f.parameters[1].at_bound = false;
+        // Nothing calibrated: the restarts would start at the fit's end; none.
+        let mut g = f.clone();
+        g.parameters.drain(..2);
+        assert!(needs_restart(&g, &[], 0.0, -305.0, 10.0).is_none());
         // The starts: the calibrated base, then the start set, each with the fitted delay.
         let [a, b] = restart_thetas(&f, &base, &[0.1, -0.2]);
         let d = (2e-4f64 / 1e-4).ln();

@@ -27,9 +27,10 @@
 //!    coil's driver at its defaults). The criterion counts the calibrated parameters in
 //!    every hypothesis.
 //! 3. **Pairs** (`diagnose/pairs.rs`). On the base parameters of the best single effect's
-//!    joint fit, pairs of effects: the best single effect with each other one that beats the
-//!    base model by the margin (a forward step), and every pair among the [`PAIR_POOL`] best; the best
-//!    pair again jointly with the base parameters. The forward step's pairs are screened
+//!    joint fit, pairs of effects: the best single effect with each other one that improves
+//!    on the base model (a forward step), each member also swapped for its stand-ins (the
+//!    lags stand in for each other inside a pair), and every pair among the [`PAIR_POOL`]
+//!    best; the best pair and its look-alike pairs again jointly with the base parameters. The forward step's pairs are screened
 //!    first by a score test (what the second effect, at the pair's starts, changes in the
 //!    residuals outside the best fit's Jacobian): a pair predicted to gain nothing is not
 //!    fitted, and listed as such ([`Diagnosis::pairs_not_fitted`]). A pair is named only
@@ -99,6 +100,7 @@ mod fit;
 mod limits;
 mod output;
 mod pairs;
+mod restart;
 mod stages;
 pub mod tuning;
 
@@ -571,6 +573,7 @@ pub fn diagnose_with_log(
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<Diagnosis, DiagnoseError> {
     let t0 = std::time::Instant::now();
+    let tests0 = fit::SINE_TESTS.load(std::sync::atomic::Ordering::Relaxed);
     let effects = checked_effects(start, opts)?;
     let (train, held, split) = split_points(ds, opts.split)?;
     log(&format!(
@@ -606,7 +609,13 @@ pub fn diagnose_with_log(
         chosen,
         test_advice,
     };
-    Ok(run.report(ds, base, fits, report))
+    let d = run.report(ds, base, fits, report);
+    log(&format!(
+        "{:.1} s: done, {} sine tests",
+        t0.elapsed().as_secs_f64(),
+        fit::SINE_TESTS.load(std::sync::atomic::Ordering::Relaxed) - tests0
+    ));
+    Ok(d)
 }
 
 /// The options checked and the candidates' effects, each once.

@@ -55,8 +55,8 @@ mod information;
 mod report;
 pub use information::{information_limit, posterior_sd, Limit};
 pub use report::{
-    base_recovery, beyond_the_data, limits_text, line, markdown, ranking_text, to_json, truth_text,
-    verdict_text,
+    base_recovery, beyond_the_data, confusion_table, limits_text, line, markdown, ranking_text,
+    to_json, truth_text, verdict_text,
 };
 
 use servovalve::params::Parameters;
@@ -94,6 +94,9 @@ pub struct Case {
     /// Supply pressures (Pa, absolute) at which every amplitude is measured again, besides
     /// `supply_Pa` (entrained air's separating test); empty: none.
     pub extra_supplies_Pa: &'static [f64],
+    /// The relative perturbation of each of [`PERTURBED`] ([`PERTURBATION`] but in the
+    /// cases of a valve farther from its nominal set, issue 17's failures).
+    pub perturbation: f64,
 }
 
 impl Case {
@@ -125,6 +128,7 @@ const fn case_on_grid(
         amplitudes_pct: None,
         f_max_Hz: None,
         extra_supplies_Pa: &[],
+        perturbation: PERTURBATION,
     }
 }
 
@@ -181,7 +185,7 @@ pub const P_T: f64 = 1e5;
 ///   where tau_d is determined to +-8.3 %. Air (+-40 % at 20 bar: the air fraction trades
 ///   against the oil's bulk modulus) is followed up with every amplitude measured again at
 ///   half the supply (10.5 bar), its further test: +-8.5 % with both.
-pub const CASES: [Case; 18] = [
+pub const CASES: [Case; 21] = [
     case_on_grid("none", &[], 101, P_S),
     case_on_grid("delay", &[h(Delay, "tau_d", 1.6e-4)], 102, P_S),
     case_on_grid("eddy", &[h(Eddy, "tau_m", 3e-4)], 103, P_S),
@@ -238,7 +242,39 @@ pub const CASES: [Case; 18] = [
             AIR_SUPPLY,
         )
     },
+    // Issue 17's failures (item 8), made by this path: a single delay of 0.25 ms on a valve
+    // 12 % off its nominal set (the joint fit stopped with K_m and K_t at 15 and 23 % and
+    // lost to pairs), and a delay with a flapper mode (named "eddy+flapper_mode" before:
+    // a pair's members were not expanded over their look-alikes).
+    Case {
+        perturbation: FAR_PERTURBATION,
+        ..case_on_grid(
+            "delay 0.25 ms on a base 12 % off",
+            &[h(Delay, "tau_d", 2.5e-4)],
+            114,
+            P_S,
+        )
+    },
+    case_on_grid(
+        "delay+flapper_mode",
+        &[h(Delay, "tau_d", 1.8e-4), h(FlapperMode, "m_f", 0.014)],
+        115,
+        P_S,
+    ),
+    Case {
+        perturbation: FAR_PERTURBATION,
+        ..case_on_grid(
+            "eddy+flapper_mode on a base 12 % off",
+            &[h(Eddy, "tau_m", 2.5e-4), h(FlapperMode, "m_f", 0.013)],
+            116,
+            P_S,
+        )
+    },
 ];
+
+/// The perturbation of the cases of a valve far from its nominal set (issue 17: 10 to
+/// 15 %).
+pub const FAR_PERTURBATION: f64 = 0.12;
 
 /// The air case's bench supply (Pa, absolute) and the second supply of its follow-up, half
 /// way to the tank (what the diagnosis' further test for air asks for).
@@ -384,7 +420,7 @@ pub fn perturbation(case: &Case) -> Vec<(&'static str, f64)> {
         .iter()
         .map(|&n| {
             let s = if rng.uniform() < 0.5 { -1.0 } else { 1.0 };
-            (n, default_of(n) * (1.0 + s * PERTURBATION))
+            (n, default_of(n) * (1.0 + s * case.perturbation))
         })
         .collect()
 }
@@ -511,6 +547,20 @@ pub fn recovered(case: &Case, d: &Diagnosis) -> Vec<(Hidden, Option<diagnose::Fi
         .collect()
 }
 
+/// Whether the ambiguous verdict's hypothesis `x` is a genuine look-alike of the expected
+/// `expected`: of the same classes member by member, or (a pair) a pair that differs from
+/// it by a member's stand-in (`EffectId::stand_ins`: inside a pair the lags delay, eddy,
+/// coil and sensor stand in for each other, issue 17).
+fn look_alike_of(x: &str, expected: &str) -> bool {
+    if classes(x) == classes(expected) {
+        return true;
+    }
+    match (Hypothesis::parse(x), Hypothesis::parse(expected)) {
+        (Some(a), Some(b)) => a.look_alike_pair(b),
+        _ => false,
+    }
+}
+
 /// Why a verdict is not the expected one (`expected_id`; empty: it is, or it is
 /// ambiguous only among look-alikes of it with a separating test).
 pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&str>) -> Vec<String> {
@@ -522,7 +572,7 @@ pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&st
         (Verdict::Ambiguous(ids), _) if ids.iter().any(|x| x == expected) => {
             let foreign: Vec<&str> = ids
                 .iter()
-                .filter(|x| classes(x) != classes(expected))
+                .filter(|x| !look_alike_of(x, expected))
                 .map(String::as_str)
                 .collect();
             if !foreign.is_empty() {
@@ -538,6 +588,82 @@ pub fn verdict_failures(expected: &str, v: &Verdict, separating_test: Option<&st
         (v, _) => why.push(format!("verdict {}, not {expected}", verdict_text(v))),
     }
     why
+}
+
+/// How a case's verdict stands against its truth (issue 17, item 8: the blind study's
+/// confusion table), whatever its parameter errors:
+///
+/// - **right**: the truth named (or "no effect needed" for none);
+/// - **honest**: ambiguous among genuine look-alikes of the truth with a separating test
+///   ([`verdict_failures`] empty), or "no effect needed" on a hidden effect below the
+///   detection limit the diagnosis states for these data (`Diagnosis::detection_limits`);
+/// - **partly explained**: no cause named because the best model does not fit
+///   (`Verdict::PartlyExplained`), or the effect predicts the held-out band worse than the
+///   base (`Verdict::WorseOnHeldOut`);
+/// - **confidently wrong**: a cause named that is not the truth, "no effect needed" on an
+///   effect the data would show by the diagnosis' own detection limit, or an ambiguity that
+///   leaves the truth out or puts it with effects that are not its look-alikes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Standing {
+    Right,
+    Honest,
+    PartlyExplained,
+    ConfidentlyWrong,
+}
+
+impl Standing {
+    pub const ALL: [Standing; 4] = [
+        Standing::Right,
+        Standing::Honest,
+        Standing::PartlyExplained,
+        Standing::ConfidentlyWrong,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Standing::Right => "right",
+            Standing::Honest => "honest",
+            Standing::PartlyExplained => "partly explained",
+            Standing::ConfidentlyWrong => "confidently wrong",
+        }
+    }
+}
+
+/// The standing of diagnosis `d` of `case` (see [`Standing`]).
+pub fn standing(case: &Case, d: &Diagnosis) -> Standing {
+    let expected = expected_id(case);
+    match &d.verdict {
+        Verdict::NoEffect if case.hidden.is_empty() => Standing::Right,
+        Verdict::NoEffect => {
+            // Below the stated limit: the hidden value on the "off" side of it, or the
+            // effect not detectable within its range at all.
+            let below = case.hidden.iter().all(|h| {
+                match d.detection_limits.iter().find(|l| l.effect == h.id) {
+                    Some(l) => match l.limit {
+                        None => true,
+                        Some(lim) if l.off_at_max => h.value >= lim,
+                        Some(lim) => h.value <= lim,
+                    },
+                    None => false,
+                }
+            });
+            if below {
+                Standing::Honest
+            } else {
+                Standing::ConfidentlyWrong
+            }
+        }
+        Verdict::Named(n) if *n == expected => Standing::Right,
+        Verdict::Named(_) => Standing::ConfidentlyWrong,
+        Verdict::Ambiguous(_) => {
+            if verdict_failures(&expected, &d.verdict, d.separating_test.as_deref()).is_empty() {
+                Standing::Honest
+            } else {
+                Standing::ConfidentlyWrong
+            }
+        }
+        Verdict::PartlyExplained(_) | Verdict::WorseOnHeldOut(_) => Standing::PartlyExplained,
+    }
 }
 
 /// Whether value `v` of hidden parameter `e` is off by more than [`PARAMETER_TOLERANCE`].

@@ -14,6 +14,10 @@
 //! hidden parameters these 3 x 8 points do not determine within 10 % (their information
 //! limit, `blind::information_limit`, says so).
 //!
+//! And one of issue 17's failures, a delay beside a flapper mode (named "eddy+flapper_mode"
+//! before; on these points no pair with the mode was tried), whose verdict must be right or honest
+//! (`blind::standing`: look-alike pairs with their separating test), never confidently wrong.
+//!
 //! Acceptance (`blind::accept`): the verdict names the effect (or is ambiguous only among
 //! genuine look-alikes, with a separating test), every hidden parameter within 10 %, the
 //! extended model within 0.5 dB / 6 deg RMS on the held-out band; no effect: `NoEffect`
@@ -41,6 +45,43 @@ fn check(name: &str) {
         o.failures.join("; "),
         o.diagnosis.explanation
     );
+}
+
+/// Issue 17, item 8: a case whose verdict must be right or honest (look-alikes with their
+/// separating test), never confidently wrong (`blind::standing`); partly explained is
+/// allowed where `partly` says so (no cause named: the data do not let the catalogue's
+/// models fit to the noise).
+fn check_standing(name: &str, partly: bool) {
+    use servovalve_study::blind::Standing;
+    let case = blind::case(name).expect("a case of the study");
+    let dir: PathBuf = std::env::temp_dir().join(format!(
+        "servovalve-blind-{}-{}",
+        name.replace([' ', '%', '+'], "_"),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = blind::run(case, &Grid::reduced(), &dir).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = blind::standing(case, &o.diagnosis);
+    println!("{}\nstanding: {}", blind::line(&o), s.name());
+    println!("ranking: {}", blind::ranking_text(&o.diagnosis, 9));
+    let allowed = match s {
+        Standing::Right | Standing::Honest => true,
+        Standing::PartlyExplained => partly,
+        Standing::ConfidentlyWrong => false,
+    };
+    assert!(
+        allowed,
+        "{name}: {} ({})\n{}",
+        s.name(),
+        o.failures.join("; "),
+        o.diagnosis.explanation
+    );
+}
+
+#[test]
+fn blind_delay_with_a_flapper_mode_is_never_named_as_another_lag_with_it() {
+    check_standing("delay+flapper_mode", false);
 }
 
 #[test]
@@ -149,6 +190,27 @@ fn the_acceptance_refuses_a_wrong_name_and_a_look_alike_outside_its_class() {
     )
     .is_empty());
     assert!(!verdict_failures("delay+sensor", &amb(&["delay+sensor", "delay"]), sep).is_empty());
+    // Inside a pair the lags stand in for each other (issue 17): delay+flapper_mode may be
+    // ambiguous with eddy+flapper_mode (with a separating test), never named so.
+    assert!(verdict_failures(
+        "delay+flapper_mode",
+        &amb(&["eddy+flapper_mode", "delay+flapper_mode"]),
+        sep
+    )
+    .is_empty());
+    assert!(!verdict_failures("delay+flapper_mode", &named("eddy+flapper_mode"), None).is_empty());
+    assert!(!verdict_failures(
+        "delay+flapper_mode",
+        &amb(&["eddy+flapper_mode", "delay+flapper_mode"]),
+        None
+    )
+    .is_empty());
+    assert!(!verdict_failures(
+        "delay+flapper_mode",
+        &amb(&["delay+flapper_mode", "delay+air"]),
+        sep
+    )
+    .is_empty());
     assert!(!verdict_failures(
         "eddy+flapper_mode",
         &amb(&["eddy+flapper_mode", "eddy"]),

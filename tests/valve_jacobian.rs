@@ -139,6 +139,16 @@ fn check(p: Parameters, states: usize, seed: u64) -> (usize, usize) {
         let e = asm.jacobian(&u, &du, &x, &mut jac, &mut f_t);
         // The evaluation returned is the one the right-hand side uses.
         assert_eq!(e, asm.evaluate(&u, &x));
+        // The solver's row-major form (jacobian_rows) carries the same bits.
+        let mut rows = vec![f64::NAN; n * n];
+        let mut f_t_rows = vec![f64::NAN; n];
+        assert_eq!(e, asm.jacobian_rows(&u, &du, &x, &mut rows, &mut f_t_rows));
+        for i in 0..n {
+            for j in 0..n {
+                assert_eq!(rows[i * n + j].to_bits(), jac[i][j].to_bits(), "({i}, {j})");
+            }
+            assert_eq!(f_t_rows[i].to_bits(), f_t[i].to_bits(), "f_t[{i}]");
+        }
         // Finite-difference columns; each row's entries are compared in units of that
         // row's largest scaled entry, so that a column that barely matters is not held to
         // a relative tolerance its own differences cannot meet.

@@ -126,11 +126,42 @@ impl Assembly {
         jac: &mut Matrix,
         f_t: &mut [f64],
     ) -> Eval {
+        let n = self.layout.n;
+        self.jacobian_with(u, du, x, f_t, |i, row| jac[i][..n].copy_from_slice(row))
+    }
+
+    /// [`Assembly::jacobian`] into a dense row-major `n x n` block (`jac[i * n + j] =
+    /// df_i/dx_j`, `n = layout.n`, the audit's rows zero), as the solver's
+    /// [`OdeSystem::linearization_rows`](crate::solver::OdeSystem::linearization_rows)
+    /// takes it: the same values, without an `N_MAX` square.
+    pub fn jacobian_rows(
+        &self,
+        u: &Inputs,
+        du: &Inputs,
+        x: &[f64],
+        jac: &mut [f64],
+        f_t: &mut [f64],
+    ) -> Eval {
+        let n = self.layout.n;
+        self.jacobian_with(u, du, x, f_t, |i, row| {
+            jac[i * n..(i + 1) * n].copy_from_slice(row)
+        })
+    }
+
+    /// The evaluation at `(u, x)` and the Jacobian's rows handed to `row(i, df_i/dx)`.
+    fn jacobian_with(
+        &self,
+        u: &Inputs,
+        du: &Inputs,
+        x: &[f64],
+        f_t: &mut [f64],
+        row: impl FnMut(usize, &[f64]),
+    ) -> Eval {
         let e = self.evaluate(u, x);
         if self.layout.n < 8 {
-            self.jacobian_in::<8>(&e, u, du, x, jac, f_t);
+            self.jacobian_in::<8>(&e, u, du, x, row, f_t);
         } else {
-            self.jacobian_in::<{ N_MAX + 1 }>(&e, u, du, x, jac, f_t);
+            self.jacobian_in::<{ N_MAX + 1 }>(&e, u, du, x, row, f_t);
         }
         e
     }
@@ -144,13 +175,12 @@ impl Assembly {
     /// and so have the Boolean ones.
     pub fn output_derivative(&self, u: &Inputs, dir: &Inputs, x: &[f64]) -> super::Outputs {
         let e = self.evaluate(u, x);
-        let mut jac = [[0.0; N_MAX]; N_MAX];
         let mut f_t = [0.0; N_MAX];
         let g = if self.layout.n < 8 {
-            self.jacobian_in::<8>(&e, u, dir, x, &mut jac, &mut f_t)
+            self.jacobian_in::<8>(&e, u, dir, x, |_, _| {}, &mut f_t)
                 .time()
         } else {
-            self.jacobian_in::<{ N_MAX + 1 }>(&e, u, dir, x, &mut jac, &mut f_t)
+            self.jacobian_in::<{ N_MAX + 1 }>(&e, u, dir, x, |_, _| {}, &mut f_t)
                 .time()
         };
         super::Outputs {
@@ -220,15 +250,22 @@ impl Assembly {
         let mut c = vec![vec![0.0; n]; LINEAR_OUTPUTS.len()];
         let mut d = vec![vec![0.0; m]; LINEAR_OUTPUTS.len()];
         for j in 0..m {
-            let mut jac = [[0.0; N_MAX]; N_MAX];
             let mut f_t = [0.0; N_MAX];
-            let g = self.jacobian_in::<W>(&e, u, &unit(j), x, &mut jac, &mut f_t);
+            let g = self.jacobian_in::<W>(
+                &e,
+                u,
+                &unit(j),
+                x,
+                |i, row| {
+                    if j == 0 {
+                        a[i].copy_from_slice(row)
+                    }
+                },
+                &mut f_t,
+            );
             let rows = g.linear_rows();
             for i in 0..n {
                 b[i][j] = f_t[i];
-                if j == 0 {
-                    a[i].copy_from_slice(&jac[i][..n]);
-                }
             }
             for (r, t) in rows.iter().enumerate() {
                 d[r][j] = t.0[Tangent::<W>::TIME];
@@ -309,8 +346,8 @@ impl Assembly {
         dp
     }
 
-    /// [`Assembly::jacobian`] with tangents of width `W > n`; returns the tangents of the
-    /// outputs that the inputs reach directly.
+    /// [`Assembly::jacobian`] with tangents of width `W > n`, each row `df_i/dx` handed to
+    /// `jac_row(i, row)`; returns the tangents of the outputs that the inputs reach directly.
     #[allow(non_snake_case)]
     fn jacobian_in<const W: usize>(
         &self,
@@ -318,7 +355,7 @@ impl Assembly {
         u: &Inputs,
         du: &Inputs,
         x: &[f64],
-        jac: &mut Matrix,
+        mut jac_row: impl FnMut(usize, &[f64]),
         f_t: &mut [f64],
     ) -> OutputTangents<W> {
         let p = &self.p;
@@ -334,7 +371,8 @@ impl Assembly {
             p_A: Tangent::<W>::input(du.p_A),
             p_B: Tangent::<W>::input(du.p_B),
         };
-        let mut rows = [Tangent::<W>::ZERO; N_MAX];
+        // W > n: room for every row.
+        let mut rows = [Tangent::<W>::ZERO; W];
 
         // Kinematics.
         let (g_xf, g_vf, g_xr) = match l.x_fg {
@@ -550,7 +588,7 @@ impl Assembly {
         }
 
         for i in 0..n {
-            jac[i][..n].copy_from_slice(&rows[i].0[..n]);
+            jac_row(i, &rows[i].0[..n]);
             f_t[i] = rows[i].0[Tangent::<W>::TIME];
         }
 

@@ -106,6 +106,23 @@ impl OdeSystem for System<'_> {
         self.asm.derivatives(&e, dxdt);
         true
     }
+    /// The same, into the solver's `n x n` block (what the integrator calls).
+    fn linearization_rows(
+        &self,
+        t: f64,
+        x: &[f64],
+        dxdt: &mut [f64],
+        jac: &mut [f64],
+        f_t: &mut [f64],
+    ) -> bool {
+        if !self.analytic || self.held.is_clamped(t) {
+            return false;
+        }
+        let u = self.held.at(t);
+        let e = self.asm.jacobian_rows(&u, &self.held.rates(), x, jac, f_t);
+        self.asm.derivatives(&e, dxdt);
+        true
+    }
 }
 
 /// The servovalve: parameters, inputs, state and solver.

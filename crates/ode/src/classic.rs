@@ -11,7 +11,7 @@ use crate::linearize::{JacobianPolicy, Linearization, Source};
 use crate::report::SolverStats;
 use crate::rodas4;
 use crate::scheme::{Attempt, Handover, Landing, Policy, Scheme};
-use crate::system::{OdeSystem, Vector};
+use crate::system::OdeSystem;
 
 /// Rodas4 run as [`crate::Method::Rodas4Classic`].
 pub(crate) struct ClassicMethod;
@@ -24,18 +24,17 @@ impl Scheme for ClassicMethod {
         handover: Handover::LastProposal,
     };
     const EXPONENT: f64 = 0.25;
-    fn attempt<S: OdeSystem>(
+    fn attempt<S: OdeSystem, const N: usize>(
         &self,
         sys: &S,
-        n: usize,
         t: f64,
-        y: &Vector,
+        y: &[f64; N],
         h: f64,
-        lin: &Linearization,
-        ynew: &mut Vector,
-        yemb: &mut Vector,
+        lin: &Linearization<N>,
+        ynew: &mut [f64; N],
+        yemb: &mut [f64; N],
         work: &mut SolverStats,
     ) -> Result<(), Attempt> {
-        rodas4::step(sys, n, t, y, h, lin, ynew, yemb, work)
+        rodas4::step(sys, t, y, h, lin, ynew, yemb, work)
     }
 }

@@ -2,7 +2,7 @@
 //! controller's constants, and the first step of a call without a proposal.
 use crate::options::SolverOptions;
 use crate::report::SolverStats;
-use crate::system::{OdeSystem, Vector, N_MAX};
+use crate::system::OdeSystem;
 
 /// Safety factor of the controller.
 pub(crate) const SAFETY: f64 = 0.9;
@@ -12,13 +12,13 @@ pub(crate) const FAC_MAX: f64 = 6.0;
 
 /// Weighted RMS norm of the error estimate `ynew - yemb`, scaled by
 /// `atol_i + rtol * max(|y_i|, |ynew_i|)`.
-pub(crate) fn error_norm(
+pub(crate) fn error_norm<const N: usize>(
     o: &SolverOptions,
-    n: usize,
-    y: &Vector,
-    ynew: &Vector,
-    yemb: &Vector,
+    y: &[f64; N],
+    ynew: &[f64; N],
+    yemb: &[f64; N],
 ) -> f64 {
+    let n = N;
     let mut sum = 0.0;
     for i in 0..n {
         let sk = o.atol[i] + o.rtol * y[i].abs().max(ynew[i].abs());
@@ -31,16 +31,16 @@ pub(crate) fn error_norm(
 /// A first step from a cheap explicit estimate (Hairer, Norsett & Wanner, *Solving ODEs
 /// I*, II.4), bounded by the span and `h_max`. Costs one right-hand-side evaluation.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn initial_step<S: OdeSystem>(
+pub(crate) fn initial_step<S: OdeSystem, const N: usize>(
     o: &SolverOptions,
     sys: &S,
-    n: usize,
     t: f64,
-    y: &Vector,
-    f0: &Vector,
+    y: &[f64; N],
+    f0: &[f64; N],
     span: f64,
     work: &mut SolverStats,
 ) -> f64 {
+    let n = N;
     let mut d0 = 0.0;
     let mut d1 = 0.0;
     for i in 0..n {
@@ -55,11 +55,11 @@ pub(crate) fn initial_step<S: OdeSystem>(
         0.01 * d0 / d1
     };
     h0 = h0.min(span).min(o.h_max);
-    let mut y1 = [0.0; N_MAX];
+    let mut y1 = [0.0; N];
     for i in 0..n {
         y1[i] = y[i] + h0 * f0[i];
     }
-    let mut f1 = [0.0; N_MAX];
+    let mut f1 = [0.0; N];
     sys.rhs(t + h0, &y1[..n], &mut f1[..n]);
     work.rhs_evals += 1;
     let mut d2 = 0.0;

@@ -6,7 +6,10 @@
 //! step attempt with its tableau and its policies ([`Scheme`]); the loop is compiled once
 //! per method.
 //!
-//! Everything lives on the stack in arrays of [`N_MAX`]; loops run over `sys.dim()` only.
+//! Everything lives on the stack in arrays of exactly `sys.dim()` states: the loop is
+//! compiled once per method and state count `N` (1 to [`N_MAX`], chosen at the call from
+//! `dim()`), so a 7-state system's iteration matrix is 7 x 7, with no padding to zero, copy
+//! or loop over.
 //! The integrator's whole state is `(options, work bound, h_next, stats)`; a clone continues
 //! bit for bit.
 use crate::classic::ClassicMethod;
@@ -18,6 +21,79 @@ use crate::rodas4::Rodas4Method;
 use crate::ros34pw2::{transformed, Ros34Pw2Method};
 use crate::scheme::{Attempt, Handover, Landing, Scheme};
 use crate::system::{OdeSystem, N_MAX};
+
+/// Calls `$body` with the const `$n_const` bound to the run-time state count `$n`
+/// (1..=N_MAX; the caller has checked the range).
+macro_rules! with_dim {
+    ($n:expr, $n_const:ident => $body:expr) => {
+        match $n {
+            1 => {
+                const $n_const: usize = 1;
+                $body
+            }
+            2 => {
+                const $n_const: usize = 2;
+                $body
+            }
+            3 => {
+                const $n_const: usize = 3;
+                $body
+            }
+            4 => {
+                const $n_const: usize = 4;
+                $body
+            }
+            5 => {
+                const $n_const: usize = 5;
+                $body
+            }
+            6 => {
+                const $n_const: usize = 6;
+                $body
+            }
+            7 => {
+                const $n_const: usize = 7;
+                $body
+            }
+            8 => {
+                const $n_const: usize = 8;
+                $body
+            }
+            9 => {
+                const $n_const: usize = 9;
+                $body
+            }
+            10 => {
+                const $n_const: usize = 10;
+                $body
+            }
+            11 => {
+                const $n_const: usize = 11;
+                $body
+            }
+            12 => {
+                const $n_const: usize = 12;
+                $body
+            }
+            13 => {
+                const $n_const: usize = 13;
+                $body
+            }
+            14 => {
+                const $n_const: usize = 14;
+                $body
+            }
+            15 => {
+                const $n_const: usize = 15;
+                $body
+            }
+            _ => {
+                const $n_const: usize = N_MAX;
+                $body
+            }
+        }
+    };
+}
 
 /// Consecutive singular iteration matrices tolerated (halving h each time) before failing.
 const MAX_SINGULAR: u32 = 5;
@@ -118,13 +194,23 @@ impl Rosenbrock {
         let n = sys.dim();
         self.check_arguments(n, *t, x, t_end)?;
         let mut work = SolverStats::default();
-        let result = match self.opts.method {
-            Method::Rodas4 => self.integrate(&Rodas4Method, sys, n, t, x, t_end, &mut work),
-            Method::Ros34Pw2 => {
-                let method = Ros34Pw2Method(transformed());
-                self.integrate(&method, sys, n, t, x, t_end, &mut work)
-            }
-            Method::Rodas4Classic => self.integrate(&ClassicMethod, sys, n, t, x, t_end, &mut work),
+        let result = if t_end == *t || n == 0 {
+            *t = t_end;
+            Ok((0.0, 0.0))
+        } else {
+            const _: () = assert!(N_MAX == 16, "with_dim! lists the sizes 1..=16");
+            with_dim!(n, N => match self.opts.method {
+                Method::Rodas4 => {
+                    self.integrate::<_, _, N>(&Rodas4Method, sys, t, x, t_end, &mut work)
+                }
+                Method::Ros34Pw2 => {
+                    let method = Ros34Pw2Method(transformed());
+                    self.integrate::<_, _, N>(&method, sys, t, x, t_end, &mut work)
+                }
+                Method::Rodas4Classic => {
+                    self.integrate::<_, _, N>(&ClassicMethod, sys, t, x, t_end, &mut work)
+                }
+            })
         };
         self.stats.add(&work);
         result.map(|(h_min_used, h_max_used)| StepReport {
@@ -189,22 +275,29 @@ impl Rosenbrock {
             });
         }
         self.check_arguments(n, t, x, t + h)?;
+        if n == 0 {
+            return Ok(());
+        }
         let mut work = SolverStats::default();
-        let result = match self.opts.method {
-            Method::Rodas4 => self.one_step(&Rodas4Method, sys, t, x, h, y4, y3, &mut work),
+        let result = with_dim!(n, N => match self.opts.method {
+            Method::Rodas4 => {
+                self.one_step::<_, _, N>(&Rodas4Method, sys, t, x, h, y4, y3, &mut work)
+            }
             Method::Ros34Pw2 => {
                 let method = Ros34Pw2Method(transformed());
-                self.one_step(&method, sys, t, x, h, y4, y3, &mut work)
+                self.one_step::<_, _, N>(&method, sys, t, x, h, y4, y3, &mut work)
             }
-            Method::Rodas4Classic => self.one_step(&ClassicMethod, sys, t, x, h, y4, y3, &mut work),
-        };
+            Method::Rodas4Classic => {
+                self.one_step::<_, _, N>(&ClassicMethod, sys, t, x, h, y4, y3, &mut work)
+            }
+        });
         self.stats.add(&work);
         result
     }
 
     /// The body of [`Rosenbrock::fixed_step`] for one method.
     #[allow(clippy::too_many_arguments)]
-    fn one_step<M: Scheme, S: OdeSystem>(
+    fn one_step<M: Scheme, S: OdeSystem, const N: usize>(
         &self,
         method: &M,
         sys: &S,
@@ -215,13 +308,13 @@ impl Rosenbrock {
         y3: &mut [f64],
         work: &mut SolverStats,
     ) -> Result<(), SolverError> {
-        let n = sys.dim();
-        let mut xs = [0.0; N_MAX];
-        xs[..n].copy_from_slice(&x[..n]);
-        let lin = linearize(M::POLICY.source, &self.opts, sys, n, t, &xs, work)?;
-        let mut ynew = [0.0; N_MAX];
-        let mut yemb = [0.0; N_MAX];
-        match method.attempt(sys, n, t, &xs, h, &lin, &mut ynew, &mut yemb, work) {
+        let n = N;
+        let mut xs = [0.0; N];
+        xs.copy_from_slice(&x[..n]);
+        let lin = linearize(M::POLICY.source, &self.opts, sys, t, &xs, work)?;
+        let mut ynew = [0.0; N];
+        let mut yemb = [0.0; N];
+        match method.attempt(sys, t, &xs, h, &lin, &mut ynew, &mut yemb, work) {
             Ok(()) => {
                 y4[..n].copy_from_slice(&ynew[..n]);
                 y3[..n].copy_from_slice(&yemb[..n]);
@@ -288,29 +381,25 @@ impl Rosenbrock {
         Ok(())
     }
 
-    /// The step loop of [`Rosenbrock::advance`] for one method; returns the smallest and
-    /// largest accepted step.
+    /// The step loop of [`Rosenbrock::advance`] for one method and `N = sys.dim()` states
+    /// (`*t < t_end`); returns the smallest and largest accepted step.
     #[allow(clippy::too_many_arguments)]
-    fn integrate<M: Scheme, S: OdeSystem>(
+    fn integrate<M: Scheme, S: OdeSystem, const N: usize>(
         &mut self,
         method: &M,
         sys: &S,
-        n: usize,
         t: &mut f64,
         x: &mut [f64],
         t_end: f64,
         work: &mut SolverStats,
     ) -> Result<(f64, f64), SolverError> {
-        if t_end == *t || n == 0 {
-            *t = t_end;
-            return Ok((0.0, 0.0));
-        }
+        let n = N;
         let o = self.opts;
         let b = self.bound;
         let policy = M::POLICY;
-        let mut y = [0.0; N_MAX];
-        y[..n].copy_from_slice(&x[..n]);
-        let mut lin = linearize(policy.source, &o, sys, n, *t, &y, work)?;
+        let mut y = [0.0; N];
+        y.copy_from_slice(&x[..n]);
+        let mut lin = linearize(policy.source, &o, sys, *t, &y, work)?;
         // The work bound's counters (WorkBound): Jacobians by differences in this call,
         // rejections since the last acceptance, attempts and rejections in this window.
         let mut differenced = lin.differenced as u64;
@@ -322,7 +411,7 @@ impl Rosenbrock {
         let mut h = if self.h_next > 0.0 {
             self.h_next
         } else {
-            initial_step(&o, sys, n, *t, &y, &lin.f0, t_end - *t, work)
+            initial_step(&o, sys, *t, &y, &lin.f0, t_end - *t, work)
         };
         h = h.min(o.h_max);
         let (mut h_lo, mut h_hi) = (f64::INFINITY, 0.0f64);
@@ -330,8 +419,8 @@ impl Rosenbrock {
         // The proposal after the first accepted step of this call (see Handover).
         let mut h_first_new = f64::INFINITY;
         let mut singular_count = 0;
-        let mut ynew = [0.0; N_MAX];
-        let mut yemb = [0.0; N_MAX];
+        let mut ynew = [0.0; N];
+        let mut yemb = [0.0; N];
         loop {
             let fail = |this: &mut Self, e: SolverError, h: f64| {
                 this.h_next = h;
@@ -416,11 +505,11 @@ impl Rosenbrock {
                 h = (*t + h) - *t;
             }
             window_attempts += 1;
-            let outcome = method.attempt(sys, n, *t, &y, h, &lin, &mut ynew, &mut yemb, work);
+            let outcome = method.attempt(sys, *t, &y, h, &lin, &mut ynew, &mut yemb, work);
             let err = match outcome {
                 Ok(()) => {
                     singular_count = 0;
-                    error_norm(&o, n, &y, &ynew, &yemb)
+                    error_norm(&o, &y, &ynew, &yemb)
                 }
                 Err(Attempt::NonFinite) => f64::INFINITY,
                 Err(Attempt::Singular) => {
@@ -457,16 +546,10 @@ impl Rosenbrock {
             // state outside the model's domain) rejects the step like a bad stage.
             let mut next_lin = None;
             if err <= 1.0 && !last {
-                let next = policy.jacobian.at_new_point(
-                    policy.source,
-                    &o,
-                    sys,
-                    n,
-                    *t + h,
-                    &ynew,
-                    &lin,
-                    work,
-                );
+                let next =
+                    policy
+                        .jacobian
+                        .at_new_point(policy.source, &o, sys, *t + h, &ynew, &lin, work);
                 match next {
                     Ok(l) => {
                         differenced += l.differenced as u64;
@@ -486,8 +569,8 @@ impl Rosenbrock {
                 work.steps += 1;
                 h_lo = h_lo.min(h);
                 h_hi = h_hi.max(h);
-                y[..n].copy_from_slice(&ynew[..n]);
-                x[..n].copy_from_slice(&ynew[..n]);
+                y = ynew;
+                x[..n].copy_from_slice(&ynew);
                 if last {
                     *t = t_end;
                     // A step clipped to land on t_end says little about the step the
@@ -524,7 +607,7 @@ impl Rosenbrock {
                 if !jac_fresh {
                     // The kept Jacobian is from an earlier point: renew it before the retry,
                     // in case it is what failed (a contact closing, a saturation).
-                    lin = linearize(policy.source, &o, sys, n, *t, &y, work)?;
+                    lin = linearize(policy.source, &o, sys, *t, &y, work)?;
                     differenced += lin.differenced as u64;
                     jac_fresh = true;
                 }

@@ -3,14 +3,15 @@
 //! method forms a new one.
 use crate::options::SolverOptions;
 use crate::report::{SolverError, SolverStats};
-use crate::system::{Matrix, OdeSystem, Vector, N_MAX};
+use crate::system::OdeSystem;
 
-/// The Jacobian data of a point, reused by every step attempt from that point.
-pub(crate) struct Linearization {
-    pub(crate) f0: Vector,
-    pub(crate) jac: Matrix,
+/// The Jacobian data of a point, reused by every step attempt from that point, for a
+/// system of `N` states.
+pub(crate) struct Linearization<const N: usize> {
+    pub(crate) f0: [f64; N],
+    pub(crate) jac: [[f64; N]; N],
     /// `df/dt`, zero for an autonomous system.
-    pub(crate) f_t: Vector,
+    pub(crate) f_t: [f64; N],
     /// Whether `jac` was formed here by differences (what the work bound counts).
     pub(crate) differenced: bool,
 }
@@ -42,20 +43,19 @@ impl JacobianPolicy {
     /// The linearization at a newly reached point `(t, y)`, given the one of the point
     /// before. A non-finite value there rejects the step that reached it.
     #[allow(clippy::too_many_arguments)]
-    pub(crate) fn at_new_point<S: OdeSystem>(
+    pub(crate) fn at_new_point<S: OdeSystem, const N: usize>(
         self,
         source: Source,
         opts: &SolverOptions,
         sys: &S,
-        n: usize,
         t: f64,
-        y: &Vector,
-        old: &Linearization,
+        y: &[f64; N],
+        old: &Linearization<N>,
         work: &mut SolverStats,
-    ) -> Result<Linearization, SolverError> {
+    ) -> Result<Linearization<N>, SolverError> {
         match self {
-            JacobianPolicy::FreshPerStep => linearize(source, opts, sys, n, t, y, work),
-            JacobianPolicy::KeepOverCall => refresh_f(sys, n, t, y, old, work),
+            JacobianPolicy::FreshPerStep => linearize(source, opts, sys, t, y, work),
+            JacobianPolicy::KeepOverCall => refresh_f(sys, t, y, old, work),
         }
     }
 
@@ -67,28 +67,28 @@ impl JacobianPolicy {
 
 /// `f`, `df/dx` (from `source`) and `df/dt` at `(t, y)`. A non-finite value here means the
 /// point itself is bad.
-pub(crate) fn linearize<S: OdeSystem>(
+pub(crate) fn linearize<S: OdeSystem, const N: usize>(
     source: Source,
     opts: &SolverOptions,
     sys: &S,
-    n: usize,
     t: f64,
-    y: &Vector,
+    y: &[f64; N],
     work: &mut SolverStats,
-) -> Result<Linearization, SolverError> {
+) -> Result<Linearization<N>, SolverError> {
+    let n = N;
     let mut lin = Linearization {
-        f0: [0.0; N_MAX],
-        jac: [[0.0; N_MAX]; N_MAX],
-        f_t: [0.0; N_MAX],
+        f0: [0.0; N],
+        jac: [[0.0; N]; N],
+        f_t: [0.0; N],
         differenced: false,
     };
     if source == Source::System
-        && sys.linearization(
+        && sys.linearization_rows(
             t,
-            &y[..n],
-            &mut lin.f0[..n],
-            &mut lin.jac,
-            &mut lin.f_t[..n],
+            &y[..],
+            &mut lin.f0[..],
+            lin.jac.as_flattened_mut(),
+            &mut lin.f_t[..],
         )
     {
         work.rhs_evals += 1;
@@ -108,8 +108,8 @@ pub(crate) fn linearize<S: OdeSystem>(
         return Err(SolverError::NonFinite { t });
     }
     work.jac_evals += 1;
-    let mut f1 = [0.0; N_MAX];
-    if !sys.jacobian(t, &y[..n], &mut lin.jac) {
+    let mut f1 = [0.0; N];
+    if !sys.jacobian_rows(t, &y[..], lin.jac.as_flattened_mut()) {
         lin.differenced = true;
         let sqrt_eps = f64::EPSILON.sqrt();
         let mut yp = *y;
@@ -146,16 +146,16 @@ pub(crate) fn linearize<S: OdeSystem>(
 }
 
 /// `f` at a new point with the Jacobian and `df/dt` of `old` kept (the W-method's).
-fn refresh_f<S: OdeSystem>(
+fn refresh_f<S: OdeSystem, const N: usize>(
     sys: &S,
-    n: usize,
     t: f64,
-    y: &Vector,
-    old: &Linearization,
+    y: &[f64; N],
+    old: &Linearization<N>,
     work: &mut SolverStats,
-) -> Result<Linearization, SolverError> {
+) -> Result<Linearization<N>, SolverError> {
+    let n = N;
     let mut lin = Linearization {
-        f0: [0.0; N_MAX],
+        f0: [0.0; N],
         jac: old.jac,
         f_t: old.f_t,
         differenced: false,

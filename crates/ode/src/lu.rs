@@ -5,6 +5,11 @@
 //! allocate nothing. Doolittle form: after [`lu_factor`], the strict lower triangle holds the
 //! multipliers of L (unit diagonal implied) and the upper triangle holds U; `piv[k]` is the
 //! row swapped with row `k` at elimination step `k`.
+//!
+//! The integrator itself uses [`factor`] and [`solve`], the same elimination on a matrix of
+//! exactly `N x N` (its state count, a compile-time size): the same pivots in the same
+//! order and the same operations, so the same bits, without the loops over a run-time `n`
+//! inside an [`N_MAX`] square.
 use crate::system::{Matrix, Vector, N_MAX};
 
 /// The matrix is singular to working precision (a zero or non-finite pivot).
@@ -86,6 +91,69 @@ pub fn lu_solve(a: &Matrix, n: usize, piv: &[usize; N_MAX], b: &mut Vector) {
     for k in (0..n).rev() {
         let mut s = b[k];
         for j in (k + 1)..n {
+            s -= a[k][j] * b[j];
+        }
+        b[k] = s / a[k][k];
+    }
+}
+
+/// [`lu_factor`] on an `N x N` matrix (all of it).
+pub(crate) fn factor<const N: usize>(
+    a: &mut [[f64; N]; N],
+    piv: &mut [usize; N],
+) -> Result<(), LuError> {
+    for k in 0..N {
+        let mut p = k;
+        let mut big = a[k][k].abs();
+        for i in (k + 1)..N {
+            let v = a[i][k].abs();
+            if v > big {
+                big = v;
+                p = i;
+            }
+        }
+        if big == 0.0 || !big.is_finite() {
+            return Err(LuError);
+        }
+        piv[k] = p;
+        if p != k {
+            a.swap(p, k);
+        }
+        let inv = 1.0 / a[k][k];
+        let (top, bottom) = a.split_at_mut(k + 1);
+        let row_k = &top[k];
+        for row_i in bottom.iter_mut() {
+            let m = row_i[k] * inv;
+            row_i[k] = m;
+            if m != 0.0 {
+                for j in (k + 1)..N {
+                    row_i[j] -= m * row_k[j];
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// [`lu_solve`] for a matrix factored by [`factor`].
+pub(crate) fn solve<const N: usize>(a: &[[f64; N]; N], piv: &[usize; N], b: &mut [f64; N]) {
+    for k in 0..N {
+        let p = piv[k];
+        if p != k {
+            b.swap(p, k);
+        }
+    }
+    for k in 0..N {
+        let bk = b[k];
+        if bk != 0.0 {
+            for i in (k + 1)..N {
+                b[i] -= a[i][k] * bk;
+            }
+        }
+    }
+    for k in (0..N).rev() {
+        let mut s = b[k];
+        for j in (k + 1)..N {
             s -= a[k][j] * b[j];
         }
         b[k] = s / a[k][k];
@@ -177,5 +245,40 @@ mod tests {
         b[1] = 8.0;
         lu_solve(&a, 2, &piv, &mut b);
         assert_eq!((b[0], b[1]), (1.0, 2.0));
+    }
+
+    #[test]
+    fn the_fixed_size_form_gives_the_same_bits() {
+        // The integrator's N x N elimination against the leading-block one, on a matrix
+        // that needs interchanges: same pivots, same factors, same solution, bit for bit.
+        const N: usize = 7;
+        let mut g = test_support::rng::Lcg(777);
+        let mut a0 = [[0.0; N_MAX]; N_MAX];
+        let mut a7 = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..N {
+                let v = g.uniform(-1.0, 1.0) * if j == 3 { 1e6 } else { 1.0 };
+                a0[i][j] = v;
+                a7[i][j] = v;
+            }
+        }
+        let (mut piv0, mut piv7) = ([0; N_MAX], [0; N]);
+        lu_factor(&mut a0, N, &mut piv0).unwrap();
+        factor(&mut a7, &mut piv7).unwrap();
+        assert_eq!(&piv0[..N], &piv7[..]);
+        assert!((0..N).any(|k| piv7[k] != k));
+        let (mut b0, mut b7) = ([0.0; N_MAX], [0.0; N]);
+        for i in 0..N {
+            assert_eq!(&a0[i][..N], &a7[i][..]);
+            b0[i] = g.uniform(-1.0, 1.0);
+            b7[i] = b0[i];
+        }
+        lu_solve(&a0, N, &piv0, &mut b0);
+        solve(&a7, &piv7, &mut b7);
+        for i in 0..N {
+            assert_eq!(b0[i].to_bits(), b7[i].to_bits());
+        }
+        let mut z = [[1.0, 2.0], [2.0, 4.0]];
+        assert_eq!(factor(&mut z, &mut [0; 2]), Err(LuError));
     }
 }

@@ -14,15 +14,16 @@
 //! sit at `t + h` (stiff accuracy), which is what makes the method L-stable and free of
 //! order reduction on strongly damped modes.
 //!
-//! Everything lives on the stack in arrays of [`N_MAX`]; loops run over `sys.dim()` only.
+//! Everything lives on the stack in arrays of exactly `sys.dim()` states (`N`, a
+//! compile-time size: one compiled copy per state count).
 //!
 //! The method's policies: a fresh linearization at every step (the system's own if it has
 //! one), equal steps to the end of a call, the first step's proposal handed on.
 use crate::linearize::{all_finite, JacobianPolicy, Linearization, Source};
-use crate::lu::lu_solve;
+use crate::lu::solve;
 use crate::report::SolverStats;
 use crate::scheme::{factor_iteration_matrix, Attempt, Handover, Landing, Policy, Scheme};
-use crate::system::{OdeSystem, Vector, N_MAX};
+use crate::system::OdeSystem;
 
 const GAMMA: f64 = 0.25;
 /// Stage times as fractions of the step.
@@ -114,45 +115,42 @@ impl Scheme for Rodas4Method {
         handover: Handover::CappedByFirstStep,
     };
     const EXPONENT: f64 = 0.25;
-    fn attempt<S: OdeSystem>(
+    fn attempt<S: OdeSystem, const N: usize>(
         &self,
         sys: &S,
-        n: usize,
         t: f64,
-        y: &Vector,
+        y: &[f64; N],
         h: f64,
-        lin: &Linearization,
-        ynew: &mut Vector,
-        yemb: &mut Vector,
+        lin: &Linearization<N>,
+        ynew: &mut [f64; N],
+        yemb: &mut [f64; N],
         work: &mut SolverStats,
     ) -> Result<(), Attempt> {
-        step(sys, n, t, y, h, lin, ynew, yemb, work)
+        step(sys, t, y, h, lin, ynew, yemb, work)
     }
 }
 
 /// One Rodas4 step of size `h`: the new solution in `ynew`, the embedded one in `yemb`.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn step<S: OdeSystem>(
+pub(crate) fn step<S: OdeSystem, const N: usize>(
     sys: &S,
-    n: usize,
     t: f64,
-    y: &Vector,
+    y: &[f64; N],
     h: f64,
-    lin: &Linearization,
-    ynew: &mut Vector,
-    yemb: &mut Vector,
+    lin: &Linearization<N>,
+    ynew: &mut [f64; N],
+    yemb: &mut [f64; N],
     work: &mut SolverStats,
 ) -> Result<(), Attempt> {
-    let mut e = [[0.0; N_MAX]; N_MAX];
-    let mut piv = [0usize; N_MAX];
-    factor_iteration_matrix(&lin.jac, n, GAMMA * h, &mut e, &mut piv, work)?;
+    let n = N;
+    let (e, piv) = factor_iteration_matrix(&lin.jac, GAMMA * h, work)?;
 
-    let mut k = [[0.0; N_MAX]; 6];
-    let mut arg = [0.0; N_MAX];
-    let mut rhs = [0.0; N_MAX];
+    let mut k = [[0.0; N]; 6];
+    let mut arg = [0.0; N];
+    let mut rhs = [0.0; N];
     for s in 0..6 {
         if s == 0 {
-            rhs[..n].copy_from_slice(&lin.f0[..n]);
+            rhs = lin.f0;
         } else {
             for i in 0..n {
                 let mut v = y[i];
@@ -175,7 +173,7 @@ pub(crate) fn step<S: OdeSystem>(
             }
             rhs[i] = v;
         }
-        lu_solve(&e, n, &piv, &mut rhs);
+        solve(&e, &piv, &mut rhs);
         k[s] = rhs;
     }
     // `arg` is now the stage-6 argument: the embedded solution.

@@ -24,10 +24,10 @@
 //! call, the first step's proposal handed on. This module is public as `ode::rosw` for its
 //! published coefficients.
 use crate::linearize::{all_finite, JacobianPolicy, Linearization, Source};
-use crate::lu::lu_solve;
+use crate::lu::solve;
 use crate::report::SolverStats;
 use crate::scheme::{factor_iteration_matrix, Attempt, Handover, Landing, Policy, Scheme};
-use crate::system::{OdeSystem, Vector, N_MAX};
+use crate::system::OdeSystem;
 
 /// Number of stages.
 pub const STAGES: usize = 4;
@@ -161,47 +161,44 @@ impl Scheme for Ros34Pw2Method {
         handover: Handover::CappedByFirstStep,
     };
     const EXPONENT: f64 = 1.0 / 3.0;
-    fn attempt<S: OdeSystem>(
+    fn attempt<S: OdeSystem, const N: usize>(
         &self,
         sys: &S,
-        n: usize,
         t: f64,
-        y: &Vector,
+        y: &[f64; N],
         h: f64,
-        lin: &Linearization,
-        ynew: &mut Vector,
-        yemb: &mut Vector,
+        lin: &Linearization<N>,
+        ynew: &mut [f64; N],
+        yemb: &mut [f64; N],
         work: &mut SolverStats,
     ) -> Result<(), Attempt> {
-        step(&self.0, sys, n, t, y, h, lin, ynew, yemb, work)
+        step(&self.0, sys, t, y, h, lin, ynew, yemb, work)
     }
 }
 
 /// One ROS34PW2 step of size `h` from `(t, y)` with the matrix `lin.jac` (any W) and
 /// `f(t, y) = lin.f0`: the order-3 solution in `ynew`, the embedded one in `yemb`.
 #[allow(clippy::too_many_arguments)]
-fn step<S: OdeSystem>(
+fn step<S: OdeSystem, const N: usize>(
     tr: &Transformed,
     sys: &S,
-    n: usize,
     t: f64,
-    y: &Vector,
+    y: &[f64; N],
     h: f64,
-    lin: &Linearization,
-    ynew: &mut Vector,
-    yemb: &mut Vector,
+    lin: &Linearization<N>,
+    ynew: &mut [f64; N],
+    yemb: &mut [f64; N],
     work: &mut SolverStats,
 ) -> Result<(), Attempt> {
-    let mut e = [[0.0; N_MAX]; N_MAX];
-    let mut piv = [0usize; N_MAX];
-    factor_iteration_matrix(&lin.jac, n, GAMMA * h, &mut e, &mut piv, work)?;
+    let n = N;
+    let (e, piv) = factor_iteration_matrix(&lin.jac, GAMMA * h, work)?;
 
-    let mut u = [[0.0; N_MAX]; STAGES];
-    let mut arg = [0.0; N_MAX];
-    let mut rhs = [0.0; N_MAX];
+    let mut u = [[0.0; N]; STAGES];
+    let mut arg = [0.0; N];
+    let mut rhs = [0.0; N];
     for s in 0..STAGES {
         if s == 0 {
-            rhs[..n].copy_from_slice(&lin.f0[..n]);
+            rhs = lin.f0;
         } else {
             for i in 0..n {
                 let mut v = y[i];
@@ -224,7 +221,7 @@ fn step<S: OdeSystem>(
             }
             rhs[i] = v;
         }
-        lu_solve(&e, n, &piv, &mut rhs);
+        solve(&e, &piv, &mut rhs);
         u[s] = rhs;
     }
     for i in 0..n {

@@ -2,9 +2,9 @@
 //! step-size controller, and its policies. The core ([`crate::integrator`]) knows no
 //! tableau; a method knows no step loop.
 use crate::linearize::{JacobianPolicy, Linearization, Source};
-use crate::lu::lu_factor;
+use crate::lu::factor;
 use crate::report::SolverStats;
-use crate::system::{Matrix, OdeSystem, Vector, N_MAX};
+use crate::system::OdeSystem;
 
 /// One Rosenbrock method: a tableau and the policies it is run with.
 pub(crate) trait Scheme {
@@ -15,17 +15,17 @@ pub(crate) trait Scheme {
     const EXPONENT: f64;
     /// One step of size `h` from `(t, y)` with the linearization `lin` of that point (or, for
     /// a W-method, of an earlier one): the new solution in `ynew`, the embedded one in `yemb`.
+    /// `N` is the system's `dim()`.
     #[allow(clippy::too_many_arguments)]
-    fn attempt<S: OdeSystem>(
+    fn attempt<S: OdeSystem, const N: usize>(
         &self,
         sys: &S,
-        n: usize,
         t: f64,
-        y: &Vector,
+        y: &[f64; N],
         h: f64,
-        lin: &Linearization,
-        ynew: &mut Vector,
-        yemb: &mut Vector,
+        lin: &Linearization<N>,
+        ynew: &mut [f64; N],
+        yemb: &mut [f64; N],
         work: &mut SolverStats,
     ) -> Result<(), Attempt>;
 }
@@ -72,22 +72,22 @@ pub(crate) enum Attempt {
 }
 
 /// Forms and factors the iteration matrix `E = I / (gamma h) - J` of a Rosenbrock step,
-/// counting the factorization.
-pub(crate) fn factor_iteration_matrix(
-    jac: &Matrix,
-    n: usize,
+/// counting the factorization. Returns the factors and the pivots.
+pub(crate) fn factor_iteration_matrix<const N: usize>(
+    jac: &[[f64; N]; N],
     gamma_h: f64,
-    e: &mut Matrix,
-    piv: &mut [usize; N_MAX],
     work: &mut SolverStats,
-) -> Result<(), Attempt> {
+) -> Result<([[f64; N]; N], [usize; N]), Attempt> {
     let diag = 1.0 / gamma_h;
-    for i in 0..n {
-        for j in 0..n {
-            e[i][j] = -jac[i][j];
+    let mut e = *jac;
+    for i in 0..N {
+        for j in 0..N {
+            e[i][j] = -e[i][j];
         }
         e[i][i] += diag;
     }
+    let mut piv = [0usize; N];
     work.lu_decomps += 1;
-    lu_factor(e, n, piv).map_err(|_| Attempt::Singular)
+    factor(&mut e, &mut piv).map_err(|_| Attempt::Singular)?;
+    Ok((e, piv))
 }

@@ -1,5 +1,11 @@
 //! What the integrator integrates: a system `dx/dt = f(t, x)` of at most [`N_MAX`] states
 //! on stack arrays, and the optional pieces of its linearization it can supply.
+//!
+//! The integrator works on arrays of exactly `dim()` states (one compiled copy per size), so
+//! a system that writes its Jacobian through [`OdeSystem::linearization_rows`] or
+//! [`OdeSystem::jacobian_rows`] (a dense `dim() x dim()` block) costs no zeroing or copying
+//! of an [`N_MAX`] square matrix; the [`Matrix`] forms stay for the systems written against
+//! them (the defaults of the row forms call them).
 
 /// Largest number of states the integrator handles (the servovalve uses fewer; the rest is
 /// room for the extensions of `effects.md`).
@@ -46,5 +52,45 @@ pub trait OdeSystem {
     ) -> bool {
         let _ = (t, x, dxdt, jac, f_t);
         false
+    }
+    /// [`OdeSystem::jacobian`] into a dense row-major `dim() x dim()` block
+    /// (`jac[i * dim() + j] = df_i/dx_j`), all zeros on entry. The default calls
+    /// [`OdeSystem::jacobian`] with a zeroed [`Matrix`] and copies its leading block; a
+    /// system that overrides this must give the same values.
+    fn jacobian_rows(&self, t: f64, x: &[f64], jac: &mut [f64]) -> bool {
+        let n = self.dim();
+        let mut m = [[0.0; N_MAX]; N_MAX];
+        if !self.jacobian(t, x, &mut m) {
+            return false;
+        }
+        copy_block(&m, n, jac);
+        true
+    }
+    /// [`OdeSystem::linearization`] with the Jacobian into a dense row-major
+    /// `dim() x dim()` block as [`OdeSystem::jacobian_rows`] (zeros on entry). The default
+    /// calls [`OdeSystem::linearization`] with a zeroed [`Matrix`] and copies its leading
+    /// block; a system that overrides this must give the same values.
+    fn linearization_rows(
+        &self,
+        t: f64,
+        x: &[f64],
+        dxdt: &mut [f64],
+        jac: &mut [f64],
+        f_t: &mut [f64],
+    ) -> bool {
+        let n = self.dim();
+        let mut m = [[0.0; N_MAX]; N_MAX];
+        if !self.linearization(t, x, dxdt, &mut m, f_t) {
+            return false;
+        }
+        copy_block(&m, n, jac);
+        true
+    }
+}
+
+/// The leading `n x n` block of `m` into the row-major slice `out` (`n * n` long).
+fn copy_block(m: &Matrix, n: usize, out: &mut [f64]) {
+    for (row, dst) in m.iter().zip(out.chunks_exact_mut(n.max(1))).take(n) {
+        dst.copy_from_slice(&row[..n]);
     }
 }

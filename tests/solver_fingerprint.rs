@@ -4,7 +4,8 @@
 //! the counters after each co-simulation step folded into one hash per run.
 //!
 //! The expected values were recorded by running this file against the solver as it was
-//! before its layering (commit 36da819), not against the code it checks; the solver-only
+//! before its layering (commit 36da819), not against the code it checks, and re-recorded
+//! where a change moved the last bits on purpose (see `RECORDED`); the solver-only
 //! fingerprint is `crates/ode/tests/fingerprint.rs`. Deterministic: no timing, no threads.
 
 use servovalve::params::Parameters;
@@ -59,47 +60,57 @@ fn run(method: Method, port_mode: i32) -> (u64, [u64; 5]) {
     )
 }
 
-/// Recorded from commit 36da819: method, port mode, hash, counters. One entry is newer:
-/// Rodas4 in `port_mode = 2` has used the analytic Jacobian through the four-port solve
-/// since f9780ce (issue 18, F2), so its right-hand-side count halved (26 804 to 12 867) and
-/// the last bits moved, with the same steps, rejections, Jacobians and LUs; the methods that
-/// still difference in mode 2 reproduce 36da819 bit for bit.
+/// Method, port mode, hash, counters. Recorded from commit 36da819 (the solver before its
+/// layering) up to issue 20: Rodas4 in `port_mode = 2` had used the analytic Jacobian
+/// through the four-port solve since f9780ce (issue 18, F2), its right-hand-side count
+/// halved (26 804 to 12 867), same steps, rejections, Jacobians and LUs. Re-recorded for
+/// issue 20 (item 2, per-step cost), where the drain pressure's Newton solve starts from
+/// the closed-form root of the unregularized orifice laws (two corrections instead of
+/// three; `Assembly::drain_pressure`, checked within 16 ulps of a bisected root by its own
+/// test): P_E moves by a few ulps, so every run's last bits moved. Compared with the runs
+/// of the build before (the integrator's fixed-size rewrite of the same issue, itself
+/// bit-identical to 36da819 + f9780ce) state by state over the 200 steps: Rodas4 and
+/// ROS34PW2 (modes 0 and 2) with the same counters and states within 2.1e-12 of their
+/// scales, P_E within 7.5e-15 relative; Rodas4Classic's difference Jacobian turns the ulps
+/// into one rejection more (mode 0: 455 to 456, 26 495 to 26 500 rhs) or fewer (mode 2:
+/// 449 to 448), a different step sequence, so its states differ within its tolerance
+/// (1.5e-6 of their scales at rtol 1e-6).
 const RECORDED: &[(Method, i32, u64, [u64; 5])] = &[
     (
         Method::Rodas4,
         0,
-        0x06594e40ea2a9fc5,
+        0x694ad72db4d5a450,
         [2013, 206, 13109, 2013, 2219],
     ),
     (
         Method::Rodas4,
         2,
-        0xb9179c19e27e57d8,
+        0x70ec3da4c1141645,
         [1991, 184, 12867, 1991, 2175],
     ),
     (
         Method::Ros34Pw2,
         0,
-        0x05e554b9a35d1a02,
+        0xd57aedab40d840d0,
         [5012, 81, 22260, 271, 5093],
     ),
     (
         Method::Ros34Pw2,
         2,
-        0x6091d1eb69807a42,
+        0x7525a1ce5995c9ea,
         [4980, 85, 22176, 275, 5065],
     ),
     (
         Method::Rodas4Classic,
         0,
-        0x6ee982d389772790,
-        [1863, 455, 26495, 1863, 2318],
+        0x39b80f4b29045679,
+        [1863, 456, 26500, 1863, 2319],
     ),
     (
         Method::Rodas4Classic,
         2,
-        0xc3a6c7106b8ba590,
-        [1826, 449, 25984, 1826, 2275],
+        0x986ef25e85e65fc3,
+        [1826, 448, 25979, 1826, 2274],
     ),
 ];
 

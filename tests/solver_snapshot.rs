@@ -24,10 +24,13 @@ const SNAPSHOT: [(Method, Option<f64>, [u64; 5]); 3] = [
         Some(1e-6),
         [10_063, 1_072, 65_739, 10_063, 11_135],
     ),
+    // Rodas4Classic's difference Jacobian turns the few-ulp change of the drain pressure's
+    // start (issue 20, item 2) into 3 steps and 3 rejections more (was 9 303, 2 297,
+    // 132 425, 9 303, 11 600); Rodas4's counts did not move.
     (
         Method::Rodas4Classic,
         Some(1e-6),
-        [9_303, 2_297, 132_425, 9_303, 11_600],
+        [9_306, 2_300, 132_479, 9_306, 11_606],
     ),
     (Method::Rodas4, None, [1_119, 20, 6_815, 1_119, 1_139]),
 ];

@@ -164,7 +164,11 @@ impl Assembly {
     /// The drain pressure P_E of eq. (5): the root of `Q_LE + Q_RE - Q_ET`, which is strictly
     /// decreasing in P_E, by Newton's method safeguarded with bisection on the bracket
     /// spanned by P_T, P_L and P_R. Deterministic: the start point depends only on the
-    /// arguments.
+    /// arguments. It is the root of the unregularized orifice laws with both chambers above
+    /// the drain (`a_L sqrt(p_L - P) + a_R sqrt(p_R - P) = a_d sqrt(P - p_T)`, squared
+    /// twice: a quadratic in `P - p_T`, `drain_start`), which the regularization of
+    /// [`sqrt_pm`] moves by a fraction `(DP_REG / dp)^2 / 4` of the drops, so that two
+    /// Newton corrections reach the last bits where the old drain-limited estimate took three.
     #[allow(non_snake_case)]
     pub fn drain_pressure(&self, p_L: f64, p_R: f64, p_T: f64, gap_L: f64, gap_R: f64) -> f64 {
         let k = (2.0 / self.p.rho).sqrt();
@@ -186,13 +190,18 @@ impl Assembly {
         if hi - lo <= 0.0 {
             return lo;
         }
-        // Start from the drain-limited estimate: both nozzles at the mean chamber pressure.
-        let a_n = a_l + a_r;
-        let pm = 0.5 * (p_L + p_R);
-        let mut x = if a_n + a_d > 0.0 {
-            p_T + (pm - p_T) * a_n * a_n / (a_n * a_n + a_d * a_d)
-        } else {
-            p_T
+        let mut x = match drain_start(a_l, a_r, a_d, p_L - p_T, p_R - p_T) {
+            Some(u) => p_T + u,
+            None => {
+                // The drain-limited estimate: both nozzles at the mean chamber pressure.
+                let a_n = a_l + a_r;
+                let pm = 0.5 * (p_L + p_R);
+                if a_n + a_d > 0.0 {
+                    p_T + (pm - p_T) * a_n * a_n / (a_n * a_n + a_d * a_d)
+                } else {
+                    p_T
+                }
+            }
         };
         x = x.clamp(lo, hi);
         for _ in 0..100 {
@@ -732,6 +741,36 @@ impl Assembly {
     }
 }
 
+/// The drain pressure above tank, `u = P_E - p_T`, of the unregularized laws with both
+/// chambers above the drain (`l = p_L - p_T > 0`, `r = p_R - p_T > 0`):
+/// `a_l sqrt(l - u) + a_r sqrt(r - u) = a_d sqrt(u)`. Squared twice (with `A = a_l^2`,
+/// `B = a_r^2`, `C = a_d^2`, `S = A + B + C`, `K = A l + B r`):
+/// `(S u - K)^2 = 4 A B (l - u)(r - u)`, a quadratic whose larger root is the one of the
+/// sum (the smaller belongs to `a_l sqrt(l - u) - a_r sqrt(r - u)`). None outside that
+/// regime (a chamber at or below tank, no drain) or if the root is not in `[0, min(l, r)]`:
+/// the caller starts elsewhere.
+fn drain_start(a_l: f64, a_r: f64, a_d: f64, l: f64, r: f64) -> Option<f64> {
+    if !(l > 0.0 && r > 0.0 && a_d > 0.0) {
+        return None;
+    }
+    // Scaled to the sum of the areas (the root does not depend on the scale).
+    let w = 1.0 / (a_l + a_r + a_d);
+    let (a, b, c) = ((a_l * w).powi(2), (a_r * w).powi(2), (a_d * w).powi(2));
+    let s = a + b + c;
+    let kk = a * l + b * r;
+    let ab4 = 4.0 * a * b;
+    // alpha u^2 - 2 beta u + gamma = 0.
+    let alpha = s * s - ab4;
+    let beta = s * kk - 0.5 * ab4 * (l + r);
+    let gamma = kk * kk - ab4 * l * r;
+    let disc = beta * beta - alpha * gamma;
+    if !(alpha > 0.0 && disc >= 0.0) {
+        return None;
+    }
+    let u = (beta + disc.sqrt()) / alpha;
+    (u.is_finite() && u >= 0.0 && u <= l.min(r)).then_some(u)
+}
+
 /// Instantaneous powers of the energy audit (W).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Power {
@@ -741,4 +780,56 @@ pub struct Power {
     pub dissipated: f64,
     /// Created by the modulated chamber law (see [`Assembly::power`]).
     pub modulated_c: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params;
+
+    /// The drain pressure against bisection on the sign of the residual to the last bit
+    /// (an oracle that shares only the residual's laws with the Newton solve): over chamber
+    /// pressures above and below tank and gaps from closed to wide open, the solve lands
+    /// within a few ulps of the root.
+    #[test]
+    #[allow(non_snake_case)]
+    fn drain_pressure_is_the_root_to_the_last_bits() {
+        let p = Parameters::default();
+        let d = params::check(&p).unwrap();
+        let asm = Assembly::new(p, d, Layout::new(&p, false));
+        let mut g = test_support::rng::Lcg(2010);
+        let k = (2.0 / asm.p.rho).sqrt();
+        for case in 0..4000 {
+            let p_T = g.uniform(0.5e5, 5e5);
+            let span = if case % 4 == 0 { 2e5 } else { 200e5 };
+            // Absolute chamber pressures from (near) vacuum to above supply.
+            let p_L = (p_T + g.uniform(-0.1, 1.0) * span).max(1e3);
+            let p_R = (p_T + g.uniform(-0.1, 1.0) * span).max(1e3);
+            let gap = |g: &mut test_support::rng::Lcg| (g.uniform(-0.2, 2.0) * p.x_f0).max(0.0);
+            let (gap_L, gap_R) = (gap(&mut g), gap(&mut g));
+            let pe = asm.drain_pressure(p_L, p_R, p_T, gap_L, gap_R);
+            let a_l = curtain_area(p.C_df, p.d_n, gap_L) * k;
+            let a_r = curtain_area(p.C_df, p.d_n, gap_R) * k;
+            let a_d = asm.drain.cd_area * k;
+            let res =
+                |x: f64| a_l * sqrt_pm(p_L - x) + a_r * sqrt_pm(p_R - x) - a_d * sqrt_pm(x - p_T);
+            let (mut lo, mut hi) = (p_T.min(p_L).min(p_R), p_T.max(p_L).max(p_R));
+            loop {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                if res(mid) > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            let ulps = (pe - lo).abs() / (f64::EPSILON * lo.abs());
+            assert!(
+                ulps <= 16.0,
+                "case {case}: P_E = {pe} vs root {lo} ({ulps} ulps) at p_L {p_L}, p_R {p_R}, p_T {p_T}, gaps {gap_L} {gap_R}"
+            );
+        }
+    }
 }

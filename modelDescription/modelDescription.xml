@@ -6,7 +6,8 @@
   guid="{7d3f6a2e-5b1c-4e8a-9f2d-d765a0b1c2e5}"
   description="Two-stage electro-hydraulic servovalve (torque motor, flapper/nozzle pilot, feedback spring, rounded-edge spool, integrated spool-position electronics): the bond-graph model of Xu, Bideaux, Sesmat, Sidhom and Brun (2010), D765-class default parameters (estimates)"
   author="servovalve-fmu developers" version="0.1.0" license="MIT OR Apache-2.0"
-  generationTool="servovalve-fmu build.rs" variableNamingConvention="flat" numberOfEventIndicators="0">
+  generationTool="servovalve-fmu build.rs" variableNamingConvention="flat" numberOfEventIndicators="6">
+  <ModelExchange modelIdentifier="servovalve" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="servovalve" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="V"><BaseUnit kg="1" m="2" s="-3" A="-1"/></Unit>
@@ -37,6 +38,15 @@
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="Pa.s/m3"><BaseUnit kg="1" m="-4" s="-1"/><DisplayUnit name="bar/(l/min)" factor="1.6666666666666667e-10"/></Unit>
     <Unit name="K"><BaseUnit K="1"/><DisplayUnit name="degC" factor="1" offset="-273.15"/></Unit>
+    <!-- Model Exchange: the states' and derivatives' units. -->
+    <Unit name="rad/s"><BaseUnit rad="1" s="-1"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
+    <Unit name="m.s"><BaseUnit m="1" s="1"/></Unit>
+    <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="N.m/s"><BaseUnit kg="1" m="2" s="-3"/></Unit>
+    <Unit name="Pa/s"><BaseUnit kg="1" m="-1" s="-3"/></Unit>
+    <Unit name="A/s"><BaseUnit A="1" s="-1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Life-cycle events: instantiation, initialization, reset, termination, FMU states"/>
@@ -263,6 +273,74 @@
       <Real unit="kg/m3"/></ScalarVariable>
     <!-- 107 --><ScalarVariable name="mu_oil" valueReference="1106" causality="calculatedParameter" variability="fixed" initial="calculated" description="Dynamic viscosity of the oil in force: mu when oil_grade = 0, else the ISO VG grade's at T_oil (Walther's equation)">
       <Real unit="Pa.s"/></ScalarVariable>
+    <!-- Model Exchange (value references 3000-3031): the continuous states in the order of
+         fmi2GetContinuousStates, each followed by its derivative. The full set of the state
+         layout (src/valve/layout.rs); a state of an effect switched off by its parameter is
+         constant (derivative 0) and does not enter the equations. -->
+    <!-- 108 --><ScalarVariable name="state.p_L" valueReference="3000" causality="local" variability="continuous" initial="calculated" description="Left pilot chamber pressure (continuous state 1)">
+      <Real unit="Pa" nominal="100000.0"/></ScalarVariable>
+    <!-- 109 --><ScalarVariable name="der(state.p_L)" valueReference="3001" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.p_L">
+      <Real unit="Pa/s" derivative="108"/></ScalarVariable>
+    <!-- 110 --><ScalarVariable name="state.p_R" valueReference="3002" causality="local" variability="continuous" initial="calculated" description="Right pilot chamber pressure (continuous state 2)">
+      <Real unit="Pa" nominal="100000.0"/></ScalarVariable>
+    <!-- 111 --><ScalarVariable name="der(state.p_R)" valueReference="3003" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.p_R">
+      <Real unit="Pa/s" derivative="110"/></ScalarVariable>
+    <!-- 112 --><ScalarVariable name="state.theta_f" valueReference="3004" causality="local" variability="continuous" initial="calculated" description="Flapper/armature angle (continuous state 3)">
+      <Real unit="rad" nominal="0.001"/></ScalarVariable>
+    <!-- 113 --><ScalarVariable name="der(state.theta_f)" valueReference="3005" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.theta_f">
+      <Real unit="rad/s" derivative="112"/></ScalarVariable>
+    <!-- 114 --><ScalarVariable name="state.omega_f" valueReference="3006" causality="local" variability="continuous" initial="calculated" description="Flapper/armature angular velocity (continuous state 4)">
+      <Real unit="rad/s" nominal="1.0"/></ScalarVariable>
+    <!-- 115 --><ScalarVariable name="der(state.omega_f)" valueReference="3007" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.omega_f">
+      <Real unit="rad/s2" derivative="114"/></ScalarVariable>
+    <!-- 116 --><ScalarVariable name="state.x_s" valueReference="3008" causality="local" variability="continuous" initial="calculated" description="Spool position (continuous state 5)">
+      <Real unit="m" nominal="1e-05"/></ScalarVariable>
+    <!-- 117 --><ScalarVariable name="der(state.x_s)" valueReference="3009" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.x_s">
+      <Real unit="m/s" derivative="116"/></ScalarVariable>
+    <!-- 118 --><ScalarVariable name="state.v_s" valueReference="3010" causality="local" variability="continuous" initial="calculated" description="Spool velocity (continuous state 6)">
+      <Real unit="m/s" nominal="0.01"/></ScalarVariable>
+    <!-- 119 --><ScalarVariable name="der(state.v_s)" valueReference="3011" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.v_s">
+      <Real unit="m/s2" derivative="118"/></ScalarVariable>
+    <!-- 120 --><ScalarVariable name="state.z_I" valueReference="3012" causality="local" variability="continuous" initial="calculated" description="Integral of the spool-position error (PI electronics) (continuous state 7)">
+      <Real unit="m.s" nominal="1e-08"/></ScalarVariable>
+    <!-- 121 --><ScalarVariable name="der(state.z_I)" valueReference="3013" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.z_I">
+      <Real unit="m" derivative="120"/></ScalarVariable>
+    <!-- 122 --><ScalarVariable name="state.x_fG" valueReference="3014" causality="local" variability="continuous" initial="calculated" description="Flexure-tube translation (full flapper model, m_f > 0; else constant) (continuous state 8)">
+      <Real unit="m" nominal="1e-07"/></ScalarVariable>
+    <!-- 123 --><ScalarVariable name="der(state.x_fG)" valueReference="3015" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.x_fG">
+      <Real unit="m/s" derivative="122"/></ScalarVariable>
+    <!-- 124 --><ScalarVariable name="state.v_fG" valueReference="3016" causality="local" variability="continuous" initial="calculated" description="Flexure-tube translation velocity (full flapper model, m_f > 0; else constant) (continuous state 9)">
+      <Real unit="m/s" nominal="0.001"/></ScalarVariable>
+    <!-- 125 --><ScalarVariable name="der(state.v_fG)" valueReference="3017" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.v_fG">
+      <Real unit="m/s2" derivative="124"/></ScalarVariable>
+    <!-- 126 --><ScalarVariable name="state.i_c" valueReference="3018" causality="local" variability="continuous" initial="calculated" description="Coil current (extension coil, L_c > 0; else constant) (continuous state 10)">
+      <Real unit="A" nominal="0.001"/></ScalarVariable>
+    <!-- 127 --><ScalarVariable name="der(state.i_c)" valueReference="3019" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.i_c">
+      <Real unit="A/s" derivative="126"/></ScalarVariable>
+    <!-- 128 --><ScalarVariable name="state.T_m_lag" valueReference="3020" causality="local" variability="continuous" initial="calculated" description="Motor torque lagged by eddy currents (extension eddy, tau_m > 0; else constant) (continuous state 11)">
+      <Real unit="N.m" nominal="0.001"/></ScalarVariable>
+    <!-- 129 --><ScalarVariable name="der(state.T_m_lag)" valueReference="3021" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.T_m_lag">
+      <Real unit="N.m/s" derivative="128"/></ScalarVariable>
+    <!-- 130 --><ScalarVariable name="state.i_h" valueReference="3022" causality="local" variability="continuous" initial="calculated" description="Output of the hysteresis play operator (extension hysteresis, w_h > 0; else constant) (continuous state 12)">
+      <Real unit="A" nominal="0.001"/></ScalarVariable>
+    <!-- 131 --><ScalarVariable name="der(state.i_h)" valueReference="3023" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.i_h">
+      <Real unit="A/s" derivative="130"/></ScalarVariable>
+    <!-- 132 --><ScalarVariable name="state.z_d1" valueReference="3024" causality="local" variability="continuous" initial="calculated" description="First state of the Pade delay (extension delay, tau_d > 0; else constant) (continuous state 13)">
+      <Real unit="A" nominal="0.001"/></ScalarVariable>
+    <!-- 133 --><ScalarVariable name="der(state.z_d1)" valueReference="3025" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.z_d1">
+      <Real unit="A/s" derivative="132"/></ScalarVariable>
+    <!-- 134 --><ScalarVariable name="state.z_d2" valueReference="3026" causality="local" variability="continuous" initial="calculated" description="Second state of the Pade delay (extension delay, tau_d > 0; else constant) (continuous state 14)">
+      <Real unit="A" nominal="0.001"/></ScalarVariable>
+    <!-- 135 --><ScalarVariable name="der(state.z_d2)" valueReference="3027" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.z_d2">
+      <Real unit="A/s" derivative="134"/></ScalarVariable>
+    <!-- 136 --><ScalarVariable name="state.x_m" valueReference="3028" causality="local" variability="continuous" initial="calculated" description="Measured spool position (extension sensor, f_sensor > 0; else constant) (continuous state 15)">
+      <Real unit="m" nominal="1e-05"/></ScalarVariable>
+    <!-- 137 --><ScalarVariable name="der(state.x_m)" valueReference="3029" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.x_m">
+      <Real unit="m/s" derivative="136"/></ScalarVariable>
+    <!-- 138 --><ScalarVariable name="state.v_m" valueReference="3030" causality="local" variability="continuous" initial="calculated" description="Rate of the measured spool position (extension sensor, f_sensor > 0; else constant) (continuous state 16)">
+      <Real unit="m/s" nominal="0.01"/></ScalarVariable>
+    <!-- 139 --><ScalarVariable name="der(state.v_m)" valueReference="3031" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.v_m">
+      <Real unit="m/s2" derivative="138"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -292,6 +370,25 @@
       <Unknown index="102" dependencies="4 87 88 89 90 96 97 98 99"/>
       <Unknown index="103" dependencies="3 4 5 6 87 88 89 90 96 97 98 99"/>
     </Outputs>
+    <Derivatives>
+      <!-- No dependencies attribute: each derivative may depend on every state and input. -->
+      <Unknown index="109"/>
+      <Unknown index="111"/>
+      <Unknown index="113"/>
+      <Unknown index="115"/>
+      <Unknown index="117"/>
+      <Unknown index="119"/>
+      <Unknown index="121"/>
+      <Unknown index="123"/>
+      <Unknown index="125"/>
+      <Unknown index="127"/>
+      <Unknown index="129"/>
+      <Unknown index="131"/>
+      <Unknown index="133"/>
+      <Unknown index="135"/>
+      <Unknown index="137"/>
+      <Unknown index="139"/>
+    </Derivatives>
     <InitialUnknowns>
       <!-- Knowns in Initialization Mode: the inputs and every parameter (initial = exact).
            tests/model_structure.rs checks each list numerically. -->
@@ -327,6 +424,39 @@
       <Unknown index="103" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
       <Unknown index="106" dependencies="25 104 105"/>
       <Unknown index="107" dependencies="26 104 105"/>
+      <!-- Model Exchange: the states and their derivatives, on every known. -->
+      <Unknown index="108"/>
+      <Unknown index="109"/>
+      <Unknown index="110"/>
+      <Unknown index="111"/>
+      <Unknown index="112"/>
+      <Unknown index="113"/>
+      <Unknown index="114"/>
+      <Unknown index="115"/>
+      <Unknown index="116"/>
+      <Unknown index="117"/>
+      <Unknown index="118"/>
+      <Unknown index="119"/>
+      <Unknown index="120"/>
+      <Unknown index="121"/>
+      <Unknown index="122"/>
+      <Unknown index="123"/>
+      <Unknown index="124"/>
+      <Unknown index="125"/>
+      <Unknown index="126"/>
+      <Unknown index="127"/>
+      <Unknown index="128"/>
+      <Unknown index="129"/>
+      <Unknown index="130"/>
+      <Unknown index="131"/>
+      <Unknown index="132"/>
+      <Unknown index="133"/>
+      <Unknown index="134"/>
+      <Unknown index="135"/>
+      <Unknown index="136"/>
+      <Unknown index="137"/>
+      <Unknown index="138"/>
+      <Unknown index="139"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

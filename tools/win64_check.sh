@@ -4,14 +4,14 @@
 #
 # For each of target/fmu/{servovalve,cylinder,supply,controller}.fmu:
 #  1. the DLL's export table (mingw-w64 objdump) is exactly the dynamic symbols of the
-#     linux64 binary, which fmi_symbols.rs checks are the 34 FMI 2.0 functions: the plain
+#     linux64 binary, which fmi_symbols.rs checks are the 44 FMI 2.0 functions: the plain
 #     names, undecorated; and it imports only Windows' own DLLs (no libgcc, winpthreads,
 #     libstdc++ or other mingw runtime DLL);
 #  2. fmu-check (crates/fmi-import, the project's importer) on Linux, on the linux64
 #     binary, reproduces the cross-check result <id>_ref.csv bit for bit (the reference is
 #     that binary's own run, recorded by fmu-pack);
 #  3. fmu-check built for x86_64-pc-windows-gnu, run under wine on the win64 DLL: it loads,
-#     has the 34 functions, refuses the bad calls, and reproduces <id>_ref.csv, the Linux
+#     has the 44 functions, refuses the bad calls, and reproduces <id>_ref.csv, the Linux
 #     run, within 1e-9 of each column's magnitude (a thousandth of the experiment's RelTol,
 #     1e-6: round-off in the two platforms' maths libraries, not a different solution).
 #
@@ -62,12 +62,12 @@ for m in servovalve cylinder supply controller; do
   fi
   want=$(nm -D --defined-only "$so" | awk '{print $NF}' | sort)
   got=$(exports "$dll")
-  if [ "$got" != "$want" ] || [ "$(echo "$got" | wc -l)" -ne 34 ]; then
-    echo "win64_check $m: the DLL's exports differ from the 34 of the linux64 binary:" >&2
+  if [ "$got" != "$want" ] || [ "$(echo "$got" | wc -l)" -ne 44 ]; then
+    echo "win64_check $m: the DLL's exports differ from the 44 of the linux64 binary:" >&2
     diff <(echo "$want") <(echo "$got") >&2 || true
     fail=1
   else
-    echo "win64_check $m: the DLL exports the 34 FMI 2.0 functions, plain names, nothing else"
+    echo "win64_check $m: the DLL exports the 44 FMI 2.0 functions (34 common and co-simulation, 10 Model Exchange), plain names, nothing else"
   fi
   bad=$(imports "$dll" | grep -Ev "$system_dll" || true)
   if [ -n "$bad" ]; then

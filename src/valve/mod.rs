@@ -24,6 +24,7 @@ pub mod electronics;
 pub mod equations;
 pub mod jacobian;
 pub mod layout;
+pub mod me;
 pub mod monitor;
 pub mod steady;
 

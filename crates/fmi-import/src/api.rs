@@ -1,6 +1,8 @@
 //! The FMI 2.0 C declarations as an importer needs them: the status and kind constants, the
-//! callback structure and the 34 functions' signatures, written from the standard's text
-//! (section 2.1 and 4.2).
+//! callback and event-info structures and the 44 functions' signatures (the 34 common and
+//! co-simulation ones, then the 10 of Model Exchange, which every FMU of the project
+//! exports: the co-simulation-only ones refuse them), written from the standard's text
+//! (sections 2.1, 3.2 and 4.2).
 //!
 //! The logger. In C it is variadic, `logger(env, name, status, category, format, ...)`.
 //! Defining a C-variadic function is not stable Rust, so the callback here takes the five
@@ -46,12 +48,24 @@ pub struct CallbackFunctions {
     pub component_environment: C,
 }
 
+/// fmi2EventInfo (fmi2NewDiscreteStates).
+#[repr(C)]
+#[derive(Debug, Default, Clone, Copy, PartialEq)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_of_continuous_states_changed: c_int,
+    pub values_of_continuous_states_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
+}
+
 macro_rules! api {
     ($($field:ident : $name:literal => fn($($arg:ty),*) $(-> $ret:ty)?;)*) => {
-        /// The 34 functions, looked up by name.
+        /// The 44 functions, looked up by name.
         pub struct Api { $(pub $field: unsafe extern "C" fn($($arg),*) $(-> $ret)?,)* }
         impl Api {
-            /// Looks up the 34 functions; Err(the names missing, the loader's reason for
+            /// Looks up the 44 functions; Err(the names missing, the loader's reason for
             /// the first) unless all are there.
             pub(crate) fn load(lib: &libloading::Library) -> Result<Api, (Vec<&'static str>, String)> {
                 let mut missing = Vec::new();
@@ -78,7 +92,7 @@ macro_rules! api {
                 }
             }
         }
-        /// The C names of the 34 functions.
+        /// The C names of the 44 functions.
         pub const NAMES: &[&str] = &[$($name),*];
     };
 }
@@ -118,4 +132,14 @@ api! {
     get_integer_status: "fmi2GetIntegerStatus" => fn(C, c_uint, *mut c_int) -> Status;
     get_boolean_status: "fmi2GetBooleanStatus" => fn(C, c_uint, *mut c_int) -> Status;
     get_string_status: "fmi2GetStringStatus" => fn(C, c_uint, *mut *const c_char) -> Status;
+    enter_event_mode: "fmi2EnterEventMode" => fn(C) -> Status;
+    new_discrete_states: "fmi2NewDiscreteStates" => fn(C, *mut EventInfo) -> Status;
+    enter_continuous_time_mode: "fmi2EnterContinuousTimeMode" => fn(C) -> Status;
+    completed_integrator_step: "fmi2CompletedIntegratorStep" => fn(C, c_int, *mut c_int, *mut c_int) -> Status;
+    set_time: "fmi2SetTime" => fn(C, f64) -> Status;
+    set_continuous_states: "fmi2SetContinuousStates" => fn(C, *const f64, usize) -> Status;
+    get_derivatives: "fmi2GetDerivatives" => fn(C, *mut f64, usize) -> Status;
+    get_event_indicators: "fmi2GetEventIndicators" => fn(C, *mut f64, usize) -> Status;
+    get_continuous_states: "fmi2GetContinuousStates" => fn(C, *mut f64, usize) -> Status;
+    get_nominals_of_continuous_states: "fmi2GetNominalsOfContinuousStates" => fn(C, *mut f64, usize) -> Status;
 }

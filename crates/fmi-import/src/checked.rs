@@ -14,7 +14,7 @@ use crate::fmu::{Fmu, Instance, LogEntry};
 pub enum Error {
     /// The binary does not load (not a shared library, wrong platform, missing file).
     Load { path: PathBuf, reason: String },
-    /// The binary loads but lacks some of the 34 functions (named, in the standard's
+    /// The binary loads but lacks some of the 44 functions (named, in the standard's
     /// order; the loader's reason for the first).
     Missing {
         names: Vec<&'static str>,
@@ -56,7 +56,7 @@ impl std::fmt::Display for Error {
             Error::Load { path, reason } => write!(f, "cannot load {}: {reason}", path.display()),
             Error::Missing { names, reason } => write!(
                 f,
-                "the library does not export {} ({} of the 34 FMI 2.0 functions): {reason}",
+                "the library does not export {} ({} of the 44 FMI 2.0 functions): {reason}",
                 names.join(", "),
                 names.len()
             ),

@@ -44,7 +44,7 @@ pub struct Fmu {
 }
 
 impl Fmu {
-    /// Loads the FMU binary at `path`, whose GUID is `guid`, and looks up its 34 functions.
+    /// Loads the FMU binary at `path`, whose GUID is `guid`, and looks up its 44 functions.
     pub fn open(path: &Path, guid: &str) -> Result<Fmu, Error> {
         // SAFETY: loading a library runs its initialisers; this is the FMU to be imported,
         // whose initialisers (Rust's std runtime) do nothing unusual.

@@ -1,7 +1,7 @@
 //! fmi-import: the project's own FMI 2.0 co-simulation importer, for its tests and tools.
 //!
 //! It loads an FMU's binary (`.so` or `.dll`) with libloading, as a simulation tool loads
-//! it, and calls it through its own declarations of the 34 functions ([`api`], written from
+//! it, and calls it through its own declarations of the 44 functions ([`api`], written from
 //! the standard's text and independent of the fmi2 crate's `fmi2.h`, so that the two are
 //! checked against each other). Two layers over the same instance:
 //!

@@ -13,13 +13,15 @@ use crate::vars::{self, Causality, VarDef, VarType};
 
 /// The states an FMU state can be saved in (the call table allows fmi2GetFMUstate
 /// there), with their byte codes.
-const MODES: [(State, u8); 6] = [
+const MODES: [(State, u8); 8] = [
     (State::Instantiated, 1),
     (State::InitializationMode, 2),
     (State::StepComplete, 3),
     (State::StepFailed, 4),
     (State::StepCanceled, 5),
     (State::Terminated, 6),
+    (State::EventMode, 7),
+    (State::ContinuousTimeMode, 8),
 ];
 
 /// The byte code of a state-machine state (0 for one a state is never saved in).

@@ -1,6 +1,7 @@
 /*
- * servovalve: the project's own declarations of the FMI 2.0 C interface (common and
- * co-simulation functions), written from the function list of the FMI 2.0 standard.
+ * servovalve: the project's own declarations of the FMI 2.0 C interface (common,
+ * co-simulation and Model Exchange functions), written from the function list of the
+ * FMI 2.0 standard.
  *
  * build.rs feeds this file to bindgen, which turns it into $OUT_DIR/fmi2_bindings.rs; the
  * exported functions in src/fmi/exports.rs are checked against the pointer typedefs below
@@ -78,6 +79,16 @@ typedef struct {
     fmi2StepFinished stepFinished;
     fmi2ComponentEnvironment componentEnvironment;
 } fmi2CallbackFunctions;
+
+/* What fmi2NewDiscreteStates reports (Model Exchange). */
+typedef struct {
+    fmi2Boolean newDiscreteStatesNeeded;
+    fmi2Boolean terminateSimulation;
+    fmi2Boolean nominalsOfContinuousStatesChanged;
+    fmi2Boolean valuesOfContinuousStatesChanged;
+    fmi2Boolean nextEventTimeDefined;
+    fmi2Real nextEventTime;
+} fmi2EventInfo;
 #endif
 
 /* ---- The functions, as pointer typedefs ---------------------------------------------- */
@@ -158,5 +169,22 @@ typedef fmi2Status (*fmi2GetBooleanStatusTYPE)(fmi2Component, const fmi2StatusKi
                                                fmi2Boolean *value);
 typedef fmi2Status (*fmi2GetStringStatusTYPE)(fmi2Component, const fmi2StatusKind kind,
                                               fmi2String *value);
+
+/* Model Exchange */
+typedef fmi2Status (*fmi2EnterEventModeTYPE)(fmi2Component);
+typedef fmi2Status (*fmi2NewDiscreteStatesTYPE)(fmi2Component, fmi2EventInfo *eventInfo);
+typedef fmi2Status (*fmi2EnterContinuousTimeModeTYPE)(fmi2Component);
+typedef fmi2Status (*fmi2CompletedIntegratorStepTYPE)(fmi2Component,
+                                                      fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                                      fmi2Boolean *enterEventMode,
+                                                      fmi2Boolean *terminateSimulation);
+typedef fmi2Status (*fmi2SetTimeTYPE)(fmi2Component, fmi2Real time);
+typedef fmi2Status (*fmi2SetContinuousStatesTYPE)(fmi2Component, const fmi2Real x[], size_t nx);
+typedef fmi2Status (*fmi2GetDerivativesTYPE)(fmi2Component, fmi2Real derivatives[], size_t nx);
+typedef fmi2Status (*fmi2GetEventIndicatorsTYPE)(fmi2Component, fmi2Real eventIndicators[],
+                                                 size_t ni);
+typedef fmi2Status (*fmi2GetContinuousStatesTYPE)(fmi2Component, fmi2Real x[], size_t nx);
+typedef fmi2Status (*fmi2GetNominalsOfContinuousStatesTYPE)(fmi2Component, fmi2Real x_nominal[],
+                                                            size_t nx);
 
 #endif /* SERVOVALVE_FMI2_H */

@@ -34,6 +34,8 @@ use crate::uri;
 /// What one FMI instance is, behind the `fmi2Component` pointer.
 pub struct Component<S: Slave> {
     state: State,
+    /// Instantiated as `fmi2ModelExchange` (else co-simulation).
+    model_exchange: bool,
     logger: Logger,
     logging_on_at_instantiation: bool,
     slave: S,
@@ -62,6 +64,28 @@ fn guarded<S: Slave>(
     call: Call,
     body: impl FnOnce(&mut Component<S>) -> Outcome,
 ) -> fmi2Status {
+    let wrong_interface = if comp.model_exchange {
+        call.is_co_simulation_only()
+            .then_some("a co-simulation function, and this is a Model Exchange instance")
+    } else {
+        call.is_model_exchange_only().then_some(if S::supports_model_exchange() {
+            "a Model Exchange function, and this is a co-simulation instance"
+        } else {
+            "a Model Exchange function, and this FMU supports co-simulation only (its model description declares no <ModelExchange>)"
+        })
+    };
+    if let Some(why) = wrong_interface {
+        // Refused whatever the state, as the table refuses a call (the same consequence).
+        comp.logger.log(
+            fmi2Error,
+            Category::StatusError,
+            &format!("{} refused: {why}", call.name()),
+        );
+        if comp.state != State::Fatal {
+            comp.state = State::Error;
+        }
+        return fmi2Error;
+    }
     if !call.allowed_in(comp.state) {
         comp.logger.log(
             fmi2Error,
@@ -80,13 +104,13 @@ fn guarded<S: Slave>(
     }
     match body(comp) {
         Ok(Done::Ok) => {
-            comp.state = call.next_state(comp.state);
+            comp.state = call.next_state_of(comp.state, comp.model_exchange);
             fmi2OK
         }
         Ok(Done::Warning(msg)) => {
             let text = format!("{}: {msg}", call.name());
             comp.logger.log(fmi2Warning, Category::StatusWarning, &text);
-            comp.state = call.next_state(comp.state);
+            comp.state = call.next_state_of(comp.state, comp.model_exchange);
             fmi2Warning
         }
         Ok(Done::Discard(msg)) => {
@@ -304,8 +328,11 @@ pub unsafe fn instantiate<S: Slave>(
             if name.trim().is_empty() {
                 return Err(FmiError("instanceName is empty".into()));
             }
-            if fmu_type != fmi2CoSimulation {
-                return Err(FmiError(format!("fmuType = {fmu_type}: this FMU supports co-simulation (fmi2CoSimulation = {fmi2CoSimulation}) only")));
+            if fmu_type == fmi2ModelExchange && !S::supports_model_exchange() {
+                return Err(FmiError(format!("fmuType = {fmu_type} (fmi2ModelExchange): this FMU supports co-simulation (fmi2CoSimulation = {fmi2CoSimulation}) only")));
+            }
+            if fmu_type != fmi2CoSimulation && fmu_type != fmi2ModelExchange {
+                return Err(FmiError(format!("fmuType = {fmu_type} is neither fmi2ModelExchange ({fmi2ModelExchange}) nor fmi2CoSimulation ({fmi2CoSimulation})")));
             }
             // SAFETY: null or NUL-terminated.
             let guid = unsafe { str_arg(fmu_guid, "fmuGUID") }?;
@@ -316,7 +343,9 @@ pub unsafe fn instantiate<S: Slave>(
                 )));
             }
             // SAFETY: null or NUL-terminated.
-            S::instantiate(unsafe { resources(fmu_resource_location, &logger) })
+            let mut slave = S::instantiate(unsafe { resources(fmu_resource_location, &logger) })?;
+            slave.set_model_exchange(fmu_type == fmi2ModelExchange);
+            Ok(slave)
         })();
         let slave = match slave {
             Ok(s) => s,
@@ -336,12 +365,18 @@ pub unsafe fn instantiate<S: Slave>(
         // The importer's name, control characters escaped as the resource location's are
         // (a newline would forge a log line, ESC drive a terminal).
         let text = format!(
-            "fmi2Instantiate: instance \"{}\" created, {shown}",
+            "fmi2Instantiate: {} instance \"{}\" created, {shown}",
+            if fmu_type == fmi2ModelExchange {
+                "Model Exchange"
+            } else {
+                "co-simulation"
+            },
             uri::escape_controls(logger.instance_name())
         );
         logger.log(fmi2OK, Category::Events, &text);
         Some(Component {
             state: State::Instantiated,
+            model_exchange: fmu_type == fmi2ModelExchange,
             logger,
             logging_on_at_instantiation: logging_on != 0,
             slave,
@@ -441,6 +476,7 @@ pub unsafe fn reset<S: Slave>(c: fmi2Component) -> fmi2Status {
     unsafe {
         run::<S>(c, Call::Reset, |comp| {
             comp.slave = S::instantiate(comp.slave.resources())?;
+            comp.slave.set_model_exchange(comp.model_exchange);
             let on = comp.logging_on_at_instantiation;
             comp.logger.set_debug_logging(on, &[]);
             comp.logger.log(fmi2OK, Category::Events, "reset");
@@ -951,6 +987,147 @@ pub unsafe fn get_string_status<S: Slave>(
             let kind = status_kind(kind)?;
             out_arg(value, "value")?;
             no_status(kind, "no asynchronous step is pending")
+        })
+    }
+}
+
+// ---- Model Exchange -------------------------------------------------------------------
+
+/// `fmi2EnterEventMode`: the valve has no discrete states; the mode changes only.
+///
+/// # Safety
+/// `c` from [`instantiate`].
+pub unsafe fn enter_event_mode<S: Slave>(c: fmi2Component) -> fmi2Status {
+    unsafe { run::<S>(c, Call::EnterEventMode, |_| Ok(Done::Ok)) }
+}
+
+/// `fmi2NewDiscreteStates`: no discrete states and no time events, so the event iteration
+/// ends at once: every flag false, no next event time.
+///
+/// # Safety
+/// `c` from [`instantiate`]; `info` valid for writes.
+pub unsafe fn new_discrete_states<S: Slave>(
+    c: fmi2Component,
+    info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    unsafe {
+        run::<S>(c, Call::NewDiscreteStates, |_| {
+            let info = out_arg(info, "eventInfo")?;
+            *info = fmi2EventInfo {
+                newDiscreteStatesNeeded: fmi2False as fmi2Boolean,
+                terminateSimulation: fmi2False as fmi2Boolean,
+                nominalsOfContinuousStatesChanged: fmi2False as fmi2Boolean,
+                valuesOfContinuousStatesChanged: fmi2False as fmi2Boolean,
+                nextEventTimeDefined: fmi2False as fmi2Boolean,
+                nextEventTime: 0.0,
+            };
+            Ok(Done::Ok)
+        })
+    }
+}
+
+/// # Safety
+/// `c` from [`instantiate`].
+pub unsafe fn enter_continuous_time_mode<S: Slave>(c: fmi2Component) -> fmi2Status {
+    unsafe { run::<S>(c, Call::EnterContinuousTimeMode, |_| Ok(Done::Ok)) }
+}
+
+/// # Safety
+/// `c` from [`instantiate`]; the two flags valid for writes.
+pub unsafe fn completed_integrator_step<S: Slave>(
+    c: fmi2Component,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate_simulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    unsafe {
+        run::<S>(c, Call::CompletedIntegratorStep, |comp| {
+            let enter = out_arg(enter_event_mode, "enterEventMode")?;
+            let term = out_arg(terminate_simulation, "terminateSimulation")?;
+            let (done, e, t) = comp.slave.completed_integrator_step()?;
+            *enter = e as fmi2Boolean;
+            *term = t as fmi2Boolean;
+            Ok(done)
+        })
+    }
+}
+
+/// # Safety
+/// `c` from [`instantiate`].
+pub unsafe fn set_time<S: Slave>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    unsafe { run::<S>(c, Call::SetTime, |comp| comp.slave.set_time(time)) }
+}
+
+/// # Safety
+/// `c` from [`instantiate`]; `x` holds `nx` values.
+pub unsafe fn set_continuous_states<S: Slave>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    unsafe {
+        run::<S>(c, Call::SetContinuousStates, |comp| {
+            let x = slice_in(x, nx, "x")?;
+            comp.slave.set_continuous_states(x)
+        })
+    }
+}
+
+/// # Safety
+/// `c` from [`instantiate`]; `out` holds `n` values.
+pub unsafe fn get_derivatives<S: Slave>(
+    c: fmi2Component,
+    out: *mut fmi2Real,
+    n: usize,
+) -> fmi2Status {
+    unsafe {
+        run::<S>(c, Call::GetDerivatives, |comp| {
+            let out = slice_out(out, n, "derivatives")?;
+            comp.slave.derivatives(comp.state, out)
+        })
+    }
+}
+
+/// # Safety
+/// `c` from [`instantiate`]; `out` holds `n` values.
+pub unsafe fn get_event_indicators<S: Slave>(
+    c: fmi2Component,
+    out: *mut fmi2Real,
+    n: usize,
+) -> fmi2Status {
+    unsafe {
+        run::<S>(c, Call::GetEventIndicators, |comp| {
+            let out = slice_out(out, n, "eventIndicators")?;
+            comp.slave.event_indicators(comp.state, out)
+        })
+    }
+}
+
+/// # Safety
+/// `c` from [`instantiate`]; `out` holds `n` values.
+pub unsafe fn get_continuous_states<S: Slave>(
+    c: fmi2Component,
+    out: *mut fmi2Real,
+    n: usize,
+) -> fmi2Status {
+    unsafe {
+        run::<S>(c, Call::GetContinuousStates, |comp| {
+            let out = slice_out(out, n, "x")?;
+            comp.slave.continuous_states(comp.state, out)
+        })
+    }
+}
+
+/// # Safety
+/// `c` from [`instantiate`]; `out` holds `n` values.
+pub unsafe fn get_nominals_of_continuous_states<S: Slave>(
+    c: fmi2Component,
+    out: *mut fmi2Real,
+    n: usize,
+) -> fmi2Status {
+    unsafe {
+        run::<S>(c, Call::GetNominalsOfContinuousStates, |comp| {
+            let out = slice_out(out, n, "x_nominal")?;
+            comp.slave.nominals(out)
         })
     }
 }

@@ -1,4 +1,6 @@
-//! [`export_fmi2!`]: the 34 exported C functions of an FMU, as one-line adapters over the
+//! [`export_fmi2!`]: the 44 exported C functions of an FMU (the 34 common and
+//! co-simulation ones and the 10 of Model Exchange, which an FMU whose XML declares no
+//! `<ModelExchange>` refuses with fmi2Error and the reason), as one-line adapters over the
 //! generic bodies of [`crate::glue`], each checked against its typedef in `fmi2.h`.
 
 /// Exports the FMI 2.0 co-simulation API of the slave type `$slave` (an implementation of
@@ -280,6 +282,85 @@ macro_rules! export_fmi2 {
             ) -> fmi2Status {
                 unsafe { glue::get_string_status::<$slave>(c, k, v) }
             }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                unsafe { glue::enter_event_mode::<$slave>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                info: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                unsafe { glue::new_discrete_states::<$slave>(c, info) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                unsafe { glue::enter_continuous_time_mode::<$slave>(c) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                _no_prior: fmi2Boolean,
+                enter: *mut fmi2Boolean,
+                term: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                unsafe { glue::completed_integrator_step::<$slave>(c, enter, term) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+                unsafe { glue::set_time::<$slave>(c, t) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { glue::set_continuous_states::<$slave>(c, x, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                dx: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { glue::get_derivatives::<$slave>(c, dx, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                z: *mut fmi2Real,
+                ni: usize,
+            ) -> fmi2Status {
+                unsafe { glue::get_event_indicators::<$slave>(c, z, ni) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { glue::get_continuous_states::<$slave>(c, x, nx) }
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                unsafe { glue::get_nominals_of_continuous_states::<$slave>(c, x, nx) }
+            }
+            const _: fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
+            const _: fmi2NewDiscreteStatesTYPE = Some(fmi2NewDiscreteStates);
+            const _: fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
+            const _: fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
+            const _: fmi2SetTimeTYPE = Some(fmi2SetTime);
+            const _: fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
+            const _: fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
+            const _: fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
+            const _: fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
+            const _: fmi2GetNominalsOfContinuousStatesTYPE =
+                Some(fmi2GetNominalsOfContinuousStates);
             const _: fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
             const _: fmi2GetVersionTYPE = Some(fmi2GetVersion);
             const _: fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);

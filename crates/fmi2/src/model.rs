@@ -121,6 +121,38 @@ pub trait Model: Sized {
         ))
     }
 
+    // ---- Model Exchange (called only when the table declares `<ModelExchange>`; the
+    // vectors have the length of its list of states, in that order) ----
+
+    /// Sets the model's time (the inputs are held at their values as set).
+    fn set_time(&mut self, _t: f64) -> Result<(), FmiError> {
+        Err(crate::slave::no_model_exchange())
+    }
+    /// The continuous states.
+    fn continuous_states(&self, _x: &mut [f64]) {}
+    /// Sets the continuous states (the store has checked that each is finite); the model
+    /// checks what it can (it keeps nothing on error).
+    fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), FmiError> {
+        Err(crate::slave::no_model_exchange())
+    }
+    /// The states' time derivatives at the current time, states and inputs.
+    fn state_derivatives(&self, _dx: &mut [f64]) {}
+    /// The event indicators (their number is the table's `numberOfEventIndicators`).
+    fn event_indicators(&self, _z: &mut [f64]) {}
+    /// The derivatives' directional derivative `(df/dx) dx + (df/du) du` at the current
+    /// point (called only when `<ModelExchange>` declares `providesDirectionalDerivative`).
+    fn state_derivative_derivative(
+        &self,
+        _dx: &[f64],
+        _du: &Inputs<Self>,
+        _out: &mut [f64],
+    ) -> Result<(), FmiError> {
+        Err(FmiError(
+            "directional derivatives of the state derivatives are not provided by this model"
+                .into(),
+        ))
+    }
+
     /// A record from which [`Model::restore`] continues bit for bit.
     fn save(&self) -> Self::Record;
     /// Restores a record (on error nothing changes).

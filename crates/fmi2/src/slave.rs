@@ -15,6 +15,14 @@ impl<E: std::fmt::Display> From<E> for FmiError {
     }
 }
 
+/// The error of a Model Exchange call to an FMU that declares co-simulation only.
+pub fn no_model_exchange() -> FmiError {
+    FmiError(
+        "this FMU supports co-simulation only (its model description declares no <ModelExchange>)"
+            .into(),
+    )
+}
+
 /// How a successful call ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Done {
@@ -145,6 +153,48 @@ pub trait Slave: Sized {
         Err(FmiError(
             "input derivatives are not supported (canInterpolateInputs = false)".into(),
         ))
+    }
+
+    // ---- Model Exchange (section 3 of the standard) ----------------------------------
+
+    /// Whether the model description declares `<ModelExchange>` (fmi2Instantiate accepts
+    /// `fmi2ModelExchange` only then).
+    fn supports_model_exchange() -> bool {
+        false
+    }
+    /// Tells a fresh (or reset) instance which interface it serves.
+    fn set_model_exchange(&mut self, _on: bool) {}
+    /// The number of continuous states and of event indicators (Model Exchange).
+    fn model_exchange_sizes(&self) -> (usize, usize) {
+        (0, 0)
+    }
+    /// `fmi2SetTime`.
+    fn set_time(&mut self, _t: f64) -> Result<Done, FmiError> {
+        Err(no_model_exchange())
+    }
+    /// `fmi2SetContinuousStates` (`x` has the declared length).
+    fn set_continuous_states(&mut self, _x: &[f64]) -> Result<Done, FmiError> {
+        Err(no_model_exchange())
+    }
+    /// `fmi2GetContinuousStates`.
+    fn continuous_states(&mut self, _state: State, _x: &mut [f64]) -> Result<Done, FmiError> {
+        Err(no_model_exchange())
+    }
+    /// `fmi2GetDerivatives`.
+    fn derivatives(&mut self, _state: State, _dx: &mut [f64]) -> Result<Done, FmiError> {
+        Err(no_model_exchange())
+    }
+    /// `fmi2GetEventIndicators`.
+    fn event_indicators(&mut self, _state: State, _z: &mut [f64]) -> Result<Done, FmiError> {
+        Err(no_model_exchange())
+    }
+    /// `fmi2GetNominalsOfContinuousStates`.
+    fn nominals(&self, _out: &mut [f64]) -> Result<Done, FmiError> {
+        Err(no_model_exchange())
+    }
+    /// `fmi2CompletedIntegratorStep`: `(outcome, enterEventMode, terminateSimulation)`.
+    fn completed_integrator_step(&mut self) -> Result<(Done, bool, bool), FmiError> {
+        Err(no_model_exchange())
     }
 
     /// Everything needed to continue from here, with the state-machine state `mode`.

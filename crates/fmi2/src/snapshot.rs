@@ -269,12 +269,14 @@ pub fn deserialize<M: Model>(bytes: &[u8]) -> Result<Snapshot<M>, String> {
 /// The modes a state can be saved in: fmi2GetFMUstate is refused in Error, Fatal and
 /// StartAndEnd, and this FMI layer never enters StepInProgress or StepCanceled (DoStep
 /// never returns fmi2Pending).
-pub const SAVED_MODES: [State; 5] = [
+pub const SAVED_MODES: [State; 7] = [
     State::Instantiated,
     State::InitializationMode,
     State::StepComplete,
     State::StepFailed,
     State::Terminated,
+    State::EventMode,
+    State::ContinuousTimeMode,
 ];
 
 /// What every state the store saves satisfies, checked alike by fmi2DeSerializeFMUstate

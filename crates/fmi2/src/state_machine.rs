@@ -32,10 +32,40 @@ pub enum State {
     Terminated = 7,
     Error = 8,
     Fatal = 9,
+    /// Model Exchange only (standard, section 3.2.3).
+    EventMode = 10,
+    /// Model Exchange only.
+    ContinuousTimeMode = 11,
 }
 
 impl State {
-    /// Every state, in the column order of [`TABLE`].
+    /// The states of a Model Exchange instance (section 3.2.3), in column order.
+    pub const MODEL_EXCHANGE: [State; 8] = [
+        State::StartAndEnd,
+        State::Instantiated,
+        State::InitializationMode,
+        State::Terminated,
+        State::Error,
+        State::Fatal,
+        State::EventMode,
+        State::ContinuousTimeMode,
+    ];
+
+    /// Whether only a Model Exchange instance is ever in this state.
+    pub fn is_model_exchange_only(self) -> bool {
+        matches!(self, State::EventMode | State::ContinuousTimeMode)
+    }
+
+    /// Whether only a co-simulation instance is ever in this state.
+    pub fn is_co_simulation_only(self) -> bool {
+        matches!(
+            self,
+            State::StepComplete | State::StepInProgress | State::StepFailed | State::StepCanceled
+        )
+    }
+
+    /// Every co-simulation state, in the column order of [`TABLE`] (the Model Exchange
+    /// states `EventMode` and `ContinuousTimeMode` are the two columns after these).
     pub const ALL: [State; 10] = [
         State::StartAndEnd,
         State::Instantiated,
@@ -66,11 +96,14 @@ impl State {
             State::Terminated => "Terminated",
             State::Error => "Error",
             State::Fatal => "Fatal",
+            State::EventMode => "EventMode",
+            State::ContinuousTimeMode => "ContinuousTimeMode",
         }
     }
 }
 
-/// The 34 functions of the FMI 2.0 common and co-simulation interface.
+/// The 34 functions of the FMI 2.0 common and co-simulation interface, then the 10 of
+/// Model Exchange (rows of [`ME_TABLE`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Call {
     GetTypesPlatform,
@@ -107,6 +140,16 @@ pub enum Call {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetDerivatives,
+    GetNominalsOfContinuousStates,
 }
 
 const X: bool = true;
@@ -117,10 +160,10 @@ const O: bool = false;
 pub struct Row {
     pub call: Call,
     pub name: &'static str,
-    pub allowed: [bool; 10],
+    pub allowed: [bool; 12],
 }
 
-const fn row(call: Call, name: &'static str, allowed: [bool; 10]) -> Row {
+const fn row(call: Call, name: &'static str, allowed: [bool; 12]) -> Row {
     Row {
         call,
         name,
@@ -142,46 +185,94 @@ const fn row(call: Call, name: &'static str, allowed: [bool; 10]) -> Row {
 ///   the memory (the standard forbids every call after `fmi2Fatal`; freeing is harmless).
 #[rustfmt::skip]
 pub static TABLE: [Row; 34] = [
-    //                                                         S&E Inst Init Cmpl Prog Fail Canc Term Err  Fatal
-    row(Call::GetTypesPlatform,        "fmi2GetTypesPlatform",        [X,  X,   X,   X,   X,   X,   X,   X,   X,   X]),
-    row(Call::GetVersion,              "fmi2GetVersion",              [X,  X,   X,   X,   X,   X,   X,   X,   X,   X]),
-    row(Call::SetDebugLogging,         "fmi2SetDebugLogging",         [O,  X,   X,   X,   X,   X,   X,   X,   X,   O]),
-    row(Call::Instantiate,             "fmi2Instantiate",             [X,  O,   O,   O,   O,   O,   O,   O,   O,   O]),
-    row(Call::FreeInstance,            "fmi2FreeInstance",            [O,  X,   X,   X,   O,   X,   X,   X,   X,   X]), // (d)
-    row(Call::SetupExperiment,         "fmi2SetupExperiment",         [O,  X,   O,   O,   O,   O,   O,   O,   O,   O]),
-    row(Call::EnterInitializationMode, "fmi2EnterInitializationMode", [O,  X,   O,   O,   O,   O,   O,   O,   O,   O]),
-    row(Call::ExitInitializationMode,  "fmi2ExitInitializationMode",  [O,  O,   X,   O,   O,   O,   O,   O,   O,   O]),
-    row(Call::Terminate,               "fmi2Terminate",               [O,  O,   O,   X,   O,   X,   X,   O,   O,   O]),
-    row(Call::Reset,                   "fmi2Reset",                   [O,  X,   X,   X,   O,   X,   X,   X,   X,   O]),
-    row(Call::GetReal,                 "fmi2GetReal",                 [O,  O,   X,   X,   O,   X,   X,   X,   X,   O]), // (a)
-    row(Call::GetInteger,              "fmi2GetInteger",              [O,  O,   X,   X,   O,   X,   X,   X,   X,   O]), // (a)
-    row(Call::GetBoolean,              "fmi2GetBoolean",              [O,  O,   X,   X,   O,   X,   X,   X,   X,   O]), // (a)
-    row(Call::GetString,               "fmi2GetString",               [O,  O,   X,   X,   O,   X,   X,   X,   X,   O]), // (a)
-    row(Call::SetReal,                 "fmi2SetReal",                 [O,  X,   X,   X,   O,   O,   O,   O,   O,   O]), // (b)
-    row(Call::SetInteger,              "fmi2SetInteger",              [O,  X,   X,   X,   O,   O,   O,   O,   O,   O]), // (b)
-    row(Call::SetBoolean,              "fmi2SetBoolean",              [O,  X,   X,   X,   O,   O,   O,   O,   O,   O]), // (b)
-    row(Call::SetString,               "fmi2SetString",               [O,  X,   X,   X,   O,   O,   O,   O,   O,   O]), // (b)
-    row(Call::GetFMUstate,             "fmi2GetFMUstate",             [O,  X,   X,   X,   O,   X,   X,   X,   O,   O]), // (c)
-    row(Call::SetFMUstate,             "fmi2SetFMUstate",             [O,  X,   X,   X,   O,   X,   X,   X,   X,   O]),
-    row(Call::FreeFMUstate,            "fmi2FreeFMUstate",            [O,  X,   X,   X,   O,   X,   X,   X,   X,   O]), // (c)
-    row(Call::SerializedFMUstateSize,  "fmi2SerializedFMUstateSize",  [O,  X,   X,   X,   O,   X,   X,   X,   X,   O]), // (c)
-    row(Call::SerializeFMUstate,       "fmi2SerializeFMUstate",       [O,  X,   X,   X,   O,   X,   X,   X,   X,   O]), // (c)
-    row(Call::DeSerializeFMUstate,     "fmi2DeSerializeFMUstate",     [O,  X,   X,   X,   O,   X,   X,   X,   X,   O]), // (c)
-    row(Call::GetDirectionalDerivative,"fmi2GetDirectionalDerivative",[O,  O,   X,   X,   O,   X,   X,   X,   X,   O]),
-    row(Call::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", [O,  X,   X,   X,   O,   O,   O,   O,   O,   O]),
-    row(Call::GetRealOutputDerivatives,"fmi2GetRealOutputDerivatives",[O,  O,   O,   X,   O,   X,   X,   X,   X,   O]),
-    row(Call::DoStep,                  "fmi2DoStep",                  [O,  O,   O,   X,   O,   O,   O,   O,   O,   O]),
-    row(Call::CancelStep,              "fmi2CancelStep",              [O,  O,   O,   O,   X,   O,   O,   O,   O,   O]),
-    row(Call::GetStatus,               "fmi2GetStatus",               [O,  O,   O,   X,   X,   X,   O,   X,   O,   O]),
-    row(Call::GetRealStatus,           "fmi2GetRealStatus",           [O,  O,   O,   X,   X,   X,   O,   X,   O,   O]),
-    row(Call::GetIntegerStatus,        "fmi2GetIntegerStatus",        [O,  O,   O,   X,   X,   X,   O,   X,   O,   O]),
-    row(Call::GetBooleanStatus,        "fmi2GetBooleanStatus",        [O,  O,   O,   X,   X,   X,   O,   X,   O,   O]),
-    row(Call::GetStringStatus,         "fmi2GetStringStatus",         [O,  O,   O,   X,   X,   X,   O,   X,   O,   O]),
+    //                                                         S&E Inst Init Cmpl Prog Fail Canc Term Err  Fatal Evnt Cont
+    row(Call::GetTypesPlatform,        "fmi2GetTypesPlatform",        [X,  X,   X,   X,   X,   X,   X,   X,   X,   X,   X,   X]),
+    row(Call::GetVersion,              "fmi2GetVersion",              [X,  X,   X,   X,   X,   X,   X,   X,   X,   X,   X,   X]),
+    row(Call::SetDebugLogging,         "fmi2SetDebugLogging",         [O,  X,   X,   X,   X,   X,   X,   X,   X,   O,   X,   X]),
+    row(Call::Instantiate,             "fmi2Instantiate",             [X,  O,   O,   O,   O,   O,   O,   O,   O,   O,   O,   O]),
+    row(Call::FreeInstance,            "fmi2FreeInstance",            [O,  X,   X,   X,   O,   X,   X,   X,   X,   X,   X,   X]), // (d)
+    row(Call::SetupExperiment,         "fmi2SetupExperiment",         [O,  X,   O,   O,   O,   O,   O,   O,   O,   O,   O,   O]),
+    row(Call::EnterInitializationMode, "fmi2EnterInitializationMode", [O,  X,   O,   O,   O,   O,   O,   O,   O,   O,   O,   O]),
+    row(Call::ExitInitializationMode,  "fmi2ExitInitializationMode",  [O,  O,   X,   O,   O,   O,   O,   O,   O,   O,   O,   O]),
+    row(Call::Terminate,               "fmi2Terminate",               [O,  O,   O,   X,   O,   X,   X,   O,   O,   O,   X,   X]),
+    row(Call::Reset,                   "fmi2Reset",                   [O,  X,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]),
+    row(Call::GetReal,                 "fmi2GetReal",                 [O,  O,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]), // (a)
+    row(Call::GetInteger,              "fmi2GetInteger",              [O,  O,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]), // (a)
+    row(Call::GetBoolean,              "fmi2GetBoolean",              [O,  O,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]), // (a)
+    row(Call::GetString,               "fmi2GetString",               [O,  O,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]), // (a)
+    row(Call::SetReal,                 "fmi2SetReal",                 [O,  X,   X,   X,   O,   O,   O,   O,   O,   O,   X,   X]), // (b)
+    row(Call::SetInteger,              "fmi2SetInteger",              [O,  X,   X,   X,   O,   O,   O,   O,   O,   O,   X,   O]), // (b)
+    row(Call::SetBoolean,              "fmi2SetBoolean",              [O,  X,   X,   X,   O,   O,   O,   O,   O,   O,   X,   O]), // (b)
+    row(Call::SetString,               "fmi2SetString",               [O,  X,   X,   X,   O,   O,   O,   O,   O,   O,   X,   O]), // (b)
+    row(Call::GetFMUstate,             "fmi2GetFMUstate",             [O,  X,   X,   X,   O,   X,   X,   X,   O,   O,   X,   X]), // (c)
+    row(Call::SetFMUstate,             "fmi2SetFMUstate",             [O,  X,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]),
+    row(Call::FreeFMUstate,            "fmi2FreeFMUstate",            [O,  X,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]), // (c)
+    row(Call::SerializedFMUstateSize,  "fmi2SerializedFMUstateSize",  [O,  X,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]), // (c)
+    row(Call::SerializeFMUstate,       "fmi2SerializeFMUstate",       [O,  X,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]), // (c)
+    row(Call::DeSerializeFMUstate,     "fmi2DeSerializeFMUstate",     [O,  X,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]), // (c)
+    row(Call::GetDirectionalDerivative,"fmi2GetDirectionalDerivative",[O,  O,   X,   X,   O,   X,   X,   X,   X,   O,   X,   X]),
+    row(Call::SetRealInputDerivatives, "fmi2SetRealInputDerivatives", [O,  X,   X,   X,   O,   O,   O,   O,   O,   O,   O,   O]),
+    row(Call::GetRealOutputDerivatives,"fmi2GetRealOutputDerivatives",[O,  O,   O,   X,   O,   X,   X,   X,   X,   O,   O,   O]),
+    row(Call::DoStep,                  "fmi2DoStep",                  [O,  O,   O,   X,   O,   O,   O,   O,   O,   O,   O,   O]),
+    row(Call::CancelStep,              "fmi2CancelStep",              [O,  O,   O,   O,   X,   O,   O,   O,   O,   O,   O,   O]),
+    row(Call::GetStatus,               "fmi2GetStatus",               [O,  O,   O,   X,   X,   X,   O,   X,   O,   O,   O,   O]),
+    row(Call::GetRealStatus,           "fmi2GetRealStatus",           [O,  O,   O,   X,   X,   X,   O,   X,   O,   O,   O,   O]),
+    row(Call::GetIntegerStatus,        "fmi2GetIntegerStatus",        [O,  O,   O,   X,   X,   X,   O,   X,   O,   O,   O,   O]),
+    row(Call::GetBooleanStatus,        "fmi2GetBooleanStatus",        [O,  O,   O,   X,   X,   X,   O,   X,   O,   O,   O,   O]),
+    row(Call::GetStringStatus,         "fmi2GetStringStatus",         [O,  O,   O,   X,   X,   X,   O,   X,   O,   O,   O,   O]),
+];
+
+/// The Model Exchange functions (standard, section 3.2.3), rows in the order of [`Call`]
+/// after the 34 of [`TABLE`]; the columns as there. Footnotes:
+/// - (e) fmi2GetDerivatives and fmi2GetEventIndicators in `InitializationMode` give the
+///   initial values (the derivatives are initial unknowns), as fmi2GetReal of them does.
+/// - (f) The Model Exchange functions are refused for a co-simulation instance whatever
+///   its state (`Call::is_model_exchange_only`), and the co-simulation functions
+///   (stepping, status, input and output derivatives) for a Model Exchange instance.
+#[rustfmt::skip]
+pub static ME_TABLE: [Row; 10] = [
+    //                                                                          S&E Inst Init Cmpl Prog Fail Canc Term Err  Fatal Evnt Cont
+    row(Call::EnterEventMode,                "fmi2EnterEventMode",                [O,  O,   O,   O,   O,   O,   O,   O,   O,   O,   X,   X]),
+    row(Call::NewDiscreteStates,             "fmi2NewDiscreteStates",             [O,  O,   O,   O,   O,   O,   O,   O,   O,   O,   X,   O]),
+    row(Call::EnterContinuousTimeMode,       "fmi2EnterContinuousTimeMode",       [O,  O,   O,   O,   O,   O,   O,   O,   O,   O,   X,   O]),
+    row(Call::CompletedIntegratorStep,       "fmi2CompletedIntegratorStep",       [O,  O,   O,   O,   O,   O,   O,   O,   O,   O,   O,   X]),
+    row(Call::SetTime,                       "fmi2SetTime",                       [O,  O,   O,   O,   O,   O,   O,   O,   O,   O,   X,   X]),
+    row(Call::SetContinuousStates,           "fmi2SetContinuousStates",           [O,  O,   O,   O,   O,   O,   O,   O,   O,   O,   O,   X]),
+    row(Call::GetEventIndicators,            "fmi2GetEventIndicators",            [O,  O,   X,   O,   O,   O,   O,   X,   X,   O,   X,   X]), // (e)
+    row(Call::GetContinuousStates,           "fmi2GetContinuousStates",           [O,  O,   X,   O,   O,   O,   O,   X,   X,   O,   X,   X]),
+    row(Call::GetDerivatives,                "fmi2GetDerivatives",                [O,  O,   X,   O,   O,   O,   O,   X,   X,   O,   X,   X]), // (e)
+    row(Call::GetNominalsOfContinuousStates, "fmi2GetNominalsOfContinuousStates", [O,  X,   O,   O,   O,   O,   O,   X,   X,   O,   X,   X]),
 ];
 
 impl Call {
     fn row(self) -> &'static Row {
-        &TABLE[self as usize]
+        let i = self as usize;
+        if i < TABLE.len() {
+            &TABLE[i]
+        } else {
+            &ME_TABLE[i - TABLE.len()]
+        }
+    }
+
+    /// A Model Exchange function (a row of [`ME_TABLE`]).
+    pub fn is_model_exchange_only(self) -> bool {
+        self as usize >= TABLE.len()
+    }
+
+    /// A co-simulation function that a Model Exchange instance refuses in every state.
+    pub fn is_co_simulation_only(self) -> bool {
+        matches!(
+            self,
+            Call::SetRealInputDerivatives
+                | Call::GetRealOutputDerivatives
+                | Call::DoStep
+                | Call::CancelStep
+                | Call::GetStatus
+                | Call::GetRealStatus
+                | Call::GetIntegerStatus
+                | Call::GetBooleanStatus
+                | Call::GetStringStatus
+        )
     }
 
     /// The function's C name.
@@ -194,13 +285,23 @@ impl Call {
         self.row().allowed[state.column()]
     }
 
-    /// The state after a successful (`fmi2OK` or `fmi2Warning`) call made in `from`.
-    /// `fmi2SetFMUstate` goes to the state saved with the FMU state, which the caller
-    /// knows; `fmi2DoStep` returning `fmi2Discard` goes to [`State::StepFailed`].
+    /// The state after a successful (`fmi2OK` or `fmi2Warning`) call made in `from` by a
+    /// co-simulation instance; see [`Call::next_state_of`].
     pub fn next_state(self, from: State) -> State {
+        self.next_state_of(from, false)
+    }
+
+    /// The state after a successful (`fmi2OK` or `fmi2Warning`) call made in `from`, by a
+    /// Model Exchange instance if `model_exchange`. `fmi2SetFMUstate` goes to the state
+    /// saved with the FMU state, which the caller knows; `fmi2DoStep` returning
+    /// `fmi2Discard` goes to [`State::StepFailed`].
+    pub fn next_state_of(self, from: State, model_exchange: bool) -> State {
         match self {
             Call::Instantiate | Call::Reset => State::Instantiated,
             Call::EnterInitializationMode => State::InitializationMode,
+            Call::ExitInitializationMode if model_exchange => State::EventMode,
+            Call::EnterEventMode => State::EventMode,
+            Call::EnterContinuousTimeMode => State::ContinuousTimeMode,
             Call::ExitInitializationMode | Call::DoStep => State::StepComplete,
             Call::Terminate => State::Terminated,
             Call::FreeInstance => State::StartAndEnd,
@@ -215,12 +316,106 @@ mod tests {
 
     #[test]
     fn every_row_sits_at_its_calls_index_and_every_column_at_its_states() {
-        for (i, r) in TABLE.iter().enumerate() {
+        for (i, r) in TABLE.iter().chain(ME_TABLE.iter()).enumerate() {
             assert_eq!(r.call as usize, i, "{} is not at index {i}", r.name);
         }
         for (i, s) in State::ALL.iter().enumerate() {
             assert_eq!(s.column(), i, "{}", s.name());
         }
+        assert_eq!(State::EventMode.column(), 10);
+        assert_eq!(State::ContinuousTimeMode.column(), 11);
+        for r in ME_TABLE.iter() {
+            assert!(r.call.is_model_exchange_only() && !r.call.is_co_simulation_only());
+        }
+    }
+
+    #[test]
+    fn the_model_exchange_calls_follow_the_standards_table() {
+        use State::*;
+        // Section 3.2.3: (function, the states in which it may be called).
+        let expect: [(Call, &[State]); 10] = [
+            (Call::EnterEventMode, &[EventMode, ContinuousTimeMode]),
+            (Call::NewDiscreteStates, &[EventMode]),
+            (Call::EnterContinuousTimeMode, &[EventMode]),
+            (Call::CompletedIntegratorStep, &[ContinuousTimeMode]),
+            (Call::SetTime, &[EventMode, ContinuousTimeMode]),
+            (Call::SetContinuousStates, &[ContinuousTimeMode]),
+            (
+                Call::GetEventIndicators,
+                &[
+                    InitializationMode,
+                    EventMode,
+                    ContinuousTimeMode,
+                    Terminated,
+                    Error,
+                ],
+            ),
+            (
+                Call::GetContinuousStates,
+                &[
+                    InitializationMode,
+                    EventMode,
+                    ContinuousTimeMode,
+                    Terminated,
+                    Error,
+                ],
+            ),
+            (
+                Call::GetDerivatives,
+                &[
+                    InitializationMode,
+                    EventMode,
+                    ContinuousTimeMode,
+                    Terminated,
+                    Error,
+                ],
+            ),
+            (
+                Call::GetNominalsOfContinuousStates,
+                &[
+                    Instantiated,
+                    EventMode,
+                    ContinuousTimeMode,
+                    Terminated,
+                    Error,
+                ],
+            ),
+        ];
+        for (call, states) in expect {
+            for s in State::MODEL_EXCHANGE {
+                assert_eq!(
+                    call.allowed_in(s),
+                    states.contains(&s),
+                    "{} in {}",
+                    call.name(),
+                    s.name()
+                );
+            }
+        }
+        // Common functions in the two Model Exchange states.
+        for (call, ev, ct) in [
+            (Call::SetReal, true, true),
+            (Call::SetInteger, true, false),
+            (Call::GetReal, true, true),
+            (Call::Terminate, true, true),
+            (Call::DoStep, false, false),
+            (Call::ExitInitializationMode, false, false),
+        ] {
+            assert_eq!(call.allowed_in(EventMode), ev, "{}", call.name());
+            assert_eq!(call.allowed_in(ContinuousTimeMode), ct, "{}", call.name());
+        }
+        assert_eq!(
+            Call::ExitInitializationMode.next_state_of(InitializationMode, true),
+            EventMode
+        );
+        assert_eq!(
+            Call::ExitInitializationMode.next_state_of(InitializationMode, false),
+            StepComplete
+        );
+        assert_eq!(
+            Call::EnterContinuousTimeMode.next_state_of(EventMode, true),
+            ContinuousTimeMode
+        );
     }
 
     #[test]

@@ -37,7 +37,8 @@
 use std::path::PathBuf;
 
 use md_types::{
-    Causality, InputValues, OutputValues, ParameterValues, VarDef, VarType, VariableTable,
+    Causality, ContinuousState, InputValues, OutputValues, ParameterValues, VarDef, VarType,
+    VariableTable,
 };
 
 use crate::model::{Inputs, Model, Params, Stop};
@@ -72,6 +73,18 @@ pub struct Store<M: Model> {
     last_successful_time: f64,
     resources: Option<PathBuf>,
     last_step: Option<M::Report>,
+    /// A Model Exchange instance (fmi2Instantiate with fmi2ModelExchange).
+    model_exchange: bool,
+}
+
+/// The continuous states the table declares (none without `<ModelExchange>`).
+fn states<M: Model>() -> &'static [ContinuousState] {
+    M::Table::MODEL_EXCHANGE.map_or(&[], |me| me.states)
+}
+
+/// The number of event indicators the table declares.
+fn n_indicators<M: Model>() -> usize {
+    M::Table::MODEL_EXCHANGE.map_or(0, |me| me.event_indicators)
 }
 
 fn table<M: Model>() -> &'static [VarDef] {
@@ -96,7 +109,48 @@ impl<M: Model> Store<M> {
             last_successful_time: 0.0,
             resources,
             last_step: None,
+            model_exchange: false,
         })
+    }
+
+    /// A vector of the continuous states' length, checked.
+    fn check_len(n: usize, what: &str) -> Result<(), FmiError> {
+        let expected = states::<M>().len();
+        if n != expected {
+            fail!("{what} = {n}, but this FMU has {expected} continuous states");
+        }
+        Ok(())
+    }
+
+    /// Where `r` is in the continuous states: `(k, false)` for state `k`, `(k, true)` for
+    /// its derivative.
+    fn state_slot(r: u32) -> Option<(usize, bool)> {
+        states::<M>().iter().enumerate().find_map(|(k, s)| {
+            if s.vr == r {
+                Some((k, false))
+            } else if s.der_vr == r {
+                Some((k, true))
+            } else {
+                None
+            }
+        })
+    }
+
+    /// The states and their derivatives now, with a non-finite derivative refused by name.
+    fn states_and_derivatives(&self) -> Result<(Vec<f64>, Vec<f64>), FmiError> {
+        let n = states::<M>().len();
+        let (mut x, mut dx) = (vec![0.0; n], vec![0.0; n]);
+        self.model.continuous_states(&mut x);
+        self.model.state_derivatives(&mut dx);
+        if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
+            fail!(
+                "der({}) = {} at t = {} s: the model's state is non-physical",
+                states::<M>()[k].name,
+                dx[k],
+                self.model.time()
+            );
+        }
+        Ok((x, dx))
     }
 
     /// The model (for tests and diagnosis).
@@ -134,7 +188,7 @@ impl<M: Model> Store<M> {
             Self::lookup(ty, *r).is_ok_and(|d| {
                 matches!(
                     d.causality,
-                    Causality::Output | Causality::CalculatedParameter
+                    Causality::Output | Causality::CalculatedParameter | Causality::Local
                 )
             })
         };
@@ -214,6 +268,89 @@ impl<M: Model> Store<M> {
     }
 }
 
+impl<M: Model> Store<M> {
+    /// fmi2GetDirectionalDerivative of a Model Exchange instance: the unknowns are state
+    /// derivatives or outputs, the knowns states or inputs (section 3.2.2). Derivatives
+    /// along any known come from the model's analytic tangent
+    /// ([`Model::state_derivative_derivative`]); outputs along inputs from
+    /// [`Model::output_derivative`]; outputs along states are refused by name.
+    fn me_directional_derivative(
+        &mut self,
+        state: State,
+        unknown: &[u32],
+        known: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<Done, FmiError> {
+        if !M::Table::MODEL_EXCHANGE.is_some_and(|me| me.provides_directional_derivative) {
+            fail!(
+                "not provided by this FMU (<ModelExchange> providesDirectionalDerivative = false)"
+            );
+        }
+        let n = states::<M>().len();
+        let mut dx = vec![0.0; n];
+        let mut du = zero::<M>();
+        let mut along_states = false;
+        for (r, v) in known.iter().zip(dv_known) {
+            if !v.is_finite() {
+                fail!("dvKnown = {v} for value reference {r} is not finite");
+            }
+            match Self::state_slot(*r) {
+                Some((k, false)) => {
+                    dx[k] += v;
+                    along_states = true;
+                }
+                _ => {
+                    let def = Self::lookup(VarType::Real, *r)?;
+                    if def.causality != Causality::Input {
+                        fail!("vKnown_ref: {} (value reference {r}) is neither a continuous state nor an input; in Model Exchange the knowns of a directional derivative are states and inputs", def.name);
+                    }
+                    let before = du.get(def.name).unwrap_or(0.0);
+                    du.set(def.name, before + v);
+                }
+            }
+        }
+        let mut wants_outputs = false;
+        for r in unknown {
+            match Self::state_slot(*r) {
+                Some((_, true)) => {}
+                _ => {
+                    let def = Self::lookup(VarType::Real, *r)?;
+                    if def.causality != Causality::Output {
+                        fail!("vUnknown_ref: {} (value reference {r}) is neither a state derivative nor an output", def.name);
+                    }
+                    if along_states {
+                        fail!("vUnknown_ref: the derivative of the output {} along a continuous state is not provided (only the state derivatives' along states and inputs, and the outputs' along inputs)", def.name);
+                    }
+                    wants_outputs = true;
+                }
+            }
+        }
+        if state == State::InitializationMode {
+            self.rebuild()?;
+        }
+        let mut ddx = vec![0.0; n];
+        self.model.state_derivative_derivative(&dx, &du, &mut ddx)?;
+        let dy = if wants_outputs {
+            Some(self.model.output_derivative(&du)?)
+        } else {
+            None
+        };
+        for (r, slot) in unknown.iter().zip(dv_unknown.iter_mut()) {
+            *slot = match Self::state_slot(*r) {
+                Some((k, true)) => ddx[k],
+                _ => dy.as_ref().and_then(|y| y.real(*r)).ok_or_else(|| {
+                    FmiError(format!("value reference {r} has no derivative in this FMU"))
+                })?,
+            };
+            if !slot.is_finite() {
+                fail!("the derivative of value reference {r} is {slot} at t = {} s: the model's state is non-physical", self.model.time());
+            }
+        }
+        Ok(Done::Ok)
+    }
+}
+
 impl<M: Model> Slave for Store<M> {
     const GUID: &'static str = M::Table::GUID;
     const TEST_PANIC_ENV: &'static str = M::TEST_PANIC_ENV;
@@ -280,6 +417,7 @@ impl<M: Model> Slave for Store<M> {
     fn get_real(&mut self, state: State, vrs: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
         self.prepare_read(state, VarType::Real, vrs)?;
         let mut outputs = None;
+        let mut me = None;
         for (r, slot) in vrs.iter().zip(out.iter_mut()) {
             let def = Self::lookup(VarType::Real, *r)?;
             *slot = match def.causality {
@@ -287,7 +425,16 @@ impl<M: Model> Slave for Store<M> {
                 Causality::Parameter => self.params.get_real(*r),
                 Causality::CalculatedParameter => self.model.calculated(*r),
                 Causality::Output => outputs.get_or_insert_with(|| self.model.outputs()).real(*r),
-                Causality::Local => None,
+                Causality::Local => match Self::state_slot(*r) {
+                    Some((k, der)) => {
+                        if me.is_none() {
+                            me = Some(self.states_and_derivatives()?);
+                        }
+                        let (x, dx) = me.as_ref().unwrap();
+                        Some(if der { dx[k] } else { x[k] })
+                    }
+                    None => None,
+                },
             }
             .ok_or_else(|| {
                 FmiError(format!(
@@ -484,6 +631,9 @@ impl<M: Model> Slave for Store<M> {
         dv_known: &[f64],
         dv_unknown: &mut [f64],
     ) -> Result<Done, FmiError> {
+        if self.model_exchange {
+            return self.me_directional_derivative(state, unknown, known, dv_known, dv_unknown);
+        }
         if !M::Table::CAPABILITIES.provides_directional_derivative {
             fail!("not provided by this FMU (providesDirectionalDerivative = false)");
         }
@@ -578,6 +728,107 @@ impl<M: Model> Slave for Store<M> {
         Ok(Done::Ok)
     }
 
+    fn supports_model_exchange() -> bool {
+        M::Table::MODEL_EXCHANGE.is_some()
+    }
+
+    fn set_model_exchange(&mut self, on: bool) {
+        self.model_exchange = on;
+    }
+
+    fn model_exchange_sizes(&self) -> (usize, usize) {
+        (states::<M>().len(), n_indicators::<M>())
+    }
+
+    /// A finite time, not before the start time.
+    fn set_time(&mut self, t: f64) -> Result<Done, FmiError> {
+        let start = self.experiment.start;
+        if !t.is_finite() || t < start {
+            fail!("time = {t} s must be finite and not before the start time {start} s");
+        }
+        self.model.set_time(t)?;
+        self.last_successful_time = t;
+        Ok(Done::Ok)
+    }
+
+    /// Every state finite (else fmi2Error naming it, nothing stored); a combination that
+    /// is not physical is refused with fmi2Discard (nothing stored), never accepted.
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<Done, FmiError> {
+        Self::check_len(x.len(), "nx")?;
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            fail!(
+                "state {} (x[{k}]) = {} is not finite; the states were not stored",
+                states::<M>()[k].name,
+                x[k]
+            );
+        }
+        let before = self.model.save();
+        self.model.set_continuous_states(x)?;
+        if let Some(why) = self.unreportable() {
+            self.model.restore(&before)?;
+            return Ok(Done::Discard(format!(
+                "the states are not physical ({why}): not stored, the instance keeps its states"
+            )));
+        }
+        Ok(Done::Ok)
+    }
+
+    fn continuous_states(&mut self, state: State, x: &mut [f64]) -> Result<Done, FmiError> {
+        Self::check_len(x.len(), "nx")?;
+        if state == State::InitializationMode {
+            self.rebuild()?;
+        }
+        self.model.continuous_states(x);
+        Ok(Done::Ok)
+    }
+
+    fn derivatives(&mut self, state: State, dx: &mut [f64]) -> Result<Done, FmiError> {
+        Self::check_len(dx.len(), "nx")?;
+        if state == State::InitializationMode {
+            self.rebuild()?;
+        }
+        let (_, d) = self.states_and_derivatives()?;
+        dx.copy_from_slice(&d);
+        Ok(Done::Ok)
+    }
+
+    fn event_indicators(&mut self, state: State, z: &mut [f64]) -> Result<Done, FmiError> {
+        let n = n_indicators::<M>();
+        if z.len() != n {
+            fail!("ni = {}, but this FMU has {n} event indicators", z.len());
+        }
+        if state == State::InitializationMode {
+            self.rebuild()?;
+        }
+        self.model.event_indicators(z);
+        if let Some(k) = z.iter().position(|v| !v.is_finite()) {
+            fail!(
+                "event indicator {k} = {} at t = {} s: the model's state is non-physical",
+                z[k],
+                self.model.time()
+            );
+        }
+        Ok(Done::Ok)
+    }
+
+    /// The `nominal` attributes of the states in the XML.
+    fn nominals(&self, out: &mut [f64]) -> Result<Done, FmiError> {
+        Self::check_len(out.len(), "nx")?;
+        for (o, s) in out.iter_mut().zip(states::<M>()) {
+            *o = s.nominal;
+        }
+        Ok(Done::Ok)
+    }
+
+    /// Nothing to do at an accepted integrator step (no step events); a state that cannot
+    /// be reported is an error, never fmi2OK.
+    fn completed_integrator_step(&mut self) -> Result<(Done, bool, bool), FmiError> {
+        if let Some(why) = self.unreportable() {
+            fail!("at t = {} s {why}", self.model.time());
+        }
+        Ok((Done::Ok, false, false))
+    }
+
     fn snapshot(&self, mode: State) -> Snapshot<M> {
         Snapshot {
             mode,
@@ -597,6 +848,15 @@ impl<M: Model> Slave for Store<M> {
     fn restore(&mut self, s: &Snapshot<M>) -> Result<State, FmiError> {
         // The check fmi2DeSerializeFMUstate makes, so that the two paths agree.
         snapshot::check(s).map_err(|e| FmiError(format!("the FMU state is refused: {e}")))?;
+        if (s.mode.is_model_exchange_only() && !self.model_exchange)
+            || (s.mode.is_co_simulation_only() && self.model_exchange)
+        {
+            fail!(
+                "the FMU state was saved in state {} by an instance of the other interface (this one is {}): refused, nothing changed",
+                s.mode.name(),
+                if self.model_exchange { "Model Exchange" } else { "co-simulation" }
+            );
+        }
         let before = self.model.save();
         self.model.restore(&s.model)?;
         if let Some(why) = self.model.non_physical() {

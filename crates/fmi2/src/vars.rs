@@ -18,6 +18,9 @@ pub fn check_settable(v: &VarDef, state: State) -> Result<(), FmiError> {
         Causality::Input => Ok(()),
         Causality::Parameter => match state {
             State::Instantiated | State::InitializationMode => Ok(()),
+            State::ContinuousTimeMode => refuse(
+                "is a parameter: in Continuous-Time Mode only inputs can be set (tunable parameters in Event Mode)",
+            ),
             _ if v.variability == Variability::Tunable => Ok(()),
             _ => refuse(&format!(
                 "is a fixed parameter: it cannot be set after initialization (state {})",

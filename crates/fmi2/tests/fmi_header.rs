@@ -18,7 +18,13 @@ use std::path::{Path, PathBuf};
 
 use test_support::headers as header_common;
 
-use fmi2::state_machine::TABLE;
+use fmi2::state_machine::{Row, ME_TABLE, TABLE};
+
+/// Every function of our table: the 34 common and co-simulation ones and the 10 of Model
+/// Exchange.
+fn rows() -> impl Iterator<Item = &'static Row> {
+    TABLE.iter().chain(ME_TABLE.iter())
+}
 use header_common::our_enums;
 
 fn manifest() -> PathBuf {
@@ -108,21 +114,36 @@ fn after_standard(ours: &str, skip: &[&str], renamed: &[String]) -> String {
 /// Unit 2: the callback structure (our enumerations skipped, the structure and the
 /// function typedefs renamed; the latter are compared in unit 3).
 fn unit_callbacks(ours: &str) -> String {
-    let mut renamed: Vec<String> = TABLE.iter().map(|r| format!("{}TYPE", r.name)).collect();
+    let mut renamed: Vec<String> = rows().map(|r| format!("{}TYPE", r.name)).collect();
     renamed.push("fmi2CallbackFunctions".into());
+    renamed.push("fmi2EventInfo".into());
     let mut s = after_standard(ours, &["SERVOVALVE_FMI2_SKIP_ENUMS"], &renamed);
     s += "_Static_assert(sizeof(ours_fmi2CallbackFunctions) == sizeof(fmi2CallbackFunctions), \"size of fmi2CallbackFunctions\");\n";
     for m in CALLBACK_MEMBERS {
         s += &format!("_Static_assert(offsetof(ours_fmi2CallbackFunctions, {m}) == offsetof(fmi2CallbackFunctions, {m}), \"offset of {m}\");\n");
         s += &format!("_Static_assert(__builtin_types_compatible_p(__typeof__(((ours_fmi2CallbackFunctions *)0)->{m}), __typeof__(((fmi2CallbackFunctions *)0)->{m})), \"type of {m}\");\n");
     }
+    s += "_Static_assert(sizeof(ours_fmi2EventInfo) == sizeof(fmi2EventInfo), \"size of fmi2EventInfo\");\n";
+    for m in EVENT_INFO_MEMBERS {
+        s += &format!("_Static_assert(offsetof(ours_fmi2EventInfo, {m}) == offsetof(fmi2EventInfo, {m}), \"offset of {m}\");\n");
+        s += &format!("_Static_assert(__builtin_types_compatible_p(__typeof__(((ours_fmi2EventInfo *)0)->{m}), __typeof__(((fmi2EventInfo *)0)->{m})), \"type of {m}\");\n");
+    }
     s
 }
+
+const EVENT_INFO_MEMBERS: [&str; 6] = [
+    "newDiscreteStatesNeeded",
+    "terminateSimulation",
+    "nominalsOfContinuousStatesChanged",
+    "valuesOfContinuousStatesChanged",
+    "nextEventTimeDefined",
+    "nextEventTime",
+];
 
 /// Unit 3: the 34 function typedefs (our enumerations and structure skipped, the typedefs
 /// renamed), `wrong` appended.
 fn unit_functions(ours: &str, wrong: &str) -> String {
-    let types: Vec<String> = TABLE.iter().map(|r| format!("{}TYPE", r.name)).collect();
+    let types: Vec<String> = rows().map(|r| format!("{}TYPE", r.name)).collect();
     let mut s = after_standard(
         ours,
         &[
@@ -174,7 +195,7 @@ fn the_check_catches_an_incompatible_typedef() {
     // And one identifier list sanity check: every function typedef is found in our header.
     let text = std::fs::read_to_string(our_header()).unwrap();
     let ids = our_identifiers(&text);
-    for r in TABLE.iter() {
+    for r in rows() {
         assert!(
             ids.contains(&format!("{}TYPE", r.name)),
             "{}TYPE missing from fmi2.h",

@@ -94,6 +94,9 @@ impl State {
             fmi2::State::Terminated => State::Terminated,
             fmi2::State::Error => State::Error,
             fmi2::State::Fatal => State::Fatal,
+            // Model Exchange states: never those of an FMI 3.0 co-simulation instance (its
+            // store refuses an FMU state saved by a Model Exchange instance).
+            fmi2::State::EventMode | fmi2::State::ContinuousTimeMode => State::Error,
         }
     }
 }

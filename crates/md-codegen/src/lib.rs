@@ -61,6 +61,16 @@ struct Var {
     start: Option<String>,
     min: Option<String>,
     max: Option<String>,
+    /// The `derivative` attribute: the 1-based index of the state this is the derivative of.
+    derivative: Option<usize>,
+    nominal: Option<String>,
+}
+
+/// What `<ModelExchange>` declares.
+#[derive(Debug, Default, Clone)]
+struct MeDecl {
+    model_identifier: String,
+    provides_directional_derivative: bool,
 }
 
 struct ModelDescription {
@@ -73,6 +83,11 @@ struct ModelDescription {
     provides_directional_derivative: bool,
     vars: Vec<Var>,
     outputs: Vec<usize>,
+    /// ModelStructure/Derivatives, by index.
+    derivatives: Vec<usize>,
+    model_exchange: Option<MeDecl>,
+    /// The root's `numberOfEventIndicators`.
+    event_indicators: usize,
 }
 
 fn attrs(e: &quick_xml::events::BytesStart) -> BTreeMap<String, String> {
@@ -103,9 +118,13 @@ fn read_model_description(path: &Path) -> ModelDescription {
         provides_directional_derivative: false,
         vars: vec![],
         outputs: vec![],
+        derivatives: vec![],
+        model_exchange: None,
+        event_indicators: 0,
     };
     let mut current: Option<Var> = None;
     let mut in_outputs = false;
+    let mut in_derivatives = false;
     loop {
         match reader.read_event() {
             Err(e) => panic!(
@@ -117,7 +136,24 @@ fn read_model_description(path: &Path) -> ModelDescription {
             Ok(Event::Start(e)) | Ok(Event::Empty(e)) => {
                 let a = attrs(&e);
                 match e.name().as_ref() {
-                    b"fmiModelDescription" => md.guid = a["guid"].clone(),
+                    b"fmiModelDescription" => {
+                        md.guid = a["guid"].clone();
+                        md.event_indicators = a
+                            .get("numberOfEventIndicators")
+                            .map(|n| {
+                                n.parse()
+                                    .expect("numberOfEventIndicators must be an integer")
+                            })
+                            .unwrap_or(0);
+                    }
+                    b"ModelExchange" => {
+                        md.model_exchange = Some(MeDecl {
+                            model_identifier: a["modelIdentifier"].clone(),
+                            provides_directional_derivative: a
+                                .get("providesDirectionalDerivative")
+                                .is_some_and(|v| v == "true"),
+                        })
+                    }
                     b"CoSimulation" => {
                         md.model_identifier = a["modelIdentifier"].clone();
                         let flag = |name: &str| a.get(name).is_some_and(|v| v == "true");
@@ -154,16 +190,26 @@ fn read_model_description(path: &Path) -> ModelDescription {
                         v.start = a.get("start").cloned();
                         v.min = a.get("min").cloned();
                         v.max = a.get("max").cloned();
+                        v.nominal = a.get("nominal").cloned();
+                        v.derivative = a.get("derivative").map(|d| {
+                            d.parse()
+                                .expect("the derivative attribute must be a variable index")
+                        });
                     }
                     b"Unit" => md.units.push(a["name"].clone()),
                     b"Outputs" => in_outputs = true,
                     b"Unknown" if in_outputs => md.outputs.push(a["index"].parse().unwrap()),
+                    b"Derivatives" => in_derivatives = true,
+                    b"Unknown" if in_derivatives => {
+                        md.derivatives.push(a["index"].parse().unwrap())
+                    }
                     _ => {}
                 }
             }
             Ok(Event::End(e)) => match e.name().as_ref() {
                 b"ScalarVariable" => md.vars.push(current.take().unwrap()),
                 b"Outputs" => in_outputs = false,
+                b"Derivatives" => in_derivatives = false,
                 _ => {}
             },
             _ => {}
@@ -212,6 +258,50 @@ fn check(md: &ModelDescription) {
         outputs, md.outputs,
         "ModelStructure/Outputs must list exactly the outputs, in order"
     );
+    check_model_exchange(md);
+}
+
+/// Model Exchange: ModelStructure/Derivatives lists exactly the variables with a
+/// `derivative` attribute, in order; each is a local continuous Real whose state is a
+/// local continuous Real; states and derivatives exist only with `<ModelExchange>`,
+/// whose model identifier is the co-simulation one (one binary).
+fn check_model_exchange(md: &ModelDescription) {
+    let with_attr: Vec<usize> = md
+        .vars
+        .iter()
+        .filter(|v| v.derivative.is_some())
+        .map(|v| v.index)
+        .collect();
+    assert_eq!(
+        with_attr, md.derivatives,
+        "ModelStructure/Derivatives must list exactly the variables with a derivative attribute, in order"
+    );
+    let local_real =
+        |v: &Var| v.ty == "Real" && v.causality == "local" && v.variability == "continuous";
+    for &i in &md.derivatives {
+        let d = &md.vars[i - 1];
+        assert!(
+            local_real(d),
+            "modelDescription.xml: the derivative {} must be a local continuous Real",
+            d.name
+        );
+        let s = d.derivative.unwrap();
+        assert!(
+            (1..=md.vars.len()).contains(&s) && local_real(&md.vars[s - 1]),
+            "modelDescription.xml: the state (index {s}) of {} must be a local continuous Real",
+            d.name
+        );
+    }
+    match &md.model_exchange {
+        Some(me) => assert_eq!(
+            me.model_identifier, md.model_identifier,
+            "modelDescription.xml: <ModelExchange> and <CoSimulation> must share the modelIdentifier (one binary)"
+        ),
+        None => assert!(
+            md.derivatives.is_empty() && md.event_indicators == 0,
+            "modelDescription.xml: continuous states or event indicators without <ModelExchange>"
+        ),
+    }
 }
 
 fn rust_f64(s: &str) -> String {
@@ -231,6 +321,22 @@ fn opt_f64(s: &Option<String>) -> String {
         Some(s) => format!("Some({})", rust_f64(s)),
         None => "None".into(),
     }
+}
+
+/// A variable name as a Rust identifier: `state.p_L` is `state_p_L`, `der(state.p_L)` is
+/// `der_state_p_L` (the names of the parameters, inputs and outputs are identifiers already).
+fn ident(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    s.trim_end_matches('_').to_string()
 }
 
 fn camel(s: &str) -> String {
@@ -304,7 +410,7 @@ fn generate_variables(md: &ModelDescription, xml: &str) -> String {
                 .unwrap_or_default()
         )
         .unwrap();
-        writeln!(o, "    pub const {}: u32 = {};", v.name, v.vr).unwrap();
+        writeln!(o, "    pub const {}: u32 = {};", ident(&v.name), v.vr).unwrap();
     }
     writeln!(o, "}}").unwrap();
 
@@ -543,11 +649,43 @@ impl VariableTable for Table {{
         can_interpolate_inputs: {},
         provides_directional_derivative: {},
     }};
+    const MODEL_EXCHANGE: Option<::md_types::ModelExchange> = {};
     type Parameters = Parameters;
     type Inputs = Inputs;
     type Outputs = Outputs;
     fn variables() -> &'static [VarDef] {{ &VARIABLES }}
-}}"#, md.can_interpolate_inputs, md.provides_directional_derivative).unwrap();
+}}"#, md.can_interpolate_inputs, md.provides_directional_derivative, model_exchange(md)).unwrap();
+}
+
+/// The `MODEL_EXCHANGE` constant's value: the states in the order of
+/// ModelStructure/Derivatives.
+fn model_exchange(md: &ModelDescription) -> String {
+    let Some(me) = &md.model_exchange else {
+        return "None".into();
+    };
+    let mut s = String::from("Some(::md_types::ModelExchange { states: &[");
+    for &i in &md.derivatives {
+        let d = &md.vars[i - 1];
+        let st = &md.vars[d.derivative.unwrap() - 1];
+        let nominal = st
+            .nominal
+            .as_deref()
+            .map(rust_f64)
+            .unwrap_or_else(|| "1.0_f64".into());
+        write!(
+            s,
+            "::md_types::ContinuousState {{ name: {:?}, vr: {}, der_vr: {}, nominal: {nominal} }}, ",
+            st.name, st.vr, d.vr
+        )
+        .unwrap();
+    }
+    write!(
+        s,
+        "], event_indicators: {}, provides_directional_derivative: {} }})",
+        md.event_indicators, me.provides_directional_derivative
+    )
+    .unwrap();
+    s
 }
 
 /// Reads `xml` (a path relative to the calling crate's `CARGO_MANIFEST_DIR`), checks it and

@@ -64,6 +64,29 @@ pub struct Capabilities {
     pub provides_directional_derivative: bool,
 }
 
+/// One continuous-time state of a Model Exchange description: the state variable and its
+/// derivative (the XML's `derivative` attribute), in the order of ModelStructure/Derivatives
+/// (the order of the state vector of fmi2GetContinuousStates).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContinuousState {
+    pub name: &'static str,
+    /// Value reference of the state variable.
+    pub vr: u32,
+    /// Value reference of its derivative.
+    pub der_vr: u32,
+    /// The nominal value (the state variable's `nominal` attribute; 1 when absent).
+    pub nominal: f64,
+}
+
+/// What `<ModelExchange>` declares: the continuous states, the number of event indicators
+/// (`numberOfEventIndicators`) and `providesDirectionalDerivative`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelExchange {
+    pub states: &'static [ContinuousState],
+    pub event_indicators: usize,
+    pub provides_directional_derivative: bool,
+}
+
 /// A model's parameters, by value reference (md-codegen implements it for the generated
 /// `Parameters`, one field per parameter of the XML).
 pub trait ParameterValues: Copy + PartialEq + Default + std::fmt::Debug {
@@ -132,6 +155,8 @@ pub trait VariableTable {
     const MODEL_IDENTIFIER: &'static str;
     /// What `<CoSimulation>` declares.
     const CAPABILITIES: Capabilities;
+    /// What `<ModelExchange>` declares, if the description declares Model Exchange.
+    const MODEL_EXCHANGE: Option<ModelExchange> = None;
     type Parameters: ParameterValues;
     type Inputs: InputValues;
     type Outputs: OutputValues;

@@ -17,6 +17,11 @@
 //! solver failure inside a step the valve stays at its last accepted internal time
 //! (`KEEP_PARTIAL_STEP`); after each step the coupling monitor (`valve::monitor`) watches
 //! the port pressure inputs and warns of an unstable explicit coupling.
+//!
+//! Model Exchange (`servovalve::valve::me`): the full set of 16 continuous states (the
+//! states of effects that are off stay constant), their derivatives and the state
+//! Jacobian's directional derivatives from the analytic Jacobian, six event indicators
+//! (spool stops, flapper at the nozzles, current limit).
 #![forbid(unsafe_code)]
 
 use fmi2::codec::{Reader, Writer};
@@ -97,6 +102,32 @@ impl Model for Valve {
     fn work_summary(&self) -> String {
         let s = self.0.stats();
         format!("{} steps, {} rejected", s.steps, s.rejected)
+    }
+    fn set_time(&mut self, t: f64) -> Result<(), FmiError> {
+        self.0.set_time(t);
+        Ok(())
+    }
+    fn continuous_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.0.full_state());
+    }
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), FmiError> {
+        self.0.set_full_state(x);
+        Ok(())
+    }
+    fn state_derivatives(&self, dx: &mut [f64]) {
+        dx.copy_from_slice(&self.0.full_derivatives());
+    }
+    fn event_indicators(&self, z: &mut [f64]) {
+        z.copy_from_slice(&self.0.event_indicators());
+    }
+    fn state_derivative_derivative(
+        &self,
+        dx: &[f64],
+        du: &Inputs,
+        out: &mut [f64],
+    ) -> Result<(), FmiError> {
+        out.copy_from_slice(&self.0.full_derivative_derivative(dx, du));
+        Ok(())
     }
     fn save(&self) -> StateRecord {
         self.0.save()

@@ -1,4 +1,5 @@
-//! The cdylib exports exactly the 34 FMI 2.0 functions and nothing else (read from its
+//! The cdylib exports exactly the 44 FMI 2.0 functions (the 34 common and co-simulation
+//! ones and the 10 of Model Exchange) and nothing else (read from its
 //! dynamic symbol table with `nm -D --defined-only`, binutils).
 
 mod common;
@@ -7,10 +8,10 @@ use std::collections::BTreeSet;
 use std::process::Command;
 
 use common::importer::{library_path, NAMES};
-use fmi2::state_machine::TABLE;
+use fmi2::state_machine::{ME_TABLE, TABLE};
 
 #[test]
-fn exactly_the_34_fmi_functions_are_exported() {
+fn exactly_the_44_fmi_functions_are_exported() {
     let lib = library_path();
     let out = Command::new("nm")
         .args(["-D", "--defined-only"])
@@ -27,9 +28,13 @@ fn exactly_the_34_fmi_functions_are_exported() {
         .lines()
         .filter_map(|l| l.split_whitespace().last().map(str::to_string))
         .collect();
-    let table: BTreeSet<String> = TABLE.iter().map(|r| r.name.to_string()).collect();
+    let table: BTreeSet<String> = TABLE
+        .iter()
+        .chain(ME_TABLE.iter())
+        .map(|r| r.name.to_string())
+        .collect();
     let importer: BTreeSet<String> = NAMES.iter().map(|n| n.to_string()).collect();
-    assert_eq!(table.len(), 34);
+    assert_eq!(table.len(), 44);
     assert_eq!(
         table, importer,
         "the importer's list and the state table differ"

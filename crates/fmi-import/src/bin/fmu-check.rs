@@ -3,7 +3,7 @@
 //!
 //!     fmu-check <unzipped FMU folder> [--platform linux64|win64] [--tolerance <scaled>]
 //!
-//! 1. `binaries/<platform>/<modelIdentifier>.so|.dll` loads and exports the 34 FMI 2.0
+//! 1. `binaries/<platform>/<modelIdentifier>.so|.dll` loads and exports the 44 FMI 2.0
 //!    functions under their plain names; fmi2GetVersion is "2.0", fmi2GetTypesPlatform
 //!    "default".
 //! 2. Bad calls are refused: fmi2Instantiate with a wrong GUID returns NULL, fmi2DoStep
@@ -82,7 +82,7 @@ fn check(args: &Args) -> Result<(), String> {
         .join(&args.platform)
         .join(format!("{id}.{ext}"));
 
-    // 1. Load, the 34 exports (Fmu::open looks up every one and names the missing).
+    // 1. Load, the 44 exports (Fmu::open looks up every one and names the missing).
     let fmu = Fmu::open(&binary, &md.guid).map_err(|e| e.to_string())?;
     println!(
         "fmu-check {id}: {} loads and exports the {} FMI 2.0 functions",

@@ -87,6 +87,12 @@ impl Fmu {
             .expect("fmi2Instantiate returned NULL")
     }
 
+    /// Instantiates a Model Exchange instance with the right GUID; panics on NULL.
+    pub fn instantiate_me(&self, name: &str) -> Instance<'_> {
+        self.try_instantiate(name, MODEL_EXCHANGE, &self.guid, None, false)
+            .expect("fmi2Instantiate (fmi2ModelExchange) returned NULL")
+    }
+
     /// Instantiates with the given arguments; Err(log) if fmi2Instantiate returned NULL.
     /// The callback structure is dropped right after the call (the standard lets the FMU
     /// keep its own copy, and the tests show that it does); no memory functions are given
@@ -425,6 +431,74 @@ impl Instance<'_> {
     pub fn status(&self, kind: c_uint) -> (Status, Status) {
         let mut v = 99;
         let s = unsafe { (self.api().get_status)(self.c, kind, &mut v) };
+        (s, v)
+    }
+
+    // ---- Model Exchange (section 3.2) ----
+
+    pub fn enter_event_mode(&self) -> Status {
+        unsafe { (self.api().enter_event_mode)(self.c) }
+    }
+
+    /// fmi2NewDiscreteStates: the status and the event info (NaN time where not set).
+    pub fn new_discrete_states(&self) -> (Status, EventInfo) {
+        let mut info = EventInfo {
+            new_discrete_states_needed: 99,
+            terminate_simulation: 99,
+            nominals_of_continuous_states_changed: 99,
+            values_of_continuous_states_changed: 99,
+            next_event_time_defined: 99,
+            next_event_time: f64::NAN,
+        };
+        let s = unsafe { (self.api().new_discrete_states)(self.c, &mut info) };
+        (s, info)
+    }
+
+    pub fn enter_continuous_time_mode(&self) -> Status {
+        unsafe { (self.api().enter_continuous_time_mode)(self.c) }
+    }
+
+    /// fmi2CompletedIntegratorStep: (status, enterEventMode, terminateSimulation).
+    pub fn completed_integrator_step(&self) -> (Status, bool, bool) {
+        let (mut e, mut t) = (99, 99);
+        let s = unsafe { (self.api().completed_integrator_step)(self.c, 1, &mut e, &mut t) };
+        (s, e != 0, t != 0)
+    }
+
+    pub fn set_time(&self, t: f64) -> Status {
+        unsafe { (self.api().set_time)(self.c, t) }
+    }
+
+    pub fn set_continuous_states(&self, x: &[f64]) -> Status {
+        unsafe { (self.api().set_continuous_states)(self.c, x.as_ptr(), x.len()) }
+    }
+
+    /// fmi2GetDerivatives for `n` states.
+    pub fn derivatives(&self, n: usize) -> (Status, Vec<f64>) {
+        let mut v = vec![f64::NAN; n];
+        let s = unsafe { (self.api().get_derivatives)(self.c, v.as_mut_ptr(), n) };
+        (s, v)
+    }
+
+    /// fmi2GetEventIndicators for `n` indicators.
+    pub fn event_indicators(&self, n: usize) -> (Status, Vec<f64>) {
+        let mut v = vec![f64::NAN; n];
+        let s = unsafe { (self.api().get_event_indicators)(self.c, v.as_mut_ptr(), n) };
+        (s, v)
+    }
+
+    /// fmi2GetContinuousStates for `n` states.
+    pub fn continuous_states(&self, n: usize) -> (Status, Vec<f64>) {
+        let mut v = vec![f64::NAN; n];
+        let s = unsafe { (self.api().get_continuous_states)(self.c, v.as_mut_ptr(), n) };
+        (s, v)
+    }
+
+    /// fmi2GetNominalsOfContinuousStates for `n` states.
+    pub fn nominals(&self, n: usize) -> (Status, Vec<f64>) {
+        let mut v = vec![f64::NAN; n];
+        let s =
+            unsafe { (self.api().get_nominals_of_continuous_states)(self.c, v.as_mut_ptr(), n) };
         (s, v)
     }
 }

@@ -25,7 +25,11 @@ fn declared() -> (Deps, Deps) {
             Event::Eof => break,
             Event::Start(e) | Event::Empty(e) => match e.name().as_ref() {
                 b"Outputs" => section = "outputs",
+                // Model Exchange's state derivatives (no dependencies attribute: on every
+                // state and input; tests/fmi_me.rs checks their directional derivatives).
+                b"Derivatives" => section = "derivatives",
                 b"InitialUnknowns" => section = "initial",
+                b"Unknown" if section == "derivatives" => {}
                 b"Unknown" => {
                     let mut idx = 0;
                     let mut deps = BTreeSet::new();
@@ -48,7 +52,12 @@ fn declared() -> (Deps, Deps) {
                     } else {
                         &mut initial
                     };
-                    target.insert(name(idx), deps);
+                    // The Model Exchange states and derivatives are initial unknowns on
+                    // every known (no dependencies attribute): not a co-simulation list.
+                    let n = name(idx);
+                    if !(n.starts_with("state.") || n.starts_with("der(")) {
+                        target.insert(n, deps);
+                    }
                 }
                 _ => {}
             },

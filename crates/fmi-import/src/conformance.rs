@@ -168,8 +168,9 @@ fn bits(rows: &[Vec<f64>]) -> Vec<Vec<u64>> {
     rows.iter().map(|r| row_bits(r)).collect()
 }
 
-/// A wrong GUID, and the model-exchange interface the XML does not declare, are refused:
-/// fmi2Instantiate returns NULL and logs an error naming the value; the right GUID works.
+/// A wrong GUID, and the model-exchange interface when the XML does not declare it, are
+/// refused: fmi2Instantiate returns NULL and logs an error naming the value; the right GUID
+/// works, and so does Model Exchange where the XML declares it (the valve).
 pub fn wrong_guid_is_refused(s: &Subject) {
     let l = s.load();
     let zero = "{00000000-0000-0000-0000-000000000000}";
@@ -190,11 +191,22 @@ pub fn wrong_guid_is_refused(s: &Subject) {
         ),
     };
     refused(CO_SIMULATION, zero, zero);
-    assert!(
-        !l.md.model_exchange,
-        "the project's FMUs are co-simulation only"
-    );
-    refused(MODEL_EXCHANGE, &l.md.guid, "fmuType");
+    refused(MODEL_EXCHANGE, zero, zero);
+    if l.md.model_exchange {
+        let me = l
+            .fmu
+            .try_instantiate("model exchange", MODEL_EXCHANGE, &l.md.guid, None, false)
+            .unwrap_or_else(|log| {
+                panic!(
+                    "{}: the XML declares ModelExchange, but fmi2Instantiate refused it: {log:?}",
+                    s.library
+                )
+            });
+        // A Model Exchange instance refuses the co-simulation step.
+        assert_eq!(me.do_step(0.0, 1e-3), ERROR, "{}", s.library);
+    } else {
+        refused(MODEL_EXCHANGE, &l.md.guid, "fmuType");
+    }
     drop(l.fmu.instantiate("right guid"));
 }
 

@@ -166,6 +166,13 @@ fn variable(v: &VarDef) -> String {
     s + "/>\n"
 }
 
+/// A variable of FMI 2.0 Model Exchange only: a continuous state or its derivative (the
+/// project's only local continuous variables). The FMI 3.0 FMU is co-simulation only, so
+/// they are left out of its ModelVariables and ModelStructure.
+fn model_exchange_only(v: &VarDef) -> bool {
+    v.causality == Causality::Local && v.variability == Variability::Continuous
+}
+
 /// The `<Unknown>` rows of the FMI 2.0 ModelStructure list `list` (`Outputs`,
 /// `InitialUnknowns`) as FMI 3.0 `element` rows, indices translated to value references.
 fn unknowns(xml: &str, list: &str, element: &str, vars: &[VarDef]) -> Result<String, MdError> {
@@ -184,6 +191,10 @@ fn unknowns(xml: &str, list: &str, element: &str, vars: &[VarDef]) -> Result<Str
         let row = &body[at..at + body[at..].find('>').unwrap_or(0) + 1];
         let index = attr(row, "index")
             .ok_or_else(|| MdError(format!("{list}: an <Unknown> without index")))?;
+        let i: usize = index.parse().unwrap_or(0);
+        if vars.iter().any(|v| v.index == i && model_exchange_only(v)) {
+            continue;
+        }
         let _ = write!(out, "    <{element} valueReference=\"{}\"", vr_of(index)?);
         if let Some(deps) = attr(row, "dependencies") {
             let vrs = deps
@@ -260,7 +271,7 @@ pub fn model_description(src: &Sources) -> Result<String, MdError> {
     );
     let mut vars: Vec<&VarDef> = src.variables.iter().collect();
     vars.sort_by_key(|v| v.index);
-    for v in vars {
+    for v in vars.into_iter().filter(|v| !model_exchange_only(v)) {
         s += &variable(v);
     }
     s += "  </ModelVariables>\n  <ModelStructure>\n";

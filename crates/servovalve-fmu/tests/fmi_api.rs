@@ -43,13 +43,18 @@ fn version_and_platform() {
 #[test]
 fn instantiate_refuses_wrong_type_guid_and_name_with_a_log() {
     let fmu = Fmu::load();
-    let log = fmu
+    // Model Exchange is declared (and tested in fmi_me.rs); a type that is neither is not.
+    assert!(fmu
         .try_instantiate("a", MODEL_EXCHANGE, GUID, None, false)
+        .is_ok());
+    let log = fmu
+        .try_instantiate("a", 7, GUID, None, false)
         .err()
-        .expect("model exchange refused");
+        .expect("fmuType 7 refused");
     assert!(
-        log.iter()
-            .any(|e| e.status == ERROR && e.message.contains("co-simulation")),
+        log.iter().any(|e| e.status == ERROR
+            && e.message
+                .contains("fmuType = 7 is neither fmi2ModelExchange")),
         "{log:?}"
     );
     let log = fmu

@@ -81,7 +81,10 @@ mod tests {
     #[test]
     fn the_table_has_every_function_once_and_a_column_per_state() {
         let mut names: Vec<&str> = STANDARD.iter().map(|(n, _)| *n).collect();
-        let mut api = crate::api::NAMES.to_vec();
+        // The co-simulation table: the importer's first 34 names (the 10 after them are
+        // Model Exchange's, section 3.2.3, which this table does not cover).
+        let mut api = crate::api::NAMES[..34].to_vec();
+        assert!(crate::api::NAMES[34..].iter().all(|n| !names.contains(n)));
         names.sort_unstable();
         api.sort_unstable();
         assert_eq!(names, api);

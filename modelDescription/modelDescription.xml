@@ -344,31 +344,32 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="7" dependencies="3 4 5 87 88 89 90 96 97 98 99"/>
-      <Unknown index="8" dependencies="3 4 6 87 88 89 90 96 97 98 99"/>
-      <Unknown index="9" dependencies="3 4 5 6 87 88 89 90 96 97 98 99"/>
-      <Unknown index="10" dependencies="3 4 5 6 87 88 89 90 96 97 98 99"/>
-      <Unknown index="11" dependencies=""/>
-      <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies=""/>
-      <Unknown index="17" dependencies="4 87 88 89 90 96 97 98 99"/>
-      <Unknown index="18" dependencies="1 2"/>
-      <Unknown index="19" dependencies="3 4 5 6 87 88 89 90 96 97 98 99"/>
-      <Unknown index="20" dependencies=""/>
-      <Unknown index="21" dependencies=""/>
-      <Unknown index="22" dependencies=""/>
-      <Unknown index="86" dependencies=""/>
-      <Unknown index="92" dependencies="3 4 5 87 88 89 90 96 97 98 99"/>
-      <Unknown index="93" dependencies="3 4 5 87 88 89 90 96 97 98 99"/>
-      <Unknown index="94" dependencies="3 4 6 87 88 89 90 96 97 98 99"/>
-      <Unknown index="95" dependencies="3 4 6 87 88 89 90 96 97 98 99"/>
-      <Unknown index="100" dependencies="3 87 88 89 90 96 97 98 99"/>
-      <Unknown index="101" dependencies="3 4 5 6 87 88 89 90 96 97 98 99"/>
-      <Unknown index="102" dependencies="4 87 88 89 90 96 97 98 99"/>
-      <Unknown index="103" dependencies="3 4 5 6 87 88 89 90 96 97 98 99"/>
+      <!-- Knowns: the inputs, then (Model Exchange) the continuous states (indices 108-138). -->
+      <Unknown index="7" dependencies="3 4 5 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="8" dependencies="3 4 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="9" dependencies="3 4 5 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="10" dependencies="3 4 5 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="11" dependencies="116"/>
+      <Unknown index="12" dependencies="116"/>
+      <Unknown index="13" dependencies="112"/>
+      <Unknown index="14" dependencies="112 122"/>
+      <Unknown index="15" dependencies="108"/>
+      <Unknown index="16" dependencies="110"/>
+      <Unknown index="17" dependencies="4 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="18" dependencies="1 2 116 120 126 134 136"/>
+      <Unknown index="19" dependencies="3 4 5 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="20" dependencies="108 110"/>
+      <Unknown index="21" dependencies="112 114 122 124"/>
+      <Unknown index="22" dependencies="116 118"/>
+      <Unknown index="86" dependencies="116 136"/>
+      <Unknown index="92" dependencies="3 4 5 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="93" dependencies="3 4 5 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="94" dependencies="3 4 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="95" dependencies="3 4 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="100" dependencies="3 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="101" dependencies="3 4 5 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="102" dependencies="4 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="103" dependencies="3 4 5 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
     </Outputs>
     <Derivatives>
       <!-- No dependencies attribute: each derivative may depend on every state and input. -->

@@ -167,7 +167,133 @@ fn output_dependencies_are_exact() {
             add(&mut found, &base, &values(&w.outputs()), input);
         }
     }
-    assert_eq!(found, declared_outputs);
+    // The inputs' part of the lists (the states' is checked below).
+    let on_inputs: Deps = declared_outputs
+        .into_iter()
+        .map(|(o, d)| {
+            (
+                o,
+                d.into_iter().filter(|n| !n.starts_with("state.")).collect(),
+            )
+        })
+        .filter(|(_, d): &(String, BTreeSet<String>)| !d.is_empty())
+        .collect();
+    let found: Deps = found.into_iter().filter(|(_, d)| !d.is_empty()).collect();
+    assert_eq!(found, on_inputs);
+}
+
+/// Model Exchange: the outputs' dependencies on the continuous states are exact too (an
+/// output is listed as depending on a state iff moving that state moves it), over both
+/// drives, the three port modes, and every extension on (the states that exist only with
+/// them); a state of an effect that is off moves nothing, so the union is taken.
+#[test]
+fn output_dependencies_on_the_states_are_exact() {
+    let (declared_outputs, _) = declared();
+    let on_states: Deps = declared_outputs
+        .into_iter()
+        .map(|(o, d)| {
+            (
+                o,
+                d.into_iter().filter(|n| n.starts_with("state.")).collect(),
+            )
+        })
+        .filter(|(_, d): &(String, BTreeSet<String>)| !d.is_empty())
+        .collect();
+    let names: Vec<String> = VARIABLES
+        .iter()
+        .filter(|v| v.name.starts_with("state."))
+        .map(|v| v.name.to_string())
+        .collect();
+    let mut found = Deps::new();
+    // Extensions: none, each alone (one can hide another's state: the coil's current
+    // replaces the delayed demand), all.
+    let ext_sets: [&[&str]; 8] = [
+        &[],
+        &["m_f"],
+        &["L_c"],
+        &["tau_m"],
+        &["w_h"],
+        &["tau_d"],
+        &["f_sensor"],
+        &["m_f", "L_c", "tau_m", "w_h", "tau_d", "f_sensor"],
+    ];
+    let mut cases = vec![];
+    for ext in ext_sets {
+        for (drive, port_mode) in [(0, 0), (1, 0), (0, 1), (0, 2)] {
+            cases.push((drive, port_mode, ext));
+        }
+    }
+    for (drive, port_mode, ext) in cases {
+        let mut p = Parameters {
+            drive_mode: drive,
+            port_mode,
+            ..Default::default()
+        };
+        for e in ext {
+            match *e {
+                "m_f" => p.m_f = 2e-4,
+                "L_c" => p.L_c = 0.05,
+                "tau_m" => p.tau_m = 2e-4,
+                "w_h" => p.w_h = 1e-4,
+                "tau_d" => p.tau_d = 1e-4,
+                _ => p.f_sensor = 1500.0,
+            }
+        }
+        let mut v = Servovalve::new(p).unwrap();
+        v.set_inputs(operating_point()).unwrap();
+        v.initialize(0.0);
+        for k in 1..=30 {
+            v.advance_to(k as f64 * 1e-4).unwrap();
+        }
+        let base = values(&v.outputs());
+        let x0 = v.full_state();
+        for (k, name) in names.iter().enumerate() {
+            let mut w = v.clone();
+            let mut x = x0;
+            x[k] += servovalve::valve::me::full_layout().scales()[k] * 1e-3 + x[k].abs() * 1e-6;
+            w.set_full_state(&x);
+            add(&mut found, &base, &values(&w.outputs()), name);
+        }
+    }
+    if std::env::var("DUMP_STATE_DEPS").is_ok() {
+        let index = |n: &str| VARIABLES.iter().find(|v| v.name == n).unwrap().index;
+        for (o, d) in &found {
+            let mut i: Vec<usize> = d.iter().map(|n| index(n)).collect();
+            i.sort();
+            println!(
+                "{o}: {}",
+                i.iter()
+                    .map(|i| i.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            );
+        }
+    }
+    // The Boolean outputs switch at a threshold, which a small move does not cross: their
+    // dependencies are those of the laws that set them (src/valve/equations.rs): cavitation
+    // on the pilot pressures, the flapper's contact on its position and velocity (both
+    // modes), the spool's contact on its own.
+    let boolean = |o: &str| {
+        VARIABLES
+            .iter()
+            .any(|v| v.name == o && v.ty == VarType::Boolean)
+    };
+    let set =
+        |names: &[&str]| -> BTreeSet<String> { names.iter().map(|n| n.to_string()).collect() };
+    let mut declared_booleans = on_states.clone();
+    declared_booleans.retain(|o, _| boolean(o));
+    let mut expected = Deps::new();
+    expected.insert("cavitation".into(), set(&["state.p_L", "state.p_R"]));
+    expected.insert(
+        "flapper_contact".into(),
+        set(&["state.theta_f", "state.omega_f", "state.x_fG", "state.v_fG"]),
+    );
+    expected.insert("spool_contact".into(), set(&["state.x_s", "state.v_s"]));
+    assert_eq!(declared_booleans, expected);
+    let mut real = on_states;
+    real.retain(|o, _| !boolean(o));
+    found.retain(|o, d| !boolean(o) && !d.is_empty());
+    assert_eq!(found, real);
 }
 
 /// Every output and calculated parameter at the start, by name (Booleans as 0/1).

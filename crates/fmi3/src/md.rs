@@ -197,8 +197,15 @@ fn unknowns(xml: &str, list: &str, element: &str, vars: &[VarDef]) -> Result<Str
         }
         let _ = write!(out, "    <{element} valueReference=\"{}\"", vr_of(index)?);
         if let Some(deps) = attr(row, "dependencies") {
+            // The FMI 2.0 lists name the continuous states among the knowns (Model
+            // Exchange); the FMI 3.0 co-simulation FMU has no such variables.
+            let me_only = |d: &&str| {
+                let i: usize = d.parse().unwrap_or(0);
+                vars.iter().any(|v| v.index == i && model_exchange_only(v))
+            };
             let vrs = deps
                 .split_whitespace()
+                .filter(|d| !me_only(d))
                 .map(|d| vr_of(d).map(|r| r.to_string()))
                 .collect::<Result<Vec<_>, _>>()?;
             let _ = write!(out, " dependencies=\"{}\"", vrs.join(" "));

@@ -42,9 +42,12 @@ fn declared() -> BTreeMap<u32, BTreeSet<u32>> {
                 u[at..at + u[at..].find('"').unwrap()].to_string()
             };
             let index: usize = attr("index").parse().unwrap();
+            // The inputs among the knowns (the continuous states are Model Exchange's).
             let deps = attr("dependencies")
                 .split_whitespace()
-                .map(|i| VARIABLES[i.parse::<usize>().unwrap() - 1].vr)
+                .map(|i| &VARIABLES[i.parse::<usize>().unwrap() - 1])
+                .filter(|v| v.causality == Causality::Input)
+                .map(|v| v.vr)
                 .collect();
             (VARIABLES[index - 1].vr, deps)
         })

@@ -20,7 +20,11 @@ import fmu_run
 
 TARGET = fmu_run.ROOT / "target" / "fmu"
 FMI2_ERROR = 3
-OUT = ["x_s", "q_A", "q_B", "p_L", "i_tm"]
+# Outputs without direct feed-through of the changing command or current (i_tm follows
+# them at once): at a communication point where the input changes, fmpy records an ME
+# output after the input event and a CS output before it, so a feed-through output differs
+# by the recording convention, not by the model.
+OUT = ["x_s", "q_A", "q_B", "p_L", "theta_f"]
 
 
 def command(t: float) -> float:
@@ -32,16 +36,31 @@ def command(t: float) -> float:
     return 5.0 + 2.5 * math.sin(2 * math.pi * 250.0 * (t - 8e-3))
 
 
+def staircase(t: np.ndarray, values: dict) -> np.ndarray:
+    """The inputs held over each communication step, as fmpy's co-simulation applies them:
+    two rows at every grid point (the value before and after it), so that fmpy's Model
+    Exchange loop sees the same piecewise-constant inputs (an input event at each change;
+    between rows fmpy interpolates, and its root function applies the inputs at the times
+    CVODE probes)."""
+    held = fmu_run.input_table(t, values)
+    table = np.zeros(2 * len(t) - 1, dtype=held.dtype)
+    table[0::2] = held
+    table[1::2] = held[1:]
+    for name in held.dtype.names[1:]:
+        table[name][1::2] = held[name][:-1]
+    return table
+
+
 def run(fmu: str, fmi_type: str, inputs: dict, params: dict, stop: float = 0.02):
     step = 1e-4
     t = fmu_run.grid(stop, step)
-    table = fmu_run.input_table(t, {k: np.array([f(x) for x in t]) for k, f in inputs.items()})
+    table = staircase(t, {k: np.array([f(x) for x in t]) for k, f in inputs.items()})
     start = {n: float(table[n][0]) for n in fmu_run.INPUTS}
     start.update(params)
     kw = dict(validate=False, start_time=0.0, stop_time=stop, output_interval=step,
               start_values=start, input=table, output=OUT, fmi_type=fmi_type)
     if fmi_type == "ModelExchange":
-        kw.update(solver="CVode", relative_tolerance=1e-9)
+        kw.update(solver="CVode", relative_tolerance=1e-8, record_events=False)
     else:
         start["rtol"] = 1e-9
         kw.update(step_size=step)

@@ -132,8 +132,14 @@ def test_the_fmi3_description_has_the_fmi2_variables_and_model_structure(model):
     v3 = {v.name: v for v in md3.modelVariables}
     (time,) = [v for v in md3.modelVariables if v.causality == "independent"]
     assert (time.name, time.valueReference, time.type) == ("time", TIME_VR, "Float64")
-    assert len(v3) == len(md2.modelVariables) + 1
-    for a in md2.modelVariables:
+    # The FMI 2.0 XML's Model Exchange variables (the valve's continuous states and their
+    # derivatives, local continuous) are not in the FMI 3.0 co-simulation XML.
+    def me_only(v):
+        return v.causality == "local" and v.variability == "continuous"
+    cs_vars = [v for v in md2.modelVariables if not me_only(v)]
+    assert not any(me_only(v) for v in md3.modelVariables if v.causality != "independent")
+    assert len(v3) == len(cs_vars) + 1
+    for a in cs_vars:
         b = v3[a.name]
         assert b.type == types[a.type], a.name
         for attr in ("valueReference", "causality", "variability", "initial", "unit", "displayUnit",
@@ -146,7 +152,8 @@ def test_the_fmi3_description_has_the_fmi2_variables_and_model_structure(model):
                 assert float(x) == float(y), (a.name, attr, x, y)
     # ModelStructure: the same unknowns with the same dependencies (by variable).
     def structure(unknowns):
-        return {u.variable.name: sorted(d.name for d in (u.dependencies or [])) for u in unknowns}
+        return {u.variable.name: sorted(d.name for d in (u.dependencies or []) if not me_only(d))
+                for u in unknowns if not me_only(u.variable)}
     assert structure(md3.outputs) == structure(md2.outputs)
     assert structure(md3.initialUnknowns) == structure(md2.initialUnknowns)
     assert len(md3.outputs) == sum(v.causality == "output" for v in md2.modelVariables)

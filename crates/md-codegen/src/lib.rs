@@ -790,4 +790,47 @@ mod tests {
         let e = refused("int", &xml(&int_in, ""));
         assert!(e.contains("every input must be Real"), "{e}");
     }
+
+    const X: &str = r#"<ScalarVariable name="state.x" valueReference="4" causality="local" variability="continuous" initial="calculated"><Real unit="Pa" nominal="1e5"/></ScalarVariable>"#;
+    const DX: &str = r#"<ScalarVariable name="der(state.x)" valueReference="5" causality="local" variability="continuous" initial="calculated"><Real unit="Pa" derivative="2"/></ScalarVariable>"#;
+
+    /// With `<ModelExchange>`, a state `x` (index 2) and its derivative (index 3).
+    fn me_xml(derivatives: &str, me: bool) -> String {
+        let text = xml(&format!("{P_IN}{X}{DX}"), "");
+        let text = text.replace(
+            "</Outputs>",
+            &format!("</Outputs><Derivatives>{derivatives}</Derivatives>"),
+        );
+        if me {
+            text.replace("<CoSimulation", r#"<ModelExchange modelIdentifier="t" providesDirectionalDerivative="true"/><CoSimulation"#)
+                .replace("guid=\"{g}\"", "guid=\"{g}\" numberOfEventIndicators=\"2\"")
+        } else {
+            text
+        }
+    }
+
+    #[test]
+    fn model_exchange_states_are_read_and_checked() {
+        let p = write("me", &me_xml(r#"<Unknown index="3"/>"#, true));
+        let code = generate_code(&p, "x.xml");
+        let _ = fs::remove_file(&p);
+        assert!(
+            code.contains(
+                r#"ContinuousState { name: "state.x", vr: 4, der_vr: 5, nominal: 100000.0_f64 }"#
+            ),
+            "{code}"
+        );
+        assert!(
+            code.contains("event_indicators: 2, provides_directional_derivative: true"),
+            "{code}"
+        );
+        assert!(code.contains("pub const der_state_x: u32 = 5;"), "{code}");
+        let e = refused("me-list", &me_xml("", true));
+        assert!(
+            e.contains("ModelStructure/Derivatives must list exactly"),
+            "{e}"
+        );
+        let e = refused("me-missing", &me_xml(r#"<Unknown index="3"/>"#, false));
+        assert!(e.contains("without <ModelExchange>"), "{e}");
+    }
 }

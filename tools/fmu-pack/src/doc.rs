@@ -301,6 +301,13 @@ pub fn index_html() -> String {
         "Derived once from the parameters at initialisation.",
         &by(Causality::CalculatedParameter),
     );
+    table(
+        &mut o,
+        MODEL_DESCRIPTION_XML,
+        "Model Exchange: continuous states and derivatives",
+        "With fmi2ModelExchange the importer's integrator carries these 16 states (fmi2GetContinuousStates order; each followed by its derivative). A state of an effect that is off is constant. Six event indicators: the spool at its two end stops, the flapper at the two nozzles, the current limit (+-). The directional derivatives of the derivatives come from the analytic Jacobian.",
+        &by(Causality::Local),
+    );
 
     o.push_str(concat!(
         "<h2>Cross-check files</h2>\n<p><code>documentation/crosscheck/</code> holds, in the FMI cross-check ",

@@ -166,13 +166,15 @@ mod tests {
 
     #[test]
     fn the_full_layout_is_every_optional_state_in_order() {
-        let mut p = Parameters::default();
-        p.m_f = 1e-4;
-        p.L_c = 1e-2;
-        p.tau_m = 1e-4;
-        p.w_h = 1e-3;
-        p.tau_d = 1e-4;
-        p.f_sensor = 2000.0;
+        let p = Parameters {
+            m_f: 1e-4,
+            L_c: 1e-2,
+            tau_m: 1e-4,
+            w_h: 1e-3,
+            tau_d: 1e-4,
+            f_sensor: 2000.0,
+            ..Default::default()
+        };
         assert_eq!(Layout::new(&p, false), full_layout());
         let all = slots(&full_layout());
         assert_eq!(all, (0..N_FULL).map(|k| (k, k)).collect::<Vec<_>>());

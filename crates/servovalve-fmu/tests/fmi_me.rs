@@ -209,8 +209,6 @@ fn directional_derivatives_of_the_derivatives_match_central_differences() {
         let ders: Vec<u32> = (0..N).map(der_vr).collect();
         let t = 2e-3;
         for k in 0..N {
-            let mut dir = vec![0.0; N];
-            dir[k] = 1.0;
             let (s, dd) = inst.directional_derivative(&ders, &[state_vr(k)], &[1.0]);
             assert_eq!(s, OK, "{}", inst.all_messages());
             let h = 1e-6 * nom[k].max(x0[k].abs());

@@ -191,7 +191,6 @@ pub fn wrong_guid_is_refused(s: &Subject) {
         ),
     };
     refused(CO_SIMULATION, zero, zero);
-    refused(MODEL_EXCHANGE, zero, zero);
     if l.md.model_exchange {
         let me = l
             .fmu

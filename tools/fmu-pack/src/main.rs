@@ -509,7 +509,7 @@ mod tests {
         let e = entries(&model::SERVOVALVE, libm, None).err().unwrap();
         assert!(e.contains("does not export fmi2"), "{e}");
         assert!(
-            e.contains("fmi2Instantiate") && e.contains("34 of the 34"),
+            e.contains("fmi2Instantiate") && e.contains("44 of the 44"),
             "{e}"
         );
     }

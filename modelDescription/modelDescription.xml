@@ -278,11 +278,11 @@
          layout (src/valve/layout.rs); a state of an effect switched off by its parameter is
          constant (derivative 0) and does not enter the equations. -->
     <!-- 108 --><ScalarVariable name="state.p_L" valueReference="3000" causality="local" variability="continuous" initial="calculated" description="Left pilot chamber pressure (continuous state 1)">
-      <Real unit="Pa" nominal="100000.0"/></ScalarVariable>
+      <Real unit="Pa" displayUnit="bar" nominal="100000.0"/></ScalarVariable>
     <!-- 109 --><ScalarVariable name="der(state.p_L)" valueReference="3001" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.p_L">
       <Real unit="Pa/s" derivative="108"/></ScalarVariable>
     <!-- 110 --><ScalarVariable name="state.p_R" valueReference="3002" causality="local" variability="continuous" initial="calculated" description="Right pilot chamber pressure (continuous state 2)">
-      <Real unit="Pa" nominal="100000.0"/></ScalarVariable>
+      <Real unit="Pa" displayUnit="bar" nominal="100000.0"/></ScalarVariable>
     <!-- 111 --><ScalarVariable name="der(state.p_R)" valueReference="3003" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.p_R">
       <Real unit="Pa/s" derivative="110"/></ScalarVariable>
     <!-- 112 --><ScalarVariable name="state.theta_f" valueReference="3004" causality="local" variability="continuous" initial="calculated" description="Flapper/armature angle (continuous state 3)">
@@ -314,7 +314,7 @@
     <!-- 125 --><ScalarVariable name="der(state.v_fG)" valueReference="3017" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.v_fG">
       <Real unit="m/s2" derivative="124"/></ScalarVariable>
     <!-- 126 --><ScalarVariable name="state.i_c" valueReference="3018" causality="local" variability="continuous" initial="calculated" description="Coil current (extension coil, L_c > 0; else constant) (continuous state 10)">
-      <Real unit="A" nominal="0.001"/></ScalarVariable>
+      <Real unit="A" displayUnit="mA" nominal="0.001"/></ScalarVariable>
     <!-- 127 --><ScalarVariable name="der(state.i_c)" valueReference="3019" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.i_c">
       <Real unit="A/s" derivative="126"/></ScalarVariable>
     <!-- 128 --><ScalarVariable name="state.T_m_lag" valueReference="3020" causality="local" variability="continuous" initial="calculated" description="Motor torque lagged by eddy currents (extension eddy, tau_m > 0; else constant) (continuous state 11)">
@@ -322,15 +322,15 @@
     <!-- 129 --><ScalarVariable name="der(state.T_m_lag)" valueReference="3021" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.T_m_lag">
       <Real unit="N.m/s" derivative="128"/></ScalarVariable>
     <!-- 130 --><ScalarVariable name="state.i_h" valueReference="3022" causality="local" variability="continuous" initial="calculated" description="Output of the hysteresis play operator (extension hysteresis, w_h > 0; else constant) (continuous state 12)">
-      <Real unit="A" nominal="0.001"/></ScalarVariable>
+      <Real unit="A" displayUnit="mA" nominal="0.001"/></ScalarVariable>
     <!-- 131 --><ScalarVariable name="der(state.i_h)" valueReference="3023" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.i_h">
       <Real unit="A/s" derivative="130"/></ScalarVariable>
     <!-- 132 --><ScalarVariable name="state.z_d1" valueReference="3024" causality="local" variability="continuous" initial="calculated" description="First state of the Pade delay (extension delay, tau_d > 0; else constant) (continuous state 13)">
-      <Real unit="A" nominal="0.001"/></ScalarVariable>
+      <Real unit="A" displayUnit="mA" nominal="0.001"/></ScalarVariable>
     <!-- 133 --><ScalarVariable name="der(state.z_d1)" valueReference="3025" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.z_d1">
       <Real unit="A/s" derivative="132"/></ScalarVariable>
     <!-- 134 --><ScalarVariable name="state.z_d2" valueReference="3026" causality="local" variability="continuous" initial="calculated" description="Second state of the Pade delay (extension delay, tau_d > 0; else constant) (continuous state 14)">
-      <Real unit="A" nominal="0.001"/></ScalarVariable>
+      <Real unit="A" displayUnit="mA" nominal="0.001"/></ScalarVariable>
     <!-- 135 --><ScalarVariable name="der(state.z_d2)" valueReference="3027" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.z_d2">
       <Real unit="A/s" derivative="134"/></ScalarVariable>
     <!-- 136 --><ScalarVariable name="state.x_m" valueReference="3028" causality="local" variability="continuous" initial="calculated" description="Measured spool position (extension sensor, f_sensor > 0; else constant) (continuous state 15)">

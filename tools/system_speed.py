@@ -1,8 +1,8 @@
 """How fast the shipped position servo runs in each engine (issue 20 item 4): CPU and wall
 seconds per simulated second, in one run of this script, each engine in its own process.
 
-    .venv/bin/python tools/bench/system_speed.py [--system servo_position] [--stop 1.0] [--repeat 3]
-                                                 [--baseline DIR]
+    bash tools/bench/system_speed.sh [--system servo_position] [--stop 1.0] [--repeat 3] [--baseline DIR]
+    (= .venv/bin/python tools/system_speed.py ...)
 
 With --baseline, a folder of other builds' .fmu files (e.g. a copy of target/fmu made before
 a change) is staged beside the current one and every engine runs both, interleaved, so the
@@ -30,9 +30,7 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "tools"))
-import systems  # noqa: E402
+import systems
 
 H = 1e-4
 ENGINES = ("fmpy", "libcosim", "ecos", "container", "monolith")

@@ -263,6 +263,15 @@
       <Real unit="kg/m3"/></ScalarVariable>
     <!-- 107 --><ScalarVariable name="mu_oil" valueReference="1106" causality="calculatedParameter" variability="fixed" initial="calculated" description="Dynamic viscosity of the oil in force: mu when oil_grade = 0, else the ISO VG grade's at T_oil (Walther's equation)">
       <Real unit="Pa.s"/></ScalarVariable>
+    <!-- TLM wave outputs (issue 19 item 4): value references 1400-1499 -->
+    <!-- 108 --><ScalarVariable name="w_A" valueReference="1400" causality="output" variability="continuous" description="TLM wave variable the valve sends into the line at port A, w_A = p_A_tlm + Zc_A q_A_tlm (q positive out of the valve), in every port mode: connect it to the c_A input of the line's other end (its c input), and that end's wave output to c_A here; the line delay is then the communication step">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 109 --><ScalarVariable name="w_B" valueReference="1401" causality="output" variability="continuous" description="TLM wave variable sent into the line at port B, w_B = p_B_tlm + Zc_B q_B_tlm, in every port mode (connect to the c input of the line's other end)">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 110 --><ScalarVariable name="w_S" valueReference="1402" causality="output" variability="continuous" description="TLM wave variable sent into the supply line at port S, w_S = p_S_tlm + Zc_S q_S_tlm, in every port mode (connect to the supply's c_S)">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 111 --><ScalarVariable name="w_T" valueReference="1403" causality="output" variability="continuous" description="TLM wave variable sent into the tank line at port T, w_T = p_T_tlm + Zc_T q_T_tlm, in every port mode">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -291,6 +300,10 @@
       <Unknown index="101" dependencies="3 4 5 6 87 88 89 90 96 97 98 99"/>
       <Unknown index="102" dependencies="4 87 88 89 90 96 97 98 99"/>
       <Unknown index="103" dependencies="3 4 5 6 87 88 89 90 96 97 98 99"/>
+      <Unknown index="108" dependencies="3 4 5 87 88 89 90 96 97 98 99"/>
+      <Unknown index="109" dependencies="3 4 6 87 88 89 90 96 97 98 99"/>
+      <Unknown index="110" dependencies="3 4 5 6 87 88 89 90 96 97 98 99"/>
+      <Unknown index="111" dependencies="3 4 5 6 87 88 89 90 96 97 98 99"/>
     </Outputs>
     <InitialUnknowns>
       <!-- Knowns in Initialization Mode: the inputs and every parameter (initial = exact).
@@ -327,6 +340,10 @@
       <Unknown index="103" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
       <Unknown index="106" dependencies="25 104 105"/>
       <Unknown index="107" dependencies="26 104 105"/>
+      <Unknown index="108" dependencies="3 4 5 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="109" dependencies="3 4 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="110" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="111" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

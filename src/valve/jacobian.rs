@@ -169,6 +169,11 @@ impl Assembly {
             q_S_tlm: -g.q_S,
             p_T_tlm: g.p_T,
             q_T_tlm: g.q_T,
+            // w = p + Zc q (q out of the valve): dw = dp + Zc dq + q dZc.
+            w_A: g.p_A + u.Zc_A * g.q_A + dir.Zc_A * e.q_A,
+            w_B: g.p_B + u.Zc_B * g.q_B + dir.Zc_B * e.q_B,
+            w_S: g.p_S - u.Zc_S * g.q_S - dir.Zc_S * e.q_S,
+            w_T: g.p_T + u.Zc_T * g.q_T + dir.Zc_T * e.q_T,
             ..super::Outputs::default()
         }
     }

@@ -438,7 +438,8 @@ impl Servovalve {
     /// The outputs at the current time and the current inputs (the flows follow a change
     /// of the port pressures at once: direct feed-through).
     pub fn outputs(&self) -> Outputs {
-        let e = self.evaluate();
+        let u = self.inputs_now();
+        let e = self.asm.evaluate(&u, &self.x);
         Outputs {
             q_A: e.q_A,
             q_B: e.q_B,
@@ -462,6 +463,11 @@ impl Servovalve {
             q_S_tlm: -e.q_S,
             p_T_tlm: e.p_T,
             q_T_tlm: e.q_T,
+            // The waves sent into the lines, p + Zc q with q out of the valve.
+            w_A: e.p_A + u.Zc_A * e.q_A,
+            w_B: e.p_B + u.Zc_B * e.q_B,
+            w_S: e.p_S - u.Zc_S * e.q_S,
+            w_T: e.p_T + u.Zc_T * e.q_T,
             cavitation: e.cavitation,
             flapper_contact: e.flapper_contact,
             spool_contact: e.spool_contact,

@@ -134,6 +134,10 @@
       <Real unit="m2"/></ScalarVariable>
     <!-- 49 --><ScalarVariable name="f_h0" valueReference="1102" causality="calculatedParameter" variability="fixed" initial="calculated" description="Hydraulic natural frequency at x_0 with both ports blocked, sqrt(beta (A_A^2/V_A + A_B^2/V_B) / m) / (2 pi)">
       <Real unit="Hz"/></ScalarVariable>
+    <!-- 50 --><ScalarVariable name="w_A" valueReference="113" causality="output" variability="continuous" description="TLM wave variable the cylinder sends into the line at port A, w_A = p_A_tlm + Zc_A q_A_tlm (q positive out of the cylinder), in both port modes: connect it to the c_A input of the line's other end (the valve's c_A), and that end's wave output to c_A here; the line delay is then the communication step">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 51 --><ScalarVariable name="w_B" valueReference="114" causality="output" variability="continuous" description="TLM wave variable sent into the line at port B, w_B = p_B_tlm + Zc_B q_B_tlm, in both port modes (connect to the valve's c_B)">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -152,6 +156,8 @@
       <Unknown index="20" dependencies=""/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
+      <Unknown index="50" dependencies="1 3 4"/>
+      <Unknown index="51" dependencies="2 5 6"/>
     </Outputs>
     <InitialUnknowns>
       <!-- No dependencies attribute: each depends on every known (inputs and parameters). -->
@@ -173,6 +179,8 @@
       <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

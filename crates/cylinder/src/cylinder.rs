@@ -267,16 +267,23 @@ impl Cylinder {
 
     /// The outputs now (the TLM port flows follow c and Zc at once: direct feed-through).
     pub fn outputs(&self) -> Outputs {
-        let e = self.evaluate();
+        let u = self.inputs_now();
+        let e = equations::evaluate(&self.p, &self.d, &u, &self.x);
+        let (q_a, q_b) = (
+            ports::port_flow_out(e.q_in_A),
+            ports::port_flow_out(e.q_in_B),
+        );
         Outputs {
             x_p: e.x_p,
             v_p: e.v_p,
             p_A: e.p_A,
             p_B: e.p_B,
             p_A_tlm: e.p_A,
-            q_A_tlm: ports::port_flow_out(e.q_in_A),
+            q_A_tlm: q_a,
             p_B_tlm: e.p_B,
-            q_B_tlm: ports::port_flow_out(e.q_in_B),
+            q_B_tlm: q_b,
+            w_A: ports::wave(e.p_A, u.Zc_A, q_a),
+            w_B: ports::wave(e.p_B, u.Zc_B, q_b),
             F_p: e.F_p,
             V_A: e.V_A,
             V_B: e.V_B,
@@ -308,9 +315,20 @@ impl Cylinder {
         };
         let d_in_a = inflow(u.c_A, u.Zc_A, self.x[P_A], dir.q_A, dir.c_A, dir.Zc_A);
         let d_in_b = inflow(u.c_B, u.Zc_B, self.x[P_B], dir.q_B, dir.c_B, dir.Zc_B);
+        // The waves w = p + Zc q_tlm: with TLM ports w = 2 p - c (p a state), so dw = -dc;
+        // with flow ports q_tlm = -q, so dw = -Zc dq - q dZc.
+        let wave = |zc: f64, q: f64, dq: f64, dc: f64, dzc: f64| {
+            if tlm {
+                -dc
+            } else {
+                -zc * dq - q * dzc
+            }
+        };
         Outputs {
             q_A_tlm: ports::port_flow_out(d_in_a),
             q_B_tlm: ports::port_flow_out(d_in_b),
+            w_A: wave(u.Zc_A, u.q_A, dir.q_A, dir.c_A, dir.Zc_A),
+            w_B: wave(u.Zc_B, u.q_B, dir.q_B, dir.c_B, dir.Zc_B),
             ..Outputs::default()
         }
     }

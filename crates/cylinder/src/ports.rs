@@ -48,6 +48,15 @@ pub fn port_flow_out(q_in: f64) -> f64 {
     -q_in
 }
 
+/// The wave variable a port sends into its line: `w = p + zc q` with the port flow `q`
+/// positive out of the component. A lossless line of delay `T` between two ports gives
+/// each end `c(t) = w_other(t - T)`: a master that only copies the other end's `w` into
+/// this end's `c` once per communication step `h` carries a line of delay `h`.
+#[inline]
+pub fn wave(p: f64, zc: f64, q: f64) -> f64 {
+    p + zc * q
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

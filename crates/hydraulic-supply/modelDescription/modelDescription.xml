@@ -7,7 +7,7 @@
   description="Hydraulic supply: a fixed-displacement pump with leakage into its outlet volume, a relief valve to tank, and a pressure line (laminar resistance of the hose plus a filter resistance, the oil column's inertance) to the consumer's P port with the line's volume there; the consumer's flow in, its supply pressure out"
   author="servovalve-fmu developers" version="0.1.0" license="MIT OR Apache-2.0"
   generationTool="servovalve-fmu md-codegen" variableNamingConvention="flat" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="supply" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <CoSimulation modelIdentifier="supply" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="Pa"><BaseUnit kg="1" m="-1" s="-2"/><DisplayUnit name="bar" factor="1e-5"/></Unit>
     <Unit name="m3/s"><BaseUnit m="3" s="-1"/><DisplayUnit name="l/min" factor="60000"/></Unit>
@@ -33,7 +33,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="0.1" stepSize="1e-4" tolerance="1e-6"/>
   <ModelVariables>
-    <!-- 1 --><ScalarVariable name="q_S" valueReference="1" causality="input" variability="continuous" description="Flow drawn by the consumer at the outlet (connect the servovalve's output q_S here), positive out of the supply">
+    <!-- 1 --><ScalarVariable name="q_S" valueReference="1" causality="input" variability="continuous" description="Flow drawn by the consumer at the outlet (connect the servovalve's output q_S here), positive out of the supply, used when port_mode = 0">
       <Real unit="m3/s" displayUnit="l/min" min="-1.0" max="1.0" start="0.0"/></ScalarVariable>
     <!-- 2 --><ScalarVariable name="p_S" valueReference="100" causality="output" variability="continuous" description="Pressure at the outlet, the consumer's supply pressure (connect to the servovalve's input p_S), absolute">
       <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
@@ -47,7 +47,7 @@
       <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
     <!-- 7 --><ScalarVariable name="relief_open" valueReference="120" causality="output" variability="discrete" description="True while the relief valve passes more than 1 % of the pump's displacement flow">
       <Boolean/></ScalarVariable>
-    <!-- 8 --><ScalarVariable name="init_mode" valueReference="2000" causality="parameter" variability="fixed" description="1: start in the steady state for the start value of q_S (relief balance, line flow q_S); 0: start at p_P0 = p_S0 with the line at rest">
+    <!-- 8 --><ScalarVariable name="init_mode" valueReference="2000" causality="parameter" variability="fixed" description="1: start in the steady state for the start value of q_S (relief balance, line flow q_S), or with port_mode = 1 for the draw (p_S - c_S)/Zc_S that the start values of c_S and Zc_S give; 0: start at p_P0 = p_S0 with the line at rest">
       <Integer min="0" max="1" start="1"/></ScalarVariable>
     <!-- 9 --><ScalarVariable name="Q_p" valueReference="1000" causality="parameter" variability="tunable" description="Pump displacement flow (displacement times speed). Estimate.">
       <Real unit="m3/s" displayUnit="l/min" min="0.0" max="1.0" start="0.0005"/></ScalarVariable>
@@ -95,6 +95,18 @@
       <Real unit="m3" displayUnit="cm3"/></ScalarVariable>
     <!-- 31 --><ScalarVariable name="f_l" valueReference="1103" causality="calculatedParameter" variability="fixed" initial="calculated" description="Natural frequency of the line's oil column on the outlet volume, 1 / (2 pi sqrt(I_l V_S / beta))">
       <Real unit="Hz"/></ScalarVariable>
+    <!-- 32 --><ScalarVariable name="port_mode" valueReference="2001" causality="parameter" variability="fixed" description="Outlet port: 0 (default) the flow q_S in, the pressure p_S out (the servovalve's complementary causality); 1 a TLM port (c_S, Zc_S in; p_S_tlm, q_S_tlm, w_S out, Hopsan convention, as the valve's and the cylinder's TLM ports): the flow out of the outlet volume is (p_S - c_S) / Zc_S inside the stiff solver">
+      <Integer min="0" max="1" start="0"/></ScalarVariable>
+    <!-- 33 --><ScalarVariable name="c_S" valueReference="2" causality="input" variability="continuous" description="TLM wave variable at the outlet (Hopsan convention: p_S_tlm = c_S + Zc_S q_S_tlm, q positive out of the supply), used when port_mode = 1: connect the valve's w_S here">
+      <Real unit="Pa" displayUnit="bar" min="-10000000000.0" max="10000000000.0" start="21100000.0"/></ScalarVariable>
+    <!-- 34 --><ScalarVariable name="Zc_S" valueReference="3" causality="input" variability="continuous" description="TLM characteristic impedance of the line at the outlet, used when port_mode = 1 (the same value at both ends of the line)">
+      <Real unit="Pa.s/m3" displayUnit="bar/(l/min)" min="1000.0" max="1e+16" start="10000000000.0"/></ScalarVariable>
+    <!-- 35 --><ScalarVariable name="p_S_tlm" valueReference="105" causality="output" variability="continuous" description="TLM outlet pressure (the outlet volume's pressure p_S), in both port modes">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 36 --><ScalarVariable name="q_S_tlm" valueReference="106" causality="output" variability="continuous" description="TLM outlet flow, positive OUT of the supply (Hopsan convention): (p_S - c_S)/Zc_S when port_mode = 1, q_S when port_mode = 0">
+      <Real unit="m3/s" displayUnit="l/min"/></ScalarVariable>
+    <!-- 37 --><ScalarVariable name="w_S" valueReference="107" causality="output" variability="continuous" description="TLM wave variable the supply sends into the line at its outlet, w_S = p_S_tlm + Zc_S q_S_tlm, in both port modes: connect it to the valve's c_S, and the valve's w_S to c_S here; the line delay is then the communication step">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -104,6 +116,9 @@
       <Unknown index="5" dependencies=""/>
       <Unknown index="6" dependencies=""/>
       <Unknown index="7" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies="1 33 34"/>
+      <Unknown index="37" dependencies="1 33 34"/>
     </Outputs>
     <InitialUnknowns>
       <!-- No dependencies attribute: each depends on every known (inputs and parameters). -->
@@ -117,6 +132,9 @@
       <Unknown index="29"/>
       <Unknown index="30"/>
       <Unknown index="31"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

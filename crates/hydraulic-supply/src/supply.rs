@@ -123,6 +123,15 @@ impl Supply {
         if self.p.init_mode == 0 {
             return Ok([self.p.p_P0, 0.0, self.p.p_P0]);
         }
+        if self.p.port_mode == 1 {
+            let u = self.held.values();
+            return equations::steady_state_tlm(&self.p, &self.d, u.c_S, u.Zc_S).ok_or_else(|| {
+                SupplyError::Initial(format!(
+                    "init_mode = 1, port_mode = 1: no draw the pump (Q_p = {:e} m3/s) can deliver balances the line's c_S = {:e} Pa, Zc_S = {:e} Pa s/m3; set c_S near the supply pressure or init_mode = 0",
+                    self.p.Q_p, u.c_S, u.Zc_S
+                ))
+            });
+        }
         equations::steady_state(&self.p, &self.d, self.held.values().q_S).ok_or_else(|| {
             SupplyError::Initial(format!(
                 "init_mode = 1: the pump (Q_p = {:e} m3/s) cannot deliver q_S = {:e} m3/s above the vapour pressure; lower q_S or set init_mode = 0",
@@ -186,7 +195,8 @@ impl Supply {
 
     /// The outputs now.
     pub fn outputs(&self) -> Outputs {
-        let e = self.evaluate();
+        let u = self.held.at(self.t);
+        let e = equations::evaluate(&self.p, &self.d, &u, &self.x);
         Outputs {
             p_S: e.p_S,
             p_P: e.p_P,
@@ -194,6 +204,29 @@ impl Supply {
             q_rv: e.q_rv,
             q_pump: e.q_pump,
             relief_open: e.q_rv > 0.01 * self.p.Q_p,
+            p_S_tlm: e.p_S,
+            q_S_tlm: e.q_out,
+            w_S: equations::wave(&u, e.p_S, e.q_out),
+        }
+    }
+
+    /// The outputs' directional derivative along the input direction `dir`, the state held:
+    /// `dy = (dh/du) dir`, the instantaneous feed-through (fmi2GetDirectionalDerivative in
+    /// co-simulation). Every pressure and the line flow are states, so only the port flow
+    /// and the wave move: with a flow port `q_S_tlm = q_S` and `w_S = p_S + Zc_S q_S`; with
+    /// a TLM port `q_S_tlm = (p_S - c_S) / Zc_S` and `w_S = 2 p_S - c_S`.
+    pub fn output_derivative(&self, dir: &Inputs) -> Outputs {
+        let u = self.held.at(self.t);
+        let (dq, dw) = if self.p.port_mode == 1 {
+            let q = (self.x[P_S] - u.c_S) / u.Zc_S;
+            (-dir.c_S / u.Zc_S - q * dir.Zc_S / u.Zc_S, -dir.c_S)
+        } else {
+            (dir.q_S, u.Zc_S * dir.q_S + u.q_S * dir.Zc_S)
+        };
+        Outputs {
+            q_S_tlm: dq,
+            w_S: dw,
+            ..Outputs::default()
         }
     }
 

@@ -9,11 +9,21 @@
 //! {"components": {"valve": {"p_T": 1e5, ...}, "cylinder": {...}, "supply": {...},
 //!                 "controller": {...}},
 //!  "connections": [["controller", "u_cmd", "valve", "u_cmd"], ...],
-//!  "stop": 0.3, "dt_out": 1e-4, "rtol": 1e-7}
+//!  "stop": 0.3, "dt_out": 1e-4, "rtol": 1e-7, "line_delay": 1e-4}
 //! ```
 //!
 //! `valve` and `cylinder` are required; without `supply` the valve's `p_S` start value is a
 //! constant supply, without `controller` its `u_cmd` a constant command.
+//!
+//! **TLM lines.** A port pair (valve A or B to the cylinder, valve S to the supply) is
+//! either plainly coupled (`valve.q_A -> cylinder.q_A`, `cylinder.p_A -> valve.p_A`) or a
+//! TLM line: each end's wave output into the other end's wave input (`valve.w_A ->
+//! cylinder.c_A`, `cylinder.w_A -> valve.c_A`), with the line's impedance `Zc` as the
+//! start value of both ends' `Zc` input. Copied once per communication step, that is a
+//! lossless line of delay `line_delay` (the step; required when a line is present). The
+//! monolith lumps each line (see `crate::system`): its capacitance `T / Zc` becomes the
+//! volume `beta T / Zc` added to the chamber at the line's end (the cylinder's `V_A0`,
+//! `V_B0`, the supply's `V_S0`, each with that model's `beta`).
 
 use serde_json::Value;
 
@@ -66,9 +76,28 @@ pub struct Spec {
     pub supply: Option<Values>,
     pub controller: Option<Values>,
     pub connections: Vec<[String; 4]>,
+    /// Which port pairs are TLM lines (from the connections).
+    pub tlm: TlmLines,
+    /// The delay of every TLM line (the communication step), s.
+    pub line_delay: Option<f64>,
     pub stop: f64,
     pub dt_out: f64,
     pub rtol: f64,
+}
+
+/// The port pairs coupled by TLM lines: valve A and B to the cylinder, valve S to the
+/// supply.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TlmLines {
+    pub a: bool,
+    pub b: bool,
+    pub s: bool,
+}
+
+impl TlmLines {
+    pub fn any(&self) -> bool {
+        self.a || self.b || self.s
+    }
 }
 
 fn number(v: &Value, what: &str) -> Result<f64, SpecError> {
@@ -173,12 +202,33 @@ impl Spec {
                 .map(|v| number(v, name))
                 .unwrap_or(Ok(default))
         };
+        let is_line = |port: &str| {
+            connections
+                .iter()
+                .any(|c| c[0] == "valve" && c[1] == format!("w_{port}"))
+        };
+        let tlm = TlmLines {
+            a: is_line("A"),
+            b: is_line("B"),
+            s: is_line("S"),
+        };
+        let line_delay = root
+            .get("line_delay")
+            .map(|v| number(v, "line_delay"))
+            .transpose()?;
+        if tlm.any() && !line_delay.is_some_and(|t| t > 0.0) {
+            return Err(SpecError::Format(
+                "a TLM line needs \"line_delay\" (the communication step, s), positive".into(),
+            ));
+        }
         let spec = Spec {
             valve,
             cylinder,
             supply,
             controller,
             connections,
+            tlm,
+            line_delay,
             stop: setting("stop", 0.1)?,
             dt_out: setting("dt_out", 1e-4)?,
             rtol: setting("rtol", 1e-7)?,
@@ -201,15 +251,41 @@ impl Spec {
 
     /// The connections the monolith wires for the components present.
     pub fn wired(&self) -> Vec<[&'static str; 4]> {
-        let mut w = vec![
-            ["valve", "q_A", "cylinder", "q_A"],
-            ["valve", "q_B", "cylinder", "q_B"],
-            ["cylinder", "p_A", "valve", "p_A"],
-            ["cylinder", "p_B", "valve", "p_B"],
-        ];
+        let mut w = vec![];
+        for (tlm, plain, line) in [
+            (
+                self.tlm.a,
+                [
+                    ["valve", "q_A", "cylinder", "q_A"],
+                    ["cylinder", "p_A", "valve", "p_A"],
+                ],
+                [
+                    ["valve", "w_A", "cylinder", "c_A"],
+                    ["cylinder", "w_A", "valve", "c_A"],
+                ],
+            ),
+            (
+                self.tlm.b,
+                [
+                    ["valve", "q_B", "cylinder", "q_B"],
+                    ["cylinder", "p_B", "valve", "p_B"],
+                ],
+                [
+                    ["valve", "w_B", "cylinder", "c_B"],
+                    ["cylinder", "w_B", "valve", "c_B"],
+                ],
+            ),
+        ] {
+            w.extend(if tlm { line } else { plain });
+        }
         if self.supply.is_some() {
-            w.push(["valve", "q_S", "supply", "q_S"]);
-            w.push(["supply", "p_S", "valve", "p_S"]);
+            if self.tlm.s {
+                w.push(["valve", "w_S", "supply", "c_S"]);
+                w.push(["supply", "w_S", "valve", "c_S"]);
+            } else {
+                w.push(["valve", "q_S", "supply", "q_S"]);
+                w.push(["supply", "p_S", "valve", "p_S"]);
+            }
         }
         if self.controller.is_some() {
             w.push(["cylinder", "x_p", "controller", "x_p"]);

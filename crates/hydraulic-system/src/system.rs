@@ -9,6 +9,19 @@
 //! start value, the cylinder balanced, the supply in the steady state of its `q_S` start
 //! value, the integral at zero), so the monolith and a co-simulation of the FMUs begin
 //! from the same point.
+//!
+//! **TLM lines lumped.** A lossless line of impedance `Zc` and delay `T` is, for
+//! frequencies well below `1 / T`, a capacitance `C = T / Zc` (and an inertance `Zc T`)
+//! between its ends: the oil it holds, `V = beta T / Zc` at bulk modulus `beta`. Where
+//! the description couples a port pair by a TLM line ([`crate::spec::TlmLines`]), the
+//! monolith couples the pair plainly and adds that volume to the chamber at the line's
+//! end, with the chamber's own `beta`: the cylinder's `V_A0`, `V_B0`, the supply's `V_S0`
+//! (the inertance `Zc T`, a few bar at the fastest flow changes, is not lumped: it is
+//! part of the difference a comparison sees). Each model still starts where its FMU
+//! starts: from the parameters and start values as given (TLM port modes included).
+//! With the valve's `port_mode = 2` the tank port is a TLM port too, fed by the constant
+//! `c_T`; the monolith takes the tank at `p_T = c_T` (the line's `Zc_T q_T` is neglected:
+//! keep `Zc_T` small, an ideal tank).
 
 use cylinder::equations as cyl_eq;
 use hydraulic_supply::equations as sup_eq;
@@ -162,12 +175,36 @@ impl Models {
             |p, r, x| p.set_integer(r, x),
             |u, n, x| u.set(n, x),
         )?;
-        if vp.port_mode != 0 {
+        let tlm = spec.tlm;
+        let delay = spec.line_delay.unwrap_or(0.0);
+        let want_valve_mode = match (tlm.a, tlm.b, tlm.s) {
+            (false, false, false) => 0,
+            (true, true, false) => 1,
+            (true, true, true) => 2,
+            _ => {
+                return Err(SpecError::Connections(
+                    "TLM lines on A and B, or on A, B and S (the valve's port_mode 1 or 2), or none"
+                        .into(),
+                )
+                .into())
+            }
+        };
+        if vp.port_mode != want_valve_mode {
             return Err(SpecError::Value {
                 component: "valve",
-                reason: "the monolith couples the valve's pressure ports (port_mode = 0)".into(),
+                reason: format!(
+                    "port_mode = {} but the connections need {want_valve_mode} (0: pressure ports; 1: TLM lines on A, B; 2: on A, B, S)",
+                    vp.port_mode
+                ),
             }
             .into());
+        }
+        // The valve as its FMU starts (port mode as given), and the plain-port valve whose
+        // equations the monolith integrates.
+        let vp_given = vp;
+        vp.port_mode = 0;
+        if want_valve_mode == 2 {
+            vu.p_T = vu.c_T;
         }
         let mut cp = cylinder::Parameters::default();
         let mut cu = cylinder::Inputs::default();
@@ -180,17 +217,42 @@ impl Models {
             |p, r, x| p.set_integer(r, x),
             |u, n, x| u.set(n, x),
         )?;
-        if cp.port_mode != 0 {
+        if cp.port_mode != tlm.a as i32 {
             return Err(SpecError::Value {
                 component: "cylinder",
-                reason: "the monolith couples the cylinder's flow ports (port_mode = 0)".into(),
+                reason: format!(
+                    "port_mode = {} but the connections need {} (0: flow ports; 1: TLM lines)",
+                    cp.port_mode, tlm.a as i32
+                ),
             }
             .into());
         }
+        // The line's impedance, the same at both ends.
+        let line = |component: &'static str, name: &str, zc_here: f64, zc_valve: f64| {
+            if (zc_here - zc_valve).abs() > 1e-12 * zc_valve.abs() {
+                Err(SpecError::Value {
+                    component,
+                    reason: format!(
+                        "the TLM line's impedance differs at its ends: {component}.{name} = {zc_here:e}, valve.{name} = {zc_valve:e}"
+                    ),
+                })
+            } else {
+                Ok(zc_here)
+            }
+        };
         let mut cyl = cylinder::Cylinder::new(cp).map_err(|e| err("cylinder")(&e))?;
         cyl.set_inputs(cu).map_err(|e| err("cylinder")(&e))?;
         cyl.initialize(0.0).map_err(|e| err("cylinder")(&e))?;
         let x_cyl = *cyl.state();
+        if tlm.a {
+            // The lines' oil lumped into the chambers, the ports plain.
+            let zc_a = line("cylinder", "Zc_A", cu.Zc_A, vu.Zc_A)?;
+            let zc_b = line("cylinder", "Zc_B", cu.Zc_B, vu.Zc_B)?;
+            cp.V_A0 += cp.beta * delay / zc_a;
+            cp.V_B0 += cp.beta * delay / zc_b;
+            cp.port_mode = 0;
+            cyl = cylinder::Cylinder::new(cp).map_err(|e| err("cylinder")(&e))?;
+        }
 
         let supply = match &spec.supply {
             None => None,
@@ -206,10 +268,27 @@ impl Models {
                     |p, r, x| p.set_integer(r, x),
                     |u, n, x| u.set(n, x),
                 )?;
+                if sp.port_mode != tlm.s as i32 {
+                    return Err(SpecError::Value {
+                        component: "supply",
+                        reason: format!(
+                            "port_mode = {} but the connections need {} (0: flow port; 1: TLM line)",
+                            sp.port_mode, tlm.s as i32
+                        ),
+                    }
+                    .into());
+                }
                 let mut s = hydraulic_supply::Supply::new(sp).map_err(|e| err("supply")(&e))?;
                 s.set_inputs(su).map_err(|e| err("supply")(&e))?;
                 s.initialize(0.0).map_err(|e| err("supply")(&e))?;
-                Some((s, sp))
+                let x0 = *s.state();
+                if tlm.s {
+                    let zc = line("supply", "Zc_S", su.Zc_S, vu.Zc_S)?;
+                    sp.V_S0 += sp.beta * delay / zc;
+                    sp.port_mode = 0;
+                    s = hydraulic_supply::Supply::new(sp).map_err(|e| err("supply")(&e))?;
+                }
+                Some((s, sp, x0))
             }
         };
         let controller = match &spec.controller {
@@ -234,10 +313,17 @@ impl Models {
         // The valve starts at its null equilibrium for its own input start values, as its
         // FMU does.
         vp.rtol = spec.rtol;
-        let mut valve = Servovalve::new(vp).map_err(|e| err("valve")(&e))?;
+        let mut given = vp_given;
+        given.rtol = spec.rtol;
+        let mut valve = Servovalve::new(given).map_err(|e| err("valve")(&e))?;
         valve.set_inputs(vu).map_err(|e| err("valve")(&e))?;
         valve.initialize(0.0);
+        let x_valve = valve.state().to_vec();
+        if given.port_mode != vp.port_mode {
+            valve = Servovalve::new(vp).map_err(|e| err("valve")(&e))?;
+        }
         let n_valve = valve.assembly().layout.n;
+        assert_eq!(n_valve, x_valve.len(), "the port mode moves no valve state");
         let cyl_at = n_valve;
         let mut n = cyl_at + cyl_eq::N;
         let supply_at = supply.as_ref().map(|_| {
@@ -258,10 +344,10 @@ impl Models {
             .into());
         }
         let mut x = [0.0; N_MAX];
-        x[..n_valve].copy_from_slice(valve.state());
+        x[..n_valve].copy_from_slice(&x_valve);
         x[cyl_at..cyl_at + cyl_eq::N].copy_from_slice(&x_cyl);
-        if let (Some(k), Some((s, _))) = (supply_at, &supply) {
-            x[k..k + sup_eq::N].copy_from_slice(s.state());
+        if let (Some(k), Some((_, _, x0))) = (supply_at, &supply) {
+            x[k..k + sup_eq::N].copy_from_slice(x0);
         }
         let models = Models {
             valve: *valve.assembly(),
@@ -269,7 +355,7 @@ impl Models {
             cylinder: cp,
             cylinder_derived: *cyl.derived(),
             cylinder_inputs: cu,
-            supply: supply.map(|(s, p)| (p, *s.derived())),
+            supply: supply.map(|(s, p, _)| (p, *s.derived())),
             controller,
         };
         let layout = Layout {
@@ -320,7 +406,10 @@ impl Models {
         };
         let es = match (l.supply, &self.supply) {
             (Some(k), Some((sp, sd))) => {
-                let su = hydraulic_supply::Inputs { q_S: ev.q_S };
+                let su = hydraulic_supply::Inputs {
+                    q_S: ev.q_S,
+                    ..Default::default()
+                };
                 let es = sup_eq::evaluate(sp, sd, &su, &x[k..k + sup_eq::N]);
                 sample.p_P = es.p_P;
                 sample.q_rv = es.q_rv;

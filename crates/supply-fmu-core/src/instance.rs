@@ -76,6 +76,9 @@ impl Model for SupplyModel {
         let s = self.model.stats();
         format!("{} steps, {} rejected", s.steps, s.rejected)
     }
+    fn output_derivative(&self, dir: &Inputs) -> Result<Outputs, FmiError> {
+        Ok(self.model.output_derivative(dir))
+    }
     fn save(&self) -> StateRecord {
         self.model.save()
     }

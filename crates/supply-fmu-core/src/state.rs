@@ -3,13 +3,14 @@
 //! the header are [`fmi2::snapshot`]'s, and so are the codecs of the co-simulation core's
 //! records in it (the held input, the solver record), the same as every FMU's.
 //!
-//! Byte format: the codec's header (magic `SPFMUST\0`, version 2, GUID, payload length,
+//! Byte format: the codec's header (magic `SPFMUST\0`, version 3, GUID, payload length,
 //! FNV-1a checksum), the store's fields, then the model record: t, x (u32 count and the
 //! values p_P, q_l, p_S), the held input (`fmi2::snapshot::write_held`: the input, its
 //! rate, always zero, and the input's time t_inputs, equal to t), parameters, h_next and
 //! the five solver counters (u64; `fmi2::snapshot::write_solver`). Version 1 (before the
 //! shared core) had neither the rate nor t_inputs; its states are refused by version, not
-//! misread.
+//! misread; version 2 (before the TLM port) had neither the inputs c_S, Zc_S nor the
+//! parameter port_mode, and is refused by version too.
 //!
 //! Every field of a (possibly forged) record is validated as strictly as a value set
 //! through the API: a rate that is not zero (the supply holds its input) or a t_inputs
@@ -25,7 +26,7 @@ use hydraulic_supply::variables::Table;
 use hydraulic_supply::StateRecord;
 
 pub const MAGIC: &[u8; 8] = b"SPFMUST\0";
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 /// The record's payload.
 pub fn write_record(r: &StateRecord, w: &mut Writer) {
@@ -80,7 +81,10 @@ mod tests {
             dirty: false,
             pending_du: Inputs::ZERO,
             params,
-            inputs: Inputs { q_S: 1e-4 },
+            inputs: Inputs {
+                q_S: 1e-4,
+                ..Inputs::default()
+            },
             experiment: Experiment {
                 start: 0.1,
                 stop: Some(2.0),
@@ -91,7 +95,10 @@ mod tests {
                 t: 0.3,
                 x: [205e5, 2e-4, -1e-300],
                 inputs: HeldRecord {
-                    values: Inputs { q_S: -3e-5 },
+                    values: Inputs {
+                        q_S: -3e-5,
+                        ..Inputs::default()
+                    },
                     rates: Inputs::ZERO,
                     t: 0.3,
                 },
@@ -133,10 +140,12 @@ mod tests {
             .contains("magic"));
         // A state of the format before the shared core (version 1) is refused by its
         // version, not misread.
-        let mut old = good.clone();
-        old[8..12].copy_from_slice(&1u32.to_le_bytes());
-        let e = deserialize(&old).unwrap_err();
-        assert!(e.contains("version 1") && e.contains("2"), "{e}");
+        for v in [1u32, 2] {
+            let mut old = good.clone();
+            old[8..12].copy_from_slice(&v.to_le_bytes());
+            let e = deserialize(&old).unwrap_err();
+            assert!(e.contains(&format!("version {v}")) && e.contains("3"), "{e}");
+        }
     }
 
     #[test]

@@ -395,6 +395,13 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
                     (1, "q_B_tlm", "c_B") => -1.0 / inst.real(vr::Zc_B),
                     (1, "q_A_tlm", "Zc_A") => -inst.real(vr::q_A_tlm) / inst.real(vr::Zc_A),
                     (1, "q_B_tlm", "Zc_B") => -inst.real(vr::q_B_tlm) / inst.real(vr::Zc_B),
+                    // The waves w = p + Zc q_tlm: flow ports w = p - Zc q, TLM ports
+                    // w = 2 p - c (p a state).
+                    (0, "w_A", "q_A") => -inst.real(vr::Zc_A),
+                    (0, "w_B", "q_B") => -inst.real(vr::Zc_B),
+                    (0, "w_A", "Zc_A") => -inst.real(vr::q_A),
+                    (0, "w_B", "Zc_B") => -inst.real(vr::q_B),
+                    (1, "w_A", "c_A") | (1, "w_B", "c_B") => -1.0,
                     _ => 0.0,
                 };
                 assert!(

@@ -181,13 +181,11 @@ impl Models {
             (false, false, false) => 0,
             (true, true, false) => 1,
             (true, true, true) => 2,
-            _ => {
-                return Err(SpecError::Connections(
-                    "TLM lines on A and B, or on A, B and S (the valve's port_mode 1 or 2), or none"
-                        .into(),
-                )
-                .into())
-            }
+            _ => return Err(SpecError::Connections(
+                "TLM lines on A and B, or on A, B and S (the valve's port_mode 1 or 2), or none"
+                    .into(),
+            )
+            .into()),
         };
         if vp.port_mode != want_valve_mode {
             return Err(SpecError::Value {

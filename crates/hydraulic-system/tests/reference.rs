@@ -52,6 +52,7 @@ fn cosimulate(stop: f64, h: f64) -> Vec<CosimSample> {
     let mut sup = hydraulic_supply::Supply::new(sp).unwrap();
     sup.set_inputs(hydraulic_supply::Inputs {
         q_S: 1.7804843681634427e-05,
+        ..Default::default()
     })
     .unwrap();
     sup.initialize(0.0).unwrap();
@@ -85,8 +86,11 @@ fn cosimulate(stop: f64, h: f64) -> Vec<CosimSample> {
         cu.q_A = yv.q_A;
         cu.q_B = yv.q_B;
         cyl.set_inputs(cu).unwrap();
-        sup.set_inputs(hydraulic_supply::Inputs { q_S: yv.q_S })
-            .unwrap();
+        sup.set_inputs(hydraulic_supply::Inputs {
+            q_S: yv.q_S,
+            ..Default::default()
+        })
+        .unwrap();
         ctl.set_inputs(ku).unwrap();
         let t = (k + 1) as f64 * h;
         valve.advance_to(t).unwrap();

@@ -144,7 +144,10 @@ mod tests {
             let mut old = good.clone();
             old[8..12].copy_from_slice(&v.to_le_bytes());
             let e = deserialize(&old).unwrap_err();
-            assert!(e.contains(&format!("version {v}")) && e.contains("3"), "{e}");
+            assert!(
+                e.contains(&format!("version {v}")) && e.contains("3"),
+                "{e}"
+            );
         }
     }
 

@@ -6,6 +6,12 @@ is derived, and runners for every engine installed here.
     python tools/systems.py export   [--system servo_position]          # regenerate the shipped OSP/container files
     python tools/systems.py run      --engine fmpy|libcosim|ecos|container|monolith [--stop 0.2] [--out run.csv]
     python tools/systems.py compare  [--engines fmpy,libcosim,ecos,container] [--stop 0.2] [--out DIR]
+    python tools/systems.py start-values [--system servo_position_tlm] [--write]   # the consistent initial point
+
+Shipped systems: ``servo_position`` (plain pressure/flow coupling) and
+``servo_position_tlm`` (the same with TLM lines: each end's wave output ``w_X`` into the
+other end's wave input ``c_X``, the line's delay the communication step; the monolith
+lumps each line's volume ``beta h / Zc`` into the chamber at its end).
 
 `stage` gathers what each engine needs in target/systems/<name>/: the .ssd, the .ssv files
 and the FMUs (resources/, from target/fmu/), the SSP archive <name>.ssp (for ecos), the OSP
@@ -204,14 +210,83 @@ def container_json(s: System, step: float) -> dict:
     }
 
 
-def monolith_spec(s: System, stop: float, dt_out: float, rtol: float = 1e-8) -> dict:
-    """The same system for the monolithic reference (crates/hydraulic-system)."""
+def monolith_spec(s: System, stop: float, dt_out: float, rtol: float = 1e-8, step: float | None = None) -> dict:
+    """The same system for the monolithic reference (crates/hydraulic-system). `step` is
+    the communication step, the delay of any TLM line (default: dt_out)."""
     return {
         "components": {c.name: {n: (float(v) if kind == "Real" else int(v)) for n, (kind, v) in c.values.items()}
                        for c in s.components.values()},
         "connections": [list(k) for k in s.connections],
-        "stop": stop, "dt_out": dt_out, "rtol": rtol,
+        "stop": stop, "dt_out": dt_out, "rtol": rtol, "line_delay": step or dt_out,
     }
+
+
+def initial_outputs(s: System, fmu_dir: Path = FMU_DIR) -> dict:
+    """Every connection's source output right after initialization, {(component,
+    output): value}: each FMU instantiated by fmpy with its parameter sets, initialized,
+    and read (the point a consistent set of input start values must reproduce)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    out = {}
+    for c in s.components.values():
+        path = Path(fmu_dir) / c.fmu_file
+        md = read_model_description(str(path))
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=c.name)
+        fmu.instantiate()
+        try:
+            fmu.setupExperiment(startTime=0.0)
+            for n, (kind, v) in c.values.items():
+                {"Real": fmu.setReal, "Integer": fmu.setInteger, "Boolean": fmu.setBoolean}[kind]([vr[n]], [v])
+            fmu.enterInitializationMode()
+            fmu.exitInitializationMode()
+            for a, av, _, _ in s.connections:
+                if a == c.name:
+                    out[(a, av)] = fmu.getReal([vr[av]])[0]
+            fmu.terminate()
+        finally:
+            fmu.freeInstance()
+    return out
+
+
+def consistent_start_values(s: System, rounds: int = 30, fmu_dir: Path = FMU_DIR) -> dict:
+    """The connected inputs' start values at which each equals its source output at t = 0:
+    a fixed point of the initialization (each input set to its source's initial output,
+    the FMUs initialized again), {(component, input): value}. The system's values are
+    updated in place."""
+    for _ in range(rounds):
+        y = initial_outputs(s, fmu_dir)
+        moved = 0.0
+        for a, av, b, bv in s.connections:
+            old = s.components[b].values.get(bv, ("Real", None))[1]
+            s.components[b].values[bv] = ("Real", y[(a, av)])
+            if old is not None:
+                moved = max(moved, abs(y[(a, av)] - old) / max(abs(old), 1e-3))
+        if moved < 1e-14:
+            break
+    return {(b, bv): s.components[b].values[bv][1] for _, _, b, bv in s.connections}
+
+
+def write_start_values(s: System, values: dict) -> list[Path]:
+    """Replaces the Real values of these inputs in the component's last parameter set
+    that names them (the .ssv text otherwise kept as it is)."""
+    import re
+
+    touched = []
+    for (comp, name), v in values.items():
+        for ssv in reversed(s.components[comp].ssv):
+            path = s.dir / ssv
+            text = path.read_text()
+            pat = re.compile(r'(<ssv:Parameter name="%s"><ssv:Real value=")[^"]*(")' % re.escape(name))
+            if pat.search(text):
+                path.write_text(pat.sub(lambda m: m.group(1) + repr(float(v)) + m.group(2), text))
+                touched.append(path)
+                break
+        else:
+            raise SystemError_(f"{comp}.{name} is in no parameter set of {s.name}: add it to one first")
+    return sorted(set(touched))
 
 
 def export(s: System, step: float = 1e-4) -> list[Path]:
@@ -340,7 +415,7 @@ def run_monolith(staged: Path, stop: float, h: float, rtol: float = 1e-8) -> Run
     """The monolithic reference of the staged system, sampled at every h."""
     s = read_system(staged)
     spec = staged / "spec.json"
-    spec.write_text(json.dumps(monolith_spec(s, stop, h, rtol)))
+    spec.write_text(json.dumps(monolith_spec(s, stop, h, rtol, step=h)))
     out = staged / "monolith.csv"
     if not REFERENCE.is_file():
         raise SystemError_(f"{REFERENCE} is missing: build it with `bash tools/build.sh`")
@@ -465,7 +540,8 @@ def plot(runs: list[Run], path: Path, title: str):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("command", choices=["stage", "export", "run", "compare", "_engine"])
+    ap.add_argument("command", choices=["stage", "export", "run", "compare", "start-values", "_engine"])
+    ap.add_argument("--write", action="store_true", help="start-values: write them into the .ssv files")
     ap.add_argument("rest", nargs="*", help=argparse.SUPPRESS)
     ap.add_argument("--system", default="servo_position")
     ap.add_argument("--engine", default="fmpy")
@@ -482,6 +558,14 @@ def main(argv=None):
     try:
         s = read_system(a.system)
         stop = a.stop or s.stop
+        if a.command == "start-values":
+            values = consistent_start_values(s)
+            for (c, n), v in values.items():
+                print(f"{c}.{n} = {v!r}")
+            if a.write:
+                for p in write_start_values(read_system(a.system), values):
+                    print(f"wrote {p}")
+            return 0
         if a.command == "export":
             for p in export(s, a.step):
                 print(f"wrote {p}")

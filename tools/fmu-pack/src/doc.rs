@@ -190,7 +190,11 @@ pub fn index_html() -> String {
         "stable only while <code>K beta h / V</code> stays well below 1, with K = -dq/dp of the metering edge ",
         "(up to about 5e-11 m3/(s Pa) fully open): at h = 1e-4 s, V above about 20 cm3. For a smaller volume ",
         "(a piston near its end stop, a short hose) shorten the step or use <code>port_mode = 1</code> with ",
-        "TLM lines computed by the master (<code>c = p + Zc q</code> of the other side). The supply port is a ",
+        "TLM lines computed by the master (<code>c = p + Zc q</code> of the other side), or carried by a system file ",
+        "that only copies variables: each port outputs the wave it sends into its line, <code>w_X = p_X_tlm + Zc_X ",
+        "q_X_tlm</code>; connect it to the <code>c</code> input of the line's other end, and that end's wave output to ",
+        "<code>c_X</code> (a line of delay one communication step h, holding the oil <code>beta h / Zc</code>; ",
+        "examples/systems/servo_position_tlm). The supply port is a ",
         "pressure input with port_mode 0 or 1 (port_mode = 2 makes it a TLM port too): a supply volume of some 100 cm3 (the project's supply FMU) couples explicitly at 1e-4 s. ",
         "The project ships a whole position servo (this valve, the cylinder, a supply and a position controller) as ",
         "SSP, OSP and FMU-container files (examples/systems/servo_position).</p>\n"

@@ -50,7 +50,11 @@ pub fn index_html() -> String {
         "communication step) between two such ports needs only <code>c_1 = p_2 + Zc q_2</code> and ",
         "<code>c_2 = p_1 + Zc q_1</code> from the previous communication point; <code>Zc = rho a / A_line</code> ",
         "with the wave speed <code>a = sqrt(beta / rho)</code> (e.g. a 6 mm bore, 850 kg/m3, 1.2 GPa: ",
-        "Zc = 3.6e10 Pa s/m3), and the line's length is then <code>a T</code> (0.12 m at 1e-4 s).</p>\n",
+        "Zc = 3.6e10 Pa s/m3), and the line's length is then <code>a T</code> (0.12 m at 1e-4 s). Each port also ",
+        "outputs that wave, <code>w_A = p_A_tlm + Zc_A q_A_tlm</code> (and <code>w_B</code>, in both port modes), so ",
+        "a system file that only copies variables carries the line: cylinder <code>w_A</code> -> valve ",
+        "<code>c_A</code>, valve <code>w_A</code> -> cylinder <code>c_A</code> (examples/systems/servo_position_tlm); ",
+        "the line holds the oil <code>beta T / Zc</code>.</p>\n",
         "<p>Against Modelica (Modelica.Fluid, OpenHydraulics): a Modelica port flow is positive INTO the component, ",
         "so <code>port_A.q = -q_A_tlm</code> (and, in port_mode = 0, = q_A); pressures are the same.</p>\n",
     ));

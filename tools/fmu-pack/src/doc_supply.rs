@@ -46,12 +46,22 @@ pub fn index_html() -> String {
         "1 bar or above p_max, a non-finite value) is <b>fmi2Discard</b> with the reason; it is never fmi2OK. ",
         "<code>init_mode = 1</code> starts in the steady state of the start value of <code>q_S</code>: give it the ",
         "consumer's initial flow so that the system starts at rest.</p>\n",
+        "<p><b>port_mode = 1</b> (a TLM port, Hopsan's convention, as the valve's and the cylinder's): the inputs are ",
+        "the line's wave variable <code>c_S</code> and impedance <code>Zc_S</code>, the outputs <code>p_S_tlm</code>, ",
+        "<code>q_S_tlm</code> (positive OUT of the supply) with <code>p_S = c_S + Zc_S q_S_tlm</code> inside the stiff ",
+        "solver, and the wave it sends into the line, <code>w_S = p_S_tlm + Zc_S q_S_tlm</code> (in both modes). ",
+        "Connecting supply <code>w_S</code> -> valve <code>c_S</code> and valve <code>w_S</code> -> supply ",
+        "<code>c_S</code> (the valve with <code>port_mode = 2</code>) makes a lossless line of delay one communication ",
+        "step h, holding the oil <code>beta h / Zc_S</code>; a system file that only copies variables carries it ",
+        "(examples/systems/servo_position_tlm). <code>init_mode = 1</code> then starts in the steady state behind the ",
+        "line (the draw where <code>p_S = c_S + Zc_S q</code>). Directional derivatives (outputs with respect to the ",
+        "inputs, the state held): only <code>q_S_tlm</code> and <code>w_S</code> feed through.</p>\n",
         "<h2>What is estimated, what is left out</h2>\n<p>Every default is an estimate of a generic 30 l/min power ",
         "unit with a 200 bar (gauge) relief valve and a 1 m x 10 mm hose, not data of a real one. The relief valve is a ",
         "static characteristic (no poppet dynamics, no hysteresis); the pump delivers a constant displacement flow (no ",
         "flow ripple, no drive dynamics); the line is one lumped segment (laminar friction with a constant viscosity, ",
         "the oil column's inertance, its volume at the outlet), so wave propagation in a long line (its quarter-wave ",
-        "resonance) is not modelled; no TLM port yet. No directional derivatives and no input interpolation.</p>\n",
+        "resonance) is not modelled. No input interpolation.</p>\n",
     ));
     table(&mut o, xml, "Inputs", "Set by the importer before every communication step; held during the step. Outside the declared range: clamped, with fmi2Warning.", &by(Causality::Input));
     table(

@@ -221,19 +221,22 @@ def monolith_spec(s: System, stop: float, dt_out: float, rtol: float = 1e-8, ste
     }
 
 
-def initial_outputs(s: System, fmu_dir: Path = FMU_DIR) -> dict:
+def initial_outputs(s: System, fmu_dir: Path = FMU_DIR, _cache: dict | None = None) -> dict:
     """Every connection's source output right after initialization, {(component,
     output): value}: each FMU instantiated by fmpy with its parameter sets, initialized,
     and read (the point a consistent set of input start values must reproduce)."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
+    cache = {} if _cache is None else _cache
     out = {}
     for c in s.components.values():
         path = Path(fmu_dir) / c.fmu_file
-        md = read_model_description(str(path))
+        if path not in cache:
+            cache[path] = (read_model_description(str(path)), extract(str(path)))
+        md, unzipped = cache[path]
         vr = {v.name: v.valueReference for v in md.modelVariables}
-        fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=c.name)
         fmu.instantiate()
         try:
@@ -251,20 +254,24 @@ def initial_outputs(s: System, fmu_dir: Path = FMU_DIR) -> dict:
     return out
 
 
-def consistent_start_values(s: System, rounds: int = 30, fmu_dir: Path = FMU_DIR) -> dict:
+def consistent_start_values(s: System, rounds: int = 400, fmu_dir: Path = FMU_DIR) -> dict:
     """The connected inputs' start values at which each equals its source output at t = 0:
     a fixed point of the initialization (each input set to its source's initial output,
-    the FMUs initialized again), {(component, input): value}. The system's values are
-    updated in place."""
-    for _ in range(rounds):
-        y = initial_outputs(s, fmu_dir)
+    the FMUs initialized again, until nothing moves by 1e-14), {(component, input):
+    value}. The system's values are updated in place. Each round moves an input half
+    way to its source's output: through a TLM line the plain iteration has a gain near -1
+    (a stiff end answers w = 2 p - c: the wave bounces), the averaged one near 0."""
+    cache = {}
+    for k in range(rounds):
+        y = initial_outputs(s, fmu_dir, cache)
         moved = 0.0
         for a, av, b, bv in s.connections:
             old = s.components[b].values.get(bv, ("Real", None))[1]
-            s.components[b].values[bv] = ("Real", y[(a, av)])
+            new = y[(a, av)] if old is None or k == 0 else 0.5 * (old + y[(a, av)])
+            s.components[b].values[bv] = ("Real", new)
             if old is not None:
                 moved = max(moved, abs(y[(a, av)] - old) / max(abs(old), 1e-3))
-        if moved < 1e-14:
+        if moved < 1e-15:
             break
     return {(b, bv): s.components[b].values[bv][1] for _, _, b, bv in s.connections}
 

@@ -9,7 +9,8 @@ system whose chambers were enlarged by hand, the consistent initial point (each 
 input's start value is its source's output after initialization), and that the lines'
 volume matters (without it the monolith is farther from the TLM runs than the tolerance).
 
-Tolerance: 1 % of the monolith's scale, as the plain system's. A lossless line of delay h
+Tolerance: 1 % of the monolith's scale, as the plain system's (the container: see its
+test; it starts the lines' loop at zero). A lossless line of delay h
 is the lumped volume C = h / Zc only below its own frequencies (1 / (2 h) = 5 kHz, far
 above the servo's 100 Hz band); what the lumped monolith leaves out is the line's
 inertance Zc h and the explicit coupling's first-order error, both of order h.
@@ -158,21 +159,70 @@ def test_the_monolith_lumps_each_line_as_the_chambers_enlarged_by_beta_h_over_zc
     assert systems.deviation(bare, ref, "cylinder.p_A") > 1e-3
 
 
-def test_each_engine_agrees_with_the_lumped_monolith_within_1_percent(runs):
-    ref = runs["monolith"]
-    for engine in systems.ENGINES:
-        r = runs[engine]
-        assert r.time[-1] == pytest.approx(STOP, abs=1e-9), f"{engine} stopped at {r.time[-1]}"
-        for key in systems.COMPARED:
-            d = systems.deviation(r, ref, key)
-            assert d < TOL, f"{engine}: {key} deviates by {d * 100:.3f} % of the monolith's scale"
+@pytest.mark.parametrize("engine", ("fmpy", "libcosim", "ecos"))
+def test_each_jacobi_engine_agrees_with_the_lumped_monolith_within_1_percent(engine, runs):
+    r, ref = runs[engine], runs["monolith"]
+    assert r.time[-1] == pytest.approx(STOP, abs=1e-9), f"{engine} stopped at {r.time[-1]}"
+    assert len(r.time) >= STOP / H, f"{engine}: {len(r.time)} samples"
+    for key in systems.COMPARED:
+        d = systems.deviation(r, ref, key)
+        assert d < TOL, f"{engine}: {key} deviates by {d * 100:.3f} % of the monolith's scale"
+    # The comparison can fail: a 2 % error in one chamber pressure is seen.
+    shifted = systems.Run(ref.engine, ref.time, {k: v * (1.02 if k == "cylinder.p_B" else 1.0) for k, v in ref.values.items()})
+    assert systems.deviation(r, shifted, "cylinder.p_B") > TOL
 
 
-def test_the_engines_agree_with_each_other(runs):
+def test_the_container_runs_the_lines_but_starts_their_loop_at_zero(runs):
+    """The fmucontainer initializes a loop of links (every TLM line is one) by cutting it
+    before its first FMU, which it initializes with its linked inputs at 0, not at their
+    start values (fmu_manipulation_toolbox.container.builder.initialization_order): the
+    valve starts its pilot stage on c_S = 0 and the supply, fed that valve's wave, in the
+    steady state behind c_S ~ 0 (Zc_S times the pump's flow, 65 bar). That start transient
+    is what separates it from the others; the piston position still agrees within 1 % and
+    the pressures within 6 % (measured 3.7 % and 4.9 %), and after 20 ms within 3 % (2.5 %)."""
+    r, ref = runs["container"], runs["monolith"]
+    assert r.time[-1] == pytest.approx(STOP, abs=1e-9)
+    assert r["supply.p_S"][0] < 70e5 < 200e5 < ref["supply.p_S"][0], "the container's start (see the docstring)"
+    assert systems.deviation(r, ref, "cylinder.x_p") < TOL
+    for key in ("cylinder.p_A", "cylinder.p_B"):
+        assert systems.deviation(r, ref, key) < 0.06, key
+        late = r.time >= 0.02
+        late_run = systems.Run(r.engine, r.time[late], {k: v[late] for k, v in r.values.items()})
+        assert systems.deviation(late_run, ref, key) < 0.03, key
+
+
+def test_where_the_lines_oil_matters_the_tlm_run_sees_it(system, staged, tmp_path):
+    """In the shipped system the chambers hold 146 and 114 cm3, so the lines' 6 cm3 move the
+    pressures by less than the coupling error (0.4 %): it cannot tell whether the line is
+    its lumped volume. With the piston 1 mm from its A stop and a 1 cm3 dead volume
+    (chamber A 2.3 cm3, a plain coupling's unstable case) it can: the TLM run stays stable
+    with no warning and its p_A is within 2 % of the monolith with the lines' oil lumped
+    (measured 1.2 %), at least 1.5 times closer than to the monolith without it (2.5 %)."""
+    d = tmp_path / "stiff"
+    shutil.copytree(system.dir, d)
+    cyl = d / "parameters" / "cylinder.ssv"
+    cyl.write_text(cyl.read_text().replace(
+        '<ssv:Parameter name="x_0"><ssv:Real value="0.1"/>',
+        '<ssv:Parameter name="x_0"><ssv:Real value="0.001"/></ssv:Parameter>\n'
+        '    <ssv:Parameter name="V_A0"><ssv:Real value="1e-06"/>'))
+    ctl = d / "parameters" / "controller.ssv"
+    ctl.write_text(ctl.read_text().replace('name="x_ref0"><ssv:Real value="0.1"', 'name="x_ref0"><ssv:Real value="0.001"')
+                   .replace('name="x_p"><ssv:Real value="0.1"', 'name="x_p"><ssv:Real value="0.001"'))
+    s = systems.read_system(d)
+    assert s.components["cylinder"].values["V_A0"] == ("Real", 1e-6)
+    systems.write_start_values(systems.read_system(d), systems.consistent_start_values(s))
+    s = systems.read_system(d)
+    st = systems.stage(s, H, tmp_path / "staged", container=False)
+    ref = systems.run("monolith", s, st, STOP, H)
+    fm = systems.run("fmpy", s, st, STOP, H)
+    bare = monolith(plain_twin(s, float(ref["valve.q_S"][0]), volumes=False), tmp_path / "bare.json")
+    assert [m for m in fm.log if m[1] != 0] == []
+    with_v, without = systems.deviation(fm, ref, "cylinder.p_A"), systems.deviation(fm, bare, "cylinder.p_A")
+    assert with_v < 0.02 and 1.5 * with_v < without, (with_v, without)
+
+
+def test_the_jacobi_engines_agree_with_each_other(runs):
     base = runs["fmpy"]
-    for e in ("libcosim", "ecos", "container"):
-        for key in systems.COMPARED:
-            assert systems.deviation(runs[e], base, key) < TOL, (e, key)
     for e in ("libcosim", "ecos"):
         assert systems.deviation(runs[e], base, "cylinder.x_p") < 1e-9, e
 

@@ -6,8 +6,8 @@ h), in the four engines (fmpy with tools/systems.py's master, libcosim, ecos, th
 fmucontainer), against the monolith with each line's volume beta h / Zc lumped into the
 chamber at its end (crates/hydraulic-system). Also: the lumping itself against a plain
 system whose chambers were enlarged by hand, the consistent initial point (each connected
-input's start value is its source's output after initialization), and that the lines'
-volume matters (without it the monolith is farther from the TLM runs than the tolerance).
+input's start value is its source's output after initialization), and, in a variant with
+a nearly empty chamber where the lines' oil matters, that the TLM run sees it.
 
 Tolerance: 1 % of the monolith's scale, as the plain system's (the container: see its
 test; it starts the lines' loop at zero). A lossless line of delay h

@@ -1,15 +1,17 @@
-"""fmi2GetDirectionalDerivative of both packaged FMUs through fmpy (the importer most
+"""fmi2GetDirectionalDerivative of the valve, cylinder and supply FMUs through fmpy (the importer most
 users script): the outputs' partial derivatives with respect to the inputs at the current
 communication point, the state held, against central differences through fmpy's setReal /
 getReal at a state reached by stepping, and the declared ModelStructure/Outputs
 dependencies (what fmpy reads) covering every non-zero entry."""
 import shutil
+from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 H = 1e-4
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _slave(path, start_values):
@@ -77,3 +79,9 @@ def test_cylinder_directional_derivatives_in_both_port_modes(cylinder_fmu):
     for mode in (0, 1):
         _check(cylinder_fmu, dict(port_mode=mode),
                dict(q_A=1e-5, q_B=-5e-6, c_A=60e5, Zc_A=2e10, c_B=50e5, Zc_B=3e10, F_L=200.0))
+
+
+def test_supply_directional_derivatives_in_both_port_modes():
+    path = str(ROOT / "target" / "fmu" / "supply.fmu")
+    for mode in (0, 1):
+        _check(path, dict(port_mode=mode, c_S=180e5, Zc_S=1.3e10), dict(q_S=2e-4))

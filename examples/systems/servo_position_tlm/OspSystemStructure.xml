@@ -15,9 +15,9 @@
         <InitialValue variable="Zc_A"><Real value="20000000000.0"/></InitialValue>
         <InitialValue variable="Zc_B"><Real value="20000000000.0"/></InitialValue>
         <InitialValue variable="Zc_S"><Real value="13000000000.0"/></InitialValue>
-        <InitialValue variable="c_A"><Real value="10600195.998496972"/></InitialValue>
-        <InitialValue variable="c_B"><Real value="10953466.461057097"/></InitialValue>
-        <InitialValue variable="c_S"><Real value="21285568.145767227"/></InitialValue>
+        <InitialValue variable="c_A"><Real value="10600195.998496968"/></InitialValue>
+        <InitialValue variable="c_B"><Real value="10953466.461057093"/></InitialValue>
+        <InitialValue variable="c_S"><Real value="21285568.14576722"/></InitialValue>
       </InitialValues>
     </Simulator>
     <Simulator name="cylinder" source="resources/cylinder.fmu" stepSize="0.0001">
@@ -29,8 +29,8 @@
         <InitialValue variable="F_L"><Real value="3000.0"/></InitialValue>
         <InitialValue variable="Zc_A"><Real value="20000000000.0"/></InitialValue>
         <InitialValue variable="Zc_B"><Real value="20000000000.0"/></InitialValue>
-        <InitialValue variable="c_A"><Real value="10599804.001503032"/></InitialValue>
-        <InitialValue variable="c_B"><Real value="10947002.481933761"/></InitialValue>
+        <InitialValue variable="c_A"><Real value="10599804.001503035"/></InitialValue>
+        <InitialValue variable="c_B"><Real value="10947002.481933769"/></InitialValue>
       </InitialValues>
     </Simulator>
     <Simulator name="supply" source="resources/supply.fmu" stepSize="0.0001">

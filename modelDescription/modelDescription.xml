@@ -341,6 +341,15 @@
       <Real unit="m/s" nominal="0.01"/></ScalarVariable>
     <!-- 139 --><ScalarVariable name="der(state.v_m)" valueReference="3031" causality="local" variability="continuous" initial="calculated" description="Time derivative of state.v_m">
       <Real unit="m/s2" derivative="138"/></ScalarVariable>
+    <!-- TLM wave outputs (issue 19 item 4): value references 1400-1499 -->
+    <!-- 140 --><ScalarVariable name="w_A" valueReference="1400" causality="output" variability="continuous" description="TLM wave variable the valve sends into the line at port A, w_A = p_A_tlm + Zc_A q_A_tlm (q positive out of the valve), in every port mode: connect it to the c_A input of the line's other end (its c input), and that end's wave output to c_A here; the line delay is then the communication step">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 141 --><ScalarVariable name="w_B" valueReference="1401" causality="output" variability="continuous" description="TLM wave variable sent into the line at port B, w_B = p_B_tlm + Zc_B q_B_tlm, in every port mode (connect to the c input of the line's other end)">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 142 --><ScalarVariable name="w_S" valueReference="1402" causality="output" variability="continuous" description="TLM wave variable sent into the supply line at port S, w_S = p_S_tlm + Zc_S q_S_tlm, in every port mode (connect to the supply's c_S)">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
+    <!-- 143 --><ScalarVariable name="w_T" valueReference="1403" causality="output" variability="continuous" description="TLM wave variable sent into the tank line at port T, w_T = p_T_tlm + Zc_T q_T_tlm, in every port mode">
+      <Real unit="Pa" displayUnit="bar"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -370,6 +379,10 @@
       <Unknown index="101" dependencies="3 4 5 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
       <Unknown index="102" dependencies="4 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
       <Unknown index="103" dependencies="3 4 5 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="140" dependencies="3 4 5 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="141" dependencies="3 4 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="142" dependencies="3 4 5 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
+      <Unknown index="143" dependencies="3 4 5 6 87 88 89 90 96 97 98 99 108 110 112 116 122"/>
     </Outputs>
     <Derivatives>
       <!-- No dependencies attribute: each derivative may depend on every state and input. -->
@@ -458,6 +471,10 @@
       <Unknown index="137"/>
       <Unknown index="138"/>
       <Unknown index="139"/>
+      <Unknown index="140" dependencies="3 4 5 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="141" dependencies="3 4 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="142" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
+      <Unknown index="143" dependencies="3 4 5 6 25 26 28 29 30 31 32 33 34 37 41 42 43 44 45 46 47 48 49 87 88 89 90 91 96 97 98 99 104 105"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

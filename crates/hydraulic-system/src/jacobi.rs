@@ -93,8 +93,11 @@ pub fn cosimulate(stop: f64, h: f64, tol: Tolerances) -> CosimRun {
         ..Default::default()
     };
     let mut sup = hydraulic_supply::Supply::new(sp).expect("the supply's set is valid");
-    sup.set_inputs(hydraulic_supply::Inputs { q_S: Q_S })
-        .expect("inputs in range");
+    sup.set_inputs(hydraulic_supply::Inputs {
+        q_S: Q_S,
+        ..Default::default()
+    })
+    .expect("inputs in range");
     sup.initialize(0.0).expect("the supply initializes");
     let kp = position_controller::Parameters {
         K_i: K_I,
@@ -126,8 +129,11 @@ pub fn cosimulate(stop: f64, h: f64, tol: Tolerances) -> CosimRun {
         cu.q_A = yv.q_A;
         cu.q_B = yv.q_B;
         cyl.set_inputs(cu).expect("inputs in range");
-        sup.set_inputs(hydraulic_supply::Inputs { q_S: yv.q_S })
-            .expect("inputs in range");
+        sup.set_inputs(hydraulic_supply::Inputs {
+            q_S: yv.q_S,
+            ..Default::default()
+        })
+        .expect("inputs in range");
         ctl.set_inputs(ku).expect("inputs in range");
         let t = (k + 1) as f64 * h;
         valve.advance_to(t).expect("the valve steps");

@@ -48,6 +48,7 @@ use servovalve_data::data::BodePoint;
 use servovalve_data::defaults;
 
 pub mod periodic;
+pub mod tangent;
 
 /// Most communication steps of one sine test: 5 million (a 1e-3 Hz test, some 20 s of
 /// computing; 80 MB for the fitted samples).
@@ -63,6 +64,9 @@ pub enum SineTestError {
     TooLong { frequency_Hz: f64, steps: f64 },
     /// The model refused the parameters or an input, or its solver failed.
     Model(ModelError),
+    /// The tangent equations of a sensitivity run ([`tangent`]) could not be solved, or a
+    /// parameter step changes the model's states.
+    Tangent(String),
 }
 
 impl std::fmt::Display for SineTestError {
@@ -75,6 +79,7 @@ impl std::fmt::Display for SineTestError {
                 servovalve_data::table::format_value(*frequency_Hz)
             ),
             SineTestError::Model(e) => write!(f, "{e}"),
+            SineTestError::Tangent(s) => write!(f, "sensitivities: {s}"),
         }
     }
 }
@@ -348,6 +353,33 @@ pub fn sine_test(
     cfg: &SineTestConfig,
     record: bool,
 ) -> Result<(SinePoint, Option<Recording>), SineTestError> {
+    let (point, rec, _) = sine_test_impl(params, amplitude_pct, f, cfg, record, false)?;
+    Ok((point, rec))
+}
+
+/// The states of a sine test's fitted window, at every communication point of it (the
+/// window's start to its end, one more than the fitted samples), with what the tangent
+/// equations need to follow it ([`tangent`]).
+pub(crate) struct Window {
+    /// The parameter set as simulated (command drive, the test's tolerance).
+    pub params: Parameters,
+    pub t: Vec<f64>,
+    pub x: Vec<Vec<f64>>,
+    pub h: f64,
+    pub w: f64,
+    pub u_applied: f64,
+    pub inputs: Inputs,
+}
+
+/// [`sine_test`], with `window` also the fitted window's states ([`Window`]).
+pub(crate) fn sine_test_impl(
+    params: &Parameters,
+    amplitude_pct: f64,
+    f: f64,
+    cfg: &SineTestConfig,
+    record: bool,
+    window: bool,
+) -> Result<(SinePoint, Option<Recording>, Option<Window>), SineTestError> {
     check_point(amplitude_pct, f, cfg)?;
     let mut p = *params;
     p.drive_mode = 0;
@@ -367,6 +399,7 @@ pub fn sine_test(
     let (tf, xf) = match cfg.settling {
         Settling::Fixed => {
             run.steps(n_settle * n_per, false)?;
+            run.states.clear();
             run.steps(n_fit * n_per, true)?
         }
         Settling::Periodic { tol } => {
@@ -382,8 +415,36 @@ pub fn sine_test(
         gain_dB: 20.0 * (fit.amplitude / x_ref).log10(),
         phase_deg: fit.phase.to_degrees(),
     };
-    Ok((point, record.then_some(run.rec)))
+    let win = if window {
+        // One more period on a grid `WINDOW_DIVISION` times finer (the linear hold's
+        // amplitude corrected for it), its states kept.
+        run.refine(WINDOW_DIVISION);
+        run.keep_states = true;
+        run.states.clear();
+        let (mut t, _) = run.steps(n_per * WINDOW_DIVISION, true)?;
+        t.push(run.k as f64 * run.h);
+        let mut x = std::mem::take(&mut run.states);
+        x.push(run.valve.state().to_vec());
+        Some(Window {
+            params: p,
+            t,
+            x,
+            h: run.h,
+            w: run.w,
+            u_applied: run.u_applied,
+            inputs: run.inputs,
+        })
+    } else {
+        None
+    };
+    Ok((point, record.then_some(run.rec), win))
 }
+
+/// The grid of a sensitivity run's window ([`tangent`]) is this many times finer than the
+/// test's: the tangent equations are integrated on it (measured in `tests/tangent.rs`: at
+/// the test's own grid the implicit-Euler extrapolation is 6 to 9 % off central
+/// differences at 25 % and 250 Hz, on the four times finer grid 2 to 4 %).
+pub const WINDOW_DIVISION: usize = 4;
 
 /// Slowest time constants settled, from the periodic start, before the first period is
 /// checked.
@@ -402,6 +463,9 @@ struct Run<'a> {
     k: usize,
     record: bool,
     rec: Recording,
+    /// Whether to keep the states at the sampled communication points (in `states`).
+    keep_states: bool,
+    states: Vec<Vec<f64>>,
 }
 
 impl<'a> Run<'a> {
@@ -441,7 +505,21 @@ impl<'a> Run<'a> {
             k: 0,
             record,
             rec: Recording::default(),
+            keep_states: false,
+            states: vec![],
         })
+    }
+
+    /// Divides the communication step by `d` from now on (the linear hold's amplitude
+    /// corrected for the new step; the time `k h` unchanged).
+    fn refine(&mut self, d: usize) {
+        self.h /= d as f64;
+        self.k *= d;
+        let x = 0.5 * self.w * self.h;
+        self.u_applied = match self.cfg.hold {
+            Hold::Midpoint => self.u_amp,
+            Hold::Linear => self.u_amp / (x.sin() / x).powi(2),
+        };
     }
 
     /// Runs `n` communication steps; with `sample`, returns the times and `x_s_meas` at
@@ -454,6 +532,9 @@ impl<'a> Run<'a> {
             if sample {
                 tw.push(t);
                 xw.push(x);
+                if self.keep_states {
+                    self.states.push(self.valve.state().to_vec());
+                }
             }
             self.step(t)?;
         }
@@ -540,10 +621,14 @@ impl<'a> Run<'a> {
             let start = self.valve.state().to_vec();
             let (mut lo, mut hi) = (start.clone(), start.clone());
             let (mut tw, mut xw) = (Vec::with_capacity(n_per), Vec::with_capacity(n_per));
+            self.states.clear();
             for _ in 0..n_per {
                 let (t, x) = self.sample();
                 tw.push(t);
                 xw.push(x);
+                if self.keep_states {
+                    self.states.push(self.valve.state().to_vec());
+                }
                 self.step(t)?;
                 for (i, &x) in self.valve.state()[..n].iter().enumerate() {
                     lo[i] = lo[i].min(x);

@@ -396,6 +396,7 @@ pub(crate) fn sine_test_impl(
         cycles(cfg.fit_cycles, cfg.fit_time),
     );
     let mut run = Run::new(p, cfg, u_amp, f, h, record)?;
+    run.keep_states = window;
     let (tf, xf) = match cfg.settling {
         Settling::Fixed => {
             run.steps(n_settle * n_per, false)?;
@@ -416,35 +417,44 @@ pub(crate) fn sine_test_impl(
         phase_deg: fit.phase.to_degrees(),
     };
     let win = if window {
-        // One more period on a grid `WINDOW_DIVISION` times finer (the linear hold's
-        // amplitude corrected for it), its states kept.
-        run.refine(WINDOW_DIVISION);
-        run.keep_states = true;
-        run.states.clear();
-        let (mut t, _) = run.steps(n_per * WINDOW_DIVISION, true)?;
-        t.push(run.k as f64 * run.h);
-        let mut x = std::mem::take(&mut run.states);
-        x.push(run.valve.state().to_vec());
-        Some(Window {
-            params: p,
-            t,
-            x,
-            h: run.h,
-            w: run.w,
-            u_applied: run.u_applied,
-            inputs: run.inputs,
-        })
+        let window_now = |run: &mut Run, t: &[f64]| {
+            let mut t = t.to_vec();
+            t.push(run.k as f64 * run.h);
+            let mut x = std::mem::take(&mut run.states);
+            x.push(run.valve.state().to_vec());
+            Window {
+                params: p,
+                t,
+                x,
+                h: run.h,
+                w: run.w,
+                u_applied: run.u_applied,
+                inputs: run.inputs,
+            }
+        };
+        let mut win = window_now(&mut run, &tf);
+        if !tangent::is_smooth(&win) {
+            // One more period on a grid `WINDOW_DIVISION` times finer (the linear hold's
+            // amplitude corrected for it), its states kept.
+            run.refine(WINDOW_DIVISION);
+            run.states.clear();
+            let (t, _) = run.steps(n_per * WINDOW_DIVISION, true)?;
+            win = window_now(&mut run, &t);
+        }
+        Some(win)
     } else {
         None
     };
     Ok((point, record.then_some(run.rec), win))
 }
 
-/// The grid of a sensitivity run's window ([`tangent`]) is this many times finer than the
-/// test's: the tangent equations are integrated on it (measured in `tests/tangent.rs`: at
-/// the test's own grid the implicit-Euler extrapolation is 6 to 9 % off central
-/// differences at 25 % and 250 Hz, on the four times finer grid 2 to 4 %).
-pub const WINDOW_DIVISION: usize = 4;
+/// Where a sensitivity run's window ([`tangent`]) touches a contact, the current limit or
+/// cavitation, one more period is run on a grid this many times finer than the test's and
+/// the tangent equations are integrated on that (measured in `tests/tangent.rs`: with the
+/// flapper at the nozzle for a sixth of the period, at 25 % and 250 Hz, on the test's own
+/// grid 5 to 18 % off central differences of the sine test, on a four times finer one 2
+/// to 18 %, on an eight times finer one within 1.3 %).
+pub const WINDOW_DIVISION: usize = 8;
 
 /// Slowest time constants settled, from the periodic start, before the first period is
 /// checked.

@@ -404,6 +404,11 @@ pub struct Diagnosis {
     /// the calibrated base (`diagnose/limits.rs`).
     pub detection_limits: Vec<DetectionLimit>,
     pub elapsed_s: f64,
+    /// The sine tests this diagnosis ran (`fit::counts`), and its sensitivity runs (a sine
+    /// test with one more period on a finer grid and the tangent equations along it,
+    /// `servovalve_bench::frf::tangent`), counted apart.
+    pub sine_tests: usize,
+    pub sensitivity_runs: usize,
 }
 
 impl Diagnosis {
@@ -571,6 +576,7 @@ pub fn diagnose_with_log(
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<Diagnosis, DiagnoseError> {
     let t0 = std::time::Instant::now();
+    let c0 = fit::counts();
     let effects = checked_effects(start, opts)?;
     let (train, held, split) = split_points(ds, opts.split)?;
     log(&format!(
@@ -606,7 +612,10 @@ pub fn diagnose_with_log(
         chosen,
         test_advice,
     };
-    Ok(run.report(ds, base, fits, report))
+    let mut d = run.report(ds, base, fits, report);
+    let c1 = fit::counts();
+    (d.sine_tests, d.sensitivity_runs) = (c1.0 - c0.0, c1.1 - c0.1);
+    Ok(d)
 }
 
 /// The options checked and the candidates' effects, each once.

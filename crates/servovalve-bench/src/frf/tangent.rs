@@ -8,13 +8,15 @@
 //! ([`servovalve::valve::equations::Assembly::jacobian`]) and `g = df/dtheta` the central
 //! difference of the right-hand side alone between the two parameter sets of a
 //! [`Direction`] at the same state and inputs (cheap against a sine test). The orbit is
-//! periodic, and so is its sensitivity: `S(T) = S(0)`. After the test has converged, one
-//! more period is run on a grid [`super::WINDOW_DIVISION`] times finer than the test's
-//! (at least 800 points per period) and its states kept; the equations are integrated on
-//! it by implicit Euler, on that grid and on every second point of it, extrapolated
-//! (second order and L-stable: the pilot pressures' and the contacts' fast modes are
-//! damped, where the trapezoidal rule carries them along, measured 2 to 3 times further
-//! off). From `S(0) = 0` the end gives `S(T) = Phi S(0) + P` with the monodromy matrix
+//! periodic, and so is its sensitivity: `S(T) = S(0)`. The test's last period is the
+//! window (its states kept at every communication point); where it touches a contact, the
+//! current limit or cavitation, one more period is run on a grid
+//! [`super::WINDOW_DIVISION`] times finer and is the window instead. The equations are
+//! integrated on the window by implicit Euler, on its grid and on every second point of
+//! it, extrapolated (second order and L-stable: the pilot pressures' and the contacts'
+//! fast modes are damped, where the trapezoidal rule carries them along, measured 2 to 3
+//! times further off). From `S(0) = 0` the end gives `S(T) = Phi S(0) + P` with the
+//! monodromy matrix
 //! `Phi` propagated alongside, so `S(0) = (I - Phi)^-1
 //! P` (a least-squares solution in the states' typical scales when `I - Phi` is singular,
 //! a neutral mode such as a play operator that never engages). The recorded output
@@ -78,6 +80,22 @@ pub fn sine_test_tangent(
         point,
         d_gain_dB,
         d_phase_deg,
+    })
+}
+
+/// Whether a window stays where the model is smooth: no contact, the driver's current
+/// within its limit, no cavitation at any of its points (else the tangent equations need a
+/// finer grid, [`super::WINDOW_DIVISION`]).
+pub(crate) fn is_smooth(win: &Window) -> bool {
+    let Ok(v) = Servovalve::new(win.params) else {
+        return false;
+    };
+    let asm = v.assembly();
+    win.x.iter().zip(&win.t).all(|(x, &t)| {
+        let mut u = win.inputs;
+        u.u_cmd = win.u_applied * (win.w * t).sin();
+        let e = asm.evaluate(&u, x);
+        e.i_dem.abs() <= asm.p.i_max && !e.flapper_contact && !e.spool_contact && !e.cavitation
     })
 }
 

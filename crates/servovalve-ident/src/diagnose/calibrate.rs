@@ -30,7 +30,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::fit::{fit_candidate, Coord, Scanned, Setup};
+use super::fit::{self, fit_candidate, Coord, Scanned, Setup};
 use super::{CandidateFit, DiagnoseError, DiagnoseOptions, EffectParameter, Hypothesis};
 use servovalve::params::Parameters;
 use servovalve::variables::by_name;
@@ -94,6 +94,35 @@ pub(super) fn base_coord(name: &'static str, start: &Parameters) -> Coord {
     }
 }
 
+/// The weighted residuals of `start` and their forward differences in the coordinates
+/// `all` (one sweep per parameter).
+fn differences(
+    setup: &Setup,
+    start: &Parameters,
+    all: &[Coord],
+) -> Result<(DVector<f64>, DMatrix<f64>), DiagnoseError> {
+    let mut sets = vec![*start];
+    for k in 0..all.len() {
+        let mut t = vec![0.0; all.len()];
+        t[k] = FD;
+        sets.push(setup.params_at(start, all, &t));
+    }
+    let mut runs = setup.try_residuals(&sets).into_iter();
+    let r0 = runs
+        .next()
+        .expect("the base run")
+        .map_err(|e| DiagnoseError::Model(format!("the base model: {e}")))?;
+    let n = r0.len();
+    let mut j = DMatrix::zeros(n, all.len());
+    for k in 0..all.len() {
+        // A base parameter the model cannot run 3 % off gets no column (never chosen).
+        if let Ok(r) = runs.next().expect("one run per parameter") {
+            j.set_column(k, &((r - &r0) / FD));
+        }
+    }
+    Ok((r0, j))
+}
+
 /// Sensitivities, identifiability, and the fit of the identifiable base parameters.
 /// Returns the calibration and the calibrated coordinates (for the joint fits).
 pub(super) fn calibrate(
@@ -112,25 +141,23 @@ pub(super) fn calibrate(
         })
         .map(|n| base_coord(n, start))
         .collect();
-    let mut sets = vec![*start];
-    for k in 0..all.len() {
-        let mut t = vec![0.0; all.len()];
-        t[k] = FD;
-        sets.push(setup.params_at(start, &all, &t));
-    }
-    let mut runs = setup.try_residuals(&sets).into_iter();
-    let r0 = runs
-        .next()
-        .expect("the base run")
-        .map_err(|e| DiagnoseError::Model(format!("the base model: {e}")))?;
+    // The sensitivities from one sensitivity run per point (`fit::tangent_at`), or where
+    // that fails by forward differences (one sweep per parameter).
+    let zero = vec![0.0; all.len()];
+    let tangent = fit::tangent_at(
+        &setup.cfg,
+        setup.train,
+        setup.deg_per_db,
+        start,
+        &all,
+        &zero,
+        &vec![true; all.len()],
+    );
+    let (r0, j) = match tangent {
+        Ok(rj) => rj,
+        Err(_) => differences(setup, start, &all)?,
+    };
     let n = r0.len();
-    let mut j = DMatrix::zeros(n, all.len());
-    for k in 0..all.len() {
-        // A base parameter the model cannot run 3 % off gets no column (never chosen).
-        if let Ok(r) = runs.next().expect("one run per parameter") {
-            j.set_column(k, &((r - &r0) / FD));
-        }
-    }
     let (chosen, sensitivities) = identifiable(&j, &all);
     let singular_values = normalised_singular_values(&j);
     log(&format!(

@@ -13,12 +13,13 @@
 //! `sigma` is [`DiagnoseOptions::base_uncertainty`] (default 5 %, the size of the blind
 //! study's perturbations; an assumption about the valve, not a measured figure).
 //!
-//! One sweep per uncalibrated base parameter, in one batch, for the extended model's fit.
+//! `J_u` from one sensitivity run per point (`fit::tangent_at`) for the extended model's
+//! fit, or where that fails one sweep per uncalibrated base parameter, in one batch.
 
 use nalgebra::DMatrix;
 
-use super::calibrate::BASE_CANDIDATES;
-use super::fit::{Coord, Setup};
+use super::calibrate::{base_coord, BASE_CANDIDATES};
+use super::fit::{self, Coord, Setup};
 use super::{CandidateFit, DiagnoseOptions};
 use crate::lsq::{self, t_quantile, Scale};
 use servovalve::variables::by_name;
@@ -39,28 +40,46 @@ pub(super) fn add_base_uncertainty(
     let Some(j) = f.jacobian.clone().filter(|j| j.nrows() >= n) else {
         return;
     };
-    let others: Vec<u32> = BASE_CANDIDATES
+    let others: Vec<(&'static str, u32)> = BASE_CANDIDATES
         .iter()
         .filter(|n| !f.parameters.iter().any(|p| p.name == **n))
-        .filter_map(|n| by_name(n).map(|d| d.vr))
-        .filter(|&vr| f.model.get_real(vr).is_some_and(|v| v > 0.0))
+        .filter_map(|n| by_name(n).map(|d| (*n, d.vr)))
+        .filter(|&(_, vr)| f.model.get_real(vr).is_some_and(|v| v > 0.0))
         .collect();
     if others.is_empty() || opts.base_uncertainty <= 0.0 || coords.len() != f.parameters.len() {
         return;
     }
-    let sets: Vec<_> = others
-        .iter()
-        .map(|&vr| {
-            let mut p = f.model;
-            p.set_real(vr, p.get_real(vr).expect("a real parameter") * FD.exp());
-            p
-        })
-        .collect();
     let r0 = &f.train_residuals;
-    let mut ju = DMatrix::zeros(j.nrows(), sets.len());
-    for (k, r) in setup.residuals(&sets).into_iter().enumerate() {
-        // The prior's rows do not depend on the uncalibrated parameters: zero there.
-        ju.view_mut((0, k), (n, 1)).copy_from(&((r - r0) / FD));
+    let mut ju = DMatrix::zeros(j.nrows(), others.len());
+    // The prior's rows do not depend on the uncalibrated parameters: zero there.
+    let u_coords: Vec<Coord> = others
+        .iter()
+        .map(|&(name, _)| base_coord(name, &f.model))
+        .collect();
+    let zero = vec![0.0; others.len()];
+    match fit::tangent_at(
+        &setup.cfg,
+        setup.train,
+        setup.deg_per_db,
+        &f.model,
+        &u_coords,
+        &zero,
+        &vec![true; others.len()],
+    ) {
+        Ok((_, jt)) if jt.nrows() == n => ju.view_mut((0, 0), (n, others.len())).copy_from(&jt),
+        _ => {
+            let sets: Vec<_> = others
+                .iter()
+                .map(|&(_, vr)| {
+                    let mut p = f.model;
+                    p.set_real(vr, p.get_real(vr).expect("a real parameter") * FD.exp());
+                    p
+                })
+                .collect();
+            for (k, r) in setup.residuals(&sets).into_iter().enumerate() {
+                ju.view_mut((0, k), (n, 1)).copy_from(&((r - r0) / FD));
+            }
+        }
     }
     let Some(total) = covariance_with(&j, &ju, f.ssr, n, opts.base_uncertainty.ln_1p()) else {
         return;

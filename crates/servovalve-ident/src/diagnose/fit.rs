@@ -2,25 +2,55 @@
 //! the Levenberg-Marquardt fit of one candidate's parameters (see the parent module's docs
 //! for the coordinates, weights and bounds).
 //!
-//! The minimizer sees forward-difference Jacobians at its start and a rank-one secant
-//! (Broyden) update of the last Jacobian at each later point (about half the sweeps of
-//! new differences each time); the uncertainty at the optimum comes from new differences.
+//! The minimizer sees tangent Jacobians at its start and a rank-one secant (Broyden)
+//! update of the last Jacobian at each later point; the uncertainty at the optimum comes
+//! from a new tangent Jacobian. A tangent Jacobian is one sensitivity run per point
+//! ([`servovalve_bench::frf::tangent`]: the sine test, one more period on a finer grid and
+//! the tangent equations along it), whatever the number of parameters, where forward
+//! differences took one sine test per point and parameter; where a tangent run fails (a
+//! parameter step the model refuses), forward differences ([`FD_STEP`]) as before. Every
+//! parameter the diagnosis fits is a parameter of the right-hand side (the delay is a
+//! Pade state, the hysteresis a play operator's state), so none needs differences.
+//!
+//! The sine tests and sensitivity runs are counted process-wide ([`counts`]).
 
 use std::cell::{Cell, RefCell};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{storage::Owned, DMatrix, DVector, Dyn};
 use rayon::prelude::*;
 
-use super::tuning::{FAILED_RESIDUAL, FD_STEP, SECANT_MIN_STEP};
+use super::tuning::{FAILED_RESIDUAL, FD_STEP, SECANT_MIN_STEP, TANGENT_RHS_STEP};
 use super::{
     criterion_of, rms, unit_of, CandidateFit, Criterion, DiagnoseOptions, EffectParameter,
     FittedParameter, Hypothesis, Point, PointError,
 };
 use crate::lsq::{self, t_quantile, Scale};
 use servovalve::params::Parameters;
+use servovalve_bench::frf::tangent::{sine_test_tangent, Direction};
 use servovalve_bench::frf::{sine_test, SineTestConfig};
 use servovalve_bench::signal::phase_error;
+
+/// With this environment variable set (to anything), every Jacobian is made by forward
+/// differences as before the sensitivity runs: for benchmarks and comparisons only
+/// (`tools/bench/diagnose_sensitivities.sh`).
+pub const DIFFERENCES_ENV: &str = "SERVOVALVE_DIAGNOSE_DIFFERENCES";
+
+/// Sine tests run by the diagnosis (in this process, every thread).
+static SINE_TESTS: AtomicUsize = AtomicUsize::new(0);
+/// Sensitivity runs (a sine test with its tangent equations, [`tangent_at`]).
+static TANGENT_RUNS: AtomicUsize = AtomicUsize::new(0);
+
+/// The sine tests and the sensitivity runs made so far in this process (by every
+/// diagnosis in it: a difference of two readings counts one diagnosis exactly when no other
+/// runs at the same time, as in the command line).
+pub fn counts() -> (usize, usize) {
+    (
+        SINE_TESTS.load(Ordering::Relaxed),
+        TANGENT_RUNS.load(Ordering::Relaxed),
+    )
+}
 
 /// Sine tests of every set at every point, in parallel; per set, the errors at each point
 /// or the first failure.
@@ -44,6 +74,7 @@ pub(super) fn simulate(
         .map(|&(s, k)| {
             let p = pts[k];
             let at = cfg.at_supply(p.supply_Pa);
+            SINE_TESTS.fetch_add(1, Ordering::Relaxed);
             let r = sine_test(&sets[s], p.amplitude_pct, p.meas.frequency_Hz, &at, false)
                 .map(|(sim, _)| PointError {
                     amplitude_pct: p.amplitude_pct,
@@ -82,6 +113,110 @@ pub(super) fn weighted(errs: &[PointError], deg_per_db: f64) -> DVector<f64> {
         errs.iter()
             .flat_map(|e| [e.gain_error_dB, e.phase_error_deg / deg_per_db]),
     )
+}
+
+/// The weighted residuals at the points `pts` of the set `start` with coordinates
+/// `coords` at `theta` (clamped to their bounds), and their Jacobian in those coordinates
+/// from sensitivity runs ([`sine_test_tangent`], one per point, in parallel); a column is
+/// zero where `active` is false. The right-hand side's derivative by central differences
+/// of [`TANGENT_RHS_STEP`] in theta (one-sided towards the inside at a bound). An error
+/// when a point's run fails (the caller falls back to differences).
+pub(super) fn tangent_at(
+    cfg: &SineTestConfig,
+    pts: &[Point],
+    deg_per_db: f64,
+    start: &Parameters,
+    coords: &[Coord],
+    theta: &[f64],
+    active: &[bool],
+) -> Result<(DVector<f64>, DMatrix<f64>), String> {
+    if std::env::var_os(DIFFERENCES_ENV).is_some() {
+        return Err(format!("{DIFFERENCES_ENV} asks for forward differences"));
+    }
+    let key: Vec<f64> = coords.iter().zip(theta).map(|(c, &t)| c.clamp(t)).collect();
+    let mut base = *start;
+    for (c, &t) in coords.iter().zip(&key) {
+        base.set_real(c.vr, c.value(t));
+    }
+    let d = TANGENT_RHS_STEP;
+    let cols: Vec<usize> = (0..coords.len()).filter(|&k| active[k]).collect();
+    let dirs: Vec<Direction> = cols
+        .iter()
+        .map(|&k| {
+            let c = &coords[k];
+            let (lo, hi) = c.bounds();
+            let (up, down) = if key[k] + d > hi {
+                (0.0, -2.0 * d)
+            } else if key[k] - d < lo {
+                (2.0 * d, 0.0)
+            } else {
+                (d, -d)
+            };
+            let v = c.value(key[k]);
+            let at = |e: f64| {
+                let mut p = base;
+                p.set_real(c.vr, v * e.exp());
+                p
+            };
+            Direction {
+                plus: at(up),
+                minus: at(down),
+                span: up - down,
+            }
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..pts.len()).collect();
+    order.sort_by(|&a, &b| {
+        pts[a]
+            .meas
+            .frequency_Hz
+            .total_cmp(&pts[b].meas.frequency_Hz)
+    });
+    let runs: Vec<(usize, Result<_, String>)> = order
+        .par_iter()
+        .map(|&i| {
+            let p = pts[i];
+            TANGENT_RUNS.fetch_add(1, Ordering::Relaxed);
+            let at = cfg.at_supply(p.supply_Pa);
+            let r = sine_test_tangent(&base, p.amplitude_pct, p.meas.frequency_Hz, &at, &dirs)
+                .map_err(|e| {
+                    format!(
+                        "sensitivities at {} % and {} Hz: {e}",
+                        p.amplitude_pct, p.meas.frequency_Hz
+                    )
+                });
+            (i, r)
+        })
+        .collect();
+    let mut r = DVector::zeros(2 * pts.len());
+    let mut j = DMatrix::zeros(2 * pts.len(), coords.len());
+    for (i, run) in runs {
+        let t = run?;
+        let p = pts[i];
+        r[2 * i] = t.point.gain_dB - p.meas.gain_dB;
+        r[2 * i + 1] = phase_error(t.point.phase_deg, p.meas.phase_deg) / deg_per_db;
+        for (c, &k) in cols.iter().enumerate() {
+            j[(2 * i, k)] = t.d_gain_dB[c];
+            j[(2 * i + 1, k)] = t.d_phase_deg[c] / deg_per_db;
+        }
+    }
+    if !(r.iter().chain(j.iter()).all(|v| v.is_finite())) {
+        return Err("a sensitivity run gave a value that is not finite".into());
+    }
+    Ok((r, j))
+}
+
+/// Whether each coordinate of `theta` is inside its bounds (a column of the Jacobian; beyond
+/// a bound the model cannot follow it, the column is zero).
+fn inside(coords: &[Coord], theta: &[f64]) -> Vec<bool> {
+    coords
+        .iter()
+        .zip(theta)
+        .map(|(c, &t)| {
+            let (lo, hi) = c.bounds();
+            t >= lo && t <= hi
+        })
+        .collect()
 }
 
 /// A fitted effect parameter in the fit's coordinates.
@@ -242,12 +377,35 @@ impl Fit<'_> {
         j
     }
 
-    /// The Jacobian by forward differences (towards the inside at a bound).
+    /// The Jacobian from sensitivity runs ([`tangent_at`]; their residuals join the cache),
+    /// or by forward differences (towards the inside at a bound) where those fail.
     fn differences_at(&self, theta: &[f64]) -> DMatrix<f64> {
+        let key = self.clamped(theta);
+        let s = self.setup;
+        let active = inside(&self.coords, theta);
+        if let Ok((r, j)) = tangent_at(
+            &s.cfg,
+            s.train,
+            s.deg_per_db,
+            &self.start,
+            &self.coords,
+            &key,
+            &active,
+        ) {
+            self.sweeps.set(self.sweeps.get() + 1);
+            let r = self.with_prior(&key, r);
+            let mut c = self.cache.borrow_mut();
+            if !c.iter().any(|(k, _)| *k == key) {
+                if c.len() >= 8 {
+                    c.remove(0);
+                }
+                c.push((key.clone(), r));
+            }
+            return self.with_prior_columns(j, &active);
+        }
         let r0 = self.residuals_at(theta);
         let (steps, sets) = self.difference_sets(theta);
         self.sweeps.set(self.sweeps.get() + 1);
-        let key = self.clamped(theta);
         let stepped = steps.iter().enumerate().filter_map(|(k, h)| {
             h.map(|h| {
                 let mut t = key.clone();
@@ -263,6 +421,29 @@ impl Fit<'_> {
             .map(|(r, t)| self.with_prior(&t, r))
             .collect();
         difference_columns(&r0, &steps, runs)
+    }
+
+    /// The data's Jacobian `j` with the prior residuals' rows appended (if any): `w` in its
+    /// coordinate's column where that column is active.
+    fn with_prior_columns(&self, j: DMatrix<f64>, active: &[bool]) -> DMatrix<f64> {
+        let rows: Vec<(usize, f64)> = self
+            .prior
+            .iter()
+            .enumerate()
+            .filter(|(_, w)| **w > 0.0)
+            .map(|(k, w)| (k, *w))
+            .collect();
+        if rows.is_empty() {
+            return j;
+        }
+        let n = j.nrows();
+        let mut out = j.resize_vertically(n + rows.len(), 0.0);
+        for (i, (k, w)) in rows.into_iter().enumerate() {
+            if active[k] {
+                out[(n + i, k)] = w;
+            }
+        }
+        out
     }
 
     /// The data's residuals `r` at `theta` with the prior residuals appended (if any).
@@ -371,21 +552,39 @@ pub(super) struct Scanned {
     pub j0: Option<DMatrix<f64>>,
 }
 
-/// The first Jacobians of several starts, in one batch of sweeps: the columns of the
-/// calibrated base parameters (the first `known.ncols()` coordinates of each start) from
-/// `known`, the calibration's Jacobian at the calibrated base (an effect changes them
-/// little, and the secant updates mend the rest), the others (the effect's) by new forward
-/// differences at each start.
+/// The first Jacobians of several starts: every column from a sensitivity run at each
+/// start ([`tangent_at`], one run per point and start, whatever the number of columns).
+/// Where that fails, in one batch of sweeps: the columns of the calibrated base
+/// parameters (the first `known.ncols()` coordinates of each start) from `known`, the
+/// calibration's Jacobian at the calibrated base (an effect changes them little, and the
+/// secant updates mend the rest), the others (the effect's) by new forward differences at
+/// each start.
 pub(super) fn seed_jacobians(
     setup: &Setup,
     start: &Parameters,
     starts: &mut [Scanned],
     known: Option<&DMatrix<f64>>,
 ) {
+    let mut rest: Vec<&mut Scanned> = vec![];
+    for s in starts.iter_mut() {
+        let active = inside(&s.coords, &s.theta0);
+        match tangent_at(
+            &setup.cfg,
+            setup.train,
+            setup.deg_per_db,
+            start,
+            &s.coords,
+            &s.theta0,
+            &active,
+        ) {
+            Ok((_, j)) if j.nrows() == s.r0.len() => s.j0 = Some(j),
+            _ => rest.push(s),
+        }
+    }
     let k_known = known.map_or(0, |j| j.ncols());
     let mut plans = vec![];
     let mut sets = vec![];
-    for s in starts.iter() {
+    for s in rest.iter() {
         let (mut steps, mut s_sets) = difference_sets(setup, start, &s.coords, &s.theta0);
         // Drop the known columns' runs (they come first).
         let k = k_known.min(steps.len());
@@ -396,7 +595,7 @@ pub(super) fn seed_jacobians(
         plans.push(steps);
     }
     let mut runs = setup.residuals(&sets).into_iter();
-    for (s, steps) in starts.iter_mut().zip(plans) {
+    for (s, steps) in rest.into_iter().zip(plans) {
         let mine: Vec<DVector<f64>> = runs.by_ref().take(steps.iter().flatten().count()).collect();
         let mut j = difference_columns(&s.r0, &steps, mine);
         if let Some(kj) = known.filter(|kj| kj.nrows() == j.nrows() && k_known <= j.ncols()) {
@@ -546,7 +745,7 @@ fn fit_impl(
         held_sd: vec![],
     };
     if intervals {
-        // The uncertainty from true differences, not from the secant estimate.
+        // The uncertainty from a new Jacobian, not from the secant estimate.
         let j = fit.differences_at(&theta);
         set_intervals(&mut out, &s.coords, &theta, j, opts, k_held);
     }
@@ -584,8 +783,8 @@ fn set_intervals(
 }
 
 /// The intervals of several fits (each with its coordinates and the number of parameters
-/// fitted before on the same data), from new forward differences at each optimum, in one
-/// batch of sweeps.
+/// fitted before on the same data), from a new Jacobian at each optimum: sensitivity runs
+/// ([`tangent_at`]), or where those fail new forward differences (one batch of sweeps).
 pub(super) fn add_intervals(
     setup: &Setup,
     opts: &DiagnoseOptions,
@@ -594,12 +793,12 @@ pub(super) fn add_intervals(
     let mut plans = vec![];
     let mut sets = vec![];
     for (f, coords, k_held) in jobs {
-        let theta: Vec<f64> = f
-            .parameters
-            .iter()
-            .zip(&coords)
-            .map(|(p, c)| (p.value / c.par.typical).ln())
-            .collect();
+        let theta = theta_of(f, &coords);
+        if let Some(j) = tangent_jacobian(setup, f, &coords, &theta) {
+            f.evaluations += 1;
+            set_intervals(f, &coords, &theta, j, opts, k_held);
+            continue;
+        }
         let (steps, s) = difference_sets(setup, &f.model, &coords, &theta);
         sets.extend(s);
         plans.push((f, coords, theta, steps, k_held));
@@ -613,21 +812,51 @@ pub(super) fn add_intervals(
     }
 }
 
-/// The forward-difference sensitivities of the weighted residuals at `at`'s points (its
-/// `train`, with its configuration) to fit `f`'s coordinates `coords`, from the residuals
-/// `r0` of `f`'s model there (one sweep of the points per parameter).
+/// A fit's values in its coordinates.
+fn theta_of(f: &CandidateFit, coords: &[Coord]) -> Vec<f64> {
+    f.parameters
+        .iter()
+        .zip(coords)
+        .map(|(p, c)| (p.value / c.par.typical).ln())
+        .collect()
+}
+
+/// The Jacobian of the weighted residuals at `at`'s points to fit `f`'s coordinates
+/// `coords` at `theta` from sensitivity runs; None where they fail.
+fn tangent_jacobian(
+    at: &Setup,
+    f: &CandidateFit,
+    coords: &[Coord],
+    theta: &[f64],
+) -> Option<DMatrix<f64>> {
+    let active = inside(coords, theta);
+    tangent_at(
+        &at.cfg,
+        at.train,
+        at.deg_per_db,
+        &f.model,
+        coords,
+        theta,
+        &active,
+    )
+    .ok()
+    .map(|(_, j)| j)
+}
+
+/// The sensitivities of the weighted residuals at `at`'s points (its `train`, with its
+/// configuration) to fit `f`'s coordinates `coords`: from sensitivity runs (one per
+/// point), or where those fail by forward differences from the residuals `r0` of `f`'s
+/// model there (one sweep of the points per parameter).
 pub(super) fn sensitivities(
     at: &Setup,
     f: &CandidateFit,
     coords: &[Coord],
     r0: &DVector<f64>,
 ) -> DMatrix<f64> {
-    let theta: Vec<f64> = f
-        .parameters
-        .iter()
-        .zip(coords)
-        .map(|(p, c)| (p.value / c.par.typical).ln())
-        .collect();
+    let theta = theta_of(f, coords);
+    if let Some(j) = tangent_jacobian(at, f, coords, &theta) {
+        return j;
+    }
     let (steps, sets) = difference_sets(at, &f.model, coords, &theta);
     difference_columns(r0, &steps, at.residuals(&sets))
 }

@@ -113,6 +113,8 @@ pub fn to_json(d: &Diagnosis) -> Value {
             "signature_at_typical_sd": f(l.signature_at_typical),
         })).collect::<Vec<_>>(),
         "elapsed_s": d.elapsed_s,
+        "sine_tests": d.sine_tests,
+        "sensitivity_runs": d.sensitivity_runs,
     })
 }
 

@@ -650,6 +650,8 @@ impl Run<'_> {
             pairs_not_fitted: r.pairs_not_fitted,
             candidates: fits,
             elapsed_s: self.t0.elapsed().as_secs_f64(),
+            sine_tests: 0,
+            sensitivity_runs: 0,
         }
     }
 }

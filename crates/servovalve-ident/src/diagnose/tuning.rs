@@ -100,6 +100,12 @@ pub const BASE_UNCERTAINTY: f64 = 0.05;
 /// curvature of the responses.
 pub const FD_STEP: f64 = 0.03;
 
+/// The step in theta of the right-hand side's central differences in a sensitivity run
+/// (`fit::tangent_at`): only the equations are evaluated at the stepped sets, never a sine
+/// test, so the step can be small; 1e-4 leaves a truncation error of about 1e-8 relative
+/// and a round-off of about 1e-12 relative (double precision over 2e-4).
+pub const TANGENT_RHS_STEP: f64 = 1e-4;
+
 /// The least step (max norm, in theta) between two Jacobians for which the secant
 /// (Broyden) update replaces new differences: below, the update is noise.
 pub const SECANT_MIN_STEP: f64 = 0.01;

@@ -12,10 +12,10 @@
 //! window (its states kept at every communication point); where it touches a contact, the
 //! current limit or cavitation, one more period is run on a grid
 //! [`super::WINDOW_DIVISION`] times finer and is the window instead. The equations are
-//! integrated on the window by implicit Euler, on its grid and on every second point of
-//! it, extrapolated (second order and L-stable: the pilot pressures' and the contacts'
-//! fast modes are damped, where the trapezoidal rule carries them along, measured 2 to 3
-//! times further off). From `S(0) = 0` the end gives `S(T) = Phi S(0) + P` with the
+//! integrated on the window's grid, each step by implicit Euler in two half steps (the
+//! midpoint's Jacobian the mean of the ends') and in one, extrapolated (second order and
+//! L-stable: the pilot pressures' and the contacts' fast modes are damped, where the
+//! trapezoidal rule carries them along, measured 2 to 3 times further off). From `S(0) = 0` the end gives `S(T) = Phi S(0) + P` with the
 //! monodromy matrix
 //! `Phi` propagated alongside, so `S(0) = (I - Phi)^-1
 //! P` (a least-squares solution in the states' typical scales when `I - Phi` is singular,
@@ -170,18 +170,7 @@ fn sensitivities(
         .collect();
     let t_all = &win.t;
     let x_out: Vec<f64> = win.x.iter().map(|x| x[out]).collect();
-    let coeffs =
-        |stride: usize| periodic_output(&local, t_all, &x_out, win.h, stride, out, s[out], f, m);
-    // Implicit Euler on the window's grid and on every second point of it, extrapolated:
-    // second order and L-stable (the pilot pressures' and contacts' fast modes are damped,
-    // not carried along as the trapezoidal rule does).
-    let (fit0, d1) = coeffs(1)?;
-    let (_, d2) = coeffs(2)?;
-    let dab: Vec<(f64, f64)> = d1
-        .iter()
-        .zip(&d2)
-        .map(|(p, q)| (2.0 * p.0 - q.0, 2.0 * p.1 - q.1))
-        .collect();
+    let (fit0, dab) = periodic_output(&local, t_all, &x_out, win.h, out, s[out], f, m)?;
     let (a0, b0) = fit0;
     let amp2 = a0 * a0 + b0 * b0;
     let mut dg = Vec::with_capacity(m);
@@ -195,47 +184,47 @@ fn sensitivities(
     Ok((dg, dp))
 }
 
-/// The periodic solution of the tangent equations by implicit Euler on every `stride`-th
-/// communication point of the window: the
-/// fitted `(a, b)` of the output and of its sensitivity along each of the `m` directions.
+/// The periodic solution of the tangent equations on the window's points: each step by
+/// implicit Euler in two half steps (the Jacobian and `g` at the midpoint the mean of the
+/// ends') and in one, extrapolated (`2 Z_half,half - Z_full`: second order, L-stable);
+/// the fitted `(a, b)` of the output and of its sensitivity along each of the `m`
+/// directions.
 #[allow(clippy::too_many_arguments)]
 fn periodic_output(
     local: &[(DMatrix<f64>, DMatrix<f64>)],
     t_all: &[f64],
     x_out: &[f64],
-    h0: f64,
-    stride: usize,
+    h: f64,
     out: usize,
     s_out: f64,
     f: f64,
     m: usize,
 ) -> Result<((f64, f64), Vec<(f64, f64)>), SineTestError> {
     let n = local[0].0.nrows();
-    let idx: Vec<usize> = (0..t_all.len()).step_by(stride).collect();
-    if (t_all.len() - 1) % stride != 0 || idx.len() < 5 {
-        return Err(SineTestError::Tangent(
-            "the window's points do not divide by the stride".into(),
-        ));
-    }
-    let h = h0 * stride as f64;
-    let steps = idx.len() - 1;
+    let steps = t_all.len() - 1;
     let eye = DMatrix::<f64>::identity(n, n);
+    let singular =
+        || SineTestError::Tangent("the tangent equations' step matrix is singular".into());
+    // One implicit-Euler step of length `dt` from `z` with Jacobian `j` and `g` at its end.
+    let ie = |z: &DMatrix<f64>, j: &DMatrix<f64>, g: &DMatrix<f64>, dt: f64| {
+        let mut rhs = z.clone();
+        {
+            let mut p = rhs.view_mut((0, n), (n, m));
+            p += g * dt;
+        }
+        (&eye - j * dt).lu().solve(&rhs).ok_or_else(singular)
+    };
     // [Phi_k | P_k] from [I | 0]; the output's row of each kept.
     let mut y = DMatrix::zeros(n + m, steps + 1);
     let mut z = DMatrix::from_fn(n, n + m, |r, c| if r == c { 1.0 } else { 0.0 });
     y.set_column(0, &z.row(out).transpose());
     for k in 0..steps {
-        let (j1, g1) = &local[idx[k + 1]];
-        // (I - h J1) Z1 = Z0 + h [0 | g1]
-        let mut rhs = z.clone();
-        {
-            let mut p = rhs.view_mut((0, n), (n, m));
-            p += g1 * h;
-        }
-        let lhs = &eye - j1 * h;
-        z = lhs.lu().solve(&rhs).ok_or_else(|| {
-            SineTestError::Tangent("the tangent equations' step matrix is singular".into())
-        })?;
+        let (j0, g0) = &local[k];
+        let (j1, g1) = &local[k + 1];
+        let (jm, gm) = ((j0 + j1) * 0.5, (g0 + g1) * 0.5);
+        let half = ie(&ie(&z, &jm, &gm, 0.5 * h)?, j1, g1, 0.5 * h)?;
+        let full = ie(&z, j1, g1, h)?;
+        z = half * 2.0 - full;
         y.set_column(k + 1, &z.row(out).transpose());
     }
     // Periodic sensitivity: S0 = (I - Phi)^-1 P (scaled).
@@ -245,9 +234,8 @@ fn periodic_output(
     let s0 = svd
         .solve(&p_end, 1e-10 * svd.singular_values.max())
         .map_err(|e| SineTestError::Tangent(format!("the periodicity condition: {e}")))?;
-    let t_fit: Vec<f64> = idx[..steps].iter().map(|&i| t_all[i]).collect();
-    let x_fit: Vec<f64> = idx[..steps].iter().map(|&i| x_out[i]).collect();
-    let fit0 = sine_fit(&t_fit, &x_fit, f).expect("the test's own fit succeeded");
+    let t_fit = &t_all[..steps];
+    let fit0 = sine_fit(t_fit, &x_out[..steps], f).expect("the test's own fit succeeded");
     let d = (0..m)
         .map(|c| {
             let ys: Vec<f64> = (0..steps)
@@ -257,7 +245,7 @@ fn periodic_output(
                     v * s_out
                 })
                 .collect();
-            ab(&sine_fit(&t_fit, &ys, f).expect("the same samples' times as the test's fit"))
+            ab(&sine_fit(t_fit, &ys, f).expect("the same samples' times as the test's fit"))
         })
         .collect();
     Ok((ab(&fit0), d))

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Benchmark of the diagnosis' Jacobians (issue 20, item 3): `servovalve diagnose` on the
 # shipped data set (or DATASET=<folder>) with the sensitivity runs (the tangent equations
-# along each sine test, crates/servovalve-bench/src/frf/tangent.rs) and with forward
-# differences as before (SERVOVALVE_DIAGNOSE_DIFFERENCES=1), in one run each: the sine
+# along each sine test, crates/servovalve-bench/src/frf/tangent.rs, opt-in:
+# SERVOVALVE_DIAGNOSE_SENSITIVITIES=tangent) and with forward differences (the default),
+# in one run each: the sine
 # tests and sensitivity runs from the JSON, CPU seconds (user + sys) and the verdict.
 # Target: at most 1,500 sine tests and 10 s CPU. A measurement, not a test: never fails on
 # time. Usage: bash tools/bench/diagnose_sensitivities.sh (after cargo build --release)
@@ -27,5 +28,5 @@ run() {
     "$(grep -m1 '^verdict:' "$work/out.txt" | cut -c1-80)"
 }
 echo "cores: $(nproc), load average: $(cut -d' ' -f1-3 /proc/loadavg), data: $data"
-run "sensitivity runs" SERVOVALVE_BENCH=1
-run "forward differences" SERVOVALVE_DIAGNOSE_DIFFERENCES=1
+run "sensitivity runs" SERVOVALVE_DIAGNOSE_SENSITIVITIES=tangent
+run "forward differences" SERVOVALVE_DIAGNOSE_SENSITIVITIES=

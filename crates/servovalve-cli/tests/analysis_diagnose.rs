@@ -491,6 +491,21 @@ fn the_json_report_has_every_candidate_and_the_held_out_gain() {
     assert_eq!(g["points"].as_array().unwrap().len(), d.n_held);
     assert_eq!(g["rms_before_deg"].as_f64().unwrap(), d.held_rms_base.1);
     assert_eq!(g["rms_after_deg"].as_f64().unwrap(), d.held_rms_extended.1);
+    // The work done: sine tests and sensitivity runs counted apart. Other diagnoses of this
+    // test binary may run at the same time and add to the process-wide counts, so only
+    // what this one needs at least: the scan's three sweeps of the training points per
+    // candidate.
+    assert_eq!(v["sine_tests"].as_u64().unwrap() as usize, d.sine_tests);
+    assert_eq!(
+        v["sensitivity_runs"].as_u64().unwrap() as usize,
+        d.sensitivity_runs
+    );
+    let n_train = d.n_train;
+    assert!(
+        d.sine_tests >= 3 * diagnose::DEFAULT_CANDIDATES.len() * n_train,
+        "{}",
+        d.sine_tests
+    );
 }
 
 /// A data set written by hand (no simulation): two amplitudes, five frequencies.

@@ -11,11 +11,9 @@
 //!    `p = p_typ exp(theta)` clamped to the effect's bounds, from the best of a three-point
 //!    scan (`p_typ / 4`, `p_typ`, `4 p_typ`). The residuals are the gain errors in dB and the
 //!    phase errors in degrees divided by `deg_per_db` (default 10: 1 dB weighs as 10 deg,
-//!    about the ratio of a bench's gain and phase noise). The Jacobian is from
-//!    sensitivity runs (the tangent equations along each sine test's periodic orbit, one
-//!    run per point whatever the number of parameters; forward differences of 0.03 in
-//!    theta where a run fails) at the start and at the optimum, by secant updates in
-//!    between (see `diagnose/fit.rs`); a parameter pushed beyond its bound has a zero column (the
+//!    about the ratio of a bench's gain and phase noise). The Jacobian is by forward
+//!    differences (0.03 in theta; opt-in, from sensitivity runs: `diagnose/fit.rs`) at the
+//!    start and at the optimum, by secant updates in between (see `diagnose/fit.rs`); a parameter pushed beyond its bound has a zero column (the
 //!    model cannot follow it there). Before, the base model is calibrated (`diagnose/
 //!    calibrate.rs`): the metering parameters on the leakage curve (if the data set has
 //!    one), then the base parameters the data determine (an identifiability analysis of
@@ -23,8 +21,9 @@
 //!    on all of it; the "no effect" hypothesis is that calibrated base model. Each effect
 //!    is fitted jointly with the calibrated base parameters, from the scan's start on the
 //!    calibrated base (each effect needs base values of its own: a delay and a sensor
-//!    filter alike in phase want different pilot gains); its first Jacobian is a sensitivity run at its
-//!    start. Every other parameter stays at the start set (the
+//!    filter alike in phase want different pilot gains); its first Jacobian takes the base
+//!    parameters' columns from the calibration's and only the effect's from new
+//!    differences. Every other parameter stays at the start set (the
 //!    coil's driver at its defaults). The criterion counts the calibrated parameters in
 //!    every hypothesis.
 //! 3. **Pairs** (`diagnose/pairs.rs`). On the base parameters of the best single effect's
@@ -42,8 +41,8 @@
 //!    gain at one amplitude, where hysteresis or friction shows, counts by its ratio there
 //!    and is not drowned in the other amplitudes' misfit.) The fitted values get standard
 //!    errors from `s^2 (J^T J)^-1`, `s^2 = SSR / (n - k)`, and intervals from the Student-t
-//!    quantile (in theta, so the intervals are asymmetric), with `J` from a new
-//!    sensitivity run at the optimum: for the hypotheses within [`INTERVAL_MARGINS`] margins of
+//!    quantile (in theta, so the intervals are asymmetric), with `J` from new forward
+//!    differences at the optimum: for the hypotheses within [`INTERVAL_MARGINS`] margins of
 //!    the best (one batch; a hypothesis rejected by far is reported without them).
 //! 5. **Verdict.** The best candidate is named when it beats the base model and the
 //!    runner-up by `margin` (default 10, "very strong" on Kass and Raftery's scale); when

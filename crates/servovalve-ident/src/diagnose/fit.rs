@@ -2,15 +2,19 @@
 //! the Levenberg-Marquardt fit of one candidate's parameters (see the parent module's docs
 //! for the coordinates, weights and bounds).
 //!
-//! The minimizer sees tangent Jacobians at its start and a rank-one secant (Broyden)
-//! update of the last Jacobian at each later point; the uncertainty at the optimum comes
-//! from a new tangent Jacobian. A tangent Jacobian is one sensitivity run per point
-//! ([`servovalve_bench::frf::tangent`]: the sine test, one more period on a finer grid and
-//! the tangent equations along it), whatever the number of parameters, where forward
-//! differences took one sine test per point and parameter; where a tangent run fails (a
-//! parameter step the model refuses), forward differences ([`FD_STEP`]) as before. Every
-//! parameter the diagnosis fits is a parameter of the right-hand side (the delay is a
-//! Pade state, the hysteresis a play operator's state), so none needs differences.
+//! The minimizer sees forward-difference Jacobians at its start and a rank-one secant
+//! (Broyden) update of the last Jacobian at each later point (about half the sweeps of new
+//! differences each time); the uncertainty at the optimum comes from new differences.
+//!
+//! Opt-in ([`SENSITIVITIES_ENV`] = `tangent`): every such Jacobian (and the calibration's
+//! and the consider covariance's sensitivities) from sensitivity runs instead
+//! ([`tangent_at`]: per point the sine test, its last period again on a finer grid where it
+//! touches a contact or a limit, and the tangent equations along it,
+//! [`servovalve_bench::frf::tangent`]), one run per point whatever the number of
+//! parameters, where forward differences take one sine test per point and parameter;
+//! where a run fails, forward differences ([`FD_STEP`]) as before. Every parameter the
+//! diagnosis fits is a parameter of the right-hand side (the delay is a Pade state, the
+//! hysteresis a play operator's state), so none needs differences.
 //!
 //! The sine tests and sensitivity runs are counted process-wide ([`counts`]).
 
@@ -32,10 +36,13 @@ use servovalve_bench::frf::tangent::{sine_test_tangent, Direction};
 use servovalve_bench::frf::{sine_test, SineTestConfig};
 use servovalve_bench::signal::phase_error;
 
-/// With this environment variable set (to anything), every Jacobian is made by forward
-/// differences as before the sensitivity runs: for benchmarks and comparisons only
-/// (`tools/bench/diagnose_sensitivities.sh`).
-pub const DIFFERENCES_ENV: &str = "SERVOVALVE_DIAGNOSE_DIFFERENCES";
+/// With this environment variable set to `tangent`, the Jacobians come from sensitivity
+/// runs ([`tangent_at`]); without it (the default), from forward differences as before.
+/// Opt-in: on the blind study's CI cases the sensitivity runs change two verdicts (the
+/// sensor filter at 1.1 kHz comes out "partly explained" with f_sensor +185 %, the small
+/// hysteresis "partly explained"), not yet understood; on the shipped data set the verdict
+/// is the same (`tools/bench/diagnose_sensitivities.sh`).
+pub const SENSITIVITIES_ENV: &str = "SERVOVALVE_DIAGNOSE_SENSITIVITIES";
 
 /// Sine tests run by the diagnosis (in this process, every thread).
 static SINE_TESTS: AtomicUsize = AtomicUsize::new(0);
@@ -130,8 +137,10 @@ pub(super) fn tangent_at(
     theta: &[f64],
     active: &[bool],
 ) -> Result<(DVector<f64>, DMatrix<f64>), String> {
-    if std::env::var_os(DIFFERENCES_ENV).is_some() {
-        return Err(format!("{DIFFERENCES_ENV} asks for forward differences"));
+    if std::env::var(SENSITIVITIES_ENV).as_deref() != Ok("tangent") {
+        return Err(format!(
+            "forward differences ({SENSITIVITIES_ENV} is not \"tangent\")"
+        ));
     }
     let key: Vec<f64> = coords.iter().zip(theta).map(|(c, &t)| c.clamp(t)).collect();
     let mut base = *start;

@@ -230,6 +230,20 @@ fn periodic_output(
     // Periodic sensitivity: S0 = (I - Phi)^-1 P (scaled).
     let phi = z.view((0, 0), (n, n)).into_owned();
     let p_end = z.view((0, n), (n, m)).into_owned();
+    // A periodic sensitivity exists for an asymptotically stable orbit only: where the
+    // monodromy matrix has an eigenvalue outside the unit circle (measured: 6.0 with a
+    // sensor filter at 1.1 kHz, 40 % and 250 Hz, where the tangent had the wrong sign),
+    // the orbit the test reached is not one the tangent describes; the caller falls back.
+    let rho = phi
+        .complex_eigenvalues()
+        .iter()
+        .map(|c| c.norm())
+        .fold(0.0, f64::max);
+    if !(rho < 1.0) {
+        return Err(SineTestError::Tangent(format!(
+            "the monodromy matrix's spectral radius is {rho:.3} (not below 1): the orbit is not asymptotically stable in its tangent"
+        )));
+    }
     let svd = (&eye - &phi).svd(true, true);
     let s0 = svd
         .solve(&p_end, 1e-10 * svd.singular_values.max())

@@ -38,10 +38,13 @@ use servovalve_bench::signal::phase_error;
 
 /// With this environment variable set to `tangent`, the Jacobians come from sensitivity
 /// runs ([`tangent_at`]); without it (the default), from forward differences as before.
-/// Opt-in: on the blind study's CI cases the sensitivity runs change two verdicts (the
-/// sensor filter at 1.1 kHz comes out "partly explained" with f_sensor +185 %, the small
-/// hysteresis "partly explained"), not yet understood; on the shipped data set the verdict
-/// is the same (`tools/bench/diagnose_sensitivities.sh`).
+/// Opt-in: on the blind study's CI cases the sensitivity runs first changed two verdicts;
+/// the sensor filter at 1.1 kHz (f_sensor +185 %, "partly explained") came from orbits
+/// whose tangent is unstable, now refused (`frf::tangent`: spectral radius of the monodromy
+/// matrix), and passes; the small hysteresis still comes out "partly explained" (w_h +3.9 %
+/// inside its interval), not yet understood (a guess: the held-out predictive sds, where
+/// the hysteresis' two periodic branches make differences large and the tangent small). On
+/// the shipped data set the verdict is the same (`tools/bench/diagnose_sensitivities.sh`).
 pub const SENSITIVITIES_ENV: &str = "SERVOVALVE_DIAGNOSE_SENSITIVITIES";
 
 /// Sine tests run by the diagnosis (in this process, every thread).

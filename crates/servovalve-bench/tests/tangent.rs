@@ -45,9 +45,11 @@ const PARS: [(&str, Get, Set); 4] = [
 
 #[test]
 fn tangent_sensitivities_match_central_differences_of_the_sine_test() {
-    let mut p = Parameters::default();
-    p.tau_d = 1e-4;
-    p.m_f = 0.01;
+    let p = Parameters {
+        tau_d: 1e-4,
+        m_f: 0.01,
+        ..Default::default()
+    };
     let (cfg, tight) = config();
     let d = 1e-4;
     let dirs: Vec<Direction> = PARS

@@ -184,6 +184,9 @@ fn sensitivities(
     Ok((dg, dp))
 }
 
+/// The fitted `(a, b)` of the output, and of its sensitivity along each direction.
+type Coefficients = ((f64, f64), Vec<(f64, f64)>);
+
 /// The periodic solution of the tangent equations on the window's points: each step by
 /// implicit Euler in two half steps (the Jacobian and `g` at the midpoint the mean of the
 /// ends') and in one, extrapolated (`2 Z_half,half - Z_full`: second order, L-stable);
@@ -199,7 +202,7 @@ fn periodic_output(
     s_out: f64,
     f: f64,
     m: usize,
-) -> Result<((f64, f64), Vec<(f64, f64)>), SineTestError> {
+) -> Result<Coefficients, SineTestError> {
     let n = local[0].0.nrows();
     let steps = t_all.len() - 1;
     let eye = DMatrix::<f64>::identity(n, n);
@@ -239,7 +242,7 @@ fn periodic_output(
         .iter()
         .map(|c| c.norm())
         .fold(0.0, f64::max);
-    if !(rho < 1.0) {
+    if rho.is_nan() || rho >= 1.0 {
         return Err(SineTestError::Tangent(format!(
             "the monodromy matrix's spectral radius is {rho:.3} (not below 1): the orbit is not asymptotically stable in its tangent"
         )));

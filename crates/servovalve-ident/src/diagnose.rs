@@ -12,8 +12,8 @@
 //!    scan (`p_typ / 4`, `p_typ`, `4 p_typ`). The residuals are the gain errors in dB and the
 //!    phase errors in degrees divided by `deg_per_db` (default 10: 1 dB weighs as 10 deg,
 //!    about the ratio of a bench's gain and phase noise). The Jacobian is by forward
-//!    differences (0.03 in theta) at the start and at the optimum, by secant updates in
-//!    between (see `diagnose/fit.rs`); a parameter pushed beyond its bound has a zero column (the
+//!    differences (0.03 in theta; opt-in, from sensitivity runs: `diagnose/fit.rs`) at the
+//!    start and at the optimum, by secant updates in between (see `diagnose/fit.rs`); a parameter pushed beyond its bound has a zero column (the
 //!    model cannot follow it there). Before, the base model is calibrated (`diagnose/
 //!    calibrate.rs`): the metering parameters on the leakage curve (if the data set has
 //!    one), then the base parameters the data determine (an identifiability analysis of
@@ -406,6 +406,11 @@ pub struct Diagnosis {
     /// the calibrated base (`diagnose/limits.rs`).
     pub detection_limits: Vec<DetectionLimit>,
     pub elapsed_s: f64,
+    /// The sine tests this diagnosis ran (`fit::counts`), and its sensitivity runs (a sine
+    /// test with one more period on a finer grid and the tangent equations along it,
+    /// `servovalve_bench::frf::tangent`), counted apart.
+    pub sine_tests: usize,
+    pub sensitivity_runs: usize,
 }
 
 impl Diagnosis {
@@ -573,7 +578,7 @@ pub fn diagnose_with_log(
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<Diagnosis, DiagnoseError> {
     let t0 = std::time::Instant::now();
-    let tests0 = fit::SINE_TESTS.load(std::sync::atomic::Ordering::Relaxed);
+    let c0 = fit::counts();
     let effects = checked_effects(start, opts)?;
     let (train, held, split) = split_points(ds, opts.split)?;
     log(&format!(
@@ -609,11 +614,14 @@ pub fn diagnose_with_log(
         chosen,
         test_advice,
     };
-    let d = run.report(ds, base, fits, report);
+    let mut d = run.report(ds, base, fits, report);
+    let c1 = fit::counts();
+    (d.sine_tests, d.sensitivity_runs) = (c1.0 - c0.0, c1.1 - c0.1);
     log(&format!(
-        "{:.1} s: done, {} sine tests",
+        "{:.1} s: done, {} sine tests, {} sensitivity runs",
         t0.elapsed().as_secs_f64(),
-        fit::SINE_TESTS.load(std::sync::atomic::Ordering::Relaxed) - tests0
+        d.sine_tests,
+        d.sensitivity_runs
     ));
     Ok(d)
 }

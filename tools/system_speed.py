@@ -33,7 +33,7 @@ from pathlib import Path
 import systems
 
 H = 1e-4
-ENGINES = ("fmpy", "libcosim", "ecos", "container", "monolith")
+ENGINES = ("fmpy", "libcosim", "libcosim-quiet", "ecos", "container", "monolith")
 
 
 def _clock():
@@ -51,9 +51,16 @@ def _one(engine: str, staged: Path, stop: float) -> dict:
         systems.run_fmpy(s, H, H, staged)
         c2, w2 = _clock()
         return {"cpu": (c1 - c0) - (c2 - c1), "wall": (w1 - w0) - (w2 - w1)}
-    if engine == "libcosim":
+    if engine in ("libcosim", "libcosim-quiet"):
         from libcosimpy.CosimExecution import CosimExecution
+        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
+        # libcosim switches the FMUs' debug logging on and, at its default level, formats
+        # and prints every trace line they send (each FMI call, each step's solver line):
+        # "libcosim" measures that, "libcosim-quiet" its log level at WARNING (warnings
+        # and errors still printed), which is what a user of libcosim for speed would set.
+        if engine == "libcosim-quiet":
+            log_output_level(CosimLogLevel.WARNING)
         ex = CosimExecution.from_osp_config_file(str(staged / "OspSystemStructure.xml"))
         c0, w0 = _clock()
         if not ex.simulate_until(target_time=int(round(stop * 1e9))):

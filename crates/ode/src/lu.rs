@@ -34,6 +34,37 @@ pub fn lu_factor(a: &mut Matrix, n: usize, piv: &mut [usize; N_MAX]) -> Result<(
     if n > N_MAX {
         return Err(LuError);
     }
+    factor_rows(&mut a[..n], n, &mut piv[..n])
+}
+
+/// Solves A x = b for the factored A, overwriting b (leading n entries).
+pub fn lu_solve(a: &Matrix, n: usize, piv: &[usize; N_MAX], b: &mut Vector) {
+    let n = n.min(N_MAX);
+    solve_rows(&a[..n], n, &piv[..n], &mut b[..n]);
+}
+
+/// [`lu_factor`] on an `N x N` matrix (all of it).
+pub(crate) fn factor<const N: usize>(
+    a: &mut [[f64; N]; N],
+    piv: &mut [usize; N],
+) -> Result<(), LuError> {
+    factor_rows(a, N, piv)
+}
+
+/// [`lu_solve`] for a matrix factored by [`factor`].
+pub(crate) fn solve<const N: usize>(a: &[[f64; N]; N], piv: &[usize; N], b: &mut [f64; N]) {
+    solve_rows(a, N, piv, b)
+}
+
+/// The elimination of both forms: `a` holds exactly the `n` rows to factor, each of width
+/// `W >= n` (only the first `n` columns are read). Inlined into each caller, so [`factor`]
+/// runs it with its compile-time `N` as the bound of every loop.
+#[inline(always)]
+fn factor_rows<const W: usize>(
+    a: &mut [[f64; W]],
+    n: usize,
+    piv: &mut [usize],
+) -> Result<(), LuError> {
     for k in 0..n {
         // Pivot: the largest magnitude in column k at or below the diagonal.
         let mut p = k;
@@ -55,7 +86,7 @@ pub fn lu_factor(a: &mut Matrix, n: usize, piv: &mut [usize; N_MAX]) -> Result<(
         let inv = 1.0 / a[k][k];
         let (top, bottom) = a.split_at_mut(k + 1);
         let row_k = &top[k];
-        for row_i in bottom[..(n - k - 1)].iter_mut() {
+        for row_i in bottom.iter_mut() {
             let m = row_i[k] * inv;
             row_i[k] = m;
             if m != 0.0 {
@@ -68,9 +99,10 @@ pub fn lu_factor(a: &mut Matrix, n: usize, piv: &mut [usize; N_MAX]) -> Result<(
     Ok(())
 }
 
-/// Solves A x = b for the factored A, overwriting b (leading n entries).
-pub fn lu_solve(a: &Matrix, n: usize, piv: &[usize; N_MAX], b: &mut Vector) {
-    let n = n.min(N_MAX);
+/// The substitutions of both forms, for `a` and `piv` from [`factor_rows`] and `b` of
+/// length `n`.
+#[inline(always)]
+fn solve_rows<const W: usize>(a: &[[f64; W]], n: usize, piv: &[usize], b: &mut [f64]) {
     // Whole rows were swapped during the factorization (multipliers included), so P A = L U
     // with the final L: apply every interchange to b first, then substitute forward.
     for k in 0..n {
@@ -91,69 +123,6 @@ pub fn lu_solve(a: &Matrix, n: usize, piv: &[usize; N_MAX], b: &mut Vector) {
     for k in (0..n).rev() {
         let mut s = b[k];
         for j in (k + 1)..n {
-            s -= a[k][j] * b[j];
-        }
-        b[k] = s / a[k][k];
-    }
-}
-
-/// [`lu_factor`] on an `N x N` matrix (all of it).
-pub(crate) fn factor<const N: usize>(
-    a: &mut [[f64; N]; N],
-    piv: &mut [usize; N],
-) -> Result<(), LuError> {
-    for k in 0..N {
-        let mut p = k;
-        let mut big = a[k][k].abs();
-        for i in (k + 1)..N {
-            let v = a[i][k].abs();
-            if v > big {
-                big = v;
-                p = i;
-            }
-        }
-        if big == 0.0 || !big.is_finite() {
-            return Err(LuError);
-        }
-        piv[k] = p;
-        if p != k {
-            a.swap(p, k);
-        }
-        let inv = 1.0 / a[k][k];
-        let (top, bottom) = a.split_at_mut(k + 1);
-        let row_k = &top[k];
-        for row_i in bottom.iter_mut() {
-            let m = row_i[k] * inv;
-            row_i[k] = m;
-            if m != 0.0 {
-                for j in (k + 1)..N {
-                    row_i[j] -= m * row_k[j];
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-/// [`lu_solve`] for a matrix factored by [`factor`].
-pub(crate) fn solve<const N: usize>(a: &[[f64; N]; N], piv: &[usize; N], b: &mut [f64; N]) {
-    for k in 0..N {
-        let p = piv[k];
-        if p != k {
-            b.swap(p, k);
-        }
-    }
-    for k in 0..N {
-        let bk = b[k];
-        if bk != 0.0 {
-            for i in (k + 1)..N {
-                b[i] -= a[i][k] * bk;
-            }
-        }
-    }
-    for k in (0..N).rev() {
-        let mut s = b[k];
-        for j in (k + 1)..N {
             s -= a[k][j] * b[j];
         }
         b[k] = s / a[k][k];

@@ -55,26 +55,7 @@ fn main() {
     let valve_rtol = servovalve::params::Parameters::default().rtol;
 
     // The monolith (one ODE, tight), the coupling error's oracle.
-    let spec = format!(
-        r#"{{"components": {{
-  "valve": {{"p_T": 1e5, "u_cmd": 0.0, "p_S": {}, "p_A": {}, "p_B": {}}},
-  "cylinder": {{"x_0": {}, "p_A0": {}, "init_mode": 1, "F_L": {}}},
-  "supply": {{"init_mode": 1, "q_S": {}}},
-  "controller": {{"K_p": 1000.0, "K_i": {}, "x_p": {}}}}},
- "connections": [["valve","q_A","cylinder","q_A"],["valve","q_B","cylinder","q_B"],["cylinder","p_A","valve","p_A"],
-   ["cylinder","p_B","valve","p_B"],["valve","q_S","supply","q_S"],["supply","p_S","valve","p_S"],
-   ["cylinder","x_p","controller","x_p"],["controller","u_cmd","valve","u_cmd"]],
- "stop": {STOP}, "dt_out": {H}, "rtol": {REFERENCE_RTOL}}}"#,
-        shipped::P_S,
-        shipped::P_A,
-        shipped::P_B,
-        shipped::X_0,
-        shipped::P_A,
-        shipped::F_L,
-        shipped::Q_S,
-        shipped::K_I,
-        shipped::X_0
-    );
+    let spec = shipped::spec_json(STOP, H, REFERENCE_RTOL);
     let mono: Vec<[f64; 5]> = simulate(&Spec::from_json(&spec).expect("the spec parses"))
         .expect("the monolith runs")
         .samples

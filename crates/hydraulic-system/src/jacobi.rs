@@ -26,6 +26,22 @@ pub mod shipped {
     pub const X_0: f64 = 0.1;
     /// The controller's integral gain.
     pub const K_I: f64 = 5000.0;
+
+    /// The same system as the monolith's description ([`crate::Spec::from_json`]): these
+    /// start values, the shipped connections, `stop` s sampled every `dt_out` at `rtol`.
+    pub fn spec_json(stop: f64, dt_out: f64, rtol: f64) -> String {
+        format!(
+            r#"{{"components": {{
+  "valve": {{"p_T": 1e5, "u_cmd": 0.0, "p_S": {P_S:?}, "p_A": {P_A:?}, "p_B": {P_B:?}}},
+  "cylinder": {{"x_0": {X_0:?}, "p_A0": {P_A:?}, "init_mode": 1, "F_L": {F_L:?}}},
+  "supply": {{"init_mode": 1, "q_S": {Q_S:?}}},
+  "controller": {{"K_p": 1000.0, "K_i": {K_I:?}, "x_p": {X_0:?}}}}},
+ "connections": [["valve","q_A","cylinder","q_A"],["valve","q_B","cylinder","q_B"],["cylinder","p_A","valve","p_A"],
+   ["cylinder","p_B","valve","p_B"],["valve","q_S","supply","q_S"],["supply","p_S","valve","p_S"],
+   ["cylinder","x_p","controller","x_p"],["controller","u_cmd","valve","u_cmd"]],
+ "stop": {stop:?}, "dt_out": {dt_out:?}, "rtol": {rtol:?}}}"#
+        )
+    }
 }
 
 /// Each model's relative solver tolerance.

@@ -7,18 +7,7 @@ use hydraulic_system::jacobi::{cosimulate, shipped, Point, Tolerances};
 use hydraulic_system::{simulate, Spec};
 
 fn spec_json(stop: f64) -> String {
-    use shipped::*;
-    format!(
-        r#"{{"components": {{
-  "valve": {{"p_T": 1e5, "u_cmd": 0.0, "p_S": {P_S:?}, "p_A": {P_A:?}, "p_B": {P_B:?}}},
-  "cylinder": {{"x_0": {X_0:?}, "p_A0": {P_A:?}, "init_mode": 1, "F_L": {F_L:?}}},
-  "supply": {{"init_mode": 1, "q_S": {Q_S:?}}},
-  "controller": {{"K_p": 1000.0, "K_i": {K_I:?}, "x_p": {X_0:?}}}}},
- "connections": [["valve","q_A","cylinder","q_A"],["valve","q_B","cylinder","q_B"],["cylinder","p_A","valve","p_A"],
-   ["cylinder","p_B","valve","p_B"],["valve","q_S","supply","q_S"],["supply","p_S","valve","p_S"],
-   ["cylinder","x_p","controller","x_p"],["controller","u_cmd","valve","u_cmd"]],
- "stop": {stop}, "dt_out": 1e-4, "rtol": 1e-8}}"#
-    )
+    shipped::spec_json(stop, 1e-4, 1e-8)
 }
 
 #[test]

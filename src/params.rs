@@ -174,14 +174,13 @@ pub fn oil(p: &Parameters) -> Result<(f64, f64), ParamError> {
     // are stated for those ranges, and a calculated value outside them would be a silent
     // extrapolation (Walther's law gives ~2 Pa s for VG 32 and ~4 Pa s for VG 46 at -20 C,
     // above mu's 1 Pa s).
+    let range = |name| {
+        cosim::ranges::bounds(crate::variables::by_name(name).expect("rho and mu are declared"))
+    };
     for (name, value) in [("rho", rho), ("mu", mu)] {
-        let def = VARIABLES
-            .iter()
-            .find(|d| d.name == name)
-            .expect("rho and mu are in the variable table");
-        let (lo, hi) = cosim::ranges::bounds(def);
+        let (lo, hi) = range(name);
         if !(lo..=hi).contains(&value) {
-            let coldest = coldest_temperature(&g, hi_of("mu"));
+            let coldest = coldest_temperature(&g, range("mu").1);
             return Err(ParamError::Inconsistent {
                 names: "T_oil, oil_grade",
                 reason: format!(
@@ -198,14 +197,6 @@ pub fn oil(p: &Parameters) -> Result<(f64, f64), ParamError> {
         }
     }
     Ok((rho, mu))
-}
-
-/// The declared maximum of the parameter `name`.
-fn hi_of(name: &str) -> f64 {
-    VARIABLES
-        .iter()
-        .find(|d| d.name == name)
-        .map_or(f64::INFINITY, |d| cosim::ranges::bounds(d).1)
 }
 
 /// The lowest temperature (K) at which grade `g`'s viscosity is at most `mu_max`: by

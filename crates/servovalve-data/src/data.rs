@@ -554,9 +554,8 @@ const MIN_SWEEP_POINTS: usize = 3;
 /// which the fit takes its noise. A step against the direction starts the next sweep; each
 /// sweep needs [`MIN_SWEEP_POINTS`] distinct values, so a scrambled column, or a sweep up
 /// and back down (whose two branches differ by the valve's hysteresis, which must not pass
-/// for noise), is refused at the row where the short sweep turns. Returns whether the
-/// sweeps descend and their number.
-fn leakage_sweeps(t: &Table, col: usize) -> Result<(bool, usize), DataError> {
+/// for noise), is refused at the row where the short sweep turns.
+fn check_leakage_sweeps(t: &Table, col: usize) -> Result<(), DataError> {
     let x: Vec<f64> = t.rows.iter().map(|r| r[col]).collect();
     let Some(first_change) = x.windows(2).position(|w| w[1] != w[0]) else {
         return Err(t.error_at(
@@ -567,7 +566,7 @@ fn leakage_sweeps(t: &Table, col: usize) -> Result<(bool, usize), DataError> {
     };
     let descending = x[first_change + 1] < x[first_change];
     let forward = |a: f64, b: f64| if descending { b < a } else { b > a };
-    let (mut sweeps, mut distinct, mut start) = (1usize, 1usize, 0usize);
+    let (mut distinct, mut start) = (1usize, 0usize);
     for k in 1..x.len() {
         let (a, b) = (x[k - 1], x[k]);
         if b == a {
@@ -580,7 +579,6 @@ fn leakage_sweeps(t: &Table, col: usize) -> Result<(bool, usize), DataError> {
         if distinct < MIN_SWEEP_POINTS {
             return Err(short_sweep(t, col, k, start, distinct, descending));
         }
-        sweeps += 1;
         distinct = 1;
         start = k;
     }
@@ -594,7 +592,7 @@ fn leakage_sweeps(t: &Table, col: usize) -> Result<(bool, usize), DataError> {
             descending,
         ));
     }
-    Ok((descending, sweeps))
+    Ok(())
 }
 
 fn short_sweep(
@@ -621,7 +619,7 @@ fn short_sweep(
 }
 
 /// Reads a leakage curve `u_cmd_V,q_leak_m3s` or `x_s_m,q_leak_m3s`: one sweep, or several
-/// in the same direction (see [`leakage_sweeps`]); the curve returned is sorted ascending,
+/// in the same direction (see [`check_leakage_sweeps`]); the curve returned is sorted ascending,
 /// repeats (equal abscissa) in file order.
 pub fn read_leakage(path: &Path) -> Result<LeakageCurve, DataError> {
     let t = read_csv(path)?;
@@ -642,7 +640,7 @@ pub fn read_leakage(path: &Path) -> Result<LeakageCurve, DataError> {
         }
     };
     need_rows(&t, 3)?;
-    let (descending, sweeps) = leakage_sweeps(&t, j)?;
+    check_leakage_sweeps(&t, j)?;
     for (k, &qk) in q.iter().enumerate() {
         if qk < 0.0 {
             return Err(t.error_at(k, jq, format!("leakage {qk} must not be negative")));
@@ -652,15 +650,12 @@ pub fn read_leakage(path: &Path) -> Result<LeakageCurve, DataError> {
     let v = match &mut abscissa {
         LeakageAbscissa::Command(v) | LeakageAbscissa::Position(v) => v,
     };
-    if sweeps == 1 && !descending && v.windows(2).all(|w| w[1] > w[0]) {
-        // One strictly ascending sweep: as given.
-    } else {
-        // Ascending, ties (repeats) in file order: a stable sort of the pairs.
-        let mut idx: Vec<usize> = (0..v.len()).collect();
-        idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
-        *v = idx.iter().map(|&k| v[k]).collect();
-        q = idx.iter().map(|&k| q[k]).collect();
-    }
+    // Ascending, ties (repeats) in file order: a stable sort of the pairs (one ascending
+    // sweep stays as given, one descending sweep is reversed).
+    let mut idx: Vec<usize> = (0..v.len()).collect();
+    idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    *v = idx.iter().map(|&k| v[k]).collect();
+    q = idx.iter().map(|&k| q[k]).collect();
     Ok(LeakageCurve {
         file: path.to_path_buf(),
         abscissa,

@@ -20,7 +20,7 @@
 //!
 //! Run with `cargo run --release -p hydraulic-system --example system_budget [-- rtol]`.
 
-use hydraulic_system::jacobi::{cosimulate, shipped, CosimRun, Tolerances};
+use hydraulic_system::jacobi::{cosimulate, shipped, Tolerances};
 use hydraulic_system::{simulate, Spec};
 
 const STOP: f64 = 0.2;
@@ -94,7 +94,8 @@ fn main() {
             supply: REFERENCE_RTOL,
         },
     );
-    let row = |rtol: f64| -> (CosimRun, [f64; 4], bool) {
+    // One row: the cylinder's and supply's internal steps per call, the errors, the verdict.
+    let row = |rtol: f64| -> ([f64; 2], [f64; 4], bool) {
         let run = cosimulate(
             STOP,
             H,
@@ -105,11 +106,10 @@ fn main() {
             },
         );
         let err = deviation(&run.points, &base.points, scale);
-        let per_call = |k: usize| run.steps[k] as f64 / run.calls as f64;
+        let per_call = [1, 2].map(|k| run.steps[k] as f64 / run.calls as f64);
         let ok = err.iter().zip(&budget).all(|(e, b)| e <= b)
-            && per_call(1) <= STEPS_PER_CALL_TARGET
-            && per_call(2) <= STEPS_PER_CALL_TARGET;
-        (run, err, ok)
+            && per_call.iter().all(|&c| c <= STEPS_PER_CALL_TARGET);
+        (per_call, err, ok)
     };
     let mut largest = None;
     let mut checked_ok = None;
@@ -119,8 +119,7 @@ fn main() {
         rtols.sort_by(f64::total_cmp);
     }
     for &rtol in &rtols {
-        let (run, e, ok) = row(rtol);
-        let per_call = |k: usize| run.steps[k] as f64 / run.calls as f64;
+        let (per_call, e, ok) = row(rtol);
         println!(
             "| {rtol:e}{} | {:.2} | {:.2} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {} |",
             if rtol == default_rtol {
@@ -128,8 +127,8 @@ fn main() {
             } else {
                 ""
             },
-            per_call(1),
-            per_call(2),
+            per_call[0],
+            per_call[1],
             e[0],
             e[1],
             e[2],

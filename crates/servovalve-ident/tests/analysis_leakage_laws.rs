@@ -220,6 +220,20 @@ fn widened_misses(c: &LawComparison, t: &Parameters) -> Vec<String> {
         .collect()
 }
 
+/// The three laws compared on the curve `q` at `x` from the default parameters (the
+/// comparison every test here makes).
+fn compare(x: &[f64], q: &[f64]) -> LawComparison {
+    compare_laws(
+        P_S,
+        P_T,
+        &Parameters::default(),
+        x,
+        q,
+        &FitOptions::default(),
+    )
+    .unwrap()
+}
+
 fn fit_of(c: &LawComparison, law: OverlapLaw) -> &servovalve_ident::leakage::laws::LawFit {
     c.fits.iter().find(|f| f.law == law).expect("fitted")
 }
@@ -244,15 +258,7 @@ fn the_law_that_made_the_curve_is_preferred_where_the_laws_differ_clearly() {
     .enumerate()
     {
         let q = noisy(&curve(&t, &x, law), 10 + k as u64);
-        let c = compare_laws(
-            P_S,
-            P_T,
-            &Parameters::default(),
-            &x,
-            &q,
-            &FitOptions::default(),
-        )
-        .unwrap();
+        let c = compare(&x, &q);
         let text = describe(&c);
         assert_eq!(c.criterion, "BIC");
         assert_eq!(c.preferred, ours, "{law:?}: {text}");
@@ -285,15 +291,7 @@ fn on_a_constant_cap_curve_the_models_law_is_flagged_and_the_widened_intervals_c
     let x = positions();
     let t = truth(MIXED.0, MIXED.1, MIXED.2);
     let q = noisy(&curve(&t, &x, Law::Constant), 21);
-    let c = compare_laws(
-        P_S,
-        P_T,
-        &Parameters::default(),
-        &x,
-        &q,
-        &FitOptions::default(),
-    )
-    .unwrap();
+    let c = compare(&x, &q);
     let text = describe(&c);
     let model = c.model_fit();
     assert!(model.lack_of_fit || c.law_in_doubt, "{text}");
@@ -317,15 +315,7 @@ fn a_curve_that_cannot_tell_the_laws_apart_puts_the_law_in_doubt_and_widens_over
     let x = positions();
     let t = truth(OVERLAPPED.0, OVERLAPPED.1, OVERLAPPED.2);
     let q = noisy(&curve(&t, &x, Law::Constant), 11);
-    let c = compare_laws(
-        P_S,
-        P_T,
-        &Parameters::default(),
-        &x,
-        &q,
-        &FitOptions::default(),
-    )
-    .unwrap();
+    let c = compare(&x, &q);
     let text = describe(&c);
     assert!(c.fits.iter().all(|f| f.equally_good), "{text}");
     assert!(c.fits.iter().all(|f| !f.fit.lack_of_fit), "{text}");
@@ -415,15 +405,7 @@ fn a_curve_no_law_follows_puts_the_law_in_doubt() {
         .map(|q| q + 0.03 / LPM)
         .collect();
     let q = noisy(&clean, 41);
-    let c = compare_laws(
-        P_S,
-        P_T,
-        &Parameters::default(),
-        &x,
-        &q,
-        &FitOptions::default(),
-    )
-    .unwrap();
+    let c = compare(&x, &q);
     let text = describe(&c);
     assert!(c.fits.iter().all(|f| f.fit.lack_of_fit), "{text}");
     assert!(c.law_in_doubt, "{text}");

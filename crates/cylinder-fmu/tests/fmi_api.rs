@@ -170,20 +170,7 @@ fn a_saved_and_serialized_state_continues_bit_for_bit() {
 #[test]
 fn the_declared_output_dependencies_are_the_numerical_ones() {
     let xml = variables::MODEL_DESCRIPTION_XML;
-    let block = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
-    let declared: Vec<(usize, Vec<usize>)> = block
-        .split("<Unknown index=\"")
-        .skip(1)
-        .map(|s| {
-            let index = s[..s.find('"').unwrap()].parse().unwrap();
-            let d = s.split("dependencies=\"").nth(1).unwrap();
-            let deps = d[..d.find('"').unwrap()]
-                .split_whitespace()
-                .map(|n| n.parse().unwrap())
-                .collect();
-            (index, deps)
-        })
-        .collect();
+    let declared = test_support::structure::output_dependencies(xml);
     let fmu = fmu();
     let mut found: Vec<(usize, usize)> = vec![];
     for mode in [0, 1] {
@@ -198,15 +185,12 @@ fn the_declared_output_dependencies_are_the_numerical_ones() {
         inst.initialize();
         for input in VARIABLES.iter().filter(|v| v.causality == Causality::Input) {
             let x0 = inst.real(input.vr);
-            let before: Vec<f64> = declared
-                .iter()
-                .map(|(i, _)| output_value(&inst, *i))
-                .collect();
+            let before: Vec<f64> = declared.keys().map(|&i| output_value(&inst, i)).collect();
             let x1 = if x0 == 0.0 { 1e-5 } else { x0 * 1.01 };
             assert_eq!(inst.set_real(&[input.vr], &[x1]), OK);
-            for ((i, _), b) in declared.iter().zip(&before) {
-                if output_value(&inst, *i) != *b {
-                    found.push((*i, input.index));
+            for (&i, b) in declared.keys().zip(&before) {
+                if output_value(&inst, i) != *b {
+                    found.push((i, input.index));
                 }
             }
             assert_eq!(inst.set_real(&[input.vr], &[x0]), OK);
@@ -336,7 +320,7 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
         .collect();
     let out_vrs: Vec<u32> = outs.iter().map(|v| v.vr).collect();
     let xml = variables::MODEL_DESCRIPTION_XML;
-    let block = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
+    let declared = test_support::structure::output_dependencies(xml);
     let mut g = test_support::rng::Lcg(5);
     let mut uniform = |lo: f64, hi: f64| g.uniform(lo, hi);
     for k in 0..16 {
@@ -412,15 +396,8 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
                     d[i]
                 );
                 if d[i] != 0.0 {
-                    let line = block
-                        .split("<Unknown ")
-                        .find(|l| l.contains(&format!("index=\"{}\"", o.index)))
-                        .unwrap();
-                    let deps = line.split("dependencies=\"").nth(1).unwrap();
-                    let deps = &deps[..deps.find('"').unwrap()];
                     assert!(
-                        deps.split_whitespace()
-                            .any(|n| n == input.index.to_string()),
+                        declared[&o.index].contains(&input.index),
                         "{} on {} undeclared",
                         o.name,
                         input.name

@@ -206,7 +206,7 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
         .collect();
     let out_vrs: Vec<u32> = outs.iter().map(|v| v.vr).collect();
     let xml = variables::MODEL_DESCRIPTION_XML;
-    let block = &xml[xml.find("<Outputs>").unwrap()..xml.find("</Outputs>").unwrap()];
+    let declared = test_support::structure::output_dependencies(xml);
     let mut g = test_support::rng::Lcg(9);
     for k in 0..12 {
         let mode = k % 2;
@@ -261,15 +261,8 @@ fn directional_derivatives_are_the_port_relations_and_match_differences() {
                     d[i]
                 );
                 if d[i] != 0.0 {
-                    let line = block
-                        .split("<Unknown ")
-                        .find(|l| l.contains(&format!("index=\"{}\"", o.index)))
-                        .unwrap();
-                    let deps = line.split("dependencies=\"").nth(1).unwrap();
-                    let deps = &deps[..deps.find('"').unwrap()];
                     assert!(
-                        deps.split_whitespace()
-                            .any(|n| n == input.index.to_string()),
+                        declared[&o.index].contains(&input.index),
                         "{} on {} undeclared",
                         o.name,
                         input.name

@@ -9,6 +9,7 @@
 //!   model inside the stencil;
 //! - [`fingerprint`]: FNV-1a over 64-bit words, the solver tests' bit fingerprints;
 //! - [`headers`]: the FMI layers' C-header checks against fmpy's standard headers;
+//! - [`structure`]: the outputs' declared dependencies, read from the XML text;
 //! - [`valve_runs`] (feature `valve`): the servovalve runs of the model's and the bench's
 //!   tests (blocked ports, held inputs, direct-current drive at its null).
 //!
@@ -23,5 +24,6 @@ pub mod diff;
 pub mod fingerprint;
 pub mod headers;
 pub mod rng;
+pub mod structure;
 #[cfg(feature = "valve")]
 pub mod valve_runs;
